@@ -1,0 +1,43 @@
+# The README's two commands. Both do their whole set-up (virtualenv, Python deps, the Rust
+# extension built in release) on a fresh machine, then run.
+#   make demo   - the main job (for now: the paper's information values and the Fig. 5/6 plots)
+#   make test   - cargo fmt/clippy/test for the workspace, then pytest
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+DEPS_STAMP := $(VENV)/.deps-stamp
+export CARGO_TERM_COLOR ?= never
+
+.PHONY: demo test build rust-test py-test bench clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+# The build tool, re-installed when pyproject.toml changes.
+$(DEPS_STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet --upgrade pip "maturin>=1.9,<2"
+	touch $@
+
+# The extension, built in release and installed (editable) into the virtualenv together with
+# the package's runtime and test dependencies from pyproject.toml; cargo keeps it incremental.
+build: $(DEPS_STAMP)
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras test
+
+demo: build
+	$(PY) examples/information_values.py
+
+rust-test:
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets --release -- -D warnings
+	cargo test --workspace --release
+
+py-test: build
+	$(PY) -m pytest
+
+test: rust-test py-test
+
+bench:
+	cargo bench -p rust_core
+
+clean:
+	rm -rf $(VENV) target out

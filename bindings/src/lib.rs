@@ -1,0 +1,22 @@
+//! `uav_info_env._core`: thin pyo3 bindings over `rust_core`, one file per concept.
+//! Argument conversion and error mapping live here; all math is in the engine.
+use pyo3::prelude::*;
+
+mod belief;
+mod errors;
+mod rng;
+mod sensor_model;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<sensor_model::PySensorModel>()?;
+    m.add_class::<belief::PyBelief>()?;
+    m.add(
+        "OUT_OF_RANGE_READING",
+        rust_core::info::OUT_OF_RANGE_READING,
+    )?;
+    m.add("MAX_CLASSES", rust_core::info::MAX_CLASSES)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

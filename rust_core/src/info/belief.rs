@@ -1,0 +1,173 @@
+use super::entropy::entropy_bits;
+use super::information::{expected_posterior_entropy_per_class, information_value};
+use super::sensor_model::{check_class_count, check_pmf, SensorModel};
+use crate::{Error, Result};
+
+/// A target's class belief: a PMF over the classes `1..=K` (stored zero-based).
+///
+/// It stays a valid PMF forever: every update renormalises, and an update that would leave no
+/// mass (a reading impossible under the belief) is refused with an error and leaves it as it was.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Belief {
+    probabilities: Vec<f64>,
+}
+
+impl Belief {
+    /// The uniform belief over `num_classes` classes (`2..=4096`).
+    pub fn uniform(num_classes: usize) -> Result<Self> {
+        check_class_count("num_classes", num_classes)?;
+        Ok(Belief {
+            probabilities: vec![1.0 / num_classes as f64; num_classes],
+        })
+    }
+
+    /// A belief from an explicit prior PMF: finite, non-negative, summing to 1 within 1e-6
+    /// (then renormalised exactly).
+    pub fn from_prior(prior: &[f64]) -> Result<Self> {
+        check_class_count("prior", prior.len())?;
+        check_pmf("prior", prior)?;
+        let total: f64 = prior.iter().sum();
+        Ok(Belief {
+            probabilities: prior.iter().map(|p| p / total).collect(),
+        })
+    }
+
+    /// Number of classes K.
+    pub fn num_classes(&self) -> usize {
+        self.probabilities.len()
+    }
+
+    /// `p(x)` for the classes `1..=K` (index `x - 1`).
+    pub fn probabilities(&self) -> &[f64] {
+        &self.probabilities
+    }
+
+    /// Entropy `H(X)` in bits, eq. (5).
+    pub fn entropy(&self) -> f64 {
+        entropy_bits(&self.probabilities)
+    }
+
+    /// The maximum a-posteriori class label (1-based; the lowest label on ties).
+    pub fn map_class(&self) -> i64 {
+        let mut best = 0;
+        for (i, &p) in self.probabilities.iter().enumerate() {
+            if p > self.probabilities[best] {
+                best = i;
+            }
+        }
+        best as i64 + 1
+    }
+
+    /// Bayes' rule for the reading column `reading_index` of `sensor`, eq. (4):
+    /// `p(x | z) ∝ p(z | x) p(x)`, with the sensor's modes λ already marginalised.
+    ///
+    /// Returns the entropy change `H(X) − H(X | z)` in bits (negative when a surprising reading
+    /// spreads the belief). Fails, leaving the belief unchanged, when `p(z) = 0`.
+    pub fn bayes_update(&mut self, reading_index: usize, sensor: &SensorModel) -> Result<f64> {
+        self.check_sensor(sensor)?;
+        let width = sensor.num_readings();
+        if reading_index >= width {
+            return Err(Error::param(
+                "reading",
+                format!("column {reading_index} is outside 0..{width}"),
+            ));
+        }
+        let likelihood = sensor.likelihood();
+        let mut posterior: Vec<f64> = self
+            .probabilities
+            .iter()
+            .enumerate()
+            .map(|(x, &p)| p * likelihood[x * width + reading_index])
+            .collect();
+        // Scale by the largest term before summing so that a tiny (even subnormal) evidence
+        // still normalises to a PMF instead of dividing by a rounded-away sum.
+        let peak = posterior.iter().copied().fold(0.0, f64::max);
+        if peak <= 0.0 {
+            return Err(Error::ImpossibleReading {
+                reading: sensor.readings()[reading_index],
+            });
+        }
+        posterior.iter_mut().for_each(|v| *v /= peak);
+        let total: f64 = posterior.iter().sum();
+        posterior.iter_mut().for_each(|v| *v /= total);
+        let before = self.entropy();
+        self.probabilities = posterior;
+        Ok(before - self.entropy())
+    }
+
+    /// [`bayes_update`](Self::bayes_update) for a reading given by its label.
+    pub fn update(&mut self, reading: i64, sensor: &SensorModel) -> Result<f64> {
+        let index = sensor.reading_index(reading)?;
+        self.bayes_update(index, sensor)
+    }
+
+    /// Expected information value of one more reading of `sensor`, eq. (7), in bits.
+    pub fn information_value(&self, sensor: &SensorModel) -> Result<f64> {
+        self.check_sensor(sensor)?;
+        Ok(information_value(&self.probabilities, sensor))
+    }
+
+    /// For each true class, the expected entropy after one reading (paper Fig. 5).
+    pub fn expected_entropy_per_class(&self, sensor: &SensorModel) -> Result<Vec<f64>> {
+        self.check_sensor(sensor)?;
+        Ok(expected_posterior_entropy_per_class(
+            &self.probabilities,
+            sensor,
+        ))
+    }
+
+    fn check_sensor(&self, sensor: &SensorModel) -> Result<()> {
+        if sensor.num_classes() != self.num_classes() {
+            return Err(Error::param(
+                "sensor",
+                format!(
+                    "has {} classes, the belief has {}",
+                    sensor.num_classes(),
+                    self.num_classes()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn impossible_reading_is_an_error_and_leaves_the_belief() {
+        let sensor = SensorModel::table(&[vec![1.0, 0.0], vec![1.0, 0.0]]).unwrap();
+        let mut b = Belief::uniform(2).unwrap();
+        let err = b.update(2, &sensor).unwrap_err();
+        assert_eq!(err, Error::ImpossibleReading { reading: 2 });
+        assert_eq!(b.probabilities(), &[0.5, 0.5]);
+    }
+
+    #[test]
+    fn identity_reading_collapses_the_belief() {
+        let sensor = SensorModel::table(&[vec![1.0, 0.0], vec![0.0, 1.0]]).unwrap();
+        let mut b = Belief::uniform(2).unwrap();
+        let gained = b.update(2, &sensor).unwrap();
+        assert_eq!(b.probabilities(), &[0.0, 1.0]);
+        assert_eq!(gained, 1.0);
+        assert_eq!(b.map_class(), 2);
+    }
+
+    #[test]
+    fn prior_is_validated() {
+        let e = Belief::from_prior(&[0.5, -0.1, 0.6])
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("prior[1]: must be >= 0"), "{e}");
+        let e = Belief::from_prior(&[0.5, 0.6]).unwrap_err().to_string();
+        assert!(e.starts_with("prior: must sum to 1"), "{e}");
+    }
+
+    #[test]
+    fn sensor_class_count_must_match() {
+        let sensor = SensorModel::gaussian(1.0, 8).unwrap();
+        let b = Belief::uniform(4).unwrap();
+        assert!(b.information_value(&sensor).is_err());
+    }
+}

@@ -1,0 +1,16 @@
+//! Sensor models, Bayesian beliefs and information (paper Sec. II-B and III-B, eq. (3)-(7)).
+
+mod belief;
+mod entropy;
+mod gaussian_sensor;
+mod information;
+mod sensor_model;
+
+pub use belief::Belief;
+pub use entropy::entropy_bits;
+pub use gaussian_sensor::OutsideRange;
+pub use information::{
+    conditional_entropy, expected_posterior_entropy_per_class, information_value,
+    reading_distribution,
+};
+pub use sensor_model::{SensorModel, MAX_CLASSES, OUT_OF_RANGE_READING};

@@ -1,0 +1,32 @@
+"""uav_info_env: information-driven multi-UAV sensing, with a Rust engine.
+
+Classes are labelled ``1..K`` as in the paper; readings are labelled by each sensor's
+``readings`` array (``0`` is the explicit out-of-range symbol of ``range_limited(...,
+outside="symbol")`` sensors).
+"""
+
+from ._core import (
+    MAX_CLASSES,
+    OUT_OF_RANGE_READING,
+    ActionError,
+    Belief,
+    ParameterError,
+    ScenarioError,
+    SensorModel,
+    StateError,
+    UavInfoError,
+    __version__,
+)
+
+__all__ = [
+    "MAX_CLASSES",
+    "OUT_OF_RANGE_READING",
+    "ActionError",
+    "Belief",
+    "ParameterError",
+    "ScenarioError",
+    "SensorModel",
+    "StateError",
+    "UavInfoError",
+    "__version__",
+]
