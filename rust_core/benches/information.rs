@@ -10,7 +10,11 @@ fn bench_information(c: &mut Criterion) {
     belief.update(15, &wide).unwrap();
     let prior = belief.probabilities().to_vec();
 
-    c.bench_function("information_value K=256 wide", |b| {
+    let uniform = vec![1.0 / 256.0; 256];
+    c.bench_function("information_value K=256 wide, uniform prior", |b| {
+        b.iter(|| information_value(black_box(&uniform), black_box(&wide)))
+    });
+    c.bench_function("information_value K=256 wide, after one reading", |b| {
         b.iter(|| information_value(black_box(&prior), black_box(&wide)))
     });
     c.bench_function("bayes_update K=256 wide", |b| {

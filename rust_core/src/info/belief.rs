@@ -61,9 +61,9 @@ impl Belief {
     /// Bayes' rule for the reading column `reading_index` of `sensor`, eq. (4):
     /// `p(x | z) ∝ p(z | x) p(x)`, with the sensor's modes λ already marginalised.
     ///
-    /// Returns the entropy change `H(X) − H(X | z)` in bits (negative when a surprising reading
-    /// spreads the belief). Fails, leaving the belief unchanged, when `p(z) = 0`.
-    pub fn bayes_update(&mut self, reading_index: usize, sensor: &SensorModel) -> Result<f64> {
+    /// Fails, leaving the belief unchanged, when `p(z) = 0`. The entropy is not computed here
+    /// (it costs K logarithms); ask [`entropy`](Self::entropy) when it is needed.
+    pub fn bayes_update(&mut self, reading_index: usize, sensor: &SensorModel) -> Result<()> {
         self.check_sensor(sensor)?;
         let width = sensor.num_readings();
         if reading_index >= width {
@@ -72,33 +72,49 @@ impl Belief {
                 format!("column {reading_index} is outside 0..{width}"),
             ));
         }
-        let likelihood = sensor.likelihood();
-        let mut posterior: Vec<f64> = self
+        let column = sensor.column(reading_index);
+        let evidence: f64 = self
             .probabilities
             .iter()
-            .enumerate()
-            .map(|(x, &p)| p * likelihood[x * width + reading_index])
-            .collect();
-        // Scale by the largest term before summing so that a tiny (even subnormal) evidence
-        // still normalises to a PMF instead of dividing by a rounded-away sum.
-        let peak = posterior.iter().copied().fold(0.0, f64::max);
-        if peak <= 0.0 {
+            .zip(column)
+            .map(|(p, l)| p * l)
+            .sum();
+        if evidence <= 0.0 {
             return Err(Error::ImpossibleReading {
                 reading: sensor.readings()[reading_index],
             });
         }
-        posterior.iter_mut().for_each(|v| *v /= peak);
-        let total: f64 = posterior.iter().sum();
-        posterior.iter_mut().for_each(|v| *v /= total);
-        let before = self.entropy();
-        self.probabilities = posterior;
-        Ok(before - self.entropy())
+        if evidence >= f64::MIN_POSITIVE {
+            // Dividing each term by the (rounded-up) sum keeps every entry in [0, 1].
+            for (p, l) in self.probabilities.iter_mut().zip(column) {
+                *p = *p * l / evidence;
+            }
+        } else {
+            // A subnormal evidence has lost relative precision: rescale by the largest term
+            // first so that the posterior still normalises to a PMF.
+            let peak = self
+                .probabilities
+                .iter()
+                .zip(column)
+                .map(|(p, l)| p * l)
+                .fold(0.0, f64::max);
+            for (p, l) in self.probabilities.iter_mut().zip(column) {
+                *p = *p * l / peak;
+            }
+            let total: f64 = self.probabilities.iter().sum();
+            self.probabilities.iter_mut().for_each(|p| *p /= total);
+        }
+        Ok(())
     }
 
-    /// [`bayes_update`](Self::bayes_update) for a reading given by its label.
+    /// [`bayes_update`](Self::bayes_update) for a reading given by its label; returns the
+    /// entropy change `H(X) − H(X | z)` in bits (negative when a surprising reading spreads the
+    /// belief).
     pub fn update(&mut self, reading: i64, sensor: &SensorModel) -> Result<f64> {
         let index = sensor.reading_index(reading)?;
-        self.bayes_update(index, sensor)
+        let before = self.entropy();
+        self.bayes_update(index, sensor)?;
+        Ok(before - self.entropy())
     }
 
     /// Expected information value of one more reading of `sensor`, eq. (7), in bits.

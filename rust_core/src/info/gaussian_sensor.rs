@@ -48,13 +48,25 @@ fn normal_interval_mass(mean: f64, sigma: f64, a: f64, b: f64) -> f64 {
     }
 }
 
+/// Bins whose mass is below this fraction of the row's largest bin are set to exactly zero
+/// (for a normal row, a truncation at about 8.3 σ). Rows become banded, so information values
+/// cost O(band) per class; V moves by less than 1e-12 bits.
+pub const NEGLIGIBLE_BIN_FRACTION: f64 = 1e-15;
+
 /// Discretised normal row over the integer readings `first..=last`: reading `z` gets the mass
-/// of `N(x, σ²)` on the unit bin `[z - ½, z + ½]`. The caller renormalises the row, which puts
-/// the mass beyond the end bins back proportionally.
+/// of `N(x, σ²)` on the unit bin `[z - ½, z + ½]`, negligible bins zeroed. The caller
+/// renormalises the row, which puts the mass beyond the end bins back proportionally.
 fn normal_row(x: f64, sigma: f64, first: i64, last: i64, row: &mut Vec<f64>) {
+    let start = row.len();
     row.extend(
         (first..=last).map(|z| normal_interval_mass(x, sigma, z as f64 - 0.5, z as f64 + 0.5)),
     );
+    let peak = row[start..].iter().copied().fold(0.0, f64::max);
+    for v in &mut row[start..] {
+        if *v < NEGLIGIBLE_BIN_FRACTION * peak {
+            *v = 0.0;
+        }
+    }
 }
 
 fn check_sigma(sigma: f64) -> Result<()> {
@@ -72,7 +84,8 @@ impl SensorModel {
     /// standard deviation `sigma` (classes).
     ///
     /// Discretisation convention: `p(z | x) ∝ Φ((z + ½ − x)/σ) − Φ((z − ½ − x)/σ)`, the normal's
-    /// mass on the unit bin around `z`, renormalised per row over the domain `1..=K`. With a
+    /// mass on the unit bin around `z`, renormalised per row over the domain `1..=K`, with bins
+    /// below [`NEGLIGIBLE_BIN_FRACTION`] of the row's peak set to zero. With a
     /// uniform prior on K = 256 and σ = 5 this gives V = 3.6681 bits (the paper reports 3.6741).
     pub fn gaussian(sigma: f64, num_classes: usize) -> Result<Self> {
         check_sigma(sigma)?;

@@ -6,7 +6,8 @@ pub fn reading_distribution(prior: &[f64], sensor: &SensorModel) -> Vec<f64> {
     let mut pz = vec![0.0; sensor.num_readings()];
     for (x, &p) in prior.iter().enumerate() {
         if p > 0.0 {
-            for (acc, &l) in pz.iter_mut().zip(sensor.row(x)) {
+            let (start, band) = sensor.row_band(x);
+            for (acc, &l) in pz[start..start + band.len()].iter_mut().zip(band) {
                 *acc += p * l;
             }
         }

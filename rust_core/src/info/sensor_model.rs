@@ -26,6 +26,11 @@ pub struct SensorModel {
     num_classes: usize,
     readings: Vec<i64>,
     likelihood: Vec<f64>,
+    /// The same matrix column-major, so that a Bayes update reads one contiguous column.
+    columns: Vec<f64>,
+    /// Per row, the half-open range of columns outside which the row is exactly zero: banded
+    /// sensors (Gaussian rows) then cost O(band) per row instead of O(R).
+    row_support: Vec<(usize, usize)>,
     row_entropy: Vec<f64>,
 }
 
@@ -44,10 +49,24 @@ impl SensorModel {
             row.iter_mut().for_each(|v| *v /= total);
         }
         let row_entropy = likelihood.chunks_exact(width).map(entropy_bits).collect();
+        let columns = (0..width)
+            .flat_map(|z| (0..num_classes).map(move |x| (x, z)))
+            .map(|(x, z)| likelihood[x * width + z])
+            .collect();
+        let row_support = likelihood
+            .chunks_exact(width)
+            .map(|row| {
+                let start = row.iter().position(|&v| v > 0.0).unwrap_or(0);
+                let end = row.iter().rposition(|&v| v > 0.0).map_or(start, |i| i + 1);
+                (start, end)
+            })
+            .collect();
         SensorModel {
             num_classes,
             readings,
             likelihood,
+            columns,
+            row_support,
             row_entropy,
         }
     }
@@ -152,6 +171,18 @@ impl SensorModel {
     pub fn row(&self, class_index: usize) -> &[f64] {
         let w = self.readings.len();
         &self.likelihood[class_index * w..(class_index + 1) * w]
+    }
+
+    /// The non-zero part of row `class_index`: `(first column, values)`.
+    pub fn row_band(&self, class_index: usize) -> (usize, &[f64]) {
+        let (start, end) = self.row_support[class_index];
+        (start, &self.row(class_index)[start..end])
+    }
+
+    /// `p(z_j | x)` for every class `x` (column `j` of the likelihood matrix), contiguous.
+    pub fn column(&self, reading_index: usize) -> &[f64] {
+        let k = self.num_classes;
+        &self.columns[reading_index * k..(reading_index + 1) * k]
     }
 
     /// `H(Z | x)` in bits for every class, precomputed.
