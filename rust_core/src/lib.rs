@@ -6,8 +6,11 @@
 //!
 //! - [`info`]: sensor models (eq. (3)), Bayesian beliefs (eq. (4)), entropy and mutual information
 //!   (eq. (5)-(7)).
+//! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
+//!   the mode planner and the minimum-escaping roadmap.
 
 pub mod error;
 pub mod info;
+pub mod planner;
 
 pub use error::{Error, Result};

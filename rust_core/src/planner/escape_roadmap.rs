@@ -1,0 +1,241 @@
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use nalgebra::Vector3;
+use rand::Rng;
+
+use super::params::PlannerParams;
+use super::planning_space::PlanningSpace;
+
+/// Neighbours each milestone tries to connect to (k-nearest PRM): keeps the number of
+/// collision-checked edges linear in the number of milestones.
+const NEIGHBOURS: usize = 12;
+
+/// Draw attempts per requested milestone before the sampler gives up on a crowded subspace.
+const ATTEMPTS_PER_MILESTONE: usize = 10;
+
+/// The roadmap of one minimum-escaping episode (paper Sec. IV-A): milestones sampled in a random
+/// subspace Q containing the UAV and part of a C-target region, collision-checked edges, and the
+/// path to the milestone of lowest potential below the UAV's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EscapeRoadmap {
+    /// Corners (min, max) of the subspace Q (m).
+    pub subspace: (Vector3<f64>, Vector3<f64>),
+    /// Milestone configurations; index 0 is the UAV's configuration when the escape started.
+    pub milestones: Vec<[f64; 4]>,
+    /// Potential at each milestone.
+    pub potentials: Vec<f64>,
+    /// Collision-free edges between milestones (indices).
+    pub edges: Vec<(usize, usize)>,
+    /// Waypoints from the start (excluded) to the chosen milestone; empty when no reachable
+    /// milestone has a lower potential than the start.
+    pub path: Vec<[f64; 4]>,
+}
+
+#[derive(PartialEq)]
+struct Frontier {
+    cost: f64,
+    node: usize,
+}
+
+impl Eq for Frontier {}
+
+impl Ord for Frontier {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .cost
+            .total_cmp(&self.cost)
+            .then(other.node.cmp(&self.node))
+    }
+}
+
+impl PartialOrd for Frontier {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+fn position(q: &[f64; 4]) -> Vector3<f64> {
+    Vector3::new(q[0], q[1], q[2])
+}
+
+/// Builds the escape roadmap from `start` towards the C-target region that contains
+/// `c_target_point`, and searches it (Dijkstra on edge length) for the lowest-potential
+/// milestone whose potential is below the start's.
+pub fn build_escape_roadmap<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
+    space: &S,
+    start: [f64; 4],
+    c_target_point: &Vector3<f64>,
+    params: &PlannerParams,
+    rng: &mut R,
+) -> EscapeRoadmap {
+    let here = position(&start);
+    let margin = Vector3::repeat(params.escape_margin);
+    let lo = here.inf(c_target_point) - margin;
+    let hi = here.sup(c_target_point) + margin;
+
+    let mut milestones = vec![start];
+    let goal = [
+        c_target_point.x,
+        c_target_point.y,
+        c_target_point.z,
+        start[3],
+    ];
+    if space.is_free(c_target_point, params.escape_clearance) {
+        milestones.push(goal);
+    }
+    let wanted = params.escape_milestones.max(2);
+    let mut attempts = 0;
+    while milestones.len() < wanted && attempts < wanted * ATTEMPTS_PER_MILESTONE {
+        attempts += 1;
+        let p = Vector3::from_fn(|i, _| rng.random_range(lo[i]..=hi[i]));
+        if space.is_free(&p, params.escape_clearance) {
+            milestones.push([p.x, p.y, p.z, start[3]]);
+        }
+    }
+    let potentials: Vec<f64> = milestones.iter().map(|q| space.potential(q).0).collect();
+
+    let points: Vec<Vector3<f64>> = milestones.iter().map(position).collect();
+    let mut adjacency: Vec<Vec<(usize, f64)>> = vec![Vec::new(); points.len()];
+    let mut edges = Vec::new();
+    for i in 0..points.len() {
+        let mut near: Vec<(f64, usize)> = (0..points.len())
+            .filter(|&j| j != i)
+            .map(|j| ((points[j] - points[i]).norm(), j))
+            .filter(|&(d, _)| d <= params.escape_connection_radius)
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(d, j) in near.iter().take(NEIGHBOURS) {
+            let already = adjacency[i].iter().any(|&(k, _)| k == j);
+            if !already && space.segment_is_free(&points[i], &points[j], params.escape_clearance) {
+                adjacency[i].push((j, d));
+                adjacency[j].push((i, d));
+                edges.push((i.min(j), i.max(j)));
+            }
+        }
+    }
+
+    let mut distance = vec![f64::INFINITY; points.len()];
+    let mut previous = vec![usize::MAX; points.len()];
+    let mut heap = BinaryHeap::new();
+    distance[0] = 0.0;
+    heap.push(Frontier { cost: 0.0, node: 0 });
+    while let Some(Frontier { cost, node }) = heap.pop() {
+        if cost > distance[node] {
+            continue;
+        }
+        for &(next, length) in &adjacency[node] {
+            let candidate = cost + length;
+            if candidate < distance[next] {
+                distance[next] = candidate;
+                previous[next] = node;
+                heap.push(Frontier {
+                    cost: candidate,
+                    node: next,
+                });
+            }
+        }
+    }
+
+    let best = (1..points.len())
+        .filter(|&i| distance[i].is_finite() && potentials[i] < potentials[0])
+        .min_by(|&a, &b| potentials[a].total_cmp(&potentials[b]));
+    let mut path = Vec::new();
+    if let Some(mut node) = best {
+        while node != 0 {
+            path.push(milestones[node]);
+            node = previous[node];
+        }
+        path.reverse();
+    }
+    EscapeRoadmap {
+        subspace: (lo, hi),
+        milestones,
+        potentials,
+        edges,
+        path,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// A wall in the plane x = 0 spanning |y| ≤ 10 except for a passage at 6 ≤ y ≤ 8, and a
+    /// potential that only falls with the distance to a goal behind the wall.
+    struct Wall {
+        goal: Vector3<f64>,
+    }
+
+    impl Wall {
+        fn blocked(p: &Vector3<f64>, clearance: f64) -> bool {
+            p.x.abs() < 0.25 + clearance
+                && p.y.abs() <= 10.0
+                && !(6.0 + clearance..=8.0 - clearance).contains(&p.y)
+        }
+    }
+
+    impl PlanningSpace for Wall {
+        fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
+            let d = position(q) - self.goal;
+            (d.norm(), [0.0; 4])
+        }
+        fn is_free(&self, p: &Vector3<f64>, clearance: f64) -> bool {
+            !Self::blocked(p, clearance)
+        }
+        fn segment_is_free(&self, a: &Vector3<f64>, b: &Vector3<f64>, clearance: f64) -> bool {
+            (0..=200).all(|i| !Self::blocked(&a.lerp(b, i as f64 / 200.0), clearance))
+        }
+    }
+
+    #[test]
+    fn finds_the_passage_and_every_edge_is_free() {
+        let space = Wall {
+            goal: Vector3::new(5.0, 0.0, 2.0),
+        };
+        let params = PlannerParams {
+            escape_milestones: 300,
+            escape_margin: 10.0,
+            ..Default::default()
+        };
+        let start = [-3.0, 0.0, 2.0, 0.0];
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let map = build_escape_roadmap(&space, start, &space.goal, &params, &mut rng);
+        assert!(!map.path.is_empty());
+        let end = map.path.last().unwrap();
+        assert!(end[0] > 0.25, "ends behind the wall: {end:?}");
+        let mut previous = position(&start);
+        for waypoint in &map.path {
+            let next = position(waypoint);
+            assert!(space.segment_is_free(&previous, &next, params.escape_clearance));
+            previous = next;
+        }
+        for &(a, b) in &map.edges {
+            let (pa, pb) = (position(&map.milestones[a]), position(&map.milestones[b]));
+            assert!(space.segment_is_free(&pa, &pb, params.escape_clearance));
+            assert!((pa - pb).norm() <= params.escape_connection_radius);
+        }
+    }
+
+    #[test]
+    fn no_path_when_nothing_has_lower_potential() {
+        let space = Wall {
+            goal: Vector3::new(-3.0, 0.0, 2.0),
+        };
+        let params = PlannerParams {
+            escape_milestones: 50,
+            ..Default::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let map = build_escape_roadmap(
+            &space,
+            [-3.0, 0.0, 2.0, 0.0],
+            &space.goal,
+            &params,
+            &mut rng,
+        );
+        assert!(map.path.is_empty());
+    }
+}

@@ -1,0 +1,73 @@
+/// High-level control, eq. (12): the reference one decision period ahead,
+/// `q_r(t + dt) = q + q̇ dt − ½ (∇U ⊘ [M, M, M, I]) dt²`.
+///
+/// `mass` is M (kg) and `yaw_inertia` I (kg m², about the body z axis). `damping` (1/s) adds
+/// `−damping · q̇` to the acceleration `−∇U ⊘ [M, M, M, I]` (0 gives the paper's form; a little
+/// damping keeps the UAV from orbiting a target's well). The acceleration is bounded to
+/// `max_accel` (m/s²) and `max_yaw_accel` (rad/s²), as the vehicle's limits would clip it anyway.
+/// Returns the reference and the bounded acceleration it implies.
+#[allow(clippy::too_many_arguments)]
+pub fn high_level_reference(
+    q: &[f64; 4],
+    q_dot: &[f64; 4],
+    gradient: &[f64; 4],
+    mass: f64,
+    yaw_inertia: f64,
+    damping: f64,
+    max_accel: f64,
+    max_yaw_accel: f64,
+    dt: f64,
+) -> ([f64; 4], [f64; 4]) {
+    let inertia = [mass, mass, mass, yaw_inertia];
+    let mut accel = [0.0; 4];
+    for i in 0..4 {
+        accel[i] = -gradient[i] / inertia[i] - damping * q_dot[i];
+    }
+    let planar = (accel[0] * accel[0] + accel[1] * accel[1] + accel[2] * accel[2]).sqrt();
+    if planar > max_accel {
+        let scale = max_accel / planar;
+        accel[..3].iter_mut().for_each(|a| *a *= scale);
+    }
+    accel[3] = accel[3].clamp(-max_yaw_accel, max_yaw_accel);
+    let mut reference = [0.0; 4];
+    for i in 0..4 {
+        reference[i] = q[i] + q_dot[i] * dt + 0.5 * accel[i] * dt * dt;
+    }
+    (reference, accel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unbounded_reference_is_the_papers_formula() {
+        let q = [1.0, 2.0, 3.0, 0.5];
+        let q_dot = [0.5, -0.2, 0.1, 0.05];
+        let grad = [0.3, -0.6, 0.9, 0.02];
+        let (m, i, dt) = (1.5, 0.03, 0.1);
+        let (r, _) = high_level_reference(&q, &q_dot, &grad, m, i, 0.0, 1e9, 1e9, dt);
+        let div = [m, m, m, i];
+        for k in 0..4 {
+            let expected = q[k] + q_dot[k] * dt - 0.5 * grad[k] / div[k] * dt * dt;
+            assert!((r[k] - expected).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn acceleration_is_bounded_in_direction() {
+        let (_, a) = high_level_reference(
+            &[0.0; 4],
+            &[0.0; 4],
+            &[-30.0, -40.0, 0.0, -5.0],
+            1.0,
+            1.0,
+            0.0,
+            2.0,
+            1.0,
+            0.1,
+        );
+        assert!((a[0] - 1.2).abs() < 1e-12 && (a[1] - 1.6).abs() < 1e-12);
+        assert_eq!(a[3], 1.0);
+    }
+}

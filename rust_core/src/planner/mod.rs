@@ -1,0 +1,21 @@
+//! The paper's APF planner (Sec. III–IV): attractive (eq. (11)) and repulsive (eq. (10))
+//! potentials, their sum and gradient (eq. (8)-(9)), high-level control (eq. (12)), the mode
+//! planner (Fig. 2) and the minimum-escaping roadmap.
+
+mod attractive;
+mod escape_roadmap;
+mod high_level_control;
+mod mode_planner;
+mod params;
+mod planning_space;
+mod potential;
+mod repulsive;
+
+pub use attractive::{attraction_scale, attractive_potential, attractive_potential_slope};
+pub use escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
+pub use high_level_control::high_level_reference;
+pub use mode_planner::{ModePlanner, PlannerInput, PlannerMode, PlannerOutput, PlanningVehicle};
+pub use params::PlannerParams;
+pub use planning_space::PlanningSpace;
+pub use potential::{total_potential, DistanceSample, PotentialInputs, TargetTerm};
+pub use repulsive::{repulsive_potential, repulsive_potential_slope, MIN_REPULSION_DISTANCE};

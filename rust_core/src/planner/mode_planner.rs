@@ -1,0 +1,339 @@
+use nalgebra::Vector3;
+use rand::Rng;
+
+use super::escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
+use super::high_level_control::high_level_reference;
+use super::params::PlannerParams;
+use super::planning_space::PlanningSpace;
+
+/// The planner's modes, paper Sec. IV-A and Fig. 2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlannerMode {
+    /// Default: descend the potential's gradient (eq. (12)).
+    GradientNavigation,
+    /// Inside a C-target region: hold still until the measurement is taken.
+    Measuring,
+    /// Trapped in a local minimum: follow a roadmap path to a configuration of lower potential.
+    MinimumEscaping,
+}
+
+impl PlannerMode {
+    /// The mode's snake_case name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlannerMode::GradientNavigation => "gradient_navigation",
+            PlannerMode::Measuring => "measuring",
+            PlannerMode::MinimumEscaping => "minimum_escaping",
+        }
+    }
+}
+
+/// The vehicle constants the high-level control needs (eq. (12)'s M and I, and the limits the
+/// commanded acceleration must respect).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanningVehicle {
+    /// Mass M (kg).
+    pub mass: f64,
+    /// Moment of inertia about the body z axis I (kg m²).
+    pub yaw_inertia: f64,
+    /// Largest acceleration the planner asks for (m/s²).
+    pub max_accel: f64,
+    /// Largest yaw acceleration the planner asks for (rad/s²).
+    pub max_yaw_accel: f64,
+}
+
+/// What the UAV knows at a decision step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerInput {
+    /// Configuration q = [x, y, z, θ].
+    pub q: [f64; 4],
+    /// Its rate q̇.
+    pub q_dot: [f64; 4],
+    /// Whether the FOV is in the C-target region of a target still worth measuring (V > 0):
+    /// a measurement is coming.
+    pub measurement_coming: bool,
+    /// A point of the C-target region of the most attractive target, for the escape subspace.
+    pub c_target_point: Option<Vector3<f64>>,
+    /// Decision period (s).
+    pub dt: f64,
+}
+
+/// The planner's decision: the reference `q_r(t + dt)` and the acceleration it implies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerOutput {
+    /// The mode that produced the reference.
+    pub mode: PlannerMode,
+    /// `q_r(t + dt)`.
+    pub reference: [f64; 4],
+    /// Commanded acceleration over the period, bounded to the vehicle's limits.
+    pub accel: [f64; 4],
+}
+
+/// The mode planner of one UAV: an explicit state machine over [`PlannerMode`] (Fig. 2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModePlanner {
+    mode: PlannerMode,
+    stalled_for: f64,
+    escaping_for: f64,
+    waypoint: usize,
+    roadmap: Option<EscapeRoadmap>,
+    local_minima_detected: usize,
+}
+
+impl Default for ModePlanner {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl ModePlanner {
+    /// A planner in gradient-navigation mode.
+    pub fn new() -> Self {
+        ModePlanner {
+            mode: PlannerMode::GradientNavigation,
+            stalled_for: 0.0,
+            escaping_for: 0.0,
+            waypoint: 0,
+            roadmap: None,
+            local_minima_detected: 0,
+        }
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> PlannerMode {
+        self.mode
+    }
+
+    /// The last escape roadmap built (for plots), if any.
+    pub fn roadmap(&self) -> Option<&EscapeRoadmap> {
+        self.roadmap.as_ref()
+    }
+
+    /// How many times a local minimum was detected (stall with a vanishing gradient and no
+    /// measurement coming), whether or not an escape followed.
+    pub fn local_minima_detected(&self) -> usize {
+        self.local_minima_detected
+    }
+
+    /// One decision: picks the mode (Fig. 2) and the reference for the next period.
+    pub fn plan<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
+        &mut self,
+        input: &PlannerInput,
+        space: &S,
+        params: &PlannerParams,
+        vehicle: &PlanningVehicle,
+        rng: &mut R,
+    ) -> PlannerOutput {
+        if input.measurement_coming {
+            self.leave_escape();
+            self.mode = PlannerMode::Measuring;
+            return self.hold(input, vehicle);
+        }
+        if self.mode == PlannerMode::MinimumEscaping {
+            if let Some(output) = self.follow_roadmap(input, params, vehicle) {
+                return output;
+            }
+            self.leave_escape();
+        }
+        self.mode = PlannerMode::GradientNavigation;
+        let (_, gradient) = space.potential(&input.q);
+        let (reference, accel) = high_level_reference(
+            &input.q,
+            &input.q_dot,
+            &gradient,
+            vehicle.mass,
+            vehicle.yaw_inertia,
+            params.damping,
+            vehicle.max_accel,
+            vehicle.max_yaw_accel,
+            input.dt,
+        );
+        self.watch_for_local_minimum(input, &gradient, space, params, rng);
+        PlannerOutput {
+            mode: PlannerMode::GradientNavigation,
+            reference,
+            accel,
+        }
+    }
+
+    fn watch_for_local_minimum<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
+        &mut self,
+        input: &PlannerInput,
+        gradient: &[f64; 4],
+        space: &S,
+        params: &PlannerParams,
+        rng: &mut R,
+    ) {
+        let force = Vector3::new(gradient[0], gradient[1], gradient[2]).norm();
+        let speed = Vector3::new(input.q_dot[0], input.q_dot[1], input.q_dot[2]).norm();
+        if force > params.gradient_threshold || speed > params.stall_speed {
+            self.stalled_for = 0.0;
+            return;
+        }
+        self.stalled_for += input.dt;
+        if self.stalled_for < params.stall_time {
+            return;
+        }
+        self.stalled_for = 0.0;
+        self.local_minima_detected += 1;
+        let Some(point) = input.c_target_point.filter(|_| params.escape_enabled) else {
+            return;
+        };
+        let roadmap = build_escape_roadmap(space, input.q, &point, params, rng);
+        let found = !roadmap.path.is_empty();
+        self.roadmap = Some(roadmap);
+        if found {
+            self.mode = PlannerMode::MinimumEscaping;
+            self.waypoint = 0;
+            self.escaping_for = 0.0;
+        }
+    }
+
+    /// Waypoint following: a critically damped approach to the next milestone. `None` when the
+    /// path is done or the escape timed out.
+    fn follow_roadmap(
+        &mut self,
+        input: &PlannerInput,
+        params: &PlannerParams,
+        vehicle: &PlanningVehicle,
+    ) -> Option<PlannerOutput> {
+        self.escaping_for += input.dt;
+        let path = &self.roadmap.as_ref()?.path;
+        let here = Vector3::new(input.q[0], input.q[1], input.q[2]);
+        while self.waypoint < path.len() {
+            let w = &path[self.waypoint];
+            if (Vector3::new(w[0], w[1], w[2]) - here).norm() > params.waypoint_tolerance {
+                break;
+            }
+            self.waypoint += 1;
+        }
+        if self.waypoint >= path.len() || self.escaping_for > params.escape_timeout {
+            return None;
+        }
+        let w = path[self.waypoint];
+        // Natural frequency chosen so the approach reaches the limits only far from a waypoint.
+        let omega = (vehicle.max_accel / params.escape_connection_radius).sqrt();
+        let mut accel = [0.0; 4];
+        for i in 0..3 {
+            accel[i] = omega * omega * (w[i] - input.q[i]) - 2.0 * omega * input.q_dot[i];
+        }
+        accel[3] = -2.0 * omega * input.q_dot[3];
+        let output = bounded_output(PlannerMode::MinimumEscaping, input, accel, vehicle);
+        Some(output)
+    }
+
+    fn hold(&self, input: &PlannerInput, vehicle: &PlanningVehicle) -> PlannerOutput {
+        let mut accel = [0.0; 4];
+        for (a, v) in accel.iter_mut().zip(input.q_dot) {
+            *a = -v / input.dt;
+        }
+        bounded_output(PlannerMode::Measuring, input, accel, vehicle)
+    }
+
+    fn leave_escape(&mut self) {
+        self.waypoint = 0;
+        self.escaping_for = 0.0;
+        self.stalled_for = 0.0;
+    }
+}
+
+/// Bounds an acceleration to the vehicle's limits and integrates it over the period (eq. (2)).
+fn bounded_output(
+    mode: PlannerMode,
+    input: &PlannerInput,
+    mut accel: [f64; 4],
+    vehicle: &PlanningVehicle,
+) -> PlannerOutput {
+    let norm = Vector3::new(accel[0], accel[1], accel[2]).norm();
+    if norm > vehicle.max_accel {
+        let scale = vehicle.max_accel / norm;
+        accel[..3].iter_mut().for_each(|a| *a *= scale);
+    }
+    accel[3] = accel[3].clamp(-vehicle.max_yaw_accel, vehicle.max_yaw_accel);
+    let dt = input.dt;
+    let reference =
+        std::array::from_fn(|i| input.q[i] + input.q_dot[i] * dt + 0.5 * accel[i] * dt * dt);
+    PlannerOutput {
+        mode,
+        reference,
+        accel,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// A flat bowl with its minimum at the origin: a local minimum with no target there.
+    struct Bowl;
+
+    impl PlanningSpace for Bowl {
+        fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
+            let r2 = q[0] * q[0] + q[1] * q[1];
+            (1e-4 * r2, [2e-4 * q[0], 2e-4 * q[1], 0.0, 0.0])
+        }
+        fn is_free(&self, _: &Vector3<f64>, _: f64) -> bool {
+            true
+        }
+        fn segment_is_free(&self, _: &Vector3<f64>, _: &Vector3<f64>, _: f64) -> bool {
+            true
+        }
+    }
+
+    const VEHICLE: PlanningVehicle = PlanningVehicle {
+        mass: 1.0,
+        yaw_inertia: 0.02,
+        max_accel: 3.0,
+        max_yaw_accel: 2.0,
+    };
+
+    /// Flies the planner on eq. (2) (the planning model) for `steps` periods.
+    fn fly(
+        planner: &mut ModePlanner,
+        q: &mut [f64; 4],
+        q_dot: &mut [f64; 4],
+        steps: usize,
+        coming: bool,
+    ) {
+        let params = PlannerParams::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..steps {
+            let input = PlannerInput {
+                q: *q,
+                q_dot: *q_dot,
+                measurement_coming: coming,
+                c_target_point: Some(Vector3::new(0.0, 0.0, 5.0)),
+                dt: 0.1,
+            };
+            let out = planner.plan(&input, &Bowl, &params, &VEHICLE, &mut rng);
+            for i in 0..4 {
+                q[i] += q_dot[i] * 0.1 + 0.5 * out.accel[i] * 0.01;
+                q_dot[i] += out.accel[i] * 0.1;
+            }
+        }
+    }
+
+    #[test]
+    fn a_stall_without_measurement_is_a_local_minimum_and_starts_an_escape() {
+        let mut planner = ModePlanner::new();
+        let (mut q, mut q_dot) = ([0.0, 0.0, 1.0, 0.0], [0.0; 4]);
+        fly(&mut planner, &mut q, &mut q_dot, 25, false);
+        assert_eq!(planner.local_minima_detected(), 1);
+        // The Bowl potential is lowest at the origin, so no milestone beats the start...
+        assert_eq!(planner.mode(), PlannerMode::GradientNavigation);
+        assert!(planner.roadmap().is_some_and(|r| r.path.is_empty()));
+    }
+
+    #[test]
+    fn measuring_holds_the_uav_still() {
+        let mut planner = ModePlanner::new();
+        let (mut q, mut q_dot) = ([3.0, 0.0, 1.0, 0.0], [0.2, -0.1, 0.0, 0.0]);
+        fly(&mut planner, &mut q, &mut q_dot, 5, true);
+        assert_eq!(planner.mode(), PlannerMode::Measuring);
+        assert!(q_dot.iter().all(|v| v.abs() < 1e-12), "{q_dot:?}");
+        assert_eq!(planner.local_minima_detected(), 0);
+    }
+}

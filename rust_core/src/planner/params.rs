@@ -1,0 +1,151 @@
+use crate::{Error, Result};
+
+/// Gains and thresholds of the APF planner (paper Sec. III–IV), the scenario's `[planner]` table.
+///
+/// Like rapier's `IntegrationParameters`: a plain struct with documented defaults; scenario files
+/// may set any subset of the fields, and unknown fields are rejected.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerParams {
+    /// η1 of eq. (10): obstacle repulsion gain (N·m, so that the force is in N). Default 0.5.
+    pub eta1: f64,
+    /// d0 of eq. (10): obstacle influence distance (m). Default 2.0.
+    pub d0: f64,
+    /// Repulsion gain between UAVs (eq. (10) form, own gain; N·m). Default 0.5.
+    pub eta_uav: f64,
+    /// Influence distance between UAVs (m). Default 2.0.
+    pub d0_uav: f64,
+    /// η2 of eq. (11): target attraction gain (N/m, force per metre of ρ near the target).
+    /// Default 0.2.
+    pub eta2: f64,
+    /// σ of eq. (11): influence parameter (m²/bit, with `a`). Default 40.0.
+    pub sigma: f64,
+    /// a of eq. (11): influence scale (dimensionless). Default 1.0. Influence distance is
+    /// `√(σ V a)`: about 12 m for V = 3.67 bits with the defaults.
+    pub a: f64,
+    /// Velocity damping added to eq. (12)'s acceleration (1/s); 0 is the paper's form.
+    /// Default 1.0.
+    pub damping: f64,
+    /// ‖∇U‖ (N) below which, with no measurement coming, the UAV may be in a local minimum.
+    /// Default 0.01.
+    pub gradient_threshold: f64,
+    /// Speed (m/s) below which the UAV counts as stalled (with a small gradient). Default 0.1.
+    pub stall_speed: f64,
+    /// How long (s) the stall must last before minimum-escaping mode starts. Default 2.0.
+    pub stall_time: f64,
+    /// Whether minimum-escaping mode is enabled (off: pure gradient navigation). Default true.
+    pub escape_enabled: bool,
+    /// Milestones sampled for an escape roadmap. Default 200.
+    pub escape_milestones: usize,
+    /// Margin (m) added around the box spanned by the UAV and the C-target region to form the
+    /// random subspace Q. Default 3.0.
+    pub escape_margin: f64,
+    /// Longest roadmap edge (m). Default 6.0.
+    pub escape_connection_radius: f64,
+    /// Clearance (m) a milestone or edge keeps from obstacles. Default 0.5.
+    pub escape_clearance: f64,
+    /// Distance (m) at which a roadmap waypoint counts as reached. Default 0.5.
+    pub waypoint_tolerance: f64,
+    /// Longest time (s) spent following one escape path before gradient navigation resumes.
+    /// Default 30.0.
+    pub escape_timeout: f64,
+}
+
+impl Default for PlannerParams {
+    fn default() -> Self {
+        PlannerParams {
+            eta1: 0.5,
+            d0: 2.0,
+            eta_uav: 0.5,
+            d0_uav: 2.0,
+            eta2: 0.2,
+            sigma: 40.0,
+            a: 1.0,
+            damping: 1.0,
+            gradient_threshold: 0.01,
+            stall_speed: 0.1,
+            stall_time: 2.0,
+            escape_enabled: true,
+            escape_milestones: 200,
+            escape_margin: 3.0,
+            escape_connection_radius: 6.0,
+            escape_clearance: 0.5,
+            waypoint_tolerance: 0.5,
+            escape_timeout: 30.0,
+        }
+    }
+}
+
+impl PlannerParams {
+    /// Checks every field; errors name it under `path` (e.g. `planner.d0: must be > 0`).
+    pub fn validate(&self, path: &str) -> Result<()> {
+        let positive = [
+            ("d0", self.d0),
+            ("d0_uav", self.d0_uav),
+            ("sigma", self.sigma),
+            ("a", self.a),
+            ("stall_time", self.stall_time),
+            ("escape_margin", self.escape_margin),
+            ("escape_connection_radius", self.escape_connection_radius),
+            ("waypoint_tolerance", self.waypoint_tolerance),
+            ("escape_timeout", self.escape_timeout),
+        ];
+        let non_negative = [
+            ("eta1", self.eta1),
+            ("eta_uav", self.eta_uav),
+            ("eta2", self.eta2),
+            ("damping", self.damping),
+            ("gradient_threshold", self.gradient_threshold),
+            ("stall_speed", self.stall_speed),
+            ("escape_clearance", self.escape_clearance),
+        ];
+        let fail = |field: &str, message: String| Error::Scenario {
+            path: format!("{path}.{field}"),
+            message,
+        };
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(fail(field, format!("must be > 0 and finite, got {v}")));
+            }
+        }
+        for (field, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(fail(field, format!("must be >= 0 and finite, got {v}")));
+            }
+        }
+        if self.escape_enabled && self.escape_milestones < 2 {
+            return Err(fail(
+                "escape_milestones",
+                format!("must be >= 2, got {}", self.escape_milestones),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_errors_name_the_field() {
+        PlannerParams::default().validate("planner").unwrap();
+        let bad = PlannerParams {
+            d0: -1.0,
+            ..Default::default()
+        };
+        assert_eq!(
+            bad.validate("planner").unwrap_err().to_string(),
+            "planner.d0: must be > 0 and finite, got -1"
+        );
+    }
+
+    #[test]
+    fn unknown_fields_are_rejected() {
+        let err = toml::from_str::<PlannerParams>("eta1 = 1.0\netta2 = 3.0").unwrap_err();
+        assert!(err.to_string().contains("etta2"), "{err}");
+        let partial: PlannerParams = toml::from_str("eta2 = 3.0").unwrap();
+        assert_eq!(partial.eta2, 3.0);
+        assert_eq!(partial.d0, PlannerParams::default().d0);
+    }
+}

@@ -1,0 +1,16 @@
+use nalgebra::Vector3;
+
+/// What the APF planner needs to know of the world, from one UAV's point of view (its shared
+/// knowledge of targets and obstacles). The world implements it; tests implement it with
+/// closed-form shapes.
+pub trait PlanningSpace {
+    /// The potential of eq. (8) and its gradient, eq. (9), at configuration `q = [x, y, z, θ]`.
+    fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]);
+
+    /// Whether a UAV centred at `position` keeps `clearance` (m) from every known obstacle and
+    /// stays inside the workspace.
+    fn is_free(&self, position: &Vector3<f64>, clearance: f64) -> bool;
+
+    /// Whether the straight flight from `from` to `to` keeps `clearance` (m) all along.
+    fn segment_is_free(&self, from: &Vector3<f64>, to: &Vector3<f64>, clearance: f64) -> bool;
+}
