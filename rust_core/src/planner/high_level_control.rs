@@ -19,21 +19,29 @@ pub fn high_level_reference(
     dt: f64,
 ) -> ([f64; 4], [f64; 4]) {
     let inertia = [mass, mass, mass, yaw_inertia];
-    let mut accel = [0.0; 4];
-    for i in 0..4 {
-        accel[i] = -gradient[i] / inertia[i] - damping * q_dot[i];
-    }
-    let planar = (accel[0] * accel[0] + accel[1] * accel[1] + accel[2] * accel[2]).sqrt();
-    if planar > max_accel {
-        let scale = max_accel / planar;
+    let accel = bound_acceleration(
+        std::array::from_fn(|i| -gradient[i] / inertia[i] - damping * q_dot[i]),
+        max_accel,
+        max_yaw_accel,
+    );
+    (integrate_reference(q, q_dot, &accel, dt), accel)
+}
+
+/// Scales the translational part of `accel` down to `max_accel` (keeping its direction) and
+/// clamps the yaw part to `±max_yaw_accel`.
+pub fn bound_acceleration(mut accel: [f64; 4], max_accel: f64, max_yaw_accel: f64) -> [f64; 4] {
+    let translational = (accel[0] * accel[0] + accel[1] * accel[1] + accel[2] * accel[2]).sqrt();
+    if translational > max_accel {
+        let scale = max_accel / translational;
         accel[..3].iter_mut().for_each(|a| *a *= scale);
     }
     accel[3] = accel[3].clamp(-max_yaw_accel, max_yaw_accel);
-    let mut reference = [0.0; 4];
-    for i in 0..4 {
-        reference[i] = q[i] + q_dot[i] * dt + 0.5 * accel[i] * dt * dt;
-    }
-    (reference, accel)
+    accel
+}
+
+/// Where eq. (2) (noise off) takes `q` in `dt` under the constant acceleration `accel`.
+pub fn integrate_reference(q: &[f64; 4], q_dot: &[f64; 4], accel: &[f64; 4], dt: f64) -> [f64; 4] {
+    std::array::from_fn(|i| q[i] + q_dot[i] * dt + 0.5 * accel[i] * dt * dt)
 }
 
 #[cfg(test)]

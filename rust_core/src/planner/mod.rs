@@ -13,7 +13,7 @@ mod repulsive;
 
 pub use attractive::{attraction_scale, attractive_potential, attractive_potential_slope};
 pub use escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
-pub use high_level_control::high_level_reference;
+pub use high_level_control::{bound_acceleration, high_level_reference, integrate_reference};
 pub use mode_planner::{ModePlanner, PlannerInput, PlannerMode, PlannerOutput, PlanningVehicle};
 pub use params::PlannerParams;
 pub use planning_space::PlanningSpace;

@@ -2,7 +2,7 @@ use nalgebra::Vector3;
 use rand::Rng;
 
 use super::escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
-use super::high_level_control::high_level_reference;
+use super::high_level_control::{bound_acceleration, high_level_reference, integrate_reference};
 use super::params::PlannerParams;
 use super::planning_space::PlanningSpace;
 
@@ -242,21 +242,13 @@ impl ModePlanner {
 fn bounded_output(
     mode: PlannerMode,
     input: &PlannerInput,
-    mut accel: [f64; 4],
+    accel: [f64; 4],
     vehicle: &PlanningVehicle,
 ) -> PlannerOutput {
-    let norm = Vector3::new(accel[0], accel[1], accel[2]).norm();
-    if norm > vehicle.max_accel {
-        let scale = vehicle.max_accel / norm;
-        accel[..3].iter_mut().for_each(|a| *a *= scale);
-    }
-    accel[3] = accel[3].clamp(-vehicle.max_yaw_accel, vehicle.max_yaw_accel);
-    let dt = input.dt;
-    let reference =
-        std::array::from_fn(|i| input.q[i] + input.q_dot[i] * dt + 0.5 * accel[i] * dt * dt);
+    let accel = bound_acceleration(accel, vehicle.max_accel, vehicle.max_yaw_accel);
     PlannerOutput {
         mode,
-        reference,
+        reference: integrate_reference(&input.q, &input.q_dot, &accel, input.dt),
         accel,
     }
 }
