@@ -6,8 +6,11 @@
 //!
 //! - [`info`]: sensor models (eq. (3)), Bayesian beliefs (eq. (4)), entropy and mutual information
 //!   (eq. (5)-(7)).
+//! - [`flight`]: quadrotor airframes, the rigid body of eq. (1), the geometric tracking
+//!   controller and reference smoother, the planning model of eq. (2), commands and vehicles.
 
 pub mod error;
+pub mod flight;
 pub mod info;
 
 pub use error::{Error, Result};

@@ -1,0 +1,21 @@
+//! Quadrotor flight (paper Sec. II-A and DESIGN §4.1–4.3): airframe parameters, the rigid
+//! body of eq. (1), the geometric tracking controller, the reference smoother, the planning
+//! model of eq. (2), the high-level commands, and [`Vehicle`], one UAV tying them together.
+
+mod airframe;
+mod command;
+mod geometric_controller;
+mod planning_model;
+mod reference_smoother;
+mod rigid_body;
+mod vehicle;
+
+pub use airframe::{AirframeParams, ControllerGains, ProcessNoise, STANDARD_GRAVITY};
+pub use command::{Command, CommandKind, CommandLimits, DynamicsMode};
+pub use geometric_controller::{
+    attitude_from_thrust_and_yaw, saturate_torque, GeometricController, ThrustTorque,
+};
+pub use planning_model::planning_model_step;
+pub use reference_smoother::{Reference, ReferenceSmoother, SmootherTarget};
+pub use rigid_body::{hat, vee, wrap_angle, RigidBody, VehicleState};
+pub use vehicle::{Vehicle, DEFAULT_PHYSICS_DT};

@@ -1,0 +1,423 @@
+//! One UAV: the command it holds, and the model that advances it (DESIGN §4.1–4.3, §5).
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::airframe::AirframeParams;
+use super::command::{Command, CommandKind, CommandLimits, DynamicsMode};
+use super::geometric_controller::{GeometricController, ThrustTorque};
+use super::planning_model::planning_model_step;
+use super::reference_smoother::{Reference, ReferenceSmoother, SmootherTarget};
+use super::rigid_body::{wrap_angle, RigidBody, VehicleState};
+use crate::{Error, Result};
+
+/// Default physics sub-step (s): 500 Hz, the rate of the Crazyflie's own attitude loop.
+pub const DEFAULT_PHYSICS_DT: f64 = 0.002;
+
+/// One quadrotor. `Clone + Send + Sync`, no global state: given the same calls and the same
+/// random generator it evolves bit for bit identically.
+///
+/// **Full** mode (the paper's Fig. 1 chain): each command becomes a target of the
+/// [`ReferenceSmoother`], whose output the [`GeometricController`] tracks; its saturated thrust
+/// and torque drive the rigid body of eq. (1) (RK4, controller held over the sub-step).
+/// `thrust_torque` commands bypass smoother and controller and drive eq. (1) directly.
+///
+/// **Kinematic** mode: eq. (2) ([`planning_model_step`]) advanced every sub-step with
+/// `u` chosen by command kind, then clamped per component to `±max_accel` (`±max_yaw_accel`
+/// for θ) and so that the speed stays within `max_speed` (`max_yaw_rate`):
+/// - accel: `u` is the command;
+/// - velocity: `u = (q'_c − q') / dt`, i.e. the commanded rate is reached as fast as the
+///   acceleration limit allows, without overshoot;
+/// - waypoint: `u = ω² (q_goal − q) − 2 ω q'`, critically damped with ω the airframe's
+///   `smoother_bandwidth` (`yaw_smoother_bandwidth` for θ), like the full model's reference;
+/// - thrust_torque: rejected (there is no attitude to act on) with an error naming `command`.
+///
+/// After [`reset`](Self::reset) the vehicle holds its pose (a zero waypoint) until the first
+/// [`set_command`](Self::set_command).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle {
+    params: AirframeParams,
+    limits: CommandLimits,
+    mode: DynamicsMode,
+    physics_dt: f64,
+    body: RigidBody,
+    controller: GeometricController,
+    smoother: ReferenceSmoother,
+    /// Full mode: the rigid body's state.
+    state: VehicleState,
+    /// Kinematic mode: q and q' (θ unwrapped).
+    configuration: [f64; 4],
+    configuration_rate: [f64; 4],
+    /// The command in force, clamped to the limits.
+    command: Command,
+    /// Full mode: the smoother's target for the command in force; `None` for thrust_torque.
+    target: Option<SmootherTarget>,
+    /// Kinematic mode, waypoint commands: the goal configuration (θ unwrapped).
+    goal: [f64; 4],
+    last_applied: ThrustTorque,
+}
+
+fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    StandardNormal.sample(rng)
+}
+
+impl Vehicle {
+    /// A vehicle at rest at the origin. Errors name the invalid field: any airframe or limits
+    /// field, `physics_dt` (finite, > 0), or `limits.max_thrust` / `limits.max_torque` above
+    /// the airframe's (see [`CommandLimits::for_airframe`]).
+    pub fn new(
+        params: AirframeParams,
+        limits: CommandLimits,
+        mode: DynamicsMode,
+        physics_dt: f64,
+    ) -> Result<Vehicle> {
+        params.validate()?;
+        limits.validate()?;
+        if !(physics_dt.is_finite() && physics_dt > 0.0) {
+            return Err(Error::param(
+                "physics_dt",
+                format!("must be finite and > 0, got {physics_dt}"),
+            ));
+        }
+        if limits.max_thrust > params.max_thrust {
+            return Err(Error::param(
+                "limits.max_thrust",
+                format!(
+                    "{} N exceeds the airframe's max_thrust {} N (use CommandLimits::for_airframe)",
+                    limits.max_thrust, params.max_thrust
+                ),
+            ));
+        }
+        if limits.max_torque > params.max_torque {
+            return Err(Error::param(
+                "limits.max_torque",
+                format!(
+                    "{} N·m exceeds the airframe's max_torque {} N·m (use CommandLimits::for_airframe)",
+                    limits.max_torque, params.max_torque
+                ),
+            ));
+        }
+        let c = &params.controller;
+        let mut vehicle = Vehicle {
+            body: RigidBody::new(params.mass, params.gravity, params.inertia_matrix()),
+            controller: GeometricController::new(&params),
+            smoother: ReferenceSmoother::new(
+                c.smoother_bandwidth,
+                c.yaw_smoother_bandwidth,
+                physics_dt,
+            ),
+            state: VehicleState::at_rest(Vector3::zeros(), 0.0),
+            configuration: [0.0; 4],
+            configuration_rate: [0.0; 4],
+            command: Command::zero(CommandKind::Waypoint),
+            target: None,
+            goal: [0.0; 4],
+            last_applied: ThrustTorque {
+                thrust: 0.0,
+                torque: Vector3::zeros(),
+            },
+            params,
+            limits,
+            mode,
+            physics_dt,
+        };
+        vehicle.reset(Vector3::zeros(), 0.0);
+        Ok(vehicle)
+    }
+
+    /// Puts the vehicle at rest at `position` with heading `yaw` (level in Full mode, q' = 0 in
+    /// Kinematic mode), holding that pose.
+    pub fn reset(&mut self, position: Vector3<f64>, yaw: f64) {
+        let yaw = wrap_angle(yaw);
+        self.state = VehicleState::at_rest(position, yaw);
+        self.configuration = [position.x, position.y, position.z, yaw];
+        self.configuration_rate = [0.0; 4];
+        self.smoother.reset(position, Vector3::zeros(), yaw, 0.0);
+        self.target = None;
+        self.last_applied = ThrustTorque {
+            thrust: self.params.hover_thrust(),
+            torque: Vector3::zeros(),
+        };
+        self.set_command(Command::zero(CommandKind::Waypoint))
+            .expect("a zero waypoint is valid in every mode");
+    }
+
+    /// Sets the command held from now on. Components beyond the limits are clamped (see
+    /// [`CommandLimits`]); waypoints are relative to the pose at this call. Errors: a
+    /// non-finite component (named, e.g. `command.velocity[2]`), or thrust_torque in
+    /// Kinematic mode.
+    pub fn set_command(&mut self, command: Command) -> Result<()> {
+        command.check_finite()?;
+        if self.mode == DynamicsMode::Kinematic && command.kind() == CommandKind::ThrustTorque {
+            return Err(Error::param(
+                "command",
+                "thrust_torque commands need the full dynamics (mode \"full\"); the kinematic \
+                 model has no attitude to apply a torque to",
+            ));
+        }
+        let command = self.limits.clamp(command);
+        self.command = command;
+        match self.mode {
+            DynamicsMode::Full => self.set_full_target(&command),
+            DynamicsMode::Kinematic => {
+                if let Command::Waypoint { offset, yaw_offset } = command {
+                    let q = &self.configuration;
+                    self.goal = [
+                        q[0] + offset.x,
+                        q[1] + offset.y,
+                        q[2] + offset.z,
+                        q[3] + yaw_offset,
+                    ];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn set_full_target(&mut self, command: &Command) {
+        if command.kind() == CommandKind::ThrustTorque {
+            self.target = None;
+            return;
+        }
+        if self.target.is_none() {
+            // Engaging the controller (after reset or raw thrust/torque): start the reference
+            // where the vehicle is, so that nothing jumps.
+            self.smoother.reset(
+                self.state.position,
+                self.state.velocity,
+                self.state.yaw(),
+                self.state.yaw_rate(),
+            );
+        }
+        let target = match *command {
+            Command::Waypoint { offset, yaw_offset } => {
+                let reference_yaw = self.smoother.reference().yaw;
+                let goal_yaw = wrap_angle(self.state.yaw() + yaw_offset);
+                SmootherTarget::Position {
+                    position: self.state.position + offset,
+                    yaw: reference_yaw + wrap_angle(goal_yaw - reference_yaw),
+                }
+            }
+            Command::Velocity { velocity, yaw_rate } => {
+                SmootherTarget::Velocity { velocity, yaw_rate }
+            }
+            // Re-derived every sub-step by the speed governor.
+            Command::Accel { accel, yaw_accel } => SmootherTarget::Acceleration {
+                acceleration: accel,
+                yaw_accel,
+            },
+            Command::ThrustTorque { .. } => unreachable!("handled above"),
+        };
+        self.target = Some(target);
+        self.smoother.aim(&target);
+    }
+
+    /// The accel command's smoother target: the commanded acceleration, reduced near the speed
+    /// limits so that the reference's speed settles at `max_speed` (`max_yaw_rate`):
+    /// `clamp(u, −ω (v_max + v_r), ω (v_max − v_r))` per component.
+    fn governed_acceleration(&self, accel: &Vector3<f64>, yaw_accel: f64) -> SmootherTarget {
+        let reference = self.smoother.reference();
+        let c = &self.params.controller;
+        let (w, v_max) = (c.smoother_bandwidth, self.limits.max_speed);
+        let acceleration = Vector3::from_fn(|i, _| {
+            let v = reference.velocity[i];
+            accel[i].clamp(-w * (v_max + v), w * (v_max - v))
+        });
+        let (wy, r_max, r) = (
+            c.yaw_smoother_bandwidth,
+            self.limits.max_yaw_rate,
+            reference.yaw_rate,
+        );
+        SmootherTarget::Acceleration {
+            acceleration,
+            yaw_accel: yaw_accel.clamp(-wy * (r_max + r), wy * (r_max - r)),
+        }
+    }
+
+    /// Advances the vehicle by one physics sub-step (see the type's doc for each mode). `rng`
+    /// is drawn from only when process noise is on.
+    pub fn substep<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        match self.mode {
+            DynamicsMode::Full => self.substep_full(rng),
+            DynamicsMode::Kinematic => self.substep_kinematic(rng),
+        }
+    }
+
+    fn substep_full<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let applied = match (self.target, self.command) {
+            (Some(target), command) => {
+                let target = match command {
+                    Command::Accel { accel, yaw_accel } => {
+                        let governed = self.governed_acceleration(&accel, yaw_accel);
+                        self.smoother.aim(&governed);
+                        governed
+                    }
+                    _ => target,
+                };
+                let out = self
+                    .controller
+                    .control(&self.state, &self.smoother.reference());
+                self.smoother.advance(&target);
+                out
+            }
+            (None, Command::ThrustTorque { thrust, torque }) => ThrustTorque { thrust, torque },
+            (None, _) => unreachable!("every tracked command has a target"),
+        };
+        let noise = &self.params.process_noise;
+        let mut force_noise = Vector3::zeros();
+        let mut torque = applied.torque;
+        if noise.force_std > 0.0 {
+            force_noise = Vector3::from_fn(|_, _| standard_normal(rng)) * noise.force_std;
+        }
+        if noise.torque_std > 0.0 {
+            torque += Vector3::from_fn(|_, _| standard_normal(rng)) * noise.torque_std;
+        }
+        self.state = self.body.step(
+            &self.state,
+            applied.thrust,
+            &torque,
+            &force_noise,
+            self.physics_dt,
+        );
+        self.last_applied = applied;
+    }
+
+    fn substep_kinematic<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let dt = self.physics_dt;
+        let (q, rate) = (self.configuration, self.configuration_rate);
+        let c = &self.params.controller;
+        let mut u = match self.command {
+            Command::Accel { accel, yaw_accel } => [accel.x, accel.y, accel.z, yaw_accel],
+            Command::Velocity { velocity, yaw_rate } => {
+                let wanted = [velocity.x, velocity.y, velocity.z, yaw_rate];
+                std::array::from_fn(|i| (wanted[i] - rate[i]) / dt)
+            }
+            Command::Waypoint { .. } => std::array::from_fn(|i| {
+                let w = if i < 3 {
+                    c.smoother_bandwidth
+                } else {
+                    c.yaw_smoother_bandwidth
+                };
+                w * w * (self.goal[i] - q[i]) - 2.0 * w * rate[i]
+            }),
+            Command::ThrustTorque { .. } => unreachable!("rejected by set_command"),
+        };
+        let l = &self.limits;
+        for (i, ui) in u.iter_mut().enumerate() {
+            let (a_max, v_max) = if i < 3 {
+                (l.max_accel, l.max_speed)
+            } else {
+                (l.max_yaw_accel, l.max_yaw_rate)
+            };
+            let within_speed = ui.clamp((-v_max - rate[i]) / dt, (v_max - rate[i]) / dt);
+            *ui = within_speed.clamp(-a_max, a_max);
+        }
+        let noise = &self.params.process_noise;
+        let mut nu = [0.0; 4];
+        let mut omega = [0.0; 4];
+        for i in 0..4 {
+            let (position_std, rate_std) = if i < 3 {
+                (noise.position_std, noise.velocity_std)
+            } else {
+                (noise.yaw_std, noise.yaw_rate_std)
+            };
+            if position_std > 0.0 {
+                nu[i] = standard_normal(rng) * position_std;
+            }
+            if rate_std > 0.0 {
+                omega[i] = standard_normal(rng) * rate_std;
+            }
+        }
+        let (next_q, next_rate) = planning_model_step(&q, &rate, &u, dt, &nu, &omega);
+        self.configuration = next_q;
+        self.configuration_rate = next_rate;
+        let p = &self.params;
+        let thrust_vector = Vector3::new(u[0], u[1], u[2] + p.gravity) * p.mass;
+        self.last_applied = ThrustTorque {
+            thrust: thrust_vector.norm(),
+            torque: Vector3::new(0.0, 0.0, p.inertia[2] * u[3]),
+        };
+    }
+
+    /// The physical state. Kinematic mode: position and velocity from q, q'; the attitude is
+    /// level with heading θ and the body rate is `[0, 0, θ']`.
+    pub fn state(&self) -> VehicleState {
+        match self.mode {
+            DynamicsMode::Full => self.state,
+            DynamicsMode::Kinematic => {
+                let (q, r) = (&self.configuration, &self.configuration_rate);
+                VehicleState {
+                    position: Vector3::new(q[0], q[1], q[2]),
+                    velocity: Vector3::new(r[0], r[1], r[2]),
+                    attitude: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[3]),
+                    body_rate: Vector3::new(0.0, 0.0, r[3]),
+                }
+            }
+        }
+    }
+
+    /// q = [x, y, z, θ] with θ wrapped to (−π, π].
+    pub fn configuration(&self) -> [f64; 4] {
+        match self.mode {
+            DynamicsMode::Full => {
+                let p = &self.state.position;
+                [p.x, p.y, p.z, self.state.yaw()]
+            }
+            DynamicsMode::Kinematic => {
+                let q = &self.configuration;
+                [q[0], q[1], q[2], wrap_angle(q[3])]
+            }
+        }
+    }
+
+    /// q' = [vx, vy, vz, θ'].
+    pub fn configuration_rate(&self) -> [f64; 4] {
+        match self.mode {
+            DynamicsMode::Full => {
+                let v = &self.state.velocity;
+                [v.x, v.y, v.z, self.state.yaw_rate()]
+            }
+            DynamicsMode::Kinematic => self.configuration_rate,
+        }
+    }
+
+    /// The smoothed reference the controller is tracking (Full mode, tracked commands only).
+    pub fn reference(&self) -> Option<Reference> {
+        match (self.mode, self.target) {
+            (DynamicsMode::Full, Some(_)) => Some(self.smoother.reference()),
+            _ => None,
+        }
+    }
+
+    /// The command in force (after clamping to the limits).
+    pub fn command(&self) -> Command {
+        self.command
+    }
+
+    /// The thrust (N) and torque (N·m) applied during the last sub-step, without noise. Full
+    /// mode: the controller's saturated output (or the raw command). Kinematic mode: what a
+    /// quadrotor would need for eq. (2)'s u, `M ‖u_xyz + g e3‖` and `[0, 0, Jzz u_θ]`.
+    pub fn last_thrust_torque(&self) -> (f64, Vector3<f64>) {
+        (self.last_applied.thrust, self.last_applied.torque)
+    }
+
+    /// The physics sub-step (s).
+    pub fn physics_dt(&self) -> f64 {
+        self.physics_dt
+    }
+
+    /// The airframe.
+    pub fn params(&self) -> &AirframeParams {
+        &self.params
+    }
+
+    /// The command limits.
+    pub fn limits(&self) -> &CommandLimits {
+        &self.limits
+    }
+
+    /// The dynamics mode.
+    pub fn mode(&self) -> DynamicsMode {
+        self.mode
+    }
+}
