@@ -142,6 +142,34 @@ impl Vehicle {
             .expect("a zero waypoint is valid in every mode");
     }
 
+    /// Places the vehicle in `state` (e.g. a tilted, spinning start for recovery studies) and
+    /// makes it hold the position there, like [`reset`](Self::reset). Kinematic mode keeps
+    /// position, velocity, heading and `body_rate.z` as q, q'. Errors name a non-finite
+    /// component (e.g. `state.body_rate[1]`).
+    pub fn set_state(&mut self, state: VehicleState) -> Result<()> {
+        let q = state.attitude.quaternion();
+        let named = [
+            ("state.position", state.position),
+            ("state.velocity", state.velocity),
+            ("state.body_rate", state.body_rate),
+            ("state.attitude", q.imag()),
+        ];
+        for (name, vector) in named.iter() {
+            if let Some(i) = vector.iter().position(|x| !x.is_finite()) {
+                return Err(Error::param(format!("{name}[{i}]"), "must be finite"));
+            }
+        }
+        if !q.w.is_finite() {
+            return Err(Error::param("state.attitude", "must be finite"));
+        }
+        self.state = state;
+        let (p, v) = (state.position, state.velocity);
+        self.configuration = [p.x, p.y, p.z, state.yaw()];
+        self.configuration_rate = [v.x, v.y, v.z, state.body_rate.z];
+        self.target = None;
+        self.set_command(Command::zero(CommandKind::Waypoint))
+    }
+
     /// Sets the command held from now on. Components beyond the limits are clamped (see
     /// [`CommandLimits`]); waypoints are relative to the pose at this call. Errors: a
     /// non-finite component (named, e.g. `command.velocity[2]`), or thrust_torque in
