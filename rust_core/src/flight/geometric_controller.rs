@@ -59,19 +59,39 @@ pub fn saturate_torque(torque: Vector3<f64>, max_torque: f64) -> Vector3<f64> {
 /// the heading `yaw` projected on the plane normal to it (Lee et al.'s construction with
 /// b1_c = [cos θ, sin θ, 0]).
 pub fn attitude_from_thrust_and_yaw(thrust_direction: &Vector3<f64>, yaw: f64) -> Matrix3<f64> {
-    let b3 = thrust_direction;
-    let heading = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
+    let (sin, cos) = yaw.sin_cos();
+    attitude_from_thrust_and_heading(thrust_direction, cos, sin)
+}
+
+/// [`attitude_from_thrust_and_yaw`] with the heading given as `(cos θ, sin θ)`.
+fn attitude_from_thrust_and_heading(b3: &Vector3<f64>, cos: f64, sin: f64) -> Matrix3<f64> {
+    let heading = Vector3::new(cos, sin, 0.0);
     let b2 = b3.cross(&heading);
     let b2_norm = b2.norm();
     let b2 = if b2_norm > 1e-9 {
         b2 / b2_norm
     } else {
         // Thrust axis horizontal and along the heading: take the heading's left normal instead.
-        let left = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
+        let left = Vector3::new(-sin, cos, 0.0);
         (left - b3 * b3.dot(&left)).normalize()
     };
     let b1 = b2.cross(b3);
     Matrix3::from_columns(&[b1, b2, *b3])
+}
+
+/// `(cos, sin)` of `θ + δ` from those of θ, by the angle-addition formulas with a Taylor
+/// series for the small δ of the feed-forward differences (one `sin_cos` saved per call).
+fn rotate_heading(cos: f64, sin: f64, delta: f64) -> (f64, f64) {
+    let (sin_d, cos_d) = if delta.abs() < 1e-2 {
+        let d2 = delta * delta;
+        (
+            delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0)),
+            1.0 - d2 / 2.0 * (1.0 - d2 / 12.0),
+        )
+    } else {
+        delta.sin_cos()
+    };
+    (cos * cos_d - sin * sin_d, sin * cos_d + cos * sin_d)
 }
 
 impl GeometricController {
@@ -94,19 +114,27 @@ impl GeometricController {
     /// The attitude that realises the reference acceleration `a_r + g e3` with yaw θ_r,
     /// extrapolated `h` seconds ahead with the reference's jerk, snap, yaw rate and yaw
     /// acceleration (Taylor series).
-    fn reference_attitude(&self, reference: &Reference, h: f64) -> Matrix3<f64> {
+    /// `(cos, sin)` of the reference yaw are passed in, computed once per control step.
+    fn reference_attitude(
+        &self,
+        reference: &Reference,
+        cos: f64,
+        sin: f64,
+        h: f64,
+    ) -> Matrix3<f64> {
         let thrust = reference.acceleration
             + reference.jerk * h
             + reference.snap * (0.5 * h * h)
             + Vector3::new(0.0, 0.0, self.gravity);
-        let yaw = reference.yaw + reference.yaw_rate * h + 0.5 * reference.yaw_accel * h * h;
+        let delta = reference.yaw_rate * h + 0.5 * reference.yaw_accel * h * h;
+        let (cos, sin) = rotate_heading(cos, sin, delta);
         let norm = thrust.norm();
         let direction = if norm > 1e-9 {
             thrust / norm
         } else {
             Vector3::z()
         };
-        attitude_from_thrust_and_yaw(&direction, yaw)
+        attitude_from_thrust_and_heading(&direction, cos, sin)
     }
 
     /// Desired body rate Ω_d and its derivative Ω_d' (body frame of R_d) from the reference's
@@ -115,10 +143,20 @@ impl GeometricController {
     /// the smooth R(t) over ±0.2 ms. The position feedback's own contribution to R_d' is left
     /// out, as usual for this controller's implementations; the attitude loop absorbs it.
     pub fn desired_rates(&self, reference: &Reference) -> (Vector3<f64>, Vector3<f64>) {
+        let (sin, cos) = reference.yaw.sin_cos();
+        self.desired_rates_with_heading(reference, cos, sin)
+    }
+
+    fn desired_rates_with_heading(
+        &self,
+        reference: &Reference,
+        cos: f64,
+        sin: f64,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let h = FEEDFORWARD_STEP;
-        let behind = self.reference_attitude(reference, -h);
-        let now = self.reference_attitude(reference, 0.0);
-        let ahead = self.reference_attitude(reference, h);
+        let behind = self.reference_attitude(reference, cos, sin, -h);
+        let now = self.reference_attitude(reference, cos, sin, 0.0);
+        let ahead = self.reference_attitude(reference, cos, sin, h);
         let r_dot = (ahead - behind) / (2.0 * h);
         let r_ddot = (ahead - now * 2.0 + behind) / (h * h);
         let rate = vee(&(now.transpose() * r_dot));
@@ -155,8 +193,9 @@ impl GeometricController {
         } else {
             Vector3::z()
         };
-        let desired = attitude_from_thrust_and_yaw(&thrust_direction, reference.yaw);
-        let (desired_rate, desired_rate_dot) = self.desired_rates(reference);
+        let (sin, cos) = reference.yaw.sin_cos();
+        let desired = attitude_from_thrust_and_heading(&thrust_direction, cos, sin);
+        let (desired_rate, desired_rate_dot) = self.desired_rates_with_heading(reference, cos, sin);
 
         let relative = r.transpose() * desired; // Rᵀ R_d
         let attitude_error = vee(&(desired.transpose() * r - relative));
@@ -211,6 +250,16 @@ mod tests {
         let (rate, rate_dot) = controller.desired_rates(&reference);
         assert!((rate - Vector3::new(0.0, 0.0, 0.8)).norm() < 1e-8, "{rate}");
         assert!(rate_dot.norm() < 1e-5, "{rate_dot}");
+    }
+
+    #[test]
+    fn rotated_heading_matches_sin_cos() {
+        for (yaw, delta) in [(0.3, 2e-3), (-2.0, -9e-3), (1.0, 0.5)] {
+            let (s, c) = (yaw as f64).sin_cos();
+            let (c2, s2) = rotate_heading(c, s, delta);
+            assert!((c2 - (yaw + delta).cos()).abs() < 1e-15);
+            assert!((s2 - (yaw + delta).sin()).abs() < 1e-15);
+        }
     }
 
     #[test]

@@ -1,0 +1,77 @@
+//! Flight-engine costs per vehicle at the default physics rate (500 Hz):
+//! - one physics sub-step, full model (smoother + geometric controller + eq. (1) RK4) and
+//!   kinematic model (eq. (2));
+//! - one simulated UAV-second (500 sub-steps) of the full model while it flies a 1 m step, whose
+//!   time gives "simulated UAV-seconds per wall-clock second on one core" = 1 s / time.
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rust_core::flight::{
+    AirframeParams, Command, CommandLimits, DynamicsMode, Vehicle, DEFAULT_PHYSICS_DT,
+};
+use std::hint::black_box;
+
+fn flying(mode: DynamicsMode) -> Vehicle {
+    let mut v = Vehicle::new(
+        AirframeParams::default(),
+        CommandLimits::default(),
+        mode,
+        DEFAULT_PHYSICS_DT,
+    )
+    .unwrap();
+    v.reset(Vector3::new(0.0, 0.0, 1.0), 0.0);
+    v.set_command(Command::Velocity {
+        velocity: Vector3::new(1.0, 0.5, 0.0),
+        yaw_rate: 0.2,
+    })
+    .unwrap();
+    v
+}
+
+fn bench_flight(c: &mut Criterion) {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    for (name, mode) in [
+        (
+            "substep full (smoother+controller+eq.1)",
+            DynamicsMode::Full,
+        ),
+        ("substep kinematic (eq.2)", DynamicsMode::Kinematic),
+    ] {
+        let mut vehicle = flying(mode);
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                vehicle.substep(&mut rng);
+                black_box(vehicle.state().position)
+            })
+        });
+    }
+
+    let per_second = (1.0 / DEFAULT_PHYSICS_DT).round() as usize;
+    let mut group = c.benchmark_group("simulated UAV-second, full model at 500 Hz");
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("1 UAV-s", |b| {
+        b.iter_batched_ref(
+            || {
+                let mut v = flying(DynamicsMode::Full);
+                v.set_command(Command::Waypoint {
+                    offset: Vector3::new(1.0, 0.0, 0.0),
+                    yaw_offset: 0.5,
+                })
+                .unwrap();
+                v
+            },
+            |v| {
+                for _ in 0..per_second {
+                    v.substep(&mut rng);
+                }
+                black_box(v.state().position)
+            },
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_flight);
+criterion_main!(benches);
