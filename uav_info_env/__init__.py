@@ -6,11 +6,13 @@ outside="symbol")`` sensors).
 """
 
 from ._core import (
+    DEFAULT_PHYSICS_DT,
     MAX_CLASSES,
     OUT_OF_RANGE_READING,
     ActionError,
     Belief,
     ParameterError,
+    Quadrotor,
     ScenarioError,
     SensorModel,
     StateError,
@@ -19,11 +21,13 @@ from ._core import (
 )
 
 __all__ = [
+    "DEFAULT_PHYSICS_DT",
     "MAX_CLASSES",
     "OUT_OF_RANGE_READING",
     "ActionError",
     "Belief",
     "ParameterError",
+    "Quadrotor",
     "ScenarioError",
     "SensorModel",
     "StateError",

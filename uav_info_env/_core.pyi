@@ -8,6 +8,7 @@ import numpy.typing as npt
 __version__: str
 MAX_CLASSES: int
 OUT_OF_RANGE_READING: int
+DEFAULT_PHYSICS_DT: float
 
 class UavInfoError(Exception): ...
 class ParameterError(UavInfoError, ValueError): ...
@@ -64,3 +65,52 @@ class Belief:
     def information_value(self, sensor: SensorModel) -> float: ...
     def expected_entropy_per_class(self, sensor: SensorModel) -> npt.NDArray[np.float64]: ...
     def copy(self) -> Belief: ...
+
+CommandKind = Literal["accel", "velocity", "waypoint", "thrust_torque"]
+
+class Quadrotor:
+    """One quadrotor: reference smoother + geometric controller + eq. (1) rigid body ("full"),
+    or the eq. (2) planning model ("kinematic"). Units SI, world frame z up."""
+
+    def __init__(
+        self,
+        params: dict[str, object] | None = None,
+        physics_dt: float = 0.002,
+        limits: dict[str, float] | None = None,
+        mode: Literal["full", "kinematic"] = "full",
+        seed: int = 0,
+    ) -> None: ...
+    def reset(self, position: npt.ArrayLike, yaw: float = 0.0) -> None: ...
+    def set_state(
+        self,
+        position: npt.ArrayLike,
+        velocity: npt.ArrayLike | None = None,
+        quaternion: npt.ArrayLike | None = None,
+        body_rate: npt.ArrayLike | None = None,
+    ) -> None: ...
+    @overload
+    def step(
+        self, command_kind: CommandKind, command: npt.ArrayLike, duration: float,
+        record: Literal[False] = False,
+    ) -> None: ...
+    @overload
+    def step(
+        self, command_kind: CommandKind, command: npt.ArrayLike, duration: float,
+        record: Literal[True],
+    ) -> dict[str, npt.NDArray[np.float64]]: ...
+    @property
+    def state(self) -> dict[str, npt.NDArray[np.float64] | float]: ...
+    @property
+    def configuration(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def configuration_rate(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def last_thrust_torque(self) -> tuple[float, npt.NDArray[np.float64]]: ...
+    @property
+    def params(self) -> dict[str, object]: ...
+    @property
+    def limits(self) -> dict[str, float]: ...
+    @property
+    def physics_dt(self) -> float: ...
+    @property
+    def mode(self) -> Literal["full", "kinematic"]: ...

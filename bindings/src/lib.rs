@@ -4,14 +4,18 @@ use pyo3::prelude::*;
 
 mod belief;
 mod errors;
+mod quadrotor;
 mod rng;
 mod sensor_model;
+mod serde_dict;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<sensor_model::PySensorModel>()?;
     m.add_class::<belief::PyBelief>()?;
+    m.add_class::<quadrotor::PyQuadrotor>()?;
+    m.add("DEFAULT_PHYSICS_DT", rust_core::flight::DEFAULT_PHYSICS_DT)?;
     m.add(
         "OUT_OF_RANGE_READING",
         rust_core::info::OUT_OF_RANGE_READING,
