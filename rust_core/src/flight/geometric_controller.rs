@@ -255,7 +255,7 @@ mod tests {
     #[test]
     fn rotated_heading_matches_sin_cos() {
         for (yaw, delta) in [(0.3, 2e-3), (-2.0, -9e-3), (1.0, 0.5)] {
-            let (s, c) = (yaw as f64).sin_cos();
+            let (s, c) = f64::sin_cos(yaw);
             let (c2, s2) = rotate_heading(c, s, delta);
             assert!((c2 - (yaw + delta).cos()).abs() < 1e-15);
             assert!((s2 - (yaw + delta).sin()).abs() < 1e-15);

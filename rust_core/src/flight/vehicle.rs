@@ -79,23 +79,20 @@ impl Vehicle {
                 format!("must be finite and > 0, got {physics_dt}"),
             ));
         }
-        if limits.max_thrust > params.max_thrust {
-            return Err(Error::param(
-                "limits.max_thrust",
-                format!(
-                    "{} N exceeds the airframe's max_thrust {} N (use CommandLimits::for_airframe)",
-                    limits.max_thrust, params.max_thrust
-                ),
-            ));
-        }
-        if limits.max_torque > params.max_torque {
-            return Err(Error::param(
-                "limits.max_torque",
-                format!(
-                    "{} N·m exceeds the airframe's max_torque {} N·m (use CommandLimits::for_airframe)",
-                    limits.max_torque, params.max_torque
-                ),
-            ));
+        let actuator_limits = [
+            ("max_thrust", limits.max_thrust, params.max_thrust, "N"),
+            ("max_torque", limits.max_torque, params.max_torque, "N·m"),
+        ];
+        for (name, commanded, airframe, unit) in actuator_limits {
+            if commanded > airframe {
+                return Err(Error::param(
+                    format!("limits.{name}"),
+                    format!(
+                        "{commanded} {unit} exceeds the airframe's {name} {airframe} {unit} \
+                         (use CommandLimits::for_airframe)"
+                    ),
+                ));
+            }
         }
         let c = &params.controller;
         let mut vehicle = Vehicle {
