@@ -6,10 +6,13 @@
 //!
 //! - [`info`]: sensor models (eq. (3)), Bayesian beliefs (eq. (4)), entropy and mutual information
 //!   (eq. (5)-(7)).
+//! - [`flight`]: quadrotor airframes, the rigid body of eq. (1), the geometric tracking
+//!   controller and reference smoother, the planning model of eq. (2), commands and vehicles.
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
 
 pub mod error;
+pub mod flight;
 pub mod info;
 pub mod planner;
 
