@@ -75,7 +75,7 @@ class Quadrotor:
     def __init__(
         self,
         params: dict[str, object] | None = None,
-        physics_dt: float = 0.002,
+        physics_dt: float = 0.005,
         limits: dict[str, float] | None = None,
         mode: Literal["full", "kinematic"] = "full",
         seed: int = 0,

@@ -92,7 +92,7 @@ impl Recording {
 
 #[pymethods]
 impl PyQuadrotor {
-    /// `Quadrotor(params=None, physics_dt=0.002, limits=None, mode="full", seed=0)`.
+    /// `Quadrotor(params=None, physics_dt=0.005, limits=None, mode="full", seed=0)`.
     ///
     /// `params`: dict of AirframeParams fields (nested dicts for `controller` and
     /// `process_noise`); `limits`: dict of CommandLimits fields (default: the defaults with the

@@ -1,7 +1,7 @@
-//! Flight-engine costs per vehicle at the default physics rate (500 Hz):
+//! Flight-engine costs per vehicle at the default physics rate (200 Hz):
 //! - one physics sub-step, full model (smoother + geometric controller + eq. (1) RK4) and
 //!   kinematic model (eq. (2));
-//! - one simulated UAV-second (500 sub-steps) of the full model while it flies a 1 m step, whose
+//! - one simulated UAV-second (200 sub-steps) of the full model while it flies a 1 m step, whose
 //!   time gives "simulated UAV-seconds per wall-clock second on one core" = 1 s / time.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
@@ -48,7 +48,7 @@ fn bench_flight(c: &mut Criterion) {
     }
 
     let per_second = (1.0 / DEFAULT_PHYSICS_DT).round() as usize;
-    let mut group = c.benchmark_group("simulated UAV-second, full model at 500 Hz");
+    let mut group = c.benchmark_group("simulated UAV-second, full model at the default rate");
     group.throughput(Throughput::Elements(1));
     group.bench_function("1 UAV-s", |b| {
         b.iter_batched_ref(

@@ -11,8 +11,10 @@ use super::reference_smoother::{Reference, ReferenceSmoother, SmootherTarget};
 use super::rigid_body::{wrap_angle, RigidBody, VehicleState};
 use crate::{Error, Result};
 
-/// Default physics sub-step (s): 500 Hz, the rate of the Crazyflie's own attitude loop.
-pub const DEFAULT_PHYSICS_DT: f64 = 0.002;
+/// Default physics sub-step (s): 200 Hz, the scenarios' default too (PyFlyt runs 240 Hz, gym-pybullet-drones
+/// 240 Hz); every flight test bound holds at it. The Crazyflie's own attitude loop runs at 500 Hz:
+/// pass `physics_dt = 0.002` for that.
+pub const DEFAULT_PHYSICS_DT: f64 = 0.005;
 
 /// One quadrotor. `Clone + Send + Sync`, no global state: given the same calls and the same
 /// random generator it evolves bit for bit identically.
