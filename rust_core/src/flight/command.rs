@@ -283,17 +283,12 @@ impl CommandLimits {
     ///   `a[1..4] · max_torque`, then scaled down to `‖τ‖ ≤ max_torque`.
     pub fn command_from_normalized(&self, kind: CommandKind, action: &[f64; 4]) -> Command {
         let a = action.map(|x| if x.is_nan() { 0.0 } else { x.clamp(-1.0, 1.0) });
-        let (linear, angular) = match kind {
-            CommandKind::Accel => (self.max_accel, self.max_yaw_accel),
-            CommandKind::Velocity => (self.max_speed, self.max_yaw_rate),
-            CommandKind::Waypoint => (self.max_waypoint_offset, self.max_yaw_offset),
-            CommandKind::ThrustTorque => {
-                let torque = Vector3::new(a[1], a[2], a[3]) * self.max_torque;
-                return Command::ThrustTorque {
-                    thrust: 0.5 * (a[0] + 1.0) * self.max_thrust,
-                    torque: saturate_norm(torque, self.max_torque),
-                };
-            }
+        let Some((linear, angular)) = self.scales(kind) else {
+            let torque = Vector3::new(a[1], a[2], a[3]) * self.max_torque;
+            return Command::ThrustTorque {
+                thrust: 0.5 * (a[0] + 1.0) * self.max_thrust,
+                torque: saturate_norm(torque, self.max_torque),
+            };
         };
         Command::from_components(
             kind,
@@ -301,20 +296,48 @@ impl CommandLimits {
         )
     }
 
+    /// The inverse of [`command_from_normalized`](Self::command_from_normalized): the env action
+    /// in `[-1, 1]⁴` that asks for `command` (clipped where `command` exceeds the limits). This is
+    /// how a planner that thinks in physical units (the APF) acts through the env's interface.
+    pub fn normalized_from_command(&self, command: &Command) -> [f64; 4] {
+        let c = command.components();
+        let unit = |x: f64, scale: f64| (x / scale).clamp(-1.0, 1.0);
+        match self.scales(command.kind()) {
+            Some((linear, angular)) => [
+                unit(c[0], linear),
+                unit(c[1], linear),
+                unit(c[2], linear),
+                unit(c[3], angular),
+            ],
+            None => [
+                (2.0 * c[0] / self.max_thrust - 1.0).clamp(-1.0, 1.0),
+                unit(c[1], self.max_torque),
+                unit(c[2], self.max_torque),
+                unit(c[3], self.max_torque),
+            ],
+        }
+    }
+
+    /// `(linear, angular)` scale of a command kind's components; `None` for `ThrustTorque`,
+    /// whose thrust maps to `[0, max_thrust]`.
+    fn scales(&self, kind: CommandKind) -> Option<(f64, f64)> {
+        match kind {
+            CommandKind::Accel => Some((self.max_accel, self.max_yaw_accel)),
+            CommandKind::Velocity => Some((self.max_speed, self.max_yaw_rate)),
+            CommandKind::Waypoint => Some((self.max_waypoint_offset, self.max_yaw_offset)),
+            CommandKind::ThrustTorque => None,
+        }
+    }
+
     /// `command` with every component clamped to these limits (see the type's doc).
     pub fn clamp(&self, command: Command) -> Command {
         let kind = command.kind();
         let c = command.components();
-        let (linear, angular) = match kind {
-            CommandKind::Accel => (self.max_accel, self.max_yaw_accel),
-            CommandKind::Velocity => (self.max_speed, self.max_yaw_rate),
-            CommandKind::Waypoint => (self.max_waypoint_offset, self.max_yaw_offset),
-            CommandKind::ThrustTorque => {
-                return Command::ThrustTorque {
-                    thrust: c[0].clamp(0.0, self.max_thrust),
-                    torque: saturate_norm(Vector3::new(c[1], c[2], c[3]), self.max_torque),
-                };
-            }
+        let Some((linear, angular)) = self.scales(kind) else {
+            return Command::ThrustTorque {
+                thrust: c[0].clamp(0.0, self.max_thrust),
+                torque: saturate_norm(Vector3::new(c[1], c[2], c[3]), self.max_torque),
+            };
         };
         let lin = |x: f64| x.clamp(-linear, linear);
         Command::from_components(
@@ -331,6 +354,24 @@ impl CommandLimits {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn normalized_round_trips_through_the_limits() {
+        let limits = CommandLimits::default();
+        // Torque part of norm < 1, so thrust_torque's saturation leaves it alone.
+        let action = [0.25, -0.5, 0.5, -0.25];
+        for kind in CommandKind::ALL {
+            let command = limits.command_from_normalized(kind, &action);
+            let back = limits.normalized_from_command(&command);
+            for (a, b) in action.iter().zip(back) {
+                assert!((a - b).abs() < 1e-12, "{kind:?}: {action:?} -> {back:?}");
+            }
+        }
+        let too_fast = Command::Velocity {
+            velocity: Vector3::new(1e3, 0.0, 0.0),
+            yaw_rate: 0.0,
+        };
+        assert_eq!(limits.normalized_from_command(&too_fast)[0], 1.0);
+    }
     use super::*;
     use proptest::prelude::*;
 
