@@ -6,8 +6,15 @@
 //!
 //! - [`info`]: sensor models (eq. (3)), Bayesian beliefs (eq. (4)), entropy and mutual information
 //!   (eq. (5)-(7)).
+//! - [`flight`]: quadrotor dynamics and control (eq. (1), (2)).
+//! - [`geometry`]: parry shapes, distances with gradients over q (the planner's ρ, ζ), line of
+//!   sight, broad phase.
+//! - [`scenario`]: the scenario schema (TOML), validation, built-ins and the generator.
+//! - [`world`]: the multi-UAV world and its step engine (sensing, dwell, collisions, discovery).
 
 pub mod error;
+pub mod flight;
+pub mod geometry;
 pub mod info;
 
 pub use error::{Error, Result};
