@@ -16,5 +16,6 @@ pub mod error;
 pub mod flight;
 pub mod geometry;
 pub mod info;
+pub mod scenario;
 
 pub use error::{Error, Result};

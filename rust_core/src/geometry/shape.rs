@@ -68,8 +68,8 @@ impl Geometry {
 
     /// A box with `half_extents` m centred at `center` in the body frame.
     pub fn cuboid(half_extents: Vector3<f64>, center: Vector3<f64>) -> Result<Self> {
-        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-            positive(&format!("half_extents.{axis}"), half_extents[k])?;
+        for k in 0..3 {
+            positive(&format!("half_extents[{k}]"), half_extents[k])?;
         }
         Ok(Self::new(
             SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z),

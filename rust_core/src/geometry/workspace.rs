@@ -23,10 +23,15 @@ impl Workspace {
         self.min.z
     }
 
-    /// Whether a point lies inside the closed box.
+    /// Whether a point lies inside the closed box, within [`Self::TOLERANCE`] (so a shape resting
+    /// exactly on a face, whose rotated bounding box may overshoot by a rounding error, is inside).
     pub fn contains_point(&self, p: &Point3<f64>) -> bool {
-        (0..3).all(|k| p[k] >= self.min[k] && p[k] <= self.max[k])
+        (0..3)
+            .all(|k| p[k] >= self.min[k] - Self::TOLERANCE && p[k] <= self.max[k] + Self::TOLERANCE)
     }
+
+    /// Slack of the containment tests, m.
+    pub const TOLERANCE: f64 = 1e-9;
 
     /// Whether a box lies entirely inside the workspace.
     pub fn contains_aabb(&self, aabb: &Aabb) -> bool {

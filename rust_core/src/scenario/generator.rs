@@ -1,0 +1,284 @@
+//! Procedural scenarios: random placements by rejection sampling, never in collision.
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::schema::{
+    MotionSpec, ObstacleSpec, Scenario, SensorSpec, ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,
+};
+use crate::{Error, Result};
+
+/// What to generate. All lengths in m, speeds in m/s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GeneratorSpec {
+    /// Number of UAVs. Default 4.
+    pub num_uavs: usize,
+    /// Number of targets (balls resting on the ground). Default 10.
+    pub num_targets: usize,
+    /// Number of fixed obstacles (random boxes and cylinders standing on the ground). Default 20.
+    pub num_static_obstacles: usize,
+    /// Number of moving obstacles (balls bouncing at `moving_speed`). Default 4.
+    pub num_moving_obstacles: usize,
+    /// Workspace size `[x, y, z]`, m (the workspace is `[0, size]`). Default `[100, 100, 30]`.
+    pub workspace_size: [f64; 3],
+    /// Range of obstacle footprint half-widths, m. Default `[1, 4]`.
+    pub obstacle_half_width: [f64; 2],
+    /// Range of fixed-obstacle heights, m. Default `[3, 15]`.
+    pub obstacle_height: [f64; 2],
+    /// Radius of the moving balls, m. Default 1.
+    pub moving_radius: f64,
+    /// Speed of the moving obstacles, m/s. Default 1.
+    pub moving_speed: f64,
+    /// Target radius, m. Default 0.5.
+    pub target_radius: f64,
+    /// UAV start altitude, m. Default 10.
+    pub uav_altitude: f64,
+    /// Fraction of UAVs with the precise `range_limited(5, 25, σ=0.1)` sensor; the others carry
+    /// the wide `gaussian(σ=5)`. Default 0.
+    pub precise_fraction: f64,
+    /// Clearance kept between generated objects, m. Default 1.
+    pub clearance: f64,
+    /// Seed of the placement generator (ChaCha8). Default 0.
+    pub seed: u64,
+}
+
+impl Default for GeneratorSpec {
+    fn default() -> Self {
+        GeneratorSpec {
+            num_uavs: 4,
+            num_targets: 10,
+            num_static_obstacles: 20,
+            num_moving_obstacles: 4,
+            workspace_size: [100.0, 100.0, 30.0],
+            obstacle_half_width: [1.0, 4.0],
+            obstacle_height: [3.0, 15.0],
+            moving_radius: 1.0,
+            moving_speed: 1.0,
+            target_radius: 0.5,
+            uav_altitude: 10.0,
+            precise_fraction: 0.0,
+            clearance: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+/// An axis-aligned footprint box used only to keep generated objects apart (conservative: the
+/// exact no-collision check is the scenario validation run at the end).
+#[derive(Clone, Copy)]
+struct Reserved {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+impl Reserved {
+    fn around(center: [f64; 3], half: [f64; 3], clearance: f64) -> Self {
+        Reserved {
+            min: [0, 1, 2].map(|k| center[k] - half[k] - clearance),
+            max: [0, 1, 2].map(|k| center[k] + half[k] + clearance),
+        }
+    }
+
+    fn overlaps(&self, other: &Reserved) -> bool {
+        (0..3).all(|k| self.min[k] <= other.max[k] && other.min[k] <= self.max[k])
+    }
+}
+
+const ATTEMPTS_PER_OBJECT: usize = 1000;
+
+/// Places one object by rejection sampling: `propose` draws a (centre, half-size) until it clears
+/// every reserved box, or fails naming `what`.
+fn place(
+    rng: &mut ChaCha8Rng,
+    reserved: &mut Vec<Reserved>,
+    clearance: f64,
+    what: &str,
+    mut propose: impl FnMut(&mut ChaCha8Rng) -> ([f64; 3], [f64; 3]),
+) -> Result<[f64; 3]> {
+    for _ in 0..ATTEMPTS_PER_OBJECT {
+        let (center, half) = propose(rng);
+        let candidate = Reserved::around(center, half, clearance);
+        if reserved.iter().all(|r| !r.overlaps(&candidate)) {
+            reserved.push(Reserved::around(center, half, 0.0));
+            return Ok(center);
+        }
+    }
+    Err(Error::param(
+        what,
+        "could not place every object without collision; use fewer or smaller objects or a larger workspace",
+    ))
+}
+
+/// A random scenario from `spec`; the same spec (seed included) gives the same scenario, and it
+/// always validates (no object starts in collision).
+pub fn generate(spec: &GeneratorSpec) -> Result<Scenario> {
+    let size = spec.workspace_size;
+    if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(Error::param(
+            "workspace_size",
+            "entries must be finite and > 0",
+        ));
+    }
+    if spec.num_uavs == 0 {
+        return Err(Error::param("num_uavs", "must be >= 1"));
+    }
+    let [w_lo, w_hi] = spec.obstacle_half_width;
+    let [h_lo, h_hi] = spec.obstacle_height;
+    if !(w_lo > 0.0 && w_lo <= w_hi && h_lo > 0.0 && h_lo <= h_hi && h_hi < size[2]) {
+        return Err(Error::param(
+            "obstacle_half_width",
+            "ranges must be positive, ordered (lo <= hi), and heights below the workspace top",
+        ));
+    }
+    if !(spec.uav_altitude > 0.5 && spec.uav_altitude < size[2] - 0.5) {
+        return Err(Error::param(
+            "uav_altitude",
+            "must be inside the workspace height",
+        ));
+    }
+    if !(0.0..=1.0).contains(&spec.precise_fraction) {
+        return Err(Error::param("precise_fraction", "must be in [0, 1]"));
+    }
+    for (field, v) in [
+        ("moving_radius", spec.moving_radius),
+        ("target_radius", spec.target_radius),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::param(field, "must be finite and > 0"));
+        }
+    }
+    if !(spec.moving_speed.is_finite() && spec.moving_speed >= 0.0 && spec.clearance >= 0.0) {
+        return Err(Error::param(
+            "moving_speed",
+            "speeds and clearance must be >= 0",
+        ));
+    }
+
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+    let c = spec.clearance;
+    let mut reserved = Vec::new();
+    let mut scenario = Scenario {
+        name: format!("generated_{}", spec.seed),
+        description: format!(
+            "Procedural: {} UAVs, {} targets, {} fixed + {} moving obstacles, seed {}",
+            spec.num_uavs,
+            spec.num_targets,
+            spec.num_static_obstacles,
+            spec.num_moving_obstacles,
+            spec.seed
+        ),
+        workspace: WorkspaceSpec {
+            min: [0.0; 3],
+            max: size,
+        },
+        ..Scenario::default()
+    };
+    // Horizontal coordinate keeping a half-width `half` (plus clearance) inside the workspace.
+    let inside = |rng: &mut ChaCha8Rng, axis: usize, half: f64| -> f64 {
+        let lo = half + c;
+        let hi = size[axis] - half - c;
+        if lo >= hi {
+            0.5 * size[axis]
+        } else {
+            rng.random_range(lo..hi)
+        }
+    };
+
+    // UAVs first, so the start positions get the clearance from everything placed later.
+    let uav_radius = UavSpec::default().body_radius;
+    for i in 0..spec.num_uavs {
+        let half = [uav_radius + 1.0; 3];
+        let position = place(&mut rng, &mut reserved, c, "num_uavs", |rng| {
+            let center = [
+                inside(rng, 0, half[0]),
+                inside(rng, 1, half[1]),
+                spec.uav_altitude,
+            ];
+            (center, half)
+        })?;
+        let precise = (i as f64 + 0.5) / spec.num_uavs as f64 > 1.0 - spec.precise_fraction;
+        let sensor = if precise {
+            SensorSpec::RangeLimited {
+                lo: 5,
+                hi: 25,
+                sigma: 0.1,
+                outside: Default::default(),
+            }
+        } else {
+            SensorSpec::Gaussian { sigma: 5.0 }
+        };
+        scenario.uavs.push(UavSpec {
+            position,
+            yaw: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            sensor,
+            ..UavSpec::default()
+        });
+    }
+    for _ in 0..spec.num_static_obstacles {
+        let box_shaped = rng.random_bool(0.5);
+        let mut shape = ShapeSpec::Ball { radius: 1.0 };
+        let position = place(&mut rng, &mut reserved, c, "num_static_obstacles", |rng| {
+            let (hx, hy) = (rng.random_range(w_lo..=w_hi), rng.random_range(w_lo..=w_hi));
+            let half_height = 0.5 * rng.random_range(h_lo..=h_hi);
+            shape = if box_shaped {
+                ShapeSpec::Cuboid {
+                    half_extents: [hx, hy, half_height],
+                }
+            } else {
+                ShapeSpec::Cylinder {
+                    radius: hx,
+                    half_height,
+                }
+            };
+            let half = if box_shaped {
+                [hx, hy, half_height]
+            } else {
+                [hx, hx, half_height]
+            };
+            (
+                [
+                    inside(rng, 0, half[0]),
+                    inside(rng, 1, half[1]),
+                    half_height,
+                ],
+                half,
+            )
+        })?;
+        scenario.obstacles.push(ObstacleSpec {
+            position,
+            shape,
+            ..ObstacleSpec::default()
+        });
+    }
+    for _ in 0..spec.num_targets {
+        let r = spec.target_radius;
+        let position = place(&mut rng, &mut reserved, c, "num_targets", |rng| {
+            ([inside(rng, 0, r), inside(rng, 1, r), r], [r; 3])
+        })?;
+        scenario.targets.push(TargetSpec {
+            position,
+            shape: ShapeSpec::Ball { radius: r },
+            ..TargetSpec::default()
+        });
+    }
+    for _ in 0..spec.num_moving_obstacles {
+        let r = spec.moving_radius;
+        let position = place(&mut rng, &mut reserved, c, "num_moving_obstacles", |rng| {
+            let z = rng.random_range(r + c..(size[2] - r - c).max(r + c + 1e-3));
+            ([inside(rng, 0, r), inside(rng, 1, r), z], [r; 3])
+        })?;
+        let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let v = spec.moving_speed;
+        scenario.obstacles.push(ObstacleSpec {
+            position,
+            shape: ShapeSpec::Ball { radius: r },
+            motion: MotionSpec::Bounce {
+                velocity: [v * heading.cos(), v * heading.sin(), 0.0],
+            },
+            ..ObstacleSpec::default()
+        });
+    }
+    scenario.validate()?;
+    Ok(scenario)
+}

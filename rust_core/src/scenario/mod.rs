@@ -1,0 +1,21 @@
+//! The scenario schema, owned by Rust (DESIGN §2, §6): serde structs deserialised from TOML with
+//! unknown fields rejected, every field's unit and default documented on the field, validation
+//! errors naming the field path (`uavs[1].sensor.sigma: must be > 0`), TOML round trip with
+//! overrides, and a procedural generator.
+
+mod builtin;
+mod generator;
+mod io;
+mod schema;
+mod validate;
+
+pub use builtin::BUILTIN_SCENARIOS;
+pub use generator::{generate, GeneratorSpec};
+pub use io::merge_overrides;
+pub use schema::{
+    FovSpec, MotionSpec, ObstacleSpec, OutsideRangeSpec, PlannerSpec, RewardSpec, Scenario,
+    SensorSpec, ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,
+};
+
+#[cfg(test)]
+mod tests;

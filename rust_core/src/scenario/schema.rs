@@ -1,0 +1,377 @@
+use serde::{Deserialize, Serialize};
+
+use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode};
+
+/// A complete world description. Every field has a default except `uavs` (at least one UAV is
+/// required); units are SI, angles in radians.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// Free-form name. Default `"custom"`.
+    pub name: String,
+    /// Free-form description. Default empty.
+    pub description: String,
+    /// Number of target classes K (classes are `1..=K`). Default 256.
+    pub num_classes: usize,
+    /// Agent decision period, s: one env step. Default 0.1.
+    pub decision_period: f64,
+    /// Physics integration step, s; `decision_period / physics_dt` must be an integer (the number
+    /// of sub-steps per decision). Default 0.005.
+    pub physics_dt: f64,
+    /// Time a target must stay measurable before a measurement is taken (the paper's measuring
+    /// mode), s; counted in whole physics sub-steps, rounded up. Default 0.5.
+    pub dwell_time: f64,
+    /// Whether a UAV may measure the same target again (otherwise once per UAV and target, and its
+    /// own information value for that target is 0 afterwards, as in the paper). Default false.
+    pub allow_remeasurement: bool,
+    /// Episode length limit in decision steps (truncation); 0 means no limit. Default 1000.
+    pub max_steps: u64,
+    /// The episode terminates when the targets' total entropy is at or below this, bits.
+    /// Default 0.0 (only when no UAV can gain information any more).
+    pub entropy_threshold: f64,
+    /// The bounded workspace. Default `[0, 0, 0]`–`[100, 100, 30]` m.
+    pub workspace: WorkspaceSpec,
+    /// Reward weights read by the env. Defaults in [`RewardSpec`].
+    pub reward: RewardSpec,
+    /// APF planner parameters (eq. (10)-(12), Sec. IV). Defaults in [`PlannerSpec`].
+    pub planner: PlannerSpec,
+    /// The UAVs, agents `uav_0 …` in this order. Required, at least one.
+    pub uavs: Vec<UavSpec>,
+    /// The targets, `target_0 …` in this order. Default none.
+    pub targets: Vec<TargetSpec>,
+    /// Fixed and moving obstacles. Default none.
+    pub obstacles: Vec<ObstacleSpec>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            name: "custom".into(),
+            description: String::new(),
+            num_classes: 256,
+            decision_period: 0.1,
+            physics_dt: 0.005,
+            dwell_time: 0.5,
+            allow_remeasurement: false,
+            max_steps: 1000,
+            entropy_threshold: 0.0,
+            workspace: WorkspaceSpec::default(),
+            reward: RewardSpec::default(),
+            planner: PlannerSpec::default(),
+            uavs: Vec::new(),
+            targets: Vec::new(),
+            obstacles: Vec::new(),
+        }
+    }
+}
+
+/// The workspace box; its lower z face is the ground.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorkspaceSpec {
+    /// Lower corner, m. Default `[0, 0, 0]`.
+    pub min: [f64; 3],
+    /// Upper corner, m. Default `[100, 100, 30]`.
+    pub max: [f64; 3],
+}
+
+impl Default for WorkspaceSpec {
+    fn default() -> Self {
+        WorkspaceSpec {
+            min: [0.0, 0.0, 0.0],
+            max: [100.0, 100.0, 30.0],
+        }
+    }
+}
+
+/// Reward weights (DESIGN §5). The env computes, per agent and step:
+/// `(1 − team_share) · own_bits + team_share · team_bits / r − distance_penalty · metres −
+/// energy_penalty · thrust_impulse − collision_penalty · collided`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardSpec {
+    /// Fraction of the reward taken from the team's information gain, in [0, 1]. Default 0.
+    pub team_share: f64,
+    /// Penalty per metre flown, reward units / m. Default 0.
+    pub distance_penalty: f64,
+    /// Penalty per unit of thrust impulse ∫ u_f dt, reward units / (N·s). Default 0.
+    pub energy_penalty: f64,
+    /// Penalty for the step in which the agent collides, reward units. Default 10.
+    pub collision_penalty: f64,
+}
+
+impl Default for RewardSpec {
+    fn default() -> Self {
+        RewardSpec {
+            team_share: 0.0,
+            distance_penalty: 0.0,
+            energy_penalty: 0.0,
+            collision_penalty: 10.0,
+        }
+    }
+}
+
+/// Parameters of the APF planner (paper Sec. III-IV), read by the planner.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerSpec {
+    /// η1 of eq. (10): obstacle repulsion gain, m²·(potential units). Default 1.0.
+    pub eta1: f64,
+    /// d0 of eq. (10): obstacle influence distance, m. Default 3.0.
+    pub d0: f64,
+    /// Repulsion gain for other UAVs (eq. (10)'s form with its own gain). Default 1.0.
+    pub eta_uav: f64,
+    /// Influence distance for other UAVs, m. Default 3.0.
+    pub d0_uav: f64,
+    /// η2 of eq. (11): attraction scale. Default 1.0.
+    pub eta2: f64,
+    /// σ of eq. (11): influence parameter, m²/bit (with `a`, s = σ·V·a; influence distance √s).
+    /// Default 100.
+    pub sigma: f64,
+    /// a of eq. (11): dimensionless influence factor. Default 1.0.
+    pub a: f64,
+    /// Local-minimum detection: ‖∇U‖ below this (potential units / m) with no measurement
+    /// coming enters minimum escaping. Default 1e-3.
+    pub gradient_threshold: f64,
+    /// Decision steps with ‖∇U‖ below the threshold before escaping starts. Default 10.
+    pub stall_steps: u32,
+    /// Milestones sampled per roadmap in minimum escaping. Default 60.
+    pub roadmap_milestones: u32,
+    /// Roadmap connection radius, m. Default 10.
+    pub roadmap_radius: f64,
+    /// Margin added around the current configuration and a C-target region to form the sampled
+    /// subspace Q, m. Default 5.
+    pub subspace_margin: f64,
+    /// Bound on the reference step of eq. (12) per decision, m. Default 1.0.
+    pub max_step: f64,
+}
+
+impl Default for PlannerSpec {
+    fn default() -> Self {
+        PlannerSpec {
+            eta1: 1.0,
+            d0: 3.0,
+            eta_uav: 1.0,
+            d0_uav: 3.0,
+            eta2: 1.0,
+            sigma: 100.0,
+            a: 1.0,
+            gradient_threshold: 1e-3,
+            stall_steps: 10,
+            roadmap_milestones: 60,
+            roadmap_radius: 10.0,
+            subspace_margin: 5.0,
+            max_step: 1.0,
+        }
+    }
+}
+
+/// One UAV: start pose, airframe, sensor and FOV.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UavSpec {
+    /// Start position (centre of the body), m. Default `[5, 5, 5]`.
+    pub position: [f64; 3],
+    /// Start yaw, rad. Default 0.
+    pub yaw: f64,
+    /// Action type: `accel`, `velocity`, `waypoint` or `thrust_torque`. Default `accel`.
+    pub command: CommandKind,
+    /// `full` (eq. (1) + controller) or `kinematic` (eq. (2)). Default `full`.
+    pub dynamics: DynamicsMode,
+    /// Radius of the ball that is the UAV's collision body, m. Default 0.25.
+    pub body_radius: f64,
+    /// Distance within which the UAV discovers unknown targets and obstacles, m. Default 15.
+    pub detection_range: f64,
+    /// Measurement model p(z | x). Default `gaussian` with σ = 5.
+    pub sensor: SensorSpec,
+    /// Field of view, fixed in the (gimbal-stabilised, yaw-only) body frame. Default a downward
+    /// cone of half-angle 0.5 rad and range 20 m.
+    pub fov: FovSpec,
+    /// Airframe parameters (issue 3's defaults).
+    pub airframe: AirframeParams,
+    /// Limits scaling normalised actions to physical commands (issue 3's defaults).
+    pub limits: CommandLimits,
+}
+
+impl Default for UavSpec {
+    fn default() -> Self {
+        UavSpec {
+            position: [5.0, 5.0, 5.0],
+            yaw: 0.0,
+            command: CommandKind::Accel,
+            dynamics: DynamicsMode::Full,
+            body_radius: 0.25,
+            detection_range: 15.0,
+            sensor: SensorSpec::Gaussian { sigma: 5.0 },
+            fov: FovSpec::Cone {
+                half_angle: 0.5,
+                range: 20.0,
+            },
+            airframe: AirframeParams::default(),
+            limits: CommandLimits::default(),
+        }
+    }
+}
+
+/// What a `range_limited` sensor reads for classes outside `[lo, hi]` (see `info::OutsideRange`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutsideRangeSpec {
+    /// Readings only in `[lo, hi]`, uniform there for outside classes.
+    #[default]
+    Confined,
+    /// Readings over `1..=K`, uniform for outside classes.
+    Uniform,
+    /// `[lo, hi]` plus an explicit out-of-range reading 0.
+    Symbol,
+}
+
+/// A sensor model (eq. (3)), selected by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SensorSpec {
+    /// Reading centred on the class with std `sigma` (classes), over `1..=K`.
+    Gaussian { sigma: f64 },
+    /// Precise (std `sigma`) for classes in `[lo, hi]`; `outside` (default `confined`) says what
+    /// other classes read.
+    RangeLimited {
+        lo: i64,
+        hi: i64,
+        sigma: f64,
+        #[serde(default)]
+        outside: OutsideRangeSpec,
+    },
+    /// Explicit confusion matrix: `matrix[x − 1][j] = p(z = j + 1 | x)`, K rows each summing to 1.
+    Table { matrix: Vec<Vec<f64>> },
+}
+
+/// A field of view in the body frame (x forward, z up; the sensor origin is the body origin),
+/// selected by `shape`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FovSpec {
+    /// Downward cone: apex at the sensor, half-angle `half_angle` rad, cut at depth `range` m.
+    Cone { half_angle: f64, range: f64 },
+    /// Ball of `radius` m centred at `center` (body frame, m; default `[0, 0, 0]`).
+    Ball {
+        radius: f64,
+        #[serde(default)]
+        center: [f64; 3],
+    },
+    /// Box of `half_extents` m centred at `center` (body frame, m).
+    Box {
+        half_extents: [f64; 3],
+        #[serde(default)]
+        center: [f64; 3],
+    },
+    /// Downward rectangular frustum: half-angles about the body y (`half_angle_x`) and x
+    /// (`half_angle_y`) axes, rad, between depths `near` (default 0) and `range` m.
+    Frustum {
+        half_angle_x: f64,
+        half_angle_y: f64,
+        #[serde(default)]
+        near: f64,
+        range: f64,
+    },
+}
+
+/// A solid shape for targets and obstacles, in the object's frame (centred on its position,
+/// turned by its yaw), selected by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Ball of `radius` m.
+    Ball { radius: f64 },
+    /// Box of `half_extents` m.
+    Cuboid { half_extents: [f64; 3] },
+    /// Vertical cylinder of `radius` m and `half_height` m.
+    Cylinder { radius: f64, half_height: f64 },
+    /// Vertical capsule: segment of half-length `half_height` m swept by `radius` m.
+    Capsule { radius: f64, half_height: f64 },
+    /// Wall: a box `length` m along the object's x axis, `thickness` m along y, `height` m along z
+    /// (centred on the position like every shape).
+    Wall {
+        length: f64,
+        thickness: f64,
+        height: f64,
+    },
+}
+
+/// A target: geometry, pose, class and prior.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TargetSpec {
+    /// Centre, m. Required in practice (default `[50, 50, 0.5]`).
+    pub position: [f64; 3],
+    /// Yaw, rad. Default 0.
+    pub yaw: f64,
+    /// Geometry. Default a ball of radius 0.5 m.
+    pub shape: ShapeSpec,
+    /// True class in `1..=K`; when absent it is drawn from the prior at every reset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub true_class: Option<i64>,
+    /// Prior PMF over the K classes; when absent, uniform.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prior: Option<Vec<f64>>,
+    /// Known a priori (otherwise discovered when a UAV comes within its detection range).
+    /// Default true.
+    pub known: bool,
+}
+
+impl Default for TargetSpec {
+    fn default() -> Self {
+        TargetSpec {
+            position: [50.0, 50.0, 0.5],
+            yaw: 0.0,
+            shape: ShapeSpec::Ball { radius: 0.5 },
+            true_class: None,
+            prior: None,
+            known: true,
+        }
+    }
+}
+
+/// An obstacle: geometry, initial pose, motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Initial centre, m. Default `[50, 50, 5]`.
+    pub position: [f64; 3],
+    /// Yaw, rad (kept while moving). Default 0.
+    pub yaw: f64,
+    /// Geometry. Default a 1 m cube (half-extents 0.5 m).
+    pub shape: ShapeSpec,
+    /// Motion. Default `static`.
+    pub motion: MotionSpec,
+    /// Known a priori (otherwise discovered within a UAV's detection range). Default true.
+    pub known: bool,
+}
+
+impl Default for ObstacleSpec {
+    fn default() -> Self {
+        ObstacleSpec {
+            position: [50.0, 50.0, 5.0],
+            yaw: 0.0,
+            shape: ShapeSpec::Cuboid {
+                half_extents: [0.5, 0.5, 0.5],
+            },
+            motion: MotionSpec::Static,
+            known: true,
+        }
+    }
+}
+
+/// How an obstacle moves, selected by `kind`. Moving obstacles pass through fixed ones (they
+/// model e.g. vehicles on other levels); they collide with UAVs.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MotionSpec {
+    /// Never moves.
+    #[default]
+    Static,
+    /// Constant `velocity` (m/s), reflected off the workspace faces (its bounding box bounces).
+    Bounce { velocity: [f64; 3] },
+    /// Loops through `points` (m; the initial position is where it starts, then it heads to
+    /// `points[0]`, …, back to the start) at `speed` m/s.
+    Waypoints { points: Vec<[f64; 3]>, speed: f64 },
+}

@@ -1,0 +1,212 @@
+//! Scenario loading, validation and round trips against hand-written expectations.
+use super::*;
+
+fn with(base: &str, extra: &str) -> String {
+    format!("{base}\n{extra}")
+}
+
+const MINIMAL: &str = r#"
+[[uavs]]
+position = [10.0, 10.0, 5.0]
+"#;
+
+fn error_of(text: &str) -> (String, String) {
+    match Scenario::from_toml(text) {
+        Err(crate::Error::Scenario { path, message }) => (path, message),
+        other => panic!("expected a scenario error, got {other:?}"),
+    }
+}
+
+#[test]
+fn every_builtin_loads_validates_and_round_trips() {
+    for (name, _) in BUILTIN_SCENARIOS {
+        let scenario = Scenario::builtin(name).unwrap();
+        assert_eq!(scenario.name, name);
+        let again = Scenario::from_toml(&scenario.to_toml().unwrap()).unwrap();
+        assert_eq!(again, scenario, "{name} changed in the TOML round trip");
+    }
+}
+
+#[test]
+fn builtins_match_the_paper_setups() {
+    let single = Scenario::builtin("paper_single").unwrap();
+    assert_eq!(single.uavs.len(), 1);
+    assert_eq!(single.targets.len(), 10);
+    assert_eq!(single.num_classes, 256);
+    assert_eq!(single.uavs[0].sensor, SensorSpec::Gaussian { sigma: 5.0 });
+    assert!(single
+        .obstacles
+        .iter()
+        .any(|o| o.motion == MotionSpec::Static));
+    assert!(single
+        .obstacles
+        .iter()
+        .any(|o| o.motion != MotionSpec::Static));
+    let het = Scenario::builtin("paper_heterogeneous").unwrap();
+    assert_eq!(het.uavs[0].sensor, SensorSpec::Gaussian { sigma: 5.0 });
+    assert_eq!(
+        het.uavs[1].sensor,
+        SensorSpec::RangeLimited {
+            lo: 5,
+            hi: 25,
+            sigma: 0.1,
+            outside: OutsideRangeSpec::Confined
+        }
+    );
+    assert_eq!(het.targets[0].true_class, Some(19));
+    let wall = Scenario::builtin("paper_wall").unwrap();
+    assert_eq!(wall.targets.len(), 1);
+    // UAVs on the low-x side of the wall at x = 30, the target on the other.
+    assert!(wall.uavs.iter().all(|u| u.position[0] < 29.0));
+    assert!(wall.targets[0].position[0] > 31.0);
+}
+
+#[test]
+fn defaults_fill_a_minimal_file() {
+    let s = Scenario::from_toml(MINIMAL).unwrap();
+    assert_eq!(s.decision_period, 0.1);
+    assert_eq!(s.num_classes, 256);
+    assert_eq!(s.uavs[0].body_radius, 0.25);
+    assert_eq!(s.planner, PlannerSpec::default());
+}
+
+#[test]
+fn unknown_fields_are_rejected_with_their_path() {
+    let (path, message) = error_of(&with(
+        MINIMAL,
+        "sensor = { kind = \"gaussian\", sigma = 5.0, sigmaa = 1.0 }",
+    ));
+    assert_eq!(path, "uavs[0].sensor");
+    assert!(message.contains("sigmaa"), "{message}");
+    let (path, message) = error_of(&with("dwell = 1.0", MINIMAL));
+    assert_eq!(path, "dwell");
+    assert!(message.contains("dwell"), "{message}");
+    let (path, message) = error_of(&with(MINIMAL, "[uavs.limits]\nbogus = 1"));
+    assert!(path.starts_with("uavs[0].limits"), "{path}");
+    assert!(message.contains("bogus"), "{message}");
+}
+
+#[test]
+fn negative_sigma_names_the_field() {
+    let (path, _) = error_of(&with(
+        MINIMAL,
+        "sensor = { kind = \"gaussian\", sigma = -1.0 }",
+    ));
+    assert_eq!(path, "uavs[0].sensor.sigma");
+}
+
+#[test]
+fn lo_above_hi_names_the_field() {
+    let (path, _) = error_of(&with(
+        MINIMAL,
+        "sensor = { kind = \"range_limited\", lo = 30, hi = 5, sigma = 0.1 }",
+    ));
+    assert!(
+        path == "uavs[0].sensor.hi" || path == "uavs[0].sensor.lo",
+        "{path}"
+    );
+}
+
+#[test]
+fn table_rows_not_summing_to_one_name_the_row() {
+    let text = r#"
+num_classes = 2
+[[uavs]]
+position = [10.0, 10.0, 5.0]
+sensor = { kind = "table", matrix = [[0.9, 0.1], [0.5, 0.4]] }
+"#;
+    let (path, _) = error_of(text);
+    assert_eq!(path, "uavs[0].sensor.matrix[1]");
+}
+
+#[test]
+fn class_count_mismatches_name_the_field() {
+    let text = r#"
+num_classes = 3
+[[uavs]]
+position = [10.0, 10.0, 5.0]
+sensor = { kind = "table", matrix = [[0.9, 0.1], [0.5, 0.5]] }
+"#;
+    assert_eq!(error_of(text).0, "uavs[0].sensor.matrix");
+    let text = with(
+        MINIMAL,
+        "[[targets]]\nposition = [20.0, 20.0, 0.5]\nprior = [0.5, 0.5]",
+    );
+    assert_eq!(error_of(&text).0, "targets[0].prior");
+}
+
+#[test]
+fn objects_outside_the_workspace_or_in_collision_are_rejected() {
+    let text = with(MINIMAL, "[[targets]]\nposition = [200.0, 20.0, 0.5]");
+    assert_eq!(error_of(&text).0, "targets[0].position");
+    let text = with(MINIMAL, "[[obstacles]]\nposition = [10.0, 10.0, 5.0]");
+    assert_eq!(error_of(&text).0, "uavs[0].position");
+    let text = r#"
+[[uavs]]
+position = [10.0, 10.0, 5.0]
+[[uavs]]
+position = [10.3, 10.0, 5.0]
+"#;
+    assert_eq!(error_of(text).0, "uavs[1].position");
+    // A UAV below its own radius is on the ground.
+    let text = "[[uavs]]\nposition = [10.0, 10.0, 0.1]";
+    assert_eq!(error_of(text).0, "uavs[0].position");
+}
+
+#[test]
+fn decision_period_must_be_a_multiple_of_physics_dt() {
+    let text = with("physics_dt = 0.03", MINIMAL);
+    assert_eq!(error_of(&text).0, "physics_dt");
+}
+
+#[test]
+fn overrides_merge_by_table_and_by_dotted_key() {
+    let mut overrides = toml::Table::new();
+    overrides.insert("dwell_time".into(), toml::Value::Float(1.5));
+    overrides.insert("planner.eta1".into(), toml::Value::Float(2.0));
+    let mut planner = toml::Table::new();
+    planner.insert("d0".into(), toml::Value::Float(7.0));
+    overrides.insert("planner".into(), toml::Value::Table(planner));
+    let s = Scenario::from_toml_with(MINIMAL, overrides).unwrap();
+    assert_eq!(s.dwell_time, 1.5);
+    assert_eq!(s.planner.eta1, 2.0);
+    assert_eq!(s.planner.d0, 7.0);
+    // Untouched planner fields keep their defaults.
+    assert_eq!(s.planner.eta2, PlannerSpec::default().eta2);
+}
+
+#[test]
+fn generator_is_deterministic_collision_free_and_mixes_sensors() {
+    let spec = GeneratorSpec {
+        num_uavs: 6,
+        precise_fraction: 0.5,
+        seed: 3,
+        ..GeneratorSpec::default()
+    };
+    let a = generate(&spec).unwrap();
+    let b = generate(&spec).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.uavs.len(), 6);
+    assert_eq!(a.targets.len(), 10);
+    assert_eq!(a.obstacles.len(), 24);
+    let precise = a
+        .uavs
+        .iter()
+        .filter(|u| matches!(u.sensor, SensorSpec::RangeLimited { .. }))
+        .count();
+    assert_eq!(precise, 3);
+    let c = generate(&GeneratorSpec { seed: 4, ..spec }).unwrap();
+    assert_ne!(a.targets, c.targets);
+    // `generate` validated it, which checks no UAV/target starts inside an obstacle; check again
+    // from the TOML text, which is what a user would save.
+    Scenario::from_toml(&a.to_toml().unwrap()).unwrap();
+}
+
+#[test]
+fn generator_reports_impossible_requests() {
+    let spec = GeneratorSpec {
+        num_static_obstacles: 5000,
+        ..GeneratorSpec::default()
+    };
+    assert!(generate(&spec).is_err());
+}

@@ -1,0 +1,453 @@
+//! Validation of a [`Scenario`], which is also its compilation into the engine's objects
+//! (geometries, sensor models): one pass, so a scenario that validates is one the world can run.
+use parry3d_f64::na::{Isometry3, Vector3};
+use parry3d_f64::query::intersection_test;
+
+use super::schema::{FovSpec, MotionSpec, OutsideRangeSpec, Scenario, SensorSpec, ShapeSpec};
+use crate::geometry::{planar_pose, BroadPhase, Geometry, Workspace};
+use crate::info::{OutsideRange, SensorModel, MAX_CLASSES};
+use crate::{Error, Result};
+
+/// A scenario error at `path`.
+pub(crate) fn at(path: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::Scenario {
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
+/// Re-roots an engine error under the scenario path `prefix` (e.g. `sigma` → `uavs[1].sensor.sigma`).
+fn under(prefix: &str, err: Error) -> Error {
+    match err {
+        Error::InvalidParameter { field, message } => at(format!("{prefix}.{field}"), message),
+        Error::Scenario { path, message } => at(format!("{prefix}.{path}"), message),
+        other => at(prefix, other.to_string()),
+    }
+}
+
+fn finite_positive(path: &str, value: f64) -> Result<()> {
+    if !(value.is_finite() && value > 0.0) {
+        return Err(at(path, format!("must be finite and > 0, got {value}")));
+    }
+    Ok(())
+}
+
+fn finite_non_negative(path: &str, value: f64) -> Result<()> {
+    if !(value.is_finite() && value >= 0.0) {
+        return Err(at(path, format!("must be finite and >= 0, got {value}")));
+    }
+    Ok(())
+}
+
+fn finite_vector(path: &str, values: &[f64]) -> Result<()> {
+    if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+        return Err(at(format!("{path}[{k}]"), "must be finite"));
+    }
+    Ok(())
+}
+
+impl ShapeSpec {
+    /// The parry geometry of this shape (errors name the shape's fields).
+    pub fn geometry(&self) -> Result<Geometry> {
+        match *self {
+            ShapeSpec::Ball { radius } => Geometry::ball(radius, Vector3::zeros()),
+            ShapeSpec::Cuboid { half_extents } => {
+                Geometry::cuboid(Vector3::from(half_extents), Vector3::zeros())
+            }
+            ShapeSpec::Cylinder {
+                radius,
+                half_height,
+            } => Geometry::cylinder(radius, half_height),
+            ShapeSpec::Capsule {
+                radius,
+                half_height,
+            } => Geometry::capsule(radius, half_height),
+            ShapeSpec::Wall {
+                length,
+                thickness,
+                height,
+            } => {
+                for (field, value) in [
+                    ("length", length),
+                    ("thickness", thickness),
+                    ("height", height),
+                ] {
+                    if !(value.is_finite() && value > 0.0) {
+                        return Err(Error::param(
+                            field,
+                            format!("must be finite and > 0, got {value}"),
+                        ));
+                    }
+                }
+                Geometry::cuboid(
+                    Vector3::new(0.5 * length, 0.5 * thickness, 0.5 * height),
+                    Vector3::zeros(),
+                )
+            }
+        }
+    }
+}
+
+impl FovSpec {
+    /// The parry geometry of this FOV in the body frame.
+    pub fn geometry(&self) -> Result<Geometry> {
+        match *self {
+            FovSpec::Cone { half_angle, range } => Geometry::downward_cone(half_angle, range),
+            FovSpec::Ball { radius, center } => Geometry::ball(radius, Vector3::from(center)),
+            FovSpec::Box {
+                half_extents,
+                center,
+            } => Geometry::cuboid(Vector3::from(half_extents), Vector3::from(center)),
+            FovSpec::Frustum {
+                half_angle_x,
+                half_angle_y,
+                near,
+                range,
+            } => Geometry::downward_frustum(half_angle_x, half_angle_y, near, range),
+        }
+    }
+}
+
+impl SensorSpec {
+    /// The likelihood model of this sensor over `num_classes` classes.
+    pub fn model(&self, num_classes: usize) -> Result<SensorModel> {
+        match self {
+            SensorSpec::Gaussian { sigma } => SensorModel::gaussian(*sigma, num_classes),
+            SensorSpec::RangeLimited {
+                lo,
+                hi,
+                sigma,
+                outside,
+            } => {
+                let mode = match outside {
+                    OutsideRangeSpec::Confined => OutsideRange::Confined,
+                    OutsideRangeSpec::Uniform => OutsideRange::Uniform,
+                    OutsideRangeSpec::Symbol => OutsideRange::Symbol,
+                };
+                SensorModel::range_limited(*lo, *hi, *sigma, num_classes, mode)
+            }
+            SensorSpec::Table { matrix } => {
+                if matrix.len() != num_classes {
+                    return Err(Error::param(
+                        "matrix",
+                        format!("has {} rows, num_classes is {num_classes}", matrix.len()),
+                    ));
+                }
+                SensorModel::table(matrix)
+            }
+        }
+    }
+}
+
+/// A validated scenario turned into the engine's objects, in scenario order.
+#[derive(Debug, Clone)]
+pub(crate) struct Compiled {
+    pub workspace: Workspace,
+    /// Distinct sensor models (UAVs with equal sensor specs share one).
+    pub sensors: Vec<SensorModel>,
+    /// Index into `sensors` per UAV.
+    pub uav_sensor: Vec<usize>,
+    pub uav_bodies: Vec<Geometry>,
+    pub uav_fovs: Vec<Geometry>,
+    pub target_shapes: Vec<Geometry>,
+    pub obstacle_shapes: Vec<Geometry>,
+    /// Number of physics sub-steps per decision.
+    pub substeps: u32,
+    /// Number of sub-steps a target must stay measurable (dwell time, rounded up; at least 1).
+    pub dwell_substeps: u32,
+}
+
+/// Validates `scenario` and builds its engine objects; errors name the field path.
+pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
+    let k = scenario.num_classes;
+    if !(2..=MAX_CLASSES).contains(&k) {
+        return Err(at(
+            "num_classes",
+            format!("must be in 2..={MAX_CLASSES}, got {k}"),
+        ));
+    }
+    finite_positive("decision_period", scenario.decision_period)?;
+    finite_positive("physics_dt", scenario.physics_dt)?;
+    let ratio = scenario.decision_period / scenario.physics_dt;
+    let substeps = ratio.round();
+    if substeps < 1.0 || (ratio - substeps).abs() > 1e-6 * ratio.max(1.0) {
+        return Err(at(
+            "physics_dt",
+            format!("decision_period / physics_dt must be a whole number >= 1, got {ratio}"),
+        ));
+    }
+    if substeps > 1e6 {
+        return Err(at("physics_dt", "more than 1e6 sub-steps per decision"));
+    }
+    finite_non_negative("dwell_time", scenario.dwell_time)?;
+    finite_non_negative("entropy_threshold", scenario.entropy_threshold)?;
+    // Whole sub-steps, rounded up (a hair of tolerance so 0.5 / 0.005 stays 100).
+    let dwell_substeps = ((scenario.dwell_time / scenario.physics_dt) - 1e-9)
+        .ceil()
+        .max(1.0);
+
+    let ws = &scenario.workspace;
+    finite_vector("workspace.min", &ws.min)?;
+    finite_vector("workspace.max", &ws.max)?;
+    for axis in 0..3 {
+        if ws.min[axis] >= ws.max[axis] {
+            return Err(at(
+                format!("workspace.max[{axis}]"),
+                format!(
+                    "must be > workspace.min[{axis}] ({}), got {}",
+                    ws.min[axis], ws.max[axis]
+                ),
+            ));
+        }
+    }
+    let workspace = Workspace::new(ws.min, ws.max);
+
+    let reward = &scenario.reward;
+    if !(0.0..=1.0).contains(&reward.team_share) {
+        return Err(at(
+            "reward.team_share",
+            format!("must be in [0, 1], got {}", reward.team_share),
+        ));
+    }
+    finite_non_negative("reward.distance_penalty", reward.distance_penalty)?;
+    finite_non_negative("reward.energy_penalty", reward.energy_penalty)?;
+    finite_non_negative("reward.collision_penalty", reward.collision_penalty)?;
+
+    let p = &scenario.planner;
+    for (field, value) in [
+        ("eta1", p.eta1),
+        ("eta_uav", p.eta_uav),
+        ("eta2", p.eta2),
+        ("gradient_threshold", p.gradient_threshold),
+        ("subspace_margin", p.subspace_margin),
+    ] {
+        finite_non_negative(&format!("planner.{field}"), value)?;
+    }
+    for (field, value) in [
+        ("d0", p.d0),
+        ("d0_uav", p.d0_uav),
+        ("sigma", p.sigma),
+        ("a", p.a),
+        ("roadmap_radius", p.roadmap_radius),
+        ("max_step", p.max_step),
+    ] {
+        finite_positive(&format!("planner.{field}"), value)?;
+    }
+
+    if scenario.uavs.is_empty() {
+        return Err(at("uavs", "at least one UAV is required"));
+    }
+    let mut sensor_specs: Vec<&SensorSpec> = Vec::new();
+    let mut sensors = Vec::new();
+    let mut uav_sensor = Vec::new();
+    let mut uav_bodies = Vec::new();
+    let mut uav_fovs = Vec::new();
+    for (i, uav) in scenario.uavs.iter().enumerate() {
+        let path = format!("uavs[{i}]");
+        finite_vector(&format!("{path}.position"), &uav.position)?;
+        if !uav.yaw.is_finite() {
+            return Err(at(format!("{path}.yaw"), "must be finite"));
+        }
+        finite_positive(&format!("{path}.body_radius"), uav.body_radius)?;
+        finite_non_negative(&format!("{path}.detection_range"), uav.detection_range)?;
+        uav.airframe
+            .validate()
+            .map_err(|e| under(&format!("{path}.airframe"), e))?;
+        uav.limits
+            .validate()
+            .map_err(|e| under(&format!("{path}.limits"), e))?;
+        let index = match sensor_specs.iter().position(|s| **s == uav.sensor) {
+            Some(index) => index,
+            None => {
+                let model = uav
+                    .sensor
+                    .model(k)
+                    .map_err(|e| under(&format!("{path}.sensor"), e))?;
+                sensor_specs.push(&uav.sensor);
+                sensors.push(model);
+                sensors.len() - 1
+            }
+        };
+        uav_sensor.push(index);
+        let body =
+            Geometry::ball(uav.body_radius, Vector3::zeros()).map_err(|e| under(&path, e))?;
+        let pose = pose_at(uav.position, uav.yaw);
+        let aabb = body.aabb(&pose);
+        if !workspace.contains_aabb(&aabb) || aabb.mins.z <= workspace.ground() {
+            return Err(at(
+                format!("{path}.position"),
+                "the UAV body must lie inside the workspace, above the ground",
+            ));
+        }
+        uav_bodies.push(body);
+        uav_fovs.push(
+            uav.fov
+                .geometry()
+                .map_err(|e| under(&format!("{path}.fov"), e))?,
+        );
+    }
+    for i in 0..scenario.uavs.len() {
+        for j in 0..i {
+            let (a, b) = (&scenario.uavs[i], &scenario.uavs[j]);
+            let gap = (Vector3::from(a.position) - Vector3::from(b.position)).norm();
+            if gap <= a.body_radius + b.body_radius {
+                return Err(at(
+                    format!("uavs[{i}].position"),
+                    format!("overlaps uavs[{j}]"),
+                ));
+            }
+        }
+    }
+
+    let mut obstacle_shapes = Vec::new();
+    let mut obstacle_poses = Vec::new();
+    for (i, obstacle) in scenario.obstacles.iter().enumerate() {
+        let path = format!("obstacles[{i}]");
+        finite_vector(&format!("{path}.position"), &obstacle.position)?;
+        if !obstacle.yaw.is_finite() {
+            return Err(at(format!("{path}.yaw"), "must be finite"));
+        }
+        let shape = obstacle
+            .shape
+            .geometry()
+            .map_err(|e| under(&format!("{path}.shape"), e))?;
+        let pose = pose_at(obstacle.position, obstacle.yaw);
+        if !workspace.contains_aabb(&shape.aabb(&pose)) {
+            return Err(at(
+                format!("{path}.position"),
+                "the obstacle must lie inside the workspace",
+            ));
+        }
+        match &obstacle.motion {
+            MotionSpec::Static => {}
+            MotionSpec::Bounce { velocity } => {
+                finite_vector(&format!("{path}.motion.velocity"), velocity)?
+            }
+            MotionSpec::Waypoints { points, speed } => {
+                finite_positive(&format!("{path}.motion.speed"), *speed)?;
+                if points.is_empty() {
+                    return Err(at(
+                        format!("{path}.motion.points"),
+                        "needs at least one point",
+                    ));
+                }
+                for (w, point) in points.iter().enumerate() {
+                    let point_path = format!("{path}.motion.points[{w}]");
+                    finite_vector(&point_path, point)?;
+                    if !workspace.contains_aabb(&shape.aabb(&pose_at(*point, obstacle.yaw))) {
+                        return Err(at(
+                            point_path,
+                            "the obstacle must stay inside the workspace there",
+                        ));
+                    }
+                }
+            }
+        }
+        obstacle_shapes.push(shape);
+        obstacle_poses.push(pose);
+    }
+    let obstacle_phase = BroadPhase::new(
+        obstacle_shapes
+            .iter()
+            .zip(&obstacle_poses)
+            .map(|(s, p)| s.aabb(p))
+            .collect(),
+    );
+    let first_overlap = |shape: &Geometry, pose: &Isometry3<f64>| -> Option<usize> {
+        let mut hits = Vec::new();
+        obstacle_phase.overlaps_sorted(&shape.aabb(pose), &mut hits);
+        hits.into_iter().find(|&j| {
+            intersection_test(
+                &obstacle_shapes[j].placed(&obstacle_poses[j]),
+                obstacle_shapes[j].shape(),
+                &shape.placed(pose),
+                shape.shape(),
+            )
+            .unwrap_or(true)
+        })
+    };
+    for (i, uav) in scenario.uavs.iter().enumerate() {
+        if let Some(j) = first_overlap(&uav_bodies[i], &pose_at(uav.position, uav.yaw)) {
+            return Err(at(
+                format!("uavs[{i}].position"),
+                format!("starts inside obstacles[{j}]"),
+            ));
+        }
+    }
+
+    let mut target_shapes = Vec::new();
+    for (i, target) in scenario.targets.iter().enumerate() {
+        let path = format!("targets[{i}]");
+        finite_vector(&format!("{path}.position"), &target.position)?;
+        if !target.yaw.is_finite() {
+            return Err(at(format!("{path}.yaw"), "must be finite"));
+        }
+        let shape = target
+            .shape
+            .geometry()
+            .map_err(|e| under(&format!("{path}.shape"), e))?;
+        let pose = pose_at(target.position, target.yaw);
+        if !workspace.contains_aabb(&shape.aabb(&pose)) {
+            return Err(at(
+                format!("{path}.position"),
+                "the target must lie inside the workspace",
+            ));
+        }
+        if let Some(j) = first_overlap(&shape, &pose) {
+            return Err(at(
+                format!("{path}.position"),
+                format!("overlaps obstacles[{j}]"),
+            ));
+        }
+        if let Some(prior) = &target.prior {
+            if prior.len() != k {
+                return Err(at(
+                    format!("{path}.prior"),
+                    format!("has {} entries, num_classes is {k}", prior.len()),
+                ));
+            }
+            crate::info::Belief::from_prior(prior).map_err(|e| under(&path, e))?;
+        }
+        if let Some(class) = target.true_class {
+            if class < 1 || class > k as i64 {
+                return Err(at(
+                    format!("{path}.true_class"),
+                    format!("must be in 1..={k}, got {class}"),
+                ));
+            }
+            if let Some(prior) = &target.prior {
+                if prior[(class - 1) as usize] <= 0.0 {
+                    return Err(at(
+                        format!("{path}.true_class"),
+                        format!("class {class} has prior probability 0"),
+                    ));
+                }
+            }
+        }
+        target_shapes.push(shape);
+    }
+
+    Ok(Compiled {
+        workspace,
+        sensors,
+        uav_sensor,
+        uav_bodies,
+        uav_fovs,
+        target_shapes,
+        obstacle_shapes,
+        substeps: substeps as u32,
+        dwell_substeps: dwell_substeps as u32,
+    })
+}
+
+/// World pose of a body (UAV, target, obstacle) at a position and yaw.
+pub(crate) fn pose_at(position: [f64; 3], yaw: f64) -> Isometry3<f64> {
+    planar_pose(&[position[0], position[1], position[2], yaw])
+}
+
+impl Scenario {
+    /// Checks every field; the error names the first offending field path.
+    pub fn validate(&self) -> Result<()> {
+        compile(self).map(|_| ())
+    }
+}
