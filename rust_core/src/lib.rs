@@ -17,5 +17,6 @@ pub mod flight;
 pub mod geometry;
 pub mod info;
 pub mod scenario;
+pub mod world;
 
 pub use error::{Error, Result};

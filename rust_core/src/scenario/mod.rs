@@ -12,6 +12,7 @@ mod validate;
 pub use builtin::BUILTIN_SCENARIOS;
 pub use generator::{generate, GeneratorSpec};
 pub use io::merge_overrides;
+pub(crate) use validate::{compile, pose_at, Compiled};
 pub use schema::{
     FovSpec, MotionSpec, ObstacleSpec, OutsideRangeSpec, PlannerSpec, RewardSpec, Scenario,
     SensorSpec, ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,

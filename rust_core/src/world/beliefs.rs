@@ -1,0 +1,90 @@
+use crate::info::{Belief, SensorModel};
+use crate::Result;
+
+/// The team's shared beliefs (the paper's central station): one PMF per target, with the
+/// information value V (eq. (7)) cached per (sensor model, target) and each target's entropy
+/// (eq. (5)) cached, both recomputed only when that target's belief changes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SharedBeliefs {
+    beliefs: Vec<Belief>,
+    entropies: Vec<f64>,
+    /// Sensor-major: `values[sensor * num_targets + target]`, bits.
+    values: Vec<f64>,
+    num_targets: usize,
+    /// Targets updated since the last [`refresh`](Self::refresh).
+    stale: Vec<usize>,
+}
+
+impl SharedBeliefs {
+    /// Beliefs at the priors, with their information values under every sensor.
+    pub fn new(priors: Vec<Belief>, sensors: &[SensorModel]) -> Result<Self> {
+        let num_targets = priors.len();
+        let entropies = priors.iter().map(Belief::entropy).collect();
+        let mut values = Vec::with_capacity(sensors.len() * num_targets);
+        for sensor in sensors {
+            for belief in &priors {
+                values.push(belief.information_value(sensor)?);
+            }
+        }
+        Ok(SharedBeliefs {
+            beliefs: priors,
+            entropies,
+            values,
+            num_targets,
+            stale: Vec::new(),
+        })
+    }
+
+    /// Bayes update of target `target` with the reading column `reading_index` of `sensor`
+    /// (eq. (4)); returns the entropy removed, bits. V is recomputed at the next `refresh`.
+    pub fn update(&mut self, target: usize, reading_index: usize, sensor: &SensorModel) -> Result<f64> {
+        let bits = self.beliefs[target].bayes_update(reading_index, sensor)?;
+        self.entropies[target] = self.beliefs[target].entropy();
+        if !self.stale.contains(&target) {
+            self.stale.push(target);
+        }
+        Ok(bits)
+    }
+
+    /// Recomputes V for the targets updated since the last call, under every sensor.
+    pub fn refresh(&mut self, sensors: &[SensorModel]) -> Result<()> {
+        for target in self.stale.drain(..) {
+            for (s, sensor) in sensors.iter().enumerate() {
+                self.values[s * self.num_targets + target] =
+                    self.beliefs[target].information_value(sensor)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The belief of target `target`.
+    pub fn belief(&self, target: usize) -> &Belief {
+        &self.beliefs[target]
+    }
+
+    /// Entropy of target `target`'s belief, bits.
+    pub fn entropy(&self, target: usize) -> f64 {
+        self.entropies[target]
+    }
+
+    /// Sum of the targets' entropies, bits (paper Fig. 4).
+    pub fn total_entropy(&self) -> f64 {
+        self.entropies.iter().sum()
+    }
+
+    /// Cached V of target `target` under the sensor model `sensor` (index into the world's
+    /// distinct models), bits. Up to date after [`refresh`](Self::refresh).
+    pub fn value(&self, sensor: usize, target: usize) -> f64 {
+        self.values[sensor * self.num_targets + target]
+    }
+
+    /// Number of targets.
+    pub fn len(&self) -> usize {
+        self.num_targets
+    }
+
+    /// Whether there are no targets.
+    pub fn is_empty(&self) -> bool {
+        self.num_targets == 0
+    }
+}

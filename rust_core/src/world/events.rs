@@ -1,0 +1,55 @@
+use super::collision::CollisionWith;
+
+/// A target or an obstacle, by its index in the scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObjectRef {
+    Target(usize),
+    Obstacle(usize),
+}
+
+/// Something that happened during a decision step. `substep` is the physics sub-step
+/// (0-based, within the step) in which it happened.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// UAV `uav` measured target `target`: the sensor's `reading` label, and the entropy the
+    /// shared belief lost, bits (negative when a surprising reading spreads it).
+    Measurement {
+        uav: usize,
+        target: usize,
+        reading: i64,
+        bits: f64,
+        substep: u32,
+    },
+    /// UAV `uav` collided and is disabled from now on.
+    Collision {
+        uav: usize,
+        with: CollisionWith,
+        substep: u32,
+    },
+    /// UAV `uav` discovered a previously unknown object (it came within the detection range).
+    Discovery {
+        uav: usize,
+        object: ObjectRef,
+        substep: u32,
+    },
+}
+
+/// What one decision step produced, per UAV (index = agent number) and overall.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StepOutcome {
+    /// Entropy removed from the shared beliefs by this UAV's own measurements, bits.
+    pub information_gain: Vec<f64>,
+    /// Path length flown, m.
+    pub distance_flown: Vec<f64>,
+    /// Thrust impulse ∫ u_f dt, N·s (the energy proxy the reward's `energy_penalty` weighs).
+    pub thrust_impulse: Vec<f64>,
+    /// Whether the UAV collided during this step.
+    pub collided: Vec<bool>,
+    /// Events in the order they happened.
+    pub events: Vec<Event>,
+    /// The episode ended: every UAV is disabled, the targets' total entropy reached the
+    /// threshold, or no live UAV can gain information any more.
+    pub terminated: bool,
+    /// The step limit was reached.
+    pub truncated: bool,
+}

@@ -1,0 +1,31 @@
+//! The multi-UAV world and its step engine (DESIGN §4.4, §5): UAVs flying the flight module's
+//! vehicles, fixed and moving obstacles, targets with hidden true classes, FOV sensing with
+//! occlusion and dwell, shared beliefs with cached information values, collisions, discovery.
+//!
+//! One decision step ([`World::step`]) runs `decision_period / physics_dt` physics sub-steps;
+//! each sub-step, in this order: (1) moving obstacles advance; (2) every live UAV integrates one
+//! physics step (in index order, sharing the world's generator); (3) collisions are detected and
+//! the colliding UAVs disabled; (4) unknown objects within a live UAV's detection range are
+//! discovered; (5) every live UAV's dwell timers advance and completed dwells produce readings.
+
+mod beliefs;
+mod collision;
+mod discovery;
+mod dwell;
+mod engine;
+mod events;
+mod motion;
+mod seeding;
+mod sensing;
+
+pub use beliefs::SharedBeliefs;
+pub use collision::CollisionWith;
+pub use dwell::DwellTimer;
+pub use engine::World;
+pub use events::{Event, ObjectRef, StepOutcome};
+pub use motion::ObstacleMotion;
+pub use seeding::episode_rng;
+pub use sensing::measurable;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,127 @@
+use parry3d_f64::na::Vector3;
+
+use crate::geometry::Workspace;
+use crate::scenario::MotionSpec;
+
+/// The runtime state of an obstacle's motion (see [`MotionSpec`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObstacleMotion {
+    Static,
+    /// Constant velocity (m/s), reflected off the workspace faces.
+    Bounce { velocity: Vector3<f64> },
+    /// Loop `points` at `speed` m/s; `next` indexes the point being headed for.
+    Waypoints {
+        points: Vec<Vector3<f64>>,
+        speed: f64,
+        next: usize,
+    },
+}
+
+impl ObstacleMotion {
+    /// The motion at the start of an episode for an obstacle starting at `start`; a waypoint loop
+    /// runs start → points[0] → … → start.
+    pub fn new(spec: &MotionSpec, start: Vector3<f64>) -> Self {
+        match spec {
+            MotionSpec::Static => ObstacleMotion::Static,
+            MotionSpec::Bounce { velocity } => ObstacleMotion::Bounce {
+                velocity: Vector3::from(*velocity),
+            },
+            MotionSpec::Waypoints { points, speed } => {
+                let mut loop_points: Vec<Vector3<f64>> =
+                    points.iter().map(|p| Vector3::from(*p)).collect();
+                loop_points.push(start);
+                ObstacleMotion::Waypoints {
+                    points: loop_points,
+                    speed: *speed,
+                    next: 0,
+                }
+            }
+        }
+    }
+
+    /// Whether the obstacle ever moves.
+    pub fn is_moving(&self) -> bool {
+        !matches!(self, ObstacleMotion::Static)
+    }
+
+    /// Advances the centre `position` by `dt` s. `half_extents` is the half-size of the obstacle's
+    /// bounding box (centred on `position`), used to bounce off the workspace faces.
+    pub fn advance(
+        &mut self,
+        position: &mut Vector3<f64>,
+        dt: f64,
+        half_extents: &Vector3<f64>,
+        workspace: &Workspace,
+    ) {
+        match self {
+            ObstacleMotion::Static => {}
+            ObstacleMotion::Bounce { velocity } => {
+                *position += *velocity * dt;
+                for k in 0..3 {
+                    let lo = workspace.min[k] + half_extents[k];
+                    let hi = workspace.max[k] - half_extents[k];
+                    // Mirror the overshoot back inside and turn the velocity component inwards.
+                    if position[k] < lo {
+                        position[k] = (2.0 * lo - position[k]).min(hi);
+                        velocity[k] = velocity[k].abs();
+                    } else if position[k] > hi {
+                        position[k] = (2.0 * hi - position[k]).max(lo);
+                        velocity[k] = -velocity[k].abs();
+                    }
+                }
+            }
+            ObstacleMotion::Waypoints {
+                points,
+                speed,
+                next,
+            } => {
+                let mut travel = *speed * dt;
+                // A long step may pass several waypoints; every loop turn visits at least one.
+                for _ in 0..=points.len() {
+                    let to_next = points[*next] - *position;
+                    let gap = to_next.norm();
+                    if gap > travel {
+                        *position += to_next * (travel / gap);
+                        return;
+                    }
+                    *position = points[*next];
+                    travel -= gap;
+                    *next = (*next + 1) % points.len();
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn workspace() -> Workspace {
+        Workspace::new([0.0; 3], [10.0, 10.0, 10.0])
+    }
+
+    #[test]
+    fn bounce_reflects_off_a_face() {
+        let mut motion = ObstacleMotion::new(&MotionSpec::Bounce { velocity: [2.0, 0.0, 0.0] }, Vector3::zeros());
+        let mut position = Vector3::new(8.0, 5.0, 5.0);
+        // Half-size 1: the centre may go up to 9. After 1 s it would be at 10, mirrored to 8.
+        motion.advance(&mut position, 1.0, &Vector3::repeat(1.0), &workspace());
+        assert!((position - Vector3::new(8.0, 5.0, 5.0)).norm() < 1e-12);
+        assert_eq!(motion, ObstacleMotion::Bounce { velocity: Vector3::new(-2.0, 0.0, 0.0) });
+    }
+
+    #[test]
+    fn waypoints_loop_back_to_the_start() {
+        let start = Vector3::new(1.0, 1.0, 1.0);
+        let spec = MotionSpec::Waypoints { points: vec![[4.0, 1.0, 1.0], [4.0, 5.0, 1.0]], speed: 1.0 };
+        let mut motion = ObstacleMotion::new(&spec, start);
+        let mut position = start;
+        // 3 m to the first point, 4 m to the second, 5 m back: 12 m per loop. After 5 s: 2 m past
+        // the first point towards the second.
+        motion.advance(&mut position, 5.0, &Vector3::repeat(0.5), &workspace());
+        assert!((position - Vector3::new(4.0, 3.0, 1.0)).norm() < 1e-12);
+        motion.advance(&mut position, 7.0, &Vector3::repeat(0.5), &workspace());
+        assert!((position - start).norm() < 1e-12);
+    }
+}
