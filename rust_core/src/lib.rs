@@ -6,7 +6,8 @@
 //!
 //! - [`info`]: sensor models (eq. (3)), Bayesian beliefs (eq. (4)), entropy and mutual information
 //!   (eq. (5)-(7)).
-//! - [`flight`]: quadrotor dynamics and control (eq. (1), (2)).
+//! - [`flight`]: quadrotor airframes, the rigid body of eq. (1), the geometric tracking
+//!   controller and reference smoother, the planning model of eq. (2), commands and vehicles.
 //! - [`geometry`]: parry shapes, distances with gradients over q (the planner's ρ, ζ), line of
 //!   sight, broad phase.
 //! - [`scenario`]: the scenario schema (TOML), validation, built-ins and the generator.

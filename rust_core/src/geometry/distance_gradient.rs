@@ -155,12 +155,8 @@ mod tests {
         .unwrap();
         assert!((d.distance - 7.5).abs() < 1e-12);
         let expected = [-0.6, -0.8, 0.0, 0.0];
-        for k in 0..4 {
-            assert!(
-                (d.gradient[k] - expected[k]).abs() < 1e-12,
-                "{:?}",
-                d.gradient
-            );
+        for (got, want) in d.gradient.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-12, "{:?}", d.gradient);
         }
     }
 

@@ -4,7 +4,8 @@ use parry3d_f64::query::Ray;
 use super::broad_phase::BroadPhase;
 use super::shape::Geometry;
 
-/// A set of placed obstacles with their broad phase, as seen by a line-of-sight query.
+/// A set of placed shapes (obstacles, or targets) with their broad phase, for line-of-sight,
+/// collision and discovery queries.
 pub struct ObstacleSet<'a> {
     pub shapes: &'a [Geometry],
     /// World pose of the body carrying each shape.

@@ -15,7 +15,7 @@ mod workspace;
 pub use broad_phase::BroadPhase;
 pub use distance_gradient::{carried_distance, CarriedDistance};
 pub use line_of_sight::{segment_blocked, ObstacleSet};
-pub use pose::{planar_pose, wrap_angle};
+pub use pose::planar_pose;
 pub use shape::Geometry;
 pub use workspace::Workspace;
 

@@ -12,17 +12,6 @@ pub fn planar_pose(q: &[f64; 4]) -> Isometry3<f64> {
     )
 }
 
-/// Wraps an angle to (-π, π] (the convention for θ, DESIGN §3).
-pub fn wrap_angle(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let wrapped = angle.rem_euclid(TAU);
-    if wrapped > PI {
-        wrapped - TAU
-    } else {
-        wrapped
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -33,13 +22,5 @@ mod tests {
         let pose = planar_pose(&[1.0, 2.0, 3.0, std::f64::consts::FRAC_PI_2]);
         let p = pose * Point3::new(1.0, 0.0, 0.0);
         assert!((p - Point3::new(1.0, 3.0, 3.0)).norm() < 1e-12);
-    }
-
-    #[test]
-    fn wrap_angle_lands_in_half_open_interval() {
-        use std::f64::consts::PI;
-        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(0.5 - 4.0 * PI) - 0.5).abs() < 1e-12);
     }
 }

@@ -1,6 +1,6 @@
 use serde::{Deserialize, Serialize};
 
-use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode};
+use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT};
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is
 /// required); units are SI, angles in radians.
@@ -16,7 +16,7 @@ pub struct Scenario {
     /// Agent decision period, s: one env step. Default 0.1.
     pub decision_period: f64,
     /// Physics integration step, s; `decision_period / physics_dt` must be an integer (the number
-    /// of sub-steps per decision). Default 0.005.
+    /// of sub-steps per decision). Default 0.002 (the flight module's `DEFAULT_PHYSICS_DT`).
     pub physics_dt: f64,
     /// Time a target must stay measurable before a measurement is taken (the paper's measuring
     /// mode), s; counted in whole physics sub-steps, rounded up. Default 0.5.
@@ -50,7 +50,7 @@ impl Default for Scenario {
             description: String::new(),
             num_classes: 256,
             decision_period: 0.1,
-            physics_dt: 0.005,
+            physics_dt: DEFAULT_PHYSICS_DT,
             dwell_time: 0.5,
             allow_remeasurement: false,
             max_steps: 1000,

@@ -17,7 +17,7 @@ pub(crate) fn at(path: impl Into<String>, message: impl Into<String>) -> Error {
 }
 
 /// Re-roots an engine error under the scenario path `prefix` (e.g. `sigma` → `uavs[1].sensor.sigma`).
-fn under(prefix: &str, err: Error) -> Error {
+pub(crate) fn under(prefix: &str, err: Error) -> Error {
     match err {
         Error::InvalidParameter { field, message } => at(format!("{prefix}.{field}"), message),
         Error::Scenario { path, message } => at(format!("{prefix}.{path}"), message),
@@ -253,9 +253,8 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
         uav.airframe
             .validate()
             .map_err(|e| under(&format!("{path}.airframe"), e))?;
-        uav.limits
-            .validate()
-            .map_err(|e| under(&format!("{path}.limits"), e))?;
+        // The flight module's limit errors already name `limits.<field>`.
+        uav.limits.validate().map_err(|e| under(&path, e))?;
         let index = match sensor_specs.iter().position(|s| **s == uav.sensor) {
             Some(index) => index,
             None => {

@@ -37,7 +37,12 @@ impl SharedBeliefs {
 
     /// Bayes update of target `target` with the reading column `reading_index` of `sensor`
     /// (eq. (4)); returns the entropy removed, bits. V is recomputed at the next `refresh`.
-    pub fn update(&mut self, target: usize, reading_index: usize, sensor: &SensorModel) -> Result<f64> {
+    pub fn update(
+        &mut self,
+        target: usize,
+        reading_index: usize,
+        sensor: &SensorModel,
+    ) -> Result<f64> {
         let bits = self.beliefs[target].bayes_update(reading_index, sensor)?;
         self.entropies[target] = self.beliefs[target].entropy();
         if !self.stale.contains(&target) {

@@ -19,7 +19,7 @@ use crate::geometry::{
 };
 use crate::info::{Belief, SensorModel};
 use crate::scenario::Scenario;
-use crate::scenario::{compile, pose_at, Compiled};
+use crate::scenario::{compile, pose_at, under, Compiled};
 use crate::{Error, Result};
 
 /// Information values at or below this (bits) count as "nothing left to gain".
@@ -116,14 +116,22 @@ impl World {
             }
         }
         let pose_of = |i: usize| pose_at(scenario.obstacles[i].position, scenario.obstacles[i].yaw);
-        let static_shapes: Vec<Geometry> =
-            static_ids.iter().map(|&i| compiled.obstacle_shapes[i].clone()).collect();
+        let static_shapes: Vec<Geometry> = static_ids
+            .iter()
+            .map(|&i| compiled.obstacle_shapes[i].clone())
+            .collect();
         let static_poses: Vec<Isometry3<f64>> = static_ids.iter().map(|&i| pose_of(i)).collect();
         let static_phase = BroadPhase::new(
-            static_shapes.iter().zip(&static_poses).map(|(s, p)| s.aabb(p)).collect(),
+            static_shapes
+                .iter()
+                .zip(&static_poses)
+                .map(|(s, p)| s.aabb(p))
+                .collect(),
         );
-        let moving_shapes: Vec<Geometry> =
-            moving_ids.iter().map(|&i| compiled.obstacle_shapes[i].clone()).collect();
+        let moving_shapes: Vec<Geometry> = moving_ids
+            .iter()
+            .map(|&i| compiled.obstacle_shapes[i].clone())
+            .collect();
         let moving_start: Vec<Isometry3<f64>> = moving_ids.iter().map(|&i| pose_of(i)).collect();
         let moving_half = moving_shapes
             .iter()
@@ -158,11 +166,13 @@ impl World {
             .iter()
             .enumerate()
             .map(|(i, u)| {
-                Vehicle::new(u.airframe.clone(), u.limits.clone(), u.dynamics, scenario.physics_dt)
-                    .map_err(|e| Error::Scenario {
-                        path: format!("uavs[{i}]"),
-                        message: e.to_string(),
-                    })
+                Vehicle::new(
+                    u.airframe.clone(),
+                    u.limits.clone(),
+                    u.dynamics,
+                    scenario.physics_dt,
+                )
+                .map_err(|e| under(&format!("uavs[{i}]"), e))
             })
             .collect::<Result<Vec<_>>>()?;
         let uavs = vehicles
@@ -388,7 +398,12 @@ impl World {
         if !self.moving_poses.is_empty() {
             for (m, pose) in self.moving_poses.iter_mut().enumerate() {
                 let mut position = pose.translation.vector;
-                self.moving_motion[m].advance(&mut position, dt, &fixed.moving_half[m], &fixed.workspace);
+                self.moving_motion[m].advance(
+                    &mut position,
+                    dt,
+                    &fixed.moving_half[m],
+                    &fixed.workspace,
+                );
                 pose.translation = Translation3::from(position);
             }
             self.rebuild_moving_phase();
@@ -450,11 +465,19 @@ impl World {
             uav.collision = Some(with);
             uav.dwell.clear();
             outcome.collided[j] = true;
-            outcome.events.push(Event::Collision { uav: j, with, substep });
+            outcome.events.push(Event::Collision {
+                uav: j,
+                with,
+                substep,
+            });
         }
         let [(static_set, _), (moving_set, _)] = groups;
         // (4) Discovery.
-        let anything_unknown = self.target_known.iter().chain(&self.obstacle_known).any(|k| !k);
+        let anything_unknown = self
+            .target_known
+            .iter()
+            .chain(&self.obstacle_known)
+            .any(|k| !k);
         if anything_unknown {
             for (j, uav) in self.uavs.iter().enumerate() {
                 if !uav.alive {
@@ -464,29 +487,37 @@ impl World {
                 let range = self.scenario.uavs[j].detection_range;
                 let target_known = &mut self.target_known;
                 let mut found_targets = Vec::new();
+                let target_set = ObstacleSet {
+                    shapes: &fixed.compiled.target_shapes,
+                    poses: &fixed.target_poses,
+                    broad_phase: &fixed.target_phase,
+                };
                 discover(
                     &at,
                     range,
-                    &fixed.compiled.target_shapes,
-                    &fixed.target_poses,
-                    &fixed.target_phase,
+                    &target_set,
                     |t| target_known[t],
                     &mut self.scratch,
                     |t| found_targets.push(t),
                 );
                 for t in found_targets {
                     target_known[t] = true;
-                    outcome.events.push(Event::Discovery { uav: j, object: ObjectRef::Target(t), substep });
+                    outcome.events.push(Event::Discovery {
+                        uav: j,
+                        object: ObjectRef::Target(t),
+                        substep,
+                    });
                 }
-                for (set, ids) in [(&static_set, &fixed.static_ids), (&moving_set, &fixed.moving_ids)] {
+                for (set, ids) in [
+                    (&static_set, &fixed.static_ids),
+                    (&moving_set, &fixed.moving_ids),
+                ] {
                     let obstacle_known = &mut self.obstacle_known;
                     let mut found = Vec::new();
                     discover(
                         &at,
                         range,
-                        set.shapes,
-                        set.poses,
-                        set.broad_phase,
+                        set,
                         |local| obstacle_known[ids[local]],
                         &mut self.scratch,
                         |local| found.push(ids[local]),
@@ -494,7 +525,11 @@ impl World {
                     found.sort_unstable();
                     for o in found {
                         obstacle_known[o] = true;
-                        outcome.events.push(Event::Discovery { uav: j, object: ObjectRef::Obstacle(o), substep });
+                        outcome.events.push(Event::Discovery {
+                            uav: j,
+                            object: ObjectRef::Obstacle(o),
+                            substep,
+                        });
                     }
                 }
             }
@@ -511,18 +546,29 @@ impl World {
             }
             let body = planar_pose(&self.uavs[j].vehicle.configuration());
             let fov = &fixed.compiled.uav_fovs[j];
-            fixed.target_phase.overlaps_sorted(&fov.aabb(&body), &mut self.scratch);
+            fixed
+                .target_phase
+                .overlaps_sorted(&fov.aabb(&body), &mut self.scratch);
             in_view.clear();
             for &t in &self.scratch {
-                if !self.target_known[t] || (!allow_again && self.measured_by[j * num_targets + t]) {
+                if !self.target_known[t] || (!allow_again && self.measured_by[j * num_targets + t])
+                {
                     continue;
                 }
-                if measurable(fov, &body, &fixed.compiled.target_shapes[t], &fixed.target_poses[t], &sets) {
+                if measurable(
+                    fov,
+                    &body,
+                    &fixed.compiled.target_shapes[t],
+                    &fixed.target_poses[t],
+                    &sets,
+                ) {
                     in_view.push(t);
                 }
             }
             self.scratch_completed.clear();
-            self.uavs[j].dwell.advance(&in_view, needed, &mut self.scratch_completed);
+            self.uavs[j]
+                .dwell
+                .advance(&in_view, needed, &mut self.scratch_completed);
             let sensor_index = fixed.compiled.uav_sensor[j];
             let sensor: &SensorModel = &fixed.compiled.sensors[sensor_index];
             for &t in &self.scratch_completed {
@@ -551,9 +597,15 @@ impl World {
         let all_down = self.uavs.iter().all(|u| !u.alive);
         let threshold_reached = !self.true_classes.is_empty()
             && self.beliefs.total_entropy() <= self.scenario.entropy_threshold;
-        let nothing_left = !(0..self.uavs.len())
-            .filter(|&j| self.uavs[j].alive)
-            .any(|j| (0..self.true_classes.len()).any(|t| !self.target_known[t] || self.own_value(j, t) > NO_INFORMATION));
+        // A world without targets has nothing to gain from the start; it runs until truncation
+        // (useful for flight and collision experiments).
+        let nothing_left = !self.true_classes.is_empty()
+            && !(0..self.uavs.len())
+                .filter(|&j| self.uavs[j].alive)
+                .any(|j| {
+                    (0..self.true_classes.len())
+                        .any(|t| !self.target_known[t] || self.own_value(j, t) > NO_INFORMATION)
+                });
         self.terminated = all_down || threshold_reached || nothing_left;
         let limit = self.scenario.max_steps;
         self.truncated = !self.terminated && limit > 0 && self.steps >= limit;
@@ -567,7 +619,8 @@ impl World {
         if !self.scenario.allow_remeasurement && self.measured_by[uav * num_targets + target] {
             return 0.0;
         }
-        self.beliefs.value(self.fixed.compiled.uav_sensor[uav], target)
+        self.beliefs
+            .value(self.fixed.compiled.uav_sensor[uav], target)
     }
 
     // ----- Episode status and totals -----
@@ -785,7 +838,10 @@ impl World {
         Ok(match fixed.moving_ids.binary_search(&obstacle) {
             Ok(m) => self.moving_poses[m],
             Err(_) => {
-                let s = fixed.static_ids.binary_search(&obstacle).expect("every obstacle is static or moving");
+                let s = fixed
+                    .static_ids
+                    .binary_search(&obstacle)
+                    .expect("every obstacle is static or moving");
                 fixed.static_poses[s]
             }
         })
@@ -813,7 +869,12 @@ impl World {
 
     /// ρ_i(q) of eq. (11) with its gradient over q: the distance between UAV `uav`'s FOV placed
     /// at `q` and target `target` (0 inside the C-target region). See [`carried_distance`].
-    pub fn target_distance(&self, uav: usize, target: usize, q: &[f64; 4]) -> Result<CarriedDistance> {
+    pub fn target_distance(
+        &self,
+        uav: usize,
+        target: usize,
+        q: &[f64; 4],
+    ) -> Result<CarriedDistance> {
         self.check_uav(uav)?;
         self.check_target(target)?;
         let fixed = &self.fixed;
@@ -828,25 +889,55 @@ impl World {
 
     /// ζ_l(q) of eq. (10) with its gradient over q: the distance between UAV `uav`'s body at `q`
     /// and obstacle `obstacle` where it is now. Beyond `max_distance` m it is `INFINITY`.
-    pub fn obstacle_distance(&self, uav: usize, obstacle: usize, q: &[f64; 4], max_distance: f64) -> Result<CarriedDistance> {
+    pub fn obstacle_distance(
+        &self,
+        uav: usize,
+        obstacle: usize,
+        q: &[f64; 4],
+        max_distance: f64,
+    ) -> Result<CarriedDistance> {
         let pose = self.obstacle_pose(obstacle)?;
         let body = self.body(uav)?;
-        carried_distance(body, q, &self.fixed.compiled.obstacle_shapes[obstacle], &pose, max_distance)
+        carried_distance(
+            body,
+            q,
+            &self.fixed.compiled.obstacle_shapes[obstacle],
+            &pose,
+            max_distance,
+        )
     }
 
     /// Distance between UAV `uav`'s body at `q` and UAV `other`'s body where it is now, with its
     /// gradient over q (the other UAV as a moving obstacle). Beyond `max_distance` m: `INFINITY`.
-    pub fn uav_distance(&self, uav: usize, other: usize, q: &[f64; 4], max_distance: f64) -> Result<CarriedDistance> {
+    pub fn uav_distance(
+        &self,
+        uav: usize,
+        other: usize,
+        q: &[f64; 4],
+        max_distance: f64,
+    ) -> Result<CarriedDistance> {
         self.check_uav(other)?;
         let body = self.body(uav)?;
         let other_pose = planar_pose(&self.uavs[other].vehicle.configuration());
-        carried_distance(body, q, &self.fixed.compiled.uav_bodies[other], &other_pose, max_distance)
+        carried_distance(
+            body,
+            q,
+            &self.fixed.compiled.uav_bodies[other],
+            &other_pose,
+            max_distance,
+        )
     }
 
     /// Scenario indices (ascending) of the **known** obstacles whose bounding box comes within
     /// `radius` m of UAV `uav`'s body placed at `q` (broad phase only: a superset of those
     /// within `radius`). The planner evaluates ζ only for these.
-    pub fn obstacles_near(&self, uav: usize, q: &[f64; 4], radius: f64, out: &mut Vec<usize>) -> Result<()> {
+    pub fn obstacles_near(
+        &self,
+        uav: usize,
+        q: &[f64; 4],
+        radius: f64,
+        out: &mut Vec<usize>,
+    ) -> Result<()> {
         let body = self.body(uav)?;
         let aabb = body.aabb(&planar_pose(q)).loosened(radius.max(0.0));
         out.clear();
@@ -867,16 +958,29 @@ impl World {
         let body = self.body(uav)?;
         let pose = planar_pose(q);
         let fixed = &self.fixed;
-        let static_set = ObstacleSet { shapes: &fixed.static_shapes, poses: &fixed.static_poses, broad_phase: &fixed.static_phase };
-        let moving_set = ObstacleSet { shapes: &fixed.moving_shapes, poses: &self.moving_poses, broad_phase: &self.moving_phase };
-        let groups = [(static_set, fixed.static_ids.as_slice()), (moving_set, fixed.moving_ids.as_slice())];
+        let static_set = ObstacleSet {
+            shapes: &fixed.static_shapes,
+            poses: &fixed.static_poses,
+            broad_phase: &fixed.static_phase,
+        };
+        let moving_set = ObstacleSet {
+            shapes: &fixed.moving_shapes,
+            poses: &self.moving_poses,
+            broad_phase: &self.moving_phase,
+        };
+        let groups = [
+            (static_set, fixed.static_ids.as_slice()),
+            (moving_set, fixed.moving_ids.as_slice()),
+        ];
         let mut scratch = Vec::new();
-        Ok(match environment_collision(body, &pose, &fixed.workspace, &groups, &mut scratch) {
-            None => true,
-            // An unknown obstacle is invisible to the planner.
-            Some(CollisionWith::Obstacle(o)) => !self.obstacle_known[o],
-            Some(_) => false,
-        })
+        Ok(
+            match environment_collision(body, &pose, &fixed.workspace, &groups, &mut scratch) {
+                None => true,
+                // An unknown obstacle is invisible to the planner.
+                Some(CollisionWith::Obstacle(o)) => !self.obstacle_known[o],
+                Some(_) => false,
+            },
+        )
     }
 
     /// The workspace box.

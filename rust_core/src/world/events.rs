@@ -48,7 +48,8 @@ pub struct StepOutcome {
     /// Events in the order they happened.
     pub events: Vec<Event>,
     /// The episode ended: every UAV is disabled, the targets' total entropy reached the
-    /// threshold, or no live UAV can gain information any more.
+    /// threshold, or (with at least one target) no live UAV can gain information any more
+    /// (undiscovered targets count as still informative).
     pub terminated: bool,
     /// The step limit was reached.
     pub truncated: bool,

@@ -8,7 +8,9 @@ use crate::scenario::MotionSpec;
 pub enum ObstacleMotion {
     Static,
     /// Constant velocity (m/s), reflected off the workspace faces.
-    Bounce { velocity: Vector3<f64> },
+    Bounce {
+        velocity: Vector3<f64>,
+    },
     /// Loop `points` at `speed` m/s; `next` indexes the point being headed for.
     Waypoints {
         points: Vec<Vector3<f64>>,
@@ -103,18 +105,31 @@ mod tests {
 
     #[test]
     fn bounce_reflects_off_a_face() {
-        let mut motion = ObstacleMotion::new(&MotionSpec::Bounce { velocity: [2.0, 0.0, 0.0] }, Vector3::zeros());
+        let mut motion = ObstacleMotion::new(
+            &MotionSpec::Bounce {
+                velocity: [2.0, 0.0, 0.0],
+            },
+            Vector3::zeros(),
+        );
         let mut position = Vector3::new(8.0, 5.0, 5.0);
         // Half-size 1: the centre may go up to 9. After 1 s it would be at 10, mirrored to 8.
         motion.advance(&mut position, 1.0, &Vector3::repeat(1.0), &workspace());
         assert!((position - Vector3::new(8.0, 5.0, 5.0)).norm() < 1e-12);
-        assert_eq!(motion, ObstacleMotion::Bounce { velocity: Vector3::new(-2.0, 0.0, 0.0) });
+        assert_eq!(
+            motion,
+            ObstacleMotion::Bounce {
+                velocity: Vector3::new(-2.0, 0.0, 0.0)
+            }
+        );
     }
 
     #[test]
     fn waypoints_loop_back_to_the_start() {
         let start = Vector3::new(1.0, 1.0, 1.0);
-        let spec = MotionSpec::Waypoints { points: vec![[4.0, 1.0, 1.0], [4.0, 5.0, 1.0]], speed: 1.0 };
+        let spec = MotionSpec::Waypoints {
+            points: vec![[4.0, 1.0, 1.0], [4.0, 5.0, 1.0]],
+            speed: 1.0,
+        };
         let mut motion = ObstacleMotion::new(&spec, start);
         let mut position = start;
         // 3 m to the first point, 4 m to the second, 5 m back: 12 m per loop. After 5 s: 2 m past

@@ -62,12 +62,20 @@ mod tests {
         let wall = vec![Geometry::cuboid(Vector3::new(0.05, 5.0, 6.0), Vector3::zeros()).unwrap()];
         let poses = vec![planar_pose(&[2.5, 0.0, 6.0, 0.0])];
         let phase = BroadPhase::new(vec![wall[0].aabb(&poses[0])]);
-        let set = [ObstacleSet { shapes: &wall, poses: &poses, broad_phase: &phase }];
+        let set = [ObstacleSet {
+            shapes: &wall,
+            poses: &poses,
+            broad_phase: &phase,
+        }];
         assert!(!measurable(&fov, &body, &target, &target_pose, &set));
         // The same wall moved aside (y = 20) no longer blocks.
         let poses_aside = vec![planar_pose(&[2.5, 20.0, 6.0, 0.0])];
         let phase_aside = BroadPhase::new(vec![wall[0].aabb(&poses_aside[0])]);
-        let set_aside = [ObstacleSet { shapes: &wall, poses: &poses_aside, broad_phase: &phase_aside }];
+        let set_aside = [ObstacleSet {
+            shapes: &wall,
+            poses: &poses_aside,
+            broad_phase: &phase_aside,
+        }];
         assert!(measurable(&fov, &body, &target, &target_pose, &set_aside));
     }
 }
