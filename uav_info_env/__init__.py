@@ -13,12 +13,15 @@ from ._core import (
     Belief,
     ParameterError,
     Quadrotor,
+    Scenario,
     ScenarioError,
     SensorModel,
     StateError,
     UavInfoError,
+    World,
     __version__,
 )
+from .scenario import builtin_names, generate_scenario, load_scenario
 
 __all__ = [
     "DEFAULT_PHYSICS_DT",
@@ -28,9 +31,14 @@ __all__ = [
     "Belief",
     "ParameterError",
     "Quadrotor",
+    "Scenario",
     "ScenarioError",
     "SensorModel",
     "StateError",
     "UavInfoError",
+    "World",
     "__version__",
+    "builtin_names",
+    "generate_scenario",
+    "load_scenario",
 ]

@@ -6,8 +6,10 @@ mod belief;
 mod errors;
 mod quadrotor;
 mod rng;
+mod scenario;
 mod sensor_model;
 mod serde_dict;
+mod world;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -15,6 +17,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sensor_model::PySensorModel>()?;
     m.add_class::<belief::PyBelief>()?;
     m.add_class::<quadrotor::PyQuadrotor>()?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<world::PyWorld>()?;
+    m.add_function(wrap_pyfunction!(scenario::generate_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::builtin_names, m)?)?;
     m.add("DEFAULT_PHYSICS_DT", rust_core::flight::DEFAULT_PHYSICS_DT)?;
     m.add(
         "OUT_OF_RANGE_READING",

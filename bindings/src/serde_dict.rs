@@ -104,3 +104,15 @@ pub fn to_py_dict<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bou
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     from_value(py, &value)
 }
+
+/// A Python dict (str keys; values as for [`from_py_dict`]) as a TOML table, for merging into a
+/// scenario before it is deserialised (`name` names it in errors).
+pub fn to_toml_table(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Table> {
+    if obj.cast::<PyDict>().is_err() {
+        return Err(parameter_error(name, "must be a dict"));
+    }
+    match to_value(obj, "")? {
+        Value::Table(table) => Ok(table),
+        _ => Err(parameter_error(name, "must be a dict")),
+    }
+}

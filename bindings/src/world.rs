@@ -1,0 +1,371 @@
+//! `uav_info_env._core.World`: the low-level multi-UAV world. One call per step crosses the
+//! boundary; stepping releases the GIL; accessors return numpy arrays.
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rust_core::flight::CommandKind;
+use rust_core::world::{CollisionWith, Event, ObjectRef, World};
+use rust_core::Error;
+
+use crate::errors::{to_py_err, IntoPyResult};
+use crate::scenario::PyScenario;
+
+/// The world of a scenario: reset(seed), step(actions), and array accessors.
+#[pyclass(name = "World", module = "uav_info_env._core")]
+pub struct PyWorld {
+    inner: World,
+}
+
+fn rows<'py>(py: Python<'py>, data: Vec<f64>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = data.len() / width.max(1);
+    data.into_pyarray(py).reshape([n, width])
+}
+
+fn collision_name(with: &CollisionWith) -> (&'static str, Option<usize>) {
+    match with {
+        CollisionWith::Obstacle(i) => ("obstacle", Some(*i)),
+        CollisionWith::Uav(j) => ("uav", Some(*j)),
+        CollisionWith::Ground => ("ground", None),
+        CollisionWith::OutOfBounds => ("out_of_bounds", None),
+    }
+}
+
+fn event_dict<'py>(py: Python<'py>, event: &Event) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match event {
+        Event::Measurement {
+            uav,
+            target,
+            reading,
+            bits,
+            substep,
+        } => {
+            d.set_item("type", "measurement")?;
+            d.set_item("uav", uav)?;
+            d.set_item("target", target)?;
+            d.set_item("reading", reading)?;
+            d.set_item("bits", bits)?;
+            d.set_item("substep", substep)?;
+        }
+        Event::Collision { uav, with, substep } => {
+            let (kind, index) = collision_name(with);
+            d.set_item("type", "collision")?;
+            d.set_item("uav", uav)?;
+            d.set_item("with", kind)?;
+            d.set_item("index", index)?;
+            d.set_item("substep", substep)?;
+        }
+        Event::Discovery {
+            uav,
+            object,
+            substep,
+        } => {
+            let (kind, index) = match object {
+                ObjectRef::Target(i) => ("target", *i),
+                ObjectRef::Obstacle(i) => ("obstacle", *i),
+            };
+            d.set_item("type", "discovery")?;
+            d.set_item("uav", uav)?;
+            d.set_item("object", kind)?;
+            d.set_item("index", index)?;
+            d.set_item("substep", substep)?;
+        }
+    }
+    Ok(d)
+}
+
+impl PyWorld {
+    /// One row of 4 per UAV, stacked as a (num_uavs, 4) array.
+    fn per_uav_rows<'py>(
+        &self,
+        py: Python<'py>,
+        row: impl Fn(&World, usize) -> rust_core::Result<[f64; 4]>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut data = Vec::with_capacity(4 * self.inner.num_uavs());
+        for j in 0..self.inner.num_uavs() {
+            data.extend(row(&self.inner, j).py_err()?);
+        }
+        rows(py, data, 4)
+    }
+
+    fn per_target<T>(&self, f: impl Fn(usize) -> rust_core::Result<T>) -> PyResult<Vec<T>> {
+        (0..self.inner.num_targets())
+            .map(&f)
+            .collect::<rust_core::Result<_>>()
+            .py_err()
+    }
+}
+
+#[pymethods]
+impl PyWorld {
+    #[new]
+    fn new(scenario: PyRef<'_, PyScenario>) -> PyResult<Self> {
+        Ok(PyWorld {
+            inner: World::new(scenario.inner.clone()).py_err()?,
+        })
+    }
+
+    /// New episode from `seed` on the stream `env_index` (ChaCha8; same pair ⇒ same episode).
+    #[pyo3(signature = (seed, env_index = 0))]
+    fn reset(&mut self, py: Python<'_>, seed: u64, env_index: u64) {
+        let world = &mut self.inner;
+        py.detach(|| world.reset_indexed(seed, env_index));
+    }
+
+    /// One decision step. `actions`: array-like of shape (num_uavs, 4), float64 or float32, in
+    /// [-1, 1]. Returns a dict: information_gain, distance_flown, thrust_impulse (float64 arrays
+    /// per UAV), collided (bool array), events (list of dicts), terminated, truncated.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyArrayLike2<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let view = actions.as_array();
+        let r = self.inner.num_uavs();
+        if view.dim() != (r, 4) {
+            return Err(to_py_err(Error::InvalidAction {
+                agent: "actions".into(),
+                message: format!("expected shape ({r}, 4), got {:?}", view.shape()),
+            }));
+        }
+        let rows: Vec<[f64; 4]> = view
+            .rows()
+            .into_iter()
+            .map(|row| [row[0], row[1], row[2], row[3]])
+            .collect();
+        let world = &mut self.inner;
+        let outcome = py.detach(|| world.step(&rows)).py_err()?;
+        let d = PyDict::new(py);
+        d.set_item(
+            "information_gain",
+            outcome.information_gain.into_pyarray(py),
+        )?;
+        d.set_item("distance_flown", outcome.distance_flown.into_pyarray(py))?;
+        d.set_item("thrust_impulse", outcome.thrust_impulse.into_pyarray(py))?;
+        d.set_item("collided", outcome.collided.into_pyarray(py))?;
+        let events = PyList::empty(py);
+        for event in &outcome.events {
+            events.append(event_dict(py, event)?)?;
+        }
+        d.set_item("events", events)?;
+        d.set_item("terminated", outcome.terminated)?;
+        d.set_item("truncated", outcome.truncated)?;
+        Ok(d)
+    }
+
+    /// Overrides UAV `uav`'s action type ("accel", "velocity", "waypoint", "thrust_torque").
+    fn set_command_kind(&mut self, uav: usize, kind: &str) -> PyResult<()> {
+        let kind: CommandKind = kind.parse().py_err()?;
+        self.inner.set_command_kind(uav, kind).py_err()
+    }
+
+    #[getter]
+    fn num_uavs(&self) -> usize {
+        self.inner.num_uavs()
+    }
+    #[getter]
+    fn num_targets(&self) -> usize {
+        self.inner.num_targets()
+    }
+    #[getter]
+    fn num_obstacles(&self) -> usize {
+        self.inner.num_obstacles()
+    }
+    #[getter]
+    fn num_classes(&self) -> usize {
+        self.inner.scenario().num_classes
+    }
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.inner.steps()
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+    #[getter]
+    fn terminated(&self) -> bool {
+        self.inner.terminated()
+    }
+    #[getter]
+    fn truncated(&self) -> bool {
+        self.inner.truncated()
+    }
+    #[getter]
+    fn total_entropy(&self) -> f64 {
+        self.inner.total_entropy()
+    }
+    #[getter]
+    fn accuracy(&self) -> f64 {
+        self.inner.accuracy()
+    }
+    #[getter]
+    fn measurements(&self) -> u64 {
+        self.inner.measurements()
+    }
+    #[getter]
+    fn scenario(&self) -> PyScenario {
+        PyScenario {
+            inner: self.inner.scenario().clone(),
+        }
+    }
+
+    /// (num_uavs, 4) configurations q = [x, y, z, yaw].
+    fn configurations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_uav_rows(py, |w, j| w.configuration(j))
+    }
+
+    /// (num_uavs, 4) configuration rates q'.
+    fn configuration_rates<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_uav_rows(py, |w, j| w.configuration_rate(j))
+    }
+
+    /// (num_uavs, 4) attitudes as quaternions [w, x, y, z].
+    fn attitudes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_uav_rows(py, |w, j| {
+            let q = w.uav_state(j)?.attitude;
+            Ok([q.w, q.i, q.j, q.k])
+        })
+    }
+
+    /// (num_uavs,) bool: still flying.
+    fn alive<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.inner.alive().into_pyarray(py)
+    }
+
+    /// (num_targets,) entropies of the shared beliefs, bits.
+    fn entropies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(self.per_target(|t| self.inner.entropy(t))?.into_pyarray(py))
+    }
+
+    /// (num_uavs, num_targets) information value of each target for each UAV, bits (0 once
+    /// measured by that UAV unless re-measurement is allowed, 0 for undiscovered targets).
+    fn information_values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = self.inner.num_targets();
+        let mut data = Vec::with_capacity(m * self.inner.num_uavs());
+        for j in 0..self.inner.num_uavs() {
+            for t in 0..m {
+                data.push(self.inner.information_value(j, t).py_err()?);
+            }
+        }
+        rows(py, data, m)
+    }
+
+    /// (num_uavs, num_targets) bool: UAV j has measured target t.
+    fn measured_by<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let m = self.inner.num_targets();
+        let mut data = Vec::with_capacity(m * self.inner.num_uavs());
+        for j in 0..self.inner.num_uavs() {
+            for t in 0..m {
+                data.push(self.inner.measured_by(j, t).py_err()?);
+            }
+        }
+        let r = self.inner.num_uavs();
+        data.into_pyarray(py).reshape([r, m])
+    }
+
+    /// (num_targets,) bool: known (a priori or discovered).
+    fn target_known<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        Ok(self
+            .per_target(|t| self.inner.target_known(t))?
+            .into_pyarray(py))
+    }
+
+    /// (num_targets,) int64 true classes of this episode (for evaluation; hidden from policies).
+    fn true_classes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        Ok(self
+            .per_target(|t| self.inner.true_class(t))?
+            .into_pyarray(py))
+    }
+
+    /// (num_targets,) int64 MAP classes of the shared beliefs.
+    fn map_classes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        Ok(self
+            .per_target(|t| self.inner.belief(t).map(|b| b.map_class()))?
+            .into_pyarray(py))
+    }
+
+    /// (num_targets, 3) target centres, m.
+    fn target_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut data = Vec::new();
+        for t in 0..self.inner.num_targets() {
+            let p = self.inner.target_pose(t).py_err()?.translation.vector;
+            data.extend([p.x, p.y, p.z]);
+        }
+        rows(py, data, 3)
+    }
+
+    /// (num_obstacles, 3) current obstacle centres, m.
+    fn obstacle_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut data = Vec::new();
+        for o in 0..self.inner.num_obstacles() {
+            let p = self.inner.obstacle_pose(o).py_err()?.translation.vector;
+            data.extend([p.x, p.y, p.z]);
+        }
+        rows(py, data, 3)
+    }
+
+    /// (num_obstacles,) bool: known (a priori or discovered).
+    fn obstacle_known<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let known = (0..self.inner.num_obstacles())
+            .map(|o| self.inner.obstacle_known(o))
+            .collect::<rust_core::Result<Vec<_>>>()
+            .py_err()?;
+        Ok(known.into_pyarray(py))
+    }
+
+    /// The shared belief of target `target`, (num_classes,) PMF.
+    fn belief<'py>(&self, py: Python<'py>, target: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(self
+            .inner
+            .belief(target)
+            .py_err()?
+            .probabilities()
+            .to_vec()
+            .into_pyarray(py))
+    }
+
+    /// rho(q) of eq. (11) and its gradient over q: (distance m, (4,) gradient) between UAV
+    /// `uav`'s FOV placed at `q` (default: where it is) and target `target`.
+    #[pyo3(signature = (uav, target, q = None))]
+    fn target_distance<'py>(
+        &self,
+        py: Python<'py>,
+        uav: usize,
+        target: usize,
+        q: Option<[f64; 4]>,
+    ) -> PyResult<(f64, Bound<'py, PyArray1<f64>>)> {
+        let q = match q {
+            Some(q) => q,
+            None => self.inner.configuration(uav).py_err()?,
+        };
+        let d = self.inner.target_distance(uav, target, &q).py_err()?;
+        Ok((d.distance, d.gradient.to_vec().into_pyarray(py)))
+    }
+
+    /// zeta(q) of eq. (10) and its gradient: distance between UAV `uav`'s body at `q` (default:
+    /// where it is) and obstacle `obstacle` where it is now.
+    #[pyo3(signature = (uav, obstacle, q = None))]
+    fn obstacle_distance<'py>(
+        &self,
+        py: Python<'py>,
+        uav: usize,
+        obstacle: usize,
+        q: Option<[f64; 4]>,
+    ) -> PyResult<(f64, Bound<'py, PyArray1<f64>>)> {
+        let q = match q {
+            Some(q) => q,
+            None => self.inner.configuration(uav).py_err()?,
+        };
+        let d = self
+            .inner
+            .obstacle_distance(uav, obstacle, &q, f64::MAX)
+            .py_err()?;
+        Ok((d.distance, d.gradient.to_vec().into_pyarray(py)))
+    }
+
+    /// The world as a short string.
+    fn __repr__(&self) -> String {
+        format!("{:?}", self.inner)
+    }
+}
