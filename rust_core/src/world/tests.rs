@@ -109,12 +109,14 @@ fn re_measurement_takes_a_reading_every_dwell() {
 
 #[test]
 fn a_target_outside_the_footprint_is_never_measured() {
-    // Footprint radius on the ground from 10 m: 10·tan 0.5 = 5.46 m; + r = 5.96 m. At 6.5 m: no.
+    // The cone (range 20 m) continues below the ground plane here, so a ball centred in that plane
+    // 10 m below the apex touches its slanted side iff the centre is within
+    // h·tan α + r / cos α = 10 tan 0.5 + 0.5 / cos 0.5 = 6.03 m: 5.4 m yes, 6.5 m no.
     let text = hover_scenario("dwell_time = 0.0")
         + &uav_block([20.0, 20.0, 10.0], "")
         + "[[targets]]\nposition = [26.5, 20.0, 0.0]\n[[targets]]\nposition = [25.4, 20.0, 0.0]\n";
-    // The targets rest with their centre on the ground plane: half of each ball is below it,
-    // which the workspace check allows only inside; lift the check by giving a lower ground.
+    // The targets' centres lie in the plane z = 0; the workspace floor is lowered to z = -1 so
+    // that the balls are inside it.
     let text = text.replace("min = [0.0, 0.0, 0.0]", "min = [0.0, 0.0, -1.0]");
     let mut world = world_from(&text);
     world.step(&hold(&world)).unwrap();
