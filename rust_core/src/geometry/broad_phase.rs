@@ -1,10 +1,13 @@
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use parry3d_f64::query::{Ray, RayCast};
 
 /// A bounding-volume hierarchy (parry's `Bvh`) over the world boxes of a set of objects,
 /// indexed `0..len`: the broad phase that keeps collision, sensing and line-of-sight checks
 /// near-linear in the number of objects. Static sets are built once; moving ones are rebuilt
-/// per physics sub-step with [`rebuild`](Self::rebuild) (O(n log n)).
+/// per physics sub-step with [`rebuild`](Self::rebuild) (O(n log n)). Sets of at most
+/// [`LINEAR_LIMIT`](Self::LINEAR_LIMIT) objects build no tree and are scanned (cheaper than
+/// building and walking a tree for a handful of boxes).
 #[derive(Clone, Default)]
 pub struct BroadPhase {
     tree: Bvh,
@@ -20,9 +23,20 @@ impl std::fmt::Debug for BroadPhase {
 }
 
 impl BroadPhase {
+    /// Sets up to this size are scanned linearly instead of through a tree.
+    pub const LINEAR_LIMIT: usize = 16;
+
+    fn tree_for(boxes: &[Aabb]) -> Bvh {
+        if boxes.len() <= Self::LINEAR_LIMIT {
+            Bvh::new()
+        } else {
+            Bvh::from_leaves(BvhBuildStrategy::Binned, boxes)
+        }
+    }
+
     /// A hierarchy over `boxes` (object `i` has box `boxes[i]`).
     pub fn new(boxes: Vec<Aabb>) -> Self {
-        let tree = Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes);
+        let tree = Self::tree_for(&boxes);
         BroadPhase { tree, boxes }
     }
 
@@ -30,7 +44,11 @@ impl BroadPhase {
     pub fn rebuild(&mut self, boxes: impl IntoIterator<Item = Aabb>) {
         self.boxes.clear();
         self.boxes.extend(boxes);
-        self.tree = Bvh::from_leaves(BvhBuildStrategy::Binned, &self.boxes);
+        self.tree = Self::tree_for(&self.boxes);
+    }
+
+    fn is_linear(&self) -> bool {
+        self.boxes.len() <= Self::LINEAR_LIMIT
     }
 
     /// Number of objects.
@@ -51,7 +69,12 @@ impl BroadPhase {
     /// Calls `visit` with the index of every object whose box intersects `query` (in no
     /// particular order; callers that need determinism must not depend on it).
     pub fn for_each_overlap(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
-        if self.boxes.is_empty() {
+        if self.is_linear() {
+            for (index, aabb) in self.boxes.iter().enumerate() {
+                if aabb.intersects(query) {
+                    visit(index);
+                }
+            }
             return;
         }
         for leaf in self.tree.intersect_aabb(query) {
@@ -70,9 +93,22 @@ impl BroadPhase {
         out.sort_unstable();
     }
 
-    /// The underlying parry tree (for ray casts).
-    pub(crate) fn tree(&self) -> &Bvh {
-        &self.tree
+    /// Whether any object's exact ray test `hit(index, max_toi)` (returning the time of impact)
+    /// reports a hit before `max_toi` along `ray`: boxes the ray misses are skipped.
+    pub fn any_ray_hit(
+        &self,
+        ray: &Ray,
+        max_toi: f64,
+        hit: impl Fn(usize, f64) -> Option<f64>,
+    ) -> bool {
+        if self.is_linear() {
+            return self.boxes.iter().enumerate().any(|(index, aabb)| {
+                aabb.cast_local_ray(ray, max_toi, true).is_some() && hit(index, max_toi).is_some()
+            });
+        }
+        self.tree
+            .cast_ray(ray, max_toi, |leaf, best| hit(leaf as usize, best))
+            .is_some()
     }
 }
 
@@ -93,6 +129,26 @@ mod tests {
         let query = Aabb::new(Point3::new(9.5, 0.5, 0.5), Point3::new(14.5, 0.6, 0.6));
         phase.overlaps_sorted(&query, &mut hits);
         assert_eq!(hits, vec![5, 6, 7]);
+    }
+
+    #[test]
+    fn small_sets_scan_and_agree_with_the_tree() {
+        let query = Aabb::new(Point3::new(3.5, 0.5, 0.5), Point3::new(6.5, 0.6, 0.6));
+        let mut small_hits = Vec::new();
+        BroadPhase::new((0..10).map(|i| unit_box_at(i as f64)).collect())
+            .overlaps_sorted(&query, &mut small_hits);
+        assert_eq!(small_hits, vec![3, 4, 5, 6]);
+        let ray = Ray::new(Point3::new(-1.0, 0.5, 0.5), parry3d_f64::na::Vector3::x());
+        for n in [5usize, 50] {
+            let phase = BroadPhase::new((0..n).map(|i| unit_box_at(2.0 * i as f64)).collect());
+            // A ray along x at y = z = 0.5 meets box 0 at x = 0 (toi 1); stopping at toi 0.5 it does not.
+            assert!(phase.any_ray_hit(&ray, 2.0, |i, max| phase
+                .aabb(i)
+                .cast_local_ray(&ray, max, true)));
+            assert!(!phase.any_ray_hit(&ray, 0.5, |i, max| phase
+                .aabb(i)
+                .cast_local_ray(&ray, max, true)));
+        }
     }
 
     #[test]

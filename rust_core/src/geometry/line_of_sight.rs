@@ -26,19 +26,12 @@ pub fn segment_blocked(from: &Point3<f64>, to: &Point3<f64>, sets: &[ObstacleSet
     let ray = Ray::new(*from, direction / length);
     let max_toi = length - 1e-9;
     sets.iter().any(|set| {
-        if set.broad_phase.is_empty() {
-            return false;
-        }
-        set.broad_phase
-            .tree()
-            .cast_ray(&ray, max_toi, |leaf, best| {
-                let index = leaf as usize;
-                let shape = &set.shapes[index];
-                shape
-                    .shape()
-                    .cast_ray(&shape.placed(&set.poses[index]), &ray, best, true)
-            })
-            .is_some()
+        set.broad_phase.any_ray_hit(&ray, max_toi, |index, best| {
+            let shape = &set.shapes[index];
+            shape
+                .shape()
+                .cast_ray(&shape.placed(&set.poses[index]), &ray, best, true)
+        })
     })
 }
 

@@ -14,6 +14,10 @@ pub struct Geometry {
     shape: SharedShape,
     local: Isometry3<f64>,
     yaw_symmetric: bool,
+    /// For yaw-symmetric shapes: the bounding box with the body at the origin, unrotated. Turning
+    /// the body about z leaves it unchanged, so placed boxes are this box translated (saves the
+    /// support-map queries parry needs for cones and cylinders, on the hot path of sensing).
+    symmetric_aabb: Option<Aabb>,
 }
 
 impl std::fmt::Debug for Geometry {
@@ -47,10 +51,12 @@ fn positive(field: &str, value: f64) -> Result<()> {
 
 impl Geometry {
     fn new(shape: SharedShape, local: Isometry3<f64>, yaw_symmetric: bool) -> Self {
+        let symmetric_aabb = yaw_symmetric.then(|| shape.compute_aabb(&local));
         Geometry {
             shape,
             local,
             yaw_symmetric,
+            symmetric_aabb,
         }
     }
 
@@ -197,6 +203,14 @@ impl Geometry {
 
     /// World-frame bounding box when the body is at `body`.
     pub fn aabb(&self, body: &Isometry3<f64>) -> Aabb {
+        if let Some(local) = &self.symmetric_aabb {
+            // Only a rotation about z keeps the box; anything else (a tilted body) is computed.
+            let z = body.rotation * Vector3::z();
+            if (z - Vector3::z()).norm_squared() < 1e-24 {
+                let t = body.translation.vector;
+                return Aabb::new(local.mins + t, local.maxs + t);
+            }
+        }
         self.shape.compute_aabb(&self.placed(body))
     }
 
@@ -247,6 +261,22 @@ mod tests {
         assert!((aabb.maxs.y - 5.0 * 0.6f64.tan()).abs() < 1e-9);
         let apex = Geometry::downward_frustum(0.3, 0.3, 0.0, 5.0).unwrap();
         assert!(apex.aabb(&Isometry3::identity()).maxs.z.abs() < 1e-9);
+    }
+
+    #[test]
+    fn symmetric_boxes_are_the_same_as_parrys_at_any_yaw() {
+        let cone = Geometry::downward_cone(0.4, 7.0).unwrap();
+        for yaw in [0.0, 0.7, 2.0, -3.0] {
+            let body = Isometry3::from_parts(
+                Translation3::new(1.0, -2.0, 9.0),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+            );
+            let fast = cone.aabb(&body);
+            let parry = cone.shape().compute_aabb(&cone.placed(&body));
+            assert!(
+                (fast.mins - parry.mins).norm() < 1e-9 && (fast.maxs - parry.maxs).norm() < 1e-9
+            );
+        }
     }
 
     #[test]
