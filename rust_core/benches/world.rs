@@ -6,7 +6,7 @@
 //!   (10 → 1000), the other counts held at the reference values.
 //!
 //! Worlds come from the procedural generator (fixed seed); the UAVs hold position with small
-//! seeded random accelerations, and a world is reset when its episode ends.
+//! seeded random accelerations, and a world is reset when its episode ends or a UAV is down.
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -29,7 +29,9 @@ fn side_for(obstacles: usize) -> f64 {
 }
 
 fn step_once(world: &mut World, rng: &mut ChaCha8Rng, actions: &mut Vec<[f64; 4]>) {
-    if world.is_done() {
+    // Keep every UAV flying (a moving obstacle may hit one): the scaling figures are then per
+    // live UAV. The reset is cheap next to a step and amortised over the episode.
+    if world.is_done() || world.alive().contains(&false) {
         world.reset(rng.random());
     }
     actions.clear();

@@ -210,3 +210,9 @@ fn generator_reports_impossible_requests() {
     };
     assert!(generate(&spec).is_err());
 }
+
+#[test]
+fn thrust_torque_needs_full_dynamics() {
+    let text = "[[uavs]]\nposition = [10.0, 10.0, 5.0]\ncommand = \"thrust_torque\"\ndynamics = \"kinematic\"";
+    assert_eq!(error_of(text).0, "uavs[0].command");
+}

@@ -4,6 +4,7 @@ use parry3d_f64::na::{Isometry3, Vector3};
 use parry3d_f64::query::intersection_test;
 
 use super::schema::{FovSpec, MotionSpec, OutsideRangeSpec, Scenario, SensorSpec, ShapeSpec};
+use crate::flight::{CommandKind, DynamicsMode};
 use crate::geometry::{planar_pose, BroadPhase, Geometry, Workspace};
 use crate::info::{OutsideRange, SensorModel, MAX_CLASSES};
 use crate::{Error, Result};
@@ -247,6 +248,12 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
         finite_vector(&format!("{path}.position"), &uav.position)?;
         if !uav.yaw.is_finite() {
             return Err(at(format!("{path}.yaw"), "must be finite"));
+        }
+        if uav.command == CommandKind::ThrustTorque && uav.dynamics == DynamicsMode::Kinematic {
+            return Err(at(
+                format!("{path}.command"),
+                "thrust_torque needs dynamics = \"full\" (the kinematic model has no thrust)",
+            ));
         }
         finite_positive(&format!("{path}.body_radius"), uav.body_radius)?;
         finite_non_negative(&format!("{path}.detection_range"), uav.detection_range)?;

@@ -13,7 +13,7 @@ use super::events::{Event, ObjectRef, StepOutcome};
 use super::motion::ObstacleMotion;
 use super::seeding::episode_rng;
 use super::sensing::measurable;
-use crate::flight::{CommandKind, Vehicle, VehicleState};
+use crate::flight::{CommandKind, DynamicsMode, Vehicle, VehicleState};
 use crate::geometry::{
     carried_distance, planar_pose, BroadPhase, CarriedDistance, Geometry, ObstacleSet, Workspace,
 };
@@ -300,6 +300,16 @@ impl World {
     /// Overrides the action type of UAV `uav` (kept across resets).
     pub fn set_command_kind(&mut self, uav: usize, kind: CommandKind) -> Result<()> {
         self.check_uav(uav)?;
+        if kind == CommandKind::ThrustTorque
+            && self.uavs[uav].vehicle.mode() == DynamicsMode::Kinematic
+        {
+            return Err(Error::param(
+                "kind",
+                format!(
+                    "uav_{uav} flies the kinematic model, which takes no thrust_torque commands"
+                ),
+            ));
+        }
         self.uavs[uav].command = kind;
         Ok(())
     }
