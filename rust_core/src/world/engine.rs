@@ -51,6 +51,10 @@ struct Fixed {
 #[derive(Clone)]
 struct UavState {
     vehicle: Vehicle,
+    /// `vehicle.configuration()` and its planar pose, refreshed once after every physics
+    /// sub-step (each costs trigonometry; collisions, discovery and sensing all reuse them).
+    configuration: [f64; 4],
+    pose: Isometry3<f64>,
     command: CommandKind,
     alive: bool,
     collision: Option<CollisionWith>,
@@ -58,6 +62,13 @@ struct UavState {
     distance_flown: f64,
     information_gain: f64,
     measurements: u32,
+}
+
+impl UavState {
+    fn refresh_pose(&mut self) {
+        self.configuration = self.vehicle.configuration();
+        self.pose = planar_pose(&self.configuration);
+    }
 }
 
 /// The multi-UAV world: build it from a [`Scenario`], [`reset`](Self::reset) it with a seed,
@@ -180,6 +191,8 @@ impl World {
             .zip(&scenario.uavs)
             .map(|(v, spec)| UavState {
                 vehicle: v.clone(),
+                configuration: [0.0; 4],
+                pose: Isometry3::identity(),
                 command: spec.command,
                 alive: true,
                 collision: None,
@@ -258,6 +271,7 @@ impl World {
         for (i, (uav, spec)) in self.uavs.iter_mut().zip(&scenario.uavs).enumerate() {
             uav.vehicle = fixed.vehicles[i].clone();
             uav.vehicle.reset(Vector3::from(spec.position), spec.yaw);
+            uav.refresh_pose();
             uav.alive = true;
             uav.collision = None;
             uav.dwell.clear();
@@ -423,9 +437,10 @@ impl World {
             if !uav.alive {
                 continue;
             }
-            let before = uav.vehicle.state().position;
+            let before = uav.pose.translation.vector;
             uav.vehicle.substep(&mut self.rng);
-            let travelled = (uav.vehicle.state().position - before).norm();
+            uav.refresh_pose();
+            let travelled = (uav.pose.translation.vector - before).norm();
             uav.distance_flown += travelled;
             outcome.distance_flown[j] += travelled;
             outcome.thrust_impulse[j] += uav.vehicle.last_thrust_torque().0 * dt;
@@ -451,7 +466,7 @@ impl World {
             if !uav.alive {
                 continue;
             }
-            let pose = planar_pose(&uav.vehicle.configuration());
+            let pose = uav.pose;
             let body = &fixed.compiled.uav_bodies[j];
             if let Some(with) =
                 environment_collision(body, &pose, &fixed.workspace, &groups, &mut self.scratch)
@@ -493,7 +508,7 @@ impl World {
                 if !uav.alive {
                     continue;
                 }
-                let at = Point3::from(uav.vehicle.state().position);
+                let at = Point3::from(uav.pose.translation.vector);
                 let range = self.scenario.uavs[j].detection_range;
                 let target_known = &mut self.target_known;
                 let mut found_targets = Vec::new();
@@ -554,7 +569,7 @@ impl World {
             if !self.uavs[j].alive {
                 continue;
             }
-            let body = planar_pose(&self.uavs[j].vehicle.configuration());
+            let body = self.uavs[j].pose;
             let fov = &fixed.compiled.uav_fovs[j];
             fixed
                 .target_phase
@@ -712,7 +727,7 @@ impl World {
     /// Configuration `q = [x, y, z, θ]` of UAV `uav`.
     pub fn configuration(&self, uav: usize) -> Result<[f64; 4]> {
         self.check_uav(uav)?;
-        Ok(self.uavs[uav].vehicle.configuration())
+        Ok(self.uavs[uav].configuration)
     }
 
     /// `q̇` of UAV `uav`.
@@ -928,7 +943,7 @@ impl World {
     ) -> Result<CarriedDistance> {
         self.check_uav(other)?;
         let body = self.body(uav)?;
-        let other_pose = planar_pose(&self.uavs[other].vehicle.configuration());
+        let other_pose = self.uavs[other].pose;
         carried_distance(
             body,
             q,
