@@ -8,12 +8,19 @@
 //!   (eq. (5)-(7)).
 //! - [`flight`]: quadrotor airframes, the rigid body of eq. (1), the geometric tracking
 //!   controller and reference smoother, the planning model of eq. (2), commands and vehicles.
+//! - [`geometry`]: parry shapes, distances with gradients over q (the planner's ρ, ζ), line of
+//!   sight, broad phase.
+//! - [`scenario`]: the scenario schema (TOML), validation, built-ins and the generator.
+//! - [`world`]: the multi-UAV world and its step engine (sensing, dwell, collisions, discovery).
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
 
 pub mod error;
 pub mod flight;
+pub mod geometry;
 pub mod info;
 pub mod planner;
+pub mod scenario;
+pub mod world;
 
 pub use error::{Error, Result};

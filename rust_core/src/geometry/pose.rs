@@ -1,0 +1,26 @@
+use parry3d_f64::na::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+/// The pose of a body at the planning configuration `q = [x, y, z, θ]`: translation `(x, y, z)`
+/// and a rotation by the yaw θ about the world z axis (roll and pitch zero).
+///
+/// Sensors are gimbal-stabilised: the FOV is placed with this yaw-only pose both when the
+/// planner evaluates ρ(q) and when the world senses, so the two always agree.
+pub fn planar_pose(q: &[f64; 4]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(q[0], q[1], q[2]),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[3]),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry3d_f64::na::Point3;
+
+    #[test]
+    fn yaw_rotates_body_x_towards_world_y() {
+        let pose = planar_pose(&[1.0, 2.0, 3.0, std::f64::consts::FRAC_PI_2]);
+        let p = pose * Point3::new(1.0, 0.0, 0.0);
+        assert!((p - Point3::new(1.0, 3.0, 3.0)).norm() < 1e-12);
+    }
+}
