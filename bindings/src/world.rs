@@ -7,13 +7,17 @@ use rust_core::flight::CommandKind;
 use rust_core::world::{CollisionWith, Event, ObjectRef, World};
 use rust_core::Error;
 
+use rust_core::observation::{state_layout, ObservationScratch};
+
 use crate::errors::{to_py_err, IntoPyResult};
+use crate::observation::{observation_buffer, observe_into, state_into};
 use crate::scenario::PyScenario;
 
 /// The world of a scenario: reset(seed), step(actions), and array accessors.
 #[pyclass(name = "World", module = "uav_info_env._core")]
 pub struct PyWorld {
-    inner: World,
+    pub(crate) inner: World,
+    observation_scratch: ObservationScratch,
 }
 
 fn rows<'py>(py: Python<'py>, data: Vec<f64>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -102,6 +106,7 @@ impl PyWorld {
     fn new(scenario: PyRef<'_, PyScenario>) -> PyResult<Self> {
         Ok(PyWorld {
             inner: World::new(scenario.inner.clone()).py_err()?,
+            observation_scratch: ObservationScratch::default(),
         })
     }
 
@@ -151,6 +156,37 @@ impl PyWorld {
         d.set_item("terminated", outcome.terminated)?;
         d.set_item("truncated", outcome.truncated)?;
         Ok(d)
+    }
+
+    /// Every agent's observation (float32, (num_uavs, size); layout: `observation_layout`).
+    /// With `out`, writes into that C-contiguous buffer in place and returns it.
+    #[pyo3(signature = (out = None))]
+    fn observe<'py>(
+        &mut self,
+        py: Python<'py>,
+        out: Option<Bound<'py, PyArray2<f32>>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let out = out.unwrap_or_else(|| observation_buffer(py, &self.inner));
+        observe_into(
+            py,
+            &self.inner,
+            &mut self.observation_scratch,
+            out.readwrite(),
+        )?;
+        Ok(out)
+    }
+
+    /// The global state (float32, (size,); layout: `state_layout`), into `out` if given.
+    #[pyo3(signature = (out = None))]
+    fn state<'py>(
+        &self,
+        py: Python<'py>,
+        out: Option<Bound<'py, PyArray1<f32>>>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let size = state_layout(self.inner.scenario()).size();
+        let out = out.unwrap_or_else(|| PyArray1::zeros(py, size, false));
+        state_into(&self.inner, out.readwrite())?;
+        Ok(out)
     }
 
     /// Overrides UAV `uav`'s action type ("accel", "velocity", "waypoint", "thrust_torque").

@@ -12,6 +12,7 @@
 //!   sight, broad phase.
 //! - [`scenario`]: the scenario schema (TOML), validation, built-ins and the generator.
 //! - [`world`]: the multi-UAV world and its step engine (sensing, dwell, collisions, discovery).
+//! - [`observation`]: agents' observations and the global state, with exported layouts.
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
 
@@ -19,6 +20,7 @@ pub mod error;
 pub mod flight;
 pub mod geometry;
 pub mod info;
+pub mod observation;
 pub mod planner;
 pub mod scenario;
 pub mod world;

@@ -1,5 +1,6 @@
 use serde::{Deserialize, Serialize};
 
+use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
 
 use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT};
@@ -37,6 +38,8 @@ pub struct Scenario {
     pub reward: RewardSpec,
     /// APF planner parameters (eq. (10)-(12), Sec. IV). Defaults in [`PlannerParams`].
     pub planner: PlannerParams,
+    /// Observation slot counts read by the env. Defaults in [`ObservationConfig`].
+    pub observation: ObservationConfig,
     /// The UAVs, agents `uav_0 …` in this order. Required, at least one.
     pub uavs: Vec<UavSpec>,
     /// The targets, `target_0 …` in this order. Default none.
@@ -60,6 +63,7 @@ impl Default for Scenario {
             workspace: WorkspaceSpec::default(),
             reward: RewardSpec::default(),
             planner: PlannerParams::default(),
+            observation: ObservationConfig::default(),
             uavs: Vec::new(),
             targets: Vec::new(),
             obstacles: Vec::new(),

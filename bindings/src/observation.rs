@@ -1,0 +1,88 @@
+//! Observation layouts (names, slices, bounds) and in-place observation writers.
+use numpy::{PyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+use rust_core::observation::{
+    agent_layout, state_layout, write_agent_observation, write_state, ObservationLayout,
+    ObservationScratch,
+};
+use rust_core::world::World;
+
+use crate::errors::{parameter_error, IntoPyResult};
+use crate::scenario::PyScenario;
+
+fn layout_list<'py>(py: Python<'py>, layout: &ObservationLayout) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for f in layout.fields() {
+        list.append((f.name.as_str(), f.offset, f.offset + f.len, f.low, f.high))?;
+    }
+    Ok(list)
+}
+
+/// The agent observation layout of `scenario`: a list of (name, start, stop, low, high).
+#[pyfunction]
+pub fn observation_layout<'py>(
+    py: Python<'py>,
+    scenario: PyRef<'_, PyScenario>,
+) -> PyResult<Bound<'py, PyList>> {
+    layout_list(py, &agent_layout(&scenario.inner))
+}
+
+/// The global state layout of `scenario`: a list of (name, start, stop, low, high).
+#[pyfunction]
+#[pyo3(name = "state_layout")]
+pub fn state_layout_py<'py>(
+    py: Python<'py>,
+    scenario: PyRef<'_, PyScenario>,
+) -> PyResult<Bound<'py, PyList>> {
+    layout_list(py, &state_layout(&scenario.inner))
+}
+
+/// Writes every agent's observation into `out` (float32, shape (num_uavs, size), C-contiguous),
+/// with the GIL released.
+pub fn observe_into(
+    py: Python<'_>,
+    world: &World,
+    scratch: &mut ObservationScratch,
+    mut out: PyReadwriteArray2<'_, f32>,
+) -> PyResult<()> {
+    let size = agent_layout(world.scenario()).size();
+    let r = world.num_uavs();
+    if out.shape() != [r, size] {
+        return Err(parameter_error(
+            "out",
+            format!("expected shape ({r}, {size}), got {:?}", out.shape()),
+        ));
+    }
+    let slice = out
+        .as_slice_mut()
+        .map_err(|_| parameter_error("out", "must be C-contiguous"))?;
+    py.detach(|| {
+        slice
+            .chunks_exact_mut(size)
+            .enumerate()
+            .try_for_each(|(uav, row)| write_agent_observation(world, uav, scratch, row))
+    })
+    .py_err()
+}
+
+/// Writes the global state into `out` (float32, shape (size,)).
+pub fn state_into(world: &World, mut out: PyReadwriteArray1<'_, f32>) -> PyResult<()> {
+    let size = state_layout(world.scenario()).size();
+    let slice = out
+        .as_slice_mut()
+        .map_err(|_| parameter_error("out", "must be C-contiguous"))?;
+    if slice.len() != size {
+        return Err(parameter_error(
+            "out",
+            format!("expected {size} values, got {}", slice.len()),
+        ));
+    }
+    write_state(world, slice).py_err()
+}
+
+/// A fresh (num_uavs, size) float32 buffer for [`observe_into`].
+pub fn observation_buffer<'py>(py: Python<'py>, world: &World) -> Bound<'py, PyArray2<f32>> {
+    let size = agent_layout(world.scenario()).size();
+    PyArray2::zeros(py, [world.num_uavs(), size], false)
+}

@@ -1,0 +1,15 @@
+//! Agents' observations and the global state (DESIGN §5): flat float32 vectors with a named,
+//! exported layout, values normalised to documented ranges, fixed slots with masks.
+
+mod config;
+mod layout;
+mod observe;
+
+pub use config::ObservationConfig;
+pub use layout::{
+    agent_layout, state_layout, target_slot_count, ObservationField, ObservationLayout,
+};
+pub use observe::{write_agent_observation, write_state, ObservationScratch};
+
+#[cfg(test)]
+mod tests;

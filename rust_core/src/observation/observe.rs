@@ -1,0 +1,198 @@
+use parry3d_f64::na::Vector3;
+
+use super::layout::target_slot_count;
+use crate::world::World;
+use crate::Result;
+
+/// Reusable buffers of one observation pass (no allocation per step once warmed up).
+#[derive(Debug, Clone, Default)]
+pub struct ObservationScratch {
+    near: Vec<usize>,
+    ranked: Vec<(f64, usize)>,
+    obstacles: Vec<(f64, [f64; 3])>,
+}
+
+fn clip(value: f64, low: f64, high: f64) -> f32 {
+    // NaN cannot occur for finite worlds; map it to the low bound rather than leak it.
+    if value.is_nan() {
+        return low as f32;
+    }
+    value.clamp(low, high) as f32
+}
+
+struct Normaliser {
+    centre: Vector3<f64>,
+    half: Vector3<f64>,
+    diagonal: f64,
+    max_entropy: f64,
+}
+
+impl Normaliser {
+    fn new(world: &World) -> Self {
+        let ws = world.workspace();
+        let size = ws.size();
+        Normaliser {
+            centre: ws.min.coords + size / 2.0,
+            half: size / 2.0,
+            diagonal: size.norm(),
+            max_entropy: (world.scenario().num_classes as f64).log2(),
+        }
+    }
+
+    fn position(&self, p: &Vector3<f64>, out: &mut [f32]) {
+        for k in 0..3 {
+            out[k] = clip((p[k] - self.centre[k]) / self.half[k], -1.0, 1.0);
+        }
+    }
+}
+
+/// Writes UAV `uav`'s observation into `out` (length [`agent_layout`](super::agent_layout)'s
+/// size), in the layout's order. A disabled UAV sees its last state with `own.alive = 0`.
+pub fn write_agent_observation(
+    world: &World,
+    uav: usize,
+    scratch: &mut ObservationScratch,
+    out: &mut [f32],
+) -> Result<()> {
+    let scenario = world.scenario();
+    let spec = &scenario.uavs[uav];
+    let norm = Normaliser::new(world);
+    let state = world.uav_state(uav)?;
+    let q = world.configuration(uav)?;
+    let q_dot = world.configuration_rate(uav)?;
+    let here = state.position;
+    let max_speed = spec.limits.max_speed;
+    let range = spec.detection_range;
+    out.fill(0.0);
+
+    norm.position(&here, &mut out[0..3]);
+    for k in 0..3 {
+        out[3 + k] = clip(state.velocity[k] / max_speed, -1.0, 1.0);
+    }
+    out[6] = q[3].sin() as f32;
+    out[7] = q[3].cos() as f32;
+    out[8] = clip(q_dot[3] / spec.limits.max_yaw_rate, -1.0, 1.0);
+    out[9] = f32::from(u8::from(world.alive()[uav]));
+    let mut cursor = 10;
+
+    // Targets: by index when every target has a slot, otherwise the nearest known ones.
+    let slots = target_slot_count(scenario);
+    let n = world.num_targets();
+    scratch.ranked.clear();
+    for t in 0..n {
+        if world.target_known(t)? {
+            let d = (world.target_pose(t)?.translation.vector - here).norm();
+            scratch.ranked.push((d, t));
+        }
+    }
+    if slots < n {
+        scratch
+            .ranked
+            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        scratch.ranked.truncate(slots);
+    }
+    for (rank, &(_, t)) in scratch.ranked.iter().enumerate() {
+        let slot = if slots < n { rank } else { t };
+        let o = &mut out[cursor + 8 * slot..cursor + 8 * (slot + 1)];
+        let rel = world.target_pose(t)?.translation.vector - here;
+        for k in 0..3 {
+            o[k] = clip(rel[k] / norm.diagonal, -1.0, 1.0);
+        }
+        o[3] = clip(
+            world.target_distance(uav, t, &q)?.distance / norm.diagonal,
+            0.0,
+            1.0,
+        );
+        o[4] = clip(world.entropy(t)? / norm.max_entropy, 0.0, 1.0);
+        o[5] = clip(
+            world.information_value(uav, t)? / norm.max_entropy,
+            0.0,
+            1.0,
+        );
+        o[6] = f32::from(u8::from(world.measured_by(uav, t)?));
+        o[7] = 1.0;
+    }
+    cursor += 8 * slots;
+
+    // Obstacles: nearest known within the detection range (broad phase, then exact distance).
+    world.obstacles_near(uav, &q, range, &mut scratch.near)?;
+    scratch.obstacles.clear();
+    for &o in &scratch.near {
+        let d = world.obstacle_distance(uav, o, &q, range)?;
+        if d.distance.is_finite() {
+            let towards = d.closest_on_other - d.closest_on_carried;
+            scratch
+                .obstacles
+                .push((d.distance, [towards.x, towards.y, towards.z]));
+        }
+    }
+    scratch.obstacles.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let obstacle_slots = scenario.observation.obstacle_slots;
+    for (slot, (distance, towards)) in scratch.obstacles.iter().take(obstacle_slots).enumerate() {
+        let o = &mut out[cursor + 5 * slot..cursor + 5 * (slot + 1)];
+        for k in 0..3 {
+            o[k] = clip(towards[k] / range, -1.0, 1.0);
+        }
+        o[3] = clip(distance / range, 0.0, 1.0);
+        o[4] = 1.0;
+    }
+    cursor += 5 * obstacle_slots;
+
+    // Other UAVs: nearest live ones.
+    scratch.ranked.clear();
+    let alive = world.alive();
+    for other in (0..world.num_uavs()).filter(|&k| k != uav && alive[k]) {
+        let d = (world.uav_state(other)?.position - here).norm();
+        scratch.ranked.push((d, other));
+    }
+    scratch
+        .ranked
+        .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let uav_slots = scenario.observation.uav_slots;
+    for (slot, &(_, other)) in scratch.ranked.iter().take(uav_slots).enumerate() {
+        let o = &mut out[cursor + 7 * slot..cursor + 7 * (slot + 1)];
+        let them = world.uav_state(other)?;
+        let rel = them.position - here;
+        let rel_v = them.velocity - state.velocity;
+        for k in 0..3 {
+            o[k] = clip(rel[k] / norm.diagonal, -1.0, 1.0);
+            o[3 + k] = clip(rel_v[k] / (2.0 * max_speed), -1.0, 1.0);
+        }
+        o[6] = 1.0;
+    }
+    Ok(())
+}
+
+/// Writes the global state (layout [`state_layout`](super::state_layout)) into `out`.
+pub fn write_state(world: &World, out: &mut [f32]) -> Result<()> {
+    let norm = Normaliser::new(world);
+    let alive = world.alive();
+    let mut cursor = 0;
+    for (i, spec) in world.scenario().uavs.iter().enumerate() {
+        let state = world.uav_state(i)?;
+        let yaw = world.configuration(i)?[3];
+        let o = &mut out[cursor..cursor + 9];
+        norm.position(&state.position, &mut o[0..3]);
+        for k in 0..3 {
+            o[3 + k] = clip(state.velocity[k] / spec.limits.max_speed, -1.0, 1.0);
+        }
+        o[6] = yaw.sin() as f32;
+        o[7] = yaw.cos() as f32;
+        o[8] = f32::from(u8::from(alive[i]));
+        cursor += 9;
+    }
+    for t in 0..world.num_targets() {
+        let o = &mut out[cursor..cursor + 5];
+        norm.position(&world.target_pose(t)?.translation.vector, &mut o[0..3]);
+        o[3] = clip(world.entropy(t)? / norm.max_entropy, 0.0, 1.0);
+        o[4] = f32::from(u8::from(world.target_known(t)?));
+        cursor += 5;
+    }
+    for ob in 0..world.num_obstacles() {
+        let o = &mut out[cursor..cursor + 4];
+        norm.position(&world.obstacle_pose(ob)?.translation.vector, &mut o[0..3]);
+        o[3] = f32::from(u8::from(world.obstacle_known(ob)?));
+        cursor += 4;
+    }
+    Ok(())
+}
