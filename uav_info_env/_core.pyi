@@ -167,6 +167,7 @@ def generate_scenario(
 ) -> Scenario: ...
 
 class StepResult(TypedDict):
+    rewards: npt.NDArray[np.float64]
     information_gain: npt.NDArray[np.float64]
     distance_flown: npt.NDArray[np.float64]
     thrust_impulse: npt.NDArray[np.float64]

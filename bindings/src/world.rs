@@ -4,7 +4,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike2, PyAr
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rust_core::flight::CommandKind;
-use rust_core::world::{CollisionWith, Event, ObjectRef, World};
+use rust_core::world::{step_rewards, CollisionWith, Event, ObjectRef, World};
 use rust_core::Error;
 
 use rust_core::observation::{state_layout, ObservationScratch};
@@ -118,7 +118,7 @@ impl PyWorld {
     }
 
     /// One decision step. `actions`: array-like of shape (num_uavs, 4), float64 or float32, in
-    /// [-1, 1]. Returns a dict: information_gain, distance_flown, thrust_impulse (float64 arrays
+    /// [-1, 1]. Returns a dict: rewards (per agent, `step_rewards`), information_gain, distance_flown, thrust_impulse (float64 arrays
     /// per UAV), collided (bool array), events (list of dicts), terminated, truncated.
     fn step<'py>(
         &mut self,
@@ -140,7 +140,10 @@ impl PyWorld {
             .collect();
         let world = &mut self.inner;
         let outcome = py.detach(|| world.step(&rows)).py_err()?;
+        let mut rewards = vec![0.0; r];
+        step_rewards(&self.inner.scenario().reward, &outcome, &mut rewards);
         let d = PyDict::new(py);
+        d.set_item("rewards", rewards.into_pyarray(py))?;
         d.set_item(
             "information_gain",
             outcome.information_gain.into_pyarray(py),
