@@ -140,6 +140,32 @@ impl SensorSpec {
     }
 }
 
+/// Checks the pose of the target or obstacle at `path` and builds its shape, which must lie
+/// inside the workspace there.
+fn placed_object(
+    path: &str,
+    position: [f64; 3],
+    yaw: f64,
+    shape: &ShapeSpec,
+    workspace: &Workspace,
+) -> Result<(Geometry, Isometry3<f64>)> {
+    finite_vector(&format!("{path}.position"), &position)?;
+    if !yaw.is_finite() {
+        return Err(at(format!("{path}.yaw"), "must be finite"));
+    }
+    let geometry = shape
+        .geometry()
+        .map_err(|e| under(&format!("{path}.shape"), e))?;
+    let pose = pose_at(position, yaw);
+    if !workspace.contains_aabb(&geometry.aabb(&pose)) {
+        return Err(at(
+            format!("{path}.position"),
+            "must keep the whole shape inside the workspace",
+        ));
+    }
+    Ok((geometry, pose))
+}
+
 /// A validated scenario turned into the engine's objects, in scenario order.
 #[derive(Debug, Clone)]
 pub(crate) struct Compiled {
@@ -309,21 +335,13 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
     let mut obstacle_poses = Vec::new();
     for (i, obstacle) in scenario.obstacles.iter().enumerate() {
         let path = format!("obstacles[{i}]");
-        finite_vector(&format!("{path}.position"), &obstacle.position)?;
-        if !obstacle.yaw.is_finite() {
-            return Err(at(format!("{path}.yaw"), "must be finite"));
-        }
-        let shape = obstacle
-            .shape
-            .geometry()
-            .map_err(|e| under(&format!("{path}.shape"), e))?;
-        let pose = pose_at(obstacle.position, obstacle.yaw);
-        if !workspace.contains_aabb(&shape.aabb(&pose)) {
-            return Err(at(
-                format!("{path}.position"),
-                "the obstacle must lie inside the workspace",
-            ));
-        }
+        let (shape, pose) = placed_object(
+            &path,
+            obstacle.position,
+            obstacle.yaw,
+            &obstacle.shape,
+            &workspace,
+        )?;
         match &obstacle.motion {
             MotionSpec::Static => {}
             MotionSpec::Bounce { velocity } => {
@@ -384,21 +402,13 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
     let mut target_shapes = Vec::new();
     for (i, target) in scenario.targets.iter().enumerate() {
         let path = format!("targets[{i}]");
-        finite_vector(&format!("{path}.position"), &target.position)?;
-        if !target.yaw.is_finite() {
-            return Err(at(format!("{path}.yaw"), "must be finite"));
-        }
-        let shape = target
-            .shape
-            .geometry()
-            .map_err(|e| under(&format!("{path}.shape"), e))?;
-        let pose = pose_at(target.position, target.yaw);
-        if !workspace.contains_aabb(&shape.aabb(&pose)) {
-            return Err(at(
-                format!("{path}.position"),
-                "the target must lie inside the workspace",
-            ));
-        }
+        let (shape, pose) = placed_object(
+            &path,
+            target.position,
+            target.yaw,
+            &target.shape,
+            &workspace,
+        )?;
         if let Some(j) = first_overlap(&shape, &pose) {
             return Err(at(
                 format!("{path}.position"),
