@@ -16,7 +16,7 @@ pub struct Scenario {
     /// Agent decision period, s: one env step. Default 0.1.
     pub decision_period: f64,
     /// Physics integration step, s; `decision_period / physics_dt` must be an integer (the number
-    /// of sub-steps per decision). Default 0.002 (the flight module's `DEFAULT_PHYSICS_DT`).
+    /// of sub-steps per decision). Default: the flight module's `DEFAULT_PHYSICS_DT` (0.005).
     pub physics_dt: f64,
     /// Time a target must stay measurable before a measurement is taken (the paper's measuring
     /// mode), s; counted in whole physics sub-steps, rounded up. Default 0.5.

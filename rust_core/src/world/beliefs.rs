@@ -43,8 +43,10 @@ impl SharedBeliefs {
         reading_index: usize,
         sensor: &SensorModel,
     ) -> Result<f64> {
-        let bits = self.beliefs[target].bayes_update(reading_index, sensor)?;
+        self.beliefs[target].bayes_update(reading_index, sensor)?;
+        let before = self.entropies[target];
         self.entropies[target] = self.beliefs[target].entropy();
+        let bits = before - self.entropies[target];
         if !self.stale.contains(&target) {
             self.stale.push(target);
         }
