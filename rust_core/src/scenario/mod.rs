@@ -9,12 +9,13 @@ mod io;
 mod schema;
 mod validate;
 
+pub use crate::planner::PlannerParams;
 pub use builtin::BUILTIN_SCENARIOS;
 pub use generator::{generate, GeneratorSpec};
 pub use io::merge_overrides;
 pub use schema::{
-    FovSpec, MotionSpec, ObstacleSpec, OutsideRangeSpec, PlannerSpec, RewardSpec, Scenario,
-    SensorSpec, ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,
+    FovSpec, MotionSpec, ObstacleSpec, OutsideRangeSpec, RewardSpec, Scenario, SensorSpec,
+    ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,
 };
 pub(crate) use validate::{compile, pose_at, under, Compiled};
 

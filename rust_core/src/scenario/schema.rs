@@ -1,6 +1,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT};
+use crate::planner::PlannerParams;
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is
 /// required); units are SI, angles in radians.
@@ -33,8 +34,9 @@ pub struct Scenario {
     pub workspace: WorkspaceSpec,
     /// Reward weights read by the env. Defaults in [`RewardSpec`].
     pub reward: RewardSpec,
-    /// APF planner parameters (eq. (10)-(12), Sec. IV). Defaults in [`PlannerSpec`].
-    pub planner: PlannerSpec,
+    /// APF planner gains and thresholds (eq. (10)-(12), Sec. IV): the planner's own
+    /// [`PlannerParams`], so the planner and the scenario share one schema.
+    pub planner: PlannerParams,
     /// The UAVs, agents `uav_0 …` in this order. Required, at least one.
     pub uavs: Vec<UavSpec>,
     /// The targets, `target_0 …` in this order. Default none.
@@ -57,7 +59,7 @@ impl Default for Scenario {
             entropy_threshold: 0.0,
             workspace: WorkspaceSpec::default(),
             reward: RewardSpec::default(),
-            planner: PlannerSpec::default(),
+            planner: PlannerParams::default(),
             uavs: Vec::new(),
             targets: Vec::new(),
             obstacles: Vec::new(),
@@ -107,61 +109,6 @@ impl Default for RewardSpec {
             distance_penalty: 0.0,
             energy_penalty: 0.0,
             collision_penalty: 10.0,
-        }
-    }
-}
-
-/// Parameters of the APF planner (paper Sec. III-IV), read by the planner.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PlannerSpec {
-    /// η1 of eq. (10): obstacle repulsion gain, m²·(potential units). Default 1.0.
-    pub eta1: f64,
-    /// d0 of eq. (10): obstacle influence distance, m. Default 3.0.
-    pub d0: f64,
-    /// Repulsion gain for other UAVs (eq. (10)'s form with its own gain). Default 1.0.
-    pub eta_uav: f64,
-    /// Influence distance for other UAVs, m. Default 3.0.
-    pub d0_uav: f64,
-    /// η2 of eq. (11): attraction scale. Default 1.0.
-    pub eta2: f64,
-    /// σ of eq. (11): influence parameter, m²/bit (with `a`, s = σ·V·a; influence distance √s).
-    /// Default 100.
-    pub sigma: f64,
-    /// a of eq. (11): dimensionless influence factor. Default 1.0.
-    pub a: f64,
-    /// Local-minimum detection: ‖∇U‖ below this (potential units / m) with no measurement
-    /// coming enters minimum escaping. Default 1e-3.
-    pub gradient_threshold: f64,
-    /// Decision steps with ‖∇U‖ below the threshold before escaping starts. Default 10.
-    pub stall_steps: u32,
-    /// Milestones sampled per roadmap in minimum escaping. Default 60.
-    pub roadmap_milestones: u32,
-    /// Roadmap connection radius, m. Default 10.
-    pub roadmap_radius: f64,
-    /// Margin added around the current configuration and a C-target region to form the sampled
-    /// subspace Q, m. Default 5.
-    pub subspace_margin: f64,
-    /// Bound on the reference step of eq. (12) per decision, m. Default 1.0.
-    pub max_step: f64,
-}
-
-impl Default for PlannerSpec {
-    fn default() -> Self {
-        PlannerSpec {
-            eta1: 1.0,
-            d0: 3.0,
-            eta_uav: 1.0,
-            d0_uav: 3.0,
-            eta2: 1.0,
-            sigma: 100.0,
-            a: 1.0,
-            gradient_threshold: 1e-3,
-            stall_steps: 10,
-            roadmap_milestones: 60,
-            roadmap_radius: 10.0,
-            subspace_margin: 5.0,
-            max_step: 1.0,
         }
     }
 }

@@ -67,7 +67,7 @@ fn defaults_fill_a_minimal_file() {
     assert_eq!(s.decision_period, 0.1);
     assert_eq!(s.num_classes, 256);
     assert_eq!(s.uavs[0].body_radius, 0.25);
-    assert_eq!(s.planner, PlannerSpec::default());
+    assert_eq!(s.planner, PlannerParams::default());
 }
 
 #[test]
@@ -172,7 +172,7 @@ fn overrides_merge_by_table_and_by_dotted_key() {
     assert_eq!(s.planner.eta1, 2.0);
     assert_eq!(s.planner.d0, 7.0);
     // Untouched planner fields keep their defaults.
-    assert_eq!(s.planner.eta2, PlannerSpec::default().eta2);
+    assert_eq!(s.planner.eta2, PlannerParams::default().eta2);
 }
 
 #[test]

@@ -240,26 +240,7 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
     finite_non_negative("reward.energy_penalty", reward.energy_penalty)?;
     finite_non_negative("reward.collision_penalty", reward.collision_penalty)?;
 
-    let p = &scenario.planner;
-    for (field, value) in [
-        ("eta1", p.eta1),
-        ("eta_uav", p.eta_uav),
-        ("eta2", p.eta2),
-        ("gradient_threshold", p.gradient_threshold),
-        ("subspace_margin", p.subspace_margin),
-    ] {
-        finite_non_negative(&format!("planner.{field}"), value)?;
-    }
-    for (field, value) in [
-        ("d0", p.d0),
-        ("d0_uav", p.d0_uav),
-        ("sigma", p.sigma),
-        ("a", p.a),
-        ("roadmap_radius", p.roadmap_radius),
-        ("max_step", p.max_step),
-    ] {
-        finite_positive(&format!("planner.{field}"), value)?;
-    }
+    scenario.planner.validate("planner")?;
 
     if scenario.uavs.is_empty() {
         return Err(at("uavs", "at least one UAV is required"));
