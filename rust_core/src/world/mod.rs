@@ -15,6 +15,7 @@ mod dwell;
 mod engine;
 mod events;
 mod motion;
+mod planning_view;
 mod seeding;
 mod sensing;
 
@@ -24,6 +25,7 @@ pub use dwell::DwellTimer;
 pub use engine::World;
 pub use events::{Event, ObjectRef, StepOutcome};
 pub use motion::ObstacleMotion;
+pub use planning_view::PlanningView;
 pub use seeding::episode_rng;
 pub use sensing::measurable;
 

@@ -1,0 +1,256 @@
+use parry3d_f64::bounding_volume::BoundingVolume;
+use parry3d_f64::na::{Isometry3, Vector3};
+use parry3d_f64::query::{cast_shapes, distance, ShapeCastOptions};
+
+use super::engine::World;
+use crate::planner::{
+    total_potential, DistanceSample, PlannerParams, PlanningSpace, PotentialInputs, TargetTerm,
+};
+use crate::Result;
+
+/// The world as one UAV's planner sees it (the team's shared knowledge: known targets and
+/// obstacles only, other live UAVs as moving obstacles), implementing the planner's
+/// [`PlanningSpace`]. Build it with [`World::planning_view`].
+pub struct PlanningView<'a> {
+    world: &'a World,
+    uav: usize,
+    params: &'a PlannerParams,
+}
+
+impl World {
+    /// UAV `uav`'s [`PlanningSpace`] with the scenario's `[planner]` parameters (or `params`).
+    pub fn planning_view<'a>(
+        &'a self,
+        uav: usize,
+        params: Option<&'a PlannerParams>,
+    ) -> Result<PlanningView<'a>> {
+        self.body(uav)?;
+        Ok(PlanningView {
+            world: self,
+            uav,
+            params: params.unwrap_or(&self.scenario().planner),
+        })
+    }
+}
+
+fn sample(d: crate::geometry::CarriedDistance) -> DistanceSample {
+    DistanceSample {
+        distance: d.distance,
+        gradient: d.gradient,
+    }
+}
+
+impl PlanningView<'_> {
+    /// The known obstacles near the body at `q` (within `radius` m, broad phase).
+    fn nearby(&self, q: &[f64; 4], radius: f64) -> Vec<usize> {
+        let mut near = Vec::new();
+        if self
+            .world
+            .obstacles_near(self.uav, q, radius, &mut near)
+            .is_err()
+        {
+            near.clear();
+        }
+        near
+    }
+
+    fn inside_workspace(&self, position: &Vector3<f64>, margin: f64) -> bool {
+        let ws = self.world.workspace();
+        (0..3).all(|k| position[k] - margin > ws.min[k] && position[k] + margin < ws.max[k])
+    }
+}
+
+impl PlanningSpace for PlanningView<'_> {
+    /// eq. (8)-(9) at `q`: attraction of every known target with V > 0 for this UAV (ρ from its
+    /// FOV), repulsion of the known obstacles within `d0` (ζ from its body) and of the other
+    /// live UAVs within `d0_uav`, through the planner's `total_potential`.
+    fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
+        let (world, uav, params) = (self.world, self.uav, self.params);
+        let mut targets = Vec::new();
+        for t in 0..world.num_targets() {
+            let value = world.information_value(uav, t).unwrap_or(0.0);
+            if value > 0.0 {
+                if let Ok(rho) = world.target_distance(uav, t, q) {
+                    targets.push(TargetTerm {
+                        rho: sample(rho),
+                        information_value: value,
+                    });
+                }
+            }
+        }
+        let obstacles: Vec<DistanceSample> = self
+            .nearby(q, params.d0)
+            .into_iter()
+            .filter_map(|o| world.obstacle_distance(uav, o, q, params.d0).ok())
+            .filter(|d| d.distance.is_finite())
+            .map(sample)
+            .collect();
+        let alive = world.alive();
+        let uavs: Vec<DistanceSample> = (0..world.num_uavs())
+            .filter(|&k| k != uav && alive[k])
+            .filter_map(|k| world.uav_distance(uav, k, q, params.d0_uav).ok())
+            .filter(|d| d.distance.is_finite())
+            .map(sample)
+            .collect();
+        total_potential(
+            &PotentialInputs {
+                targets: &targets,
+                obstacles: &obstacles,
+                uavs: &uavs,
+            },
+            params,
+        )
+    }
+
+    /// The UAV's body at `position` keeps `clearance` m from every known obstacle (parry
+    /// `distance`) and from the workspace faces.
+    fn is_free(&self, position: &Vector3<f64>, clearance: f64) -> bool {
+        let Ok(body) = self.world.body(self.uav) else {
+            return false;
+        };
+        let radius = body.aabb(&Isometry3::identity()).half_extents().x;
+        if !self.inside_workspace(position, radius + clearance) {
+            return false;
+        }
+        let q = [position.x, position.y, position.z, 0.0];
+        let pose = Isometry3::translation(position.x, position.y, position.z);
+        self.nearby(&q, clearance).into_iter().all(|o| {
+            let (Ok(shape), Ok(obstacle_pose)) =
+                (self.world.obstacle_shape(o), self.world.obstacle_pose(o))
+            else {
+                return false;
+            };
+            distance(
+                &body.placed(&pose),
+                body.shape(),
+                &shape.placed(&obstacle_pose),
+                shape.shape(),
+            )
+            .map(|d| d > clearance)
+            .unwrap_or(false)
+        })
+    }
+
+    /// The body swept from `from` to `to` keeps `clearance` m from every known obstacle (parry
+    /// shape cast with `target_distance = clearance`) and both ends are free.
+    fn segment_is_free(&self, from: &Vector3<f64>, to: &Vector3<f64>, clearance: f64) -> bool {
+        if !(self.is_free(from, clearance) && self.is_free(to, clearance)) {
+            return false;
+        }
+        let Ok(body) = self.world.body(self.uav) else {
+            return false;
+        };
+        let start = Isometry3::translation(from.x, from.y, from.z);
+        let end = Isometry3::translation(to.x, to.y, to.z);
+        let swept = body
+            .aabb(&start)
+            .merged(&body.aabb(&end))
+            .loosened(clearance);
+        let centre = swept.center();
+        let half = swept.half_extents();
+        let q = [centre.x, centre.y, centre.z, 0.0];
+        // obstacles_near loosens the body's box at q by the radius: cover the swept box.
+        let near = self.nearby(&q, half.norm());
+        let motion = to - from;
+        let options = ShapeCastOptions {
+            max_time_of_impact: 1.0,
+            target_distance: clearance,
+            stop_at_penetration: true,
+            ..ShapeCastOptions::default()
+        };
+        near.into_iter().all(|o| {
+            let (Ok(shape), Ok(obstacle_pose)) =
+                (self.world.obstacle_shape(o), self.world.obstacle_pose(o))
+            else {
+                return false;
+            };
+            if !shape.aabb(&obstacle_pose).intersects(&swept) {
+                return true;
+            }
+            cast_shapes(
+                &body.placed(&start),
+                &motion,
+                body.shape(),
+                &shape.placed(&obstacle_pose),
+                &Vector3::zeros(),
+                shape.shape(),
+                options,
+            )
+            .map(|hit| hit.is_none())
+            .unwrap_or(false)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn world() -> World {
+        let text = r#"
+[workspace]
+min = [0.0, 0.0, 0.0]
+max = [40.0, 40.0, 20.0]
+[planner]
+d0 = 4.0
+[[uavs]]
+position = [10.0, 10.0, 5.0]
+fov = { shape = "ball", radius = 2.0, center = [0.0, 0.0, -3.0] }
+[[uavs]]
+position = [30.0, 30.0, 5.0]
+[[targets]]
+position = [25.0, 12.0, 0.5]
+# A wall along y at x = 15, from y = 0 to 20.
+[[obstacles]]
+position = [15.0, 10.0, 10.0]
+shape = { kind = "cuboid", half_extents = [0.5, 10.0, 10.0] }
+"#;
+        World::new(Scenario::from_toml(text).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn potential_gradient_matches_central_differences() {
+        let world = world();
+        let view = world.planning_view(0, None).unwrap();
+        // 2 m from the wall face (inside d0 = 4), 10+ m from the target: every term is smooth.
+        for q in [
+            [12.25, 9.0, 6.0, 0.2],
+            [11.0, 14.0, 8.0, -1.0],
+            [17.5, 5.0, 4.0, 2.0],
+        ] {
+            let (_, gradient) = view.potential(&q);
+            assert!(gradient.iter().any(|g| g.abs() > 1e-6));
+            for k in 0..4 {
+                let h = 1e-6;
+                let (mut plus, mut minus) = (q, q);
+                plus[k] += h;
+                minus[k] -= h;
+                let numeric = (view.potential(&plus).0 - view.potential(&minus).0) / (2.0 * h);
+                assert!(
+                    (gradient[k] - numeric).abs() < 1e-6,
+                    "q {q:?} axis {k}: {gradient:?} vs {numeric}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn free_space_and_segments_respect_the_wall() {
+        let world = world();
+        let view = world.planning_view(0, None).unwrap();
+        let p = |x: f64, y: f64| Vector3::new(x, y, 5.0);
+        assert!(view.is_free(&p(10.0, 10.0), 0.5));
+        // Body radius 0.25 + clearance 0.5 from the face at x = 14.5: free up to x < 13.75.
+        assert!(view.is_free(&p(13.7, 10.0), 0.5));
+        assert!(!view.is_free(&p(13.8, 10.0), 0.5));
+        assert!(!view.is_free(&p(15.0, 10.0), 0.0));
+        // Through the wall: blocked. Around its end (y = 20 + margin): free.
+        assert!(!view.segment_is_free(&p(10.0, 10.0), &p(20.0, 10.0), 0.1));
+        assert!(view.segment_is_free(&p(10.0, 22.0), &p(20.0, 22.0), 0.1));
+        // Passing 1 m from the end of the wall keeps 0.5 m clearance, not 1.0 m.
+        assert!(view.segment_is_free(&p(10.0, 21.25), &p(20.0, 21.25), 0.5));
+        assert!(!view.segment_is_free(&p(10.0, 21.25), &p(20.0, 21.25), 1.0));
+        assert!(world.planning_view(5, None).is_err());
+    }
+}
