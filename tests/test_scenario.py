@@ -126,3 +126,14 @@ def test_generator_is_deterministic_and_collision_free() -> None:
         u.generate_scenario(num_uavs=0)
     with pytest.raises(u.ParameterError, match="unknown field"):
         u.generate_scenario(num_drones=2)
+
+
+def test_a_scenario_object_takes_overrides_and_lists_replace_whole() -> None:
+    base = u.load_scenario("paper_wall")
+    one = u.load_scenario(base, uavs=[{"position": [10.0, 10.0, 8.0]}])
+    assert one.num_uavs == 1 and base.num_uavs == 2
+    assert u.load_scenario(base) is base
+    # The replaced UAV gets every default (sensor gaussian sigma = 5, body radius 0.25).
+    uav = one.to_dict()["uavs"][0]
+    assert uav["sensor"] == {"kind": "gaussian", "sigma": 5.0}
+    assert uav["body_radius"] == 0.25

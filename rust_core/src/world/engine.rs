@@ -18,8 +18,8 @@ use crate::geometry::{
     carried_distance, planar_pose, BroadPhase, CarriedDistance, Geometry, ObstacleSet, Workspace,
 };
 use crate::info::{Belief, SensorModel};
-use crate::scenario::Scenario;
 use crate::scenario::{compile, pose_at, under, Compiled};
+use crate::scenario::{MotionSpec, Scenario};
 use crate::{Error, Result};
 
 /// Information values at or below this (bits) count as "nothing left to gain".
@@ -120,7 +120,7 @@ impl World {
         let workspace = compiled.workspace;
         let (mut static_ids, mut moving_ids) = (Vec::new(), Vec::new());
         for (i, obstacle) in scenario.obstacles.iter().enumerate() {
-            if ObstacleMotion::new(&obstacle.motion, Vector3::zeros()).is_moving() {
+            if obstacle.motion != MotionSpec::Static {
                 moving_ids.push(i);
             } else {
                 static_ids.push(i);
