@@ -137,3 +137,10 @@ def test_a_scenario_object_takes_overrides_and_lists_replace_whole() -> None:
     uav = one.to_dict()["uavs"][0]
     assert uav["sensor"] == {"kind": "gaussian", "sigma": 5.0}
     assert uav["body_radius"] == 0.25
+
+
+def test_scenarios_pickle_through_their_toml() -> None:
+    import pickle
+
+    scenario = u.load_scenario("paper_heterogeneous", dwell_time=0.7)
+    assert pickle.loads(pickle.dumps(scenario)) == scenario

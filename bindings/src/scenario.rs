@@ -130,6 +130,12 @@ impl PyScenario {
     fn __eq__(&self, other: &Self) -> bool {
         self.inner == other.inner
     }
+
+    /// Pickles as its TOML text (for vector envs in subprocesses).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let constructor = py.get_type::<PyScenario>().getattr("from_toml")?;
+        Ok((constructor, (self.to_toml()?,)))
+    }
 }
 
 /// Names of the built-in scenarios.

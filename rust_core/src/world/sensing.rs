@@ -51,6 +51,25 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        /// The same law at random half-angles, altitudes, radii, bearings and yaws (margins
+        /// relative to the size so that GJK's tolerance does not matter).
+        #[test]
+        fn cone_reach_law_holds_everywhere(
+            alpha in 0.1..1.2f64, h in 1.0..30.0f64, r in 0.1..2.0f64,
+            bearing in -3.1..3.1f64, yaw in -3.1..3.1f64,
+        ) {
+            let fov = Geometry::downward_cone(alpha, h).unwrap();
+            let target = Geometry::ball(r, Vector3::zeros()).unwrap();
+            let reach = h * alpha.tan() + r;
+            let body = planar_pose(&[1.0, -2.0, h, yaw]);
+            let margin = 1e-6 * (h + reach);
+            let at = |d: f64| planar_pose(&[1.0 + d * bearing.cos(), -2.0 + d * bearing.sin(), 0.0, 0.0]);
+            proptest::prop_assert!(measurable(&fov, &body, &target, &at(reach - margin), &[]));
+            proptest::prop_assert!(!measurable(&fov, &body, &target, &at(reach + margin), &[]));
+        }
+    }
+
     #[test]
     fn a_wall_between_uav_and_target_blocks_the_measurement() {
         let fov = Geometry::downward_cone(0.6, 12.0).unwrap();
