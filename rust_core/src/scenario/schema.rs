@@ -1,9 +1,8 @@
 use serde::{Deserialize, Serialize};
 
+use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT};
 use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
-
-use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT};
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is
 /// required); units are SI, angles in radians.
@@ -19,7 +18,7 @@ pub struct Scenario {
     /// Agent decision period, s: one env step. Default 0.1.
     pub decision_period: f64,
     /// Physics integration step, s; `decision_period / physics_dt` must be an integer (the number
-    /// of sub-steps per decision). Default 0.002 (the flight module's `DEFAULT_PHYSICS_DT`).
+    /// of sub-steps per decision). Default: the flight module's `DEFAULT_PHYSICS_DT` (0.005).
     pub physics_dt: f64,
     /// Time a target must stay measurable before a measurement is taken (the paper's measuring
     /// mode), s; counted in whole physics sub-steps, rounded up. Default 0.5.
@@ -36,7 +35,8 @@ pub struct Scenario {
     pub workspace: WorkspaceSpec,
     /// Reward weights read by the env. Defaults in [`RewardSpec`].
     pub reward: RewardSpec,
-    /// APF planner parameters (eq. (10)-(12), Sec. IV). Defaults in [`PlannerParams`].
+    /// APF planner gains and thresholds (eq. (10)-(12), Sec. IV): the planner's own
+    /// [`PlannerParams`], so the planner and the scenario share one schema.
     pub planner: PlannerParams,
     /// Observation slot counts read by the env. Defaults in [`ObservationConfig`].
     pub observation: ObservationConfig,
