@@ -216,3 +216,43 @@ fn thrust_torque_needs_full_dynamics() {
     let text = "[[uavs]]\nposition = [10.0, 10.0, 5.0]\ncommand = \"thrust_torque\"\ndynamics = \"kinematic\"";
     assert_eq!(error_of(text).0, "uavs[0].command");
 }
+
+#[test]
+fn generated_objects_never_touch_each_other() {
+    use parry3d_f64::query::intersection_test;
+    for seed in 0..6 {
+        let spec = GeneratorSpec {
+            num_static_obstacles: 40,
+            num_targets: 20,
+            seed,
+            ..GeneratorSpec::default()
+        };
+        let s = generate(&spec).unwrap();
+        // Every UAV body, target and obstacle, placed where the scenario says.
+        let mut placed = Vec::new();
+        for u in &s.uavs {
+            placed.push((
+                crate::geometry::Geometry::ball(u.body_radius, Default::default()).unwrap(),
+                u.position,
+                u.yaw,
+            ));
+        }
+        for t in &s.targets {
+            placed.push((t.shape.geometry().unwrap(), t.position, t.yaw));
+        }
+        for o in &s.obstacles {
+            placed.push((o.shape.geometry().unwrap(), o.position, o.yaw));
+        }
+        for i in 0..placed.len() {
+            for j in 0..i {
+                let (a, pa, ya) = &placed[i];
+                let (b, pb, yb) = &placed[j];
+                let (pose_a, pose_b) = (validate::pose_at(*pa, *ya), validate::pose_at(*pb, *yb));
+                let touching =
+                    intersection_test(&a.placed(&pose_a), a.shape(), &b.placed(&pose_b), b.shape())
+                        .unwrap();
+                assert!(!touching, "seed {seed}: objects {i} and {j} touch");
+            }
+        }
+    }
+}
