@@ -21,16 +21,20 @@ from ._core import (
     World,
     __version__,
 )
+from .policies import APFPolicy, GreedyPolicy, RandomPolicy
 from .scenario import builtin_names, generate_scenario, load_scenario
 
 __all__ = [
+    "APFPolicy",
     "DEFAULT_PHYSICS_DT",
+    "GreedyPolicy",
     "MAX_CLASSES",
     "OUT_OF_RANGE_READING",
     "ActionError",
     "Belief",
     "ParameterError",
     "Quadrotor",
+    "RandomPolicy",
     "Scenario",
     "ScenarioError",
     "SensorModel",

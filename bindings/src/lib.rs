@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 mod belief;
 mod errors;
 mod observation;
+mod policy;
 mod quadrotor;
 mod rng;
 mod scenario;
@@ -20,9 +21,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<quadrotor::PyQuadrotor>()?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<world::PyWorld>()?;
+    m.add_class::<policy::PyApfTeam>()?;
     m.add_function(wrap_pyfunction!(scenario::generate_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::builtin_names, m)?)?;
     m.add_function(wrap_pyfunction!(observation::observation_layout, m)?)?;
+    m.add_function(wrap_pyfunction!(policy::greedy_actions_py, m)?)?;
     m.add_function(wrap_pyfunction!(observation::state_layout_py, m)?)?;
     m.add("DEFAULT_PHYSICS_DT", rust_core::flight::DEFAULT_PHYSICS_DT)?;
     m.add(

@@ -15,6 +15,7 @@
 //! - [`observation`]: agents' observations and the global state, with exported layouts.
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
+//! - [`policy`]: the APF planner and the greedy baseline as policies acting through env actions.
 
 pub mod error;
 pub mod flight;
@@ -22,6 +23,7 @@ pub mod geometry;
 pub mod info;
 pub mod observation;
 pub mod planner;
+pub mod policy;
 pub mod scenario;
 pub mod world;
 

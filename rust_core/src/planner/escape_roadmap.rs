@@ -16,10 +16,10 @@ const ATTEMPTS_PER_MILESTONE: usize = 10;
 
 /// The roadmap of one minimum-escaping episode (paper Sec. IV-A): milestones sampled in a random
 /// subspace Q containing the UAV and part of a C-target region, collision-checked edges, and the
-/// path to the milestone of lowest potential below the UAV's.
+/// path to the reachable milestone nearest that region.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EscapeRoadmap {
-    /// Corners (min, max) of the subspace Q (m).
+    /// Corners (min, max) of the random subspace Q (m).
     pub subspace: (Vector3<f64>, Vector3<f64>),
     /// Milestone configurations; index 0 is the UAV's configuration when the escape started.
     pub milestones: Vec<[f64; 4]>,
@@ -28,7 +28,7 @@ pub struct EscapeRoadmap {
     /// Collision-free edges between milestones (indices).
     pub edges: Vec<(usize, usize)>,
     /// Waypoints from the start (excluded) to the chosen milestone; empty when no reachable
-    /// milestone has a lower potential than the start.
+    /// milestone is nearer the C-target point than the start (by the waypoint tolerance).
     pub path: Vec<[f64; 4]>,
 }
 
@@ -60,19 +60,29 @@ fn position(q: &[f64; 4]) -> Vector3<f64> {
 }
 
 /// Builds the escape roadmap from `start` towards the C-target region that contains
-/// `c_target_point`, and searches it (Dijkstra on edge length) for the lowest-potential
-/// milestone whose potential is below the start's.
+/// `c_target_point`, and searches it (Dijkstra on edge length) for the shortest path to the
+/// reachable milestone nearest that point. `growth` (≥ 1) scales the subspace's margins: the
+/// mode planner doubles it after every escape that did not lead to a measurement, so that a
+/// passage far from the straight line (the wall of Sec. V-C) eventually falls inside Q.
 pub fn build_escape_roadmap<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
     space: &S,
     start: [f64; 4],
     c_target_point: &Vector3<f64>,
     params: &PlannerParams,
+    growth: f64,
     rng: &mut R,
 ) -> EscapeRoadmap {
     let here = position(&start);
-    let margin = Vector3::repeat(params.escape_margin);
-    let lo = here.inf(c_target_point) - margin;
-    let hi = here.sup(c_target_point) + margin;
+    // A random subspace Q (Sec. IV-A): the box spanned by the UAV and the C-target point, grown
+    // on each side by a random margin in [m, 3m] · growth.
+    let scale = params.escape_margin * growth.max(1.0);
+    let mut margin = || Vector3::from_fn(|_, _| scale * rng.random_range(1.0..=3.0));
+    let lo = here.inf(c_target_point) - margin();
+    let hi = here.sup(c_target_point) + margin();
+    // Edges long enough to connect milestones at the subspace's mean spacing.
+    let extent = hi - lo;
+    let spacing = (extent.x * extent.y * extent.z / params.escape_milestones.max(2) as f64).cbrt();
+    let connection_radius = params.escape_connection_radius.max(1.5 * spacing);
 
     let mut milestones = vec![start];
     let goal = [
@@ -102,7 +112,7 @@ pub fn build_escape_roadmap<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
         let mut near: Vec<(f64, usize)> = (0..points.len())
             .filter(|&j| j != i)
             .map(|j| ((points[j] - points[i]).norm(), j))
-            .filter(|&(d, _)| d <= params.escape_connection_radius)
+            .filter(|&(d, _)| d <= connection_radius)
             .collect();
         near.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(d, j) in near.iter().take(NEIGHBOURS) {
@@ -137,9 +147,20 @@ pub fn build_escape_roadmap<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
         }
     }
 
+    // The goal: the reachable milestone nearest the C-target point (itself a milestone when
+    // free), so the path ends in the C-target region of the target that Q was built around. The
+    // paper asks for "a milestone of lower potential", which that region guarantees only when
+    // its well is the deepest around; with several targets almost in reach, the sum of their
+    // wells can be deeper where the UAV already is, and only the region itself gets it out.
+    let to_goal = |i: usize| (points[i] - c_target_point).norm();
     let best = (1..points.len())
-        .filter(|&i| distance[i].is_finite() && potentials[i] < potentials[0])
-        .min_by(|&a, &b| potentials[a].total_cmp(&potentials[b]));
+        .filter(|&i| distance[i].is_finite())
+        .filter(|&i| to_goal(i) + params.waypoint_tolerance < to_goal(0))
+        .min_by(|&a, &b| {
+            to_goal(a)
+                .total_cmp(&to_goal(b))
+                .then(potentials[a].total_cmp(&potentials[b]))
+        });
     let mut path = Vec::new();
     if let Some(mut node) = best {
         while node != 0 {
@@ -178,6 +199,9 @@ mod tests {
     }
 
     impl PlanningSpace for Wall {
+        fn repulsion(&self, _: &[f64; 4]) -> [f64; 4] {
+            [0.0; 4]
+        }
         fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
             let d = position(q) - self.goal;
             (d.norm(), [0.0; 4])
@@ -202,7 +226,7 @@ mod tests {
         };
         let start = [-3.0, 0.0, 2.0, 0.0];
         let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let map = build_escape_roadmap(&space, start, &space.goal, &params, &mut rng);
+        let map = build_escape_roadmap(&space, start, &space.goal, &params, 1.0, &mut rng);
         assert!(!map.path.is_empty());
         let end = map.path.last().unwrap();
         assert!(end[0] > 0.25, "ends behind the wall: {end:?}");
@@ -215,27 +239,30 @@ mod tests {
         for &(a, b) in &map.edges {
             let (pa, pb) = (position(&map.milestones[a]), position(&map.milestones[b]));
             assert!(space.segment_is_free(&pa, &pb, params.escape_clearance));
-            assert!((pa - pb).norm() <= params.escape_connection_radius);
         }
     }
 
     #[test]
-    fn no_path_when_nothing_has_lower_potential() {
+    fn never_crosses_the_wall_when_q_misses_the_passage() {
+        // Q spans |y| <= 1.5 at most: the passage (6 <= y <= 8) is outside it.
         let space = Wall {
-            goal: Vector3::new(-3.0, 0.0, 2.0),
+            goal: Vector3::new(5.0, 0.0, 2.0),
         };
         let params = PlannerParams {
-            escape_milestones: 50,
+            escape_milestones: 150,
+            escape_margin: 0.5,
             ..Default::default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let map = build_escape_roadmap(
             &space,
-            [-3.0, 0.0, 2.0, 0.0],
+            [-4.0, 0.0, 2.0, 0.0],
             &space.goal,
             &params,
+            1.0,
             &mut rng,
         );
-        assert!(map.path.is_empty());
+        assert!(map.subspace.1.y < 6.0);
+        assert!(map.path.iter().all(|w| w[0] < 0.0), "{:?}", map.path);
     }
 }

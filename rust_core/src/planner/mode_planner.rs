@@ -6,6 +6,16 @@ use super::high_level_control::{bound_acceleration, high_level_reference, integr
 use super::params::PlannerParams;
 use super::planning_space::PlanningSpace;
 
+/// The escape subspace doubles in size after each escape that brought no measurement, up to
+/// this many times.
+const MAX_GROWTH_DOUBLINGS: u32 = 5;
+
+/// Time (s) over which an escape waypoint approach slows down to arrive.
+const APPROACH_TIME: f64 = 1.0;
+
+/// Time constant (s) of the velocity tracking along an escape path.
+const VELOCITY_LAG: f64 = 0.5;
+
 /// The planner's modes, paper Sec. IV-A and Fig. 2.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -41,6 +51,8 @@ pub struct PlanningVehicle {
     pub max_accel: f64,
     /// Largest yaw acceleration the planner asks for (rad/s²).
     pub max_yaw_accel: f64,
+    /// Cruise speed along escape paths (m/s).
+    pub max_speed: f64,
 }
 
 /// What the UAV knows at a decision step.
@@ -79,6 +91,10 @@ pub struct ModePlanner {
     waypoint: usize,
     roadmap: Option<EscapeRoadmap>,
     local_minima_detected: usize,
+    escapes_without_measurement: u32,
+    /// Where the UAV was when it last moved more than the trap radius, and for how long since.
+    anchor: Option<Vector3<f64>>,
+    anchored_for: f64,
 }
 
 impl Default for ModePlanner {
@@ -97,6 +113,9 @@ impl ModePlanner {
             waypoint: 0,
             roadmap: None,
             local_minima_detected: 0,
+            escapes_without_measurement: 0,
+            anchor: None,
+            anchored_for: 0.0,
         }
     }
 
@@ -127,11 +146,12 @@ impl ModePlanner {
     ) -> PlannerOutput {
         if input.measurement_coming {
             self.leave_escape();
+            self.escapes_without_measurement = 0;
             self.mode = PlannerMode::Measuring;
             return self.hold(input, vehicle);
         }
         if self.mode == PlannerMode::MinimumEscaping {
-            if let Some(output) = self.follow_roadmap(input, params, vehicle) {
+            if let Some(output) = self.follow_roadmap(input, space, params, vehicle) {
                 return output;
             }
             self.leave_escape();
@@ -167,20 +187,36 @@ impl ModePlanner {
     ) {
         let force = Vector3::new(gradient[0], gradient[1], gradient[2]).norm();
         let speed = Vector3::new(input.q_dot[0], input.q_dot[1], input.q_dot[2]).norm();
+        let here = Vector3::new(input.q[0], input.q[1], input.q[2]);
+        // Stalled: the paper's criterion, a vanishing gradient (and no speed to speak of).
         if force > params.gradient_threshold || speed > params.stall_speed {
             self.stalled_for = 0.0;
-            return;
+        } else {
+            self.stalled_for += input.dt;
         }
-        self.stalled_for += input.dt;
-        if self.stalled_for < params.stall_time {
+        // Trapped: circling a minimum without settling (the controller's lag against stiff
+        // repulsion can keep a UAV oscillating where the gradient never quite vanishes).
+        match self.anchor {
+            Some(anchor) if (here - anchor).norm() <= params.trap_radius => {
+                self.anchored_for += input.dt
+            }
+            _ => {
+                self.anchor = Some(here);
+                self.anchored_for = 0.0;
+            }
+        }
+        if self.stalled_for < params.stall_time && self.anchored_for < params.trap_time {
             return;
         }
         self.stalled_for = 0.0;
+        self.anchor = None;
         self.local_minima_detected += 1;
         let Some(point) = input.c_target_point.filter(|_| params.escape_enabled) else {
             return;
         };
-        let roadmap = build_escape_roadmap(space, input.q, &point, params, rng);
+        let growth = f64::from(1u32 << self.escapes_without_measurement.min(MAX_GROWTH_DOUBLINGS));
+        self.escapes_without_measurement += 1;
+        let roadmap = build_escape_roadmap(space, input.q, &point, params, growth, rng);
         let found = !roadmap.path.is_empty();
         self.roadmap = Some(roadmap);
         if found {
@@ -190,11 +226,12 @@ impl ModePlanner {
         }
     }
 
-    /// Waypoint following: a critically damped approach to the next milestone. `None` when the
-    /// path is done or the escape timed out.
-    fn follow_roadmap(
+    /// Waypoint following towards the next milestone. `None` when the path is done or the
+    /// escape timed out.
+    fn follow_roadmap<S: PlanningSpace + ?Sized>(
         &mut self,
         input: &PlannerInput,
+        space: &S,
         params: &PlannerParams,
         vehicle: &PlanningVehicle,
     ) -> Option<PlannerOutput> {
@@ -212,13 +249,25 @@ impl ModePlanner {
             return None;
         }
         let w = path[self.waypoint];
-        // Natural frequency chosen so the approach reaches the limits only far from a waypoint.
-        let omega = (vehicle.max_accel / params.escape_connection_radius).sqrt();
+        // Fly at the vehicle's cruise speed towards the waypoint, slowing down over the last
+        // APPROACH_TIME seconds of the way; track that velocity with time constant VELOCITY_LAG.
+        let to_go = Vector3::new(w[0] - input.q[0], w[1] - input.q[1], w[2] - input.q[2]);
+        let distance = to_go.norm();
+        let speed = vehicle.max_speed.min(distance / APPROACH_TIME);
+        let desired = if distance > 0.0 {
+            to_go * (speed / distance)
+        } else {
+            Vector3::zeros()
+        };
         let mut accel = [0.0; 4];
         for i in 0..3 {
-            accel[i] = omega * omega * (w[i] - input.q[i]) - 2.0 * omega * input.q_dot[i];
+            accel[i] = (desired[i] - input.q_dot[i]) / VELOCITY_LAG;
         }
-        accel[3] = -2.0 * omega * input.q_dot[3];
+        accel[3] = -input.q_dot[3] / VELOCITY_LAG;
+        let push = space.repulsion(&input.q);
+        for i in 0..4 {
+            accel[i] -= push[i];
+        }
         let output = bounded_output(PlannerMode::MinimumEscaping, input, accel, vehicle);
         Some(output)
     }
@@ -235,6 +284,7 @@ impl ModePlanner {
         self.waypoint = 0;
         self.escaping_for = 0.0;
         self.stalled_for = 0.0;
+        self.anchor = None;
     }
 }
 
@@ -263,6 +313,9 @@ mod tests {
     struct Bowl;
 
     impl PlanningSpace for Bowl {
+        fn repulsion(&self, _: &[f64; 4]) -> [f64; 4] {
+            [0.0; 4]
+        }
         fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
             let r2 = q[0] * q[0] + q[1] * q[1];
             (1e-4 * r2, [2e-4 * q[0], 2e-4 * q[1], 0.0, 0.0])
@@ -280,6 +333,7 @@ mod tests {
         yaw_inertia: 0.02,
         max_accel: 3.0,
         max_yaw_accel: 2.0,
+        max_speed: 2.0,
     };
 
     /// Flies the planner on eq. (2) (the planning model) for `steps` periods.
@@ -309,14 +363,19 @@ mod tests {
     }
 
     #[test]
-    fn a_stall_without_measurement_is_a_local_minimum_and_starts_an_escape() {
+    fn a_stall_without_measurement_is_a_local_minimum_and_escapes_to_the_region() {
         let mut planner = ModePlanner::new();
         let (mut q, mut q_dot) = ([0.0, 0.0, 1.0, 0.0], [0.0; 4]);
+        // At the bottom of the Bowl, far from the C-target point (0, 0, 5): stalled.
         fly(&mut planner, &mut q, &mut q_dot, 25, false);
         assert_eq!(planner.local_minima_detected(), 1);
-        // The Bowl potential is lowest at the origin, so no milestone beats the start...
-        assert_eq!(planner.mode(), PlannerMode::GradientNavigation);
-        assert!(planner.roadmap().is_some_and(|r| r.path.is_empty()));
+        assert_eq!(planner.mode(), PlannerMode::MinimumEscaping);
+        assert!(planner.roadmap().is_some_and(|r| !r.path.is_empty()));
+        // Following the roadmap brings the UAV to the region, then navigation resumes.
+        fly(&mut planner, &mut q, &mut q_dot, 150, false);
+        let goal_distance = (q[0].powi(2) + q[1].powi(2) + (q[2] - 5.0).powi(2)).sqrt();
+        assert!(goal_distance < 1.0, "ended at {q:?}");
+        assert_ne!(planner.mode(), PlannerMode::MinimumEscaping);
     }
 
     #[test]

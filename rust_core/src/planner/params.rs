@@ -2,45 +2,60 @@ use crate::{Error, Result};
 
 /// Gains and thresholds of the APF planner (paper Sec. III–IV), the scenario's `[planner]` table.
 ///
+/// The potential is *specific*, per kilogram of the UAV's mass: eq. (12) divides the force
+/// `∇U` by M, so measuring U in J/kg lets one set of gains serve every airframe (each gain here
+/// is the paper's gain divided by M; the yaw term is scaled back by M/I). Defaults make each
+/// target a local well about 15 m wide (so wells do not merge into one bowl between targets; a
+/// UAV on the plateau between wells stalls and escapes by the roadmap, Sec. IV) and make
+/// obstacles push hard within 1 m.
+///
 /// Like rapier's `IntegrationParameters`: a plain struct with documented defaults; scenario files
 /// may set any subset of the fields, and unknown fields are rejected.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
-    /// η1 of eq. (10): obstacle repulsion gain (N·m, so that the force is in N). Default 0.5.
+    /// η1 of eq. (10): obstacle repulsion gain (m³/s², so that ∇U is an acceleration).
+    /// Default 20.0 (1.25 m/s² at 2 m from an obstacle, 15 m/s² at 1 m, with d0 = 4 m: enough
+    /// to stop from the 2 m/s default speed limit through the controller's lag).
     pub eta1: f64,
-    /// d0 of eq. (10): obstacle influence distance (m). Default 2.0.
+    /// d0 of eq. (10): obstacle (and workspace face) influence distance (m). Default 4.0.
     pub d0: f64,
-    /// Repulsion gain between UAVs (eq. (10) form, own gain; N·m). Default 0.5.
+    /// Repulsion gain between UAVs (eq. (10) form, own gain; m³/s²). Default 20.0.
     pub eta_uav: f64,
-    /// Influence distance between UAVs (m). Default 2.0.
+    /// Influence distance between UAVs (m). Default 4.0.
     pub d0_uav: f64,
-    /// η2 of eq. (11): target attraction gain (N/m, force per metre of ρ near the target).
-    /// Default 0.2.
+    /// η2 of eq. (11): target attraction gain (1/s²: the pull is `η2 ρ e^{−ρ²/(2s)}` m/s²).
+    /// Default 0.5.
     pub eta2: f64,
-    /// σ of eq. (11): influence parameter (m²/bit, with `a`). Default 40.0.
+    /// σ of eq. (11): influence parameter (m²/bit, with `a`). Default 60.0.
     pub sigma: f64,
-    /// a of eq. (11): influence scale (dimensionless). Default 1.0. Influence distance is
-    /// `√(σ V a)`: about 12 m for V = 3.67 bits with the defaults.
+    /// a of eq. (11): influence scale (dimensionless). Default 1.0. The pull peaks at
+    /// `ρ = √(σ V a)`: about 15 m for V = 3.67 bits with the defaults.
     pub a: f64,
     /// Velocity damping added to eq. (12)'s acceleration (1/s); 0 is the paper's form.
-    /// Default 1.0.
+    /// Default 1.0 (with η2 = 0.5 the approach to a target is about critically damped).
     pub damping: f64,
-    /// ‖∇U‖ (N) below which, with no measurement coming, the UAV may be in a local minimum.
-    /// Default 0.01.
+    /// ‖∇U‖ (m/s²) below which, with no measurement coming, the UAV may be in a local minimum
+    /// (or on a plateau between wells). Default 0.3.
     pub gradient_threshold: f64,
-    /// Speed (m/s) below which the UAV counts as stalled (with a small gradient). Default 0.1.
+    /// Speed (m/s) below which the UAV counts as stalled (with a small gradient). Default 0.3.
     pub stall_speed: f64,
     /// How long (s) the stall must last before minimum-escaping mode starts. Default 2.0.
     pub stall_time: f64,
+    /// A UAV that stays within this distance (m) of one point for `trap_time`, with no
+    /// measurement coming, is trapped too (oscillating around a minimum). Default 5.0.
+    pub trap_radius: f64,
+    /// See `trap_radius` (s). Default 10.0.
+    pub trap_time: f64,
     /// Whether minimum-escaping mode is enabled (off: pure gradient navigation). Default true.
     pub escape_enabled: bool,
-    /// Milestones sampled for an escape roadmap. Default 200.
+    /// Milestones sampled for an escape roadmap. Default 300.
     pub escape_milestones: usize,
     /// Margin (m) added around the box spanned by the UAV and the C-target region to form the
     /// random subspace Q. Default 3.0.
     pub escape_margin: f64,
-    /// Longest roadmap edge (m). Default 6.0.
+    /// Longest roadmap edge (m), raised to 1.5 × the milestones' mean spacing in large
+    /// subspaces. Default 6.0.
     pub escape_connection_radius: f64,
     /// Clearance (m) a milestone or edge keeps from obstacles. Default 0.5.
     pub escape_clearance: f64,
@@ -54,19 +69,21 @@ pub struct PlannerParams {
 impl Default for PlannerParams {
     fn default() -> Self {
         PlannerParams {
-            eta1: 0.5,
-            d0: 2.0,
-            eta_uav: 0.5,
-            d0_uav: 2.0,
-            eta2: 0.2,
-            sigma: 40.0,
+            eta1: 20.0,
+            d0: 4.0,
+            eta_uav: 20.0,
+            d0_uav: 4.0,
+            eta2: 0.5,
+            sigma: 60.0,
             a: 1.0,
             damping: 1.0,
-            gradient_threshold: 0.01,
-            stall_speed: 0.1,
+            gradient_threshold: 0.3,
+            stall_speed: 0.3,
             stall_time: 2.0,
+            trap_radius: 5.0,
+            trap_time: 10.0,
             escape_enabled: true,
-            escape_milestones: 200,
+            escape_milestones: 300,
             escape_margin: 3.0,
             escape_connection_radius: 6.0,
             escape_clearance: 0.5,
@@ -85,6 +102,8 @@ impl PlannerParams {
             ("sigma", self.sigma),
             ("a", self.a),
             ("stall_time", self.stall_time),
+            ("trap_radius", self.trap_radius),
+            ("trap_time", self.trap_time),
             ("escape_margin", self.escape_margin),
             ("escape_connection_radius", self.escape_connection_radius),
             ("waypoint_tolerance", self.waypoint_tolerance),

@@ -7,6 +7,11 @@ pub trait PlanningSpace {
     /// The potential of eq. (8) and its gradient, eq. (9), at configuration `q = [x, y, z, θ]`.
     fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]);
 
+    /// The gradient of the repulsive terms of eq. (8) alone (obstacles, other UAVs) at `q`:
+    /// escape paths are followed with it added, so that they keep clear of moving obstacles and
+    /// of other UAVs, which the roadmap did not see.
+    fn repulsion(&self, q: &[f64; 4]) -> [f64; 4];
+
     /// Whether a UAV centred at `position` keeps `clearance` (m) from every known obstacle and
     /// stays inside the workspace.
     fn is_free(&self, position: &Vector3<f64>, clearance: f64) -> bool;

@@ -41,33 +41,11 @@ fn sample(d: crate::geometry::CarriedDistance) -> DistanceSample {
 }
 
 impl PlanningView<'_> {
-    /// The known obstacles near the body at `q` (within `radius` m, broad phase).
-    fn nearby(&self, q: &[f64; 4], radius: f64) -> Vec<usize> {
-        let mut near = Vec::new();
-        if self
-            .world
-            .obstacles_near(self.uav, q, radius, &mut near)
-            .is_err()
-        {
-            near.clear();
-        }
-        near
-    }
-
-    fn inside_workspace(&self, position: &Vector3<f64>, margin: f64) -> bool {
-        let ws = self.world.workspace();
-        (0..3).all(|k| position[k] - margin > ws.min[k] && position[k] + margin < ws.max[k])
-    }
-}
-
-impl PlanningSpace for PlanningView<'_> {
-    /// eq. (8)-(9) at `q`: attraction of every known target with V > 0 for this UAV (ρ from its
-    /// FOV), repulsion of the known obstacles within `d0` (ζ from its body) and of the other
-    /// live UAVs within `d0_uav`, through the planner's `total_potential`.
-    fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
+    /// eq. (8)-(9) at `q`, with the targets' attraction or without it.
+    fn potential_of(&self, q: &[f64; 4], with_targets: bool) -> (f64, [f64; 4]) {
         let (world, uav, params) = (self.world, self.uav, self.params);
         let mut targets = Vec::new();
-        for t in 0..world.num_targets() {
+        for t in (0..world.num_targets()).filter(|_| with_targets) {
             let value = world.information_value(uav, t).unwrap_or(0.0);
             if value > 0.0 {
                 if let Ok(rho) = world.target_distance(uav, t, q) {
@@ -78,13 +56,14 @@ impl PlanningSpace for PlanningView<'_> {
                 }
             }
         }
-        let obstacles: Vec<DistanceSample> = self
+        let mut obstacles: Vec<DistanceSample> = self
             .nearby(q, params.d0)
             .into_iter()
             .filter_map(|o| world.obstacle_distance(uav, o, q, params.d0).ok())
             .filter(|d| d.distance.is_finite())
             .map(sample)
             .collect();
+        obstacles.extend(self.workspace_faces(q, params.d0));
         let alive = world.alive();
         let uavs: Vec<DistanceSample> = (0..world.num_uavs())
             .filter(|&k| k != uav && alive[k])
@@ -102,14 +81,74 @@ impl PlanningSpace for PlanningView<'_> {
         )
     }
 
+    /// The known obstacles near the body at `q` (within `radius` m, broad phase).
+    fn nearby(&self, q: &[f64; 4], radius: f64) -> Vec<usize> {
+        let mut near = Vec::new();
+        if self
+            .world
+            .obstacles_near(self.uav, q, radius, &mut near)
+            .is_err()
+        {
+            near.clear();
+        }
+        near
+    }
+
+    /// The workspace's six faces (the ground among them) as obstacles of eq. (10): the distance
+    /// from the body ball to a face of the box is the centre's distance minus the radius, its
+    /// gradient the face's inward normal. Faces beyond `d0` are left out.
+    fn workspace_faces(&self, q: &[f64; 4], d0: f64) -> Vec<DistanceSample> {
+        let ws = self.world.workspace();
+        let radius = self.body_radius();
+        let mut faces = Vec::new();
+        for k in 0..3 {
+            for (distance, normal) in [(q[k] - ws.min[k], 1.0), (ws.max[k] - q[k], -1.0)] {
+                if distance - radius <= d0 {
+                    let mut gradient = [0.0; 4];
+                    gradient[k] = normal;
+                    faces.push(DistanceSample {
+                        distance: (distance - radius).max(0.0),
+                        gradient,
+                    });
+                }
+            }
+        }
+        faces
+    }
+
+    fn body_radius(&self) -> f64 {
+        self.world
+            .body(self.uav)
+            .map(|b| b.aabb(&Isometry3::identity()).half_extents().x)
+            .unwrap_or(0.0)
+    }
+
+    fn inside_workspace(&self, position: &Vector3<f64>, margin: f64) -> bool {
+        let ws = self.world.workspace();
+        (0..3).all(|k| position[k] - margin > ws.min[k] && position[k] + margin < ws.max[k])
+    }
+}
+
+impl PlanningSpace for PlanningView<'_> {
+    /// eq. (8)-(9) at `q`: attraction of every known target with V > 0 for this UAV (ρ from its
+    /// FOV), repulsion of the known obstacles and workspace faces within `d0` (ζ from its body)
+    /// and of the other live UAVs within `d0_uav`, through the planner's `total_potential`.
+    fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
+        self.potential_of(q, true)
+    }
+
+    /// The gradient of the repulsive terms alone (obstacles, workspace faces, other UAVs).
+    fn repulsion(&self, q: &[f64; 4]) -> [f64; 4] {
+        self.potential_of(q, false).1
+    }
+
     /// The UAV's body at `position` keeps `clearance` m from every known obstacle (parry
     /// `distance`) and from the workspace faces.
     fn is_free(&self, position: &Vector3<f64>, clearance: f64) -> bool {
         let Ok(body) = self.world.body(self.uav) else {
             return false;
         };
-        let radius = body.aabb(&Isometry3::identity()).half_extents().x;
-        if !self.inside_workspace(position, radius + clearance) {
+        if !self.inside_workspace(position, self.body_radius() + clearance) {
             return false;
         }
         let q = [position.x, position.y, position.z, 0.0];
