@@ -21,10 +21,22 @@ from ._core import (
     World,
     __version__,
 )
+from . import info_search_v0
+from .gym_env import ENV_ID, InfoSearchEnv
+from .gym_env import register as _register_gymnasium
+from .parallel import InfoSearchParallelEnv, Layout, LayoutField, env, parallel_env, raw_env
+from .recording import record_episode
 from .scenario import builtin_names, generate_scenario, load_scenario
+
+_register_gymnasium()
 
 __all__ = [
     "DEFAULT_PHYSICS_DT",
+    "ENV_ID",
+    "InfoSearchEnv",
+    "InfoSearchParallelEnv",
+    "Layout",
+    "LayoutField",
     "MAX_CLASSES",
     "OUT_OF_RANGE_READING",
     "ActionError",
@@ -39,6 +51,11 @@ __all__ = [
     "World",
     "__version__",
     "builtin_names",
+    "env",
+    "info_search_v0",
+    "parallel_env",
+    "raw_env",
+    "record_episode",
     "generate_scenario",
     "load_scenario",
 ]

@@ -1,0 +1,577 @@
+"""The PettingZoo front ends: :class:`InfoSearchParallelEnv` (``parallel_env``) and its AEC form
+(``env``), versioned as ``info_search_v0``.
+
+The env is a thin shell around :class:`uav_info_env.World`: per step it stacks the agents' actions
+into one ``(num_uavs, 4)`` array, makes one Rust call (``World.step``, GIL released), lets Rust
+write every observation into a buffer allocated once (``World.observe(out=...)``) and turns the
+returned arrays into PettingZoo's per-agent dicts. Rewards, terminations and observation values
+are all defined in Rust (``world::step_rewards``, ``observation::agent_layout``); this module
+only routes them.
+
+Semantics (see the README's "Environments" section):
+
+* Agents ``uav_0 … uav_{r-1}``. An agent whose UAV collides (obstacle, other UAV, ground, leaving
+  the workspace) is terminated in that step and leaves ``agents``. When the World reports the
+  episode terminated (every target at or below the entropy threshold, or no live UAV has
+  information left to gain, or every UAV down) all remaining agents are terminated; at the step
+  limit (scenario ``max_steps``, or the ``max_steps`` argument) all remaining agents are truncated.
+* ``step(actions)`` needs exactly one action per live agent: missing, unknown or finished agents,
+  non-numeric dtypes, shapes other than ``(4,)``, NaN/inf raise :class:`ActionError` naming the
+  agent; stepping before ``reset()`` or after the episode ended raises :class:`StateError`.
+  Finite values outside ``[-1, 1]`` are clipped to the Box (by the engine).
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils import wrappers
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from ._core import ActionError, ParameterError, Scenario, StateError, World
+from ._core import observation_layout as _observation_layout
+from ._core import state_layout as _state_layout
+from .rendering import ObstacleFootprint, Scene, render_top_down
+from .scenario import load_scenario
+
+ENV_NAME = "info_search_v0"
+ACTION_KINDS = ("accel", "velocity", "waypoint", "thrust_torque")
+DYNAMICS_MODES = ("full", "kinematic")
+OBSERVATION_MODES = ("flat", "dict")
+
+ScenarioLike = str | os.PathLike[str] | Scenario
+
+
+class LayoutField:
+    """One named part of a flat observation: ``values[start:stop]``, each in ``[low, high]``."""
+
+    __slots__ = ("name", "start", "stop", "low", "high")
+
+    def __init__(self, name: str, start: int, stop: int, low: float, high: float) -> None:
+        self.name, self.start, self.stop, self.low, self.high = name, start, stop, low, high
+
+    @property
+    def slice(self) -> slice:
+        return slice(self.start, self.stop)
+
+    def __repr__(self) -> str:
+        return f"LayoutField({self.name!r}, {self.start}:{self.stop}, [{self.low}, {self.high}])"
+
+
+class Layout:
+    """The named fields of a flat vector, in order, as exported by the Rust engine."""
+
+    def __init__(self, fields: list[tuple[str, int, int, float, float]]) -> None:
+        self.fields = [LayoutField(*f) for f in fields]
+        self._by_name = {f.name: f for f in self.fields}
+        self.size = self.fields[-1].stop if self.fields else 0
+
+    def __getitem__(self, name: str) -> LayoutField:
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise KeyError(
+                f"{name!r}: no such observation field; fields look like "
+                f"{[f.name for f in self.fields[:6]]} …"
+            ) from None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._by_name
+
+    def __iter__(self):
+        return iter(self.fields)
+
+    def __len__(self) -> int:
+        return len(self.fields)
+
+    def names(self) -> list[str]:
+        return [f.name for f in self.fields]
+
+    def low(self) -> np.ndarray:
+        return np.concatenate([np.full(f.stop - f.start, f.low, np.float32) for f in self.fields])
+
+    def high(self) -> np.ndarray:
+        return np.concatenate([np.full(f.stop - f.start, f.high, np.float32) for f in self.fields])
+
+    def box(self) -> spaces.Box:
+        return spaces.Box(self.low(), self.high(), dtype=np.float32)
+
+    def dict_space(self) -> spaces.Dict:
+        return spaces.Dict(
+            {
+                f.name: spaces.Box(f.low, f.high, shape=(f.stop - f.start,), dtype=np.float32)
+                for f in self.fields
+            }
+        )
+
+    def split(self, values: np.ndarray) -> dict[str, np.ndarray]:
+        """``values`` (flat) as a dict of named views."""
+        return {f.name: values[f.start : f.stop] for f in self.fields}
+
+
+def resolve_scenario(
+    scenario: ScenarioLike,
+    *,
+    max_steps: int | None = None,
+    action_kind: str | None = None,
+    dynamics: str | None = None,
+    **overrides: Any,
+) -> Scenario:
+    """The scenario an env runs: ``scenario`` (built-in name, TOML path or :class:`Scenario`) with
+    ``overrides`` merged in, then every UAV's command kind and dynamics mode set when given, and
+    the step limit replaced when ``max_steps`` is given."""
+    resolved = load_scenario(scenario, **overrides)
+    if action_kind is not None and action_kind not in ACTION_KINDS:
+        raise ParameterError(f"action_kind: expected one of {ACTION_KINDS}, got {action_kind!r}")
+    if dynamics is not None and dynamics not in DYNAMICS_MODES:
+        raise ParameterError(f"dynamics: expected one of {DYNAMICS_MODES}, got {dynamics!r}")
+    replacement: dict[str, Any] = {}
+    if action_kind is not None or dynamics is not None:
+        uavs = resolved.to_dict()["uavs"]
+        for uav in uavs:
+            if action_kind is not None:
+                uav["command"] = action_kind
+            if dynamics is not None:
+                uav["dynamics"] = dynamics
+        replacement["uavs"] = uavs
+    if max_steps is not None:
+        if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 0:
+            raise ParameterError(f"max_steps: expected an integer >= 0, got {max_steps!r}")
+        replacement["max_steps"] = int(max_steps)
+    return resolved.replace(replacement) if replacement else resolved
+
+
+def fov_footprint_radius(fov: dict[str, Any], altitude: float) -> float:
+    """Radius of the ground patch a field of view covers (for drawing), m. A downward cone or
+    frustum sees ``depth · tan(half_angle)`` at the ground, its depth cut at the sensing range."""
+    shape = fov.get("shape")
+    if shape == "cone":
+        return max(min(altitude, fov["range"]), 0.0) * float(np.tan(fov["half_angle"]))
+    if shape == "frustum":
+        half = max(fov["half_angle_x"], fov["half_angle_y"])
+        return max(min(altitude, fov["range"]), 0.0) * float(np.tan(half))
+    if shape == "ball":
+        return float(fov["radius"])
+    if shape == "box":
+        return float(max(fov["half_extents"][:2]))
+    return 0.0
+
+
+def _planar_extent(shape: dict[str, Any]) -> tuple[tuple[float, float] | None, float | None]:
+    """(half extents x/y, or radius) of a solid shape seen from above."""
+    kind = shape.get("kind")
+    if kind == "cuboid":
+        hx, hy, _ = shape["half_extents"]
+        return (float(hx), float(hy)), None
+    if kind == "wall":
+        return (float(shape["length"]) / 2, float(shape["thickness"]) / 2), None
+    return None, float(shape.get("radius", 0.5))
+
+
+class InfoSearchParallelEnv(ParallelEnv):
+    """Multi-UAV information-driven search and classification (PettingZoo ``ParallelEnv``).
+
+    Args:
+        scenario: built-in name (``paper_single``, ``paper_heterogeneous``, ``paper_wall``), a TOML
+            path, or a :class:`Scenario`.
+        render_mode: ``None``, ``"rgb_array"`` (``render()`` returns an H×W×3 uint8 frame) or
+            ``"human"`` (a matplotlib window updated at every step).
+        max_steps: step limit (truncation); default the scenario's ``max_steps``.
+        action_kind: every UAV's action type (``accel``, ``velocity``, ``waypoint``,
+            ``thrust_torque``); default the scenario's (``accel`` unless it says otherwise).
+        dynamics: ``full`` (eq. (1) + controller) or ``kinematic`` (eq. (2)); default the
+            scenario's (``full`` unless it says otherwise). ``thrust_torque`` needs ``full``.
+        observation: ``"flat"`` (a float32 Box per agent, named by :attr:`layout`) or ``"dict"``
+            (a ``spaces.Dict`` of the same fields).
+        **overrides: scenario overrides (``reward__collision_penalty=5.0``; see ``load_scenario``).
+    """
+
+    metadata = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "is_parallelizable": True,
+        "name": ENV_NAME,
+    }
+
+    def __init__(
+        self,
+        scenario: ScenarioLike = "paper_heterogeneous",
+        render_mode: str | None = None,
+        max_steps: int | None = None,
+        action_kind: str | None = None,
+        dynamics: str | None = None,
+        observation: str = "flat",
+        **overrides: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(
+                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        if observation not in OBSERVATION_MODES:
+            raise ParameterError(
+                f"observation: expected one of {OBSERVATION_MODES}, got {observation!r}"
+            )
+        self.scenario = resolve_scenario(
+            scenario, max_steps=max_steps, action_kind=action_kind, dynamics=dynamics, **overrides
+        )
+        self.world = World(self.scenario)
+        self.render_mode = render_mode
+        self.observation_mode = observation
+        self.metadata = dict(self.metadata)
+        self.metadata["render_fps"] = max(1, round(1.0 / self.scenario.decision_period))
+
+        self.layout = Layout(_observation_layout(self.scenario))
+        self.state_layout = Layout(_state_layout(self.scenario))
+        num_uavs = self.world.num_uavs
+        self.possible_agents = [f"uav_{i}" for i in range(num_uavs)]
+        self._index = {agent: i for i, agent in enumerate(self.possible_agents)}
+        self.agents: list[str] = []
+
+        flat = self.layout.box()
+        self._observation_space = flat if observation == "flat" else self.layout.dict_space()
+        self._action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        self.observation_spaces = {a: self._observation_space for a in self.possible_agents}
+        self.action_spaces = {a: self._action_space for a in self.possible_agents}
+        self.state_space = self.state_layout.box()
+
+        # Written in place by Rust every step; allocated once.
+        self._observation_buffer = np.zeros((num_uavs, self.layout.size), dtype=np.float32)
+        self._state_buffer = np.zeros(self.state_layout.size, dtype=np.float32)
+        self._action_buffer = np.zeros((num_uavs, 4), dtype=np.float64)
+
+        self._np_random: np.random.Generator | None = None
+        self._np_random_seed: int | None = None
+        self._started = False
+        self._reset_totals()
+
+        spec = self.scenario.to_dict()
+        self._fov_specs = [u["fov"] for u in spec["uavs"]]
+        self._target_radii = np.array(
+            [_planar_extent(t["shape"])[1] or max(_planar_extent(t["shape"])[0]) for t in spec["targets"]],
+            dtype=float,
+        )
+        self._obstacle_specs = spec["obstacles"]
+        self._workspace = (np.array(spec["workspace"]["min"]), np.array(spec["workspace"]["max"]))
+        self._track_paths = render_mode is not None
+        self._paths: list[list[np.ndarray]] = [[] for _ in range(num_uavs)]
+        self._figure: Any = None
+
+    # ----------------------------------------------------------------- PettingZoo API
+    def observation_space(self, agent: str) -> spaces.Space:
+        # The same object every call, as PettingZoo asks (seeding a space must stick).
+        return self.observation_spaces[self.possible_agents[self.agent_index(agent)]]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self.action_spaces[self.possible_agents[self.agent_index(agent)]]
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's generator; draws the World's seed when ``reset()`` gets none."""
+        if self._np_random is None:
+            self._np_random, self._np_random_seed = seeding.np_random()
+        return self._np_random
+
+    def reset(
+        self, seed: int | None = None, options: dict | None = None
+    ) -> tuple[dict[str, Any], dict[str, dict]]:
+        if seed is not None:
+            self._np_random, self._np_random_seed = seeding.np_random(seed)
+            world_seed = int(seed)
+        else:
+            world_seed = int(self.np_random.integers(0, 2**63 - 1))
+        self.world.reset(world_seed)
+        self._started = True
+        self.agents = list(self.possible_agents)
+        self._reset_totals()
+        self._initial_entropy = self.world.total_entropy
+        if self._track_paths:
+            self._paths = [[p] for p in self.world.configurations()[:, :3]]
+        observations = self._observations()
+        infos = {agent: self._info(i, []) for i, agent in enumerate(self.possible_agents)}
+        if self.render_mode == "human":
+            self.render()
+        return observations, infos
+
+    def step(self, actions: dict[str, Any]):
+        self._check_running()
+        self._stack_actions(actions)
+        out = self.world.step(self._action_buffer)
+
+        live = self.agents
+        collided = out["collided"]
+        self._distance += out["distance_flown"]
+        self._thrust += out["thrust_impulse"]
+        self._bits += out["information_gain"]
+        self._collisions += collided
+        reward_values = out["rewards"]
+        self._returns += reward_values
+
+        events_of: dict[int, list[dict]] = {self._index[a]: [] for a in live}
+        for event in out["events"]:
+            uav = event["uav"]
+            if event["type"] == "measurement":
+                self._measurements[uav] += 1
+            if uav in events_of:
+                events_of[uav].append(event)
+            # A UAV-UAV collision also concerns the UAV that was hit.
+            if event["type"] == "collision" and event["with"] == "uav" and event["index"] in events_of:
+                if event["index"] != uav:
+                    events_of[event["index"]].append(event)
+
+        episode_terminated, episode_truncated = out["terminated"], out["truncated"]
+        observations = self._observations()
+        rewards, terminations, truncations, infos = {}, {}, {}, {}
+        for agent in live:
+            i = self._index[agent]
+            rewards[agent] = float(reward_values[i])
+            terminations[agent] = bool(collided[i]) or episode_terminated
+            truncations[agent] = episode_truncated and not terminations[agent]
+            infos[agent] = self._info(i, events_of[i])
+        if episode_terminated or episode_truncated:
+            self.agents = []
+        else:
+            self.agents = [a for a in live if not collided[self._index[a]]]
+        if self._track_paths:
+            for path, p in zip(self._paths, self.world.configurations()[:, :3]):
+                path.append(p)
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def state(self) -> np.ndarray:
+        """The global state (float32, layout :attr:`state_layout`) for centralised critics."""
+        if not self._started:
+            raise StateError("state(): call reset() first")
+        return self.world.state(out=self._state_buffer).copy()
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            warnings.warn(
+                "render(): the env was made with render_mode=None; pass render_mode='rgb_array' "
+                "or 'human'",
+                stacklevel=2,
+            )
+            return None
+        if not self._started:
+            raise StateError("render(): call reset() first")
+        frame = self.render_frame()
+        if self.render_mode == "rgb_array":
+            return frame
+        self._show(frame)
+        return None
+
+    def close(self) -> None:
+        if self._figure is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._figure)
+            self._figure = None
+
+    # ----------------------------------------------------------------- project API
+    def agent_index(self, agent: str) -> int:
+        """The UAV index of ``agent`` (``"uav_2"`` → 2)."""
+        try:
+            return self._index[agent]
+        except (KeyError, TypeError):
+            raise ActionError(
+                f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
+            ) from None
+
+    def observation_slice(self, name: str) -> slice:
+        """Where field ``name`` (e.g. ``"targets[3].entropy"``) sits in a flat observation."""
+        return self.layout[name].slice
+
+    def metrics(self) -> dict[str, Any]:
+        """The episode's task metrics so far."""
+        return {
+            "initial_global_entropy": float(self._initial_entropy),
+            "global_entropy": float(self.world.total_entropy),
+            "accuracy": float(self.world.accuracy),
+            "measurements": int(self.world.measurements),
+            "distance_per_uav": self._distance.copy(),
+            "collisions": int(self._collisions.sum()),
+            "steps": int(self.world.steps),
+            "time": float(self.world.time),
+        }
+
+    def render_frame(self, width: int = 640, height: int = 640) -> np.ndarray:
+        """The current top-down frame (H×W×3 uint8), whatever the render mode."""
+        return render_top_down(self.scene(), width=width, height=height)
+
+    def scene(self) -> Scene:
+        """What a frame shows, built from the World's accessors."""
+        world = self.world
+        q = world.configurations()
+        ground = self._workspace[0][2]
+        fov = np.array(
+            [fov_footprint_radius(spec, z - ground) for spec, z in zip(self._fov_specs, q[:, 2])]
+        )
+        obstacles = []
+        for spec, centre, known in zip(
+            self._obstacle_specs, world.obstacle_positions(), world.obstacle_known()
+        ):
+            half, radius = _planar_extent(spec["shape"])
+            obstacles.append(
+                ObstacleFootprint(
+                    center=centre,
+                    yaw=float(spec.get("yaw", 0.0)),
+                    half_extents=half,
+                    radius=radius,
+                    moving=spec.get("motion", {}).get("kind", "static") != "static",
+                    known=bool(known),
+                )
+            )
+        m = self.metrics()
+        caption = (
+            f"t = {m['time']:.1f} s   H = {m['global_entropy']:.1f} / "
+            f"{m['initial_global_entropy']:.1f} bits   measurements {m['measurements']}"
+        )
+        return Scene(
+            workspace_min=self._workspace[0],
+            workspace_max=self._workspace[1],
+            uav_positions=q[:, :3],
+            uav_yaws=q[:, 3],
+            uav_alive=world.alive(),
+            fov_radii=fov,
+            target_positions=world.target_positions(),
+            target_radii=self._target_radii,
+            target_entropy=world.entropies(),
+            max_entropy=float(np.log2(world.num_classes)),
+            target_known=world.target_known(),
+            obstacles=obstacles,
+            uav_paths=[np.array(p) for p in self._paths] if self._track_paths else [],
+            caption=caption,
+        )
+
+    # ----------------------------------------------------------------- internals
+    def _reset_totals(self) -> None:
+        r = self.world.num_uavs
+        self._distance = np.zeros(r)
+        self._thrust = np.zeros(r)
+        self._bits = np.zeros(r)
+        self._returns = np.zeros(r)
+        self._collisions = np.zeros(r, dtype=np.int64)
+        self._measurements = np.zeros(r, dtype=np.int64)
+        self._initial_entropy = self.world.total_entropy if self._started else 0.0
+
+    def _check_running(self) -> None:
+        if not self._started:
+            raise StateError("step(): call reset() before the first step")
+        if not self.agents:
+            raise StateError("step(): the episode has ended (every agent is done); call reset()")
+
+    def _stack_actions(self, actions: dict[str, Any]) -> None:
+        if not isinstance(actions, dict):
+            raise ActionError(
+                f"actions: expected a dict {{agent: action}}, got {type(actions).__name__}"
+            )
+        buffer = self._action_buffer
+        buffer.fill(0.0)
+        for agent, action in actions.items():
+            index = self._index.get(agent) if isinstance(agent, str) else None
+            if index is None:
+                raise ActionError(
+                    f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
+                )
+            if agent not in self.agents:
+                raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes no action")
+            value = np.asarray(action)
+            if value.dtype.kind not in "fiu":
+                raise ActionError(f"{agent}: action dtype must be a real number type, got {value.dtype}")
+            if value.shape != (4,):
+                raise ActionError(f"{agent}: action shape must be (4,), got {value.shape}")
+            buffer[index] = value
+        if len(actions) != len(self.agents):
+            missing = [a for a in self.agents if a not in actions]
+            raise ActionError(
+                f"{', '.join(missing)}: missing action (every live agent must act each step)"
+            )
+
+    def _observations(self) -> dict[str, Any]:
+        # Rust writes into the persistent buffer; the agents get rows of one copy, so an
+        # observation a user keeps never changes under them at the next step.
+        values = self.world.observe(out=self._observation_buffer).copy()
+        if self.observation_mode == "flat":
+            return {agent: values[self._index[agent]] for agent in self.agents}
+        return {agent: self.layout.split(values[self._index[agent]]) for agent in self.agents}
+
+    def _info(self, i: int, events: list[dict]) -> dict[str, Any]:
+        return {
+            "events": events,
+            "total_information_gain": float(self._bits[i]),
+            "total_distance": float(self._distance[i]),
+            "total_thrust_impulse": float(self._thrust[i]),
+            "total_measurements": int(self._measurements[i]),
+            "episode_return": float(self._returns[i]),
+        }
+
+    def _show(self, frame: np.ndarray) -> None:
+        import matplotlib.pyplot as plt
+
+        if self._figure is None or not plt.fignum_exists(self._figure.number):
+            self._figure, axes = plt.subplots(figsize=(6.4, 6.4))
+            axes.set_axis_off()
+            self._image = axes.imshow(frame)
+            self._figure.tight_layout()
+            with warnings.catch_warnings():
+                # Non-interactive backends (headless runs) cannot show; drawing still works.
+                warnings.simplefilter("ignore", UserWarning)
+                plt.show(block=False)
+        else:
+            self._image.set_data(frame)
+        self._figure.canvas.draw_idle()
+        self._figure.canvas.flush_events()
+
+
+raw_env = InfoSearchParallelEnv
+
+
+def parallel_env(
+    scenario: ScenarioLike = "paper_heterogeneous",
+    render_mode: str | None = None,
+    max_steps: int | None = None,
+    action_kind: str | None = None,
+    dynamics: str | None = None,
+    observation: str = "flat",
+    **overrides: Any,
+) -> InfoSearchParallelEnv:
+    """The ParallelEnv (see :class:`InfoSearchParallelEnv` for the arguments)."""
+    return InfoSearchParallelEnv(
+        scenario,
+        render_mode=render_mode,
+        max_steps=max_steps,
+        action_kind=action_kind,
+        dynamics=dynamics,
+        observation=observation,
+        **overrides,
+    )
+
+
+def env(
+    scenario: ScenarioLike = "paper_heterogeneous",
+    render_mode: str | None = None,
+    max_steps: int | None = None,
+    action_kind: str | None = None,
+    dynamics: str | None = None,
+    observation: str = "flat",
+    **overrides: Any,
+) -> AECEnv:
+    """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced."""
+    parallel = parallel_env(
+        scenario,
+        render_mode=render_mode,
+        max_steps=max_steps,
+        action_kind=action_kind,
+        dynamics=dynamics,
+        observation=observation,
+        **overrides,
+    )
+    return wrappers.OrderEnforcingWrapper(parallel_to_aec(parallel))
+
