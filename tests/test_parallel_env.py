@@ -24,7 +24,7 @@ COMBINATIONS = [
     if not (kind == "thrust_torque" and dynamics == "kinematic")
 ]
 # Episodes are cut short: the API tests check protocol, not long flights.
-SHORT = 40
+SHORT = 300
 
 
 def hold(env):

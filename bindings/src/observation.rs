@@ -39,14 +39,15 @@ pub fn state_layout_py<'py>(
 }
 
 /// Writes every agent's observation into `out` (float32, shape (num_uavs, size), C-contiguous),
-/// with the GIL released.
+/// with the GIL released. `size` is the agent layout's size, computed once by the caller (building
+/// the layout formats every field name, which would cost as much as a small world's observation).
 pub fn observe_into(
     py: Python<'_>,
     world: &World,
+    size: usize,
     scratch: &mut ObservationScratch,
     mut out: PyReadwriteArray2<'_, f32>,
 ) -> PyResult<()> {
-    let size = agent_layout(world.scenario()).size();
     let r = world.num_uavs();
     if out.shape() != [r, size] {
         return Err(parameter_error(
@@ -66,9 +67,8 @@ pub fn observe_into(
     .py_err()
 }
 
-/// Writes the global state into `out` (float32, shape (size,)).
-pub fn state_into(world: &World, mut out: PyReadwriteArray1<'_, f32>) -> PyResult<()> {
-    let size = state_layout(world.scenario()).size();
+/// Writes the global state into `out` (float32, shape (size,)); `size` as for [`observe_into`].
+pub fn state_into(world: &World, size: usize, mut out: PyReadwriteArray1<'_, f32>) -> PyResult<()> {
     let slice = out
         .as_slice_mut()
         .map_err(|_| parameter_error("out", "must be C-contiguous"))?;
@@ -82,7 +82,10 @@ pub fn state_into(world: &World, mut out: PyReadwriteArray1<'_, f32>) -> PyResul
 }
 
 /// A fresh (num_uavs, size) float32 buffer for [`observe_into`].
-pub fn observation_buffer<'py>(py: Python<'py>, world: &World) -> Bound<'py, PyArray2<f32>> {
-    let size = agent_layout(world.scenario()).size();
+pub fn observation_buffer<'py>(
+    py: Python<'py>,
+    world: &World,
+    size: usize,
+) -> Bound<'py, PyArray2<f32>> {
     PyArray2::zeros(py, [world.num_uavs(), size], false)
 }

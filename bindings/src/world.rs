@@ -7,7 +7,7 @@ use rust_core::flight::CommandKind;
 use rust_core::world::{step_rewards, CollisionWith, Event, ObjectRef, World};
 use rust_core::Error;
 
-use rust_core::observation::{state_layout, ObservationScratch};
+use rust_core::observation::{agent_layout, state_layout, ObservationScratch};
 
 use crate::errors::{to_py_err, IntoPyResult};
 use crate::observation::{observation_buffer, observe_into, state_into};
@@ -18,6 +18,9 @@ use crate::scenario::PyScenario;
 pub struct PyWorld {
     pub(crate) inner: World,
     observation_scratch: ObservationScratch,
+    /// Sizes of the agent observation and of the global state (fixed by the scenario).
+    observation_size: usize,
+    state_size: usize,
 }
 
 fn rows<'py>(py: Python<'py>, data: Vec<f64>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -107,6 +110,8 @@ impl PyWorld {
         Ok(PyWorld {
             inner: World::new(scenario.inner.clone()).py_err()?,
             observation_scratch: ObservationScratch::default(),
+            observation_size: agent_layout(&scenario.inner).size(),
+            state_size: state_layout(&scenario.inner).size(),
         })
     }
 
@@ -169,10 +174,12 @@ impl PyWorld {
         py: Python<'py>,
         out: Option<Bound<'py, PyArray2<f32>>>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let out = out.unwrap_or_else(|| observation_buffer(py, &self.inner));
+        let out =
+            out.unwrap_or_else(|| observation_buffer(py, &self.inner, self.observation_size));
         observe_into(
             py,
             &self.inner,
+            self.observation_size,
             &mut self.observation_scratch,
             out.readwrite(),
         )?;
@@ -186,9 +193,8 @@ impl PyWorld {
         py: Python<'py>,
         out: Option<Bound<'py, PyArray1<f32>>>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let size = state_layout(self.inner.scenario()).size();
-        let out = out.unwrap_or_else(|| PyArray1::zeros(py, size, false));
-        state_into(&self.inner, out.readwrite())?;
+        let out = out.unwrap_or_else(|| PyArray1::zeros(py, self.state_size, false));
+        state_into(&self.inner, self.state_size, out.readwrite())?;
         Ok(out)
     }
 
