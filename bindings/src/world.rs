@@ -174,8 +174,7 @@ impl PyWorld {
         py: Python<'py>,
         out: Option<Bound<'py, PyArray2<f32>>>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let out =
-            out.unwrap_or_else(|| observation_buffer(py, &self.inner, self.observation_size));
+        let out = out.unwrap_or_else(|| observation_buffer(py, &self.inner, self.observation_size));
         observe_into(
             py,
             &self.inner,
