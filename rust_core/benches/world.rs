@@ -1,4 +1,5 @@
-//! World step costs (one decision step = 0.1 s simulated = 50 physics sub-steps at 500 Hz):
+//! World step costs (one decision step = 0.1 s simulated = 20 physics sub-steps at the default
+//! 200 Hz):
 //! - the reference world: 4 UAVs, 10 targets, 20 fixed + 4 moving obstacles, full dynamics
 //!   (smoother + geometric controller + eq. (1)), sensing, collisions and discovery on. Its time
 //!   per step gives "simulated UAV-seconds per wall-clock second" = 4 · 0.1 s / time;

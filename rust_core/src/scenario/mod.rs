@@ -9,6 +9,7 @@ mod io;
 mod schema;
 mod validate;
 
+pub use crate::planner::PlannerParams;
 pub use builtin::BUILTIN_SCENARIOS;
 pub use generator::{generate, GeneratorSpec};
 pub use io::merge_overrides;

@@ -67,7 +67,7 @@ fn defaults_fill_a_minimal_file() {
     assert_eq!(s.decision_period, 0.1);
     assert_eq!(s.num_classes, 256);
     assert_eq!(s.uavs[0].body_radius, 0.25);
-    assert_eq!(s.planner, crate::planner::PlannerParams::default());
+    assert_eq!(s.planner, PlannerParams::default());
 }
 
 #[test]
@@ -172,10 +172,7 @@ fn overrides_merge_by_table_and_by_dotted_key() {
     assert_eq!(s.planner.eta1, 2.0);
     assert_eq!(s.planner.d0, 7.0);
     // Untouched planner fields keep their defaults.
-    assert_eq!(
-        s.planner.eta2,
-        crate::planner::PlannerParams::default().eta2
-    );
+    assert_eq!(s.planner.eta2, PlannerParams::default().eta2);
 }
 
 #[test]
@@ -218,4 +215,44 @@ fn generator_reports_impossible_requests() {
 fn thrust_torque_needs_full_dynamics() {
     let text = "[[uavs]]\nposition = [10.0, 10.0, 5.0]\ncommand = \"thrust_torque\"\ndynamics = \"kinematic\"";
     assert_eq!(error_of(text).0, "uavs[0].command");
+}
+
+#[test]
+fn generated_objects_never_touch_each_other() {
+    use parry3d_f64::query::intersection_test;
+    for seed in 0..6 {
+        let spec = GeneratorSpec {
+            num_static_obstacles: 40,
+            num_targets: 20,
+            seed,
+            ..GeneratorSpec::default()
+        };
+        let s = generate(&spec).unwrap();
+        // Every UAV body, target and obstacle, placed where the scenario says.
+        let mut placed = Vec::new();
+        for u in &s.uavs {
+            placed.push((
+                crate::geometry::Geometry::ball(u.body_radius, Default::default()).unwrap(),
+                u.position,
+                u.yaw,
+            ));
+        }
+        for t in &s.targets {
+            placed.push((t.shape.geometry().unwrap(), t.position, t.yaw));
+        }
+        for o in &s.obstacles {
+            placed.push((o.shape.geometry().unwrap(), o.position, o.yaw));
+        }
+        for i in 0..placed.len() {
+            for j in 0..i {
+                let (a, pa, ya) = &placed[i];
+                let (b, pb, yb) = &placed[j];
+                let (pose_a, pose_b) = (validate::pose_at(*pa, *ya), validate::pose_at(*pb, *yb));
+                let touching =
+                    intersection_test(&a.placed(&pose_a), a.shape(), &b.placed(&pose_b), b.shape())
+                        .unwrap();
+                assert!(!touching, "seed {seed}: objects {i} and {j} touch");
+            }
+        }
+    }
 }
