@@ -98,3 +98,14 @@ def test_bad_arguments():
         make(scenario="paper_heterogeneous", other_policy="telepathy").reset(seed=0)
     with pytest.raises(StateError, match="reset"):
         make(scenario="paper_single").unwrapped.step(np.zeros(4, np.float32))
+
+
+def test_default_other_policy_is_the_apf_planner():
+    policies = pytest.importorskip(
+        "uav_info_env.policies", reason="the APF policy module has not landed on this branch yet"
+    )
+    env = make(scenario="paper_heterogeneous", max_steps=10)
+    env.reset(seed=0)
+    assert isinstance(env.unwrapped._other_policy, policies.APFPolicy)
+    for _ in range(10):
+        env.step(np.zeros(4, np.float32))

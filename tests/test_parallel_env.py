@@ -181,7 +181,10 @@ def toward_nearest_target(env, altitude=14.0):
 
 def test_reward_sum_is_entropy_removed_minus_penalties():
     weights = dict(
-        reward__team_share=0.5, reward__distance_penalty=0.02, reward__collision_penalty=3.0
+        reward__team_share=0.5,
+        reward__distance_penalty=0.02,
+        reward__energy_penalty=0.001,
+        reward__collision_penalty=3.0,
     )
     env = uie.parallel_env(
         "paper_heterogeneous", action_kind="velocity", dynamics="kinematic", max_steps=400, **weights
@@ -192,7 +195,10 @@ def test_reward_sum_is_entropy_removed_minus_penalties():
     assert m["measurements"] > 0 and m["collisions"] == 0
     removed = m["initial_global_entropy"] - m["global_entropy"]
     assert removed > 1.0
-    expected = removed - 0.02 * float(np.sum(m["distance_per_uav"]))
+    # Every agent is live to the last step, so its last info has its episode totals.
+    thrust = sum(info["total_thrust_impulse"] for info in trace[-1][4].values())
+    assert thrust > 0
+    expected = removed - 0.02 * float(np.sum(m["distance_per_uav"])) - 0.001 * thrust
     assert total == pytest.approx(expected, abs=1e-6)
     # The infos' measurement events carry the bits: together they are the entropy removed.
     bits = sum(

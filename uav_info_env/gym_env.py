@@ -99,7 +99,13 @@ class InfoSearchEnv(gym.Env):
             name = spec or "apf"
             if name not in POLICY_NAMES:
                 raise ParameterError(f"other_policy: expected one of {POLICY_NAMES} or a callable, got {name!r}")
-            from . import policies  # imported lazily: the planner is only needed here
+            try:
+                from . import policies  # imported lazily: the planner is only needed here
+            except ImportError as exc:
+                raise ParameterError(
+                    f"other_policy: {name!r} needs uav_info_env.policies, which failed to import "
+                    f"({exc}); pass a callable instead"
+                ) from exc
 
             cls = {"apf": "APFPolicy", "greedy": "GreedyPolicy", "random": "RandomPolicy"}[name]
             return getattr(policies, cls)(self.parallel)
