@@ -21,17 +21,29 @@ from ._core import (
     World,
     __version__,
 )
+from . import info_search_v0
+from .gym_env import ENV_ID, InfoSearchEnv
+from .gym_env import register as _register_gymnasium
+from .parallel import InfoSearchParallelEnv, Layout, LayoutField, env, parallel_env, raw_env
 from .policies import APFPolicy, GreedyPolicy, RandomPolicy
+from .recording import record_episode
 from .scenario import builtin_names, generate_scenario, load_scenario
+
+_register_gymnasium()
 
 __all__ = [
     "APFPolicy",
-    "DEFAULT_PHYSICS_DT",
-    "GreedyPolicy",
-    "MAX_CLASSES",
-    "OUT_OF_RANGE_READING",
     "ActionError",
     "Belief",
+    "DEFAULT_PHYSICS_DT",
+    "ENV_ID",
+    "GreedyPolicy",
+    "InfoSearchEnv",
+    "InfoSearchParallelEnv",
+    "Layout",
+    "LayoutField",
+    "MAX_CLASSES",
+    "OUT_OF_RANGE_READING",
     "ParameterError",
     "Quadrotor",
     "RandomPolicy",
@@ -43,6 +55,11 @@ __all__ = [
     "World",
     "__version__",
     "builtin_names",
+    "env",
     "generate_scenario",
+    "info_search_v0",
     "load_scenario",
+    "parallel_env",
+    "raw_env",
+    "record_episode",
 ]
