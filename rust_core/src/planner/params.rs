@@ -15,14 +15,14 @@ use crate::{Error, Result};
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
     /// η1 of eq. (10): obstacle repulsion gain (m³/s², so that ∇U is an acceleration).
-    /// Default 20.0 (1.25 m/s² at 2 m from an obstacle, 15 m/s² at 1 m, with d0 = 4 m: enough
-    /// to stop from the 2 m/s default speed limit through the controller's lag).
+    /// Default 40.0 (3.3 m/s² at 2 m from an obstacle with d0 = 6 m: the UAV starts braking
+    /// early enough to stop from the 2 m/s default speed limit through the controller's lag).
     pub eta1: f64,
-    /// d0 of eq. (10): obstacle (and workspace face) influence distance (m). Default 4.0.
+    /// d0 of eq. (10): obstacle (and workspace face) influence distance (m). Default 6.0.
     pub d0: f64,
-    /// Repulsion gain between UAVs (eq. (10) form, own gain; m³/s²). Default 20.0.
+    /// Repulsion gain between UAVs (eq. (10) form, own gain; m³/s²). Default 40.0.
     pub eta_uav: f64,
-    /// Influence distance between UAVs (m). Default 4.0.
+    /// Influence distance between UAVs (m). Default 6.0.
     pub d0_uav: f64,
     /// η2 of eq. (11): target attraction gain (1/s²: the pull is `η2 ρ e^{−ρ²/(2s)}` m/s²).
     /// Default 0.5.
@@ -69,10 +69,10 @@ pub struct PlannerParams {
 impl Default for PlannerParams {
     fn default() -> Self {
         PlannerParams {
-            eta1: 20.0,
-            d0: 4.0,
-            eta_uav: 20.0,
-            d0_uav: 4.0,
+            eta1: 40.0,
+            d0: 6.0,
+            eta_uav: 40.0,
+            d0_uav: 6.0,
             eta2: 0.5,
             sigma: 60.0,
             a: 1.0,

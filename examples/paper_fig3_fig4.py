@@ -1,0 +1,56 @@
+"""Paper Figs. 3 and 4 (Sec. V-A): one UAV, ten targets, fixed and moving obstacles, APF planner.
+
+Writes out/fig3_path.png (the path among obstacles and targets) and out/fig4_entropy.png (global
+entropy over time, from 80 bits) and prints the measurements.
+
+Run: .venv/bin/python examples/paper_fig3_fig4.py [--seed N]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+import uav_info_env as uie  # noqa: E402
+from uav_info_env.plotting import plot_entropy, plot_top_down, run_episode  # noqa: E402
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    out = Path("out")
+    out.mkdir(exist_ok=True)
+
+    env = uie.parallel_env("paper_single")
+    policy = uie.APFPolicy(env)
+    trace = run_episode(env, policy, seed=args.seed)
+    m = trace.metrics
+    for e in trace.events:
+        if e["type"] == "measurement":
+            print(f"t = {e['time']:6.1f} s  uav_{e['uav']} measured target_{e['target']} "
+                  f"(reading {e['reading']}, {e['bits']:.3f} bits)")
+    print(f"global entropy {m['initial_global_entropy']:.1f} -> {m['global_entropy']:.2f} bits, "
+          f"{m['measurements']} measurements, {m['distance_per_uav'][0]:.0f} m flown, "
+          f"{m['collisions']} collisions, {m['time']:.1f} s")
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    plot_top_down(ax, env, trace)
+    ax.set_title("Fig. 3: APF path, one UAV, ten targets")
+    fig.tight_layout()
+    fig.savefig(out / "fig3_path.png", dpi=120)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    plot_entropy(ax, trace)
+    ax.set_title("Fig. 4: global entropy")
+    fig.tight_layout()
+    fig.savefig(out / "fig4_entropy.png", dpi=120)
+    print(f"wrote {out / 'fig3_path.png'} and {out / 'fig4_entropy.png'}")
+
+
+if __name__ == "__main__":
+    main()
