@@ -13,9 +13,11 @@
 //! - [`scenario`]: the scenario schema (TOML), validation, built-ins and the generator.
 //! - [`world`]: the multi-UAV world and its step engine (sensing, dwell, collisions, discovery).
 //! - [`observation`]: agents' observations and the global state, with exported layouts.
+//! - [`batch`]: N worlds stepped in parallel into caller buffers, with auto-reset.
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
 
+pub mod batch;
 pub mod error;
 pub mod flight;
 pub mod geometry;

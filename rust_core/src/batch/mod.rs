@@ -1,0 +1,19 @@
+//! The batched vector engine (DESIGN §2): N worlds of one scenario stepped in one call, in
+//! parallel on a local rayon pool, writing observations, rewards and episode flags into
+//! caller-provided buffers, with per-world auto-reset (Gymnasium's `autoreset_mode`).
+//!
+//! World `i`'s episode `k` (0-based) runs on `episode_rng(episode_seed(seed, k), i)`, so every
+//! result depends only on (seed, i, k), never on the batch size or the thread count.
+
+mod autoreset;
+mod buffers;
+mod episode_seed;
+mod vector_world;
+
+pub use autoreset::AutoresetMode;
+pub use buffers::BatchBuffers;
+pub use episode_seed::episode_seed;
+pub use vector_world::BatchWorld;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,355 @@
+//! The batch against independent references: N single worlds seeded `(seed, i)` stepped with
+//! the same actions, and the same batch on 1 and 2 threads.
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::*;
+use crate::flight::DynamicsMode;
+use crate::observation::{agent_layout, write_agent_observation, ObservationScratch};
+use crate::scenario::{generate, GeneratorSpec, Scenario};
+use crate::world::{step_rewards, World};
+
+/// Three UAVs, short episodes (truncation at 8 steps), uav_0 starting 0.4 m above the ground so
+/// that a downward push crashes it: episodes end both ways and dead agents occur.
+fn scenario(dynamics: DynamicsMode) -> Scenario {
+    let mut s = generate(&GeneratorSpec {
+        num_uavs: 3,
+        num_targets: 4,
+        num_static_obstacles: 4,
+        num_moving_obstacles: 1,
+        workspace_size: [40.0, 40.0, 20.0],
+        seed: 3,
+        ..GeneratorSpec::default()
+    })
+    .expect("generated");
+    s.max_steps = 8;
+    s.uavs[0].position[2] = 0.4;
+    for uav in &mut s.uavs {
+        uav.dynamics = dynamics;
+    }
+    s
+}
+
+/// Step `step` of the scripted actions: uniform in [-1, 1], uav_0 of even worlds pushing down.
+fn actions(n: usize, r: usize, step: u64) -> Vec<[f64; 4]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(1000 + step);
+    (0..n * r)
+        .map(|k| {
+            let mut a = [(); 4].map(|_| rng.random_range(-1.0..1.0));
+            if k % r == 0 && (k / r) % 2 == 0 {
+                a[2] = -1.0;
+            }
+            a
+        })
+        .collect()
+}
+
+/// Owned outputs of a batch of `n` worlds.
+struct Outputs {
+    observations: Vec<f32>,
+    final_observations: Vec<f32>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    active: Vec<bool>,
+    truncated: Vec<bool>,
+    episode_over: Vec<bool>,
+    reset: Vec<bool>,
+}
+
+impl Outputs {
+    fn new(n: usize, r: usize, size: usize) -> Self {
+        Outputs {
+            observations: vec![0.0; n * r * size],
+            final_observations: vec![0.0; n * r * size],
+            rewards: vec![0.0; n * r],
+            terminated: vec![false; n * r],
+            active: vec![false; n * r],
+            truncated: vec![false; n],
+            episode_over: vec![false; n],
+            reset: vec![false; n],
+        }
+    }
+
+    fn buffers(&mut self) -> BatchBuffers<'_> {
+        BatchBuffers {
+            observations: &mut self.observations,
+            final_observations: &mut self.final_observations,
+            rewards: &mut self.rewards,
+            terminated: &mut self.terminated,
+            active: &mut self.active,
+            truncated: &mut self.truncated,
+            episode_over: &mut self.episode_over,
+            reset: &mut self.reset,
+        }
+    }
+}
+
+/// What one single world reports for one agent-step, by the same rules the batch documents,
+/// recomputed from the World API alone.
+struct Reference {
+    world: World,
+    scratch: ObservationScratch,
+    index: u64,
+    episode: u64,
+    pending_reset: bool,
+}
+
+fn observe(world: &World, scratch: &mut ObservationScratch, size: usize) -> Vec<f32> {
+    let mut out = vec![0.0; world.num_uavs() * size];
+    for (j, row) in out.chunks_exact_mut(size).enumerate() {
+        write_agent_observation(world, j, scratch, row).expect("observes");
+    }
+    out
+}
+
+#[derive(Debug, PartialEq)]
+struct Report {
+    observations: Vec<f32>,
+    final_observations: Option<Vec<f32>>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    active: Vec<bool>,
+    truncated: bool,
+    episode_over: bool,
+    reset: bool,
+}
+
+impl Reference {
+    fn new(scenario: &Scenario, seed: u64, index: u64) -> Self {
+        let mut world = World::new(scenario.clone()).expect("valid");
+        world.reset_indexed(seed, index);
+        Reference {
+            world,
+            scratch: ObservationScratch::default(),
+            index,
+            episode: 0,
+            pending_reset: false,
+        }
+    }
+
+    fn new_episode(&mut self, seed: u64) {
+        self.episode += 1;
+        self.world
+            .reset_indexed(episode_seed(seed, self.episode), self.index);
+    }
+
+    fn step(&mut self, seed: u64, mode: AutoresetMode, actions: &[[f64; 4]]) -> Report {
+        let size = agent_layout(self.world.scenario()).size();
+        let r = self.world.num_uavs();
+        if self.pending_reset {
+            self.pending_reset = false;
+            self.new_episode(seed);
+            return Report {
+                observations: observe(&self.world, &mut self.scratch, size),
+                final_observations: None,
+                rewards: vec![0.0; r],
+                terminated: vec![false; r],
+                active: vec![false; r],
+                truncated: false,
+                episode_over: false,
+                reset: true,
+            };
+        }
+        let alive_before = self.world.alive();
+        let outcome = self.world.step(actions).expect("valid actions");
+        let mut rewards = vec![0.0; r];
+        step_rewards(&self.world.scenario().reward, &outcome, &mut rewards);
+        for (reward, alive) in rewards.iter_mut().zip(&alive_before) {
+            if !alive {
+                *reward = 0.0;
+            }
+        }
+        let terminated = self
+            .world
+            .alive()
+            .iter()
+            .map(|alive| !alive || outcome.terminated)
+            .collect();
+        let over = outcome.terminated || outcome.truncated;
+        let last = observe(&self.world, &mut self.scratch, size);
+        let (observations, final_observations, reset) = match (over, mode) {
+            (true, AutoresetMode::SameStep) => {
+                self.new_episode(seed);
+                (
+                    observe(&self.world, &mut self.scratch, size),
+                    Some(last),
+                    true,
+                )
+            }
+            (true, AutoresetMode::NextStep) => {
+                self.pending_reset = true;
+                (last, None, false)
+            }
+            (false, _) => (last, None, false),
+        };
+        Report {
+            observations,
+            final_observations,
+            rewards,
+            terminated,
+            active: alive_before,
+            truncated: outcome.truncated,
+            episode_over: over,
+            reset,
+        }
+    }
+}
+
+fn batch_report(out: &Outputs, i: usize, r: usize, size: usize, mode: AutoresetMode) -> Report {
+    let rows = i * r * size..(i + 1) * r * size;
+    let agents = i * r..(i + 1) * r;
+    let has_final = mode == AutoresetMode::SameStep && out.reset[i];
+    Report {
+        observations: out.observations[rows.clone()].to_vec(),
+        final_observations: has_final.then(|| out.final_observations[rows].to_vec()),
+        rewards: out.rewards[agents.clone()].to_vec(),
+        terminated: out.terminated[agents.clone()].to_vec(),
+        active: out.active[agents].to_vec(),
+        truncated: out.truncated[i],
+        episode_over: out.episode_over[i],
+        reset: out.reset[i],
+    }
+}
+
+fn assert_batch_matches_single_worlds(dynamics: DynamicsMode, mode: AutoresetMode) {
+    let scenario = scenario(dynamics);
+    let (n, seed, steps) = (5, 77, 20);
+    let mut batch = BatchWorld::new(scenario.clone(), n, 0, mode, 2).expect("batch");
+    let (r, size) = (batch.num_agents(), batch.observation_size());
+    let mut out = Outputs::new(n, r, size);
+    batch.reset(seed, &mut out.observations).expect("reset");
+    let mut references: Vec<Reference> = (0..n)
+        .map(|i| Reference::new(&scenario, seed, i as u64))
+        .collect();
+    for (i, reference) in references.iter_mut().enumerate() {
+        let first = observe(&reference.world, &mut reference.scratch, size);
+        assert_eq!(first, out.observations[i * r * size..(i + 1) * r * size]);
+    }
+    let (mut resets, mut dead_agent_steps) = (0, 0);
+    for step in 0..steps {
+        let actions = actions(n, r, step);
+        batch.step(&actions, out.buffers()).expect("step");
+        for (i, reference) in references.iter_mut().enumerate() {
+            let expected = reference.step(seed, mode, &actions[i * r..(i + 1) * r]);
+            let actual = batch_report(&out, i, r, size, mode);
+            assert_eq!(actual, expected, "world {i}, step {step}");
+            resets += usize::from(actual.reset);
+            dead_agent_steps += actual
+                .terminated
+                .iter()
+                .zip(&actual.active)
+                .filter(|(t, a)| **t && !**a)
+                .count();
+        }
+    }
+    // The script must exercise auto-reset and masked (already collided) agents.
+    assert!(resets >= n, "only {resets} resets");
+    assert!(dead_agent_steps > 0, "no collided agent was masked");
+}
+
+#[test]
+fn next_step_batch_equals_single_worlds_full_dynamics() {
+    assert_batch_matches_single_worlds(DynamicsMode::Full, AutoresetMode::NextStep);
+}
+
+#[test]
+fn same_step_batch_equals_single_worlds_full_dynamics() {
+    assert_batch_matches_single_worlds(DynamicsMode::Full, AutoresetMode::SameStep);
+}
+
+#[test]
+fn next_step_batch_equals_single_worlds_kinematic() {
+    assert_batch_matches_single_worlds(DynamicsMode::Kinematic, AutoresetMode::NextStep);
+}
+
+#[test]
+fn same_step_batch_equals_single_worlds_kinematic() {
+    assert_batch_matches_single_worlds(DynamicsMode::Kinematic, AutoresetMode::SameStep);
+}
+
+/// Everything a run of `steps` steps writes, concatenated.
+fn run(n: usize, threads: usize, steps: u64) -> (Vec<f32>, Vec<f64>, Vec<bool>) {
+    let scenario = scenario(DynamicsMode::Full);
+    let mut batch =
+        BatchWorld::new(scenario, n, 5, AutoresetMode::SameStep, threads).expect("batch");
+    assert_eq!(batch.threads(), threads);
+    let (r, size) = (batch.num_agents(), batch.observation_size());
+    let mut out = Outputs::new(n, r, size);
+    let (mut observations, mut rewards, mut flags) = (Vec::new(), Vec::new(), Vec::new());
+    for step in 0..steps {
+        batch
+            .step(&actions(n, r, step), out.buffers())
+            .expect("step");
+        observations.extend(&out.observations);
+        observations.extend(&out.final_observations);
+        rewards.extend(&out.rewards);
+        flags.extend(&out.terminated);
+        flags.extend(&out.reset);
+    }
+    (observations, rewards, flags)
+}
+
+#[test]
+fn one_and_two_threads_give_identical_results() {
+    assert_eq!(run(6, 1, 15), run(6, 2, 15));
+}
+
+#[test]
+fn a_world_does_not_depend_on_the_batch_size() {
+    let scenario = scenario(DynamicsMode::Kinematic);
+    let mode = AutoresetMode::NextStep;
+    let mut small = BatchWorld::new(scenario.clone(), 2, 9, mode, 1).expect("batch");
+    let mut large = BatchWorld::new(scenario, 7, 9, mode, 2).expect("batch");
+    let (r, size) = (small.num_agents(), small.observation_size());
+    let mut small_out = Outputs::new(2, r, size);
+    let mut large_out = Outputs::new(7, r, size);
+    for step in 0..12 {
+        // World 1 gets the same actions in both batches; the others differ.
+        let large_actions = actions(7, r, step);
+        let mut small_actions = actions(2, r, step + 500);
+        small_actions[r..2 * r].copy_from_slice(&large_actions[r..2 * r]);
+        small
+            .step(&small_actions, small_out.buffers())
+            .expect("step");
+        large
+            .step(&large_actions, large_out.buffers())
+            .expect("step");
+        assert_eq!(
+            batch_report(&small_out, 1, r, size, mode),
+            batch_report(&large_out, 1, r, size, mode),
+            "step {step}"
+        );
+    }
+}
+
+#[test]
+fn a_nan_action_is_rejected_naming_world_and_agent_and_nothing_moves() {
+    let mut batch = BatchWorld::new(
+        scenario(DynamicsMode::Kinematic),
+        4,
+        0,
+        AutoresetMode::NextStep,
+        1,
+    )
+    .expect("batch");
+    let (r, size) = (batch.num_agents(), batch.observation_size());
+    let mut out = Outputs::new(4, r, size);
+    let mut bad = actions(4, r, 0);
+    bad[3 * r + 1][2] = f64::NAN;
+    let err = batch.step(&bad, out.buffers()).expect_err("nan rejected");
+    assert_eq!(err.to_string(), "world 3, uav_1: action[2] is nan");
+    assert_eq!(batch.world(0).expect("world").steps(), 0);
+    let short = actions(3, r, 0);
+    assert!(batch.step(&short, out.buffers()).is_err());
+}
+
+#[test]
+fn bad_arguments_are_errors() {
+    let s = scenario(DynamicsMode::Kinematic);
+    assert!(BatchWorld::new(s.clone(), 0, 0, AutoresetMode::NextStep, 1).is_err());
+    assert!("sometimes".parse::<AutoresetMode>().is_err());
+    let mut batch = BatchWorld::new(s, 2, 0, AutoresetMode::SameStep, 1).expect("batch");
+    let mut too_short = vec![0.0; 3];
+    assert!(batch.reset(1, &mut too_short).is_err());
+    assert!(batch.world(2).is_err());
+}

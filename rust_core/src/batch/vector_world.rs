@@ -1,0 +1,407 @@
+use rayon::prelude::*;
+
+use super::autoreset::AutoresetMode;
+use super::buffers::BatchBuffers;
+use super::episode_seed::episode_seed;
+use crate::observation::{
+    agent_layout, state_layout, write_agent_observation, write_state, ObservationScratch,
+};
+use crate::scenario::Scenario;
+use crate::world::{step_rewards, World};
+use crate::{Error, Result};
+
+/// One world of the batch with its per-episode bookkeeping.
+struct Slot {
+    world: World,
+    scratch: ObservationScratch,
+    /// Episodes started since the last [`BatchWorld::reset`] (0 during the first).
+    episode: u64,
+    /// Which UAVs are still flying, tracked from the step outcomes' `collided` (a UAV is only
+    /// ever disabled by a collision) so that stepping needs no per-step allocation for it.
+    alive: Vec<bool>,
+    /// `NextStep` mode: the episode ended in the previous call; the next call resets the world.
+    pending_reset: bool,
+}
+
+impl Slot {
+    fn start_episode(&mut self, seed: u64, index: usize) {
+        self.world
+            .reset_indexed(episode_seed(seed, self.episode), index as u64);
+        self.alive.fill(true);
+        self.pending_reset = false;
+    }
+
+    fn observe(&mut self, out: &mut [f32]) -> Result<()> {
+        let size = out.len() / self.alive.len();
+        for (uav, row) in out.chunks_exact_mut(size).enumerate() {
+            write_agent_observation(&self.world, uav, &mut self.scratch, row)?;
+        }
+        Ok(())
+    }
+}
+
+/// The per-world views of a [`BatchBuffers`] (one world's rows).
+struct WorldRows<'a> {
+    observations: &'a mut [f32],
+    final_observations: &'a mut [f32],
+    rewards: &'a mut [f64],
+    terminated: &'a mut [bool],
+    active: &'a mut [bool],
+    truncated: &'a mut bool,
+    episode_over: &'a mut bool,
+    reset: &'a mut bool,
+}
+
+/// N worlds of one scenario stepped together, in parallel on a pool of its own.
+///
+/// World `i`'s episode `k` (counted from the last [`reset`](Self::reset), 0-based) is
+/// `World::reset_indexed(episode_seed(seed, k), i)`: the results of a world depend on (seed, i,
+/// k) and its actions only, whatever the batch size or the number of threads. Auto-reset follows
+/// the [`AutoresetMode`]. Rewards are [`step_rewards`]; an agent that did not act (it collided
+/// earlier, or its world is being reset) gets reward 0 and `active = false`.
+pub struct BatchWorld {
+    slots: Vec<Slot>,
+    pool: rayon::ThreadPool,
+    mode: AutoresetMode,
+    seed: u64,
+    num_agents: usize,
+    observation_size: usize,
+    state_size: usize,
+}
+
+impl std::fmt::Debug for BatchWorld {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BatchWorld")
+            .field("num_worlds", &self.slots.len())
+            .field("num_agents", &self.num_agents)
+            .field("mode", &self.mode)
+            .field("threads", &self.pool.current_num_threads())
+            .finish()
+    }
+}
+
+impl BatchWorld {
+    /// `num_worlds` copies of `scenario` reset with `seed`, stepped by `threads` threads (0: one
+    /// per core, or `RAYON_NUM_THREADS`).
+    pub fn new(
+        scenario: Scenario,
+        num_worlds: usize,
+        seed: u64,
+        mode: AutoresetMode,
+        threads: usize,
+    ) -> Result<BatchWorld> {
+        if num_worlds == 0 {
+            return Err(Error::param("num_worlds", "must be at least 1"));
+        }
+        let observation_size = agent_layout(&scenario).size();
+        let state_size = state_layout(&scenario).size();
+        let prototype = World::new(scenario)?;
+        let num_agents = prototype.num_uavs();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("uav-batch-{i}"))
+            .build()
+            .map_err(|e| Error::param("threads", e.to_string()))?;
+        let slots = (0..num_worlds)
+            .map(|_| Slot {
+                world: prototype.clone(),
+                scratch: ObservationScratch::default(),
+                episode: 0,
+                alive: vec![true; num_agents],
+                pending_reset: false,
+            })
+            .collect();
+        let mut batch = BatchWorld {
+            slots,
+            pool,
+            mode,
+            seed,
+            num_agents,
+            observation_size,
+            state_size,
+        };
+        batch.reset_worlds(seed);
+        Ok(batch)
+    }
+
+    fn reset_worlds(&mut self, seed: u64) {
+        self.seed = seed;
+        let slots = &mut self.slots;
+        self.pool.install(|| {
+            slots.par_iter_mut().enumerate().for_each(|(i, slot)| {
+                slot.episode = 0;
+                slot.start_episode(seed, i);
+            })
+        });
+    }
+
+    /// Starts episode 0 of every world from `seed` and writes the first observations
+    /// (`(n, r, size)`) into `observations`.
+    pub fn reset(&mut self, seed: u64, observations: &mut [f32]) -> Result<()> {
+        self.check_observations("observations", observations)?;
+        self.reset_worlds(seed);
+        self.observe(observations)
+    }
+
+    /// Writes every agent's current observation (`(n, r, size)`).
+    pub fn observe(&mut self, observations: &mut [f32]) -> Result<()> {
+        self.check_observations("observations", observations)?;
+        let rows = self.num_agents * self.observation_size;
+        let slots = &mut self.slots;
+        self.pool.install(|| {
+            slots
+                .par_iter_mut()
+                .zip(observations.par_chunks_mut(rows))
+                .try_for_each(|(slot, out)| slot.observe(out))
+        })
+    }
+
+    /// Writes every world's global state (`(n, state_size)`, layout `state_layout`).
+    pub fn write_states(&self, states: &mut [f32]) -> Result<()> {
+        let expected = self.slots.len() * self.state_size;
+        if states.len() != expected {
+            return Err(Error::param(
+                "states",
+                format!("expected {expected} values, got {}", states.len()),
+            ));
+        }
+        let slots = &self.slots;
+        self.pool.install(|| {
+            slots
+                .par_iter()
+                .zip(states.par_chunks_mut(self.state_size))
+                .try_for_each(|(slot, out)| write_state(&slot.world, out))
+        })
+    }
+
+    fn check_observations(&self, field: &str, out: &[f32]) -> Result<()> {
+        let expected = self.slots.len() * self.num_agents * self.observation_size;
+        if out.len() != expected {
+            return Err(Error::param(
+                field,
+                format!("expected {expected} values, got {}", out.len()),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Errors, naming the world and agent, on the first non-finite action of an agent that will
+    /// act (flying, in a world that is not about to be reset); others' actions are ignored.
+    fn check_actions(&self, actions: &[[f64; 4]]) -> Result<()> {
+        let expected = self.slots.len() * self.num_agents;
+        if actions.len() != expected {
+            return Err(Error::InvalidAction {
+                agent: "actions".into(),
+                message: format!(
+                    "expected {expected} actions ({} worlds × {} agents), got {}",
+                    self.slots.len(),
+                    self.num_agents,
+                    actions.len()
+                ),
+            });
+        }
+        for (i, (slot, row)) in self
+            .slots
+            .iter()
+            .zip(actions.chunks_exact(self.num_agents))
+            .enumerate()
+        {
+            if slot.pending_reset {
+                continue;
+            }
+            for (j, action) in row.iter().enumerate() {
+                if !slot.alive[j] {
+                    continue;
+                }
+                if let Some(k) = action.iter().position(|v| !v.is_finite()) {
+                    return Err(Error::InvalidAction {
+                        agent: format!("world {i}, uav_{j}"),
+                        message: format!("action[{k}] is {}", non_finite_name(action[k])),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One decision step of every world: `actions` holds `(n, r)` normalised actions,
+    /// world-major. Validates the actions and buffers first (nothing changes on error), then
+    /// steps the worlds in parallel and writes `out`.
+    pub fn step(&mut self, actions: &[[f64; 4]], out: BatchBuffers<'_>) -> Result<()> {
+        let (n, r, size) = (self.slots.len(), self.num_agents, self.observation_size);
+        out.check(n, r, size)?;
+        self.check_actions(actions)?;
+        let (seed, mode) = (self.seed, self.mode);
+        let slots = &mut self.slots;
+        let BatchBuffers {
+            observations,
+            final_observations,
+            rewards,
+            terminated,
+            active,
+            truncated,
+            episode_over,
+            reset,
+        } = out;
+        self.pool.install(|| {
+            (
+                slots.par_iter_mut(),
+                actions.par_chunks(r),
+                observations.par_chunks_mut(r * size),
+                final_observations.par_chunks_mut(r * size),
+                rewards.par_chunks_mut(r),
+                terminated.par_chunks_mut(r),
+                active.par_chunks_mut(r),
+                truncated.par_iter_mut(),
+                episode_over.par_iter_mut(),
+                reset.par_iter_mut(),
+            )
+                .into_par_iter()
+                .enumerate()
+                .try_for_each(|(i, (slot, actions, o, f, rw, t, a, tr, e, rs))| {
+                    let rows = WorldRows {
+                        observations: o,
+                        final_observations: f,
+                        rewards: rw,
+                        terminated: t,
+                        active: a,
+                        truncated: tr,
+                        episode_over: e,
+                        reset: rs,
+                    };
+                    step_world(slot, i, seed, mode, actions, rows).map_err(|e| in_world(i, e))
+                })
+        })
+    }
+
+    /// Number of worlds N.
+    pub fn num_worlds(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Number of agents (UAVs) r per world.
+    pub fn num_agents(&self) -> usize {
+        self.num_agents
+    }
+
+    /// Length of one agent's observation (`agent_layout(scenario).size()`).
+    pub fn observation_size(&self) -> usize {
+        self.observation_size
+    }
+
+    /// Length of one world's global state (`state_layout(scenario).size()`).
+    pub fn state_size(&self) -> usize {
+        self.state_size
+    }
+
+    /// The auto-reset mode.
+    pub fn mode(&self) -> AutoresetMode {
+        self.mode
+    }
+
+    /// The seed of the last reset.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Threads of the batch's pool.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// World `index` (its episode state, for metrics and rendering).
+    pub fn world(&self, index: usize) -> Result<&World> {
+        self.slots.get(index).map(|s| &s.world).ok_or_else(|| {
+            Error::param(
+                "index",
+                format!("world {index} is outside 0..{}", self.slots.len()),
+            )
+        })
+    }
+
+    /// The index (0-based, since the last reset) of the episode world `index` is playing.
+    pub fn episode(&self, index: usize) -> Result<u64> {
+        self.world(index)?;
+        Ok(self.slots[index].episode)
+    }
+
+    /// Whether each UAV of world `index` is still flying.
+    pub fn alive(&self, index: usize) -> Result<&[bool]> {
+        self.world(index)?;
+        Ok(&self.slots[index].alive)
+    }
+}
+
+/// Python's spelling of a non-finite float (`nan`, `inf`, `-inf`), as users write it.
+fn non_finite_name(value: f64) -> &'static str {
+    if value.is_nan() {
+        "nan"
+    } else if value > 0.0 {
+        "inf"
+    } else {
+        "-inf"
+    }
+}
+
+/// Prefixes an engine error with the world it came from.
+fn in_world(index: usize, err: Error) -> Error {
+    match err {
+        Error::InvalidAction { agent, message } => Error::InvalidAction {
+            agent: format!("world {index}, {agent}"),
+            message,
+        },
+        Error::InvalidState(message) => Error::InvalidState(format!("world {index}: {message}")),
+        other => other,
+    }
+}
+
+fn step_world(
+    slot: &mut Slot,
+    index: usize,
+    seed: u64,
+    mode: AutoresetMode,
+    actions: &[[f64; 4]],
+    out: WorldRows<'_>,
+) -> Result<()> {
+    if slot.pending_reset {
+        slot.episode += 1;
+        slot.start_episode(seed, index);
+        out.rewards.fill(0.0);
+        out.terminated.fill(false);
+        out.active.fill(false);
+        *out.truncated = false;
+        *out.episode_over = false;
+        *out.reset = true;
+        return slot.observe(out.observations);
+    }
+    let outcome = slot.world.step(actions)?;
+    step_rewards(&slot.world.scenario().reward, &outcome, out.rewards);
+    for j in 0..slot.alive.len() {
+        out.active[j] = slot.alive[j];
+        if !slot.alive[j] {
+            out.rewards[j] = 0.0;
+        }
+        slot.alive[j] &= !outcome.collided[j];
+        out.terminated[j] = !slot.alive[j] || outcome.terminated;
+    }
+    *out.truncated = outcome.truncated;
+    let over = outcome.terminated || outcome.truncated;
+    *out.episode_over = over;
+    *out.reset = false;
+    if !over {
+        return slot.observe(out.observations);
+    }
+    match mode {
+        AutoresetMode::NextStep => {
+            slot.pending_reset = true;
+            slot.observe(out.observations)
+        }
+        AutoresetMode::SameStep => {
+            slot.observe(out.final_observations)?;
+            slot.episode += 1;
+            slot.start_episode(seed, index);
+            *out.reset = true;
+            slot.observe(out.observations)
+        }
+    }
+}
