@@ -10,6 +10,7 @@ mod rng;
 mod scenario;
 mod sensor_model;
 mod serde_dict;
+mod vector;
 mod world;
 
 #[pymodule]
@@ -20,6 +21,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<quadrotor::PyQuadrotor>()?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<world::PyWorld>()?;
+    m.add_class::<vector::PyBatchWorld>()?;
+    m.add_function(wrap_pyfunction!(vector::episode_seed_py, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::generate_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::builtin_names, m)?)?;
     m.add_function(wrap_pyfunction!(observation::observation_layout, m)?)?;

@@ -353,3 +353,35 @@ fn bad_arguments_are_errors() {
     assert!(batch.reset(1, &mut too_short).is_err());
     assert!(batch.world(2).is_err());
 }
+
+#[test]
+fn the_focus_agent_crashing_ends_its_world_episode() {
+    let mut batch = BatchWorld::new(
+        scenario(DynamicsMode::Kinematic),
+        4,
+        0,
+        AutoresetMode::NextStep,
+        1,
+    )
+    .expect("batch");
+    assert!(batch.set_episode_ends_with(Some(3)).is_err());
+    batch
+        .set_episode_ends_with(Some(0))
+        .expect("agent 0 exists");
+    let (r, size) = (batch.num_agents(), batch.observation_size());
+    let mut out = Outputs::new(4, r, size);
+    let mut crashes = 0;
+    for step in 0..16 {
+        batch
+            .step(&actions(4, r, step), out.buffers())
+            .expect("step");
+        for i in 0..4 {
+            let crashed = out.active[i * r] && out.terminated[i * r];
+            crashes += usize::from(crashed);
+            if crashed {
+                assert!(out.episode_over[i], "world {i} went on after uav_0 crashed");
+            }
+        }
+    }
+    assert!(crashes > 0, "the script must crash uav_0 somewhere");
+}

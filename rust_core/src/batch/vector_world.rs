@@ -67,6 +67,8 @@ pub struct BatchWorld {
     num_agents: usize,
     observation_size: usize,
     state_size: usize,
+    /// Agent whose termination also ends its world's episode (single-learner vector envs).
+    ends_episode: Option<usize>,
 }
 
 impl std::fmt::Debug for BatchWorld {
@@ -119,6 +121,7 @@ impl BatchWorld {
             num_agents,
             observation_size,
             state_size,
+            ends_episode: None,
         };
         batch.reset_worlds(seed);
         Ok(batch)
@@ -140,6 +143,21 @@ impl BatchWorld {
     pub fn reset(&mut self, seed: u64, observations: &mut [f32]) -> Result<()> {
         self.check_observations("observations", observations)?;
         self.reset_worlds(seed);
+        self.observe(observations)
+    }
+
+    /// Starts every world's next episode (episode `k + 1` of the current seed, as an auto-reset
+    /// would; `reset` without a new seed) and writes the first observations.
+    pub fn reset_next_episodes(&mut self, observations: &mut [f32]) -> Result<()> {
+        self.check_observations("observations", observations)?;
+        let seed = self.seed;
+        let slots = &mut self.slots;
+        self.pool.install(|| {
+            slots.par_iter_mut().enumerate().for_each(|(i, slot)| {
+                slot.episode += 1;
+                slot.start_episode(seed, i);
+            })
+        });
         self.observe(observations)
     }
 
@@ -231,7 +249,11 @@ impl BatchWorld {
         let (n, r, size) = (self.slots.len(), self.num_agents, self.observation_size);
         out.check(n, r, size)?;
         self.check_actions(actions)?;
-        let (seed, mode) = (self.seed, self.mode);
+        let rules = EpisodeRules {
+            seed: self.seed,
+            mode: self.mode,
+            ends_episode: self.ends_episode,
+        };
         let slots = &mut self.slots;
         let BatchBuffers {
             observations,
@@ -269,9 +291,23 @@ impl BatchWorld {
                         episode_over: e,
                         reset: rs,
                     };
-                    step_world(slot, i, seed, mode, actions, rows).map_err(|e| in_world(i, e))
+                    step_world(slot, i, &rules, actions, rows).map_err(|e| in_world(i, e))
                 })
         })
+    }
+
+    /// Makes agent `agent`'s termination (its collision) end its world's episode too, as in a
+    /// single-learner env where the episode is the learner's life (`None`: only the world's own
+    /// termination or truncation ends it, the default).
+    pub fn set_episode_ends_with(&mut self, agent: Option<usize>) -> Result<()> {
+        if let Some(j) = agent.filter(|&j| j >= self.num_agents) {
+            return Err(Error::param(
+                "agent",
+                format!("index {j} is outside 0..{}", self.num_agents),
+            ));
+        }
+        self.ends_episode = agent;
+        Ok(())
     }
 
     /// Number of worlds N.
@@ -355,14 +391,21 @@ fn in_world(index: usize, err: Error) -> Error {
     }
 }
 
+/// What decides a world's episodes (copied into every parallel task).
+struct EpisodeRules {
+    seed: u64,
+    mode: AutoresetMode,
+    ends_episode: Option<usize>,
+}
+
 fn step_world(
     slot: &mut Slot,
     index: usize,
-    seed: u64,
-    mode: AutoresetMode,
+    rules: &EpisodeRules,
     actions: &[[f64; 4]],
     out: WorldRows<'_>,
 ) -> Result<()> {
+    let seed = rules.seed;
     if slot.pending_reset {
         slot.episode += 1;
         slot.start_episode(seed, index);
@@ -385,13 +428,14 @@ fn step_world(
         out.terminated[j] = !slot.alive[j] || outcome.terminated;
     }
     *out.truncated = outcome.truncated;
-    let over = outcome.terminated || outcome.truncated;
+    let focus_out = rules.ends_episode.is_some_and(|j| !slot.alive[j]);
+    let over = outcome.terminated || outcome.truncated || focus_out;
     *out.episode_over = over;
     *out.reset = false;
     if !over {
         return slot.observe(out.observations);
     }
-    match mode {
+    match rules.mode {
         AutoresetMode::NextStep => {
             slot.pending_reset = true;
             slot.observe(out.observations)

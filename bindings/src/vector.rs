@@ -1,0 +1,369 @@
+//! `uav_info_env._core.BatchWorld`: N worlds stepped in one call (rust_core's `BatchWorld`),
+//! with the GIL released, into numpy buffers allocated once at construction. Every call returns
+//! those same arrays (views overwritten by the next call: copy what you keep).
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike3, PyArrayMethods,
+};
+use pyo3::prelude::*;
+use rust_core::batch::{episode_seed, AutoresetMode, BatchBuffers, BatchWorld};
+use rust_core::Error;
+
+use crate::errors::{parameter_error, to_py_err, IntoPyResult};
+use crate::scenario::PyScenario;
+
+/// N worlds of one scenario: `reset(seed)`, `step(actions)`; see rust_core's `BatchWorld` for
+/// the seeding, auto-reset and masking rules.
+#[pyclass(name = "BatchWorld", module = "uav_info_env._core")]
+pub struct PyBatchWorld {
+    inner: BatchWorld,
+    /// The actions of the current call, converted once per step into a reused buffer.
+    actions: Vec<[f64; 4]>,
+    observations: Py<PyArray3<f32>>,
+    final_observations: Py<PyArray3<f32>>,
+    rewards: Py<PyArray2<f64>>,
+    terminated: Py<PyArray2<bool>>,
+    active: Py<PyArray2<bool>>,
+    truncated: Py<PyArray1<bool>>,
+    episode_over: Py<PyArray1<bool>>,
+    reset: Py<PyArray1<bool>>,
+    states: Py<PyArray2<f32>>,
+}
+
+fn slice_error(name: &str) -> PyErr {
+    parameter_error(
+        name,
+        "buffer is not C-contiguous (it was replaced from Python?)",
+    )
+}
+
+impl PyBatchWorld {
+    /// The flags after a reset of every world: every agent active and playing, nothing over.
+    fn mark_all_reset(&self, py: Python<'_>) {
+        self.terminated
+            .bind(py)
+            .readwrite()
+            .as_array_mut()
+            .fill(false);
+        self.active.bind(py).readwrite().as_array_mut().fill(true);
+        self.truncated
+            .bind(py)
+            .readwrite()
+            .as_array_mut()
+            .fill(false);
+        self.episode_over
+            .bind(py)
+            .readwrite()
+            .as_array_mut()
+            .fill(false);
+        self.reset.bind(py).readwrite().as_array_mut().fill(true);
+        self.rewards.bind(py).readwrite().as_array_mut().fill(0.0);
+    }
+
+    fn per_world<'py, T: numpy::Element>(
+        &self,
+        py: Python<'py>,
+        value: impl Fn(&rust_core::world::World) -> T,
+    ) -> PyResult<Bound<'py, PyArray1<T>>> {
+        let values = (0..self.inner.num_worlds())
+            .map(|i| self.inner.world(i).map(&value))
+            .collect::<rust_core::Result<Vec<T>>>()
+            .py_err()?;
+        Ok(values.into_pyarray(py))
+    }
+}
+
+#[pymethods]
+impl PyBatchWorld {
+    /// `num_worlds` copies of `scenario`, reset with `seed`; `autoreset_mode` is "next_step"
+    /// (Gymnasium's default) or "same_step"; `threads` = 0 uses every core. With
+    /// `episode_ends_with=j`, UAV j's collision also ends its world's episode (single learner).
+    #[new]
+    #[pyo3(signature = (scenario, num_worlds, seed = 0, autoreset_mode = "next_step", threads = 0, episode_ends_with = None))]
+    fn new(
+        py: Python<'_>,
+        scenario: PyRef<'_, PyScenario>,
+        num_worlds: usize,
+        seed: u64,
+        autoreset_mode: &str,
+        threads: usize,
+        episode_ends_with: Option<usize>,
+    ) -> PyResult<Self> {
+        let mode: AutoresetMode = autoreset_mode.parse().py_err()?;
+        let scenario = scenario.inner.clone();
+        let mut inner = py
+            .detach(|| BatchWorld::new(scenario, num_worlds, seed, mode, threads))
+            .py_err()?;
+        inner.set_episode_ends_with(episode_ends_with).py_err()?;
+        let (n, r, size) = (num_worlds, inner.num_agents(), inner.observation_size());
+        let mut batch = PyBatchWorld {
+            actions: vec![[0.0; 4]; n * r],
+            observations: PyArray3::zeros(py, [n, r, size], false).unbind(),
+            final_observations: PyArray3::zeros(py, [n, r, size], false).unbind(),
+            rewards: PyArray2::zeros(py, [n, r], false).unbind(),
+            terminated: PyArray2::zeros(py, [n, r], false).unbind(),
+            active: PyArray2::zeros(py, [n, r], false).unbind(),
+            truncated: PyArray1::zeros(py, n, false).unbind(),
+            episode_over: PyArray1::zeros(py, n, false).unbind(),
+            reset: PyArray1::zeros(py, n, false).unbind(),
+            states: PyArray2::zeros(py, [n, inner.state_size()], false).unbind(),
+            inner,
+        };
+        batch.observe(py)?;
+        batch.mark_all_reset(py);
+        Ok(batch)
+    }
+
+    /// Starts episode 0 of every world from `seed` (world i: `World.reset(seed, env_index=i)`),
+    /// or with `seed=None` every world's next episode; returns the (N, r, size) observations.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let observations = self.observations.bind(py).clone();
+        let mut guard = observations.readwrite();
+        let out = guard
+            .as_slice_mut()
+            .map_err(|_| slice_error("observations"))?;
+        let inner = &mut self.inner;
+        py.detach(|| match seed {
+            Some(seed) => inner.reset(seed, out),
+            None => inner.reset_next_episodes(out),
+        })
+        .py_err()?;
+        drop(guard);
+        self.mark_all_reset(py);
+        Ok(observations)
+    }
+
+    /// One step of every world. `actions`: (N, r, 4) float32/float64 in [-1, 1] (non-finite
+    /// values are an `ActionError` naming the world and agent, unless that agent does not act).
+    /// Returns `(observations, rewards, terminated, truncated)`: (N, r, size) float32, (N, r)
+    /// float64, (N, r) bool, (N,) bool; `active`, `episode_over`, `reset` and
+    /// `final_observations` are properties updated by the same call.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyArrayLike3<'py, f64, AllowTypeChange>,
+    ) -> PyResult<(
+        Bound<'py, PyArray3<f32>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<bool>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        let view = actions.as_array();
+        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
+        if view.dim() != (n, r, 4) {
+            return Err(to_py_err(Error::InvalidAction {
+                agent: "actions".into(),
+                message: format!("expected shape ({n}, {r}, 4), got {:?}", view.shape()),
+            }));
+        }
+        for (slot, row) in self
+            .actions
+            .iter_mut()
+            .zip(view.as_standard_layout().rows())
+        {
+            *slot = [row[0], row[1], row[2], row[3]];
+        }
+        let observations = self.observations.bind(py).clone();
+        let final_observations = self.final_observations.bind(py).clone();
+        let rewards = self.rewards.bind(py).clone();
+        let terminated = self.terminated.bind(py).clone();
+        let active = self.active.bind(py).clone();
+        let truncated = self.truncated.bind(py).clone();
+        let episode_over = self.episode_over.bind(py).clone();
+        let reset = self.reset.bind(py).clone();
+        {
+            let mut o = observations.readwrite();
+            let mut f = final_observations.readwrite();
+            let mut rw = rewards.readwrite();
+            let mut t = terminated.readwrite();
+            let mut a = active.readwrite();
+            let mut tr = truncated.readwrite();
+            let mut e = episode_over.readwrite();
+            let mut rs = reset.readwrite();
+            let out = BatchBuffers {
+                observations: o.as_slice_mut().map_err(|_| slice_error("observations"))?,
+                final_observations: f
+                    .as_slice_mut()
+                    .map_err(|_| slice_error("final_observations"))?,
+                rewards: rw.as_slice_mut().map_err(|_| slice_error("rewards"))?,
+                terminated: t.as_slice_mut().map_err(|_| slice_error("terminated"))?,
+                active: a.as_slice_mut().map_err(|_| slice_error("active"))?,
+                truncated: tr.as_slice_mut().map_err(|_| slice_error("truncated"))?,
+                episode_over: e.as_slice_mut().map_err(|_| slice_error("episode_over"))?,
+                reset: rs.as_slice_mut().map_err(|_| slice_error("reset"))?,
+            };
+            let inner = &mut self.inner;
+            let actions = &self.actions;
+            py.detach(|| inner.step(actions, out)).py_err()?;
+        }
+        Ok((observations, rewards, terminated, truncated))
+    }
+
+    /// Rewrites and returns the (N, r, size) observations of the current states.
+    fn observe<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let observations = self.observations.bind(py).clone();
+        {
+            let mut guard = observations.readwrite();
+            let out = guard
+                .as_slice_mut()
+                .map_err(|_| slice_error("observations"))?;
+            let inner = &mut self.inner;
+            py.detach(|| inner.observe(out)).py_err()?;
+        }
+        Ok(observations)
+    }
+
+    /// The (N, state_size) global states (layout `state_layout`), for centralised critics.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let states = self.states.bind(py).clone();
+        {
+            let mut guard = states.readwrite();
+            let out = guard.as_slice_mut().map_err(|_| slice_error("states"))?;
+            let inner = &self.inner;
+            py.detach(|| inner.write_states(out)).py_err()?;
+        }
+        Ok(states)
+    }
+
+    /// (N, r, size) float32: last observations of the episodes that ended in the last step
+    /// (rows of worlds with `reset` set; same_step mode only).
+    #[getter]
+    fn final_observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
+        self.final_observations.bind(py).clone()
+    }
+    /// (N, r) bool: the agent acted in the last step (its reward and flags are its own).
+    #[getter]
+    fn active<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        self.active.bind(py).clone()
+    }
+    /// (N,) bool: the world's episode ended in the last step.
+    #[getter]
+    fn episode_over<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.episode_over.bind(py).clone()
+    }
+    /// (N,) bool: the world was reset in the last call (observations are a new episode's).
+    #[getter]
+    fn reset_mask<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.reset.bind(py).clone()
+    }
+    /// (N, r) float64 rewards of the last step.
+    #[getter]
+    fn rewards<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.rewards.bind(py).clone()
+    }
+    /// (N, r) bool per-agent terminations after the last step.
+    #[getter]
+    fn terminated<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        self.terminated.bind(py).clone()
+    }
+    /// (N,) bool truncations of the last step.
+    #[getter]
+    fn truncated<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.truncated.bind(py).clone()
+    }
+    /// (N, r, size) float32 current observations.
+    #[getter]
+    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
+        self.observations.bind(py).clone()
+    }
+
+    /// (N, r) bool: the UAV is still flying.
+    fn alive<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
+        let mut data = Vec::with_capacity(n * r);
+        for i in 0..n {
+            data.extend_from_slice(self.inner.alive(i).py_err()?);
+        }
+        data.into_pyarray(py).reshape([n, r])
+    }
+    /// (N, r, 4) float64 configurations q = [x, y, z, yaw].
+    fn configurations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
+        let mut data = Vec::with_capacity(n * r * 4);
+        for i in 0..n {
+            let world = self.inner.world(i).py_err()?;
+            for j in 0..r {
+                data.extend(world.configuration(j).py_err()?);
+            }
+        }
+        data.into_pyarray(py).reshape([n, r, 4])
+    }
+    /// (N,) float64 total entropy of each world's beliefs, bits.
+    fn total_entropy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.per_world(py, |w| w.total_entropy())
+    }
+    /// (N,) float64 classification accuracy of each world.
+    fn accuracy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.per_world(py, |w| w.accuracy())
+    }
+    /// (N,) uint64 steps taken in each world's current episode.
+    fn steps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u64>>> {
+        self.per_world(py, |w| w.steps())
+    }
+    /// (N,) uint64 index of each world's current episode since the last seeded reset.
+    fn episodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u64>>> {
+        let values = (0..self.inner.num_worlds())
+            .map(|i| self.inner.episode(i))
+            .collect::<rust_core::Result<Vec<u64>>>()
+            .py_err()?;
+        Ok(values.into_pyarray(py))
+    }
+
+    #[getter]
+    fn num_worlds(&self) -> usize {
+        self.inner.num_worlds()
+    }
+    #[getter]
+    fn num_agents(&self) -> usize {
+        self.inner.num_agents()
+    }
+    #[getter]
+    fn observation_size(&self) -> usize {
+        self.inner.observation_size()
+    }
+    #[getter]
+    fn state_size(&self) -> usize {
+        self.inner.state_size()
+    }
+    #[getter]
+    fn autoreset_mode(&self) -> &'static str {
+        self.inner.mode().name()
+    }
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.threads()
+    }
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.seed()
+    }
+    #[getter]
+    fn scenario(&self) -> PyResult<PyScenario> {
+        Ok(PyScenario {
+            inner: self.inner.world(0).py_err()?.scenario().clone(),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "BatchWorld(num_worlds={}, num_agents={}, autoreset_mode={:?}, threads={})",
+            self.inner.num_worlds(),
+            self.inner.num_agents(),
+            self.inner.mode().name(),
+            self.inner.threads()
+        )
+    }
+}
+
+/// The seed of episode `episode` (0-based) of a world reset with `seed` (the batch's rule:
+/// episode k of world i is `World.reset(episode_seed(seed, k), env_index=i)`).
+#[pyfunction]
+#[pyo3(name = "episode_seed")]
+pub fn episode_seed_py(seed: u64, episode: u64) -> u64 {
+    episode_seed(seed, episode)
+}
