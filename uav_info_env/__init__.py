@@ -18,8 +18,10 @@ from ._core import (
     SensorModel,
     StateError,
     UavInfoError,
+    BatchWorld,
     World,
     __version__,
+    episode_seed,
 )
 from .scenario import builtin_names, generate_scenario, load_scenario
 
@@ -36,9 +38,11 @@ __all__ = [
     "SensorModel",
     "StateError",
     "UavInfoError",
+    "BatchWorld",
     "World",
     "__version__",
     "builtin_names",
+    "episode_seed",
     "generate_scenario",
     "load_scenario",
 ]

@@ -2,7 +2,7 @@
 //! with the GIL released, into numpy buffers allocated once at construction. Every call returns
 //! those same arrays (views overwritten by the next call: copy what you keep).
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike3, PyArrayMethods,
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn, PyArrayMethods,
 };
 use pyo3::prelude::*;
 use rust_core::batch::{episode_seed, AutoresetMode, BatchBuffers, BatchWorld};
@@ -146,7 +146,7 @@ impl PyBatchWorld {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        actions: PyArrayLike3<'py, f64, AllowTypeChange>,
+        actions: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     ) -> PyResult<(
         Bound<'py, PyArray3<f32>>,
         Bound<'py, PyArray2<f64>>,
@@ -155,17 +155,17 @@ impl PyBatchWorld {
     )> {
         let view = actions.as_array();
         let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
-        if view.dim() != (n, r, 4) {
+        if view.shape() != [n, r, 4] {
             return Err(to_py_err(Error::InvalidAction {
                 agent: "actions".into(),
                 message: format!("expected shape ({n}, {r}, 4), got {:?}", view.shape()),
             }));
         }
-        for (slot, row) in self
-            .actions
-            .iter_mut()
-            .zip(view.as_standard_layout().rows())
-        {
+        let contiguous = view.as_standard_layout();
+        let values = contiguous
+            .as_slice()
+            .ok_or_else(|| parameter_error("actions", "could not be laid out contiguously"))?;
+        for (slot, row) in self.actions.iter_mut().zip(values.chunks_exact(4)) {
             *slot = [row[0], row[1], row[2], row[3]];
         }
         let observations = self.observations.bind(py).clone();
