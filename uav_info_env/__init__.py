@@ -18,8 +18,10 @@ from ._core import (
     SensorModel,
     StateError,
     UavInfoError,
+    BatchWorld,
     World,
     __version__,
+    episode_seed,
 )
 from . import info_search_v0
 from .gym_env import ENV_ID, InfoSearchEnv
@@ -52,10 +54,12 @@ __all__ = [
     "SensorModel",
     "StateError",
     "UavInfoError",
+    "BatchWorld",
     "World",
     "__version__",
     "builtin_names",
     "env",
+    "episode_seed",
     "generate_scenario",
     "info_search_v0",
     "load_scenario",
