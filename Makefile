@@ -1,6 +1,6 @@
 # The README's two commands. Both do their whole set-up (virtualenv, Python deps, the Rust
 # extension built in release) on a fresh machine, then run.
-#   make demo   - the main job (for now: the paper's information values and the Fig. 5/6 plots)
+#   make demo   - the main job: the APF planner on paper_heterogeneous, a summary and plots
 #   make test   - cargo fmt/clippy/test for the workspace, then pytest
 PYTHON ?= python3
 VENV := .venv
@@ -24,7 +24,7 @@ build: $(DEPS_STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras test
 
 demo: build
-	$(PY) examples/information_values.py
+	$(PY) examples/paper_cooperation.py
 
 rust-test:
 	cargo fmt --all --check

@@ -57,7 +57,8 @@ pub struct PlannerParams {
     /// Longest roadmap edge (m), raised to 1.5 × the milestones' mean spacing in large
     /// subspaces. Default 6.0.
     pub escape_connection_radius: f64,
-    /// Clearance (m) a milestone or edge keeps from obstacles. Default 0.5.
+    /// Clearance (m) a milestone or edge keeps from obstacles (and the workspace faces).
+    /// Default 0.5.
     pub escape_clearance: f64,
     /// Distance (m) at which a roadmap waypoint counts as reached. Default 0.5.
     pub waypoint_tolerance: f64,

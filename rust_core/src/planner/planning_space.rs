@@ -8,8 +8,8 @@ pub trait PlanningSpace {
     fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]);
 
     /// The gradient of the repulsive terms of eq. (8) alone (obstacles, other UAVs) at `q`:
-    /// escape paths are followed with it added, so that they keep clear of moving obstacles and
-    /// of other UAVs, which the roadmap did not see.
+    /// escape paths are followed with it added, so that they keep clear of moving obstacles
+    /// and other UAVs, which the roadmap did not see, and of the controller's lag.
     fn repulsion(&self, q: &[f64; 4]) -> [f64; 4];
 
     /// Whether a UAV centred at `position` keeps `clearance` (m) from every known obstacle and

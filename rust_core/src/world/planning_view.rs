@@ -41,11 +41,11 @@ fn sample(d: crate::geometry::CarriedDistance) -> DistanceSample {
 }
 
 impl PlanningView<'_> {
-    /// eq. (8)-(9) at `q`, with the targets' attraction or without it.
-    fn potential_of(&self, q: &[f64; 4], with_targets: bool) -> (f64, [f64; 4]) {
+    /// eq. (8)-(9) at `q`: the whole potential (`full`), or only its repulsive terms.
+    fn potential_of(&self, q: &[f64; 4], full: bool) -> (f64, [f64; 4]) {
         let (world, uav, params) = (self.world, self.uav, self.params);
         let mut targets = Vec::new();
-        for t in (0..world.num_targets()).filter(|_| with_targets) {
+        for t in (0..world.num_targets()).filter(|_| full) {
             let value = world.information_value(uav, t).unwrap_or(0.0);
             if value > 0.0 {
                 if let Ok(rho) = world.target_distance(uav, t, q) {
@@ -137,7 +137,8 @@ impl PlanningSpace for PlanningView<'_> {
         self.potential_of(q, true)
     }
 
-    /// The gradient of the repulsive terms alone (obstacles, workspace faces, other UAVs).
+    /// The gradient of the repulsive terms (obstacles, workspace faces, other UAVs): kept while
+    /// following a roadmap, whose clearance alone does not absorb the controller's lag.
     fn repulsion(&self, q: &[f64; 4]) -> [f64; 4] {
         self.potential_of(q, false).1
     }

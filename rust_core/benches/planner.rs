@@ -1,0 +1,41 @@
+//! APF planner costs: one decision of every UAV of a world with 4 UAVs, 10 targets and 20 fixed
+//! (+ 4 moving) obstacles (divide by 4 for the cost per UAV), and one escape (roadmap build and
+//! search) from a UAV's start towards a target.
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rust_core::planner::build_escape_roadmap;
+use rust_core::policy::ApfTeam;
+use rust_core::scenario::{generate, GeneratorSpec};
+use rust_core::world::World;
+use std::hint::black_box;
+
+fn bench_planner(c: &mut Criterion) {
+    let scenario = generate(&GeneratorSpec::default()).unwrap();
+    let mut world = World::new(scenario).unwrap();
+    world.reset(0);
+    let mut team = ApfTeam::new(world.num_uavs(), 0);
+    let mut actions = vec![[0.0; 4]; world.num_uavs()];
+    // Fly a little so that the UAVs are mid-task, not at rest on their start points.
+    for _ in 0..20 {
+        team.act(&world, &mut actions).unwrap();
+        world.step(&actions).unwrap();
+    }
+    c.bench_function("APF decision, 4 UAVs, 10 targets, 20+4 obstacles", |b| {
+        b.iter(|| team.act(black_box(&world), &mut actions).unwrap())
+    });
+
+    let view = world.planning_view(0, None).unwrap();
+    let q = world.configuration(0).unwrap();
+    let target = world.target_pose(0).unwrap().translation.vector;
+    let goal = Vector3::new(target.x, target.y, q[2]);
+    let params = world.scenario().planner.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    c.bench_function("escape roadmap (300 milestones) build + search", |b| {
+        b.iter(|| build_escape_roadmap(&view, q, &goal, &params, 1.0, &mut rng))
+    });
+}
+
+criterion_group!(benches, bench_planner);
+criterion_main!(benches);
