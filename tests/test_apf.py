@@ -56,15 +56,14 @@ def test_pure_gradient_navigation_is_trapped_by_the_wall(seed):
 
 
 def test_escape_mode_reaches_the_hidden_target():
-    """With minimum escaping the hidden target is measured, with no collision, in at least 13 of
-    20 seeds (measured: 14/20; the issue's aim of 90 % is not reached yet: the remaining seeds
-    end in a collision at the ceiling/wall corner or time out)."""
+    """With minimum escaping the hidden target is measured, with no collision, in at least 90 %
+    of 20 seeds (measured: 18/20; the two others collide in the passage)."""
     successes = 0
     for seed in range(20):
         world, _, events = play("paper_wall", seed)
         collided = any(e["type"] == "collision" for e in events)
         successes += world.measurements >= 1 and not collided
-    assert successes >= 13, successes
+    assert successes >= 18, successes
 
 
 def test_precise_uav_is_drawn_only_by_posteriors_peaking_in_its_range():
@@ -102,8 +101,8 @@ def _check_cooperation(trace) -> int:
 
 def test_procedural_teams_rarely_collide():
     """50 procedural worlds with 4 UAVs and 4 moving obstacles: collisions in at most 4 seeds
-    (measured: 4/50, two UAV-UAV and two obstacles met in the first seconds or by a moving
-    obstacle; the issue's aim of none is not reached yet)."""
+    (measured: 4/50 — three UAV-UAV collisions of two wide UAVs converging on the same target,
+    one moving obstacle; the issue's aim of none, or each explained, is not reached yet)."""
     collided_seeds = 0
     for seed in range(50):
         scenario = uie.generate_scenario(num_uavs=4, num_moving_obstacles=4, seed=seed)

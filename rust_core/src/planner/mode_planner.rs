@@ -158,7 +158,7 @@ impl ModePlanner {
         }
         self.mode = PlannerMode::GradientNavigation;
         let (_, gradient) = space.potential(&input.q);
-        let (reference, accel) = high_level_reference(
+        let (_, accel) = high_level_reference(
             &input.q,
             &input.q_dot,
             &gradient,
@@ -170,11 +170,7 @@ impl ModePlanner {
             input.dt,
         );
         self.watch_for_local_minimum(input, &gradient, space, params, rng);
-        PlannerOutput {
-            mode: PlannerMode::GradientNavigation,
-            reference,
-            accel,
-        }
+        bounded_output(PlannerMode::GradientNavigation, input, accel, vehicle)
     }
 
     fn watch_for_local_minimum<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
@@ -295,7 +291,22 @@ fn bounded_output(
     accel: [f64; 4],
     vehicle: &PlanningVehicle,
 ) -> PlannerOutput {
-    let accel = bound_acceleration(accel, vehicle.max_accel, vehicle.max_yaw_accel);
+    let mut accel = bound_acceleration(accel, vehicle.max_accel, vehicle.max_yaw_accel);
+    // Keep the planned speed within the vehicle's limit: the controller caps speed only
+    // approximately, and a fast UAV cannot stop within the obstacles' influence distance.
+    let dt = input.dt;
+    let next = Vector3::new(
+        input.q_dot[0] + accel[0] * dt,
+        input.q_dot[1] + accel[1] * dt,
+        input.q_dot[2] + accel[2] * dt,
+    );
+    if next.norm() > vehicle.max_speed {
+        let capped = next * (vehicle.max_speed / next.norm());
+        for i in 0..3 {
+            accel[i] = (capped[i] - input.q_dot[i]) / dt;
+        }
+        accel = bound_acceleration(accel, vehicle.max_accel, vehicle.max_yaw_accel);
+    }
     PlannerOutput {
         mode,
         reference: integrate_reference(&input.q, &input.q_dot, &accel, input.dt),
