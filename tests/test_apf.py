@@ -99,16 +99,27 @@ def _check_cooperation(trace) -> int:
     return checked
 
 
-def test_procedural_teams_rarely_collide():
-    """50 procedural worlds with 4 UAVs and 4 moving obstacles: collisions in at most 4 seeds
-    (measured: 4/50 — three UAV-UAV collisions of two wide UAVs converging on the same target,
-    one moving obstacle; the issue's aim of none, or each explained, is not reached yet)."""
-    collided_seeds = 0
+def test_procedural_teams_do_not_collide_but_with_moving_obstacles():
+    """50 procedural worlds with 4 UAVs and 4 moving obstacles (1 m/s): no UAV ever hits a fixed
+    obstacle, the ground, the workspace's faces or another UAV. The one exception allowed is a
+    moving obstacle running into a UAV: eq. (10) repels by distance only, blind to the
+    obstacle's velocity (measured: 1 such collision in 50 seeds)."""
+    moving_hits = 0
     for seed in range(50):
         scenario = uie.generate_scenario(num_uavs=4, num_moving_obstacles=4, seed=seed)
-        _, _, events = play(scenario, seed, max_steps=1200)
-        collided_seeds += any(e["type"] == "collision" for e in events)
-    assert collided_seeds <= 4, collided_seeds
+        world, _, events = play(scenario, seed, max_steps=1200)
+        moving = {i for i, spec in enumerate(_obstacle_specs(world)) if spec.get("motion", {}).get("kind", "static") != "static"}
+        for e in events:
+            if e["type"] == "collision":
+                assert e["with"] == "obstacle" and e["index"] in moving, (seed, e)
+                moving_hits += 1
+    assert moving_hits <= 2, moving_hits
+
+
+def _obstacle_specs(world) -> list[dict]:
+    import tomllib
+
+    return tomllib.loads(world.scenario.to_toml()).get("obstacles", [])
 
 
 def test_apf_acts_through_every_planner_command_kind():

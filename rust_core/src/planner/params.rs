@@ -20,9 +20,10 @@ pub struct PlannerParams {
     pub eta1: f64,
     /// d0 of eq. (10): obstacle (and workspace face) influence distance (m). Default 6.0.
     pub d0: f64,
-    /// Repulsion gain between UAVs (eq. (10) form, own gain; m³/s²). Default 40.0.
+    /// Repulsion gain between UAVs (eq. (10) form, own gain; m³/s²). Default 200.0: two UAVs
+    /// close at up to twice the speed limit, so their repulsion must reach ~3 m/s² at 3.5 m.
     pub eta_uav: f64,
-    /// Influence distance between UAVs (m). Default 6.0.
+    /// Influence distance between UAVs (m). Default 10.0.
     pub d0_uav: f64,
     /// η2 of eq. (11): target attraction gain (1/s²: the pull is `η2 ρ e^{−ρ²/(2s)}` m/s²).
     /// Default 0.5.
@@ -72,8 +73,8 @@ impl Default for PlannerParams {
         PlannerParams {
             eta1: 40.0,
             d0: 6.0,
-            eta_uav: 40.0,
-            d0_uav: 6.0,
+            eta_uav: 200.0,
+            d0_uav: 10.0,
             eta2: 0.5,
             sigma: 60.0,
             a: 1.0,
