@@ -4,6 +4,7 @@ mod belief;
 mod entropy;
 mod gaussian_sensor;
 mod information;
+mod sampling;
 mod sensor_model;
 
 pub use belief::Belief;
@@ -13,4 +14,5 @@ pub use information::{
     conditional_entropy, expected_posterior_entropy_per_class, information_value,
     reading_distribution,
 };
+pub use sampling::sample_pmf_index;
 pub use sensor_model::{SensorModel, MAX_CLASSES, OUT_OF_RANGE_READING};

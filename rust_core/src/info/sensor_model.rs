@@ -1,6 +1,7 @@
 use rand::Rng;
 
 use super::entropy::entropy_bits;
+use super::sampling::sample_pmf_index;
 use crate::{Error, Result};
 
 /// The largest class count a sensor model or belief accepts (the likelihood matrix of a square
@@ -219,21 +220,7 @@ impl SensorModel {
     /// Draws a reading column index for the true class at zero-based `class_index` from
     /// `p(z | x)` by inverting the row's CDF with one uniform variate.
     pub fn sample_index<R: Rng + ?Sized>(&self, class_index: usize, rng: &mut R) -> usize {
-        let row = self.row(class_index);
-        let u: f64 = rng.random();
-        let mut cumulative = 0.0;
-        let mut last_possible = 0;
-        for (j, &p) in row.iter().enumerate() {
-            if p > 0.0 {
-                cumulative += p;
-                last_possible = j;
-                if u < cumulative {
-                    return j;
-                }
-            }
-        }
-        // Only reached when rounding leaves the row's sum a hair below u.
-        last_possible
+        sample_pmf_index(self.row(class_index), rng)
     }
 }
 

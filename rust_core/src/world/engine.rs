@@ -2,7 +2,6 @@ use std::sync::Arc;
 
 use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::na::{Isometry3, Point3, Translation3, Vector3};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::beliefs::SharedBeliefs;
@@ -17,7 +16,7 @@ use crate::flight::{CommandKind, DynamicsMode, Vehicle, VehicleState};
 use crate::geometry::{
     carried_distance, planar_pose, BroadPhase, CarriedDistance, Geometry, ObstacleSet, Workspace,
 };
-use crate::info::{Belief, SensorModel};
+use crate::info::{sample_pmf_index, Belief, SensorModel};
 use crate::scenario::{compile, pose_at, under, Compiled};
 use crate::scenario::{MotionSpec, Scenario};
 use crate::{Error, Result};
@@ -264,7 +263,7 @@ impl World {
                 Some(class) => class,
                 None => {
                     let prior = fixed.initial_beliefs.belief(i).probabilities();
-                    draw_class(prior, &mut self.rng)
+                    sample_pmf_index(prior, &mut self.rng) as i64 + 1
                 }
             };
         }
@@ -1012,21 +1011,4 @@ impl World {
     pub fn workspace(&self) -> Workspace {
         self.fixed.workspace
     }
-}
-
-/// Draws a class label (1-based) from `prior` by inverting its CDF with one uniform variate.
-fn draw_class<R: Rng + ?Sized>(prior: &[f64], rng: &mut R) -> i64 {
-    let u: f64 = rng.random();
-    let mut cumulative = 0.0;
-    let mut last_possible = 0;
-    for (i, &p) in prior.iter().enumerate() {
-        if p > 0.0 {
-            cumulative += p;
-            last_possible = i;
-            if u < cumulative {
-                return i as i64 + 1;
-            }
-        }
-    }
-    last_possible as i64 + 1
 }
