@@ -445,20 +445,7 @@ impl World {
             outcome.thrust_impulse[j] += uav.vehicle.last_thrust_torque().0 * dt;
         }
         // (3) Collisions, all detected against the same sub-step state, then applied.
-        let static_set = ObstacleSet {
-            shapes: &fixed.static_shapes,
-            poses: &fixed.static_poses,
-            broad_phase: &fixed.static_phase,
-        };
-        let moving_set = ObstacleSet {
-            shapes: &fixed.moving_shapes,
-            poses: &self.moving_poses,
-            broad_phase: &self.moving_phase,
-        };
-        let groups = [
-            (static_set, fixed.static_ids.as_slice()),
-            (moving_set, fixed.moving_ids.as_slice()),
-        ];
+        let groups = obstacle_groups(&fixed, &self.moving_poses, &self.moving_phase);
         let mut hits: Vec<(usize, CollisionWith)> = Vec::new();
         let mut bodies = Vec::with_capacity(self.uavs.len());
         for (j, uav) in self.uavs.iter().enumerate() {
@@ -982,20 +969,7 @@ impl World {
         let body = self.body(uav)?;
         let pose = planar_pose(q);
         let fixed = &self.fixed;
-        let static_set = ObstacleSet {
-            shapes: &fixed.static_shapes,
-            poses: &fixed.static_poses,
-            broad_phase: &fixed.static_phase,
-        };
-        let moving_set = ObstacleSet {
-            shapes: &fixed.moving_shapes,
-            poses: &self.moving_poses,
-            broad_phase: &self.moving_phase,
-        };
-        let groups = [
-            (static_set, fixed.static_ids.as_slice()),
-            (moving_set, fixed.moving_ids.as_slice()),
-        ];
+        let groups = obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
         let mut scratch = Vec::new();
         Ok(
             match environment_collision(body, &pose, &fixed.workspace, &groups, &mut scratch) {
@@ -1011,4 +985,31 @@ impl World {
     pub fn workspace(&self) -> Workspace {
         self.fixed.workspace
     }
+}
+
+/// The static and the moving obstacles as the two groups the collision query scans (each with
+/// the scenario indices of its members).
+fn obstacle_groups<'a>(
+    fixed: &'a Fixed,
+    moving_poses: &'a [Isometry3<f64>],
+    moving_phase: &'a BroadPhase,
+) -> [(ObstacleSet<'a>, &'a [usize]); 2] {
+    [
+        (
+            ObstacleSet {
+                shapes: &fixed.static_shapes,
+                poses: &fixed.static_poses,
+                broad_phase: &fixed.static_phase,
+            },
+            fixed.static_ids.as_slice(),
+        ),
+        (
+            ObstacleSet {
+                shapes: &fixed.moving_shapes,
+                poses: moving_poses,
+                broad_phase: moving_phase,
+            },
+            fixed.moving_ids.as_slice(),
+        ),
+    ]
 }
