@@ -13,6 +13,9 @@ with ``done=True`` (a termination, so its value target is 0) when the world rese
 flies again. Only real episodes produce ``infos[k]["episode"] = {"r", "l", "t"}`` (SB3's
 ``ep_rew_mean``/``ep_len_mean``); do not wrap this env in ``VecMonitor``, which would also count
 the dead ones.
+
+:class:`PPOPolicy` plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
+reference policies (``uav_info_env.APFPolicy``), so the leaderboard ranks it alongside them.
 """
 
 from __future__ import annotations
@@ -25,12 +28,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import numpy.typing as npt
+from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
 
 from ._core import Scenario
 from .vector import BatchEnv
 
-__all__ = ["UavSb3VecEnv"]
+__all__ = ["PPOPolicy", "UavSb3VecEnv"]
 
 
 class UavSb3VecEnv(VecEnv):
@@ -166,3 +170,36 @@ class UavSb3VecEnv(VecEnv):
         if isinstance(indices, int):
             return [indices]
         return list(indices)
+
+
+class PPOPolicy:
+    """A saved SB3 PPO model (``PPO.save`` / ``baselines/ppo.py``) acting, deterministically, for
+    every live agent of a ParallelEnv: one batched ``predict`` over the live agents' observations
+    per step, as the shared policy was trained (parameter sharing). ``checkpoint`` is the
+    ``.zip`` path (loaded on the CPU) or a live ``PPO`` model (evaluation during training)."""
+
+    def __init__(self, env: Any, checkpoint: str | os.PathLike[str] | PPO) -> None:
+        self.env = env
+        if isinstance(checkpoint, PPO):
+            self.model = checkpoint
+        else:
+            self.model = PPO.load(os.fspath(checkpoint), device="cpu")
+        expected = self.model.observation_space.shape
+        actual = env.observation_space(env.possible_agents[0]).shape
+        if expected != actual:
+            raise ValueError(
+                f"checkpoint: the model was trained on observations of shape "
+                f"{expected}, this env's are {actual} (a scenario with other UAV/target counts?)"
+            )
+
+    def reset(self, seed: int | None = None) -> None:
+        """Nothing to reset: the policy is memoryless (``seed`` is accepted for the interface)."""
+
+    def __call__(self, observations: dict[str, npt.NDArray[np.float32]]) -> dict[str, npt.NDArray[np.float32]]:
+        agents = [a for a in self.env.agents if a in observations]
+        if not agents:
+            return {}
+        batch = np.stack([observations[a] for a in agents])
+        actions, _ = self.model.predict(batch, deterministic=True)
+        actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
+        return dict(zip(agents, actions))

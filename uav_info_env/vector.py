@@ -4,6 +4,8 @@ call, stepped in parallel with the GIL released, no Python loop over worlds or a
 - :class:`BatchEnv` — multi-agent: arrays shaped ``(N, agents, ...)``.
 - :class:`UavVectorEnv` — a Gymnasium ``VectorEnv`` with one learning UAV per world.
 - ``uav_info_env.sb3.UavSb3VecEnv`` — stable-baselines3, one sub-env per (world, UAV).
+- ``uav_info_env.batch_apf.BatchAPFPolicy`` — the APF planner for all worlds in one call (the
+  default driver of :class:`UavVectorEnv`'s other UAVs).
 
 Seeding: world ``i``'s episode ``k`` (counted from the last seeded reset) is exactly
 ``World.reset(episode_seed(seed, k), env_index=i)``; ``episode_seed(seed, 0) == seed``. Results
@@ -142,11 +144,12 @@ def hold_still(observations: npt.NDArray[np.float32]) -> npt.NDArray[np.float64]
 
 class UavVectorEnv(VectorEnv):
     """Gymnasium ``VectorEnv``: N worlds, each with one learning UAV (``learner``, default
-    ``uav_0``); the other UAVs are driven by ``other_actions``, a callable mapping their
-    observations (N, r-1, size) to actions (N, r-1, 4) in one call. It defaults to
-    :func:`hold_still` (zeros); ``uav_info_env.APFPolicy`` (the batched APF planner) will be the
-    default once it exists. The learner's episode is its life: its collision ends the world's
-    episode (auto-reset per ``autoreset_mode``, ``"next_step"`` by default or ``"same_step"``).
+    ``uav_0``); the other UAVs are driven by ``other_actions``: ``"apf"`` (the default, as in the
+    single-agent ``InfoSearch-v0``: the paper's APF planner for every world in one Rust call,
+    :class:`~uav_info_env.batch_apf.BatchAPFPolicy`), ``"hold_still"`` (:func:`hold_still`,
+    zeros), or a callable mapping their observations (N, r-1, size) to actions (N, r-1, 4) in
+    one call. The learner's episode is its life: its collision ends the world's episode
+    (auto-reset per ``autoreset_mode``, ``"next_step"`` by default or ``"same_step"``).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -158,7 +161,7 @@ class UavVectorEnv(VectorEnv):
         *,
         seed: int = 0,
         learner: int = 0,
-        other_actions: Callable[[npt.NDArray[np.float32]], npt.ArrayLike] | None = None,
+        other_actions: str | Callable[[npt.NDArray[np.float32]], npt.ArrayLike] = "apf",
         autoreset_mode: str = "next_step",
         threads: int = 0,
         **overrides: Any,
@@ -173,7 +176,9 @@ class UavVectorEnv(VectorEnv):
             **overrides,
         )
         self.learner = learner
-        self.other_actions = other_actions or hold_still
+        r = self.env.num_agents
+        self._others = np.array([j for j in range(r) if j != learner], dtype=np.intp)
+        self.other_actions = self._other_actions(other_actions)
         self.num_envs = num_envs
         self.metadata = {**self.metadata, "autoreset_mode": _AUTORESET_MODES[autoreset_mode]}
         self.single_observation_space = self.env.single_observation_space
@@ -182,9 +187,26 @@ class UavVectorEnv(VectorEnv):
             self.single_observation_space, num_envs
         )
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
-        r = self.env.num_agents
-        self._others = np.array([j for j in range(r) if j != learner], dtype=np.intp)
         self._actions = np.zeros((num_envs, r, 4))
+
+    def _other_actions(
+        self, spec: str | Callable[[npt.NDArray[np.float32]], npt.ArrayLike]
+    ) -> Callable[[npt.NDArray[np.float32]], npt.ArrayLike]:
+        if callable(spec):
+            return spec
+        if spec == "hold_still":
+            return hold_still
+        if spec == "apf":
+            from .batch_apf import BatchAPFPolicy
+
+            planners = BatchAPFPolicy(self.env)
+            # Plans every UAV (the learner's plan is discarded): one call for all worlds.
+            return lambda _observations: planners.actions()[:, self._others]
+        from ._core import ParameterError
+
+        raise ParameterError(
+            f"other_actions: expected 'apf', 'hold_still' or a callable, got {spec!r}"
+        )
 
     def reset(
         self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None

@@ -2,6 +2,7 @@
 //! Argument conversion and error mapping live here; all math is in the engine.
 use pyo3::prelude::*;
 
+mod batch_apf;
 mod belief;
 mod errors;
 mod observation;
@@ -24,6 +25,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::PyWorld>()?;
     m.add_class::<policy::PyApfTeam>()?;
     m.add_class::<vector::PyBatchWorld>()?;
+    m.add_class::<batch_apf::PyBatchApf>()?;
+    m.add_function(wrap_pyfunction!(batch_apf::apf_seed_py, m)?)?;
     m.add_function(wrap_pyfunction!(vector::episode_seed_py, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::generate_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::builtin_names, m)?)?;

@@ -15,7 +15,7 @@ use crate::scenario::PyScenario;
 /// the seeding, auto-reset and masking rules.
 #[pyclass(name = "BatchWorld", module = "uav_info_env._core")]
 pub struct PyBatchWorld {
-    inner: BatchWorld,
+    pub(crate) inner: BatchWorld,
     /// The actions of the current call, converted once per step into a reused buffer.
     actions: Vec<[f64; 4]>,
     observations: Py<PyArray3<f32>>,

@@ -6,14 +6,18 @@
 //! result depends only on (seed, i, k), never on the batch size or the thread count.
 
 mod autoreset;
+mod batch_apf;
 mod buffers;
 mod episode_seed;
 mod vector_world;
 
 pub use autoreset::AutoresetMode;
+pub use batch_apf::{apf_seed, BatchApf};
 pub use buffers::BatchBuffers;
 pub use episode_seed::episode_seed;
 pub use vector_world::BatchWorld;
 
+#[cfg(test)]
+mod batch_apf_tests;
 #[cfg(test)]
 mod tests;

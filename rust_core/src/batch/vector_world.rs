@@ -16,6 +16,10 @@ struct Slot {
     scratch: ObservationScratch,
     /// Episodes started since the last [`BatchWorld::reset`] (0 during the first).
     episode: u64,
+    /// Episodes started since the batch was built (resets included): tells followers such as
+    /// [`super::BatchApf`] that the world has started a new episode even when (seed, episode)
+    /// repeats after a reset with the same seed.
+    started: u64,
     /// Which UAVs are still flying, tracked from the step outcomes' `collided` (a UAV is only
     /// ever disabled by a collision) so that stepping needs no per-step allocation for it.
     alive: Vec<bool>,
@@ -27,6 +31,7 @@ impl Slot {
     fn start_episode(&mut self, seed: u64, index: usize) {
         self.world
             .reset_indexed(episode_seed(seed, self.episode), index as u64);
+        self.started += 1;
         self.alive.fill(true);
         self.pending_reset = false;
     }
@@ -109,6 +114,7 @@ impl BatchWorld {
                 world: prototype.clone(),
                 scratch: ObservationScratch::default(),
                 episode: 0,
+                started: 0,
                 alive: vec![true; num_agents],
                 pending_reset: false,
             })
@@ -359,6 +365,19 @@ impl BatchWorld {
     pub fn episode(&self, index: usize) -> Result<u64> {
         self.world(index)?;
         Ok(self.slots[index].episode)
+    }
+
+    /// How many episodes world `index` has started since the batch was built (resets
+    /// included); it changes exactly when the world starts an episode.
+    pub fn episodes_started(&self, index: usize) -> Result<u64> {
+        self.world(index)?;
+        Ok(self.slots[index].started)
+    }
+
+    /// Runs `op` on the batch's thread pool (so followers of the batch, like [`super::BatchApf`],
+    /// use the same threads instead of rayon's global pool).
+    pub(super) fn install<R: Send>(&self, op: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(op)
     }
 
     /// Whether each UAV of world `index` is still flying.

@@ -1,0 +1,153 @@
+//! The batched APF against its independent reference: one `ApfTeam` per single world, each
+//! world reset `(episode_seed(seed, k), i)` and its team seeded `apf_seed(world seed, i)`,
+//! stepped with its own planned actions across auto-resets and a reset with the same seed.
+use super::*;
+use crate::policy::ApfTeam;
+use crate::scenario::{generate, GeneratorSpec, Scenario};
+use crate::world::World;
+
+/// Three UAVs among obstacles, episodes of 15 steps so that the batch auto-resets twice.
+fn scenario() -> Scenario {
+    let mut s = generate(&GeneratorSpec {
+        num_uavs: 3,
+        num_targets: 5,
+        num_static_obstacles: 6,
+        num_moving_obstacles: 1,
+        workspace_size: [40.0, 40.0, 20.0],
+        seed: 11,
+        ..GeneratorSpec::default()
+    })
+    .expect("generated");
+    s.max_steps = 15;
+    s
+}
+
+/// World `index` of the batch replayed alone, by the documented seeding rules.
+struct SingleFollower {
+    world: World,
+    team: ApfTeam,
+    index: usize,
+    episode: u64,
+}
+
+impl SingleFollower {
+    fn new(scenario: &Scenario, seed: u64, index: usize) -> Self {
+        let world = World::new(scenario.clone()).expect("valid");
+        let team = ApfTeam::new(world.num_uavs(), 0);
+        let mut follower = SingleFollower {
+            world,
+            team,
+            index,
+            episode: 0,
+        };
+        follower.start(seed);
+        follower
+    }
+
+    fn start(&mut self, seed: u64) {
+        let world_seed = episode_seed(seed, self.episode);
+        self.world.reset_indexed(world_seed, self.index as u64);
+        self.team.reset(apf_seed(world_seed, self.index));
+    }
+
+    /// Plans, steps with the plan (same-step auto-reset), returns the plan.
+    fn step(&mut self, seed: u64) -> Vec<[f64; 4]> {
+        let mut plan = vec![[0.0; 4]; self.world.num_uavs()];
+        self.team.act(&self.world, &mut plan).expect("plans");
+        let outcome = self.world.step(&plan).expect("steps");
+        if outcome.terminated || outcome.truncated {
+            self.episode += 1;
+            self.start(seed);
+        }
+        plan
+    }
+}
+
+fn step_batch(batch: &mut BatchWorld, actions: &[[f64; 4]]) {
+    let (n, r, size) = (
+        batch.num_worlds(),
+        batch.num_agents(),
+        batch.observation_size(),
+    );
+    let (mut obs, mut fin) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
+    let (mut rewards, mut terminated, mut active) =
+        (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
+    let (mut truncated, mut over, mut reset) = (vec![false; n], vec![false; n], vec![false; n]);
+    let buffers = BatchBuffers {
+        observations: &mut obs,
+        final_observations: &mut fin,
+        rewards: &mut rewards,
+        terminated: &mut terminated,
+        active: &mut active,
+        truncated: &mut truncated,
+        episode_over: &mut over,
+        reset: &mut reset,
+    };
+    batch.step(actions, buffers).expect("batch steps");
+}
+
+#[test]
+fn batched_apf_plans_as_one_team_per_single_world() {
+    let (n, seed, steps) = (4, 21, 40);
+    let scenario = scenario();
+    let mut batch =
+        BatchWorld::new(scenario.clone(), n, seed, AutoresetMode::SameStep, 2).expect("batch");
+    let r = batch.num_agents();
+    let mut apf = BatchApf::new(&batch);
+    let mut singles: Vec<_> = (0..n)
+        .map(|i| SingleFollower::new(&scenario, seed, i))
+        .collect();
+    let mut actions = vec![[0.0; 4]; n * r];
+    let mut moved = false;
+    for step in 0..steps {
+        apf.act(&batch, &mut actions).expect("batch plans");
+        for (i, single) in singles.iter_mut().enumerate() {
+            let plan = single.step(seed);
+            assert_eq!(
+                &actions[i * r..(i + 1) * r],
+                &plan[..],
+                "world {i}, step {step}"
+            );
+        }
+        moved |= actions.iter().flatten().any(|&v| v != 0.0);
+        step_batch(&mut batch, &actions);
+    }
+    assert!(moved, "the planners should command some motion");
+    assert!(
+        batch.episode(0).expect("world 0") >= 2,
+        "auto-resets were exercised"
+    );
+}
+
+#[test]
+fn reset_with_the_same_seed_restarts_the_planners() {
+    let (n, seed) = (2, 5);
+    let mut batch =
+        BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
+    let r = batch.num_agents();
+    let size = batch.observation_size();
+    let mut apf = BatchApf::new(&batch);
+    let mut first = vec![[0.0; 4]; n * r];
+    apf.act(&batch, &mut first).expect("plans");
+    let mut actions = first.clone();
+    for _ in 0..6 {
+        step_batch(&mut batch, &actions);
+        apf.act(&batch, &mut actions).expect("plans");
+    }
+    batch
+        .reset(seed, &mut vec![0.0; n * r * size])
+        .expect("resets");
+    let mut again = vec![[0.0; 4]; n * r];
+    apf.act(&batch, &mut again).expect("plans");
+    assert_eq!(first, again);
+}
+
+#[test]
+fn mismatched_batch_or_buffer_is_an_error() {
+    let batch = BatchWorld::new(scenario(), 2, 0, AutoresetMode::NextStep, 1).expect("batch");
+    let other = BatchWorld::new(scenario(), 3, 0, AutoresetMode::NextStep, 1).expect("batch");
+    let mut apf = BatchApf::new(&batch);
+    let r = batch.num_agents();
+    assert!(apf.act(&other, &mut vec![[0.0; 4]; 3 * r]).is_err());
+    assert!(apf.act(&batch, &mut vec![[0.0; 4]; r]).is_err());
+}
