@@ -3,8 +3,13 @@
     .venv/bin/python baselines/leaderboard.py                      # random, greedy, APF
     .venv/bin/python baselines/leaderboard.py --ppo out/ppo/model.zip
     .venv/bin/python baselines/leaderboard.py --seeds-per-entry 1  # quick check (CI does this)
+    .venv/bin/python baselines/leaderboard.py --seeds-per-entry 1 --max-steps 200  # smoke test
 
 Every policy plays every (entry, seed) of the suite file through the same ParallelEnv API.
+``--max-steps`` caps every entry's step limit (a smoke test: the numbers are then not the
+suite's). A PPO checkpoint only plays the entries whose observation layout it was trained on
+(the same UAV and target counts); the others are listed as skipped, and its overall row is over
+the entries it played (the per-entry table compares like with like).
 Per policy, the mean and 95 % confidence interval (Student t) over all episodes of: entropy
 removed (bits and % of the initial entropy), classification accuracy (MAP class = truth), time to
 90 % of the entropy the episode removes, distance flown (sum over UAVs), collisions, and the
@@ -76,6 +81,10 @@ def scenario_of(entry: dict):
     return uie.load_scenario(entry["scenario"])
 
 
+class Skipped(Exception):
+    """The policy cannot play this entry (a PPO checkpoint of another observation layout)."""
+
+
 def make_policy(name: str, env, checkpoint: str | None):
     if name == "random":
         return uie.RandomPolicy(env)
@@ -84,9 +93,12 @@ def make_policy(name: str, env, checkpoint: str | None):
     if name == "apf":
         return uie.APFPolicy(env)
     if name.startswith("ppo"):
-        from uav_info_env.sb3 import PPOPolicy
+        from uav_info_env.sb3 import IncompatibleCheckpointError, PPOPolicy
 
-        return PPOPolicy(env, checkpoint)
+        try:
+            return PPOPolicy(env, checkpoint)
+        except IncompatibleCheckpointError as exc:
+            raise Skipped(str(exc)) from None
     raise ValueError(f"policy: unknown policy {name!r}")
 
 
@@ -135,7 +147,14 @@ def progress(done: int, total: int, label: str, started: float) -> None:
     sys.stderr.flush()
 
 
-def evaluate(suite: dict, policies: list[tuple[str, str | None]], seeds_per_entry: int | None):
+def evaluate(
+    suite: dict,
+    policies: list[tuple[str, str | None]],
+    seeds_per_entry: int | None,
+    max_steps: int | None = None,
+) -> tuple[dict[str, list[dict]], dict[str, dict[str, str]]]:
+    """Every policy on every (entry, seed): the episodes per policy, and per policy the entries
+    it skipped (with the reason)."""
     entries = suite["entries"]
     jobs = [
         (name, ckpt, entry, seed)
@@ -144,17 +163,24 @@ def evaluate(suite: dict, policies: list[tuple[str, str | None]], seeds_per_entr
         for seed in entry["seeds"][:seeds_per_entry]
     ]
     results: dict[str, list[dict]] = {name: [] for name, _ in policies}
+    skipped: dict[str, dict[str, str]] = {name: {} for name, _ in policies}
+    scenarios = {entry["name"]: scenario_of(entry) for entry in entries}
     started = time.perf_counter()
     for done, (name, ckpt, entry, seed) in enumerate(jobs, 1):
-        env = uie.parallel_env(scenario=scenario_of(entry), max_steps=entry["max_steps"])
-        policy = make_policy(name, env, ckpt)
-        episode = run_episode(env, policy, seed)
-        episode.update(entry=entry["name"], seed=seed)
-        results[name].append(episode)
+        limit = entry["max_steps"] if max_steps is None else min(max_steps, entry["max_steps"])
+        env = uie.parallel_env(scenario=scenarios[entry["name"]], max_steps=limit)
+        try:
+            policy = make_policy(name, env, ckpt)
+        except Skipped as exc:
+            skipped[name][entry["name"]] = str(exc)
+        else:
+            episode = run_episode(env, policy, seed)
+            episode.update(entry=entry["name"], seed=seed)
+            results[name].append(episode)
         env.close()
         progress(done, len(jobs), f"{name} on {entry['name']} seed {seed}", started)
     sys.stderr.write("\n")
-    return results
+    return results, skipped
 
 
 def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float, float]]]:
@@ -164,25 +190,68 @@ def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float
     }
 
 
-def markdown(suite: dict, summary: dict, episodes: int) -> str:
-    header = "| policy | " + " | ".join(label for _, label in METRICS) + " |"
-    rule = "|---" * (len(METRICS) + 1) + "|"
+# The per-entry table's columns: the task's headline numbers.
+ENTRY_METRICS = [
+    ("entropy_removed_bits", "bits"),
+    ("bits_per_100m", "bits / 100 m"),
+    ("collisions", "collisions"),
+]
+
+
+def cell(stats: tuple[float, float]) -> str:
+    mean, half = stats
+    return "–" if math.isnan(mean) else f"{mean:.3g} ± {half:.2g}"
+
+
+def markdown(
+    suite: dict,
+    results: dict[str, list[dict]],
+    skipped: dict[str, dict[str, str]],
+    max_steps: int | None,
+) -> str:
+    summary = summarise(results)
+    entries = [e["name"] for e in suite["entries"]]
+    cap = f" Step limits capped at {max_steps} (a smoke test, not the suite's numbers)." if max_steps else ""
     lines = [
         f"# Leaderboard (suite {suite['version']})",
         "",
-        f"Mean ± 95 % CI over {episodes} episodes per policy "
-        f"({len(suite['entries'])} suite entries). Written by `baselines/leaderboard.py`.",
+        f"Mean ± 95 % CI (Student t) over each policy's episodes on the {len(entries)} suite "
+        f"entries. Written by `baselines/leaderboard.py`.{cap}",
         "",
-        header,
-        rule,
+        "| policy | episodes | " + " | ".join(label for _, label in METRICS) + " |",
+        "|---" * (len(METRICS) + 2) + "|",
     ]
     for name, stats in summary.items():
+        played = len(entries) - len(skipped[name])
+        count = f"{len(results[name])}" + (f" ({played}/{len(entries)} entries)" if skipped[name] else "")
+        lines.append(f"| {name} | {count} | " + " | ".join(cell(stats[k]) for k, _ in METRICS) + " |")
+    lines += ["", "Per entry (" + ", ".join(label for _, label in ENTRY_METRICS) + "):", ""]
+    lines.append("| entry | " + " | ".join(summary) + " |")
+    lines.append("|---" * (len(summary) + 1) + "|")
+    for entry in entries:
         cells = []
-        for key, _ in METRICS:
-            mean, half = stats[key]
-            cells.append("–" if math.isnan(mean) else f"{mean:.3g} ± {half:.2g}")
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        for name in summary:
+            episodes = [e for e in results[name] if e["entry"] == entry]
+            if not episodes:
+                cells.append("skipped")
+                continue
+            cells.append(" / ".join(cell(mean_ci([e[k] for e in episodes])) for k, _ in ENTRY_METRICS))
+        lines.append(f"| {entry} | " + " | ".join(cells) + " |")
+    for name, reasons in skipped.items():
+        if reasons:
+            lines += ["", f"{name} skipped {', '.join(reasons)}: {next(iter(reasons.values()))}"]
     return "\n".join(lines) + "\n"
+
+
+def json_safe(value):
+    """NaN (an undefined statistic) as JSON null, so the file is strict JSON."""
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -190,23 +259,27 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--suite", type=Path, default=DEFAULT_SUITE)
     parser.add_argument("--policies", default="random,greedy,apf")
     parser.add_argument("--ppo", action="append", default=[], help="PPO checkpoint (.zip); repeatable")
-    parser.add_argument("--seeds-per-entry", type=int, default=None)
+    parser.add_argument("--seeds-per-entry", type=int, default=None, help="the first K seeds of each entry")
+    parser.add_argument("--max-steps", type=int, default=None, help="cap every entry's step limit (smoke tests)")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "leaderboard")
     args = parser.parse_args(argv)
 
     suite = load_suite(args.suite)
     policies: list[tuple[str, str | None]] = [(p, None) for p in args.policies.split(",") if p]
     policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
-    results = evaluate(suite, policies, args.seeds_per_entry)
-    summary = summarise(results)
-    episodes = len(next(iter(results.values()))) if results else 0
+    results, skipped = evaluate(suite, policies, args.seeds_per_entry, args.max_steps)
 
     args.out.mkdir(parents=True, exist_ok=True)
-    text = markdown(suite, summary, episodes)
+    text = markdown(suite, results, skipped, args.max_steps)
     (args.out / "LEADERBOARD.md").write_text(text)
-    (args.out / "leaderboard.json").write_text(
-        json.dumps({"suite": suite["version"], "summary": summary, "episodes": results}, indent=1)
-    )
+    report = {
+        "suite": suite["version"],
+        "max_steps_cap": args.max_steps,
+        "summary": summarise(results),
+        "skipped": skipped,
+        "episodes": results,
+    }
+    (args.out / "leaderboard.json").write_text(json.dumps(json_safe(report), indent=1, allow_nan=False))
     print(text)
     print(f"wrote {args.out / 'LEADERBOARD.md'} and {args.out / 'leaderboard.json'}")
 

@@ -34,7 +34,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from ._core import Scenario
 from .vector import BatchEnv
 
-__all__ = ["PPOPolicy", "UavSb3VecEnv"]
+__all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv"]
 
 
 class UavSb3VecEnv(VecEnv):
@@ -172,6 +172,11 @@ class UavSb3VecEnv(VecEnv):
         return list(indices)
 
 
+class IncompatibleCheckpointError(ValueError):
+    """The checkpoint was trained on observations of another shape (another scenario layout:
+    other UAV or target counts), so it cannot act in this env."""
+
+
 class PPOPolicy:
     """A saved SB3 PPO model (``PPO.save`` / ``baselines/ppo.py``) acting, deterministically, for
     every live agent of a ParallelEnv: one batched ``predict`` over the live agents' observations
@@ -187,7 +192,7 @@ class PPOPolicy:
         expected = self.model.observation_space.shape
         actual = env.observation_space(env.possible_agents[0]).shape
         if expected != actual:
-            raise ValueError(
+            raise IncompatibleCheckpointError(
                 f"checkpoint: the model was trained on observations of shape "
                 f"{expected}, this env's are {actual} (a scenario with other UAV/target counts?)"
             )

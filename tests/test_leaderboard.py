@@ -1,0 +1,101 @@
+"""baselines/leaderboard.py end to end on one seed per suite entry (random, greedy, APF and a
+freshly trained PPO checkpoint), and its statistics against hand-computed values."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+import uav_info_env as uie
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def load_leaderboard():
+    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "baselines" / "leaderboard.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_mean_ci_is_the_student_t_interval() -> None:
+    lb = load_leaderboard()
+    # 1..5: mean 3, sd sqrt(2.5); t_{0.975, 4} = 2.776 (tables).
+    mean, half = lb.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
+    assert mean == 3.0
+    assert half == pytest.approx(2.776 * math.sqrt(2.5) / math.sqrt(5), rel=1e-9)
+    # Undefined values are left out; one value has no spread.
+    assert lb.mean_ci([2.0, math.nan]) == (2.0, 0.0)
+    assert all(math.isnan(v) for v in lb.mean_ci([math.nan]))
+
+
+@pytest.fixture(scope="module")
+def ppo_checkpoint(tmp_path_factory) -> Path:
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+
+    from uav_info_env.sb3 import UavSb3VecEnv
+
+    env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
+    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    path = tmp_path_factory.mktemp("ppo") / "tiny.zip"
+    model.save(path)
+    return path
+
+
+def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkpoint: Path) -> None:
+    lb = load_leaderboard()
+    suite = lb.load_suite(lb.DEFAULT_SUITE)
+    entries = [e["name"] for e in suite["entries"]]
+    assert {"paper_single", "paper_heterogeneous", "paper_wall"} <= set(entries)
+
+    lb.main(["--seeds-per-entry", "1", "--ppo", str(ppo_checkpoint), "--out", str(tmp_path)])
+
+    report = json.loads((tmp_path / "leaderboard.json").read_text())  # strict JSON (no NaN)
+    assert set(report["episodes"]) == {"random", "greedy", "apf", "ppo:tiny"}
+    for name in ("random", "greedy", "apf"):
+        assert [e["entry"] for e in report["episodes"][name]] == entries
+        assert report["skipped"][name] == {}
+    # The checkpoint plays exactly the entries with its training scenario's layout.
+    ppo_entries = [e["entry"] for e in report["episodes"]["ppo:tiny"]]
+    assert "paper_heterogeneous" in ppo_entries
+    assert set(ppo_entries) | set(report["skipped"]["ppo:tiny"]) == set(entries)
+    assert "paper_single" in report["skipped"]["ppo:tiny"]
+
+    # paper_single starts from 10 uniform targets over 256 classes: 80 bits.
+    apf_single = report["episodes"]["apf"][0]
+    assert apf_single["entropy_removed_pct"] == pytest.approx(100 * apf_single["entropy_removed_bits"] / 80.0)
+    assert apf_single["entropy_removed_bits"] > 0 and apf_single["collisions"] == 0
+
+    text = (tmp_path / "LEADERBOARD.md").read_text()
+    for row in ("| random |", "| greedy |", "| apf |", "| ppo:tiny |", "| paper_wall |"):
+        assert row in text
+
+
+def test_an_incompatible_checkpoint_is_refused_with_its_reason(ppo_checkpoint: Path) -> None:
+    from uav_info_env.sb3 import IncompatibleCheckpointError, PPOPolicy
+
+    with pytest.raises(IncompatibleCheckpointError, match="observations of shape"):
+        PPOPolicy(uie.parallel_env("paper_single"), ppo_checkpoint)
+
+
+def test_ppo_policy_acts_for_every_live_agent_in_the_action_space(ppo_checkpoint: Path) -> None:
+    from uav_info_env.sb3 import PPOPolicy
+
+    env = uie.parallel_env("paper_heterogeneous", max_steps=5)
+    policy = PPOPolicy(env, ppo_checkpoint)
+    observations, _ = env.reset(seed=0)
+    policy.reset(seed=0)
+    while env.agents:
+        actions = policy(observations)
+        assert set(actions) == set(env.agents)
+        assert all(env.action_space(a).contains(v) for a, v in actions.items())
+        # Deterministic: the same observations give the same actions.
+        again = policy(observations)
+        assert all((again[a] == actions[a]).all() for a in actions)
+        observations, *_ = env.step(actions)
