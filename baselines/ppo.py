@@ -158,7 +158,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     args.eval_max_steps = args.eval_max_steps or args.max_steps
     args.eval_seed_list = list(range(1000, 1000 + args.eval_seeds))
-    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "checkpoints").mkdir(parents=True, exist_ok=True)
 
     tensorboard_log = None
     if args.tensorboard:
