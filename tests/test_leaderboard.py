@@ -3,7 +3,6 @@ freshly trained PPO checkpoint), and its statistics against hand-computed values
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -11,19 +10,11 @@ from pathlib import Path
 import pytest
 
 import uav_info_env as uie
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def load_leaderboard():
-    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "baselines" / "leaderboard.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from baseline_scripts import load_baseline
 
 
 def test_mean_ci_is_the_student_t_interval() -> None:
-    lb = load_leaderboard()
+    lb = load_baseline("leaderboard")
     # 1..5: mean 3, sd sqrt(2.5); t_{0.975, 4} = 2.776 (tables).
     mean, half = lb.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
     assert mean == 3.0
@@ -49,7 +40,7 @@ def ppo_checkpoint(tmp_path_factory) -> Path:
 
 
 def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkpoint: Path) -> None:
-    lb = load_leaderboard()
+    lb = load_baseline("leaderboard")
     suite = lb.load_suite(lb.DEFAULT_SUITE)
     entries = [e["name"] for e in suite["entries"]]
     assert {"paper_single", "paper_heterogeneous", "paper_wall"} <= set(entries)

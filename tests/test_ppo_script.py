@@ -5,24 +5,15 @@ here through the ParallelEnv), the learning-curve PNG and the budget."""
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 
 import uav_info_env as uie
+from baseline_scripts import load_baseline
 
 pytest.importorskip("stable_baselines3")
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def load_script():
-    spec = importlib.util.spec_from_file_location("ppo_script", ROOT / "baselines" / "ppo.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def apf_entropy_removed(seed: int, max_steps: int) -> float:
@@ -37,7 +28,7 @@ def apf_entropy_removed(seed: int, max_steps: int) -> float:
 
 
 def test_tiny_training_run_writes_what_the_leaderboard_needs(tmp_path: Path) -> None:
-    script = load_script()
+    script = load_baseline("ppo")
     script.main(
         [
             "--scenario", "paper_heterogeneous", "--total-timesteps", "512", "--num-worlds", "2",
