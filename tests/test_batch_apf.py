@@ -110,3 +110,33 @@ def test_the_planners_refuse_another_batch() -> None:
 def test_unknown_other_actions_is_an_error() -> None:
     with pytest.raises(ParameterError, match="other_actions"):
         UavVectorEnv(scenario(), N, other_actions="nope")
+
+
+def test_escape_roadmaps_are_sampled_with_each_worlds_own_seed() -> None:
+    """On paper_wall the planners get trapped and sample escape roadmaps (after ≈ 190 steps), so
+    the sampler's seed shows in the actions: the batch matches singles seeded ``apf_seed(s, i)``,
+    and a team seeded otherwise departs from it."""
+    steps = 260
+    env = BatchEnv("paper_wall", 2, seed=SEED, autoreset_mode="same_step")
+    policy = BatchAPFPolicy(env)
+    env.reset(seed=SEED)
+    singles = [SingleWorldApf(env.scenario, i) for i in range(2)]
+    for single in singles:
+        single.start_next_episode()
+    wrong = SingleWorldApf(env.scenario, 1)
+    wrong.start_next_episode()
+    wrong.team.reset(apf_seed(SEED, 0))  # world 1 planned with world 0's sampler seed
+    escaped, departed = False, False
+    for step in range(steps):
+        actions = policy.actions()
+        for i, single in enumerate(singles):
+            plan = single.plan()
+            np.testing.assert_allclose(actions[i], plan, rtol=0, atol=1e-6, err_msg=f"world {i}, step {step}")
+            single.step(plan)
+        wrong_plan = wrong.plan()
+        departed |= not np.allclose(wrong_plan, actions[1], rtol=0, atol=1e-6)
+        wrong.step(wrong_plan)
+        escaped |= any("minimum_escaping" in policy.modes(i) for i in range(2))
+        env.step(actions.astype(np.float32))
+    assert escaped, "no planner reached minimum escaping: the seeds were not exercised"
+    assert departed, "a differently seeded sampler gave the same escapes"
