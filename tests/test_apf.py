@@ -57,7 +57,7 @@ def test_pure_gradient_navigation_is_trapped_by_the_wall(seed):
 
 def test_escape_mode_reaches_the_hidden_target():
     """With minimum escaping the hidden target is measured, with no collision, in at least 90 %
-    of 20 seeds (measured: 18/20; the two others collide in the passage)."""
+    of 20 seeds (measured: 19/20; the other collides in the passage)."""
     successes = 0
     for seed in range(20):
         world, _, events = play("paper_wall", seed)
@@ -103,7 +103,7 @@ def test_procedural_teams_do_not_collide_but_with_moving_obstacles():
     """50 procedural worlds with 4 UAVs and 4 moving obstacles (1 m/s): no UAV ever hits a fixed
     obstacle, the ground, the workspace's faces or another UAV. The one exception allowed is a
     moving obstacle running into a UAV: eq. (10) repels by distance only, blind to the
-    obstacle's velocity (measured: 1 such collision in 50 seeds)."""
+    obstacle's velocity (measured: no collision in 50 seeds)."""
     moving_hits = 0
     for seed in range(50):
         scenario = uie.generate_scenario(num_uavs=4, num_moving_obstacles=4, seed=seed)

@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use rand::Rng;
 
 use super::params::PlannerParams;
+use super::path_shortcut::shortcut_path;
 use super::planning_space::PlanningSpace;
 
 /// Neighbours each milestone tries to connect to (k-nearest PRM): keeps the number of
@@ -27,8 +28,9 @@ pub struct EscapeRoadmap {
     pub potentials: Vec<f64>,
     /// Collision-free edges between milestones (indices).
     pub edges: Vec<(usize, usize)>,
-    /// Waypoints from the start (excluded) to the chosen milestone; empty when no reachable
-    /// milestone is nearer the C-target point than the start (by the waypoint tolerance).
+    /// Waypoints from the start (excluded) to the chosen milestone, the roadmap's shortest path
+    /// with its corners cut ([`shortcut_path`]); empty when no reachable milestone is nearer the
+    /// C-target point than the start (by the waypoint tolerance).
     pub path: Vec<[f64; 4]>,
 }
 
@@ -61,7 +63,7 @@ fn position(q: &[f64; 4]) -> Vector3<f64> {
 
 /// Builds the escape roadmap from `start` towards the C-target region that contains
 /// `c_target_point`, and searches it (Dijkstra on edge length) for the shortest path to the
-/// reachable milestone nearest that point. `growth` (≥ 1) scales the subspace's margins: the
+/// reachable milestone nearest that point, then cuts the path's corners. `growth` (≥ 1) scales the subspace's margins: the
 /// mode planner doubles it after every escape that did not lead to a measurement, so that a
 /// passage far from the straight line (the wall of Sec. V-C) eventually falls inside Q.
 pub fn build_escape_roadmap<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
@@ -168,6 +170,7 @@ pub fn build_escape_roadmap<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
             node = previous[node];
         }
         path.reverse();
+        path = shortcut_path(space, &start, &path, params.escape_clearance);
     }
     EscapeRoadmap {
         subspace: (lo, hi),
@@ -181,38 +184,9 @@ pub fn build_escape_roadmap<S: PlanningSpace + ?Sized, R: Rng + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::wall_space::WallSpace as Wall;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
-
-    /// A wall in the plane x = 0 spanning |y| ≤ 10 except for a passage at 6 ≤ y ≤ 8, and a
-    /// potential that only falls with the distance to a goal behind the wall.
-    struct Wall {
-        goal: Vector3<f64>,
-    }
-
-    impl Wall {
-        fn blocked(p: &Vector3<f64>, clearance: f64) -> bool {
-            p.x.abs() < 0.25 + clearance
-                && p.y.abs() <= 10.0
-                && !(6.0 + clearance..=8.0 - clearance).contains(&p.y)
-        }
-    }
-
-    impl PlanningSpace for Wall {
-        fn repulsion(&self, _: &[f64; 4]) -> [f64; 4] {
-            [0.0; 4]
-        }
-        fn potential(&self, q: &[f64; 4]) -> (f64, [f64; 4]) {
-            let d = position(q) - self.goal;
-            (d.norm(), [0.0; 4])
-        }
-        fn is_free(&self, p: &Vector3<f64>, clearance: f64) -> bool {
-            !Self::blocked(p, clearance)
-        }
-        fn segment_is_free(&self, a: &Vector3<f64>, b: &Vector3<f64>, clearance: f64) -> bool {
-            (0..=200).all(|i| !Self::blocked(&a.lerp(b, i as f64 / 200.0), clearance))
-        }
-    }
 
     #[test]
     fn finds_the_passage_and_every_edge_is_free() {

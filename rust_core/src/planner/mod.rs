@@ -7,15 +7,19 @@ mod escape_roadmap;
 mod high_level_control;
 mod mode_planner;
 mod params;
+mod path_shortcut;
 mod planning_space;
 mod potential;
 mod repulsive;
+#[cfg(test)]
+mod wall_space;
 
 pub use attractive::{attraction_scale, attractive_potential, attractive_potential_slope};
 pub use escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
 pub use high_level_control::{bound_acceleration, high_level_reference, integrate_reference};
 pub use mode_planner::{ModePlanner, PlannerInput, PlannerMode, PlannerOutput, PlanningVehicle};
 pub use params::PlannerParams;
+pub use path_shortcut::shortcut_path;
 pub use planning_space::PlanningSpace;
 pub use potential::{total_potential, DistanceSample, PotentialInputs, TargetTerm};
 pub use repulsive::{repulsive_potential, repulsive_potential_slope, MIN_REPULSION_DISTANCE};

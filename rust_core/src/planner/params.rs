@@ -5,9 +5,9 @@ use crate::{Error, Result};
 /// The potential is *specific*, per kilogram of the UAV's mass: eq. (12) divides the force
 /// `∇U` by M, so measuring U in J/kg lets one set of gains serve every airframe (each gain here
 /// is the paper's gain divided by M; the yaw term is scaled back by M/I). Defaults make each
-/// target a local well about 15 m wide (so wells do not merge into one bowl between targets; a
-/// UAV on the plateau between wells stalls and escapes by the roadmap, Sec. IV) and make
-/// obstacles push hard within 1 m.
+/// target a local well about 7 m wide (so wells do not merge into one bowl between targets and
+/// a far group of targets cannot outpull a near one; a UAV on the plateau between wells stalls
+/// and escapes by the roadmap, Sec. IV) and make obstacles push hard within 1 m.
 ///
 /// Like rapier's `IntegrationParameters`: a plain struct with documented defaults; scenario files
 /// may set any subset of the fields, and unknown fields are rejected.
@@ -28,10 +28,11 @@ pub struct PlannerParams {
     /// η2 of eq. (11): target attraction gain (1/s²: the pull is `η2 ρ e^{−ρ²/(2s)}` m/s²).
     /// Default 0.5.
     pub eta2: f64,
-    /// σ of eq. (11): influence parameter (m²/bit, with `a`). Default 60.0.
+    /// σ of eq. (11): influence parameter (m²/bit, with `a`). Default 15.0 (eq. (11)'s pull
+    /// grows with ρ up to √s, so wider wells let several far targets outpull a near one).
     pub sigma: f64,
     /// a of eq. (11): influence scale (dimensionless). Default 1.0. The pull peaks at
-    /// `ρ = √(σ V a)`: about 15 m for V = 3.67 bits with the defaults.
+    /// `ρ = √(σ V a)`: about 7.4 m for V = 3.67 bits with the defaults.
     pub a: f64,
     /// Velocity damping added to eq. (12)'s acceleration (1/s); 0 is the paper's form.
     /// Default 1.0 (with η2 = 0.5 the approach to a target is about critically damped).
@@ -76,7 +77,7 @@ impl Default for PlannerParams {
             eta_uav: 200.0,
             d0_uav: 10.0,
             eta2: 0.5,
-            sigma: 60.0,
+            sigma: 15.0,
             a: 1.0,
             damping: 1.0,
             gradient_threshold: 0.3,
