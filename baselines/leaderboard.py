@@ -13,7 +13,18 @@ the entries it played (the per-entry table compares like with like).
 Per policy, the mean and 95 % confidence interval (Student t) over all episodes of: entropy
 removed (bits and % of the initial entropy), classification accuracy (MAP class = truth), time to
 90 % of the entropy the episode removes, distance flown (sum over UAVs), collisions, and the
-episode return (sum over agents), plus entropy removed per 100 m flown.
+episode return (sum over agents), plus entropy removed per distance flown, two ways:
+
+- **bits / 100 m within a distance budget** (the headline, as informative path planning compares
+  planners): the entropy the team has removed by the time it has flown ``--distance-budget``
+  metres per UAV (default 100), per 100 m of that budget. A team that flies less (it crashed, or
+  stopped) is still divided by the whole budget, so ending early earns nothing.
+- **bits / 100 m over the episode**: all the entropy removed over all the distance flown. It
+  rewards short episodes: the first targets are the cheapest, so a team that crashes after them
+  scores higher than one that goes on to the far ones.
+
+Then, paired by (entry, seed), APF's budget efficiency minus each other policy's: mean ± 95 % CI
+of the difference, and in how many of the pairs APF is ahead, tied and behind.
 """
 
 from __future__ import annotations
@@ -47,7 +58,8 @@ METRICS = [
     ("accuracy", "accuracy"),
     ("time_to_90pct_s", "time to 90 % (s)"),
     ("distance_m", "distance (m)"),
-    ("bits_per_100m", "bits / 100 m"),
+    ("bits_per_100m_budget", "bits / 100 m (budget)"),
+    ("bits_per_100m", "bits / 100 m (episode)"),
     ("collisions", "collisions"),
     ("episode_return", "return"),
 ]
@@ -102,11 +114,22 @@ def make_policy(name: str, env, checkpoint: str | None):
     raise ValueError(f"policy: unknown policy {name!r}")
 
 
-def run_episode(env, policy, seed: int) -> dict:
+DEFAULT_DISTANCE_BUDGET = 100.0  # m per UAV
+
+
+def removed_within(trace: list[tuple[float, float]], budget: float) -> float:
+    """The entropy removed (bits) by the last step at which the distance flown was still within
+    ``budget`` (m); ``trace`` holds (distance flown, entropy removed) per step, from (0, 0)."""
+    return max(removed for distance, removed in trace if distance <= budget)
+
+
+def run_episode(env, policy, seed: int, distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> dict:
+    """One episode's metrics; ``distance_budget`` is in metres per UAV."""
     observations, _ = env.reset(seed=seed)
     policy.reset(seed=seed)
     start = env.metrics()
     trace = [(0.0, start["global_entropy"])]
+    flown = [(0.0, 0.0)]  # (team distance, entropy removed)
     episode_return = 0.0
     while env.agents:
         actions = policy(observations)
@@ -114,6 +137,7 @@ def run_episode(env, policy, seed: int) -> dict:
         episode_return += float(sum(rewards.values()))
         m = env.metrics()
         trace.append((m["time"], m["global_entropy"]))
+        flown.append((float(np.sum(m["distance_per_uav"])), start["global_entropy"] - m["global_entropy"]))
     end = env.metrics()
     removed = start["global_entropy"] - end["global_entropy"]
     t90 = math.nan
@@ -121,6 +145,7 @@ def run_episode(env, policy, seed: int) -> dict:
         goal = start["global_entropy"] - 0.9 * removed
         t90 = next(t for t, h in trace if h <= goal + 1e-12)
     distance = float(np.sum(end["distance_per_uav"]))
+    budget = distance_budget * len(end["distance_per_uav"])
     return {
         "entropy_removed_bits": removed,
         "entropy_removed_pct": 100.0 * removed / start["global_entropy"]
@@ -129,6 +154,7 @@ def run_episode(env, policy, seed: int) -> dict:
         "accuracy": end["accuracy"],
         "time_to_90pct_s": t90,
         "distance_m": distance,
+        "bits_per_100m_budget": 100.0 * removed_within(flown, budget) / budget,
         "bits_per_100m": 100.0 * removed / distance if distance > 0 else math.nan,
         "collisions": float(end["collisions"]),
         "episode_return": episode_return,
@@ -152,6 +178,7 @@ def evaluate(
     policies: list[tuple[str, str | None]],
     seeds_per_entry: int | None,
     max_steps: int | None = None,
+    distance_budget: float = DEFAULT_DISTANCE_BUDGET,
 ) -> tuple[dict[str, list[dict]], dict[str, dict[str, str]]]:
     """Every policy on every (entry, seed): the episodes per policy, and per policy the entries
     it skipped (with the reason)."""
@@ -174,7 +201,7 @@ def evaluate(
         except Skipped as exc:
             skipped[name][entry["name"]] = str(exc)
         else:
-            episode = run_episode(env, policy, seed)
+            episode = run_episode(env, policy, seed, distance_budget)
             episode.update(entry=entry["name"], seed=seed)
             results[name].append(episode)
         env.close()
@@ -193,9 +220,32 @@ def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float
 # The per-entry table's columns: the task's headline numbers.
 ENTRY_METRICS = [
     ("entropy_removed_bits", "bits"),
-    ("bits_per_100m", "bits / 100 m"),
+    ("bits_per_100m_budget", "bits / 100 m (budget)"),
     ("collisions", "collisions"),
 ]
+
+REFERENCE = "apf"
+
+
+def paired_against_reference(results: dict[str, list[dict]], key: str = "bits_per_100m_budget") -> dict:
+    """Per policy, the reference's ``key`` minus the policy's over the (entry, seed) pairs both
+    played: (mean, 95 % CI half-width), and the pairs the reference is ahead, tied and behind in."""
+    if REFERENCE not in results:
+        return {}
+    ours = {(e["entry"], e["seed"]): e[key] for e in results[REFERENCE]}
+    paired = {}
+    for name, episodes in results.items():
+        if name == REFERENCE:
+            continue
+        diffs = [ours[(e["entry"], e["seed"])] - e[key] for e in episodes if (e["entry"], e["seed"]) in ours]
+        if diffs:
+            paired[name] = {
+                "difference": mean_ci(diffs),
+                "ahead": sum(d > 0 for d in diffs),
+                "tied": sum(d == 0 for d in diffs),
+                "behind": sum(d < 0 for d in diffs),
+            }
+    return paired
 
 
 def cell(stats: tuple[float, float]) -> str:
@@ -208,6 +258,7 @@ def markdown(
     results: dict[str, list[dict]],
     skipped: dict[str, dict[str, str]],
     max_steps: int | None,
+    distance_budget: float = DEFAULT_DISTANCE_BUDGET,
 ) -> str:
     summary = summarise(results)
     entries = [e["name"] for e in suite["entries"]]
@@ -216,7 +267,10 @@ def markdown(
         f"# Leaderboard (suite {suite['version']})",
         "",
         f"Mean ± 95 % CI (Student t) over each policy's episodes on the {len(entries)} suite "
-        f"entries. Written by `baselines/leaderboard.py`.{cap}",
+        f"entries. Written by `baselines/leaderboard.py`.{cap} Budget: the entropy removed by the "
+        f"time the team has flown {distance_budget:g} m per UAV, per 100 m of that budget (a team "
+        "that flies less is still divided by the whole budget); episode: all the entropy removed "
+        "over all the distance flown (higher for teams that crash early).",
         "",
         "| policy | episodes | " + " | ".join(label for _, label in METRICS) + " |",
         "|---" * (len(METRICS) + 2) + "|",
@@ -237,6 +291,18 @@ def markdown(
                 continue
             cells.append(" / ".join(cell(mean_ci([e[k] for e in episodes])) for k, _ in ENTRY_METRICS))
         lines.append(f"| {entry} | " + " | ".join(cells) + " |")
+    paired = paired_against_reference(results)
+    if paired:
+        lines += [
+            "",
+            f"{REFERENCE} against each policy, paired by (entry, seed): {REFERENCE}'s bits / 100 m "
+            "(budget) minus the policy's (mean ± 95 % CI), and the pairs in which it is ahead, tied and behind:",
+            "",
+            "| policy | difference (bits / 100 m) | ahead | tied | behind |",
+            "|---|---|---|---|---|",
+        ]
+        for name, p in paired.items():
+            lines.append(f"| {name} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} |")
     for name, reasons in skipped.items():
         if reasons:
             lines += ["", f"{name} skipped {', '.join(reasons)}: {next(iter(reasons.values()))}"]
@@ -261,21 +327,31 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--ppo", action="append", default=[], help="PPO checkpoint (.zip); repeatable")
     parser.add_argument("--seeds-per-entry", type=int, default=None, help="the first K seeds of each entry")
     parser.add_argument("--max-steps", type=int, default=None, help="cap every entry's step limit (smoke tests)")
+    parser.add_argument(
+        "--distance-budget",
+        type=float,
+        default=DEFAULT_DISTANCE_BUDGET,
+        help="m per UAV for the budgeted bits / 100 m (default %(default)s)",
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "leaderboard")
     args = parser.parse_args(argv)
 
     suite = load_suite(args.suite)
     policies: list[tuple[str, str | None]] = [(p, None) for p in args.policies.split(",") if p]
     policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
-    results, skipped = evaluate(suite, policies, args.seeds_per_entry, args.max_steps)
+    if not (math.isfinite(args.distance_budget) and args.distance_budget > 0):
+        parser.error(f"--distance-budget: must be > 0 m, got {args.distance_budget}")
+    results, skipped = evaluate(suite, policies, args.seeds_per_entry, args.max_steps, args.distance_budget)
 
     args.out.mkdir(parents=True, exist_ok=True)
-    text = markdown(suite, results, skipped, args.max_steps)
+    text = markdown(suite, results, skipped, args.max_steps, args.distance_budget)
     (args.out / "LEADERBOARD.md").write_text(text)
     report = {
         "suite": suite["version"],
         "max_steps_cap": args.max_steps,
+        "distance_budget_m_per_uav": args.distance_budget,
         "summary": summarise(results),
+        "paired_against_apf": paired_against_reference(results),
         "skipped": skipped,
         "episodes": results,
     }

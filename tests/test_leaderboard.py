@@ -24,6 +24,34 @@ def test_mean_ci_is_the_student_t_interval() -> None:
     assert all(math.isnan(v) for v in lb.mean_ci([math.nan]))
 
 
+def test_removed_within_a_budget_is_read_off_the_distance_trace() -> None:
+    lb = load_baseline("leaderboard")
+    # (team distance m, entropy removed bits) per step: 3.6 bits at 40 m, 7.2 at 120 m.
+    trace = [(0.0, 0.0), (20.0, 0.0), (40.0, 3.6), (90.0, 3.6), (120.0, 7.2), (150.0, 7.2)]
+    assert lb.removed_within(trace, 100.0) == 3.6
+    assert lb.removed_within(trace, 120.0) == 7.2
+    assert lb.removed_within(trace, 10.0) == 0.0
+    # A team that stopped at 150 m keeps what it had: 7.2 bits, over the whole budget.
+    assert lb.removed_within(trace, 1000.0) == 7.2
+
+
+def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
+    lb = load_baseline("leaderboard")
+    key = "bits_per_100m_budget"
+    results = {
+        "apf": [{"entry": "a", "seed": 0, key: 5.0}, {"entry": "a", "seed": 1, key: 3.0}, {"entry": "b", "seed": 0, key: 1.0}],
+        # Listed in another order; ("b", 0) is a tie, ("a", 1) has APF behind.
+        "greedy": [{"entry": "b", "seed": 0, key: 1.0}, {"entry": "a", "seed": 1, key: 4.0}, {"entry": "a", "seed": 0, key: 2.0}],
+    }
+    paired = lb.paired_against_reference(results)
+    assert set(paired) == {"greedy"}
+    p = paired["greedy"]
+    # Differences 3, -1, 0: mean 2/3, variance (49 + 25 + 4) / 9 / 2 = 13/3, t_{0.975, 2} = 4.303.
+    assert p["difference"][0] == pytest.approx(2.0 / 3.0)
+    assert p["difference"][1] == pytest.approx(4.303 * math.sqrt(13.0 / 3.0) / math.sqrt(3.0), rel=1e-9)
+    assert (p["ahead"], p["tied"], p["behind"]) == (1, 1, 1)
+
+
 @pytest.fixture(scope="module")
 def ppo_checkpoint(tmp_path_factory) -> Path:
     pytest.importorskip("stable_baselines3")
@@ -62,6 +90,11 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
     apf_single = report["episodes"]["apf"][0]
     assert apf_single["entropy_removed_pct"] == pytest.approx(100 * apf_single["entropy_removed_bits"] / 80.0)
     assert apf_single["entropy_removed_bits"] > 0 and apf_single["collisions"] == 0
+    # Within the default budget (100 m for its one UAV) it removes at most the episode's entropy.
+    budgeted = apf_single["bits_per_100m_budget"]  # bits per 100 m of a 100 m budget
+    assert 0 < budgeted <= apf_single["entropy_removed_bits"] + 1e-12
+    assert report["distance_budget_m_per_uav"] == lb.DEFAULT_DISTANCE_BUDGET
+    assert set(report["paired_against_apf"]) == {"random", "greedy", "ppo:tiny"}
 
     text = (tmp_path / "LEADERBOARD.md").read_text()
     for row in ("| random |", "| greedy |", "| apf |", "| ppo:tiny |", "| paper_wall |"):
