@@ -7,9 +7,11 @@
 
 Every policy plays every (entry, seed) of the suite file through the same ParallelEnv API.
 ``--max-steps`` caps every entry's step limit (a smoke test: the numbers are then not the
-suite's). A PPO checkpoint only plays the entries whose observation layout it was trained on
-(the same UAV and target counts); the others are listed as skipped, and its overall row is over
-the entries it played (the per-entry table compares like with like).
+suite's). A PPO checkpoint plays an entry whose observations have its shape; where they do not,
+the entry is played with ``observation.target_slots`` set to the count that gives that shape
+(``uav_info_env.sb3.target_slots_fitting``: the nearest targets fill the slots, extra slots are
+masked padding) and the table says so; entries no slot count fits (other obstacle or UAV slot
+counts) are listed as skipped, and its overall row is over the entries it played.
 Per policy, the mean and 95 % confidence interval (Student t) over all episodes of: entropy
 removed (bits and % of the initial entropy), classification accuracy (MAP class = truth), time to
 90 % of the entropy the episode removes, distance flown (sum over UAVs), collisions, and the
@@ -123,6 +125,18 @@ def removed_within(trace: list[tuple[float, float]], budget: float) -> float:
     return max(removed for distance, removed in trace if distance <= budget)
 
 
+def refit_target_slots(checkpoint: str | None, scenario) -> int | None:
+    """The target slot count with which ``scenario``'s observations take the checkpoint's shape."""
+    if checkpoint is None:
+        return None
+    from stable_baselines3 import PPO
+
+    from uav_info_env.sb3 import target_slots_fitting
+
+    shape = PPO.load(checkpoint, device="cpu").observation_space.shape
+    return target_slots_fitting(shape, scenario)
+
+
 def run_episode(env, policy, seed: int, distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> dict:
     """One episode's metrics; ``distance_budget`` is in metres per UAV."""
     observations, _ = env.reset(seed=seed)
@@ -192,17 +206,30 @@ def evaluate(
     results: dict[str, list[dict]] = {name: [] for name, _ in policies}
     skipped: dict[str, dict[str, str]] = {name: {} for name, _ in policies}
     scenarios = {entry["name"]: scenario_of(entry) for entry in entries}
+    refits: dict[tuple[str, str], int | None] = {}
     started = time.perf_counter()
     for done, (name, ckpt, entry, seed) in enumerate(jobs, 1):
         limit = entry["max_steps"] if max_steps is None else min(max_steps, entry["max_steps"])
-        env = uie.parallel_env(scenario=scenarios[entry["name"]], max_steps=limit)
+        scenario = scenarios[entry["name"]]
+        env = uie.parallel_env(scenario=scenario, max_steps=limit)
+        target_slots = None
         try:
-            policy = make_policy(name, env, ckpt)
+            try:
+                policy = make_policy(name, env, ckpt)
+            except Skipped:
+                if (name, entry["name"]) not in refits:
+                    refits[name, entry["name"]] = refit_target_slots(ckpt, scenario)
+                target_slots = refits[name, entry["name"]]
+                if target_slots is None:
+                    raise
+                env.close()
+                env = uie.parallel_env(scenario=scenario, max_steps=limit, observation__target_slots=target_slots)
+                policy = make_policy(name, env, ckpt)
         except Skipped as exc:
             skipped[name][entry["name"]] = str(exc)
         else:
             episode = run_episode(env, policy, seed, distance_budget)
-            episode.update(entry=entry["name"], seed=seed)
+            episode.update(entry=entry["name"], seed=seed, target_slots=target_slots)
             results[name].append(episode)
         env.close()
         progress(done, len(jobs), f"{name} on {entry['name']} seed {seed}", started)
@@ -303,6 +330,15 @@ def markdown(
         ]
         for name, p in paired.items():
             lines.append(f"| {name} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} |")
+    for name, episodes in results.items():
+        refit = {e["entry"]: e["target_slots"] for e in episodes if e.get("target_slots") is not None}
+        if refit:
+            played = ", ".join(f"{entry} ({slots})" for entry, slots in refit.items())
+            lines += [
+                "",
+                f"{name} played {played} with that many target slots (`observation.target_slots`: "
+                "the nearest targets, extra slots masked), to fit its observation shape.",
+            ]
     for name, reasons in skipped.items():
         if reasons:
             lines += ["", f"{name} skipped {', '.join(reasons)}: {next(iter(reasons.values()))}"]

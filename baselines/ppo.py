@@ -144,6 +144,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--total-timesteps", type=int, default=1_000_000, help="agent-steps")
     parser.add_argument("--num-worlds", type=int, default=16)
+    parser.add_argument(
+        "--target-slots",
+        type=int,
+        default=None,
+        help="observation.target_slots (default: the scenario's; K slots let the checkpoint play any scenario)",
+    )
     parser.add_argument("--max-steps", type=int, default=1500, help="training episode limit (the suite's)")
     parser.add_argument("--eval-every", type=int, default=100_000, help="agent-steps between evaluations")
     parser.add_argument("--eval-seeds", type=int, default=3, help="evaluation episodes (seeds 1000..)")
@@ -156,6 +162,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--tensorboard", action="store_true", help="log to OUT/tb (needs tensorboard)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
+    scenario_label = str(args.scenario)
+    if args.target_slots is not None:
+        if args.target_slots < 1:
+            parser.error(f"--target-slots: must be >= 1, got {args.target_slots}")
+        args.scenario = uie.load_scenario(args.scenario, observation__target_slots=args.target_slots)
     args.eval_max_steps = args.eval_max_steps or args.max_steps
     args.eval_seed_list = list(range(1000, 1000 + args.eval_seeds))
     (args.out / "checkpoints").mkdir(parents=True, exist_ok=True)
@@ -199,9 +210,10 @@ def main(argv: list[str] | None = None) -> None:
     if callback.last_eval != model.num_timesteps:
         callback.evaluate_now()  # the final policy is always on the curve
     model.save(args.out / "model.zip")
-    plot_learning_curve(args.out / "eval.csv", args.out / "learning_curve.png", str(args.scenario), apf_level)
+    plot_learning_curve(args.out / "eval.csv", args.out / "learning_curve.png", scenario_label, apf_level)
     run = {
-        "scenario": str(args.scenario),
+        "scenario": scenario_label,
+        "target_slots": args.target_slots,
         "seed": args.seed,
         "agent_steps": int(model.num_timesteps),
         "train_wall_s": round(train_wall, 1),

@@ -80,11 +80,12 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
     for name in ("random", "greedy", "apf"):
         assert [e["entry"] for e in report["episodes"][name]] == entries
         assert report["skipped"][name] == {}
-    # The checkpoint plays exactly the entries with its training scenario's layout.
-    ppo_entries = [e["entry"] for e in report["episodes"]["ppo:tiny"]]
-    assert "paper_heterogeneous" in ppo_entries
-    assert set(ppo_entries) | set(report["skipped"]["ppo:tiny"]) == set(entries)
-    assert "paper_single" in report["skipped"]["ppo:tiny"]
+    # The checkpoint plays its training scenario as it is, and every other entry with as many
+    # target slots as paper_heterogeneous has targets (the only count that fits its shape).
+    training_targets = uie.World(uie.load_scenario("paper_heterogeneous")).num_targets
+    slots = {e["entry"]: e["target_slots"] for e in report["episodes"]["ppo:tiny"]}
+    assert report["skipped"]["ppo:tiny"] == {}
+    assert slots == {name: None if name == "paper_heterogeneous" else training_targets for name in entries}
 
     # paper_single starts from 10 uniform targets over 256 classes: 80 bits.
     apf_single = report["episodes"]["apf"][0]
@@ -106,6 +107,22 @@ def test_an_incompatible_checkpoint_is_refused_with_its_reason(ppo_checkpoint: P
 
     with pytest.raises(IncompatibleCheckpointError, match="observations of shape"):
         PPOPolicy(uie.parallel_env("paper_single"), ppo_checkpoint)
+
+
+def test_target_slots_fitting_finds_the_slot_count_of_a_shape() -> None:
+    from uav_info_env.sb3 import target_slots_fitting
+
+    for slots in (1, 3, 16):
+        env = uie.parallel_env("paper_heterogeneous", observation__target_slots=slots)
+        shape = env.observation_space(env.possible_agents[0]).shape
+        # Counted independently: the layout's named target slots.
+        assert len({f.name.split("]")[0] for f in env.layout if f.name.startswith("targets[")}) == slots
+        # paper_single has 10 targets and 1 UAV, but the same per-slot and other slot sizes.
+        assert target_slots_fitting(shape, "paper_single") == slots
+    assert target_slots_fitting((shape[0] + 1,), "paper_single") is None
+    assert target_slots_fitting((2, shape[0]), "paper_single") is None
+    # Other obstacle slot counts change the fixed part: no target slot count fits.
+    assert target_slots_fitting(shape, "paper_single", observation__obstacle_slots=7) is None
 
 
 def test_ppo_policy_acts_for_every_live_agent_in_the_action_space(ppo_checkpoint: Path) -> None:

@@ -34,6 +34,7 @@ def test_tiny_training_run_writes_what_the_leaderboard_needs(tmp_path: Path) -> 
             "--scenario", "paper_heterogeneous", "--total-timesteps", "512", "--num-worlds", "2",
             "--n-steps", "64", "--batch-size", "64", "--n-epochs", "1", "--max-steps", "60",
             "--eval-every", "256", "--eval-seeds", "2", "--out", str(tmp_path), "--no-progress",
+            "--target-slots", "12",
         ]
     )  # fmt: skip
     with open(tmp_path / "eval.csv", newline="") as f:
@@ -45,11 +46,14 @@ def test_tiny_training_run_writes_what_the_leaderboard_needs(tmp_path: Path) -> 
 
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["agent_steps"] == 512 and run["train_wall_s"] > 0
+    assert run["scenario"] == "paper_heterogeneous" and run["target_slots"] == 12
     assert (tmp_path / "learning_curve.png").stat().st_size > 0
     assert (tmp_path / "checkpoints" / "ppo_256.zip").exists()
 
     from uav_info_env.sb3 import PPOPolicy
 
-    env = uie.parallel_env("paper_heterogeneous", max_steps=3)
-    observations, _ = env.reset(seed=0)
-    assert set(PPOPolicy(env, tmp_path / "model.zip")(observations)) == set(env.agents)
+    # 12 target slots: the checkpoint also plays paper_single (10 targets, 1 UAV) with 12 slots.
+    for name in ("paper_heterogeneous", "paper_single"):
+        env = uie.parallel_env(name, max_steps=3, observation__target_slots=12)
+        observations, _ = env.reset(seed=0)
+        assert set(PPOPolicy(env, tmp_path / "model.zip")(observations)) == set(env.agents)

@@ -16,6 +16,8 @@ the dead ones.
 
 :class:`PPOPolicy` plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
 reference policies (``uav_info_env.APFPolicy``), so the leaderboard ranks it alongside them.
+:func:`target_slots_fitting` finds the ``observation.target_slots`` with which a scenario's
+observations take a checkpoint's shape, so one checkpoint plays scenarios of other target counts.
 """
 
 from __future__ import annotations
@@ -32,9 +34,10 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
 
 from ._core import Scenario
+from .parallel import parallel_env
 from .vector import BatchEnv
 
-__all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv"]
+__all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
 
 
 class UavSb3VecEnv(VecEnv):
@@ -175,6 +178,28 @@ class UavSb3VecEnv(VecEnv):
 class IncompatibleCheckpointError(ValueError):
     """The checkpoint was trained on observations of another shape (another scenario layout:
     other UAV or target counts), so it cannot act in this env."""
+
+
+def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) -> int | None:
+    """The ``observation.target_slots`` (≥ 1) with which the agents of ``scenario`` (with
+    ``overrides``, as for :func:`uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
+    ``None`` when no slot count does (other obstacle or UAV slot counts, another own-state layout).
+
+    With fewer slots than targets the slots hold the nearest known targets; with more, the extra
+    slots are masked padding (``ObservationConfig``), so a checkpoint trained with K slots plays any
+    scenario of the same other slot counts.
+    """
+    if len(shape) != 1:
+        return None
+
+    def size(slots: int) -> int:
+        env = parallel_env(scenario, **overrides, observation__target_slots=slots)
+        return int(env.observation_space(env.possible_agents[0]).shape[0])
+
+    one, two = size(1), size(2)
+    per_slot = two - one
+    slots, rest = divmod(int(shape[0]) - (one - per_slot), per_slot)
+    return slots if rest == 0 and slots >= 1 else None
 
 
 class PPOPolicy:
