@@ -383,6 +383,17 @@ impl Vehicle {
         }
     }
 
+    /// World-frame velocity, m/s (the same as `state().velocity`, without building the state).
+    pub fn velocity(&self) -> Vector3<f64> {
+        match self.mode {
+            DynamicsMode::Full => self.state.velocity,
+            DynamicsMode::Kinematic => {
+                let r = &self.configuration_rate;
+                Vector3::new(r[0], r[1], r[2])
+            }
+        }
+    }
+
     /// q = [x, y, z, θ] with θ wrapped to (−π, π].
     pub fn configuration(&self) -> [f64; 4] {
         match self.mode {

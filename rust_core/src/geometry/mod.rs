@@ -9,6 +9,7 @@ mod broad_phase;
 mod distance_gradient;
 mod line_of_sight;
 mod pose;
+mod separation;
 mod shape;
 mod workspace;
 
@@ -16,6 +17,7 @@ pub use broad_phase::BroadPhase;
 pub use distance_gradient::{carried_distance, CarriedDistance};
 pub use line_of_sight::{segment_blocked, ObstacleSet};
 pub use pose::planar_pose;
+pub use separation::{separation, Separation};
 pub use shape::Geometry;
 pub use workspace::Workspace;
 

@@ -18,6 +18,8 @@ pub struct Geometry {
     /// the body about z leaves it unchanged, so placed boxes are this box translated (saves the
     /// support-map queries parry needs for cones and cylinders, on the hot path of sensing).
     symmetric_aabb: Option<Aabb>,
+    /// The radius, m, when the shape is a ball (its centre is `local`'s translation).
+    ball_radius: Option<f64>,
 }
 
 impl std::fmt::Debug for Geometry {
@@ -52,11 +54,13 @@ fn positive(field: &str, value: f64) -> Result<()> {
 impl Geometry {
     fn new(shape: SharedShape, local: Isometry3<f64>, yaw_symmetric: bool) -> Self {
         let symmetric_aabb = yaw_symmetric.then(|| shape.compute_aabb(&local));
+        let ball_radius = shape.as_ball().map(|b| b.radius);
         Geometry {
             shape,
             local,
             yaw_symmetric,
             symmetric_aabb,
+            ball_radius,
         }
     }
 
@@ -188,6 +192,11 @@ impl Geometry {
     /// The shape's offset in the carrying body's frame.
     pub fn local(&self) -> &Isometry3<f64> {
         &self.local
+    }
+
+    /// The radius, m, if the shape is a ball (centred at [`local`](Self::local)'s translation).
+    pub fn ball_radius(&self) -> Option<f64> {
+        self.ball_radius
     }
 
     /// Whether rotating the body about its z axis leaves the placed shape unchanged (then every

@@ -8,6 +8,7 @@ use crate::Result;
 #[derive(Debug, Clone, Default)]
 pub struct ObservationScratch {
     near: Vec<usize>,
+    hits: Vec<usize>,
     ranked: Vec<(f64, usize)>,
     obstacles: Vec<(f64, [f64; 3])>,
 }
@@ -57,22 +58,24 @@ pub fn write_agent_observation(
     let scenario = world.scenario();
     let spec = &scenario.uavs[uav];
     let norm = Normaliser::new(world);
-    let state = world.uav_state(uav)?;
+    // The pose the world holds (refreshed after every sub-step): no trigonometry here.
+    let pose = world.uav_pose(uav)?;
+    let here = pose.translation.vector;
+    let velocity = world.uav_velocity(uav)?;
     let q = world.configuration(uav)?;
     let q_dot = world.configuration_rate(uav)?;
-    let here = state.position;
     let max_speed = spec.limits.max_speed;
     let range = spec.detection_range;
     out.fill(0.0);
 
     norm.position(&here, &mut out[0..3]);
     for k in 0..3 {
-        out[3 + k] = clip(state.velocity[k] / max_speed, -1.0, 1.0);
+        out[3 + k] = clip(velocity[k] / max_speed, -1.0, 1.0);
     }
     out[6] = q[3].sin() as f32;
     out[7] = q[3].cos() as f32;
     out[8] = clip(q_dot[3] / spec.limits.max_yaw_rate, -1.0, 1.0);
-    out[9] = f32::from(u8::from(world.alive()[uav]));
+    out[9] = f32::from(u8::from(world.uav_alive(uav)?));
     let mut cursor = 10;
 
     // Targets: by index when every target has a slot, otherwise the nearest known ones.
@@ -99,7 +102,7 @@ pub fn write_agent_observation(
             o[k] = clip(rel[k] / norm.diagonal, -1.0, 1.0);
         }
         o[3] = clip(
-            world.target_distance(uav, t, &q)?.distance / norm.diagonal,
+            world.current_target_separation(uav, t)?.distance / norm.diagonal,
             0.0,
             1.0,
         );
@@ -115,12 +118,12 @@ pub fn write_agent_observation(
     cursor += 8 * slots;
 
     // Obstacles: nearest known within the detection range (broad phase, then exact distance).
-    world.obstacles_near(uav, &q, range, &mut scratch.near)?;
+    world.obstacles_near_now(uav, range, &mut scratch.near, &mut scratch.hits)?;
     scratch.obstacles.clear();
     for &o in &scratch.near {
-        let d = world.obstacle_distance(uav, o, &q, range)?;
+        let d = world.current_obstacle_separation(uav, o, range)?;
         if d.distance.is_finite() {
-            let towards = d.closest_on_other - d.closest_on_carried;
+            let towards = d.towards;
             scratch
                 .obstacles
                 .push((d.distance, [towards.x, towards.y, towards.z]));
@@ -140,10 +143,11 @@ pub fn write_agent_observation(
 
     // Other UAVs: nearest live ones.
     scratch.ranked.clear();
-    let alive = world.alive();
-    for other in (0..world.num_uavs()).filter(|&k| k != uav && alive[k]) {
-        let d = (world.uav_state(other)?.position - here).norm();
-        scratch.ranked.push((d, other));
+    for other in 0..world.num_uavs() {
+        if other != uav && world.uav_alive(other)? {
+            let d = (world.uav_pose(other)?.translation.vector - here).norm();
+            scratch.ranked.push((d, other));
+        }
     }
     scratch
         .ranked
@@ -151,9 +155,8 @@ pub fn write_agent_observation(
     let uav_slots = scenario.observation.uav_slots;
     for (slot, &(_, other)) in scratch.ranked.iter().take(uav_slots).enumerate() {
         let o = &mut out[cursor + 7 * slot..cursor + 7 * (slot + 1)];
-        let them = world.uav_state(other)?;
-        let rel = them.position - here;
-        let rel_v = them.velocity - state.velocity;
+        let rel = world.uav_pose(other)?.translation.vector - here;
+        let rel_v = world.uav_velocity(other)? - velocity;
         for k in 0..3 {
             o[k] = clip(rel[k] / norm.diagonal, -1.0, 1.0);
             o[3 + k] = clip(rel_v[k] / (2.0 * max_speed), -1.0, 1.0);

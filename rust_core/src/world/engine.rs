@@ -14,7 +14,8 @@ use super::seeding::episode_rng;
 use super::sensing::measurable;
 use crate::flight::{CommandKind, DynamicsMode, Vehicle, VehicleState};
 use crate::geometry::{
-    carried_distance, planar_pose, BroadPhase, CarriedDistance, Geometry, ObstacleSet, Workspace,
+    carried_distance, planar_pose, separation, Aabb, BroadPhase, CarriedDistance, Geometry,
+    ObstacleSet, Separation, Workspace,
 };
 use crate::info::{sample_pmf_index, Belief, SensorModel};
 use crate::scenario::{compile, pose_at, under, Compiled};
@@ -105,6 +106,10 @@ impl std::fmt::Debug for World {
             .field("total_entropy", &self.total_entropy())
             .finish()
     }
+}
+
+fn no_distance_query() -> Error {
+    Error::param("shape", "parry has no distance query for this shape pair")
 }
 
 fn isometry_translation(pose: &Isometry3<f64>) -> Vector3<f64> {
@@ -951,15 +956,93 @@ impl World {
     ) -> Result<()> {
         let body = self.body(uav)?;
         let aabb = body.aabb(&planar_pose(q)).loosened(radius.max(0.0));
+        self.known_obstacles_in(&aabb, out, &mut Vec::new());
+        Ok(())
+    }
+
+    /// Scenario indices (ascending) of the known obstacles whose box meets `aabb` (`hits` is
+    /// scratch).
+    fn known_obstacles_in(&self, aabb: &Aabb, out: &mut Vec<usize>, hits: &mut Vec<usize>) {
         out.clear();
         let fixed = &self.fixed;
-        let mut hits = Vec::new();
-        fixed.static_phase.overlaps_sorted(&aabb, &mut hits);
+        fixed.static_phase.overlaps_sorted(aabb, hits);
         out.extend(hits.iter().map(|&s| fixed.static_ids[s]));
-        self.moving_phase.overlaps_sorted(&aabb, &mut hits);
+        self.moving_phase.overlaps_sorted(aabb, hits);
         out.extend(hits.iter().map(|&m| fixed.moving_ids[m]));
         out.retain(|&o| self.obstacle_known[o]);
         out.sort_unstable();
+    }
+
+    // ----- What a UAV observes now (its current pose, no trigonometry per query) -----
+
+    /// The world pose of UAV `uav`'s body now: its configuration's yaw-only [`planar_pose`]
+    /// (the pose sensing places the FOV with).
+    pub fn uav_pose(&self, uav: usize) -> Result<&Isometry3<f64>> {
+        self.check_uav(uav)?;
+        Ok(&self.uavs[uav].pose)
+    }
+
+    /// World-frame velocity of UAV `uav`, m/s (`uav_state(uav).velocity`, cheaper).
+    pub fn uav_velocity(&self, uav: usize) -> Result<Vector3<f64>> {
+        self.check_uav(uav)?;
+        Ok(self.uavs[uav].vehicle.velocity())
+    }
+
+    /// Whether UAV `uav` is still flying.
+    pub fn uav_alive(&self, uav: usize) -> Result<bool> {
+        self.check_uav(uav)?;
+        Ok(self.uavs[uav].alive)
+    }
+
+    /// ρ_i of eq. (11) at UAV `uav`'s current pose, without its gradient: the [`separation`]
+    /// between its FOV and target `target` (distance 0 inside the C-target region). Equal to
+    /// [`target_distance`](Self::target_distance) at the current configuration.
+    pub fn current_target_separation(&self, uav: usize, target: usize) -> Result<Separation> {
+        self.check_uav(uav)?;
+        self.check_target(target)?;
+        let fixed = &self.fixed;
+        separation(
+            &fixed.compiled.uav_fovs[uav],
+            &self.uavs[uav].pose,
+            &fixed.compiled.target_shapes[target],
+            &fixed.target_poses[target],
+            f64::MAX,
+        )
+        .ok_or_else(no_distance_query)
+    }
+
+    /// ζ_l of eq. (10) at UAV `uav`'s current pose, without its gradient: the [`separation`]
+    /// between its body and obstacle `obstacle` where it is now (`INFINITY` beyond
+    /// `max_distance` m). Equal to [`obstacle_distance`](Self::obstacle_distance) at the current
+    /// configuration.
+    pub fn current_obstacle_separation(
+        &self,
+        uav: usize,
+        obstacle: usize,
+        max_distance: f64,
+    ) -> Result<Separation> {
+        let pose = self.obstacle_pose(obstacle)?;
+        separation(
+            self.body(uav)?,
+            &self.uavs[uav].pose,
+            &self.fixed.compiled.obstacle_shapes[obstacle],
+            &pose,
+            max_distance,
+        )
+        .ok_or_else(no_distance_query)
+    }
+
+    /// [`obstacles_near`](Self::obstacles_near) at UAV `uav`'s current pose (`hits` is scratch).
+    pub fn obstacles_near_now(
+        &self,
+        uav: usize,
+        radius: f64,
+        out: &mut Vec<usize>,
+        hits: &mut Vec<usize>,
+    ) -> Result<()> {
+        let body = self.body(uav)?;
+        let aabb = body.aabb(&self.uavs[uav].pose).loosened(radius.max(0.0));
+        self.known_obstacles_in(&aabb, out, hits);
         Ok(())
     }
 
