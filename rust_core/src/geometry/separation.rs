@@ -26,31 +26,18 @@ impl Separation {
     };
 }
 
-/// Distance from the ball of `radius` m centred at the world point `center` to the solid shape
-/// `other` carried by a body at `other_body`, as seen from the ball (`towards` points from the
-/// ball's closest point to `other`'s).
-///
-/// Exact for any convex `other`: the point of `other` nearest the ball is the projection `p` of
-/// its centre `c` (parry point projection, solid), so the distance is `max(0, |p − c| − radius)`
-/// and the ball's closest point lies on the segment from `c` to `p`. One projection instead of
-/// the pair query of parry's `closest_points`.
-fn ball_to_shape(
-    center: &Point3<f64>,
+/// The separation of a ball of `radius` m whose centre is `gap` m from the nearest point of
+/// another shape, `to_nearest` being the vector from the centre to that point (`inside`: the
+/// centre is in the shape), as seen from the ball.
+fn ball_separation(
+    inside: bool,
+    to_nearest: Vector3<f64>,
+    gap: f64,
     radius: f64,
-    other: &Geometry,
-    other_body: &Isometry3<f64>,
     max_distance: f64,
 ) -> Separation {
-    let projection = other
-        .shape()
-        .project_point(&other.placed(other_body), center, true);
-    if projection.is_inside {
-        return Separation::TOUCHING;
-    }
-    let to_projection = projection.point - center;
-    let gap = to_projection.norm();
     let distance = gap - radius;
-    if distance <= 0.0 {
+    if inside || distance <= 0.0 {
         return Separation::TOUCHING;
     }
     if distance > max_distance {
@@ -58,17 +45,61 @@ fn ball_to_shape(
     }
     Separation {
         distance,
-        towards: to_projection * (distance / gap),
+        towards: to_nearest * (distance / gap),
     }
+}
+
+/// Whether `pose` turns only about the world z axis (its rotation keeps z: no roll, no pitch).
+fn yaw_only(pose: &Isometry3<f64>) -> bool {
+    let q = pose.rotation.quaternion();
+    q.i == 0.0 && q.j == 0.0
+}
+
+/// Distance from the ball of `radius` m centred at the world point `center` to the solid shape
+/// `other` carried by a body at `other_body`, as seen from the ball (`towards` points from the
+/// ball's closest point to `other`'s).
+///
+/// Exact for any convex `other`: the point of `other` nearest the ball is the projection `p` of
+/// its centre `c`, so the distance is `max(0, |p − c| − radius)` and the ball's closest point
+/// lies on the segment from `c` to `p`. The projection is the closed form of a downward cone FOV
+/// ([`DownwardCone::distance_to_point`](super::DownwardCone::distance_to_point), apex at the
+/// body origin) when `other` is one on a body that only yaws, else parry's point projection
+/// (solid): one projection instead of the pair query of parry's `closest_points`.
+fn ball_to_shape(
+    center: &Point3<f64>,
+    radius: f64,
+    other: &Geometry,
+    other_body: &Isometry3<f64>,
+    max_distance: f64,
+) -> Separation {
+    if let (Some(cone), true) = (other.downward_cone_dimensions(), yaw_only(other_body)) {
+        let apex = Point3::from(other_body.translation.vector);
+        let (gap, nearest) = cone.distance_to_point(&apex, center);
+        return ball_separation(gap == 0.0, nearest - center, gap, radius, max_distance);
+    }
+    let projection = other
+        .shape()
+        .project_point(&other.placed(other_body), center, true);
+    let to_projection = projection.point - center;
+    let gap = to_projection.norm();
+    ball_separation(
+        projection.is_inside,
+        to_projection,
+        gap,
+        radius,
+        max_distance,
+    )
 }
 
 /// Distance between `shape` carried by a body at `body` and `other` carried by a body at
 /// `other_body` (both convex), m, with the vector between their closest points; beyond
 /// `max_distance` m it is `INFINITY`. `None` when parry has no query for the pair.
 ///
-/// When either shape is a ball (the usual UAV body and target) this is one parry point
-/// projection ([`ball_to_shape`]); otherwise parry's `closest_points`. The observation's ρ and
-/// obstacle vectors use it with the pose the world already holds (no trigonometry per query).
+/// When either shape is a ball (the usual UAV body and target) this is one projection of the
+/// ball's centre onto the other shape — the closed form for a downward cone FOV on a body that
+/// only yaws ([`DownwardCone`](super::DownwardCone)), parry's point projection otherwise — and
+/// otherwise parry's `closest_points`. The observation's ρ and obstacle vectors use it with the
+/// pose the world already holds (no trigonometry per query).
 pub fn separation(
     shape: &Geometry,
     body: &Isometry3<f64>,

@@ -2,6 +2,7 @@ use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::na::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::shape::{ConvexPolyhedron, Shape, SharedShape};
 
+use super::cone_distance::DownwardCone;
 use crate::{Error, Result};
 
 /// A convex parry shape with its fixed offset (`local`) in the frame of the body that carries
@@ -20,6 +21,8 @@ pub struct Geometry {
     symmetric_aabb: Option<Aabb>,
     /// The radius, m, when the shape is a ball (its centre is `local`'s translation).
     ball_radius: Option<f64>,
+    /// The dimensions when the shape is a [`downward_cone`](Self::downward_cone) FOV.
+    downward_cone: Option<DownwardCone>,
 }
 
 impl std::fmt::Debug for Geometry {
@@ -61,6 +64,7 @@ impl Geometry {
             yaw_symmetric,
             symmetric_aabb,
             ball_radius,
+            downward_cone: None,
         }
     }
 
@@ -126,11 +130,16 @@ impl Geometry {
         // parry's cone has its apex at +y·half_height; turned y→z it is at +z·half_height, so
         // shifting down by half_height puts the apex at the origin and the base at −range.
         let local = Isometry3::from_parts(Translation3::new(0.0, 0.0, -half_height), y_to_z());
-        Ok(Self::new(
+        let mut cone = Self::new(
             SharedShape::cone(half_height, range * half_angle.tan()),
             local,
             true,
-        ))
+        );
+        cone.downward_cone = Some(DownwardCone {
+            tan_half_angle: half_angle.tan(),
+            range,
+        });
+        Ok(cone)
     }
 
     /// A pyramidal frustum FOV looking down −z from the sensor origin: half-angles `half_angle_x`
@@ -197,6 +206,12 @@ impl Geometry {
     /// The radius, m, if the shape is a ball (centred at [`local`](Self::local)'s translation).
     pub fn ball_radius(&self) -> Option<f64> {
         self.ball_radius
+    }
+
+    /// The dimensions if the shape is a [`downward_cone`](Self::downward_cone) (apex at the
+    /// body origin).
+    pub fn downward_cone_dimensions(&self) -> Option<&DownwardCone> {
+        self.downward_cone.as_ref()
     }
 
     /// Whether rotating the body about its z axis leaves the placed shape unchanged (then every

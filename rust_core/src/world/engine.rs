@@ -108,6 +108,12 @@ impl std::fmt::Debug for World {
     }
 }
 
+/// The error of an index outside `0..len` (cold: kept out of the inlined checks).
+#[cold]
+fn out_of_range(field: &str, index: usize, len: usize) -> Error {
+    Error::param(field, format!("index {index} is outside 0..{len}"))
+}
+
 fn no_distance_query() -> Error {
     Error::param("shape", "parry has no distance query for this shape pair")
 }
@@ -332,22 +338,18 @@ impl World {
         Ok(())
     }
 
+    #[inline]
     fn check_uav(&self, uav: usize) -> Result<()> {
         if uav >= self.uavs.len() {
-            return Err(Error::param(
-                "uav",
-                format!("index {uav} is outside 0..{}", self.uavs.len()),
-            ));
+            return Err(out_of_range("uav", uav, self.uavs.len()));
         }
         Ok(())
     }
 
+    #[inline]
     fn check_target(&self, target: usize) -> Result<()> {
         if target >= self.true_classes.len() {
-            return Err(Error::param(
-                "target",
-                format!("index {target} is outside 0..{}", self.true_classes.len()),
-            ));
+            return Err(out_of_range("target", target, self.true_classes.len()));
         }
         Ok(())
     }
@@ -837,12 +839,10 @@ impl World {
 
     // ----- Obstacles -----
 
+    #[inline]
     fn check_obstacle(&self, obstacle: usize) -> Result<()> {
         if obstacle >= self.num_obstacles() {
-            return Err(Error::param(
-                "obstacle",
-                format!("index {obstacle} is outside 0..{}", self.num_obstacles()),
-            ));
+            return Err(out_of_range("obstacle", obstacle, self.num_obstacles()));
         }
         Ok(())
     }
