@@ -16,7 +16,12 @@ fn segment_distance_2d(r: f64, z: f64, a: (f64, f64), b: (f64, f64)) -> (f64, (f
     let (dr, dz) = (b.0 - a.0, b.1 - a.1);
     let t = (((r - a.0) * dr + (z - a.1) * dz) / (dr * dr + dz * dz)).clamp(0.0, 1.0);
     let nearest = (a.0 + t * dr, a.1 + t * dz);
-    ((r - nearest.0).hypot(z - nearest.1), nearest)
+    (norm_2d(r - nearest.0, z - nearest.1), nearest)
+}
+
+/// √(a² + b²) (no over/underflow guard, unlike `hypot`: world lengths are far from both).
+fn norm_2d(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
 }
 
 impl DownwardCone {
@@ -29,19 +34,31 @@ impl DownwardCone {
     /// distance r from the axis and height z above the apex — to the triangle with corners
     /// (0, 0) (apex), (R, −range) (base rim) and (0, −range) (base centre), R = range · tan α.
     /// Outside it, the nearest point lies on the slant side or on the base (the axis side is
-    /// inside the solid).
+    /// inside the solid), whichever the point is beyond.
     pub fn distance_to_point(&self, apex: &Point3<f64>, point: &Point3<f64>) -> (f64, Point3<f64>) {
         let offset = point - apex;
-        let r = offset.x.hypot(offset.y);
+        let r = norm_2d(offset.x, offset.y);
         let z = offset.z;
         let h = self.range;
         let rim = h * self.tan_half_angle;
-        if z <= 0.0 && z >= -h && r <= -z * self.tan_half_angle {
-            return (0.0, *point);
-        }
-        let slant = segment_distance_2d(r, z, (0.0, 0.0), (rim, -h));
-        let base = segment_distance_2d(r, z, (0.0, -h), (rim, -h));
-        let (distance, (nearest_r, nearest_z)) = if base.0 < slant.0 { base } else { slant };
+        // The triangle is convex, so its nearest point lies on a side whose half-plane the point
+        // is outside of: the base (z ≥ −h) or the slant (r ≤ −z · tan α); never the axis (r ≥ 0).
+        let below_base = z < -h;
+        let beside_slant = r > -z * self.tan_half_angle;
+        let (distance, (nearest_r, nearest_z)) = match (below_base, beside_slant) {
+            (false, false) => return (0.0, *point),
+            (true, false) => segment_distance_2d(r, z, (0.0, -h), (rim, -h)),
+            (false, true) => segment_distance_2d(r, z, (0.0, 0.0), (rim, -h)),
+            (true, true) => {
+                let slant = segment_distance_2d(r, z, (0.0, 0.0), (rim, -h));
+                let base = segment_distance_2d(r, z, (0.0, -h), (rim, -h));
+                if base.0 < slant.0 {
+                    base
+                } else {
+                    slant
+                }
+            }
+        };
         // Back to 3-D: the nearest point is in the same half-plane (same bearing from the axis).
         let horizontal = if r > 0.0 {
             Vector3::new(offset.x / r, offset.y / r, 0.0) * nearest_r
