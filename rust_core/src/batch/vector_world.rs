@@ -7,7 +7,7 @@ use crate::observation::{
     agent_layout, state_layout, write_agent_observation, write_state, ObservationScratch,
 };
 use crate::scenario::Scenario;
-use crate::world::{step_rewards, World};
+use crate::world::{step_rewards, StepOutcome, World};
 use crate::{Error, Result};
 
 /// One world of the batch with its per-episode bookkeeping.
@@ -25,6 +25,8 @@ struct Slot {
     alive: Vec<bool>,
     /// `NextStep` mode: the episode ended in the previous call; the next call resets the world.
     pending_reset: bool,
+    /// The last step's outcome (its storage reused from step to step).
+    outcome: StepOutcome,
 }
 
 impl Slot {
@@ -117,6 +119,7 @@ impl BatchWorld {
                 started: 0,
                 alive: vec![true; num_agents],
                 pending_reset: false,
+                outcome: StepOutcome::default(),
             })
             .collect();
         let mut batch = BatchWorld {
@@ -436,8 +439,9 @@ fn step_world(
         *out.reset = true;
         return slot.observe(out.observations);
     }
-    let outcome = slot.world.step(actions)?;
-    step_rewards(&slot.world.scenario().reward, &outcome, out.rewards);
+    slot.world.step_into(actions, &mut slot.outcome)?;
+    let outcome = &slot.outcome;
+    step_rewards(&slot.world.scenario().reward, outcome, out.rewards);
     for j in 0..slot.alive.len() {
         out.active[j] = slot.alive[j];
         if !slot.alive[j] {

@@ -108,7 +108,7 @@ pub fn separation(
     max_distance: f64,
 ) -> Option<Separation> {
     if let Some(radius) = other.ball_radius() {
-        let center = Point3::from(other.placed(other_body).translation.vector);
+        let center = other.center_at(other_body);
         let seen_from_other = ball_to_shape(&center, radius, shape, body, max_distance);
         return Some(Separation {
             distance: seen_from_other.distance,
@@ -116,7 +116,7 @@ pub fn separation(
         });
     }
     if let Some(radius) = shape.ball_radius() {
-        let center = Point3::from(shape.placed(body).translation.vector);
+        let center = shape.center_at(body);
         return Some(ball_to_shape(
             &center,
             radius,

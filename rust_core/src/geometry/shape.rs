@@ -208,6 +208,18 @@ impl Geometry {
         self.ball_radius
     }
 
+    /// The world centre of a ball shape carried by a body at `body` (for other shapes: where
+    /// the shape's local origin is). Cheaper than [`placed`](Self::placed) for a ball at the
+    /// body origin, the usual target and UAV body.
+    pub fn center_at(&self, body: &Isometry3<f64>) -> Point3<f64> {
+        let offset = self.local.translation.vector;
+        if offset == Vector3::zeros() {
+            Point3::from(body.translation.vector)
+        } else {
+            body * Point3::from(offset)
+        }
+    }
+
     /// The dimensions if the shape is a [`downward_cone`](Self::downward_cone) (apex at the
     /// body origin).
     pub fn downward_cone_dimensions(&self) -> Option<&DownwardCone> {

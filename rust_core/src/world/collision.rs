@@ -56,30 +56,40 @@ pub(crate) fn environment_collision(
     None
 }
 
-/// All pairs `(i, j)`, `i < j`, of live UAV bodies that touch, by sweep and prune along x
-/// (sort by the box's lower x, then test only boxes whose x-intervals overlap): near-linear in
-/// the number of UAVs when they are spread out.
-pub(crate) fn uav_pairs(
-    bodies: &[(usize, &Geometry, Isometry3<f64>)],
-    pairs: &mut Vec<(usize, usize)>,
-) {
+/// Reusable buffers of [`uav_pairs`]: its input (`bodies`: each live UAV's index and body pose),
+/// its sort order and its output (`pairs`).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PairScratch {
+    pub bodies: Vec<(usize, Isometry3<f64>)>,
+    order: Vec<(f64, f64, usize)>,
+    pub pairs: Vec<(usize, usize)>,
+}
+
+/// All pairs `(i, j)`, `i < j`, of the live UAV bodies in `scratch.bodies` (UAV `i`'s shape is
+/// `shapes[i]`) that touch, into `scratch.pairs`, by sweep and prune along x (sort by the box's
+/// lower x, then test only boxes whose x-intervals overlap): near-linear in the number of UAVs
+/// when they are spread out.
+pub(crate) fn uav_pairs(shapes: &[Geometry], scratch: &mut PairScratch) {
+    let PairScratch {
+        bodies,
+        order,
+        pairs,
+    } = scratch;
     pairs.clear();
-    let mut order: Vec<(f64, f64, usize)> = bodies
-        .iter()
-        .enumerate()
-        .map(|(k, (_, g, pose))| {
-            let aabb = g.aabb(pose);
-            (aabb.mins.x, aabb.maxs.x, k)
-        })
-        .collect();
+    order.clear();
+    order.extend(bodies.iter().enumerate().map(|(k, (i, pose))| {
+        let aabb = shapes[*i].aabb(pose);
+        (aabb.mins.x, aabb.maxs.x, k)
+    }));
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
     for (n, &(_, max_x, a)) in order.iter().enumerate() {
         for &(min_x, _, b) in &order[n + 1..] {
             if min_x > max_x {
                 break;
             }
-            let (ia, ga, pa) = &bodies[a];
-            let (ib, gb, pb) = &bodies[b];
+            let (ia, pa) = &bodies[a];
+            let (ib, pb) = &bodies[b];
+            let (ga, gb) = (&shapes[*ia], &shapes[*ib]);
             if intersection_test(&ga.placed(pa), ga.shape(), &gb.placed(pb), gb.shape())
                 .unwrap_or(true)
             {

@@ -5,7 +5,7 @@ use parry3d_f64::na::{Isometry3, Point3, Translation3, Vector3};
 use rand_chacha::ChaCha8Rng;
 
 use super::beliefs::SharedBeliefs;
-use super::collision::{environment_collision, uav_pairs, CollisionWith};
+use super::collision::{environment_collision, uav_pairs, CollisionWith, PairScratch};
 use super::discovery::discover;
 use super::dwell::DwellTimer;
 use super::events::{Event, ObjectRef, StepOutcome};
@@ -95,6 +95,8 @@ pub struct World {
     truncated: bool,
     scratch: Vec<usize>,
     scratch_completed: Vec<usize>,
+    scratch_in_view: Vec<usize>,
+    pair_scratch: PairScratch,
 }
 
 impl std::fmt::Debug for World {
@@ -246,6 +248,8 @@ impl World {
             truncated: false,
             scratch: Vec::new(),
             scratch_completed: Vec::new(),
+            scratch_in_view: Vec::new(),
+            pair_scratch: PairScratch::default(),
             scenario: Arc::new(scenario),
             fixed: Arc::new(fixed),
         };
@@ -363,6 +367,14 @@ impl World {
     /// number of actions or a non-finite entry → [`Error::InvalidAction`] naming the agent
     /// (`uav_3`) and the index.
     pub fn step(&mut self, actions: &[[f64; 4]]) -> Result<StepOutcome> {
+        let mut outcome = StepOutcome::default();
+        self.step_into(actions, &mut outcome)?;
+        Ok(outcome)
+    }
+
+    /// [`step`](Self::step), writing the outcome into `outcome` (its vectors are reused: no
+    /// allocation once they have grown to size). On error `outcome` is left as it was.
+    pub fn step_into(&mut self, actions: &[[f64; 4]], outcome: &mut StepOutcome) -> Result<()> {
         if self.is_done() {
             return Err(Error::InvalidState(
                 "the episode is over (terminated or truncated); call reset() first".into(),
@@ -400,15 +412,9 @@ impl World {
                     message: e.to_string(),
                 })?;
         }
-        let mut outcome = StepOutcome {
-            information_gain: vec![0.0; r],
-            distance_flown: vec![0.0; r],
-            thrust_impulse: vec![0.0; r],
-            collided: vec![false; r],
-            ..StepOutcome::default()
-        };
+        outcome.clear(r);
         for substep in 0..self.fixed.compiled.substeps {
-            self.substep(substep, &mut outcome)?;
+            self.substep(substep, outcome)?;
             if self.uavs.iter().all(|u| !u.alive) {
                 break;
             }
@@ -418,7 +424,7 @@ impl World {
         self.update_episode_end();
         outcome.terminated = self.terminated;
         outcome.truncated = self.truncated;
-        Ok(outcome)
+        Ok(())
     }
 
     fn substep(&mut self, substep: u32, outcome: &mut StepOutcome) -> Result<()> {
@@ -454,7 +460,8 @@ impl World {
         // (3) Collisions, all detected against the same sub-step state, then applied.
         let groups = obstacle_groups(&fixed, &self.moving_poses, &self.moving_phase);
         let mut hits: Vec<(usize, CollisionWith)> = Vec::new();
-        let mut bodies = Vec::with_capacity(self.uavs.len());
+        let pair_scratch = &mut self.pair_scratch;
+        pair_scratch.bodies.clear();
         for (j, uav) in self.uavs.iter().enumerate() {
             if !uav.alive {
                 continue;
@@ -466,11 +473,10 @@ impl World {
             {
                 hits.push((j, with));
             }
-            bodies.push((j, body, pose));
+            pair_scratch.bodies.push((j, pose));
         }
-        let mut pairs = Vec::new();
-        uav_pairs(&bodies, &mut pairs);
-        for (a, b) in pairs {
+        uav_pairs(&fixed.compiled.uav_bodies, pair_scratch);
+        for &(a, b) in &pair_scratch.pairs {
             hits.push((a, CollisionWith::Uav(b)));
             hits.push((b, CollisionWith::Uav(a)));
         }
@@ -557,7 +563,7 @@ impl World {
         let num_targets = self.true_classes.len();
         let allow_again = self.scenario.allow_remeasurement;
         let needed = fixed.compiled.dwell_substeps;
-        let mut in_view = Vec::new();
+        let in_view = &mut self.scratch_in_view;
         for j in 0..self.uavs.len() {
             if !self.uavs[j].alive {
                 continue;
@@ -586,7 +592,7 @@ impl World {
             self.scratch_completed.clear();
             self.uavs[j]
                 .dwell
-                .advance(&in_view, needed, &mut self.scratch_completed);
+                .advance(in_view, needed, &mut self.scratch_completed);
             let sensor_index = fixed.compiled.uav_sensor[j];
             let sensor: &SensorModel = &fixed.compiled.sensors[sensor_index];
             for &t in &self.scratch_completed {

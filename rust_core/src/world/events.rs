@@ -54,3 +54,23 @@ pub struct StepOutcome {
     /// The step limit was reached.
     pub truncated: bool,
 }
+
+impl StepOutcome {
+    /// Empties the outcome for a step of `num_uavs` UAVs (zeros, no events), keeping the
+    /// vectors' storage.
+    pub fn clear(&mut self, num_uavs: usize) {
+        for values in [
+            &mut self.information_gain,
+            &mut self.distance_flown,
+            &mut self.thrust_impulse,
+        ] {
+            values.clear();
+            values.resize(num_uavs, 0.0);
+        }
+        self.collided.clear();
+        self.collided.resize(num_uavs, false);
+        self.events.clear();
+        self.terminated = false;
+        self.truncated = false;
+    }
+}

@@ -523,3 +523,49 @@ fn observed_distances_match_hand_geometry_and_the_planner_at_the_current_pose() 
         .unwrap();
     assert_eq!(near, vec![0, 1]);
 }
+
+#[test]
+fn step_into_a_reused_outcome_equals_a_fresh_step() {
+    let mut scenario = crate::scenario::generate(&crate::scenario::GeneratorSpec {
+        num_uavs: 3,
+        workspace_size: [40.0, 40.0, 20.0],
+        num_static_obstacles: 4,
+        num_targets: 4,
+        seed: 5,
+        ..Default::default()
+    })
+    .unwrap();
+    scenario.uavs[0].position[2] = 0.4;
+    let mut fresh = World::new(scenario).unwrap();
+    let mut reused = fresh.clone();
+    // A dirty outcome of another size, with an event, must not leak into the next step.
+    let mut outcome = StepOutcome {
+        information_gain: vec![9.0; 5],
+        collided: vec![true; 5],
+        events: vec![Event::Discovery {
+            uav: 4,
+            object: ObjectRef::Target(0),
+            substep: 3,
+        }],
+        terminated: true,
+        ..StepOutcome::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let (mut collided, mut after) = (false, 0);
+    for _ in 0..30 {
+        let mut actions: Vec<[f64; 4]> = (0..3)
+            .map(|_| [(); 4].map(|_| rng.random_range(-1.0..1.0)))
+            .collect();
+        actions[0][2] = -1.0;
+        let expected = fresh.step(&actions).unwrap();
+        reused.step_into(&actions, &mut outcome).unwrap();
+        assert_eq!(outcome, expected);
+        collided |= expected.collided[0];
+        after += u32::from(collided);
+        // A few steps after the crash too (the crashed UAV's entries must be zero again).
+        if fresh.is_done() || after > 3 {
+            break;
+        }
+    }
+    assert!(collided, "uav_0 should have hit the ground");
+}
