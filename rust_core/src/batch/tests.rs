@@ -211,9 +211,9 @@ fn batch_report(out: &Outputs, i: usize, r: usize, size: usize, mode: AutoresetM
     }
 }
 
-fn assert_batch_matches_single_worlds(dynamics: DynamicsMode, mode: AutoresetMode) {
+fn assert_batch_matches_single_worlds(dynamics: DynamicsMode, mode: AutoresetMode, n: usize) {
     let scenario = scenario(dynamics);
-    let (n, seed, steps) = (5, 77, 20);
+    let (seed, steps) = (77, 20);
     let mut batch = BatchWorld::new(scenario.clone(), n, 0, mode, 2).expect("batch");
     let (r, size) = (batch.num_agents(), batch.observation_size());
     let mut out = Outputs::new(n, r, size);
@@ -249,22 +249,32 @@ fn assert_batch_matches_single_worlds(dynamics: DynamicsMode, mode: AutoresetMod
 
 #[test]
 fn next_step_batch_equals_single_worlds_full_dynamics() {
-    assert_batch_matches_single_worlds(DynamicsMode::Full, AutoresetMode::NextStep);
+    assert_batch_matches_single_worlds(DynamicsMode::Full, AutoresetMode::NextStep, 5);
 }
 
 #[test]
 fn same_step_batch_equals_single_worlds_full_dynamics() {
-    assert_batch_matches_single_worlds(DynamicsMode::Full, AutoresetMode::SameStep);
+    assert_batch_matches_single_worlds(DynamicsMode::Full, AutoresetMode::SameStep, 5);
 }
 
 #[test]
 fn next_step_batch_equals_single_worlds_kinematic() {
-    assert_batch_matches_single_worlds(DynamicsMode::Kinematic, AutoresetMode::NextStep);
+    assert_batch_matches_single_worlds(DynamicsMode::Kinematic, AutoresetMode::NextStep, 5);
 }
 
 #[test]
 fn same_step_batch_equals_single_worlds_kinematic() {
-    assert_batch_matches_single_worlds(DynamicsMode::Kinematic, AutoresetMode::SameStep);
+    assert_batch_matches_single_worlds(DynamicsMode::Kinematic, AutoresetMode::SameStep, 5);
+}
+
+/// A batch of one world steps it on the calling thread, not the pool: still the same world.
+#[test]
+fn a_batch_of_one_equals_the_single_world() {
+    for dynamics in [DynamicsMode::Full, DynamicsMode::Kinematic] {
+        for mode in [AutoresetMode::NextStep, AutoresetMode::SameStep] {
+            assert_batch_matches_single_worlds(dynamics, mode, 1);
+        }
+    }
 }
 
 /// Everything a run of `steps` steps writes, concatenated.

@@ -47,6 +47,22 @@ impl Slot {
     }
 }
 
+/// One world's share of a step, as the parallel iterator hands it out: the slot, its actions,
+/// and its rows of observations, final observations, rewards, terminated, active, truncated,
+/// episode_over and reset.
+type WorldTask<'a> = (
+    &'a mut Slot,
+    &'a [[f64; 4]],
+    &'a mut [f32],
+    &'a mut [f32],
+    &'a mut [f64],
+    &'a mut [bool],
+    &'a mut [bool],
+    &'a mut bool,
+    &'a mut bool,
+    &'a mut bool,
+);
+
 /// The per-world views of a [`BatchBuffers`] (one world's rows).
 struct WorldRows<'a> {
     observations: &'a mut [f32],
@@ -274,6 +290,38 @@ impl BatchWorld {
             episode_over,
             reset,
         } = out;
+        let work = |(i, (slot, actions, o, f, rw, t, a, tr, e, rs)): (usize, WorldTask<'_>)| {
+            let rows = WorldRows {
+                observations: o,
+                final_observations: f,
+                rewards: rw,
+                terminated: t,
+                active: a,
+                truncated: tr,
+                episode_over: e,
+                reset: rs,
+            };
+            step_world(slot, i, &rules, actions, rows).map_err(|e| in_world(i, e))
+        };
+        if n == 1 {
+            // A single world runs on the calling thread: waking the pool would cost more than
+            // the step (the results are the same on any thread).
+            return work((
+                0,
+                (
+                    &mut slots[0],
+                    actions,
+                    observations,
+                    final_observations,
+                    rewards,
+                    terminated,
+                    active,
+                    &mut truncated[0],
+                    &mut episode_over[0],
+                    &mut reset[0],
+                ),
+            ));
+        }
         self.pool.install(|| {
             (
                 slots.par_iter_mut(),
@@ -289,19 +337,7 @@ impl BatchWorld {
             )
                 .into_par_iter()
                 .enumerate()
-                .try_for_each(|(i, (slot, actions, o, f, rw, t, a, tr, e, rs))| {
-                    let rows = WorldRows {
-                        observations: o,
-                        final_observations: f,
-                        rewards: rw,
-                        terminated: t,
-                        active: a,
-                        truncated: tr,
-                        episode_over: e,
-                        reset: rs,
-                    };
-                    step_world(slot, i, &rules, actions, rows).map_err(|e| in_world(i, e))
-                })
+                .try_for_each(work)
         })
     }
 
