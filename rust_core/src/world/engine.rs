@@ -302,7 +302,7 @@ impl World {
                 ObstacleMotion::new(&scenario.obstacles[i].motion, isometry_translation(start))
             })
             .collect();
-        self.rebuild_moving_phase();
+        rebuild_moving_phase(&self.fixed, &self.moving_poses, &mut self.moving_phase);
         self.target_known = scenario.targets.iter().map(|t| t.known).collect();
         self.obstacle_known = scenario.obstacles.iter().map(|o| o.known).collect();
         self.beliefs = fixed.initial_beliefs.clone();
@@ -312,17 +312,6 @@ impl World {
         self.terminated = false;
         self.truncated = false;
         self.update_episode_end();
-    }
-
-    fn rebuild_moving_phase(&mut self) {
-        let fixed = &*self.fixed;
-        self.moving_phase.rebuild(
-            fixed
-                .moving_shapes
-                .iter()
-                .zip(&self.moving_poses)
-                .map(|(s, p)| s.aabb(p)),
-        );
     }
 
     /// Overrides the action type of UAV `uav` (kept across resets).
@@ -428,7 +417,9 @@ impl World {
     }
 
     fn substep(&mut self, substep: u32, outcome: &mut StepOutcome) -> Result<()> {
-        let fixed = Arc::clone(&self.fixed);
+        // A plain borrow, not an Arc clone: every world of a batch shares `fixed`, and its
+        // reference count would be a cache line all threads write to.
+        let fixed = &*self.fixed;
         let dt = self.scenario.physics_dt;
         // (1) Moving obstacles.
         if !self.moving_poses.is_empty() {
@@ -442,7 +433,7 @@ impl World {
                 );
                 pose.translation = Translation3::from(position);
             }
-            self.rebuild_moving_phase();
+            rebuild_moving_phase(fixed, &self.moving_poses, &mut self.moving_phase);
         }
         // (2) Physics.
         for (j, uav) in self.uavs.iter_mut().enumerate() {
@@ -458,7 +449,7 @@ impl World {
             outcome.thrust_impulse[j] += uav.vehicle.last_thrust_torque().0 * dt;
         }
         // (3) Collisions, all detected against the same sub-step state, then applied.
-        let groups = obstacle_groups(&fixed, &self.moving_poses, &self.moving_phase);
+        let groups = obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
         let mut hits: Vec<(usize, CollisionWith)> = Vec::new();
         let pair_scratch = &mut self.pair_scratch;
         pair_scratch.bodies.clear();
@@ -1074,6 +1065,17 @@ impl World {
     pub fn workspace(&self) -> Workspace {
         self.fixed.workspace
     }
+}
+
+/// Refits the moving obstacles' broad phase to their poses `moving_poses`.
+fn rebuild_moving_phase(fixed: &Fixed, moving_poses: &[Isometry3<f64>], phase: &mut BroadPhase) {
+    phase.rebuild(
+        fixed
+            .moving_shapes
+            .iter()
+            .zip(moving_poses)
+            .map(|(s, p)| s.aabb(p)),
+    );
 }
 
 /// The static and the moving obstacles as the two groups the collision query scans (each with
