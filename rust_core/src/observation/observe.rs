@@ -21,28 +21,33 @@ fn clip(value: f64, low: f64, high: f64) -> f32 {
     value.clamp(low, high) as f32
 }
 
+/// The scales of the normalised values, as reciprocals (the hot loops multiply).
 struct Normaliser {
     centre: Vector3<f64>,
-    half: Vector3<f64>,
-    diagonal: f64,
-    max_entropy: f64,
+    /// 1 / the workspace's half-size, 1/m per axis.
+    per_half: Vector3<f64>,
+    /// 1 / the workspace's diagonal, 1/m.
+    per_diagonal: f64,
+    /// 1 / log2 K, 1/bit.
+    per_max_entropy: f64,
 }
 
 impl Normaliser {
     fn new(world: &World) -> Self {
         let ws = world.workspace();
         let size = ws.size();
+        let half = size / 2.0;
         Normaliser {
-            centre: ws.min.coords + size / 2.0,
-            half: size / 2.0,
-            diagonal: size.norm(),
-            max_entropy: (world.scenario().num_classes as f64).log2(),
+            centre: ws.min.coords + half,
+            per_half: half.map(|h| 1.0 / h),
+            per_diagonal: 1.0 / size.norm(),
+            per_max_entropy: 1.0 / (world.scenario().num_classes as f64).log2(),
         }
     }
 
     fn position(&self, p: &Vector3<f64>, out: &mut [f32]) {
         for k in 0..3 {
-            out[k] = clip((p[k] - self.centre[k]) / self.half[k], -1.0, 1.0);
+            out[k] = clip((p[k] - self.centre[k]) * self.per_half[k], -1.0, 1.0);
         }
     }
 }
@@ -66,11 +71,13 @@ pub fn write_agent_observation(
     let q_dot = world.configuration_rate(uav)?;
     let max_speed = spec.limits.max_speed;
     let range = spec.detection_range;
+    let (per_speed, per_relative_speed) = (1.0 / max_speed, 1.0 / (2.0 * max_speed));
+    let per_range = 1.0 / range;
     out.fill(0.0);
 
     norm.position(&here, &mut out[0..3]);
     for k in 0..3 {
-        out[3 + k] = clip(velocity[k] / max_speed, -1.0, 1.0);
+        out[3 + k] = clip(velocity[k] * per_speed, -1.0, 1.0);
     }
     out[6] = q[3].sin() as f32;
     out[7] = q[3].cos() as f32;
@@ -99,16 +106,16 @@ pub fn write_agent_observation(
         let o = &mut out[cursor + 8 * slot..cursor + 8 * (slot + 1)];
         let rel = world.target_pose(t)?.translation.vector - here;
         for k in 0..3 {
-            o[k] = clip(rel[k] / norm.diagonal, -1.0, 1.0);
+            o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
         }
         o[3] = clip(
-            world.current_target_separation(uav, t)?.distance / norm.diagonal,
+            world.current_target_separation(uav, t)?.distance * norm.per_diagonal,
             0.0,
             1.0,
         );
-        o[4] = clip(world.entropy(t)? / norm.max_entropy, 0.0, 1.0);
+        o[4] = clip(world.entropy(t)? * norm.per_max_entropy, 0.0, 1.0);
         o[5] = clip(
-            world.information_value(uav, t)? / norm.max_entropy,
+            world.information_value(uav, t)? * norm.per_max_entropy,
             0.0,
             1.0,
         );
@@ -134,9 +141,9 @@ pub fn write_agent_observation(
     for (slot, (distance, towards)) in scratch.obstacles.iter().take(obstacle_slots).enumerate() {
         let o = &mut out[cursor + 5 * slot..cursor + 5 * (slot + 1)];
         for k in 0..3 {
-            o[k] = clip(towards[k] / range, -1.0, 1.0);
+            o[k] = clip(towards[k] * per_range, -1.0, 1.0);
         }
-        o[3] = clip(distance / range, 0.0, 1.0);
+        o[3] = clip(distance * per_range, 0.0, 1.0);
         o[4] = 1.0;
     }
     cursor += 5 * obstacle_slots;
@@ -158,8 +165,8 @@ pub fn write_agent_observation(
         let rel = world.uav_pose(other)?.translation.vector - here;
         let rel_v = world.uav_velocity(other)? - velocity;
         for k in 0..3 {
-            o[k] = clip(rel[k] / norm.diagonal, -1.0, 1.0);
-            o[3 + k] = clip(rel_v[k] / (2.0 * max_speed), -1.0, 1.0);
+            o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
+            o[3 + k] = clip(rel_v[k] * per_relative_speed, -1.0, 1.0);
         }
         o[6] = 1.0;
     }
@@ -187,7 +194,7 @@ pub fn write_state(world: &World, out: &mut [f32]) -> Result<()> {
     for t in 0..world.num_targets() {
         let o = &mut out[cursor..cursor + 5];
         norm.position(&world.target_pose(t)?.translation.vector, &mut o[0..3]);
-        o[3] = clip(world.entropy(t)? / norm.max_entropy, 0.0, 1.0);
+        o[3] = clip(world.entropy(t)? * norm.per_max_entropy, 0.0, 1.0);
         o[4] = f32::from(u8::from(world.target_known(t)?));
         cursor += 5;
     }
