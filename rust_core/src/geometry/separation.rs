@@ -1,6 +1,7 @@
 use parry3d_f64::na::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::{closest_points, ClosestPoints};
 
+use super::pose::is_yaw_only;
 use super::shape::Geometry;
 
 /// How far apart two placed shapes are: the distance and the vector between their closest
@@ -49,12 +50,6 @@ fn ball_separation(
     }
 }
 
-/// Whether `pose` turns only about the world z axis (its rotation keeps z: no roll, no pitch).
-fn yaw_only(pose: &Isometry3<f64>) -> bool {
-    let q = pose.rotation.quaternion();
-    q.i == 0.0 && q.j == 0.0
-}
-
 /// Distance from the ball of `radius` m centred at the world point `center` to the solid shape
 /// `other` carried by a body at `other_body`, as seen from the ball (`towards` points from the
 /// ball's closest point to `other`'s).
@@ -72,7 +67,7 @@ fn ball_to_shape(
     other_body: &Isometry3<f64>,
     max_distance: f64,
 ) -> Separation {
-    if let (Some(cone), true) = (other.downward_cone_dimensions(), yaw_only(other_body)) {
+    if let (Some(cone), true) = (other.downward_cone_dimensions(), is_yaw_only(other_body)) {
         let apex = Point3::from(other_body.translation.vector);
         let (gap, nearest) = cone.distance_to_point(&apex, center);
         return ball_separation(gap == 0.0, nearest - center, gap, radius, max_distance);

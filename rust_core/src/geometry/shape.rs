@@ -3,6 +3,7 @@ use parry3d_f64::na::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::shape::{ConvexPolyhedron, Shape, SharedShape};
 
 use super::cone_distance::DownwardCone;
+use super::pose::is_yaw_only;
 use crate::{Error, Result};
 
 /// A convex parry shape with its fixed offset (`local`) in the frame of the body that carries
@@ -241,8 +242,10 @@ impl Geometry {
     pub fn aabb(&self, body: &Isometry3<f64>) -> Aabb {
         if let Some(local) = &self.symmetric_aabb {
             // Only a rotation about z keeps the box; anything else (a tilted body) is computed.
-            let z = body.rotation * Vector3::z();
-            if (z - Vector3::z()).norm_squared() < 1e-24 {
+            // A planar pose is recognised from its quaternion alone (no rotation of z).
+            if is_yaw_only(body)
+                || (body.rotation * Vector3::z() - Vector3::z()).norm_squared() < 1e-24
+            {
                 let t = body.translation.vector;
                 return Aabb::new(local.mins + t, local.maxs + t);
             }
