@@ -7,7 +7,7 @@ use crate::observation::{
     agent_layout, state_layout, write_agent_observation, write_state, ObservationScratch,
 };
 use crate::scenario::Scenario;
-use crate::world::{step_rewards, World};
+use crate::world::{step_rewards, StepOutcome, World};
 use crate::{Error, Result};
 
 /// One world of the batch with its per-episode bookkeeping.
@@ -25,6 +25,8 @@ struct Slot {
     alive: Vec<bool>,
     /// `NextStep` mode: the episode ended in the previous call; the next call resets the world.
     pending_reset: bool,
+    /// The last step's outcome (its storage reused from step to step).
+    outcome: StepOutcome,
 }
 
 impl Slot {
@@ -44,6 +46,22 @@ impl Slot {
         Ok(())
     }
 }
+
+/// One world's share of a step, as the parallel iterator hands it out: the slot, its actions,
+/// and its rows of observations, final observations, rewards, terminated, active, truncated,
+/// episode_over and reset.
+type WorldTask<'a> = (
+    &'a mut Slot,
+    &'a [[f64; 4]],
+    &'a mut [f32],
+    &'a mut [f32],
+    &'a mut [f64],
+    &'a mut [bool],
+    &'a mut [bool],
+    &'a mut bool,
+    &'a mut bool,
+    &'a mut bool,
+);
 
 /// The per-world views of a [`BatchBuffers`] (one world's rows).
 struct WorldRows<'a> {
@@ -117,6 +135,7 @@ impl BatchWorld {
                 started: 0,
                 alive: vec![true; num_agents],
                 pending_reset: false,
+                outcome: StepOutcome::default(),
             })
             .collect();
         let mut batch = BatchWorld {
@@ -271,6 +290,38 @@ impl BatchWorld {
             episode_over,
             reset,
         } = out;
+        let work = |(i, (slot, actions, o, f, rw, t, a, tr, e, rs)): (usize, WorldTask<'_>)| {
+            let rows = WorldRows {
+                observations: o,
+                final_observations: f,
+                rewards: rw,
+                terminated: t,
+                active: a,
+                truncated: tr,
+                episode_over: e,
+                reset: rs,
+            };
+            step_world(slot, i, &rules, actions, rows).map_err(|e| in_world(i, e))
+        };
+        if n == 1 {
+            // A single world runs on the calling thread: waking the pool would cost more than
+            // the step (the results are the same on any thread).
+            return work((
+                0,
+                (
+                    &mut slots[0],
+                    actions,
+                    observations,
+                    final_observations,
+                    rewards,
+                    terminated,
+                    active,
+                    &mut truncated[0],
+                    &mut episode_over[0],
+                    &mut reset[0],
+                ),
+            ));
+        }
         self.pool.install(|| {
             (
                 slots.par_iter_mut(),
@@ -286,19 +337,7 @@ impl BatchWorld {
             )
                 .into_par_iter()
                 .enumerate()
-                .try_for_each(|(i, (slot, actions, o, f, rw, t, a, tr, e, rs))| {
-                    let rows = WorldRows {
-                        observations: o,
-                        final_observations: f,
-                        rewards: rw,
-                        terminated: t,
-                        active: a,
-                        truncated: tr,
-                        episode_over: e,
-                        reset: rs,
-                    };
-                    step_world(slot, i, &rules, actions, rows).map_err(|e| in_world(i, e))
-                })
+                .try_for_each(work)
         })
     }
 
@@ -436,8 +475,9 @@ fn step_world(
         *out.reset = true;
         return slot.observe(out.observations);
     }
-    let outcome = slot.world.step(actions)?;
-    step_rewards(&slot.world.scenario().reward, &outcome, out.rewards);
+    slot.world.step_into(actions, &mut slot.outcome)?;
+    let outcome = &slot.outcome;
+    step_rewards(&slot.world.scenario().reward, outcome, out.rewards);
     for j in 0..slot.alive.len() {
         out.active[j] = slot.alive[j];
         if !slot.alive[j] {

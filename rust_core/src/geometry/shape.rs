@@ -2,6 +2,8 @@ use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::na::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::shape::{ConvexPolyhedron, Shape, SharedShape};
 
+use super::cone_distance::DownwardCone;
+use super::pose::is_yaw_only;
 use crate::{Error, Result};
 
 /// A convex parry shape with its fixed offset (`local`) in the frame of the body that carries
@@ -18,6 +20,10 @@ pub struct Geometry {
     /// the body about z leaves it unchanged, so placed boxes are this box translated (saves the
     /// support-map queries parry needs for cones and cylinders, on the hot path of sensing).
     symmetric_aabb: Option<Aabb>,
+    /// The radius, m, when the shape is a ball (its centre is `local`'s translation).
+    ball_radius: Option<f64>,
+    /// The dimensions when the shape is a [`downward_cone`](Self::downward_cone) FOV.
+    downward_cone: Option<DownwardCone>,
 }
 
 impl std::fmt::Debug for Geometry {
@@ -52,11 +58,14 @@ fn positive(field: &str, value: f64) -> Result<()> {
 impl Geometry {
     fn new(shape: SharedShape, local: Isometry3<f64>, yaw_symmetric: bool) -> Self {
         let symmetric_aabb = yaw_symmetric.then(|| shape.compute_aabb(&local));
+        let ball_radius = shape.as_ball().map(|b| b.radius);
         Geometry {
             shape,
             local,
             yaw_symmetric,
             symmetric_aabb,
+            ball_radius,
+            downward_cone: None,
         }
     }
 
@@ -122,11 +131,16 @@ impl Geometry {
         // parry's cone has its apex at +y·half_height; turned y→z it is at +z·half_height, so
         // shifting down by half_height puts the apex at the origin and the base at −range.
         let local = Isometry3::from_parts(Translation3::new(0.0, 0.0, -half_height), y_to_z());
-        Ok(Self::new(
+        let mut cone = Self::new(
             SharedShape::cone(half_height, range * half_angle.tan()),
             local,
             true,
-        ))
+        );
+        cone.downward_cone = Some(DownwardCone {
+            tan_half_angle: half_angle.tan(),
+            range,
+        });
+        Ok(cone)
     }
 
     /// A pyramidal frustum FOV looking down −z from the sensor origin: half-angles `half_angle_x`
@@ -190,6 +204,29 @@ impl Geometry {
         &self.local
     }
 
+    /// The radius, m, if the shape is a ball (centred at [`local`](Self::local)'s translation).
+    pub fn ball_radius(&self) -> Option<f64> {
+        self.ball_radius
+    }
+
+    /// The world centre of a ball shape carried by a body at `body` (for other shapes: where
+    /// the shape's local origin is). Cheaper than [`placed`](Self::placed) for a ball at the
+    /// body origin, the usual target and UAV body.
+    pub fn center_at(&self, body: &Isometry3<f64>) -> Point3<f64> {
+        let offset = self.local.translation.vector;
+        if offset == Vector3::zeros() {
+            Point3::from(body.translation.vector)
+        } else {
+            body * Point3::from(offset)
+        }
+    }
+
+    /// The dimensions if the shape is a [`downward_cone`](Self::downward_cone) (apex at the
+    /// body origin).
+    pub fn downward_cone_dimensions(&self) -> Option<&DownwardCone> {
+        self.downward_cone.as_ref()
+    }
+
     /// Whether rotating the body about its z axis leaves the placed shape unchanged (then every
     /// yaw derivative of a distance to it is exactly zero).
     pub fn yaw_symmetric(&self) -> bool {
@@ -205,8 +242,10 @@ impl Geometry {
     pub fn aabb(&self, body: &Isometry3<f64>) -> Aabb {
         if let Some(local) = &self.symmetric_aabb {
             // Only a rotation about z keeps the box; anything else (a tilted body) is computed.
-            let z = body.rotation * Vector3::z();
-            if (z - Vector3::z()).norm_squared() < 1e-24 {
+            // A planar pose is recognised from its quaternion alone (no rotation of z).
+            if is_yaw_only(body)
+                || (body.rotation * Vector3::z() - Vector3::z()).norm_squared() < 1e-24
+            {
                 let t = body.translation.vector;
                 return Aabb::new(local.mins + t, local.maxs + t);
             }

@@ -5,7 +5,7 @@ use parry3d_f64::na::{Isometry3, Point3, Translation3, Vector3};
 use rand_chacha::ChaCha8Rng;
 
 use super::beliefs::SharedBeliefs;
-use super::collision::{environment_collision, uav_pairs, CollisionWith};
+use super::collision::{environment_collision, uav_pairs, CollisionWith, PairScratch};
 use super::discovery::discover;
 use super::dwell::DwellTimer;
 use super::events::{Event, ObjectRef, StepOutcome};
@@ -14,7 +14,8 @@ use super::seeding::episode_rng;
 use super::sensing::measurable;
 use crate::flight::{CommandKind, DynamicsMode, Vehicle, VehicleState};
 use crate::geometry::{
-    carried_distance, planar_pose, BroadPhase, CarriedDistance, Geometry, ObstacleSet, Workspace,
+    carried_distance, planar_pose, separation, Aabb, BroadPhase, CarriedDistance, Geometry,
+    ObstacleSet, Separation, Workspace,
 };
 use crate::info::{sample_pmf_index, Belief, SensorModel};
 use crate::scenario::{compile, pose_at, under, Compiled};
@@ -94,6 +95,8 @@ pub struct World {
     truncated: bool,
     scratch: Vec<usize>,
     scratch_completed: Vec<usize>,
+    scratch_in_view: Vec<usize>,
+    pair_scratch: PairScratch,
 }
 
 impl std::fmt::Debug for World {
@@ -105,6 +108,16 @@ impl std::fmt::Debug for World {
             .field("total_entropy", &self.total_entropy())
             .finish()
     }
+}
+
+/// The error of an index outside `0..len` (cold: kept out of the inlined checks).
+#[cold]
+fn out_of_range(field: &str, index: usize, len: usize) -> Error {
+    Error::param(field, format!("index {index} is outside 0..{len}"))
+}
+
+fn no_distance_query() -> Error {
+    Error::param("shape", "parry has no distance query for this shape pair")
 }
 
 fn isometry_translation(pose: &Isometry3<f64>) -> Vector3<f64> {
@@ -235,6 +248,8 @@ impl World {
             truncated: false,
             scratch: Vec::new(),
             scratch_completed: Vec::new(),
+            scratch_in_view: Vec::new(),
+            pair_scratch: PairScratch::default(),
             scenario: Arc::new(scenario),
             fixed: Arc::new(fixed),
         };
@@ -287,7 +302,7 @@ impl World {
                 ObstacleMotion::new(&scenario.obstacles[i].motion, isometry_translation(start))
             })
             .collect();
-        self.rebuild_moving_phase();
+        rebuild_moving_phase(&self.fixed, &self.moving_poses, &mut self.moving_phase);
         self.target_known = scenario.targets.iter().map(|t| t.known).collect();
         self.obstacle_known = scenario.obstacles.iter().map(|o| o.known).collect();
         self.beliefs = fixed.initial_beliefs.clone();
@@ -297,17 +312,6 @@ impl World {
         self.terminated = false;
         self.truncated = false;
         self.update_episode_end();
-    }
-
-    fn rebuild_moving_phase(&mut self) {
-        let fixed = &*self.fixed;
-        self.moving_phase.rebuild(
-            fixed
-                .moving_shapes
-                .iter()
-                .zip(&self.moving_poses)
-                .map(|(s, p)| s.aabb(p)),
-        );
     }
 
     /// Overrides the action type of UAV `uav` (kept across resets).
@@ -327,22 +331,18 @@ impl World {
         Ok(())
     }
 
+    #[inline]
     fn check_uav(&self, uav: usize) -> Result<()> {
         if uav >= self.uavs.len() {
-            return Err(Error::param(
-                "uav",
-                format!("index {uav} is outside 0..{}", self.uavs.len()),
-            ));
+            return Err(out_of_range("uav", uav, self.uavs.len()));
         }
         Ok(())
     }
 
+    #[inline]
     fn check_target(&self, target: usize) -> Result<()> {
         if target >= self.true_classes.len() {
-            return Err(Error::param(
-                "target",
-                format!("index {target} is outside 0..{}", self.true_classes.len()),
-            ));
+            return Err(out_of_range("target", target, self.true_classes.len()));
         }
         Ok(())
     }
@@ -356,6 +356,14 @@ impl World {
     /// number of actions or a non-finite entry → [`Error::InvalidAction`] naming the agent
     /// (`uav_3`) and the index.
     pub fn step(&mut self, actions: &[[f64; 4]]) -> Result<StepOutcome> {
+        let mut outcome = StepOutcome::default();
+        self.step_into(actions, &mut outcome)?;
+        Ok(outcome)
+    }
+
+    /// [`step`](Self::step), writing the outcome into `outcome` (its vectors are reused: no
+    /// allocation once they have grown to size). On error `outcome` is left as it was.
+    pub fn step_into(&mut self, actions: &[[f64; 4]], outcome: &mut StepOutcome) -> Result<()> {
         if self.is_done() {
             return Err(Error::InvalidState(
                 "the episode is over (terminated or truncated); call reset() first".into(),
@@ -393,15 +401,9 @@ impl World {
                     message: e.to_string(),
                 })?;
         }
-        let mut outcome = StepOutcome {
-            information_gain: vec![0.0; r],
-            distance_flown: vec![0.0; r],
-            thrust_impulse: vec![0.0; r],
-            collided: vec![false; r],
-            ..StepOutcome::default()
-        };
+        outcome.clear(r);
         for substep in 0..self.fixed.compiled.substeps {
-            self.substep(substep, &mut outcome)?;
+            self.substep(substep, outcome)?;
             if self.uavs.iter().all(|u| !u.alive) {
                 break;
             }
@@ -411,11 +413,13 @@ impl World {
         self.update_episode_end();
         outcome.terminated = self.terminated;
         outcome.truncated = self.truncated;
-        Ok(outcome)
+        Ok(())
     }
 
     fn substep(&mut self, substep: u32, outcome: &mut StepOutcome) -> Result<()> {
-        let fixed = Arc::clone(&self.fixed);
+        // A plain borrow, not an Arc clone: every world of a batch shares `fixed`, and its
+        // reference count would be a cache line all threads write to.
+        let fixed = &*self.fixed;
         let dt = self.scenario.physics_dt;
         // (1) Moving obstacles.
         if !self.moving_poses.is_empty() {
@@ -429,7 +433,7 @@ impl World {
                 );
                 pose.translation = Translation3::from(position);
             }
-            self.rebuild_moving_phase();
+            rebuild_moving_phase(fixed, &self.moving_poses, &mut self.moving_phase);
         }
         // (2) Physics.
         for (j, uav) in self.uavs.iter_mut().enumerate() {
@@ -445,9 +449,10 @@ impl World {
             outcome.thrust_impulse[j] += uav.vehicle.last_thrust_torque().0 * dt;
         }
         // (3) Collisions, all detected against the same sub-step state, then applied.
-        let groups = obstacle_groups(&fixed, &self.moving_poses, &self.moving_phase);
+        let groups = obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
         let mut hits: Vec<(usize, CollisionWith)> = Vec::new();
-        let mut bodies = Vec::with_capacity(self.uavs.len());
+        let pair_scratch = &mut self.pair_scratch;
+        pair_scratch.bodies.clear();
         for (j, uav) in self.uavs.iter().enumerate() {
             if !uav.alive {
                 continue;
@@ -459,11 +464,10 @@ impl World {
             {
                 hits.push((j, with));
             }
-            bodies.push((j, body, pose));
+            pair_scratch.bodies.push((j, pose));
         }
-        let mut pairs = Vec::new();
-        uav_pairs(&bodies, &mut pairs);
-        for (a, b) in pairs {
+        uav_pairs(&fixed.compiled.uav_bodies, pair_scratch);
+        for &(a, b) in &pair_scratch.pairs {
             hits.push((a, CollisionWith::Uav(b)));
             hits.push((b, CollisionWith::Uav(a)));
         }
@@ -550,7 +554,7 @@ impl World {
         let num_targets = self.true_classes.len();
         let allow_again = self.scenario.allow_remeasurement;
         let needed = fixed.compiled.dwell_substeps;
-        let mut in_view = Vec::new();
+        let in_view = &mut self.scratch_in_view;
         for j in 0..self.uavs.len() {
             if !self.uavs[j].alive {
                 continue;
@@ -579,7 +583,7 @@ impl World {
             self.scratch_completed.clear();
             self.uavs[j]
                 .dwell
-                .advance(&in_view, needed, &mut self.scratch_completed);
+                .advance(in_view, needed, &mut self.scratch_completed);
             let sensor_index = fixed.compiled.uav_sensor[j];
             let sensor: &SensorModel = &fixed.compiled.sensors[sensor_index];
             for &t in &self.scratch_completed {
@@ -832,12 +836,10 @@ impl World {
 
     // ----- Obstacles -----
 
+    #[inline]
     fn check_obstacle(&self, obstacle: usize) -> Result<()> {
         if obstacle >= self.num_obstacles() {
-            return Err(Error::param(
-                "obstacle",
-                format!("index {obstacle} is outside 0..{}", self.num_obstacles()),
-            ));
+            return Err(out_of_range("obstacle", obstacle, self.num_obstacles()));
         }
         Ok(())
     }
@@ -951,15 +953,93 @@ impl World {
     ) -> Result<()> {
         let body = self.body(uav)?;
         let aabb = body.aabb(&planar_pose(q)).loosened(radius.max(0.0));
+        self.known_obstacles_in(&aabb, out, &mut Vec::new());
+        Ok(())
+    }
+
+    /// Scenario indices (ascending) of the known obstacles whose box meets `aabb` (`hits` is
+    /// scratch).
+    fn known_obstacles_in(&self, aabb: &Aabb, out: &mut Vec<usize>, hits: &mut Vec<usize>) {
         out.clear();
         let fixed = &self.fixed;
-        let mut hits = Vec::new();
-        fixed.static_phase.overlaps_sorted(&aabb, &mut hits);
+        fixed.static_phase.overlaps_sorted(aabb, hits);
         out.extend(hits.iter().map(|&s| fixed.static_ids[s]));
-        self.moving_phase.overlaps_sorted(&aabb, &mut hits);
+        self.moving_phase.overlaps_sorted(aabb, hits);
         out.extend(hits.iter().map(|&m| fixed.moving_ids[m]));
         out.retain(|&o| self.obstacle_known[o]);
         out.sort_unstable();
+    }
+
+    // ----- What a UAV observes now (its current pose, no trigonometry per query) -----
+
+    /// The world pose of UAV `uav`'s body now: its configuration's yaw-only [`planar_pose`]
+    /// (the pose sensing places the FOV with).
+    pub fn uav_pose(&self, uav: usize) -> Result<&Isometry3<f64>> {
+        self.check_uav(uav)?;
+        Ok(&self.uavs[uav].pose)
+    }
+
+    /// World-frame velocity of UAV `uav`, m/s (`uav_state(uav).velocity`, cheaper).
+    pub fn uav_velocity(&self, uav: usize) -> Result<Vector3<f64>> {
+        self.check_uav(uav)?;
+        Ok(self.uavs[uav].vehicle.velocity())
+    }
+
+    /// Whether UAV `uav` is still flying.
+    pub fn uav_alive(&self, uav: usize) -> Result<bool> {
+        self.check_uav(uav)?;
+        Ok(self.uavs[uav].alive)
+    }
+
+    /// ρ_i of eq. (11) at UAV `uav`'s current pose, without its gradient: the [`separation`]
+    /// between its FOV and target `target` (distance 0 inside the C-target region). Equal to
+    /// [`target_distance`](Self::target_distance) at the current configuration.
+    pub fn current_target_separation(&self, uav: usize, target: usize) -> Result<Separation> {
+        self.check_uav(uav)?;
+        self.check_target(target)?;
+        let fixed = &self.fixed;
+        separation(
+            &fixed.compiled.uav_fovs[uav],
+            &self.uavs[uav].pose,
+            &fixed.compiled.target_shapes[target],
+            &fixed.target_poses[target],
+            f64::MAX,
+        )
+        .ok_or_else(no_distance_query)
+    }
+
+    /// ζ_l of eq. (10) at UAV `uav`'s current pose, without its gradient: the [`separation`]
+    /// between its body and obstacle `obstacle` where it is now (`INFINITY` beyond
+    /// `max_distance` m). Equal to [`obstacle_distance`](Self::obstacle_distance) at the current
+    /// configuration.
+    pub fn current_obstacle_separation(
+        &self,
+        uav: usize,
+        obstacle: usize,
+        max_distance: f64,
+    ) -> Result<Separation> {
+        let pose = self.obstacle_pose(obstacle)?;
+        separation(
+            self.body(uav)?,
+            &self.uavs[uav].pose,
+            &self.fixed.compiled.obstacle_shapes[obstacle],
+            &pose,
+            max_distance,
+        )
+        .ok_or_else(no_distance_query)
+    }
+
+    /// [`obstacles_near`](Self::obstacles_near) at UAV `uav`'s current pose (`hits` is scratch).
+    pub fn obstacles_near_now(
+        &self,
+        uav: usize,
+        radius: f64,
+        out: &mut Vec<usize>,
+        hits: &mut Vec<usize>,
+    ) -> Result<()> {
+        let body = self.body(uav)?;
+        let aabb = body.aabb(&self.uavs[uav].pose).loosened(radius.max(0.0));
+        self.known_obstacles_in(&aabb, out, hits);
         Ok(())
     }
 
@@ -985,6 +1065,17 @@ impl World {
     pub fn workspace(&self) -> Workspace {
         self.fixed.workspace
     }
+}
+
+/// Refits the moving obstacles' broad phase to their poses `moving_poses`.
+fn rebuild_moving_phase(fixed: &Fixed, moving_poses: &[Isometry3<f64>], phase: &mut BroadPhase) {
+    phase.rebuild(
+        fixed
+            .moving_shapes
+            .iter()
+            .zip(moving_poses)
+            .map(|(s, p)| s.aabb(p)),
+    );
 }
 
 /// The static and the moving obstacles as the two groups the collision query scans (each with

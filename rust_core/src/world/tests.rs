@@ -482,3 +482,90 @@ fn planner_distances_match_hand_geometry() {
         .configuration_free(0, &[14.5, 5.0, 10.0, 0.0])
         .unwrap());
 }
+
+#[test]
+fn observed_distances_match_hand_geometry_and_the_planner_at_the_current_pose() {
+    let text = hover_scenario("")
+        + &uav_block([5.0, 5.0, 10.0], "yaw = 0.7")
+        + "[[targets]]\nposition = [5.0, 25.0, 0.5]\n"
+        + "[[obstacles]]\nposition = [15.0, 5.0, 10.0]\nyaw = 0.4\nshape = { kind = \"cuboid\", half_extents = [1.0, 1.0, 1.0] }\n"
+        + "[[obstacles]]\nposition = [5.0, 12.0, 10.0]\nshape = { kind = \"ball\", radius = 1.5 }\n";
+    let world = world_from(&text);
+    let q = world.configuration(0).unwrap();
+    // Cone of half-angle 0.5 rad, range 20 m, apex at (5, 5, 10): the target ball (r = 0.5) at
+    // 20 m horizontally, 9.5 m down. In the vertical plane through the axis and the target's
+    // centre (r = 20, z = -9.5 from the apex) the nearest point is on the slant side, so
+    // ρ = 20 cos 0.5 - 9.5 sin 0.5 - 0.5 (distance to the side's line, minus the radius).
+    let rho = world.current_target_separation(0, 0).unwrap();
+    let expected = 20.0 * 0.5f64.cos() - 9.5 * 0.5f64.sin() - 0.5;
+    assert!(
+        (rho.distance - expected).abs() < 1e-9,
+        "{rho:?} vs {expected}"
+    );
+    let planner = world.target_distance(0, 0, &q).unwrap();
+    assert!((rho.distance - planner.distance).abs() < 1e-9);
+    let towards = planner.closest_on_other - planner.closest_on_carried;
+    assert!((rho.towards - towards).norm() < 1e-9);
+    // Body ball (r = 0.25) to the ball obstacle 7 m away along +y: 5.25 m, pointing +y.
+    let ball = world.current_obstacle_separation(0, 1, 15.0).unwrap();
+    assert!((ball.distance - 5.25).abs() < 1e-12);
+    assert!((ball.towards - Vector3::new(0.0, 5.25, 0.0)).norm() < 1e-12);
+    // The turned cube, against the planner's ζ; and beyond the range it is infinite.
+    let cube = world.current_obstacle_separation(0, 0, 15.0).unwrap();
+    let zeta = world.obstacle_distance(0, 0, &q, 15.0).unwrap();
+    assert!((cube.distance - zeta.distance).abs() < 1e-9);
+    assert!((cube.towards - (zeta.closest_on_other - zeta.closest_on_carried)).norm() < 1e-9);
+    let far = world.current_obstacle_separation(0, 0, 5.0).unwrap();
+    assert_eq!(far.distance, f64::INFINITY);
+    let (mut near, mut hits) = (Vec::new(), Vec::new());
+    world
+        .obstacles_near_now(0, 15.0, &mut near, &mut hits)
+        .unwrap();
+    assert_eq!(near, vec![0, 1]);
+}
+
+#[test]
+fn step_into_a_reused_outcome_equals_a_fresh_step() {
+    let mut scenario = crate::scenario::generate(&crate::scenario::GeneratorSpec {
+        num_uavs: 3,
+        workspace_size: [40.0, 40.0, 20.0],
+        num_static_obstacles: 4,
+        num_targets: 4,
+        seed: 5,
+        ..Default::default()
+    })
+    .unwrap();
+    scenario.uavs[0].position[2] = 0.4;
+    let mut fresh = World::new(scenario).unwrap();
+    let mut reused = fresh.clone();
+    // A dirty outcome of another size, with an event, must not leak into the next step.
+    let mut outcome = StepOutcome {
+        information_gain: vec![9.0; 5],
+        collided: vec![true; 5],
+        events: vec![Event::Discovery {
+            uav: 4,
+            object: ObjectRef::Target(0),
+            substep: 3,
+        }],
+        terminated: true,
+        ..StepOutcome::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let (mut collided, mut after) = (false, 0);
+    for _ in 0..30 {
+        let mut actions: Vec<[f64; 4]> = (0..3)
+            .map(|_| [(); 4].map(|_| rng.random_range(-1.0..1.0)))
+            .collect();
+        actions[0][2] = -1.0;
+        let expected = fresh.step(&actions).unwrap();
+        reused.step_into(&actions, &mut outcome).unwrap();
+        assert_eq!(outcome, expected);
+        collided |= expected.collided[0];
+        after += u32::from(collided);
+        // A few steps after the crash too (the crashed UAV's entries must be zero again).
+        if fresh.is_done() || after > 3 {
+            break;
+        }
+    }
+    assert!(collided, "uav_0 should have hit the ground");
+}
