@@ -4,7 +4,7 @@ use super::autoreset::AutoresetMode;
 use super::buffers::BatchBuffers;
 use super::episode_seed::episode_seed;
 use crate::observation::{
-    agent_layout, state_layout, write_agent_observation, write_state, ObservationScratch,
+    agent_layout, state_layout, write_agent_observations, write_state, ObservationScratch,
 };
 use crate::scenario::Scenario;
 use crate::world::{step_rewards, StepOutcome, World};
@@ -39,11 +39,7 @@ impl Slot {
     }
 
     fn observe(&mut self, out: &mut [f32]) -> Result<()> {
-        let size = out.len() / self.alive.len();
-        for (uav, row) in out.chunks_exact_mut(size).enumerate() {
-            write_agent_observation(&self.world, uav, &mut self.scratch, row)?;
-        }
-        Ok(())
+        write_agent_observations(&self.world, &mut self.scratch, out)
     }
 }
 
@@ -242,6 +238,11 @@ impl BatchWorld {
                     actions.len()
                 ),
             });
+        }
+        // Usually every action is finite: one scan of the contiguous actions, without touching
+        // the worlds (which would miss the cache once per world on the calling thread).
+        if actions.iter().flatten().all(|v| v.is_finite()) {
+            return Ok(());
         }
         for (i, (slot, row)) in self
             .slots

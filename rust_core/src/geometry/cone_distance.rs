@@ -38,26 +38,8 @@ impl DownwardCone {
     pub fn distance_to_point(&self, apex: &Point3<f64>, point: &Point3<f64>) -> (f64, Point3<f64>) {
         let offset = point - apex;
         let r = norm_2d(offset.x, offset.y);
-        let z = offset.z;
-        let h = self.range;
-        let rim = h * self.tan_half_angle;
-        // The triangle is convex, so its nearest point lies on a side whose half-plane the point
-        // is outside of: the base (z ≥ −h) or the slant (r ≤ −z · tan α); never the axis (r ≥ 0).
-        let below_base = z < -h;
-        let beside_slant = r > -z * self.tan_half_angle;
-        let (distance, (nearest_r, nearest_z)) = match (below_base, beside_slant) {
-            (false, false) => return (0.0, *point),
-            (true, false) => segment_distance_2d(r, z, (0.0, -h), (rim, -h)),
-            (false, true) => segment_distance_2d(r, z, (0.0, 0.0), (rim, -h)),
-            (true, true) => {
-                let slant = segment_distance_2d(r, z, (0.0, 0.0), (rim, -h));
-                let base = segment_distance_2d(r, z, (0.0, -h), (rim, -h));
-                if base.0 < slant.0 {
-                    base
-                } else {
-                    slant
-                }
-            }
+        let Some((distance, (nearest_r, nearest_z))) = self.outside_in_plane(r, offset.z) else {
+            return (0.0, *point);
         };
         // Back to 3-D: the nearest point is in the same half-plane (same bearing from the axis).
         let horizontal = if r > 0.0 {
@@ -69,6 +51,41 @@ impl DownwardCone {
             distance,
             apex + horizontal + Vector3::new(0.0, 0.0, nearest_z),
         )
+    }
+
+    /// The distance of [`distance_to_point`](Self::distance_to_point) alone, m (the same value,
+    /// without building the nearest point: what an observation's ρ needs).
+    #[inline]
+    pub fn distance(&self, apex: &Point3<f64>, point: &Point3<f64>) -> f64 {
+        let offset = point - apex;
+        let r = norm_2d(offset.x, offset.y);
+        self.outside_in_plane(r, offset.z).map_or(0.0, |(d, _)| d)
+    }
+
+    /// In the half-plane through the axis: the distance from (`r`, `z`) (m from the axis, m
+    /// above the apex) to the cone's triangle with its nearest point, or `None` inside.
+    #[inline]
+    fn outside_in_plane(&self, r: f64, z: f64) -> Option<(f64, (f64, f64))> {
+        let h = self.range;
+        let rim = h * self.tan_half_angle;
+        // The triangle is convex, so its nearest point lies on a side whose half-plane the point
+        // is outside of: the base (z ≥ −h) or the slant (r ≤ −z · tan α); never the axis (r ≥ 0).
+        let below_base = z < -h;
+        let beside_slant = r > -z * self.tan_half_angle;
+        Some(match (below_base, beside_slant) {
+            (false, false) => return None,
+            (true, false) => segment_distance_2d(r, z, (0.0, -h), (rim, -h)),
+            (false, true) => segment_distance_2d(r, z, (0.0, 0.0), (rim, -h)),
+            (true, true) => {
+                let slant = segment_distance_2d(r, z, (0.0, 0.0), (rim, -h));
+                let base = segment_distance_2d(r, z, (0.0, -h), (rim, -h));
+                if base.0 < slant.0 {
+                    base
+                } else {
+                    slant
+                }
+            }
+        })
     }
 }
 
@@ -123,6 +140,23 @@ mod tests {
             let scale = 1.0 + range + point.coords.norm();
             prop_assert!((distance - parry_distance).abs() < 1e-9 * scale, "{distance} vs parry {parry_distance}");
             prop_assert!((nearest - parry.point).norm() < 1e-7 * scale, "{nearest:?} vs parry {:?}", parry.point);
+        }
+
+        /// The distance-only form against the same parry projection.
+        #[test]
+        fn distance_alone_matches_parry_point_projection(
+            alpha in 0.05..1.5f64, range in 0.5..40.0f64,
+            x in -40.0..40.0f64, y in -40.0..40.0f64, z in -60.0..20.0f64, yaw in -3.2..3.2f64,
+        ) {
+            let geometry = Geometry::downward_cone(alpha, range).unwrap();
+            let body = planar_pose(&[-7.0, 2.0, 18.0, yaw]);
+            let point = Point3::new(-7.0 + x, 2.0 + y, 18.0 + z);
+            let parry = geometry.shape().project_point(&geometry.placed(&body), &point, true);
+            let parry_distance = if parry.is_inside { 0.0 } else { (parry.point - point).norm() };
+            let cone = DownwardCone { tan_half_angle: alpha.tan(), range };
+            let distance = cone.distance(&Point3::from(body.translation.vector), &point);
+            let scale = 1.0 + range + point.coords.norm();
+            prop_assert!((distance - parry_distance).abs() < 1e-9 * scale, "{distance} vs parry {parry_distance}");
         }
     }
 }

@@ -21,7 +21,7 @@ pub use cone_distance::DownwardCone;
 pub use distance_gradient::{carried_distance, CarriedDistance};
 pub use line_of_sight::{segment_blocked, ObstacleSet};
 pub use pose::planar_pose;
-pub use separation::{separation, Separation};
+pub use separation::{separation, separation_distance, Separation};
 pub use shape::Geometry;
 pub use workspace::Workspace;
 

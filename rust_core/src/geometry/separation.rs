@@ -138,6 +138,37 @@ pub fn separation(
     })
 }
 
+/// The distance alone of [`separation`], m (the same value; `INFINITY` beyond `max_distance`),
+/// `None` when parry has no query for the pair. A ball `other` seen by a downward cone FOV on a
+/// body that only yaws (an observation's ρ) takes the cone's distance-only closed form, skipping
+/// the closest points.
+pub fn separation_distance(
+    shape: &Geometry,
+    body: &Isometry3<f64>,
+    other: &Geometry,
+    other_body: &Isometry3<f64>,
+    max_distance: f64,
+) -> Option<f64> {
+    if let (Some(radius), Some(cone), true) = (
+        other.ball_radius(),
+        shape.downward_cone_dimensions(),
+        is_yaw_only(body),
+    ) {
+        let apex = Point3::from(body.translation.vector);
+        let gap = cone.distance(&apex, &other.center_at(other_body));
+        // As `ball_separation`: touching when inside or within the radius, far beyond the limit.
+        let distance = gap - radius;
+        return Some(if gap == 0.0 || distance <= 0.0 {
+            0.0
+        } else if distance > max_distance {
+            f64::INFINITY
+        } else {
+            distance
+        });
+    }
+    separation(shape, body, other, other_body, max_distance).map(|s| s.distance)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -211,6 +242,13 @@ mod tests {
             "{:?} vs parry {:?}",
             fast.towards,
             towards
+        );
+        let alone = separation_distance(a, &a_body, b, &b_body, f64::MAX).unwrap();
+        prop_assert!(
+            (alone - distance).abs() < 1e-9,
+            "distance alone {} vs parry {}",
+            alone,
+            distance
         );
         let gjk = gjk_distance(a, &a_body, b, &b_body);
         // GJK stops at a tolerance of its own (curved shapes converge slowly): 1e-5 relative.

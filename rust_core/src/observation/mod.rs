@@ -9,7 +9,9 @@ pub use config::ObservationConfig;
 pub use layout::{
     agent_layout, state_layout, target_slot_count, ObservationField, ObservationLayout,
 };
-pub use observe::{write_agent_observation, write_state, ObservationScratch};
+pub use observe::{
+    write_agent_observation, write_agent_observations, write_state, ObservationScratch,
+};
 
 #[cfg(test)]
 mod tests;

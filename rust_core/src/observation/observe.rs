@@ -1,16 +1,27 @@
 use parry3d_f64::na::Vector3;
 
 use super::layout::target_slot_count;
+use crate::geometry::Separation;
 use crate::world::World;
 use crate::Result;
 
 /// Reusable buffers of one observation pass (no allocation per step once warmed up).
 #[derive(Debug, Clone, Default)]
 pub struct ObservationScratch {
-    near: Vec<usize>,
     hits: Vec<usize>,
     ranked: Vec<(f64, usize)>,
-    obstacles: Vec<(f64, [f64; 3])>,
+    obstacles: Vec<(usize, Separation)>,
+    targets: Vec<KnownTarget>,
+}
+
+/// A known target as every agent of a world sees it alike (gathered once per world).
+#[derive(Debug, Clone, Copy)]
+struct KnownTarget {
+    index: usize,
+    /// World position, m.
+    position: Vector3<f64>,
+    /// Normalised entropy, as written.
+    entropy: f32,
 }
 
 fn clip(value: f64, low: f64, high: f64) -> f32 {
@@ -60,9 +71,59 @@ pub fn write_agent_observation(
     scratch: &mut ObservationScratch,
     out: &mut [f32],
 ) -> Result<()> {
+    world.uav_pose(uav)?;
+    let norm = Normaliser::new(world);
+    gather_known_targets(world, &norm, &mut scratch.targets)?;
+    write_one(world, &norm, uav, scratch, out)
+}
+
+/// Writes every UAV's observation into `out` (`num_uavs` rows of
+/// [`agent_layout`](super::agent_layout)'s size, UAV-major): the same values as
+/// [`write_agent_observation`] for each, with what they share (scales, the known targets)
+/// gathered once.
+pub fn write_agent_observations(
+    world: &World,
+    scratch: &mut ObservationScratch,
+    out: &mut [f32],
+) -> Result<()> {
+    let r = world.num_uavs();
+    let norm = Normaliser::new(world);
+    gather_known_targets(world, &norm, &mut scratch.targets)?;
+    let size = out.len() / r.max(1);
+    for (uav, row) in out.chunks_exact_mut(size).enumerate().take(r) {
+        write_one(world, &norm, uav, scratch, row)?;
+    }
+    Ok(())
+}
+
+fn gather_known_targets(
+    world: &World,
+    norm: &Normaliser,
+    targets: &mut Vec<KnownTarget>,
+) -> Result<()> {
+    targets.clear();
+    for t in 0..world.num_targets() {
+        if world.target_known(t)? {
+            targets.push(KnownTarget {
+                index: t,
+                position: world.target_pose(t)?.translation.vector,
+                entropy: clip(world.entropy(t)? * norm.per_max_entropy, 0.0, 1.0),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// UAV `uav`'s row, `scratch.targets` holding the world's known targets.
+fn write_one(
+    world: &World,
+    norm: &Normaliser,
+    uav: usize,
+    scratch: &mut ObservationScratch,
+    out: &mut [f32],
+) -> Result<()> {
     let scenario = world.scenario();
     let spec = &scenario.uavs[uav];
-    let norm = Normaliser::new(world);
     // The pose the world holds (refreshed after every sub-step): no trigonometry here.
     let pose = world.uav_pose(uav)?;
     let here = pose.translation.vector;
@@ -88,32 +149,36 @@ pub fn write_agent_observation(
     // Targets: by index when every target has a slot, otherwise the nearest known ones.
     let slots = target_slot_count(scenario);
     let n = world.num_targets();
-    scratch.ranked.clear();
-    for t in 0..n {
-        if world.target_known(t)? {
-            let d = (world.target_pose(t)?.translation.vector - here).norm();
-            scratch.ranked.push((d, t));
-        }
-    }
+    let ranked = &mut scratch.ranked;
+    ranked.clear();
     if slots < n {
-        scratch
-            .ranked
-            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        scratch.ranked.truncate(slots);
+        for (k, target) in scratch.targets.iter().enumerate() {
+            ranked.push(((target.position - here).norm(), k));
+        }
+        let targets = &scratch.targets;
+        ranked.sort_by(|a, b| {
+            a.0.total_cmp(&b.0)
+                .then(targets[a.1].index.cmp(&targets[b.1].index))
+        });
+        ranked.truncate(slots);
+    } else {
+        ranked.extend((0..scratch.targets.len()).map(|k| (0.0, k)));
     }
-    for (rank, &(_, t)) in scratch.ranked.iter().enumerate() {
+    for (rank, &(_, k)) in ranked.iter().enumerate() {
+        let target = &scratch.targets[k];
+        let t = target.index;
         let slot = if slots < n { rank } else { t };
         let o = &mut out[cursor + 8 * slot..cursor + 8 * (slot + 1)];
-        let rel = world.target_pose(t)?.translation.vector - here;
+        let rel = target.position - here;
         for k in 0..3 {
             o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
         }
         o[3] = clip(
-            world.current_target_separation(uav, t)?.distance * norm.per_diagonal,
+            world.current_target_distance(uav, t)? * norm.per_diagonal,
             0.0,
             1.0,
         );
-        o[4] = clip(world.entropy(t)? * norm.per_max_entropy, 0.0, 1.0);
+        o[4] = target.entropy;
         o[5] = clip(
             world.information_value(uav, t)? * norm.per_max_entropy,
             0.0,
@@ -124,43 +189,33 @@ pub fn write_agent_observation(
     }
     cursor += 8 * slots;
 
-    // Obstacles: nearest known within the detection range (broad phase, then exact distance).
-    world.obstacles_near_now(uav, range, &mut scratch.near, &mut scratch.hits)?;
-    scratch.obstacles.clear();
-    for &o in &scratch.near {
-        let d = world.current_obstacle_separation(uav, o, range)?;
-        if d.distance.is_finite() {
-            let towards = d.towards;
-            scratch
-                .obstacles
-                .push((d.distance, [towards.x, towards.y, towards.z]));
-        }
-    }
-    scratch.obstacles.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Obstacles: nearest known within the detection range (broad phase, then exact distance),
+    // nearest first, ties by scenario index.
+    world.current_obstacle_separations(uav, range, &mut scratch.hits, &mut scratch.obstacles)?;
+    let obstacles = &mut scratch.obstacles;
+    obstacles.sort_by(|a, b| a.1.distance.total_cmp(&b.1.distance).then(a.0.cmp(&b.0)));
     let obstacle_slots = scenario.observation.obstacle_slots;
-    for (slot, (distance, towards)) in scratch.obstacles.iter().take(obstacle_slots).enumerate() {
+    for (slot, (_, separation)) in obstacles.iter().take(obstacle_slots).enumerate() {
         let o = &mut out[cursor + 5 * slot..cursor + 5 * (slot + 1)];
-        for k in 0..3 {
-            o[k] = clip(towards[k] * per_range, -1.0, 1.0);
+        for (value, towards) in o.iter_mut().zip(separation.towards.iter()) {
+            *value = clip(towards * per_range, -1.0, 1.0);
         }
-        o[3] = clip(distance * per_range, 0.0, 1.0);
+        o[3] = clip(separation.distance * per_range, 0.0, 1.0);
         o[4] = 1.0;
     }
     cursor += 5 * obstacle_slots;
 
     // Other UAVs: nearest live ones.
-    scratch.ranked.clear();
+    ranked.clear();
     for other in 0..world.num_uavs() {
         if other != uav && world.uav_alive(other)? {
             let d = (world.uav_pose(other)?.translation.vector - here).norm();
-            scratch.ranked.push((d, other));
+            ranked.push((d, other));
         }
     }
-    scratch
-        .ranked
-        .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let uav_slots = scenario.observation.uav_slots;
-    for (slot, &(_, other)) in scratch.ranked.iter().take(uav_slots).enumerate() {
+    for (slot, &(_, other)) in ranked.iter().take(uav_slots).enumerate() {
         let o = &mut out[cursor + 7 * slot..cursor + 7 * (slot + 1)];
         let rel = world.uav_pose(other)?.translation.vector - here;
         let rel_v = world.uav_velocity(other)? - velocity;

@@ -14,8 +14,8 @@ use super::seeding::episode_rng;
 use super::sensing::measurable;
 use crate::flight::{CommandKind, DynamicsMode, Vehicle, VehicleState};
 use crate::geometry::{
-    carried_distance, planar_pose, separation, Aabb, BroadPhase, CarriedDistance, Geometry,
-    ObstacleSet, Separation, Workspace,
+    carried_distance, planar_pose, separation, separation_distance, Aabb, BroadPhase,
+    CarriedDistance, Geometry, ObstacleSet, Separation, Workspace,
 };
 use crate::info::{sample_pmf_index, Belief, SensorModel};
 use crate::scenario::{compile, pose_at, under, Compiled};
@@ -995,10 +995,27 @@ impl World {
     /// between its FOV and target `target` (distance 0 inside the C-target region). Equal to
     /// [`target_distance`](Self::target_distance) at the current configuration.
     pub fn current_target_separation(&self, uav: usize, target: usize) -> Result<Separation> {
+        self.fov_target_query(uav, target, separation)
+    }
+
+    /// The distance alone of [`current_target_separation`](Self::current_target_separation),
+    /// m (the same value, cheaper: see [`separation_distance`]).
+    pub fn current_target_distance(&self, uav: usize, target: usize) -> Result<f64> {
+        self.fov_target_query(uav, target, separation_distance)
+    }
+
+    /// `query(fov, pose, target shape, target pose, f64::MAX)` for UAV `uav`'s FOV where it is
+    /// now and target `target`.
+    fn fov_target_query<T>(
+        &self,
+        uav: usize,
+        target: usize,
+        query: impl Fn(&Geometry, &Isometry3<f64>, &Geometry, &Isometry3<f64>, f64) -> Option<T>,
+    ) -> Result<T> {
         self.check_uav(uav)?;
         self.check_target(target)?;
         let fixed = &self.fixed;
-        separation(
+        query(
             &fixed.compiled.uav_fovs[uav],
             &self.uavs[uav].pose,
             &fixed.compiled.target_shapes[target],
@@ -1040,6 +1057,46 @@ impl World {
         let body = self.body(uav)?;
         let aabb = body.aabb(&self.uavs[uav].pose).loosened(radius.max(0.0));
         self.known_obstacles_in(&aabb, out, hits);
+        Ok(())
+    }
+
+    /// Every known obstacle within `max_distance` m of UAV `uav`'s body now, as (scenario index,
+    /// [`current_obstacle_separation`](Self::current_obstacle_separation)), into `out` (in no
+    /// particular order; `hits` is scratch). The same set as
+    /// [`obstacles_near_now`](Self::obstacles_near_now) with `radius = max_distance`, filtered
+    /// to the finite separations, without looking each obstacle's pose up again.
+    pub fn current_obstacle_separations(
+        &self,
+        uav: usize,
+        max_distance: f64,
+        hits: &mut Vec<usize>,
+        out: &mut Vec<(usize, Separation)>,
+    ) -> Result<()> {
+        let body = self.body(uav)?;
+        let pose = &self.uavs[uav].pose;
+        let aabb = body.aabb(pose).loosened(max_distance.max(0.0));
+        out.clear();
+        let groups = obstacle_groups(&self.fixed, &self.moving_poses, &self.moving_phase);
+        for (set, ids) in &groups {
+            set.broad_phase.overlaps_sorted(&aabb, hits);
+            for &local in hits.iter() {
+                let index = ids[local];
+                if !self.obstacle_known[index] {
+                    continue;
+                }
+                let s = separation(
+                    body,
+                    pose,
+                    &set.shapes[local],
+                    &set.poses[local],
+                    max_distance,
+                )
+                .ok_or_else(no_distance_query)?;
+                if s.distance.is_finite() {
+                    out.push((index, s));
+                }
+            }
+        }
         Ok(())
     }
 
