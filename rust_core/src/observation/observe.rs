@@ -25,11 +25,11 @@ struct KnownTarget {
 }
 
 fn clip(value: f64, low: f64, high: f64) -> f32 {
-    // NaN cannot occur for finite worlds; map it to the low bound rather than leak it.
-    if value.is_nan() {
-        return low as f32;
-    }
-    value.clamp(low, high) as f32
+    // `value.clamp(low, high)`, except that NaN (impossible for finite worlds) maps to the low
+    // bound rather than leak; written as two selects that compile without branches.
+    let below_high = if value > high { high } else { value };
+    let clipped = if below_high >= low { below_high } else { low };
+    clipped as f32
 }
 
 /// The scales of the normalised values, as reciprocals (the hot loops multiply).
