@@ -7,9 +7,22 @@ use crate::{Error, Result};
 ///
 /// It stays a valid PMF forever: every update renormalises, and an update that would leave no
 /// mass (a reading impossible under the belief) is refused with an error and leaves it as it was.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Belief {
     probabilities: Vec<f64>,
+}
+
+impl Clone for Belief {
+    fn clone(&self) -> Self {
+        Belief {
+            probabilities: self.probabilities.clone(),
+        }
+    }
+
+    /// Reuses `self`'s storage (a world's reset copies the priors back without allocating).
+    fn clone_from(&mut self, source: &Self) {
+        self.probabilities.clone_from(&source.probabilities);
+    }
 }
 
 impl Belief {

@@ -4,7 +4,7 @@ use crate::Result;
 /// The team's shared beliefs (the paper's central station): one PMF per target, with the
 /// information value V (eq. (7)) cached per (sensor model, target) and each target's entropy
 /// (eq. (5)) cached, both recomputed only when that target's belief changes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct SharedBeliefs {
     beliefs: Vec<Belief>,
     entropies: Vec<f64>,
@@ -13,6 +13,27 @@ pub struct SharedBeliefs {
     num_targets: usize,
     /// Targets updated since the last [`refresh`](Self::refresh).
     stale: Vec<usize>,
+}
+
+impl Clone for SharedBeliefs {
+    fn clone(&self) -> Self {
+        SharedBeliefs {
+            beliefs: self.beliefs.clone(),
+            entropies: self.entropies.clone(),
+            values: self.values.clone(),
+            num_targets: self.num_targets,
+            stale: self.stale.clone(),
+        }
+    }
+
+    /// Reuses `self`'s storage, beliefs included (a world's reset, every episode of a batch).
+    fn clone_from(&mut self, source: &Self) {
+        self.beliefs.clone_from(&source.beliefs);
+        self.entropies.clone_from(&source.entropies);
+        self.values.clone_from(&source.values);
+        self.num_targets = source.num_targets;
+        self.stale.clone_from(&source.stale);
+    }
 }
 
 impl SharedBeliefs {

@@ -293,20 +293,33 @@ impl World {
             uav.information_gain = 0.0;
             uav.measurements = 0;
         }
-        self.moving_poses = fixed.moving_start.clone();
-        self.moving_motion = fixed
-            .moving_ids
-            .iter()
-            .zip(&fixed.moving_start)
-            .map(|(&i, start)| {
-                ObstacleMotion::new(&scenario.obstacles[i].motion, isometry_translation(start))
-            })
-            .collect();
+        // In place (clone_from, clear + extend): an auto-reset allocates nothing.
+        self.moving_poses.clone_from(&fixed.moving_start);
+        self.moving_motion.clear();
+        self.moving_motion
+            .extend(
+                fixed
+                    .moving_ids
+                    .iter()
+                    .zip(&fixed.moving_start)
+                    .map(|(&i, start)| {
+                        ObstacleMotion::new(
+                            &scenario.obstacles[i].motion,
+                            isometry_translation(start),
+                        )
+                    }),
+            );
         rebuild_moving_phase(&self.fixed, &self.moving_poses, &mut self.moving_phase);
-        self.target_known = scenario.targets.iter().map(|t| t.known).collect();
-        self.obstacle_known = scenario.obstacles.iter().map(|o| o.known).collect();
-        self.beliefs = fixed.initial_beliefs.clone();
-        self.measured_by = vec![false; scenario.uavs.len() * scenario.targets.len()];
+        self.target_known.clear();
+        self.target_known
+            .extend(scenario.targets.iter().map(|t| t.known));
+        self.obstacle_known.clear();
+        self.obstacle_known
+            .extend(scenario.obstacles.iter().map(|o| o.known));
+        self.beliefs.clone_from(&fixed.initial_beliefs);
+        self.measured_by.clear();
+        self.measured_by
+            .resize(scenario.uavs.len() * scenario.targets.len(), false);
         self.measurements = 0;
         self.steps = 0;
         self.terminated = false;
