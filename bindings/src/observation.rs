@@ -3,7 +3,7 @@ use numpy::{PyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethod
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use rust_core::observation::{
-    agent_layout, state_layout, write_agent_observation, write_state, ObservationLayout,
+    agent_layout, state_layout, write_agent_observations, write_state, ObservationLayout,
     ObservationScratch,
 };
 use rust_core::world::World;
@@ -58,13 +58,8 @@ pub fn observe_into(
     let slice = out
         .as_slice_mut()
         .map_err(|_| parameter_error("out", "must be C-contiguous"))?;
-    py.detach(|| {
-        slice
-            .chunks_exact_mut(size)
-            .enumerate()
-            .try_for_each(|(uav, row)| write_agent_observation(world, uav, scratch, row))
-    })
-    .py_err()
+    py.detach(|| write_agent_observations(world, scratch, slice))
+        .py_err()
 }
 
 /// Writes the global state into `out` (float32, shape (size,)); `size` as for [`observe_into`].
