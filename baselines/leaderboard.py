@@ -137,27 +137,43 @@ def refit_target_slots(checkpoint: str | None, scenario) -> int | None:
     return target_slots_fitting(shape, scenario)
 
 
+def open_policy(name: str, ckpt: str | None, scenario, limit: int, refits: dict, key) -> tuple:
+    """The env, the policy and the target slots it was refitted to (``None``: as the entry is).
+    A checkpoint that does not fit the entry's observations is refitted once per ``key``
+    (cached in ``refits``); raises :class:`Skipped` when no slot count fits."""
+    env = uie.parallel_env(scenario=scenario, max_steps=limit)
+    try:
+        return env, make_policy(name, env, ckpt), None
+    except Skipped:
+        env.close()
+        if key not in refits:
+            refits[key] = refit_target_slots(ckpt, scenario)
+        if refits[key] is None:
+            raise
+    env = uie.parallel_env(scenario=scenario, max_steps=limit, observation__target_slots=refits[key])
+    return env, make_policy(name, env, ckpt), refits[key]
+
+
 def run_episode(env, policy, seed: int, distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> dict:
     """One episode's metrics; ``distance_budget`` is in metres per UAV."""
     observations, _ = env.reset(seed=seed)
     policy.reset(seed=seed)
     start = env.metrics()
-    trace = [(0.0, start["global_entropy"])]
-    flown = [(0.0, 0.0)]  # (team distance, entropy removed)
+    trace = [(0.0, 0.0, start["global_entropy"])]  # (time, team distance, global entropy)
     episode_return = 0.0
     while env.agents:
         actions = policy(observations)
         observations, rewards, _, _, _ = env.step(actions)
         episode_return += float(sum(rewards.values()))
         m = env.metrics()
-        trace.append((m["time"], m["global_entropy"]))
-        flown.append((float(np.sum(m["distance_per_uav"])), start["global_entropy"] - m["global_entropy"]))
+        trace.append((m["time"], float(np.sum(m["distance_per_uav"])), m["global_entropy"]))
     end = env.metrics()
     removed = start["global_entropy"] - end["global_entropy"]
     t90 = math.nan
     if removed > 0:
         goal = start["global_entropy"] - 0.9 * removed
-        t90 = next(t for t, h in trace if h <= goal + 1e-12)
+        t90 = next(t for t, _, h in trace if h <= goal + 1e-12)
+    flown = [(d, start["global_entropy"] - h) for _, d, h in trace]
     distance = float(np.sum(end["distance_per_uav"]))
     budget = distance_budget * len(end["distance_per_uav"])
     return {
@@ -210,28 +226,16 @@ def evaluate(
     started = time.perf_counter()
     for done, (name, ckpt, entry, seed) in enumerate(jobs, 1):
         limit = entry["max_steps"] if max_steps is None else min(max_steps, entry["max_steps"])
-        scenario = scenarios[entry["name"]]
-        env = uie.parallel_env(scenario=scenario, max_steps=limit)
-        target_slots = None
+        key = (name, entry["name"])
         try:
-            try:
-                policy = make_policy(name, env, ckpt)
-            except Skipped:
-                if (name, entry["name"]) not in refits:
-                    refits[name, entry["name"]] = refit_target_slots(ckpt, scenario)
-                target_slots = refits[name, entry["name"]]
-                if target_slots is None:
-                    raise
-                env.close()
-                env = uie.parallel_env(scenario=scenario, max_steps=limit, observation__target_slots=target_slots)
-                policy = make_policy(name, env, ckpt)
+            env, policy, target_slots = open_policy(name, ckpt, scenarios[entry["name"]], limit, refits, key)
         except Skipped as exc:
             skipped[name][entry["name"]] = str(exc)
         else:
             episode = run_episode(env, policy, seed, distance_budget)
             episode.update(entry=entry["name"], seed=seed, target_slots=target_slots)
             results[name].append(episode)
-        env.close()
+            env.close()
         progress(done, len(jobs), f"{name} on {entry['name']} seed {seed}", started)
     sys.stderr.write("\n")
     return results, skipped
