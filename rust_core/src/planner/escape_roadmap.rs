@@ -57,7 +57,8 @@ impl PartialOrd for Frontier {
     }
 }
 
-fn position(q: &[f64; 4]) -> Vector3<f64> {
+/// The position part [x, y, z] of a configuration q = [x, y, z, θ].
+pub(super) fn position(q: &[f64; 4]) -> Vector3<f64> {
     Vector3::new(q[0], q[1], q[2])
 }
 

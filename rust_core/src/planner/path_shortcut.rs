@@ -1,5 +1,4 @@
-use nalgebra::Vector3;
-
+use super::escape_roadmap::position;
 use super::planning_space::PlanningSpace;
 
 /// Shortens a roadmap path by cutting corners (the usual PRM post-processing): from each point
@@ -13,7 +12,6 @@ pub fn shortcut_path<S: PlanningSpace + ?Sized>(
     path: &[[f64; 4]],
     clearance: f64,
 ) -> Vec<[f64; 4]> {
-    let position = |q: &[f64; 4]| Vector3::new(q[0], q[1], q[2]);
     let mut shortcut = Vec::new();
     let mut from = position(start);
     let mut next = 0;
@@ -34,6 +32,7 @@ pub fn shortcut_path<S: PlanningSpace + ?Sized>(
 mod tests {
     use super::*;
     use crate::planner::wall_space::WallSpace;
+    use nalgebra::Vector3;
 
     /// The wall of [`WallSpace`]; the goal does not matter to path shortcuts.
     const WALL: WallSpace = WallSpace {
@@ -41,10 +40,10 @@ mod tests {
     };
 
     fn length(start: &[f64; 4], path: &[[f64; 4]]) -> f64 {
-        let mut from = Vector3::new(start[0], start[1], start[2]);
+        let mut from = position(start);
         let mut total = 0.0_f64;
         for w in path {
-            let to = Vector3::new(w[0], w[1], w[2]);
+            let to = position(w);
             total += (to - from).norm();
             from = to;
         }
@@ -81,9 +80,9 @@ mod tests {
         assert!(cut.len() < path.len(), "{cut:?}");
         assert!(length(&start, &cut) <= length(&start, &path) + 1e-12);
         // Every segment clears the wall, so the path still goes through the passage.
-        let mut from = Vector3::new(start[0], start[1], start[2]);
+        let mut from = position(&start);
         for w in &cut {
-            let to = Vector3::new(w[0], w[1], w[2]);
+            let to = position(w);
             assert!(
                 WALL.segment_is_free(&from, &to, clearance),
                 "{from:?} → {to:?}"
