@@ -100,11 +100,13 @@ def test_paper_heterogeneous_precise_uav_waits_for_a_wide_reading():
     assert r["fixed_collisions"] == 0, r
 
 
-@pytest.mark.xfail(strict=True, reason="aim not reached (issue 13): 67 % over 20 seeds; the precise "
-                   "UAV's FOV passes over 0.36-bit targets after its first worthwhile measurement")
 def test_paper_heterogeneous_precise_measurements_follow_wide_readings():
-    """Aim: >= 90 % of the precise UAV's measurements follow a wide reading of the same target."""
-    assert heterogeneous_aims()["share"] >= 0.9
+    """Aim: >= 90 % of the precise UAV's measurements follow a wide reading of the same target
+    (over 6 seeds; fails at 9/13 with planner.attraction_min_value = 0, when 0.36-bit targets
+    still pull and the precise UAV drifts into their C-target regions)."""
+    r = heterogeneous_aims()
+    assert r["precise_measurements"] >= 3, r
+    assert r["share"] >= 0.9, r
 
 
 def test_paper_single_aims():

@@ -61,6 +61,16 @@ pub struct PlannerParams {
     /// bits on a uniform target and the 0.36 bits of the precise sensor on it, or the 0.5 bits
     /// of a second σ = 5 reading). Valid range `[0, ∞)`.
     pub escape_min_value: f64,
+    /// Smallest information value (bits) a target must have for this UAV to attract it (its
+    /// eq. (11) term in eq. (8)) and to hold the UAV in measuring mode. Below it a target is
+    /// negligible for this sensor: it neither pulls nor stops the UAV. Issue 13: with every
+    /// V > 0 pulling (0 here, the paper's eq. (8) as written), the precise UAV of
+    /// `paper_heterogeneous` drifts into the C-target regions of 0.36-bit targets (the range
+    /// limited sensor on a uniform target) once its worthwhile targets are done — 14 of its 43
+    /// measurements over 20 seeds; the paper's precise UAV "will tend to move very slowly" until
+    /// a wide reading makes a target worth measuring. Default 1.0 (as `escape_min_value`).
+    /// Valid range `[0, ∞)`.
+    pub attraction_min_value: f64,
     /// Milestones sampled for an escape roadmap. Default 300.
     pub escape_milestones: usize,
     /// Margin (m) added around the box spanned by the UAV and the C-target region to form the
@@ -99,6 +109,7 @@ impl Default for PlannerParams {
             trap_time: 10.0,
             escape_enabled: true,
             escape_min_value: 1.0,
+            attraction_min_value: 1.0,
             escape_milestones: 300,
             escape_margin: 3.0,
             escape_connection_radius: 6.0,
@@ -134,6 +145,7 @@ impl PlannerParams {
             ("stall_speed", self.stall_speed),
             ("escape_clearance", self.escape_clearance),
             ("escape_min_value", self.escape_min_value),
+            ("attraction_min_value", self.attraction_min_value),
         ];
         let fail = |field: &str, message: String| Error::Scenario {
             path: format!("{path}.{field}"),

@@ -91,7 +91,7 @@ impl ApfTeam {
             let input = PlannerInput {
                 q: world.configuration(uav)?,
                 q_dot: world.configuration_rate(uav)?,
-                measurement_coming: measurement_coming(world, uav)?,
+                measurement_coming: measurement_coming(world, uav, params.attraction_min_value)?,
                 c_target_point: most_attractive_target_point(world, uav)?,
                 dt: scenario.decision_period,
             };
@@ -114,10 +114,12 @@ impl ApfTeam {
     }
 }
 
-/// A measurement is coming when the UAV's dwell timer runs for a target it still values.
-pub(super) fn measurement_coming(world: &World, uav: usize) -> Result<bool> {
+/// A measurement is coming when the UAV's dwell timer runs for a target it still values
+/// (V > 0 and at least `min_value` bits).
+pub(super) fn measurement_coming(world: &World, uav: usize, min_value: f64) -> Result<bool> {
     for t in 0..world.num_targets() {
-        if world.dwell_count(uav, t)? > 0 && world.information_value(uav, t)? > 0.0 {
+        let value = world.information_value(uav, t)?;
+        if world.dwell_count(uav, t)? > 0 && value > 0.0 && value >= min_value {
             return Ok(true);
         }
     }

@@ -37,7 +37,7 @@ pub fn greedy_actions(world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
             }
         }
         let desired = match goal {
-            Some((_, d, above)) if !measurement_coming(world, uav)? && d > 0.0 => {
+            Some((_, d, above)) if !measurement_coming(world, uav, 0.0)? && d > 0.0 => {
                 (above - here) * (spec.limits.max_speed.min(d) / d)
             }
             _ => Vector3::zeros(),
