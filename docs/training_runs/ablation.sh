@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The reduced-budget ablation of docs/training.md: every arm of baselines/configs/ablation/ with
 # seeds 0 and 1, one run after another under nice, then the leaderboard over all checkpoints on
-# suite v0 (1 seed per entry, step limits capped at 600). Logs, eval.csv and run.json land here.
+# suite v1 (the first 3 seeds per entry, step limits capped at 600). Logs, eval.csv and run.json
+# land here.
 #   bash docs/training_runs/ablation.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -20,4 +21,4 @@ for arm in entity entity_team entity_distance mlp ctde; do
     done
 done
 nice .venv/bin/python baselines/leaderboard.py --policies greedy,apf "${checkpoints[@]}" \
-    --seeds-per-entry 1 --max-steps 600 --out "${logs}/leaderboard" > "${logs}/leaderboard.log" 2>&1
+    --seeds-per-entry 3 --max-steps 600 --out "${logs}/leaderboard" > "${logs}/leaderboard.log" 2>&1
