@@ -39,9 +39,33 @@ pub fn attractive_potential_slope(
     eta2 * rho * (-rho * rho / (2.0 * s)).exp()
 }
 
+/// Whether a target worth `own` bits to a UAV takes part in its potential (and holds it in
+/// measuring mode): any value it is the best-suited live UAV for, but a value below
+/// `min_value` only if no teammate gains more there (`best_teammate`, bits). A low value that a
+/// teammate's sensor would raise is left to that teammate: the paper's precise UAV "will tend to
+/// move very slowly" until a wide reading makes a target worth measuring (Sec. V-B), while a
+/// team of equal sensors still collects the small second readings nobody else gains more from.
+pub fn attracts(own: f64, best_teammate: f64, min_value: f64) -> bool {
+    own > 0.0 && (own >= min_value || own >= best_teammate)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn low_values_are_left_to_a_teammate_who_gains_more() {
+        // The precise sensor on a uniform target (0.36 bits) beside a wide teammate (3.67).
+        assert!(!attracts(0.36, 3.67, 1.0));
+        // Equal sensors after one reading: nobody gains more, the second reading is collected.
+        assert!(attracts(0.5, 0.5, 1.0));
+        assert!(attracts(0.36, 0.0, 1.0));
+        // Worthwhile values attract whatever the teammates; nothing attracts at V = 0.
+        assert!(attracts(2.7, 3.67, 1.0));
+        assert!(!attracts(0.0, 0.0, 1.0));
+        // With the threshold at 0, every V > 0 attracts (eq. (8) as written).
+        assert!(attracts(0.36, 3.67, 0.0));
+    }
 
     #[test]
     fn slope_is_the_derivative_of_the_potential() {

@@ -14,7 +14,9 @@ mod repulsive;
 #[cfg(test)]
 mod wall_space;
 
-pub use attractive::{attraction_scale, attractive_potential, attractive_potential_slope};
+pub use attractive::{
+    attraction_scale, attractive_potential, attractive_potential_slope, attracts,
+};
 pub use escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
 pub use high_level_control::{bound_acceleration, high_level_reference, integrate_reference};
 pub use mode_planner::{ModePlanner, PlannerInput, PlannerMode, PlannerOutput, PlanningVehicle};

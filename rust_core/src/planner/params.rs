@@ -61,15 +61,15 @@ pub struct PlannerParams {
     /// bits on a uniform target and the 0.36 bits of the precise sensor on it, or the 0.5 bits
     /// of a second σ = 5 reading). Valid range `[0, ∞)`.
     pub escape_min_value: f64,
-    /// Smallest information value (bits) a target must have for this UAV to attract it (its
-    /// eq. (11) term in eq. (8)) and to hold the UAV in measuring mode. Below it a target is
-    /// negligible for this sensor: it neither pulls nor stops the UAV. Issue 13: with every
-    /// V > 0 pulling (0 here, the paper's eq. (8) as written), the precise UAV of
-    /// `paper_heterogeneous` drifts into the C-target regions of 0.36-bit targets (the range
-    /// limited sensor on a uniform target) once its worthwhile targets are done — 14 of its 43
-    /// measurements over 20 seeds; the paper's precise UAV "will tend to move very slowly" until
-    /// a wide reading makes a target worth measuring. Default 1.0 (as `escape_min_value`).
-    /// Valid range `[0, ∞)`.
+    /// Information value (bits) below which a target is left to a teammate: a target worth
+    /// less than this to the UAV, and more to some live teammate, adds no eq. (11) term to its
+    /// eq. (8) and does not hold it in measuring mode (`planner::attracts`). Issue 13: with every
+    /// V > 0 pulling (0 here, eq. (8) as written), the precise UAV of `paper_heterogeneous`
+    /// drifts into the C-target regions of 0.36-bit targets (the range-limited sensor on a
+    /// uniform target, worth 3.67 bits to the wide UAV) — 14 of its 43 measurements over 20
+    /// seeds; the paper's precise UAV "will tend to move very slowly" until a wide reading makes
+    /// a target worth measuring. Low values nobody gains more from (a second reading by equal
+    /// sensors) still attract. Default 1.0 (as `escape_min_value`). Valid range `[0, ∞)`.
     pub attraction_min_value: f64,
     /// Milestones sampled for an escape roadmap. Default 300.
     pub escape_milestones: usize,

@@ -35,7 +35,6 @@ pub struct PotentialInputs<'a> {
 
 /// The potential of eq. (8), `U_j(q) = Σ_i U^a_i + Σ_l U^r_l + Σ_{k≠j} U^s_k`, and its gradient
 /// over `[x, y, z, θ]`, eq. (9), by the chain rule through each term's distance gradient.
-/// Targets worth less than `params.attraction_min_value` to this UAV add nothing.
 pub fn total_potential(inputs: &PotentialInputs<'_>, params: &PlannerParams) -> (f64, [f64; 4]) {
     let mut value = 0.0;
     let mut gradient = [0.0; 4];
@@ -46,9 +45,6 @@ pub fn total_potential(inputs: &PotentialInputs<'_>, params: &PlannerParams) -> 
         }
     };
     for t in inputs.targets {
-        if t.information_value < params.attraction_min_value {
-            continue;
-        }
         let (v, rho) = (t.information_value, t.rho.distance);
         add(
             attractive_potential(rho, v, params.sigma, params.a, params.eta2),
@@ -132,31 +128,6 @@ mod tests {
                     "axis {}: {} vs {}", axis, numeric, gradient[axis]);
             }
         }
-    }
-
-    #[test]
-    fn targets_below_the_attraction_threshold_do_not_pull() {
-        let weak = [TargetTerm {
-            rho: DistanceSample {
-                distance: 2.0,
-                gradient: [1.0, 0.0, 0.0, 0.0],
-            },
-            information_value: 0.36,
-        }];
-        let inputs = PotentialInputs {
-            targets: &weak,
-            ..Default::default()
-        };
-        let (_, g) = total_potential(&inputs, &PlannerParams::default());
-        assert_eq!(g, [0.0; 4]);
-        let every_value = PlannerParams {
-            attraction_min_value: 0.0,
-            ..PlannerParams::default()
-        };
-        let (_, g) = total_potential(&inputs, &every_value);
-        // eq. (11)'s slope at ρ = 2 m: η2 ρ e^{−ρ²/(2σV)}.
-        let expected = 0.5 * 2.0 * (-4.0f64 / (2.0 * 15.0 * 0.36)).exp();
-        assert!((g[0] - expected).abs() < 1e-12, "{g:?}");
     }
 
     #[test]

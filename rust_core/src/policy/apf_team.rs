@@ -115,11 +115,10 @@ impl ApfTeam {
 }
 
 /// A measurement is coming when the UAV's dwell timer runs for a target it still values
-/// (V > 0 and at least `min_value` bits).
+/// ([`World::attracting_value`] > 0 with threshold `min_value`; 0 counts every V > 0).
 pub(super) fn measurement_coming(world: &World, uav: usize, min_value: f64) -> Result<bool> {
     for t in 0..world.num_targets() {
-        let value = world.information_value(uav, t)?;
-        if world.dwell_count(uav, t)? > 0 && value > 0.0 && value >= min_value {
+        if world.dwell_count(uav, t)? > 0 && world.attracting_value(uav, t, min_value)? > 0.0 {
             return Ok(true);
         }
     }

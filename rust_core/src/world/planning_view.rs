@@ -4,7 +4,8 @@ use parry3d_f64::query::{cast_shapes, distance, ShapeCastOptions};
 
 use super::state::World;
 use crate::planner::{
-    total_potential, DistanceSample, PlannerParams, PlanningSpace, PotentialInputs, TargetTerm,
+    attracts, total_potential, DistanceSample, PlannerParams, PlanningSpace, PotentialInputs,
+    TargetTerm,
 };
 use crate::Result;
 
@@ -31,6 +32,22 @@ impl World {
             params: params.unwrap_or(&self.scenario().planner),
         })
     }
+
+    /// The value (bits) with which target `target` takes part in UAV `uav`'s potential: its
+    /// information value, or 0 when [`attracts`] leaves it to a live teammate that gains more
+    /// (a value below `min_value`, the planner's `attraction_min_value`).
+    pub fn attracting_value(&self, uav: usize, target: usize, min_value: f64) -> Result<f64> {
+        let own = self.information_value(uav, target)?;
+        let best_teammate = (0..self.uavs.len())
+            .filter(|&k| k != uav && self.uavs[k].alive)
+            .map(|k| self.own_value(k, target))
+            .fold(0.0, f64::max);
+        Ok(if attracts(own, best_teammate, min_value) {
+            own
+        } else {
+            0.0
+        })
+    }
 }
 
 fn sample(d: crate::geometry::CarriedDistance) -> DistanceSample {
@@ -46,7 +63,9 @@ impl PlanningView<'_> {
         let (world, uav, params) = (self.world, self.uav, self.params);
         let mut targets = Vec::new();
         for t in (0..world.num_targets()).filter(|_| full) {
-            let value = world.information_value(uav, t).unwrap_or(0.0);
+            let value = world
+                .attracting_value(uav, t, params.attraction_min_value)
+                .unwrap_or(0.0);
             if value > 0.0 {
                 if let Ok(rho) = world.target_distance(uav, t, q) {
                     targets.push(TargetTerm {
