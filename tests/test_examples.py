@@ -100,12 +100,9 @@ def test_supersuit_sb3_example_trains():
 
     if not _env_pickles():
         pytest.skip("the envs do not pickle yet (issue 12 part A)")
-    # One retry: a fresh-clone CI run once saw this exit 1 while a direct run passed (not yet
-    # diagnosed; a second failure still fails the test).
-    try:
-        out = run_training_example("train_supersuit_sb3.py", "--timesteps", "256", "--copies", "2")
-    except subprocess.CalledProcessError:
-        out = run_training_example("train_supersuit_sb3.py", "--timesteps", "256", "--copies", "2")
+    # With 40-step episodes random early actions sometimes flew a UAV into the workspace face and
+    # SuperSuit's fixed-agent assertion ended the run with exit 1; the default 12 cannot collide.
+    out = run_training_example("train_supersuit_sb3.py", "--timesteps", "256", "--copies", "2")
     assert "SuperSuit + SB3 PPO" in out
 
 
