@@ -110,7 +110,7 @@ impl TeamPolicy for InformativeGreedyTeam {
                 let grid = OccupancyGrid::new(world, &self.params, |o| {
                     world.obstacle_known(o).unwrap_or(false)
                 })?;
-                let fields = TargetFields::new(world, grid, &self.params);
+                let fields = TargetFields::new(world, grid);
                 self.pilot = Some(GridPilot::new(world, &self.params, fields));
             }
             Some(pilot) => discovered = pilot.fields.add_known_obstacles(world)?,

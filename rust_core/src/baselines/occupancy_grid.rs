@@ -215,6 +215,22 @@ impl OccupancyGrid {
             )
     }
 
+    /// The cells whose centres lie in the box `lo`–`hi` (possibly none).
+    pub fn cells_in_box(
+        &self,
+        lo: Point3<f64>,
+        hi: Point3<f64>,
+    ) -> impl Iterator<Item = usize> + '_ {
+        let (first, last) = (self.index_range(lo), self.index_range(hi));
+        (first[2]..=last[2])
+            .flat_map(move |k| (first[1]..=last[1]).map(move |j| (j, k)))
+            .flat_map(move |(j, k)| (first[0]..=last[0]).map(move |i| self.index([i, j, k])))
+            .filter(move |&cell| {
+                let c = self.center(cell);
+                (0..3).all(|k| c[k] >= lo[k] && c[k] <= hi[k])
+            })
+    }
+
     fn coordinates(&self, cell: usize) -> [usize; 3] {
         let [nx, ny, _] = self.dims;
         [cell % nx, (cell / nx) % ny, cell / (nx * ny)]

@@ -119,7 +119,7 @@ impl TeamPolicy for OracleTeam {
         check_team(world, self.num_uavs, actions)?;
         if self.pilot.is_none() {
             let grid = OccupancyGrid::new(world, &self.params, |_| true)?;
-            let fields = TargetFields::new(world, grid, &self.params);
+            let fields = TargetFields::new(world, grid);
             self.pilot = Some(GridPilot::new(world, &self.params, fields));
             let k = world.scenario().num_classes;
             self.sensors = world

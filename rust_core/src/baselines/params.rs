@@ -17,9 +17,6 @@ pub struct BaselineParams {
     /// Clearance the UAV's body keeps from every obstacle and workspace face anywhere inside a
     /// free cell, m. Default 0.75; valid [0, 10].
     pub clearance: f64,
-    /// Horizontal radius around a target within which measuring cells are looked for first, m
-    /// (doubled until some are found). Default 2.0; valid (0, 50].
-    pub goal_radius: f64,
     /// How far ahead along the path the UAV steers (line of sight permitting), m. Default 6.0;
     /// valid (0, 100].
     pub lookahead: f64,
@@ -43,7 +40,6 @@ impl Default for BaselineParams {
         BaselineParams {
             cell_size: 1.5,
             clearance: 0.75,
-            goal_radius: 2.0,
             lookahead: 6.0,
             avoid_distance: 4.0,
             hold_timeout: 5.0,
@@ -73,7 +69,6 @@ impl BaselineParams {
         };
         ranged("cell_size", self.cell_size, 0.0, true, 20.0)?;
         ranged("clearance", self.clearance, 0.0, false, 10.0)?;
-        ranged("goal_radius", self.goal_radius, 0.0, true, 50.0)?;
         ranged("lookahead", self.lookahead, 0.0, true, 100.0)?;
         ranged("avoid_distance", self.avoid_distance, 0.0, false, 50.0)?;
         ranged("hold_timeout", self.hold_timeout, 0.0, true, 1e6)?;

@@ -2,7 +2,7 @@ use parry3d_f64::na::Point3;
 
 use super::distance_field::DistanceField;
 use super::occupancy_grid::OccupancyGrid;
-use super::params::BaselineParams;
+use crate::geometry::planar_pose;
 use crate::world::World;
 use crate::Result;
 
@@ -28,7 +28,6 @@ pub struct TargetGoal {
 #[derive(Debug, Clone)]
 pub struct TargetFields {
     grid: OccupancyGrid,
-    params: BaselineParams,
     /// Per UAV, its group; per group, the first UAV in it.
     group_of_uav: Vec<usize>,
     group_uav: Vec<usize>,
@@ -39,7 +38,7 @@ pub struct TargetFields {
 
 impl TargetFields {
     /// The fields over `grid` for `world`'s UAVs and targets.
-    pub fn new(world: &World, grid: OccupancyGrid, params: &BaselineParams) -> TargetFields {
+    pub fn new(world: &World, grid: OccupancyGrid) -> TargetFields {
         let uavs = &world.scenario().uavs;
         let mut group_of_uav = Vec::new();
         let mut group_uav: Vec<usize> = Vec::new();
@@ -59,7 +58,6 @@ impl TargetFields {
         let num_targets = world.num_targets();
         TargetFields {
             grid,
-            params: params.clone(),
             goals: vec![None; group_uav.len() * num_targets],
             group_of_uav,
             group_uav,
@@ -140,38 +138,43 @@ impl TargetFields {
 
     fn compute_goal(&self, world: &World, uav: usize, target: usize) -> Result<TargetGoal> {
         let grid = &self.grid;
-        let p = world.target_pose(target)?.translation.vector;
-        let target_centre = world
-            .target_shape(target)?
-            .center(&world.target_pose(target)?);
+        let target_pose = world.target_pose(target)?;
+        let p = target_pose.translation.vector;
+        let target_shape = world.target_shape(target)?;
+        let target_centre = target_shape.center(&target_pose);
         let spec = &world.scenario().uavs[uav];
-        let ws = world.workspace();
-        let widest = (ws.max - ws.min).norm();
-        let mut radius = self.params.goal_radius;
+        let m = TRACKING_MARGIN;
+        // The FOV can only touch the target from UAV positions in the target's box minus the
+        // FOV's box (the UAV at the origin with its yaw): the whole C-target region, and only
+        // the cells of that box are tested (not the whole grid).
+        let fov = world.fov(uav)?;
+        let fov_box = fov
+            .shape()
+            .compute_aabb(&fov.placed(&planar_pose(&[0.0, 0.0, 0.0, spec.yaw])));
+        let target_box = target_shape
+            .shape()
+            .compute_aabb(&target_shape.placed(&target_pose));
+        let lo = Point3::from(target_box.mins - fov_box.maxs);
+        let hi = Point3::from(target_box.maxs - fov_box.mins);
         let mut cells = Vec::new();
-        while cells.is_empty() && radius <= 2.0 * widest {
-            for cell in 0..grid.num_cells() {
-                let c = grid.center(cell);
-                let horizontal = ((c.x - p.x).powi(2) + (c.y - p.y).powi(2)).sqrt();
-                if horizontal > radius || !grid.is_free(cell) {
-                    continue;
-                }
-                let sees = |dx: f64, dy: f64| -> Result<bool> {
-                    let q = [c.x + dx, c.y + dy, c.z, spec.yaw];
-                    Ok(world.target_distance(uav, target, &q)?.distance <= 0.0)
-                };
-                let m = TRACKING_MARGIN;
-                if sees(0.0, 0.0)?
-                    && sees(m, 0.0)?
-                    && sees(-m, 0.0)?
-                    && sees(0.0, m)?
-                    && sees(0.0, -m)?
-                    && grid.line_of_sight(world, &c, &target_centre)
-                {
-                    cells.push(cell);
-                }
+        for cell in grid.cells_in_box(lo, hi) {
+            if !grid.is_free(cell) {
+                continue;
             }
-            radius *= 2.0;
+            let c = grid.center(cell);
+            let sees = |dx: f64, dy: f64| -> Result<bool> {
+                let q = [c.x + dx, c.y + dy, c.z, spec.yaw];
+                Ok(world.target_distance(uav, target, &q)?.distance <= 0.0)
+            };
+            if sees(0.0, 0.0)?
+                && sees(m, 0.0)?
+                && sees(-m, 0.0)?
+                && sees(0.0, m)?
+                && sees(0.0, -m)?
+                && grid.line_of_sight(world, &c, &target_centre)
+            {
+                cells.push(cell);
+            }
         }
         let altitude = spec.position[2];
         let representative = cells.iter().copied().min_by(|&a, &b| {
