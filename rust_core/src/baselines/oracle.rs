@@ -74,6 +74,7 @@ impl OracleTeam {
             value: vec![vec![0.0; n]; r],
             start: vec![vec![f64::INFINITY; n]; r],
             between: vec![vec![vec![f64::INFINITY; n]; n]; r],
+            horizon: self.params.horizon,
         };
         for uav in (0..r).filter(|&u| alive[u]) {
             for t in 0..n {

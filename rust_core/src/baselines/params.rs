@@ -33,6 +33,10 @@ pub struct BaselineParams {
     /// Orderings the oracle tries per re-plan (random insertion orders, each improved by local
     /// search; the first is the value-ordered one). Default 16; valid 1..=1000.
     pub restarts: usize,
+    /// Distance per UAV over which the oracle's routes reward information (the area under the
+    /// entropy-removed-vs-distance curve up to it, from each re-plan), m. Default 100.0 (the
+    /// leaderboard's budget per UAV); valid (0, 1e5].
+    pub horizon: f64,
 }
 
 impl Default for BaselineParams {
@@ -45,6 +49,7 @@ impl Default for BaselineParams {
             hold_timeout: 5.0,
             length_offset: 1.0,
             restarts: 16,
+            horizon: 100.0,
         }
     }
 }
@@ -73,6 +78,7 @@ impl BaselineParams {
         ranged("avoid_distance", self.avoid_distance, 0.0, false, 50.0)?;
         ranged("hold_timeout", self.hold_timeout, 0.0, true, 1e6)?;
         ranged("length_offset", self.length_offset, 0.0, true, 1000.0)?;
+        ranged("horizon", self.horizon, 0.0, true, 1e5)?;
         if !(1..=1000).contains(&self.restarts) {
             return Err(Error::param(
                 "restarts",

@@ -4,20 +4,23 @@ use rand::Rng;
 /// A team routing problem: which UAV visits which targets in which order. Each target is
 /// visited by at most one UAV; `value[u][t]` (bits) is what UAV `u` gains there, `start[u][t]`
 /// the path length (m) from UAV `u` to target `t`, `between[u][a][b]` from target `a` to `b`
-/// for UAV `u` (`INFINITY`: unreachable). Only pairs with value > 0 and finite lengths are
-/// visited.
+/// for UAV `u` (`INFINITY`: unreachable), and `horizon` (m) the distance per UAV over which
+/// information is rewarded. Only pairs with value > 0 and finite lengths are visited.
 #[derive(Debug, Clone)]
 pub struct RouteProblem {
     pub value: Vec<Vec<f64>>,
     pub start: Vec<Vec<f64>>,
     pub between: Vec<Vec<Vec<f64>>>,
+    pub horizon: f64,
 }
 
 impl RouteProblem {
-    /// The cost of UAV `u` flying `route`: each visit's value times the distance flown when it
-    /// is reached, Σₖ V_{tₖ} · (L(start, t₀) + … + L(tₖ₋₁, tₖ)). Minimising it takes the most
-    /// information earliest along the distance flown (the area above the entropy-vs-distance
-    /// curve), which is what a distance budget rewards.
+    /// The cost of UAV `u` flying `route`: Σₖ V_{tₖ} · (dₖ − horizon), dₖ = L(start, t₀) + … +
+    /// L(tₖ₋₁, tₖ) the distance flown when visit k is reached. Minimising it maximises
+    /// Σ V · (horizon − d), the area under the entropy-removed-vs-distance curve up to the
+    /// horizon, which a distance budget rewards: the most information earliest, and each target
+    /// to the UAV that gains most there. (Without the horizon the sum Σ V · d alone would give a
+    /// target to the UAV that gains *least*, since its V weighs the distance less.)
     pub fn route_cost(&self, u: usize, route: &[usize]) -> f64 {
         let mut flown = 0.0;
         let mut cost = 0.0;
@@ -27,7 +30,7 @@ impl RouteProblem {
                 None => self.start[u][t],
                 Some(a) => self.between[u][a][t],
             };
-            cost += self.value[u][t] * flown;
+            cost += self.value[u][t] * (flown - self.horizon);
             from = Some(t);
         }
         cost

@@ -199,6 +199,7 @@ fn route_search_finds_the_brute_force_optimum_on_small_instances() {
                         .collect()
                 })
                 .collect(),
+            horizon: 100.0,
         };
         let routes = problem.solve(16, &mut rng);
         let mut visited: Vec<usize> = routes.iter().flatten().copied().collect();
@@ -222,6 +223,7 @@ fn unreachable_or_worthless_targets_are_left_out_of_the_routes() {
         value: vec![vec![1.0, 0.0, 2.0]],
         start: vec![vec![5.0, 1.0, f64::INFINITY]],
         between: vec![vec![vec![0.0; 3]; 3]],
+        horizon: 100.0,
     };
     let routes = problem.solve(4, &mut ChaCha8Rng::seed_from_u64(0));
     assert_eq!(routes, vec![vec![0]]);
@@ -273,4 +275,20 @@ fn out_of_range_parameters_name_their_field() {
         .unwrap_err()
         .to_string();
     assert!(message.starts_with("cell_size"), "{message}");
+}
+
+#[test]
+fn a_target_goes_to_the_uav_that_gains_most_there() {
+    // Two UAVs 10 m from each of two targets; UAV 0's sensor gains 3.6 bits at each, UAV 1's
+    // 0.36 (a precise sensor before any wide reading). Whatever the order, the most information
+    // within the horizon comes from UAV 0 taking both (3.6 · (90 + 80) > 3.6 · 90 + 0.36 · 90).
+    let problem = RouteProblem {
+        value: vec![vec![3.6, 3.6], vec![0.36, 0.36]],
+        start: vec![vec![10.0, 10.0], vec![10.0, 10.0]],
+        between: vec![vec![vec![0.0, 10.0], vec![10.0, 0.0]]; 2],
+        horizon: 100.0,
+    };
+    let routes = problem.solve(4, &mut ChaCha8Rng::seed_from_u64(0));
+    assert_eq!(routes[0].len(), 2, "{routes:?}");
+    assert!(routes[1].is_empty(), "{routes:?}");
 }
