@@ -292,3 +292,34 @@ fn a_target_goes_to_the_uav_that_gains_most_there() {
     assert_eq!(routes[0].len(), 2, "{routes:?}");
     assert!(routes[1].is_empty(), "{routes:?}");
 }
+
+#[test]
+fn measuring_cells_are_the_whole_fov_footprint() {
+    // The default FOV is a downward cone (half-angle α = 0.5 rad, range 20 m) and the target a
+    // ball (r = 0.5 m) at z = 0.5: from a cell centre at height z the centre of the target is
+    // inside the cone within (z − 0.5)·tan α horizontally, and the ball touches it within
+    // (z − 0.5)·tan α + r / cos α. With the ± 0.5 m tracking margin, every free cell with
+    // horizontal distance + margin inside the first bound measures, and none beyond the second.
+    let world = walled_world();
+    let params = BaselineParams::default();
+    let open = OccupancyGrid::new(&world, &params, |_| false).expect("grid without the wall");
+    let mut fields = TargetFields::new(&world, open.clone());
+    let goal = fields.goal(&world, 0, 0).expect("goal");
+    let (alpha, r, margin) = (0.5f64, 0.5, TRACKING_MARGIN);
+    let horizontal = |c: &Point3<f64>| ((c.x - 30.0).powi(2) + (c.y - 10.0).powi(2)).sqrt();
+    let mut widest: f64 = 0.0;
+    for cell in (0..open.num_cells()).filter(|&c| open.is_free(c)) {
+        let c = open.center(cell);
+        let (h, depth) = (horizontal(&c), c.z - 0.5);
+        let inside = depth > 0.0 && depth < 19.0 && h + margin < depth * alpha.tan() - 1e-6;
+        let touches = h - margin <= depth * alpha.tan() + r / alpha.cos() + 1e-6;
+        let measuring = goal.cells.contains(&cell);
+        assert!(!inside || measuring, "cell at {c} sees the target but is not measuring");
+        assert!(!measuring || touches, "cell at {c} is measuring but cannot see the target");
+        if measuring {
+            widest = widest.max(h);
+        }
+    }
+    // Out to the footprint's edge (about 6 m at the top of the free cells), not 2 m.
+    assert!(widest > 5.0, "widest measuring cell {widest} m");
+}
