@@ -153,3 +153,42 @@ def test_bad_parameters_raise_a_parameter_error_naming_the_field() -> None:
         uie._core.GridBaselineTeam("astar", world.num_uavs)
     with pytest.raises(uie.ParameterError, match="UAVs"):
         uie._core.GridBaselineTeam("oracle", world.num_uavs + 1).act(world)
+
+
+def removed_within_budget(scenario, make_policy, seed: int, budget_per_uav: float = 100.0) -> float:
+    """Entropy removed (bits) by the time the team has flown ``budget_per_uav`` m per UAV (the
+    leaderboard's headline budget)."""
+    world = World(scenario)
+    world.reset(seed)
+    policy = make_policy(world)
+    policy.reset(seed)
+    start, flown, removed = world.total_entropy, 0.0, 0.0
+    budget = budget_per_uav * world.num_uavs
+    while not (world.terminated or world.truncated) and any(world.alive()):
+        out = world.step(policy.actions())
+        flown += float(np.sum(out["distance_flown"]))
+        if flown > budget:
+            break
+        removed = start - world.total_entropy
+    return removed
+
+
+def test_the_oracle_is_an_upper_bound_on_apf_with_wide_and_precise_uavs() -> None:
+    """A team of wide and precise sensors: the oracle, which knows everything, removes at least
+    as much entropy as APF within the distance budget on every seed (the old routing, which
+    minimised Σ V·d and so gave each target to the UAV that gains *least* there, fell behind)."""
+    generated = generate_scenario(
+        num_uavs=4,
+        num_targets=8,
+        num_static_obstacles=6,
+        num_moving_obstacles=0,
+        workspace_size=(60.0, 60.0, 25.0),
+        precise_fraction=0.5,
+        start_spread=10.0,
+        seed=11,
+    )
+    scenario = load_scenario(generated, max_steps=600)
+    oracle = np.array([removed_within_budget(scenario, uie.OraclePolicy, s) for s in range(3)])
+    apf = np.array([removed_within_budget(scenario, uie.APFPolicy, s) for s in range(3)])
+    assert apf.min() > 1.0, apf  # APF does measure here
+    assert (oracle >= apf).all(), f"oracle {oracle} vs apf {apf}"

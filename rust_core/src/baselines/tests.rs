@@ -314,8 +314,14 @@ fn measuring_cells_are_the_whole_fov_footprint() {
         let inside = depth > 0.0 && depth < 19.0 && h + margin < depth * alpha.tan() - 1e-6;
         let touches = h - margin <= depth * alpha.tan() + r / alpha.cos() + 1e-6;
         let measuring = goal.cells.contains(&cell);
-        assert!(!inside || measuring, "cell at {c} sees the target but is not measuring");
-        assert!(!measuring || touches, "cell at {c} is measuring but cannot see the target");
+        assert!(
+            !inside || measuring,
+            "cell at {c} sees the target but is not measuring"
+        );
+        assert!(
+            !measuring || touches,
+            "cell at {c} is measuring but cannot see the target"
+        );
         if measuring {
             widest = widest.max(h);
         }
