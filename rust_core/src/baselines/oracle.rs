@@ -74,6 +74,7 @@ impl OracleTeam {
             value: vec![vec![0.0; n]; r],
             start: vec![vec![f64::INFINITY; n]; r],
             between: vec![vec![vec![f64::INFINITY; n]; n]; r],
+            horizon: self.params.horizon,
         };
         for uav in (0..r).filter(|&u| alive[u]) {
             for t in 0..n {
@@ -119,7 +120,7 @@ impl TeamPolicy for OracleTeam {
         check_team(world, self.num_uavs, actions)?;
         if self.pilot.is_none() {
             let grid = OccupancyGrid::new(world, &self.params, |_| true)?;
-            let fields = TargetFields::new(world, grid, &self.params);
+            let fields = TargetFields::new(world, grid);
             self.pilot = Some(GridPilot::new(world, &self.params, fields));
             let k = world.scenario().num_classes;
             self.sensors = world

@@ -17,9 +17,6 @@ pub struct BaselineParams {
     /// Clearance the UAV's body keeps from every obstacle and workspace face anywhere inside a
     /// free cell, m. Default 0.75; valid [0, 10].
     pub clearance: f64,
-    /// Horizontal radius around a target within which measuring cells are looked for first, m
-    /// (doubled until some are found). Default 2.0; valid (0, 50].
-    pub goal_radius: f64,
     /// How far ahead along the path the UAV steers (line of sight permitting), m. Default 6.0;
     /// valid (0, 100].
     pub lookahead: f64,
@@ -36,6 +33,10 @@ pub struct BaselineParams {
     /// Orderings the oracle tries per re-plan (random insertion orders, each improved by local
     /// search; the first is the value-ordered one). Default 16; valid 1..=1000.
     pub restarts: usize,
+    /// Distance per UAV over which the oracle's routes reward information (the area under the
+    /// entropy-removed-vs-distance curve up to it, from each re-plan), m. Default 100.0 (the
+    /// leaderboard's budget per UAV); valid (0, 1e5].
+    pub horizon: f64,
 }
 
 impl Default for BaselineParams {
@@ -43,12 +44,12 @@ impl Default for BaselineParams {
         BaselineParams {
             cell_size: 1.5,
             clearance: 0.75,
-            goal_radius: 2.0,
             lookahead: 6.0,
             avoid_distance: 4.0,
             hold_timeout: 5.0,
             length_offset: 1.0,
             restarts: 16,
+            horizon: 100.0,
         }
     }
 }
@@ -73,11 +74,11 @@ impl BaselineParams {
         };
         ranged("cell_size", self.cell_size, 0.0, true, 20.0)?;
         ranged("clearance", self.clearance, 0.0, false, 10.0)?;
-        ranged("goal_radius", self.goal_radius, 0.0, true, 50.0)?;
         ranged("lookahead", self.lookahead, 0.0, true, 100.0)?;
         ranged("avoid_distance", self.avoid_distance, 0.0, false, 50.0)?;
         ranged("hold_timeout", self.hold_timeout, 0.0, true, 1e6)?;
         ranged("length_offset", self.length_offset, 0.0, true, 1000.0)?;
+        ranged("horizon", self.horizon, 0.0, true, 1e5)?;
         if !(1..=1000).contains(&self.restarts) {
             return Err(Error::param(
                 "restarts",

@@ -199,6 +199,7 @@ fn route_search_finds_the_brute_force_optimum_on_small_instances() {
                         .collect()
                 })
                 .collect(),
+            horizon: 100.0,
         };
         let routes = problem.solve(16, &mut rng);
         let mut visited: Vec<usize> = routes.iter().flatten().copied().collect();
@@ -222,6 +223,7 @@ fn unreachable_or_worthless_targets_are_left_out_of_the_routes() {
         value: vec![vec![1.0, 0.0, 2.0]],
         start: vec![vec![5.0, 1.0, f64::INFINITY]],
         between: vec![vec![vec![0.0; 3]; 3]],
+        horizon: 100.0,
     };
     let routes = problem.solve(4, &mut ChaCha8Rng::seed_from_u64(0));
     assert_eq!(routes, vec![vec![0]]);
@@ -273,4 +275,57 @@ fn out_of_range_parameters_name_their_field() {
         .unwrap_err()
         .to_string();
     assert!(message.starts_with("cell_size"), "{message}");
+}
+
+#[test]
+fn a_target_goes_to_the_uav_that_gains_most_there() {
+    // Two UAVs 10 m from each of two targets; UAV 0's sensor gains 3.6 bits at each, UAV 1's
+    // 0.36 (a precise sensor before any wide reading). Whatever the order, the most information
+    // within the horizon comes from UAV 0 taking both (3.6 · (90 + 80) > 3.6 · 90 + 0.36 · 90).
+    let problem = RouteProblem {
+        value: vec![vec![3.6, 3.6], vec![0.36, 0.36]],
+        start: vec![vec![10.0, 10.0], vec![10.0, 10.0]],
+        between: vec![vec![vec![0.0, 10.0], vec![10.0, 0.0]]; 2],
+        horizon: 100.0,
+    };
+    let routes = problem.solve(4, &mut ChaCha8Rng::seed_from_u64(0));
+    assert_eq!(routes[0].len(), 2, "{routes:?}");
+    assert!(routes[1].is_empty(), "{routes:?}");
+}
+
+#[test]
+fn measuring_cells_are_the_whole_fov_footprint() {
+    // The default FOV is a downward cone (half-angle α = 0.5 rad, range 20 m) and the target a
+    // ball (r = 0.5 m) at z = 0.5: from a cell centre at height z the centre of the target is
+    // inside the cone within (z − 0.5)·tan α horizontally, and the ball touches it within
+    // (z − 0.5)·tan α + r / cos α. With the ± 0.5 m tracking margin, every free cell with
+    // horizontal distance + margin inside the first bound measures, and none beyond the second.
+    let world = walled_world();
+    let params = BaselineParams::default();
+    let open = OccupancyGrid::new(&world, &params, |_| false).expect("grid without the wall");
+    let mut fields = TargetFields::new(&world, open.clone());
+    let goal = fields.goal(&world, 0, 0).expect("goal");
+    let (alpha, r, margin) = (0.5f64, 0.5, TRACKING_MARGIN);
+    let horizontal = |c: &Point3<f64>| ((c.x - 30.0).powi(2) + (c.y - 10.0).powi(2)).sqrt();
+    let mut widest: f64 = 0.0;
+    for cell in (0..open.num_cells()).filter(|&c| open.is_free(c)) {
+        let c = open.center(cell);
+        let (h, depth) = (horizontal(&c), c.z - 0.5);
+        let inside = depth > 0.0 && depth < 19.0 && h + margin < depth * alpha.tan() - 1e-6;
+        let touches = h - margin <= depth * alpha.tan() + r / alpha.cos() + 1e-6;
+        let measuring = goal.cells.contains(&cell);
+        assert!(
+            !inside || measuring,
+            "cell at {c} sees the target but is not measuring"
+        );
+        assert!(
+            !measuring || touches,
+            "cell at {c} is measuring but cannot see the target"
+        );
+        if measuring {
+            widest = widest.max(h);
+        }
+    }
+    // Out to the footprint's edge (about 6 m at the top of the free cells), not 2 m.
+    assert!(widest > 5.0, "widest measuring cell {widest} m");
 }
