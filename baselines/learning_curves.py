@@ -1,0 +1,90 @@
+"""Learning curves over training seeds: mean ± 95 % CI (Student t) of the entropy removed per
+evaluation episode, from the ``eval.csv`` of several ``ppo.py`` runs of one config, with APF's
+level on the same evaluation seeds.
+
+    .venv/bin/python baselines/learning_curves.py out/final/entity_s{0,1,2}/eval.csv \
+        --label "generalist_entity, 3 seeds" --out docs/training_runs/final/learning_curves.png
+
+The runs must share their evaluation points (same ``eval_every``); the table printed (and
+written beside the PNG as CSV) gives, per point, the mean, the CI's half-width and the seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from uav_info_env.cli import HelpFormatter
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling script leaderboard.py
+from leaderboard import mean_ci  # noqa: E402
+
+
+def read_eval(path: Path) -> dict[int, tuple[float, float]]:
+    """agent-steps -> (PPO's mean entropy removed, APF's) of one run's eval.csv."""
+    with open(path, newline="") as f:
+        return {
+            int(row["agent_steps"]): (float(row["ppo_entropy_removed_bits"]), float(row["apf_entropy_removed_bits"]))
+            for row in csv.DictReader(f)
+        }
+
+
+def curves(runs: list[dict[int, tuple[float, float]]]) -> list[dict]:
+    """Per evaluation point every run reached: mean, 95 % CI half-width (n/a for one run), APF."""
+    points = sorted(set.intersection(*(set(r) for r in runs)))
+    rows = []
+    for step in points:
+        mean, half = mean_ci([r[step][0] for r in runs])
+        rows.append(dict(agent_steps=step, mean=mean, ci95=half, seeds=len(runs), apf=runs[0][step][1]))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> list[dict]:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
+    parser.add_argument("eval_csv", type=Path, nargs="+", help="eval.csv of each training seed")
+    parser.add_argument("--label", default="PPO", help="legend label of the curve")
+    parser.add_argument("--out", type=Path, default=Path("out/learning_curves.png"), help="PNG to write (a CSV beside it)")
+    args = parser.parse_args(argv)
+    rows = curves([read_eval(p) for p in args.eval_csv])
+    if not rows:
+        parser.error("the runs share no evaluation point")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    with open(args.out.with_suffix(".csv"), "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    print("| agent-steps | entropy removed (bits), mean ± 95 % CI | seeds | APF |")
+    print("|---|---|---|---|")
+    for r in rows:
+        ci = "n/a" if np.isnan(r["ci95"]) else f"{r['ci95']:.2f}"
+        print(f"| {r['agent_steps']:,} | {r['mean']:.2f} ± {ci} | {r['seeds']} | {r['apf']:.2f} |")
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = np.array([r["agent_steps"] for r in rows]) / 1e6
+    mean = np.array([r["mean"] for r in rows])
+    half = np.nan_to_num(np.array([r["ci95"] for r in rows]))
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(x, mean, marker="o", label=args.label)
+    ax.fill_between(x, mean - half, mean + half, alpha=0.25, label="95 % CI over seeds")
+    ax.axhline(rows[0]["apf"], color="k", linestyle="--", label="APF (same evaluation seeds)")
+    ax.set_xlabel("agent-steps (millions)")
+    ax.set_ylabel("entropy removed per evaluation episode (bits)")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=120)
+    print(f"wrote {args.out} and {args.out.with_suffix('.csv')}")
+    return rows
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,40 @@
+"""baselines/learning_curves.py: mean ± 95 % Student-t CI over training seeds per evaluation point."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import pytest
+
+from baseline_scripts import load_baseline
+
+CURVES = load_baseline("learning_curves")
+
+
+def write_eval(path, rows):
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["agent_steps", "wall_s", "ppo_entropy_removed_bits", "ppo_entropy_removed_sd",
+                         "apf_entropy_removed_bits", "train_episode_return"])
+        for steps, bits in rows:
+            writer.writerow([steps, 1.0, bits, 0.0, 24.0, 0.0])
+
+
+def test_mean_and_t_interval_over_seeds_at_shared_points(tmp_path):
+    paths = []
+    # Three seeds; the third stopped before 200: only the shared points are curves.
+    for i, rows in enumerate([[(100, 1.0), (200, 4.0)], [(100, 2.0), (200, 6.0)], [(100, 3.0)]]):
+        paths.append(tmp_path / f"s{i}.csv")
+        write_eval(paths[-1], rows)
+    out = tmp_path / "curves.png"
+    rows = CURVES.main([*map(str, paths), "--out", str(out)])
+    assert [r["agent_steps"] for r in rows] == [100]
+    # Values 1, 2, 3: mean 2, sample sd 1, t(0.975, 2) = 4.303.
+    assert rows[0]["mean"] == pytest.approx(2.0)
+    assert rows[0]["ci95"] == pytest.approx(4.303 / math.sqrt(3), rel=1e-3)
+    assert rows[0]["apf"] == 24.0
+    assert out.stat().st_size > 0 and out.with_suffix(".csv").exists()
+    two = CURVES.main([str(paths[0]), str(paths[1]), "--out", str(out)])
+    assert [r["agent_steps"] for r in two] == [100, 200]
+    assert two[1]["ci95"] == pytest.approx(12.706 * math.sqrt(2) / math.sqrt(2), rel=1e-3)
