@@ -10,7 +10,7 @@ Every policy plays every (entry, seed) of the suite file through the same Parall
 ``--max-steps`` caps every entry's step limit (a smoke test: the numbers are then not the
 suite's). A PPO checkpoint plays an entry whose observations have its shape; where they do not,
 the entry is played with ``observation.target_slots`` set to the count that gives that shape
-(``uav_info_env.sb3.target_slots_fitting``: the nearest targets fill the slots, extra slots are
+(``uav_info_env.train.sb3.target_slots_fitting``: the nearest targets fill the slots, extra slots are
 masked padding) and the table says so; entries no slot count fits (other obstacle or UAV slot
 counts) are listed as skipped, and its overall row is over the entries it played.
 Per policy, the mean and 95 % confidence interval (Student t) over all episodes of: entropy
@@ -120,7 +120,7 @@ def make_policy(name: str, env, checkpoint: str | None):
     if name == "oracle":
         return uie.OraclePolicy(env)
     if name.startswith("ppo"):
-        from uav_info_env.sb3 import IncompatibleCheckpointError, PPOPolicy
+        from uav_info_env.train.sb3 import IncompatibleCheckpointError, PPOPolicy
 
         try:
             return PPOPolicy(env, checkpoint)
@@ -146,7 +146,7 @@ def refit_target_slots(checkpoint: str | None, scenario) -> int | None:
         return None
     from stable_baselines3 import PPO
 
-    from uav_info_env.sb3 import target_slots_fitting
+    from uav_info_env.train.sb3 import target_slots_fitting
 
     shape = PPO.load(checkpoint, device="cpu").observation_space.shape
     return target_slots_fitting(shape, scenario)

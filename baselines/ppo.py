@@ -8,10 +8,10 @@
 A run is its config file (``baselines/configs/*.toml``: any option below, with underscores, plus
 ``parts``, the training distribution) and ``--seed``; flags given on the command line override the
 file. ``--policy``: ``mlp`` (SB3's MLP over the flat observation, tied to its slot counts),
-``entity`` (the permutation-invariant entity encoder, ``uav_info_env.nets``, which plays any
+``entity`` (the permutation-invariant entity encoder, ``uav_info_env.train.nets``, which plays any
 layout) or ``ctde`` (the entity actor with a centralised critic that also sees ``state()``).
 ``parts = [{scenario = "...", num_worlds = 8}, {generate = {...}, num_worlds = 8}]`` trains on
-several scenarios at once (``uav_info_env.sb3_mixture.MixtureVecEnv``); without it, on
+several scenarios at once (``uav_info_env.train.sb3_mixture.MixtureVecEnv``); without it, on
 ``--scenario`` with ``--num-worlds`` worlds.
 
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
@@ -47,9 +47,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
-from uav_info_env.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
-from uav_info_env.sb3 import PPOPolicy, UavSb3VecEnv
-from uav_info_env.sb3_mixture import MixtureVecEnv
+from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
+from uav_info_env.train.sb3 import PPOPolicy, UavSb3VecEnv
+from uav_info_env.train.sb3_mixture import MixtureVecEnv
 
 ROOT = Path(__file__).resolve().parents[1]
 EVAL_FIELDS = [

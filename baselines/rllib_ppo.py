@@ -1,5 +1,5 @@
 """Multi-agent PPO with Ray RLlib (new API stack) on a Ray cluster: one Rust batch of worlds per
-env runner (``uav_info_env.rllib``).
+env runner (``uav_info_env.train.rllib``).
 
     .venv/bin/python baselines/rllib_ppo.py --iterations 50 --env-runners 2 --envs-per-runner 8 \\
         --out out/rllib_ppo                       # a local Ray cluster, started by the script
@@ -7,7 +7,7 @@ env runner (``uav_info_env.rllib``).
 
 Every UAV learns one shared policy (``--policies shared``, parameter sharing) or each sensor
 type its own (``--policies per-sensor``: the UAVs grouped by sensor model,
-``uav_info_env.rllib.sensor_groups``). Each iteration samples ``--batch`` agent-steps
+``uav_info_env.train.rllib.sensor_groups``). Each iteration samples ``--batch`` agent-steps
 (``train_batch_size_per_learner``) from the env runners, then trains the learner on them.
 Writes ``OUT/progress.csv`` (one row per iteration: agent-steps sampled, mean episode return,
 sampling and iteration wall time, agent-steps/s of sampling and overall), ``OUT/checkpoint``
@@ -30,7 +30,7 @@ from ray.rllib.algorithms.ppo import PPOConfig
 from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
 from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
-from uav_info_env.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner, sensor_groups
+from uav_info_env.train.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner, sensor_groups
 from uav_info_env.cli import HelpFormatter
 
 ROOT = Path(__file__).resolve().parents[1]

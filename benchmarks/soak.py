@@ -22,7 +22,7 @@ import numpy as np
 
 import uav_info_env as u
 from uav_info_env._core import BatchApf, observation_layout
-from uav_info_env.vector import BatchEnv
+from uav_info_env.envs.vector import BatchEnv
 from uav_info_env.cli import HelpFormatter
 
 COMBOS = [

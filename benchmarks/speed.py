@@ -56,7 +56,7 @@ def reference_scenario(dynamics: str):
 
 
 def ours_batch(dynamics: str, num_envs: int, seconds: float) -> dict:
-    from uav_info_env.vector import BatchEnv
+    from uav_info_env.envs.vector import BatchEnv
 
     scenario = reference_scenario(dynamics)
     env = BatchEnv(scenario, num_envs, seed=0)

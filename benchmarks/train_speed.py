@@ -14,7 +14,7 @@ the same PPO settings as the shipped run: ``n_steps=256``, ``batch_size=1024``, 
 - ``torch1``: as ``before`` with torch and the engine on one thread each.
 - ``after``: ``baselines/ppo.py`` now: 256 worlds (512 sub-envs) per batch step, torch and the
   engine on one thread each, Adam's multi-tensor (``foreach``) implementation (the same update).
-- ``after_entity``: as ``after`` with the entity encoder (``uav_info_env.nets``, 64 wide).
+- ``after_entity``: as ``after`` with the entity encoder (``uav_info_env.train.nets``, 64 wide).
 
 Each measurement trains a fresh model for at least ``--agent-steps`` (whole rollouts), then steps
 the same VecEnv alone for a quarter of those agent-steps from a reset (fixed actions) for the
@@ -36,8 +36,8 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
-from uav_info_env.nets import EntityExtractor, EntityLayout
-from uav_info_env.sb3 import UavSb3VecEnv
+from uav_info_env.train.nets import EntityExtractor, EntityLayout
+from uav_info_env.train.sb3 import UavSb3VecEnv
 from uav_info_env.cli import HelpFormatter
 
 SCENARIO = "paper_heterogeneous"

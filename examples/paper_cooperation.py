@@ -23,9 +23,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
-from uav_info_env.episode_recording import EpisodeRecorder  # noqa: E402
-from uav_info_env.plotting import plot_top_down, plot_values, run_episode  # noqa: E402
-from uav_info_env.replay3d import write_replay_html  # noqa: E402
+from uav_info_env.render.episode_recording import EpisodeRecorder  # noqa: E402
+from uav_info_env.render.plotting import plot_top_down, plot_values, run_episode  # noqa: E402
+from uav_info_env.render.replay3d import write_replay_html  # noqa: E402
 
 
 def main() -> None:

@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
-from uav_info_env.plotting import plot_entropy, plot_top_down, run_episode  # noqa: E402
+from uav_info_env.render.plotting import plot_entropy, plot_top_down, run_episode  # noqa: E402
 
 
 def main() -> None:

@@ -13,7 +13,7 @@ from pathlib import Path
 from PIL import Image
 
 from uav_info_env.cli import HelpFormatter
-from uav_info_env.headless_chromium import chromium, screenshot
+from uav_info_env.render.headless_chromium import chromium, screenshot
 
 GO_TO_STEP = """
 const [step, done] = arguments;

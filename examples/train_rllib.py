@@ -15,7 +15,7 @@ import argparse
 import ray
 from ray.rllib.algorithms.ppo import PPOConfig
 
-from uav_info_env.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner
+from uav_info_env.train.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner
 from uav_info_env.cli import HelpFormatter
 
 

@@ -14,7 +14,7 @@ from the wide UAV's start box (body radius included); at the 2 m/s per-axis spee
 takes 14 decisions, so the default 12-step episodes cannot collide (with 40-step episodes,
 the 256-step run of seed 3 and the 20,000-step run of seed 0 ended in the assertion). ``--seed`` fixes the
 episodes and the policy's initial weights. The same
-training runs several times faster on ``uav_info_env.sb3.UavSb3VecEnv`` (every world of one Rust
+training runs several times faster on ``uav_info_env.train.sb3.UavSb3VecEnv`` (every world of one Rust
 batch; ``baselines/ppo.py``): this route exists for pipelines built on SuperSuit.
 """
 

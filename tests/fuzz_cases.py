@@ -182,7 +182,7 @@ def world_action(kind: str, shape_delta: int, fill: float, layout: str) -> str:
 
 
 def batch_action(kind: str, shape_delta: int, fill: float, layout: str) -> str:
-    from uav_info_env.vector import BatchEnv
+    from uav_info_env.envs.vector import BatchEnv
 
     env = BatchEnv(u.Scenario.builtin("paper_single"), 3, seed=1, threads=2)
     env.reset(1)

@@ -9,7 +9,7 @@ import pytest
 
 import uav_info_env as uie
 from baseline_scripts import load_baseline
-from uav_info_env.plotting import run_episode
+from uav_info_env.render.plotting import run_episode
 
 APF = load_baseline("apf")
 

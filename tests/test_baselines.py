@@ -11,9 +11,9 @@ import pytest
 
 import uav_info_env as uie
 from uav_info_env import World, generate_scenario, load_scenario
-from uav_info_env.baseline_policies import BatchInformativeGreedyPolicy, BatchOraclePolicy
-from uav_info_env.batch_apf import apf_seed
-from uav_info_env.vector import BatchEnv, episode_seed
+from uav_info_env.policies import BatchInformativeGreedyPolicy, BatchOraclePolicy
+from uav_info_env.policies.apf import apf_seed
+from uav_info_env.envs.vector import BatchEnv, episode_seed
 
 SEEDS = range(4)
 BASELINES = {"informative_greedy": uie.InformativeGreedyPolicy, "oracle": uie.OraclePolicy}

@@ -11,8 +11,8 @@ import pytest
 
 import uav_info_env as uie
 from uav_info_env import ParameterError
-from uav_info_env.sb3 import UavSb3VecEnv
-from uav_info_env.vector import BatchEnv, UavVectorEnv
+from uav_info_env.train.sb3 import UavSb3VecEnv
+from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
 
 SEED, WORLDS = 5, 2
 # Every argument changes what world 0 does: velocity commands with kinematic dynamics fly
@@ -91,7 +91,7 @@ class Sb3Adapter:
 class RllibAdapter:
     def __init__(self) -> None:
         pytest.importorskip("ray.rllib")
-        from uav_info_env.rllib import UavVectorMultiAgentEnv
+        from uav_info_env.train.rllib import UavVectorMultiAgentEnv
 
         config = {"scenario": "paper_heterogeneous", "seed": SEED, **ARGS}
         self.env = UavVectorMultiAgentEnv(config, num_envs=WORLDS)

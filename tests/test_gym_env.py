@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env, data_equivalence
 
 import uav_info_env as uie
 from uav_info_env import ParameterError, StateError
-from uav_info_env.window import HeadlessRenderWarning
+from uav_info_env.render.window import HeadlessRenderWarning
 
 
 class HoldStill:

@@ -14,7 +14,7 @@ import pytest
 
 import uav_info_env as u
 from uav_info_env import ActionError, ParameterError, ScenarioError
-from uav_info_env.vector import BatchEnv
+from uav_info_env.envs.vector import BatchEnv
 
 
 def run_isolated(code: str, timeout: float = 120) -> subprocess.CompletedProcess:

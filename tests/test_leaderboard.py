@@ -60,7 +60,7 @@ def ppo_checkpoint(tmp_path_factory) -> Path:
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
 
-    from uav_info_env.sb3 import UavSb3VecEnv
+    from uav_info_env.train.sb3 import UavSb3VecEnv
 
     env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
     model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
@@ -124,14 +124,14 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
 
 
 def test_an_incompatible_checkpoint_is_refused_with_its_reason(ppo_checkpoint: Path) -> None:
-    from uav_info_env.sb3 import IncompatibleCheckpointError, PPOPolicy
+    from uav_info_env.train.sb3 import IncompatibleCheckpointError, PPOPolicy
 
     with pytest.raises(IncompatibleCheckpointError, match="observations of shape"):
         PPOPolicy(uie.parallel_env("paper_single"), ppo_checkpoint)
 
 
 def test_target_slots_fitting_finds_the_slot_count_of_a_shape() -> None:
-    from uav_info_env.sb3 import target_slots_fitting
+    from uav_info_env.train.sb3 import target_slots_fitting
 
     for slots in (1, 3, 16):
         env = uie.parallel_env("paper_heterogeneous", observation__target_slots=slots)
@@ -147,7 +147,7 @@ def test_target_slots_fitting_finds_the_slot_count_of_a_shape() -> None:
 
 
 def test_ppo_policy_acts_for_every_live_agent_in_the_action_space(ppo_checkpoint: Path) -> None:
-    from uav_info_env.sb3 import PPOPolicy
+    from uav_info_env.train.sb3 import PPOPolicy
 
     env = uie.parallel_env("paper_heterogeneous", max_steps=5)
     policy = PPOPolicy(env, ppo_checkpoint)

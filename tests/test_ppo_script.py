@@ -50,7 +50,7 @@ def test_tiny_training_run_writes_what_the_leaderboard_needs(tmp_path: Path) -> 
     assert (tmp_path / "learning_curve.png").stat().st_size > 0
     assert (tmp_path / "checkpoints" / "ppo_256.zip").exists()
 
-    from uav_info_env.sb3 import PPOPolicy
+    from uav_info_env.train.sb3 import PPOPolicy
 
     # 12 target slots: the checkpoint also plays paper_single (10 targets, 1 UAV) with 12 slots.
     for name in ("paper_heterogeneous", "paper_single"):
@@ -86,7 +86,7 @@ def test_a_config_run_resumes_from_its_checkpoint_and_plays_every_layout(tmp_pat
     assert [(s["from_agent_steps"], s["to_agent_steps"]) for s in run["sessions"]] == [(0, stopped), (stopped, run["agent_steps"])]
     assert run["policy"] == "ctde" and run["options"]["entity_hidden"] == 16 and run["sub_envs"] == 2 * 2 + 2 * 3
 
-    from uav_info_env.sb3 import PPOPolicy
+    from uav_info_env.train.sb3 import PPOPolicy
 
     env = uie.parallel_env("paper_single", max_steps=3)  # 1 UAV, 10 targets: neither part's layout
     observations, _ = env.reset(seed=0)

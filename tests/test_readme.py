@@ -73,8 +73,8 @@ def test_task_page_information_numbers_are_what_the_models_compute():
 
 
 def test_vector_and_training_pages_shapes_are_what_the_envs_give():
-    from uav_info_env.sb3 import UavSb3VecEnv
-    from uav_info_env.vector import BatchEnv
+    from uav_info_env.train.sb3 import UavSb3VecEnv
+    from uav_info_env.envs.vector import BatchEnv
 
     num_envs, agents = claimed("docs/vector.md", r"# \((\d+), (\d+), size\) float32")
     env = BatchEnv("paper_heterogeneous", num_envs=int(num_envs), seed=0)

@@ -18,7 +18,7 @@ from ray.rllib.utils.pre_checks.env import check_multiagent_environments  # noqa
 import uav_info_env as uie  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
 from test_vector import crash_scenario, scripted_actions  # noqa: E402
-from uav_info_env.rllib import UavMultiAgentEnv, UavVectorMultiAgentEnv, sensor_groups  # noqa: E402
+from uav_info_env.train.rllib import UavMultiAgentEnv, UavVectorMultiAgentEnv, sensor_groups  # noqa: E402
 
 SEED, WORLDS = 7, 2
 

@@ -11,7 +11,7 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3 import PPO  # noqa: E402
 
 from test_vector import crash_scenario, scripted_actions  # noqa: E402
-from uav_info_env.sb3 import UavSb3VecEnv  # noqa: E402
+from uav_info_env.train.sb3 import UavSb3VecEnv  # noqa: E402
 
 
 def test_spaces_shapes_and_dead_uav_masking() -> None:

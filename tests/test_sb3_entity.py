@@ -1,4 +1,4 @@
-"""The entity encoder (uav_info_env.nets): its layout against the engine's named fields, permutation
+"""The entity encoder (uav_info_env.train.nets): its layout against the engine's named fields, permutation
 invariance and mask handling, every suite layout from one checkpoint, the centralised critic's
 state against the engine's state(), and the multi-scenario VecEnv."""
 
@@ -17,9 +17,9 @@ from stable_baselines3 import PPO  # noqa: E402
 import uav_info_env as uie  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
 from uav_info_env._core import state_layout  # noqa: E402
-from uav_info_env.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout  # noqa: E402
-from uav_info_env.sb3 import PPOPolicy, UavSb3VecEnv  # noqa: E402
-from uav_info_env.sb3_mixture import MixtureVecEnv  # noqa: E402
+from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout  # noqa: E402
+from uav_info_env.train.sb3 import PPOPolicy, UavSb3VecEnv  # noqa: E402
+from uav_info_env.train.sb3_mixture import MixtureVecEnv  # noqa: E402
 
 
 def suite_scenarios() -> dict[str, uie.Scenario]:

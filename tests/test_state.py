@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 import uav_info_env as uie
 from uav_info_env import SnapshotError, World
 from uav_info_env._core import ApfTeam
-from uav_info_env.sb3 import UavSb3VecEnv
-from uav_info_env.vector import BatchEnv, UavVectorEnv
+from uav_info_env.train.sb3 import UavSb3VecEnv
+from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
 
 FORMAT_VERSION_BYTES = slice(8, 12)
 

@@ -9,7 +9,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from uav_info_env import ActionError, Scenario, World, generate_scenario
-from uav_info_env.vector import BatchEnv, UavVectorEnv, episode_seed
+from uav_info_env.envs.vector import BatchEnv, UavVectorEnv, episode_seed
 
 N, SEED = 4, 11
 

@@ -12,14 +12,14 @@ import pytest
 from PIL import Image
 
 import uav_info_env as uie
-from uav_info_env.env_args import resolve_env_args
-from uav_info_env.episode_recording import EpisodeRecorder
-from uav_info_env.rendering import entropy_colour, render_top_down, uav_colour
-from uav_info_env.replay3d import replay_figure
-from uav_info_env.scene import SceneStatics, scene_from_state, scene_from_world
-from uav_info_env.vector import BatchEnv, UavVectorEnv
-from uav_info_env.video_wrappers import RecordVectorVideo, RecordVideo
-from uav_info_env.window import HeadlessRenderWarning
+from uav_info_env.envs.env_args import resolve_env_args
+from uav_info_env.render.episode_recording import EpisodeRecorder
+from uav_info_env.render.top_down import entropy_colour, render_top_down, uav_colour
+from uav_info_env.render.replay3d import replay_figure
+from uav_info_env.render.scene import SceneStatics, scene_from_state, scene_from_world
+from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.render.video_wrappers import RecordVectorVideo, RecordVideo
+from uav_info_env.render.window import HeadlessRenderWarning
 
 STEPS = 12
 
@@ -298,7 +298,7 @@ def test_replay_command_line_writes_the_html_beside_the_recording(tmp_path):
 
     env = kinematic_env("paper_single")
     npz = uie.record_episode(env, hover(env), tmp_path / "run.npz", max_steps=4, seed=0)
-    result = subprocess.run([sys.executable, "-m", "uav_info_env.replay3d", str(npz)],
+    result = subprocess.run([sys.executable, "-m", "uav_info_env.render.replay3d", str(npz)],
                             capture_output=True, text=True, timeout=120, check=True)
     assert result.stdout.strip() == str(tmp_path / "run.html")
     assert "Plotly.newPlot" in (tmp_path / "run.html").read_text()

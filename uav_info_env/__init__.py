@@ -1,5 +1,12 @@
 """uav_info_env: information-driven multi-UAV sensing, with a Rust engine.
 
+The public API is re-exported here. The package is split by concern: ``envs`` (the PettingZoo,
+Gymnasium and vector envs), ``policies`` (every reference policy), ``render`` (frames, videos,
+the 3-D replay, recordings) and ``train`` (SB3, RLlib and the networks); ``_core`` is the Rust
+extension, ``layout`` and ``scenario`` its layouts and scenario loading. Each layer imports only
+those before it in this list read backwards: ``train`` → ``envs`` → ``policies``/``render`` →
+``layout``/``scenario``/``optional`` → ``_core``.
+
 Classes are labelled ``1..K`` as in the paper; readings are labelled by each sensor's
 ``readings`` array (``0`` is the explicit out-of-range symbol of ``range_limited(...,
 outside="symbol")`` sensors).
@@ -24,18 +31,19 @@ from ._core import (
     __version__,
     episode_seed,
 )
-from . import info_search_v0
-from .gym_env import ENV_ID, InfoSearchEnv
-from .gym_env import register as _register_gymnasium
-from .parallel import InfoSearchParallelEnv, Layout, LayoutField, env, parallel_env, raw_env
-from .baseline_policies import InformativeGreedyPolicy, OraclePolicy
-from .policies import APFPolicy, GreedyPolicy, RandomPolicy
-from .episode_recording import EpisodeRecording, load_recording
-from .recording import record_episode
-from .replay3d import replay
+from . import _legacy_paths
+from .envs import info_search_v0
+from .envs.gym_env import ENV_ID, InfoSearchEnv
+from .envs.gym_env import register as _register_gymnasium
+from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, env, parallel_env, raw_env
+from .policies import APFPolicy, GreedyPolicy, InformativeGreedyPolicy, OraclePolicy, RandomPolicy
+from .render.episode_recording import EpisodeRecording, load_recording
+from .render.recording import record_episode
+from .render.replay3d import replay
 from .scenario import builtin_names, generate_scenario, load_scenario
 
 _register_gymnasium()
+_legacy_paths.install(__name__)
 
 __all__ = [
     "APFPolicy",

@@ -1,10 +1,10 @@
 //! `uav_info_env._core.GridBaselineTeam` and `BatchGridBaseline`: the grid-planning reference
-//! baselines of `rust_core::baselines` (the informative greedy and the oracle upper bound) for
+//! baselines of `rust_core::policies` (the informative greedy and the oracle upper bound) for
 //! one world, and for every world of a `BatchWorld` in one call (GIL released).
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use rust_core::baselines::{BaselineParams, InformativeGreedyTeam, OracleTeam, TeamPolicy};
 use rust_core::batch::BatchTeams;
+use rust_core::policies::{BaselineParams, InformativeGreedyTeam, OracleTeam, TeamPolicy};
 use rust_core::world::World;
 
 use crate::errors::IntoPyResult;

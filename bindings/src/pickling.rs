@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use rust_core::batch::{BatchApf, BatchWorld};
 use rust_core::flight::{AirframeParams, CommandLimits, DynamicsMode, Vehicle, VehicleMotion};
 use rust_core::info::{Belief, SensorModel};
-use rust_core::policy::ApfTeam;
+use rust_core::policies::ApfTeam;
 use rust_core::snapshot::{decode, encode, Kind};
 use rust_core::world::World;
 

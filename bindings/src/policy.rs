@@ -3,7 +3,7 @@
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rust_core::policy::{greedy_actions, ApfTeam};
+use rust_core::policies::{greedy_actions, ApfTeam};
 
 use crate::errors::{parameter_error, IntoPyResult};
 use crate::world::PyWorld;

@@ -16,12 +16,15 @@
 //! - [`batch`]: N worlds stepped in parallel into caller buffers, with auto-reset.
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
-//! - [`policy`]: the APF planner and the greedy baseline as policies acting through env actions.
-//! - [`baselines`]: grid-planning reference baselines: the informative greedy and the oracle
-//!   upper bound (not a fair competitor).
+//! - [`policies`]: every reference policy acting through env actions: the APF team, the greedy,
+//!   and the grid-planning informative greedy and oracle (an upper bound, not a fair competitor).
 //! - [`snapshot`]: the versioned binary format of world, batch and planner snapshots.
+//! - [`seeding`]: the one seeded generator of an episode (scenario validation and the world share it).
+//!
+//! Layering, bottom up (each imports only what is below it, tests aside): `error`, `snapshot`,
+//! `seeding`, `geometry`, `info` → `flight`, `planner` → `scenario` (with `observation`'s layout
+//! size) → `world` → `observation` → `policies` → `batch`.
 
-pub mod baselines;
 pub mod batch;
 pub mod error;
 pub mod flight;
@@ -29,8 +32,9 @@ pub mod geometry;
 pub mod info;
 pub mod observation;
 pub mod planner;
-pub mod policy;
+pub mod policies;
 pub mod scenario;
+pub mod seeding;
 pub mod snapshot;
 pub mod world;
 

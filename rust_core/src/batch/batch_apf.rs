@@ -2,7 +2,7 @@ use rayon::prelude::*;
 
 use super::episode_seed::episode_seed;
 use super::vector_world::BatchWorld;
-use crate::policy::ApfTeam;
+use crate::policies::ApfTeam;
 use crate::{Error, Result};
 
 /// The seed of the APF planners of world `index` in an episode whose world seed is `world_seed`

@@ -2,7 +2,7 @@
 //! world reset `(episode_seed(seed, k), i)` and its team seeded `apf_seed(world seed, i)`,
 //! stepped with its own planned actions across auto-resets and a reset with the same seed.
 use super::*;
-use crate::policy::ApfTeam;
+use crate::policies::ApfTeam;
 use crate::scenario::{generate, GeneratorSpec, Scenario};
 use crate::world::World;
 

@@ -3,7 +3,7 @@ use rayon::prelude::*;
 use super::batch_apf::apf_seed;
 use super::episode_seed::episode_seed;
 use super::vector_world::BatchWorld;
-use crate::baselines::TeamPolicy;
+use crate::policies::TeamPolicy;
 use crate::{Error, Result};
 
 /// One world's team policy and the episode it was reset for.

@@ -4,6 +4,9 @@
 //!
 //! World `i`'s episode `k` (0-based) runs on `episode_rng(episode_seed(seed, k), i)`, so every
 //! result depends only on (seed, i, k), never on the batch size or the thread count.
+//!
+//! Layering: the top of the engine: runs `world`s and `policies` teams; nothing in the crate
+//! imports it.
 
 mod autoreset;
 mod batch_apf;

@@ -1,6 +1,9 @@
 //! Quadrotor flight (paper Sec. II-A and DESIGN §4.1–4.3): airframe parameters, the rigid
 //! body of eq. (1), the geometric tracking controller, the reference smoother, the planning
 //! model of eq. (2), the high-level commands, and [`Vehicle`], one UAV tying them together.
+//!
+//! Layering: imports only `snapshot` of the crate (and nalgebra); the world and the policies fly
+//! its vehicles.
 
 mod airframe;
 mod command;

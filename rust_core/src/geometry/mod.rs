@@ -6,6 +6,9 @@
 //! observation hot path; its tests hold it to parry's point projection.
 //!
 //! World frame: right-handed, z up, the ground is the workspace's lower z face.
+//!
+//! Layering: the bottom of the engine with `info`: imports nothing of the crate; everything above
+//! may use it.
 
 mod broad_phase;
 mod cone_distance;
@@ -21,6 +24,7 @@ pub use cone_distance::DownwardCone;
 pub use distance_gradient::{carried_distance, CarriedDistance};
 pub use line_of_sight::{segment_blocked, ObstacleSet};
 pub use pose::planar_pose;
+pub(crate) use pose::pose_at;
 pub use separation::{separation, separation_distance, Separation};
 pub use shape::Geometry;
 pub use workspace::Workspace;

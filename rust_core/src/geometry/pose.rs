@@ -12,6 +12,11 @@ pub fn planar_pose(q: &[f64; 4]) -> Isometry3<f64> {
     )
 }
 
+/// World pose of a body (UAV, target, obstacle) of a scenario at a position and yaw.
+pub(crate) fn pose_at(position: [f64; 3], yaw: f64) -> Isometry3<f64> {
+    planar_pose(&[position[0], position[1], position[2], yaw])
+}
+
 /// Whether `pose` turns only about the world z axis, exactly (its rotation quaternion has no x
 /// or y part: no roll, no pitch), as every [`planar_pose`] does. Then the pose maps the z axis
 /// onto itself and vertical shapes stay vertical.

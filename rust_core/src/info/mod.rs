@@ -1,4 +1,7 @@
 //! Sensor models, Bayesian beliefs and information (paper Sec. II-B and III-B, eq. (3)-(7)).
+//!
+//! Layering: the bottom of the engine with `geometry`: imports nothing of the crate but the
+//! snapshot codec; everything above may use it.
 
 mod belief;
 mod entropy;

@@ -6,7 +6,7 @@ use rand::Rng;
 
 use super::params::PlannerParams;
 use super::path_shortcut::shortcut_path;
-use super::planning_space::PlanningSpace;
+use super::planning_space::{position, PlanningSpace};
 
 /// Neighbours each milestone tries to connect to (k-nearest PRM): keeps the number of
 /// collision-checked edges linear in the number of milestones.
@@ -81,11 +81,6 @@ impl PartialOrd for Frontier {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
-}
-
-/// The position part [x, y, z] of a configuration q = [x, y, z, θ].
-pub(super) fn position(q: &[f64; 4]) -> Vector3<f64> {
-    Vector3::new(q[0], q[1], q[2])
 }
 
 /// Builds the escape roadmap from `start` towards the C-target region that contains

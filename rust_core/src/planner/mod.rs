@@ -1,6 +1,9 @@
 //! The paper's APF planner (Sec. III–IV): attractive (eq. (11)) and repulsive (eq. (10))
 //! potentials, their sum and gradient (eq. (8)-(9)), high-level control (eq. (12)), the mode
 //! planner (Fig. 2) and the minimum-escaping roadmap.
+//!
+//! Layering: the paper's equations on a [`PlanningSpace`] (a trait), so it imports no world; the
+//! world implements the space and the policies run the planner.
 
 mod attractive;
 mod escape_roadmap;

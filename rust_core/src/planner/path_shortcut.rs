@@ -1,5 +1,4 @@
-use super::escape_roadmap::position;
-use super::planning_space::PlanningSpace;
+use super::planning_space::{position, PlanningSpace};
 
 /// Shortens a roadmap path by cutting corners (the usual PRM post-processing): from each point
 /// reached, fly straight to the farthest later waypoint whose segment keeps `clearance` (m), so

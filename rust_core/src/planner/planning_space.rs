@@ -19,3 +19,8 @@ pub trait PlanningSpace {
     /// Whether the straight flight from `from` to `to` keeps `clearance` (m) all along.
     fn segment_is_free(&self, from: &Vector3<f64>, to: &Vector3<f64>, clearance: f64) -> bool;
 }
+
+/// The position part [x, y, z] of a configuration q = [x, y, z, θ].
+pub(super) fn position(q: &[f64; 4]) -> Vector3<f64> {
+    Vector3::new(q[0], q[1], q[2])
+}

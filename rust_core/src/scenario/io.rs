@@ -1,9 +1,9 @@
 //! Scenario text: TOML in (with overrides merged before deserialisation), TOML out.
 use toml::{Table, Value};
 
+use super::field_error::at;
 use super::schema::Scenario;
 use super::strict::{check_depth, from_value, MAX_NESTING};
-use super::validate::at;
 use crate::{Error, Result};
 
 /// Longest override key accepted, characters (dotted keys included).

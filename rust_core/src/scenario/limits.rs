@@ -1,8 +1,8 @@
 //! The documented bounds on every size a user can set, checked before anything of that size is
 //! allocated or iterated over (docs/reliability.md has the table). They are far above any
 //! scenario the engine is meant for and low enough that the allocations they permit fit in memory.
+use super::field_error::at;
 use super::schema::Scenario;
-use super::validate::at;
 use crate::Result;
 
 /// Most UAVs in a scenario (the pairwise UAV checks are quadratic in it).

@@ -2,8 +2,12 @@
 //! unknown fields rejected, every field's unit and default documented on the field, validation
 //! errors naming the field path (`uavs[1].sensor.sigma: must be > 0`), TOML round trip with
 //! overrides, and a procedural generator.
+//!
+//! Layering: above `info`, `geometry`, `flight`, `planner` (its parameter tables) and `seeding`;
+//! it asks `observation` for the layout size its limits bound. Never imports `world` outside tests.
 
 mod builtin;
+mod field_error;
 mod generator;
 mod io;
 mod limits;
@@ -14,6 +18,7 @@ mod validate;
 
 pub use crate::planner::PlannerParams;
 pub use builtin::BUILTIN_SCENARIOS;
+pub(crate) use field_error::under;
 pub use generator::{generate, generate_interruptible, GeneratorSpec, MAX_GENERATED_WORKSPACE};
 pub use io::{merge_overrides, MAX_KEY_LENGTH};
 pub use limits::*;
@@ -23,7 +28,7 @@ pub use schema::{
 };
 pub use start_region::{START_ATTEMPTS, START_CLEARANCE};
 pub use strict::{from_value, MAX_NESTING};
-pub(crate) use validate::{compile, pose_at, under, Compiled};
+pub(crate) use validate::{compile, Compiled};
 
 #[cfg(test)]
 mod tests;

@@ -7,7 +7,8 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::validate::{at, pose_at};
+use super::field_error::at;
+use crate::geometry::pose_at;
 use crate::geometry::{Geometry, Workspace};
 use crate::Result;
 
@@ -119,7 +120,7 @@ impl StartSampler {
             body_radius,
         };
         // A fixed generator: validation must not depend on any episode.
-        let mut rng = crate::world::episode_rng(0, 0);
+        let mut rng = crate::seeding::episode_rng(0, 0);
         if sampler.draw(&mut rng, obstacles, &[]).is_none() {
             return Err(at(
                 path,

@@ -247,7 +247,10 @@ fn generated_objects_never_touch_each_other() {
             for j in 0..i {
                 let (a, pa, ya) = &placed[i];
                 let (b, pb, yb) = &placed[j];
-                let (pose_a, pose_b) = (validate::pose_at(*pa, *ya), validate::pose_at(*pb, *yb));
+                let (pose_a, pose_b) = (
+                    crate::geometry::pose_at(*pa, *ya),
+                    crate::geometry::pose_at(*pb, *yb),
+                );
                 let touching =
                     intersection_test(&a.placed(&pose_a), a.shape(), &b.placed(&pose_b), b.shape())
                         .unwrap();

@@ -3,31 +3,15 @@
 use parry3d_f64::na::{Isometry3, Vector3};
 use parry3d_f64::query::intersection_test;
 
+use super::field_error::{at, under};
 use super::schema::{
     FovSpec, MotionSpec, OutsideRangeSpec, Scenario, SensorSpec, ShapeSpec, UavSpec,
 };
 use super::start_region::{StartObstacles, StartSampler};
 use crate::flight::{CommandKind, DynamicsMode};
-use crate::geometry::{planar_pose, BroadPhase, Geometry, Workspace};
+use crate::geometry::{pose_at, BroadPhase, Geometry, Workspace};
 use crate::info::{OutsideRange, SensorModel, MAX_CLASSES};
 use crate::{Error, Result};
-
-/// A scenario error at `path`.
-pub(crate) fn at(path: impl Into<String>, message: impl Into<String>) -> Error {
-    Error::Scenario {
-        path: path.into(),
-        message: message.into(),
-    }
-}
-
-/// Re-roots an engine error under the scenario path `prefix` (e.g. `sigma` → `uavs[1].sensor.sigma`).
-pub(crate) fn under(prefix: &str, err: Error) -> Error {
-    match err {
-        Error::InvalidParameter { field, message } => at(format!("{prefix}.{field}"), message),
-        Error::Scenario { path, message } => at(format!("{prefix}.{path}"), message),
-        other => at(prefix, other.to_string()),
-    }
-}
 
 fn finite_positive(path: &str, value: f64) -> Result<()> {
     if !(value.is_finite() && value > 0.0) {
@@ -490,11 +474,6 @@ impl Compiled {
             .and_then(|sampler| sampler.draw(rng, &obstacles, earlier))
             .unwrap_or((spec.position, spec.yaw))
     }
-}
-
-/// World pose of a body (UAV, target, obstacle) at a position and yaw.
-pub(crate) fn pose_at(position: [f64; 3], yaw: f64) -> Isometry3<f64> {
-    planar_pose(&[position[0], position[1], position[2], yaw])
 }
 
 impl Scenario {

@@ -4,16 +4,17 @@ use std::sync::Arc;
 use parry3d_f64::na::{Isometry3, Vector3};
 
 use super::beliefs::SharedBeliefs;
-use super::collision::PairScratch;
+use super::contact::PairScratch;
 use super::dwell::DwellTimer;
 use super::motion::ObstacleMotion;
-use super::seeding::episode_rng;
 use super::state::{rebuild_moving_phase, Fixed, UavState, World};
 use crate::flight::{CommandKind, DynamicsMode, Vehicle};
+use crate::geometry::pose_at;
 use crate::geometry::{BroadPhase, Geometry};
 use crate::info::{sample_pmf_index, Belief};
-use crate::scenario::{compile, pose_at, under};
+use crate::scenario::{compile, under};
 use crate::scenario::{MotionSpec, Scenario};
+use crate::seeding::episode_rng;
 use crate::{Error, Result};
 
 fn isometry_translation(pose: &Isometry3<f64>) -> Vector3<f64> {

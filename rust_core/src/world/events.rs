@@ -1,4 +1,4 @@
-use super::collision::CollisionWith;
+use super::contact::CollisionWith;
 
 /// A target or an obstacle, by its index in the scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -7,10 +7,14 @@
 //! physics step (in index order, sharing the world's generator); (3) collisions are detected and
 //! the colliding UAVs disabled; (4) unknown objects within a live UAV's detection range are
 //! discovered; (5) every live UAV's dwell timers advance and completed dwells produce readings.
+//!
+//! Layering: above `scenario`, `info`, `geometry`, `flight`, `planner` and `seeding`; never imports
+//! `policies` or `batch` outside tests.
 
 mod beliefs;
 mod collision;
 mod construction;
+mod contact;
 mod current_pose;
 mod discovery;
 mod dwell;
@@ -20,7 +24,6 @@ mod obstacles;
 mod planner_inputs;
 mod planning_view;
 mod reward;
-mod seeding;
 mod sensing;
 mod snapshot;
 mod state;
@@ -29,14 +32,14 @@ mod stepping;
 mod targets;
 mod uavs;
 
+pub use crate::seeding::episode_rng;
 pub use beliefs::SharedBeliefs;
-pub use collision::CollisionWith;
+pub use contact::CollisionWith;
 pub use dwell::DwellTimer;
 pub use events::{Event, ObjectRef, StepOutcome};
 pub use motion::ObstacleMotion;
 pub use planning_view::PlanningView;
 pub use reward::step_rewards;
-pub use seeding::episode_rng;
 pub use sensing::measurable;
 pub(crate) use snapshot::{snapshot_scenario, WorldState};
 pub use state::World;

@@ -2,7 +2,7 @@
 //! UAV placed at any configuration q.
 use parry3d_f64::bounding_volume::BoundingVolume;
 
-use super::collision::{environment_collision, CollisionWith};
+use super::contact::{environment_collision, CollisionWith};
 use super::state::{obstacle_groups, World};
 use crate::geometry::{carried_distance, planar_pose, Aabb, CarriedDistance, Workspace};
 use crate::Result;

@@ -266,7 +266,7 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     use super::*;
-    use crate::policy::ApfTeam;
+    use crate::policies::ApfTeam;
     use crate::world::StepOutcome;
 
     /// What an observer sees of a step: the outcome plus every UAV's rigid-body state, every

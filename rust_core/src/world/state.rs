@@ -6,7 +6,7 @@ use parry3d_f64::na::{Isometry3, Vector3};
 use rand_chacha::ChaCha8Rng;
 
 use super::beliefs::SharedBeliefs;
-use super::collision::{CollisionWith, PairScratch};
+use super::contact::{CollisionWith, PairScratch};
 use super::dwell::DwellTimer;
 use super::motion::ObstacleMotion;
 use crate::flight::{CommandKind, Vehicle};

@@ -1,5 +1,5 @@
 //! The UAVs: state, totals, geometry and dwell progress.
-use super::collision::CollisionWith;
+use super::contact::CollisionWith;
 use super::state::World;
 use crate::flight::{CommandKind, VehicleState};
 use crate::geometry::Geometry;

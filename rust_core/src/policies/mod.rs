@@ -1,0 +1,30 @@
+//! Every reference policy, acting through the env's own action interface: the paper's APF
+//! planner (every UAV plans alone from the team's shared knowledge, decentralised as in the
+//! paper), the naive greedy, and the grid-planning baselines that place APF between the naive
+//! greedy and an upper bound: the obstacle-aware informative greedy (known obstacles only, a fair
+//! competitor) and the oracle (knows everything from the start: an upper bound, **not** a fair
+//! competitor).
+//!
+//! Layering: [`commands`] (references and velocities to env actions) is the lowest; [`grid`]
+//! (occupancy grids, distance fields, route search, the grid pilot) uses it; the team files use
+//! both. Policies read a [`World`](crate::world::World) and the [`planner`](crate::planner); the
+//! world and the planner never depend on policies (only [`batch`](crate::batch) runs them).
+
+mod apf_team;
+pub mod commands;
+mod greedy;
+pub mod grid;
+mod informative_greedy;
+mod oracle;
+mod team_policy;
+
+pub use apf_team::ApfTeam;
+pub use commands::{command_from_plan, velocity_tracking_action, VELOCITY_TIME_CONSTANT};
+pub use greedy::greedy_actions;
+pub use grid::BaselineParams;
+pub use informative_greedy::InformativeGreedyTeam;
+pub use oracle::OracleTeam;
+pub use team_policy::TeamPolicy;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,145 @@
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::grid::{BaselineParams, GridPilot, OccupancyGrid, RouteProblem, TargetFields};
+use super::team_policy::{check_team, TeamPolicy};
+use crate::info::SensorModel;
+use crate::world::World;
+use crate::Result;
+
+/// Stream of the oracle's route sampler, apart from the world's and the APF's streams.
+const ORACLE_STREAM: u64 = 0x4f52_4143_4c45_5254; // "ORACLERT"
+
+/// The oracle upper bound — **not a fair competitor**: it knows every target and every fixed
+/// obstacle from the start (discovered or not) and plans the whole team's visiting order. Each
+/// time a reading arrives or a UAV is lost or gives a target up, it solves a [`RouteProblem`]
+/// from the UAVs' current positions (value of each (UAV, target) from the current beliefs — the
+/// prior's for targets not yet discovered; path lengths through all fixed obstacles) with
+/// `restarts` orderings, and every UAV flies to the first target of its route with a
+/// [`GridPilot`]. Deterministic per seed (the orderings are drawn from ChaCha8 seeded by it).
+#[derive(Debug, Clone)]
+pub struct OracleTeam {
+    params: BaselineParams,
+    num_uavs: usize,
+    seed: u64,
+    rng: ChaCha8Rng,
+    pilot: Option<GridPilot>,
+    sensors: Vec<SensorModel>,
+    routes: Vec<Vec<usize>>,
+    planned_with: Option<(u64, Vec<bool>)>,
+}
+
+impl OracleTeam {
+    /// The oracle for `num_uavs` UAVs, route sampling seeded by `seed`; refuses `params` out of
+    /// their documented ranges.
+    pub fn new(num_uavs: usize, seed: u64, params: BaselineParams) -> Result<Self> {
+        params.validate()?;
+        let mut team = OracleTeam {
+            params,
+            num_uavs,
+            seed,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            pilot: None,
+            sensors: Vec::new(),
+            routes: vec![Vec::new(); num_uavs],
+            planned_with: None,
+        };
+        team.reset(seed);
+        Ok(team)
+    }
+
+    /// Each UAV's planned visiting order (target indices).
+    pub fn routes(&self) -> &[Vec<usize>] {
+        &self.routes
+    }
+
+    /// What UAV `uav` gains by measuring `target` now (bits), discovered or not.
+    fn value(&self, world: &World, uav: usize, target: usize) -> Result<f64> {
+        if world.target_known(target)? {
+            world.information_value(uav, target)
+        } else {
+            world.belief(target)?.information_value(&self.sensors[uav])
+        }
+    }
+
+    fn plan(&mut self, world: &World) -> Result<()> {
+        let alive = world.alive();
+        let (r, n) = (world.num_uavs(), world.num_targets());
+        let mut problem = RouteProblem {
+            value: vec![vec![0.0; n]; r],
+            start: vec![vec![f64::INFINITY; n]; r],
+            between: vec![vec![vec![f64::INFINITY; n]; n]; r],
+            horizon: self.params.horizon,
+        };
+        for uav in (0..r).filter(|&u| alive[u]) {
+            for t in 0..n {
+                problem.value[uav][t] = self.value(world, uav, t)?;
+            }
+        }
+        let pilot = self.pilot.as_mut().expect("built before planning");
+        for uav in (0..r).filter(|&u| alive[u]) {
+            for t in 0..n {
+                if pilot.given_up(uav, t) {
+                    problem.value[uav][t] = 0.0;
+                }
+                if problem.value[uav][t] > 0.0 {
+                    problem.start[uav][t] = pilot.length_to(world, uav, t)?;
+                }
+            }
+            for a in 0..n {
+                let Some(from) = pilot.fields.goal(world, uav, a)?.representative else {
+                    continue;
+                };
+                let from = pilot.fields.grid().center(from);
+                for b in (0..n).filter(|&b| b != a && problem.value[uav][b] > 0.0) {
+                    problem.between[uav][a][b] = pilot.fields.length_from(world, uav, b, &from)?;
+                }
+            }
+        }
+        self.routes = problem.solve(self.params.restarts, &mut self.rng);
+        Ok(())
+    }
+}
+
+impl TeamPolicy for OracleTeam {
+    fn reset(&mut self, seed: u64) {
+        self.seed = seed;
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.rng.set_stream(ORACLE_STREAM);
+        self.pilot = None;
+        self.routes.iter_mut().for_each(Vec::clear);
+        self.planned_with = None;
+    }
+
+    fn act(&mut self, world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
+        check_team(world, self.num_uavs, actions)?;
+        if self.pilot.is_none() {
+            let grid = OccupancyGrid::new(world, &self.params, |_| true)?;
+            let fields = TargetFields::new(world, grid);
+            self.pilot = Some(GridPilot::new(world, &self.params, fields));
+            let k = world.scenario().num_classes;
+            self.sensors = world
+                .scenario()
+                .uavs
+                .iter()
+                .map(|u| u.sensor.model(k))
+                .collect::<Result<_>>()?;
+        }
+        let now = (world.measurements(), world.alive());
+        let finished = (0..self.num_uavs).any(|u| {
+            self.routes[u]
+                .first()
+                .is_some_and(|&t| self.value(world, u, t).unwrap_or(0.0) <= 0.0)
+        });
+        if finished || self.planned_with.as_ref() != Some(&now) {
+            self.plan(world)?;
+            self.planned_with = Some(now);
+        }
+        let goals: Vec<Option<usize>> = self.routes.iter().map(|r| r.first().copied()).collect();
+        let pilot = self.pilot.as_mut().expect("built above");
+        if pilot.fly(world, &goals, actions)? {
+            self.plan(world)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,88 @@
+"""The package layout: old flat module paths still import, as the very modules at the new paths,
+with a DeprecationWarning naming the new path; subpackages keep to their layering."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import sys
+import warnings
+from pathlib import Path
+
+import pytest
+
+import uav_info_env
+from uav_info_env import _legacy_paths
+
+PACKAGE = Path(uav_info_env.__file__).parent
+
+
+@pytest.mark.parametrize("old", sorted(_legacy_paths.MOVED))
+def test_old_module_path_is_the_new_module(old):
+    new = importlib.import_module(f"uav_info_env.{_legacy_paths.MOVED[old]}")
+    sys.modules.pop(f"uav_info_env.{old}", None)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        module = importlib.import_module(f"uav_info_env.{old}")
+    assert module is new
+    assert any(
+        issubclass(w.category, DeprecationWarning) and _legacy_paths.MOVED[old] in str(w.message)
+        for w in caught
+    )
+
+
+def test_from_import_of_an_old_path_works():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from uav_info_env.vector import UavVectorEnv  # noqa: PLC0415
+    from uav_info_env.envs.vector import UavVectorEnv as moved
+
+    assert UavVectorEnv is moved
+
+
+def test_unknown_submodule_still_fails():
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("uav_info_env.no_such_module")
+
+
+def _imported_subpackages(path: Path) -> set[str]:
+    """The package's subpackages that a module imports (relative or absolute)."""
+    tree = ast.parse(path.read_text())
+    here = path.relative_to(PACKAGE).parts[:-1]
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = list(here[: len(here) - node.level + 1])
+                parts = base + (node.module.split(".") if node.module else [])
+            elif node.module and node.module.startswith("uav_info_env"):
+                parts = node.module.split(".")[1:]
+            else:
+                continue
+            if parts:
+                found.add(parts[0])
+            else:
+                found.update(alias.name for alias in node.names)
+    return found
+
+
+# What each subpackage may import of the others (its __init__.py says so too).
+ALLOWED = {
+    "policies": {"policies", "_core"},
+    "render": {"render", "_core", "layout", "optional"},
+    "envs": {"envs", "_core", "layout", "scenario", "render", "policies", "optional"},
+    "train": {"train", "_core", "layout", "scenario", "envs", "render", "policies", "optional"},
+}
+
+
+@pytest.mark.parametrize("subpackage", sorted(ALLOWED))
+def test_subpackages_import_only_the_layers_below(subpackage):
+    for path in sorted((PACKAGE / subpackage).glob("*.py")):
+        extra = _imported_subpackages(path) - ALLOWED[subpackage]
+        assert not extra, f"{path.name} imports {extra}"
+
+
+def test_no_package_file_is_long_without_a_reason():
+    for path in PACKAGE.rglob("*.py"):
+        lines = path.read_text().count("\n")
+        assert lines <= 500, f"{path.relative_to(PACKAGE)} has {lines} lines"

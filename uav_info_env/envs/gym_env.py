@@ -1,0 +1,202 @@
+"""The Gymnasium single-agent env ``uav_info_env/InfoSearch-v0``: one learning UAV of a scenario;
+the scenario's other UAVs are flown by ``other_policy`` (default: the APF planner).
+
+    env = gymnasium.make("uav_info_env/InfoSearch-v0", scenario="paper_heterogeneous",
+                         agent="uav_0", other_policy="apf")
+
+Observation, action, reward and per-step info are the learning agent's entries of the
+underlying :class:`~uav_info_env.envs.parallel.InfoSearchParallelEnv` (``env.unwrapped.parallel``).
+
+``gymnasium.make_vec(ENV_ID, num_envs=N)`` (``vectorization_mode`` ``None`` or
+``"vector_entry_point"``) returns the Rust-backed :class:`~uav_info_env.envs.vector.UavVectorEnv`
+(:func:`make_vector_env`): N worlds in one batch, the other UAVs flown by the batched APF planner;
+``"sync"``/``"async"`` still give Gymnasium's wrappers of N copies of this env.
+``terminated`` when the learner's UAV collides or the episode terminates; ``truncated`` at the step
+limit. Other UAVs that collide simply stop flying.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import gymnasium as gym
+import numpy as np
+
+from .._core import ParameterError, StateError
+from .parallel import InfoSearchParallelEnv, ScenarioLike
+
+ENV_ID = "uav_info_env/InfoSearch-v0"
+POLICY_NAMES = ("apf", "greedy", "random")
+
+OtherPolicy = str | Callable[[dict[str, Any]], dict[str, Any]] | None
+
+
+class InfoSearchEnv(gym.Env):
+    """One learning UAV (``agent``) among the scenario's UAVs.
+
+    Args:
+        scenario: as for :func:`uav_info_env.parallel_env`, and so are ``render_mode``,
+            ``max_steps``, ``action_kind``, ``dynamics``, ``observation`` and ``**overrides``.
+        agent: the learning agent, ``"uav_0"`` by default.
+        other_policy: drives the other UAVs. ``None`` or ``"apf"`` (the APF planner,
+            :class:`uav_info_env.APFPolicy`), ``"greedy"``, ``"random"``, or a callable mapping the
+            ParallelEnv's observations dict to an actions dict for the other live agents (its
+            ``reset(seed=...)`` is called at every reset if it has one; it may read the world
+            through ``env.unwrapped.parallel.world``). Actions it returns for the learner are
+            ignored.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        scenario: ScenarioLike = "paper_heterogeneous",
+        agent: str = "uav_0",
+        other_policy: OtherPolicy = None,
+        render_mode: str | None = None,
+        max_steps: int | None = None,
+        action_kind: str | None = None,
+        dynamics: str | None = None,
+        observation: str = "flat",
+        **overrides: Any,
+    ) -> None:
+        self.parallel = InfoSearchParallelEnv(
+            scenario,
+            render_mode=render_mode,
+            max_steps=max_steps,
+            action_kind=action_kind,
+            dynamics=dynamics,
+            observation=observation,
+            **overrides,
+        )
+        if agent not in self.parallel.possible_agents:
+            raise ParameterError(
+                f"agent: {agent!r} is not an agent of the scenario; "
+                f"agents are {self.parallel.possible_agents}"
+            )
+        self.agent = agent
+        self.render_mode = render_mode
+        self.metadata = {
+            "render_modes": list(self.parallel.metadata["render_modes"]),
+            "render_fps": self.parallel.metadata["render_fps"],
+        }
+        self.observation_space = self.parallel.observation_space(agent)
+        self.action_space = self.parallel.action_space(agent)
+        self._others = [a for a in self.parallel.possible_agents if a != agent]
+        self._other_policy_spec = other_policy
+        self._other_policy: Callable[[dict[str, Any]], dict[str, Any]] | None = None
+        self._last_observation: Any = None
+        self._done = True
+        self._started = False
+
+    @property
+    def world(self):
+        return self.parallel.world
+
+    def metrics(self) -> dict[str, Any]:
+        return self.parallel.metrics()
+
+    def _make_other_policy(self) -> Callable[[dict[str, Any]], dict[str, Any]] | None:
+        spec = self._other_policy_spec
+        if not self._others:
+            return None
+        if spec is None or isinstance(spec, str):
+            name = spec or "apf"
+            if name not in POLICY_NAMES:
+                raise ParameterError(f"other_policy: expected one of {POLICY_NAMES} or a callable, got {name!r}")
+            try:
+                from .. import policies  # imported lazily: the planner is only needed here
+            except ImportError as exc:
+                raise ParameterError(
+                    f"other_policy: {name!r} needs uav_info_env.policies, which failed to import "
+                    f"({exc}); pass a callable instead"
+                ) from exc
+
+            cls = {"apf": "APFPolicy", "greedy": "GreedyPolicy", "random": "RandomPolicy"}[name]
+            return getattr(policies, cls)(self.parallel)
+        if not callable(spec):
+            raise ParameterError(f"other_policy: expected a name or a callable, got {type(spec).__name__}")
+        return spec
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if self._other_policy is None:
+            self._other_policy = self._make_other_policy()
+        # The inner env's seed comes from this env's generator, so reset(seed=s) fixes the episode.
+        inner_seed = int(self.np_random.integers(0, 2**63 - 1))
+        observations, infos = self.parallel.reset(seed=inner_seed, options=options)
+        reset_policy = getattr(self._other_policy, "reset", None)
+        if reset_policy is not None:
+            reset_policy(seed=inner_seed)
+        self._observations = observations
+        self._last_observation = observations[self.agent]
+        self._done = False
+        self._started = True
+        return self._last_observation, infos[self.agent]
+
+    def step(self, action):
+        if not self._started:
+            raise StateError("step(): call reset() before the first step")
+        if self._done:
+            raise StateError("step(): the episode has ended; call reset()")
+        parallel = self.parallel
+        actions = {self.agent: action}
+        live_others = [a for a in parallel.agents if a != self.agent]
+        if live_others:
+            planned = self._other_policy(self._observations) if self._other_policy else {}
+            for other in live_others:
+                actions[other] = planned[other] if other in planned else np.zeros(4, np.float32)
+        observations, rewards, terminations, truncations, infos = parallel.step(actions)
+        self._observations = observations
+        self._last_observation = observations[self.agent]
+        terminated = bool(terminations[self.agent])
+        truncated = bool(truncations[self.agent])
+        self._done = terminated or truncated
+        return self._last_observation, rewards[self.agent], terminated, truncated, infos[self.agent]
+
+    def render(self):
+        return self.parallel.render()
+
+    def close(self) -> None:
+        self.parallel.close()
+
+
+def make_vector_env(
+    num_envs: int = 8,
+    scenario: ScenarioLike = "paper_heterogeneous",
+    agent: str = "uav_0",
+    other_policy: str | Callable[..., Any] | None = None,
+    render_mode: str | None = None,
+    **kwargs: Any,
+):
+    """``InfoSearch-v0``'s ``vector_entry_point``: a :class:`~uav_info_env.envs.vector.UavVectorEnv` of
+    ``num_envs`` worlds with the single env's arguments. ``other_policy``: ``None``/``"apf"``
+    (the batched APF planner), ``"hold_still"``, or a batched callable (flat observations
+    ``(N, r-1, size)`` to actions ``(N, r-1, 4)``); ``"greedy"`` and ``"random"`` have no batched
+    form. Further keyword arguments (``seed``, ``threads``, ``autoreset_mode``, ``max_steps``/
+    ``max_cycles``, ``action_kind``, ``dynamics``, ``observation``, overrides) go to
+    ``UavVectorEnv``."""
+    from .vector import UavVectorEnv
+
+    if render_mode is not None:
+        raise ParameterError(f"render_mode: the vector env does not render, got {render_mode!r}")
+    if isinstance(other_policy, str) and other_policy not in ("apf", "hold_still"):
+        raise ParameterError(
+            f"other_policy: the vector env has 'apf', 'hold_still' or a batched callable, "
+            f"got {other_policy!r}"
+        )
+    if not (isinstance(agent, str) and agent.startswith("uav_") and agent[4:].isdigit()):
+        raise ParameterError(f"agent: expected a name 'uav_<index>', got {agent!r}")
+    return UavVectorEnv(
+        scenario, num_envs, learner=int(agent[4:]), other_actions=other_policy or "apf", **kwargs
+    )
+
+
+def register() -> None:
+    """Registers ``uav_info_env/InfoSearch-v0`` with Gymnasium (done on ``import uav_info_env``)."""
+    if ENV_ID not in gym.registry:
+        gym.register(
+            id=ENV_ID,
+            entry_point="uav_info_env.envs.gym_env:InfoSearchEnv",
+            vector_entry_point="uav_info_env.envs.gym_env:make_vector_env",
+        )

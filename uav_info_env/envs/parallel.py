@@ -1,0 +1,446 @@
+"""The PettingZoo front ends: :class:`InfoSearchParallelEnv` (``parallel_env``) and its AEC form
+(``env``), versioned as ``info_search_v0``.
+
+The env is a thin shell around :class:`uav_info_env.World`: per step it stacks the agents' actions
+into one ``(num_uavs, 4)`` array, makes one Rust call (``World.step``, GIL released), lets Rust
+write every observation into a buffer allocated once (``World.observe(out=...)``) and turns the
+returned arrays into PettingZoo's per-agent dicts. Rewards, terminations and observation values
+are all defined in Rust (``world::step_rewards``, ``observation::agent_layout``); this module
+only routes them.
+
+Semantics (see the README's "Environments" section):
+
+* Agents ``uav_0 … uav_{r-1}``. An agent whose UAV collides (obstacle, other UAV, ground, leaving
+  the workspace) is terminated in that step and leaves ``agents``. When the World reports the
+  episode terminated (every target at or below the entropy threshold, or no live UAV has
+  information left to gain, or every UAV down) all remaining agents are terminated; at the step
+  limit (scenario ``max_steps``, or the ``max_steps`` argument or its PettingZoo alias
+  ``max_cycles``) all remaining agents are truncated.
+* ``step(actions)`` needs exactly one action per live agent: missing, unknown or finished agents
+  (unless ``done_agent_actions="ignore"``), non-numeric dtypes, shapes other than ``(4,)``,
+  NaN/inf raise :class:`ActionError` naming the agent; stepping before ``reset()`` or after the
+  episode ended raises :class:`StateError`. Finite values outside ``[-1, 1]`` are clipped to the
+  Box (by the engine).
+* Infos are fixed sets of numbers (tensor-friendly); the step's event dicts are in
+  :attr:`InfoSearchParallelEnv.last_events`, and in the infos with ``info_events=True``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils import wrappers
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from .._core import ActionError, ParameterError, StateError, World, as_actions
+from .._core import observation_layout as _observation_layout
+from .._core import state_layout as _state_layout
+from ..layout import Layout, LayoutField  # noqa: F401 (re-exported)
+from .env_args import ScenarioLike, resolve_env_args
+from ..render.top_down import render_top_down
+from ..render.scene import Scene, SceneStatics, fov_footprint_radius, scene_from_world  # noqa: F401 (re-exported)
+from ..render.window import HumanWindow
+
+ENV_NAME = "info_search_v0"
+
+
+class InfoSearchParallelEnv(ParallelEnv):
+    """Multi-UAV information-driven search and classification (PettingZoo ``ParallelEnv``).
+
+    Args:
+        scenario: built-in name (``paper_single``, ``paper_heterogeneous``, ``paper_wall``), a TOML
+            path, or a :class:`Scenario`.
+        render_mode: ``None``, ``"rgb_array"`` (``render()`` returns an H×W×3 uint8 frame) or
+            ``"human"`` (a matplotlib window updated at every step).
+        max_steps: step limit (truncation); default the scenario's ``max_steps``.
+        action_kind: every UAV's action type (``accel``, ``velocity``, ``waypoint``,
+            ``thrust_torque``); default the scenario's (``accel`` unless it says otherwise).
+        dynamics: ``full`` (eq. (1) + controller) or ``kinematic`` (eq. (2)); default the
+            scenario's (``full`` unless it says otherwise). ``thrust_torque`` needs ``full``.
+        max_cycles: PettingZoo's name for ``max_steps`` (an alias; give one, or both equal).
+        observation: ``"flat"`` (a float32 Box per agent, named by :attr:`layout`) or ``"dict"``
+            (a ``spaces.Dict`` of the same fields).
+        info_events: also put the step's event list (``infos[agent]["events"]``: dicts of
+            measurements and collisions) into the infos. Off by default so that every info is a
+            fixed set of numbers, as tensor libraries (TorchRL) need; the events are always
+            available from :attr:`last_events`.
+        done_agent_actions: what ``step`` does with an action for an agent that is already done:
+            ``"raise"`` (:class:`ActionError`, the default) or ``"ignore"`` (for libraries that
+            send an action for every possible agent and mask the dead ones themselves, such as
+            TorchRL's ``PettingZooWrapper(use_mask=True, done_on_any=False)``).
+        **overrides: scenario overrides (``reward__collision_penalty=5.0``; see ``load_scenario``).
+
+    Infos: ``infos[agent]`` holds numbers only, the same keys at every step: this step's
+    ``information_gain`` (bits), ``measurements`` and ``collided`` (0/1), and the episode totals
+    so far ``total_information_gain``, ``total_distance``, ``total_thrust_impulse``,
+    ``total_measurements`` and ``episode_return``.
+    """
+
+    metadata = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "is_parallelizable": True,
+        "name": ENV_NAME,
+    }
+
+    def __init__(
+        self,
+        scenario: ScenarioLike = "paper_heterogeneous",
+        render_mode: str | None = None,
+        max_steps: int | None = None,
+        action_kind: str | None = None,
+        dynamics: str | None = None,
+        observation: str = "flat",
+        max_cycles: int | None = None,
+        info_events: bool = False,
+        done_agent_actions: str = "raise",
+        **overrides: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(
+                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        self.scenario, self.observation_mode = resolve_env_args(
+            scenario,
+            max_steps=max_steps,
+            max_cycles=max_cycles,
+            action_kind=action_kind,
+            dynamics=dynamics,
+            observation=observation,
+            **overrides,
+        )
+        self.world = World(self.scenario)
+        self.render_mode = render_mode
+        if done_agent_actions not in ("raise", "ignore"):
+            raise ParameterError(
+                f"done_agent_actions: expected 'raise' or 'ignore', got {done_agent_actions!r}"
+            )
+        self.done_agent_actions = done_agent_actions
+        self.info_events = bool(info_events)
+        #: The last step's events per agent (``reset()`` clears them), whatever ``info_events``.
+        self.last_events: dict[str, list[dict]] = {}
+        self.metadata = dict(self.metadata)
+        self.metadata["render_fps"] = max(1, round(1.0 / self.scenario.decision_period))
+
+        self.layout = Layout(_observation_layout(self.scenario))
+        self.state_layout = Layout(_state_layout(self.scenario))
+        num_uavs = self.world.num_uavs
+        self.possible_agents = [f"uav_{i}" for i in range(num_uavs)]
+        self._index = {agent: i for i, agent in enumerate(self.possible_agents)}
+        self.agents: list[str] = []
+
+        flat = self.layout.box()
+        self._observation_space = flat if self.observation_mode == "flat" else self.layout.dict_space()
+        self._action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        self.observation_spaces = {a: self._observation_space for a in self.possible_agents}
+        self.action_spaces = {a: self._action_space for a in self.possible_agents}
+        self.state_space = self.state_layout.box()
+
+        # Written in place by Rust every step; allocated once.
+        self._observation_buffer = np.zeros((num_uavs, self.layout.size), dtype=np.float32)
+        self._state_buffer = np.zeros(self.state_layout.size, dtype=np.float32)
+        self._action_buffer = np.zeros((num_uavs, 4), dtype=np.float64)
+
+        self._np_random: np.random.Generator | None = None
+        self._np_random_seed: int | None = None
+        self._started = False
+        self._reset_totals()
+
+        self._statics = SceneStatics.from_scenario(self.scenario)
+        self._track_paths = render_mode is not None
+        self._paths: list[list[np.ndarray]] = [[] for _ in range(num_uavs)]
+        self._window: HumanWindow | None = None
+
+    # ----------------------------------------------------------------- PettingZoo API
+    def observation_space(self, agent: str) -> spaces.Space:
+        # The same object every call, as PettingZoo asks (seeding a space must stick).
+        return self.observation_spaces[self.possible_agents[self.agent_index(agent)]]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self.action_spaces[self.possible_agents[self.agent_index(agent)]]
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's generator; draws the World's seed when ``reset()`` gets none."""
+        if self._np_random is None:
+            self._np_random, self._np_random_seed = seeding.np_random()
+        return self._np_random
+
+    def reset(
+        self, seed: int | None = None, options: dict | None = None
+    ) -> tuple[dict[str, Any], dict[str, dict]]:
+        if seed is not None:
+            self._np_random, self._np_random_seed = seeding.np_random(seed)
+            world_seed = int(seed)
+        else:
+            world_seed = int(self.np_random.integers(0, 2**63 - 1))
+        self.world.reset(world_seed)
+        self._started = True
+        self.agents = list(self.possible_agents)
+        self._reset_totals()
+        self._initial_entropy = self.world.total_entropy
+        if self._track_paths:
+            self._paths = [[p] for p in self.world.configurations()[:, :3]]
+        observations = self._observations()
+        self.last_events = {agent: [] for agent in self.possible_agents}
+        no_step = np.zeros(self.world.num_uavs)
+        infos = {
+            agent: self._info(i, [], no_step, no_step)
+            for i, agent in enumerate(self.possible_agents)
+        }
+        if self.render_mode == "human":
+            self.render()
+        return observations, infos
+
+    def step(self, actions: dict[str, Any]):
+        self._check_running()
+        self._stack_actions(actions)
+        out = self.world.step(self._action_buffer)
+
+        live = self.agents
+        collided = out["collided"]
+        self._distance += out["distance_flown"]
+        self._thrust += out["thrust_impulse"]
+        self._bits += out["information_gain"]
+        self._collisions += collided
+        reward_values = out["rewards"]
+        self._returns += reward_values
+
+        events_of: dict[int, list[dict]] = {self._index[a]: [] for a in live}
+        step_measurements = np.zeros(self.world.num_uavs, dtype=np.int64)
+        for event in out["events"]:
+            uav = event["uav"]
+            if event["type"] == "measurement":
+                step_measurements[uav] += 1
+            if uav in events_of:
+                events_of[uav].append(event)
+            # A UAV-UAV collision also concerns the UAV that was hit.
+            if event["type"] == "collision" and event["with"] == "uav" and event["index"] in events_of:
+                if event["index"] != uav:
+                    events_of[event["index"]].append(event)
+
+        self._measurements += step_measurements
+        self.last_events = {agent: events_of[self._index[agent]] for agent in live}
+        episode_terminated, episode_truncated = out["terminated"], out["truncated"]
+        observations = self._observations()
+        rewards, terminations, truncations, infos = {}, {}, {}, {}
+        for agent in live:
+            i = self._index[agent]
+            rewards[agent] = float(reward_values[i])
+            terminations[agent] = bool(collided[i]) or episode_terminated
+            truncations[agent] = episode_truncated and not terminations[agent]
+            infos[agent] = self._info(i, events_of[i], out["information_gain"], step_measurements, collided)
+        if episode_terminated or episode_truncated:
+            self.agents = []
+        else:
+            self.agents = [a for a in live if not collided[self._index[a]]]
+        if self._track_paths:
+            for path, p in zip(self._paths, self.world.configurations()[:, :3]):
+                path.append(p)
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def state(self) -> np.ndarray:
+        """The global state (float32, layout :attr:`state_layout`) for centralised critics."""
+        if not self._started:
+            raise StateError("state(): call reset() first")
+        return self.world.state(out=self._state_buffer).copy()
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            warnings.warn(
+                "render(): the env was made with render_mode=None; pass render_mode='rgb_array' "
+                "or 'human'",
+                stacklevel=2,
+            )
+            return None
+        if not self._started:
+            raise StateError("render(): call reset() first")
+        if self.render_mode == "rgb_array":
+            return self.render_frame()
+        if self._window is None:
+            self._window = HumanWindow()
+        if not self._window.headless:  # headless, it has warned once: nothing to draw
+            self._window.show(self.render_frame())
+        return None
+
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+
+    # ----------------------------------------------------------------- copying and pickling
+    def __getstate__(self) -> dict[str, Any]:
+        # Everything (the World pickles as its snapshot bytes) but the matplotlib window of
+        # render_mode="human", which belongs to this process: a copy opens its own when it renders.
+        state = self.__dict__.copy()
+        state["_figure"] = None
+        state.pop("_image", None)
+        return state
+
+    # ----------------------------------------------------------------- project API
+    def agent_index(self, agent: str) -> int:
+        """The UAV index of ``agent`` (``"uav_2"`` → 2)."""
+        try:
+            return self._index[agent]
+        except (KeyError, TypeError):
+            raise ActionError(
+                f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
+            ) from None
+
+    def observation_slice(self, name: str) -> slice:
+        """Where field ``name`` (e.g. ``"targets[3].entropy"``) sits in a flat observation."""
+        return self.layout[name].slice
+
+    def metrics(self) -> dict[str, Any]:
+        """The episode's task metrics so far."""
+        return {
+            "initial_global_entropy": float(self._initial_entropy),
+            "global_entropy": float(self.world.total_entropy),
+            "accuracy": float(self.world.accuracy),
+            "measurements": int(self.world.measurements),
+            "distance_per_uav": self._distance.copy(),
+            "collisions": int(self._collisions.sum()),
+            "steps": int(self.world.steps),
+            "time": float(self.world.time),
+        }
+
+    def render_frame(self, width: int = 640, height: int = 640) -> np.ndarray:
+        """The current top-down frame (H×W×3 uint8), whatever the render mode."""
+        return render_top_down(self.scene(), width=width, height=height)
+
+    def scene(self) -> Scene:
+        """What a frame shows, built from the World's accessors."""
+        m = self.metrics()
+        caption = (
+            f"t = {m['time']:.1f} s   H = {m['global_entropy']:.1f} / "
+            f"{m['initial_global_entropy']:.1f} bits   measurements {m['measurements']}"
+        )
+        paths = [np.array(p) for p in self._paths] if self._track_paths else []
+        return scene_from_world(self._statics, self.world, paths, caption)
+
+    # ----------------------------------------------------------------- internals
+    def _reset_totals(self) -> None:
+        r = self.world.num_uavs
+        self._distance = np.zeros(r)
+        self._thrust = np.zeros(r)
+        self._bits = np.zeros(r)
+        self._returns = np.zeros(r)
+        self._collisions = np.zeros(r, dtype=np.int64)
+        self._measurements = np.zeros(r, dtype=np.int64)
+        self._initial_entropy = self.world.total_entropy if self._started else 0.0
+
+    def _check_running(self) -> None:
+        if not self._started:
+            raise StateError("step(): call reset() before the first step")
+        if not self.agents:
+            raise StateError("step(): the episode has ended (every agent is done); call reset()")
+
+    def _stack_actions(self, actions: dict[str, Any]) -> None:
+        if not isinstance(actions, dict):
+            raise ActionError(
+                f"actions: expected a dict {{agent: action}}, got {type(actions).__name__}"
+            )
+        buffer = self._action_buffer
+        buffer.fill(0.0)
+        for agent, action in actions.items():
+            index = self._index.get(agent) if isinstance(agent, str) else None
+            if index is None:
+                raise ActionError(
+                    f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
+                )
+            if agent not in self.agents:
+                if self.done_agent_actions == "ignore":
+                    continue
+                raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes no action")
+            # The package's one action policy (the engine's, shared with World.step).
+            buffer[index] = as_actions(action, [4], agent)
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ActionError(
+                f"{', '.join(missing)}: missing action (every live agent must act each step)"
+            )
+
+    def _observations(self) -> dict[str, Any]:
+        # Rust writes into the persistent buffer; the agents get rows of one copy, so an
+        # observation a user keeps never changes under them at the next step.
+        values = self.world.observe(out=self._observation_buffer).copy()
+        if self.observation_mode == "flat":
+            return {agent: values[self._index[agent]] for agent in self.agents}
+        return {agent: self.layout.split(values[self._index[agent]]) for agent in self.agents}
+
+    def _info(
+        self,
+        i: int,
+        events: list[dict],
+        gain: np.ndarray,
+        measurements: np.ndarray,
+        collided: np.ndarray | None = None,
+    ) -> dict[str, Any]:
+        info: dict[str, Any] = {
+            "information_gain": float(gain[i]),
+            "measurements": int(measurements[i]),
+            "collided": int(collided is not None and collided[i]),
+            "total_information_gain": float(self._bits[i]),
+            "total_distance": float(self._distance[i]),
+            "total_thrust_impulse": float(self._thrust[i]),
+            "total_measurements": int(self._measurements[i]),
+            "episode_return": float(self._returns[i]),
+        }
+        if self.info_events:
+            info["events"] = events
+        return info
+
+raw_env = InfoSearchParallelEnv
+
+
+def parallel_env(
+    scenario: ScenarioLike = "paper_heterogeneous",
+    render_mode: str | None = None,
+    max_steps: int | None = None,
+    action_kind: str | None = None,
+    dynamics: str | None = None,
+    observation: str = "flat",
+    **kwargs: Any,
+) -> InfoSearchParallelEnv:
+    """The ParallelEnv (see :class:`InfoSearchParallelEnv` for the arguments: ``max_cycles``,
+    ``info_events`` and scenario overrides go through ``kwargs``)."""
+    return InfoSearchParallelEnv(
+        scenario,
+        render_mode=render_mode,
+        max_steps=max_steps,
+        action_kind=action_kind,
+        dynamics=dynamics,
+        observation=observation,
+        **kwargs,
+    )
+
+
+def env(
+    scenario: ScenarioLike = "paper_heterogeneous",
+    render_mode: str | None = None,
+    max_steps: int | None = None,
+    action_kind: str | None = None,
+    dynamics: str | None = None,
+    observation: str = "flat",
+    **kwargs: Any,
+) -> AECEnv:
+    """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced."""
+    parallel = parallel_env(
+        scenario,
+        render_mode=render_mode,
+        max_steps=max_steps,
+        action_kind=action_kind,
+        dynamics=dynamics,
+        observation=observation,
+        **kwargs,
+    )
+    return wrappers.OrderEnforcingWrapper(parallel_to_aec(parallel))
+

@@ -1,0 +1,44 @@
+"""Every reference policy, single-world and batched, mirroring ``rust_core::policies``.
+
+Layering: these modules import only ``uav_info_env._core`` (and each other); they take an env
+by duck typing (a ParallelEnv, a bare ``World``, a ``BatchEnv`` or a ``BatchWorld``), so the envs
+may import them, never the reverse.
+
+Each single-world policy takes the env (a ParallelEnv from :func:`uav_info_env.parallel_env`, or
+a bare ``uav_info_env._core.World``), and ``policy(observations)`` returns ``{agent: action}``
+for the live agents, with actions in the agents' ``Box(-1, 1, (4,))`` for their command kind —
+the same type a learned policy returns, so APF and PPO are compared on equal footing.
+``policy.actions()`` gives all UAVs' actions as one ``(num_uavs, 4)`` float32 array (zeros for
+disabled UAVs). The batched forms return ``(N, agents, 4)`` for every world of a batch in one
+Rust call.
+
+- :class:`APFPolicy` / :class:`BatchAPFPolicy` (``apf``) — the paper's artificial-potential-field
+  planner (Sec. III–IV).
+- :class:`GreedyPolicy` (``greedy``) — straight to the known target with the highest own
+  information value (nearest among equals), no obstacle avoidance.
+- :class:`RandomPolicy` (``random``) — uniform random actions.
+- :class:`InformativeGreedyPolicy` / :class:`BatchInformativeGreedyPolicy`
+  (``informative_greedy``) — shortest paths on an occupancy grid of the known obstacles to the
+  best value per metre; a fair competitor.
+- :class:`OraclePolicy` / :class:`BatchOraclePolicy` (``oracle``) — joint routing with full
+  knowledge from the start: an upper bound, **not** a fair competitor.
+"""
+
+from .apf import APFPolicy, BatchAPFPolicy, apf_seed
+from .greedy import GreedyPolicy
+from .informative_greedy import BatchInformativeGreedyPolicy, InformativeGreedyPolicy
+from .oracle import BatchOraclePolicy, OraclePolicy
+from .random import RandomPolicy
+from .world_policy import _WorldPolicy  # noqa: F401 (the base a user's own policy may extend)
+
+__all__ = [
+    "APFPolicy",
+    "BatchAPFPolicy",
+    "BatchInformativeGreedyPolicy",
+    "BatchOraclePolicy",
+    "GreedyPolicy",
+    "InformativeGreedyPolicy",
+    "OraclePolicy",
+    "RandomPolicy",
+    "apf_seed",
+]

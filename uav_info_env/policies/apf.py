@@ -1,0 +1,73 @@
+"""The paper's APF planner (Sec. III–IV; Rust: ``rust_core::policies::ApfTeam``), single and batched.
+
+- :class:`APFPolicy` — every UAV of one world plans alone from the team's shared knowledge
+  (decentralised), switching between gradient navigation, measuring and minimum escaping (PRM
+  roadmap); gains in the scenario's ``[planner]`` table. All UAVs are planned in one Rust call.
+- :class:`BatchAPFPolicy` — every UAV of every world of a :class:`~uav_info_env.envs.vector.BatchEnv`
+  in one Rust call (``_core.BatchApf``: the worlds planned in parallel on the batch's threads, GIL
+  released).
+
+World ``i``'s batched planners are reset whenever the world starts an episode (a reset or an
+auto-reset), seeded ``apf_seed(episode_seed(seed, k), i)`` for its episode ``k``; ``apf_seed(s, 0)
+== s``, so world 0 plans exactly as :class:`APFPolicy` after ``env.reset(seed=s)``. The result of
+a world therefore depends on (seed, i, k) only, never on N or the thread count.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .._core import ApfTeam, BatchApf, apf_seed
+from .world_policy import _WorldPolicy
+
+__all__ = ["APFPolicy", "BatchAPFPolicy", "apf_seed"]
+
+
+class APFPolicy(_WorldPolicy):
+    """The paper's APF planner for every UAV of the env's world (see the package doc)."""
+
+    def __init__(self, env: Any, seed: int = 0) -> None:
+        super().__init__(env)
+        self._team = ApfTeam(self.world.num_uavs, seed)
+
+    def reset(self, seed: int | None = None) -> None:
+        self._team.reset(0 if seed is None else seed)
+
+    def actions(self) -> np.ndarray:
+        return self._team.act(self.world)
+
+    @property
+    def modes(self) -> dict[str, str]:
+        """Each UAV's planner mode: gradient_navigation, measuring or minimum_escaping."""
+        return {f"uav_{i}": mode for i, mode in enumerate(self._team.modes())}
+
+    def roadmap(self, agent: str) -> dict[str, np.ndarray] | None:
+        """The agent's last escape roadmap (subspace, milestones, potentials, edges, path)."""
+        return self._team.roadmap(self._index(agent))
+
+    def local_minima_detected(self, agent: str) -> int:
+        """How many local minima the agent's planner detected this episode."""
+        return self._team.local_minima_detected(self._index(agent))
+
+
+class BatchAPFPolicy:
+    """APF actions for all (world, UAV) pairs of ``env`` (a ``BatchEnv`` or a ``_core.BatchWorld``)."""
+
+    def __init__(self, env: Any) -> None:
+        self.batch = getattr(env, "batch", env)
+        self._planners = BatchApf(self.batch)
+
+    def actions(self) -> npt.NDArray[np.float64]:
+        """(N, agents, 4) env actions for the worlds' current states (zeros for collided UAVs)."""
+        return self._planners.act(self.batch)
+
+    def __call__(self, observations: Any = None) -> npt.NDArray[np.float64]:
+        """Same as :meth:`actions`; the planners read the worlds, not the observations."""
+        return self.actions()
+
+    def modes(self, world: int) -> list[str]:
+        """Each UAV's planner mode in world ``world``."""
+        return self._planners.modes(world)

@@ -1,0 +1,258 @@
+"""Permutation-invariant entity encoders for SB3 policies: one network for every scenario layout.
+
+An agent's flat observation is its own state followed by fixed-count slots of three entity kinds
+(targets, obstacles, other UAVs; ``observation_layout``), each slot ending in a mask. An MLP over
+the flat vector ties a network to one slot count and to slot order; :class:`EntityExtractor`
+instead embeds every slot with one small network per kind and pools the embeddings of the
+unmasked slots (deep sets: masked mean and max), so its parameters do not depend on the slot
+counts and its output does not depend on slot order. A checkpoint trained on one layout plays
+any other (any team size, target and obstacle count) by rebuilding the policy for the new
+layout and loading the same weights (:func:`policy_for_layout`).
+
+:class:`CentralisedCriticPolicy` is the MAPPO-style variant (centralised training,
+decentralised execution): observations are ``Dict(obs=..., state=...)``; the actor encodes
+``obs`` only, the critic encodes ``obs`` and the world's global ``state()`` (as entity sets
+too, :func:`state_entity_layout`), so acting needs no global information.
+
+Deep sets were chosen over attention: the pooled sums are the simplest invariant encoder, cost
+one small MLP per slot, and the suite's slot counts (≤ 32 targets) need no pairwise reasoning
+inside the encoder for the policy to rank targets.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3.common.policies import MultiInputActorCriticPolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+from .._core import Scenario, observation_layout
+
+__all__ = [
+    "CentralisedCriticPolicy",
+    "EntityExtractor",
+    "EntityKind",
+    "EntityLayout",
+    "policy_for_layout",
+    "state_entity_layout",
+]
+
+_SLOT = re.compile(r"^(\w+)\[(\d+)\]\.")
+
+
+@dataclass(frozen=True)
+class EntityKind:
+    """``slots`` consecutive slots of ``width`` values each, from ``offset``; a slot's last value
+    is its mask (1: the slot holds an entity)."""
+
+    name: str
+    offset: int
+    slots: int
+    width: int
+
+    @property
+    def stop(self) -> int:
+        return self.offset + self.slots * self.width
+
+
+@dataclass(frozen=True)
+class EntityLayout:
+    """A flat vector as ``own`` leading values followed by entity kinds (``kinds``)."""
+
+    own: int
+    kinds: tuple[EntityKind, ...]
+
+    @property
+    def size(self) -> int:
+        return self.kinds[-1].stop if self.kinds else self.own
+
+    @classmethod
+    def of_fields(cls, fields: Sequence[tuple[Any, ...]], widths: dict[str, int]) -> EntityLayout:
+        """From layout fields ``(name, start, stop, ...)`` (``observation_layout``) named
+        ``own.*`` then ``KIND[k].*``, with ``widths[KIND]`` values per slot; every kind of
+        ``widths`` is in the layout, in that order (with 0 slots if absent)."""
+        own = 0
+        spans: dict[str, list[int]] = {}  # kind -> [start, stop, slots]
+        for name, start, stop, *_ in fields:
+            match = _SLOT.match(name)
+            if match is None:
+                if spans:
+                    raise ValueError(f"layout: own field {name!r} after the entity slots")
+                own = stop
+                continue
+            kind, slot = match.group(1), int(match.group(2))
+            if kind not in widths:
+                raise ValueError(f"layout: entity kind {kind!r} not among {list(widths)}")
+            span = spans.setdefault(kind, [start, start, 0])
+            if span[1] != start:
+                raise ValueError(f"layout: field {name!r} is not contiguous with its kind")
+            span[1], span[2] = stop, max(span[2], slot + 1)
+        built, offset = [], own
+        for kind, width in widths.items():
+            start, stop, slots = spans.get(kind, [offset, offset, 0])
+            if start != offset or stop - start != slots * width:
+                raise ValueError(
+                    f"layout: {kind!r} takes values {start}..{stop} for {slots} slots, expected "
+                    f"{width} each from {offset} (has the engine's layout changed?)"
+                )
+            built.append(EntityKind(kind, start, slots, width))
+            offset = stop
+        return cls(own, tuple(built))
+
+    @classmethod
+    def of_observation(cls, scenario: Scenario) -> EntityLayout:
+        """The layout of an agent's observation in ``scenario``."""
+        return cls.of_fields(observation_layout(scenario), OBSERVATION_WIDTHS)
+
+    def split(self, values: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
+        """``values`` (B, size) as the own part (B, own) and per kind (B, slots, width)."""
+        own = values[:, : self.own]
+        entities = [
+            values[:, k.offset : k.stop].reshape(values.shape[0], k.slots, k.width) for k in self.kinds
+        ]
+        return own, entities
+
+
+# Values per slot, mask included, of the engine's observation_layout (checked when parsed).
+OBSERVATION_WIDTHS = {"targets": 8, "obstacles": 5, "uavs": 7}
+# Values per entity of the engine's state_layout, in its order; the critic's state slots append
+# a mask value to each.
+STATE_WIDTHS = {"uavs": 9, "targets": 5, "obstacles": 4}
+
+
+def state_entity_layout(counts: dict[str, int]) -> EntityLayout:
+    """The critic's state layout: ``counts[kind]`` slots per kind (the largest count among the
+    training scenarios), each an entity's ``state()`` block plus a mask value (1: present,
+    0: padding), in :data:`STATE_WIDTHS` order."""
+    kinds, offset = [], 0
+    for kind, width in STATE_WIDTHS.items():
+        kinds.append(EntityKind(kind, offset, counts[kind], width + 1))
+        offset += counts[kind] * (width + 1)
+    return EntityLayout(0, tuple(kinds))
+
+
+class _DeepSet(nn.Module):
+    """One entity kind: every slot through ``phi`` (mask excluded), then the masked mean and
+    masked max of the embeddings (zeros when no slot is unmasked)."""
+
+    def __init__(self, width: int, hidden: int) -> None:
+        super().__init__()
+        self.phi = nn.Sequential(
+            nn.Linear(width - 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()
+        )
+        self.out_dim = 2 * hidden
+
+    def forward(self, slots: torch.Tensor) -> torch.Tensor:
+        if slots.shape[1] == 0:
+            return slots.new_zeros(slots.shape[0], self.out_dim)
+        mask = slots[..., -1:]
+        embedded = self.phi(slots[..., :-1]) * mask  # ReLU output ≥ 0, so a masked slot never wins the max
+        count = mask.sum(dim=1).clamp(min=1.0)
+        return torch.cat([embedded.sum(dim=1) / count, embedded.amax(dim=1)], dim=1)
+
+
+class _EntityEncoder(nn.Module):
+    def __init__(self, layout: EntityLayout, hidden: int) -> None:
+        super().__init__()
+        self.layout = layout
+        self.own = nn.Sequential(nn.Linear(layout.own, hidden), nn.ReLU()) if layout.own else None
+        self.sets = nn.ModuleList(_DeepSet(k.width, hidden) for k in layout.kinds)
+        self.out_dim = (hidden if layout.own else 0) + sum(s.out_dim for s in self.sets)
+
+    def forward(self, values: torch.Tensor) -> torch.Tensor:
+        own, entities = self.layout.split(values)
+        parts = [s(e) for s, e in zip(self.sets, entities)]
+        if self.own is not None:
+            parts.insert(0, self.own(own))
+        return torch.cat(parts, dim=1)
+
+
+def _obs_part(observations: torch.Tensor | dict[str, torch.Tensor]) -> torch.Tensor:
+    return observations["obs"] if isinstance(observations, dict) else observations
+
+
+class EntityExtractor(BaseFeaturesExtractor):
+    """SB3 features extractor: own state and the pooled target/obstacle/UAV slot sets of the
+    agent's observation (a Box, or the ``obs`` entry of a Dict). ``layout``:
+    :meth:`EntityLayout.of_observation`; ``hidden``: embedding width per part."""
+
+    def __init__(self, observation_space: gym.Space, layout: EntityLayout, hidden: int = 64) -> None:
+        space = observation_space["obs"] if isinstance(observation_space, gym.spaces.Dict) else observation_space
+        if space.shape != (layout.size,):
+            raise ValueError(f"layout: describes {layout.size} values, the observations have {space.shape}")
+        encoder = _EntityEncoder(layout, hidden)
+        super().__init__(observation_space, encoder.out_dim)
+        self.encoder = encoder
+
+    def forward(self, observations: torch.Tensor | dict[str, torch.Tensor]) -> torch.Tensor:
+        return self.encoder(_obs_part(observations))
+
+
+class CentralCriticExtractor(BaseFeaturesExtractor):
+    """The centralised critic's features: the agent's own observation (as :class:`EntityExtractor`)
+    and the global state's entity sets, projected to the actor's feature width so that SB3's
+    shared ``MlpExtractor`` sizing holds."""
+
+    def __init__(
+        self, observation_space: gym.spaces.Dict, layout: EntityLayout, state_layout: EntityLayout, hidden: int = 64
+    ) -> None:
+        actor = EntityExtractor(observation_space, layout, hidden)
+        super().__init__(observation_space, actor.features_dim)
+        self.obs_encoder = actor.encoder
+        self.state_encoder = _EntityEncoder(state_layout, hidden)
+        self.project = nn.Sequential(
+            nn.Linear(actor.features_dim + self.state_encoder.out_dim, actor.features_dim), nn.ReLU()
+        )
+
+    def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        return self.project(
+            torch.cat([self.obs_encoder(observations["obs"]), self.state_encoder(observations["state"])], dim=1)
+        )
+
+
+class CentralisedCriticPolicy(MultiInputActorCriticPolicy):
+    """MAPPO-style actor-critic over ``Dict(obs, state)`` observations: the actor's features are
+    :class:`EntityExtractor` over ``obs``, the critic's :class:`CentralCriticExtractor` over both.
+    ``features_extractor_kwargs`` must hold ``layout`` and ``state_layout``."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs["share_features_extractor"] = False
+        kwargs["features_extractor_class"] = EntityExtractor
+        super().__init__(*args, **kwargs)
+
+    def make_features_extractor(self) -> BaseFeaturesExtractor:
+        kwargs = dict(self.features_extractor_kwargs)
+        kwargs.pop("state_layout", None)
+        return EntityExtractor(self.observation_space, **kwargs)
+
+    def _build(self, lr_schedule: Any) -> None:
+        # Called by ActorCriticPolicy.__init__ once both extractors exist: swap in the critic's
+        # before the heads, the initialisation and the optimiser are built over the modules.
+        self.vf_features_extractor = CentralCriticExtractor(self.observation_space, **self.features_extractor_kwargs)
+        super()._build(lr_schedule)
+
+
+def policy_for_layout(model: Any, layout: EntityLayout) -> Any:
+    """``model``'s (an SB3 PPO with an :class:`EntityExtractor` or :class:`CentralisedCriticPolicy`
+    policy) policy rebuilt for observations of ``layout`` (another scenario's slot counts), with
+    the trained weights: the encoders' parameters do not depend on slot counts. Returns an SB3
+    policy (``predict``) on the CPU, in evaluation mode."""
+    kwargs = dict(model.policy_kwargs)
+    extractor_kwargs = dict(kwargs.get("features_extractor_kwargs", {}))
+    extractor_kwargs["layout"] = layout
+    kwargs["features_extractor_kwargs"] = extractor_kwargs
+    box = gym.spaces.Box(-1.0, 1.0, shape=(layout.size,), dtype=np.float32)
+    space: gym.Space = box
+    if isinstance(model.observation_space, gym.spaces.Dict):
+        space = gym.spaces.Dict({"obs": box, "state": model.observation_space["state"]})
+    policy = model.policy_class(space, model.action_space, lambda _: 0.0, **kwargs)
+    policy.load_state_dict(model.policy.state_dict())
+    policy.set_training_mode(False)
+    return policy

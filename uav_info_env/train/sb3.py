@@ -1,0 +1,346 @@
+"""stable-baselines3 ``VecEnv`` over the Rust batch engine: every (world, UAV) pair is one
+sub-environment, so one policy drives every UAV (parameter sharing). Needs the ``train`` extra
+(``pip install uav_info_env[train]``).
+
+Sub-env ``i * r + j`` is UAV ``uav_j`` of world ``i``. Keyword arguments past ``threads``
+(``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``, scenario overrides)
+are those of ``parallel_env``; ``observation="dict"`` gives dict observations (SB3's
+``MultiInputPolicy``). The worlds auto-reset in ``same_step``
+mode, as SB3 expects (the ending observation is ``infos[k]["terminal_observation"]``).
+
+Collided UAVs are masked out: a UAV's sub-env reports ``done=True`` once, at the step it
+collides (or its world's episode ends), with its real last observation as terminal observation
+and ``"TimeLimit.truncated"`` when the step limit (not a termination) ended it. Until its world
+auto-resets, it then plays a *dead* episode of zero observations and zero rewards, which ends
+with ``done=True`` (a termination, so its value target is 0) when the world resets and the UAV
+flies again. Only real episodes produce ``infos[k]["episode"] = {"r", "l", "t"}`` (SB3's
+``ep_rew_mean``/``ep_len_mean``); do not wrap this env in ``VecMonitor``, which would also count
+the dead ones.
+
+With ``critic_state=True`` (centralised critics, ``uav_info_env.train.nets.CentralisedCriticPolicy``)
+every observation is ``Dict(obs=<the agent's observation>, state=<its world's global state>)``,
+the state as entity slots with masks (``nets.state_entity_layout``; ``state_counts`` pads them to
+a common size across scenarios). A terminal observation's state is the world's state before its
+last step when the world auto-reset in that step (the engine keeps no final state): one decision
+period stale, used only to bootstrap the value of time-limit truncations.
+
+:class:`PPOPolicy` plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
+reference policies (``uav_info_env.APFPolicy``), so the leaderboard ranks it alongside them.
+:func:`target_slots_fitting` finds the ``observation.target_slots`` with which a scenario's
+observations take a checkpoint's shape, so one checkpoint plays scenarios of other target counts.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecEnv
+
+from .._core import ParameterError, Scenario, as_actions
+from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
+from ..envs.parallel import parallel_env
+from ..envs.vector import BatchEnv
+
+__all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
+
+
+class OneObjectVecEnv(VecEnv):
+    """SB3's per-sub-env attribute and method access for a VecEnv whose sub-envs are one object
+    (a batch): every sub-env answers with that object's attribute."""
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        return [getattr(self, attr_name)] * len(self._indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *args: Any, indices: Any = None, **kwargs: Any) -> list[Any]:
+        method = getattr(self, method_name)
+        return [method(*args, **kwargs) for _ in self._indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: Any = None) -> list[bool]:
+        return [False] * len(self._indices(indices))
+
+    def _indices(self, indices: Any) -> Sequence[int]:
+        if indices is None:
+            return range(self.num_envs)
+        if isinstance(indices, int):
+            return [indices]
+        return list(indices)
+
+
+class UavSb3VecEnv(OneObjectVecEnv):
+    """``num_worlds`` worlds of ``scenario`` as ``num_worlds * num_agents`` SB3 sub-envs."""
+
+    render_mode = None
+
+    def __init__(
+        self,
+        scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
+        num_worlds: int = 8,
+        *,
+        seed: int = 0,
+        threads: int = 0,
+        critic_state: bool = False,
+        state_counts: dict[str, int] | None = None,
+        **overrides: Any,
+    ) -> None:
+        self.env = BatchEnv(
+            scenario,
+            num_worlds,
+            seed=seed,
+            autoreset_mode="same_step",
+            threads=threads,
+            **overrides,
+        )
+        self.num_worlds = num_worlds
+        self.num_agents = self.env.num_agents
+        n = num_worlds * self.num_agents
+        self._seed = seed
+        self._size = self.env.layout.size
+        self._actions = np.zeros((num_worlds, self.num_agents, 4))
+        self._observations = np.zeros((n, self._size), dtype=np.float32)
+        self._returns = np.zeros(n)
+        self._lengths = np.zeros(n, dtype=np.int64)
+        self._infos: list[dict[str, Any]] = [{} for _ in range(n)]
+        self._dirty: npt.NDArray[np.intp] = np.zeros(0, dtype=np.intp)
+        self._start = time.time()
+        observation_space: gym.Space = self.env.single_observation_space
+        self._state: _CriticState | None = None
+        if critic_state:
+            if self.env.observation_mode != "flat":
+                # SB3 has no nested Dict spaces: the critic's {"obs", "state"} needs flat "obs".
+                raise ParameterError("observation: critic_state=True needs the flat observation mode")
+            self._state = _CriticState(self.env, state_counts)
+            self.state_layout = self._state.layout
+            observation_space = gym.spaces.Dict({"obs": observation_space, "state": self._state.space})
+        super().__init__(n, observation_space, self.env.single_action_space)
+
+    # ----- VecEnv -----
+
+    def reset(self) -> npt.NDArray[np.float32]:
+        seed = self._seeds[0] if self._seeds[0] is not None else None
+        self.env.reset(seed)
+        self._seeds = [None] * self.num_envs
+        self._returns[:] = 0.0
+        self._lengths[:] = 0
+        self._observations[:] = self.env.batch.observations.reshape(self.num_envs, self._size)
+        if self._state is not None:
+            self._state.update(np.ones(self.num_envs, dtype=bool))
+        return self._observation()
+
+    def _observation(self) -> Any:
+        observations = self.env.in_observation_mode(self._observations.copy())
+        if self._state is None:
+            return observations
+        return {"obs": observations, "state": self._state.per_agent.copy()}
+
+    def step_async(self, actions: npt.NDArray[Any]) -> None:
+        # The package's one action policy (bool, complex, object, str refused); SB3 may pass
+        # the actions flat, so they are reshaped first when the sizes agree.
+        value = np.asarray(actions)
+        if value.size == self._actions.size:
+            value = value.reshape(self._actions.shape)
+        self._actions[:] = as_actions(value, list(self._actions.shape), "actions")
+
+    def step_wait(
+        self,
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.bool_], list[dict[str, Any]]]:
+        _, rewards, terminated, truncated, info = self.env.step(self._actions)
+        observations = self.env.batch.observations
+        active, reset = info["active"], info["reset"][:, None]
+        # `truncated` (per agent) is already restricted to active agents.
+        done_now = active & (terminated | truncated)
+        dead_episode_over = reset & ~active
+        flying = reset | ~terminated
+        n, size = self.num_envs, self._size
+
+        flat_rewards = rewards.reshape(n).astype(np.float32)
+        self._returns += flat_rewards
+        self._lengths += active.reshape(n)
+        np.multiply(observations.reshape(n, size), flying.reshape(n, 1), out=self._observations)
+        if self._state is not None:
+            self._state.update(flying.reshape(n))
+
+        for k in self._dirty:
+            self._infos[k].clear()
+        done = (done_now | dead_episode_over).reshape(n)
+        self._dirty = np.flatnonzero(done)
+        if len(self._dirty):
+            self._fill_done_infos(
+                observations, self.env.batch.final_observations, done_now, truncated, terminated
+            )
+        return self._observation(), flat_rewards, done, self._infos
+
+    def _fill_done_infos(
+        self,
+        observations: npt.NDArray[np.float32],
+        final_observations: npt.NDArray[np.float32],
+        done_now: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+        terminated: npt.NDArray[np.bool_],
+    ) -> None:
+        """Infos of the sub-envs whose episode ended (a short loop over those only)."""
+        r = self.num_agents
+        reset = self.env.batch.reset_mask
+        elapsed = round(time.time() - self._start, 6)
+        for k in self._dirty:
+            i, j = divmod(int(k), r)
+            info = self._infos[k]
+            if done_now[i, j]:
+                source = final_observations if reset[i] else observations
+                info["terminal_observation"] = self.env.in_observation_mode(source[i, j].copy())
+                if self._state is not None:
+                    state = self._state.previous[i] if reset[i] else self._state.padded[i]
+                    info["terminal_observation"] = {"obs": info["terminal_observation"], "state": state.copy()}
+                info["TimeLimit.truncated"] = bool(truncated[i, j] and not terminated[i, j])
+                info["episode"] = {
+                    "r": float(self._returns[k]),
+                    "l": int(self._lengths[k]),
+                    "t": elapsed,
+                }
+            else:
+                info["terminal_observation"] = self.env.in_observation_mode(
+                    np.zeros(self._size, dtype=np.float32)
+                )
+                if self._state is not None:
+                    zeros = np.zeros(self._state.space.shape, dtype=np.float32)
+                    info["terminal_observation"] = {"obs": info["terminal_observation"], "state": zeros}
+                info["TimeLimit.truncated"] = False
+            self._returns[k] = 0.0
+            self._lengths[k] = 0
+
+    def close(self) -> None:
+        self.env.close()
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        """Seeds the next reset: one seed for all, world i on its own stream (not seed + i)."""
+        if seed is None:
+            seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
+        self._seeds = [seed] * self.num_envs
+        return self._seeds
+
+
+class _CriticState:
+    """Every world's ``state()`` as the critic's entity slots (entity blocks + mask), repeated per
+    agent; ``previous`` keeps the worlds' states before the last step."""
+
+    def __init__(self, env: BatchEnv, counts: dict[str, int] | None) -> None:
+        scenario = env.scenario.to_dict()
+        own = {"uavs": len(scenario["uavs"]), "targets": len(scenario["targets"]),
+               "obstacles": len(scenario.get("obstacles", []))}  # fmt: skip
+        counts = own if counts is None else counts
+        for kind, count in own.items():
+            if counts.get(kind, 0) < count:
+                raise ValueError(f"state_counts[{kind!r}]: {counts.get(kind)} slots for {count} entities")
+        self.env = env
+        self.layout = state_entity_layout(counts)
+        self.space = gym.spaces.Box(-1.0, 1.0, shape=(self.layout.size,), dtype=np.float32)
+        self.padded = np.zeros((env.num_envs, self.layout.size), dtype=np.float32)
+        self.previous = self.padded.copy()
+        # (engine state slice, padded view of the same entities' values) per kind.
+        self._copies = []
+        source = 0
+        for kind in self.layout.kinds:
+            count, width = own[kind.name], kind.width - 1
+            view = self.padded[:, kind.offset : kind.offset + count * kind.width].reshape(-1, count, kind.width)
+            view[..., -1] = 1.0  # present; padding slots keep mask 0
+            self._copies.append((slice(source, source + count * width), view[..., :-1], count, width))
+            source += count * width
+        self.per_agent = np.zeros((env.num_envs * env.num_agents, self.layout.size), dtype=np.float32)
+
+    def update(self, flying: npt.NDArray[np.bool_]) -> None:
+        """Read the worlds' states; a sub-env not ``flying`` (a dead UAV) gets zeros."""
+        self.previous[:] = self.padded
+        state = self.env.state()
+        for source, view, count, width in self._copies:
+            view[:] = state[:, source].reshape(-1, count, width)
+        np.multiply(np.repeat(self.padded, self.env.num_agents, axis=0), flying[:, None], out=self.per_agent)
+
+
+class IncompatibleCheckpointError(ValueError):
+    """The checkpoint was trained on observations of another shape (another scenario layout:
+    other UAV or target counts), so it cannot act in this env."""
+
+
+def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) -> int | None:
+    """The ``observation.target_slots`` (≥ 1) with which the agents of ``scenario`` (with
+    ``overrides``, as for :func:`uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
+    ``None`` when no slot count does (other obstacle or UAV slot counts, another own-state layout).
+
+    With fewer slots than targets the slots hold the nearest known targets; with more, the extra
+    slots are masked padding (``ObservationConfig``), so a checkpoint trained with K slots plays any
+    scenario of the same other slot counts.
+    """
+    if len(shape) != 1:
+        return None
+
+    def size(slots: int) -> int:
+        env = parallel_env(scenario, **overrides, observation__target_slots=slots)
+        return int(env.observation_space(env.possible_agents[0]).shape[0])
+
+    one, two = size(1), size(2)
+    per_slot = two - one
+    slots, rest = divmod(int(shape[0]) - (one - per_slot), per_slot)
+    return slots if rest == 0 and slots >= 1 else None
+
+
+def uses_entity_encoder(model: PPO) -> bool:
+    """Whether ``model``'s policy encodes entity slots (plays any layout natively)."""
+    kwargs = model.policy_kwargs
+    return model.policy_class is CentralisedCriticPolicy or kwargs.get("features_extractor_class") is EntityExtractor
+
+
+class PPOPolicy:
+    """A saved SB3 PPO model (``PPO.save`` / ``baselines/ppo.py``) acting, deterministically, for
+    every live agent of a ParallelEnv: one batched ``predict`` over the live agents' observations
+    per step, as the shared policy was trained (parameter sharing). ``checkpoint`` is the
+    ``.zip`` path (loaded on the CPU) or a live ``PPO`` model (evaluation during training).
+
+    A checkpoint with the entity encoder (``uav_info_env.train.nets``) plays the env's own observation
+    layout, whatever its slot counts; a centralised-critic one acts from the agent's observation
+    alone (its critic, and so the state, is not used to act). Any other checkpoint needs the
+    env's observations to have its training shape (else :class:`IncompatibleCheckpointError`)."""
+
+    def __init__(self, env: Any, checkpoint: str | os.PathLike[str] | PPO) -> None:
+        self.env = env
+        if isinstance(checkpoint, PPO):
+            self.model = checkpoint
+        else:
+            self.model = PPO.load(os.fspath(checkpoint), device="cpu")
+        self._state_shape: tuple[int, ...] | None = None
+        if isinstance(self.model.observation_space, gym.spaces.Dict):
+            self._state_shape = self.model.observation_space["state"].shape
+        if uses_entity_encoder(self.model):
+            self.policy = policy_for_layout(self.model, EntityLayout.of_observation(env.scenario))
+            return
+        self.policy = self.model.policy
+        expected = self.model.observation_space.shape
+        actual = env.observation_space(env.possible_agents[0]).shape
+        if expected != actual:
+            raise IncompatibleCheckpointError(
+                f"checkpoint: the model was trained on observations of shape "
+                f"{expected}, this env's are {actual} (a scenario with other UAV/target counts?)"
+            )
+
+    def reset(self, seed: int | None = None) -> None:
+        """Nothing to reset: the policy is memoryless (``seed`` is accepted for the interface)."""
+
+    def __call__(self, observations: dict[str, npt.NDArray[np.float32]]) -> dict[str, npt.NDArray[np.float32]]:
+        agents = [a for a in self.env.agents if a in observations]
+        if not agents:
+            return {}
+        batch: Any = np.stack([observations[a] for a in agents])
+        if self._state_shape is not None:
+            # Decentralised execution: the actor reads only "obs"; the state slot is a placeholder.
+            batch = {"obs": batch, "state": np.zeros((len(agents), *self._state_shape), dtype=np.float32)}
+        actions, _ = self.policy.predict(batch, deterministic=True)
+        actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
+        return dict(zip(agents, actions))
