@@ -1,10 +1,19 @@
-"""Soak run (issue 11; not a test): N worlds x M steps in every action kind and both dynamics
-modes, with random and APF actions, checking after every step that observations and rewards are
-finite and inside their spaces, and every few steps that each sampled world's beliefs are PMFs and
-its entropies finite; prints agent-steps, minutes and the process RSS at start and end.
+"""Soak run (not a test), in two parts through the public API.
 
-    nice .venv/bin/python benchmarks/soak.py                      # the docs' run (>= 1e7 agent-steps)
-    nice .venv/bin/python benchmarks/soak.py --worlds 8 --steps 200   # a quick look
+The sweep: N worlds x M steps in every action kind and both dynamics modes, with random and APF
+actions, checking after every step that observations and rewards are finite and inside their
+spaces, and every few steps that each sampled world's beliefs are PMFs and its entropies finite.
+
+The mix (``--minutes``): rounds, until the time is up, that each take a random action kind and
+dynamics mode and interleave, at random, batch steps (random or APF actions), snapshots replayed
+(restored, stepped again with the same actions: bit-identical), restores of a snapshot of another
+scenario (every size switched, the next step equal to the source's), pickles of the batch, of a
+World and of a ParallelEnv (equal after the round trip), seeded and unseeded resets and command
+kind changes; a refused call is counted as a failure. Prints agent-steps, counts of each event,
+minutes and the process RSS at start, highest and end.
+
+    nice -n 10 .venv/bin/python benchmarks/soak.py                # the docs' run
+    nice -n 10 .venv/bin/python benchmarks/soak.py --worlds 8 --steps 200 --minutes 1   # a quick look
 
 The scenario is procedural (``generate_scenario(num_uavs=4, seed=i)``: 10 targets, 20 static and
 4 moving obstacles); kinematic runs use ``physics_dt = decision_period`` (one sub-step), full runs
@@ -16,6 +25,8 @@ call pattern as ``BatchApfPolicy`` (not for thrust_torque, which the planner doe
 from __future__ import annotations
 
 import argparse
+import collections
+import pickle
 import time
 
 import numpy as np
@@ -91,12 +102,106 @@ def soak(dynamics: str, command: str, policy: str, worlds: int, steps: int, seed
     return worlds * steps * env.num_agents
 
 
+def peak_rss_mb() -> float:
+    with open("/proc/self/status") as status:
+        for line in status:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def checked(batch: u.BatchWorld, outputs) -> None:
+    observations, rewards, *_ = outputs
+    assert np.all(np.isfinite(observations)) and np.all(np.isfinite(rewards))
+    assert np.all(np.isfinite(batch.state()))
+
+
+def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: collections.Counter) -> int:
+    """One round of the mix (see the module doc); returns its agent-steps."""
+    dynamics, command = COMBOS[rng.integers(len(COMBOS))]
+    seed = int(rng.integers(2**63))
+    batch = u.BatchWorld(scenario(dynamics, command, seed % 1000), worlds, seed=seed,
+                         autoreset_mode=("next_step", "same_step")[rng.integers(2)])
+    other = u.BatchWorld(scenario(*COMBOS[rng.integers(len(COMBOS))], seed % 1000 + 1), int(rng.integers(1, 4)))
+    planners = None if command == "thrust_torque" else BatchApf(batch)
+    agent_steps = 0
+
+    def actions() -> np.ndarray:
+        if planners is not None and rng.random() < 0.3:
+            a = planners.act(batch)
+            assert np.all(np.isfinite(a)) and np.all(np.abs(a) <= 1.0 + 1e-9)
+            return a
+        return rng.uniform(-1.0, 1.0, (batch.num_worlds, batch.num_agents, 4))
+
+    for _ in range(steps):
+        event = rng.random()
+        if event < 0.04:
+            data = batch.snapshot()
+            replay = [actions() for _ in range(3)]
+            first = [tuple(o.copy() for o in batch.step(a)) for a in replay]
+            batch.restore(data)
+            again = [tuple(o.copy() for o in batch.step(a)) for a in replay]
+            assert all(np.array_equal(x, y) for a, b in zip(first, again) for x, y in zip(a, b)), "replay differs"
+            agent_steps += 6 * batch.num_worlds * batch.num_agents
+            counts["snapshot replays"] += 1
+        elif event < 0.06:
+            # Restore across scenarios, then back to a batch of this round's scenario.
+            saved = batch.snapshot()
+            batch.restore(other.snapshot())
+            assert batch.observations.shape == other.observations.shape
+            assert np.array_equal(batch.state(), other.state())
+            probe = np.zeros((other.num_worlds, other.num_agents, 4))
+            assert all(np.array_equal(x, y) for x, y in zip(batch.step(probe), other.step(probe)))
+            other.restore(saved)
+            batch, other = other, batch
+            planners = None if command == "thrust_torque" else BatchApf(batch)
+            counts["restores across scenarios"] += 1
+        elif event < 0.07:
+            copy_ = pickle.loads(pickle.dumps(batch))
+            assert copy_.snapshot() == batch.snapshot()
+            assert np.array_equal(copy_.observations, batch.observations)
+            assert np.array_equal(copy_.rewards, batch.rewards)
+            world = u.World(batch.scenario)
+            world.reset(int(rng.integers(2**32)))
+            world.step(np.zeros((world.num_uavs, 4)))
+            env = u.parallel_env(batch.scenario)
+            env.reset(seed=int(rng.integers(2**32)))
+            assert pickle.loads(pickle.dumps(env)).world.snapshot() == env.world.snapshot()
+            assert pickle.loads(pickle.dumps(world)).snapshot() == world.snapshot()
+            counts["pickles"] += 1
+        elif event < 0.08:
+            batch.reset(int(rng.integers(2**63)) if rng.random() < 0.5 else None)
+            counts["resets"] += 1
+        elif event < 0.085:
+            world = u.World(batch.scenario)
+            world.reset(int(rng.integers(2**32)))
+            kinds = ["accel", "velocity", "waypoint"] + (["thrust_torque"] if dynamics == "full" else [])
+            for j in range(world.num_uavs):
+                world.set_command_kind(j, kinds[rng.integers(len(kinds))])
+            for _ in range(20):
+                if world.terminated or world.truncated:
+                    break
+                out = world.step(rng.uniform(-1.0, 1.0, (world.num_uavs, 4)))
+                assert np.all(np.isfinite(out["rewards"])) and np.all(np.isfinite(world.observe()))
+            check_world_beliefs(world)
+            counts["command kind changes"] += 1
+        else:
+            checked(batch, batch.step(actions()))
+            agent_steps += batch.num_worlds * batch.num_agents
+            counts["steps"] += 1
+    assert np.all(np.isfinite(batch.total_entropy()))
+    counts[f"rounds {dynamics}/{command}"] += 1
+    return agent_steps
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--worlds", type=int, default=64, help="worlds")
     parser.add_argument("--steps", type=int, default=11000,
                         help="steps of a kinematic random run; full random runs take 1/8 of it, APF runs 1/16 of those "
                         "(1/16 and 1/128): the planner costs far more per step than the world")
+    parser.add_argument("--minutes", type=float, default=7.0, help="minutes of the mix after the sweep")
+    parser.add_argument("--mix-worlds", type=int, default=16, help="worlds of each round of the mix")
     args = parser.parse_args()
     start_rss, start = rss_mb(), time.perf_counter()
     total = 0
@@ -110,9 +215,19 @@ def main() -> None:
             total += n
             print(f"{dynamics:9s} {command:13s} {policy:6s} {n:>11,d} agent-steps "
                   f"{time.perf_counter() - t0:7.1f} s  RSS {rss_mb():7.1f} MB", flush=True)
+    sweep_minutes = (time.perf_counter() - start) / 60
+    print(f"sweep: {total:,d} agent-steps in {sweep_minutes:.1f} min; every check passed (finite, in bounds, PMFs)",
+          flush=True)
+    rng = np.random.default_rng(2026)
+    counts: collections.Counter = collections.Counter()
+    mixed, mix_start = 0, time.perf_counter()
+    while time.perf_counter() - mix_start < args.minutes * 60:
+        mixed += mixed_round(rng, args.mix_worlds, 400, counts)
+    print(f"mix: {mixed:,d} agent-steps in {(time.perf_counter() - mix_start) / 60:.1f} min; "
+          + ", ".join(f"{n:,d} {name}" for name, n in sorted(counts.items())), flush=True)
     minutes = (time.perf_counter() - start) / 60
-    print(f"total {total:,d} agent-steps in {minutes:.1f} min; RSS start {start_rss:.1f} MB, end {rss_mb():.1f} MB; "
-          "every check passed (finite, in bounds, PMFs)")
+    print(f"total {total + mixed:,d} agent-steps in {minutes:.1f} min; RSS start {start_rss:.1f} MB, "
+          f"highest {peak_rss_mb():.1f} MB, end {rss_mb():.1f} MB; every check passed")
 
 
 if __name__ == "__main__":

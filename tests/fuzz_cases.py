@@ -356,3 +356,169 @@ def sensor_sample(kind: str, args: tuple, true_class, seed, size) -> str:
     model = getattr(u.SensorModel, kind)(*args)
     model.sample(true_class, seed, size)
     return "sampled"
+
+
+# --- restores, forged snapshots, counts, planner values, refused steps, seeds -----------------
+
+
+def _scenario(name: str):
+    if name.startswith("generated"):
+        return u.generate_scenario(num_uavs=int(name[-1]), num_targets=3, seed=int(name[-1]))
+    return u.Scenario.builtin(name)
+
+
+def restore_across(kind: str, source: str, steps: int, target: str, worlds: tuple) -> str:
+    """A snapshot of ``source`` after ``steps`` steps restored into an object of ``target``: the
+    object must become the source's (sizes, observations, state, next step)."""
+    actions_of = lambda obj: np.full((*obj.observations.shape[:2], 4), 0.3) if kind == "batch" else np.full((obj.num_uavs, 4), 0.3)  # noqa: E731
+    make = (lambda name, n: u.BatchWorld(_scenario(name), n)) if kind == "batch" else (lambda name, n: u.World(_scenario(name)))
+    src, dst = make(source, worlds[0]), make(target, worlds[1])
+    if kind == "world":
+        src.reset(1)
+        dst.reset(2)
+    for _ in range(steps):
+        if kind == "world" and (src.terminated or src.truncated):
+            break
+        src.step(actions_of(src))
+    dst.restore(src.snapshot())
+    views = ("observations", "state") if kind == "batch" else ("observe", "state")
+    for view in views:
+        a, b = getattr(src, view), getattr(dst, view)
+        a, b = (a() if callable(a) else a), (b() if callable(b) else b)
+        if a.shape != b.shape or not np.array_equal(a, b):
+            raise Violation(f"{view} differs after restore: {a.shape} vs {b.shape}")
+    if kind == "world" and (src.terminated or src.truncated):
+        return "restored (episode over)"
+    out_a, out_b = src.step(actions_of(src)), dst.step(actions_of(dst))
+    rewards = (out_a["rewards"], out_b["rewards"]) if kind == "world" else (out_a[1], out_b[1])
+    if not np.array_equal(*rewards):
+        raise Violation("the restored object steps differently")
+    return "restored"
+
+
+def forged_world_snapshot(name: str, steps: int, edits: list) -> str:
+    """A world snapshot whose payload bytes are edited and resealed with a correct CRC: refused
+    with the victim unchanged, or accepted and then a sound state (finite, in its spaces)."""
+    from snapshot_forgery import payload_of, reseal
+
+    world = u.World(_scenario(name))
+    world.reset(3)
+    for _ in range(steps):
+        if world.terminated or world.truncated:
+            break
+        world.step(np.full((world.num_uavs, 4), 0.2))
+    genuine = world.snapshot()
+    payload = bytearray(payload_of(genuine))
+    for position, value in edits:
+        payload[position % len(payload)] = value
+    forged = reseal(genuine, bytes(payload))
+    victim = u.World(world.scenario)
+    victim.reset(5)
+    before = _world_snapshot(victim)
+    try:
+        victim.restore(forged)
+    except BaseException:
+        if _world_snapshot(victim) != before:
+            raise Violation("a refused restore changed the world") from None
+        raise
+    _in_layout(victim.observe(), _core.observation_layout(victim.scenario))
+    _finite("state", victim.state())
+    _finite("total_entropy", victim.total_entropy)
+    _finite("information_values", victim.information_values())
+    norms = np.linalg.norm(victim.attitudes(), axis=1)
+    if not np.allclose(norms, 1.0, atol=1e-6):
+        raise Violation(f"restored attitudes are not unit quaternions: {norms}")
+    for _ in range(3):
+        if victim.terminated or victim.truncated:
+            break
+        _step_checked(victim, np.zeros((victim.num_uavs, 4)))
+    return "accepted"
+
+
+def forged_batch_buffers(buffer: str, value: float) -> str:
+    """A pickled batch whose buffer ``buffer`` is filled with ``value`` and resealed: a
+    non-finite float is refused; anything accepted loads as written."""
+    from snapshot_forgery import batch_buffers
+
+    batch = u.BatchWorld(u.Scenario.builtin("paper_single"), 2)
+    batch.step(np.full((2, 1, 4), 0.5))
+    array = {"states": batch.state(), "reset": batch.reset_mask}.get(buffer, None)
+    array = getattr(batch, buffer) if array is None else array
+    forged = batch_buffers(batch, **{buffer: np.full_like(array, value)})
+    constructor, args, _ = batch.__reduce__()
+    copy_ = constructor(*args)
+    copy_.__setstate__(forged)
+    if array.dtype != bool and not math.isfinite(value):
+        raise Violation(f"a non-finite {buffer} was accepted")
+    return "accepted"
+
+
+def team_size(kind: str, n) -> str:
+    if kind == "apf":
+        _core.ApfTeam(n)
+    elif kind == "sample":
+        u.SensorModel.gaussian(5, 8).sample(1, 0, n)
+    else:
+        _core.GridBaselineTeam(kind, n)
+    return "built"
+
+
+def planner_values(field: str, value, steps: int) -> str:
+    """The APF planner under a hostile ``[planner]`` value: refused, or finite actions in [-1, 1]."""
+    spec = u.Scenario.builtin("paper_wall").to_dict()
+    spec.setdefault("planner", {})[field] = value
+    scenario = u.Scenario.from_toml("", overrides=spec)
+    world = u.World(scenario)
+    world.reset(0)
+    team = _core.ApfTeam(world.num_uavs, 0)
+    for _ in range(steps):
+        if world.terminated or world.truncated:
+            break
+        actions = team.act(world)
+        _finite("APF actions", actions)
+        if np.abs(actions).max() > 1.0:
+            raise Violation(f"APF actions outside [-1, 1]: {np.abs(actions).max()}")
+        _step_checked(world, actions)
+    return "planned"
+
+
+def refused_learner_step(front_end: str, fill: float, index: int) -> str:
+    """A learner action with ``fill`` at ``index``: refused with every teammate untouched (the
+    env then steps exactly as an untouched copy), or stepped."""
+    from uav_info_env.envs.gym_env import InfoSearchEnv
+    from uav_info_env.envs.vector import UavVectorEnv
+
+    if front_end == "gym":
+        env = InfoSearchEnv("paper_heterogeneous")
+        action, good = np.zeros(4), np.full(4, 0.1, np.float32)
+    else:
+        env = UavVectorEnv("paper_heterogeneous", num_envs=2)
+        action, good = np.zeros((2, 4)), np.full((2, 4), 0.1)
+    env.reset(seed=1)
+    env.step(good)
+    action.flat[index % action.size] = fill
+    twin = copy.deepcopy(env)
+    try:
+        env.step(action)
+    except documented_errors():
+        for k in range(20):
+            a, b = env.step(good), twin.step(good)
+            if not np.array_equal(a[0], b[0]):
+                raise Violation(f"a refused step changed the env (differs {k} steps later)") from None
+        raise
+    return "stepped"
+
+
+def reset_seed(front_end: str, seed) -> str:
+    from uav_info_env.envs.gym_env import InfoSearchEnv
+
+    env = u.parallel_env("paper_single") if front_end == "parallel" else InfoSearchEnv("paper_single")
+    env.reset(seed=3)
+    state = env.np_random.bit_generator.state
+    try:
+        env.reset(seed=seed)
+    except BaseException:
+        if env.np_random.bit_generator.state != state:
+            raise Violation("a refused reset reseeded the env") from None
+        raise
+    return "reset"

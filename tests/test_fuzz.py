@@ -321,3 +321,57 @@ def test_beliefs(worker, prior, k, sensor, readings):
 def test_sensor_sampling(worker, sensor, true_class, seed, size):
     kind, args = sensor
     check(worker, "beliefs", "sensor_sample", kind, args, true_class, seed, size)
+
+
+# --- restores across scenarios, forged snapshots, counts, planner values, refused steps -------
+
+SCENARIO_NAMES = st.sampled_from(["paper_single", "paper_heterogeneous", "paper_wall", "generated_2", "generated_5"])
+
+
+@FUZZ
+@given(st.sampled_from(["world", "batch"]), SCENARIO_NAMES, st.integers(0, 6), SCENARIO_NAMES,
+       st.tuples(st.integers(1, 3), st.integers(1, 3)))
+def test_restore_across_scenarios(worker, kind, source, steps, target, worlds):
+    check(worker, "restore across scenarios", "restore_across", kind, source, steps, target, worlds, timeout=60)
+
+
+@FUZZ
+@given(SCENARIO_NAMES, st.integers(0, 5), st.lists(st.tuples(st.integers(0, 2**20), st.integers(0, 255)), min_size=1, max_size=6))
+def test_forged_world_snapshots(worker, name, steps, edits):
+    check(worker, "forged snapshots", "forged_world_snapshot", name, steps, edits, timeout=60)
+
+
+@FUZZ
+@given(st.sampled_from(["observations", "final_observations", "rewards", "states", "terminated", "reset"]), FLOATS)
+def test_forged_batch_buffers(worker, buffer, value):
+    check(worker, "forged batch buffers", "forged_batch_buffers", buffer, value)
+
+
+@FUZZ
+@given(st.sampled_from(["apf", "oracle", "informative_greedy", "sample", "bogus"]), INTS | st.integers(0, 2048))
+def test_team_and_sample_sizes(worker, kind, n):
+    check(worker, "team and sample sizes", "team_size", kind, n)
+
+
+PLANNER_FIELDS = ["eta1", "d0", "eta_uav", "d0_uav", "eta2", "sigma", "a", "damping", "gradient_threshold",
+                  "stall_speed", "stall_time", "trap_radius", "trap_time", "escape_min_value", "attraction_min_value",
+                  "escape_milestones", "escape_margin", "escape_connection_radius", "escape_clearance",
+                  "waypoint_tolerance", "escape_timeout"]
+
+
+@FUZZ
+@given(st.sampled_from(PLANNER_FIELDS), FLOATS | INTS | st.sampled_from([1e5, 1e6, 4096, 2, 0.01]), st.integers(1, 30))
+def test_planner_values(worker, field, value, steps):
+    check(worker, "planner values", "planner_values", field, value, steps, timeout=60)
+
+
+@FUZZ
+@given(st.sampled_from(["gym", "vector"]), ACTION_FILLS, st.integers(0, 7))
+def test_refused_steps_leave_teammates_untouched(worker, front_end, fill, index):
+    check(worker, "refused steps, teammates", "refused_learner_step", front_end, fill, index, timeout=60)
+
+
+@FUZZ
+@given(st.sampled_from(["parallel", "gym"]), INTS | FLOATS | st.booleans() | st.none() | st.sampled_from(["1", b"x"]))
+def test_reset_seeds(worker, front_end, seed):
+    check(worker, "reset seeds", "reset_seed", front_end, seed)

@@ -43,9 +43,15 @@ pub fn read_actions(value: &Bound<'_, PyAny>, shape: &[usize], name: &str) -> Py
         ));
     }
     let numpy = py.import("numpy")?;
-    let array = numpy
-        .call_method1("asarray", (value,))
-        .map_err(|e| action_error(name, format!("is not an array of numbers ({e})")))?;
+    let array = numpy.call_method1("asarray", (value,)).map_err(|e| {
+        // Only a conversion failure (an `Exception`) is the action's fault; KeyboardInterrupt,
+        // SystemExit and other `BaseException`s raised meanwhile pass through unchanged.
+        if e.is_instance_of::<pyo3::exceptions::PyException>(py) {
+            action_error(name, format!("is not an array of numbers ({e})"))
+        } else {
+            e
+        }
+    })?;
     let dtype = array.getattr("dtype")?;
     let kind: String = dtype.getattr("kind")?.extract()?;
     if !matches!(kind.as_str(), "f" | "i" | "u") {

@@ -109,8 +109,14 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// Converts an engine error into the matching Python exception.
 pub fn to_py_err(err: Error) -> PyErr {
+    if err == Error::Interrupted {
+        // The engine stopped for a Ctrl-C whose KeyboardInterrupt was consumed by the check
+        // (callers normally re-raise the handler's own exception instead).
+        return pyo3::exceptions::PyKeyboardInterrupt::new_err("");
+    }
     Python::attach(|py| {
         let cell = match &err {
+            Error::Interrupted => unreachable!("handled above"),
             Error::InvalidParameter { .. } | Error::ImpossibleReading { .. } => &PARAMETER,
             Error::Scenario { .. } => &SCENARIO,
             Error::InvalidAction { .. } => &ACTION,

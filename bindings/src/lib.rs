@@ -15,12 +15,16 @@ mod rng;
 mod scenario;
 mod sensor_model;
 mod serde_dict;
+mod signals;
 mod vector;
 mod world;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
+    // Loads numpy's C API now: loaded lazily instead, a KeyboardInterrupt pending at its first
+    // use would make rust-numpy panic.
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<sensor_model::PySensorModel>()?;
     m.add_class::<belief::PyBelief>()?;
     m.add_class::<quadrotor::PyQuadrotor>()?;

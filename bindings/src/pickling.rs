@@ -4,7 +4,8 @@
 //! format; `pickle` goes through the same bytes (`__reduce__`). Bad bytes raise `SnapshotError`
 //! and change nothing.
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use numpy::PyArrayMethods;
+use pyo3::types::PyBytes;
 use rand_chacha::ChaCha8Rng;
 use rust_core::batch::{BatchApf, BatchWorld};
 use rust_core::flight::{AirframeParams, CommandLimits, DynamicsMode, Vehicle, VehicleMotion};
@@ -74,10 +75,16 @@ impl PyWorld {
     }
 
     /// Puts this world in the state of `data` (from `snapshot()`); with the same scenario only
-    /// the episode state is replaced. `SnapshotError` on bad bytes, and then nothing changed.
+    /// the episode state is replaced, otherwise the world becomes one of the snapshot's scenario
+    /// (its sizes, observation and state layouts included). `SnapshotError` on bad bytes, and
+    /// then nothing changed.
     fn restore(&mut self, py: Python<'_>, data: &[u8]) -> PyResult<()> {
+        let before: *const _ = self.inner.scenario();
         let world = &mut self.inner;
         py.detach(|| world.restore(data)).py_err()?;
+        if !std::ptr::eq(before, self.inner.scenario()) {
+            *self = PyWorld::from_world(self.inner.clone());
+        }
         Ok(())
     }
 
@@ -122,6 +129,85 @@ impl PyBatchApf {
     }
 }
 
+/// A pickled batch's output buffers (the last step's results), carried in the snapshot format
+/// (under its checksum) and checked against the batch on load.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct BatchOutputs {
+    observations: Vec<f32>,
+    final_observations: Vec<f32>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    active: Vec<bool>,
+    truncated: Vec<bool>,
+    episode_over: Vec<bool>,
+    reset: Vec<bool>,
+    states: Vec<f32>,
+}
+
+fn flat<T: numpy::Element + Copy>(array: &Bound<'_, PyAny>) -> PyResult<Vec<T>> {
+    let array = array.cast::<numpy::PyArrayDyn<T>>()?.readonly();
+    Ok(array.as_array().iter().copied().collect())
+}
+
+fn copy_into<T: numpy::Element + Copy>(
+    array: &Bound<'_, PyAny>,
+    name: &str,
+    values: &[T],
+) -> PyResult<()> {
+    let array = array.cast::<numpy::PyArrayDyn<T>>()?;
+    let mut guard = array
+        .try_readwrite()
+        .map_err(|e| crate::errors::parameter_error(name, format!("not writeable ({e})")))?;
+    guard
+        .as_slice_mut()
+        .map_err(|_| crate::errors::parameter_error(name, "not C-contiguous"))?
+        .copy_from_slice(values);
+    Ok(())
+}
+
+impl BatchOutputs {
+    fn of(batch: &PyBatchWorld, py: Python<'_>) -> PyResult<BatchOutputs> {
+        let [o, f, rw, t, a, tr, e, rs, st] = batch.buffers(py).map(|(_, array)| array);
+        Ok(BatchOutputs {
+            observations: flat(&o)?,
+            final_observations: flat(&f)?,
+            rewards: flat(&rw)?,
+            terminated: flat(&t)?,
+            active: flat(&a)?,
+            truncated: flat(&tr)?,
+            episode_over: flat(&e)?,
+            reset: flat(&rs)?,
+            states: flat(&st)?,
+        })
+    }
+
+    /// Checks every length against the batch's sizes and every float for finiteness.
+    fn check(&self, [n, r, size, state_size]: [usize; 4]) -> rust_core::Result<()> {
+        let lengths = [
+            ("observations", self.observations.len(), n * r * size),
+            ("final_observations", self.final_observations.len(), n * r * size),
+            ("rewards", self.rewards.len(), n * r),
+            ("terminated", self.terminated.len(), n * r),
+            ("active", self.active.len(), n * r),
+            ("truncated", self.truncated.len(), n),
+            ("episode_over", self.episode_over.len(), n),
+            ("reset", self.reset.len(), n),
+            ("states", self.states.len(), n * state_size),
+        ];
+        for (name, actual, expected) in lengths {
+            rust_core::snapshot::check_len(name, actual, expected)?;
+        }
+        let floats = self
+            .observations
+            .iter()
+            .chain(&self.final_observations)
+            .chain(&self.states)
+            .map(|&v| f64::from(v))
+            .chain(self.rewards.iter().copied());
+        rust_core::snapshot::check_finite("buffers", floats)
+    }
+}
+
 #[pymethods]
 impl PyBatchWorld {
     /// Every world's complete state and the batch's episode bookkeeping as versioned bytes
@@ -131,27 +217,14 @@ impl PyBatchWorld {
     }
 
     /// Puts the batch in the state of `data` (from `snapshot()`) and refreshes `observations`.
-    /// `SnapshotError` on bad bytes, and then nothing changed.
+    /// A snapshot of another scenario or number of worlds switches the batch to it, with new
+    /// buffers of its shapes. `SnapshotError` on bad bytes, and then nothing changed.
     fn restore(&mut self, py: Python<'_>, data: &[u8]) -> PyResult<()> {
+        let before = self.sizes();
         let batch = &mut self.inner;
         py.detach(|| batch.restore(data)).py_err()?;
-        let shape = [
-            self.inner.num_worlds(),
-            self.inner.num_agents(),
-            self.inner.observation_size(),
-        ];
-        if self.buffers(py)[0]
-            .1
-            .getattr("shape")?
-            .extract::<[usize; 3]>()?
-            != shape
-        {
-            // Another scenario or number of worlds: buffers of the new shapes (rare: rebuild).
-            let threads = self.inner.threads();
-            let inner = py
-                .detach(|| BatchWorld::from_snapshot(data, threads))
-                .py_err()?;
-            *self = PyBatchWorld::from_batch(py, inner);
+        if self.sizes() != before {
+            self.reallocate(py);
         }
         self.observe(py)?;
         Ok(())
@@ -169,7 +242,8 @@ impl PyBatchWorld {
         Ok(batch)
     }
 
-    /// Pickles as `from_snapshot(snapshot(), threads)` plus the output buffers' contents.
+    /// Pickles as `from_snapshot(snapshot(), threads)` plus the output buffers' contents (in the
+    /// snapshot format, so a corrupted or forged buffer is refused on load).
     #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
         &self,
@@ -177,30 +251,31 @@ impl PyBatchWorld {
     ) -> PyResult<(
         Bound<'py, PyAny>,
         (Bound<'py, PyBytes>, usize),
-        Bound<'py, PyDict>,
+        Bound<'py, PyBytes>,
     )> {
         let constructor = py.get_type::<PyBatchWorld>().getattr("from_snapshot")?;
-        let buffers = PyDict::new(py);
-        for (name, array) in self.buffers(py) {
-            buffers.set_item(name, array.call_method0("copy")?)?;
-        }
+        let outputs = encode(Kind::BatchOutputs, &BatchOutputs::of(self, py)?).py_err()?;
         Ok((
             constructor,
             (self.snapshot(py)?, self.inner.threads()),
-            buffers,
+            PyBytes::new(py, &outputs),
         ))
     }
 
-    /// Copies the pickled buffers' contents into this batch's buffers.
-    fn __setstate__(&self, py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<()> {
-        let copyto = py.import("numpy")?.getattr("copyto")?;
-        for (name, array) in self.buffers(py) {
-            let saved = state
-                .get_item(name)?
-                .ok_or_else(|| crate::errors::parameter_error("state", format!("no {name}")))?;
-            copyto.call1((array, saved))?;
-        }
-        Ok(())
+    /// Copies the pickled buffers' contents into this batch's buffers, once all are checked.
+    fn __setstate__(&self, py: Python<'_>, state: &[u8]) -> PyResult<()> {
+        let outputs: BatchOutputs = decode(Kind::BatchOutputs, state).py_err()?;
+        outputs.check(self.sizes()).py_err()?;
+        let [o, f, rw, t, a, tr, e, rs, st] = self.buffers(py);
+        copy_into(&o.1, o.0, &outputs.observations)?;
+        copy_into(&f.1, f.0, &outputs.final_observations)?;
+        copy_into(&rw.1, rw.0, &outputs.rewards)?;
+        copy_into(&t.1, t.0, &outputs.terminated)?;
+        copy_into(&a.1, a.0, &outputs.active)?;
+        copy_into(&tr.1, tr.0, &outputs.truncated)?;
+        copy_into(&e.1, e.0, &outputs.episode_over)?;
+        copy_into(&rs.1, rs.0, &outputs.reset)?;
+        copy_into(&st.1, st.0, &outputs.states)
     }
 }
 

@@ -28,10 +28,11 @@ impl PyApfTeam {
     /// `ApfTeam(num_uavs, seed=0)`: the seed drives the escape roadmaps' sampling.
     #[new]
     #[pyo3(signature = (num_uavs, seed = 0))]
-    fn new(num_uavs: usize, seed: u64) -> Self {
-        PyApfTeam {
+    fn new(num_uavs: usize, seed: u64) -> PyResult<Self> {
+        rust_core::scenario::check_team_size("num_uavs", num_uavs).py_err()?;
+        Ok(PyApfTeam {
             inner: ApfTeam::new(num_uavs, seed),
-        }
+        })
     }
 
     /// Every planner back to gradient navigation, sampler reseeded.

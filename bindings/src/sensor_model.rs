@@ -129,9 +129,7 @@ impl PySensorModel {
                 .into_pyobject(py)?
                 .into_any()),
             Some(n) => {
-                let draws: Vec<i64> = (0..n)
-                    .map(|_| labels[self.inner.sample_index(x, &mut rng)])
-                    .collect();
+                let draws = self.inner.sample_readings(x, n, &mut rng).py_err()?;
                 Ok(draws.into_pyarray(py).into_any())
             }
         }

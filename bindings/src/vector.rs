@@ -4,7 +4,8 @@
 use crate::actions::read_actions;
 use crate::errors::{parameter_error, IntoPyResult};
 use crate::scenario::PyScenario;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use crate::signals::Signals;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use rust_core::batch::{episode_seed, AutoresetMode, BatchBuffers, BatchWorld};
 
@@ -26,12 +27,22 @@ pub struct PyBatchWorld {
     states: Py<PyArray2<f32>>,
 }
 
-/// Write access to one of the batch's own buffers (a `ParameterError`, not a panic, when Python
-/// has made it read-only).
+/// Write access to one of the batch's own buffers: a `ParameterError`, not a panic, when Python
+/// has made it read-only or changed its shape in place (`array.shape = ...`).
 fn writer<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
     array: &Bound<'py, numpy::PyArray<T, D>>,
     name: &str,
+    shape: &[usize],
 ) -> PyResult<numpy::PyReadwriteArray<'py, T, D>> {
+    if array.shape() != shape {
+        return Err(parameter_error(
+            name,
+            format!(
+                "buffer has shape {:?}, the batch needs {shape:?} (it was reshaped from Python?)",
+                array.shape()
+            ),
+        ));
+    }
     array
         .try_readwrite()
         .map_err(|e| parameter_error(name, format!("buffer is not writeable ({e})")))
@@ -44,27 +55,105 @@ fn slice_error(name: &str) -> PyErr {
     )
 }
 
+/// Write access to every output buffer of a step (all checked before any is written).
+struct Outputs<'py> {
+    observations: numpy::PyReadwriteArray<'py, f32, numpy::Ix3>,
+    final_observations: numpy::PyReadwriteArray<'py, f32, numpy::Ix3>,
+    rewards: numpy::PyReadwriteArray<'py, f64, numpy::Ix2>,
+    terminated: numpy::PyReadwriteArray<'py, bool, numpy::Ix2>,
+    active: numpy::PyReadwriteArray<'py, bool, numpy::Ix2>,
+    truncated: numpy::PyReadwriteArray<'py, bool, numpy::Ix1>,
+    episode_over: numpy::PyReadwriteArray<'py, bool, numpy::Ix1>,
+    reset: numpy::PyReadwriteArray<'py, bool, numpy::Ix1>,
+}
+
+impl Outputs<'_> {
+    /// The flags after a reset of every world: every agent active and playing, nothing over.
+    fn mark_all_reset(&mut self) {
+        self.terminated.as_array_mut().fill(false);
+        self.active.as_array_mut().fill(true);
+        self.truncated.as_array_mut().fill(false);
+        self.episode_over.as_array_mut().fill(false);
+        self.reset.as_array_mut().fill(true);
+        self.rewards.as_array_mut().fill(0.0);
+    }
+
+    fn buffers(&mut self) -> PyResult<BatchBuffers<'_>> {
+        Ok(BatchBuffers {
+            observations: slice(&mut self.observations, "observations")?,
+            final_observations: slice(&mut self.final_observations, "final_observations")?,
+            rewards: slice(&mut self.rewards, "rewards")?,
+            terminated: slice(&mut self.terminated, "terminated")?,
+            active: slice(&mut self.active, "active")?,
+            truncated: slice(&mut self.truncated, "truncated")?,
+            episode_over: slice(&mut self.episode_over, "episode_over")?,
+            reset: slice(&mut self.reset, "reset")?,
+        })
+    }
+}
+
+fn slice<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    array: &'a mut numpy::PyReadwriteArray<'_, T, D>,
+    name: &str,
+) -> PyResult<&'a mut [T]> {
+    array.as_slice_mut().map_err(|_| slice_error(name))
+}
+
 impl PyBatchWorld {
     /// Wraps an engine batch with freshly allocated (zeroed) output buffers.
     pub(crate) fn from_batch(py: Python<'_>, inner: BatchWorld) -> Self {
-        let (n, r, size) = (
-            inner.num_worlds(),
-            inner.num_agents(),
-            inner.observation_size(),
-        );
-        PyBatchWorld {
-            actions: vec![[0.0; 4]; n * r],
-            observations: PyArray3::zeros(py, [n, r, size], false).unbind(),
-            final_observations: PyArray3::zeros(py, [n, r, size], false).unbind(),
-            rewards: PyArray2::zeros(py, [n, r], false).unbind(),
-            terminated: PyArray2::zeros(py, [n, r], false).unbind(),
-            active: PyArray2::zeros(py, [n, r], false).unbind(),
-            truncated: PyArray1::zeros(py, n, false).unbind(),
-            episode_over: PyArray1::zeros(py, n, false).unbind(),
-            reset: PyArray1::zeros(py, n, false).unbind(),
-            states: PyArray2::zeros(py, [n, inner.state_size()], false).unbind(),
+        let mut batch = PyBatchWorld {
+            actions: Vec::new(),
+            observations: PyArray3::zeros(py, [0, 0, 0], false).unbind(),
+            final_observations: PyArray3::zeros(py, [0, 0, 0], false).unbind(),
+            rewards: PyArray2::zeros(py, [0, 0], false).unbind(),
+            terminated: PyArray2::zeros(py, [0, 0], false).unbind(),
+            active: PyArray2::zeros(py, [0, 0], false).unbind(),
+            truncated: PyArray1::zeros(py, 0, false).unbind(),
+            episode_over: PyArray1::zeros(py, 0, false).unbind(),
+            reset: PyArray1::zeros(py, 0, false).unbind(),
+            states: PyArray2::zeros(py, [0, 0], false).unbind(),
             inner,
+        };
+        batch.reallocate(py);
+        batch
+    }
+
+    /// New zeroed output buffers of the shapes the engine batch needs now (after a restore that
+    /// switched scenario or number of worlds).
+    pub(crate) fn reallocate(&mut self, py: Python<'_>) {
+        let [n, r, size, state_size] = self.sizes();
+        self.actions = vec![[0.0; 4]; n * r];
+        self.observations = PyArray3::zeros(py, [n, r, size], false).unbind();
+        self.final_observations = PyArray3::zeros(py, [n, r, size], false).unbind();
+        self.rewards = PyArray2::zeros(py, [n, r], false).unbind();
+        self.terminated = PyArray2::zeros(py, [n, r], false).unbind();
+        self.active = PyArray2::zeros(py, [n, r], false).unbind();
+        self.truncated = PyArray1::zeros(py, n, false).unbind();
+        self.episode_over = PyArray1::zeros(py, n, false).unbind();
+        self.reset = PyArray1::zeros(py, n, false).unbind();
+        self.states = PyArray2::zeros(py, [n, state_size], false).unbind();
+    }
+
+    /// Converts a step's `(N, r, 4)` actions into the reused action buffer.
+    fn read_step_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
+        let values = read_actions(actions, &[n, r, 4], "actions")?;
+        for (slot, row) in self.actions.iter_mut().zip(values.chunks_exact(4)) {
+            *slot = [row[0], row[1], row[2], row[3]];
         }
+        Ok(())
+    }
+
+    /// (worlds, agents, observation size, state size): the buffers' shapes follow from them.
+    pub(crate) fn sizes(&self) -> [usize; 4] {
+        let b = &self.inner;
+        [
+            b.num_worlds(),
+            b.num_agents(),
+            b.observation_size(),
+            b.state_size(),
+        ]
     }
 
     /// The output buffers (name, array), for pickling.
@@ -91,26 +180,28 @@ impl PyBatchWorld {
         ]
     }
 
-    /// The flags after a reset of every world: every agent active and playing, nothing over.
+    /// Write access to every step output, each checked (shape, writeable) before any is used.
+    fn outputs<'py>(&self, py: Python<'py>) -> PyResult<Outputs<'py>> {
+        let [n, r, size, _] = self.sizes();
+        Ok(Outputs {
+            observations: writer(self.observations.bind(py), "observations", &[n, r, size])?,
+            final_observations: writer(
+                self.final_observations.bind(py),
+                "final_observations",
+                &[n, r, size],
+            )?,
+            rewards: writer(self.rewards.bind(py), "rewards", &[n, r])?,
+            terminated: writer(self.terminated.bind(py), "terminated", &[n, r])?,
+            active: writer(self.active.bind(py), "active", &[n, r])?,
+            truncated: writer(self.truncated.bind(py), "truncated", &[n])?,
+            episode_over: writer(self.episode_over.bind(py), "episode_over", &[n])?,
+            reset: writer(self.reset.bind(py), "reset", &[n])?,
+        })
+    }
+
+    /// The flags after a reset of every world (see [`Outputs::mark_all_reset`]).
     fn mark_all_reset(&self, py: Python<'_>) -> PyResult<()> {
-        writer(self.terminated.bind(py), "terminated")?
-            .as_array_mut()
-            .fill(false);
-        writer(self.active.bind(py), "active")?
-            .as_array_mut()
-            .fill(true);
-        writer(self.truncated.bind(py), "truncated")?
-            .as_array_mut()
-            .fill(false);
-        writer(self.episode_over.bind(py), "episode_over")?
-            .as_array_mut()
-            .fill(false);
-        writer(self.reset.bind(py), "reset")?
-            .as_array_mut()
-            .fill(true);
-        writer(self.rewards.bind(py), "rewards")?
-            .as_array_mut()
-            .fill(0.0);
+        self.outputs(py)?.mark_all_reset();
         Ok(())
     }
 
@@ -163,21 +254,18 @@ impl PyBatchWorld {
         py: Python<'py>,
         seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray3<f32>>> {
-        // Every buffer is checked writeable (by setting the flags) before any world changes.
-        self.mark_all_reset(py)?;
-        let observations = self.observations.bind(py).clone();
-        let mut guard = writer(&observations, "observations")?;
-        let out = guard
-            .as_slice_mut()
-            .map_err(|_| slice_error("observations"))?;
+        // Every buffer is checked (shape, writeable) before any world or flag changes.
+        let mut outputs = self.outputs(py)?;
+        let out = slice(&mut outputs.observations, "observations")?;
         let inner = &mut self.inner;
         py.detach(|| match seed {
             Some(seed) => inner.reset(seed, out),
             None => inner.reset_next_episodes(out),
         })
         .py_err()?;
-        drop(guard);
-        Ok(observations)
+        outputs.mark_all_reset();
+        drop(outputs);
+        Ok(self.observations.bind(py).clone())
     }
 
     /// One step of every world. `actions`: (N, r, 4) float32/float64 in [-1, 1] (non-finite
@@ -196,52 +284,38 @@ impl PyBatchWorld {
         Bound<'py, PyArray2<bool>>,
         Bound<'py, PyArray1<bool>>,
     )> {
-        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
-        let values = read_actions(actions, &[n, r, 4], "actions")?;
-        for (slot, row) in self.actions.iter_mut().zip(values.chunks_exact(4)) {
-            *slot = [row[0], row[1], row[2], row[3]];
-        }
-        let observations = self.observations.bind(py).clone();
-        let final_observations = self.final_observations.bind(py).clone();
-        let rewards = self.rewards.bind(py).clone();
-        let terminated = self.terminated.bind(py).clone();
-        let active = self.active.bind(py).clone();
-        let truncated = self.truncated.bind(py).clone();
-        let episode_over = self.episode_over.bind(py).clone();
-        let reset = self.reset.bind(py).clone();
+        self.read_step_actions(actions)?;
         {
-            let mut o = writer(&observations, "observations")?;
-            let mut f = writer(&final_observations, "final_observations")?;
-            let mut rw = writer(&rewards, "rewards")?;
-            let mut t = writer(&terminated, "terminated")?;
-            let mut a = writer(&active, "active")?;
-            let mut tr = writer(&truncated, "truncated")?;
-            let mut e = writer(&episode_over, "episode_over")?;
-            let mut rs = writer(&reset, "reset")?;
-            let out = BatchBuffers {
-                observations: o.as_slice_mut().map_err(|_| slice_error("observations"))?,
-                final_observations: f
-                    .as_slice_mut()
-                    .map_err(|_| slice_error("final_observations"))?,
-                rewards: rw.as_slice_mut().map_err(|_| slice_error("rewards"))?,
-                terminated: t.as_slice_mut().map_err(|_| slice_error("terminated"))?,
-                active: a.as_slice_mut().map_err(|_| slice_error("active"))?,
-                truncated: tr.as_slice_mut().map_err(|_| slice_error("truncated"))?,
-                episode_over: e.as_slice_mut().map_err(|_| slice_error("episode_over"))?,
-                reset: rs.as_slice_mut().map_err(|_| slice_error("reset"))?,
-            };
+            let mut outputs = self.outputs(py)?;
+            let out = outputs.buffers()?;
             let inner = &mut self.inner;
             let actions = &self.actions;
-            py.detach(|| inner.step(actions, out)).py_err()?;
+            let mut signals = Signals::default();
+            let result = py.detach(|| {
+                inner.step_interruptible(actions, out, &mut || signals.interrupted())
+            });
+            signals.result(result)?;
         }
+        let observations = self.observations.bind(py).clone();
+        let rewards = self.rewards.bind(py).clone();
+        let terminated = self.terminated.bind(py).clone();
+        let truncated = self.truncated.bind(py).clone();
         Ok((observations, rewards, terminated, truncated))
+    }
+
+    /// Raises the `ActionError` `step(actions)` would raise for these actions (malformed, or
+    /// not finite for an agent that acts), without stepping.
+    fn check_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.read_step_actions(actions)?;
+        self.inner.check_actions(&self.actions).py_err()
     }
 
     /// Rewrites and returns the (N, r, size) observations of the current states.
     pub(crate) fn observe<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
         let observations = self.observations.bind(py).clone();
         {
-            let mut guard = writer(&observations, "observations")?;
+            let [n, r, size, _] = self.sizes();
+            let mut guard = writer(&observations, "observations", &[n, r, size])?;
             let out = guard
                 .as_slice_mut()
                 .map_err(|_| slice_error("observations"))?;
@@ -255,7 +329,8 @@ impl PyBatchWorld {
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let states = self.states.bind(py).clone();
         {
-            let mut guard = writer(&states, "states")?;
+            let [n, _, _, state_size] = self.sizes();
+            let mut guard = writer(&states, "states", &[n, state_size])?;
             let out = guard.as_slice_mut().map_err(|_| slice_error("states"))?;
             let inner = &self.inner;
             py.detach(|| inner.write_states(out)).py_err()?;

@@ -4,7 +4,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rust_core::flight::CommandKind;
-use rust_core::world::{step_rewards, CollisionWith, Event, ObjectRef, World};
+use rust_core::world::{step_rewards, CollisionWith, Event, ObjectRef, StepOutcome, World};
 
 use rust_core::observation::{agent_layout, state_layout, ObservationScratch};
 
@@ -12,6 +12,7 @@ use crate::actions::read_actions;
 use crate::errors::{parameter_error, IntoPyResult};
 use crate::observation::{observation_buffer, observe_into, state_into};
 use crate::scenario::PyScenario;
+use crate::signals::Signals;
 
 /// The world of a scenario: reset(seed), step(actions), and array accessors.
 #[pyclass(name = "World", module = "uav_info_env._core")]
@@ -82,15 +83,16 @@ fn event_dict<'py>(py: Python<'py>, event: &Event) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
-/// `q` if given (every entry finite, else a `ParameterError` naming `q[i]`), else UAV `uav`'s
-/// current configuration.
+/// `q` if given (every entry finite and within ±`DIVERGENCE_DISTANCE`, the farthest a vehicle
+/// flies, else a `ParameterError` naming `q[i]`), else UAV `uav`'s current configuration.
 fn configuration_or_current(world: &World, uav: usize, q: Option<[f64; 4]>) -> PyResult<[f64; 4]> {
+    let bound = rust_core::flight::DIVERGENCE_DISTANCE;
     match q {
         Some(q) => {
-            if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+            if let Some(i) = q.iter().position(|v| !(v.abs() <= bound)) {
                 return Err(parameter_error(
                     &format!("q[{i}]"),
-                    format!("must be finite, got {}", q[i]),
+                    format!("must be finite and within ±{bound:e}, got {}", q[i]),
                 ));
             }
             Ok(q)
@@ -151,7 +153,7 @@ impl PyWorld {
     }
 
     /// One decision step. `actions`: array-like of shape (num_uavs, 4), float64 or float32, in
-    /// [-1, 1]. Returns a dict: rewards (per agent, `step_rewards`), information_gain, distance_flown, thrust_impulse (float64 arrays
+    /// [-1, 1]. Ctrl-C during a long step raises KeyboardInterrupt with the world as before. Returns a dict: rewards (per agent, `step_rewards`), information_gain, distance_flown, thrust_impulse (float64 arrays
     /// per UAV), collided (bool array), events (list of dicts), terminated, truncated.
     fn step<'py>(
         &mut self,
@@ -165,7 +167,12 @@ impl PyWorld {
             .map(|row| [row[0], row[1], row[2], row[3]])
             .collect();
         let world = &mut self.inner;
-        let outcome = py.detach(|| world.step(&rows)).py_err()?;
+        let mut outcome = StepOutcome::default();
+        let mut signals = Signals::default();
+        let result = py.detach(|| {
+            world.step_into_interruptible(&rows, &mut outcome, &mut || signals.interrupted())
+        });
+        signals.result(result)?;
         let mut rewards = vec![0.0; r];
         step_rewards(&self.inner.scenario().reward, &outcome, &mut rewards);
         let d = PyDict::new(py);

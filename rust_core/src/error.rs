@@ -28,6 +28,11 @@ pub enum Error {
     #[error("{0}")]
     InvalidState(String),
 
+    /// A long call stopped because its caller's interrupt hook asked it to (Ctrl-C in Python;
+    /// see [`crate::interrupt`]). What the call had changed is said by the call's doc.
+    #[error("interrupted")]
+    Interrupted,
+
     /// Snapshot bytes that cannot be restored: another format version, another kind of object,
     /// truncated, corrupted, or a state that does not fit the object (see [`crate::snapshot`]).
     #[error("snapshot: {0}")]

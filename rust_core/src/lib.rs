@@ -19,9 +19,10 @@
 //! - [`policies`]: every reference policy acting through env actions: the APF team, the greedy,
 //!   and the grid-planning informative greedy and oracle (an upper bound, not a fair competitor).
 //! - [`snapshot`]: the versioned binary format of world, batch and planner snapshots.
+//! - [`interrupt`]: the hook long calls poll to stop early (Ctrl-C from Python).
 //! - [`seeding`]: the one seeded generator of an episode (scenario validation and the world share it).
 //!
-//! Layering, bottom up (each imports only what is below it, tests aside): `error`, `snapshot`,
+//! Layering, bottom up (each imports only what is below it, tests aside): `error`, `interrupt`, `snapshot`,
 //! `seeding`, `geometry`, `info` → `flight`, `planner` → `scenario` (with `observation`'s layout
 //! size) → `world` → `observation` → `policies` → `batch`.
 
@@ -30,6 +31,7 @@ pub mod error;
 pub mod flight;
 pub mod geometry;
 pub mod info;
+pub mod interrupt;
 pub mod observation;
 pub mod planner;
 pub mod policies;

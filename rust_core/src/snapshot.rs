@@ -44,6 +44,8 @@ pub enum Kind {
     BatchApf = 5,
     SensorModel = 6,
     Belief = 7,
+    /// A pickled `BatchWorld`'s output buffers (the bindings' part of its pickle).
+    BatchOutputs = 8,
 }
 
 impl Kind {
@@ -56,6 +58,7 @@ impl Kind {
             Kind::BatchApf => "BatchApf",
             Kind::SensorModel => "SensorModel",
             Kind::Belief => "Belief",
+            Kind::BatchOutputs => "BatchWorld's buffers",
         }
     }
 
@@ -68,6 +71,7 @@ impl Kind {
             Kind::BatchApf,
             Kind::SensorModel,
             Kind::Belief,
+            Kind::BatchOutputs,
         ]
         .into_iter()
         .find(|k| *k as u8 == byte)
@@ -183,7 +187,7 @@ pub fn decode<T: DeserializeOwned>(kind: Kind, bytes: &[u8]) -> Result<T> {
 
 /// Fails with [`Error::Snapshot`] unless `actual == expected` (a length of the snapshot's state
 /// against the object restored into it).
-pub(crate) fn check_len(what: &str, actual: usize, expected: usize) -> Result<()> {
+pub fn check_len(what: &str, actual: usize, expected: usize) -> Result<()> {
     if actual != expected {
         return Err(corrupt(format!(
             "{what}: the snapshot has {actual}, the object needs {expected}"
@@ -193,11 +197,27 @@ pub(crate) fn check_len(what: &str, actual: usize, expected: usize) -> Result<()
 }
 
 /// Fails with [`Error::Snapshot`] if any of `values` is not finite.
-pub(crate) fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<()> {
+pub fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<()> {
     match values.into_iter().position(|v| !v.is_finite()) {
         Some(i) => Err(corrupt(format!("{what}[{i}] is not finite"))),
         None => Ok(()),
     }
+}
+
+/// Largest deviation of a restored quaternion's norm from 1 (the integrator renormalises every
+/// sub-step, so a written one is within rounding of it).
+pub const UNIT_TOLERANCE: f64 = 1e-6;
+
+/// Fails with [`Error::Snapshot`] unless `coords` is a unit quaternion (norm within
+/// [`UNIT_TOLERANCE`] of 1).
+pub(crate) fn check_unit(what: &str, coords: impl IntoIterator<Item = f64>) -> Result<()> {
+    let norm = coords.into_iter().map(|c| c * c).sum::<f64>().sqrt();
+    if (norm - 1.0).abs() > UNIT_TOLERANCE {
+        return Err(corrupt(format!(
+            "{what} is not a unit quaternion (norm {norm})"
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -17,7 +17,14 @@ import numpy as np
 from .._core import ParameterError, Scenario
 from ..scenario import load_scenario
 
-__all__ = ["ACTION_KINDS", "DYNAMICS_MODES", "OBSERVATION_MODES", "EnvArgs", "resolve_env_args"]
+__all__ = [
+    "ACTION_KINDS",
+    "DYNAMICS_MODES",
+    "OBSERVATION_MODES",
+    "EnvArgs",
+    "check_seed",
+    "resolve_env_args",
+]
 
 ACTION_KINDS = ("accel", "velocity", "waypoint", "thrust_torque")
 DYNAMICS_MODES = ("full", "kinematic")
@@ -31,6 +38,16 @@ class EnvArgs(NamedTuple):
 
     scenario: Scenario
     observation: str
+
+
+def check_seed(seed: Any) -> int | None:
+    """``seed`` as an int in ``[0, 2**64)`` (the engine's u64), or None; anything else raises
+    :class:`ParameterError` before an env changes anything."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ParameterError(f"seed: expected None or an integer in [0, 2**64), got {seed!r}")
+    return int(seed)
 
 
 def _step_limit(name: str, value: Any) -> int:

@@ -23,6 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 from .._core import ParameterError, StateError
+from .env_args import check_seed
 from .parallel import InfoSearchParallelEnv, ScenarioLike
 
 ENV_ID = "uav_info_env/InfoSearch-v0"
@@ -75,6 +76,15 @@ class InfoSearchEnv(gym.Env):
                 f"agents are {self.parallel.possible_agents}"
             )
         self.agent = agent
+        if other_policy in (None, "apf", "greedy"):
+            # Both planners fly accel, velocity or waypoint commands: refused now, not at every step.
+            uavs = self.parallel.scenario.to_dict()["uavs"]
+            teammates = [u for i, u in enumerate(uavs) if f"uav_{i}" != agent]
+            if any(u.get("command") == "thrust_torque" for u in teammates):
+                raise ParameterError(
+                    f"other_policy: {other_policy or 'apf'!r} cannot fly thrust_torque teammates "
+                    "(action_kind='thrust_torque'); pass other_policy='random' or a callable"
+                )
         self.render_mode = render_mode
         self.metadata = {
             "render_modes": list(self.parallel.metadata["render_modes"]),
@@ -119,7 +129,7 @@ class InfoSearchEnv(gym.Env):
         return spec
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))
         if self._other_policy is None:
             self._other_policy = self._make_other_policy()
         # The inner env's seed comes from this env's generator, so reset(seed=s) fixes the episode.
@@ -140,7 +150,9 @@ class InfoSearchEnv(gym.Env):
         if self._done:
             raise StateError("step(): the episode has ended; call reset()")
         parallel = self.parallel
-        actions = {self.agent: action}
+        # The learner's action is checked before the teammates plan (a planner that has planned
+        # has moved on): a refused step changes nothing.
+        actions = {self.agent: parallel.check_action(self.agent, action)}
         live_others = [a for a in parallel.agents if a != self.agent]
         if live_others:
             planned = self._other_policy(self._observations) if self._other_policy else {}

@@ -41,7 +41,7 @@ from .._core import ActionError, ParameterError, StateError, World, as_actions
 from .._core import observation_layout as _observation_layout
 from .._core import state_layout as _state_layout
 from ..layout import Layout, LayoutField  # noqa: F401 (re-exported)
-from .env_args import ScenarioLike, resolve_env_args
+from .env_args import ScenarioLike, check_seed, resolve_env_args
 from ..render.top_down import render_top_down
 from ..render.scene import Scene, SceneStatics, fov_footprint_radius, scene_from_world  # noqa: F401 (re-exported)
 from ..render.window import HumanWindow
@@ -175,9 +175,10 @@ class InfoSearchParallelEnv(ParallelEnv):
     def reset(
         self, seed: int | None = None, options: dict | None = None
     ) -> tuple[dict[str, Any], dict[str, dict]]:
+        seed = check_seed(seed)
         if seed is not None:
             self._np_random, self._np_random_seed = seeding.np_random(seed)
-            world_seed = int(seed)
+            world_seed = seed
         else:
             world_seed = int(self.np_random.integers(0, 2**63 - 1))
         self.world.reset(world_seed)
@@ -281,8 +282,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         # Everything (the World pickles as its snapshot bytes) but the matplotlib window of
         # render_mode="human", which belongs to this process: a copy opens its own when it renders.
         state = self.__dict__.copy()
-        state["_figure"] = None
-        state.pop("_image", None)
+        state["_window"] = None
         return state
 
     # ----------------------------------------------------------------- project API
@@ -294,6 +294,17 @@ class InfoSearchParallelEnv(ParallelEnv):
             raise ActionError(
                 f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
             ) from None
+
+    def check_action(self, agent: str, action: Any) -> np.ndarray:
+        """``action`` as the (4,) float64 array ``agent`` would fly, or the :class:`ActionError`
+        the step would raise for it (malformed, or an entry not finite), before anything moves."""
+        # The package's one action policy (the engine's, shared with World.step).
+        values = as_actions(action, [4], agent)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            k = int(bad[0])
+            raise ActionError(f"{agent}: action[{k}] is not finite ({values[k]})")
+        return values
 
     def observation_slice(self, name: str) -> slice:
         """Where field ``name`` (e.g. ``"targets[3].entropy"``) sits in a flat observation."""
@@ -360,8 +371,7 @@ class InfoSearchParallelEnv(ParallelEnv):
                 if self.done_agent_actions == "ignore":
                     continue
                 raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes no action")
-            # The package's one action policy (the engine's, shared with World.step).
-            buffer[index] = as_actions(action, [4], agent)
+            buffer[index] = self.check_action(agent, action)
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ActionError(
@@ -442,5 +452,20 @@ def env(
         observation=observation,
         **kwargs,
     )
-    return wrappers.OrderEnforcingWrapper(parallel_to_aec(parallel))
+    return _AecEnv(parallel_to_aec(parallel))
+
+
+class _AecEnv(wrappers.OrderEnforcingWrapper):
+    """PettingZoo's order enforcing, plus the package's errors where the converter has a bare
+    ``AssertionError``: a :class:`StateError` for a step once the episode has ended, an
+    :class:`ActionError` for an action (not None) of a done agent."""
+
+    def step(self, action: Any) -> None:
+        if self._has_reset and not self.agents:
+            raise StateError("step(): the episode has ended (every agent is done); call reset()")
+        agent = self.agent_selection if self._has_reset else None
+        done = agent is not None and (self.terminations[agent] or self.truncations[agent])
+        if done and action is not None:
+            raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes None")
+        super().step(action)
 

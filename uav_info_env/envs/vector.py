@@ -255,6 +255,10 @@ class UavVectorEnv(VectorEnv):
     ]:
         self._actions[:, self.learner] = as_actions(actions, [self._actions.shape[0], 4], "actions")
         if len(self._others):
+            # The learner's actions are checked before the teammates plan (a planner that has
+            # planned has moved on): a refused step changes nothing.
+            self._actions[:, self._others] = 0.0
+            self.env.batch.check_actions(self._actions)
             self._actions[:, self._others] = self.other_actions(
                 self._last_observations[:, self._others]
             )

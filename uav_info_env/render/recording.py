@@ -35,6 +35,8 @@ def record_episode(
     suffix = path.suffix.lower()
     if suffix not in OUTPUT_SUFFIXES:
         raise ValueError(f"path: expected a name ending in {', '.join(OUTPUT_SUFFIXES)}, got {path.name!r}")
+    if path.is_dir():
+        raise ValueError(f"path: {str(path)!r} is a folder; expected a file to write")
     if suffix == ".html":
         require("plotly.graph_objects", "the 3-D replay")  # fail before playing, not after
     video = VideoWriter(path, fps=parallel.metadata["render_fps"]) if suffix in VIDEO_SUFFIXES else None

@@ -351,7 +351,10 @@ def replay(path: str | os.PathLike[str], out: str | os.PathLike[str] | None = No
     """The 3-D replay of a saved recording (``.npz``) as HTML, by default beside it
     (``episode.npz`` → ``episode.html``). Returns the HTML's path."""
     path = Path(path)
-    return write_replay_html(load_recording(path), out if out is not None else path.with_suffix(".html"))
+    out = Path(out) if out is not None else path.with_suffix(".html")
+    if out.is_dir():  # before the replay is built, not after
+        raise ValueError(f"out: {str(out)!r} is a folder; expected a file to write")
+    return write_replay_html(load_recording(path), out)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -21,7 +21,7 @@ pub use batch_apf::{apf_seed, BatchApf};
 pub use batch_teams::BatchTeams;
 pub use buffers::BatchBuffers;
 pub use episode_seed::episode_seed;
-pub use process_pool::MAX_THREADS;
+pub use process_pool::{MAX_THREADS, POLL_INTERVAL};
 pub use vector_world::{BatchWorld, MAX_BATCH_VALUES, MAX_BATCH_WORLDS};
 
 #[cfg(test)]

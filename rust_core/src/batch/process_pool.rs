@@ -6,11 +6,16 @@
 //! process: it remembers the pid that built it, and the first call from another pid builds a new
 //! pool of the same size there (the inherited one is leaked, not dropped: dropping it would signal
 //! threads that do not exist in the child).
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::Duration;
 
 use rayon::ThreadPool;
 
 use crate::{Error, Result};
+
+/// How often a thread waiting for the pool polls its interrupt hook.
+pub const POLL_INTERVAL: Duration = Duration::from_millis(50);
 
 /// Most threads of a batch's pool.
 pub const MAX_THREADS: usize = 1024;
@@ -63,6 +68,40 @@ impl ProcessPool {
     /// Runs `op` on this process's pool.
     pub fn install<R: Send>(&self, op: impl FnOnce() -> R + Send) -> Result<R> {
         Ok(self.current()?.install(op))
+    }
+
+    /// Runs `op` on this process's pool while the calling thread asks `interrupted` every
+    /// [`POLL_INTERVAL`] whether to stop; when it says so, `stop` is set (for `op`'s loops to
+    /// read) and the call still waits for `op` to return.
+    pub fn install_interruptible<R: Send>(
+        &self,
+        op: impl FnOnce() -> R + Send,
+        interrupted: &mut dyn FnMut() -> bool,
+        stop: &AtomicBool,
+    ) -> Result<R> {
+        let pool = self.current()?;
+        let (sender, receiver) = mpsc::channel();
+        Ok(pool.in_place_scope(|scope| {
+            scope.spawn(move |_| {
+                // The receiver outlives the scope: the send cannot fail.
+                let _ = sender.send(op());
+            });
+            loop {
+                match receiver.recv_timeout(POLL_INTERVAL) {
+                    Ok(result) => break Some(result),
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if !stop.load(Ordering::Relaxed) && interrupted() {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                    }
+                    // `op` panicked: the scope re-raises its panic when it ends.
+                    Err(mpsc::RecvTimeoutError::Disconnected) => break None,
+                }
+            }
+        }))
+        .and_then(|result| {
+            result.ok_or_else(|| Error::InvalidState("the batch's worker stopped".into()))
+        })
     }
 
     /// Threads of the pool.

@@ -110,6 +110,26 @@ impl BatchWorld {
             world
                 .set_episode_state(saved.world)
                 .map_err(|e| Error::Snapshot(format!("world {i}: {e}")))?;
+            // The batch's masks follow from the world: its live agents are the world's, and a
+            // world waits for its reset exactly when its episode is over (next_step mode; a
+            // same_step world is reset in the step that ends it).
+            if saved.alive != world.alive() {
+                return Err(Error::Snapshot(format!(
+                    "world {i}: the batch's live agents differ from the world's"
+                )));
+            }
+            let over = world.is_done()
+                || snapshot
+                    .ends_episode
+                    .is_some_and(|j| !saved.alive.get(j).copied().unwrap_or(true));
+            let pending_expected = over && snapshot.mode == AutoresetMode::NextStep;
+            if saved.pending_reset != pending_expected || (over && !pending_expected) {
+                return Err(Error::Snapshot(format!(
+                    "world {i}: episode over {over}, pending reset {} (in {} mode)",
+                    saved.pending_reset,
+                    snapshot.mode.name()
+                )));
+            }
             restored.push((
                 world,
                 saved.episode,
@@ -131,5 +151,69 @@ impl BatchWorld {
         self.mode = snapshot.mode;
         self.ends_episode = snapshot.ends_episode;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::BatchBuffers;
+    use crate::scenario::Scenario;
+
+    /// A batch of 3 `paper_single` worlds stepped `steps` times (episodes of 2 steps).
+    fn stepped(steps: usize) -> BatchWorld {
+        let mut scenario = Scenario::builtin("paper_single").unwrap();
+        scenario.max_steps = 2;
+        let mut batch = BatchWorld::new(scenario, 3, 1, AutoresetMode::NextStep, 1).unwrap();
+        let (n, r, size) = (3, batch.num_agents(), batch.observation_size());
+        let (mut o, mut f) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
+        let (mut rw, mut t, mut a) = (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
+        let (mut tr, mut e, mut rs) = (vec![false; n], vec![false; n], vec![false; n]);
+        for _ in 0..steps {
+            let out = BatchBuffers {
+                observations: &mut o,
+                final_observations: &mut f,
+                rewards: &mut rw,
+                terminated: &mut t,
+                active: &mut a,
+                truncated: &mut tr,
+                episode_over: &mut e,
+                reset: &mut rs,
+            };
+            batch.step(&vec![[0.1; 4]; n * r], out).unwrap();
+        }
+        batch
+    }
+
+    fn forged(batch: &BatchWorld, tamper: impl FnOnce(&mut BatchSnapshot)) -> Vec<u8> {
+        let mut snapshot: BatchSnapshot = decode(Kind::BatchWorld, &batch.snapshot().unwrap()).unwrap();
+        tamper(&mut snapshot);
+        encode(Kind::BatchWorld, &snapshot).unwrap()
+    }
+
+    #[test]
+    fn forged_batch_masks_are_refused_and_change_nothing() {
+        type Forgery = (&'static str, usize, fn(&mut BatchSnapshot));
+        let forgeries: [Forgery; 4] = [
+            ("over without a pending reset", 2, |s| s.slots[0].pending_reset = false),
+            ("a pending reset while playing", 1, |s| s.slots[1].pending_reset = true),
+            ("live mask", 1, |s| s.slots[2].alive[0] = false),
+            ("same_step world over", 2, |s| {
+                s.mode = AutoresetMode::SameStep;
+                s.slots.iter_mut().for_each(|slot| slot.pending_reset = false);
+            }),
+        ];
+        for (what, steps, tamper) in forgeries {
+            let source = stepped(steps);
+            let bytes = forged(&source, tamper);
+            let mut victim = stepped(1);
+            let before = victim.snapshot().unwrap();
+            let err = victim.restore(&bytes).expect_err(what);
+            assert!(matches!(err, Error::Snapshot(_)), "{what}: {err}");
+            assert!(BatchWorld::from_snapshot(&bytes, 1).is_err(), "{what}");
+            assert_eq!(victim.snapshot().unwrap(), before, "{what}: the batch changed");
+        }
+        // The untampered snapshots restore.
+        stepped(1).restore(&stepped(2).snapshot().unwrap()).unwrap();
     }
 }

@@ -1,3 +1,5 @@
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use super::autoreset::AutoresetMode;
@@ -9,7 +11,7 @@ use crate::observation::{
 };
 use crate::scenario::Scenario;
 use crate::world::{step_rewards, StepOutcome, World};
-use crate::{Error, Result};
+use crate::{interrupt, Error, Result};
 
 // Batch snapshots live in their own file but read the batch's private fields.
 #[path = "snapshot.rs"]
@@ -32,6 +34,35 @@ struct Slot {
     pending_reset: bool,
     /// The last step's outcome (its storage reused from step to step).
     outcome: StepOutcome,
+}
+
+/// A slot's episode state, kept to put back when a long step is interrupted.
+struct SlotBackup {
+    world: World,
+    episode: u64,
+    started: u64,
+    alive: Vec<bool>,
+    pending_reset: bool,
+}
+
+impl SlotBackup {
+    fn of(slot: &Slot) -> SlotBackup {
+        SlotBackup {
+            world: slot.world.clone(),
+            episode: slot.episode,
+            started: slot.started,
+            alive: slot.alive.clone(),
+            pending_reset: slot.pending_reset,
+        }
+    }
+
+    fn put_back(self, slot: &mut Slot) {
+        slot.world = self.world;
+        slot.episode = self.episode;
+        slot.started = self.started;
+        slot.alive = self.alive;
+        slot.pending_reset = self.pending_reset;
+    }
 }
 
 impl Slot {
@@ -147,6 +178,7 @@ impl BatchWorld {
                 ),
             ));
         }
+        crate::scenario::check_belief_values("num_worlds", &scenario, num_worlds)?;
         let prototype = World::new(scenario)?;
         let pool = ProcessPool::new(threads)?;
         let slots = (0..num_worlds)
@@ -253,7 +285,7 @@ impl BatchWorld {
 
     /// Errors, naming the world and agent, on the first non-finite action of an agent that will
     /// act (flying, in a world that is not about to be reset); others' actions are ignored.
-    fn check_actions(&self, actions: &[[f64; 4]]) -> Result<()> {
+    pub fn check_actions(&self, actions: &[[f64; 4]]) -> Result<()> {
         let expected = self.slots.len() * self.num_agents;
         if actions.len() != expected {
             return Err(Error::InvalidAction {
@@ -299,9 +331,34 @@ impl BatchWorld {
     /// world-major. Validates the actions and buffers first (nothing changes on error), then
     /// steps the worlds in parallel and writes `out`.
     pub fn step(&mut self, actions: &[[f64; 4]], out: BatchBuffers<'_>) -> Result<()> {
+        self.step_interruptible(actions, out, &mut interrupt::never)
+    }
+
+    /// [`step`](Self::step), for a step long enough to take a noticeable time (more than
+    /// [`WORK_PER_POLL`](interrupt::WORK_PER_POLL) UAV sub-steps in all) run on the pool while
+    /// the calling thread asks `interrupted` every [`POLL_INTERVAL`](super::POLL_INTERVAL)
+    /// whether to stop. Stopped, it returns [`Error::Interrupted`] with every world and its
+    /// bookkeeping as before the call (the output buffers may hold part of the step).
+    pub fn step_interruptible(
+        &mut self,
+        actions: &[[f64; 4]],
+        out: BatchBuffers<'_>,
+        interrupted: &mut dyn FnMut() -> bool,
+    ) -> Result<()> {
         let (n, r, size) = (self.slots.len(), self.num_agents, self.observation_size);
         out.check(n, r, size)?;
         self.check_actions(actions)?;
+        let substeps = self.slots[0].world.substeps_per_step() as usize;
+        if substeps.saturating_mul(n * r) > interrupt::WORK_PER_POLL {
+            let before: Vec<SlotBackup> = self.slots.iter().map(SlotBackup::of).collect();
+            let result = self.step_polled(actions, out, interrupted);
+            if result == Err(Error::Interrupted) {
+                for (slot, saved) in self.slots.iter_mut().zip(before) {
+                    saved.put_back(slot);
+                }
+            }
+            return result;
+        }
         let rules = EpisodeRules {
             seed: self.seed,
             mode: self.mode,
@@ -329,7 +386,8 @@ impl BatchWorld {
                 episode_over: e,
                 reset: rs,
             };
-            step_world(slot, i, &rules, actions, rows).map_err(|e| in_world(i, e))
+            step_world(slot, i, &rules, actions, rows, &mut interrupt::never)
+                .map_err(|e| in_world(i, e))
         };
         if n == 1 {
             // A single world runs on the calling thread: waking the pool would cost more than
@@ -367,6 +425,72 @@ impl BatchWorld {
                 .enumerate()
                 .try_for_each(work)
         })?
+    }
+
+    /// The parallel step of [`step_interruptible`](Self::step_interruptible), each world polling
+    /// a flag the calling thread sets when `interrupted` says so.
+    fn step_polled(
+        &mut self,
+        actions: &[[f64; 4]],
+        out: BatchBuffers<'_>,
+        interrupted: &mut dyn FnMut() -> bool,
+    ) -> Result<()> {
+        let (r, size) = (self.num_agents, self.observation_size);
+        let rules = EpisodeRules {
+            seed: self.seed,
+            mode: self.mode,
+            ends_episode: self.ends_episode,
+        };
+        let stop = AtomicBool::new(false);
+        let slots = &mut self.slots;
+        let BatchBuffers {
+            observations,
+            final_observations,
+            rewards,
+            terminated,
+            active,
+            truncated,
+            episode_over,
+            reset,
+        } = out;
+        let work = |(i, (slot, actions, o, f, rw, t, a, tr, e, rs)): (usize, WorldTask<'_>)| {
+            let rows = WorldRows {
+                observations: o,
+                final_observations: f,
+                rewards: rw,
+                terminated: t,
+                active: a,
+                truncated: tr,
+                episode_over: e,
+                reset: rs,
+            };
+            let mut stopped = || stop.load(Ordering::Relaxed);
+            step_world(slot, i, &rules, actions, rows, &mut stopped).map_err(|e| in_world(i, e))
+        };
+        let step_all = || {
+            (
+                slots.par_iter_mut(),
+                actions.par_chunks(r),
+                observations.par_chunks_mut(r * size),
+                final_observations.par_chunks_mut(r * size),
+                rewards.par_chunks_mut(r),
+                terminated.par_chunks_mut(r),
+                active.par_chunks_mut(r),
+                truncated.par_iter_mut(),
+                episode_over.par_iter_mut(),
+                reset.par_iter_mut(),
+            )
+                .into_par_iter()
+                .enumerate()
+                .try_for_each(work)
+        };
+        let result = self
+            .pool
+            .install_interruptible(step_all, interrupted, &stop)?;
+        if stop.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted);
+        }
+        result
     }
 
     /// Makes agent `agent`'s termination (its collision) end its world's episode too, as in a
@@ -490,6 +614,7 @@ fn step_world(
     rules: &EpisodeRules,
     actions: &[[f64; 4]],
     out: WorldRows<'_>,
+    interrupted: &mut dyn FnMut() -> bool,
 ) -> Result<()> {
     let seed = rules.seed;
     if slot.pending_reset {
@@ -503,7 +628,8 @@ fn step_world(
         *out.reset = true;
         return slot.observe(out.observations);
     }
-    slot.world.step_into(actions, &mut slot.outcome)?;
+    slot.world
+        .step_into_interruptible(actions, &mut slot.outcome, interrupted)?;
     let outcome = &slot.outcome;
     step_rewards(&slot.world.scenario().reward, outcome, out.rewards);
     for j in 0..slot.alive.len() {

@@ -120,6 +120,14 @@ fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     StandardNormal.sample(rng)
 }
 
+#[cfg(test)]
+impl VehicleMotion {
+    /// The rigid-body state, for tests that forge snapshots.
+    pub(crate) fn state_mut(&mut self) -> &mut VehicleState {
+        &mut self.state
+    }
+}
+
 impl Vehicle {
     /// A vehicle at rest at the origin. Errors name the invalid field: any airframe or limits
     /// field, `physics_dt` (finite, > 0), or `limits.max_thrust` / `limits.max_torque` above
@@ -270,6 +278,14 @@ impl Vehicle {
             .chain(target.into_iter().flat_map(|(v, x)| [v.x, v.y, v.z, x]))
             .chain(m.smoother.values());
         crate::snapshot::check_finite("vehicle state", numbers)?;
+        let attitude = s.attitude.quaternion().coords;
+        crate::snapshot::check_unit("vehicle attitude", attitude.iter().copied())?;
+        if s.velocity.norm() > DIVERGENCE_SPEED || s.position.norm() > DIVERGENCE_DISTANCE {
+            return Err(Error::Snapshot(format!(
+                "vehicle state beyond the divergence limits ({DIVERGENCE_SPEED} m/s, \
+                 {DIVERGENCE_DISTANCE} m)"
+            )));
+        }
         if self.mode == DynamicsMode::Kinematic && m.command.kind() == CommandKind::ThrustTorque {
             return Err(Error::Snapshot(
                 "a kinematic vehicle cannot hold a thrust_torque command".into(),

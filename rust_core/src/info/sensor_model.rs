@@ -256,6 +256,20 @@ impl SensorModel {
     pub fn sample_index<R: Rng + ?Sized>(&self, class_index: usize, rng: &mut R) -> usize {
         sample_pmf_index(self.row(class_index), rng)
     }
+
+    /// `n` readings (labels) drawn as [`sample_index`](Self::sample_index) does, one after
+    /// another from `rng`. Errors: `size` above [`crate::scenario::MAX_SAMPLES`].
+    pub fn sample_readings<R: Rng + ?Sized>(
+        &self,
+        class_index: usize,
+        n: usize,
+        rng: &mut R,
+    ) -> Result<Vec<i64>> {
+        crate::scenario::check_sample_count("size", n)?;
+        Ok((0..n)
+            .map(|_| self.readings[self.sample_index(class_index, rng)])
+            .collect())
+    }
 }
 
 /// Checks that a class count is in `2..=MAX_CLASSES`.

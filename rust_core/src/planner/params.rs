@@ -10,7 +10,8 @@ use crate::{Error, Result};
 /// and escapes by the roadmap, Sec. IV) and make obstacles push hard within 1 m.
 ///
 /// Like rapier's `IntegrationParameters`: a plain struct with documented defaults; scenario files
-/// may set any subset of the fields, and unknown fields are rejected.
+/// may set any subset of the fields, and unknown fields are rejected. Every float field is at
+/// most [`MAX_PLANNER_VALUE`] (1e6) and `escape_milestones` at most [`MAX_ESCAPE_MILESTONES`].
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
@@ -120,8 +121,17 @@ impl Default for PlannerParams {
     }
 }
 
+/// Most milestones of one escape roadmap (`escape_milestones`): connecting them is quadratic in
+/// their number, about 0.5 s per roadmap at this bound.
+pub const MAX_ESCAPE_MILESTONES: usize = 4096;
+/// Largest value of every float field (gains, distances in m, times in s): far above any useful
+/// value, low enough that the potentials, their gradients and the escape subspace stay finite.
+pub const MAX_PLANNER_VALUE: f64 = 1e6;
+
 impl PlannerParams {
     /// Checks every field; errors name it under `path` (e.g. `planner.d0: must be > 0`).
+    /// Every float field is at most [`MAX_PLANNER_VALUE`], `escape_milestones` at most
+    /// [`MAX_ESCAPE_MILESTONES`].
     pub fn validate(&self, path: &str) -> Result<()> {
         let positive = [
             ("d0", self.d0),
@@ -160,6 +170,23 @@ impl PlannerParams {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(fail(field, format!("must be >= 0 and finite, got {v}")));
             }
+        }
+        for (field, v) in positive.into_iter().chain(non_negative) {
+            if v > MAX_PLANNER_VALUE {
+                return Err(fail(
+                    field,
+                    format!("must be at most {MAX_PLANNER_VALUE:e}, got {v}"),
+                ));
+            }
+        }
+        if self.escape_milestones > MAX_ESCAPE_MILESTONES {
+            return Err(fail(
+                "escape_milestones",
+                format!(
+                    "must be at most {MAX_ESCAPE_MILESTONES}, got {}",
+                    self.escape_milestones
+                ),
+            ));
         }
         if self.escape_enabled && self.escape_milestones < 2 {
             return Err(fail(

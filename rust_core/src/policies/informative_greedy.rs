@@ -42,6 +42,7 @@ pub struct InformativeGreedyTeam {
 impl InformativeGreedyTeam {
     /// The team for `num_uavs` UAVs; refuses `params` out of their documented ranges.
     pub fn new(num_uavs: usize, params: BaselineParams) -> Result<Self> {
+        crate::scenario::check_team_size("num_uavs", num_uavs)?;
         params.validate()?;
         Ok(InformativeGreedyTeam {
             params,

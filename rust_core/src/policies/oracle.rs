@@ -33,6 +33,7 @@ impl OracleTeam {
     /// The oracle for `num_uavs` UAVs, route sampling seeded by `seed`; refuses `params` out of
     /// their documented ranges.
     pub fn new(num_uavs: usize, seed: u64, params: BaselineParams) -> Result<Self> {
+        crate::scenario::check_team_size("num_uavs", num_uavs)?;
         params.validate()?;
         let mut team = OracleTeam {
             params,

@@ -378,8 +378,15 @@ pub fn generate_interruptible(
         };
         let margin = uav_radius + 0.5;
         let start_region = (spec.start_spread > 0.0).then(|| {
+            // Kept `margin` inside the workspace; an edge too short for that pins the coordinate
+            // (the scenario's validation then judges the UAV's fit).
             let around = |k: usize, sign: f64| {
-                (position[k] + sign * spec.start_spread).clamp(margin, size[k] - margin)
+                let (lo, hi) = (margin, size[k] - margin);
+                if lo > hi {
+                    position[k]
+                } else {
+                    (position[k] + sign * spec.start_spread).clamp(lo, hi)
+                }
             };
             StartRegionSpec {
                 min: [around(0, -1.0), around(1, -1.0), position[2]],

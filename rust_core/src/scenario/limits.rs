@@ -3,7 +3,7 @@
 //! scenario the engine is meant for and low enough that the allocations they permit fit in memory.
 use super::field_error::at;
 use super::schema::Scenario;
-use crate::Result;
+use crate::{Error, Result};
 
 /// Most UAVs in a scenario (the pairwise UAV checks are quadratic in it).
 pub const MAX_UAVS: usize = 1024;
@@ -21,6 +21,56 @@ pub const MAX_OBSERVATION_SIZE: usize = 1 << 20;
 pub const MAX_WORLD_OBSERVATION: usize = 1 << 24;
 /// Most physics sub-steps per decision step (`decision_period / physics_dt`).
 pub const MAX_SUBSTEPS_PER_DECISION: f64 = 1e6;
+
+/// Most readings drawn in one `SensorModel` sampling call (128 MiB of int64).
+pub const MAX_SAMPLES: usize = 1 << 24;
+/// Most belief values (`targets × classes`, summed over the worlds of a batch) one world or one
+/// batch holds (2 GiB of f64 with their caches).
+pub const MAX_BELIEF_VALUES: usize = 1 << 28;
+
+/// Checks the size of a policy team (`field` names the argument): 1..=[`MAX_UAVS`].
+pub fn check_team_size(field: &str, num_uavs: usize) -> Result<()> {
+    if !(1..=MAX_UAVS).contains(&num_uavs) {
+        return Err(Error::param(
+            field,
+            format!("must be in 1..={MAX_UAVS}, got {num_uavs}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a count `n` of readings to draw against [`MAX_SAMPLES`].
+pub fn check_sample_count(field: &str, n: usize) -> Result<()> {
+    if n > MAX_SAMPLES {
+        return Err(Error::param(
+            field,
+            format!("must be at most {MAX_SAMPLES}, got {n}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks `worlds` copies of `scenario`'s beliefs (`targets × classes` values each) against
+/// [`MAX_BELIEF_VALUES`]; `field` names the argument that sets `worlds`.
+pub fn check_belief_values(field: &str, scenario: &Scenario, worlds: usize) -> Result<()> {
+    let values = scenario
+        .targets
+        .len()
+        .saturating_mul(scenario.num_classes)
+        .saturating_mul(worlds);
+    if values > MAX_BELIEF_VALUES {
+        return Err(Error::param(
+            field,
+            format!(
+                "{worlds} world(s) of {} targets × {} classes hold {values} belief values, at \
+                 most {MAX_BELIEF_VALUES}",
+                scenario.targets.len(),
+                scenario.num_classes
+            ),
+        ));
+    }
+    Ok(())
+}
 
 fn at_most(path: &str, value: usize, bound: usize) -> Result<()> {
     if value > bound {
@@ -50,6 +100,17 @@ pub(crate) fn check_counts(scenario: &Scenario) -> Result<()> {
         slots.uav_slots,
         MAX_OBSERVATION_SLOTS,
     )?;
+    let beliefs = scenario.targets.len().saturating_mul(scenario.num_classes);
+    if beliefs > MAX_BELIEF_VALUES {
+        return Err(at(
+            "targets",
+            format!(
+                "{} targets × {} classes are {beliefs} belief values, at most {MAX_BELIEF_VALUES}",
+                scenario.targets.len(),
+                scenario.num_classes
+            ),
+        ));
+    }
     for (i, obstacle) in scenario.obstacles.iter().enumerate() {
         if let super::schema::MotionSpec::Waypoints { points, .. } = &obstacle.motion {
             at_most(

@@ -23,7 +23,7 @@ pub struct StartRegionSpec {
     pub min: [f64; 3],
     /// Upper corner of the box, m. Required; `max[k] >= min[k]` (equal pins that coordinate).
     pub max: [f64; 3],
-    /// Yaw interval, rad, `yaw[0] <= yaw[1]`, both finite. Default `[-π, π]`.
+    /// Yaw interval, rad, `yaw[0] <= yaw[1]`, both in `[-2π, 2π]`. Default `[-π, π]`.
     #[serde(default = "full_turn")]
     pub yaw: [f64; 2],
 }
@@ -94,11 +94,20 @@ impl StartSampler {
                     format!("must be >= min[{k}] ({}), got {}", spec.min[k], spec.max[k]),
                 ));
             }
+            // A width beyond f64 (two corners near ±f64::MAX) cannot be sampled uniformly.
+            if !(spec.max[k] - spec.min[k]).is_finite() {
+                return Err(at(
+                    format!("{path}.max[{k}]"),
+                    "the box's width max - min must be finite",
+                ));
+            }
         }
-        if !(spec.yaw.iter().all(|y| y.is_finite()) && spec.yaw[0] <= spec.yaw[1]) {
+        let turn = 2.0 * std::f64::consts::PI;
+        let in_turn = |y: &f64| (-turn..=turn).contains(y);
+        if !(spec.yaw.iter().all(in_turn) && spec.yaw[0] <= spec.yaw[1]) {
             return Err(at(
                 format!("{path}.yaw"),
-                "must be two finite angles with yaw[0] <= yaw[1]",
+                "must be two angles in [-2π, 2π] with yaw[0] <= yaw[1]",
             ));
         }
         let body = Geometry::ball(body_radius, Vector3::zeros())?;

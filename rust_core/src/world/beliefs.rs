@@ -114,34 +114,46 @@ impl SharedBeliefs {
         self.values[sensor * self.num_targets + target]
     }
 
-    /// Snapshot validation: `num_targets` PMFs over `num_classes` classes, finite non-negative
-    /// caches sized for `num_sensors` models, stale targets in range.
-    pub(crate) fn check_restorable(
-        &self,
+    /// Snapshot validation: `num_targets` PMFs over `num_classes` classes, caches sized for
+    /// the world's `sensors`, no update pending; then the caches (entropies, information
+    /// values) are recomputed from the beliefs, so a snapshot's cached numbers are never trusted
+    /// (they are the same numbers for a snapshot this engine wrote).
+    pub(crate) fn restore_checked(
+        &mut self,
         num_targets: usize,
-        num_sensors: usize,
+        sensors: &[SensorModel],
         num_classes: usize,
     ) -> Result<()> {
-        use crate::snapshot::{check_finite, check_len};
+        use crate::snapshot::check_len;
         check_len("targets", self.num_targets, num_targets)?;
         check_len("beliefs", self.beliefs.len(), num_targets)?;
         check_len("entropies", self.entropies.len(), num_targets)?;
         check_len(
             "information values",
             self.values.len(),
-            num_sensors * num_targets,
+            sensors.len() * num_targets,
         )?;
         for (i, belief) in self.beliefs.iter().enumerate() {
             belief.check_restorable(&format!("beliefs[{i}]"), num_classes)?;
         }
-        check_finite("entropies", self.entropies.iter().copied())?;
-        check_finite("information values", self.values.iter().copied())?;
-        if self.stale.iter().any(|&t| t >= num_targets) {
+        // Between steps every update has been refreshed (a step refreshes before it returns).
+        if !self.stale.is_empty() {
             return Err(crate::Error::Snapshot(
-                "a stale target is out of range".into(),
+                "beliefs: updates pending a refresh (a state between steps has none)".into(),
             ));
         }
-        Ok(())
+        for (entropy, belief) in self.entropies.iter_mut().zip(&self.beliefs) {
+            *entropy = belief.entropy();
+        }
+        self.stale.extend(0..num_targets);
+        self.refresh(sensors)
+            .map_err(|e| crate::Error::Snapshot(format!("beliefs: {e}")))
+    }
+
+    /// The cached entropies and information values, for tests that forge snapshots.
+    #[cfg(test)]
+    pub(crate) fn caches_mut(&mut self) -> (&mut [f64], &mut [f64]) {
+        (&mut self.entropies, &mut self.values)
     }
 
     /// Number of targets.

@@ -15,7 +15,7 @@ use super::state::rebuild_moving_phase;
 use super::World;
 use crate::flight::{CommandKind, DynamicsMode, VehicleMotion};
 use crate::scenario::Scenario;
-use crate::snapshot::{check_finite, check_len, decode, encode, Kind};
+use crate::snapshot::{check_finite, check_len, check_unit, decode, encode, Kind};
 use crate::world::{CollisionWith, DwellTimer, ObstacleMotion, SharedBeliefs};
 use crate::{Error, Result};
 
@@ -96,15 +96,15 @@ impl World {
     /// and then the world is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         let snapshot: WorldSnapshot = decode(Kind::World, bytes)?;
-        if snapshot.scenario_toml == self.fixed.scenario_toml {
-            self.set_episode_state(snapshot.state)
+        let mut world = if snapshot.scenario_toml == self.fixed.scenario_toml {
+            self.clone()
         } else {
             let scenario = snapshot_scenario(&snapshot.scenario_toml)?;
-            let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
-            world.set_episode_state(snapshot.state)?;
-            *self = world;
-            Ok(())
-        }
+            World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?
+        };
+        world.set_episode_state(snapshot.state)?;
+        *self = world;
+        Ok(())
     }
 
     /// The episode state (no scenario).
@@ -139,9 +139,12 @@ impl World {
         }
     }
 
-    /// Checks `state` against this world's scenario, then installs it; on error nothing changed.
-    pub(crate) fn set_episode_state(&mut self, state: WorldState) -> Result<()> {
-        let vehicles = self.check_episode_state(&state)?;
+    /// Checks `state` against this world's scenario, installs it (belief caches recomputed), and
+    /// checks the invariants that follow from the installed state (end flags, live UAVs inside
+    /// the workspace). On error the world may hold part of `state`: callers install into a world
+    /// they discard on error (a copy, or a new world).
+    pub(crate) fn set_episode_state(&mut self, mut state: WorldState) -> Result<()> {
+        let vehicles = self.check_episode_state(&mut state)?;
         for ((uav, saved), vehicle) in self.uavs.iter_mut().zip(state.uavs).zip(vehicles) {
             uav.vehicle = vehicle;
             uav.refresh_pose();
@@ -166,12 +169,34 @@ impl World {
         self.steps = state.steps;
         self.terminated = state.terminated;
         self.truncated = state.truncated;
+        self.check_installed_state()
+    }
+
+    /// The invariants of an installed state: every live UAV inside the workspace, and the end
+    /// flags those a step would have set.
+    fn check_installed_state(&self) -> Result<()> {
+        for (i, uav) in self.uavs.iter().enumerate() {
+            let [x, y, z, _] = uav.configuration;
+            let inside = self.fixed.workspace.contains_point(&[x, y, z].into());
+            if uav.alive && !inside {
+                return Err(Error::Snapshot(format!(
+                    "uav_{i} is flying outside the workspace, at [{x}, {y}, {z}]"
+                )));
+            }
+        }
+        if (self.terminated, self.truncated) != self.episode_end() {
+            return Err(Error::Snapshot(format!(
+                "the end flags (terminated {}, truncated {}) do not follow from the state (step \
+                 {}, limit {})",
+                self.terminated, self.truncated, self.steps, self.scenario.max_steps
+            )));
+        }
         Ok(())
     }
 
     /// Every check of [`set_episode_state`](Self::set_episode_state); returns the vehicles with
     /// the snapshot's motion (built from this world's, so that only their motion is restored).
-    fn check_episode_state(&self, state: &WorldState) -> Result<Vec<crate::flight::Vehicle>> {
+    fn check_episode_state(&self, state: &mut WorldState) -> Result<Vec<crate::flight::Vehicle>> {
         let scenario = &self.scenario;
         let (num_uavs, num_targets) = (scenario.uavs.len(), scenario.targets.len());
         let num_obstacles = scenario.obstacles.len();
@@ -199,6 +224,13 @@ impl World {
                     "uav_{i}: its collision names an object that does not exist"
                 )));
             }
+            // A UAV is disabled exactly when it collides.
+            if saved.alive != saved.collision.is_none() {
+                return Err(Error::Snapshot(format!(
+                    "uav_{i}: alive is {} but its collision is {:?}",
+                    saved.alive, saved.collision
+                )));
+            }
             saved.dwell.check_restorable(num_targets)?;
             check_finite(
                 &format!("uav_{i} totals"),
@@ -224,6 +256,10 @@ impl World {
                 .iter()
                 .chain(pose.rotation.coords.iter());
             check_finite(&format!("moving obstacle {k} pose"), numbers.copied())?;
+            check_unit(
+                &format!("moving obstacle {k} rotation"),
+                pose.rotation.coords.iter().copied(),
+            )?;
             let obstacle = fixed.moving_ids[k];
             let start = fixed.moving_start[k].translation.vector;
             let fresh = ObstacleMotion::new(&scenario.obstacles[obstacle].motion, start);
@@ -247,9 +283,9 @@ impl World {
                 scenario.num_classes
             )));
         }
-        state.beliefs.check_restorable(
+        state.beliefs.restore_checked(
             num_targets,
-            fixed.compiled.sensors.len(),
+            &fixed.compiled.sensors,
             scenario.num_classes,
         )?;
         check_len(
@@ -257,6 +293,43 @@ impl World {
             state.measured_by.len(),
             num_uavs * num_targets,
         )?;
+        // A target is measured only once known, by a UAV that counted the measurement; the
+        // world's count is the UAVs' sum.
+        let mut total = 0u64;
+        for (j, uav) in state.uavs.iter().enumerate() {
+            let row = &state.measured_by[j * num_targets..(j + 1) * num_targets];
+            if let Some(t) = (0..num_targets).find(|&t| row[t] && !state.target_known[t]) {
+                return Err(Error::Snapshot(format!(
+                    "uav_{j} has measured target {t}, which is not known"
+                )));
+            }
+            let targets = row.iter().filter(|&&m| m).count() as u64;
+            if targets > u64::from(uav.measurements) {
+                return Err(Error::Snapshot(format!(
+                    "uav_{j} has measured {targets} targets in {} measurements",
+                    uav.measurements
+                )));
+            }
+            total += u64::from(uav.measurements);
+        }
+        if total != state.measurements {
+            return Err(Error::Snapshot(format!(
+                "the world counts {} measurements, its UAVs {total}",
+                state.measurements
+            )));
+        }
+        // Steps beyond the limit never happen (the episode is truncated at it); without a limit,
+        // the count stays where the episode clock (steps × decision period) is exact.
+        let max_steps = match scenario.max_steps {
+            0 => 1 << 53,
+            limit => limit,
+        };
+        if state.steps > max_steps {
+            return Err(Error::Snapshot(format!(
+                "steps is {}, beyond the episode's limit {max_steps}",
+                state.steps
+            )));
+        }
         Ok(vehicles)
     }
 }
@@ -407,6 +480,77 @@ mod tests {
                 before,
                 "{what}: the world changed"
             );
+        }
+    }
+
+    /// `tamper` applied to a snapshot of `world`, re-encoded with a correct checksum.
+    fn forged(world: &World, tamper: impl FnOnce(&mut WorldState)) -> Vec<u8> {
+        let mut snapshot: WorldSnapshot = decode(Kind::World, &world.snapshot().unwrap()).unwrap();
+        tamper(&mut snapshot.state);
+        encode(Kind::World, &snapshot).unwrap()
+    }
+
+    #[test]
+    fn forged_states_with_a_correct_checksum_are_refused() {
+        use parry3d_f64::na::{Quaternion, UnitQuaternion};
+        type Forgery = (&'static str, fn(&mut WorldState));
+        let forgeries: [Forgery; 12] = [
+            ("non-unit quaternion", |s| {
+                let q = Quaternion::new(2.0, 0.0, 0.0, 0.0);
+                s.uavs[0].motion.state_mut().attitude = UnitQuaternion::new_unchecked(q);
+            }),
+            ("zero quaternion", |s| {
+                let q = Quaternion::new(0.0, 0.0, 0.0, 0.0);
+                s.uavs[0].motion.state_mut().attitude = UnitQuaternion::new_unchecked(q);
+            }),
+            ("runaway speed", |s| {
+                s.uavs[0].motion.state_mut().velocity.x = 5e3;
+            }),
+            ("alive outside the workspace", |s| {
+                s.uavs[0].motion.state_mut().position.x = 5e6;
+            }),
+            ("alive with a collision", |s| {
+                s.uavs[0].collision = Some(CollisionWith::Ground)
+            }),
+            ("disabled without a collision", |s| s.uavs[0].alive = false),
+            ("steps = u64::MAX", |s| s.steps = u64::MAX),
+            ("terminated flag", |s| s.terminated = !s.terminated),
+            ("truncated flag", |s| s.truncated = true),
+            ("measured_by all true", |s| s.measured_by.fill(true)),
+            ("world measurement count", |s| s.measurements += 1),
+            ("moving obstacle rotation", |s| {
+                s.moving_poses[0].rotation =
+                    UnitQuaternion::new_unchecked(Quaternion::new(0.5, 0.0, 0.0, 0.0));
+            }),
+        ];
+        let world = mid_episode("paper_single");
+        let mut victim = world.clone();
+        let before = victim.snapshot().unwrap();
+        for (what, tamper) in forgeries {
+            let bytes = forged(&world, tamper);
+            let err = victim.restore(&bytes).expect_err(what);
+            assert!(matches!(err, Error::Snapshot(_)), "{what}: {err}");
+            assert!(World::from_snapshot(&bytes).is_err(), "{what}");
+            assert_eq!(victim.snapshot().unwrap(), before, "{what}: the world changed");
+        }
+    }
+
+    #[test]
+    fn forged_belief_caches_are_recomputed_on_load() {
+        let world = mid_episode("paper_heterogeneous");
+        let mut snapshot: WorldSnapshot = decode(Kind::World, &world.snapshot().unwrap()).unwrap();
+        let (entropies, values) = snapshot.state.beliefs.caches_mut();
+        entropies.iter_mut().for_each(|h| *h = 1.7e308);
+        values.iter_mut().for_each(|v| *v = -1e300);
+        let restored = World::from_snapshot(&encode(Kind::World, &snapshot).unwrap()).unwrap();
+        assert_eq!(restored.total_entropy(), world.total_entropy());
+        for j in 0..world.num_uavs() {
+            for t in 0..world.num_targets() {
+                assert_eq!(
+                    restored.information_value(j, t).unwrap(),
+                    world.information_value(j, t).unwrap()
+                );
+            }
         }
     }
 

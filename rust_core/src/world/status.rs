@@ -8,6 +8,11 @@ const NO_INFORMATION: f64 = 1e-9;
 impl World {
     /// Sets `terminated` and `truncated` from the state after a reset or a step.
     pub(super) fn update_episode_end(&mut self) {
+        (self.terminated, self.truncated) = self.episode_end();
+    }
+
+    /// `(terminated, truncated)` as the current state implies them.
+    pub(super) fn episode_end(&self) -> (bool, bool) {
         let all_down = self.uavs.iter().all(|u| !u.alive);
         let threshold_reached = !self.true_classes.is_empty()
             && self.beliefs.total_entropy() <= self.scenario.entropy_threshold;
@@ -20,9 +25,9 @@ impl World {
                     (0..self.true_classes.len())
                         .any(|t| !self.target_known[t] || self.own_value(j, t) > NO_INFORMATION)
                 });
-        self.terminated = all_down || threshold_reached || nothing_left;
+        let terminated = all_down || threshold_reached || nothing_left;
         let limit = self.scenario.max_steps;
-        self.truncated = !self.terminated && limit > 0 && self.steps >= limit;
+        (terminated, !terminated && limit > 0 && self.steps >= limit)
     }
 
     /// The scenario this world runs.
@@ -43,6 +48,11 @@ impl World {
     /// Number of obstacles (fixed and moving, scenario order).
     pub fn num_obstacles(&self) -> usize {
         self.obstacle_known.len()
+    }
+
+    /// Physics sub-steps in one decision step (`decision_period / physics_dt`).
+    pub fn substeps_per_step(&self) -> u32 {
+        self.fixed.compiled.substeps
     }
 
     /// Decision steps taken in this episode.

@@ -3,7 +3,7 @@ use parry3d_f64::na::Translation3;
 
 use super::events::StepOutcome;
 use super::state::{rebuild_moving_phase, World};
-use crate::{Error, Result};
+use crate::{interrupt, Error, Result};
 
 impl World {
     /// One decision step: `actions[j]` is UAV j's normalised action in [-1, 1]^4 (values outside
@@ -23,6 +23,19 @@ impl World {
     /// [`step`](Self::step), writing the outcome into `outcome` (its vectors are reused: no
     /// allocation once they have grown to size). On error `outcome` is left as it was.
     pub fn step_into(&mut self, actions: &[[f64; 4]], outcome: &mut StepOutcome) -> Result<()> {
+        self.step_into_interruptible(actions, outcome, &mut interrupt::never)
+    }
+
+    /// [`step_into`](Self::step_into), asking `interrupted` every
+    /// [`WORK_PER_POLL`](interrupt::WORK_PER_POLL) UAV sub-steps whether to stop. Stopped, it
+    /// returns [`Error::Interrupted`] with the world as it was before the call (a step long
+    /// enough to be polled keeps a copy of the world to go back to).
+    pub fn step_into_interruptible(
+        &mut self,
+        actions: &[[f64; 4]],
+        outcome: &mut StepOutcome,
+        interrupted: &mut dyn FnMut() -> bool,
+    ) -> Result<()> {
         if self.is_done() {
             return Err(Error::InvalidState(
                 "the episode is over (terminated or truncated); call reset() first".into(),
@@ -46,6 +59,9 @@ impl World {
                 });
             }
         }
+        let substeps = self.fixed.compiled.substeps as usize;
+        let every = (interrupt::WORK_PER_POLL / r.max(1)).max(1);
+        let mut before = (substeps > every).then(|| self.clone());
         for (j, (uav, action)) in self.uavs.iter_mut().zip(actions).enumerate() {
             if !uav.alive {
                 continue;
@@ -62,6 +78,12 @@ impl World {
         }
         outcome.clear(r);
         for substep in 0..self.fixed.compiled.substeps {
+            if before.is_some() && (substep as usize + 1) % every == 0 && interrupted() {
+                if let Some(before) = before.take() {
+                    *self = before;
+                }
+                return Err(Error::Interrupted);
+            }
             self.substep(substep, outcome)?;
             if self.uavs.iter().all(|u| !u.alive) {
                 break;

@@ -1,0 +1,59 @@
+"""Forging snapshot bytes as a hostile user would: edit the payload and reseal it with a correct
+CRC-32, following the documented header (rust_core/src/snapshot.rs): magic, format version, the
+crate version's length and text, the kind byte, the payload length (u64 LE), the CRC-32 of all
+that and the payload (u32 LE), then the postcard payload."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+
+import numpy as np
+
+
+def _header_length(genuine: bytes) -> int:
+    return 13 + genuine[12] + 1  # up to and including the kind byte
+
+
+def payload_of(genuine: bytes) -> bytes:
+    return genuine[_header_length(genuine) + 12 :]
+
+
+def reseal(genuine: bytes, payload: bytes) -> bytes:
+    """``genuine``'s header (same version and kind) around ``payload``, with a correct checksum."""
+    header = genuine[: _header_length(genuine)] + struct.pack("<Q", len(payload))
+    return header + struct.pack("<I", zlib.crc32(header + payload)) + payload
+
+
+def _varint(n: int) -> bytes:
+    out = bytearray()
+    while True:
+        byte, n = n & 0x7F, n >> 7
+        out.append(byte | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
+
+
+def _floats(array: np.ndarray, fmt: str) -> bytes:
+    return _varint(array.size) + b"".join(struct.pack(fmt, v) for v in array.ravel())
+
+
+def _bools(array: np.ndarray) -> bytes:
+    return _varint(array.size) + bytes(int(v) for v in array.ravel())
+
+
+def batch_buffers(batch, **replace: np.ndarray) -> bytes:
+    """The pickled buffers of ``batch`` (its ``__reduce__`` state) with arrays in ``replace``
+    (by buffer name) put in, postcard-encoded and resealed."""
+    arrays = {
+        "observations": batch.observations, "final_observations": batch.final_observations,
+        "rewards": batch.rewards, "terminated": batch.terminated, "active": batch.active,
+        "truncated": batch.truncated, "episode_over": batch.episode_over, "reset": batch.reset_mask,
+        "states": batch.state(),
+    }
+    arrays.update(replace)
+    payload = b"".join(
+        _bools(a) if a.dtype == bool else _floats(a, "<d" if a.dtype == np.float64 else "<f")
+        for a in arrays.values()
+    )
+    return reseal(batch.__reduce__()[2], payload)
