@@ -498,9 +498,13 @@ def refused_learner_step(front_end: str, fill: float, index: int) -> str:
     env.step(good)
     action.flat[index % action.size] = fill
     twin = copy.deepcopy(env)
+    planners = lambda: (env._other_policy._team if front_end == "gym" else env.other_actions.planners._planners).snapshot()  # noqa: E731
+    before = planners()
     try:
         env.step(action)
     except documented_errors():
+        if planners() != before:
+            raise Violation("a refused step moved the teammates' planners") from None
         for k in range(20):
             a, b = env.step(good), twin.step(good)
             if not np.array_equal(a[0], b[0]):

@@ -297,8 +297,10 @@ def test_refused_learner_action_leaves_apf_teammates_untouched():
     for _ in range(3):
         env.step(np.full(4, 0.2, np.float32))
     twin = copy.deepcopy(env)
+    planners = env._other_policy._team.snapshot()
     with pytest.raises(ActionError, match=r"uav_0: action\[1\]"):
         env.step(np.array([0.0, np.nan, 0.0, 0.0]))
+    assert env._other_policy._team.snapshot() == planners
     for k in range(40):
         a, b = env.step(np.full(4, 0.1, np.float32)), twin.step(np.full(4, 0.1, np.float32))
         np.testing.assert_array_equal(a[0], b[0], err_msg=f"step {k}")
@@ -307,11 +309,15 @@ def test_refused_learner_action_leaves_apf_teammates_untouched():
 def test_refused_learner_action_leaves_the_vector_env_untouched():
     env = UavVectorEnv("paper_heterogeneous", num_envs=2)
     env.reset(seed=5)
+    for _ in range(3):
+        env.step(np.full((2, 4), 0.2))
     twin = copy.deepcopy(env)
+    planners = env.other_actions.planners._planners.snapshot()
     bad = np.zeros((2, 4))
     bad[1, 2] = np.inf
     with pytest.raises(ActionError, match=r"world 1, uav_0"):
         env.step(bad)
+    assert env.other_actions.planners._planners.snapshot() == planners
     for k in range(150):
         a, b = env.step(np.full((2, 4), 0.1)), twin.step(np.full((2, 4), 0.1))
         np.testing.assert_array_equal(a[0], b[0], err_msg=f"step {k}")

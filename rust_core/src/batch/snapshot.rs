@@ -216,4 +216,40 @@ mod tests {
         // The untampered snapshots restore.
         stepped(1).restore(&stepped(2).snapshot().unwrap()).unwrap();
     }
+
+    #[test]
+    fn an_interrupted_long_step_leaves_every_world_as_it_was() {
+        // 10^6 sub-steps per decision, 4 worlds on one thread: far longer than one poll interval.
+        let mut scenario = Scenario::builtin("paper_single").unwrap();
+        scenario.decision_period = 2000.0;
+        scenario.physics_dt = 0.002;
+        scenario.max_steps = 0;
+        for uav in &mut scenario.uavs {
+            uav.dynamics = crate::flight::DynamicsMode::Kinematic;
+        }
+        let mut batch = BatchWorld::new(scenario, 4, 1, AutoresetMode::NextStep, 1).unwrap();
+        let before = batch.snapshot().unwrap();
+        let (r, size) = (batch.num_agents(), batch.observation_size());
+        let (mut o, mut f) = (vec![0.0; 4 * r * size], vec![0.0; 4 * r * size]);
+        let (mut rw, mut t, mut a) = (vec![0.0; 4 * r], vec![false; 4 * r], vec![false; 4 * r]);
+        let (mut tr, mut e, mut rs) = (vec![false; 4], vec![false; 4], vec![false; 4]);
+        let out = BatchBuffers {
+            observations: &mut o,
+            final_observations: &mut f,
+            rewards: &mut rw,
+            terminated: &mut t,
+            active: &mut a,
+            truncated: &mut tr,
+            episode_over: &mut e,
+            reset: &mut rs,
+        };
+        let mut polls = 0;
+        let result = batch.step_interruptible(&vec![[0.0; 4]; 4 * r], out, &mut || {
+            polls += 1;
+            true
+        });
+        assert_eq!(result, Err(Error::Interrupted));
+        assert_eq!(polls, 1);
+        assert_eq!(batch.snapshot().unwrap(), before);
+    }
 }

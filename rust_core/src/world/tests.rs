@@ -7,6 +7,7 @@ use crate::scenario::Scenario;
 
 mod collisions;
 mod episodes;
+mod interrupt;
 mod queries;
 mod sensing;
 
