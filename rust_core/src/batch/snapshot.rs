@@ -217,22 +217,23 @@ mod tests {
         stepped(1).restore(&stepped(2).snapshot().unwrap()).unwrap();
     }
 
-    #[test]
-    fn an_interrupted_long_step_leaves_every_world_as_it_was() {
-        // 10^6 sub-steps per decision, 4 worlds on one thread: far longer than one poll interval.
+    /// A batch of `worlds` kinematic `paper_single` worlds whose decision lasts `substeps`
+    /// physics sub-steps, interrupted at the first poll: every world as it was.
+    fn interrupted_step_changes_nothing(worlds: usize, substeps: u32) {
         let mut scenario = Scenario::builtin("paper_single").unwrap();
-        scenario.decision_period = 2000.0;
         scenario.physics_dt = 0.002;
+        scenario.decision_period = 0.002 * f64::from(substeps);
         scenario.max_steps = 0;
         for uav in &mut scenario.uavs {
             uav.dynamics = crate::flight::DynamicsMode::Kinematic;
+            uav.command = crate::flight::CommandKind::Velocity;
         }
-        let mut batch = BatchWorld::new(scenario, 4, 1, AutoresetMode::NextStep, 1).unwrap();
+        let mut batch = BatchWorld::new(scenario, worlds, 1, AutoresetMode::NextStep, 1).unwrap();
         let before = batch.snapshot().unwrap();
-        let (r, size) = (batch.num_agents(), batch.observation_size());
-        let (mut o, mut f) = (vec![0.0; 4 * r * size], vec![0.0; 4 * r * size]);
-        let (mut rw, mut t, mut a) = (vec![0.0; 4 * r], vec![false; 4 * r], vec![false; 4 * r]);
-        let (mut tr, mut e, mut rs) = (vec![false; 4], vec![false; 4], vec![false; 4]);
+        let (n, r, size) = (worlds, batch.num_agents(), batch.observation_size());
+        let (mut o, mut f) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
+        let (mut rw, mut t, mut a) = (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
+        let (mut tr, mut e, mut rs) = (vec![false; n], vec![false; n], vec![false; n]);
         let out = BatchBuffers {
             observations: &mut o,
             final_observations: &mut f,
@@ -244,12 +245,20 @@ mod tests {
             reset: &mut rs,
         };
         let mut polls = 0;
-        let result = batch.step_interruptible(&vec![[0.0; 4]; 4 * r], out, &mut || {
+        let result = batch.step_interruptible(&vec![[0.01, 0.01, 0.0, 0.0]; n * r], out, &mut || {
             polls += 1;
             true
         });
-        assert_eq!(result, Err(Error::Interrupted));
+        assert_eq!(result, Err(Error::Interrupted), "{worlds} worlds x {substeps}");
         assert_eq!(polls, 1);
-        assert_eq!(batch.snapshot().unwrap(), before);
+        assert_eq!(batch.snapshot().unwrap(), before, "{worlds} worlds x {substeps}");
+    }
+
+    #[test]
+    fn an_interrupted_long_step_leaves_every_world_as_it_was() {
+        // Worlds long enough to poll themselves (10^6 sub-steps each), and many worlds too short
+        // to (16,000 sub-steps, under one poll's work) that the batch puts back.
+        interrupted_step_changes_nothing(4, 1_000_000);
+        interrupted_step_changes_nothing(512, 16_000);
     }
 }

@@ -9,20 +9,27 @@ fn long_step_world() -> World {
     let text = hover_scenario("").replace("decision_period = 0.1", "decision_period = 40.0");
     let mut world = world_from(&(text + &uav_block([20.0, 20.0, 10.0], "")));
     world.reset(4);
+    // Velocity commands: a small action moves the UAV (a hover would be a fixed point) without
+    // taking it out of the workspace in 40 s.
+    world
+        .set_command_kind(0, crate::flight::CommandKind::Velocity)
+        .unwrap();
     world
 }
+
+const MOVE: [[f64; 4]; 1] = [[0.01, 0.01, 0.0, 0.0]];
 
 #[test]
 fn an_interrupted_step_changes_nothing_and_a_declined_poll_steps_as_usual() {
     let mut world = long_step_world();
     assert_eq!(world.substeps_per_step(), 20_000);
-    world.step(&[[0.0; 4]]).unwrap();
+    world.step(&MOVE).unwrap();
     assert!(world.alive()[0] && !world.is_done());
     let before = world.snapshot().unwrap();
     let mut polls = 0;
     let mut outcome = StepOutcome::default();
     let err = world
-        .step_into_interruptible(&[[0.0; 4]], &mut outcome, &mut || {
+        .step_into_interruptible(&MOVE, &mut outcome, &mut || {
             polls += 1;
             true
         })
@@ -32,15 +39,16 @@ fn an_interrupted_step_changes_nothing_and_a_declined_poll_steps_as_usual() {
     assert_eq!(world.snapshot().unwrap(), before);
     // A hook that never stops gives the plain step's result.
     let mut reference = World::from_snapshot(&before).unwrap();
-    let expected = reference.step(&[[0.0; 4]]).unwrap();
+    let expected = reference.step(&MOVE).unwrap();
     let mut polled = 0;
     world
-        .step_into_interruptible(&[[0.0; 4]], &mut outcome, &mut || {
+        .step_into_interruptible(&MOVE, &mut outcome, &mut || {
             polled += 1;
             false
         })
         .unwrap();
     assert_eq!(outcome, expected);
     assert_eq!(polled, 1);
+    assert_ne!(world.snapshot().unwrap(), before, "the step moved nothing");
     assert_eq!(world.snapshot().unwrap(), reference.snapshot().unwrap());
 }
