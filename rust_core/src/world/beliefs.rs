@@ -1,6 +1,9 @@
 use crate::info::{Belief, SensorModel};
 use crate::{Error, Result};
 
+/// Rounding allowed above a belief's entropy in a cached information value, bits.
+const VALUE_TOLERANCE: f64 = 1e-9;
+
 /// The team's shared beliefs (the paper's central station): one PMF per target, with the
 /// information value V (eq. (7)) cached per (sensor model, target) and each target's entropy
 /// (eq. (5)) cached, both recomputed only when that target's belief changes.
@@ -115,13 +118,15 @@ impl SharedBeliefs {
     }
 
     /// Snapshot validation: `num_targets` PMFs over `num_classes` classes, caches sized for
-    /// the world's `sensors`, no update pending; then the caches (entropies, information
-    /// values) are recomputed from the beliefs, so a snapshot's cached numbers are never trusted
-    /// (they are the same numbers for a snapshot this engine wrote).
+    /// `num_sensors` models, no update pending; the entropies are recomputed from the beliefs
+    /// (a snapshot's cached numbers are not trusted; for a snapshot this engine wrote they are
+    /// the same numbers), and every cached information value must lie in `[0, H]`, H the
+    /// target's entropy: a mutual information never exceeds the entropy of the class (eq. (6),
+    /// (7)). Recomputing the values instead would cost a restore about 15 times more.
     pub(crate) fn restore_checked(
         &mut self,
         num_targets: usize,
-        sensors: &[SensorModel],
+        num_sensors: usize,
         num_classes: usize,
     ) -> Result<()> {
         use crate::snapshot::check_len;
@@ -131,7 +136,7 @@ impl SharedBeliefs {
         check_len(
             "information values",
             self.values.len(),
-            sensors.len() * num_targets,
+            num_sensors * num_targets,
         )?;
         for (i, belief) in self.beliefs.iter().enumerate() {
             belief.check_restorable(&format!("beliefs[{i}]"), num_classes)?;
@@ -145,9 +150,19 @@ impl SharedBeliefs {
         for (entropy, belief) in self.entropies.iter_mut().zip(&self.beliefs) {
             *entropy = belief.entropy();
         }
-        self.stale.extend(0..num_targets);
-        self.refresh(sensors)
-            .map_err(|e| crate::Error::Snapshot(format!("beliefs: {e}")))
+        for (k, &value) in self.values.iter().enumerate() {
+            let target = k % num_targets.max(1);
+            let bound = self.entropies[target] + VALUE_TOLERANCE;
+            if !(0.0..=bound).contains(&value) {
+                return Err(crate::Error::Snapshot(format!(
+                    "information value of target {target} under sensor {} is {value}, outside \
+                     [0, H = {}] bits",
+                    k / num_targets.max(1),
+                    self.entropies[target]
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// The cached entropies and information values, for tests that forge snapshots.

@@ -285,7 +285,7 @@ impl World {
         }
         state.beliefs.restore_checked(
             num_targets,
-            &fixed.compiled.sensors,
+            fixed.compiled.sensors.len(),
             scenario.num_classes,
         )?;
         check_len(
@@ -536,21 +536,24 @@ mod tests {
     }
 
     #[test]
-    fn forged_belief_caches_are_recomputed_on_load() {
+    fn forged_entropy_caches_are_recomputed_and_forged_values_refused() {
         let world = mid_episode("paper_heterogeneous");
         let mut snapshot: WorldSnapshot = decode(Kind::World, &world.snapshot().unwrap()).unwrap();
-        let (entropies, values) = snapshot.state.beliefs.caches_mut();
+        let (entropies, _) = snapshot.state.beliefs.caches_mut();
         entropies.iter_mut().for_each(|h| *h = 1.7e308);
-        values.iter_mut().for_each(|v| *v = -1e300);
         let restored = World::from_snapshot(&encode(Kind::World, &snapshot).unwrap()).unwrap();
         assert_eq!(restored.total_entropy(), world.total_entropy());
-        for j in 0..world.num_uavs() {
-            for t in 0..world.num_targets() {
-                assert_eq!(
-                    restored.information_value(j, t).unwrap(),
-                    world.information_value(j, t).unwrap()
-                );
-            }
+        assert_eq!(restored.snapshot().unwrap(), world.snapshot().unwrap());
+        for forged in [-1e300, 1e300, -1e-6, f64::NAN] {
+            let mut snapshot: WorldSnapshot =
+                decode(Kind::World, &world.snapshot().unwrap()).unwrap();
+            snapshot.state.beliefs.caches_mut().1[1] = forged;
+            let bytes = encode(Kind::World, &snapshot).unwrap();
+            let err = World::from_snapshot(&bytes).unwrap_err();
+            assert!(
+                matches!(err, Error::Snapshot(ref m) if m.contains("information value")),
+                "{forged}: {err}"
+            );
         }
     }
 
