@@ -200,7 +200,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=11000,
                         help="steps of a kinematic random run; full random runs take 1/8 of it, APF runs 1/16 of those "
                         "(1/16 and 1/128): the planner costs far more per step than the world")
-    parser.add_argument("--minutes", type=float, default=7.0, help="minutes of the mix after the sweep")
+    parser.add_argument("--minutes", type=float, default=9.0, help="minutes of the mix after the sweep")
     parser.add_argument("--mix-worlds", type=int, default=16, help="worlds of each round of the mix")
     args = parser.parse_args()
     start_rss, start = rss_mb(), time.perf_counter()

@@ -230,7 +230,7 @@ def _long_step_scenario(num_uavs: int) -> u.Scenario:
     ).to_dict()
     spec.update(decision_period=10.0, physics_dt=1e-5)
     for uav in spec["uavs"]:
-        uav["dynamics"] = "kinematic"
+        uav["dynamics"], uav["command"] = "kinematic", "velocity"  # slow flight: nobody crashes
     return u.Scenario.from_toml("", overrides=spec)
 
 
@@ -249,7 +249,7 @@ def test_ctrl_c_stops_a_long_world_step_and_leaves_the_world_as_it_was():
     world = u.World(_long_step_scenario(64))
     world.reset(0)
     before = world.snapshot()
-    elapsed = _interrupted(lambda: world.step(np.full((64, 4), 0.3)))
+    elapsed = _interrupted(lambda: world.step(np.full((64, 4), 0.01)))
     assert elapsed < 20, elapsed  # a whole step takes a minute or more
     assert world.snapshot() == before
 
@@ -257,7 +257,7 @@ def test_ctrl_c_stops_a_long_world_step_and_leaves_the_world_as_it_was():
 def test_ctrl_c_stops_a_long_batch_step_and_leaves_the_batch_as_it_was():
     batch = u.BatchWorld(_long_step_scenario(16), 4, threads=2)
     before = batch.snapshot()
-    elapsed = _interrupted(lambda: batch.step(np.full((4, 16, 4), 0.3)))
+    elapsed = _interrupted(lambda: batch.step(np.full((4, 16, 4), 0.01)))
     assert elapsed < 20, elapsed
     assert batch.snapshot() == before
 

@@ -3,8 +3,8 @@
 //! `snapshot()` / `restore(bytes)` / `from_snapshot(bytes)` use rust_core's versioned snapshot
 //! format; `pickle` goes through the same bytes (`__reduce__`). Bad bytes raise `SnapshotError`
 //! and change nothing.
-use pyo3::prelude::*;
 use numpy::PyArrayMethods;
+use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use rand_chacha::ChaCha8Rng;
 use rust_core::batch::{BatchApf, BatchWorld};
@@ -185,7 +185,11 @@ impl BatchOutputs {
     fn check(&self, [n, r, size, state_size]: [usize; 4]) -> rust_core::Result<()> {
         let lengths = [
             ("observations", self.observations.len(), n * r * size),
-            ("final_observations", self.final_observations.len(), n * r * size),
+            (
+                "final_observations",
+                self.final_observations.len(),
+                n * r * size,
+            ),
             ("rewards", self.rewards.len(), n * r),
             ("terminated", self.terminated.len(), n * r),
             ("active", self.active.len(), n * r),

@@ -291,9 +291,8 @@ impl PyBatchWorld {
             let inner = &mut self.inner;
             let actions = &self.actions;
             let mut signals = Signals::default();
-            let result = py.detach(|| {
-                inner.step_interruptible(actions, out, &mut || signals.interrupted())
-            });
+            let result =
+                py.detach(|| inner.step_interruptible(actions, out, &mut || signals.interrupted()));
             signals.result(result)?;
         }
         let observations = self.observations.bind(py).clone();

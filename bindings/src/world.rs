@@ -89,7 +89,7 @@ fn configuration_or_current(world: &World, uav: usize, q: Option<[f64; 4]>) -> P
     let bound = rust_core::flight::DIVERGENCE_DISTANCE;
     match q {
         Some(q) => {
-            if let Some(i) = q.iter().position(|v| !(v.abs() <= bound)) {
+            if let Some(i) = q.iter().position(|v| !(v.is_finite() && v.abs() <= bound)) {
                 return Err(parameter_error(
                     &format!("q[{i}]"),
                     format!("must be finite and within ±{bound:e}, got {}", q[i]),

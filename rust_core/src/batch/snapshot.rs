@@ -186,7 +186,8 @@ mod tests {
     }
 
     fn forged(batch: &BatchWorld, tamper: impl FnOnce(&mut BatchSnapshot)) -> Vec<u8> {
-        let mut snapshot: BatchSnapshot = decode(Kind::BatchWorld, &batch.snapshot().unwrap()).unwrap();
+        let mut snapshot: BatchSnapshot =
+            decode(Kind::BatchWorld, &batch.snapshot().unwrap()).unwrap();
         tamper(&mut snapshot);
         encode(Kind::BatchWorld, &snapshot).unwrap()
     }
@@ -195,12 +196,18 @@ mod tests {
     fn forged_batch_masks_are_refused_and_change_nothing() {
         type Forgery = (&'static str, usize, fn(&mut BatchSnapshot));
         let forgeries: [Forgery; 4] = [
-            ("over without a pending reset", 2, |s| s.slots[0].pending_reset = false),
-            ("a pending reset while playing", 1, |s| s.slots[1].pending_reset = true),
+            ("over without a pending reset", 2, |s| {
+                s.slots[0].pending_reset = false
+            }),
+            ("a pending reset while playing", 1, |s| {
+                s.slots[1].pending_reset = true
+            }),
             ("live mask", 1, |s| s.slots[2].alive[0] = false),
             ("same_step world over", 2, |s| {
                 s.mode = AutoresetMode::SameStep;
-                s.slots.iter_mut().for_each(|slot| slot.pending_reset = false);
+                s.slots
+                    .iter_mut()
+                    .for_each(|slot| slot.pending_reset = false);
             }),
         ];
         for (what, steps, tamper) in forgeries {
@@ -211,7 +218,11 @@ mod tests {
             let err = victim.restore(&bytes).expect_err(what);
             assert!(matches!(err, Error::Snapshot(_)), "{what}: {err}");
             assert!(BatchWorld::from_snapshot(&bytes, 1).is_err(), "{what}");
-            assert_eq!(victim.snapshot().unwrap(), before, "{what}: the batch changed");
+            assert_eq!(
+                victim.snapshot().unwrap(),
+                before,
+                "{what}: the batch changed"
+            );
         }
         // The untampered snapshots restore.
         stepped(1).restore(&stepped(2).snapshot().unwrap()).unwrap();
@@ -245,13 +256,22 @@ mod tests {
             reset: &mut rs,
         };
         let mut polls = 0;
-        let result = batch.step_interruptible(&vec![[0.01, 0.01, 0.0, 0.0]; n * r], out, &mut || {
-            polls += 1;
-            true
-        });
-        assert_eq!(result, Err(Error::Interrupted), "{worlds} worlds x {substeps}");
+        let result =
+            batch.step_interruptible(&vec![[0.01, 0.01, 0.0, 0.0]; n * r], out, &mut || {
+                polls += 1;
+                true
+            });
+        assert_eq!(
+            result,
+            Err(Error::Interrupted),
+            "{worlds} worlds x {substeps}"
+        );
         assert_eq!(polls, 1);
-        assert_eq!(batch.snapshot().unwrap(), before, "{worlds} worlds x {substeps}");
+        assert_eq!(
+            batch.snapshot().unwrap(),
+            before,
+            "{worlds} worlds x {substeps}"
+        );
     }
 
     #[test]

@@ -531,7 +531,11 @@ mod tests {
             let err = victim.restore(&bytes).expect_err(what);
             assert!(matches!(err, Error::Snapshot(_)), "{what}: {err}");
             assert!(World::from_snapshot(&bytes).is_err(), "{what}");
-            assert_eq!(victim.snapshot().unwrap(), before, "{what}: the world changed");
+            assert_eq!(
+                victim.snapshot().unwrap(),
+                before,
+                "{what}: the world changed"
+            );
         }
     }
 
