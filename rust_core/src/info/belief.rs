@@ -200,6 +200,36 @@ impl Belief {
 mod tests {
     use super::*;
 
+    /// eq. (4) on a 3-class, 2-reading sensor against posteriors worked out by hand:
+    /// p(x | z) = p(z | x) p(x) / Σ_x' p(z | x') p(x').
+    #[test]
+    fn bayes_update_is_the_likelihood_times_the_prior_normalised() {
+        let sensor =
+            SensorModel::table(&[vec![0.9, 0.1], vec![0.36, 0.64], vec![0.04, 0.96]]).unwrap();
+        // Reading 1 (column 0): 0.9·0.5, 0.36·0.3, 0.04·0.2 = 0.45, 0.108, 0.008; sum 0.566.
+        let mut b = Belief::from_prior(&[0.5, 0.3, 0.2]).unwrap();
+        b.update(1, &sensor).unwrap();
+        let expected = [0.45 / 0.566, 0.108 / 0.566, 0.008 / 0.566];
+        for (p, e) in b.probabilities().iter().zip(expected) {
+            assert!(
+                (p - e).abs() < 1e-12,
+                "{:?} vs {expected:?}",
+                b.probabilities()
+            );
+        }
+        // Reading 2 then: 0.1·0.795…, 0.64·0.190…, 0.96·0.0141… ∝ 0.1·0.45, 0.64·0.108, 0.96·0.008.
+        b.update(2, &sensor).unwrap();
+        let sum = 0.045 + 0.069_12 + 0.007_68;
+        let expected = [0.045 / sum, 0.069_12 / sum, 0.007_68 / sum];
+        for (p, e) in b.probabilities().iter().zip(expected) {
+            assert!(
+                (p - e).abs() < 1e-12,
+                "{:?} vs {expected:?}",
+                b.probabilities()
+            );
+        }
+    }
+
     #[test]
     fn impossible_reading_is_an_error_and_leaves_the_belief() {
         let sensor = SensorModel::table(&[vec![1.0, 0.0], vec![1.0, 0.0]]).unwrap();

@@ -67,6 +67,26 @@ mod tests {
         assert!(attracts(0.36, 3.67, 0.0));
     }
 
+    /// eq. (11)'s well: depth `U(∞) − U(0) = η2 σ V a` and slope `η2 ρ e^{−ρ²/(2σVa)}`, against
+    /// figures worked out by hand for η2 = 0.5, σ = 15, a = 2 and V = 3.67 bits (σVa = 110.1).
+    #[test]
+    fn well_depth_is_eta2_sigma_v_a_and_the_slope_its_closed_form() {
+        let (v, sigma, a, eta2) = (3.67, 15.0, 2.0, 0.5);
+        let u = |rho: f64| attractive_potential(rho, v, sigma, a, eta2);
+        assert!(
+            (u(1e4) - u(0.0) - 55.05).abs() < 1e-9,
+            "depth {}",
+            u(1e4) - u(0.0)
+        );
+        assert!((u(0.0) - (0.5 - 55.05)).abs() < 1e-9);
+        // At ρ = √110.1 = 10.492855: 0.5 · 10.492855 · e^{−1/2} = 3.182119 m/s².
+        let peak = attractive_potential_slope(110.1f64.sqrt(), v, sigma, a, eta2);
+        assert!((peak - 3.182_119).abs() < 1e-6, "peak {peak}");
+        // At ρ = 2 m: 0.5 · 2 · e^{−4/220.2} = 0.981999.
+        let near = attractive_potential_slope(2.0, v, sigma, a, eta2);
+        assert!((near - 0.981_999).abs() < 1e-6, "near {near}");
+    }
+
     #[test]
     fn slope_is_the_derivative_of_the_potential() {
         for rho in [0.0, 0.3, 2.0, 7.5, 40.0] {

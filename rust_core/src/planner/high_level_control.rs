@@ -48,6 +48,36 @@ pub fn integrate_reference(q: &[f64; 4], q_dot: &[f64; 4], accel: &[f64; 4], dt:
 mod tests {
     use super::*;
 
+    /// eq. (12) with one obstacle of eq. (10) at ζ = 2 m and the default gains (η1 = 40 m³/s²,
+    /// d0 = 6 m): the commanded acceleration is η1 (1/ζ − 1/d0) / ζ² / M = 40 · (1/3) / 4 =
+    /// 3.333 m/s² away from it (the figure `PlannerParams::eta1` documents), and the reference
+    /// moves ½ a dt² that way from rest.
+    #[test]
+    fn repulsion_strength_at_two_metres_is_the_documented_figure() {
+        use crate::planner::{total_potential, DistanceSample, PlannerParams, PotentialInputs};
+        let params = PlannerParams::default();
+        // ζ grows with x: the obstacle lies towards −x.
+        let obstacle = [DistanceSample {
+            distance: 2.0,
+            gradient: [1.0, 0.0, 0.0, 0.0],
+        }];
+        let inputs = PotentialInputs {
+            obstacles: &obstacle,
+            ..Default::default()
+        };
+        let (_, gradient) = total_potential(&inputs, &params);
+        let (reference, accel) = high_level_reference(
+            &[0.0; 4], &[0.0; 4], &gradient, 1.0, 0.02, 1.0, 100.0, 100.0, 0.1,
+        );
+        assert!((accel[0] - 10.0 / 3.0).abs() < 1e-12, "{accel:?}");
+        assert!((reference[0] - 0.5 * (10.0 / 3.0) * 0.01).abs() < 1e-12);
+        // Twice the mass, half the acceleration (eq. (12)'s ⊘ M).
+        let (_, heavy) = high_level_reference(
+            &[0.0; 4], &[0.0; 4], &gradient, 2.0, 0.02, 1.0, 100.0, 100.0, 0.1,
+        );
+        assert!((heavy[0] - 5.0 / 3.0).abs() < 1e-12, "{heavy:?}");
+    }
+
     #[test]
     fn unbounded_reference_is_the_papers_formula() {
         let q = [1.0, 2.0, 3.0, 0.5];

@@ -14,6 +14,7 @@ mod path_shortcut;
 mod planning_space;
 mod potential;
 mod repulsive;
+mod value_zeroing;
 #[cfg(test)]
 mod wall_space;
 
@@ -28,3 +29,4 @@ pub use path_shortcut::shortcut_path;
 pub use planning_space::PlanningSpace;
 pub use potential::{total_potential, DistanceSample, PotentialInputs, TargetTerm};
 pub use repulsive::{repulsive_potential, repulsive_potential_slope, MIN_REPULSION_DISTANCE};
+pub use value_zeroing::{value_is_zeroed, ValueZeroing};

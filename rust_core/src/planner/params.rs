@@ -1,3 +1,4 @@
+use super::value_zeroing::ValueZeroing;
 use crate::{Error, Result};
 
 /// Gains and thresholds of the APF planner (paper Sec. III–IV), the scenario's `[planner]` table.
@@ -11,6 +12,14 @@ use crate::{Error, Result};
 ///
 /// Like rapier's `IntegrationParameters`: a plain struct with documented defaults; scenario files
 /// may set any subset of the fields, and unknown fields are rejected.
+///
+/// Two named settings: the defaults are `apf_plus`, the planner with the project's extensions
+/// ([`PlannerParams::plus`]); [`PlannerParams::paper`] is `apf_paper`, eqs. (8)–(12) and Sec. IV
+/// as written plus Sec. V-A's zeroing rule. The extensions, each one field: `escape_min_value`
+/// and `attraction_min_value` (value thresholds, 0 in the paper), `value_zeroing` (per UAV
+/// instead of per sensor model). Both settings share the flight-safety additions the paper does
+/// not specify (velocity `damping`, the `trap_*` oscillation detector, the escape clearance and
+/// the repulsion kept along escape paths).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerParams {
@@ -56,21 +65,28 @@ pub struct PlannerParams {
     /// trap: the UAV holds (the paper's precise UAV "will tend to move very slowly" until a wide
     /// reading makes a target worth measuring), and an escape under way is abandoned when its
     /// target's value drops below this (the paper's second UAV "will not likely try" to reach a
-    /// target already measured by a UAV with the same sensor). 0 escapes for any target with
-    /// V > 0 (the behaviour before issue 13). Default 1.0 (between a wide σ = 5 reading's 3.67
+    /// target already measured by a UAV with the same sensor). An `apf_plus` extension: 0 (the
+    /// paper, `apf_paper`) escapes for any target with V > 0. Unit bits; default 1.0 (between a wide σ = 5 reading's 3.67
     /// bits on a uniform target and the 0.36 bits of the precise sensor on it, or the 0.5 bits
     /// of a second σ = 5 reading). Valid range `[0, ∞)`.
     pub escape_min_value: f64,
     /// Information value (bits) below which a target is left to a teammate: a target worth
     /// less than this to the UAV, and more to some live teammate, adds no eq. (11) term to its
-    /// eq. (8) and does not hold it in measuring mode (`planner::attracts`). Issue 13: with every
-    /// V > 0 pulling (0 here, eq. (8) as written), the precise UAV of `paper_heterogeneous`
+    /// eq. (8) and does not hold it in measuring mode (`planner::attracts`). An `apf_plus`
+    /// extension (an implicit target assignment: it reads teammates' values, where the paper's
+    /// UAVs do not coordinate target assignment). With every V > 0 pulling (0 here, eq. (8) as
+    /// written, `apf_paper`), the precise UAV of `paper_heterogeneous`
     /// drifts into the C-target regions of 0.36-bit targets (the range-limited sensor on a
     /// uniform target, worth 3.67 bits to the wide UAV) — 14 of its 43 measurements over 20
     /// seeds; the paper's precise UAV "will tend to move very slowly" until a wide reading makes
     /// a target worth measuring. Low values nobody gains more from (a second reading by equal
-    /// sensors) still attract. Default 1.0 (as `escape_min_value`). Valid range `[0, ∞)`.
+    /// sensors) still attract. Unit bits; default 1.0 (as `escape_min_value`). Valid range `[0, ∞)`.
     pub attraction_min_value: f64,
+    /// Whose measurement zeroes a target's information value for this UAV's planner (Sec. V-A):
+    /// `"per_uav"` (the UAV's own, default: the `apf_plus` extension) or `"per_sensor"` (any
+    /// UAV carrying the same sensor model, the paper's rule). Only the planner reads it: the
+    /// world still lets a teammate with the same sensor take a measurement it flies through.
+    pub value_zeroing: ValueZeroing,
     /// Milestones sampled for an escape roadmap. Default 300.
     pub escape_milestones: usize,
     /// Margin (m) added around the box spanned by the UAV and the C-target region to form the
@@ -110,6 +126,7 @@ impl Default for PlannerParams {
             escape_enabled: true,
             escape_min_value: 1.0,
             attraction_min_value: 1.0,
+            value_zeroing: ValueZeroing::PerUav,
             escape_milestones: 300,
             escape_margin: 3.0,
             escape_connection_radius: 6.0,
@@ -121,6 +138,23 @@ impl Default for PlannerParams {
 }
 
 impl PlannerParams {
+    /// `apf_plus`: the defaults, with the project's extensions (see the struct's doc).
+    pub fn plus() -> Self {
+        Self::default()
+    }
+
+    /// `apf_paper`: eqs. (8)–(12) and Sec. IV as written, with no value thresholds (every target
+    /// with V > 0 attracts and is worth escaping for), plus Sec. V-A's rule: a target measured by
+    /// a sensor model is worth nothing to every UAV carrying that model.
+    pub fn paper() -> Self {
+        PlannerParams {
+            escape_min_value: 0.0,
+            attraction_min_value: 0.0,
+            value_zeroing: ValueZeroing::PerSensor,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field; errors name it under `path` (e.g. `planner.d0: must be > 0`).
     pub fn validate(&self, path: &str) -> Result<()> {
         let positive = [
@@ -186,6 +220,24 @@ mod tests {
             bad.validate("planner").unwrap_err().to_string(),
             "planner.d0: must be > 0 and finite, got -1"
         );
+    }
+
+    #[test]
+    fn the_paper_setting_has_no_thresholds_and_zeroes_per_sensor() {
+        let paper = PlannerParams::paper();
+        paper.validate("planner").unwrap();
+        assert_eq!(paper.escape_min_value, 0.0);
+        assert_eq!(paper.attraction_min_value, 0.0);
+        assert_eq!(paper.value_zeroing, ValueZeroing::PerSensor);
+        let reset = PlannerParams {
+            escape_min_value: 1.0,
+            attraction_min_value: 1.0,
+            value_zeroing: ValueZeroing::PerUav,
+            ..paper
+        };
+        assert_eq!(reset, PlannerParams::plus());
+        let parsed: PlannerParams = toml::from_str("value_zeroing = \"per_sensor\"").unwrap();
+        assert_eq!(parsed.value_zeroing, ValueZeroing::PerSensor);
     }
 
     #[test]

@@ -4,7 +4,8 @@ use rand_chacha::ChaCha8Rng;
 
 use super::commands::command_from_plan;
 use crate::planner::{
-    attractive_potential, EscapeRoadmap, ModePlanner, PlannerInput, PlannerMode, PlanningVehicle,
+    attractive_potential, EscapeRoadmap, ModePlanner, PlannerInput, PlannerMode, PlannerParams,
+    PlanningVehicle,
 };
 use crate::world::World;
 use crate::Result;
@@ -91,7 +92,7 @@ impl ApfTeam {
             let input = PlannerInput {
                 q: world.configuration(uav)?,
                 q_dot: world.configuration_rate(uav)?,
-                measurement_coming: measurement_coming(world, uav, params.attraction_min_value)?,
+                measurement_coming: measurement_coming(world, uav, params)?,
                 c_target_point: most_attractive_target_point(world, uav)?,
                 dt: scenario.decision_period,
             };
@@ -115,10 +116,14 @@ impl ApfTeam {
 }
 
 /// A measurement is coming when the UAV's dwell timer runs for a target it still values
-/// ([`World::attracting_value`] > 0 with threshold `min_value`; 0 counts every V > 0).
-pub(super) fn measurement_coming(world: &World, uav: usize, min_value: f64) -> Result<bool> {
+/// ([`World::attracting_value`] > 0 under `params`).
+pub(super) fn measurement_coming(
+    world: &World,
+    uav: usize,
+    params: &PlannerParams,
+) -> Result<bool> {
     for t in 0..world.num_targets() {
-        if world.dwell_count(uav, t)? > 0 && world.attracting_value(uav, t, min_value)? > 0.0 {
+        if world.dwell_count(uav, t)? > 0 && world.attracting_value(uav, t, params)? > 0.0 {
             return Ok(true);
         }
     }
@@ -129,12 +134,15 @@ pub(super) fn measurement_coming(world: &World, uav: usize, min_value: f64) -> R
 /// attraction (eq. (11)) is strongest where the UAV is, and a point of its C-target region for
 /// the escape subspace: straight above it at the UAV's altitude (inside the region for
 /// downward-looking FOVs that reach the target from there).
-fn most_attractive_target_point(world: &World, uav: usize) -> Result<Option<Vector3<f64>>> {
+pub(super) fn most_attractive_target_point(
+    world: &World,
+    uav: usize,
+) -> Result<Option<Vector3<f64>>> {
     let params = &world.scenario().planner;
     let q = world.configuration(uav)?;
     let mut best: Option<(f64, usize)> = None;
     for t in 0..world.num_targets() {
-        let value = world.information_value(uav, t)?;
+        let value = world.planner_value(uav, t, params)?;
         if value <= 0.0 || value < params.escape_min_value || !world.target_known(t)? {
             continue;
         }

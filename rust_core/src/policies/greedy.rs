@@ -2,6 +2,7 @@ use nalgebra::Vector3;
 
 use super::apf_team::measurement_coming;
 use super::commands::velocity_tracking_action;
+use crate::planner::PlannerParams;
 use crate::world::World;
 use crate::Result;
 
@@ -13,6 +14,11 @@ use crate::Result;
 pub fn greedy_actions(world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
     let scenario = world.scenario();
     let alive = world.alive();
+    // A measurement of any target the UAV still values holds it (no thresholds, per-UAV values).
+    let every_value = PlannerParams {
+        attraction_min_value: 0.0,
+        ..PlannerParams::default()
+    };
     for (uav, action) in actions.iter_mut().enumerate().take(world.num_uavs()) {
         *action = [0.0; 4];
         if !alive[uav] {
@@ -37,7 +43,7 @@ pub fn greedy_actions(world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
             }
         }
         let desired = match goal {
-            Some((_, d, above)) if !measurement_coming(world, uav, 0.0)? && d > 0.0 => {
+            Some((_, d, above)) if !measurement_coming(world, uav, &every_value)? && d > 0.0 => {
                 (above - here) * (spec.limits.max_speed.min(d) / d)
             }
             _ => Vector3::zeros(),

@@ -11,6 +11,8 @@
 //! world and the planner never depend on policies (only [`batch`](crate::batch) runs them).
 
 mod apf_team;
+#[cfg(test)]
+mod apf_variant_tests;
 pub mod commands;
 mod greedy;
 pub mod grid;

@@ -4,8 +4,8 @@ use parry3d_f64::query::{cast_shapes, distance, ShapeCastOptions};
 
 use super::state::World;
 use crate::planner::{
-    attracts, total_potential, DistanceSample, PlannerParams, PlanningSpace, PotentialInputs,
-    TargetTerm,
+    attracts, total_potential, value_is_zeroed, DistanceSample, PlannerParams, PlanningSpace,
+    PotentialInputs, TargetTerm,
 };
 use crate::Result;
 
@@ -33,20 +33,48 @@ impl World {
         })
     }
 
+    /// UAV `uav`'s information value for target `target` as its planner sees it (bits): the
+    /// [`information_value`](Self::information_value), and 0 when the planner's
+    /// `value_zeroing` rule (Sec. V-A, [`value_is_zeroed`]) says a measurement made it worthless.
+    pub fn planner_value(&self, uav: usize, target: usize, params: &PlannerParams) -> Result<f64> {
+        self.check_uav(uav)?;
+        self.check_target(target)?;
+        Ok(self.planner_value_unchecked(uav, target, params))
+    }
+
+    fn planner_value_unchecked(&self, uav: usize, target: usize, params: &PlannerParams) -> f64 {
+        let sensors = &self.fixed.compiled.uav_sensor;
+        let num_targets = self.num_targets();
+        let measured: Vec<bool> = (0..self.uavs.len())
+            .map(|k| sensors[k] == sensors[uav] && self.measured_by[k * num_targets + target])
+            .collect();
+        if value_is_zeroed(params.value_zeroing, uav, &measured) {
+            return 0.0;
+        }
+        self.own_value(uav, target)
+    }
+
     /// The value (bits) with which target `target` takes part in UAV `uav`'s potential: its
-    /// information value, or 0 when [`attracts`] leaves it to a live teammate that gains more
-    /// (a value below `min_value`, the planner's `attraction_min_value`).
-    pub fn attracting_value(&self, uav: usize, target: usize, min_value: f64) -> Result<f64> {
-        let own = self.information_value(uav, target)?;
+    /// [`planner_value`](Self::planner_value), or 0 when [`attracts`] leaves it to a live
+    /// teammate that gains more (a value below the planner's `attraction_min_value`).
+    pub fn attracting_value(
+        &self,
+        uav: usize,
+        target: usize,
+        params: &PlannerParams,
+    ) -> Result<f64> {
+        let own = self.planner_value(uav, target, params)?;
         let best_teammate = (0..self.uavs.len())
             .filter(|&k| k != uav && self.uavs[k].alive)
-            .map(|k| self.own_value(k, target))
+            .map(|k| self.planner_value_unchecked(k, target, params))
             .fold(0.0, f64::max);
-        Ok(if attracts(own, best_teammate, min_value) {
-            own
-        } else {
-            0.0
-        })
+        Ok(
+            if attracts(own, best_teammate, params.attraction_min_value) {
+                own
+            } else {
+                0.0
+            },
+        )
     }
 }
 
@@ -63,9 +91,7 @@ impl PlanningView<'_> {
         let (world, uav, params) = (self.world, self.uav, self.params);
         let mut targets = Vec::new();
         for t in (0..world.num_targets()).filter(|_| full) {
-            let value = world
-                .attracting_value(uav, t, params.attraction_min_value)
-                .unwrap_or(0.0);
+            let value = world.attracting_value(uav, t, params).unwrap_or(0.0);
             if value > 0.0 {
                 if let Ok(rho) = world.target_distance(uav, t, q) {
                     targets.push(TargetTerm {
