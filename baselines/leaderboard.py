@@ -1,8 +1,9 @@
 """Rank policies on the versioned benchmark suite and write LEADERBOARD.md and a JSON file.
 
-    .venv/bin/python baselines/leaderboard.py   # random, greedy, informative greedy, APF, oracle
+    .venv/bin/python baselines/leaderboard.py   # the reference policies on suite v2
     .venv/bin/python baselines/leaderboard.py --ppo out/ppo/model.zip
     .venv/bin/python baselines/leaderboard.py --seeds-per-entry 1 --max-steps 200  # smoke test
+    .venv/bin/python baselines/leaderboard.py --policies apf_paper,apf_plus,apf_plus-attraction  # ablation
     .venv/bin/python baselines/leaderboard.py --combine a/leaderboard.json b/leaderboard.json
 
 Every policy plays every (entry, seed) of the suite file through the same ParallelEnv API
@@ -13,24 +14,19 @@ the entry is played with ``observation.target_slots`` set to the count that give
 (``uav_info_env.train.sb3.target_slots_fitting``: the nearest targets fill the slots, extra slots are
 masked padding) and the table says so; entries no slot count fits (other obstacle or UAV slot
 counts) are listed as skipped, and its overall row is over the entries it played.
-Per policy, the mean and 95 % confidence interval (Student t) over all episodes of: entropy
-removed (bits and % of the initial entropy), classification accuracy (MAP class = truth), time to
-90 % of the entropy the episode removes, distance flown (sum over UAVs), collisions, and the
-episode return (sum over agents), plus entropy removed per distance flown, two ways:
 
-- **bits / 100 m within a distance budget** (the headline, as informative path planning compares
-  planners): the entropy the team has removed by the time it has flown ``--distance-budget``
-  metres per UAV (default 100), per 100 m of that budget. A team that flies less (it crashed, or
-  stopped) is still divided by the whole budget, so ending early earns nothing.
-- **bits / 100 m over the episode**: all the entropy removed over all the distance flown. It
-  rewards short episodes: the first targets are the cheapest, so a team that crashes after them
-  scores higher than one that goes on to the far ones.
+Two APF rows: ``apf_paper`` (eqs. (8)-(12) and Sec. IV as written plus Sec. V-A's per-sensor
+zeroing, no value thresholds) and ``apf_plus`` (the planner's defaults, with the project's
+extensions); ``apf_plus-<ext>`` drops one extension from apf_plus and ``apf_paper+<ext>`` adds one
+to apf_paper, ``<ext>`` one of ``attraction``, ``escape``, ``zeroing`` (the ablation). ``apf`` is
+``apf_plus``; ``oracle`` is the old name of ``privileged_routing`` (joint routing that knows every
+target and obstacle from the start: not a fair competitor, and not an upper bound).
 
-Then, paired by (entry, seed), every pair of policies: one's budget efficiency minus the
-other's, mean ± 95 % CI of the difference (n/a over one pair), and in how many of the pairs the
-first is ahead, tied and behind. The oracle knows everything from the start: an upper bound, not
-a fair competitor. Plots (matplotlib) beside LEADERBOARD.md: per-entry bars with CIs, entropy vs
-distance per policy, and the density sweep.
+An entry with ``layout = "per_seed"`` (procedural entries) plays a new map at every seed: its
+generator seed is ``episode_seed(generate.seed, seed)``, recorded per episode as ``layout_seed``.
+An entry may set ``distance_budget`` (m per UAV) and ``time_budget_s``; see docs/baselines.md for
+every metric's definition and the reason for it. The headline is the entropy removed within the
+distance budget as % of the episode's initial entropy.
 """
 
 from __future__ import annotations
@@ -50,10 +46,12 @@ import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_SUITE = ROOT / "baselines" / "suite_v1.toml"
-DEFAULT_POLICIES = "random,greedy,informative_greedy,apf,oracle"
+DEFAULT_SUITE = ROOT / "baselines" / "suite_v2.toml"
+DEFAULT_POLICIES = "random,greedy,informative_greedy,apf_paper,apf_plus,privileged_routing"
+# Old policy names that still work.
+POLICY_ALIASES = {"apf": "apf_plus", "oracle": "privileged_routing"}
 # Labels of policies that are not fair competitors (they know more than the env shows).
-NOT_FAIR = {"oracle": "oracle (upper bound, not a fair competitor)"}
+NOT_FAIR = {"privileged_routing": "privileged_routing (knows all from the start; not a fair competitor)"}
 
 # Two-sided 95 % Student t quantiles t_{0.975, df} for df = 1..30; beyond, the normal's 1.96.
 T_975 = [
@@ -63,16 +61,25 @@ T_975 = [
 ]  # fmt: skip
 
 METRICS = [
+    ("budget_removed_pct", "removed within budget (% of initial)"),
+    ("bits_per_100m_budget", "bits / 100 m (budget)"),
+    ("removed_by_t_pct", "removed by T (% of initial)"),
+    ("entropy_auc_pct", "area under removed-vs-time (%)"),
+    ("time_to_half_s", "time to 50 % of initial (s)"),
+    ("distance_to_half_m", "distance to 50 % of initial (m)"),
     ("entropy_removed_bits", "entropy removed (bits)"),
     ("entropy_removed_pct", "entropy removed (%)"),
     ("accuracy", "accuracy"),
-    ("time_to_90pct_s", "time to 90 % (s)"),
+    ("log_loss_bits", "log-loss of the true class (bits)"),
     ("distance_m", "distance (m)"),
-    ("bits_per_100m_budget", "bits / 100 m (budget)"),
-    ("bits_per_100m", "bits / 100 m (episode)"),
     ("collisions", "collisions"),
     ("episode_return", "return"),
 ]
+HEADLINE = "budget_removed_pct"
+# Collisions by what was hit (the ``with`` of a collision event; fixed and moving obstacles apart).
+COLLISION_KINDS = ("fixed_obstacle", "moving_obstacle", "uav", "ground", "out_of_bounds", "diverged")
+DEFAULT_TIME_BUDGET_S = 60.0
+HALF = 0.5  # the "X %" of time / distance to X % of the initial entropy
 
 
 def mean_ci(values: list[float]) -> tuple[float, float]:
@@ -89,6 +96,13 @@ def mean_ci(values: list[float]) -> tuple[float, float]:
     return mean, t * statistics.stdev(finite) / math.sqrt(len(finite))
 
 
+def pooled(values: list[float]) -> tuple[float, float]:
+    """The pooled statistic of a policy's episodes over several entries, and its 95 % interval
+    half-width: today the mean and Student-t CI (:func:`mean_ci`). The IQM with stratified
+    bootstrap CIs replaces this function's body (the one place pooled figures are computed)."""
+    return mean_ci(values)
+
+
 def load_suite(path: Path) -> dict:
     with open(path, "rb") as f:
         suite = tomllib.load(f)
@@ -98,10 +112,48 @@ def load_suite(path: Path) -> dict:
     return suite
 
 
-def scenario_of(entry: dict):
+def layout_seed(entry: dict, seed: int) -> int | None:
+    """The generator seed of ``entry``'s map at episode seed ``seed``: ``episode_seed(generate.seed,
+    seed)`` for ``layout = "per_seed"``; ``None`` for one fixed layout."""
+    layout = entry.get("layout", "fixed")
+    if layout not in ("fixed", "per_seed"):
+        raise uie.ScenarioError(f"{entry['name']}.layout: must be \"fixed\" or \"per_seed\", got {layout!r}")
+    if layout == "fixed":
+        return None
+    if "generate" not in entry:
+        raise uie.ScenarioError(f"{entry['name']}.layout: \"per_seed\" needs a 'generate' entry")
+    return uie.episode_seed(entry["generate"].get("seed", 0), seed)
+
+
+def scenario_of(entry: dict, layout: int | None = None):
     if "generate" in entry:
-        return uie.generate_scenario(**entry["generate"])
+        spec = dict(entry["generate"])
+        if layout is not None:
+            spec["seed"] = layout
+        return uie.generate_scenario(**spec)
     return uie.load_scenario(entry["scenario"])
+
+
+# The APF settings (the scenario's `[planner]` fields each sets; PlannerParams::paper/plus in Rust)
+# and the extensions the ablation drops from apf_plus or adds to apf_paper.
+APF_PAPER = {"attraction_min_value": 0.0, "escape_min_value": 0.0, "value_zeroing": "per_sensor"}
+APF_PLUS = {"attraction_min_value": 1.0, "escape_min_value": 1.0, "value_zeroing": "per_uav"}
+APF_EXTENSIONS = {"attraction": "attraction_min_value", "escape": "escape_min_value", "zeroing": "value_zeroing"}
+
+
+def apf_planner(name: str) -> dict | None:
+    """The `[planner]` overrides of APF policy ``name`` (apf_paper, apf_plus, apf_plus-<ext>,
+    apf_paper+<ext>); ``None`` for a policy that is not an APF setting."""
+    for base, sign, other, settings in (("apf_plus", "-", APF_PAPER, APF_PLUS), ("apf_paper", "+", APF_PLUS, APF_PAPER)):
+        if name == base:
+            return dict(settings)
+        if name.startswith(base + sign):
+            ext = name[len(base) + 1 :]
+            if ext not in APF_EXTENSIONS:
+                raise ValueError(f"policy: {name!r}: unknown extension {ext!r}; one of {sorted(APF_EXTENSIONS)}")
+            field = APF_EXTENSIONS[ext]
+            return dict(settings, **{field: other[field]})
+    return None
 
 
 class Skipped(Exception):
@@ -113,12 +165,12 @@ def make_policy(name: str, env, checkpoint: str | None):
         return uie.RandomPolicy(env)
     if name == "greedy":
         return uie.GreedyPolicy(env)
-    if name == "apf":
+    if apf_planner(name) is not None:
         return uie.APFPolicy(env)
     if name == "informative_greedy":
         return uie.InformativeGreedyPolicy(env)
-    if name == "oracle":
-        return uie.OraclePolicy(env)
+    if name == "privileged_routing":
+        return uie.PrivilegedRoutingPolicy(env)
     if name.startswith("ppo"):
         from uav_info_env.train.sb3 import IncompatibleCheckpointError, PPOPolicy
 
@@ -156,7 +208,8 @@ def open_policy(name: str, ckpt: str | None, scenario, limit: int, refits: dict,
     """The env, the policy and the target slots it was refitted to (``None``: as the entry is).
     A checkpoint that does not fit the entry's observations is refitted once per ``key``
     (cached in ``refits``); raises :class:`Skipped` when no slot count fits."""
-    env = uie.parallel_env(scenario=scenario, max_steps=limit)
+    planner = {f"planner__{k}": v for k, v in (apf_planner(name) or {}).items()}
+    env = uie.parallel_env(scenario=scenario, max_steps=limit, **planner)
     try:
         return env, make_policy(name, env, ckpt), None
     except Skipped:
@@ -169,44 +222,88 @@ def open_policy(name: str, ckpt: str | None, scenario, limit: int, refits: dict,
     return env, make_policy(name, env, ckpt), refits[key]
 
 
-def run_episode(env, policy, seed: int, distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> dict:
-    """One episode's metrics; ``distance_budget`` is in metres per UAV."""
+def collision_kind(event: dict, moving: set[int]) -> str:
+    """What a collision event hit, one of :data:`COLLISION_KINDS`."""
+    if event["with"] == "obstacle":
+        return "moving_obstacle" if event["index"] in moving else "fixed_obstacle"
+    return event["with"]
+
+
+def first_reaching(trace: list[tuple[float, float, float]], goal: float, column: int) -> float:
+    """The time (``column`` 0) or team distance (1) of the first step whose entropy is at most
+    ``goal``; NaN when no step reaches it."""
+    return next((row[column] for row in trace if row[2] <= goal + 1e-12), math.nan)
+
+
+def run_episode(
+    env,
+    policy,
+    seed: int,
+    distance_budget: float = DEFAULT_DISTANCE_BUDGET,
+    time_budget: float = DEFAULT_TIME_BUDGET_S,
+) -> dict:
+    """One episode's metrics (see docs/baselines.md); ``distance_budget`` is in metres per UAV,
+    ``time_budget`` (the T of "removed by T") in seconds."""
     observations, _ = env.reset(seed=seed)
     policy.reset(seed=seed)
+    world = env.world
     start = env.metrics()
-    trace = [(0.0, 0.0, start["global_entropy"])]  # (time, team distance, global entropy)
+    h0 = start["global_entropy"]
+    spec = world.scenario.to_dict()
+    obstacles = spec.get("obstacles", [])
+    moving = {i for i, o in enumerate(obstacles) if o.get("motion", {}).get("kind", "static") != "static"}
+    collisions = dict.fromkeys(COLLISION_KINDS, 0)
+    trace = [(0.0, 0.0, h0)]  # (time, team distance, global entropy)
     episode_return = 0.0
     while env.agents:
         actions = policy(observations)
         observations, rewards, _, _, _ = env.step(actions)
         episode_return += float(sum(rewards.values()))
+        # A UAV-UAV collision is listed for both UAVs: count each event once.
+        hits = {id(e): e for events in env.last_events.values() for e in events if e["type"] == "collision"}
+        for e in hits.values():
+            collisions[collision_kind(e, moving)] += 1
         m = env.metrics()
         trace.append((m["time"], float(np.sum(m["distance_per_uav"])), m["global_entropy"]))
     end = env.metrics()
-    removed = start["global_entropy"] - end["global_entropy"]
-    t90 = math.nan
-    if removed > 0:
-        goal = start["global_entropy"] - 0.9 * removed
-        t90 = next(t for t, _, h in trace if h <= goal + 1e-12)
-    flown = [(d, start["global_entropy"] - h) for _, d, h in trace]
+    removed = h0 - end["global_entropy"]
+    flown = [(d, h0 - h) for _, d, h in trace]
     distance = float(np.sum(end["distance_per_uav"]))
     uavs = len(end["distance_per_uav"])
     budget = distance_budget * uavs
+    # Removed entropy (% of initial) per step, held at its last value from the episode's end to
+    # the step limit (an episode that ends early keeps what it removed): its mean over the limit.
+    pct = [100.0 * (h0 - h) / h0 if h0 > 0 else math.nan for _, _, h in trace]
+    steps = max(spec["max_steps"], len(pct) - 1, 1)
+    auc = (sum(pct[1:]) + pct[-1] * (steps - (len(pct) - 1))) / steps
+    true_p = [world.belief(t)[c - 1] for t, c in enumerate(world.true_classes())]
     return {
-        "initial_entropy_bits": start["global_entropy"],
+        "initial_entropy_bits": h0,
         "removed_at_distance_bits": [removed_within(flown, d * uavs) for d in CURVE_DISTANCES],
-        "entropy_removed_bits": removed,
-        "entropy_removed_pct": 100.0 * removed / start["global_entropy"]
-        if start["global_entropy"] > 0
-        else math.nan,
-        "accuracy": end["accuracy"],
-        "time_to_90pct_s": t90,
-        "distance_m": distance,
+        "budget_removed_pct": 100.0 * removed_within(flown, budget) / h0 if h0 > 0 else math.nan,
         "bits_per_100m_budget": 100.0 * removed_within(flown, budget) / budget,
+        "removed_by_t_pct": max(p for (t, _, _), p in zip(trace, pct) if t <= time_budget + 1e-9),
+        "entropy_auc_pct": auc,
+        "time_to_half_s": first_reaching(trace, (1.0 - HALF) * h0, 0),
+        "distance_to_half_m": first_reaching(trace, (1.0 - HALF) * h0, 1),
+        "entropy_removed_bits": removed,
+        "entropy_removed_pct": 100.0 * removed / h0 if h0 > 0 else math.nan,
+        "accuracy": end["accuracy"],
+        "log_loss_bits": float(np.mean([-math.log2(max(p, 1e-12)) for p in true_p])) if true_p else math.nan,
+        "distance_m": distance,
         "bits_per_100m": 100.0 * removed / distance if distance > 0 else math.nan,
         "collisions": float(end["collisions"]),
+        "collisions_by_kind": collisions,
+        "local_minima_per_uav": local_minima_per_uav(policy, uavs),
         "episode_return": episode_return,
     }
+
+
+def local_minima_per_uav(policy, uavs: int) -> float:
+    """The APF planner's local-minimum detections per UAV this episode (NaN for other policies)."""
+    if not hasattr(policy, "local_minima_detected"):
+        return math.nan
+    return float(np.mean([policy.local_minima_detected(f"uav_{j}") for j in range(uavs)]))
 
 
 def progress(done: int, total: int, label: str, started: float) -> None:
@@ -239,19 +336,24 @@ def evaluate(
     ]
     results: dict[str, list[dict]] = {name: [] for name, _ in policies}
     skipped: dict[str, dict[str, str]] = {name: {} for name, _ in policies}
-    scenarios = {entry["name"]: scenario_of(entry) for entry in entries}
+    scenarios: dict[tuple[str, int | None], object] = {}
     refits: dict[tuple[str, str], int | None] = {}
     started = time.perf_counter()
     for done, (name, ckpt, entry, seed) in enumerate(jobs, 1):
         limit = entry["max_steps"] if max_steps is None else min(max_steps, entry["max_steps"])
         key = (name, entry["name"])
+        layout = layout_seed(entry, seed)
+        if (entry["name"], layout) not in scenarios:
+            scenarios[(entry["name"], layout)] = scenario_of(entry, layout)
         try:
-            env, policy, target_slots = open_policy(name, ckpt, scenarios[entry["name"]], limit, refits, key)
+            env, policy, target_slots = open_policy(name, ckpt, scenarios[(entry["name"], layout)], limit, refits, key)
         except Skipped as exc:
             skipped[name][entry["name"]] = str(exc)
         else:
-            episode = run_episode(env, policy, seed, distance_budget)
-            episode.update(entry=entry["name"], seed=seed, target_slots=target_slots)
+            budget = entry.get("distance_budget", distance_budget)
+            time_budget = entry.get("time_budget_s", DEFAULT_TIME_BUDGET_S)
+            episode = run_episode(env, policy, seed, budget, time_budget)
+            episode.update(entry=entry["name"], seed=seed, layout_seed=layout, target_slots=target_slots)
             results[name].append(episode)
             env.close()
         progress(done, len(jobs), f"{name} on {entry['name']} seed {seed}", started)
@@ -260,20 +362,25 @@ def evaluate(
 
 
 def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float, float]]]:
-    return {
-        name: {key: mean_ci([e[key] for e in episodes]) for key, _ in METRICS}
-        for name, episodes in results.items()
-    }
+    """Per policy, every metric pooled over its episodes (:func:`pooled`), and collisions by kind."""
+    summary = {}
+    for name, episodes in results.items():
+        row = {key: pooled([e[key] for e in episodes]) for key, _ in METRICS}
+        for kind in COLLISION_KINDS:
+            row[f"collisions_{kind}"] = pooled([float(e["collisions_by_kind"][kind]) for e in episodes])
+        row["local_minima_per_uav"] = pooled([e["local_minima_per_uav"] for e in episodes])
+        summary[name] = row
+    return summary
 
 
 # The per-entry table's columns: the task's headline numbers.
 ENTRY_METRICS = [
-    ("entropy_removed_bits", "bits"),
-    ("bits_per_100m_budget", "bits / 100 m (budget)"),
+    ("budget_removed_pct", "removed within budget (% of initial)"),
+    ("accuracy", "accuracy"),
     ("collisions", "collisions"),
 ]
 
-def paired_difference(results: dict[str, list[dict]], a: str, b: str, key: str = "bits_per_100m_budget") -> dict | None:
+def paired_difference(results: dict[str, list[dict]], a: str, b: str, key: str = HEADLINE) -> dict | None:
     """``a``'s ``key`` minus ``b``'s over the (entry, seed) pairs both played: (mean, 95 % CI
     half-width) and the pairs in which ``a`` is ahead, tied and behind (None: no pair)."""
     theirs = {(e["entry"], e["seed"]): e[key] for e in results[b]}
@@ -289,7 +396,7 @@ def paired_difference(results: dict[str, list[dict]], a: str, b: str, key: str =
     }
 
 
-def all_pairs(results: dict[str, list[dict]], key: str = "bits_per_100m_budget") -> dict[str, dict]:
+def all_pairs(results: dict[str, list[dict]], key: str = HEADLINE) -> dict[str, dict]:
     """Every pair of policies, each later-listed policy against each earlier one ("a - b")."""
     names = list(results)
     pairs = {}
@@ -325,16 +432,20 @@ def markdown(
         f"# Leaderboard (suite {suite['version']})",
         "",
         f"Mean ± 95 % CI (Student t) over each policy's episodes on the {len(entries)} suite "
-        f"entries. Written by `baselines/leaderboard.py`.{cap} Budget: the entropy removed by the "
-        f"time the team has flown {distance_budget:g} m per UAV, per 100 m of that budget (a team "
-        "that flies less is still divided by the whole budget); episode: all the entropy removed "
-        "over all the distance flown (higher for teams that crash early). CIs are \"n/a\" over a "
-        "single episode. The oracle knows every target and obstacle from the start: an upper "
-        "bound, not a fair competitor. Entries marked held-out lie outside the training "
-        "distribution (team size, target count or obstacle density); "
+        f"entries. Written by `baselines/leaderboard.py`.{cap} Headline: the entropy removed by the "
+        "time the team has flown the entry's distance budget per UAV, as % of the episode's initial "
+        "entropy (comparable across entries; a team that flies less keeps what it removed, so "
+        "crashing or stopping earns nothing more). Removed by T: % of initial entropy removed by "
+        "the entry's time budget; area: the mean over the step limit of the % removed so far (so "
+        "hovering costs); time and distance to 50 % of the initial entropy are over the episodes "
+        "that reach it (their count is in the JSON). Log-loss: mean over targets of −log2 of the "
+        "belief's probability of the true class. CIs are \"n/a\" over a single episode. "
+        "privileged_routing knows every target and obstacle from the start: not a fair competitor "
+        "and not an upper bound. Entries marked held-out lie outside the training distribution "
+        "(team size, target count or obstacle density); "
         f"seeds per entry played (the first of the suite's {max(len(e['seeds']) for e in suite['entries'])}): {seeds}.",
         "",
-        "Plots beside this file: `entries.png` (per-entry bits / 100 m (budget) with 95 % CIs), "
+        "Plots beside this file: `entries.png` (per-entry headline with 95 % CIs), "
         "`entropy_vs_distance.png` (entropy removed vs distance flown per UAV, per policy) and "
         "`density.png` (the density sweep).",
         "",
@@ -363,15 +474,18 @@ def markdown(
     if pairs:
         lines += [
             "",
-            "Every pair of policies, paired by (entry, seed): the first's bits / 100 m (budget) minus "
-            "the second's (mean ± 95 % CI over the pairs), and the pairs in which the first is ahead, "
-            "tied and behind:",
+            "Every pair of policies, paired by (entry, seed): the first's headline (% of initial "
+            "entropy removed within the budget) minus the second's (mean ± 95 % CI over the pairs), "
+            "and the pairs in which the first is ahead, tied and behind:",
             "",
-            "| pair | difference (bits / 100 m) | ahead | tied | behind |",
+            "| pair | difference (percentage points) | ahead | tied | behind |",
             "|---|---|---|---|---|",
         ]
         for pair, p in pairs.items():
             lines.append(f"| {pair} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} |")
+    lines += collision_and_minima_lines(summary)
+    lines += ablation_lines(results)
+    lines += density_lines(suite, results)
     for name, episodes in results.items():
         refit = {e["entry"]: e["target_slots"] for e in episodes if e.get("target_slots") is not None}
         if refit:
@@ -387,6 +501,74 @@ def markdown(
     return "\n".join(lines) + "\n"
 
 
+def collision_and_minima_lines(summary: dict) -> list[str]:
+    """Collisions per episode by what was hit, and APF local minima per UAV-episode."""
+    lines = [
+        "",
+        "Collisions per episode by what was hit, and local minima detected per UAV-episode (APF "
+        "settings only):",
+        "",
+        "| policy | " + " | ".join(COLLISION_KINDS) + " | local minima / UAV |",
+        "|---" * (len(COLLISION_KINDS) + 2) + "|",
+    ]
+    for name, row in summary.items():
+        cells = [cell(row[f"collisions_{kind}"]) for kind in COLLISION_KINDS]
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {cell(row['local_minima_per_uav'])} |")
+    return lines
+
+
+def ablation_lines(results: dict[str, list[dict]]) -> list[str]:
+    """The APF ablation: each APF setting against apf_paper and apf_plus, paired by (entry, seed)."""
+    settings = [n for n in results if apf_planner(n) is not None]
+    if len(settings) < 2:
+        return []
+    lines = [
+        "",
+        "APF ablation, paired by (entry, seed) on the headline (percentage points; mean ± 95 % CI, "
+        "pairs ahead/tied/behind), with pooled accuracy and collisions:",
+        "",
+        "| setting | attraction_min_value | escape_min_value | value_zeroing | − apf_paper | − apf_plus | accuracy | collisions |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name in settings:
+        planner = apf_planner(name)
+        diffs = []
+        for base in ("apf_paper", "apf_plus"):
+            p = paired_difference(results, name, base) if base in results and base != name else None
+            diffs.append("–" if p is None else f"{cell(p['difference'])} ({p['ahead']}/{p['tied']}/{p['behind']})")
+        acc = pooled([e["accuracy"] for e in results[name]])
+        col = pooled([e["collisions"] for e in results[name]])
+        lines.append(
+            f"| {name} | {planner['attraction_min_value']:g} | {planner['escape_min_value']:g} | "
+            f"{planner['value_zeroing']} | {diffs[0]} | {diffs[1]} | {cell(acc)} | {cell(col)} |"
+        )
+    return lines
+
+
+def density_lines(suite: dict, results: dict[str, list[dict]]) -> list[str]:
+    """The density sweep: per level, the headline per policy and APF local minima per UAV-episode."""
+    sweep = sorted((e for e in entry_info(suite) if e["sweep"] == "density"), key=lambda e: e["density_per_ha"])
+    if not sweep:
+        return []
+    names = list(results)
+    lines = [
+        "",
+        "Density sweep (fixed obstacles per hectare; maps per level = seeds for per-seed layouts): "
+        "headline per policy, then local minima per UAV-episode for the APF settings:",
+        "",
+        "| entry | obstacles / ha | maps | " + " | ".join(names) + " | "
+        + " | ".join(f"minima {n}" for n in names if apf_planner(n) is not None) + " |",
+        "|---" * (3 + len(names) + sum(apf_planner(n) is not None for n in names)) + "|",
+    ]
+    for level in sweep:
+        of = {n: [e for e in results[n] if e["entry"] == level["name"]] for n in names}
+        maps = len({e["layout_seed"] for episodes in of.values() for e in episodes})
+        cells = [cell(mean_ci([e[HEADLINE] for e in of[n]])) for n in names]
+        minima = [cell(mean_ci([e["local_minima_per_uav"] for e in of[n]])) for n in names if apf_planner(n) is not None]
+        lines.append(f"| {level['name']} | {level['density_per_ha']:g} | {maps} | " + " | ".join(cells + minima) + " |")
+    return lines
+
+
 def entry_info(suite: dict) -> list[dict]:
     """Each entry's name, whether it is held out, its sweep and obstacle density (if any)."""
     return [
@@ -395,6 +577,8 @@ def entry_info(suite: dict) -> list[dict]:
             "held_out": e.get("held_out", False),
             "sweep": e.get("sweep"),
             "density_per_ha": e.get("density_per_ha"),
+            "layout": e.get("layout", "fixed"),
+            "distance_budget_m_per_uav": e.get("distance_budget"),
             "seeds": len(e["seeds"]),
         }
         for e in suite["entries"]
@@ -408,7 +592,7 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    key = "bits_per_100m_budget"
+    key = HEADLINE
     names = [n for n in results if results[n]]
     entries = entry_info(suite)
     written = []
@@ -423,7 +607,7 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
         ax.bar(xs, means, width, yerr=errors, capsize=2, label=NOT_FAIR.get(name, name))
     ax.set_xticks(range(len(entries)))
     ax.set_xticklabels([e["name"] + (" *" if e["held_out"] else "") for e in entries], rotation=40, ha="right")
-    ax.set_ylabel("bits / 100 m (budget), mean ± 95 % CI")
+    ax.set_ylabel("removed within budget (% of initial), mean ± 95 % CI")
     ax.set_title(f"Suite {suite['version']} per entry (* held-out)")
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -462,7 +646,7 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
                 label=NOT_FAIR.get(name, name),
             )
         ax.set_xlabel("fixed obstacles per hectare")
-        ax.set_ylabel("bits / 100 m (budget), mean ± 95 % CI")
+        ax.set_ylabel("removed within budget (% of initial), mean ± 95 % CI")
         ax.set_title("Density sweep (fixed team)")
         ax.legend(fontsize=7)
         fig.tight_layout()
@@ -500,7 +684,7 @@ def combine(paths: list[Path], suite: dict, args) -> tuple[dict[str, list[dict]]
             # JSON null is an undefined statistic: NaN again. A policy may come in several runs
             # (each on part of the suite's entries).
             results.setdefault(name, []).extend(
-                {k: math.nan if v is None and k != "target_slots" else v for k, v in e.items()} for e in episodes
+                {k: math.nan if v is None and k not in ("target_slots", "layout_seed") else v for k, v in e.items()} for e in episodes
             )
             skipped.setdefault(name, {}).update(report["skipped"][name])
     order = {entry["name"]: i for i, entry in enumerate(suite["entries"])}
@@ -533,7 +717,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
 
     suite = load_suite(args.suite)
-    policies: list[tuple[str, str | None]] = [(p, None) for p in args.policies.split(",") if p]
+    policies: list[tuple[str, str | None]] = [(POLICY_ALIASES.get(p, p), None) for p in args.policies.split(",") if p]
     policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
     if not (math.isfinite(args.distance_budget) and args.distance_budget > 0):
         parser.error(f"--distance-budget: must be > 0 m, got {args.distance_budget}")

@@ -36,7 +36,14 @@ from .envs import info_search_v0
 from .envs.gym_env import ENV_ID, InfoSearchEnv
 from .envs.gym_env import register as _register_gymnasium
 from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, env, parallel_env, raw_env
-from .policies import APFPolicy, GreedyPolicy, InformativeGreedyPolicy, OraclePolicy, RandomPolicy
+from .policies import (
+    APFPolicy,
+    GreedyPolicy,
+    InformativeGreedyPolicy,
+    OraclePolicy,
+    PrivilegedRoutingPolicy,
+    RandomPolicy,
+)
 from .render.episode_recording import EpisodeRecording, load_recording
 from .render.recording import record_episode
 from .render.replay3d import replay
@@ -61,6 +68,7 @@ __all__ = [
     "MAX_CLASSES",
     "OUT_OF_RANGE_READING",
     "OraclePolicy",
+    "PrivilegedRoutingPolicy",
     "ParameterError",
     "Quadrotor",
     "RandomPolicy",

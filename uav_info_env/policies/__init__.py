@@ -20,14 +20,16 @@ Rust call.
 - :class:`InformativeGreedyPolicy` / :class:`BatchInformativeGreedyPolicy`
   (``informative_greedy``) — shortest paths on an occupancy grid of the known obstacles to the
   best value per metre; a fair competitor.
-- :class:`OraclePolicy` / :class:`BatchOraclePolicy` (``oracle``) — joint routing with full
-  knowledge from the start: an upper bound, **not** a fair competitor.
+- :class:`PrivilegedRoutingPolicy` / :class:`BatchPrivilegedRoutingPolicy` (``privileged_routing``)
+  — joint routing with full knowledge from the start: **not** a fair competitor, and not an upper
+  bound (its routes are heuristic). ``OraclePolicy`` / ``BatchOraclePolicy`` are deprecated
+  aliases.
 """
 
 from .apf import APFPolicy, BatchAPFPolicy, apf_seed
 from .greedy import GreedyPolicy
 from .informative_greedy import BatchInformativeGreedyPolicy, InformativeGreedyPolicy
-from .oracle import BatchOraclePolicy, OraclePolicy
+from .oracle import BatchOraclePolicy, BatchPrivilegedRoutingPolicy, OraclePolicy, PrivilegedRoutingPolicy
 from .random import RandomPolicy
 from .world_policy import _WorldPolicy  # noqa: F401 (the base a user's own policy may extend)
 
@@ -36,9 +38,11 @@ __all__ = [
     "BatchAPFPolicy",
     "BatchInformativeGreedyPolicy",
     "BatchOraclePolicy",
+    "BatchPrivilegedRoutingPolicy",
     "GreedyPolicy",
     "InformativeGreedyPolicy",
     "OraclePolicy",
+    "PrivilegedRoutingPolicy",
     "RandomPolicy",
     "apf_seed",
 ]

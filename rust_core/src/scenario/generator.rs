@@ -25,7 +25,9 @@ pub struct GeneratorSpec {
     pub workspace_size: [f64; 3],
     /// Range of obstacle footprint half-widths, m. Default `[1, 4]`.
     pub obstacle_half_width: [f64; 2],
-    /// Range of fixed-obstacle heights, m. Default `[3, 15]`.
+    /// Range of fixed-obstacle heights, m: within `(0, workspace_size[2]]`; obstacles as tall as
+    /// the workspace reach its top, the flight ceiling, so no UAV can overfly them. Default
+    /// `[3, 15]`.
     pub obstacle_height: [f64; 2],
     /// Radius of the moving balls, m. Default 1.
     pub moving_radius: f64,
@@ -48,6 +50,14 @@ pub struct GeneratorSpec {
     /// seed draws other starts on this layout. 0 gives fixed starts (no region). Default 0;
     /// valid range `[0, ∞)`.
     pub start_spread: f64,
+    /// Fixed obstacles placed around each target, beyond `num_static_obstacles` (same shapes and
+    /// heights), their centres `clutter_distance` m from the target horizontally: the clutter in
+    /// which local minima between a target and obstacles arise. Default 0 (the other placements
+    /// are then exactly those without this field); valid range `[0, MAX_OBSTACLES]` in total.
+    pub target_clutter: usize,
+    /// Range `[lo, hi]` (m) of the horizontal distance from a target to the centre of its clutter
+    /// obstacles. Default `[4, 9]`; `0 < lo <= hi`.
+    pub clutter_distance: [f64; 2],
 }
 
 impl Default for GeneratorSpec {
@@ -68,6 +78,8 @@ impl Default for GeneratorSpec {
             clearance: 1.0,
             seed: 0,
             start_spread: 0.0,
+            target_clutter: 0,
+            clutter_distance: [4.0, 9.0],
         }
     }
 }
@@ -210,10 +222,16 @@ fn check_spec(spec: &GeneratorSpec) -> Result<()> {
         spec.num_static_obstacles,
         MAX_OBSTACLES,
     )?;
+    let clutter = spec.target_clutter.saturating_mul(spec.num_targets);
+    check_count(
+        "target_clutter",
+        clutter,
+        MAX_OBSTACLES - spec.num_static_obstacles,
+    )?;
     check_count(
         "num_moving_obstacles",
         spec.num_moving_obstacles,
-        MAX_OBSTACLES - spec.num_static_obstacles,
+        MAX_OBSTACLES - spec.num_static_obstacles - clutter,
     )?;
     let horizontal = size[0].min(size[1]);
     for (field, [lo, hi], top) in [
@@ -233,13 +251,13 @@ fn check_spec(spec: &GeneratorSpec) -> Result<()> {
             ));
         }
     }
-    if spec.obstacle_height[1] >= size[2] {
+    let [near, far] = spec.clutter_distance;
+    check_length("clutter_distance[0]", near, 0.0, horizontal)?;
+    check_length("clutter_distance[1]", far, 0.0, horizontal)?;
+    if near > far {
         return Err(Error::param(
-            "obstacle_height[1]",
-            format!(
-                "must be below the workspace top ({}), got {}",
-                size[2], spec.obstacle_height[1]
-            ),
+            "clutter_distance",
+            format!("must be ordered (lo <= hi), got [{near}, {far}]"),
         ));
     }
     if !(spec.uav_altitude > 0.5 && spec.uav_altitude < size[2] - 0.5) {
@@ -395,11 +413,15 @@ pub fn generate_interruptible(
             ..UavSpec::default()
         });
     }
-    for _ in 0..spec.num_static_obstacles {
+    // A random fixed obstacle (box or cylinder) standing on the ground, centred at `at(rng, half)`.
+    let fixed_obstacle = |rng: &mut ChaCha8Rng,
+                          reserved: &mut ReservedGrid,
+                          what: &str,
+                          at: &dyn Fn(&mut ChaCha8Rng, [f64; 3]) -> [f64; 2]|
+     -> Result<ObstacleSpec> {
         let box_shaped = rng.random_bool(0.5);
         let mut shape = ShapeSpec::Ball { radius: 1.0 };
-        tick()?;
-        let position = place(&mut rng, &mut reserved, c, "num_static_obstacles", |rng| {
+        let position = place(rng, reserved, c, what, |rng| {
             let (hx, hy) = (rng.random_range(w_lo..=w_hi), rng.random_range(w_lo..=w_hi));
             let half_height = 0.5 * rng.random_range(h_lo..=h_hi);
             shape = if box_shaped {
@@ -417,20 +439,22 @@ pub fn generate_interruptible(
             } else {
                 [hx, hx, half_height]
             };
-            (
-                [
-                    inside(rng, 0, half[0]),
-                    inside(rng, 1, half[1]),
-                    half_height,
-                ],
-                half,
-            )
+            let [x, y] = at(rng, half);
+            ([x, y, half_height], half)
         })?;
-        scenario.obstacles.push(ObstacleSpec {
+        Ok(ObstacleSpec {
             position,
             shape,
             ..ObstacleSpec::default()
-        });
+        })
+    };
+    for _ in 0..spec.num_static_obstacles {
+        tick()?;
+        let anywhere = |rng: &mut ChaCha8Rng, half: [f64; 3]| {
+            [inside(rng, 0, half[0]), inside(rng, 1, half[1])]
+        };
+        let obstacle = fixed_obstacle(&mut rng, &mut reserved, "num_static_obstacles", &anywhere)?;
+        scenario.obstacles.push(obstacle);
     }
     for _ in 0..spec.num_targets {
         let r = spec.target_radius;
@@ -443,6 +467,31 @@ pub fn generate_interruptible(
             shape: ShapeSpec::Ball { radius: r },
             ..TargetSpec::default()
         });
+    }
+    let [near, far] = spec.clutter_distance;
+    for t in 0..spec.num_targets {
+        let centre = scenario.targets[t].position;
+        for _ in 0..spec.target_clutter {
+            tick()?;
+            // A point at the drawn distance that keeps the obstacle inside the workspace (a few
+            // draws; near a wall the last one is clamped inside).
+            let around = |rng: &mut ChaCha8Rng, half: [f64; 3]| {
+                let lo = [half[0] + c, half[1] + c];
+                let hi = [size[0] - half[0] - c, size[1] - half[1] - c];
+                let mut point = [centre[0], centre[1]];
+                for _ in 0..64 {
+                    let r = rng.random_range(near..=far);
+                    let angle = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+                    point = [centre[0] + r * angle.cos(), centre[1] + r * angle.sin()];
+                    if (0..2).all(|k| point[k] >= lo[k] && point[k] <= hi[k]) {
+                        return point;
+                    }
+                }
+                [0, 1].map(|k| point[k].clamp(lo[k], hi[k].max(lo[k])))
+            };
+            let obstacle = fixed_obstacle(&mut rng, &mut reserved, "target_clutter", &around)?;
+            scenario.obstacles.push(obstacle);
+        }
     }
     for _ in 0..spec.num_moving_obstacles {
         let r = spec.moving_radius;

@@ -259,3 +259,54 @@ fn generated_objects_never_touch_each_other() {
         }
     }
 }
+
+/// Clutter: `target_clutter` obstacles per target, each centred within `clutter_distance` of its
+/// target (the generator places them target by target, after the free ones), all standing on
+/// the ground; obstacles as tall as the workspace reach its top (the ceiling).
+#[test]
+fn clutter_surrounds_each_target_and_tall_obstacles_reach_the_ceiling() {
+    let spec = GeneratorSpec {
+        num_uavs: 2,
+        num_targets: 5,
+        num_static_obstacles: 3,
+        num_moving_obstacles: 1,
+        workspace_size: [80.0, 80.0, 25.0],
+        obstacle_height: [25.0, 25.0],
+        target_clutter: 2,
+        clutter_distance: [4.0, 9.0],
+        seed: 7,
+        ..GeneratorSpec::default()
+    };
+    let s = generate(&spec).unwrap();
+    assert_eq!(s.obstacles.len(), 3 + 5 * 2 + 1);
+    for (k, target) in s.targets.iter().enumerate() {
+        for o in &s.obstacles[3 + 2 * k..3 + 2 * k + 2] {
+            let (dx, dy) = (
+                o.position[0] - target.position[0],
+                o.position[1] - target.position[1],
+            );
+            let d = (dx * dx + dy * dy).sqrt();
+            assert!((4.0 - 1e-9..=9.0 + 1e-9).contains(&d), "target {k}: {d} m");
+        }
+    }
+    for o in &s.obstacles[..13] {
+        assert!((o.position[2] - 12.5).abs() < 1e-12, "{:?}", o.position);
+    }
+    // Without clutter, the same seed gives the same layout as a spec that never had the field.
+    let plain = GeneratorSpec {
+        target_clutter: 0,
+        ..spec.clone()
+    };
+    let again: GeneratorSpec = toml::from_str(
+        "num_uavs = 2\nnum_targets = 5\nnum_static_obstacles = 3\nnum_moving_obstacles = 1\n\
+         workspace_size = [80.0, 80.0, 25.0]\nobstacle_height = [25.0, 25.0]\nseed = 7",
+    )
+    .unwrap();
+    assert_eq!(generate(&plain).unwrap(), generate(&again).unwrap());
+    let too_far = GeneratorSpec {
+        clutter_distance: [9.0, 4.0],
+        ..spec
+    };
+    let err = generate(&too_far).unwrap_err().to_string();
+    assert!(err.contains("clutter_distance"), "{err}");
+}
