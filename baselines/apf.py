@@ -7,15 +7,19 @@ Per seed: entropy before/after (bits), accuracy, measurements, distance flown, c
 simulated and wall time; then the means. ``--set key=value`` passes scenario overrides
 (``planner__d0=6``, ``max_steps=2000``, …; values parsed as TOML-ish Python literals).
 
-``--aims`` instead measures the paper's behaviours (issue 13) on the three paper scenarios over
-``--seeds`` random starts, full dynamics, and prints one line per aim with its figure:
+``--aims`` instead measures the paper's behaviours on the three paper scenarios over ``--seeds``
+random starts, full dynamics, for each planner setting of ``--planner`` (``apf_paper``: the
+paper as written plus Sec. V-A's rule; ``apf_plus``: the defaults, with the project's
+extensions; both by default), and prints one line per aim with its figure:
 
     .venv/bin/python baselines/apf.py --aims --seeds 20
+    .venv/bin/python baselines/apf.py --aims --seeds 20 --planner apf_paper --only paper_wall
 
 - every scenario: collisions with fixed obstacles (aim 0) and bits removed per 100 m flown;
 - ``paper_heterogeneous``: the share of the precise UAV's measurements that follow a wide reading
   of the same target (aim >= 90 %), and the precise UAV's distance flown before the first wide
-  reading;
+  reading; once from the scenario's start boxes and once with the precise UAV started anywhere in
+  the workspace (``paper_heterogeneous_anywhere``);
 - ``paper_single``: the share of seeds in which all 10 targets are measured (aim >= 90 %);
 - ``paper_wall``: where each UAV's first local-minimum detection fires (aim: at the wall, i.e.
   within d0 of it, never in the first seconds at the start), the share of seeds in which the
@@ -37,6 +41,7 @@ import numpy as np
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
+from uav_info_env.policies import APF_SETTINGS
 
 
 def parse_overrides(pairs: list[str]) -> dict:
@@ -55,6 +60,19 @@ def parse_overrides(pairs: list[str]) -> dict:
 
 WALL_X = 30.0  # paper_wall: the wall's plane (x, m)
 PAPER_SCENARIOS = ("paper_heterogeneous", "paper_single", "paper_wall")
+ANYWHERE = "paper_heterogeneous_anywhere"  # the precise UAV started anywhere in the workspace
+TOGETHER_S = 10.0  # two crossings of the wall within this many seconds are "together"
+
+
+def anywhere_overrides() -> dict:
+    """paper_heterogeneous with the precise UAV's start region the whole workspace floor plan (at
+    its altitude band), for Sec. V-B measured over random starts."""
+    spec = uie.load_scenario("paper_heterogeneous").to_dict()
+    lo, hi = spec["workspace"]["min"], spec["workspace"]["max"]
+    region = spec["uavs"][1]["start_region"]
+    region["min"] = [lo[0] + 2.0, lo[1] + 2.0, region["min"][2]]
+    region["max"] = [hi[0] - 2.0, hi[1] - 2.0, region["max"][2]]
+    return {"uavs": spec["uavs"]}
 
 
 def play_traced(scenario: str, seed: int, **overrides) -> dict:
@@ -145,6 +163,9 @@ def wall_figures(traces: list[dict], d0: float) -> dict:
         x = trace["positions"][:, :, 0]
         crossed_later = any(x[k, u] < WALL_X and np.any(x[k:, u] > WALL_X + 0.5) for u in others)
         stayed += not crossed_later
+    crossings = [crossing_times(t) for t in traces]
+    both = [c for c in crossings if len(c) >= 2]
+    together = [c for c in both if abs(c[1] - c[0]) <= TOGETHER_S]
     at_wall = [m for m in first_minima if m["wall_gap"] <= d0]
     return dict(
         first_minima=len(first_minima), first_minima_at_wall=len(at_wall),
@@ -152,21 +173,37 @@ def wall_figures(traces: list[dict], d0: float) -> dict:
         hidden_measured=len(measured_at), share=len(measured_at) / len(traces),
         median_time=statistics.median(measured_at) if measured_at else float("nan"),
         second_stays=stayed, second_stays_share=stayed / max(len(measured_at), 1),
+        both_cross=len(both), cross_together=len(together),
+        crossing_gaps=[abs(c[1] - c[0]) for c in both],
     )
+
+
+def crossing_times(trace: dict) -> list[float]:
+    """The times (s) at which each UAV that crosses the wall first is east of its plane, sorted."""
+    x = trace["positions"][:, :, 0]
+    times = []
+    for u in range(x.shape[1]):
+        east = np.flatnonzero(x[:, u] > WALL_X + 0.5)
+        if len(east):
+            times.append(float(east[0] * trace["dt"]))
+    return sorted(times)
 
 
 def paper_aims(seeds: range, overrides: dict | None = None, scenarios=PAPER_SCENARIOS) -> dict:
     """The figures of every aim, per scenario, over `seeds` (see the module doc)."""
     results = {}
     for name in scenarios:
-        traces = [play_traced(name, seed, **(overrides or {})) for seed in seeds]
+        scenario, extra = name, {}
+        if name == ANYWHERE:
+            scenario, extra = "paper_heterogeneous", anywhere_overrides()
+        traces = [play_traced(scenario, seed, **(overrides or {}), **extra) for seed in seeds]
         distance = sum(float(t["flown"][-1].sum()) for t in traces)
         common = dict(
             seeds=len(traces),
             fixed_collisions=sum(t["fixed_collisions"] for t in traces),
             bits_per_100m=100.0 * sum(t["bits"] for t in traces) / max(distance, 1e-9),
         )
-        if name == "paper_heterogeneous":
+        if name in ("paper_heterogeneous", ANYWHERE):
             common.update(heterogeneous_figures(traces))
         elif name == "paper_single":
             common.update(single_figures(traces))
@@ -181,7 +218,7 @@ def print_aims(results: dict) -> None:
     for name, r in results.items():
         print(f"{name}: {r['seeds']} seeds, {r['fixed_collisions']} collisions with fixed obstacles "
               f"(aim 0), {r['bits_per_100m']:.2f} bits / 100 m")
-        if name == "paper_heterogeneous":
+        if name in ("paper_heterogeneous", ANYWHERE):
             d = r["precise_distance_before_first_wide"]
             print(f"  precise measurements after a wide reading of the same target: {r['followed']}/"
                   f"{r['precise_measurements']} = {100 * r['share']:.0f} % (aim >= 90 %)")
@@ -197,6 +234,10 @@ def print_aims(results: dict) -> None:
                   f"{100 * r['share']:.0f} % (aim >= 90 %), median time {r['median_time']:.1f} s")
             print(f"  the other UAV does not cross after that measurement: {r['second_stays']}/"
                   f"{r['hidden_measured']} = {100 * r['second_stays_share']:.0f} % (aim >= 90 %)")
+            gaps = r["crossing_gaps"]
+            median = f", median gap {statistics.median(gaps):.1f} s" if gaps else ""
+            print(f"  one at a time (Fig. 7): both UAVs cross in {r['both_cross']}/{r['seeds']} seeds, "
+                  f"{r['cross_together']} of them within {TOGETHER_S:g} s of each other (aim: 0){median}")
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
@@ -206,15 +247,21 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("--first-seed", type=int, default=0, help="the first seed")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scenario override; repeatable")
     parser.add_argument("--aims", action="store_true", help="measure the paper's behaviours on the paper scenarios")
-    parser.add_argument("--only", action="append", choices=PAPER_SCENARIOS, help="with --aims: these scenarios only")
+    parser.add_argument("--only", action="append", choices=(*PAPER_SCENARIOS, ANYWHERE), help="with --aims: these scenarios only")
+    parser.add_argument("--planner", action="append", choices=sorted(APF_SETTINGS), help="with --aims: these planner settings only (default both)")
     args = parser.parse_args(argv)
 
     overrides = parse_overrides(args.set)
     if args.aims:
         seeds = range(args.first_seed, args.first_seed + args.seeds)
-        results = paper_aims(seeds, overrides, tuple(args.only or PAPER_SCENARIOS))
-        print_aims(results)
-        return [results]
+        everything = {}
+        for setting in args.planner or ("apf_paper", "apf_plus"):
+            planner = {f"planner__{k}": v for k, v in APF_SETTINGS[setting].items()}
+            print(f"== {setting} ==")
+            results = paper_aims(seeds, {**planner, **overrides}, tuple(args.only or (*PAPER_SCENARIOS, ANYWHERE)))
+            print_aims(results)
+            everything[setting] = results
+        return [everything]
     rows = []
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     print(f"{'seed':>4} {'H0':>7} {'H':>7} {'acc':>5} {'meas':>4} {'dist m':>7} {'coll':>4} {'sim s':>6} {'wall s':>6}")

@@ -44,6 +44,7 @@ import numpy as np
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
+from uav_info_env.policies import APF_SETTINGS
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SUITE = ROOT / "baselines" / "suite_v2.toml"
@@ -134,10 +135,9 @@ def scenario_of(entry: dict, layout: int | None = None):
     return uie.load_scenario(entry["scenario"])
 
 
-# The APF settings (the scenario's `[planner]` fields each sets; PlannerParams::paper/plus in Rust)
-# and the extensions the ablation drops from apf_plus or adds to apf_paper.
-APF_PAPER = {"attraction_min_value": 0.0, "escape_min_value": 0.0, "value_zeroing": "per_sensor"}
-APF_PLUS = {"attraction_min_value": 1.0, "escape_min_value": 1.0, "value_zeroing": "per_uav"}
+# The APF settings' `[planner]` fields and the extensions the ablation drops from apf_plus or
+# adds to apf_paper.
+APF_PAPER, APF_PLUS = APF_SETTINGS["apf_paper"], APF_SETTINGS["apf_plus"]
 APF_EXTENSIONS = {"attraction": "attraction_min_value", "escape": "escape_min_value", "zeroing": "value_zeroing"}
 
 
@@ -235,6 +235,14 @@ def first_reaching(trace: list[tuple[float, float, float]], goal: float, column:
     return next((row[column] for row in trace if row[2] <= goal + 1e-12), math.nan)
 
 
+def removed_area(pct: list[float], max_steps: int) -> float:
+    """The area under removed-vs-time as a mean (%): ``pct`` is the % of the initial entropy
+    removed after each step (``pct[0]`` at the reset), held at its last value from the episode's
+    end to the step limit ``max_steps`` (an episode that ends early keeps what it removed)."""
+    steps = max(max_steps, len(pct) - 1, 1)
+    return (sum(pct[1:]) + pct[-1] * (steps - (len(pct) - 1))) / steps
+
+
 def run_episode(
     env,
     policy,
@@ -271,11 +279,7 @@ def run_episode(
     distance = float(np.sum(end["distance_per_uav"]))
     uavs = len(end["distance_per_uav"])
     budget = distance_budget * uavs
-    # Removed entropy (% of initial) per step, held at its last value from the episode's end to
-    # the step limit (an episode that ends early keeps what it removed): its mean over the limit.
     pct = [100.0 * (h0 - h) / h0 if h0 > 0 else math.nan for _, _, h in trace]
-    steps = max(spec["max_steps"], len(pct) - 1, 1)
-    auc = (sum(pct[1:]) + pct[-1] * (steps - (len(pct) - 1))) / steps
     true_p = [world.belief(t)[c - 1] for t, c in enumerate(world.true_classes())]
     return {
         "initial_entropy_bits": h0,
@@ -283,7 +287,7 @@ def run_episode(
         "budget_removed_pct": 100.0 * removed_within(flown, budget) / h0 if h0 > 0 else math.nan,
         "bits_per_100m_budget": 100.0 * removed_within(flown, budget) / budget,
         "removed_by_t_pct": max(p for (t, _, _), p in zip(trace, pct) if t <= time_budget + 1e-9),
-        "entropy_auc_pct": auc,
+        "entropy_auc_pct": removed_area(pct, spec["max_steps"]),
         "time_to_half_s": first_reaching(trace, (1.0 - HALF) * h0, 0),
         "distance_to_half_m": first_reaching(trace, (1.0 - HALF) * h0, 1),
         "entropy_removed_bits": removed,
@@ -546,26 +550,28 @@ def ablation_lines(results: dict[str, list[dict]]) -> list[str]:
 
 
 def density_lines(suite: dict, results: dict[str, list[dict]]) -> list[str]:
-    """The density sweep: per level, the headline per policy and APF local minima per UAV-episode."""
-    sweep = sorted((e for e in entry_info(suite) if e["sweep"] == "density"), key=lambda e: e["density_per_ha"])
-    if not sweep:
+    """The density and clutter sweeps: per level, the headline per policy and APF local minima
+    per UAV-episode."""
+    info = entry_info(suite)
+    levels = sorted((e for e in info if e["sweep"] in ("density", "clutter")), key=lambda e: (e["sweep"], e["density_per_ha"]))
+    if not levels:
         return []
     names = list(results)
+    apf = [n for n in names if apf_planner(n) is not None]
     lines = [
         "",
-        "Density sweep (fixed obstacles per hectare; maps per level = seeds for per-seed layouts): "
+        "Density and clutter sweeps (fixed obstacles per hectare; maps = distinct layouts played): "
         "headline per policy, then local minima per UAV-episode for the APF settings:",
         "",
-        "| entry | obstacles / ha | maps | " + " | ".join(names) + " | "
-        + " | ".join(f"minima {n}" for n in names if apf_planner(n) is not None) + " |",
-        "|---" * (3 + len(names) + sum(apf_planner(n) is not None for n in names)) + "|",
+        "| entry | sweep | obstacles / ha | maps | " + " | ".join(names) + " | " + " | ".join(f"minima {n}" for n in apf) + " |",
+        "|---" * (4 + len(names) + len(apf)) + "|",
     ]
-    for level in sweep:
+    for level in levels:
         of = {n: [e for e in results[n] if e["entry"] == level["name"]] for n in names}
         maps = len({e["layout_seed"] for episodes in of.values() for e in episodes})
         cells = [cell(mean_ci([e[HEADLINE] for e in of[n]])) for n in names]
-        minima = [cell(mean_ci([e["local_minima_per_uav"] for e in of[n]])) for n in names if apf_planner(n) is not None]
-        lines.append(f"| {level['name']} | {level['density_per_ha']:g} | {maps} | " + " | ".join(cells + minima) + " |")
+        cells += [cell(mean_ci([e["local_minima_per_uav"] for e in of[n]])) for n in apf]
+        lines.append(f"| {level['name']} | {level['sweep']} | {level['density_per_ha']:g} | {maps} | " + " | ".join(cells) + " |")
     return lines
 
 

@@ -40,7 +40,7 @@ def test_removed_within_a_budget_is_read_off_the_distance_trace() -> None:
 
 def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     lb = load_baseline("leaderboard")
-    key = "bits_per_100m_budget"
+    key = lb.HEADLINE
     results = {
         "apf": [{"entry": "a", "seed": 0, key: 5.0}, {"entry": "a", "seed": 1, key: 3.0}, {"entry": "b", "seed": 0, key: 1.0}],
         # Listed in another order; ("b", 0) is a tie, ("a", 1) has APF behind.
@@ -79,7 +79,7 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
     lb.main(["--seeds-per-entry", "1", "--max-steps", "60", "--ppo", str(ppo_checkpoint), "--out", str(tmp_path)])
 
     report = json.loads((tmp_path / "leaderboard.json").read_text())  # strict JSON (no NaN)
-    baselines = ("random", "greedy", "informative_greedy", "apf", "oracle")
+    baselines = ("random", "greedy", "informative_greedy", "apf_paper", "apf_plus", "privileged_routing")
     assert set(report["episodes"]) == {*baselines, "ppo:tiny"}
     for name in baselines:
         assert [e["entry"] for e in report["episodes"][name]] == entries
@@ -92,7 +92,7 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
     assert slots == {name: None if name == "paper_heterogeneous" else training_targets for name in entries}
 
     # paper_single starts from 10 uniform targets over 256 classes: 80 bits.
-    apf_single = report["episodes"]["apf"][0]
+    apf_single = report["episodes"]["apf_plus"][0]
     assert apf_single["initial_entropy_bits"] == 80.0
     assert apf_single["entropy_removed_pct"] == pytest.approx(100 * apf_single["entropy_removed_bits"] / 80.0)
     # Within the default budget (100 m for its one UAV) it removes at most the episode's entropy.
@@ -108,15 +108,18 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
     names = [*baselines, "ppo:tiny"]
     assert set(report["paired"]) == {f"{a} - {b}" for i, a in enumerate(names) for b in names[:i]}
     # One seed per entry: the per-policy CIs exist (several entries), the per-entry ones do not.
-    assert all(half is not None for _, half in report["summary"]["apf"].values() if _ is not None)
+    assert all(half is not None for _, half in report["summary"]["apf_plus"].values() if _ is not None)
     held_out = {e["name"] for e in report["entries"] if e["held_out"]}
     assert held_out and held_out < set(entries)
     assert any(e["sweep"] == "density" for e in report["entries"])
 
     text = (tmp_path / "LEADERBOARD.md").read_text()
-    for row in ("| random |", "| greedy |", "| informative_greedy |", "| apf |", "| ppo:tiny |", "| paper_wall |"):
+    for row in ("| random |", "| greedy |", "| informative_greedy |", "| apf_paper |", "| apf_plus |", "| ppo:tiny |", "| paper_wall |"):
         assert row in text
-    assert "| oracle (upper bound, not a fair competitor) |" in text
+    assert "upper bound" not in text.replace("not an upper bound", "")
+    # Per-seed layouts: procedural entries record the generator seed each episode played.
+    layouts = {e["entry"]: e["layout_seed"] for e in report["episodes"]["apf_plus"]}
+    assert layouts["paper_wall"] is None and layouts["procedural_4uav"] is not None
     assert "n/a" in text  # the per-entry cells over one episode
     assert all(f"| {name} (held-out) |" in text for name in held_out)
     for plot in ("entries.png", "entropy_vs_distance.png", "density.png"):
@@ -161,3 +164,78 @@ def test_ppo_policy_acts_for_every_live_agent_in_the_action_space(ppo_checkpoint
         again = policy(observations)
         assert all((again[a] == actions[a]).all() for a in actions)
         observations, *_ = env.step(actions)
+
+
+def test_per_seed_layouts_draw_a_new_map_from_the_entry_and_the_episode_seed() -> None:
+    lb = load_baseline("leaderboard")
+    entry = {"name": "p", "layout": "per_seed", "generate": {"num_uavs": 2, "num_targets": 3, "num_static_obstacles": 4, "num_moving_obstacles": 0, "workspace_size": [40.0, 40.0, 20.0], "seed": 11}}
+    seeds = [lb.layout_seed(entry, s) for s in range(5)]
+    assert seeds == [uie.episode_seed(11, s) for s in range(5)] and len(set(seeds)) == 5
+    maps = [lb.scenario_of(entry, s).to_dict()["targets"][0]["position"] for s in seeds]
+    assert len({tuple(m) for m in maps}) == 5
+    # The same entry and seed give the same map; a fixed layout has no per-episode seed.
+    assert lb.scenario_of(entry, seeds[2]).to_dict() == lb.scenario_of(entry, seeds[2]).to_dict()
+    assert lb.layout_seed({"name": "f", "generate": entry["generate"]}, 3) is None
+    with pytest.raises(uie.ScenarioError, match="p.layout"):
+        lb.layout_seed(dict(entry, layout="per_episode"), 0)
+    with pytest.raises(uie.ScenarioError, match="q.layout"):
+        lb.layout_seed({"name": "q", "layout": "per_seed", "scenario": "paper_wall"}, 0)
+
+
+def test_apf_settings_and_their_ablation_steps() -> None:
+    lb = load_baseline("leaderboard")
+    paper, plus = uie.policies.APF_SETTINGS["apf_paper"], uie.policies.APF_SETTINGS["apf_plus"]
+    assert lb.apf_planner("apf_paper") == paper and lb.apf_planner("apf_plus") == plus
+    assert lb.apf_planner("apf_plus-attraction") == dict(plus, attraction_min_value=0.0)
+    assert lb.apf_planner("apf_plus-zeroing") == dict(plus, value_zeroing="per_sensor")
+    assert lb.apf_planner("apf_paper+escape") == dict(paper, escape_min_value=1.0)
+    assert lb.apf_planner("greedy") is None
+    with pytest.raises(ValueError, match="speed"):
+        lb.apf_planner("apf_plus-speed")
+    # apf_plus is the planner's defaults: the scenario's [planner] table unchanged.
+    defaults = uie.load_scenario("paper_heterogeneous").to_dict()["planner"]
+    assert {k: defaults[k] for k in plus} == plus
+
+
+def test_area_under_removed_vs_time_holds_the_last_value_to_the_step_limit() -> None:
+    lb = load_baseline("leaderboard")
+    # 0 % at the reset, 50 % after step 1, 100 % after step 2, episode over; limit 4 steps:
+    # (50 + 100 + 100 + 100) / 4.
+    assert lb.removed_area([0.0, 50.0, 100.0], 4) == 87.5
+    # Hovering all episode removes nothing: area 0, whatever the limit.
+    assert lb.removed_area([0.0] * 11, 10) == 0.0
+    # The same entropy removed later has the smaller area.
+    assert lb.removed_area([0.0, 0.0, 0.0, 100.0], 3) < lb.removed_area([0.0, 100.0, 100.0, 100.0], 3)
+
+
+def test_an_episode_without_readings_scores_the_uniform_prior() -> None:
+    """One step of paper_single (no reading: the dwell takes 0.5 s): nothing removed, the true
+    class has probability 1/256 under the uniform belief, so the log-loss is 8 bits exactly."""
+    lb = load_baseline("leaderboard")
+    env = uie.parallel_env("paper_single", max_steps=1)
+    e = lb.run_episode(env, uie.GreedyPolicy(env), seed=0)
+    assert e["log_loss_bits"] == pytest.approx(8.0, abs=1e-12)
+    assert e["budget_removed_pct"] == 0.0 and e["entropy_auc_pct"] == 0.0 and e["removed_by_t_pct"] == 0.0
+    assert math.isnan(e["time_to_half_s"]) and math.isnan(e["distance_to_half_m"])
+    assert sum(e["collisions_by_kind"].values()) == 0
+
+
+def test_collisions_are_counted_by_what_was_hit() -> None:
+    lb = load_baseline("leaderboard")
+    moving = {2}
+    assert lb.collision_kind({"with": "obstacle", "index": 2}, moving) == "moving_obstacle"
+    assert lb.collision_kind({"with": "obstacle", "index": 0}, moving) == "fixed_obstacle"
+    assert lb.collision_kind({"with": "uav", "index": 1}, moving) == "uav"
+    # A UAV flown straight down hits the ground: one ground collision, nothing else.
+
+    class Down:
+        def reset(self, seed=None):
+            pass
+
+        def __call__(self, observations):
+            return {agent: [0.0, 0.0, -1.0, 0.0] for agent in observations}
+
+    env = uie.parallel_env("paper_single", max_steps=300)
+    e = lb.run_episode(env, Down(), seed=0)
+    assert e["collisions_by_kind"] == dict.fromkeys(lb.COLLISION_KINDS, 0) | {"ground": 1}
+    assert e["collisions"] == 1.0

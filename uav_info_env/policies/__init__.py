@@ -26,7 +26,7 @@ Rust call.
   aliases.
 """
 
-from .apf import APFPolicy, BatchAPFPolicy, apf_seed
+from .apf import APF_SETTINGS, APFPolicy, BatchAPFPolicy, apf_seed
 from .greedy import GreedyPolicy
 from .informative_greedy import BatchInformativeGreedyPolicy, InformativeGreedyPolicy
 from .oracle import BatchOraclePolicy, BatchPrivilegedRoutingPolicy, OraclePolicy, PrivilegedRoutingPolicy
@@ -34,6 +34,7 @@ from .random import RandomPolicy
 from .world_policy import _WorldPolicy  # noqa: F401 (the base a user's own policy may extend)
 
 __all__ = [
+    "APF_SETTINGS",
     "APFPolicy",
     "BatchAPFPolicy",
     "BatchInformativeGreedyPolicy",

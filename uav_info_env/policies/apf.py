@@ -23,7 +23,18 @@ import numpy.typing as npt
 from .._core import ApfTeam, BatchApf, apf_seed
 from .world_policy import _WorldPolicy
 
-__all__ = ["APFPolicy", "BatchAPFPolicy", "apf_seed"]
+__all__ = ["APF_SETTINGS", "APFPolicy", "BatchAPFPolicy", "apf_seed"]
+
+#: The planner's two named settings, as the scenario ``[planner]`` fields each sets (the Rust
+#: ``PlannerParams::paper`` and ``PlannerParams::plus``): ``apf_paper`` is eqs. (8)-(12) and
+#: Sec. IV as written plus Sec. V-A's rule (a target measured by a sensor model is worth nothing
+#: to every UAV carrying it), with no value thresholds; ``apf_plus`` is the planner's defaults,
+#: with the project's extensions (value thresholds that leave low values to a teammate and keep
+#: them out of escapes, and per-UAV zeroing). Pass one as ``planner=`` overrides to an env.
+APF_SETTINGS: dict[str, dict[str, Any]] = {
+    "apf_paper": {"attraction_min_value": 0.0, "escape_min_value": 0.0, "value_zeroing": "per_sensor"},
+    "apf_plus": {"attraction_min_value": 1.0, "escape_min_value": 1.0, "value_zeroing": "per_uav"},
+}
 
 
 class APFPolicy(_WorldPolicy):
