@@ -11,12 +11,12 @@ import pytest
 
 import uav_info_env as uie
 from uav_info_env import World, generate_scenario, load_scenario
-from uav_info_env.policies import BatchInformativeGreedyPolicy, BatchOraclePolicy
+from uav_info_env.policies import BatchInformativeGreedyPolicy, BatchPrivilegedRoutingPolicy
 from uav_info_env.policies.apf import apf_seed
 from uav_info_env.envs.vector import BatchEnv, episode_seed
 
 SEEDS = range(4)
-BASELINES = {"informative_greedy": uie.InformativeGreedyPolicy, "oracle": uie.OraclePolicy}
+BASELINES = {"informative_greedy": uie.InformativeGreedyPolicy, "oracle": uie.PrivilegedRoutingPolicy}
 
 
 def obstacle_world(max_steps: int = 700):
@@ -108,7 +108,7 @@ N, BATCH_SEED = 3, 9
 
 @pytest.mark.parametrize("kind, single, batched", [
     ("informative_greedy", uie.InformativeGreedyPolicy, BatchInformativeGreedyPolicy),
-    ("oracle", uie.OraclePolicy, BatchOraclePolicy),
+    ("oracle", uie.PrivilegedRoutingPolicy, BatchPrivilegedRoutingPolicy),
 ])
 def test_batched_baseline_equals_one_team_per_single_world(kind, single, batched) -> None:
     scenario = load_scenario(obstacle_world(), max_steps=25)
@@ -146,9 +146,9 @@ def test_bad_parameters_raise_a_parameter_error_naming_the_field() -> None:
     with pytest.raises(uie.ParameterError, match="cell_size"):
         uie.InformativeGreedyPolicy(world, params={"cell_size": -1.0})
     with pytest.raises(uie.ParameterError, match="restarts"):
-        uie.OraclePolicy(world, params={"restarts": 0})
+        uie.PrivilegedRoutingPolicy(world, params={"restarts": 0})
     with pytest.raises(uie.ParameterError, match="unknown field"):
-        uie.OraclePolicy(world, params={"speed": 3.0})
+        uie.PrivilegedRoutingPolicy(world, params={"speed": 3.0})
     with pytest.raises(uie.ParameterError, match="kind"):
         uie._core.GridBaselineTeam("astar", world.num_uavs)
     with pytest.raises(uie.ParameterError, match="UAVs"):
@@ -188,7 +188,19 @@ def test_the_oracle_is_an_upper_bound_on_apf_with_wide_and_precise_uavs() -> Non
         seed=11,
     )
     scenario = load_scenario(generated, max_steps=600)
-    oracle = np.array([removed_within_budget(scenario, uie.OraclePolicy, s) for s in range(3)])
+    oracle = np.array([removed_within_budget(scenario, uie.PrivilegedRoutingPolicy, s) for s in range(3)])
     apf = np.array([removed_within_budget(scenario, uie.APFPolicy, s) for s in range(3)])
     assert apf.min() > 1.0, apf  # APF does measure here
     assert (oracle >= apf).all(), f"oracle {oracle} vs apf {apf}"
+
+
+def test_the_old_oracle_names_still_work_and_warn() -> None:
+    world = uie.World(uie.load_scenario("paper_single"))
+    with pytest.warns(DeprecationWarning, match="PrivilegedRoutingPolicy"):
+        old = uie.OraclePolicy(world)
+    assert isinstance(old, uie.PrivilegedRoutingPolicy)
+    from uav_info_env.policies import BatchOraclePolicy, BatchPrivilegedRoutingPolicy
+
+    with pytest.warns(DeprecationWarning, match="BatchPrivilegedRoutingPolicy"):
+        old_batch = BatchOraclePolicy(BatchEnv("paper_single", 2, seed=0))
+    assert isinstance(old_batch, BatchPrivilegedRoutingPolicy)

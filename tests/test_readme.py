@@ -84,28 +84,48 @@ def test_vector_and_training_pages_shapes_are_what_the_envs_give():
     assert UavSb3VecEnv("paper_heterogeneous", num_worlds=4, seed=0).num_envs == int(sub_envs)
 
 
-def test_baselines_page_leaderboard_numbers_are_the_committed_run():
-    """The summary block on the baselines page against docs/leaderboard/leaderboard.json."""
-    report = json.loads(LEADERBOARD_JSON.read_text())
+def baselines_page_rows(prefix: str) -> list[str]:
     blocks = re.findall(r"```text\n(.*?)```", page("docs/baselines.md"), flags=re.S)
-    rows = [line for block in blocks for line in block.splitlines() if line.startswith("leaderboard ")]
-    assert rows, "the baselines page shows the leaderboard summary"
-    for row in rows:
-        # leaderboard <policy>: <bits> bits removed, <budget> bits / 100 m (budget), <collisions> collisions
+    rows = [line.strip() for block in blocks for line in block.splitlines() if line.startswith(prefix)]
+    assert rows, f"the baselines page shows lines starting {prefix!r}"
+    return rows
+
+
+def test_baselines_page_leaderboard_numbers_are_the_committed_run():
+    """The suite v2 summary block on the baselines page against docs/leaderboard/leaderboard.json."""
+    report = json.loads(LEADERBOARD_JSON.read_text())
+    for row in baselines_page_rows("leaderboard "):
+        # leaderboard <policy>: <pct> % within budget, <bits> bits removed, <collisions> collisions
+        m = re.fullmatch(r"leaderboard (\S+): ([\d.]+) % within budget, ([\d.]+) bits removed, ([\d.]+) collisions", row)
+        assert m, row
+        stats = report["summary"][m.group(1)]
+        assert_printed(m.group(2), stats["budget_removed_pct"][0])
+        assert_printed(m.group(3), stats["entropy_removed_bits"][0])
+        assert_printed(m.group(4), stats["collisions"][0])
+    for row in baselines_page_rows("paired "):
+        # paired <a> - <b>: <mean> ± <half> points, ahead <n> of <m>
+        m = re.fullmatch(r"paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) points, ahead (\d+) of (\d+)", row)
+        assert m, row
+        p = report["paired"][m.group(1)]
+        assert_printed(m.group(2), p["difference"][0])
+        assert_printed(m.group(3), p["difference"][1])
+        assert int(m.group(4)) == p["ahead"] and int(m.group(5)) == p["ahead"] + p["tied"] + p["behind"]
+
+
+def test_baselines_page_suite_v1_numbers_are_the_committed_v1_run():
+    """The suite v1 summary block against docs/leaderboard/v1/leaderboard.json."""
+    report = json.loads((LEADERBOARD_JSON.parent / "v1" / "leaderboard.json").read_text())
+    for row in baselines_page_rows("v1 leaderboard "):
         m = re.fullmatch(
-            r"leaderboard (\S+): ([\d.]+) bits removed, ([\d.]+) bits / 100 m \(budget\), ([\d.]+) collisions",
-            row.strip(),
+            r"v1 leaderboard (\S+): ([\d.]+) bits removed, ([\d.]+) bits / 100 m \(budget\), ([\d.]+) collisions", row
         )
         assert m, row
         stats = report["summary"][m.group(1)]
         assert_printed(m.group(2), stats["entropy_removed_bits"][0])
         assert_printed(m.group(3), stats["bits_per_100m_budget"][0])
         assert_printed(m.group(4), stats["collisions"][0])
-    pair_rows = [line for block in blocks for line in block.splitlines() if line.startswith("paired ")]
-    assert pair_rows
-    for row in pair_rows:
-        # paired <a> - <b>: <mean> ± <half> bits / 100 m, ahead <n> of <m>
-        m = re.fullmatch(r"paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) bits / 100 m, ahead (\d+) of (\d+)", row.strip())
+    for row in baselines_page_rows("v1 paired "):
+        m = re.fullmatch(r"v1 paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) bits / 100 m, ahead (\d+) of (\d+)", row)
         assert m, row
         p = report["paired"][m.group(1)]
         assert_printed(m.group(2), p["difference"][0])

@@ -1,5 +1,5 @@
 //! `uav_info_env._core.GridBaselineTeam` and `BatchGridBaseline`: the grid-planning reference
-//! baselines of `rust_core::policies` (the informative greedy and the oracle upper bound) for
+//! baselines of `rust_core::policies` (the informative greedy and privileged joint routing, "oracle") for
 //! one world, and for every world of a `BatchWorld` in one call (GIL released).
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
@@ -77,7 +77,7 @@ fn params_from(params: Option<&Bound<'_, PyAny>>) -> PyResult<BaselineParams> {
 }
 
 /// A grid baseline for every UAV of one world: `kind` "informative_greedy" or "oracle" (the
-/// oracle knows every target and obstacle from the start: an upper bound, not a fair
+/// oracle, privileged joint routing, knows every target and obstacle from the start: not a fair
 /// competitor); `params` a dict of `BaselineParams` fields to change.
 #[pyclass(name = "GridBaselineTeam", module = "uav_info_env._core")]
 pub struct PyGridBaselineTeam {

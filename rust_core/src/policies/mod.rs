@@ -1,9 +1,9 @@
 //! Every reference policy, acting through the env's own action interface: the paper's APF
 //! planner (every UAV plans alone from the team's shared knowledge, decentralised as in the
-//! paper), the naive greedy, and the grid-planning baselines that place APF between the naive
-//! greedy and an upper bound: the obstacle-aware informative greedy (known obstacles only, a fair
-//! competitor) and the oracle (knows everything from the start: an upper bound, **not** a fair
-//! competitor).
+//! paper), the naive greedy, and the grid-planning baselines: the obstacle-aware informative
+//! greedy (known obstacles only, a fair competitor) and privileged joint routing ([`OracleTeam`]:
+//! knows everything from the start, **not** a fair competitor, and not an upper bound — its
+//! routes are heuristic and other policies beat it on some seeds).
 //!
 //! Layering: [`commands`] (references and velocities to env actions) is the lowest; [`grid`]
 //! (occupancy grids, distance fields, route search, the grid pilot) uses it; the team files use

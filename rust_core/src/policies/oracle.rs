@@ -10,7 +10,8 @@ use crate::Result;
 /// Stream of the oracle's route sampler, apart from the world's and the APF's streams.
 const ORACLE_STREAM: u64 = 0x4f52_4143_4c45_5254; // "ORACLERT"
 
-/// The oracle upper bound — **not a fair competitor**: it knows every target and every fixed
+/// Privileged joint routing (the leaderboard's `privileged_routing`; "oracle" in the code) —
+/// **not a fair competitor, and not an upper bound** (its routes are heuristic): it knows every target and every fixed
 /// obstacle from the start (discovered or not) and plans the whole team's visiting order. Each
 /// time a reading arrives or a UAV is lost or gives a target up, it solves a [`RouteProblem`]
 /// from the UAVs' current positions (value of each (UAV, target) from the current beliefs — the
