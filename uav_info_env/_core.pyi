@@ -372,8 +372,8 @@ class BatchApf:
 
 class GridBaselineTeam:
     """A grid-planning baseline for every UAV of one world: kind "informative_greedy" or
-    "oracle" (knows every target and obstacle from the start: an upper bound, not a fair
-    competitor); params: a dict of BaselineParams fields to change."""
+    "oracle" (privileged joint routing: knows every target and obstacle from the start; not a fair
+    competitor, not an upper bound); params: a dict of BaselineParams fields to change."""
     def __init__(
         self, kind: str, num_uavs: int, seed: int = 0, params: dict[str, Any] | None = None
     ) -> None: ...
