@@ -17,7 +17,8 @@
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
 //! - [`policies`]: every reference policy acting through env actions: the APF team, the greedy,
-//!   and the grid-planning informative greedy and oracle (privileged joint routing: not a fair competitor, not an upper bound).
+//!   and the grid-planning informative greedy and oracle (privileged joint routing: not a fair
+//!   competitor, not an upper bound).
 //! - [`snapshot`]: the versioned binary format of world, batch and planner snapshots.
 //! - [`seeding`]: the one seeded generator of an episode (scenario validation and the world share it).
 //!

@@ -95,7 +95,7 @@ fn attraction_threshold_leaves_a_low_value_to_a_teammate_on_both_sides_of_it() {
     for (factor, held) in [(1.5, false), (0.9, true)] {
         let mut world = world(&format!("attraction_min_value = {}", factor * own));
         // One hovering step starts UAV 2's dwell timer on target 1.
-        world.step(&vec![[0.0; 4]; 3]).unwrap();
+        world.step(&[[0.0; 4]; 3]).unwrap();
         assert!(world.dwell_count(2, 1).unwrap() > 0);
         assert!(!world.measured_by(2, 1).unwrap());
         let params = world.scenario().planner.clone();
