@@ -1,0 +1,110 @@
+"""The statistics of the leaderboard and the learning curves, in one place.
+
+- :func:`mean_ci`: the mean and the half-width of its 95 % Student-t confidence interval (scipy's
+  t quantile).
+- :func:`iqm_ci`: the interquartile mean (IQM, the 25 % trimmed mean over every run of every
+  task) with its 95 % stratified bootstrap confidence interval (runs resampled within each task),
+  as rliable computes it (Agarwal et al., *Deep RL at the Edge of the Statistical Precipice*,
+  NeurIPS 2021).
+- :func:`probability_of_improvement`: rliable's P(X > Y) (the Mann-Whitney U statistic over the
+  runs of each task, averaged over tasks) with its stratified bootstrap CI. The statistic is
+  computed in one numpy expression (:func:`improvement`, tested equal to rliable's
+  ``metrics.probability_of_improvement``, which calls scipy once per task and bootstrap
+  replication: minutes for a leaderboard's pairs instead of a second).
+
+Scores are given per task: a mapping ``{task: [score of each run]}`` (on the leaderboard a task
+is a suite entry and a run a seed) or, for a single task, a plain sequence. Non-finite scores
+are dropped; the bootstrap resamples a runs x tasks matrix, so a task with more runs than the
+task with the fewest counts its first runs only. The bootstrap is seeded, so a table is
+reproducible. Needs the ``stats`` extra (rliable, scipy).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping, Sequence
+from typing import Union
+
+import numpy as np
+
+Scores = Union[Mapping[str, Sequence[float]], Sequence[float]]
+
+REPS = 2000  # bootstrap replications (rliable's examples use 2,000 to 50,000)
+SEED = 0
+
+
+def mean_ci(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and half-width of its 95 % Student-t confidence interval over the finite values
+    (NaN, printed "n/a", for a single value: one episode has no spread to estimate)."""
+    from scipy import stats
+
+    finite = np.array([v for v in values if math.isfinite(v)], dtype=float)
+    if finite.size == 0:
+        return math.nan, math.nan
+    mean = float(finite.mean())
+    if finite.size < 2:
+        return mean, math.nan
+    sem = finite.std(ddof=1) / math.sqrt(finite.size)
+    return mean, float(stats.t.ppf(0.975, finite.size - 1) * sem)
+
+
+def score_matrix(scores: Scores) -> np.ndarray:
+    """The (runs, tasks) matrix of ``scores``: non-finite values dropped, every task cut to the
+    fewest runs of any task."""
+    columns = list(scores.values()) if isinstance(scores, Mapping) else [scores]
+    finite = [[float(v) for v in column if math.isfinite(v)] for column in columns]
+    runs = min((len(c) for c in finite), default=0)
+    return np.array([c[:runs] for c in finite], dtype=float).T.reshape(runs, len(finite))
+
+
+def _interval(data: dict, func, reps: int, seed: int) -> tuple[float, float, float]:
+    from rliable import library
+
+    # rliable 1.2 draws its resampling indices from numpy's global generator (its random_state
+    # reaches arch only): seed that one for this call, and put the caller's state back.
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        with warnings.catch_warnings():
+            # arch deprecates the RandomState that rliable hands it; the numbers are the same.
+            warnings.simplefilter("ignore", FutureWarning)
+            points, intervals = library.get_interval_estimates(
+                data, func, reps=reps, random_state=np.random.RandomState(seed)
+            )
+    finally:
+        np.random.set_state(state)
+    (point,), (interval,) = points.values(), intervals.values()
+    lower, upper = np.ravel(interval)
+    return float(np.squeeze(point)), float(lower), float(upper)
+
+
+def iqm_ci(scores: Scores, reps: int = REPS, seed: int = SEED) -> tuple[float, float, float]:
+    """(IQM, lower, upper): the interquartile mean of every run of every task and its 95 %
+    stratified bootstrap CI (rliable). NaNs when there is no run."""
+    from rliable import metrics
+
+    matrix = score_matrix(scores)
+    if matrix.size == 0:
+        return math.nan, math.nan, math.nan
+    return _interval({"x": matrix}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps, seed)
+
+
+def improvement(x: np.ndarray, y: np.ndarray) -> float:
+    """P(X > Y) of two (runs, tasks) matrices: per task, the fraction of (run of x, run of y)
+    pairs that x wins, ties counting half (Mann-Whitney U / (n m)), averaged over the tasks."""
+    wins = x[:, None, :] > y[None, :, :]
+    ties = x[:, None, :] == y[None, :, :]
+    return float(np.mean(wins.mean(axis=(0, 1)) + 0.5 * ties.mean(axis=(0, 1))))
+
+
+def probability_of_improvement(x: Scores, y: Scores, reps: int = REPS, seed: int = SEED) -> tuple[float, float, float]:
+    """(P(X > Y), lower, upper): rliable's probability that a run of ``x`` scores above a run of
+    ``y`` on the same task (ties count half), averaged over the tasks, with its 95 % stratified
+    bootstrap CI. ``x`` and ``y`` name the same tasks (mappings) or are one task each."""
+    if isinstance(x, Mapping) and isinstance(y, Mapping) and list(x) != list(y):
+        raise ValueError(f"x, y: the same tasks in the same order are needed, got {list(x)} and {list(y)}")
+    mx, my = score_matrix(x), score_matrix(y)
+    if mx.size == 0 or my.size == 0:
+        return math.nan, math.nan, math.nan
+    return _interval({"x, y": [mx, my]}, improvement, reps, seed)
