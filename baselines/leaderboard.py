@@ -26,9 +26,12 @@ episode return (sum over agents), plus entropy removed per distance flown, two w
   rewards short episodes: the first targets are the cheapest, so a team that crashes after them
   scores higher than one that goes on to the far ones.
 
-Then, paired by (entry, seed), every pair of policies: one's budget efficiency minus the
-other's, mean ± 95 % CI of the difference (n/a over one pair), and in how many of the pairs the
-first is ahead, tied and behind. The oracle knows everything from the start: an upper bound, not
+Beside the means, the headline's interquartile mean (IQM) over every (entry, seed) with its 95 %
+stratified bootstrap CI (seeds resampled within each entry), as rliable reports RL results
+(``rl_stats.py``). Then, paired by (entry, seed), every pair of policies: one's budget efficiency
+minus the other's, mean ± 95 % CI of the difference (n/a over one pair), in how many of the pairs
+the first is ahead, tied and behind, and rliable's probability of improvement P(first > second)
+with its stratified bootstrap CI. The oracle knows everything from the start: an upper bound, not
 a fair competitor. Plots (matplotlib) beside LEADERBOARD.md: per-entry bars with CIs, entropy vs
 distance per policy, and the density sweep.
 """
@@ -38,29 +41,24 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import statistics
 import sys
-import time
 import tomllib
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling module rl_stats.py
+from rl_stats import iqm_ci, mean_ci, probability_of_improvement  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SUITE = ROOT / "baselines" / "suite_v1.toml"
 DEFAULT_POLICIES = "random,greedy,informative_greedy,apf,oracle"
 # Labels of policies that are not fair competitors (they know more than the env shows).
 NOT_FAIR = {"oracle": "oracle (upper bound, not a fair competitor)"}
-
-# Two-sided 95 % Student t quantiles t_{0.975, df} for df = 1..30; beyond, the normal's 1.96.
-T_975 = [
-    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-    2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-    2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
-]  # fmt: skip
 
 METRICS = [
     ("entropy_removed_bits", "entropy removed (bits)"),
@@ -73,20 +71,6 @@ METRICS = [
     ("collisions", "collisions"),
     ("episode_return", "return"),
 ]
-
-
-def mean_ci(values: list[float]) -> tuple[float, float]:
-    """Mean and half-width of its 95 % confidence interval (NaN, printed "n/a", for a single
-    value: one episode has no spread to estimate)."""
-    finite = [v for v in values if math.isfinite(v)]
-    if not finite:
-        return math.nan, math.nan
-    mean = statistics.fmean(finite)
-    if len(finite) < 2:
-        return mean, math.nan
-    df = len(finite) - 1
-    t = T_975[df - 1] if df <= len(T_975) else 1.96
-    return mean, t * statistics.stdev(finite) / math.sqrt(len(finite))
 
 
 def load_suite(path: Path) -> dict:
@@ -209,18 +193,6 @@ def run_episode(env, policy, seed: int, distance_budget: float = DEFAULT_DISTANC
     }
 
 
-def progress(done: int, total: int, label: str, started: float) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    elapsed = time.perf_counter() - started
-    eta = elapsed / done * (total - done) if done else 0.0
-    sys.stderr.write(
-        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {label:<40.40} "
-        f"{elapsed:6.0f}s elapsed, ~{eta:5.0f}s left"
-    )
-    sys.stderr.flush()
-
-
 def evaluate(
     suite: dict,
     policies: list[tuple[str, str | None]],
@@ -241,8 +213,9 @@ def evaluate(
     skipped: dict[str, dict[str, str]] = {name: {} for name, _ in policies}
     scenarios = {entry["name"]: scenario_of(entry) for entry in entries}
     refits: dict[tuple[str, str], int | None] = {}
-    started = time.perf_counter()
-    for done, (name, ckpt, entry, seed) in enumerate(jobs, 1):
+    bar = tqdm(jobs, unit="episode", file=sys.stderr)
+    for name, ckpt, entry, seed in bar:
+        bar.set_description(f"{name} on {entry['name']} seed {seed}")
         limit = entry["max_steps"] if max_steps is None else min(max_steps, entry["max_steps"])
         key = (name, entry["name"])
         try:
@@ -254,8 +227,6 @@ def evaluate(
             episode.update(entry=entry["name"], seed=seed, target_slots=target_slots)
             results[name].append(episode)
             env.close()
-        progress(done, len(jobs), f"{name} on {entry['name']} seed {seed}", started)
-    sys.stderr.write("\n")
     return results, skipped
 
 
@@ -264,6 +235,23 @@ def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float
         name: {key: mean_ci([e[key] for e in episodes]) for key, _ in METRICS}
         for name, episodes in results.items()
     }
+
+
+HEADLINE = "bits_per_100m_budget"
+
+
+def by_entry(episodes: list[dict], key: str = HEADLINE, entries: list[str] | None = None) -> dict[str, list[float]]:
+    """``{entry: [key of each seed]}`` (in seed order) over ``entries`` (default: those played)."""
+    scores: dict[str, list[float]] = {}
+    for e in sorted(episodes, key=lambda e: e["seed"]):
+        if entries is None or e["entry"] in entries:
+            scores.setdefault(e["entry"], []).append(e[key])
+    return scores if entries is None else {entry: scores[entry] for entry in entries if entry in scores}
+
+
+def iqms(results: dict[str, list[dict]], key: str = HEADLINE) -> dict[str, tuple[float, float, float]]:
+    """Per policy, ``key``'s IQM over every (entry, seed) and its stratified bootstrap CI."""
+    return {name: iqm_ci(by_entry(episodes, key)) for name, episodes in results.items() if episodes}
 
 
 # The per-entry table's columns: the task's headline numbers.
@@ -281,8 +269,12 @@ def paired_difference(results: dict[str, list[dict]], a: str, b: str, key: str =
     diffs = [d for d in diffs if math.isfinite(d)]
     if not diffs:
         return None
+    common = [entry for entry in by_entry(results[a], key) if entry in by_entry(results[b], key)]
     return {
         "difference": mean_ci(diffs),
+        "probability_of_improvement": probability_of_improvement(
+            by_entry(results[a], key, common), by_entry(results[b], key, common)
+        ),
         "ahead": sum(d > 0 for d in diffs),
         "tied": sum(d == 0 for d in diffs),
         "behind": sum(d < 0 for d in diffs),
@@ -308,6 +300,13 @@ def cell(stats: tuple[float, float]) -> str:
     return f"{mean:.3g} ± " + ("n/a" if math.isnan(half) else f"{half:.2g}")
 
 
+def interval_cell(stats: tuple[float, float, float] | None) -> str:
+    """``point [lower, upper]`` (a bootstrap interval), "–" when undefined."""
+    if stats is None or math.isnan(stats[0]):
+        return "–"
+    return f"{stats[0]:.3g} [{stats[1]:.3g}, {stats[2]:.3g}]"
+
+
 def markdown(
     suite: dict,
     results: dict[str, list[dict]],
@@ -325,7 +324,9 @@ def markdown(
         f"# Leaderboard (suite {suite['version']})",
         "",
         f"Mean ± 95 % CI (Student t) over each policy's episodes on the {len(entries)} suite "
-        f"entries. Written by `baselines/leaderboard.py`.{cap} Budget: the entropy removed by the "
+        "entries, and for the headline bits / 100 m (budget) the interquartile mean (IQM, the mean "
+        "of the middle 50 % of episodes) with its 95 % stratified bootstrap CI (seeds resampled "
+        f"within each entry; rliable). Written by `baselines/leaderboard.py`.{cap} Budget: the entropy removed by the "
         f"time the team has flown {distance_budget:g} m per UAV, per 100 m of that budget (a team "
         "that flies less is still divided by the whole budget); episode: all the entropy removed "
         "over all the distance flown (higher for teams that crash early). CIs are \"n/a\" over a "
@@ -338,14 +339,19 @@ def markdown(
         "`entropy_vs_distance.png` (entropy removed vs distance flown per UAV, per policy) and "
         "`density.png` (the density sweep).",
         "",
-        "| policy | episodes | " + " | ".join(label for _, label in METRICS) + " |",
-        "|---" * (len(METRICS) + 2) + "|",
+        "| policy | episodes | bits / 100 m (budget), IQM [95 % CI] | "
+        + " | ".join(label for _, label in METRICS) + " |",
+        "|---" * (len(METRICS) + 3) + "|",
     ]
+    iqm = iqms(results)
     for name, stats in summary.items():
         played = len(entries) - len(skipped[name])
         count = f"{len(results[name])}" + (f" ({played}/{len(entries)} entries)" if skipped[name] else "")
         label = NOT_FAIR.get(name, name)
-        lines.append(f"| {label} | {count} | " + " | ".join(cell(stats[k]) for k, _ in METRICS) + " |")
+        lines.append(
+            f"| {label} | {count} | {interval_cell(iqm.get(name))} | "
+            + " | ".join(cell(stats[k]) for k, _ in METRICS) + " |"
+        )
     lines += ["", "Per entry (" + ", ".join(label for _, label in ENTRY_METRICS) + "):", ""]
     lines.append("| entry | " + " | ".join(summary) + " |")
     lines.append("|---" * (len(summary) + 1) + "|")
@@ -364,14 +370,19 @@ def markdown(
         lines += [
             "",
             "Every pair of policies, paired by (entry, seed): the first's bits / 100 m (budget) minus "
-            "the second's (mean ± 95 % CI over the pairs), and the pairs in which the first is ahead, "
-            "tied and behind:",
+            "the second's (mean ± 95 % CI over the pairs), the pairs in which the first is ahead, "
+            "tied and behind, and the probability of improvement P(first > second): the chance that "
+            "the first's episode beats the second's on the same entry, averaged over entries, with "
+            "its 95 % stratified bootstrap CI (rliable):",
             "",
-            "| pair | difference (bits / 100 m) | ahead | tied | behind |",
-            "|---|---|---|---|---|",
+            "| pair | difference (bits / 100 m) | ahead | tied | behind | P(first > second) [95 % CI] |",
+            "|---|---|---|---|---|---|",
         ]
         for pair, p in pairs.items():
-            lines.append(f"| {pair} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} |")
+            lines.append(
+                f"| {pair} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} "
+                f"| {interval_cell(p['probability_of_improvement'])} |"
+            )
     for name, episodes in results.items():
         refit = {e["entry"]: e["target_slots"] for e in episodes if e.get("target_slots") is not None}
         if refit:
@@ -551,6 +562,7 @@ def main(argv: list[str] | None = None) -> None:
         "seeds_per_entry": args.seeds_per_entry,
         "distance_budget_m_per_uav": args.distance_budget,
         "summary": summarise(results),
+        "iqm_bits_per_100m_budget": iqms(results),
         "entries": entry_info(suite),
         "paired": all_pairs(results),
         "skipped": skipped,

@@ -1,12 +1,14 @@
 """Learning curves over training seeds: mean ± 95 % CI (Student t) of the entropy removed per
-evaluation episode, from the ``eval.csv`` of several ``ppo.py`` runs of one config, with APF's
-level on the same evaluation seeds.
+evaluation episode, and its interquartile mean (IQM) with a 95 % stratified bootstrap CI
+(rliable, ``rl_stats.py``), from the ``eval.csv`` of several ``ppo.py`` runs of one config, with
+APF's level on the same evaluation seeds.
 
     .venv/bin/python baselines/learning_curves.py out/final/entity_s{0,1,2}/eval.csv \
         --label "generalist_entity, 3 seeds" --out docs/training_runs/final/learning_curves.png
 
 The runs must share their evaluation points (same ``eval_every``); the table printed (and
-written beside the PNG as CSV) gives, per point, the mean, the CI's half-width and the seeds.
+written beside the PNG as CSV) gives, per point, the mean, the CI's half-width, the IQM and its
+CI, and the seeds.
 """
 
 from __future__ import annotations
@@ -20,8 +22,8 @@ import numpy as np
 
 from uav_info_env.cli import HelpFormatter
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling script leaderboard.py
-from leaderboard import mean_ci  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling module rl_stats.py
+from rl_stats import iqm_ci, mean_ci  # noqa: E402
 
 
 def read_eval(path: Path) -> dict[int, tuple[float, float]]:
@@ -34,12 +36,16 @@ def read_eval(path: Path) -> dict[int, tuple[float, float]]:
 
 
 def curves(runs: list[dict[int, tuple[float, float]]]) -> list[dict]:
-    """Per evaluation point every run reached: mean, 95 % CI half-width (n/a for one run), APF."""
+    """Per evaluation point every run reached: mean, 95 % CI half-width (n/a for one run), IQM
+    with its bootstrap CI, APF."""
     points = sorted(set.intersection(*(set(r) for r in runs)))
     rows = []
     for step in points:
-        mean, half = mean_ci([r[step][0] for r in runs])
-        rows.append(dict(agent_steps=step, mean=mean, ci95=half, seeds=len(runs), apf=runs[0][step][1]))
+        values = [r[step][0] for r in runs]
+        mean, half = mean_ci(values)
+        iqm, low, high = iqm_ci(values)
+        rows.append(dict(agent_steps=step, mean=mean, ci95=half, iqm=iqm, iqm_low=low, iqm_high=high,
+                         seeds=len(runs), apf=runs[0][step][1]))  # fmt: skip
     return rows
 
 
@@ -57,11 +63,12 @@ def main(argv: list[str] | None = None) -> list[dict]:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    print("| agent-steps | entropy removed (bits), mean ± 95 % CI | seeds | APF |")
-    print("|---|---|---|---|")
+    print("| agent-steps | entropy removed (bits), mean ± 95 % CI | IQM [95 % bootstrap CI] | seeds | APF |")
+    print("|---|---|---|---|---|")
     for r in rows:
         ci = "n/a" if np.isnan(r["ci95"]) else f"{r['ci95']:.2f}"
-        print(f"| {r['agent_steps']:,} | {r['mean']:.2f} ± {ci} | {r['seeds']} | {r['apf']:.2f} |")
+        iqm = f"{r['iqm']:.2f} [{r['iqm_low']:.2f}, {r['iqm_high']:.2f}]"
+        print(f"| {r['agent_steps']:,} | {r['mean']:.2f} ± {ci} | {iqm} | {r['seeds']} | {r['apf']:.2f} |")
 
     import matplotlib
 
@@ -74,6 +81,9 @@ def main(argv: list[str] | None = None) -> list[dict]:
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ax.plot(x, mean, marker="o", label=args.label)
     ax.fill_between(x, mean - half, mean + half, alpha=0.25, label="95 % CI over seeds")
+    ax.plot(x, [r["iqm"] for r in rows], marker=".", linestyle=":", label="IQM")
+    ax.fill_between(x, [r["iqm_low"] for r in rows], [r["iqm_high"] for r in rows], alpha=0.15,
+                    label="IQM's 95 % stratified bootstrap CI")  # fmt: skip
     ax.axhline(rows[0]["apf"], color="k", linestyle="--", label="APF (same evaluation seeds)")
     ax.set_xlabel("agent-steps (millions)")
     ax.set_ylabel("entropy removed per evaluation episode (bits)")

@@ -44,6 +44,7 @@ from typing import Any
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
@@ -324,6 +325,9 @@ def main(argv: list[str] | None = None) -> None:
         if args.resume:
             print(f"--resume: no checkpoint in {args.out / 'checkpoints'}; starting afresh", flush=True)
         model = new_model(args, env, tensorboard_log)
+    if tensorboard_log is None:
+        # SB3's default logger makes an empty SB3-<time> folder in the system temp folder per run.
+        model.set_logger(Logger(folder=None, output_formats=[]))
     done = int(model.num_timesteps)
     env.seed(args.seed + done)
     callback = EvalAgainstApf(args, apf_level, started, done)

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 import torch
 from stable_baselines3 import PPO
+from stable_baselines3.common.logger import Logger
 
 from uav_info_env.train.nets import EntityExtractor, EntityLayout
 from uav_info_env.train.sb3 import UavSb3VecEnv
@@ -94,6 +95,7 @@ def measure(name: str, agent_steps: int) -> dict[str, Any]:
             policy_kwargs["features_extractor_class"] = EntityExtractor
             policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
         model = PPO("MlpPolicy", env, seed=0, device="cpu", policy_kwargs=policy_kwargs, **PPO_SETTINGS)
+        model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-* folder in the temp folder
         rollout = PPO_SETTINGS["n_steps"] * env.num_envs
         total = max(agent_steps // rollout, 1) * rollout
         env_time = Timed(env, "step_wait")

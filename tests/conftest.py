@@ -1,8 +1,20 @@
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 # The numpy reference implementations live beside the tests.
 sys.path.insert(0, str(Path(__file__).parent))
+
+# SB3's default logger (a model whose learn() runs without set_logger) makes an empty
+# SB3-<time> folder in the system temp folder each time: point it at one folder, removed at the
+# end of the session (subprocesses inherit it).
+_SB3_LOGS = tempfile.TemporaryDirectory(prefix="uav_info_env-tests-sb3-")
+os.environ["SB3_LOGDIR"] = _SB3_LOGS.name
+
+
+def pytest_unconfigure(config):
+    _SB3_LOGS.cleanup()
 
 
 def pytest_terminal_summary(terminalreporter):

@@ -19,7 +19,7 @@ def test_mean_ci_is_the_student_t_interval() -> None:
     # 1..5: mean 3, sd sqrt(2.5); t_{0.975, 4} = 2.776 (tables).
     mean, half = lb.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
     assert mean == 3.0
-    assert half == pytest.approx(2.776 * math.sqrt(2.5) / math.sqrt(5), rel=1e-9)
+    assert half == pytest.approx(2.776 * math.sqrt(2.5) / math.sqrt(5), rel=2e-4)  # table: 3 decimals
     # Undefined values are left out; one value has no spread: its CI is n/a (NaN), printed so.
     mean, half = lb.mean_ci([2.0, math.nan])
     assert mean == 2.0 and math.isnan(half)

@@ -48,11 +48,14 @@ def test_thrust_torque_needs_full_dynamics():
         uie.parallel_env("paper_single", action_kind="thrust_torque", dynamics="kinematic")
 
 
+@pytest.mark.parametrize("dead_uavs", ["stay", "remove"])
 @pytest.mark.parametrize("scenario", BUILTINS)
-def test_aec_api(scenario):
+def test_aec_api(scenario, dead_uavs):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        api_test(uie.env(scenario, max_steps=SHORT, dynamics="kinematic"), num_cycles=200)
+        # A dead UAV kept in the env observes zeros by design (as SuperSuit's black_death).
+        warnings.filterwarnings("ignore", "Observation numpy array is all zeros")
+        api_test(uie.env(scenario, max_steps=SHORT, dynamics="kinematic", dead_uavs=dead_uavs), num_cycles=200)
 
 
 def test_versioned_module_and_metadata():
@@ -233,7 +236,8 @@ def dive(agent_names):
 
 def test_collided_agent_is_terminated_penalised_and_removed():
     env = uie.parallel_env(
-        "paper_heterogeneous", dynamics="kinematic", max_steps=400, reward__collision_penalty=4.0
+        "paper_heterogeneous", dynamics="kinematic", max_steps=400, reward__collision_penalty=4.0,
+        dead_uavs="remove",
     )
     observations, _ = env.reset(seed=0)
     policy = dive({"uav_0"})(env)
@@ -247,9 +251,51 @@ def test_collided_agent_is_terminated_penalised_and_removed():
     assert "events" not in infos["uav_0"]  # numbers only, unless info_events=True
     assert env.agents == ["uav_1"] and terminations["uav_1"] is False
     assert env.metrics()["collisions"] == 1
-    with pytest.raises(ActionError, match="uav_0"):
+    # The error names the options that accept it.
+    with pytest.raises(ActionError, match="uav_0: this agent is done.*dead_uavs='stay'.*done_agent_actions='ignore'"):
         env.step({"uav_0": np.zeros(4), "uav_1": np.zeros(4)})
     env.step({"uav_1": np.zeros(4)})
+
+
+def test_dead_uavs_stay_until_the_episode_ends_observing_zeros_earning_nothing():
+    # The default mode against the same episode in "remove" mode (the reference: PettingZoo's
+    # agent removal), uav_0 diving into the ground, uav_1 flying on to the step limit.
+    limit, args = 60, dict(dynamics="kinematic", reward__collision_penalty=4.0)
+    env = uie.parallel_env("paper_heterogeneous", max_steps=limit, **args)
+    reference = uie.parallel_env("paper_heterogeneous", max_steps=limit, dead_uavs="remove", **args)
+    assert env.dead_uavs == "stay"
+    observations, _ = env.reset(seed=0)
+    ref_observations, _ = reference.reset(seed=0)
+    dive_uav_0 = {"uav_0": np.array([0, 0, -1, 0.0]), "uav_1": np.array([-0.1, -0.05, 0, 0.0])}
+    crashed_at, rng = None, np.random.default_rng(0)
+    for step in range(limit):
+        assert env.agents == ["uav_0", "uav_1"]
+        actions = dict(dive_uav_0)
+        if crashed_at is not None:  # a dead UAV's action is ignored, whatever it is, or missing
+            actions["uav_0"] = [np.full(4, np.nan), rng.uniform(-1, 1, 4), None][step % 3]
+            if actions["uav_0"] is None:
+                del actions["uav_0"]
+        observations, rewards, terminations, truncations, infos = env.step(actions)
+        ref_observations, ref_rewards, ref_terms, ref_truncs, ref_infos = reference.step(
+            {a: dive_uav_0[a] for a in reference.agents}
+        )
+        np.testing.assert_array_equal(observations["uav_1"], ref_observations["uav_1"])
+        assert rewards["uav_1"] == ref_rewards["uav_1"] and infos["uav_1"] == ref_infos["uav_1"]
+        last = step == limit - 1
+        if crashed_at is None and infos["uav_0"]["collided"]:
+            crashed_at = step
+            assert rewards["uav_0"] == ref_rewards["uav_0"] == pytest.approx(-4.0)
+            assert ref_terms["uav_0"] and reference.agents == ["uav_1"]
+            frozen = infos["uav_0"]
+        elif crashed_at is not None:
+            assert rewards["uav_0"] == 0.0 and infos["uav_0"] == {**frozen, "collided": 0}
+            assert not np.any(observations["uav_0"])
+        assert terminations == {"uav_0": last and crashed_at is not None, "uav_1": False}
+        assert truncations == {"uav_0": False, "uav_1": last}
+    assert 0 < crashed_at < limit - 2 and env.agents == [] == reference.agents
+    metrics, ref_metrics = env.metrics(), reference.metrics()
+    np.testing.assert_array_equal(metrics.pop("distance_per_uav"), ref_metrics.pop("distance_per_uav"))
+    assert metrics == ref_metrics
 
 
 def test_episode_ends_when_every_uav_is_down():

@@ -27,6 +27,34 @@ def wrapped(seed: int = SEED, **kwargs) -> PettingZooWrapper:
     return PettingZooWrapper(env=env, use_mask=True, done_on_any=False, return_state=True, seed=seed)
 
 
+def dive_policy(td):
+    td["uav", "action"] = torch.tensor([[0.0, 0.0, -1.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    return td
+
+
+def test_the_wrapper_on_its_defaults_steps_through_a_death_and_a_reset() -> None:
+    # TorchRL's defaults (no mask, an episode done when any agent is) need a fixed agent set:
+    # the env's default dead_uavs="stay" keeps the dead UAV until the step limit.
+    env = PettingZooWrapper(env=uie.parallel_env("paper_heterogeneous", **ARGS), seed=0)
+    check_env_specs(env)
+    td = env.rollout(LIMIT + 5, policy=dive_policy, break_when_any_done=False)
+    collided = td["next", "uav", "info", "collided"][:, 0].numpy()
+    (crashed,) = np.flatnonzero(collided)
+    assert 0 < crashed < LIMIT - 1
+    done = td["next", "done"].squeeze(-1).numpy()
+    assert list(np.flatnonzero(done)) == [LIMIT - 1]  # the step limit, not the death
+    dead = slice(crashed + 1, LIMIT)
+    assert not td["next", "uav", "observation"][dead, 0].any()  # zero observations ...
+    assert not td["next", "uav", "reward"][dead, 0].any()  # ... and rewards
+    assert td["next", "uav", "observation"][dead, 1].abs().sum(-1).min() > 0  # uav_1 flies on
+    assert td["next", "uav", "terminated"][LIMIT - 1, 0] and td["next", "uav", "truncated"][LIMIT - 1, 1]
+    assert td["uav", "observation"][LIMIT, 0].any()  # after the reset uav_0 flies again
+    # PettingZoo's agent removal is what the defaults cannot take.
+    removing = PettingZooWrapper(env=uie.parallel_env("paper_heterogeneous", dead_uavs="remove", **ARGS), seed=0)
+    with pytest.raises(Exception, match="use_mask=True"):
+        removing.rollout(LIMIT, policy=dive_policy, break_when_any_done=False)
+
+
 def test_check_env_specs_passes() -> None:
     check_env_specs(wrapped())
     check_env_specs(PettingZooWrapper(env=uie.parallel_env("paper_single", **ARGS), seed=1))
@@ -76,15 +104,9 @@ def test_rollout_through_resets_matches_the_parallel_env_step_by_step() -> None:
     assert measured > 0  # the rollout crossed measurement events
 
 
-def test_dead_uavs_are_masked_and_the_episode_goes_on() -> None:
-    env = wrapped(seed=0)
-    dive = torch.tensor([[0.0, 0.0, -1.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
-
-    def policy(td):
-        td["uav", "action"] = dive.clone()
-        return td
-
-    td = env.rollout(LIMIT, policy=policy, break_when_any_done=False)
+def test_removed_uavs_are_masked_and_the_episode_goes_on() -> None:
+    env = wrapped(seed=0, dead_uavs="remove")
+    td = env.rollout(LIMIT, policy=dive_policy, break_when_any_done=False)
     mask = td["next", "uav", "mask"].numpy()
     crashed = int(np.argmin(mask[:, 0]))
     assert 0 < crashed < LIMIT - 1 and mask[crashed:, 0].sum() == 0

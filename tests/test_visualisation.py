@@ -13,6 +13,7 @@ from PIL import Image
 
 import uav_info_env as uie
 from uav_info_env.envs.env_args import resolve_env_args
+from uav_info_env.layout import Layout
 from uav_info_env.render.episode_recording import EpisodeRecorder
 from uav_info_env.render.top_down import entropy_colour, render_top_down, uav_colour
 from uav_info_env.render.replay3d import replay_figure
@@ -209,7 +210,7 @@ def test_state_scene_matches_the_world_scene():
         batch.step(actions)
         world.step(actions[0])
     statics = SceneStatics.from_scenario(batch.scenario)
-    layout = uie.parallel.Layout(uie._core.state_layout(batch.scenario))
+    layout = Layout(uie._core.state_layout(batch.scenario))
     from_state = scene_from_state(statics, layout, batch.state()[0])
     from_world = scene_from_world(statics, world)
     half = (statics.workspace_max - statics.workspace_min) / 2

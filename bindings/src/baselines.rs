@@ -171,7 +171,13 @@ impl PyBatchGridBaseline {
     }
 
     #[getter]
-    fn num_worlds(&self) -> usize {
+    fn num_envs(&self) -> usize {
         self.inner.num_worlds()
+    }
+    /// Deprecated alias of `num_envs`.
+    #[getter]
+    fn num_worlds(&self, py: Python<'_>) -> PyResult<usize> {
+        crate::vector::warn_num_worlds(py)?;
+        Ok(self.inner.num_worlds())
     }
 }

@@ -129,15 +129,15 @@ impl PyBatchWorld {
 
 #[pymethods]
 impl PyBatchWorld {
-    /// `num_worlds` copies of `scenario`, reset with `seed`; `autoreset_mode` is "next_step"
+    /// `num_envs` copies of `scenario`, reset with `seed`; `autoreset_mode` is "next_step"
     /// (Gymnasium's default) or "same_step"; `threads` = 0 uses every core. With
     /// `episode_ends_with=j`, UAV j's collision also ends its world's episode (single learner).
     #[new]
-    #[pyo3(signature = (scenario, num_worlds, seed = 0, autoreset_mode = "next_step", threads = 0, episode_ends_with = None))]
+    #[pyo3(signature = (scenario, num_envs, seed = 0, autoreset_mode = "next_step", threads = 0, episode_ends_with = None))]
     fn new(
         py: Python<'_>,
         scenario: PyRef<'_, PyScenario>,
-        num_worlds: usize,
+        num_envs: usize,
         seed: u64,
         autoreset_mode: &str,
         threads: usize,
@@ -146,7 +146,7 @@ impl PyBatchWorld {
         let mode: AutoresetMode = autoreset_mode.parse().py_err()?;
         let scenario = scenario.inner.clone();
         let mut inner = py
-            .detach(|| BatchWorld::new(scenario, num_worlds, seed, mode, threads))
+            .detach(|| BatchWorld::new(scenario, num_envs, seed, mode, threads))
             .py_err()?;
         inner.set_episode_ends_with(episode_ends_with).py_err()?;
         let mut batch = PyBatchWorld::from_batch(py, inner);
@@ -348,8 +348,14 @@ impl PyBatchWorld {
     }
 
     #[getter]
-    fn num_worlds(&self) -> usize {
+    fn num_envs(&self) -> usize {
         self.inner.num_worlds()
+    }
+    /// Deprecated alias of `num_envs`.
+    #[getter]
+    fn num_worlds(&self, py: Python<'_>) -> PyResult<usize> {
+        warn_num_worlds(py)?;
+        Ok(self.inner.num_worlds())
     }
     #[getter]
     fn num_agents(&self) -> usize {
@@ -384,13 +390,19 @@ impl PyBatchWorld {
 
     fn __repr__(&self) -> String {
         format!(
-            "BatchWorld(num_worlds={}, num_agents={}, autoreset_mode={:?}, threads={})",
+            "BatchWorld(num_envs={}, num_agents={}, autoreset_mode={:?}, threads={})",
             self.inner.num_worlds(),
             self.inner.num_agents(),
             self.inner.mode().name(),
             self.inner.threads()
         )
     }
+}
+
+/// The `DeprecationWarning` of the batches' `num_worlds`, the old name of `num_envs`.
+pub(crate) fn warn_num_worlds(py: Python<'_>) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
+    PyErr::warn(py, &category, c"num_worlds is deprecated: use num_envs (the number of worlds)", 1)
 }
 
 /// The seed of episode `episode` (0-based) of a world reset with `seed` (the batch's rule:

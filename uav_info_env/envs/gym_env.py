@@ -67,6 +67,7 @@ class InfoSearchEnv(gym.Env):
             action_kind=action_kind,
             dynamics=dynamics,
             observation=observation,
+            dead_uavs="remove",  # the learner's collision ends its episode
             **overrides,
         )
         if agent not in self.parallel.possible_agents:
@@ -170,7 +171,8 @@ def make_vector_env(
     **kwargs: Any,
 ):
     """``InfoSearch-v0``'s ``vector_entry_point``: a :class:`~uav_info_env.envs.vector.UavVectorEnv` of
-    ``num_envs`` worlds with the single env's arguments. ``other_policy``: ``None``/``"apf"``
+    ``num_envs`` worlds with the single env's arguments (``render_mode``: ``None`` or
+    ``"rgb_array"``). ``other_policy``: ``None``/``"apf"``
     (the batched APF planner), ``"hold_still"``, or a batched callable (flat observations
     ``(N, r-1, size)`` to actions ``(N, r-1, 4)``); ``"greedy"`` and ``"random"`` have no batched
     form. Further keyword arguments (``seed``, ``threads``, ``autoreset_mode``, ``max_steps``/
@@ -178,8 +180,6 @@ def make_vector_env(
     ``UavVectorEnv``."""
     from .vector import UavVectorEnv
 
-    if render_mode is not None:
-        raise ParameterError(f"render_mode: the vector env does not render, got {render_mode!r}")
     if isinstance(other_policy, str) and other_policy not in ("apf", "hold_still"):
         raise ParameterError(
             f"other_policy: the vector env has 'apf', 'hold_still' or a batched callable, "
@@ -188,7 +188,8 @@ def make_vector_env(
     if not (isinstance(agent, str) and agent.startswith("uav_") and agent[4:].isdigit()):
         raise ParameterError(f"agent: expected a name 'uav_<index>', got {agent!r}")
     return UavVectorEnv(
-        scenario, num_envs, learner=int(agent[4:]), other_actions=other_policy or "apf", **kwargs
+        scenario, num_envs, learner=int(agent[4:]), other_actions=other_policy or "apf",
+        render_mode=render_mode, **kwargs,
     )
 
 

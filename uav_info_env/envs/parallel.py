@@ -10,17 +10,20 @@ only routes them.
 
 Semantics (see the README's "Environments" section):
 
-* Agents ``uav_0 … uav_{r-1}``. An agent whose UAV collides (obstacle, other UAV, ground, leaving
-  the workspace) is terminated in that step and leaves ``agents``. When the World reports the
-  episode terminated (every target at or below the entropy threshold, or no live UAV has
-  information left to gain, or every UAV down) all remaining agents are terminated; at the step
-  limit (scenario ``max_steps``, or the ``max_steps`` argument or its PettingZoo alias
-  ``max_cycles``) all remaining agents are truncated.
-* ``step(actions)`` needs exactly one action per live agent: missing, unknown or finished agents
-  (unless ``done_agent_actions="ignore"``), non-numeric dtypes, shapes other than ``(4,)``,
-  NaN/inf raise :class:`ActionError` naming the agent; stepping before ``reset()`` or after the
-  episode ended raises :class:`StateError`. Finite values outside ``[-1, 1]`` are clipped to the
-  Box (by the engine).
+* Agents ``uav_0 … uav_{r-1}``. A UAV collides when it hits an obstacle, another UAV or the
+  ground, or leaves the workspace. With ``dead_uavs="stay"`` (the default) its agent stays in
+  ``agents`` until the episode ends, with zero observations, zero rewards and its actions
+  ignored, and is reported ``terminated`` at the episode's end; with ``dead_uavs="remove"`` it is
+  terminated in the step it collides and leaves ``agents``. When the World reports the episode
+  terminated (every target at or below the entropy threshold, or no live UAV has information
+  left to gain, or every UAV down) all remaining agents are terminated; at the step limit
+  (scenario ``max_steps``, or the ``max_steps`` argument or its PettingZoo alias ``max_cycles``)
+  all remaining flying agents are truncated (the dead ones terminated).
+* ``step(actions)`` needs one action per flying agent: missing or unknown agents, finished agents
+  (with ``dead_uavs="remove"`` unless ``done_agent_actions="ignore"``), non-numeric dtypes,
+  shapes other than ``(4,)``, NaN/inf raise :class:`ActionError` naming the agent; stepping
+  before ``reset()`` or after the episode ended raises :class:`StateError`. Finite values outside
+  ``[-1, 1]`` are clipped to the Box (by the engine).
 * Infos are fixed sets of numbers (tensor-friendly); the step's event dicts are in
   :attr:`InfoSearchParallelEnv.last_events`, and in the infos with ``info_events=True``.
 """
@@ -69,10 +72,18 @@ class InfoSearchParallelEnv(ParallelEnv):
             measurements and collisions) into the infos. Off by default so that every info is a
             fixed set of numbers, as tensor libraries (TorchRL) need; the events are always
             available from :attr:`last_events`.
-        done_agent_actions: what ``step`` does with an action for an agent that is already done:
-            ``"raise"`` (:class:`ActionError`, the default) or ``"ignore"`` (for libraries that
-            send an action for every possible agent and mask the dead ones themselves, such as
-            TorchRL's ``PettingZooWrapper(use_mask=True, done_on_any=False)``).
+        dead_uavs: what happens to the agent of a UAV that collides. ``"stay"`` (the default):
+            it stays in ``agents`` until the episode ends, observing zeros, earning 0 (after the
+            collision step's penalty), its actions ignored (it may be given none), and is
+            reported ``terminated`` when the episode ends; a fixed agent set, as SuperSuit's
+            ``pettingzoo_env_to_vec_env_v1``, TorchRL's ``PettingZooWrapper`` on its defaults
+            and MPE-style loops expect. ``"remove"``: PettingZoo's agent removal, the agent is
+            terminated in its collision step and leaves ``agents``.
+        done_agent_actions: with ``dead_uavs="remove"``, what ``step`` does with an action for an
+            agent that is already done: ``"raise"`` (:class:`ActionError`, the default) or
+            ``"ignore"`` (for libraries that send an action for every possible agent and mask
+            the dead ones themselves, such as TorchRL's ``PettingZooWrapper(use_mask=True,
+            done_on_any=False)``).
         **overrides: scenario overrides (``reward__collision_penalty=5.0``; see ``load_scenario``).
 
     Infos: ``infos[agent]`` holds numbers only, the same keys at every step: this step's
@@ -99,6 +110,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         max_cycles: int | None = None,
         info_events: bool = False,
         done_agent_actions: str = "raise",
+        dead_uavs: str = "stay",
         **overrides: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -122,6 +134,9 @@ class InfoSearchParallelEnv(ParallelEnv):
                 f"done_agent_actions: expected 'raise' or 'ignore', got {done_agent_actions!r}"
             )
         self.done_agent_actions = done_agent_actions
+        if dead_uavs not in ("stay", "remove"):
+            raise ParameterError(f"dead_uavs: expected 'stay' or 'remove', got {dead_uavs!r}")
+        self.dead_uavs = dead_uavs
         self.info_events = bool(info_events)
         #: The last step's events per agent (``reset()`` clears them), whatever ``info_events``.
         self.last_events: dict[str, list[dict]] = {}
@@ -134,6 +149,8 @@ class InfoSearchParallelEnv(ParallelEnv):
         self.possible_agents = [f"uav_{i}" for i in range(num_uavs)]
         self._index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
+        # The agents whose UAV flies (``agents`` less the dead ones kept by dead_uavs="stay").
+        self._flying: list[str] = []
 
         flat = self.layout.box()
         self._observation_space = flat if self.observation_mode == "flat" else self.layout.dict_space()
@@ -183,6 +200,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self.world.reset(world_seed)
         self._started = True
         self.agents = list(self.possible_agents)
+        self._flying = list(self.possible_agents)
         self._reset_totals()
         self._initial_entropy = self.world.total_entropy
         if self._track_paths:
@@ -203,7 +221,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self._stack_actions(actions)
         out = self.world.step(self._action_buffer)
 
-        live = self.agents
+        live, flying = self.agents, set(self._flying)
         collided = out["collided"]
         self._distance += out["distance_flown"]
         self._thrust += out["thrust_impulse"]
@@ -213,6 +231,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self._returns += reward_values
 
         events_of: dict[int, list[dict]] = {self._index[a]: [] for a in live}
+        no_step = np.zeros(self.world.num_uavs)
         step_measurements = np.zeros(self.world.num_uavs, dtype=np.int64)
         for event in out["events"]:
             uav = event["uav"]
@@ -228,18 +247,28 @@ class InfoSearchParallelEnv(ParallelEnv):
         self._measurements += step_measurements
         self.last_events = {agent: events_of[self._index[agent]] for agent in live}
         episode_terminated, episode_truncated = out["terminated"], out["truncated"]
+        episode_over = episode_terminated or episode_truncated
+        self._flying = [a for a in self._flying if not collided[self._index[a]]]
         observations = self._observations()
         rewards, terminations, truncations, infos = {}, {}, {}, {}
         for agent in live:
             i = self._index[agent]
+            if agent not in flying:  # dead before this step (dead_uavs="stay")
+                rewards[agent] = 0.0
+                terminations[agent], truncations[agent] = episode_over, False
+                infos[agent] = self._info(i, [], no_step, no_step)
+                continue
             rewards[agent] = float(reward_values[i])
-            terminations[agent] = bool(collided[i]) or episode_terminated
+            if self.dead_uavs == "stay":
+                terminations[agent] = episode_over and (bool(collided[i]) or episode_terminated)
+            else:
+                terminations[agent] = bool(collided[i]) or episode_terminated
             truncations[agent] = episode_truncated and not terminations[agent]
             infos[agent] = self._info(i, events_of[i], out["information_gain"], step_measurements, collided)
-        if episode_terminated or episode_truncated:
-            self.agents = []
-        else:
-            self.agents = [a for a in live if not collided[self._index[a]]]
+        if episode_over:
+            self.agents, self._flying = [], []
+        elif self.dead_uavs == "remove":
+            self.agents = list(self._flying)
         if self._track_paths:
             for path, p in zip(self._paths, self.world.configurations()[:, :3]):
                 path.append(p)
@@ -356,13 +385,18 @@ class InfoSearchParallelEnv(ParallelEnv):
                 raise ActionError(
                     f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
                 )
-            if agent not in self.agents:
-                if self.done_agent_actions == "ignore":
-                    continue
-                raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes no action")
+            if agent not in self._flying:
+                if self.done_agent_actions == "ignore" or agent in self.agents:
+                    continue  # a dead UAV kept by dead_uavs="stay": its action is ignored
+                raise ActionError(
+                    f"{agent}: this agent is done (terminated or truncated) and takes no action; "
+                    "make the env with dead_uavs='stay' (collided UAVs stay in agents, their "
+                    "actions ignored) or done_agent_actions='ignore' for libraries that send an "
+                    "action for every possible agent"
+                )
             # The package's one action policy (the engine's, shared with World.step).
             buffer[index] = as_actions(action, [4], agent)
-        missing = [a for a in self.agents if a not in actions]
+        missing = [a for a in self._flying if a not in actions]
         if missing:
             raise ActionError(
                 f"{', '.join(missing)}: missing action (every live agent must act each step)"
@@ -372,6 +406,10 @@ class InfoSearchParallelEnv(ParallelEnv):
         # Rust writes into the persistent buffer; the agents get rows of one copy, so an
         # observation a user keeps never changes under them at the next step.
         values = self.world.observe(out=self._observation_buffer).copy()
+        if self.dead_uavs == "stay":
+            for agent in self.agents:
+                if agent not in self._flying:  # a dead UAV observes zeros
+                    values[self._index[agent]] = 0.0
         if self.observation_mode == "flat":
             return {agent: values[self._index[agent]] for agent in self.agents}
         return {agent: self.layout.split(values[self._index[agent]]) for agent in self.agents}

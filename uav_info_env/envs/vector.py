@@ -18,11 +18,16 @@ Every vector env takes the arguments of ``parallel_env`` (``max_steps`` or its a
 ``max_cycles``, ``action_kind``, ``dynamics``, ``observation``, scenario overrides), resolved by
 :func:`uav_info_env.envs.env_args.resolve_env_args` as for the single env. ``observation="dict"``
 returns a dict of named views of the flat arrays (``(N, agents, k)`` per field).
+
+The number of worlds is ``num_envs`` everywhere (``num_worlds`` is a deprecated alias). With
+``render_mode="rgb_array"``, ``render()`` draws every world's top-down frame (Gymnasium's
+vector ``RecordVideo``, SB3's ``VecVideoRecorder``).
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any, Callable
 
 import gymnasium as gym
@@ -30,7 +35,7 @@ import numpy as np
 import numpy.typing as npt
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from .._core import BatchWorld, Scenario, as_actions, episode_seed, observation_layout
+from .._core import BatchWorld, ParameterError, Scenario, as_actions, episode_seed, observation_layout
 from .env_args import resolve_env_args
 from ..layout import Layout
 
@@ -43,6 +48,22 @@ def _action_space() -> gym.spaces.Box:
     return gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
 
 
+def resolve_num_envs(num_envs: int | None, num_worlds: int | None, default: int = 8) -> int:
+    """``num_envs``, or the deprecated ``num_worlds`` (with a ``DeprecationWarning``)."""
+    if num_worlds is not None:
+        warnings.warn("num_worlds is deprecated: pass num_envs (the number of worlds)", DeprecationWarning, stacklevel=3)
+        if num_envs is not None and num_envs != num_worlds:
+            raise ParameterError(f"num_envs: {num_envs} and its deprecated alias num_worlds: {num_worlds} differ")
+        return num_worlds
+    return default if num_envs is None else num_envs
+
+
+def check_render_mode(render_mode: str | None) -> str | None:
+    if render_mode not in (None, "rgb_array"):
+        raise ParameterError(f"render_mode: the vector envs render None or 'rgb_array', got {render_mode!r}")
+    return render_mode
+
+
 class BatchEnv:
     """N worlds of one scenario stepped together; every array is ``(N, agents, ...)``.
 
@@ -51,7 +72,8 @@ class BatchEnv:
     set) or ``"same_step"`` (the ending step resets the world at once; its last observation is
     in ``info["final_observation"]`` for the worlds with ``info["reset"]``). ``threads=0`` uses
     every core. ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation`` and
-    scenario overrides are as for ``parallel_env``.
+    scenario overrides are as for ``parallel_env``. ``render_mode="rgb_array"``: ``render()``
+    returns every world's top-down frame.
 
     The returned arrays are buffers that the next call overwrites: copy what you keep.
     """
@@ -59,12 +81,14 @@ class BatchEnv:
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
-        num_envs: int = 8,
+        num_envs: int | None = None,
         *,
         seed: int = 0,
         autoreset_mode: str = "next_step",
         threads: int = 0,
         episode_ends_with: int | None = None,
+        render_mode: str | None = None,
+        num_worlds: int | None = None,
         max_steps: int | None = None,
         max_cycles: int | None = None,
         action_kind: str | None = None,
@@ -81,6 +105,9 @@ class BatchEnv:
             observation=observation,
             **overrides,
         )
+        num_envs = resolve_num_envs(num_envs, num_worlds)
+        self.render_mode = check_render_mode(render_mode)
+        self._frames: Any = None
         self.batch = BatchWorld(
             self.scenario,
             num_envs,
@@ -149,6 +176,17 @@ class BatchEnv:
         """(N, state_size) global states (``state_layout``), for centralised critics."""
         return self.batch.state()
 
+    def render(self) -> list[np.ndarray] | None:
+        """Every world's top-down frame (H x W x 3 uint8) with ``render_mode="rgb_array"``."""
+        if self.render_mode is None:
+            warnings.warn("render(): the env was made with render_mode=None; pass render_mode='rgb_array'", stacklevel=2)
+            return None
+        if self._frames is None:
+            from ..render.vector_frames import BatchFrames
+
+            self._frames = BatchFrames(self.scenario)
+        return self._frames(self.batch)
+
     def close(self) -> None:
         """Nothing to release (the worlds are freed with the object)."""
 
@@ -179,22 +217,26 @@ class UavVectorEnv(VectorEnv):
     its collision ends the world's episode (auto-reset per ``autoreset_mode``, ``"next_step"``
     by default or ``"same_step"``). Further keyword arguments (``max_steps``/``max_cycles``,
     ``action_kind``, ``dynamics``, ``observation``, scenario overrides) are ``BatchEnv``'s.
+    ``render_mode="rgb_array"``: ``render()`` returns a tuple of every world's frame.
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": ["rgb_array"]}
 
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_single",
-        num_envs: int = 8,
+        num_envs: int | None = None,
         *,
         seed: int = 0,
         learner: int = 0,
         other_actions: str | Callable[[npt.NDArray[np.float32]], npt.ArrayLike] = "apf",
         autoreset_mode: str = "next_step",
         threads: int = 0,
+        render_mode: str | None = None,
+        num_worlds: int | None = None,
         **overrides: Any,
     ) -> None:
+        num_envs = resolve_num_envs(num_envs, num_worlds)
         self.env = BatchEnv(
             scenario,
             num_envs,
@@ -202,14 +244,20 @@ class UavVectorEnv(VectorEnv):
             autoreset_mode=autoreset_mode,
             threads=threads,
             episode_ends_with=learner,
+            render_mode=render_mode,
             **overrides,
         )
+        self.render_mode = render_mode
         self.learner = learner
         r = self.env.num_agents
         self._others = np.array([j for j in range(r) if j != learner], dtype=np.intp)
         self.other_actions = self._other_actions(other_actions)
         self.num_envs = num_envs
-        self.metadata = {**self.metadata, "autoreset_mode": _AUTORESET_MODES[autoreset_mode]}
+        self.metadata = {
+            **self.metadata,
+            "autoreset_mode": _AUTORESET_MODES[autoreset_mode],
+            "render_fps": max(1, round(1.0 / self.env.scenario.decision_period)),
+        }
         self.single_observation_space = self.env.single_observation_space
         self.single_action_space = self.env.single_action_space
         self.observation_space = gym.vector.utils.batch_space(
@@ -278,6 +326,10 @@ class UavVectorEnv(VectorEnv):
             out["final_obs"] = self._learner_observations(self.env.batch.final_observations)
             out["_final_obs"] = info["reset"].copy()
         return out
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        frames = self.env.render()
+        return None if frames is None else tuple(frames)
 
     def close_extras(self, **kwargs: Any) -> None:
         self.env.close()

@@ -100,7 +100,7 @@ def find_batch(env: Any) -> Any:
     seen = env
     for _ in range(8):
         batch = getattr(seen, "batch", None)
-        if batch is not None and hasattr(batch, "state") and hasattr(batch, "num_worlds"):
+        if batch is not None and hasattr(batch, "state") and hasattr(batch, "num_envs"):
             return batch
         seen = getattr(seen, "env", None)
         if seen is None:
@@ -132,7 +132,7 @@ class RecordVectorVideo:
     ) -> None:
         self.env = env
         self.batch = find_batch(env)
-        num_worlds = self.batch.num_worlds
+        num_worlds = self.batch.num_envs
         if worlds == "grid":
             self.worlds = list(range(min(num_worlds, max_tiles)))
         elif isinstance(worlds, (int, np.integer)):

@@ -42,11 +42,12 @@ import numpy as np
 import numpy.typing as npt
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
 from .._core import ParameterError, Scenario, as_actions
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
 from ..envs.parallel import parallel_env
-from ..envs.vector import BatchEnv
+from ..envs.vector import BatchEnv, resolve_num_envs
 
 __all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
 
@@ -77,29 +78,37 @@ class OneObjectVecEnv(VecEnv):
 
 
 class UavSb3VecEnv(OneObjectVecEnv):
-    """``num_worlds`` worlds of ``scenario`` as ``num_worlds * num_agents`` SB3 sub-envs."""
+    """``num_envs`` worlds of ``scenario`` as ``num_envs * num_agents`` SB3 sub-envs: SB3's
+    ``self.num_envs`` counts the sub-envs, ``self.num_worlds`` the worlds (``num_worlds=`` is
+    the constructor's deprecated alias of ``num_envs``). ``render_mode="rgb_array"``:
+    ``render()`` tiles every world's top-down frame (SB3's ``VecVideoRecorder``)."""
 
-    render_mode = None
+    render_mode: str | None = None
 
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
-        num_worlds: int = 8,
+        num_envs: int | None = None,
         *,
         seed: int = 0,
         threads: int = 0,
         critic_state: bool = False,
         state_counts: dict[str, int] | None = None,
+        render_mode: str | None = None,
+        num_worlds: int | None = None,
         **overrides: Any,
     ) -> None:
+        num_worlds = resolve_num_envs(num_envs, num_worlds)
         self.env = BatchEnv(
             scenario,
             num_worlds,
             seed=seed,
             autoreset_mode="same_step",
             threads=threads,
+            render_mode=render_mode,
             **overrides,
         )
+        self.render_mode = render_mode
         self.num_worlds = num_worlds
         self.num_agents = self.env.num_agents
         n = num_worlds * self.num_agents
@@ -122,6 +131,7 @@ class UavSb3VecEnv(OneObjectVecEnv):
             self.state_layout = self._state.layout
             observation_space = gym.spaces.Dict({"obs": observation_space, "state": self._state.space})
         super().__init__(n, observation_space, self.env.single_action_space)
+        self.metadata["render_fps"] = max(1, round(1.0 / self.env.scenario.decision_period))
 
     # ----- VecEnv -----
 
@@ -216,6 +226,18 @@ class UavSb3VecEnv(OneObjectVecEnv):
                 info["TimeLimit.truncated"] = False
             self._returns[k] = 0.0
             self._lengths[k] = 0
+
+    def get_images(self) -> Sequence[npt.NDArray[np.uint8] | None]:
+        """One frame per sub-env: its world's (the agents of a world share it)."""
+        frames = self.env.render() or [None] * self.num_worlds
+        return [frame for frame in frames for _ in range(self.num_agents)]
+
+    def render(self, mode: str | None = None) -> npt.NDArray[np.uint8] | None:
+        """Every world's frame, tiled (SB3's ``tile_images``); ``None`` unless
+        ``render_mode="rgb_array"``."""
+        if (mode or self.render_mode) != "rgb_array" or self.render_mode != "rgb_array":
+            return super().render(mode)
+        return tile_images(self.env.render())
 
     def close(self) -> None:
         self.env.close()
