@@ -3,13 +3,14 @@
 #   make demo   - the main job: the APF planner on paper_heterogeneous, a summary and plots
 #   make test   - cargo fmt/clippy/test for the workspace, pytest, then the docs site (strict)
 #   make docs   - the MkDocs site into site/, strict (a broken link fails)
+#   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_17, checked by maturin) into dist/
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.deps-stamp
 export CARGO_TERM_COLOR ?= never
 
-.PHONY: demo test build docs rust-test py-test bench clean
+.PHONY: demo test build docs rust-test py-test bench clean wheel
 
 # What `build` installs besides the runtime dependencies: everything the tests need by default.
 EXTRAS ?= test
@@ -25,6 +26,7 @@ $(DEPS_STAMP): pyproject.toml | $(PY)
 # The extension, built in release and installed (editable) into the virtualenv together with
 # the package's runtime dependencies and $(EXTRAS) from pyproject.toml; cargo keeps it incremental.
 build: $(DEPS_STAMP)
+	rm -f uav_info_env/_core.cpython-*.so  # a pre-abi3 build, which Python would load first
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras $(EXTRAS)
 
 # The demo installs only what it imports (the plot extra: matplotlib, plotly), not the test
@@ -32,6 +34,13 @@ build: $(DEPS_STAMP)
 demo: EXTRAS = plot
 demo: build
 	$(PY) examples/paper_cooperation.py
+
+# One wheel for every CPython >= 3.10 (pyo3's abi3-py310), tagged manylinux_2_17: maturin checks
+# the extension's glibc symbol versions and linked libraries against that policy and fails if
+# they do not fit. tests/test_packaging.py installs it into a clean virtualenv without Rust.
+wheel: $(DEPS_STAMP)
+	rm -f dist/uav_info_env-*.whl
+	$(VENV)/bin/maturin build --release --quiet --compatibility manylinux_2_17 --out dist
 
 rust-test:
 	cargo fmt --all --check
@@ -53,4 +62,4 @@ bench:
 	cargo bench -p rust_core
 
 clean:
-	rm -rf $(VENV) target out site docs/generated
+	rm -rf $(VENV) target out site docs/generated dist

@@ -324,7 +324,7 @@ def batch_construct(num_worlds, seed, autoreset_mode, threads, episode_ends_with
 
     batch = BatchWorld(u.Scenario.builtin("paper_single"), num_worlds, seed, autoreset_mode,
                        threads, episode_ends_with)
-    batch.step(np.zeros((batch.num_worlds, batch.num_agents, 4)))
+    batch.step(np.zeros((batch.num_envs, batch.num_agents, 4)))
     _finite("observations", batch.observations)
     return "built"
 

@@ -81,7 +81,7 @@ def test_vector_and_training_pages_shapes_are_what_the_envs_give():
     obs, _ = env.reset(seed=0)
     assert obs.shape[:2] == (int(num_envs), int(agents)) and obs.dtype == np.float32
     (sub_envs,) = claimed("docs/training.md", r"# (\d+) sub-envs")
-    assert UavSb3VecEnv("paper_heterogeneous", num_worlds=4, seed=0).num_envs == int(sub_envs)
+    assert UavSb3VecEnv("paper_heterogeneous", num_envs=4, seed=0).num_envs == int(sub_envs)
 
 
 def test_baselines_page_leaderboard_numbers_are_the_committed_run():

@@ -386,7 +386,7 @@ def test_batch_world_snapshot_restore_and_independence():
     assert data_equivalence(batch_trace(other, 2, 30, (4, batch.num_agents, 4)), expected, exact=True)
     # Another scenario and size: the batch and its buffers are rebuilt.
     other.restore(uie.BatchWorld(uie.Scenario.builtin("paper_heterogeneous"), 2).snapshot())
-    assert other.scenario.name == "paper_heterogeneous" and other.num_worlds == 2
+    assert other.scenario.name == "paper_heterogeneous" and other.num_envs == 2
     assert other.observations.shape == (2, other.num_agents, other.observation_size)
     bad = bytearray(data)
     bad[8] += 1

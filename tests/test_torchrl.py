@@ -49,10 +49,20 @@ def test_the_wrapper_on_its_defaults_steps_through_a_death_and_a_reset() -> None
     assert td["next", "uav", "observation"][dead, 1].abs().sum(-1).min() > 0  # uav_1 flies on
     assert td["next", "uav", "terminated"][LIMIT - 1, 0] and td["next", "uav", "truncated"][LIMIT - 1, 1]
     assert td["uav", "observation"][LIMIT, 0].any()  # after the reset uav_0 flies again
-    # PettingZoo's agent removal is what the defaults cannot take.
+    # With PettingZoo's agent removal the defaults end the team's episode at the death.
     removing = PettingZooWrapper(env=uie.parallel_env("paper_heterogeneous", dead_uavs="remove", **ARGS), seed=0)
-    with pytest.raises(Exception, match="use_mask=True"):
-        removing.rollout(LIMIT, policy=dive_policy, break_when_any_done=False)
+    td = removing.rollout(LIMIT, policy=dive_policy, break_when_any_done=False)
+    crash = np.flatnonzero(td["next", "uav", "info", "collided"][:, 0].numpy())[0]
+    assert np.flatnonzero(td["next", "done"].squeeze(-1).numpy())[0] == crash < LIMIT - 1
+
+
+def test_masked_wrapper_needs_no_done_agent_actions_option() -> None:
+    # The masked form sends actions for dead agents too; the default dead_uavs="stay" takes them.
+    env = uie.parallel_env("paper_heterogeneous", **ARGS)
+    td = PettingZooWrapper(env=env, use_mask=True, done_on_any=False, seed=0).rollout(
+        LIMIT, policy=dive_policy, break_when_any_done=False
+    )
+    assert td["next", "uav", "info", "collided"][:, 0].sum() == 1 and td["next", "done"][-1]
 
 
 def test_check_env_specs_passes() -> None:

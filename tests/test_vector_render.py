@@ -16,6 +16,7 @@ pytest.importorskip("stable_baselines3")
 import gymnasium as gym  # noqa: E402
 import imageio.v3 as iio  # noqa: E402
 from stable_baselines3.common.vec_env import VecVideoRecorder  # noqa: E402
+from stable_baselines3.common.vec_env.base_vec_env import tile_images  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env import ParameterError  # noqa: E402
@@ -31,14 +32,14 @@ def test_sb3_vec_video_recorder_writes_the_worlds_frames(tmp_path) -> None:
     assert env.metadata["render_fps"] == 10 and env.num_envs == 2 * env.num_agents
     recorder = VecVideoRecorder(env, str(tmp_path), record_video_trigger=lambda step: step == 0, video_length=8)
     recorder.reset()
-    first = np.hstack(BatchFrames(env.env.scenario)(env.env.batch))  # the two worlds side by side
+    first = tile_images(BatchFrames(env.env.scenario)(env.env.batch))  # the two worlds, SB3's tiling
     rng = np.random.default_rng(0)
     for _ in range(10):
         recorder.step(rng.uniform(-1, 1, (env.num_envs, 4)).astype(np.float32))
     recorder.close()
     (video,) = tmp_path.glob("*.mp4")
     frames = iio.imread(video, plugin="pyav") if _has_pyav() else iio.imread(video)
-    assert len(frames) == 8 and frames[0].shape == first.shape == (320, 640, 3)
+    assert len(frames) == 1 + 8 and frames[0].shape == first.shape == (640, 320, 3)  # reset + 8 steps
     # Lossy compression: the video's first frame is the worlds' first frame, nearly.
     assert np.abs(frames[0].astype(float) - first).mean() < 4.0
     assert np.abs(frames[-1].astype(float) - first).mean() > np.abs(frames[0].astype(float) - first).mean()

@@ -142,6 +142,20 @@ def test_replay_frames_carry_the_entropy_and_modes_of_each_step(tmp_path):
         assert f"mode: {recording.uav_modes[step, 0]}" in uavs["hovertext"][0]
     assert len({tuple(recording.uav_modes[s]) for s in range(201)}) > 1  # the modes do change
 
+    # The trail of each frame ends at that frame: no future shows; the whole path is a
+    # legend click away (hidden by default).
+    trail = names.index("uav_0 path")
+    positions = recording.uav_positions.astype(np.float32)  # plotly's typed arrays: float32
+    np.testing.assert_array_equal(decoded(figure["data"][trail]["x"]), positions[:1, 0, 0])
+    for step in (0, 20, 200):
+        frame = figure["frames"][step]
+        shown = frame["data"][frame["traces"].index(trail)]
+        np.testing.assert_array_equal(decoded(shown["x"]), positions[: step + 1, 0, 0])
+        np.testing.assert_array_equal(decoded(shown["z"]), positions[: step + 1, 0, 2])
+    whole = figure["data"][names.index("uav_0 whole path")]
+    assert whole["visible"] == "legendonly"
+    np.testing.assert_array_equal(decoded(whole["y"]), positions[:, 0, 1])
+
 
 def decoded(typed_array: dict) -> np.ndarray:
     """plotly.js's typed-array form, decoded independently of our encoder."""
@@ -306,3 +320,24 @@ def test_replay_command_line_writes_the_html_beside_the_recording(tmp_path):
     with pytest.raises(ValueError, match="not an episode recording"):
         np.savez(tmp_path / "other.npz", x=np.zeros(3))
         uie.replay(tmp_path / "other.npz")
+
+
+def test_top_down_plot_colours_targets_by_their_final_entropy():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from uav_info_env.render.plotting import plot_top_down, run_episode
+
+    env = kinematic_env("paper_heterogeneous", action_kind="velocity", max_steps=130)
+    trace = run_episode(env, uie.GreedyPolicy(env), seed=2)
+    final = env.world.entropies() / np.log2(env.scenario.to_dict()["num_classes"])
+    assert final.min() < 1.0 == final.max()  # some classified, some untouched: colours differ
+    fig, ax = plt.subplots()
+    plot_top_down(ax, env, trace)
+    fig.canvas.draw()  # matplotlib maps the values to colours when drawing
+    (targets,) = ax.collections
+    expected = np.array([entropy_colour(f) for f in final]) / 255
+    np.testing.assert_allclose(targets.get_facecolors()[:, :3], expected, atol=2 / 255)
+    plt.close(fig)

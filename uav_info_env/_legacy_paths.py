@@ -62,7 +62,7 @@ class _AliasFinder(importlib.abc.MetaPathFinder):
         self.prefix = package + "."
         self.package = package
 
-    def find_spec(self, fullname, path=None, target=None):  # type: ignore[no-untyped-def]
+    def find_spec(self, fullname, path=None, target=None):
         if not fullname.startswith(self.prefix):
             return None
         new = MOVED.get(fullname[len(self.prefix) :])

@@ -20,7 +20,7 @@ __all__ = ["Scenario", "builtin_names", "generate_scenario", "load_scenario"]
 
 
 def _builtin_text(name: str) -> str | None:
-    resource = resources.files("uav_info_env").joinpath("scenarios", f"{name}.toml")
+    resource = resources.files("uav_info_env").joinpath("scenarios").joinpath(f"{name}.toml")
     if resource.is_file():
         return resource.read_text(encoding="utf-8")
     return None

@@ -92,7 +92,7 @@ class InfoSearchParallelEnv(ParallelEnv):
     ``total_measurements`` and ``episode_return``.
     """
 
-    metadata = {
+    metadata: dict[str, Any] = {
         "render_modes": ["human", "rgb_array"],
         "render_fps": 10,
         "is_parallelizable": True,

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -38,6 +38,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from .._core import BatchWorld, ParameterError, Scenario, as_actions, episode_seed, observation_layout
 from .env_args import resolve_env_args
 from ..layout import Layout
+
+if TYPE_CHECKING:
+    from .._core import Numbers  # the stubs' numeric array-like
 
 __all__ = ["BatchEnv", "UavVectorEnv", "episode_seed", "hold_still"]
 
@@ -84,7 +87,7 @@ class BatchEnv:
         num_envs: int | None = None,
         *,
         seed: int = 0,
-        autoreset_mode: str = "next_step",
+        autoreset_mode: Literal["next_step", "same_step"] = "next_step",
         threads: int = 0,
         episode_ends_with: int | None = None,
         render_mode: str | None = None,
@@ -138,7 +141,7 @@ class BatchEnv:
         return self.in_observation_mode(observations), self._info()
 
     def step(
-        self, actions: npt.ArrayLike
+        self, actions: Numbers
     ) -> tuple[
         npt.NDArray[np.float32],
         npt.NDArray[np.float64],
@@ -230,7 +233,7 @@ class UavVectorEnv(VectorEnv):
         seed: int = 0,
         learner: int = 0,
         other_actions: str | Callable[[npt.NDArray[np.float32]], npt.ArrayLike] = "apf",
-        autoreset_mode: str = "next_step",
+        autoreset_mode: Literal["next_step", "same_step"] = "next_step",
         threads: int = 0,
         render_mode: str | None = None,
         num_worlds: int | None = None,
@@ -293,7 +296,7 @@ class UavVectorEnv(VectorEnv):
         return self._learner_observations(self._last_observations), self._learner_info(info)
 
     def step(
-        self, actions: npt.ArrayLike
+        self, actions: Numbers
     ) -> tuple[
         npt.NDArray[np.float32],
         npt.NDArray[np.float64],
@@ -327,7 +330,7 @@ class UavVectorEnv(VectorEnv):
             out["_final_obs"] = info["reset"].copy()
         return out
 
-    def render(self) -> tuple[np.ndarray, ...] | None:
+    def render(self) -> tuple[Any, ...] | None:
         frames = self.env.render()
         return None if frames is None else tuple(frames)
 

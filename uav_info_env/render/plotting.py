@@ -62,8 +62,14 @@ def run_episode(env, policy, seed: int | None = None, recorder=None) -> EpisodeT
 
 
 def plot_top_down(ax, env, trace: EpisodeTrace, roadmaps: dict[str, dict] | None = None) -> None:
-    """Obstacles, targets (numbered), each UAV's path (start ○, end ×) and escape roadmaps."""
+    """Obstacles, targets (numbered, coloured by their entropy at the end of the episode, as in
+    the top-down frames: red uncertain to green classified), each UAV's path (start ○, end ×)
+    and escape roadmaps."""
     import matplotlib.patches as patches
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import LinearSegmentedColormap, Normalize
+
+    from .top_down import ENTROPY_STOPS
 
     scene = env.scene()
     lo, hi = scene.workspace_min, scene.workspace_max
@@ -77,9 +83,14 @@ def plot_top_down(ax, env, trace: EpisodeTrace, roadmaps: dict[str, dict] | None
             ax.add_patch(rect)
         else:
             ax.add_patch(patches.Circle(ob.center[:2], ob.radius, color=colour, alpha=0.8))
+    stops = [(f, (r / 255, g / 255, b / 255)) for f, (r, g, b) in ENTROPY_STOPS]
+    colours = LinearSegmentedColormap.from_list("entropy", stops)
+    final = Normalize(0.0, scene.max_entropy)
+    ax.scatter(*scene.target_positions[:, :2].T, c=scene.target_entropy, cmap=colours, norm=final,
+               s=36, edgecolors="k", linewidths=0.5, zorder=3)  # fmt: skip
     for i, p in enumerate(scene.target_positions):
-        ax.plot(p[0], p[1], "o", color="tab:red", ms=6)
         ax.annotate(str(i), p[:2], textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.figure.colorbar(ScalarMappable(final, colours), ax=ax, shrink=0.7, label="target entropy at the end (bits)")
     for name, roadmap in (roadmaps or {}).items():
         m = roadmap["milestones"]
         for a, b in roadmap["edges"]:

@@ -48,7 +48,7 @@ def record_episode(
     def capture() -> None:
         if video:
             video.append(render_top_down_image(parallel.scene()))
-        else:
+        elif recorder is not None:
             recorder.capture()
 
     capture()
@@ -59,6 +59,7 @@ def record_episode(
         steps += 1
     if video:
         return video.close()
+    assert recorder is not None  # no video: a recording
     recording = recorder.recording()
     if suffix == ".npz":
         return recording.save(path)

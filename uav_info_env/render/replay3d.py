@@ -107,8 +107,8 @@ def fov_mesh(fov: dict[str, Any], altitude: float) -> tuple[np.ndarray, np.ndarr
             radius = depth * math.tan(fov["half_angle"])
             base = np.c_[radius * np.cos(angles), radius * np.sin(angles), np.full(CIRCLE_SEGMENTS, -depth)]
             vertices = np.vstack([[[0.0, 0.0, 0.0]], base])
-            faces = [[0, 1 + k, 1 + (k + 1) % CIRCLE_SEGMENTS] for k in range(CIRCLE_SEGMENTS)]
-            return vertices, np.array(faces)
+            cone = [[0, 1 + k, 1 + (k + 1) % CIRCLE_SEGMENTS] for k in range(CIRCLE_SEGMENTS)]
+            return vertices, np.array(cone)
         tx, ty = math.tan(fov["half_angle_x"]), math.tan(fov["half_angle_y"])
         vertices = np.array(
             [[sx * d * tx, sy * d * ty, -d] for d in (near, depth) for sy in (-1, 1) for sx in (-1, 1)]
@@ -251,14 +251,21 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
             text=text, hoverinfo="text",
         )
     )
-    for j in range(num_uavs):
-        path = recording.uav_positions[:, j]
-        traces.append(
-            dict(
-                type="scatter3d", **xyz(path), mode="lines", name=f"uav_{j} path",
-                line=dict(color=rgb(uav_colour(j)), width=3), opacity=0.6, hoverinfo="skip",
+    # Each UAV's trail up to the frame shown (the frames extend it); its whole path, future
+    # included, is one click on the legend away ("legendonly").
+    trail_first = len(traces)
+    for whole in (False, True):
+        for j in range(num_uavs):
+            path = recording.uav_positions[:, j] if whole else recording.uav_positions[:1, j]
+            trace: dict[str, Any] = dict(
+                type="scatter3d", **xyz(path), mode="lines", hoverinfo="skip",
+                name=f"uav_{j} whole path" if whole else f"uav_{j} path",
+                line=dict(color=rgb(uav_colour(j)), width=2 if whole else 3, dash="dot" if whole else "solid"),
+                opacity=0.35 if whole else 0.6,
             )
-        )
+            if whole:
+                trace["visible"] = "legendonly"
+            traces.append(trace)
     fov_first = len(traces)
     for j in range(num_uavs):
         v, f = fov_vertices(j, 0)
@@ -277,7 +284,7 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
     )
     uav_trace = len(traces) - 1
 
-    changing = [1, 2, 3, *range(fov_first, fov_first + num_uavs), uav_trace]
+    changing = [1, 2, 3, *range(trail_first, trail_first + num_uavs), *range(fov_first, fov_first + num_uavs), uav_trace]
     frames = []
     for step in range(recording.num_frames):
         data = [dict(type="mesh3d", intensity=known_per_face(fixed, fixed_owner, step))]
@@ -285,6 +292,8 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
         data.append(dict(type="mesh3d", **xyz(v), intensity=known_per_face(moving, moving_owner, step)))
         entropy, symbols, text = target_style(step)
         data.append(dict(type="scatter3d", marker=dict(color=typed(entropy), symbol=symbols), text=text))
+        for j in range(num_uavs):
+            data.append(dict(type="scatter3d", **xyz(recording.uav_positions[: step + 1, j])))
         for j in range(num_uavs):
             data.append(dict(type="mesh3d", **xyz(fov_vertices(j, step)[0])))
         p, symbols, text = uav_style(step)

@@ -120,7 +120,7 @@ class SceneStatics:
         radii = []
         for target in spec["targets"]:
             half, radius = planar_extent(target["shape"])
-            radii.append(radius if radius is not None else max(half))
+            radii.append(radius if radius is not None else max(half or (0.0,)))
         return cls(
             workspace_min=np.array(spec["workspace"]["min"], dtype=float),
             workspace_max=np.array(spec["workspace"]["max"], dtype=float),

@@ -54,7 +54,7 @@ def uav_colour(index: int) -> tuple[int, int, int]:
 
 
 @lru_cache(maxsize=8)
-def font(size: int) -> ImageFont.ImageFont:
+def font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
     try:
         return ImageFont.load_default(size=size)
     except TypeError:  # Pillow without FreeType: the fixed bitmap font
@@ -66,7 +66,7 @@ def text_mask(text: str, size: int) -> Image.Image:
     """``text`` as an antialiased mask, rendered once (labels repeat on every frame)."""
     face = font(size)
     left, top, right, bottom = face.getbbox(text)
-    mask = Image.new("L", (max(right, 1), max(bottom, 1)), 0)
+    mask = Image.new("L", (max(int(right), 1), max(int(bottom), 1)), 0)
     ImageDraw.Draw(mask).text((0, 0), text, fill=255, font=face)
     return mask
 
@@ -283,7 +283,7 @@ def uav_marker(draw, cx: float, cy: float, yaw: float, colour, alive: bool, size
 
 
 def draw_obstacle(draw, layout: FrameLayout, ob: ObstacleFootprint) -> None:
-    fill = MOVING_OBSTACLE if ob.moving else STATIC_OBSTACLE
+    fill: tuple[int, ...] = MOVING_OBSTACLE if ob.moving else STATIC_OBSTACLE
     outline = None if ob.known else UNKNOWN_OUTLINE
     if not ob.known:
         fill = fill + (70,)
@@ -308,9 +308,8 @@ def render_top_down(scene: Scene, width: int = 640, height: int = 640) -> np.nda
 
 def render_top_down_image(scene: Scene, width: int = 640, height: int = 640) -> Image.Image:
     """:func:`render_top_down` as a Pillow image (what the video writers take without a copy)."""
-    layout = FrameLayout(
-        width, height, tuple(map(float, scene.workspace_min)), tuple(map(float, scene.workspace_max))
-    )
+    (x0, y0, z0), (x1, y1, z1) = map(float, scene.workspace_min), map(float, scene.workspace_max)
+    layout = FrameLayout(width, height, (x0, y0, z0), (x1, y1, z1))
     image = background(layout, float(scene.max_entropy)).copy()
     draw = ImageDraw.Draw(image, "RGBA")
     for ob in scene.obstacles:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from PIL import Image
@@ -42,9 +42,9 @@ class VideoWriter:
         self.fps = float(fps)
         self.frames_written = 0
         self._gif_frames: list[Future[Image.Image]] = []
-        self._quantiser: ThreadPoolExecutor | None = None
+        self._quantiser: Any = None  # a ThreadPoolExecutor once a GIF is written
         self._palette: Image.Image | None = None
-        self._encoder = None
+        self._encoder: Any = None  # imageio-ffmpeg's frame generator
         self._size: tuple[int, int] | None = None
         if self.path.suffix.lower() == ".mp4":
             self._ffmpeg = require("imageio_ffmpeg", "writing .mp4 videos")

@@ -7,6 +7,8 @@ import os
 import sys
 import warnings
 
+from typing import Any
+
 import numpy as np
 
 from ..optional import require
@@ -38,8 +40,8 @@ class HumanWindow:
 
     def __init__(self) -> None:
         self._plt = require("matplotlib.pyplot", "render_mode='human'")
-        self._figure = None
-        self._image = None
+        self._figure: Any = None
+        self._image: Any = None
         reason = missing_display()
         self.headless = reason is not None
         if self.headless:

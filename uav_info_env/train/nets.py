@@ -163,8 +163,9 @@ class _EntityEncoder(nn.Module):
         super().__init__()
         self.layout = layout
         self.own = nn.Sequential(nn.Linear(layout.own, hidden), nn.ReLU()) if layout.own else None
-        self.sets = nn.ModuleList(_DeepSet(k.width, hidden) for k in layout.kinds)
-        self.out_dim = (hidden if layout.own else 0) + sum(s.out_dim for s in self.sets)
+        sets = [_DeepSet(k.width, hidden) for k in layout.kinds]
+        self.sets = nn.ModuleList(sets)
+        self.out_dim = (hidden if layout.own else 0) + sum(s.out_dim for s in sets)
 
     def forward(self, values: torch.Tensor) -> torch.Tensor:
         own, entities = self.layout.split(values)
@@ -235,6 +236,7 @@ class CentralisedCriticPolicy(MultiInputActorCriticPolicy):
     def _build(self, lr_schedule: Any) -> None:
         # Called by ActorCriticPolicy.__init__ once both extractors exist: swap in the critic's
         # before the heads, the initialisation and the optimiser are built over the modules.
+        assert isinstance(self.observation_space, gym.spaces.Dict)  # {"obs", "state"}
         self.vf_features_extractor = CentralCriticExtractor(self.observation_space, **self.features_extractor_kwargs)
         super()._build(lr_schedule)
 

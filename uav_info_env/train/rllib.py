@@ -94,7 +94,7 @@ class UavMultiAgentEnv(MultiAgentEnv):
         self.agents = list(observations[0])
         return observations[0], infos[0]
 
-    def step(self, action_dict: dict[str, Any]):
+    def step(self, action_dict: dict[str, Any]):  # type: ignore[override]  # RLlib types agent ids as Hashable
         if self._worlds is None:
             from .._core import StateError
 
@@ -135,8 +135,9 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         self.num_envs = num_envs
         self.possible_agents = spaces_env.possible_agents
         self._index = {a: j for j, a in enumerate(self.possible_agents)}
-        self.single_observation_spaces = spaces_env.observation_spaces
-        self.single_action_spaces = spaces_env.action_spaces
+        # RLlib types these with str keys, MultiAgentEnv's with Hashable ones: the same dicts.
+        self.single_observation_spaces = spaces_env.observation_spaces  # type: ignore[assignment]
+        self.single_action_spaces = spaces_env.action_spaces  # type: ignore[assignment]
         # RLlib reads these for its connectors' input spaces: the agents' spaces as Dicts.
         self.single_observation_space = gym.spaces.Dict(self.single_observation_spaces)
         self.single_action_space = gym.spaces.Dict(self.single_action_spaces)
@@ -156,7 +157,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
             [{} for _ in range(self.num_envs)],
         )
 
-    def step(self, actions: list[dict[str, Any]]):
+    def step(self, actions: list[dict[str, Any]]):  # type: ignore[override]  # RLlib's ArrayType
         if len(actions) != self.num_envs:
             raise ValueError(f"actions: expected {self.num_envs} dicts (one per world), got {len(actions)}")
         self._actions.fill(0.0)
@@ -167,7 +168,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         observations = self._observation_copy()
         active, reset, over = info["active"], info["reset"], info["episode_over"]
         world_truncated = self.batch.batch.truncated
-        out: tuple[list[dict], ...] = ([], [], [], [], [])
+        out: tuple[list[Any], ...] = ([], [], [], [], [])
         for i in range(self.num_envs):
             if reset[i]:
                 # The new episode's first step: RLlib starts a new MultiAgentEpisode from it.
@@ -177,7 +178,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
                 term["__all__"] = trunc["__all__"] = False
             else:
                 acting = np.flatnonzero(active[i])
-                names = [self.possible_agents[j] for j in acting]
+                names = [str(self.possible_agents[j]) for j in acting]
                 obs = {a: self._shaped(observations[i, j]) for a, j in zip(names, acting)}
                 rew = {a: float(rewards[i, j]) for a, j in zip(names, acting)}
                 term = {a: bool(terminated[i, j]) for a, j in zip(names, acting)}
@@ -194,7 +195,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         return self.batch.batch.observations.copy()
 
     def _all_agents(self, observations: np.ndarray, i: int) -> dict[str, Any]:
-        return {a: self._shaped(observations[i, j]) for j, a in enumerate(self.possible_agents)}
+        return {str(a): self._shaped(observations[i, j]) for j, a in enumerate(self.possible_agents)}
 
     def _shaped(self, flat: np.ndarray) -> Any:
         return self.batch.in_observation_mode(flat)

@@ -131,7 +131,8 @@ class UavSb3VecEnv(OneObjectVecEnv):
             self.state_layout = self._state.layout
             observation_space = gym.spaces.Dict({"obs": observation_space, "state": self._state.space})
         super().__init__(n, observation_space, self.env.single_action_space)
-        self.metadata["render_fps"] = max(1, round(1.0 / self.env.scenario.decision_period))
+        fps: Any = max(1, round(1.0 / self.env.scenario.decision_period))
+        self.metadata["render_fps"] = fps
 
     # ----- VecEnv -----
 
@@ -229,15 +230,16 @@ class UavSb3VecEnv(OneObjectVecEnv):
 
     def get_images(self) -> Sequence[npt.NDArray[np.uint8] | None]:
         """One frame per sub-env: its world's (the agents of a world share it)."""
-        frames = self.env.render() or [None] * self.num_worlds
+        frames = self.env.render()
+        if frames is None:
+            return [None] * self.num_envs
         return [frame for frame in frames for _ in range(self.num_agents)]
 
     def render(self, mode: str | None = None) -> npt.NDArray[np.uint8] | None:
         """Every world's frame, tiled (SB3's ``tile_images``); ``None`` unless
         ``render_mode="rgb_array"``."""
-        if (mode or self.render_mode) != "rgb_array" or self.render_mode != "rgb_array":
-            return super().render(mode)
-        return tile_images(self.env.render())
+        frames = self.env.render() if mode in (None, "rgb_array") and self.render_mode == "rgb_array" else None
+        return super().render(mode) if frames is None else tile_images(frames)
 
     def close(self) -> None:
         self.env.close()
@@ -270,9 +272,9 @@ class _CriticState:
         # (engine state slice, padded view of the same entities' values) per kind.
         self._copies = []
         source = 0
-        for kind in self.layout.kinds:
-            count, width = own[kind.name], kind.width - 1
-            view = self.padded[:, kind.offset : kind.offset + count * kind.width].reshape(-1, count, kind.width)
+        for entity in self.layout.kinds:
+            count, width = own[entity.name], entity.width - 1
+            view = self.padded[:, entity.offset : entity.offset + count * entity.width].reshape(-1, count, entity.width)
             view[..., -1] = 1.0  # present; padding slots keep mask 0
             self._copies.append((slice(source, source + count * width), view[..., :-1], count, width))
             source += count * width
@@ -306,7 +308,7 @@ def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) 
 
     def size(slots: int) -> int:
         env = parallel_env(scenario, **overrides, observation__target_slots=slots)
-        return int(env.observation_space(env.possible_agents[0]).shape[0])
+        return int(np.prod(env.observation_space(env.possible_agents[0]).shape or (0,)))
 
     one, two = size(1), size(2)
     per_slot = two - one
