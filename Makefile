@@ -35,12 +35,15 @@ demo: EXTRAS = plot
 demo: build
 	$(PY) examples/paper_cooperation.py
 
-# One wheel for every CPython >= 3.10 (pyo3's abi3-py310), tagged manylinux_2_17: maturin checks
+# One wheel for every CPython >= 3.10 (pyo3's abi3-py310), tagged manylinux_2_34: maturin checks
 # the extension's glibc symbol versions and linked libraries against that policy and fails if
-# they do not fit. tests/test_packaging.py installs it into a clean virtualenv without Rust.
+# they do not fit (a build on this glibc 2.36 links symbols up to GLIBC_2.34; the release
+# workflow builds manylinux_2_17 wheels in the manylinux container). tests/test_packaging.py
+# installs it into a clean virtualenv without Rust.
+WHEEL_POLICY ?= manylinux_2_34
 wheel: $(DEPS_STAMP)
 	rm -f dist/uav_info_env-*.whl
-	$(VENV)/bin/maturin build --release --quiet --compatibility manylinux_2_17 --out dist
+	$(VENV)/bin/maturin build --release --quiet --compatibility $(WHEEL_POLICY) --out dist
 
 rust-test:
 	cargo fmt --all --check

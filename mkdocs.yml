@@ -28,9 +28,14 @@ nav:
 # not site content.
 exclude_docs: |
   checkpoints/
-  training_runs/
+  training_runs/**/*.*
+  !training_runs/**/*.png
   leaderboard/leaderboard.json
   generated/*.npz
+  _hooks/
+# Fails the build on a relative link or image that reaches no file of the built site.
+hooks:
+  - docs/_hooks/site_links.py
 validation:
   links:
     not_found: warn

@@ -1,4 +1,5 @@
-"""The wheel of ``make wheel``: abi3 (CPython >= 3.10) with a manylinux tag, the uav_info_env
+"""The wheel of ``make wheel``: abi3 (CPython >= 3.10) with a manylinux tag (a policy maturin
+checked the extension against), the uav_info_env
 package, the compiled module and its metadata and nothing else; it installs into a clean
 virtualenv whose PATH has no Rust and runs the README's quickstart there. A source install
 without Rust fails at once, saying what to install."""
@@ -43,10 +44,10 @@ def no_rust_path() -> str:
 
 
 def test_wheel_is_abi3_with_a_manylinux_tag(wheel: Path, wheel_names: list[str]) -> None:
-    assert re.fullmatch(r"uav_info_env-0\.1\.0-cp310-abi3-manylinux_2_17_x86_64(\.manylinux2014_x86_64)?\.whl", wheel.name), wheel.name
+    assert re.fullmatch(r"uav_info_env-0\.1\.0-cp310-abi3-manylinux_2_\d+_x86_64\.whl", wheel.name), wheel.name
     with zipfile.ZipFile(wheel) as archive:
         tags = re.findall(r"^Tag: (.*)$", archive.read("uav_info_env-0.1.0.dist-info/WHEEL").decode(), re.M)
-    assert "cp310-abi3-manylinux_2_17_x86_64" in tags
+    assert tags == [wheel.name.split("-", 2)[2].removesuffix(".whl")]
     # The stable-ABI module name: no interpreter tag in it.
     assert "uav_info_env/_core.abi3.so" in wheel_names
 

@@ -4,7 +4,7 @@
 ``load_scenario("path/to/file.toml")`` reads that file. Keyword overrides are merged into the
 TOML before it is deserialised and validated in Rust: nested dicts merge into tables
 (``planner={"eta1": 2.0}``), and since Python keywords cannot contain dots, a double underscore
-addresses a nested field (``planner__eta1=2.0``). Errors are :class:`ScenarioError` naming the
+addresses a nested field (``planner__eta1=2.0``). Errors are `ScenarioError` naming the
 field path, e.g. ``uavs[1].sensor.sigma: must be > 0``.
 """
 
@@ -27,7 +27,7 @@ def _builtin_text(name: str) -> str | None:
 
 
 def load_scenario(name_or_path: str | os.PathLike[str] | Scenario, **overrides: Any) -> Scenario:
-    """A validated :class:`Scenario` from a built-in name, a TOML file path, or a Scenario.
+    """A validated `Scenario` from a built-in name, a TOML file path, or a Scenario.
 
     ``overrides`` are merged in first (see the module doc). The result prints as TOML
     (``str(scenario)``) and is accepted by every env constructor.

@@ -1,10 +1,10 @@
 """The constructor arguments every env shares, resolved in one place.
 
-``parallel_env``/``env``, ``InfoSearchEnv``, :class:`~uav_info_env.envs.vector.BatchEnv`,
-:class:`~uav_info_env.envs.vector.UavVectorEnv`, :class:`~uav_info_env.train.sb3.UavSb3VecEnv` and the RLlib
+``parallel_env``/``env``, ``InfoSearchEnv``, [`BatchEnv`][uav_info_env.envs.vector.BatchEnv],
+[`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv], [`UavSb3VecEnv`][uav_info_env.train.sb3.UavSb3VecEnv] and the RLlib
 env (``uav_info_env.train.rllib``) all take ``scenario``, ``max_steps`` (alias ``max_cycles``,
 PettingZoo's name), ``action_kind``, ``dynamics``, ``observation`` and scenario overrides, and
-all hand them to :func:`resolve_env_args`, so the same arguments give the same worlds everywhere.
+all hand them to [`resolve_env_args`][uav_info_env.envs.env_args.resolve_env_args], so the same arguments give the same worlds everywhere.
 """
 
 from __future__ import annotations
@@ -51,10 +51,10 @@ def resolve_env_args(
 ) -> EnvArgs:
     """The scenario an env runs and its observation mode.
 
-    ``scenario`` (built-in name, TOML path or :class:`Scenario`) gets ``overrides`` merged in
+    ``scenario`` (built-in name, TOML path or `Scenario`) gets ``overrides`` merged in
     (``load_scenario``); then every UAV's command kind and dynamics mode are set when given, and
     the step limit is replaced when ``max_steps`` or its alias ``max_cycles`` is given (both
-    given: they must agree). Bad values raise :class:`ParameterError` naming the argument.
+    given: they must agree). Bad values raise `ParameterError` naming the argument.
     """
     if observation not in OBSERVATION_MODES:
         raise ParameterError(f"observation: expected one of {OBSERVATION_MODES}, got {observation!r}")

@@ -5,11 +5,11 @@ the scenario's other UAVs are flown by ``other_policy`` (default: the APF planne
                          agent="uav_0", other_policy="apf")
 
 Observation, action, reward and per-step info are the learning agent's entries of the
-underlying :class:`~uav_info_env.envs.parallel.InfoSearchParallelEnv` (``env.unwrapped.parallel``).
+underlying [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] (``env.unwrapped.parallel``).
 
 ``gymnasium.make_vec(ENV_ID, num_envs=N)`` (``vectorization_mode`` ``None`` or
-``"vector_entry_point"``) returns the Rust-backed :class:`~uav_info_env.envs.vector.UavVectorEnv`
-(:func:`make_vector_env`): N worlds in one batch, the other UAVs flown by the batched APF planner;
+``"vector_entry_point"``) returns the Rust-backed [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv]
+([`make_vector_env`][uav_info_env.envs.gym_env.make_vector_env]): N worlds in one batch, the other UAVs flown by the batched APF planner;
 ``"sync"``/``"async"`` still give Gymnasium's wrappers of N copies of this env.
 ``terminated`` when the learner's UAV collides or the episode terminates; ``truncated`` at the step
 limit. Other UAVs that collide simply stop flying.
@@ -35,11 +35,11 @@ class InfoSearchEnv(gym.Env):
     """One learning UAV (``agent``) among the scenario's UAVs.
 
     Args:
-        scenario: as for :func:`uav_info_env.parallel_env`, and so are ``render_mode``,
+        scenario: as for `uav_info_env.parallel_env`, and so are ``render_mode``,
             ``max_steps``, ``action_kind``, ``dynamics``, ``observation`` and ``**overrides``.
         agent: the learning agent, ``"uav_0"`` by default.
         other_policy: drives the other UAVs. ``None`` or ``"apf"`` (the APF planner,
-            :class:`uav_info_env.APFPolicy`), ``"greedy"``, ``"random"``, or a callable mapping the
+            `uav_info_env.APFPolicy`), ``"greedy"``, ``"random"``, or a callable mapping the
             ParallelEnv's observations dict to an actions dict for the other live agents (its
             ``reset(seed=...)`` is called at every reset if it has one; it may read the world
             through ``env.unwrapped.parallel.world``). Actions it returns for the learner are
@@ -170,7 +170,7 @@ def make_vector_env(
     render_mode: str | None = None,
     **kwargs: Any,
 ):
-    """``InfoSearch-v0``'s ``vector_entry_point``: a :class:`~uav_info_env.envs.vector.UavVectorEnv` of
+    """``InfoSearch-v0``'s ``vector_entry_point``: a [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv] of
     ``num_envs`` worlds with the single env's arguments (``render_mode``: ``None`` or
     ``"rgb_array"``). ``other_policy``: ``None``/``"apf"``
     (the batched APF planner), ``"hold_still"``, or a batched callable (flat observations

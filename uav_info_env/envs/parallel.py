@@ -1,14 +1,14 @@
-"""The PettingZoo front ends: :class:`InfoSearchParallelEnv` (``parallel_env``) and its AEC form
+"""The PettingZoo front ends: [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] (``parallel_env``) and its AEC form
 (``env``), versioned as ``info_search_v0``.
 
-The env is a thin shell around :class:`uav_info_env.World`: per step it stacks the agents' actions
+The env is a thin shell around `uav_info_env.World`: per step it stacks the agents' actions
 into one ``(num_uavs, 4)`` array, makes one Rust call (``World.step``, GIL released), lets Rust
 write every observation into a buffer allocated once (``World.observe(out=...)``) and turns the
 returned arrays into PettingZoo's per-agent dicts. Rewards, terminations and observation values
 are all defined in Rust (``world::step_rewards``, ``observation::agent_layout``); this module
 only routes them.
 
-Semantics (see the README's "Environments" section):
+Semantics (the environments page of the docs, docs/environments.md, has them in full):
 
 * Agents ``uav_0 … uav_{r-1}``. A UAV collides when it hits an obstacle, another UAV or the
   ground, or leaves the workspace. With ``dead_uavs="stay"`` (the default) its agent stays in
@@ -21,11 +21,11 @@ Semantics (see the README's "Environments" section):
   all remaining flying agents are truncated (the dead ones terminated).
 * ``step(actions)`` needs one action per flying agent: missing or unknown agents, finished agents
   (with ``dead_uavs="remove"`` unless ``done_agent_actions="ignore"``), non-numeric dtypes,
-  shapes other than ``(4,)``, NaN/inf raise :class:`ActionError` naming the agent; stepping
-  before ``reset()`` or after the episode ended raises :class:`StateError`. Finite values outside
+  shapes other than ``(4,)``, NaN/inf raise `ActionError` naming the agent; stepping
+  before ``reset()`` or after the episode ended raises `StateError`. Finite values outside
   ``[-1, 1]`` are clipped to the Box (by the engine).
 * Infos are fixed sets of numbers (tensor-friendly); the step's event dicts are in
-  :attr:`InfoSearchParallelEnv.last_events`, and in the infos with ``info_events=True``.
+  `InfoSearchParallelEnv.last_events`, and in the infos with ``info_events=True``.
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ class InfoSearchParallelEnv(ParallelEnv):
 
     Args:
         scenario: built-in name (``paper_single``, ``paper_heterogeneous``, ``paper_wall``), a TOML
-            path, or a :class:`Scenario`.
+            path, or a `Scenario`.
         render_mode: ``None``, ``"rgb_array"`` (``render()`` returns an H×W×3 uint8 frame) or
             ``"human"`` (a matplotlib window updated at every step).
         max_steps: step limit (truncation); default the scenario's ``max_steps``.
@@ -66,12 +66,12 @@ class InfoSearchParallelEnv(ParallelEnv):
         dynamics: ``full`` (eq. (1) + controller) or ``kinematic`` (eq. (2)); default the
             scenario's (``full`` unless it says otherwise). ``thrust_torque`` needs ``full``.
         max_cycles: PettingZoo's name for ``max_steps`` (an alias; give one, or both equal).
-        observation: ``"flat"`` (a float32 Box per agent, named by :attr:`layout`) or ``"dict"``
+        observation: ``"flat"`` (a float32 Box per agent, named by `layout`) or ``"dict"``
             (a ``spaces.Dict`` of the same fields).
         info_events: also put the step's event list (``infos[agent]["events"]``: dicts of
             measurements and collisions) into the infos. Off by default so that every info is a
             fixed set of numbers, as tensor libraries (TorchRL) need; the events are always
-            available from :attr:`last_events`.
+            available from `last_events`.
         dead_uavs: what happens to the agent of a UAV that collides. ``"stay"`` (the default):
             it stays in ``agents`` until the episode ends, observing zeros, earning 0 (after the
             collision step's penalty), its actions ignored (it may be given none), and is
@@ -80,7 +80,7 @@ class InfoSearchParallelEnv(ParallelEnv):
             and MPE-style loops expect. ``"remove"``: PettingZoo's agent removal, the agent is
             terminated in its collision step and leaves ``agents``.
         done_agent_actions: with ``dead_uavs="remove"``, what ``step`` does with an action for an
-            agent that is already done: ``"raise"`` (:class:`ActionError`, the default) or
+            agent that is already done: ``"raise"`` (`ActionError`, the default) or
             ``"ignore"`` (for libraries that send an action for every possible agent and mask
             the dead ones themselves, such as TorchRL's ``PettingZooWrapper(use_mask=True,
             done_on_any=False)``).
@@ -277,7 +277,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         return observations, rewards, terminations, truncations, infos
 
     def state(self) -> np.ndarray:
-        """The global state (float32, layout :attr:`state_layout`) for centralised critics."""
+        """The global state (float32, layout `state_layout`) for centralised critics."""
         if not self._started:
             raise StateError("state(): call reset() first")
         return self.world.state(out=self._state_buffer).copy()
@@ -448,7 +448,7 @@ def parallel_env(
     observation: str = "flat",
     **kwargs: Any,
 ) -> InfoSearchParallelEnv:
-    """The ParallelEnv (see :class:`InfoSearchParallelEnv` for the arguments: ``max_cycles``,
+    """The ParallelEnv (see [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] for the arguments: ``max_cycles``,
     ``info_events`` and scenario overrides go through ``kwargs``)."""
     return InfoSearchParallelEnv(
         scenario,

@@ -1,11 +1,11 @@
 """Vector APIs over the Rust batch engine (``_core.BatchWorld``): N worlds of one scenario per
 call, stepped in parallel with the GIL released, no Python loop over worlds or agents.
 
-- :class:`BatchEnv` — multi-agent: arrays shaped ``(N, agents, ...)``.
-- :class:`UavVectorEnv` — a Gymnasium ``VectorEnv`` with one learning UAV per world.
+- [`BatchEnv`][uav_info_env.envs.vector.BatchEnv] — multi-agent: arrays shaped ``(N, agents, ...)``.
+- [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv] — a Gymnasium ``VectorEnv`` with one learning UAV per world.
 - ``uav_info_env.train.sb3.UavSb3VecEnv`` — stable-baselines3, one sub-env per (world, UAV).
 - ``uav_info_env.policies.apf.BatchAPFPolicy`` — the APF planner for all worlds in one call (the
-  default driver of :class:`UavVectorEnv`'s other UAVs).
+  default driver of [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv]'s other UAVs).
 
 Seeding: world ``i``'s episode ``k`` (counted from the last seeded reset) is exactly
 ``World.reset(episode_seed(seed, k), env_index=i)``; ``episode_seed(seed, 0) == seed``. Results
@@ -16,7 +16,7 @@ collided, or its world is being reset) gets reward 0 and ``active = False``.
 
 Every vector env takes the arguments of ``parallel_env`` (``max_steps`` or its alias
 ``max_cycles``, ``action_kind``, ``dynamics``, ``observation``, scenario overrides), resolved by
-:func:`uav_info_env.envs.env_args.resolve_env_args` as for the single env. ``observation="dict"``
+[`uav_info_env.envs.env_args.resolve_env_args`][uav_info_env.envs.env_args.resolve_env_args] as for the single env. ``observation="dict"``
 returns a dict of named views of the flat arrays (``(N, agents, k)`` per field).
 
 The number of worlds is ``num_envs`` everywhere (``num_worlds`` is a deprecated alias). With
@@ -214,7 +214,7 @@ class UavVectorEnv(VectorEnv):
     """Gymnasium ``VectorEnv``: N worlds, each with one learning UAV (``learner``, default
     ``uav_0``); the other UAVs are driven by ``other_actions``: ``"apf"`` (the default, as in the
     single-agent ``InfoSearch-v0``: the paper's APF planner for every world in one Rust call,
-    :class:`~uav_info_env.policies.apf.BatchAPFPolicy`), ``"hold_still"`` (:func:`hold_still`,
+    [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy]), ``"hold_still"`` ([`hold_still`][uav_info_env.envs.vector.hold_still],
     zeros), or a callable mapping their observations (N, r-1, size) to actions (N, r-1, 4) in
     one call (flat observations, whatever ``observation``). The learner's episode is its life:
     its collision ends the world's episode (auto-reset per ``autoreset_mode``, ``"next_step"``

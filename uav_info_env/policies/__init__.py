@@ -4,7 +4,7 @@ Layering: these modules import only ``uav_info_env._core`` (and each other); the
 by duck typing (a ParallelEnv, a bare ``World``, a ``BatchEnv`` or a ``BatchWorld``), so the envs
 may import them, never the reverse.
 
-Each single-world policy takes the env (a ParallelEnv from :func:`uav_info_env.parallel_env`, or
+Each single-world policy takes the env (a ParallelEnv from `uav_info_env.parallel_env`, or
 a bare ``uav_info_env._core.World``), and ``policy(observations)`` returns ``{agent: action}``
 for the live agents, with actions in the agents' ``Box(-1, 1, (4,))`` for their command kind —
 the same type a learned policy returns, so APF and PPO are compared on equal footing.
@@ -12,15 +12,15 @@ the same type a learned policy returns, so APF and PPO are compared on equal foo
 disabled UAVs). The batched forms return ``(N, agents, 4)`` for every world of a batch in one
 Rust call.
 
-- :class:`APFPolicy` / :class:`BatchAPFPolicy` (``apf``) — the paper's artificial-potential-field
+- [`APFPolicy`][uav_info_env.policies.apf.APFPolicy] / [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy] (``apf``) — the paper's artificial-potential-field
   planner (Sec. III–IV).
-- :class:`GreedyPolicy` (``greedy``) — straight to the known target with the highest own
+- `GreedyPolicy` (``greedy``) — straight to the known target with the highest own
   information value (nearest among equals), no obstacle avoidance.
-- :class:`RandomPolicy` (``random``) — uniform random actions.
-- :class:`InformativeGreedyPolicy` / :class:`BatchInformativeGreedyPolicy`
+- `RandomPolicy` (``random``) — uniform random actions.
+- `InformativeGreedyPolicy` / `BatchInformativeGreedyPolicy`
   (``informative_greedy``) — shortest paths on an occupancy grid of the known obstacles to the
   best value per metre; a fair competitor.
-- :class:`OraclePolicy` / :class:`BatchOraclePolicy` (``oracle``) — joint routing with full
+- `OraclePolicy` / `BatchOraclePolicy` (``oracle``) — joint routing with full
   knowledge from the start: an upper bound, **not** a fair competitor.
 """
 

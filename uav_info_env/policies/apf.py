@@ -1,15 +1,15 @@
 """The paper's APF planner (Sec. III–IV; Rust: ``rust_core::policies::ApfTeam``), single and batched.
 
-- :class:`APFPolicy` — every UAV of one world plans alone from the team's shared knowledge
+- [`APFPolicy`][uav_info_env.policies.apf.APFPolicy] — every UAV of one world plans alone from the team's shared knowledge
   (decentralised), switching between gradient navigation, measuring and minimum escaping (PRM
   roadmap); gains in the scenario's ``[planner]`` table. All UAVs are planned in one Rust call.
-- :class:`BatchAPFPolicy` — every UAV of every world of a :class:`~uav_info_env.envs.vector.BatchEnv`
+- [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy] — every UAV of every world of a [`BatchEnv`][uav_info_env.envs.vector.BatchEnv]
   in one Rust call (``_core.BatchApf``: the worlds planned in parallel on the batch's threads, GIL
   released).
 
 World ``i``'s batched planners are reset whenever the world starts an episode (a reset or an
 auto-reset), seeded ``apf_seed(episode_seed(seed, k), i)`` for its episode ``k``; ``apf_seed(s, 0)
-== s``, so world 0 plans exactly as :class:`APFPolicy` after ``env.reset(seed=s)``. The result of
+== s``, so world 0 plans exactly as [`APFPolicy`][uav_info_env.policies.apf.APFPolicy] after ``env.reset(seed=s)``. The result of
 a world therefore depends on (seed, i, k) only, never on N or the thread count.
 """
 
@@ -65,7 +65,7 @@ class BatchAPFPolicy:
         return self._planners.act(self.batch)
 
     def __call__(self, observations: Any = None) -> npt.NDArray[np.float64]:
-        """Same as :meth:`actions`; the planners read the worlds, not the observations."""
+        """Same as `actions`; the planners read the worlds, not the observations."""
         return self.actions()
 
     def modes(self, world: int) -> list[str]:

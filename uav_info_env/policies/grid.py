@@ -1,9 +1,9 @@
 """What the grid-planning reference policies share (Rust: ``rust_core::policies::grid``): one team
 object per world (``_core.GridBaselineTeam``) or per batch (``_core.BatchGridBaseline``) of the
-given ``kind``, on the same interface as :class:`~uav_info_env.policies.APFPolicy`.
+given ``kind``, on the same interface as [`APFPolicy`][uav_info_env.policies.apf.APFPolicy].
 
-The batched forms act for every world of a :class:`~uav_info_env.envs.vector.BatchEnv` in one
-call (the worlds in parallel, seeded like :class:`~uav_info_env.policies.BatchAPFPolicy`, so
+The batched forms act for every world of a [`BatchEnv`][uav_info_env.envs.vector.BatchEnv] in one
+call (the worlds in parallel, seeded like [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy], so
 world ``i`` acts as the single-world policy after ``reset(seed)`` with its seed).
 """
 
@@ -49,5 +49,5 @@ class _BatchGridBaselinePolicy:
         return self._teams.act(self.batch)
 
     def __call__(self, observations: Any = None) -> npt.NDArray[np.float64]:
-        """Same as :meth:`actions`; the teams read the worlds, not the observations."""
+        """Same as `actions`; the teams read the worlds, not the observations."""
         return self.actions()

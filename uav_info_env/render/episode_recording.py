@@ -96,7 +96,7 @@ class EpisodeRecording:
 
 
 def load_recording(path: str | os.PathLike[str]) -> EpisodeRecording:
-    """Reads a recording written by :meth:`EpisodeRecording.save` (or ``record_episode(...,
+    """Reads a recording written by `EpisodeRecording.save` (or ``record_episode(...,
     "x.npz")``). Raises ``ValueError`` naming the file when it is not one."""
     with np.load(path, allow_pickle=False) as data:
         try:
@@ -116,7 +116,7 @@ def load_recording(path: str | os.PathLike[str]) -> EpisodeRecording:
 
 
 class EpisodeRecorder:
-    """Collects an :class:`EpisodeRecording` from a ParallelEnv: call :meth:`capture` after
+    """Collects an [`EpisodeRecording`][uav_info_env.render.episode_recording.EpisodeRecording] from a ParallelEnv: call `capture` after
     ``reset`` and after every step."""
 
     def __init__(self, env: Any, policy: Any = None, seed: int | None = None) -> None:

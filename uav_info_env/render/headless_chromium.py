@@ -29,7 +29,7 @@ def find_chromium() -> tuple[str, str] | None:
 @contextmanager
 def chromium(width: int = 1280, height: int = 900):
     """A headless Chromium session that records the console (its ``browser`` log). Raises
-    ``RuntimeError`` with :data:`INSTALL_HINT` when the browser or its driver is missing."""
+    ``RuntimeError`` with `INSTALL_HINT` when the browser or its driver is missing."""
     webdriver = require("selenium.webdriver", "headless Chromium")
     found = find_chromium()
     if found is None:

@@ -13,7 +13,7 @@ import numpy as np
 
 @dataclass
 class EpisodeTrace:
-    """What :func:`run_episode` records at every decision step (index 0 = after reset)."""
+    """What [`run_episode`][uav_info_env.render.plotting.run_episode] records at every decision step (index 0 = after reset)."""
 
     times: np.ndarray
     positions: np.ndarray  # (T, num_uavs, 3)
@@ -26,7 +26,7 @@ class EpisodeTrace:
 
 def run_episode(env, policy, seed: int | None = None, recorder=None) -> EpisodeTrace:
     """Plays one episode of a ParallelEnv with ``policy`` and records its trace; a
-    :class:`~uav_info_env.render.episode_recording.EpisodeRecorder` given as ``recorder`` captures every
+    [`EpisodeRecorder`][uav_info_env.render.episode_recording.EpisodeRecorder] given as ``recorder`` captures every
     step too (for the 3-D replay)."""
     observations, _ = env.reset(seed=seed)
     policy.reset(seed=seed)

@@ -1,6 +1,6 @@
 """``record_episode``: play one episode with a policy and write it; the suffix picks the output:
 ``.gif`` / ``.mp4`` (top-down video), ``.html`` (interactive 3-D replay), ``.npz`` (the
-recording itself, replayable later with :func:`uav_info_env.replay`)."""
+recording itself, replayable later with `uav_info_env.replay`)."""
 
 from __future__ import annotations
 

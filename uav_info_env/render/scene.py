@@ -1,9 +1,9 @@
-"""What a picture of a world shows (:class:`Scene`) and how it is read from the engine.
+"""What a picture of a world shows ([`Scene`][uav_info_env.render.scene.Scene]) and how it is read from the engine.
 
 A scenario's fixed facts (workspace, shapes, sensors, FOVs) are read once into
-:class:`SceneStatics`; a :class:`Scene` adds one instant's state, taken either from a ``World``
-(:func:`scene_from_world`, the ParallelEnv) or from one row of a batch's global state
-(:func:`scene_from_state`, the vector envs, whose worlds are only reachable through ``state()``).
+[`SceneStatics`][uav_info_env.render.scene.SceneStatics]; a [`Scene`][uav_info_env.render.scene.Scene] adds one instant's state, taken either from a ``World``
+([`scene_from_world`][uav_info_env.render.scene.scene_from_world], the ParallelEnv) or from one row of a batch's global state
+([`scene_from_state`][uav_info_env.render.scene.scene_from_state], the vector envs, whose worlds are only reachable through ``state()``).
 """
 
 from __future__ import annotations
@@ -216,7 +216,7 @@ def scene_from_state(
     statics: SceneStatics, layout: Any, state: np.ndarray, caption: str = ""
 ) -> Scene:
     """The scene described by one global-state vector (``World.state()`` or one row of
-    ``BatchWorld.state()``; ``layout`` is its :class:`~uav_info_env.envs.parallel.Layout`): positions
+    ``BatchWorld.state()``; ``layout`` is its `Layout`): positions
     are un-normalised from the workspace half-size, entropies from ``log2 K``."""
     state = np.asarray(state, dtype=float)
     centre = (statics.workspace_min + statics.workspace_max) / 2

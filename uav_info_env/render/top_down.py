@@ -1,4 +1,4 @@
-"""Top-down frames of a world (:class:`~uav_info_env.render.scene.Scene`) as RGB arrays, drawn with
+"""Top-down frames of a world ([`Scene`][uav_info_env.render.scene.Scene]) as RGB arrays, drawn with
 Pillow (a core dependency: ``rgb_array`` rendering needs no optional package, and a frame costs
 milliseconds, so videos of long episodes are cheap).
 
@@ -307,7 +307,7 @@ def render_top_down(scene: Scene, width: int = 640, height: int = 640) -> np.nda
 
 
 def render_top_down_image(scene: Scene, width: int = 640, height: int = 640) -> Image.Image:
-    """:func:`render_top_down` as a Pillow image (what the video writers take without a copy)."""
+    """[`render_top_down`][uav_info_env.render.top_down.render_top_down] as a Pillow image (what the video writers take without a copy)."""
     (x0, y0, z0), (x1, y1, z1) = map(float, scene.workspace_min), map(float, scene.workspace_max)
     layout = FrameLayout(width, height, (x0, y0, z0), (x1, y1, z1))
     image = background(layout, float(scene.max_entropy)).copy()

@@ -35,7 +35,7 @@ class RecordVideo(BaseParallelWrapper):
     """Records episodes of a uav_info_env ParallelEnv as videos, like Gymnasium's
     ``RecordVideo``: episode ``k`` (counted from 0 by ``reset``) is written to
     ``video_folder/{name_prefix}-{k}.{video_format}`` when ``episode_trigger(k)`` is true
-    (default: :func:`capped_cubic_video_schedule`, episodes 0, 1, 8, 27, …, 1000, 2000, …).
+    (default: [`capped_cubic_video_schedule`][uav_info_env.render.video_wrappers.capped_cubic_video_schedule], episodes 0, 1, 8, 27, …, 1000, 2000, …).
     A video has the frame after ``reset`` and one per step; it is finished when the episode
     ends (``env.agents`` empty), at the next ``reset`` or at ``close``. ``videos`` lists the
     files written."""

@@ -2,17 +2,17 @@
 
 An agent's flat observation is its own state followed by fixed-count slots of three entity kinds
 (targets, obstacles, other UAVs; ``observation_layout``), each slot ending in a mask. An MLP over
-the flat vector ties a network to one slot count and to slot order; :class:`EntityExtractor`
+the flat vector ties a network to one slot count and to slot order; [`EntityExtractor`][uav_info_env.train.nets.EntityExtractor]
 instead embeds every slot with one small network per kind and pools the embeddings of the
 unmasked slots (deep sets: masked mean and max), so its parameters do not depend on the slot
 counts and its output does not depend on slot order. A checkpoint trained on one layout plays
 any other (any team size, target and obstacle count) by rebuilding the policy for the new
-layout and loading the same weights (:func:`policy_for_layout`).
+layout and loading the same weights ([`policy_for_layout`][uav_info_env.train.nets.policy_for_layout]).
 
-:class:`CentralisedCriticPolicy` is the MAPPO-style variant (centralised training,
+[`CentralisedCriticPolicy`][uav_info_env.train.nets.CentralisedCriticPolicy] is the MAPPO-style variant (centralised training,
 decentralised execution): observations are ``Dict(obs=..., state=...)``; the actor encodes
 ``obs`` only, the critic encodes ``obs`` and the world's global ``state()`` (as entity sets
-too, :func:`state_entity_layout`), so acting needs no global information.
+too, [`state_entity_layout`][uav_info_env.train.nets.state_entity_layout]), so acting needs no global information.
 
 Deep sets were chosen over attention: the pooled sums are the simplest invariant encoder, cost
 one small MLP per slot, and the suite's slot counts (≤ 32 targets) need no pairwise reasoning
@@ -130,7 +130,7 @@ STATE_WIDTHS = {"uavs": 9, "targets": 5, "obstacles": 4}
 def state_entity_layout(counts: dict[str, int]) -> EntityLayout:
     """The critic's state layout: ``counts[kind]`` slots per kind (the largest count among the
     training scenarios), each an entity's ``state()`` block plus a mask value (1: present,
-    0: padding), in :data:`STATE_WIDTHS` order."""
+    0: padding), in `STATE_WIDTHS` order."""
     kinds, offset = [], 0
     for kind, width in STATE_WIDTHS.items():
         kinds.append(EntityKind(kind, offset, counts[kind], width + 1))
@@ -182,7 +182,7 @@ def _obs_part(observations: torch.Tensor | dict[str, torch.Tensor]) -> torch.Ten
 class EntityExtractor(BaseFeaturesExtractor):
     """SB3 features extractor: own state and the pooled target/obstacle/UAV slot sets of the
     agent's observation (a Box, or the ``obs`` entry of a Dict). ``layout``:
-    :meth:`EntityLayout.of_observation`; ``hidden``: embedding width per part."""
+    `EntityLayout.of_observation`; ``hidden``: embedding width per part."""
 
     def __init__(self, observation_space: gym.Space, layout: EntityLayout, hidden: int = 64) -> None:
         space = observation_space["obs"] if isinstance(observation_space, gym.spaces.Dict) else observation_space
@@ -197,7 +197,7 @@ class EntityExtractor(BaseFeaturesExtractor):
 
 
 class CentralCriticExtractor(BaseFeaturesExtractor):
-    """The centralised critic's features: the agent's own observation (as :class:`EntityExtractor`)
+    """The centralised critic's features: the agent's own observation (as [`EntityExtractor`][uav_info_env.train.nets.EntityExtractor])
     and the global state's entity sets, projected to the actor's feature width so that SB3's
     shared ``MlpExtractor`` sizing holds."""
 
@@ -220,7 +220,7 @@ class CentralCriticExtractor(BaseFeaturesExtractor):
 
 class CentralisedCriticPolicy(MultiInputActorCriticPolicy):
     """MAPPO-style actor-critic over ``Dict(obs, state)`` observations: the actor's features are
-    :class:`EntityExtractor` over ``obs``, the critic's :class:`CentralCriticExtractor` over both.
+    [`EntityExtractor`][uav_info_env.train.nets.EntityExtractor] over ``obs``, the critic's [`CentralCriticExtractor`][uav_info_env.train.nets.CentralCriticExtractor] over both.
     ``features_extractor_kwargs`` must hold ``layout`` and ``state_layout``."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -242,7 +242,7 @@ class CentralisedCriticPolicy(MultiInputActorCriticPolicy):
 
 
 def policy_for_layout(model: Any, layout: EntityLayout) -> Any:
-    """``model``'s (an SB3 PPO with an :class:`EntityExtractor` or :class:`CentralisedCriticPolicy`
+    """``model``'s (an SB3 PPO with an [`EntityExtractor`][uav_info_env.train.nets.EntityExtractor] or [`CentralisedCriticPolicy`][uav_info_env.train.nets.CentralisedCriticPolicy]
     policy) policy rebuilt for observations of ``layout`` (another scenario's slot counts), with
     the trained weights: the encoders' parameters do not depend on slot counts. Returns an SB3
     policy (``predict``) on the CPU, in evaluation mode."""

@@ -3,14 +3,14 @@
 RLlib's ``MultiAgentEnvRunner`` vectorises multi-agent envs through a ``VectorMultiAgentEnv``:
 per step it hands over one action dict per sub-env and expects lists of per-sub-env dicts back
 (next-step auto-reset). Its own ``make_vec`` only builds ``SyncVectorMultiAgentEnv``, which
-steps a Python list of envs one after another. :class:`UavVectorMultiAgentEnv` implements the
+steps a Python list of envs one after another. [`UavVectorMultiAgentEnv`][uav_info_env.train.rllib.UavVectorMultiAgentEnv] implements the
 same contract over *one* batch of worlds (one Rust call per step for all of a runner's worlds,
-GIL released), and :class:`UavMultiAgentEnvRunner` is the ``MultiAgentEnvRunner`` that builds it
+GIL released), and [`UavMultiAgentEnvRunner`][uav_info_env.train.rllib.UavMultiAgentEnvRunner] is the ``MultiAgentEnvRunner`` that builds it
 instead (``config.env_runners(env_runner_cls=UavMultiAgentEnvRunner)``). The per-agent dicts
 remain: they are the format of RLlib's ``MultiAgentEpisode``; what goes is the Python loop of
 env objects and the copy of every world through a generic wrapper.
 
-:class:`UavMultiAgentEnv` is one world as a plain ``MultiAgentEnv`` (``config.environment(
+[`UavMultiAgentEnv`][uav_info_env.train.rllib.UavMultiAgentEnv] is one world as a plain ``MultiAgentEnv`` (``config.environment(
 UavMultiAgentEnv, env_config=...)``): RLlib reads the spaces from it, and it also runs under
 RLlib's default runner. Both read the same ``env_config``: the arguments of ``parallel_env``
 (``scenario``, ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``,
@@ -111,7 +111,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
     episode ended is reset at its next step (its observations start the new episode, rewards 0).
 
     ``envs`` holds one ``UavMultiAgentEnv`` per world for RLlib's space look-ups only (the same
-    unstepped object: the worlds live in :attr:`batch`).
+    unstepped object: the worlds live in `batch`).
     """
 
     def __init__(
@@ -206,7 +206,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
 
 class UavMultiAgentEnvRunner(MultiAgentEnvRunner):
     """RLlib's ``MultiAgentEnvRunner`` hosting its ``num_envs_per_env_runner`` worlds in one
-    :class:`UavVectorMultiAgentEnv` (built from ``config.env_config``) instead of RLlib's
+    [`UavVectorMultiAgentEnv`][uav_info_env.train.rllib.UavVectorMultiAgentEnv] (built from ``config.env_config``) instead of RLlib's
     Python list of envs. Everything else (connectors, episodes, metrics) is RLlib's."""
 
     def make_env(self) -> None:

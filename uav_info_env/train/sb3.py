@@ -24,9 +24,9 @@ a common size across scenarios). A terminal observation's state is the world's s
 last step when the world auto-reset in that step (the engine keeps no final state): one decision
 period stale, used only to bootstrap the value of time-limit truncations.
 
-:class:`PPOPolicy` plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
+[`PPOPolicy`][uav_info_env.train.sb3.PPOPolicy] plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
 reference policies (``uav_info_env.APFPolicy``), so the leaderboard ranks it alongside them.
-:func:`target_slots_fitting` finds the ``observation.target_slots`` with which a scenario's
+[`target_slots_fitting`][uav_info_env.train.sb3.target_slots_fitting] finds the ``observation.target_slots`` with which a scenario's
 observations take a checkpoint's shape, so one checkpoint plays scenarios of other target counts.
 """
 
@@ -296,7 +296,7 @@ class IncompatibleCheckpointError(ValueError):
 
 def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) -> int | None:
     """The ``observation.target_slots`` (≥ 1) with which the agents of ``scenario`` (with
-    ``overrides``, as for :func:`uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
+    ``overrides``, as for `uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
     ``None`` when no slot count does (other obstacle or UAV slot counts, another own-state layout).
 
     With fewer slots than targets the slots hold the nearest known targets; with more, the extra
@@ -331,7 +331,7 @@ class PPOPolicy:
     A checkpoint with the entity encoder (``uav_info_env.train.nets``) plays the env's own observation
     layout, whatever its slot counts; a centralised-critic one acts from the agent's observation
     alone (its critic, and so the state, is not used to act). Any other checkpoint needs the
-    env's observations to have its training shape (else :class:`IncompatibleCheckpointError`)."""
+    env's observations to have its training shape (else [`IncompatibleCheckpointError`][uav_info_env.train.sb3.IncompatibleCheckpointError])."""
 
     def __init__(self, env: Any, checkpoint: str | os.PathLike[str] | PPO) -> None:
         self.env = env

@@ -1,7 +1,7 @@
 """One SB3 ``VecEnv`` over several scenarios at once: a training distribution for the generalist
 policy (``uav_info_env.train.nets``). Needs the ``train`` extra.
 
-Each part is a :class:`~uav_info_env.train.sb3.UavSb3VecEnv` (``num_worlds`` worlds of one scenario,
+Each part is a [`UavSb3VecEnv`][uav_info_env.train.sb3.UavSb3VecEnv] (``num_worlds`` worlds of one scenario,
 its own batch engine); the parts' sub-envs are concatenated in order. SB3 needs one observation
 shape, so every part observes with the same slot counts: ``target_slots`` = the largest target
 count of the parts (extra slots masked), the obstacle and UAV slots of the scenarios (they must
@@ -32,7 +32,7 @@ def _counts(scenario: Scenario) -> dict[str, int]:
 
 class MixtureVecEnv(OneObjectVecEnv):
     """``parts``: ``(scenario, num_worlds)`` pairs (scenario: built-in name, TOML path or
-    :class:`Scenario`); part ``p`` seeds its worlds with ``seed + p``. Other keyword arguments
+    `Scenario`); part ``p`` seeds its worlds with ``seed + p``. Other keyword arguments
     (``threads``, ``critic_state``, scenario overrides such as ``max_steps``) go to every part."""
 
     render_mode = None
