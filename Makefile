@@ -3,6 +3,7 @@
 #   make demo   - the main job: the APF planner on paper_heterogeneous, a summary and plots
 #   make test   - cargo fmt/clippy/test for the workspace, pytest, then the docs site (strict)
 #   make docs   - the MkDocs site into site/, strict (a broken link fails)
+#   make benchmarl-test - BenchMARL's runner on the env, in a virtualenv of its own (.venv-benchmarl)
 #   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_17, checked by maturin) into dist/
 PYTHON ?= python3
 VENV := .venv
@@ -10,7 +11,7 @@ PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.deps-stamp
 export CARGO_TERM_COLOR ?= never
 
-.PHONY: demo test build docs rust-test py-test bench clean wheel
+.PHONY: demo test build docs rust-test py-test bench clean wheel benchmarl-test
 
 # What `build` installs besides the runtime dependencies: everything the tests need by default.
 EXTRAS ?= test
@@ -45,6 +46,16 @@ wheel: $(DEPS_STAMP)
 	rm -f dist/uav_info_env-*.whl
 	$(VENV)/bin/maturin build --release --quiet --compatibility $(WHEEL_POLICY) --out dist
 
+# BenchMARL 1.5.2 pins torchrl<0.12 and the torchrl extra is 0.15: BenchMARL gets a virtualenv of
+# its own with this package's wheel and the benchmarl extra; its tests (tests/benchmarl/) run
+# there, against the installed wheel (pytest from the checkout imports only tests/).
+BENCHMARL_VENV := .venv-benchmarl
+benchmarl-test: wheel
+	test -x $(BENCHMARL_VENV)/bin/python || $(PYTHON) -m venv $(BENCHMARL_VENV)
+	$(BENCHMARL_VENV)/bin/pip install --quiet --force-reinstall --no-deps dist/uav_info_env-*.whl
+	$(BENCHMARL_VENV)/bin/pip install --quiet "$$(ls dist/uav_info_env-*.whl)[benchmarl]" "pytest>=8,<10"
+	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider tests/benchmarl
+
 rust-test:
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets --release -- -D warnings
@@ -59,10 +70,10 @@ docs: build
 	$(PY) examples/record_videos.py --out docs/generated --steps 150 --quiet
 	$(VENV)/bin/mkdocs build --strict --quiet
 
-test: rust-test py-test docs
+test: rust-test py-test docs benchmarl-test
 
 bench:
 	cargo bench -p rust_core
 
 clean:
-	rm -rf $(VENV) target out site docs/generated dist
+	rm -rf $(VENV) $(BENCHMARL_VENV) target out site docs/generated dist

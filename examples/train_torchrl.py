@@ -6,9 +6,9 @@ centralised critic that reads the global ``state()`` (``return_state=True``).
     .venv/bin/python examples/train_torchrl.py --frames 400 --frames-per-batch 200
 
 The env's infos are fixed-shape numbers (``("uav", "info", ...)`` in the tensordicts); a collided
-UAV is masked (``("uav", "mask")``, ``use_mask=True``) while the others fly on
-(``done_on_any=False``; the env ignores the actions TorchRL still sends for it,
-``done_agent_actions="ignore"``).
+UAV stays in the group until the episode ends (the env's default ``dead_uavs="stay"``: zero
+observations and rewards, the actions TorchRL still sends for it ignored) while the others fly
+on (``done_on_any=False``).
 """
 
 from __future__ import annotations
@@ -31,9 +31,7 @@ GROUP = "uav"  # TorchRL groups uav_0, uav_1, ... under their common prefix
 
 
 def make_env(seed: int, max_steps: int) -> PettingZooWrapper:
-    env = uie.parallel_env(
-        "paper_heterogeneous", max_steps=max_steps, dynamics="kinematic", done_agent_actions="ignore"
-    )
+    env = uie.parallel_env("paper_heterogeneous", max_steps=max_steps, dynamics="kinematic")
     return PettingZooWrapper(env=env, use_mask=True, done_on_any=False, return_state=True, seed=seed)
 
 
