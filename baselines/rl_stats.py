@@ -21,6 +21,7 @@ reproducible. Needs the ``stats`` extra (rliable, scipy).
 
 from __future__ import annotations
 
+import argparse
 import math
 import warnings
 from collections.abc import Mapping, Sequence
@@ -108,3 +109,20 @@ def probability_of_improvement(x: Scores, y: Scores, reps: int = REPS, seed: int
     if mx.size == 0 or my.size == 0:
         return math.nan, math.nan, math.nan
     return _interval({"x, y": [mx, my]}, improvement, reps, seed)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        description="Mean ± 95 % t-CI and IQM [95 % bootstrap CI] of the scores given (one task).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument("scores", type=float, nargs="+", help="one score per run")
+    parser.add_argument("--reps", type=int, default=REPS, help="bootstrap replications")
+    args = parser.parse_args(argv)
+    mean, half = mean_ci(args.scores)
+    iqm, low, high = iqm_ci(args.scores, reps=args.reps)
+    print(f"mean {mean:.4g} ± {half:.2g}, IQM {iqm:.4g} [{low:.4g}, {high:.4g}] over {len(args.scores)} runs")
+
+
+if __name__ == "__main__":
+    main()

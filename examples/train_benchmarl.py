@@ -34,7 +34,7 @@ def experiment_config(frames: int, batch: int, folder: str) -> Any:
     config.on_policy_n_envs_per_worker = config.off_policy_n_envs_per_worker = 1
     config.on_policy_minibatch_size = config.off_policy_train_batch_size = batch // 2
     config.on_policy_n_minibatch_iters = 4
-    config.off_policy_n_optimizer_steps = 50
+    config.off_policy_n_optimizer_steps = 20
     config.off_policy_init_random_frames = batch
     config.off_policy_memory_size = frames
     config.evaluation, config.render, config.loggers = False, False, []

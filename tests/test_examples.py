@@ -96,13 +96,8 @@ def test_torchrl_example_collects_and_updates():
 
 
 def test_supersuit_sb3_example_trains():
-    from test_supersuit import _env_pickles
-
-    if not _env_pickles():
-        pytest.skip("the envs do not pickle yet (issue 12 part A)")
-    # With 40-step episodes random early actions sometimes flew a UAV into the workspace face and
-    # SuperSuit's fixed-agent assertion ended the run with exit 1; the default 12 cannot collide.
-    out = run_training_example("train_supersuit_sb3.py", "--timesteps", "256", "--copies", "2")
+    # 100-step episodes (the example's default): deaths and step limits, no black_death_v3.
+    out = run_training_example("train_supersuit_sb3.py", "--timesteps", "256", "--copies", "2", "--seed", "1")
     assert "SuperSuit + SB3 PPO" in out
 
 

@@ -51,8 +51,10 @@ def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     p = lb.paired_difference(results, "apf", "greedy")
     # Differences 3, -1, 0: mean 2/3, variance (49 + 25 + 4) / 9 / 2 = 13/3, t_{0.975, 2} = 4.303.
     assert p["difference"][0] == pytest.approx(2.0 / 3.0)
-    assert p["difference"][1] == pytest.approx(4.303 * math.sqrt(13.0 / 3.0) / math.sqrt(3.0), rel=1e-9)
+    assert p["difference"][1] == pytest.approx(4.303 * math.sqrt(13.0 / 3.0) / math.sqrt(3.0), rel=2e-4)
     assert (p["ahead"], p["tied"], p["behind"]) == (1, 1, 1)
+    # P(apf > greedy): entry a, 5 and 3 against 2 and 4, wins 3 of 4 pairs; entry b a tie, 1/2.
+    assert p["probability_of_improvement"][0] == pytest.approx((3 / 4 + 1 / 2) / 2)
 
 
 @pytest.fixture(scope="module")

@@ -25,7 +25,7 @@ one group ``"uav"``, the global ``state()`` for centralised critics), with the d
 from __future__ import annotations
 
 import copy
-import tomllib
+import sys
 from pathlib import Path
 from typing import Any, Callable
 
@@ -35,6 +35,11 @@ from torchrl.envs.libs.pettingzoo import PettingZooWrapper
 
 from ..envs.parallel import parallel_env
 from ..scenario import generate_scenario
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the benchmarl extra brings tomli there
+    import tomli as tomllib
 
 __all__ = ["UavTask", "UavTaskClass", "suite_task"]
 
