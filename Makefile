@@ -1,10 +1,11 @@
 # The README's two commands. Both do their whole set-up (virtualenv, Python deps, the Rust
 # extension built in release) on a fresh machine, then run.
 #   make demo   - the main job: the APF planner on paper_heterogeneous, a summary and plots
-#   make test   - cargo fmt/clippy/test for the workspace, pytest, then the docs site (strict)
+#   make test   - cargo fmt/clippy/test for the workspace, pytest, the docs site (strict), then
+#                 BenchMARL's tests in its own virtualenv (benchmarl-test)
 #   make docs   - the MkDocs site into site/, strict (a broken link fails)
 #   make benchmarl-test - BenchMARL's runner on the env, in a virtualenv of its own (.venv-benchmarl)
-#   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_17, checked by maturin) into dist/
+#   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_34, checked by maturin) into dist/
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python

@@ -11,6 +11,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 # end of the session (subprocesses inherit it).
 _SB3_LOGS = tempfile.TemporaryDirectory(prefix="uav_info_env-tests-sb3-")
 os.environ["SB3_LOGDIR"] = _SB3_LOGS.name
+# torch's compiler cache (torchinductor_<user> in the temp folder otherwise): the same folder.
+os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", os.path.join(_SB3_LOGS.name, "torchinductor"))
 
 
 def pytest_unconfigure(config):

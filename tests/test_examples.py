@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -80,10 +81,10 @@ def test_apf_baseline_script_runs(tmp_path):
     assert "mean over 2 seeds" in result.stdout
 
 
-def run_training_example(name: str, *args: str) -> str:
+def run_training_example(name: str, *args: str, env: dict[str, str] | None = None) -> str:
     result = subprocess.run(
         [sys.executable, str(ROOT / "examples" / name), *args],
-        check=True, capture_output=True, text=True, timeout=600,
+        check=True, capture_output=True, text=True, timeout=600, env=env,
     )  # fmt: skip
     return result.stdout
 
@@ -95,10 +96,16 @@ def test_torchrl_example_collects_and_updates():
     assert "frames 200: loss" in out and "400 agent-steps" in out
 
 
-def test_supersuit_sb3_example_trains():
+def test_supersuit_sb3_example_trains_and_leaves_the_temp_folder_empty(tmp_path):
     # 100-step episodes (the example's default): deaths and step limits, no black_death_v3.
-    out = run_training_example("train_supersuit_sb3.py", "--timesteps", "256", "--copies", "2", "--seed", "1")
+    # Its own temp folder, without the tests' SB3_LOGDIR: SB3's default logger would leave an
+    # empty SB3-<time> folder there at every learn(). (torch keeps one cache folder of its own
+    # there, torchinductor_<user>, reused by every run.)
+    env = {k: v for k, v in os.environ.items() if k not in ("SB3_LOGDIR", "TORCHINDUCTOR_CACHE_DIR")}
+    env["TMPDIR"] = str(tmp_path)
+    out = run_training_example("train_supersuit_sb3.py", "--timesteps", "256", "--copies", "2", "--seed", "1", env=env)
     assert "SuperSuit + SB3 PPO" in out
+    assert [p.name for p in tmp_path.iterdir() if not p.name.startswith("torchinductor_")] == []
 
 
 def test_rllib_example_trains_one_iteration():

@@ -53,8 +53,12 @@ def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     assert p["difference"][0] == pytest.approx(2.0 / 3.0)
     assert p["difference"][1] == pytest.approx(4.303 * math.sqrt(13.0 / 3.0) / math.sqrt(3.0), rel=2e-4)
     assert (p["ahead"], p["tied"], p["behind"]) == (1, 1, 1)
-    # P(apf > greedy): entry a, 5 and 3 against 2 and 4, wins 3 of 4 pairs; entry b a tie, 1/2.
-    assert p["probability_of_improvement"][0] == pytest.approx((3 / 4 + 1 / 2) / 2)
+    # P(apf > greedy) over two seeds per entry: entry a, 5 and 3 against 2 and 4, wins 3 of 4
+    # pairs; entry b, 1 and 2 against 1 and 0.5, wins 3 and ties 1: 3.5 of 4.
+    results["apf"].append({"entry": "b", "seed": 1, key: 2.0})
+    results["greedy"].append({"entry": "b", "seed": 1, key: 0.5})
+    p = lb.paired_difference(results, "apf", "greedy")
+    assert p["probability_of_improvement"][0] == pytest.approx((3 / 4 + 3.5 / 4) / 2)
 
 
 @pytest.fixture(scope="module")
