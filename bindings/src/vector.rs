@@ -402,7 +402,12 @@ impl PyBatchWorld {
 /// The `DeprecationWarning` of the batches' `num_worlds`, the old name of `num_envs`.
 pub(crate) fn warn_num_worlds(py: Python<'_>) -> PyResult<()> {
     let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
-    PyErr::warn(py, &category, c"num_worlds is deprecated: use num_envs (the number of worlds)", 1)
+    PyErr::warn(
+        py,
+        &category,
+        c"num_worlds is deprecated: use num_envs (the number of worlds)",
+        1,
+    )
 }
 
 /// The seed of episode `episode` (0-based) of a world reset with `seed` (the batch's rule:
