@@ -1,15 +1,18 @@
 # The README's two commands. Both do their whole set-up (virtualenv, Python deps, the Rust
 # extension built in release) on a fresh machine, then run.
 #   make demo   - the main job: the APF planner on paper_heterogeneous, a summary and plots
-#   make test   - cargo fmt/clippy/test for the workspace, pytest, then the docs site (strict)
+#   make test   - cargo fmt/clippy/test for the workspace, pytest, the docs site (strict), then
+#                 BenchMARL's tests in its own virtualenv (benchmarl-test)
 #   make docs   - the MkDocs site into site/, strict (a broken link fails)
+#   make benchmarl-test - BenchMARL's runner on the env, in a virtualenv of its own (.venv-benchmarl)
+#   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_34, checked by maturin) into dist/
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.deps-stamp
 export CARGO_TERM_COLOR ?= never
 
-.PHONY: demo test build docs rust-test py-test bench clean
+.PHONY: demo test build docs rust-test py-test bench clean wheel benchmarl-test
 
 # What `build` installs besides the runtime dependencies: everything the tests need by default.
 EXTRAS ?= test
@@ -25,6 +28,7 @@ $(DEPS_STAMP): pyproject.toml | $(PY)
 # The extension, built in release and installed (editable) into the virtualenv together with
 # the package's runtime dependencies and $(EXTRAS) from pyproject.toml; cargo keeps it incremental.
 build: $(DEPS_STAMP)
+	rm -f uav_info_env/_core.cpython-*.so  # a pre-abi3 build, which Python would load first
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras $(EXTRAS)
 
 # The demo installs only what it imports (the plot extra: matplotlib, plotly), not the test
@@ -32,6 +36,26 @@ build: $(DEPS_STAMP)
 demo: EXTRAS = plot
 demo: build
 	$(PY) examples/paper_cooperation.py
+
+# One wheel for every CPython >= 3.10 (pyo3's abi3-py310), tagged manylinux_2_34: maturin checks
+# the extension's glibc symbol versions and linked libraries against that policy and fails if
+# they do not fit (a build on this glibc 2.36 links symbols up to GLIBC_2.34; the release
+# workflow builds manylinux_2_17 wheels in the manylinux container). tests/test_packaging.py
+# installs it into a clean virtualenv without Rust.
+WHEEL_POLICY ?= manylinux_2_34
+wheel: $(DEPS_STAMP)
+	rm -f dist/uav_info_env-*.whl
+	$(VENV)/bin/maturin build --release --quiet --compatibility $(WHEEL_POLICY) --out dist
+
+# BenchMARL 1.5.2 pins torchrl<0.12 and the torchrl extra is 0.15: BenchMARL gets a virtualenv of
+# its own with this package's wheel and the benchmarl extra; its tests (tests/benchmarl/) run
+# there, against the installed wheel (pytest from the checkout imports only tests/).
+BENCHMARL_VENV := .venv-benchmarl
+benchmarl-test: wheel
+	test -x $(BENCHMARL_VENV)/bin/python || $(PYTHON) -m venv $(BENCHMARL_VENV)
+	$(BENCHMARL_VENV)/bin/pip install --quiet --force-reinstall --no-deps dist/uav_info_env-*.whl
+	$(BENCHMARL_VENV)/bin/pip install --quiet "$$(ls dist/uav_info_env-*.whl)[benchmarl]" "pytest>=8,<10"
+	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider tests/benchmarl
 
 rust-test:
 	cargo fmt --all --check
@@ -47,10 +71,10 @@ docs: build
 	$(PY) examples/record_videos.py --out docs/generated --steps 150 --quiet
 	$(VENV)/bin/mkdocs build --strict --quiet
 
-test: rust-test py-test docs
+test: rust-test py-test docs benchmarl-test
 
 bench:
 	cargo bench -p rust_core
 
 clean:
-	rm -rf $(VENV) target out site docs/generated
+	rm -rf $(VENV) $(BENCHMARL_VENV) target out site docs/generated dist

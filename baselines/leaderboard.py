@@ -27,6 +27,14 @@ generator seed is ``episode_seed(generate.seed, seed)``, recorded per episode as
 An entry may set ``distance_budget`` (m per UAV) and ``time_budget_s``; see docs/baselines.md for
 every metric's definition and the reason for it. The headline is the entropy removed within the
 distance budget as % of the episode's initial entropy.
+
+Beside the means, the headline's interquartile mean (IQM) over every (entry, seed) with its 95 %
+stratified bootstrap CI (seeds resampled within each entry), as rliable reports RL results
+(``rl_stats.py``). Then, paired by (entry, seed), every pair of policies: one's headline minus
+the other's, mean ± 95 % CI of the difference (n/a over one pair), in how many of the pairs
+the first is ahead, tied and behind, and rliable's probability of improvement P(first > second)
+with its stratified bootstrap CI. Plots (matplotlib) beside LEADERBOARD.md: per-entry bars with CIs, entropy vs
+distance per policy, and the density sweep.
 """
 
 from __future__ import annotations
@@ -34,17 +42,19 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import statistics
 import sys
-import time
 import tomllib
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.policies import APF_SETTINGS
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling module rl_stats.py
+from rl_stats import iqm_ci, mean_ci, probability_of_improvement  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SUITE = ROOT / "baselines" / "suite_v2.toml"
@@ -53,13 +63,6 @@ DEFAULT_POLICIES = "random,greedy,informative_greedy,apf_paper,apf_plus,privileg
 POLICY_ALIASES = {"apf": "apf_plus", "oracle": "privileged_routing"}
 # Labels of policies that are not fair competitors (they know more than the env shows).
 NOT_FAIR = {"privileged_routing": "privileged_routing (knows all from the start; not a fair competitor)"}
-
-# Two-sided 95 % Student t quantiles t_{0.975, df} for df = 1..30; beyond, the normal's 1.96.
-T_975 = [
-    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-    2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-    2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
-]  # fmt: skip
 
 METRICS = [
     ("budget_removed_pct", "removed within budget (% of initial)"),
@@ -83,24 +86,10 @@ DEFAULT_TIME_BUDGET_S = 60.0
 HALF = 0.5  # the "X %" of time / distance to X % of the initial entropy
 
 
-def mean_ci(values: list[float]) -> tuple[float, float]:
-    """Mean and half-width of its 95 % confidence interval (NaN, printed "n/a", for a single
-    value: one episode has no spread to estimate)."""
-    finite = [v for v in values if math.isfinite(v)]
-    if not finite:
-        return math.nan, math.nan
-    mean = statistics.fmean(finite)
-    if len(finite) < 2:
-        return mean, math.nan
-    df = len(finite) - 1
-    t = T_975[df - 1] if df <= len(T_975) else 1.96
-    return mean, t * statistics.stdev(finite) / math.sqrt(len(finite))
-
-
 def pooled(values: list[float]) -> tuple[float, float]:
-    """The pooled statistic of a policy's episodes over several entries, and its 95 % interval
-    half-width: today the mean and Student-t CI (:func:`mean_ci`). The IQM with stratified
-    bootstrap CIs replaces this function's body (the one place pooled figures are computed)."""
+    """The mean of a policy's episodes over several entries and the half-width of its 95 %
+    Student-t interval (:func:`mean_ci`); the headline's IQM with its stratified bootstrap CI is
+    reported beside it (:func:`iqms`)."""
     return mean_ci(values)
 
 
@@ -310,18 +299,6 @@ def local_minima_per_uav(policy, uavs: int) -> float:
     return float(np.mean([policy.local_minima_detected(f"uav_{j}") for j in range(uavs)]))
 
 
-def progress(done: int, total: int, label: str, started: float) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    elapsed = time.perf_counter() - started
-    eta = elapsed / done * (total - done) if done else 0.0
-    sys.stderr.write(
-        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {label:<40.40} "
-        f"{elapsed:6.0f}s elapsed, ~{eta:5.0f}s left"
-    )
-    sys.stderr.flush()
-
-
 def evaluate(
     suite: dict,
     policies: list[tuple[str, str | None]],
@@ -342,8 +319,9 @@ def evaluate(
     skipped: dict[str, dict[str, str]] = {name: {} for name, _ in policies}
     scenarios: dict[tuple[str, int | None], object] = {}
     refits: dict[tuple[str, str], int | None] = {}
-    started = time.perf_counter()
-    for done, (name, ckpt, entry, seed) in enumerate(jobs, 1):
+    bar = tqdm(jobs, unit="episode", file=sys.stderr)
+    for name, ckpt, entry, seed in bar:
+        bar.set_description(f"{name} on {entry['name']} seed {seed}")
         limit = entry["max_steps"] if max_steps is None else min(max_steps, entry["max_steps"])
         key = (name, entry["name"])
         layout = layout_seed(entry, seed)
@@ -360,8 +338,6 @@ def evaluate(
             episode.update(entry=entry["name"], seed=seed, layout_seed=layout, target_slots=target_slots)
             results[name].append(episode)
             env.close()
-        progress(done, len(jobs), f"{name} on {entry['name']} seed {seed}", started)
-    sys.stderr.write("\n")
     return results, skipped
 
 
@@ -375,6 +351,21 @@ def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float
         row["local_minima_per_uav"] = pooled([e["local_minima_per_uav"] for e in episodes])
         summary[name] = row
     return summary
+
+
+
+def by_entry(episodes: list[dict], key: str = HEADLINE, entries: list[str] | None = None) -> dict[str, list[float]]:
+    """``{entry: [key of each seed]}`` (in seed order) over ``entries`` (default: those played)."""
+    scores: dict[str, list[float]] = {}
+    for e in sorted(episodes, key=lambda e: e["seed"]):
+        if entries is None or e["entry"] in entries:
+            scores.setdefault(e["entry"], []).append(e[key])
+    return scores if entries is None else {entry: scores[entry] for entry in entries if entry in scores}
+
+
+def iqms(results: dict[str, list[dict]], key: str = HEADLINE) -> dict[str, tuple[float, float, float]]:
+    """Per policy, ``key``'s IQM over every (entry, seed) and its stratified bootstrap CI."""
+    return {name: iqm_ci(by_entry(episodes, key)) for name, episodes in results.items() if episodes}
 
 
 # The per-entry table's columns: the task's headline numbers.
@@ -392,8 +383,12 @@ def paired_difference(results: dict[str, list[dict]], a: str, b: str, key: str =
     diffs = [d for d in diffs if math.isfinite(d)]
     if not diffs:
         return None
+    common = [entry for entry in by_entry(results[a], key) if entry in by_entry(results[b], key)]
     return {
         "difference": mean_ci(diffs),
+        "probability_of_improvement": probability_of_improvement(
+            by_entry(results[a], key, common), by_entry(results[b], key, common)
+        ),
         "ahead": sum(d > 0 for d in diffs),
         "tied": sum(d == 0 for d in diffs),
         "behind": sum(d < 0 for d in diffs),
@@ -419,6 +414,13 @@ def cell(stats: tuple[float, float]) -> str:
     return f"{mean:.3g} ± " + ("n/a" if math.isnan(half) else f"{half:.2g}")
 
 
+def interval_cell(stats: tuple[float, float, float] | None) -> str:
+    """``point [lower, upper]`` (a bootstrap interval), "–" when undefined."""
+    if stats is None or math.isnan(stats[0]):
+        return "–"
+    return f"{stats[0]:.3g} [{stats[1]:.3g}, {stats[2]:.3g}]"
+
+
 def markdown(
     suite: dict,
     results: dict[str, list[dict]],
@@ -436,7 +438,7 @@ def markdown(
         f"# Leaderboard (suite {suite['version']})",
         "",
         f"Mean ± 95 % CI (Student t) over each policy's episodes on the {len(entries)} suite "
-        f"entries. Written by `baselines/leaderboard.py`.{cap} Headline: the entropy removed by the "
+        f"entries. Written by `baselines/leaderboard.py`.{cap} For the headline, also the interquartile mean (IQM, the mean of the middle 50 % of episodes) with its 95 % stratified bootstrap CI (seeds resampled within each entry; rliable). Headline: the entropy removed by the "
         "time the team has flown the entry's distance budget per UAV, as % of the episode's initial "
         "entropy (comparable across entries; a team that flies less keeps what it removed, so "
         "crashing or stopping earns nothing more). Removed by T: % of initial entropy removed by "
@@ -453,14 +455,19 @@ def markdown(
         "`entropy_vs_distance.png` (entropy removed vs distance flown per UAV, per policy) and "
         "`density.png` (the density sweep).",
         "",
-        "| policy | episodes | " + " | ".join(label for _, label in METRICS) + " |",
-        "|---" * (len(METRICS) + 2) + "|",
+        "| policy | episodes | bits / 100 m (budget), IQM [95 % CI] | "
+        + " | ".join(label for _, label in METRICS) + " |",
+        "|---" * (len(METRICS) + 3) + "|",
     ]
+    iqm = iqms(results)
     for name, stats in summary.items():
         played = len(entries) - len(skipped[name])
         count = f"{len(results[name])}" + (f" ({played}/{len(entries)} entries)" if skipped[name] else "")
         label = NOT_FAIR.get(name, name)
-        lines.append(f"| {label} | {count} | " + " | ".join(cell(stats[k]) for k, _ in METRICS) + " |")
+        lines.append(
+            f"| {label} | {count} | {interval_cell(iqm.get(name))} | "
+            + " | ".join(cell(stats[k]) for k, _ in METRICS) + " |"
+        )
     lines += ["", "Per entry (" + ", ".join(label for _, label in ENTRY_METRICS) + "):", ""]
     lines.append("| entry | " + " | ".join(summary) + " |")
     lines.append("|---" * (len(summary) + 1) + "|")
@@ -479,14 +486,19 @@ def markdown(
         lines += [
             "",
             "Every pair of policies, paired by (entry, seed): the first's headline (% of initial "
-            "entropy removed within the budget) minus the second's (mean ± 95 % CI over the pairs), "
-            "and the pairs in which the first is ahead, tied and behind:",
+            "entropy removed within the budget) minus the second's (mean ± 95 % CI over the pairs), the pairs in which the first is ahead, "
+            "tied and behind, and the probability of improvement P(first > second): the chance that "
+            "the first's episode beats the second's on the same entry, averaged over entries, with "
+            "its 95 % stratified bootstrap CI (rliable):",
             "",
-            "| pair | difference (percentage points) | ahead | tied | behind |",
-            "|---|---|---|---|---|",
+            "| pair | difference (percentage points) | ahead | tied | behind | P(first > second) [95 % CI] |",
+            "|---|---|---|---|---|---|",
         ]
         for pair, p in pairs.items():
-            lines.append(f"| {pair} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} |")
+            lines.append(
+                f"| {pair} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} "
+                f"| {interval_cell(p['probability_of_improvement'])} |"
+            )
     lines += collision_and_minima_lines(summary)
     lines += ablation_lines(results)
     lines += density_lines(suite, results)
@@ -741,6 +753,7 @@ def main(argv: list[str] | None = None) -> None:
         "seeds_per_entry": args.seeds_per_entry,
         "distance_budget_m_per_uav": args.distance_budget,
         "summary": summarise(results),
+        "iqm_headline": iqms(results),
         "entries": entry_info(suite),
         "paired": all_pairs(results),
         "skipped": skipped,

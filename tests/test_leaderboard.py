@@ -19,7 +19,7 @@ def test_mean_ci_is_the_student_t_interval() -> None:
     # 1..5: mean 3, sd sqrt(2.5); t_{0.975, 4} = 2.776 (tables).
     mean, half = lb.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
     assert mean == 3.0
-    assert half == pytest.approx(2.776 * math.sqrt(2.5) / math.sqrt(5), rel=1e-9)
+    assert half == pytest.approx(2.776 * math.sqrt(2.5) / math.sqrt(5), rel=2e-4)  # table: 3 decimals
     # Undefined values are left out; one value has no spread: its CI is n/a (NaN), printed so.
     mean, half = lb.mean_ci([2.0, math.nan])
     assert mean == 2.0 and math.isnan(half)
@@ -51,8 +51,14 @@ def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     p = lb.paired_difference(results, "apf", "greedy")
     # Differences 3, -1, 0: mean 2/3, variance (49 + 25 + 4) / 9 / 2 = 13/3, t_{0.975, 2} = 4.303.
     assert p["difference"][0] == pytest.approx(2.0 / 3.0)
-    assert p["difference"][1] == pytest.approx(4.303 * math.sqrt(13.0 / 3.0) / math.sqrt(3.0), rel=1e-9)
+    assert p["difference"][1] == pytest.approx(4.303 * math.sqrt(13.0 / 3.0) / math.sqrt(3.0), rel=2e-4)
     assert (p["ahead"], p["tied"], p["behind"]) == (1, 1, 1)
+    # P(apf > greedy) over two seeds per entry: entry a, 5 and 3 against 2 and 4, wins 3 of 4
+    # pairs; entry b, 1 and 2 against 1 and 0.5, wins 3 and ties 1: 3.5 of 4.
+    results["apf"].append({"entry": "b", "seed": 1, key: 2.0})
+    results["greedy"].append({"entry": "b", "seed": 1, key: 0.5})
+    p = lb.paired_difference(results, "apf", "greedy")
+    assert p["probability_of_improvement"][0] == pytest.approx((3 / 4 + 3.5 / 4) / 2)
 
 
 @pytest.fixture(scope="module")

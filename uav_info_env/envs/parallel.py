@@ -1,28 +1,31 @@
-"""The PettingZoo front ends: :class:`InfoSearchParallelEnv` (``parallel_env``) and its AEC form
+"""The PettingZoo front ends: [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] (``parallel_env``) and its AEC form
 (``env``), versioned as ``info_search_v0``.
 
-The env is a thin shell around :class:`uav_info_env.World`: per step it stacks the agents' actions
+The env is a thin shell around `uav_info_env.World`: per step it stacks the agents' actions
 into one ``(num_uavs, 4)`` array, makes one Rust call (``World.step``, GIL released), lets Rust
 write every observation into a buffer allocated once (``World.observe(out=...)``) and turns the
 returned arrays into PettingZoo's per-agent dicts. Rewards, terminations and observation values
 are all defined in Rust (``world::step_rewards``, ``observation::agent_layout``); this module
 only routes them.
 
-Semantics (see the README's "Environments" section):
+Semantics (the environments page of the docs, docs/environments.md, has them in full):
 
-* Agents ``uav_0 … uav_{r-1}``. An agent whose UAV collides (obstacle, other UAV, ground, leaving
-  the workspace) is terminated in that step and leaves ``agents``. When the World reports the
-  episode terminated (every target at or below the entropy threshold, or no live UAV has
-  information left to gain, or every UAV down) all remaining agents are terminated; at the step
-  limit (scenario ``max_steps``, or the ``max_steps`` argument or its PettingZoo alias
-  ``max_cycles``) all remaining agents are truncated.
-* ``step(actions)`` needs exactly one action per live agent: missing, unknown or finished agents
-  (unless ``done_agent_actions="ignore"``), non-numeric dtypes, shapes other than ``(4,)``,
-  NaN/inf raise :class:`ActionError` naming the agent; stepping before ``reset()`` or after the
-  episode ended raises :class:`StateError`. Finite values outside ``[-1, 1]`` are clipped to the
-  Box (by the engine).
+* Agents ``uav_0 … uav_{r-1}``. A UAV collides when it hits an obstacle, another UAV or the
+  ground, or leaves the workspace. With ``dead_uavs="stay"`` (the default) its agent stays in
+  ``agents`` until the episode ends, with zero observations, zero rewards and its actions
+  ignored, and is reported ``terminated`` at the episode's end; with ``dead_uavs="remove"`` it is
+  terminated in the step it collides and leaves ``agents``. When the World reports the episode
+  terminated (every target at or below the entropy threshold, or no live UAV has information
+  left to gain, or every UAV down) all remaining agents are terminated; at the step limit
+  (scenario ``max_steps``, or the ``max_steps`` argument or its PettingZoo alias ``max_cycles``)
+  all remaining flying agents are truncated (the dead ones terminated).
+* ``step(actions)`` needs one action per flying agent: missing or unknown agents, finished agents
+  (with ``dead_uavs="remove"`` unless ``done_agent_actions="ignore"``), non-numeric dtypes,
+  shapes other than ``(4,)``, NaN/inf raise `ActionError` naming the agent; stepping
+  before ``reset()`` or after the episode ended raises `StateError`. Finite values outside
+  ``[-1, 1]`` are clipped to the Box (by the engine).
 * Infos are fixed sets of numbers (tensor-friendly); the step's event dicts are in
-  :attr:`InfoSearchParallelEnv.last_events`, and in the infos with ``info_events=True``.
+  `InfoSearchParallelEnv.last_events`, and in the infos with ``info_events=True``.
 """
 
 from __future__ import annotations
@@ -54,7 +57,7 @@ class InfoSearchParallelEnv(ParallelEnv):
 
     Args:
         scenario: built-in name (``paper_single``, ``paper_heterogeneous``, ``paper_wall``), a TOML
-            path, or a :class:`Scenario`.
+            path, or a `Scenario`.
         render_mode: ``None``, ``"rgb_array"`` (``render()`` returns an H×W×3 uint8 frame) or
             ``"human"`` (a matplotlib window updated at every step).
         max_steps: step limit (truncation); default the scenario's ``max_steps``.
@@ -63,16 +66,24 @@ class InfoSearchParallelEnv(ParallelEnv):
         dynamics: ``full`` (eq. (1) + controller) or ``kinematic`` (eq. (2)); default the
             scenario's (``full`` unless it says otherwise). ``thrust_torque`` needs ``full``.
         max_cycles: PettingZoo's name for ``max_steps`` (an alias; give one, or both equal).
-        observation: ``"flat"`` (a float32 Box per agent, named by :attr:`layout`) or ``"dict"``
+        observation: ``"flat"`` (a float32 Box per agent, named by `layout`) or ``"dict"``
             (a ``spaces.Dict`` of the same fields).
         info_events: also put the step's event list (``infos[agent]["events"]``: dicts of
             measurements and collisions) into the infos. Off by default so that every info is a
             fixed set of numbers, as tensor libraries (TorchRL) need; the events are always
-            available from :attr:`last_events`.
-        done_agent_actions: what ``step`` does with an action for an agent that is already done:
-            ``"raise"`` (:class:`ActionError`, the default) or ``"ignore"`` (for libraries that
-            send an action for every possible agent and mask the dead ones themselves, such as
-            TorchRL's ``PettingZooWrapper(use_mask=True, done_on_any=False)``).
+            available from `last_events`.
+        dead_uavs: what happens to the agent of a UAV that collides. ``"stay"`` (the default):
+            it stays in ``agents`` until the episode ends, observing zeros, earning 0 (after the
+            collision step's penalty), its actions ignored (it may be given none), and is
+            reported ``terminated`` when the episode ends; a fixed agent set, as SuperSuit's
+            ``pettingzoo_env_to_vec_env_v1``, TorchRL's ``PettingZooWrapper`` on its defaults
+            and MPE-style loops expect. ``"remove"``: PettingZoo's agent removal, the agent is
+            terminated in its collision step and leaves ``agents``.
+        done_agent_actions: with ``dead_uavs="remove"``, what ``step`` does with an action for an
+            agent that is already done: ``"raise"`` (`ActionError`, the default) or
+            ``"ignore"`` (for libraries that send an action for every possible agent and mask
+            the dead ones themselves, such as TorchRL's ``PettingZooWrapper(use_mask=True,
+            done_on_any=False)``).
         **overrides: scenario overrides (``reward__collision_penalty=5.0``; see ``load_scenario``).
 
     Infos: ``infos[agent]`` holds numbers only, the same keys at every step: this step's
@@ -81,7 +92,7 @@ class InfoSearchParallelEnv(ParallelEnv):
     ``total_measurements`` and ``episode_return``.
     """
 
-    metadata = {
+    metadata: dict[str, Any] = {
         "render_modes": ["human", "rgb_array"],
         "render_fps": 10,
         "is_parallelizable": True,
@@ -99,6 +110,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         max_cycles: int | None = None,
         info_events: bool = False,
         done_agent_actions: str = "raise",
+        dead_uavs: str = "stay",
         **overrides: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -122,6 +134,9 @@ class InfoSearchParallelEnv(ParallelEnv):
                 f"done_agent_actions: expected 'raise' or 'ignore', got {done_agent_actions!r}"
             )
         self.done_agent_actions = done_agent_actions
+        if dead_uavs not in ("stay", "remove"):
+            raise ParameterError(f"dead_uavs: expected 'stay' or 'remove', got {dead_uavs!r}")
+        self.dead_uavs = dead_uavs
         self.info_events = bool(info_events)
         #: The last step's events per agent (``reset()`` clears them), whatever ``info_events``.
         self.last_events: dict[str, list[dict]] = {}
@@ -134,6 +149,8 @@ class InfoSearchParallelEnv(ParallelEnv):
         self.possible_agents = [f"uav_{i}" for i in range(num_uavs)]
         self._index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
+        # The agents whose UAV flies (``agents`` less the dead ones kept by dead_uavs="stay").
+        self._flying: list[str] = []
 
         flat = self.layout.box()
         self._observation_space = flat if self.observation_mode == "flat" else self.layout.dict_space()
@@ -184,6 +201,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self.world.reset(world_seed)
         self._started = True
         self.agents = list(self.possible_agents)
+        self._flying = list(self.possible_agents)
         self._reset_totals()
         self._initial_entropy = self.world.total_entropy
         if self._track_paths:
@@ -204,7 +222,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self._stack_actions(actions)
         out = self.world.step(self._action_buffer)
 
-        live = self.agents
+        live, flying = self.agents, set(self._flying)
         collided = out["collided"]
         self._distance += out["distance_flown"]
         self._thrust += out["thrust_impulse"]
@@ -214,6 +232,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self._returns += reward_values
 
         events_of: dict[int, list[dict]] = {self._index[a]: [] for a in live}
+        no_step = np.zeros(self.world.num_uavs)
         step_measurements = np.zeros(self.world.num_uavs, dtype=np.int64)
         for event in out["events"]:
             uav = event["uav"]
@@ -229,18 +248,28 @@ class InfoSearchParallelEnv(ParallelEnv):
         self._measurements += step_measurements
         self.last_events = {agent: events_of[self._index[agent]] for agent in live}
         episode_terminated, episode_truncated = out["terminated"], out["truncated"]
+        episode_over = episode_terminated or episode_truncated
+        self._flying = [a for a in self._flying if not collided[self._index[a]]]
         observations = self._observations()
         rewards, terminations, truncations, infos = {}, {}, {}, {}
         for agent in live:
             i = self._index[agent]
+            if agent not in flying:  # dead before this step (dead_uavs="stay")
+                rewards[agent] = 0.0
+                terminations[agent], truncations[agent] = episode_over, False
+                infos[agent] = self._info(i, [], no_step, no_step)
+                continue
             rewards[agent] = float(reward_values[i])
-            terminations[agent] = bool(collided[i]) or episode_terminated
+            if self.dead_uavs == "stay":
+                terminations[agent] = episode_over and (bool(collided[i]) or episode_terminated)
+            else:
+                terminations[agent] = bool(collided[i]) or episode_terminated
             truncations[agent] = episode_truncated and not terminations[agent]
             infos[agent] = self._info(i, events_of[i], out["information_gain"], step_measurements, collided)
-        if episode_terminated or episode_truncated:
-            self.agents = []
-        else:
-            self.agents = [a for a in live if not collided[self._index[a]]]
+        if episode_over:
+            self.agents, self._flying = [], []
+        elif self.dead_uavs == "remove":
+            self.agents = list(self._flying)
         if self._track_paths:
             for path, p in zip(self._paths, self.world.configurations()[:, :3]):
                 path.append(p)
@@ -249,7 +278,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         return observations, rewards, terminations, truncations, infos
 
     def state(self) -> np.ndarray:
-        """The global state (float32, layout :attr:`state_layout`) for centralised critics."""
+        """The global state (float32, layout `state_layout`) for centralised critics."""
         if not self._started:
             raise StateError("state(): call reset() first")
         return self.world.state(out=self._state_buffer).copy()
@@ -367,12 +396,17 @@ class InfoSearchParallelEnv(ParallelEnv):
                 raise ActionError(
                     f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
                 )
-            if agent not in self.agents:
-                if self.done_agent_actions == "ignore":
-                    continue
-                raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes no action")
+            if agent not in self._flying:
+                if self.done_agent_actions == "ignore" or agent in self.agents:
+                    continue  # a dead UAV kept by dead_uavs="stay": its action is ignored
+                raise ActionError(
+                    f"{agent}: this agent is done (terminated or truncated) and takes no action; "
+                    "make the env with dead_uavs='stay' (collided UAVs stay in agents, their "
+                    "actions ignored) or done_agent_actions='ignore' for libraries that send an "
+                    "action for every possible agent"
+                )
             buffer[index] = self.check_action(agent, action)
-        missing = [a for a in self.agents if a not in actions]
+        missing = [a for a in self._flying if a not in actions]
         if missing:
             raise ActionError(
                 f"{', '.join(missing)}: missing action (every live agent must act each step)"
@@ -382,6 +416,10 @@ class InfoSearchParallelEnv(ParallelEnv):
         # Rust writes into the persistent buffer; the agents get rows of one copy, so an
         # observation a user keeps never changes under them at the next step.
         values = self.world.observe(out=self._observation_buffer).copy()
+        if self.dead_uavs == "stay":
+            for agent in self.agents:
+                if agent not in self._flying:  # a dead UAV observes zeros
+                    values[self._index[agent]] = 0.0
         if self.observation_mode == "flat":
             return {agent: values[self._index[agent]] for agent in self.agents}
         return {agent: self.layout.split(values[self._index[agent]]) for agent in self.agents}
@@ -420,7 +458,7 @@ def parallel_env(
     observation: str = "flat",
     **kwargs: Any,
 ) -> InfoSearchParallelEnv:
-    """The ParallelEnv (see :class:`InfoSearchParallelEnv` for the arguments: ``max_cycles``,
+    """The ParallelEnv (see [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] for the arguments: ``max_cycles``,
     ``info_events`` and scenario overrides go through ``kwargs``)."""
     return InfoSearchParallelEnv(
         scenario,

@@ -1,6 +1,6 @@
 """``record_episode``: play one episode with a policy and write it; the suffix picks the output:
 ``.gif`` / ``.mp4`` (top-down video), ``.html`` (interactive 3-D replay), ``.npz`` (the
-recording itself, replayable later with :func:`uav_info_env.replay`)."""
+recording itself, replayable later with `uav_info_env.replay`)."""
 
 from __future__ import annotations
 
@@ -50,7 +50,7 @@ def record_episode(
     def capture() -> None:
         if video:
             video.append(render_top_down_image(parallel.scene()))
-        else:
+        elif recorder is not None:
             recorder.capture()
 
     capture()
@@ -61,6 +61,7 @@ def record_episode(
         steps += 1
     if video:
         return video.close()
+    assert recorder is not None  # no video: a recording
     recording = recorder.recording()
     if suffix == ".npz":
         return recording.save(path)

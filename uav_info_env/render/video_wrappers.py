@@ -35,7 +35,7 @@ class RecordVideo(BaseParallelWrapper):
     """Records episodes of a uav_info_env ParallelEnv as videos, like Gymnasium's
     ``RecordVideo``: episode ``k`` (counted from 0 by ``reset``) is written to
     ``video_folder/{name_prefix}-{k}.{video_format}`` when ``episode_trigger(k)`` is true
-    (default: :func:`capped_cubic_video_schedule`, episodes 0, 1, 8, 27, …, 1000, 2000, …).
+    (default: [`capped_cubic_video_schedule`][uav_info_env.render.video_wrappers.capped_cubic_video_schedule], episodes 0, 1, 8, 27, …, 1000, 2000, …).
     A video has the frame after ``reset`` and one per step; it is finished when the episode
     ends (``env.agents`` empty), at the next ``reset`` or at ``close``. ``videos`` lists the
     files written."""
@@ -100,7 +100,7 @@ def find_batch(env: Any) -> Any:
     seen = env
     for _ in range(8):
         batch = getattr(seen, "batch", None)
-        if batch is not None and hasattr(batch, "state") and hasattr(batch, "num_worlds"):
+        if batch is not None and hasattr(batch, "state") and hasattr(batch, "num_envs"):
             return batch
         seen = getattr(seen, "env", None)
         if seen is None:
@@ -132,7 +132,7 @@ class RecordVectorVideo:
     ) -> None:
         self.env = env
         self.batch = find_batch(env)
-        num_worlds = self.batch.num_worlds
+        num_worlds = self.batch.num_envs
         if worlds == "grid":
             self.worlds = list(range(min(num_worlds, max_tiles)))
         elif isinstance(worlds, (int, np.integer)):

@@ -3,14 +3,14 @@
 RLlib's ``MultiAgentEnvRunner`` vectorises multi-agent envs through a ``VectorMultiAgentEnv``:
 per step it hands over one action dict per sub-env and expects lists of per-sub-env dicts back
 (next-step auto-reset). Its own ``make_vec`` only builds ``SyncVectorMultiAgentEnv``, which
-steps a Python list of envs one after another. :class:`UavVectorMultiAgentEnv` implements the
+steps a Python list of envs one after another. [`UavVectorMultiAgentEnv`][uav_info_env.train.rllib.UavVectorMultiAgentEnv] implements the
 same contract over *one* batch of worlds (one Rust call per step for all of a runner's worlds,
-GIL released), and :class:`UavMultiAgentEnvRunner` is the ``MultiAgentEnvRunner`` that builds it
+GIL released), and [`UavMultiAgentEnvRunner`][uav_info_env.train.rllib.UavMultiAgentEnvRunner] is the ``MultiAgentEnvRunner`` that builds it
 instead (``config.env_runners(env_runner_cls=UavMultiAgentEnvRunner)``). The per-agent dicts
 remain: they are the format of RLlib's ``MultiAgentEpisode``; what goes is the Python loop of
 env objects and the copy of every world through a generic wrapper.
 
-:class:`UavMultiAgentEnv` is one world as a plain ``MultiAgentEnv`` (``config.environment(
+[`UavMultiAgentEnv`][uav_info_env.train.rllib.UavMultiAgentEnv] is one world as a plain ``MultiAgentEnv`` (``config.environment(
 UavMultiAgentEnv, env_config=...)``): RLlib reads the spaces from it, and it also runs under
 RLlib's default runner. Both read the same ``env_config``: the arguments of ``parallel_env``
 (``scenario``, ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``,
@@ -94,7 +94,7 @@ class UavMultiAgentEnv(MultiAgentEnv):
         self.agents = list(observations[0])
         return observations[0], infos[0]
 
-    def step(self, action_dict: dict[str, Any]):
+    def step(self, action_dict: dict[str, Any]):  # type: ignore[override]  # RLlib types agent ids as Hashable
         if self._worlds is None:
             from .._core import StateError
 
@@ -111,7 +111,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
     episode ended is reset at its next step (its observations start the new episode, rewards 0).
 
     ``envs`` holds one ``UavMultiAgentEnv`` per world for RLlib's space look-ups only (the same
-    unstepped object: the worlds live in :attr:`batch`).
+    unstepped object: the worlds live in `batch`).
     """
 
     def __init__(
@@ -135,8 +135,9 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         self.num_envs = num_envs
         self.possible_agents = spaces_env.possible_agents
         self._index = {a: j for j, a in enumerate(self.possible_agents)}
-        self.single_observation_spaces = spaces_env.observation_spaces
-        self.single_action_spaces = spaces_env.action_spaces
+        # RLlib types these with str keys, MultiAgentEnv's with Hashable ones: the same dicts.
+        self.single_observation_spaces = spaces_env.observation_spaces  # type: ignore[assignment]
+        self.single_action_spaces = spaces_env.action_spaces  # type: ignore[assignment]
         # RLlib reads these for its connectors' input spaces: the agents' spaces as Dicts.
         self.single_observation_space = gym.spaces.Dict(self.single_observation_spaces)
         self.single_action_space = gym.spaces.Dict(self.single_action_spaces)
@@ -156,7 +157,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
             [{} for _ in range(self.num_envs)],
         )
 
-    def step(self, actions: list[dict[str, Any]]):
+    def step(self, actions: list[dict[str, Any]]):  # type: ignore[override]  # RLlib's ArrayType
         if len(actions) != self.num_envs:
             raise ValueError(f"actions: expected {self.num_envs} dicts (one per world), got {len(actions)}")
         self._actions.fill(0.0)
@@ -167,7 +168,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         observations = self._observation_copy()
         active, reset, over = info["active"], info["reset"], info["episode_over"]
         world_truncated = self.batch.batch.truncated
-        out: tuple[list[dict], ...] = ([], [], [], [], [])
+        out: tuple[list[Any], ...] = ([], [], [], [], [])
         for i in range(self.num_envs):
             if reset[i]:
                 # The new episode's first step: RLlib starts a new MultiAgentEpisode from it.
@@ -177,7 +178,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
                 term["__all__"] = trunc["__all__"] = False
             else:
                 acting = np.flatnonzero(active[i])
-                names = [self.possible_agents[j] for j in acting]
+                names = [str(self.possible_agents[j]) for j in acting]
                 obs = {a: self._shaped(observations[i, j]) for a, j in zip(names, acting)}
                 rew = {a: float(rewards[i, j]) for a, j in zip(names, acting)}
                 term = {a: bool(terminated[i, j]) for a, j in zip(names, acting)}
@@ -194,7 +195,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         return self.batch.batch.observations.copy()
 
     def _all_agents(self, observations: np.ndarray, i: int) -> dict[str, Any]:
-        return {a: self._shaped(observations[i, j]) for j, a in enumerate(self.possible_agents)}
+        return {str(a): self._shaped(observations[i, j]) for j, a in enumerate(self.possible_agents)}
 
     def _shaped(self, flat: np.ndarray) -> Any:
         return self.batch.in_observation_mode(flat)
@@ -205,7 +206,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
 
 class UavMultiAgentEnvRunner(MultiAgentEnvRunner):
     """RLlib's ``MultiAgentEnvRunner`` hosting its ``num_envs_per_env_runner`` worlds in one
-    :class:`UavVectorMultiAgentEnv` (built from ``config.env_config``) instead of RLlib's
+    [`UavVectorMultiAgentEnv`][uav_info_env.train.rllib.UavVectorMultiAgentEnv] (built from ``config.env_config``) instead of RLlib's
     Python list of envs. Everything else (connectors, episodes, metrics) is RLlib's."""
 
     def make_env(self) -> None:

@@ -24,9 +24,9 @@ a common size across scenarios). A terminal observation's state is the world's s
 last step when the world auto-reset in that step (the engine keeps no final state): one decision
 period stale, used only to bootstrap the value of time-limit truncations.
 
-:class:`PPOPolicy` plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
+[`PPOPolicy`][uav_info_env.train.sb3.PPOPolicy] plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
 reference policies (``uav_info_env.APFPolicy``), so the leaderboard ranks it alongside them.
-:func:`target_slots_fitting` finds the ``observation.target_slots`` with which a scenario's
+[`target_slots_fitting`][uav_info_env.train.sb3.target_slots_fitting] finds the ``observation.target_slots`` with which a scenario's
 observations take a checkpoint's shape, so one checkpoint plays scenarios of other target counts.
 """
 
@@ -42,11 +42,12 @@ import numpy as np
 import numpy.typing as npt
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
 from .._core import ParameterError, Scenario, as_actions
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
 from ..envs.parallel import parallel_env
-from ..envs.vector import BatchEnv
+from ..envs.vector import BatchEnv, resolve_num_envs
 
 __all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
 
@@ -77,29 +78,37 @@ class OneObjectVecEnv(VecEnv):
 
 
 class UavSb3VecEnv(OneObjectVecEnv):
-    """``num_worlds`` worlds of ``scenario`` as ``num_worlds * num_agents`` SB3 sub-envs."""
+    """``num_envs`` worlds of ``scenario`` as ``num_envs * num_agents`` SB3 sub-envs: SB3's
+    ``self.num_envs`` counts the sub-envs, ``self.num_worlds`` the worlds (``num_worlds=`` is
+    the constructor's deprecated alias of ``num_envs``). ``render_mode="rgb_array"``:
+    ``render()`` tiles every world's top-down frame (SB3's ``VecVideoRecorder``)."""
 
-    render_mode = None
+    render_mode: str | None = None
 
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
-        num_worlds: int = 8,
+        num_envs: int | None = None,
         *,
         seed: int = 0,
         threads: int = 0,
         critic_state: bool = False,
         state_counts: dict[str, int] | None = None,
+        render_mode: str | None = None,
+        num_worlds: int | None = None,
         **overrides: Any,
     ) -> None:
+        num_worlds = resolve_num_envs(num_envs, num_worlds)
         self.env = BatchEnv(
             scenario,
             num_worlds,
             seed=seed,
             autoreset_mode="same_step",
             threads=threads,
+            render_mode=render_mode,
             **overrides,
         )
+        self.render_mode = render_mode
         self.num_worlds = num_worlds
         self.num_agents = self.env.num_agents
         n = num_worlds * self.num_agents
@@ -122,6 +131,8 @@ class UavSb3VecEnv(OneObjectVecEnv):
             self.state_layout = self._state.layout
             observation_space = gym.spaces.Dict({"obs": observation_space, "state": self._state.space})
         super().__init__(n, observation_space, self.env.single_action_space)
+        fps: Any = max(1, round(1.0 / self.env.scenario.decision_period))
+        self.metadata["render_fps"] = fps
 
     # ----- VecEnv -----
 
@@ -217,6 +228,19 @@ class UavSb3VecEnv(OneObjectVecEnv):
             self._returns[k] = 0.0
             self._lengths[k] = 0
 
+    def get_images(self) -> Sequence[npt.NDArray[np.uint8] | None]:
+        """One frame per sub-env: its world's (the agents of a world share it)."""
+        frames = self.env.render()
+        if frames is None:
+            return [None] * self.num_envs
+        return [frame for frame in frames for _ in range(self.num_agents)]
+
+    def render(self, mode: str | None = None) -> npt.NDArray[np.uint8] | None:
+        """Every world's frame, tiled (SB3's ``tile_images``); ``None`` unless
+        ``render_mode="rgb_array"``."""
+        frames = self.env.render() if mode in (None, "rgb_array") and self.render_mode == "rgb_array" else None
+        return super().render(mode) if frames is None else tile_images(frames)
+
     def close(self) -> None:
         self.env.close()
 
@@ -248,9 +272,9 @@ class _CriticState:
         # (engine state slice, padded view of the same entities' values) per kind.
         self._copies = []
         source = 0
-        for kind in self.layout.kinds:
-            count, width = own[kind.name], kind.width - 1
-            view = self.padded[:, kind.offset : kind.offset + count * kind.width].reshape(-1, count, kind.width)
+        for entity in self.layout.kinds:
+            count, width = own[entity.name], entity.width - 1
+            view = self.padded[:, entity.offset : entity.offset + count * entity.width].reshape(-1, count, entity.width)
             view[..., -1] = 1.0  # present; padding slots keep mask 0
             self._copies.append((slice(source, source + count * width), view[..., :-1], count, width))
             source += count * width
@@ -272,7 +296,7 @@ class IncompatibleCheckpointError(ValueError):
 
 def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) -> int | None:
     """The ``observation.target_slots`` (≥ 1) with which the agents of ``scenario`` (with
-    ``overrides``, as for :func:`uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
+    ``overrides``, as for `uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
     ``None`` when no slot count does (other obstacle or UAV slot counts, another own-state layout).
 
     With fewer slots than targets the slots hold the nearest known targets; with more, the extra
@@ -284,7 +308,7 @@ def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) 
 
     def size(slots: int) -> int:
         env = parallel_env(scenario, **overrides, observation__target_slots=slots)
-        return int(env.observation_space(env.possible_agents[0]).shape[0])
+        return int(np.prod(env.observation_space(env.possible_agents[0]).shape or (0,)))
 
     one, two = size(1), size(2)
     per_slot = two - one
@@ -307,7 +331,7 @@ class PPOPolicy:
     A checkpoint with the entity encoder (``uav_info_env.train.nets``) plays the env's own observation
     layout, whatever its slot counts; a centralised-critic one acts from the agent's observation
     alone (its critic, and so the state, is not used to act). Any other checkpoint needs the
-    env's observations to have its training shape (else :class:`IncompatibleCheckpointError`)."""
+    env's observations to have its training shape (else [`IncompatibleCheckpointError`][uav_info_env.train.sb3.IncompatibleCheckpointError])."""
 
     def __init__(self, env: Any, checkpoint: str | os.PathLike[str] | PPO) -> None:
         self.env = env
