@@ -40,8 +40,10 @@ import json
 import math
 import statistics
 import sys
+import threading
 import time
 import tomllib
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -209,6 +211,87 @@ def run_episode(env, policy, seed: int, distance_budget: float = DEFAULT_DISTANC
     }
 
 
+# ----- Learned policies: an entry's episodes played side by side, one forward pass per step -----
+
+
+class _SharedForward:
+    """Joins the observations of episodes played in parallel threads into one forward pass per
+    step: each step waits until every episode still running has submitted its agents'
+    observations, then ``act`` runs once on their stack (in episode order, so the batch, and
+    the result, do not depend on thread timing)."""
+
+    def __init__(self, act, episodes: int) -> None:
+        self.act = act
+        self.running = episodes
+        self.waiting: dict[int, np.ndarray] = {}
+        self.results: dict[int, np.ndarray] = {}
+        self.condition = threading.Condition()
+
+    def submit(self, episode: int, observations: np.ndarray) -> np.ndarray:
+        with self.condition:
+            self.waiting[episode] = observations
+            self._run_when_all_waiting()
+            while episode not in self.results:
+                self.condition.wait()
+            return self.results.pop(episode)
+
+    def leave(self) -> None:
+        """An episode has ended (or failed): the others no longer wait for it."""
+        with self.condition:
+            self.running -= 1
+            self._run_when_all_waiting()
+
+    def _run_when_all_waiting(self) -> None:
+        if not self.waiting or len(self.waiting) < self.running:
+            return
+        order = sorted(self.waiting)
+        stacks = [self.waiting.pop(k) for k in order]
+        actions = self.act(np.concatenate(stacks))
+        bounds = np.cumsum([0] + [len(b) for b in stacks])
+        self.results.update((k, actions[a:b]) for k, a, b in zip(order, bounds[:-1], bounds[1:]))
+        self.condition.notify_all()
+
+
+class _EpisodePolicy:
+    """One episode's view of a :class:`_SharedForward`, on the reference policies' interface."""
+
+    def __init__(self, env, shared: _SharedForward, episode: int) -> None:
+        self.env, self.shared, self.episode = env, shared, episode
+
+    def reset(self, seed: int | None = None) -> None:
+        """Nothing to reset: the learned policy is memoryless."""
+
+    def __call__(self, observations: dict) -> dict:
+        agents = [a for a in self.env.agents if a in observations]
+        if not agents:
+            return {}
+        actions = self.shared.submit(self.episode, np.stack([observations[a] for a in agents]))
+        return dict(zip(agents, actions))
+
+
+def play_learned_entry(name: str, ckpt: str, scenario, seeds: list[int], limit: int, refits: dict, key,
+                       distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> tuple[dict[int, dict], int | None]:  # fmt: skip
+    """Every seed's episode of a learned policy on one entry, played side by side (one thread
+    per episode, each stepping its own ParallelEnv through :func:`run_episode`), with one
+    forward pass per step over all their live agents: the episodes and the target slots the
+    checkpoint was refitted to. Raises :class:`Skipped` as :func:`open_policy` does."""
+    env, policy, target_slots = open_policy(name, ckpt, scenario, limit, refits, key)
+    slots = {} if target_slots is None else {"observation__target_slots": target_slots}
+    envs = [env] + [uie.parallel_env(scenario=scenario, max_steps=limit, **slots) for _ in seeds[1:]]
+    shared = _SharedForward(policy.act, len(seeds))
+
+    def play(k: int) -> dict:
+        try:
+            return run_episode(envs[k], _EpisodePolicy(envs[k], shared, k), seeds[k], distance_budget)
+        finally:
+            shared.leave()
+            envs[k].close()
+
+    with ThreadPoolExecutor(max_workers=len(seeds)) as pool:
+        episodes = list(pool.map(play, range(len(seeds))))
+    return dict(zip(seeds, episodes)), target_slots
+
+
 def progress(done: int, total: int, label: str, started: float) -> None:
     width = 30
     filled = int(width * done / max(total, 1))
@@ -227,9 +310,12 @@ def evaluate(
     seeds_per_entry: int | None,
     max_steps: int | None = None,
     distance_budget: float = DEFAULT_DISTANCE_BUDGET,
+    batched_learned: bool = True,
 ) -> tuple[dict[str, list[dict]], dict[str, dict[str, str]]]:
     """Every policy on every (entry, seed): the episodes per policy, and per policy the entries
-    it skipped (with the reason)."""
+    it skipped (with the reason). ``batched_learned``: a checkpoint plays an entry's seeds side
+    by side with one forward pass per step (:func:`play_learned_entry`), else one episode at a
+    time; the episodes are the same."""
     entries = suite["entries"]
     jobs = [
         (name, ckpt, entry, seed)
@@ -242,9 +328,28 @@ def evaluate(
     scenarios = {entry["name"]: scenario_of(entry) for entry in entries}
     refits: dict[tuple[str, str], int | None] = {}
     started = time.perf_counter()
+    learned: dict[tuple[str, str], tuple[dict[int, dict], int | None] | Skipped] = {}
     for done, (name, ckpt, entry, seed) in enumerate(jobs, 1):
         limit = entry["max_steps"] if max_steps is None else min(max_steps, entry["max_steps"])
         key = (name, entry["name"])
+        if batched_learned and ckpt is not None:
+            if key not in learned:
+                try:
+                    seeds = entry["seeds"][:seeds_per_entry]
+                    learned[key] = play_learned_entry(
+                        name, ckpt, scenarios[entry["name"]], seeds, limit, refits, key, distance_budget
+                    )
+                except Skipped as exc:
+                    learned[key] = exc
+            played = learned[key]
+            if isinstance(played, Skipped):
+                skipped[name][entry["name"]] = str(played)
+            else:
+                episode = played[0][seed]
+                episode.update(entry=entry["name"], seed=seed, target_slots=played[1])
+                results[name].append(episode)
+            progress(done, len(jobs), f"{name} on {entry['name']} seed {seed}", started)
+            continue
         try:
             env, policy, target_slots = open_policy(name, ckpt, scenarios[entry["name"]], limit, refits, key)
         except Skipped as exc:
@@ -522,6 +627,13 @@ def main(argv: list[str] | None = None) -> None:
         default=DEFAULT_DISTANCE_BUDGET,
         help="m per UAV for the budgeted bits / 100 m",
     )
+    parser.add_argument(
+        "--learned-episodes",
+        choices=("batched", "sequential"),
+        default="batched",
+        help="batched: a checkpoint plays an entry's seeds side by side, one forward pass per step; "
+        "sequential: one episode at a time (same episodes, slower)",
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "leaderboard", help="output folder")
     parser.add_argument(
         "--combine",
@@ -540,7 +652,10 @@ def main(argv: list[str] | None = None) -> None:
     if args.combine:
         results, skipped = combine(args.combine, suite, args)
     else:
-        results, skipped = evaluate(suite, policies, args.seeds_per_entry, args.max_steps, args.distance_budget)
+        results, skipped = evaluate(
+            suite, policies, args.seeds_per_entry, args.max_steps, args.distance_budget,
+            batched_learned=args.learned_episodes == "batched",
+        )  # fmt: skip
 
     args.out.mkdir(parents=True, exist_ok=True)
     text = markdown(suite, results, skipped, args.max_steps, args.distance_budget)

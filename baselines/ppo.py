@@ -15,7 +15,9 @@ several scenarios at once (``uav_info_env.train.sb3_mixture.MixtureVecEnv``); wi
 ``--scenario`` with ``--num-worlds`` worlds.
 
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
-masked), so ``--total-timesteps`` counts agent-steps. Every ``--eval-every`` agent-steps the
+masked), so ``--total-timesteps`` counts agent-steps; with ``--dead-uav-samples exclude`` (the
+default, ``uav_info_env.train.sb3.LivePPO``) only flying UAVs' steps count, and dead UAVs' zero
+observations are in no minibatch. Every ``--eval-every`` agent-steps the
 current policy plays ``--eval-seeds`` episodes of ``--scenario`` through the PettingZoo
 ParallelEnv, exactly as the leaderboard plays it (deterministic actions, ``PPOPolicy``), and the
 mean entropy removed per episode is written to ``eval.csv`` next to the APF planner's on the same
@@ -48,7 +50,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
-from uav_info_env.train.sb3 import PPOPolicy, UavSb3VecEnv
+from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -170,6 +172,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int, default=0, help="training seed")
     parser.add_argument("--policy", choices=POLICIES, default="mlp", help="network: MLP over slots, entity encoder, or entity encoder + centralised critic")
     parser.add_argument("--entity-hidden", type=int, default=64, help="entity encoder width per part")
+    parser.add_argument(
+        "--entity-pooling",
+        choices=("deepset", "attention"),
+        default="deepset",
+        help="how the entity encoder pools a kind's slots: masked mean and max, or the own state's attention",
+    )
     parser.add_argument("--total-timesteps", type=int, default=1_000_000, help="agent-steps")
     parser.add_argument("--num-worlds", type=int, default=256, help="worlds per batch step (without parts)")
     parser.add_argument(
@@ -189,6 +197,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--n-steps", type=int, default=256, help="rollout length per sub-env")
     parser.add_argument("--batch-size", type=int, default=1024, help="PPO minibatch size")
     parser.add_argument("--n-epochs", type=int, default=5, help="PPO epochs per rollout")
+    parser.add_argument("--gamma", type=float, default=0.99, help="discount per decision step, in (0, 1]")
+    parser.add_argument("--gae-lambda", type=float, default=0.95, help="GAE lambda, in [0, 1]")
+    parser.add_argument(
+        "--log-std-init", type=float, default=0.0, help="initial log of the Gaussian policy's sd (0: SB3's, sd 1)"
+    )
+    parser.add_argument(
+        "--dead-uav-samples",
+        choices=("exclude", "include"),
+        default="exclude",
+        help="exclude: dead UAVs' zero-observation samples are in no minibatch and no agent-step count "
+        "(LivePPO); include: SB3's PPO as is, every sample trained on and counted",
+    )
     parser.add_argument("--threads", type=int, default=1, help="batch engine threads (0: all cores)")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "ppo", help="output folder")
@@ -198,9 +218,9 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    """The command line over the config file over the defaults."""
-    parser = build_parser()
+def parse_with_config(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
+    """The command line over ``--config``'s file (options with underscores, plus ``parts``) over
+    the parser's defaults; an option the parser does not know is refused."""
     known, _ = parser.parse_known_args(argv)
     parts = None
     if known.config is not None:
@@ -214,9 +234,20 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         parser.set_defaults(**config)
     args = parser.parse_args(argv)
     args.parts = parts
+    return args
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """The command line over the config file over the defaults."""
+    parser = build_parser()
+    args = parse_with_config(parser, argv)
     for name in ("total_timesteps", "num_worlds", "eval_every", "eval_seeds", "n_steps", "batch_size", "n_epochs"):
         if getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')}: must be >= 1, got {getattr(args, name)}")
+    if not 0.0 < args.gamma <= 1.0:
+        parser.error(f"--gamma: must be in (0, 1], got {args.gamma}")
+    if not 0.0 <= args.gae_lambda <= 1.0:
+        parser.error(f"--gae-lambda: must be in [0, 1], got {args.gae_lambda}")
     if args.target_slots is not None and args.target_slots < 1:
         parser.error(f"--target-slots: must be >= 1, got {args.target_slots}")
     return args
@@ -252,23 +283,25 @@ def training_env(args: argparse.Namespace) -> UavSb3VecEnv | MixtureVecEnv:
 def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -> PPO:
     policy: Any = "MlpPolicy"
     # Adam's multi-tensor implementation: the same update, fewer per-parameter kernel calls.
-    policy_kwargs: dict[str, Any] = {"optimizer_kwargs": {"foreach": True}}
+    policy_kwargs: dict[str, Any] = {"optimizer_kwargs": {"foreach": True}, "log_std_init": args.log_std_init}
     if args.policy != "mlp":
         layout = env.layout if isinstance(env, MixtureVecEnv) else EntityLayout.of_observation(env.env.scenario)
-        extractor_kwargs: dict[str, Any] = {"layout": layout, "hidden": args.entity_hidden}
+        extractor_kwargs: dict[str, Any] = {"layout": layout, "hidden": args.entity_hidden, "pooling": args.entity_pooling}
         if args.policy == "ctde":
             policy = CentralisedCriticPolicy
             extractor_kwargs["state_layout"] = env.state_layout
         else:
             policy_kwargs["features_extractor_class"] = EntityExtractor
         policy_kwargs["features_extractor_kwargs"] = extractor_kwargs
-    return PPO(
+    algorithm = LivePPO if args.dead_uav_samples == "exclude" else PPO
+    return algorithm(
         policy,
         env,
         n_steps=args.n_steps,
         batch_size=args.batch_size,
         n_epochs=args.n_epochs,
-        gamma=0.99,
+        gamma=args.gamma,
+        gae_lambda=args.gae_lambda,
         seed=args.seed,
         device="cpu",
         policy_kwargs=policy_kwargs,
@@ -315,7 +348,8 @@ def main(argv: list[str] | None = None) -> None:
     sessions: list[dict[str, Any]] = []
     checkpoint = newest_checkpoint(args.out) if args.resume else None
     if checkpoint is not None:
-        model = PPO.load(checkpoint, env=env, device="cpu", tensorboard_log=tensorboard_log)
+        algorithm = LivePPO if args.dead_uav_samples == "exclude" else PPO
+        model = algorithm.load(checkpoint, env=env, device="cpu", tensorboard_log=tensorboard_log)
         previous = args.out / "run.json"
         if previous.exists():
             sessions = json.loads(previous.read_text()).get("sessions", [])

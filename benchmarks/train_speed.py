@@ -15,6 +15,10 @@ the same PPO settings as the shipped run: ``n_steps=256``, ``batch_size=1024``, 
 - ``after``: ``baselines/ppo.py`` now: 256 worlds (512 sub-envs) per batch step, torch and the
   engine on one thread each, Adam's multi-tensor (``foreach``) implementation (the same update).
 - ``after_entity``: as ``after`` with the entity encoder (``uav_info_env.train.nets``, 64 wide).
+- ``big_batch``: as ``after`` with the settings that use the machine: minibatches of 8,192,
+  3 epochs, torch on 2 threads during the whole run (``baselines/configs/*`` with
+  ``batch_size = 8192``, ``n_epochs = 3``, ``torch_threads = 2``).
+- ``big_batch_entity``: as ``big_batch`` with the entity encoder.
 
 Each measurement trains a fresh model for at least ``--agent-steps`` (whole rollouts), then steps
 the same VecEnv alone for a quarter of those agent-steps from a reset (fixed actions) for the
@@ -47,7 +51,11 @@ SETUPS: dict[str, dict[str, Any]] = {
     "torch1": {"num_worlds": 16, "threads": 1, "torch_threads": 1, "foreach": False, "policy": "mlp"},
     "after": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp"},
     "after_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity"},
-}
+    "big_batch": {"num_worlds": 256, "threads": 1, "torch_threads": 2, "foreach": True, "policy": "mlp",
+                  "ppo": {"batch_size": 8192, "n_epochs": 3}},
+    "big_batch_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 2, "foreach": True, "policy": "entity",
+                         "ppo": {"batch_size": 8192, "n_epochs": 3}},
+}  # fmt: skip
 
 
 class Timed:
@@ -93,7 +101,8 @@ def measure(name: str, agent_steps: int) -> dict[str, Any]:
             layout = EntityLayout.of_observation(env.env.scenario)
             policy_kwargs["features_extractor_class"] = EntityExtractor
             policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
-        model = PPO("MlpPolicy", env, seed=0, device="cpu", policy_kwargs=policy_kwargs, **PPO_SETTINGS)
+        settings = {**PPO_SETTINGS, **setup.get("ppo", {})}
+        model = PPO("MlpPolicy", env, seed=0, device="cpu", policy_kwargs=policy_kwargs, **settings)
         rollout = PPO_SETTINGS["n_steps"] * env.num_envs
         total = max(agent_steps // rollout, 1) * rollout
         env_time = Timed(env, "step_wait")

@@ -14,9 +14,10 @@ decentralised execution): observations are ``Dict(obs=..., state=...)``; the act
 ``obs`` only, the critic encodes ``obs`` and the world's global ``state()`` (as entity sets
 too, :func:`state_entity_layout`), so acting needs no global information.
 
-Deep sets were chosen over attention: the pooled sums are the simplest invariant encoder, cost
-one small MLP per slot, and the suite's slot counts (≤ 32 targets) need no pairwise reasoning
-inside the encoder for the policy to rank targets.
+Pooling is deep sets by default (``pooling="deepset"``: the pooled sums are the simplest
+invariant encoder, one small MLP per slot). ``pooling="attention"`` lets the agent's own state
+query the slots (one head): a soft choice of one target among many, which means and maxima
+express poorly; it runs the slot network on the unmasked slots only.
 """
 
 from __future__ import annotations
@@ -149,7 +150,7 @@ class _DeepSet(nn.Module):
         )
         self.out_dim = 2 * hidden
 
-    def forward(self, slots: torch.Tensor) -> torch.Tensor:
+    def forward(self, slots: torch.Tensor, own: torch.Tensor | None = None) -> torch.Tensor:
         if slots.shape[1] == 0:
             return slots.new_zeros(slots.shape[0], self.out_dim)
         mask = slots[..., -1:]
@@ -158,19 +159,59 @@ class _DeepSet(nn.Module):
         return torch.cat([embedded.sum(dim=1) / count, embedded.amax(dim=1)], dim=1)
 
 
-class _EntityEncoder(nn.Module):
-    def __init__(self, layout: EntityLayout, hidden: int) -> None:
+class _AttentionPool(nn.Module):
+    """One entity kind pooled by attention: the agent's own-state embedding asks, every
+    unmasked slot answers (scaled dot-product, one head), and the output is the attention-
+    weighted sum of the slots' values (a soft choice of the best slot) beside the masked max of
+    the slot embeddings. ``phi`` runs on the unmasked slots only (padding costs no compute and
+    cannot change the output); zeros when no slot is unmasked."""
+
+    def __init__(self, width: int, hidden: int) -> None:
         super().__init__()
+        self.phi = nn.Sequential(
+            nn.Linear(width - 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()
+        )
+        self.query = nn.Linear(hidden, hidden)
+        self.key = nn.Linear(hidden, hidden)
+        self.value = nn.Linear(hidden, hidden)
+        self.hidden = hidden
+        self.out_dim = 2 * hidden
+
+    def forward(self, slots: torch.Tensor, own: torch.Tensor | None = None) -> torch.Tensor:
+        batch, count = slots.shape[:2]
+        if count == 0:
+            return slots.new_zeros(batch, self.out_dim)
+        present = slots[..., -1] > 0.5
+        embedded = slots.new_zeros(batch, count, self.hidden)
+        embedded[present] = self.phi(slots[present][:, :-1])
+        if own is None:
+            own = slots.new_zeros(batch, self.hidden)
+        scores = torch.einsum("bh,bsh->bs", self.query(own), self.key(embedded)) / self.hidden**0.5
+        scores = scores.masked_fill(~present, float("-inf"))
+        weights = torch.softmax(scores, dim=1).nan_to_num(0.0)  # a row of -inf only: no slot, zeros
+        pooled = torch.einsum("bs,bsh->bh", weights, self.value(embedded))
+        return torch.cat([pooled, embedded.amax(dim=1)], dim=1)  # masked slots are 0 ≤ any ReLU output
+
+
+POOLINGS = {"deepset": _DeepSet, "attention": _AttentionPool}
+
+
+class _EntityEncoder(nn.Module):
+    def __init__(self, layout: EntityLayout, hidden: int, pooling: str = "deepset") -> None:
+        super().__init__()
+        if pooling not in POOLINGS:
+            raise ValueError(f"pooling: expected one of {sorted(POOLINGS)}, got {pooling!r}")
         self.layout = layout
         self.own = nn.Sequential(nn.Linear(layout.own, hidden), nn.ReLU()) if layout.own else None
-        self.sets = nn.ModuleList(_DeepSet(k.width, hidden) for k in layout.kinds)
+        self.sets = nn.ModuleList(POOLINGS[pooling](k.width, hidden) for k in layout.kinds)
         self.out_dim = (hidden if layout.own else 0) + sum(s.out_dim for s in self.sets)
 
     def forward(self, values: torch.Tensor) -> torch.Tensor:
         own, entities = self.layout.split(values)
-        parts = [s(e) for s, e in zip(self.sets, entities)]
-        if self.own is not None:
-            parts.insert(0, self.own(own))
+        own_embedded = self.own(own) if self.own is not None else None
+        parts = [s(e, own_embedded) for s, e in zip(self.sets, entities)]
+        if own_embedded is not None:
+            parts.insert(0, own_embedded)
         return torch.cat(parts, dim=1)
 
 
@@ -181,13 +222,17 @@ def _obs_part(observations: torch.Tensor | dict[str, torch.Tensor]) -> torch.Ten
 class EntityExtractor(BaseFeaturesExtractor):
     """SB3 features extractor: own state and the pooled target/obstacle/UAV slot sets of the
     agent's observation (a Box, or the ``obs`` entry of a Dict). ``layout``:
-    :meth:`EntityLayout.of_observation`; ``hidden``: embedding width per part."""
+    :meth:`EntityLayout.of_observation`; ``hidden``: embedding width per part; ``pooling``:
+    ``"deepset"`` (default: masked mean and max) or ``"attention"`` (the own state's query over
+    the unmasked slots, and the masked max; padded slots skipped)."""
 
-    def __init__(self, observation_space: gym.Space, layout: EntityLayout, hidden: int = 64) -> None:
+    def __init__(
+        self, observation_space: gym.Space, layout: EntityLayout, hidden: int = 64, pooling: str = "deepset"
+    ) -> None:
         space = observation_space["obs"] if isinstance(observation_space, gym.spaces.Dict) else observation_space
         if space.shape != (layout.size,):
             raise ValueError(f"layout: describes {layout.size} values, the observations have {space.shape}")
-        encoder = _EntityEncoder(layout, hidden)
+        encoder = _EntityEncoder(layout, hidden, pooling)
         super().__init__(observation_space, encoder.out_dim)
         self.encoder = encoder
 
@@ -201,12 +246,17 @@ class CentralCriticExtractor(BaseFeaturesExtractor):
     shared ``MlpExtractor`` sizing holds."""
 
     def __init__(
-        self, observation_space: gym.spaces.Dict, layout: EntityLayout, state_layout: EntityLayout, hidden: int = 64
+        self,
+        observation_space: gym.spaces.Dict,
+        layout: EntityLayout,
+        state_layout: EntityLayout,
+        hidden: int = 64,
+        pooling: str = "deepset",
     ) -> None:
-        actor = EntityExtractor(observation_space, layout, hidden)
+        actor = EntityExtractor(observation_space, layout, hidden, pooling)
         super().__init__(observation_space, actor.features_dim)
         self.obs_encoder = actor.encoder
-        self.state_encoder = _EntityEncoder(state_layout, hidden)
+        self.state_encoder = _EntityEncoder(state_layout, hidden, pooling)
         self.project = nn.Sequential(
             nn.Linear(actor.features_dim + self.state_encoder.out_dim, actor.features_dim), nn.ReLU()
         )

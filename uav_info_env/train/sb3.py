@@ -24,6 +24,9 @@ a common size across scenarios). A terminal observation's state is the world's s
 last step when the world auto-reset in that step (the engine keeps no final state): one decision
 period stale, used only to bootstrap the value of time-limit truncations.
 
+:class:`LivePPO` is SB3's PPO without the dead episodes: their samples are left out of every
+minibatch (so of the loss and of advantage normalisation) and of ``num_timesteps``.
+
 :class:`PPOPolicy` plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
 reference policies (``uav_info_env.APFPolicy``), so the leaderboard ranks it alongside them.
 :func:`target_slots_fitting` finds the ``observation.target_slots`` with which a scenario's
@@ -41,6 +44,7 @@ import gymnasium as gym
 import numpy as np
 import numpy.typing as npt
 from stable_baselines3 import PPO
+from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
 from stable_baselines3.common.vec_env import VecEnv
 
 from .._core import ParameterError, Scenario, as_actions
@@ -48,7 +52,7 @@ from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy
 from ..envs.parallel import parallel_env
 from ..envs.vector import BatchEnv
 
-__all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
+__all__ = ["IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
 
 
 class OneObjectVecEnv(VecEnv):
@@ -111,6 +115,7 @@ class UavSb3VecEnv(OneObjectVecEnv):
         self._lengths = np.zeros(n, dtype=np.int64)
         self._infos: list[dict[str, Any]] = [{} for _ in range(n)]
         self._dirty: npt.NDArray[np.intp] = np.zeros(0, dtype=np.intp)
+        self._live = np.ones(n, dtype=bool)
         self._start = time.time()
         observation_space: gym.Space = self.env.single_observation_space
         self._state: _CriticState | None = None
@@ -132,9 +137,16 @@ class UavSb3VecEnv(OneObjectVecEnv):
         self._returns[:] = 0.0
         self._lengths[:] = 0
         self._observations[:] = self.env.batch.observations.reshape(self.num_envs, self._size)
+        self._live[:] = True
         if self._state is not None:
             self._state.update(np.ones(self.num_envs, dtype=bool))
         return self._observation()
+
+    @property
+    def live(self) -> npt.NDArray[np.bool_]:
+        """(num_envs,) whether each sub-env's current observation is a flying UAV's (not a dead
+        episode's zeros): the samples an imitation or RL loss should use."""
+        return self._live.copy()
 
     def _observation(self) -> Any:
         observations = self.env.in_observation_mode(self._observations.copy())
@@ -166,6 +178,7 @@ class UavSb3VecEnv(OneObjectVecEnv):
         self._returns += flat_rewards
         self._lengths += active.reshape(n)
         np.multiply(observations.reshape(n, size), flying.reshape(n, 1), out=self._observations)
+        self._live[:] = flying.reshape(n)
         if self._state is not None:
             self._state.update(flying.reshape(n))
 
@@ -265,6 +278,80 @@ class _CriticState:
         np.multiply(np.repeat(self.padded, self.env.num_agents, axis=0), flying[:, None], out=self.per_agent)
 
 
+def live_rows(observations: Any) -> npt.NDArray[np.bool_]:
+    """Which rows of a batch of observations (a flat array, or a dict of them) are
+    a flying UAV's: :class:`UavSb3VecEnv` gives a dead UAV all-zero observations, and a flying
+    UAV's never is (its own state holds its speed limit and sensor parameters)."""
+    if isinstance(observations, dict):  # every part of a dead UAV's observation is zero
+        parts = [np.asarray(v) for v in observations.values()]
+        return np.concatenate([v.reshape(v.shape[0], -1) for v in parts], axis=1).any(axis=1)
+    values = np.asarray(observations)
+    return values.reshape(values.shape[0], -1).any(axis=1)
+
+
+class _LiveSamples:
+    """A rollout buffer that records which samples are a flying UAV's and yields only those."""
+
+    live: npt.NDArray[np.bool_]
+
+    def reset(self) -> None:
+        super().reset()  # type: ignore[misc]
+        self.live = np.zeros((self.buffer_size, self.n_envs), dtype=bool)  # type: ignore[attr-defined]
+
+    def add(self, obs: Any, *args: Any, **kwargs: Any) -> None:
+        self.live[self.pos] = live_rows(obs)  # type: ignore[attr-defined]
+        super().add(obs, *args, **kwargs)  # type: ignore[misc]
+
+    def get(self, batch_size: int | None = None) -> Any:
+        """SB3's shuffled minibatches of ``batch_size`` (None: all), over the live samples only."""
+        if not self.generator_ready:  # type: ignore[attr-defined]
+            flatten = self.swap_and_flatten  # type: ignore[attr-defined]
+            if isinstance(self.observations, dict):  # type: ignore[attr-defined]
+                self.observations = {k: flatten(v) for k, v in self.observations.items()}  # type: ignore[attr-defined]
+            else:
+                self.observations = flatten(self.observations)  # type: ignore[attr-defined]
+            for name in ("actions", "values", "log_probs", "advantages", "returns"):
+                setattr(self, name, flatten(getattr(self, name)))
+            self.generator_ready = True
+        # The same (env-major) order as the flattened tensors.
+        live = np.flatnonzero(self.live.swapaxes(0, 1).reshape(-1))
+        indices = live[np.random.permutation(len(live))]
+        size = len(indices) if batch_size is None else batch_size
+        for start in range(0, len(indices), size):
+            yield self._get_samples(indices[start : start + size])  # type: ignore[attr-defined]
+
+
+class LiveRolloutBuffer(_LiveSamples, RolloutBuffer):
+    """SB3's ``RolloutBuffer`` whose minibatches hold only flying UAVs' samples."""
+
+
+class LiveDictRolloutBuffer(_LiveSamples, DictRolloutBuffer):
+    """SB3's ``DictRolloutBuffer`` whose minibatches hold only flying UAVs' samples."""
+
+
+class LivePPO(PPO):
+    """SB3's PPO on :class:`UavSb3VecEnv`-style envs, leaving out the dead episodes' samples (the
+    all-zero observations of a collided UAV until its world resets): they are in no minibatch,
+    so they shape neither the loss nor the per-minibatch advantage normalisation, and they do
+    not count in ``num_timesteps`` (agent-steps are flying UAVs' steps). GAE runs over the whole
+    rollout as in PPO: a UAV's real episode ends (``done``) at its collision, so no value crosses
+    into its dead episode. Within a step, callbacks see ``num_timesteps`` before that step's dead
+    samples are taken off. Loads and saves as PPO does (``PPO.load`` reads its checkpoints)."""
+
+    def _setup_model(self) -> None:
+        # Also on load: a checkpoint saved by SB3's PPO gets the live buffer too.
+        dict_space = isinstance(self.observation_space, gym.spaces.Dict)
+        self.rollout_buffer_class = LiveDictRolloutBuffer if dict_space else LiveRolloutBuffer
+        super()._setup_model()
+
+    def _update_info_buffer(self, infos: list[dict[str, Any]], dones: Any = None) -> None:
+        # Called once per rollout step, after num_timesteps += num_envs and before the acted-on
+        # observations (still self._last_obs) are replaced.
+        super()._update_info_buffer(infos, dones)
+        if self._last_obs is not None:
+            self.num_timesteps -= int((~live_rows(self._last_obs)).sum())
+
+
 class IncompatibleCheckpointError(ValueError):
     """The checkpoint was trained on observations of another shape (another scenario layout:
     other UAV or target counts), so it cannot act in this env."""
@@ -337,10 +424,16 @@ class PPOPolicy:
         agents = [a for a in self.env.agents if a in observations]
         if not agents:
             return {}
-        batch: Any = np.stack([observations[a] for a in agents])
+        return dict(zip(agents, self.act(np.stack([observations[a] for a in agents]))))
+
+    def act(self, observations: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        """Deterministic actions ``(B, 4)`` in [-1, 1] for a stack of ``B`` agents' flat
+        observations of this env's layout (one forward pass; the rows may come from several
+        envs of the same scenario)."""
+        batch: Any = observations
         if self._state_shape is not None:
             # Decentralised execution: the actor reads only "obs"; the state slot is a placeholder.
-            batch = {"obs": batch, "state": np.zeros((len(agents), *self._state_shape), dtype=np.float32)}
+            state = np.zeros((len(observations), *self._state_shape), dtype=np.float32)
+            batch = {"obs": observations, "state": state}
         actions, _ = self.policy.predict(batch, deterministic=True)
-        actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
-        return dict(zip(agents, actions))
+        return np.clip(actions, -1.0, 1.0).astype(np.float32)

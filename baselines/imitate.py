@@ -1,0 +1,299 @@
+"""Imitate a reference planner: behaviour cloning, then DAgger, into the network PPO trains.
+
+    .venv/bin/python baselines/imitate.py --config baselines/configs/imitate_entity.toml --seed 0
+    .venv/bin/python baselines/imitate.py --config baselines/configs/imitate_entity.toml --seed 0 --resume
+    .venv/bin/python baselines/leaderboard.py --ppo out/imitate/model.zip
+
+A run is its config file (``baselines/configs/imitate_*.toml``: any option below, with
+underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``--seed``; flags
+given on the command line override the file.
+
+Round 0 is behaviour cloning: the expert (``--expert``: ``informative_greedy`` by default,
+``apf``, or ``oracle``, which knows the whole world: an upper bound, not a fair teacher) flies
+every world of the training distribution for ``--steps-per-round`` batch steps and its actions
+are recorded beside the observations. Each later round is a DAgger round: every UAV follows the
+current network, except that at each step it takes the expert's action with probability
+``--beta ** round``, and the expert labels every state visited. The expert is the batched
+reference policy (``uav_info_env.policies.Batch*Policy``): one Rust call per batch of worlds and
+step labels every UAV of every world, whoever flies it. Samples of dead UAVs (the zero
+observations a collided UAV sees until its world resets) are not recorded. After each round the
+network is fitted to all the samples so far (the aggregated data set): ``--epochs`` passes of
+minibatches of ``--batch-size``, Adam at ``--learning-rate``, mean squared error between the
+policy's action mean (what it plays deterministically) and the expert's action, with
+``--validation-fraction`` of each round's samples held out to report the loss on unseen states.
+
+The network is an SB3 PPO policy, built exactly as ``ppo.py`` builds it (``--policy entity``:
+the entity encoder, which plays any layout; ``mlp``: an MLP over the mixture's padded slots), so
+``model.zip`` is a checkpoint the leaderboard plays with ``--ppo`` and ``ppo.py`` can fine-tune.
+Its log-std is set to ``--log-std`` (the initial exploration of a PPO fine-tune); its value head is
+not trained.
+
+This is a compact DAgger loop over torch rather than the ``imitation`` library: that library
+pins older Gymnasium and SB3 releases than this package needs, so it cannot share the
+virtualenv.
+
+Outputs in ``--out``: ``model.zip``, ``rounds/round_K.zip`` (the network after round K),
+``dataset.npz`` (the aggregated samples), ``imitate.csv`` (per round: samples, training and
+validation loss, wall time, and the entropy the network removes on ``--eval-seeds`` episodes of
+``--scenario`` against the expert's on the same seeds) and ``run.json`` (the budget: samples,
+wall time per session, every option). ``--resume`` continues after the newest finished round.
+
+The worlds fly on from round to round (auto-resetting when an episode ends), so the rounds
+together cover ``rounds * steps_per_round`` steps of the episodes: give ``--max-steps`` or more
+to see whole episodes. A resumed run restarts the worlds from fresh episodes, seeded by the seed
+and the round, so it is reproducible but not identical to an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import re
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+
+from uav_info_env import policies
+from uav_info_env.cli import HelpFormatter
+from uav_info_env.train.sb3 import PPOPolicy
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import ppo  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+# The expert's batched form (labels) and single-world form (evaluation), by name.
+EXPERTS = {
+    "informative_greedy": (policies.BatchInformativeGreedyPolicy, policies.InformativeGreedyPolicy),
+    "apf": (policies.BatchAPFPolicy, policies.APFPolicy),
+    "oracle": (policies.BatchOraclePolicy, policies.OraclePolicy),
+}
+CSV_FIELDS = [
+    "round", "samples", "round_samples", "train_loss", "validation_loss", "wall_s",
+    "entropy_removed_bits", "expert_entropy_removed_bits",
+]  # fmt: skip
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
+    parser.add_argument("--config", type=Path, help="TOML file of options (underscored names) and parts")
+    parser.add_argument("--scenario", default="paper_heterogeneous", help="training scenario without parts, and the evaluation scenario")
+    parser.add_argument("--seed", type=int, default=0, help="run seed (worlds, mixing, minibatch order, initial weights)")
+    parser.add_argument("--expert", choices=sorted(EXPERTS), default="informative_greedy", help="the planner imitated")
+    parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
+    parser.add_argument("--entity-hidden", type=int, default=64, help="entity encoder width per part")
+    parser.add_argument("--num-worlds", type=int, default=64, help="worlds (without parts)")
+    parser.add_argument("--max-steps", type=int, default=1500, help="episode limit of the training worlds")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds: behaviour cloning, then rounds-1 DAgger rounds")
+    parser.add_argument("--steps-per-round", type=int, default=200, help="batch steps of every world per round")
+    parser.add_argument("--beta", type=float, default=0.5, help="in round K a UAV takes the expert's action with probability beta**K, in [0, 1]")
+    parser.add_argument("--epochs", type=int, default=4, help="passes over the aggregated samples per round")
+    parser.add_argument("--batch-size", type=int, default=4096, help="minibatch size")
+    parser.add_argument("--learning-rate", type=float, default=1e-3, help="Adam's step size")
+    parser.add_argument("--validation-fraction", type=float, default=0.05, help="share of each round's samples held out, in [0, 0.5]")
+    parser.add_argument("--log-std", type=float, default=-1.0, help="the saved policy's log-std (PPO fine-tuning's initial noise)")
+    parser.add_argument("--eval-seeds", type=int, default=2, help="evaluation episodes per round (seeds 1000..; 0: none)")
+    parser.add_argument("--eval-max-steps", type=int, default=None, help="evaluation episode limit (None: --max-steps)")
+    parser.add_argument("--threads", type=int, default=1, help="batch engine threads (0: all cores)")
+    parser.add_argument("--torch-threads", type=int, default=2, help="torch intra-op threads")
+    parser.add_argument("--out", type=Path, default=ROOT / "out" / "imitate", help="output folder")
+    parser.add_argument("--resume", action="store_true", help="continue after OUT/rounds' newest")
+    return parser
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = build_parser()
+    args = ppo.parse_with_config(parser, argv)
+    for name in ("rounds", "steps_per_round", "epochs", "batch_size", "num_worlds", "max_steps"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name.replace('_', '-')}: must be >= 1, got {getattr(args, name)}")
+    if not 0.0 <= args.beta <= 1.0:
+        parser.error(f"--beta: must be in [0, 1], got {args.beta}")
+    if not 0.0 <= args.validation_fraction <= 0.5:
+        parser.error(f"--validation-fraction: must be in [0, 0.5], got {args.validation_fraction}")
+    if not (math.isfinite(args.learning_rate) and args.learning_rate > 0):
+        parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
+    if args.eval_seeds < 0:
+        parser.error(f"--eval-seeds: must be >= 0, got {args.eval_seeds}")
+    return args
+
+
+def ppo_args(args: argparse.Namespace) -> argparse.Namespace:
+    """``ppo.py``'s options for the same network and training distribution (its defaults
+    otherwise), so that the env and the model are built as PPO builds them."""
+    built = ppo.parse_args(
+        ["--policy", args.policy, "--entity-hidden", str(args.entity_hidden), "--seed", str(args.seed),
+         "--scenario", str(args.scenario), "--num-worlds", str(args.num_worlds),
+         "--max-steps", str(args.max_steps), "--threads", str(args.threads), "--n-steps", "16"]
+    )  # fmt: skip
+    built.parts = args.parts
+    return built
+
+
+def sub_env_parts(env: Any) -> list[Any]:
+    """The ``UavSb3VecEnv`` parts of a training env, in sub-env order."""
+    return list(getattr(env, "parts", [env]))
+
+
+def actor_mean(policy: Any, observations: torch.Tensor) -> torch.Tensor:
+    """The action mean of an SB3 actor-critic policy: what it plays deterministically."""
+    return policy.get_distribution(observations).distribution.mean
+
+
+def collect(
+    env: Any, observations: Any, experts: list[Any], policy: Any, steps: int, beta: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray, Any]:
+    """``steps`` batch steps of ``env`` from its current ``observations``: every live UAV's
+    observation and the expert's action for it, and the observations after the last step.
+    ``beta``: the probability, per UAV and step, that the expert's action is played rather than
+    the policy's (1: behaviour cloning, no forward pass)."""
+    kept_observations, kept_actions = [], []
+    for _ in range(steps):
+        expert = np.concatenate([e.actions().reshape(-1, 4) for e in experts]).astype(np.float32)
+        live = env.live
+        kept_observations.append(observations[live])
+        kept_actions.append(expert[live])
+        actions = expert
+        if beta < 1.0:
+            with torch.no_grad():
+                learner = actor_mean(policy, torch.as_tensor(observations)).numpy()
+            learner = np.clip(learner, -1.0, 1.0)
+            actions = np.where(rng.random(len(expert))[:, None] < beta, expert, learner)
+        observations, *_ = env.step(actions)
+    return np.concatenate(kept_observations), np.concatenate(kept_actions), observations
+
+
+def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, args: argparse.Namespace, seed: int) -> float:
+    """``args.epochs`` passes of MSE on the action mean over the samples; the last pass's mean
+    loss."""
+    torch.manual_seed(seed)
+    policy.set_training_mode(True)
+    optimiser = torch.optim.Adam(policy.parameters(), lr=args.learning_rate)
+    x, y = torch.as_tensor(observations), torch.as_tensor(actions)
+    loss_sum = 0.0
+    for _ in range(args.epochs):
+        loss_sum = 0.0
+        order = torch.randperm(len(x))
+        for start in range(0, len(x), args.batch_size):
+            index = order[start : start + args.batch_size]
+            loss = torch.nn.functional.mse_loss(actor_mean(policy, x[index]), y[index])
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            loss_sum += float(loss) * len(index)
+    policy.set_training_mode(False)
+    return loss_sum / max(len(x), 1)
+
+
+def validation_loss(policy: Any, observations: np.ndarray, actions: np.ndarray) -> float:
+    if len(observations) == 0:
+        return math.nan
+    with torch.no_grad():
+        mean = actor_mean(policy, torch.as_tensor(observations))
+        return float(torch.nn.functional.mse_loss(mean, torch.as_tensor(actions)))
+
+
+def newest_round(out: Path) -> tuple[int, Path] | None:
+    found = [(int(m.group(1)), p) for p in out.glob("rounds/round_*.zip") if (m := re.fullmatch(r"round_(\d+)\.zip", p.name))]
+    return max(found) if found else None
+
+
+def evaluate(args: argparse.Namespace, model: PPO) -> tuple[float, float]:
+    """Mean entropy removed per episode by the network and by the expert on the eval seeds."""
+    if args.eval_seeds == 0:
+        return math.nan, math.nan
+    seeds = list(range(1000, 1000 + args.eval_seeds))
+    limit = args.eval_max_steps or args.max_steps
+    learned = ppo.evaluate(args.scenario, lambda env: PPOPolicy(env, model), seeds, limit)
+    expert = ppo.evaluate(args.scenario, EXPERTS[args.expert][1], seeds, limit)
+    return statistics.fmean(learned), statistics.fmean(expert)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse_args(argv)
+    torch.set_num_threads(args.torch_threads)
+    built = ppo_args(args)
+    env = ppo.training_env(built)
+    experts = [EXPERTS[args.expert][0](part.env) for part in sub_env_parts(env)]
+    (args.out / "rounds").mkdir(parents=True, exist_ok=True)
+    dataset = args.out / "dataset.npz"
+    csv_path = args.out / "imitate.csv"
+
+    sessions: list[dict[str, Any]] = []
+    first = 0
+    resumed = newest_round(args.out) if args.resume else None
+    if resumed is not None:
+        first = resumed[0] + 1
+        model = PPO.load(resumed[1], env=env, device="cpu")
+        saved = np.load(dataset)
+        train_x, train_y, val_x, val_y = (saved[k] for k in ("train_x", "train_y", "val_x", "val_y"))
+        sessions = json.loads((args.out / "run.json").read_text()).get("rounds", [])
+        print(f"resuming after round {resumed[0]} ({len(train_x) + len(val_x)} samples)", flush=True)
+    else:
+        if args.resume:
+            print(f"--resume: no round in {args.out / 'rounds'}; starting afresh", flush=True)
+        model = ppo.new_model(built, env, None)
+        size = env.observation_space.shape[0]
+        train_x = val_x = np.zeros((0, size), dtype=np.float32)
+        train_y = val_y = np.zeros((0, 4), dtype=np.float32)
+        with open(csv_path, "w", newline="") as f:
+            csv.writer(f).writerow(CSV_FIELDS)
+    policy = model.policy
+    policy.set_training_mode(False)
+
+    started = time.perf_counter()
+    env.seed(args.seed * 1_000_003 + first)
+    observations = env.reset()
+    for k in range(first, args.rounds):
+        rng = np.random.default_rng([args.seed, k])
+        x, y, observations = collect(env, observations, experts, policy, args.steps_per_round, args.beta**k, rng)
+        held = rng.random(len(x)) < args.validation_fraction
+        train_x, train_y = np.concatenate([train_x, x[~held]]), np.concatenate([train_y, y[~held]])
+        val_x, val_y = np.concatenate([val_x, x[held]]), np.concatenate([val_y, y[held]])
+        train_loss = fit(policy, train_x, train_y, args, seed=args.seed * 1_000_003 + k)
+        with torch.no_grad():
+            policy.log_std.fill_(args.log_std)
+        val_loss = validation_loss(policy, val_x, val_y)
+        removed, expert_removed = evaluate(args, model)
+        model.save(args.out / "rounds" / f"round_{k}.zip")
+        np.savez(dataset, train_x=train_x, train_y=train_y, val_x=val_x, val_y=val_y)
+        row = [k, len(train_x) + len(val_x), len(x), train_loss, val_loss, round(time.perf_counter() - started, 1),
+               removed, expert_removed]  # fmt: skip
+        with open(csv_path, "a", newline="") as f:
+            csv.writer(f).writerow(row)
+        print(
+            f"[round {k}] {row[1]} samples (+{len(x)}), loss {train_loss:.4f} (validation {val_loss:.4f}), "
+            f"{row[5]:.0f} s; removes {removed:.2f} bits per eval episode ({args.expert} {expert_removed:.2f})",
+            flush=True,
+        )
+        # The round's wall time is saved with it, so an interrupted session still counts.
+        sessions.append({"round": k, "samples": len(x), "wall_s": round(time.perf_counter() - started, 1)})
+        started = time.perf_counter()
+        write_run(args, sessions, train_x, val_x)
+    model.save(args.out / "model.zip")
+    print(f"saved {args.out / 'model.zip'}")
+
+
+def write_run(args: argparse.Namespace, sessions: list[dict[str, Any]], train_x: np.ndarray, val_x: np.ndarray) -> None:
+    options = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items() if k not in ("out", "resume")}
+    run = {
+        "expert": args.expert,
+        "policy": args.policy,
+        "seed": args.seed,
+        "samples": int(len(train_x) + len(val_x)),
+        "wall_s": round(sum(s["wall_s"] for s in sessions), 1),
+        "rounds": sessions,
+        "options": options,
+    }
+    (args.out / "run.json").write_text(json.dumps(run, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,97 @@
+"""baselines/imitate.py: behaviour cloning's samples are the single-world expert's observations
+and actions, a tiny DAgger run writes a checkpoint the leaderboard plays on every suite entry,
+and a run resumes after its last round."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import uav_info_env as uie  # noqa: E402
+from baseline_scripts import load_baseline  # noqa: E402
+
+TINY = [
+    "--steps-per-round", "12", "--epochs", "1", "--batch-size", "64", "--eval-seeds", "0",
+    "--validation-fraction", "0", "--entity-hidden", "8", "--max-steps", "60",
+]  # fmt: skip
+
+
+def test_behaviour_cloning_records_the_single_world_experts_actions(tmp_path: Path) -> None:
+    """World 0 of the batch, seeded s, is the single env reset with seed s, flown by the
+    single-world informative greedy reset with s: its UAVs' rows must be that episode's
+    observations and the expert's actions, step by step."""
+    imitate = load_baseline("imitate")
+    out = tmp_path / "bc"
+    imitate.main(["--scenario", "paper_heterogeneous", "--num-worlds", "2", "--rounds", "1", "--seed", "0",
+                  "--out", str(out), *TINY])  # fmt: skip
+    data = np.load(out / "dataset.npz")
+    x, y = data["train_x"], data["train_y"]
+    env = uie.parallel_env("paper_heterogeneous", max_steps=60)
+    expert = uie.InformativeGreedyPolicy(env)
+    observations, _ = env.reset(seed=0)  # round 0 seeds the worlds with seed * 1_000_003 + 0
+    expert.reset(seed=0)
+    r = len(env.possible_agents)
+    assert x.shape[0] == 12 * 2 * r  # nobody crashes in 12 steps: every row is live
+    for step in range(12):
+        actions = expert(observations)
+        rows = slice(step * 2 * r, step * 2 * r + r)  # world 0's UAVs come first in each step
+        np.testing.assert_array_equal(x[rows], np.stack([observations[a] for a in env.possible_agents]))
+        np.testing.assert_allclose(y[rows], np.stack([actions[a] for a in env.possible_agents]), rtol=0, atol=1e-6)
+        observations, *_ = env.step(actions)
+
+
+def tiny_config(tmp_path: Path) -> Path:
+    config = tmp_path / "tiny.toml"
+    config.write_text(
+        'scenario = "paper_single"\n'
+        "[[parts]]\nscenario = \"paper_single\"\nnum_worlds = 2\n"
+        "[[parts]]\ngenerate = { num_uavs = 3, num_targets = 7, seed = 9 }\nnum_worlds = 2\n"
+    )
+    return config
+
+
+def test_a_tiny_dagger_run_writes_a_checkpoint_the_leaderboard_plays_everywhere(tmp_path: Path) -> None:
+    imitate = load_baseline("imitate")
+    out = tmp_path / "run"
+    imitate.main(["--config", str(tiny_config(tmp_path)), "--rounds", "2", "--beta", "0", "--out", str(out), *TINY])
+    rows = list(csv.DictReader(open(out / "imitate.csv")))
+    assert [int(r["round"]) for r in rows] == [0, 1]
+    assert int(rows[1]["samples"]) == int(rows[0]["samples"]) + int(rows[1]["round_samples"])
+    assert (out / "model.zip").exists()
+
+    lb = load_baseline("leaderboard")
+    suite = lb.load_suite(lb.DEFAULT_SUITE)
+    board = tmp_path / "board"
+    lb.main(["--policies", "", "--ppo", str(out / "model.zip"), "--seeds-per-entry", "1", "--max-steps", "20",
+             "--out", str(board)])  # fmt: skip
+    report = json.loads((board / "leaderboard.json").read_text())
+    assert report["skipped"]["ppo:model"] == {}
+    played = [e["entry"] for e in report["episodes"]["ppo:model"]]
+    assert played == [e["name"] for e in suite["entries"]]
+
+
+def test_a_run_resumes_after_its_last_round(tmp_path: Path) -> None:
+    imitate = load_baseline("imitate")
+    common = ["--config", str(tiny_config(tmp_path)), "--out", str(tmp_path / "run"), *TINY]
+    imitate.main([*common, "--rounds", "1"])
+    first = np.load(tmp_path / "run" / "dataset.npz")["train_x"]
+    imitate.main([*common, "--rounds", "2", "--resume"])
+    rows = list(csv.DictReader(open(tmp_path / "run" / "imitate.csv")))
+    assert [int(r["round"]) for r in rows] == [0, 1]
+    after = np.load(tmp_path / "run" / "dataset.npz")["train_x"]
+    np.testing.assert_array_equal(after[: len(first)], first)  # round 0's samples kept, round 1's added
+    assert len(after) == int(rows[1]["samples"]) > len(first)
+    run = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert [r["round"] for r in run["rounds"]] == [0, 1]
+
+
+def test_a_bad_option_is_refused() -> None:
+    imitate = load_baseline("imitate")
+    with pytest.raises(SystemExit):
+        imitate.parse_args(["--beta", "1.5"])

@@ -1,0 +1,74 @@
+"""The leaderboard's batched play of learned policies: the same episodes as one at a time, and
+one forward pass per step whatever the episodes' lengths."""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from baseline_scripts import load_baseline
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory) -> Path:
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+
+    from uav_info_env.train.sb3 import UavSb3VecEnv
+
+    env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
+    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    path = tmp_path_factory.mktemp("ppo") / "tiny.zip"
+    model.save(path)
+    return path
+
+
+def test_batched_episodes_equal_the_one_at_a_time_episodes(checkpoint: Path) -> None:
+    lb = load_baseline("leaderboard")
+    suite = lb.load_suite(lb.DEFAULT_SUITE)
+    # Its own layout, a refitted one (other target count) and one it cannot play (skipped).
+    names = {"paper_heterogeneous", "procedural_4uav", "paper_single"}
+    suite["entries"] = [e for e in suite["entries"] if e["name"] in names]
+    policies = [("ppo:tiny", str(checkpoint))]
+    batched = lb.evaluate(suite, policies, 3, max_steps=80, batched_learned=True)
+    sequential = lb.evaluate(suite, policies, 3, max_steps=80, batched_learned=False)
+    assert batched[1] == sequential[1]  # the same skips, with the same reasons
+    assert len(batched[0]["ppo:tiny"]) >= 3
+    assert batched[0] == sequential[0]  # every metric of every episode, exactly
+
+
+def test_one_forward_pass_per_step_over_episodes_of_different_lengths() -> None:
+    lb = load_baseline("leaderboard")
+    calls: list[int] = []
+
+    def act(x: np.ndarray) -> np.ndarray:
+        calls.append(len(x))
+        return 2.0 * x
+
+    lengths = [3, 5, 1]
+    shared = lb._SharedForward(act, len(lengths))
+    got: dict[int, list[np.ndarray]] = {k: [] for k in range(len(lengths))}
+
+    def play(k: int) -> None:
+        try:
+            for step in range(lengths[k]):
+                rows = np.full((k + 1, 4), 10.0 * k + step, dtype=np.float32)
+                got[k].append(shared.submit(k, rows))
+        finally:
+            shared.leave()
+
+    threads = [threading.Thread(target=play, args=(k,)) for k in range(len(lengths))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=10)
+    assert not any(t.is_alive() for t in threads)
+    # One call per step of the longest episode, over the rows of the episodes still running.
+    assert calls == [6, 3, 3, 2, 2]
+    for k, length in enumerate(lengths):
+        assert [float(a[0, 0]) for a in got[k]] == [2.0 * (10.0 * k + s) for s in range(length)]
+        assert all(a.shape == (k + 1, 4) for a in got[k])
