@@ -131,7 +131,7 @@ def ppo_args(args: argparse.Namespace) -> argparse.Namespace:
     built = ppo.parse_args(
         ["--policy", args.policy, "--entity-hidden", str(args.entity_hidden), "--seed", str(args.seed),
          "--scenario", str(args.scenario), "--num-worlds", str(args.num_worlds),
-         "--max-steps", str(args.max_steps), "--threads", str(args.threads), "--n-steps", "16"]
+         "--max-steps", str(args.max_steps), "--threads", str(args.threads)]
     )  # fmt: skip
     built.parts = args.parts
     return built
@@ -187,7 +187,7 @@ def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, args: argpar
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
-            loss_sum += float(loss) * len(index)
+            loss_sum += float(loss.detach()) * len(index)
     policy.set_training_mode(False)
     return loss_sum / max(len(x), 1)
 

@@ -30,15 +30,25 @@ def checkpoint(tmp_path_factory) -> Path:
 def test_batched_episodes_equal_the_one_at_a_time_episodes(checkpoint: Path) -> None:
     lb = load_baseline("leaderboard")
     suite = lb.load_suite(lb.DEFAULT_SUITE)
-    # Its own layout, a refitted one (other target count) and one it cannot play (skipped).
+    # Its own layout and two played with refitted target slots (other target counts).
     names = {"paper_heterogeneous", "procedural_4uav", "paper_single"}
     suite["entries"] = [e for e in suite["entries"] if e["name"] in names]
     policies = [("ppo:tiny", str(checkpoint))]
     batched = lb.evaluate(suite, policies, 3, max_steps=80, batched_learned=True)
     sequential = lb.evaluate(suite, policies, 3, max_steps=80, batched_learned=False)
     assert batched[1] == sequential[1]  # the same skips, with the same reasons
-    assert len(batched[0]["ppo:tiny"]) >= 3
-    assert batched[0] == sequential[0]  # every metric of every episode, exactly
+    episodes, reference = batched[0]["ppo:tiny"], sequential[0]["ppo:tiny"]
+    assert len(episodes) == len(reference) >= 6
+    for a, b in zip(episodes, reference):
+        assert a.keys() == b.keys()
+        for key in a:
+            if isinstance(a[key], str) or a[key] is None:
+                assert a[key] == b[key], key
+            else:
+                # A batch of other rows may round the network's last bits differently (BLAS
+                # blocking depends on the batch size): equal to float rounding, NaN alike.
+                np.testing.assert_allclose(a[key], b[key], rtol=1e-6, atol=1e-9, equal_nan=True,
+                                           err_msg=f"{a['entry']} seed {a['seed']}: {key}")  # fmt: skip
 
 
 def test_one_forward_pass_per_step_over_episodes_of_different_lengths() -> None:

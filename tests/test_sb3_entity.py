@@ -65,9 +65,9 @@ def observations_after(scenario, steps: int) -> np.ndarray:
     return np.stack([observations[a] for a in env.agents])
 
 
-def entity_model(scenario, policy: str = "entity") -> tuple[PPO, UavSb3VecEnv]:
+def entity_model(scenario, policy: str = "entity", pooling: str = "deepset") -> tuple[PPO, UavSb3VecEnv]:
     env = UavSb3VecEnv(scenario, 2, seed=0, max_steps=50, critic_state=policy == "ctde")
-    extractor_kwargs = {"layout": EntityLayout.of_observation(env.env.scenario), "hidden": 16}
+    extractor_kwargs = {"layout": EntityLayout.of_observation(env.env.scenario), "hidden": 16, "pooling": pooling}
     if policy == "ctde":
         extractor_kwargs["state_layout"] = env.state_layout
         model = PPO(CentralisedCriticPolicy, env, n_steps=32, batch_size=32, seed=0, device="cpu",
@@ -79,12 +79,13 @@ def entity_model(scenario, policy: str = "entity") -> tuple[PPO, UavSb3VecEnv]:
     return model, env
 
 
+@pytest.mark.parametrize("pooling", ["deepset", "attention"])
 @pytest.mark.parametrize("policy", ["entity", "ctde"])
-def test_shuffled_slots_give_the_same_action_and_masked_slots_are_ignored(policy: str) -> None:
+def test_shuffled_slots_give_the_same_action_and_masked_slots_are_ignored(policy: str, pooling: str) -> None:
     # 13 target slots for 10 targets: 3 padding slots, masked.
     procedural = uie.generate_scenario(num_uavs=4, num_targets=10, num_static_obstacles=12, seed=104)
     scenario = uie.load_scenario(procedural, observation__target_slots=13)
-    model, env = entity_model(scenario, policy)
+    model, env = entity_model(scenario, policy, pooling)
     layout = EntityLayout.of_observation(env.env.scenario)
     obs = observations_after(scenario, 40)
     masks = [obs[:, k.offset : k.stop].reshape(len(obs), k.slots, k.width)[..., -1] for k in layout.kinds]
