@@ -214,3 +214,20 @@ def test_the_leaderboard_plays_the_generalist_on_every_entry_natively(generalist
     episodes = results["ppo:generalist"]
     assert [e["entry"] for e in episodes] == [e["name"] for e in suite["entries"]]
     assert all(e["target_slots"] is None for e in episodes)  # no refit: each entry's own layout
+
+
+@pytest.mark.parametrize("pooling", ["deepset", "attention"])
+def test_more_padding_slots_change_nothing(pooling: str) -> None:
+    """The same observations laid out with 3 or 9 masked padding target slots give the same
+    actions: padded slots are skipped, not just zeroed."""
+    from uav_info_env.train.nets import policy_for_layout
+
+    procedural = uie.generate_scenario(num_uavs=4, num_targets=10, num_static_obstacles=12, seed=104)
+    few, many = (uie.load_scenario(procedural, observation__target_slots=k) for k in (13, 19))
+    model, _ = entity_model(few, "entity", pooling)
+    wide = policy_for_layout(model, EntityLayout.of_observation(many))
+    obs_few, obs_many = observations_after(few, 40), observations_after(many, 40)
+    assert obs_many.shape[1] > obs_few.shape[1]
+    np.testing.assert_allclose(
+        wide.predict(obs_many, deterministic=True)[0], model.predict(obs_few, deterministic=True)[0], atol=1e-5
+    )
