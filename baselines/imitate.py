@@ -155,7 +155,9 @@ def collect(
     ``beta``: the probability, per UAV and step, that the expert's action is played rather than
     the policy's (1: behaviour cloning, no forward pass)."""
     kept_observations, kept_actions = [], []
-    for _ in range(steps):
+    for step in range(steps):
+        if step and step % 100 == 0:
+            print(f"  step {step}/{steps}: {sum(len(x) for x in kept_observations)} samples", flush=True)
         expert = np.concatenate([e.actions().reshape(-1, 4) for e in experts]).astype(np.float32)
         live = env.live
         kept_observations.append(observations[live])
