@@ -63,7 +63,7 @@ from stable_baselines3 import PPO
 
 from uav_info_env import policies
 from uav_info_env.cli import HelpFormatter
-from uav_info_env.train.sb3 import PPOPolicy
+from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import ppo  # noqa: E402
@@ -159,7 +159,7 @@ def collect(
         if step and step % 100 == 0:
             print(f"  step {step}/{steps}: {sum(len(x) for x in kept_observations)} samples", flush=True)
         expert = np.concatenate([e.actions().reshape(-1, 4) for e in experts]).astype(np.float32)
-        live = env.live
+        live = live_rows(observations)
         kept_observations.append(observations[live])
         kept_actions.append(expert[live])
         actions = expert

@@ -53,7 +53,7 @@ from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy
 from ..envs.parallel import parallel_env
 from ..envs.vector import BatchEnv
 
-__all__ = ["IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
+__all__ = ["IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UavSb3VecEnv", "live_rows", "target_slots_fitting"]
 
 
 class OneObjectVecEnv(VecEnv):
@@ -116,7 +116,6 @@ class UavSb3VecEnv(OneObjectVecEnv):
         self._lengths = np.zeros(n, dtype=np.int64)
         self._infos: list[dict[str, Any]] = [{} for _ in range(n)]
         self._dirty: npt.NDArray[np.intp] = np.zeros(0, dtype=np.intp)
-        self._live = np.ones(n, dtype=bool)
         self._start = time.time()
         observation_space: gym.Space = self.env.single_observation_space
         self._state: _CriticState | None = None
@@ -138,16 +137,9 @@ class UavSb3VecEnv(OneObjectVecEnv):
         self._returns[:] = 0.0
         self._lengths[:] = 0
         self._observations[:] = self.env.batch.observations.reshape(self.num_envs, self._size)
-        self._live[:] = True
         if self._state is not None:
             self._state.update(np.ones(self.num_envs, dtype=bool))
         return self._observation()
-
-    @property
-    def live(self) -> npt.NDArray[np.bool_]:
-        """(num_envs,) whether each sub-env's current observation is a flying UAV's (not a dead
-        episode's zeros): the samples an imitation or RL loss should use."""
-        return self._live.copy()
 
     def _observation(self) -> Any:
         observations = self.env.in_observation_mode(self._observations.copy())
@@ -179,7 +171,6 @@ class UavSb3VecEnv(OneObjectVecEnv):
         self._returns += flat_rewards
         self._lengths += active.reshape(n)
         np.multiply(observations.reshape(n, size), flying.reshape(n, 1), out=self._observations)
-        self._live[:] = flying.reshape(n)
         if self._state is not None:
             self._state.update(flying.reshape(n))
 
@@ -280,9 +271,9 @@ class _CriticState:
 
 
 def live_rows(observations: Any) -> npt.NDArray[np.bool_]:
-    """Which rows of a batch of observations (a flat array, or a dict of them) are
-    a flying UAV's: :class:`UavSb3VecEnv` gives a dead UAV all-zero observations, and a flying
-    UAV's never is (its own state holds its speed limit and sensor parameters)."""
+    """Which rows of a batch of observations (a flat array, or a dict of them) are a flying
+    UAV's: :class:`UavSb3VecEnv` gives a dead UAV all-zero observations, and a flying UAV's never
+    is (its ``own.alive`` value is 1)."""
     if isinstance(observations, dict):  # every part of a dead UAV's observation is zero
         parts = [np.asarray(v) for v in observations.values()]
         return np.concatenate([v.reshape(v.shape[0], -1) for v in parts], axis=1).any(axis=1)

@@ -95,11 +95,6 @@ class MixtureVecEnv(OneObjectVecEnv):
             infos,
         )
 
-    @property
-    def live(self) -> npt.NDArray[np.bool_]:
-        """(num_envs,) whether each sub-env's current observation is a flying UAV's."""
-        return np.concatenate([env.live for env in self.parts])
-
     def close(self) -> None:
         for env in self.parts:
             env.close()
