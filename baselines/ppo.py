@@ -197,6 +197,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--n-steps", type=int, default=256, help="rollout length per sub-env")
     parser.add_argument("--batch-size", type=int, default=1024, help="PPO minibatch size")
     parser.add_argument("--n-epochs", type=int, default=5, help="PPO epochs per rollout")
+    parser.add_argument("--learning-rate", type=float, default=3e-4, help="Adam's step size (SB3's default)")
+    parser.add_argument(
+        "--init-from",
+        type=Path,
+        default=None,
+        help="a checkpoint (e.g. imitate.py's model.zip) whose policy weights, log-std included, start the run; "
+        "the network options must match it (None: fresh weights)",
+    )
     parser.add_argument("--gamma", type=float, default=0.99, help="discount per decision step, in (0, 1]")
     parser.add_argument("--gae-lambda", type=float, default=0.95, help="GAE lambda, in [0, 1]")
     parser.add_argument(
@@ -244,6 +252,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     for name in ("total_timesteps", "num_worlds", "eval_every", "eval_seeds", "n_steps", "batch_size", "n_epochs"):
         if getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')}: must be >= 1, got {getattr(args, name)}")
+    if not (math.isfinite(args.learning_rate) and args.learning_rate > 0):
+        parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
     if not 0.0 < args.gamma <= 1.0:
         parser.error(f"--gamma: must be in (0, 1], got {args.gamma}")
     if not 0.0 <= args.gae_lambda <= 1.0:
@@ -300,6 +310,7 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
         n_steps=args.n_steps,
         batch_size=args.batch_size,
         n_epochs=args.n_epochs,
+        learning_rate=args.learning_rate,
         gamma=args.gamma,
         gae_lambda=args.gae_lambda,
         seed=args.seed,
@@ -358,6 +369,9 @@ def main(argv: list[str] | None = None) -> None:
         if args.resume:
             print(f"--resume: no checkpoint in {args.out / 'checkpoints'}; starting afresh", flush=True)
         model = new_model(args, env, tensorboard_log)
+        if args.init_from is not None:
+            model.policy.load_state_dict(PPO.load(args.init_from, device="cpu").policy.state_dict())
+            print(f"policy weights from {args.init_from}", flush=True)
     done = int(model.num_timesteps)
     env.seed(args.seed + done)
     callback = EvalAgainstApf(args, apf_level, started, done)

@@ -95,3 +95,25 @@ def test_a_bad_option_is_refused() -> None:
     imitate = load_baseline("imitate")
     with pytest.raises(SystemExit):
         imitate.parse_args(["--beta", "1.5"])
+
+
+def test_ppo_starts_from_the_imitation_policy(tmp_path: Path) -> None:
+    """ppo.py --init-from loads the imitation network's weights: with a vanishing learning rate
+    the trained model still acts as the imitation model."""
+    imitate, ppo = load_baseline("imitate"), load_baseline("ppo")
+    config = tiny_config(tmp_path)
+    imitate.main(["--config", str(config), "--rounds", "1", "--out", str(tmp_path / "bc"), *TINY])
+    ppo.main(["--config", str(config), "--policy", "entity", "--entity-hidden", "8", "--init-from",
+              str(tmp_path / "bc" / "model.zip"), "--learning-rate", "1e-12", "--total-timesteps", "64",
+              "--n-steps", "8", "--batch-size", "64", "--n-epochs", "1", "--eval-every", "100000",
+              "--eval-seeds", "1", "--eval-max-steps", "5", "--max-steps", "60", "--out", str(tmp_path / "ft"),
+              "--no-progress"])  # fmt: skip
+    from stable_baselines3 import PPO
+
+    teacher = PPO.load(tmp_path / "bc" / "model.zip", device="cpu")
+    student = PPO.load(tmp_path / "ft" / "model.zip", device="cpu")
+    obs = np.load(tmp_path / "bc" / "dataset.npz")["train_x"][:50]
+    np.testing.assert_allclose(
+        student.predict(obs, deterministic=True)[0], teacher.predict(obs, deterministic=True)[0], atol=1e-6
+    )
+    assert float(student.policy.log_std.mean()) == pytest.approx(-1.0)
