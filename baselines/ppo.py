@@ -45,12 +45,12 @@ from typing import Any
 
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
-from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv
+from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -219,6 +219,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--threads", type=int, default=1, help="batch engine threads (0: all cores)")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads")
+    parser.add_argument(
+        "--torch-update-threads",
+        type=int,
+        default=None,
+        help="torch threads during each PPO update, --torch-threads during rollouts (None: --torch-threads throughout)",
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "ppo", help="output folder")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoints' newest")
     parser.add_argument("--tensorboard", action="store_true", help="log to OUT/tb (needs tensorboard)")
@@ -375,10 +381,13 @@ def main(argv: list[str] | None = None) -> None:
     done = int(model.num_timesteps)
     env.seed(args.seed + done)
     callback = EvalAgainstApf(args, apf_level, started, done)
+    callbacks: Any = callback
+    if args.torch_update_threads is not None:
+        callbacks = CallbackList([callback, UpdateThreads(args.torch_update_threads, args.torch_threads)])
     train_started = time.perf_counter()
     model.learn(
         max(args.total_timesteps - done, 0),
-        callback=callback,
+        callback=callbacks,
         reset_num_timesteps=done == 0,
         progress_bar=progress_bar_available() and not args.no_progress,
     )

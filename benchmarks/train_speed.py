@@ -16,8 +16,9 @@ the same PPO settings as the shipped run: ``n_steps=256``, ``batch_size=1024``, 
   engine on one thread each, Adam's multi-tensor (``foreach``) implementation (the same update).
 - ``after_entity``: as ``after`` with the entity encoder (``uav_info_env.train.nets``, 64 wide).
 - ``big_batch``: as ``after`` with the settings that use the machine: minibatches of 8,192,
-  3 epochs, torch on 2 threads during the whole run (``baselines/configs/*`` with
-  ``batch_size = 8192``, ``n_epochs = 3``, ``torch_threads = 2``).
+  3 epochs, torch on 2 threads during the updates and 1 during the rollouts
+  (``uav_info_env.train.sb3.UpdateThreads``; ``ppo.py --batch-size 8192 --n-epochs 3
+  --torch-update-threads 2``).
 - ``big_batch_entity``: as ``big_batch`` with the entity encoder.
 
 Each measurement trains a fresh model for at least ``--agent-steps`` (whole rollouts), then steps
@@ -41,7 +42,7 @@ import torch
 from stable_baselines3 import PPO
 
 from uav_info_env.train.nets import EntityExtractor, EntityLayout
-from uav_info_env.train.sb3 import UavSb3VecEnv
+from uav_info_env.train.sb3 import UavSb3VecEnv, UpdateThreads
 from uav_info_env.cli import HelpFormatter
 
 SCENARIO = "paper_heterogeneous"
@@ -51,10 +52,10 @@ SETUPS: dict[str, dict[str, Any]] = {
     "torch1": {"num_worlds": 16, "threads": 1, "torch_threads": 1, "foreach": False, "policy": "mlp"},
     "after": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp"},
     "after_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity"},
-    "big_batch": {"num_worlds": 256, "threads": 1, "torch_threads": 2, "foreach": True, "policy": "mlp",
-                  "ppo": {"batch_size": 8192, "n_epochs": 3}},
-    "big_batch_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 2, "foreach": True, "policy": "entity",
-                         "ppo": {"batch_size": 8192, "n_epochs": 3}},
+    "big_batch": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp",
+                  "ppo": {"batch_size": 8192, "n_epochs": 3}, "update_threads": 2},
+    "big_batch_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity",
+                         "ppo": {"batch_size": 8192, "n_epochs": 3}, "update_threads": 2},
 }  # fmt: skip
 
 
@@ -109,7 +110,8 @@ def measure(name: str, agent_steps: int) -> dict[str, Any]:
         async_time = Timed(env, "step_async")
         train_time = Timed(model, "train")
         start = time.perf_counter()
-        model.learn(total)
+        callback = UpdateThreads(setup["update_threads"]) if "update_threads" in setup else None
+        model.learn(total, callback=callback)
         wall = time.perf_counter() - start
         env_s = env_time.seconds + async_time.seconds
         result = {

@@ -104,3 +104,34 @@ def test_a_live_ppo_checkpoint_loads_as_ppo(tmp_path) -> None:
     loaded = PPO.load(tmp_path / "live.zip", device="cpu")
     obs = env.reset()
     np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], ppo.predict(obs, deterministic=True)[0])
+
+
+def test_update_threads_apply_during_updates_only() -> None:
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+
+    from uav_info_env.train.sb3 import UpdateThreads
+
+    env = DivingEnv()
+    ppo = model(env)
+    seen: list[tuple[str, int]] = []
+    train = ppo.train
+
+    def recording_train() -> None:
+        seen.append(("update", torch.get_num_threads()))
+        train()
+
+    ppo.train = recording_train
+
+    class Probe(BaseCallback):
+        def _on_step(self) -> bool:
+            seen.append(("rollout", torch.get_num_threads()))
+            return True
+
+    before = torch.get_num_threads()
+    try:
+        ppo.learn(2 * 16 * env.num_envs, callback=CallbackList([UpdateThreads(2, 1), Probe()]))
+    finally:
+        torch.set_num_threads(before)
+    assert {t for kind, t in seen if kind == "update"} == {2}
+    assert {t for kind, t in seen if kind == "rollout"} == {1}
+    assert sum(kind == "update" for kind, _ in seen) >= 2  # more when dead samples do not count

@@ -46,6 +46,7 @@ import numpy.typing as npt
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
 from .._core import ParameterError, Scenario, as_actions
@@ -53,7 +54,10 @@ from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy
 from ..envs.parallel import parallel_env
 from ..envs.vector import BatchEnv
 
-__all__ = ["IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UavSb3VecEnv", "live_rows", "target_slots_fitting"]
+__all__ = [
+    "IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UpdateThreads", "UavSb3VecEnv", "live_rows",
+    "target_slots_fitting",
+]  # fmt: skip
 
 
 class OneObjectVecEnv(VecEnv):
@@ -342,6 +346,31 @@ class LivePPO(PPO):
         super()._update_info_buffer(infos, dones)
         if self._last_obs is not None:
             self.num_timesteps -= int((~live_rows(self._last_obs)).sum())
+
+
+class UpdateThreads(BaseCallback):
+    """An SB3 callback that gives torch ``threads`` threads for each update (``PPO.train``) and
+    ``rollout_threads`` while the rollout is collected: on a small machine the rollout's small
+    forward passes run best on one thread, beside the env, and the update's large ones on all."""
+
+    def __init__(self, threads: int, rollout_threads: int = 1) -> None:
+        super().__init__()
+        self.threads, self.rollout_threads = threads, rollout_threads
+
+    def _on_training_start(self) -> None:
+        torch.set_num_threads(self.rollout_threads)
+
+    def _on_rollout_end(self) -> None:  # the update follows
+        torch.set_num_threads(self.threads)
+
+    def _on_rollout_start(self) -> None:  # the update is over
+        torch.set_num_threads(self.rollout_threads)
+
+    def _on_training_end(self) -> None:
+        torch.set_num_threads(self.rollout_threads)
+
+    def _on_step(self) -> bool:
+        return True
 
 
 class IncompatibleCheckpointError(ValueError):
