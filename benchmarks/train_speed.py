@@ -19,6 +19,8 @@ the same PPO settings as the shipped run: ``n_steps=256``, ``batch_size=1024``, 
   3 epochs, torch on 2 threads during the updates and 1 during the rollouts
   (``uav_info_env.train.sb3.UpdateThreads``; ``ppo.py --batch-size 8192 --n-epochs 3
   --torch-update-threads 2``).
+- ``big_batch_1thread``: as ``big_batch`` with torch on 1 thread throughout (the minibatch size
+  alone).
 - ``big_batch_entity``: as ``big_batch`` with the entity encoder.
 
 Each measurement trains a fresh model for at least ``--agent-steps`` (whole rollouts), then steps
@@ -54,6 +56,8 @@ SETUPS: dict[str, dict[str, Any]] = {
     "after_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity"},
     "big_batch": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp",
                   "ppo": {"batch_size": 8192, "n_epochs": 3}, "update_threads": 2},
+    "big_batch_1thread": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp",
+                          "ppo": {"batch_size": 8192, "n_epochs": 3}},
     "big_batch_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity",
                          "ppo": {"batch_size": 8192, "n_epochs": 3}, "update_threads": 2},
 }  # fmt: skip

@@ -35,6 +35,8 @@ def test_tiny_training_run_writes_what_the_leaderboard_needs(tmp_path: Path) -> 
             "--n-steps", "64", "--batch-size", "64", "--n-epochs", "1", "--max-steps", "60",
             "--eval-every", "256", "--eval-seeds", "2", "--out", str(tmp_path), "--no-progress",
             "--target-slots", "12",
+            # Every sample counted, so that the evaluations fall on whole rollouts (256, 512).
+            "--dead-uav-samples", "include",
         ]
     )  # fmt: skip
     with open(tmp_path / "eval.csv", newline="") as f:
