@@ -15,6 +15,13 @@ the same PPO settings as the shipped run: ``n_steps=256``, ``batch_size=1024``, 
 - ``after``: ``baselines/ppo.py`` now: 256 worlds (512 sub-envs) per batch step, torch and the
   engine on one thread each, Adam's multi-tensor (``foreach``) implementation (the same update).
 - ``after_entity``: as ``after`` with the entity encoder (``uav_info_env.train.nets``, 64 wide).
+- ``big_batch``: as ``after`` with the settings that use the machine: minibatches of 8,192,
+  3 epochs, torch on 2 threads during the updates and 1 during the rollouts
+  (``uav_info_env.train.sb3.UpdateThreads``; ``ppo.py --batch-size 8192 --n-epochs 3
+  --torch-update-threads 2``).
+- ``big_batch_1thread``: as ``big_batch`` with torch on 1 thread throughout (the minibatch size
+  alone).
+- ``big_batch_entity``: as ``big_batch`` with the entity encoder.
 
 Each measurement trains a fresh model for at least ``--agent-steps`` (whole rollouts), then steps
 the same VecEnv alone for a quarter of those agent-steps from a reset (fixed actions) for the
@@ -38,7 +45,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.logger import Logger
 
 from uav_info_env.train.nets import EntityExtractor, EntityLayout
-from uav_info_env.train.sb3 import UavSb3VecEnv
+from uav_info_env.train.sb3 import UavSb3VecEnv, UpdateThreads
 from uav_info_env.cli import HelpFormatter
 
 SCENARIO = "paper_heterogeneous"
@@ -48,7 +55,13 @@ SETUPS: dict[str, dict[str, Any]] = {
     "torch1": {"num_worlds": 16, "threads": 1, "torch_threads": 1, "foreach": False, "policy": "mlp"},
     "after": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp"},
     "after_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity"},
-}
+    "big_batch": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp",
+                  "ppo": {"batch_size": 8192, "n_epochs": 3}, "update_threads": 2},
+    "big_batch_1thread": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "mlp",
+                          "ppo": {"batch_size": 8192, "n_epochs": 3}},
+    "big_batch_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity",
+                         "ppo": {"batch_size": 8192, "n_epochs": 3}, "update_threads": 2},
+}  # fmt: skip
 
 
 class Timed:
@@ -94,7 +107,8 @@ def measure(name: str, agent_steps: int) -> dict[str, Any]:
             layout = EntityLayout.of_observation(env.env.scenario)
             policy_kwargs["features_extractor_class"] = EntityExtractor
             policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
-        model = PPO("MlpPolicy", env, seed=0, device="cpu", policy_kwargs=policy_kwargs, **PPO_SETTINGS)
+        settings = {**PPO_SETTINGS, **setup.get("ppo", {})}
+        model = PPO("MlpPolicy", env, seed=0, device="cpu", policy_kwargs=policy_kwargs, **settings)
         model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-* folder in the temp folder
         rollout = PPO_SETTINGS["n_steps"] * env.num_envs
         total = max(agent_steps // rollout, 1) * rollout
@@ -102,7 +116,8 @@ def measure(name: str, agent_steps: int) -> dict[str, Any]:
         async_time = Timed(env, "step_async")
         train_time = Timed(model, "train")
         start = time.perf_counter()
-        model.learn(total)
+        callback = UpdateThreads(setup["update_threads"]) if "update_threads" in setup else None
+        model.learn(total, callback=callback)
         wall = time.perf_counter() - start
         env_s = env_time.seconds + async_time.seconds
         result = {

@@ -65,9 +65,9 @@ def observations_after(scenario, steps: int) -> np.ndarray:
     return np.stack([observations[a] for a in env.agents])
 
 
-def entity_model(scenario, policy: str = "entity") -> tuple[PPO, UavSb3VecEnv]:
+def entity_model(scenario, policy: str = "entity", pooling: str = "deepset") -> tuple[PPO, UavSb3VecEnv]:
     env = UavSb3VecEnv(scenario, 2, seed=0, max_steps=50, critic_state=policy == "ctde")
-    extractor_kwargs = {"layout": EntityLayout.of_observation(env.env.scenario), "hidden": 16}
+    extractor_kwargs = {"layout": EntityLayout.of_observation(env.env.scenario), "hidden": 16, "pooling": pooling}
     if policy == "ctde":
         extractor_kwargs["state_layout"] = env.state_layout
         model = PPO(CentralisedCriticPolicy, env, n_steps=32, batch_size=32, seed=0, device="cpu",
@@ -79,12 +79,13 @@ def entity_model(scenario, policy: str = "entity") -> tuple[PPO, UavSb3VecEnv]:
     return model, env
 
 
+@pytest.mark.parametrize("pooling", ["deepset", "attention"])
 @pytest.mark.parametrize("policy", ["entity", "ctde"])
-def test_shuffled_slots_give_the_same_action_and_masked_slots_are_ignored(policy: str) -> None:
+def test_shuffled_slots_give_the_same_action_and_masked_slots_are_ignored(policy: str, pooling: str) -> None:
     # 13 target slots for 10 targets: 3 padding slots, masked.
     procedural = uie.generate_scenario(num_uavs=4, num_targets=10, num_static_obstacles=12, seed=104)
     scenario = uie.load_scenario(procedural, observation__target_slots=13)
-    model, env = entity_model(scenario, policy)
+    model, env = entity_model(scenario, policy, pooling)
     layout = EntityLayout.of_observation(env.env.scenario)
     obs = observations_after(scenario, 40)
     masks = [obs[:, k.offset : k.stop].reshape(len(obs), k.slots, k.width)[..., -1] for k in layout.kinds]
@@ -213,3 +214,20 @@ def test_the_leaderboard_plays_the_generalist_on_every_entry_natively(generalist
     episodes = results["ppo:generalist"]
     assert [e["entry"] for e in episodes] == [e["name"] for e in suite["entries"]]
     assert all(e["target_slots"] is None for e in episodes)  # no refit: each entry's own layout
+
+
+@pytest.mark.parametrize("pooling", ["deepset", "attention"])
+def test_more_padding_slots_change_nothing(pooling: str) -> None:
+    """The same observations laid out with 3 or 9 masked padding target slots give the same
+    actions: padded slots are skipped, not just zeroed."""
+    from uav_info_env.train.nets import policy_for_layout
+
+    procedural = uie.generate_scenario(num_uavs=4, num_targets=10, num_static_obstacles=12, seed=104)
+    few, many = (uie.load_scenario(procedural, observation__target_slots=k) for k in (13, 19))
+    model, _ = entity_model(few, "entity", pooling)
+    wide = policy_for_layout(model, EntityLayout.of_observation(many))
+    obs_few, obs_many = observations_after(few, 40), observations_after(many, 40)
+    assert obs_many.shape[1] > obs_few.shape[1]
+    np.testing.assert_allclose(
+        wide.predict(obs_many, deterministic=True)[0], model.predict(obs_few, deterministic=True)[0], atol=1e-5
+    )

@@ -24,6 +24,9 @@ a common size across scenarios). A terminal observation's state is the world's s
 last step when the world auto-reset in that step (the engine keeps no final state): one decision
 period stale, used only to bootstrap the value of time-limit truncations.
 
+[`LivePPO`][uav_info_env.train.sb3.LivePPO] is SB3's PPO without the dead episodes: their samples are left out of every
+minibatch (so of the loss and of advantage normalisation) and of ``num_timesteps``.
+
 [`PPOPolicy`][uav_info_env.train.sb3.PPOPolicy] plays a trained SB3 PPO checkpoint in a ParallelEnv, with the interface of the
 reference policies (``uav_info_env.APFPolicy``), so the leaderboard ranks it alongside them.
 [`target_slots_fitting`][uav_info_env.train.sb3.target_slots_fitting] finds the ``observation.target_slots`` with which a scenario's
@@ -40,7 +43,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import numpy.typing as npt
+import torch
 from stable_baselines3 import PPO
+from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
@@ -49,7 +55,10 @@ from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy
 from ..envs.parallel import parallel_env
 from ..envs.vector import BatchEnv, resolve_num_envs
 
-__all__ = ["IncompatibleCheckpointError", "PPOPolicy", "UavSb3VecEnv", "target_slots_fitting"]
+__all__ = [
+    "IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UpdateThreads", "UavSb3VecEnv", "live_rows",
+    "target_slots_fitting",
+]  # fmt: skip
 
 
 class OneObjectVecEnv(VecEnv):
@@ -289,6 +298,105 @@ class _CriticState:
         np.multiply(np.repeat(self.padded, self.env.num_agents, axis=0), flying[:, None], out=self.per_agent)
 
 
+def live_rows(observations: Any) -> npt.NDArray[np.bool_]:
+    """Which rows of a batch of observations (a flat array, or a dict of them) are a flying
+    UAV's: :class:`UavSb3VecEnv` gives a dead UAV all-zero observations, and a flying UAV's never
+    is (its ``own.alive`` value is 1)."""
+    if isinstance(observations, dict):  # every part of a dead UAV's observation is zero
+        parts = [np.asarray(v) for v in observations.values()]
+        return np.concatenate([v.reshape(v.shape[0], -1) for v in parts], axis=1).any(axis=1)
+    values = np.asarray(observations)
+    return values.reshape(values.shape[0], -1).any(axis=1)
+
+
+class _LiveSamples:
+    """A rollout buffer that records which samples are a flying UAV's and yields only those."""
+
+    live: npt.NDArray[np.bool_]
+
+    def reset(self) -> None:
+        super().reset()  # type: ignore[misc]
+        self.live = np.zeros((self.buffer_size, self.n_envs), dtype=bool)  # type: ignore[attr-defined]
+
+    def add(self, obs: Any, *args: Any, **kwargs: Any) -> None:
+        self.live[self.pos] = live_rows(obs)  # type: ignore[attr-defined]
+        super().add(obs, *args, **kwargs)  # type: ignore[misc]
+
+    def get(self, batch_size: int | None = None) -> Any:
+        """SB3's shuffled minibatches of ``batch_size`` (None: all), over the live samples only."""
+        if not self.generator_ready:  # type: ignore[attr-defined]
+            flatten = self.swap_and_flatten  # type: ignore[attr-defined]
+            if isinstance(self.observations, dict):  # type: ignore[attr-defined]
+                self.observations = {k: flatten(v) for k, v in self.observations.items()}  # type: ignore[attr-defined]
+            else:
+                self.observations = flatten(self.observations)  # type: ignore[attr-defined]
+            for name in ("actions", "values", "log_probs", "advantages", "returns"):
+                setattr(self, name, flatten(getattr(self, name)))
+            self.generator_ready = True
+        # The same (env-major) order as the flattened tensors.
+        live = np.flatnonzero(self.live.swapaxes(0, 1).reshape(-1))
+        indices = live[np.random.permutation(len(live))]
+        size = len(indices) if batch_size is None else batch_size
+        for start in range(0, len(indices), size):
+            yield self._get_samples(indices[start : start + size])  # type: ignore[attr-defined]
+
+
+class LiveRolloutBuffer(_LiveSamples, RolloutBuffer):
+    """SB3's ``RolloutBuffer`` whose minibatches hold only flying UAVs' samples."""
+
+
+class LiveDictRolloutBuffer(_LiveSamples, DictRolloutBuffer):
+    """SB3's ``DictRolloutBuffer`` whose minibatches hold only flying UAVs' samples."""
+
+
+class LivePPO(PPO):
+    """SB3's PPO on :class:`UavSb3VecEnv`-style envs, leaving out the dead episodes' samples (the
+    all-zero observations of a collided UAV until its world resets): they are in no minibatch,
+    so they shape neither the loss nor the per-minibatch advantage normalisation, and they do
+    not count in ``num_timesteps`` (agent-steps are flying UAVs' steps). GAE runs over the whole
+    rollout as in PPO: a UAV's real episode ends (``done``) at its collision, so no value crosses
+    into its dead episode. Within a step, callbacks see ``num_timesteps`` before that step's dead
+    samples are taken off. Loads and saves as PPO does (``PPO.load`` reads its checkpoints)."""
+
+    def _setup_model(self) -> None:
+        # Also on load: a checkpoint saved by SB3's PPO gets the live buffer too.
+        dict_space = isinstance(self.observation_space, gym.spaces.Dict)
+        self.rollout_buffer_class = LiveDictRolloutBuffer if dict_space else LiveRolloutBuffer
+        super()._setup_model()
+
+    def _update_info_buffer(self, infos: list[dict[str, Any]], dones: Any = None) -> None:
+        # Called once per rollout step, after num_timesteps += num_envs and before the acted-on
+        # observations (still self._last_obs) are replaced.
+        super()._update_info_buffer(infos, dones)
+        if self._last_obs is not None:
+            self.num_timesteps -= int((~live_rows(self._last_obs)).sum())
+
+
+class UpdateThreads(BaseCallback):
+    """An SB3 callback that gives torch ``threads`` threads for each update (``PPO.train``) and
+    ``rollout_threads`` while the rollout is collected: on a small machine the rollout's small
+    forward passes run best on one thread, beside the env, and the update's large ones on all."""
+
+    def __init__(self, threads: int, rollout_threads: int = 1) -> None:
+        super().__init__()
+        self.threads, self.rollout_threads = threads, rollout_threads
+
+    def _on_training_start(self) -> None:
+        torch.set_num_threads(self.rollout_threads)
+
+    def _on_rollout_end(self) -> None:  # the update follows
+        torch.set_num_threads(self.threads)
+
+    def _on_rollout_start(self) -> None:  # the update is over
+        torch.set_num_threads(self.rollout_threads)
+
+    def _on_training_end(self) -> None:
+        torch.set_num_threads(self.rollout_threads)
+
+    def _on_step(self) -> bool:
+        return True
+
+
 class IncompatibleCheckpointError(ValueError):
     """The checkpoint was trained on observations of another shape (another scenario layout:
     other UAV or target counts), so it cannot act in this env."""
@@ -346,6 +454,7 @@ class PPOPolicy:
             self.policy = policy_for_layout(self.model, EntityLayout.of_observation(env.scenario))
             return
         self.policy = self.model.policy
+        self.policy.set_training_mode(False)
         expected = self.model.observation_space.shape
         actual = env.observation_space(env.possible_agents[0]).shape
         if expected != actual:
@@ -361,10 +470,20 @@ class PPOPolicy:
         agents = [a for a in self.env.agents if a in observations]
         if not agents:
             return {}
-        batch: Any = np.stack([observations[a] for a in agents])
+        return dict(zip(agents, self.act(np.stack([observations[a] for a in agents]))))
+
+    def act(self, observations: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        """Deterministic actions ``(B, 4)`` in [-1, 1] for a stack of ``B`` agents' flat
+        observations of this env's layout (one forward pass; the rows may come from several
+        envs of the same scenario)."""
+        batch: Any = observations
         if self._state_shape is not None:
             # Decentralised execution: the actor reads only "obs"; the state slot is a placeholder.
-            batch = {"obs": batch, "state": np.zeros((len(agents), *self._state_shape), dtype=np.float32)}
-        actions, _ = self.policy.predict(batch, deterministic=True)
-        actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
-        return dict(zip(agents, actions))
+            state = np.zeros((len(observations), *self._state_shape), dtype=np.float32)
+            batch = {"obs": observations, "state": state}
+        # SB3's predict without its per-call train/eval mode switch (the policy stays in eval
+        # mode): the same numbers, a third less time per call.
+        tensors, _ = self.policy.obs_to_tensor(batch)
+        with torch.no_grad():
+            actions = self.policy._predict(tensors, deterministic=True)
+        return np.clip(actions.numpy().reshape(-1, 4), -1.0, 1.0).astype(np.float32)
