@@ -410,7 +410,8 @@ def forged_world_snapshot(name: str, steps: int, edits: list) -> str:
     genuine = world.snapshot()
     payload = bytearray(payload_of(genuine))
     for position, value in edits:
-        payload[position % len(payload)] = value
+        # Counted from the end: the episode state follows the scenario's TOML text.
+        payload[-1 - position % len(payload)] = value
     forged = reseal(genuine, bytes(payload))
     victim = u.World(world.scenario)
     victim.reset(5)

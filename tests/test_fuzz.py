@@ -336,7 +336,7 @@ def test_restore_across_scenarios(worker, kind, source, steps, target, worlds):
 
 
 @FUZZ
-@given(SCENARIO_NAMES, st.integers(0, 5), st.lists(st.tuples(st.integers(0, 2**20), st.integers(0, 255)), min_size=1, max_size=6))
+@given(SCENARIO_NAMES, st.integers(0, 5), st.lists(st.tuples(st.integers(0, 2**20) | st.integers(0, 600), st.integers(0, 255)), min_size=1, max_size=6))
 def test_forged_world_snapshots(worker, name, steps, edits):
     check(worker, "forged snapshots", "forged_world_snapshot", name, steps, edits, timeout=60)
 
