@@ -349,93 +349,29 @@ impl BatchWorld {
         out.check(n, r, size)?;
         self.check_actions(actions)?;
         let substeps = self.slots[0].world.substeps_per_step() as usize;
-        if substeps.saturating_mul(n * r) > interrupt::WORK_PER_POLL {
-            let before: Vec<SlotBackup> = self.slots.iter().map(SlotBackup::of).collect();
-            let result = self.step_polled(actions, out, interrupted);
-            if result == Err(Error::Interrupted) {
-                for (slot, saved) in self.slots.iter_mut().zip(before) {
-                    saved.put_back(slot);
-                }
+        if substeps.saturating_mul(n * r) <= interrupt::WORK_PER_POLL {
+            return self.step_worlds(actions, out, None);
+        }
+        let before: Vec<SlotBackup> = self.slots.iter().map(SlotBackup::of).collect();
+        let result = self.step_worlds(actions, out, Some(interrupted));
+        if result == Err(Error::Interrupted) {
+            for (slot, saved) in self.slots.iter_mut().zip(before) {
+                saved.put_back(slot);
             }
-            return result;
         }
-        let rules = EpisodeRules {
-            seed: self.seed,
-            mode: self.mode,
-            ends_episode: self.ends_episode,
-        };
-        let slots = &mut self.slots;
-        let BatchBuffers {
-            observations,
-            final_observations,
-            rewards,
-            terminated,
-            active,
-            truncated,
-            episode_over,
-            reset,
-        } = out;
-        let work = |(i, (slot, actions, o, f, rw, t, a, tr, e, rs)): (usize, WorldTask<'_>)| {
-            let rows = WorldRows {
-                observations: o,
-                final_observations: f,
-                rewards: rw,
-                terminated: t,
-                active: a,
-                truncated: tr,
-                episode_over: e,
-                reset: rs,
-            };
-            step_world(slot, i, &rules, actions, rows, &mut interrupt::never)
-                .map_err(|e| in_world(i, e))
-        };
-        if n == 1 {
-            // A single world runs on the calling thread: waking the pool would cost more than
-            // the step (the results are the same on any thread).
-            return work((
-                0,
-                (
-                    &mut slots[0],
-                    actions,
-                    observations,
-                    final_observations,
-                    rewards,
-                    terminated,
-                    active,
-                    &mut truncated[0],
-                    &mut episode_over[0],
-                    &mut reset[0],
-                ),
-            ));
-        }
-        self.pool.install(|| {
-            (
-                slots.par_iter_mut(),
-                actions.par_chunks(r),
-                observations.par_chunks_mut(r * size),
-                final_observations.par_chunks_mut(r * size),
-                rewards.par_chunks_mut(r),
-                terminated.par_chunks_mut(r),
-                active.par_chunks_mut(r),
-                truncated.par_iter_mut(),
-                episode_over.par_iter_mut(),
-                reset.par_iter_mut(),
-            )
-                .into_par_iter()
-                .enumerate()
-                .try_for_each(work)
-        })?
+        result
     }
 
-    /// The parallel step of [`step_interruptible`](Self::step_interruptible), each world polling
-    /// a flag the calling thread sets when `interrupted` says so.
-    fn step_polled(
+    /// Steps every world (inputs checked): a single world on the calling thread, several on the
+    /// pool; with `interrupted`, always on the pool while the calling thread polls it, each world
+    /// polling the flag it sets.
+    fn step_worlds(
         &mut self,
         actions: &[[f64; 4]],
         out: BatchBuffers<'_>,
-        interrupted: &mut dyn FnMut() -> bool,
+        interrupted: Option<&mut dyn FnMut() -> bool>,
     ) -> Result<()> {
-        let (r, size) = (self.num_agents, self.observation_size);
+        let (n, r, size) = (self.slots.len(), self.num_agents, self.observation_size);
         let rules = EpisodeRules {
             seed: self.seed,
             mode: self.mode,
@@ -467,6 +403,25 @@ impl BatchWorld {
             let mut stopped = || stop.load(Ordering::Relaxed);
             step_world(slot, i, &rules, actions, rows, &mut stopped).map_err(|e| in_world(i, e))
         };
+        if n == 1 && interrupted.is_none() {
+            // A single world runs on the calling thread: waking the pool would cost more than
+            // the step (the results are the same on any thread).
+            return work((
+                0,
+                (
+                    &mut slots[0],
+                    actions,
+                    observations,
+                    final_observations,
+                    rewards,
+                    terminated,
+                    active,
+                    &mut truncated[0],
+                    &mut episode_over[0],
+                    &mut reset[0],
+                ),
+            ));
+        }
         let step_all = || {
             (
                 slots.par_iter_mut(),
@@ -483,6 +438,9 @@ impl BatchWorld {
                 .into_par_iter()
                 .enumerate()
                 .try_for_each(work)
+        };
+        let Some(interrupted) = interrupted else {
+            return self.pool.install(step_all)?;
         };
         let result = self
             .pool

@@ -139,7 +139,7 @@ impl World {
         }
     }
 
-    /// Checks `state` against this world's scenario, installs it (belief caches recomputed), and
+    /// Checks `state` against this world's scenario, installs it (entropies recomputed), and
     /// checks the invariants that follow from the installed state (end flags, live UAVs inside
     /// the workspace). On error the world may hold part of `state`: callers install into a world
     /// they discard on error (a copy, or a new world).
