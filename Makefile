@@ -48,14 +48,14 @@ wheel: $(DEPS_STAMP)
 	$(VENV)/bin/maturin build --release --quiet --compatibility $(WHEEL_POLICY) --out dist
 
 # BenchMARL 1.5.2 pins torchrl<0.12 and the torchrl extra is 0.15: BenchMARL gets a virtualenv of
-# its own with this package's wheel and the benchmarl extra; its tests (tests/benchmarl/) run
+# its own with this package's wheel and the benchmarl extra; its tests (tests/benchmarl_venv/) run
 # there, against the installed wheel (pytest from the checkout imports only tests/).
 BENCHMARL_VENV := .venv-benchmarl
 benchmarl-test: wheel
 	test -x $(BENCHMARL_VENV)/bin/python || $(PYTHON) -m venv $(BENCHMARL_VENV)
 	$(BENCHMARL_VENV)/bin/pip install --quiet --force-reinstall --no-deps dist/uav_info_env-*.whl
 	$(BENCHMARL_VENV)/bin/pip install --quiet "$$(ls dist/uav_info_env-*.whl)[benchmarl]" "pytest>=8,<10"
-	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider tests/benchmarl
+	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider tests/benchmarl_venv
 
 rust-test:
 	cargo fmt --all --check
