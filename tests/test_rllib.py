@@ -36,7 +36,7 @@ CASES = {"truncated": (crash_scenario(), {}, scripted_actions), "terminated": ("
 def test_vector_env_world_zero_is_the_parallel_env(case: str) -> None:
     scenario, args, actions_at = CASES[case]
     env = UavVectorMultiAgentEnv({"scenario": scenario, **args}, num_envs=WORLDS, seed=SEED)
-    reference = uie.parallel_env(scenario, **args)
+    reference = uie.parallel_env(scenario, dead_uavs="remove", **args)  # RLlib drops dead agents
     episode = 0
     expected, _ = reference.reset(seed=SEED)
     observations, infos = env.reset(seed=SEED)

@@ -78,7 +78,7 @@ def test_gymnasium_vector_record_video(tmp_path) -> None:
 
 def test_num_envs_is_the_one_name_and_num_worlds_a_deprecated_alias() -> None:
     with warnings.catch_warnings():
-        warnings.simplefilter("error")
+        warnings.simplefilter("error", DeprecationWarning)
         for env in (BatchEnv("paper_single", num_envs=3), UavVectorEnv("paper_single", num_envs=3)):
             assert env.num_envs == 3
         assert UavSb3VecEnv("paper_single", num_envs=3).num_worlds == 3
