@@ -90,8 +90,8 @@ HALF = 0.5  # the "X %" of time / distance to X % of the initial entropy
 
 def pooled(values: list[float]) -> tuple[float, float]:
     """The mean of a policy's episodes over several entries and the half-width of its 95 %
-    Student-t interval (:func:`mean_ci`); the headline's IQM with its stratified bootstrap CI is
-    reported beside it (:func:`iqms`)."""
+    Student-t interval (`mean_ci`); the headline's IQM with its stratified bootstrap CI is
+    reported beside it (`iqms`)."""
     return mean_ci(values)
 
 
@@ -198,7 +198,7 @@ def refit_target_slots(checkpoint: str | None, scenario) -> int | None:
 def open_policy(name: str, ckpt: str | None, scenario, limit: int, refits: dict, key) -> tuple:
     """The env, the policy and the target slots it was refitted to (``None``: as the entry is).
     A checkpoint that does not fit the entry's observations is refitted once per ``key``
-    (cached in ``refits``); raises :class:`Skipped` when no slot count fits."""
+    (cached in ``refits``); raises `Skipped` when no slot count fits."""
     planner = {f"planner__{k}": v for k, v in (apf_planner(name) or {}).items()}
     env = uie.parallel_env(scenario=scenario, max_steps=limit, **planner)
     try:
@@ -394,7 +394,7 @@ def evaluate(
 ) -> tuple[dict[str, list[dict]], dict[str, dict[str, str]]]:
     """Every policy on every (entry, seed): the episodes per policy, and per policy the entries
     it skipped (with the reason). ``batched_learned``: a checkpoint plays an entry's seeds side
-    by side with one forward pass per step (:func:`play_learned_entry`), else one episode at a
+    by side with one forward pass per step (`play_learned_entry`), else one episode at a
     time; the episodes are the same."""
     entries = suite["entries"]
     jobs = [
@@ -456,7 +456,7 @@ def evaluate(
 
 
 def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float, float]]]:
-    """Per policy, every metric pooled over its episodes (:func:`pooled`), and collisions by kind."""
+    """Per policy, every metric pooled over its episodes (`pooled`), and collisions by kind."""
     summary = {}
     for name, episodes in results.items():
         row = {key: pooled([e[key] for e in episodes]) for key, _ in METRICS}

@@ -1,14 +1,14 @@
 """The statistics of the leaderboard and the learning curves, in one place.
 
-- :func:`mean_ci`: the mean and the half-width of its 95 % Student-t confidence interval (scipy's
+- `mean_ci`: the mean and the half-width of its 95 % Student-t confidence interval (scipy's
   t quantile).
-- :func:`iqm_ci`: the interquartile mean (IQM, the 25 % trimmed mean over every run of every
+- `iqm_ci`: the interquartile mean (IQM, the 25 % trimmed mean over every run of every
   task) with its 95 % stratified bootstrap confidence interval (runs resampled within each task),
   as rliable computes it (Agarwal et al., *Deep RL at the Edge of the Statistical Precipice*,
   NeurIPS 2021).
-- :func:`probability_of_improvement`: rliable's P(X > Y) (the Mann-Whitney U statistic over the
+- `probability_of_improvement`: rliable's P(X > Y) (the Mann-Whitney U statistic over the
   runs of each task, averaged over tasks) with its stratified bootstrap CI. The statistic is
-  computed in one numpy expression (:func:`improvement`, tested equal to rliable's
+  computed in one numpy expression (`improvement`, tested equal to rliable's
   ``metrics.probability_of_improvement``, which calls scipy once per task and bootstrap
   replication: minutes for a leaderboard's pairs instead of a second).
 

@@ -42,7 +42,7 @@ class EnvArgs(NamedTuple):
 
 def check_seed(seed: Any) -> int | None:
     """``seed`` as an int in ``[0, 2**64)`` (the engine's u64), or None; anything else raises
-    :class:`ParameterError` before an env changes anything."""
+    `ParameterError` before an env changes anything."""
     if seed is None:
         return None
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:

@@ -325,7 +325,7 @@ class InfoSearchParallelEnv(ParallelEnv):
             ) from None
 
     def check_action(self, agent: str, action: Any) -> np.ndarray:
-        """``action`` as the (4,) float64 array ``agent`` would fly, or the :class:`ActionError`
+        """``action`` as the (4,) float64 array ``agent`` would fly, or the `ActionError`
         the step would raise for it (malformed, or an entry not finite), before anything moves."""
         # The package's one action policy (the engine's, shared with World.step).
         values = as_actions(action, [4], agent)
@@ -495,8 +495,8 @@ def env(
 
 class _AecEnv(wrappers.OrderEnforcingWrapper):
     """PettingZoo's order enforcing, plus the package's errors where the converter has a bare
-    ``AssertionError``: a :class:`StateError` for a step once the episode has ended, an
-    :class:`ActionError` for an action (not None) of a done agent."""
+    ``AssertionError``: a `StateError` for a step once the episode has ended, an
+    `ActionError` for an action (not None) of a done agent."""
 
     def step(self, action: Any) -> None:
         if self._has_reset and not self.agents:

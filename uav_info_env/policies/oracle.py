@@ -29,7 +29,7 @@ class PrivilegedRoutingPolicy(_GridBaselinePolicy):
 
 
 class BatchPrivilegedRoutingPolicy(_BatchGridBaselinePolicy):
-    """:class:`PrivilegedRoutingPolicy` for every world of a batch."""
+    """`PrivilegedRoutingPolicy` for every world of a batch."""
 
     kind = "oracle"
 
@@ -39,7 +39,7 @@ def _deprecated(old: str, new: str) -> None:
 
 
 class OraclePolicy(PrivilegedRoutingPolicy):
-    """Deprecated name of :class:`PrivilegedRoutingPolicy`."""
+    """Deprecated name of `PrivilegedRoutingPolicy`."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         _deprecated("OraclePolicy", "PrivilegedRoutingPolicy")
@@ -47,7 +47,7 @@ class OraclePolicy(PrivilegedRoutingPolicy):
 
 
 class BatchOraclePolicy(BatchPrivilegedRoutingPolicy):
-    """Deprecated name of :class:`BatchPrivilegedRoutingPolicy`."""
+    """Deprecated name of `BatchPrivilegedRoutingPolicy`."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         _deprecated("BatchOraclePolicy", "BatchPrivilegedRoutingPolicy")

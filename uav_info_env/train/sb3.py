@@ -300,7 +300,7 @@ class _CriticState:
 
 def live_rows(observations: Any) -> npt.NDArray[np.bool_]:
     """Which rows of a batch of observations (a flat array, or a dict of them) are a flying
-    UAV's: :class:`UavSb3VecEnv` gives a dead UAV all-zero observations, and a flying UAV's never
+    UAV's: `UavSb3VecEnv` gives a dead UAV all-zero observations, and a flying UAV's never
     is (its ``own.alive`` value is 1)."""
     if isinstance(observations, dict):  # every part of a dead UAV's observation is zero
         parts = [np.asarray(v) for v in observations.values()]
@@ -350,7 +350,7 @@ class LiveDictRolloutBuffer(_LiveSamples, DictRolloutBuffer):
 
 
 class LivePPO(PPO):
-    """SB3's PPO on :class:`UavSb3VecEnv`-style envs, leaving out the dead episodes' samples (the
+    """SB3's PPO on `UavSb3VecEnv`-style envs, leaving out the dead episodes' samples (the
     all-zero observations of a collided UAV until its world resets): they are in no minibatch,
     so they shape neither the loss nor the per-minibatch advantage normalisation, and they do
     not count in ``num_timesteps`` (agent-steps are flying UAVs' steps). GAE runs over the whole
