@@ -286,7 +286,7 @@ def run_episode(
         "removed_at_distance_bits": [removed_within(flown, d * uavs) for d in CURVE_DISTANCES],
         "budget_removed_pct": 100.0 * removed_within(flown, budget) / h0 if h0 > 0 else math.nan,
         "bits_per_100m_budget": 100.0 * removed_within(flown, budget) / budget,
-        "removed_by_t_pct": max(p for (t, _, _), p in zip(trace, pct) if t <= time_budget + 1e-9),
+        "removed_by_t_pct": [p for (t, _, _), p in zip(trace, pct) if t <= time_budget + 1e-9][-1],
         "entropy_auc_pct": removed_area(pct, spec["max_steps"]),
         "time_to_half_s": first_reaching(trace, (1.0 - HALF) * h0, 0),
         "distance_to_half_m": first_reaching(trace, (1.0 - HALF) * h0, 1),

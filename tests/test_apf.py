@@ -185,3 +185,15 @@ def test_apf_refuses_thrust_torque():
     env.reset(seed=0)
     with pytest.raises(uie.ActionError, match="uav_0"):
         uie.APFPolicy(env)(None)
+
+
+def test_wall_crossings_are_the_first_steps_east_of_the_wall() -> None:
+    """Fig. 7's "one at a time" is measured from each UAV's first step east of the wall's plane:
+    UAV 0 crosses at step 5, UAV 1 at step 50, UAV 2 never (synthetic trace, dt = 0.1 s)."""
+    x = np.full((80, 3), APF.WALL_X - 5.0)
+    x[5:, 0] = APF.WALL_X + 1.0
+    x[50:, 1] = APF.WALL_X + 1.0
+    x[60:, 2] = APF.WALL_X + 0.4  # within the 0.5 m margin: not across
+    positions = np.zeros((80, 3, 3))
+    positions[:, :, 0] = x
+    assert APF.crossing_times({"positions": positions, "dt": 0.1}) == [0.5, 5.0]
