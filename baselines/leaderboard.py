@@ -225,6 +225,7 @@ class _SharedForward:
         self.running = episodes
         self.waiting: dict[int, np.ndarray] = {}
         self.results: dict[int, np.ndarray] = {}
+        self.error: BaseException | None = None  # a failed forward pass fails every episode
         self.condition = threading.Condition()
 
     def submit(self, episode: int, observations: np.ndarray) -> np.ndarray:
@@ -232,6 +233,8 @@ class _SharedForward:
             self.waiting[episode] = observations
             self._run_when_all_waiting()
             while episode not in self.results:
+                if self.error is not None:
+                    raise RuntimeError("the shared forward pass failed") from self.error
                 self.condition.wait()
             return self.results.pop(episode)
 
@@ -242,11 +245,16 @@ class _SharedForward:
             self._run_when_all_waiting()
 
     def _run_when_all_waiting(self) -> None:
-        if not self.waiting or len(self.waiting) < self.running:
+        if self.error is not None or not self.waiting or len(self.waiting) < self.running:
             return
         order = sorted(self.waiting)
         stacks = [self.waiting.pop(k) for k in order]
-        actions = self.act(np.concatenate(stacks))
+        try:
+            actions = self.act(np.concatenate(stacks))
+        except BaseException as exc:
+            self.error = exc
+            self.condition.notify_all()
+            raise
         bounds = np.cumsum([0] + [len(b) for b in stacks])
         self.results.update((k, actions[a:b]) for k, a, b in zip(order, bounds[:-1], bounds[1:]))
         self.condition.notify_all()

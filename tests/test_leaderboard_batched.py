@@ -82,3 +82,29 @@ def test_one_forward_pass_per_step_over_episodes_of_different_lengths() -> None:
     for k, length in enumerate(lengths):
         assert [float(a[0, 0]) for a in got[k]] == [2.0 * (10.0 * k + s) for s in range(length)]
         assert all(a.shape == (k + 1, 4) for a in got[k])
+
+
+def test_a_failing_forward_pass_fails_every_episode_instead_of_hanging() -> None:
+    lb = load_baseline("leaderboard")
+
+    def act(x: np.ndarray) -> np.ndarray:
+        raise ValueError("broken network")
+
+    shared = lb._SharedForward(act, 3)
+    failures: list[BaseException] = []
+
+    def play(k: int) -> None:
+        try:
+            shared.submit(k, np.zeros((1, 4), dtype=np.float32))
+        except BaseException as exc:  # noqa: BLE001 (recorded for the assertion)
+            failures.append(exc)
+        finally:
+            shared.leave()
+
+    threads = [threading.Thread(target=play, args=(k,)) for k in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=10)
+    assert not any(t.is_alive() for t in threads)
+    assert len(failures) == 3
