@@ -71,7 +71,7 @@ def test_one_forward_pass_per_step_over_episodes_of_different_lengths() -> None:
         finally:
             shared.leave()
 
-    threads = [threading.Thread(target=play, args=(k,)) for k in range(len(lengths))]
+    threads = [threading.Thread(target=play, args=(k,), daemon=True) for k in range(len(lengths))]
     for t in threads:
         t.start()
     for t in threads:
@@ -101,7 +101,7 @@ def test_a_failing_forward_pass_fails_every_episode_instead_of_hanging() -> None
         finally:
             shared.leave()
 
-    threads = [threading.Thread(target=play, args=(k,)) for k in range(3)]
+    threads = [threading.Thread(target=play, args=(k,), daemon=True) for k in range(3)]
     for t in threads:
         t.start()
     for t in threads:
