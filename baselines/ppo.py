@@ -106,6 +106,9 @@ class EvalAgainstApf(BaseCallback):
 
     def evaluate_now(self) -> None:
         args = self.args
+        # The model's count: after a rollout it may be below the callback's copy (LivePPO takes
+        # a step's dead samples off after the callbacks have seen it).
+        self.num_timesteps = self.model.num_timesteps
         self.last_eval = self.num_timesteps
         self.model.save(args.out / "checkpoints" / f"ppo_{self.num_timesteps}.zip")
         removed = evaluate(
