@@ -458,7 +458,7 @@ class PPOPolicy:
             state = np.zeros((len(observations), *self._state_shape), dtype=np.float32)
             batch = {"obs": observations, "state": state}
         # SB3's predict without its per-call train/eval mode switch (the policy stays in eval
-        # mode): the same numbers, a third less time per call.
+        # mode): the same numbers, less time per call (the switch walks every module).
         tensors, _ = self.policy.obs_to_tensor(batch)
         with torch.no_grad():
             actions = self.policy._predict(tensors, deterministic=True)
