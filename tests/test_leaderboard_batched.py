@@ -42,7 +42,7 @@ def test_batched_episodes_equal_the_one_at_a_time_episodes(checkpoint: Path) -> 
     for a, b in zip(episodes, reference):
         assert a.keys() == b.keys()
         for key in a:
-            if isinstance(a[key], str) or a[key] is None:
+            if isinstance(a[key], (str, dict)) or a[key] is None:  # names, counts by kind
                 assert a[key] == b[key], key
             else:
                 # A batch of other rows may round the network's last bits differently (BLAS

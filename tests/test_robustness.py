@@ -234,9 +234,9 @@ def _long_step_scenario(num_uavs: int) -> u.Scenario:
     return u.Scenario.from_toml("", overrides=spec)
 
 
-def _interrupted(call) -> float:
+def _interrupted(call, after: float = 0.5) -> float:
     start = time.monotonic()
-    timer = _interrupt_after(0.5)
+    timer = _interrupt_after(after)
     try:
         with pytest.raises(KeyboardInterrupt):
             call()
@@ -263,8 +263,9 @@ def test_ctrl_c_stops_a_long_batch_step_and_leaves_the_batch_as_it_was():
 
 
 def test_ctrl_c_stops_the_generator():
+    # A quarter of a second of generation on a quiet machine: interrupted early, in the placement.
     elapsed = _interrupted(lambda: u.generate_scenario(num_static_obstacles=60_000, num_targets=60_000,
-                                                       workspace_size=[100_000, 100_000, 50]))
+                                                       workspace_size=[100_000, 100_000, 50]), after=0.05)
     assert elapsed < 20, elapsed
 
 

@@ -35,7 +35,8 @@ from . import _legacy_paths
 from .envs import info_search_v0
 from .envs.gym_env import ENV_ID, InfoSearchEnv
 from .envs.gym_env import register as _register_gymnasium
-from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, env, parallel_env, raw_env
+from .envs.aec import env
+from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, parallel_env, raw_env
 from .policies import (
     APFPolicy,
     GreedyPolicy,

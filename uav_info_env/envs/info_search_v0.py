@@ -2,6 +2,7 @@
 ``info_search_v0.parallel_env()`` and ``info_search_v0.raw_env``. The version is bumped whenever
 dynamics, observations or rewards change in a way that makes results incomparable."""
 
-from .parallel import env, parallel_env, raw_env
+from .aec import env
+from .parallel import parallel_env, raw_env
 
 __all__ = ["env", "parallel_env", "raw_env"]

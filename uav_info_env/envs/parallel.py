@@ -36,9 +36,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
-from pettingzoo import AECEnv, ParallelEnv
-from pettingzoo.utils import wrappers
-from pettingzoo.utils.conversions import parallel_to_aec
+from pettingzoo import ParallelEnv
 
 from .._core import ActionError, ParameterError, StateError, World, as_actions
 from .._core import observation_layout as _observation_layout
@@ -469,41 +467,3 @@ def parallel_env(
         observation=observation,
         **kwargs,
     )
-
-
-def env(
-    scenario: ScenarioLike = "paper_heterogeneous",
-    render_mode: str | None = None,
-    max_steps: int | None = None,
-    action_kind: str | None = None,
-    dynamics: str | None = None,
-    observation: str = "flat",
-    **kwargs: Any,
-) -> AECEnv:
-    """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced."""
-    parallel = parallel_env(
-        scenario,
-        render_mode=render_mode,
-        max_steps=max_steps,
-        action_kind=action_kind,
-        dynamics=dynamics,
-        observation=observation,
-        **kwargs,
-    )
-    return _AecEnv(parallel_to_aec(parallel))
-
-
-class _AecEnv(wrappers.OrderEnforcingWrapper):
-    """PettingZoo's order enforcing, plus the package's errors where the converter has a bare
-    ``AssertionError``: a `StateError` for a step once the episode has ended, an
-    `ActionError` for an action (not None) of a done agent."""
-
-    def step(self, action: Any) -> None:
-        if self._has_reset and not self.agents:
-            raise StateError("step(): the episode has ended (every agent is done); call reset()")
-        agent = self.agent_selection if self._has_reset else None
-        done = agent is not None and (self.terminations[agent] or self.truncations[agent])
-        if done and action is not None:
-            raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes None")
-        super().step(action)
-

@@ -304,32 +304,42 @@ def live_rows(observations: Any) -> npt.NDArray[np.bool_]:
     is (its ``own.alive`` value is 1)."""
     if isinstance(observations, dict):  # every part of a dead UAV's observation is zero
         parts = [np.asarray(v) for v in observations.values()]
-        return np.concatenate([v.reshape(v.shape[0], -1) for v in parts], axis=1).any(axis=1)
-    values = np.asarray(observations)
-    return values.reshape(values.shape[0], -1).any(axis=1)
+        flat = np.concatenate([v.reshape(v.shape[0], -1) for v in parts], axis=1)
+    else:
+        values = np.asarray(observations)
+        flat = values.reshape(values.shape[0], -1)
+    return np.asarray(flat.any(axis=1), dtype=np.bool_)
 
 
 class _LiveSamples:
     """A rollout buffer that records which samples are a flying UAV's and yields only those."""
 
     live: npt.NDArray[np.bool_]
+    # What the mixin uses of SB3's buffers (declared for the type checker).
+    buffer_size: int
+    n_envs: int
+    pos: int
+    generator_ready: bool
+    observations: Any
+    swap_and_flatten: Any
+    _get_samples: Any
 
     def reset(self) -> None:
         super().reset()  # type: ignore[misc]
-        self.live = np.zeros((self.buffer_size, self.n_envs), dtype=bool)  # type: ignore[attr-defined]
+        self.live = np.zeros((self.buffer_size, self.n_envs), dtype=np.bool_)
 
     def add(self, obs: Any, *args: Any, **kwargs: Any) -> None:
-        self.live[self.pos] = live_rows(obs)  # type: ignore[attr-defined]
+        self.live[self.pos] = live_rows(obs)
         super().add(obs, *args, **kwargs)  # type: ignore[misc]
 
     def get(self, batch_size: int | None = None) -> Any:
         """SB3's shuffled minibatches of ``batch_size`` (None: all), over the live samples only."""
-        if not self.generator_ready:  # type: ignore[attr-defined]
-            flatten = self.swap_and_flatten  # type: ignore[attr-defined]
-            if isinstance(self.observations, dict):  # type: ignore[attr-defined]
-                self.observations = {k: flatten(v) for k, v in self.observations.items()}  # type: ignore[attr-defined]
+        if not self.generator_ready:
+            flatten = self.swap_and_flatten
+            if isinstance(self.observations, dict):
+                self.observations = {k: flatten(v) for k, v in self.observations.items()}
             else:
-                self.observations = flatten(self.observations)  # type: ignore[attr-defined]
+                self.observations = flatten(self.observations)
             for name in ("actions", "values", "log_probs", "advantages", "returns"):
                 setattr(self, name, flatten(getattr(self, name)))
             self.generator_ready = True
@@ -338,7 +348,7 @@ class _LiveSamples:
         indices = live[np.random.permutation(len(live))]
         size = len(indices) if batch_size is None else batch_size
         for start in range(0, len(indices), size):
-            yield self._get_samples(indices[start : start + size])  # type: ignore[attr-defined]
+            yield self._get_samples(indices[start : start + size])
 
 
 class LiveRolloutBuffer(_LiveSamples, RolloutBuffer):
