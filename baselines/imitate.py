@@ -89,7 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--expert", choices=sorted(EXPERTS), default="informative_greedy", help="the planner imitated")
     parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
     parser.add_argument("--entity-hidden", type=int, default=64, help="entity encoder width per part")
-    parser.add_argument("--num-worlds", type=int, default=64, help="worlds (without parts)")
+    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=64,
+                        help="worlds (without parts); --num-worlds is the old name")
     parser.add_argument("--max-steps", type=int, default=1500, help="episode limit of the training worlds")
     parser.add_argument("--rounds", type=int, default=3, help="rounds: behaviour cloning, then rounds-1 DAgger rounds")
     parser.add_argument("--steps-per-round", type=int, default=200, help="batch steps of every world per round")

@@ -12,7 +12,7 @@ file. ``--policy``: ``mlp`` (SB3's MLP over the flat observation, tied to its sl
 layout) or ``ctde`` (the entity actor with a centralised critic that also sees ``state()``).
 ``parts = [{scenario = "...", num_worlds = 8}, {generate = {...}, num_worlds = 8}]`` trains on
 several scenarios at once (``uav_info_env.train.sb3_mixture.MixtureVecEnv``); without it, on
-``--scenario`` with ``--num-worlds`` worlds.
+``--scenario`` with ``--num-envs`` worlds.
 
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
 masked), so ``--total-timesteps`` counts agent-steps; with ``--dead-uav-samples exclude`` (the
@@ -183,7 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="how the entity encoder pools a kind's slots: masked mean and max, or the own state's attention",
     )
     parser.add_argument("--total-timesteps", type=int, default=1_000_000, help="agent-steps")
-    parser.add_argument("--num-worlds", type=int, default=256, help="worlds per batch step (without parts)")
+    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=256,
+                        help="worlds per batch step (without parts); --num-worlds is the old name")
     parser.add_argument(
         "--target-slots",
         type=int,

@@ -22,6 +22,6 @@ pub use planning_model::planning_model_step;
 pub use reference_smoother::{Reference, ReferenceSmoother, SmootherState, SmootherTarget};
 pub use rigid_body::{hat, vee, wrap_angle, RigidBody, VehicleState};
 pub use vehicle::{
-    check_physics_dt, Vehicle, VehicleMotion, DEFAULT_PHYSICS_DT, DIVERGENCE_DISTANCE,
-    DIVERGENCE_SPEED, MAX_PHYSICS_DT, MAX_RATE_TIMES_DT,
+    check_actuator_limits, check_physics_dt, Vehicle, VehicleMotion, DEFAULT_PHYSICS_DT,
+    DIVERGENCE_DISTANCE, DIVERGENCE_SPEED, MAX_PHYSICS_DT, MAX_RATE_TIMES_DT,
 };

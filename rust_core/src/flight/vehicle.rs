@@ -128,6 +128,28 @@ impl VehicleMotion {
     }
 }
 
+/// `limits.max_thrust` / `limits.max_torque` at most the airframe's (see
+/// [`CommandLimits::for_airframe`]); the error names the field. Scenario validation runs the same
+/// check, so a scenario that validates builds its vehicles.
+pub fn check_actuator_limits(params: &AirframeParams, limits: &CommandLimits) -> Result<()> {
+    let actuator_limits = [
+        ("max_thrust", limits.max_thrust, params.max_thrust, "N"),
+        ("max_torque", limits.max_torque, params.max_torque, "N·m"),
+    ];
+    for (name, commanded, airframe, unit) in actuator_limits {
+        if commanded > airframe {
+            return Err(Error::param(
+                format!("limits.{name}"),
+                format!(
+                    "{commanded} {unit} exceeds the airframe's {name} {airframe} {unit} \
+                     (use CommandLimits::for_airframe)"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Vehicle {
     /// A vehicle at rest at the origin. Errors name the invalid field: any airframe or limits
     /// field, `physics_dt` (finite, > 0), or `limits.max_thrust` / `limits.max_torque` above
@@ -141,21 +163,7 @@ impl Vehicle {
         params.validate()?;
         limits.validate()?;
         check_physics_dt(&params, mode, physics_dt)?;
-        let actuator_limits = [
-            ("max_thrust", limits.max_thrust, params.max_thrust, "N"),
-            ("max_torque", limits.max_torque, params.max_torque, "N·m"),
-        ];
-        for (name, commanded, airframe, unit) in actuator_limits {
-            if commanded > airframe {
-                return Err(Error::param(
-                    format!("limits.{name}"),
-                    format!(
-                        "{commanded} {unit} exceeds the airframe's {name} {airframe} {unit} \
-                         (use CommandLimits::for_airframe)"
-                    ),
-                ));
-            }
-        }
+        check_actuator_limits(&params, &limits)?;
         let c = &params.controller;
         let mut vehicle = Vehicle {
             body: RigidBody::new(params.mass, params.gravity, params.inertia_matrix()),

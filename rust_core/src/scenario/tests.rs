@@ -310,3 +310,16 @@ fn clutter_surrounds_each_target_and_tall_obstacles_reach_the_ceiling() {
     let err = generate(&too_far).unwrap_err().to_string();
     assert!(err.contains("clutter_distance"), "{err}");
 }
+
+#[test]
+fn command_limits_above_the_airframe_are_refused_by_validation() {
+    // Found by the fuzz test: the world refused these limits after validation had accepted them.
+    let (path, message) = error_of(&with(MINIMAL, "airframe = { max_torque = 0.004 }"));
+    assert_eq!(path, "uavs[0].limits.max_torque");
+    assert!(message.contains("exceeds the airframe"), "{message}");
+    let text = with(
+        MINIMAL,
+        "airframe = { max_torque = 0.004 }\nlimits = { max_torque = 0.004 }",
+    );
+    Scenario::from_toml(&text).expect("limits within the airframe's validate");
+}

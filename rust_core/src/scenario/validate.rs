@@ -263,6 +263,8 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
             .map_err(|e| at("physics_dt", format!("{} (for uavs[{i}].airframe)", e)))?;
         // The flight module's limit errors already name `limits.<field>`.
         uav.limits.validate().map_err(|e| under(&path, e))?;
+        crate::flight::check_actuator_limits(&uav.airframe, &uav.limits)
+            .map_err(|e| under(&path, e))?;
         let index = match sensor_specs.iter().position(|s| **s == uav.sensor) {
             Some(index) => index,
             None => {
