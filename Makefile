@@ -62,8 +62,9 @@ rust-test:
 	cargo clippy --workspace --all-targets --release -- -D warnings
 	cargo test --workspace --release
 
+# BenchMARL's tests run in their own virtualenv (benchmarl-test), not here.
 py-test: build
-	$(PY) -m pytest
+	$(PY) -m pytest --ignore=tests/benchmarl_venv
 
 # The site, with the example episode's video, frame and embedded 3-D replay generated into
 # docs/generated/ first.
