@@ -131,6 +131,31 @@ fn le_u32(field: &[u8]) -> u32 {
 /// Checks the header of `bytes` (magic, format version, kind, length, checksum) and decodes the
 /// payload as `T`. Errors: [`Error::Snapshot`] naming what is wrong.
 pub fn decode<T: DeserializeOwned>(kind: Kind, bytes: &[u8]) -> Result<T> {
+    let (state, tail) = decode_with_tail::<T, ()>(kind, bytes)?;
+    tail.map_or(Ok(state), |()| {
+        Err(corrupt(format!(
+            "malformed {} snapshot: bytes left after the state",
+            kind.name()
+        )))
+    })
+}
+
+/// Encodes `state` followed by the optional `tail` (state that older snapshots of this format
+/// version do not carry; a snapshot without it reads as before).
+pub fn encode_with_tail<T: Serialize, U: Serialize>(
+    kind: Kind,
+    state: &T,
+    tail: &U,
+) -> Result<Vec<u8>> {
+    encode(kind, &(state, tail))
+}
+
+/// [`decode`], then the tail [`encode_with_tail`] wrote, if the payload has one (`None` for a
+/// snapshot written without it).
+pub fn decode_with_tail<T: DeserializeOwned, U: DeserializeOwned>(
+    kind: Kind,
+    bytes: &[u8],
+) -> Result<(T, Option<U>)> {
     let mut at = 0;
     if take(bytes, &mut at, MAGIC.len(), "the magic")? != MAGIC {
         return Err(corrupt(
@@ -173,8 +198,13 @@ pub fn decode<T: DeserializeOwned>(kind: Kind, bytes: &[u8]) -> Result<T> {
     if checksum(header, payload) != expected {
         return Err(corrupt("corrupted snapshot: the checksum does not match"));
     }
-    let (state, rest) = postcard::take_from_bytes(payload)
-        .map_err(|e| corrupt(format!("malformed {} snapshot: {e}", kind.name())))?;
+    let malformed =
+        |e: postcard::Error| corrupt(format!("malformed {} snapshot: {e}", kind.name()));
+    let (state, rest) = postcard::take_from_bytes(payload).map_err(malformed)?;
+    if rest.is_empty() {
+        return Ok((state, None));
+    }
+    let (tail, rest) = postcard::take_from_bytes(rest).map_err(malformed)?;
     if !rest.is_empty() {
         return Err(corrupt(format!(
             "malformed {} snapshot: {} bytes left after the state",
@@ -182,7 +212,7 @@ pub fn decode<T: DeserializeOwned>(kind: Kind, bytes: &[u8]) -> Result<T> {
             rest.len()
         )));
     }
-    Ok(state)
+    Ok((state, Some(tail)))
 }
 
 /// Fails with [`Error::Snapshot`] unless `actual == expected` (a length of the snapshot's state

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use super::BatchWorld;
 use crate::batch::AutoresetMode;
-use crate::snapshot::{check_len, decode, encode, Kind};
-use crate::world::{snapshot_scenario, WorldState};
+use crate::snapshot::{check_len, decode_with_tail, encode_with_tail, Kind};
+use crate::world::{snapshot_scenario, WorldExtras, WorldState};
 use crate::{Error, Result};
 
 /// One world of the batch.
@@ -52,13 +52,19 @@ impl BatchWorld {
                 })
                 .collect(),
         };
-        encode(Kind::BatchWorld, &snapshot)
+        let extras: Vec<WorldExtras> = self
+            .slots
+            .iter()
+            .map(|slot| slot.world.episode_extras())
+            .collect();
+        encode_with_tail(Kind::BatchWorld, &snapshot, &extras)
     }
 
     /// A batch in the state of `bytes` (from [`snapshot`](Self::snapshot)), stepped by
     /// `threads` threads (0: one per core). Errors: [`Error::Snapshot`].
     pub fn from_snapshot(bytes: &[u8], threads: usize) -> Result<BatchWorld> {
-        let snapshot: BatchSnapshot = decode(Kind::BatchWorld, bytes)?;
+        let (snapshot, extras) = decode_with_tail(Kind::BatchWorld, bytes)?;
+        let snapshot: BatchSnapshot = snapshot;
         if snapshot.slots.is_empty() {
             return Err(Error::Snapshot("a batch snapshot without worlds".into()));
         }
@@ -70,7 +76,7 @@ impl BatchWorld {
             snapshot.mode,
             threads,
         )?;
-        batch.set_state(snapshot)?;
+        batch.set_state(snapshot, extras)?;
         Ok(batch)
     }
 
@@ -78,10 +84,11 @@ impl BatchWorld {
     /// the episode states are replaced; otherwise the batch is rebuilt (same thread count).
     /// Errors as [`from_snapshot`](Self::from_snapshot), and then the batch is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let snapshot: BatchSnapshot = decode(Kind::BatchWorld, bytes)?;
+        let (snapshot, extras): (BatchSnapshot, Option<Vec<WorldExtras>>) =
+            decode_with_tail(Kind::BatchWorld, bytes)?;
         let same_scenario = snapshot.scenario_toml == self.slots[0].world.scenario_toml();
         if same_scenario && snapshot.slots.len() == self.slots.len() {
-            self.set_state(snapshot)
+            self.set_state(snapshot, extras)
         } else {
             *self = BatchWorld::from_snapshot(bytes, self.threads())?;
             Ok(())
@@ -90,8 +97,20 @@ impl BatchWorld {
 
     /// Checks `snapshot` against this batch (same scenario, same number of worlds), then
     /// installs it; on error nothing changed.
-    fn set_state(&mut self, snapshot: BatchSnapshot) -> Result<()> {
+    fn set_state(
+        &mut self,
+        snapshot: BatchSnapshot,
+        extras: Option<Vec<WorldExtras>>,
+    ) -> Result<()> {
         check_len("worlds", snapshot.slots.len(), self.slots.len())?;
+        let mut extras = match extras {
+            Some(extras) => {
+                check_len("worlds' extra state", extras.len(), self.slots.len())?;
+                extras.into_iter().map(Some).collect()
+            }
+            None => vec![None; self.slots.len()],
+        }
+        .into_iter();
         let agents = self.num_agents;
         if snapshot.ends_episode.is_some_and(|j| j >= agents) {
             return Err(Error::Snapshot(format!(
@@ -109,6 +128,7 @@ impl BatchWorld {
             let mut world = slot.world.clone();
             world
                 .set_episode_state(saved.world)
+                .and_then(|()| world.set_episode_extras(extras.next().flatten()))
                 .map_err(|e| Error::Snapshot(format!("world {i}: {e}")))?;
             // The batch's masks follow from the world: its live agents are the world's, and a
             // world waits for its reset exactly when its episode is over (next_step mode; a
@@ -186,10 +206,10 @@ mod tests {
     }
 
     fn forged(batch: &BatchWorld, tamper: impl FnOnce(&mut BatchSnapshot)) -> Vec<u8> {
-        let mut snapshot: BatchSnapshot =
-            decode(Kind::BatchWorld, &batch.snapshot().unwrap()).unwrap();
+        let (mut snapshot, extras): (BatchSnapshot, Option<Vec<WorldExtras>>) =
+            decode_with_tail(Kind::BatchWorld, &batch.snapshot().unwrap()).unwrap();
         tamper(&mut snapshot);
-        encode(Kind::BatchWorld, &snapshot).unwrap()
+        encode_with_tail(Kind::BatchWorld, &snapshot, &extras.unwrap()).unwrap()
     }
 
     #[test]

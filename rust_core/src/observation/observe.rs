@@ -14,7 +14,8 @@ pub struct ObservationScratch {
     targets: Vec<KnownTarget>,
 }
 
-/// A known target as every agent of a world sees it alike (gathered once per world).
+/// A target an agent knows of, as it sees it (gathered once per world when every agent knows the
+/// same, in `central` mode).
 #[derive(Debug, Clone, Copy)]
 struct KnownTarget {
     index: usize,
@@ -73,7 +74,7 @@ pub fn write_agent_observation(
 ) -> Result<()> {
     world.uav_pose(uav)?;
     let norm = Normaliser::new(world);
-    gather_known_targets(world, &norm, &mut scratch.targets)?;
+    gather_known_targets(world, &norm, uav, &mut scratch.targets)?;
     write_one(world, &norm, uav, scratch, out)
 }
 
@@ -88,33 +89,45 @@ pub fn write_agent_observations(
 ) -> Result<()> {
     let r = world.num_uavs();
     let norm = Normaliser::new(world);
-    gather_known_targets(world, &norm, &mut scratch.targets)?;
+    let own_knowledge = world.has_own_knowledge();
+    if !own_knowledge {
+        gather_known_targets(world, &norm, 0, &mut scratch.targets)?;
+    }
     let size = out.len() / r.max(1);
     for (uav, row) in out.chunks_exact_mut(size).enumerate().take(r) {
+        if own_knowledge {
+            gather_known_targets(world, &norm, uav, &mut scratch.targets)?;
+        }
         write_one(world, &norm, uav, scratch, row)?;
     }
     Ok(())
 }
 
+/// The targets UAV `viewer` knows of, with the entropies of its own beliefs.
 fn gather_known_targets(
     world: &World,
     norm: &Normaliser,
+    viewer: usize,
     targets: &mut Vec<KnownTarget>,
 ) -> Result<()> {
     targets.clear();
     for t in 0..world.num_targets() {
-        if world.target_known(t)? {
+        if world.uav_knows_target(viewer, t)? {
             targets.push(KnownTarget {
                 index: t,
                 position: world.target_pose(t)?.translation.vector,
-                entropy: clip(world.entropy(t)? * norm.per_max_entropy, 0.0, 1.0),
+                entropy: clip(
+                    world.uav_entropy(viewer, t)? * norm.per_max_entropy,
+                    0.0,
+                    1.0,
+                ),
             });
         }
     }
     Ok(())
 }
 
-/// UAV `uav`'s row, `scratch.targets` holding the world's known targets.
+/// UAV `uav`'s row, `scratch.targets` holding the targets it knows of.
 fn write_one(
     world: &World,
     norm: &Normaliser,

@@ -143,7 +143,7 @@ pub(super) fn most_attractive_target_point(
     let mut best: Option<(f64, usize)> = None;
     for t in 0..world.num_targets() {
         let value = world.planner_value(uav, t, params)?;
-        if value <= 0.0 || value < params.escape_min_value || !world.target_known(t)? {
+        if value <= 0.0 || value < params.escape_min_value || !world.uav_knows_target(uav, t)? {
             continue;
         }
         let rho = world.target_distance(uav, t, &q)?.distance;

@@ -30,7 +30,7 @@ pub fn greedy_actions(world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
         let mut goal: Option<(f64, f64, Vector3<f64>)> = None;
         for t in 0..world.num_targets() {
             let value = world.information_value(uav, t)?;
-            if value <= 0.0 || !world.target_known(t)? {
+            if value <= 0.0 || !world.uav_knows_target(uav, t)? {
                 continue;
             }
             let p = world.target_pose(t)?.translation.vector;

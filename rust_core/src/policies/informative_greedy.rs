@@ -3,18 +3,21 @@ use super::team_policy::{check_team, TeamPolicy};
 use crate::world::World;
 use crate::Result;
 
-/// What the team knew when it last chose goals; a change means choosing again.
+/// What the UAVs knew when they last chose goals; a change means choosing again.
 #[derive(Debug, Clone, PartialEq)]
 struct Knowledge {
     measurements: u64,
     alive: Vec<bool>,
+    /// Targets known, summed over the UAVs' own knowledge.
     known_targets: usize,
 }
 
 fn knowledge(world: &World) -> Result<Knowledge> {
     let mut known_targets = 0;
-    for t in 0..world.num_targets() {
-        known_targets += usize::from(world.target_known(t)?);
+    for uav in 0..world.num_uavs() {
+        for t in 0..world.num_targets() {
+            known_targets += usize::from(world.uav_knows_target(uav, t)?);
+        }
     }
     Ok(Knowledge {
         measurements: world.measurements(),
@@ -25,9 +28,10 @@ fn knowledge(world: &World) -> Result<Knowledge> {
 
 /// The obstacle-aware informative greedy baseline: every live UAV, in index order, takes the
 /// known target with the highest information value per path length, `V / (L + length_offset)`,
-/// among those no earlier UAV has taken (any target when all are taken), `L` the shortest path
-/// through the **known** fixed obstacles (an [`OccupancyGrid`]) to where its FOV sees the
-/// target; it flies there with a [`GridPilot`] and hovers until the reading. Goals are chosen
+/// among those no earlier UAV in contact with it has taken (any target when all are taken;
+/// every UAV is in contact in `central` mode, see [`World::in_contact`]), `L` the shortest path
+/// through the fixed obstacles known to the team (one shared [`OccupancyGrid`]) to where its FOV
+/// sees the target; values and targets are the UAV's own knowledge; it flies there with a [`GridPilot`] and hovers until the reading. Goals are chosen
 /// again whenever a reading arrives (beliefs change), an object is discovered (newly known
 /// obstacles enter the grid), a UAV is lost or a UAV gives its goal up. Deterministic.
 #[derive(Debug, Clone)]
@@ -61,11 +65,17 @@ impl InformativeGreedyTeam {
     fn choose_goals(&mut self, world: &World) -> Result<()> {
         let pilot = self.pilot.as_mut().expect("built before choosing");
         let alive = world.alive();
-        let mut taken = vec![false; world.num_targets()];
         for (uav, &flying) in alive.iter().enumerate() {
             self.goals[uav] = None;
             if !flying {
                 continue;
+            }
+            // Goals are exclusive among UAVs in contact (all of them in `central` mode).
+            let mut taken = vec![false; world.num_targets()];
+            for earlier in (0..uav).filter(|&k| world.in_contact(uav, k)) {
+                if let Some(t) = self.goals[earlier] {
+                    taken[t] = true;
+                }
             }
             let mut best: Option<(bool, f64, usize)> = None;
             for (t, &already_taken) in taken.iter().enumerate() {
@@ -85,7 +95,6 @@ impl InformativeGreedyTeam {
                 }
             }
             if let Some((_, _, t)) = best {
-                taken[t] = true;
                 self.goals[uav] = Some(t);
             }
         }

@@ -58,7 +58,7 @@ impl OracleTeam {
     /// What UAV `uav` gains by measuring `target` now (bits), discovered or not.
     fn value(&self, world: &World, uav: usize, target: usize) -> Result<f64> {
         if world.target_known(target)? {
-            world.information_value(uav, target)
+            world.union_information_value(uav, target)
         } else {
             world.belief(target)?.information_value(&self.sensors[uav])
         }

@@ -53,23 +53,35 @@ pub fn check_sample_count(field: &str, n: usize) -> Result<()> {
 /// Checks `worlds` copies of `scenario`'s beliefs (`targets × classes` values each) against
 /// [`MAX_BELIEF_VALUES`]; `field` names the argument that sets `worlds`.
 pub fn check_belief_values(field: &str, scenario: &Scenario, worlds: usize) -> Result<()> {
-    let values = scenario
-        .targets
-        .len()
-        .saturating_mul(scenario.num_classes)
-        .saturating_mul(worlds);
+    let values = belief_values(scenario).saturating_mul(worlds);
     if values > MAX_BELIEF_VALUES {
         return Err(Error::param(
             field,
             format!(
-                "{worlds} world(s) of {} targets × {} classes hold {values} belief values, at \
-                 most {MAX_BELIEF_VALUES}",
+                "{worlds} world(s) of {} targets × {} classes × {} belief copies hold {values} \
+                 belief values, at most {MAX_BELIEF_VALUES}",
                 scenario.targets.len(),
-                scenario.num_classes
+                scenario.num_classes,
+                belief_copies(scenario)
             ),
         ));
     }
     Ok(())
+}
+
+/// Copies of the beliefs one world holds: the union, and one per UAV when each UAV has its own
+/// (`communication.mode` other than `central`).
+fn belief_copies(scenario: &Scenario) -> usize {
+    scenario.communication.belief_copies(scenario.uavs.len())
+}
+
+/// Belief values one world of `scenario` may hold (`targets × classes × copies`).
+fn belief_values(scenario: &Scenario) -> usize {
+    scenario
+        .targets
+        .len()
+        .saturating_mul(scenario.num_classes)
+        .saturating_mul(belief_copies(scenario))
 }
 
 fn at_most(path: &str, value: usize, bound: usize) -> Result<()> {
@@ -100,14 +112,16 @@ pub(crate) fn check_counts(scenario: &Scenario) -> Result<()> {
         slots.uav_slots,
         MAX_OBSERVATION_SLOTS,
     )?;
-    let beliefs = scenario.targets.len().saturating_mul(scenario.num_classes);
+    let beliefs = belief_values(scenario);
     if beliefs > MAX_BELIEF_VALUES {
         return Err(at(
             "targets",
             format!(
-                "{} targets × {} classes are {beliefs} belief values, at most {MAX_BELIEF_VALUES}",
+                "{} targets × {} classes × {} belief copies are {beliefs} belief values, at most \
+                 {MAX_BELIEF_VALUES}",
                 scenario.targets.len(),
-                scenario.num_classes
+                scenario.num_classes,
+                belief_copies(scenario)
             ),
         ));
     }

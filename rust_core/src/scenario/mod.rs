@@ -7,6 +7,7 @@
 //! it asks `observation` for the layout size its limits bound. Never imports `world` outside tests.
 
 mod builtin;
+mod communication;
 mod field_error;
 mod generator;
 mod io;
@@ -18,6 +19,10 @@ mod validate;
 
 pub use crate::planner::PlannerParams;
 pub use builtin::BUILTIN_SCENARIOS;
+pub use communication::{
+    CommunicationMode, CommunicationSpec, GroundStationSpec, InformationReward, RelayMode,
+    MAX_IN_FLIGHT_CLOCK_ENTRIES, MAX_LATENCY_STEPS,
+};
 pub(crate) use field_error::under;
 pub use generator::{generate, generate_interruptible, GeneratorSpec, MAX_GENERATED_WORKSPACE};
 pub use io::{merge_overrides, MAX_KEY_LENGTH};

@@ -4,6 +4,7 @@ use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DE
 use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
 
+pub use super::communication::CommunicationSpec;
 pub use super::start_region::StartRegionSpec;
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is
@@ -44,6 +45,9 @@ pub struct Scenario {
     pub planner: PlannerParams,
     /// Observation slot counts read by the env. Defaults in [`ObservationConfig`].
     pub observation: ObservationConfig,
+    /// Who knows what, and the radio between the UAVs. Defaults in [`CommunicationSpec`]: the
+    /// paper's central station.
+    pub communication: CommunicationSpec,
     /// The UAVs, agents `uav_0 …` in this order. Required, at least one.
     pub uavs: Vec<UavSpec>,
     /// The targets, `target_0 …` in this order. Default none.
@@ -68,6 +72,7 @@ impl Default for Scenario {
             reward: RewardSpec::default(),
             planner: PlannerParams::default(),
             observation: ObservationConfig::default(),
+            communication: CommunicationSpec::default(),
             uavs: Vec::new(),
             targets: Vec::new(),
             obstacles: Vec::new(),

@@ -233,6 +233,7 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
     finite_non_negative("reward.collision_penalty", reward.collision_penalty)?;
 
     scenario.planner.validate("planner")?;
+    super::communication::check_communication(scenario)?;
 
     if scenario.uavs.is_empty() {
         return Err(at("uavs", "at least one UAV is required"));

@@ -6,6 +6,7 @@ use parry3d_f64::na::{Isometry3, Vector3};
 use super::beliefs::SharedBeliefs;
 use super::contact::PairScratch;
 use super::dwell::DwellTimer;
+use super::knowledge::Knowledge;
 use super::motion::ObstacleMotion;
 use super::state::{rebuild_moving_phase, Fixed, UavState, World};
 use crate::flight::{CommandKind, DynamicsMode, Vehicle};
@@ -140,6 +141,12 @@ impl World {
             beliefs: initial_beliefs,
             measured_by: Vec::new(),
             measurements: 0,
+            redundant_measurements: 0,
+            knowledge: scenario.communication.per_uav().then(|| {
+                let r = scenario.uavs.len();
+                let nodes = r + usize::from(scenario.communication.ground_station.is_some());
+                Box::new(Knowledge::new(r, nodes, num_targets))
+            }),
             rng: episode_rng(0, 0),
             steps: 0,
             terminated: false,
@@ -227,6 +234,12 @@ impl World {
         self.measured_by
             .resize(scenario.uavs.len() * scenario.targets.len(), false);
         self.measurements = 0;
+        self.redundant_measurements = 0;
+        if let Some(knowledge) = self.knowledge.as_deref_mut() {
+            let nodes = knowledge.num_nodes();
+            knowledge.reset(nodes, scenario.targets.len());
+        }
+        self.form_links();
         self.steps = 0;
         self.terminated = false;
         self.truncated = false;

@@ -97,7 +97,7 @@ impl World {
     ) -> Result<()> {
         let body = self.body(uav)?;
         let aabb = body.aabb(&self.uavs[uav].pose).loosened(radius.max(0.0));
-        self.known_obstacles_in(&aabb, out, hits);
+        self.known_obstacles_in(uav, &aabb, out, hits);
         Ok(())
     }
 
@@ -122,7 +122,7 @@ impl World {
             set.broad_phase.overlaps_sorted(&aabb, hits);
             for &local in hits.iter() {
                 let index = ids[local];
-                if !self.obstacle_known[index] {
+                if !self.knows_obstacle(uav, index) {
                     continue;
                 }
                 let s = separation(

@@ -34,71 +34,76 @@ pub(crate) fn discover(
 }
 
 impl World {
-    /// Sub-step phase (4): discovery.
+    /// Sub-step phase (4): discovery. Each live UAV discovers the objects within its detection
+    /// range that it does not know of yet (in `central` mode: that the team does not know of).
     pub(super) fn discover_nearby(&mut self, substep: u32, outcome: &mut StepOutcome) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let mut found = Vec::new();
+        for j in 0..self.uavs.len() {
+            if !self.uavs[j].alive || !self.anything_unknown_to(j) {
+                continue;
+            }
+            found.clear();
+            self.objects_found_by(j, &mut scratch, &mut found);
+            for &object in &found {
+                self.take_discovery(j, object);
+                outcome.events.push(Event::Discovery {
+                    uav: j,
+                    object,
+                    substep,
+                });
+            }
+        }
+        self.scratch = scratch;
+    }
+
+    /// Whether some target or obstacle is unknown to UAV `uav`.
+    fn anything_unknown_to(&self, uav: usize) -> bool {
+        let own = self.knowledge.as_ref().and_then(|k| k.own[uav].as_deref());
+        let (targets, obstacles) = match own {
+            Some(own) => (&own.target_known, &own.obstacle_known),
+            None => (&self.target_known, &self.obstacle_known),
+        };
+        targets.iter().chain(obstacles).any(|k| !k)
+    }
+
+    /// The objects UAV `uav` discovers where it is now: targets first, then the fixed and the
+    /// moving obstacles, each in ascending index order.
+    fn objects_found_by(&self, uav: usize, scratch: &mut Vec<usize>, found: &mut Vec<ObjectRef>) {
         let fixed = &*self.fixed;
         let [(static_set, _), (moving_set, _)] =
             obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
-        let anything_unknown = self
-            .target_known
-            .iter()
-            .chain(&self.obstacle_known)
-            .any(|k| !k);
-        if anything_unknown {
-            for (j, uav) in self.uavs.iter().enumerate() {
-                if !uav.alive {
-                    continue;
-                }
-                let at = Point3::from(uav.pose.translation.vector);
-                let range = self.scenario.uavs[j].detection_range;
-                let target_known = &mut self.target_known;
-                let mut found_targets = Vec::new();
-                let target_set = ObstacleSet {
-                    shapes: &fixed.compiled.target_shapes,
-                    poses: &fixed.target_poses,
-                    broad_phase: &fixed.target_phase,
-                };
-                discover(
-                    &at,
-                    range,
-                    &target_set,
-                    |t| target_known[t],
-                    &mut self.scratch,
-                    |t| found_targets.push(t),
-                );
-                for t in found_targets {
-                    target_known[t] = true;
-                    outcome.events.push(Event::Discovery {
-                        uav: j,
-                        object: ObjectRef::Target(t),
-                        substep,
-                    });
-                }
-                for (set, ids) in [
-                    (&static_set, &fixed.static_ids),
-                    (&moving_set, &fixed.moving_ids),
-                ] {
-                    let obstacle_known = &mut self.obstacle_known;
-                    let mut found = Vec::new();
-                    discover(
-                        &at,
-                        range,
-                        set,
-                        |local| obstacle_known[ids[local]],
-                        &mut self.scratch,
-                        |local| found.push(ids[local]),
-                    );
-                    found.sort_unstable();
-                    for o in found {
-                        obstacle_known[o] = true;
-                        outcome.events.push(Event::Discovery {
-                            uav: j,
-                            object: ObjectRef::Obstacle(o),
-                            substep,
-                        });
-                    }
-                }
-            }
+        let at = Point3::from(self.uavs[uav].pose.translation.vector);
+        let range = self.scenario.uavs[uav].detection_range;
+        let target_set = ObstacleSet {
+            shapes: &fixed.compiled.target_shapes,
+            poses: &fixed.target_poses,
+            broad_phase: &fixed.target_phase,
+        };
+        discover(
+            &at,
+            range,
+            &target_set,
+            |t| self.knows_target(uav, t),
+            scratch,
+            |t| found.push(ObjectRef::Target(t)),
+        );
+        for (set, ids) in [
+            (&static_set, &fixed.static_ids),
+            (&moving_set, &fixed.moving_ids),
+        ] {
+            let first = found.len();
+            discover(
+                &at,
+                range,
+                set,
+                |local| self.knows_obstacle(uav, ids[local]),
+                scratch,
+                |local| found.push(ObjectRef::Obstacle(ids[local])),
+            );
+            found[first..].sort_unstable_by_key(|o| match o {
+                ObjectRef::Obstacle(i) | ObjectRef::Target(i) => *i,
+            });
         }
     }
 }

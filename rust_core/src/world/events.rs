@@ -26,10 +26,17 @@ pub enum Event {
         with: CollisionWith,
         substep: u32,
     },
-    /// UAV `uav` discovered a previously unknown object (it came within the detection range).
+    /// UAV `uav` discovered an object it did not know of (it came within the detection range).
     Discovery {
         uav: usize,
         object: ObjectRef,
+        substep: u32,
+    },
+    /// UAV `uav` received `records` records it did not hold, in the exchange at the end of the
+    /// step (`communication.mode = "range"`; `substep` is the step's last).
+    Sync {
+        uav: usize,
+        records: u64,
         substep: u32,
     },
 }

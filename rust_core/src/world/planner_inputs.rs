@@ -81,14 +81,15 @@ impl World {
     ) -> Result<()> {
         let body = self.body(uav)?;
         let aabb = body.aabb(&planar_pose(q)).loosened(radius.max(0.0));
-        self.known_obstacles_in(&aabb, out, &mut Vec::new());
+        self.known_obstacles_in(uav, &aabb, out, &mut Vec::new());
         Ok(())
     }
 
-    /// Scenario indices (ascending) of the known obstacles whose box meets `aabb` (`hits` is
-    /// scratch).
+    /// Scenario indices (ascending) of the obstacles UAV `uav` knows of whose box meets `aabb`
+    /// (`hits` is scratch).
     pub(super) fn known_obstacles_in(
         &self,
+        uav: usize,
         aabb: &Aabb,
         out: &mut Vec<usize>,
         hits: &mut Vec<usize>,
@@ -99,7 +100,7 @@ impl World {
         out.extend(hits.iter().map(|&s| fixed.static_ids[s]));
         self.moving_phase.overlaps_sorted(aabb, hits);
         out.extend(hits.iter().map(|&m| fixed.moving_ids[m]));
-        out.retain(|&o| self.obstacle_known[o]);
+        out.retain(|&o| self.knows_obstacle(uav, o));
         out.sort_unstable();
     }
 
@@ -115,7 +116,7 @@ impl World {
             match environment_collision(body, &pose, &fixed.workspace, &groups, &mut scratch) {
                 None => true,
                 // An unknown obstacle is invisible to the planner.
-                Some(CollisionWith::Obstacle(o)) => !self.obstacle_known[o],
+                Some(CollisionWith::Obstacle(o)) => !self.knows_obstacle(uav, o),
                 Some(_) => false,
             },
         )

@@ -9,8 +9,8 @@ use crate::planner::{
 };
 use crate::Result;
 
-/// The world as one UAV's planner sees it (the team's shared knowledge: known targets and
-/// obstacles only, other live UAVs as moving obstacles), implementing the planner's
+/// The world as one UAV's planner sees it (that UAV's knowledge: the targets and obstacles it
+/// knows of, its beliefs; other live UAVs as moving obstacles), implementing the planner's
 /// [`PlanningSpace`]. Build it with [`World::planning_view`].
 pub struct PlanningView<'a> {
     world: &'a World,
@@ -39,24 +39,31 @@ impl World {
     pub fn planner_value(&self, uav: usize, target: usize, params: &PlannerParams) -> Result<f64> {
         self.check_uav(uav)?;
         self.check_target(target)?;
-        Ok(self.planner_value_unchecked(uav, target, params))
+        Ok(self.planner_value_seen_by(uav, uav, target, params))
     }
 
-    fn planner_value_unchecked(&self, uav: usize, target: usize, params: &PlannerParams) -> f64 {
+    /// UAV `uav`'s planner value for `target` as `viewer` knows the team's readings and beliefs.
+    fn planner_value_seen_by(
+        &self,
+        viewer: usize,
+        uav: usize,
+        target: usize,
+        params: &PlannerParams,
+    ) -> f64 {
         let sensors = &self.fixed.compiled.uav_sensor;
-        let num_targets = self.num_targets();
         let measured: Vec<bool> = (0..self.uavs.len())
-            .map(|k| sensors[k] == sensors[uav] && self.measured_by[k * num_targets + target])
+            .map(|k| sensors[k] == sensors[uav] && self.knows_measured(viewer, k, target))
             .collect();
         if value_is_zeroed(params.value_zeroing, uav, &measured) {
             return 0.0;
         }
-        self.own_value(uav, target)
+        self.value_seen_by(viewer, uav, target)
     }
 
     /// The value (bits) with which target `target` takes part in UAV `uav`'s potential: its
     /// [`planner_value`](Self::planner_value), or 0 when [`attracts`] leaves it to a live
-    /// teammate that gains more (a value below the planner's `attraction_min_value`).
+    /// teammate that gains more (a value below the planner's `attraction_min_value`), judged on
+    /// what `uav` knows.
     pub fn attracting_value(
         &self,
         uav: usize,
@@ -66,7 +73,7 @@ impl World {
         let own = self.planner_value(uav, target, params)?;
         let best_teammate = (0..self.uavs.len())
             .filter(|&k| k != uav && self.uavs[k].alive)
-            .map(|k| self.planner_value_unchecked(k, target, params))
+            .map(|k| self.planner_value_seen_by(uav, k, target, params))
             .fold(0.0, f64::max);
         Ok(
             if attracts(own, best_teammate, params.attraction_min_value) {

@@ -5,6 +5,7 @@ use super::events::{Event, StepOutcome};
 use super::state::{obstacle_groups, World};
 use crate::geometry::{segment_blocked, Geometry, ObstacleSet};
 use crate::info::SensorModel;
+use crate::scenario::InformationReward;
 use crate::Result;
 
 /// Whether a UAV whose (gimbal-stabilised) body is at `body` can measure a target (DESIGN §4.4):
@@ -33,28 +34,48 @@ pub fn measurable(
 }
 
 impl World {
-    /// Sub-step phase (5): sensing: dwell timers and measurements.
+    /// Sub-step phase (5): sensing: dwell timers and measurements. A UAV dwells only on targets
+    /// it knows of and (unless re-measurement is allowed) has not measured yet.
     pub(super) fn sense(&mut self, substep: u32, outcome: &mut StepOutcome) -> Result<()> {
-        let fixed = &*self.fixed;
-        let [(static_set, _), (moving_set, _)] =
-            obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
-        let sets = [static_set, moving_set];
-        let num_targets = self.true_classes.len();
-        let allow_again = self.scenario.allow_remeasurement;
-        let needed = fixed.compiled.dwell_substeps;
-        let in_view = &mut self.scratch_in_view;
-        for j in 0..self.uavs.len() {
-            if !self.uavs[j].alive {
-                continue;
-            }
+        let mut hits = std::mem::take(&mut self.scratch);
+        let mut in_view = std::mem::take(&mut self.scratch_in_view);
+        let mut completed = std::mem::take(&mut self.scratch_completed);
+        let result = (0..self.uavs.len()).try_for_each(|j| {
+            self.sense_one(j, substep, outcome, &mut hits, &mut in_view, &mut completed)
+        });
+        self.scratch = hits;
+        self.scratch_in_view = in_view;
+        self.scratch_completed = completed;
+        result
+    }
+
+    fn sense_one(
+        &mut self,
+        j: usize,
+        substep: u32,
+        outcome: &mut StepOutcome,
+        hits: &mut Vec<usize>,
+        in_view: &mut Vec<usize>,
+        completed: &mut Vec<usize>,
+    ) -> Result<()> {
+        if !self.uavs[j].alive {
+            return Ok(());
+        }
+        let needed = self.fixed.compiled.dwell_substeps;
+        {
+            let fixed = &*self.fixed;
+            let [(static_set, _), (moving_set, _)] =
+                obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
+            let sets = [static_set, moving_set];
+            let num_targets = self.true_classes.len();
+            let allow_again = self.scenario.allow_remeasurement;
             let body = self.uavs[j].pose;
             let fov = &fixed.compiled.uav_fovs[j];
-            fixed
-                .target_phase
-                .overlaps_sorted(&fov.aabb(&body), &mut self.scratch);
+            fixed.target_phase.overlaps_sorted(&fov.aabb(&body), hits);
             in_view.clear();
-            for &t in &self.scratch {
-                if !self.target_known[t] || (!allow_again && self.measured_by[j * num_targets + t])
+            for &t in hits.iter() {
+                if !self.knows_target(j, t)
+                    || (!allow_again && self.measured_by[j * num_targets + t])
                 {
                     continue;
                 }
@@ -68,30 +89,40 @@ impl World {
                     in_view.push(t);
                 }
             }
-            self.scratch_completed.clear();
-            self.uavs[j]
-                .dwell
-                .advance(in_view, needed, &mut self.scratch_completed);
-            let sensor_index = fixed.compiled.uav_sensor[j];
-            let sensor: &SensorModel = &fixed.compiled.sensors[sensor_index];
-            for &t in &self.scratch_completed {
-                let class_index = (self.true_classes[t] - 1) as usize;
-                let reading_index = sensor.sample_index(class_index, &mut self.rng);
-                let bits = self.beliefs.update(t, reading_index, sensor)?;
-                self.measured_by[j * num_targets + t] = true;
-                self.measurements += 1;
-                let uav = &mut self.uavs[j];
-                uav.information_gain += bits;
-                uav.measurements += 1;
-                outcome.information_gain[j] += bits;
-                outcome.events.push(Event::Measurement {
-                    uav: j,
-                    target: t,
-                    reading: sensor.readings()[reading_index],
-                    bits,
-                    substep,
-                });
+        }
+        completed.clear();
+        self.uavs[j].dwell.advance(in_view, needed, completed);
+        let sensor_index = self.fixed.compiled.uav_sensor[j];
+        let num_targets = self.true_classes.len();
+        let resolved = self.scenario.communication.resolved_entropy;
+        let reward_on_union = self.scenario.communication.reward == InformationReward::Union;
+        for &t in completed.iter() {
+            let class_index = (self.true_classes[t] - 1) as usize;
+            let sensor: &SensorModel = &self.fixed.compiled.sensors[sensor_index];
+            let reading_index = sensor.sample_index(class_index, &mut self.rng);
+            let reading = sensor.readings()[reading_index];
+            if self.beliefs.entropy(t) <= resolved {
+                self.redundant_measurements += 1;
             }
+            let (own_bits, union_bits) = self.take_reading(j, t, reading_index)?;
+            let bits = if reward_on_union {
+                union_bits
+            } else {
+                own_bits
+            };
+            self.measured_by[j * num_targets + t] = true;
+            self.measurements += 1;
+            let uav = &mut self.uavs[j];
+            uav.information_gain += bits;
+            uav.measurements += 1;
+            outcome.information_gain[j] += bits;
+            outcome.events.push(Event::Measurement {
+                uav: j,
+                target: t,
+                reading,
+                bits: union_bits,
+                substep,
+            });
         }
         Ok(())
     }

@@ -15,8 +15,10 @@ use super::state::rebuild_moving_phase;
 use super::World;
 use crate::flight::{CommandKind, DynamicsMode, VehicleMotion};
 use crate::scenario::Scenario;
-use crate::snapshot::{check_finite, check_len, check_unit, decode, encode, Kind};
-use crate::world::{CollisionWith, DwellTimer, ObstacleMotion, SharedBeliefs};
+use crate::snapshot::{
+    check_finite, check_len, check_unit, decode_with_tail, encode_with_tail, Kind,
+};
+use crate::world::{CollisionWith, DwellTimer, ObstacleMotion, SharedBeliefs, WorldExtras};
 use crate::{Error, Result};
 
 /// The per-episode state of one UAV.
@@ -76,17 +78,19 @@ impl World {
             scenario_toml: self.fixed.scenario_toml.as_str(),
             state: self.episode_state(),
         };
-        encode(Kind::World, &snapshot)
+        encode_with_tail(Kind::World, &snapshot, &self.episode_extras())
     }
 
     /// A new world in the state of `bytes` (from [`snapshot`](Self::snapshot)).
     /// Errors: [`Error::Snapshot`] (another format version, truncated or corrupted bytes, a state
     /// that does not fit its scenario).
     pub fn from_snapshot(bytes: &[u8]) -> Result<World> {
-        let snapshot: WorldSnapshot = decode(Kind::World, bytes)?;
+        let (snapshot, extras): (WorldSnapshot, Option<WorldExtras>) =
+            decode_with_tail(Kind::World, bytes)?;
         let scenario = snapshot_scenario(&snapshot.scenario_toml)?;
         let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
         world.set_episode_state(snapshot.state)?;
+        world.set_episode_extras(extras)?;
         Ok(world)
     }
 
@@ -95,7 +99,8 @@ impl World {
     /// becomes one of the snapshot's scenario. Errors as [`from_snapshot`](Self::from_snapshot),
     /// and then the world is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let snapshot: WorldSnapshot = decode(Kind::World, bytes)?;
+        let (snapshot, extras): (WorldSnapshot, Option<WorldExtras>) =
+            decode_with_tail(Kind::World, bytes)?;
         let mut world = if snapshot.scenario_toml == self.fixed.scenario_toml {
             self.clone()
         } else {
@@ -103,6 +108,7 @@ impl World {
             World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?
         };
         world.set_episode_state(snapshot.state)?;
+        world.set_episode_extras(extras)?;
         *self = world;
         Ok(())
     }
@@ -340,6 +346,19 @@ mod tests {
 
     use super::*;
     use crate::policies::ApfTeam;
+    use crate::snapshot::{decode_with_tail, encode, encode_with_tail};
+
+    /// A central world's snapshot state (its tail, the extras, left aside).
+    fn decode_state(bytes: &[u8]) -> WorldSnapshot {
+        decode_with_tail::<WorldSnapshot, WorldExtras>(Kind::World, bytes)
+            .unwrap()
+            .0
+    }
+
+    /// `snapshot` as a central world's bytes (no redundant readings).
+    fn encode_state(snapshot: &WorldSnapshot) -> Vec<u8> {
+        encode_with_tail(Kind::World, snapshot, &WorldExtras::default()).unwrap()
+    }
     use crate::world::StepOutcome;
 
     /// What an observer sees of a step: the outcome plus every UAV's rigid-body state, every
@@ -435,7 +454,7 @@ mod tests {
     #[test]
     fn a_snapshot_that_does_not_fit_is_refused_and_changes_nothing() {
         let world = mid_episode("paper_single");
-        let good: WorldSnapshot = decode(Kind::World, &world.snapshot().unwrap()).unwrap();
+        let good: WorldSnapshot = decode_state(&world.snapshot().unwrap());
         type Tamper = (&'static str, fn(&mut WorldState));
         let tamper: [Tamper; 7] = [
             ("uavs", |s| {
@@ -485,9 +504,9 @@ mod tests {
 
     /// `tamper` applied to a snapshot of `world`, re-encoded with a correct checksum.
     fn forged(world: &World, tamper: impl FnOnce(&mut WorldState)) -> Vec<u8> {
-        let mut snapshot: WorldSnapshot = decode(Kind::World, &world.snapshot().unwrap()).unwrap();
+        let mut snapshot: WorldSnapshot = decode_state(&world.snapshot().unwrap());
         tamper(&mut snapshot.state);
-        encode(Kind::World, &snapshot).unwrap()
+        encode_state(&snapshot)
     }
 
     #[test]
@@ -542,17 +561,16 @@ mod tests {
     #[test]
     fn forged_entropy_caches_are_recomputed_and_forged_values_refused() {
         let world = mid_episode("paper_heterogeneous");
-        let mut snapshot: WorldSnapshot = decode(Kind::World, &world.snapshot().unwrap()).unwrap();
+        let mut snapshot: WorldSnapshot = decode_state(&world.snapshot().unwrap());
         let (entropies, _) = snapshot.state.beliefs.caches_mut();
         entropies.iter_mut().for_each(|h| *h = 1.7e308);
-        let restored = World::from_snapshot(&encode(Kind::World, &snapshot).unwrap()).unwrap();
+        let restored = World::from_snapshot(&encode_state(&snapshot)).unwrap();
         assert_eq!(restored.total_entropy(), world.total_entropy());
         assert_eq!(restored.snapshot().unwrap(), world.snapshot().unwrap());
         for forged in [-1e300, 1e300, -1e-6, f64::NAN] {
-            let mut snapshot: WorldSnapshot =
-                decode(Kind::World, &world.snapshot().unwrap()).unwrap();
+            let mut snapshot: WorldSnapshot = decode_state(&world.snapshot().unwrap());
             snapshot.state.beliefs.caches_mut().1[1] = forged;
-            let bytes = encode(Kind::World, &snapshot).unwrap();
+            let bytes = encode_state(&snapshot);
             let err = World::from_snapshot(&bytes).unwrap_err();
             assert!(
                 matches!(err, Error::Snapshot(ref m) if m.contains("information value")),

@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use super::beliefs::SharedBeliefs;
 use super::contact::{CollisionWith, PairScratch};
 use super::dwell::DwellTimer;
+use super::knowledge::Knowledge;
 use super::motion::ObstacleMotion;
 use crate::flight::{CommandKind, Vehicle};
 use crate::geometry::{planar_pose, BroadPhase, Geometry, ObstacleSet, Workspace};
@@ -77,9 +78,14 @@ pub struct World {
     pub(super) obstacle_known: Vec<bool>,
     pub(super) true_classes: Vec<i64>,
     pub(super) beliefs: SharedBeliefs,
+    /// The team's knowledge (the union of everything any UAV learned): one PMF per target.
     /// `measured_by[uav * num_targets + target]`.
     pub(super) measured_by: Vec<bool>,
     pub(super) measurements: u64,
+    /// Readings of a target the team had already resolved (`communication.resolved_entropy`).
+    pub(super) redundant_measurements: u64,
+    /// Each UAV's own knowledge (`communication.mode` `range` or `local`); `None` in `central`.
+    pub(super) knowledge: Option<Box<Knowledge>>,
     pub(super) rng: ChaCha8Rng,
     pub(super) steps: u64,
     pub(super) terminated: bool,

@@ -23,7 +23,7 @@ impl World {
                 .filter(|&j| self.uavs[j].alive)
                 .any(|j| {
                     (0..self.true_classes.len())
-                        .any(|t| !self.target_known[t] || self.own_value(j, t) > NO_INFORMATION)
+                        .any(|t| !self.target_known[t] || self.union_value(j, t) > NO_INFORMATION)
                 });
         let terminated = all_down || threshold_reached || nothing_left;
         let limit = self.scenario.max_steps;

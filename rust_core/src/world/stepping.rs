@@ -91,6 +91,7 @@ impl World {
         }
         self.beliefs.refresh(&self.fixed.compiled.sensors)?;
         self.steps += 1;
+        self.exchange(Some(outcome))?;
         self.update_episode_end();
         outcome.terminated = self.terminated;
         outcome.truncated = self.truncated;

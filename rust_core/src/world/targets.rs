@@ -7,7 +7,8 @@ use crate::info::Belief;
 use crate::Result;
 
 impl World {
-    /// The shared belief of target `target`.
+    /// The team's belief of target `target` (the union of all knowledge; in `central` mode the
+    /// one every UAV reads).
     pub fn belief(&self, target: usize) -> Result<&Belief> {
         self.check_target(target)?;
         Ok(self.beliefs.belief(target))
@@ -20,16 +21,16 @@ impl World {
     }
 
     /// UAV `uav`'s information value for target `target`, bits (eq. (7), cached): V under its
-    /// sensor, 0 when it has already measured the target (unless re-measurement is allowed) and
-    /// 0 for targets not yet discovered (the planner must not see them). This is the V_i the
-    /// planner's eq. (11) uses.
+    /// sensor on its own belief, 0 when it has already measured the target (unless re-measurement
+    /// is allowed) and 0 for targets it does not know of (the planner must not see them). This
+    /// is the V_i the planner's eq. (11) uses. In `central` mode its belief is the team's.
     pub fn information_value(&self, uav: usize, target: usize) -> Result<f64> {
         self.check_uav(uav)?;
         self.check_target(target)?;
         Ok(self.own_value(uav, target))
     }
 
-    /// Whether target `target` is known (a priori or discovered).
+    /// Whether target `target` is known to the team (a priori or discovered by any UAV).
     pub fn target_known(&self, target: usize) -> Result<bool> {
         self.check_target(target)?;
         Ok(self.target_known[target])
@@ -62,14 +63,6 @@ impl World {
 
     /// [`information_value`](Self::information_value) without the index checks.
     pub(super) fn own_value(&self, uav: usize, target: usize) -> f64 {
-        if !self.target_known[target] {
-            return 0.0;
-        }
-        let num_targets = self.true_classes.len();
-        if !self.scenario.allow_remeasurement && self.measured_by[uav * num_targets + target] {
-            return 0.0;
-        }
-        self.beliefs
-            .value(self.fixed.compiled.uav_sensor[uav], target)
+        self.value_seen_by(uav, uav, target)
     }
 }

@@ -6,6 +6,7 @@ use super::*;
 use crate::scenario::Scenario;
 
 mod collisions;
+mod communication;
 mod episodes;
 mod interrupt;
 mod queries;

@@ -189,7 +189,7 @@ impl GridPilot {
             add(d.distance, d.gradient);
         }
         for o in 0..world.num_obstacles() {
-            if world.obstacle_moving(o)? && world.obstacle_known(o)? {
+            if world.obstacle_moving(o)? && world.uav_knows_obstacle(uav, o)? {
                 let d = world.obstacle_distance(uav, o, &q, reach)?;
                 add(d.distance, d.gradient);
             }

@@ -1,0 +1,215 @@
+//! The part of a world's snapshot that older snapshots of the same format do not carry: the
+//! redundant-reading count and the per-UAV knowledge. It travels after the episode state (see
+//! [`crate::snapshot::encode_with_tail`]); a snapshot without it reads as a `central` world with
+//! no redundant readings. On restore every log, clock and flag is checked against the installed
+//! state, and what can be derived (first readings, components) is recomputed.
+use serde::{Deserialize, Serialize};
+
+use super::knowledge::{Knowledge, Record, NO_READING};
+use super::World;
+use crate::snapshot::check_len;
+use crate::{Error, Result};
+
+/// What a world's snapshot carries after its episode state.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub(crate) struct WorldExtras {
+    redundant_measurements: u64,
+    knowledge: Option<Knowledge>,
+}
+
+fn corrupt(message: String) -> Error {
+    Error::Snapshot(format!("communication: {message}"))
+}
+
+impl WorldExtras {
+    /// The per-UAV knowledge, for tests that forge snapshots.
+    #[cfg(test)]
+    pub(crate) fn knowledge_mut(&mut self) -> Option<&mut Knowledge> {
+        self.knowledge.as_mut()
+    }
+}
+
+impl World {
+    /// The state a snapshot carries after [`episode_state`](Self::episode_state).
+    pub(crate) fn episode_extras(&self) -> WorldExtras {
+        WorldExtras {
+            redundant_measurements: self.redundant_measurements,
+            knowledge: self.knowledge.as_deref().cloned(),
+        }
+    }
+
+    /// Checks `extras` against this world (its episode state already installed) and installs
+    /// them. On error the world may hold part of them (callers install into a copy).
+    pub(crate) fn set_episode_extras(&mut self, extras: Option<WorldExtras>) -> Result<()> {
+        let extras = extras.unwrap_or_default();
+        if extras.redundant_measurements > self.measurements {
+            return Err(corrupt(format!(
+                "{} redundant readings among {} readings",
+                extras.redundant_measurements, self.measurements
+            )));
+        }
+        self.redundant_measurements = extras.redundant_measurements;
+        match (extras.knowledge, self.scenario.communication.per_uav()) {
+            (None, false) => Ok(()),
+            (Some(mut knowledge), true) => {
+                self.check_knowledge(&mut knowledge)?;
+                self.knowledge = Some(Box::new(knowledge));
+                self.refresh_own_beliefs()
+            }
+            (None, true) => Err(corrupt(
+                "the scenario gives each UAV its own knowledge, the snapshot has none".into(),
+            )),
+            (Some(_), false) => Err(corrupt(
+                "the snapshot has per-UAV knowledge, the scenario's mode is central".into(),
+            )),
+        }
+    }
+
+    /// The invariants of per-UAV knowledge (see the module doc).
+    fn check_knowledge(&self, k: &mut Knowledge) -> Result<()> {
+        let (r, n, m) = (self.num_uavs(), self.num_targets(), self.num_obstacles());
+        let nodes = r + usize::from(self.scenario.communication.ground_station.is_some());
+        check_len("communication logs", k.logs.len(), r)?;
+        check_len("communication copies", k.own.len(), r)?;
+        check_len("vector clocks", k.clocks.len(), nodes * r)?;
+        check_len("first readings", k.first_reading.len(), r * n)?;
+        let compiled = &self.fixed.compiled;
+        let apriori_targets: Vec<bool> = self.scenario.targets.iter().map(|t| t.known).collect();
+        let apriori_obstacles: Vec<bool> =
+            self.scenario.obstacles.iter().map(|o| o.known).collect();
+        let (mut union_targets, mut union_obstacles) =
+            (apriori_targets.clone(), apriori_obstacles.clone());
+        k.first_reading.fill(NO_READING);
+        for (origin, log) in k.logs.iter().enumerate() {
+            let readings = compiled.sensors[compiled.uav_sensor[origin]].num_readings();
+            for (position, record) in log.iter().enumerate() {
+                let fits = match *record {
+                    Record::Measurement { target, reading } => {
+                        let fits = (target as usize) < n && (reading as usize) < readings;
+                        if fits {
+                            let first = &mut k.first_reading[origin * n + target as usize];
+                            *first = (*first).min(position as u32);
+                        }
+                        fits
+                    }
+                    Record::TargetFound(t) => {
+                        (t as usize) < n && {
+                            union_targets[t as usize] = true;
+                            true
+                        }
+                    }
+                    Record::ObstacleFound(o) => {
+                        (o as usize) < m && {
+                            union_obstacles[o as usize] = true;
+                            true
+                        }
+                    }
+                };
+                if !fits {
+                    return Err(corrupt(format!(
+                        "uav_{origin}'s record {position} names an object or reading that does \
+                         not exist"
+                    )));
+                }
+            }
+        }
+        if union_targets != self.target_known || union_obstacles != self.obstacle_known {
+            return Err(corrupt(
+                "the team's discovery flags differ from the discoveries in the logs".into(),
+            ));
+        }
+        for uav in 0..r {
+            for t in 0..n {
+                let read = k.first_reading[uav * n + t] != NO_READING;
+                if read != self.measured_by[uav * n + t] {
+                    return Err(corrupt(format!(
+                        "uav_{uav}'s log and measured_by disagree on target {t}"
+                    )));
+                }
+            }
+        }
+        for node in 0..nodes {
+            for origin in 0..r {
+                let held = k.clocks[node * r + origin] as usize;
+                let own_records = node == origin && held != k.logs[origin].len();
+                if held > k.logs[origin].len() || own_records {
+                    return Err(corrupt(format!(
+                        "node {node} holds {held} of uav_{origin}'s {} records",
+                        k.logs[origin].len()
+                    )));
+                }
+            }
+        }
+        for uav in 0..r {
+            let Some(own) = k.own[uav].as_deref_mut() else {
+                if !k.holds_everything(uav) {
+                    return Err(corrupt(format!(
+                        "uav_{uav} reads the team's beliefs without holding every record"
+                    )));
+                }
+                continue;
+            };
+            own.beliefs
+                .restore_checked(n, compiled.sensors.len(), self.scenario.num_classes)
+                .map_err(|e| corrupt(format!("uav_{uav}: {e}")))?;
+            let (mut targets, mut obstacles) = (apriori_targets.clone(), apriori_obstacles.clone());
+            for origin in 0..r {
+                let held = k.clocks[uav * r + origin] as usize;
+                for record in &k.logs[origin][..held] {
+                    match *record {
+                        Record::TargetFound(t) => targets[t as usize] = true,
+                        Record::ObstacleFound(o) => obstacles[o as usize] = true,
+                        Record::Measurement { .. } => {}
+                    }
+                }
+            }
+            if own.target_known != targets || own.obstacle_known != obstacles {
+                return Err(corrupt(format!(
+                    "uav_{uav}'s discovery flags differ from the records it holds"
+                )));
+            }
+        }
+        let latency = u64::from(self.scenario.communication.latency_steps);
+        let mut previous = 0;
+        for message in &k.in_flight {
+            let arrives = message.deliver_at;
+            let fits = (message.receiver as usize) < nodes
+                && message.clock.len() == r
+                && message
+                    .clock
+                    .iter()
+                    .zip(&k.logs)
+                    .all(|(&c, log)| c as usize <= log.len())
+                && arrives > self.steps
+                && arrives <= self.steps + latency
+                && arrives >= previous;
+            if !fits {
+                return Err(corrupt(
+                    "a message in flight names another node, holds records that were never \
+                     taken, or arrives outside the latency"
+                        .into(),
+                ));
+            }
+            previous = arrives;
+        }
+        if k.in_flight.len() > nodes.saturating_mul(latency as usize) {
+            return Err(corrupt(format!(
+                "{} messages in flight, at most {} with this latency",
+                k.in_flight.len(),
+                nodes * latency as usize
+            )));
+        }
+        let live = |node: usize| self.uavs.get(node).is_none_or(|u| u.alive);
+        let links_fit = k.links.windows(2).all(|w| w[0] < w[1])
+            && k.links.iter().all(|&(a, b)| {
+                a < b && (b as usize) < nodes && live(a as usize) && live(b as usize)
+            });
+        if !links_fit {
+            return Err(corrupt(
+                "the link graph names nodes that do not exist or are down".into(),
+            ));
+        }
+        super::radio::components(nodes, &k.links, &mut k.component);
+        Ok(())
+    }
+}

@@ -1,0 +1,118 @@
+//! What one UAV knows: its beliefs, the targets and obstacles it knows of, and which readings of
+//! its teammates it holds. In `central` mode every UAV knows what the team knows; with
+//! `communication.mode` `range` or `local` each reads its own [`Knowledge`](super::knowledge).
+use super::beliefs::SharedBeliefs;
+use super::state::World;
+use crate::info::Belief;
+use crate::Result;
+
+impl World {
+    /// Whether each UAV has knowledge of its own (`communication.mode` other than `central`).
+    pub fn has_own_knowledge(&self) -> bool {
+        self.knowledge.is_some()
+    }
+
+    /// The beliefs UAV `uav` holds (the team's while it holds every record).
+    pub(super) fn beliefs_of(&self, uav: usize) -> &SharedBeliefs {
+        match self.knowledge.as_ref().and_then(|k| k.own[uav].as_deref()) {
+            Some(own) => &own.beliefs,
+            None => &self.beliefs,
+        }
+    }
+
+    /// Whether UAV `uav` knows of target `target` (unchecked indices).
+    pub(super) fn knows_target(&self, uav: usize, target: usize) -> bool {
+        match self.knowledge.as_ref().and_then(|k| k.own[uav].as_deref()) {
+            Some(own) => own.target_known[target],
+            None => self.target_known[target],
+        }
+    }
+
+    /// Whether UAV `uav` knows of obstacle `obstacle` (unchecked indices).
+    pub(super) fn knows_obstacle(&self, uav: usize, obstacle: usize) -> bool {
+        match self.knowledge.as_ref().and_then(|k| k.own[uav].as_deref()) {
+            Some(own) => own.obstacle_known[obstacle],
+            None => self.obstacle_known[obstacle],
+        }
+    }
+
+    /// Whether `viewer` knows that UAV `uav` has measured `target`: its own readings it always
+    /// knows of; a teammate's once it holds that teammate's record of the reading.
+    pub(super) fn knows_measured(&self, viewer: usize, uav: usize, target: usize) -> bool {
+        let n = self.num_targets();
+        match &self.knowledge {
+            Some(k) if viewer != uav => k.holds_reading(viewer, uav, target, n),
+            _ => self.measured_by[uav * n + target],
+        }
+    }
+
+    /// UAV `uav`'s information value V for `target` as `viewer` sees it (bits, eq. (7)): 0 for a
+    /// target `viewer` does not know of, 0 once `viewer` knows `uav` measured it (unless
+    /// re-measurement is allowed), else V under `uav`'s sensor on `viewer`'s belief.
+    pub(super) fn value_seen_by(&self, viewer: usize, uav: usize, target: usize) -> f64 {
+        if !self.knows_target(viewer, target) {
+            return 0.0;
+        }
+        if !self.scenario.allow_remeasurement && self.knows_measured(viewer, uav, target) {
+            return 0.0;
+        }
+        self.beliefs_of(viewer)
+            .value(self.fixed.compiled.uav_sensor[uav], target)
+    }
+
+    /// UAV `uav`'s V for `target` on the team's knowledge (what a central station would say).
+    pub(super) fn union_value(&self, uav: usize, target: usize) -> f64 {
+        if !self.target_known[target] {
+            return 0.0;
+        }
+        let num_targets = self.true_classes.len();
+        if !self.scenario.allow_remeasurement && self.measured_by[uav * num_targets + target] {
+            return 0.0;
+        }
+        self.beliefs
+            .value(self.fixed.compiled.uav_sensor[uav], target)
+    }
+
+    /// UAV `uav`'s V for `target` on the team's knowledge, bits: the same as
+    /// [`information_value`](Self::information_value) in `central` mode; for a privileged
+    /// policy that reads what a central station would know.
+    pub fn union_information_value(&self, uav: usize, target: usize) -> Result<f64> {
+        self.check_uav(uav)?;
+        self.check_target(target)?;
+        Ok(self.union_value(uav, target))
+    }
+
+    /// Whether UAV `uav` knows of target `target` (itself or from a teammate).
+    pub fn uav_knows_target(&self, uav: usize, target: usize) -> Result<bool> {
+        self.check_uav(uav)?;
+        self.check_target(target)?;
+        Ok(self.knows_target(uav, target))
+    }
+
+    /// Whether UAV `uav` knows of obstacle `obstacle`.
+    pub fn uav_knows_obstacle(&self, uav: usize, obstacle: usize) -> Result<bool> {
+        self.check_uav(uav)?;
+        self.check_obstacle(obstacle)?;
+        Ok(self.knows_obstacle(uav, obstacle))
+    }
+
+    /// UAV `uav`'s belief of target `target`.
+    pub fn uav_belief(&self, uav: usize, target: usize) -> Result<&Belief> {
+        self.check_uav(uav)?;
+        self.check_target(target)?;
+        Ok(self.beliefs_of(uav).belief(target))
+    }
+
+    /// Entropy of UAV `uav`'s belief of target `target`, bits.
+    pub fn uav_entropy(&self, uav: usize, target: usize) -> Result<f64> {
+        self.check_uav(uav)?;
+        self.check_target(target)?;
+        Ok(self.beliefs_of(uav).entropy(target))
+    }
+
+    /// Sum of UAV `uav`'s entropies over the targets, bits.
+    pub fn uav_total_entropy(&self, uav: usize) -> Result<f64> {
+        self.check_uav(uav)?;
+        Ok(self.beliefs_of(uav).total_entropy())
+    }
+}
