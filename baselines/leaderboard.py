@@ -118,12 +118,18 @@ def layout_seed(entry: dict, seed: int) -> int | None:
 
 
 def scenario_of(entry: dict, layout: int | None = None):
+    """``entry``'s scenario (its map at ``layout``), with the entry's ``communication`` table,
+    if any, as the scenario's ``[communication]`` section."""
     if "generate" in entry:
         spec = dict(entry["generate"])
         if layout is not None:
             spec["seed"] = layout
-        return uie.generate_scenario(**spec)
-    return uie.load_scenario(entry["scenario"])
+        scenario = uie.generate_scenario(**spec)
+    else:
+        scenario = uie.load_scenario(entry["scenario"])
+    if "communication" in entry:
+        scenario = scenario.replace({"communication": dict(entry["communication"])})
+    return scenario
 
 
 # The APF settings' `[planner]` fields and the extensions the ablation drops from apf_plus or
@@ -291,6 +297,10 @@ def run_episode(
         "collisions_by_kind": collisions,
         "local_minima_per_uav": local_minima_per_uav(policy, uavs),
         "episode_return": episode_return,
+        "redundant_measurements": end["redundant_measurements"],
+        "disagreement_bits": end["disagreement"],
+        "messages": end["communication"]["messages"],
+        "records_lost": end["communication"]["records_lost"],
     }
 
 

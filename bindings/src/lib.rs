@@ -7,6 +7,7 @@ mod baselines;
 mod batch_apf;
 mod belief;
 mod errors;
+mod events;
 mod observation;
 mod pickling;
 mod policy;
@@ -18,6 +19,7 @@ mod serde_dict;
 mod signals;
 mod vector;
 mod world;
+mod world_knowledge;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -4,12 +4,13 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rust_core::flight::CommandKind;
-use rust_core::world::{step_rewards, CollisionWith, Event, ObjectRef, StepOutcome, World};
+use rust_core::world::{step_rewards, StepOutcome, World};
 
 use rust_core::observation::{agent_layout, state_layout, ObservationScratch};
 
 use crate::actions::read_actions;
 use crate::errors::{parameter_error, IntoPyResult};
+use crate::events::event_dict;
 use crate::observation::{observation_buffer, observe_into, state_into};
 use crate::scenario::PyScenario;
 use crate::signals::Signals;
@@ -27,60 +28,6 @@ pub struct PyWorld {
 fn rows<'py>(py: Python<'py>, data: Vec<f64>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let n = data.len() / width.max(1);
     data.into_pyarray(py).reshape([n, width])
-}
-
-fn collision_name(with: &CollisionWith) -> (&'static str, Option<usize>) {
-    match with {
-        CollisionWith::Obstacle(i) => ("obstacle", Some(*i)),
-        CollisionWith::Uav(j) => ("uav", Some(*j)),
-        CollisionWith::Ground => ("ground", None),
-        CollisionWith::OutOfBounds => ("out_of_bounds", None),
-        CollisionWith::Diverged => ("diverged", None),
-    }
-}
-
-fn event_dict<'py>(py: Python<'py>, event: &Event) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    match event {
-        Event::Measurement {
-            uav,
-            target,
-            reading,
-            bits,
-            substep,
-        } => {
-            d.set_item("type", "measurement")?;
-            d.set_item("uav", uav)?;
-            d.set_item("target", target)?;
-            d.set_item("reading", reading)?;
-            d.set_item("bits", bits)?;
-            d.set_item("substep", substep)?;
-        }
-        Event::Collision { uav, with, substep } => {
-            let (kind, index) = collision_name(with);
-            d.set_item("type", "collision")?;
-            d.set_item("uav", uav)?;
-            d.set_item("with", kind)?;
-            d.set_item("index", index)?;
-            d.set_item("substep", substep)?;
-        }
-        Event::Discovery {
-            uav,
-            object,
-            substep,
-        } => {
-            let (kind, index) = match object {
-                ObjectRef::Target(i) => ("target", *i),
-                ObjectRef::Obstacle(i) => ("obstacle", *i),
-            };
-            d.set_item("type", "discovery")?;
-            d.set_item("uav", uav)?;
-            d.set_item("object", kind)?;
-            d.set_item("index", index)?;
-            d.set_item("substep", substep)?;
-        }
-    }
-    Ok(d)
 }
 
 /// `q` if given (every entry finite and within ±`DIVERGENCE_DISTANCE`, the farthest a vehicle
@@ -125,7 +72,10 @@ impl PyWorld {
         rows(py, data, 4)
     }
 
-    fn per_target<T>(&self, f: impl Fn(usize) -> rust_core::Result<T>) -> PyResult<Vec<T>> {
+    pub(crate) fn per_target<T>(
+        &self,
+        f: impl Fn(usize) -> rust_core::Result<T>,
+    ) -> PyResult<Vec<T>> {
         (0..self.inner.num_targets())
             .map(&f)
             .collect::<rust_core::Result<_>>()
@@ -309,13 +259,14 @@ impl PyWorld {
         self.inner.alive().into_pyarray(py)
     }
 
-    /// (num_targets,) entropies of the shared beliefs, bits.
+    /// (num_targets,) entropies of the team's beliefs (the union of all knowledge), bits.
     fn entropies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(self.per_target(|t| self.inner.entropy(t))?.into_pyarray(py))
     }
 
-    /// (num_uavs, num_targets) information value of each target for each UAV, bits (0 once
-    /// measured by that UAV unless re-measurement is allowed, 0 for undiscovered targets).
+    /// (num_uavs, num_targets) information value of each target for each UAV on its own
+    /// beliefs, bits (0 once measured by that UAV unless re-measurement is allowed, 0 for
+    /// targets it does not know of).
     fn information_values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let m = self.inner.num_targets();
         let mut data = Vec::with_capacity(m * self.inner.num_uavs());

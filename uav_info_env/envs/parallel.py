@@ -338,10 +338,17 @@ class InfoSearchParallelEnv(ParallelEnv):
         return self.layout[name].slice
 
     def metrics(self) -> dict[str, Any]:
-        """The episode's task metrics so far."""
+        """The episode's task metrics so far. ``global_entropy`` is the team's (the union of
+        what every UAV learned); ``mean_own_entropy``, ``disagreement`` (bits),
+        ``redundant_measurements`` and ``communication`` (the radio's counters) describe how far
+        the UAVs' own knowledge is from it (see the communication docs)."""
         return {
             "initial_global_entropy": float(self._initial_entropy),
             "global_entropy": float(self.world.total_entropy),
+            "mean_own_entropy": float(self.world.mean_own_entropy()),
+            "disagreement": float(self.world.disagreement()),
+            "redundant_measurements": int(self.world.redundant_measurements),
+            "communication": self.world.communication_stats(),
             "accuracy": float(self.world.accuracy),
             "measurements": int(self.world.measurements),
             "distance_per_uav": self._distance.copy(),

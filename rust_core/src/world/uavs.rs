@@ -54,6 +54,13 @@ impl World {
         Ok(&self.fixed.compiled.uav_fovs[uav])
     }
 
+    /// The sensor model of UAV `uav` (eq. (3)).
+    pub fn sensor_model(&self, uav: usize) -> Result<&crate::info::SensorModel> {
+        self.check_uav(uav)?;
+        let compiled = &self.fixed.compiled;
+        Ok(&compiled.sensors[compiled.uav_sensor[uav]])
+    }
+
     /// The collision body of UAV `uav`.
     pub fn body(&self, uav: usize) -> Result<&Geometry> {
         self.check_uav(uav)?;

@@ -1,0 +1,223 @@
+"""Per-UAV knowledge and the radio from Python, against independent references: the engine's own
+`central` traces recorded before each UAV could hold knowledge (tests/data/central_trace.json),
+numpy Bayes products over the records each UAV holds, PettingZoo's API checker, seeds."""
+
+from __future__ import annotations
+
+import copy
+import json
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pettingzoo.test import parallel_api_test
+
+import uav_info_env as u
+from uav_info_env import _core
+
+import central_trace
+
+HERE = Path(__file__).parent
+
+
+def radio(scenario, **communication):
+    return scenario.replace({"communication": communication})
+
+
+def generated(seed: int = 3, num_uavs: int = 3):
+    return u.generate_scenario(num_uavs=num_uavs, num_targets=8, num_static_obstacles=4, seed=seed)
+
+
+def test_central_is_bit_identical_to_the_engine_before_per_uav_knowledge():
+    expected = json.loads((HERE / "data" / "central_trace.json").read_text())
+    assert central_trace.digests() == expected
+
+
+def test_central_is_the_default_and_writes_its_section():
+    scenario = u.Scenario.builtin("paper_heterogeneous")
+    assert scenario.to_dict()["communication"]["mode"] == "central"
+    world = u.World(scenario)
+    assert not world.has_own_knowledge
+    assert world.links() == [] and world.vector_clock(0) is None and world.records(0) is None
+    assert world.communication_stats() == dict.fromkeys(
+        ["messages", "records_sent", "records_lost", "syncs", "links_dropped"], 0
+    )
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("mode", "radio", "communication.mode"),
+        ("radius", 0.0, "communication.radius"),
+        ("radius", -5.0, "communication.radius"),
+        ("drop_probability", 1.5, "communication.drop_probability"),
+        ("drop_probability", float("nan"), "communication.drop_probability"),
+        ("latency_steps", 5000, "communication.latency_steps"),
+        ("latency_steps", -1, "communication.latency_steps"),
+        ("relay", "flood", "communication.relay"),
+        ("reward", "team", "communication.reward"),
+        ("resolved_entropy", -1.0, "communication.resolved_entropy"),
+        ("typo", 1, "communication.typo"),
+        ("ground_station", {"position": [500.0, 0.0, 1.0], "radius": 10.0}, "communication.ground_station.position"),
+        ("ground_station", {"position": [5.0, 5.0, 1.0], "radius": 0.0}, "communication.ground_station.radius"),
+        ("ground_station", {"position": [5.0, 5.0, 1.0]}, "communication.ground_station"),
+    ],
+)
+def test_bad_communication_input_names_the_field(field, value, message):
+    base = {"mode": "range"}
+    base[field] = value
+    with pytest.raises(u.ScenarioError, match=message.replace(".", r"\.")):
+        radio(u.Scenario.builtin("paper_heterogeneous"), **base)
+
+
+@pytest.mark.parametrize("field", ["radius", "drop_probability", "latency_steps", "relay", "line_of_sight"])
+def test_radio_settings_without_a_radio_are_refused(field):
+    value = {"radius": 10.0, "drop_probability": 0.2, "latency_steps": 2, "relay": "hop", "line_of_sight": True}[field]
+    with pytest.raises(u.ScenarioError, match=rf"communication\.{field}: applies to mode = \"range\" only"):
+        radio(u.Scenario.builtin("paper_heterogeneous"), mode="local", **{field: value})
+
+
+def test_infinite_range_without_loss_or_delay_equals_central():
+    base = u.Scenario.builtin("paper_heterogeneous")
+    traces = []
+    for scenario in (base, radio(base, mode="range", radius=float("inf"))):
+        world = u.World(scenario)
+        world.reset(3)
+        team = _core.ApfTeam(world.num_uavs, 3)
+        trace = []
+        for _ in range(500):
+            if world.terminated or world.truncated:
+                break
+            out = world.step(team.act(world))
+            trace.append((out["rewards"].tobytes(), repr(out["events"]), world.observe().tobytes(), world.entropies().tobytes()))
+        traces.append(trace)
+    assert traces[0] == traces[1]
+
+
+def _held_beliefs(world, priors: np.ndarray, likelihoods: list[tuple[np.ndarray, list[int]]], uav: int) -> np.ndarray:
+    """numpy's Bayes product over the records `uav` holds: prior times each held reading's
+    likelihood column, normalised."""
+    beliefs = priors.copy()
+    clock = world.vector_clock(uav)
+    for origin, held in enumerate(clock):
+        matrix, labels = likelihoods[origin]
+        for kind, target, reading in world.records(origin)[:held]:
+            if kind == "measurement":
+                beliefs[target] *= matrix[:, labels.index(reading)]
+                beliefs[target] /= beliefs[target].sum()
+    return beliefs
+
+
+def _sensor_model(spec: dict, num_classes: int):
+    if spec["kind"] == "gaussian":
+        return u.SensorModel.gaussian(spec["sigma"], num_classes)
+    if spec["kind"] == "range_limited":
+        return u.SensorModel.range_limited(spec["lo"], spec["hi"], spec["sigma"], num_classes, spec.get("outside", "confined"))
+    raise AssertionError(spec)
+
+
+@pytest.mark.parametrize(
+    "communication",
+    [
+        {"mode": "local"},
+        {"mode": "range", "radius": 15.0, "drop_probability": 0.3, "latency_steps": 3},
+        {"mode": "range", "radius": 25.0, "relay": "hop", "line_of_sight": True},
+        {"mode": "range", "radius": 8.0, "ground_station": {"position": [50.0, 50.0, 5.0], "radius": 40.0}},
+    ],
+)
+def test_each_uav_believes_exactly_the_records_it_holds(communication):
+    scenario = radio(generated(), **communication)
+    world = u.World(scenario)
+    world.reset(5)
+    spec = scenario.to_dict()
+    likelihoods = []
+    for uav in spec["uavs"]:
+        model = _sensor_model(uav["sensor"], spec["num_classes"])
+        likelihoods.append((np.asarray(model.likelihood()), [int(z) for z in model.readings]))
+    priors = np.array([world.own_belief(0, t) for t in range(world.num_targets)])
+    team = _core.ApfTeam(world.num_uavs, 5)
+    readings = 0
+    for _ in range(250):
+        if world.terminated or world.truncated:
+            break
+        world.step(team.act(world))
+        for uav in range(world.num_uavs):
+            expected = _held_beliefs(world, priors, likelihoods, uav)
+            got = np.array([world.own_belief(uav, t) for t in range(world.num_targets)])
+            np.testing.assert_allclose(got, expected, atol=1e-9)
+            np.testing.assert_allclose(world.own_entropies(uav), [-(p[p > 0] * np.log2(p[p > 0])).sum() for p in expected], atol=1e-9)
+        readings = world.measurements
+    assert readings > 0, "no reading to check"
+
+
+def test_the_env_reports_how_far_own_knowledge_is_from_the_team():
+    """Without a radio each UAV's own entropy stays above the team's (it lacks its teammates'
+    readings) and disagreement is positive; in central mode they coincide."""
+    seen = {}
+    for mode in ("central", "local"):
+        env = u.parallel_env(radio(generated(seed=11, num_uavs=4), mode=mode), max_steps=400)
+        policy = u.APFPolicy(env)
+        observations, _ = env.reset(seed=1)
+        policy.reset(seed=1)
+        while env.agents:
+            observations, *_ = env.step(policy(observations))
+        seen[mode] = env.metrics()
+    central, local = seen["central"], seen["local"]
+    assert central["measurements"] > 0 and local["measurements"] > 0
+    assert central["disagreement"] == 0.0
+    assert central["mean_own_entropy"] == pytest.approx(central["global_entropy"], abs=1e-9)
+    assert local["disagreement"] > 0.1
+    assert local["mean_own_entropy"] > local["global_entropy"] + 0.1
+    assert local["communication"]["messages"] == 0 == central["communication"]["messages"]
+
+
+def test_snapshots_pickles_and_copies_carry_the_knowledge():
+    scenario = radio(generated(seed=4), mode="range", radius=18.0, drop_probability=0.2, latency_steps=2)
+    world = u.World(scenario)
+    world.reset(1)
+    team = _core.ApfTeam(world.num_uavs, 1)
+    for _ in range(80):
+        world.step(team.act(world))
+    copies = [u.World.from_snapshot(world.snapshot()), pickle.loads(pickle.dumps(world)), copy.deepcopy(world), world.copy()]
+    teams = [copy.deepcopy(team) for _ in copies]
+    for _ in range(60):
+        if world.terminated or world.truncated:
+            break
+        actions = team.act(world)
+        world.step(actions)
+        for other, other_team in zip(copies, teams):
+            assert np.array_equal(other_team.act(other), actions)
+            other.step(actions)
+    for other in copies:
+        assert other.snapshot() == world.snapshot()
+        assert [other.vector_clock(n).tolist() for n in range(world.num_uavs)] == [world.vector_clock(n).tolist() for n in range(world.num_uavs)]
+
+
+def test_a_radio_scenario_passes_the_pettingzoo_checker():
+    env = u.parallel_env(radio(generated(), mode="range", radius=20.0, latency_steps=1), max_steps=60)
+    parallel_api_test(env, num_cycles=60)
+
+
+def test_the_batch_engine_matches_single_worlds_with_a_radio():
+    """World k of a batch seeded s plays the episode of World.reset(s, k): drops and latency
+    included, under the same actions."""
+    scenario = radio(generated(seed=9, num_uavs=4), mode="range", radius=20.0, drop_probability=0.25, latency_steps=2)
+    n, r = 3, scenario.num_uavs
+    batch = u.BatchWorld(scenario, n, seed=7)
+    batch.reset(7)
+    singles = []
+    for k in range(n):
+        world = u.World(scenario)
+        world.reset(7, k)
+        singles.append(world)
+    rng = np.random.default_rng(0)
+    for step in range(60):
+        actions = rng.uniform(-1, 1, (n, r, 4)).astype(np.float32)
+        batch.step(actions)
+        for k, world in enumerate(singles):
+            if not (world.terminated or world.truncated):
+                world.step(actions[k])
+                np.testing.assert_array_equal(batch.observations[k], world.observe(), err_msg=f"step {step}, world {k}")
+    assert any(w.communication_stats()["links_dropped"] > 0 for w in singles)
+    assert any(w.communication_stats()["syncs"] > 0 for w in singles)
