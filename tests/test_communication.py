@@ -221,3 +221,33 @@ def test_the_batch_engine_matches_single_worlds_with_a_radio():
                 np.testing.assert_array_equal(batch.observations[k], world.observe(), err_msg=f"step {step}, world {k}")
     assert any(w.communication_stats()["links_dropped"] > 0 for w in singles)
     assert any(w.communication_stats()["syncs"] > 0 for w in singles)
+
+
+def test_the_replay_draws_the_links_and_each_uavs_view(tmp_path):
+    scenario = radio(generated(seed=4, num_uavs=3), mode="range", radius=25.0,
+                     ground_station={"position": [50.0, 50.0, 5.0], "radius": 30.0})
+    env = u.parallel_env(scenario, max_steps=80)
+    path = u.record_episode(env, u.APFPolicy(env), tmp_path / "episode.npz", seed=2)
+    recording = u.load_recording(path)
+    world = u.World(scenario)
+    world.reset(2)
+    first = set(world.links())
+    assert {(a, b) for a, b in zip(*np.nonzero(np.triu(recording.links[0])))} == first
+    assert recording.links.any() and (recording.links == recording.links.transpose(0, 2, 1)).all()
+    assert recording.own_entropy.shape == (recording.num_frames, 3, world.num_targets)
+    np.testing.assert_allclose(recording.own_entropy[0], np.repeat(world.entropies()[None], 3, axis=0), atol=1e-5)
+    html = u.replay(path).read_text()
+    assert "radio links" in html and "ground station" in html and "uav_2: " in html
+
+
+def test_recordings_of_the_first_format_still_load(tmp_path):
+    env = u.parallel_env("paper_single", max_steps=5)
+    path = u.record_episode(env, u.APFPolicy(env), tmp_path / "new.npz", seed=0)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files if k not in ("own_entropy", "links")}
+    meta = json.loads(str(arrays.pop("meta")))
+    meta["format"] = "uav_info_env.episode/1"
+    np.savez_compressed(tmp_path / "old.npz", meta=np.array(json.dumps(meta)), **arrays)
+    old = u.load_recording(tmp_path / "old.npz")
+    assert not old.links.any()
+    np.testing.assert_array_equal(old.own_entropy[:, 0], old.target_entropy)

@@ -17,6 +17,11 @@ state after ``reset``), ``r`` UAVs, ``n`` targets, ``m`` obstacles:
 | `obstacle_positions` | (T, m, 3) float32 | centres, m (moving obstacles move) |
 | `obstacle_known` | (T, m) bool | discovered |
 | `global_entropy` | (T,) float64 | sum of the targets' entropies, bits |
+| `own_entropy` | (T, r, n) float32 | each UAV's own belief's entropy per target, bits (the team's in `central` mode) |
+| `links` | (T, r + 1, r + 1) bool | the step's radio links (symmetric; node `r` is the ground station) |
+
+Recordings of the first format (`"uav_info_env.episode/1"`, without the last two arrays) load with
+each UAV's entropies equal to the team's and no links.
 """
 
 from __future__ import annotations
@@ -31,7 +36,8 @@ import numpy as np
 
 from .scene import Scene, SceneStatics
 
-FORMAT = "uav_info_env.episode/1"
+FORMAT = "uav_info_env.episode/2"
+FIRST_FORMAT = "uav_info_env.episode/1"
 
 
 @dataclass
@@ -50,6 +56,8 @@ class EpisodeRecording:
     obstacle_positions: np.ndarray
     obstacle_known: np.ndarray
     global_entropy: np.ndarray
+    own_entropy: np.ndarray
+    links: np.ndarray
     seed: int | None = None
     policy: str = ""
 
@@ -103,13 +111,17 @@ def load_recording(path: str | os.PathLike[str]) -> EpisodeRecording:
             meta = json.loads(str(data["meta"]))
         except KeyError:
             raise ValueError(f"{path}: not an episode recording (no 'meta' array)") from None
-        if meta.get("format") != FORMAT:
+        if meta.get("format") not in (FORMAT, FIRST_FORMAT):
             raise ValueError(f"{path}: format {meta.get('format')!r}, expected {FORMAT!r}")
         arrays = {
             f.name: data[f.name]
             for f in fields(EpisodeRecording)
-            if f.name not in ("scenario", "seed", "policy")
+            if f.name not in ("scenario", "seed", "policy") and f.name in data
         }
+    if meta["format"] == FIRST_FORMAT:
+        steps, uavs = arrays["uav_alive"].shape
+        arrays["own_entropy"] = np.repeat(arrays["target_entropy"][:, None, :], uavs, axis=1)
+        arrays["links"] = np.zeros((steps, uavs + 1, uavs + 1), dtype=bool)
     return EpisodeRecording(
         scenario=meta["scenario"], seed=meta.get("seed"), policy=meta.get("policy", ""), **arrays
     )
@@ -141,8 +153,18 @@ class EpisodeRecorder:
                 world.obstacle_positions().astype(np.float32),
                 world.obstacle_known().copy(),
                 world.total_entropy,
+                np.stack([world.own_entropies(j) for j in range(world.num_uavs)]).astype(np.float32),
+                self._links(world),
             )
         )
+
+    @staticmethod
+    def _links(world: Any) -> np.ndarray:
+        nodes = world.num_uavs + 1
+        adjacency = np.zeros((nodes, nodes), dtype=bool)
+        for a, b in world.links():
+            adjacency[a, b] = adjacency[b, a] = True
+        return adjacency
 
     def recording(self) -> EpisodeRecording:
         if not self._steps:
@@ -163,6 +185,8 @@ class EpisodeRecorder:
             obstacle_positions=np.stack(columns[7]).reshape(len(self._steps), num_obstacles, 3),
             obstacle_known=np.stack(columns[8]).reshape(len(self._steps), num_obstacles),
             global_entropy=np.array(columns[9], dtype=float),
+            own_entropy=np.stack(columns[10]).reshape(len(self._steps), world.num_uavs, -1),
+            links=np.stack(columns[11]),
             seed=self.seed,
             policy=type(self.policy).__name__ if self.policy is not None else "",
         )

@@ -197,11 +197,24 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
             v = place(v, p, float(recording.uav_yaws[step, j]))
         return v, f
 
+    own_knowledge = spec.get("communication", {}).get("mode", "central") != "central"
+    station = spec.get("communication", {}).get("ground_station")
+    nodes = [*(recording.uav_positions[:, j] for j in range(num_uavs))]
+    if station is not None:
+        nodes.append(np.repeat(np.asarray(station["position"], dtype=np.float32)[None], recording.num_frames, axis=0))
+
     def target_style(step):
         entropy = recording.target_entropy[step]
         known = recording.target_known[step]
+        # Each UAV's own view beside the team's (the union of what every UAV learned).
+        views = [
+            "".join(f"<br>uav_{j}: {recording.own_entropy[step, j, k]:.2f} bits" for j in range(num_uavs))
+            if own_knowledge else ""
+            for k in range(len(entropy))
+        ]
         text = [
-            f"target_{k}<br>H = {h:.2f} bits" + ("" if kn else "<br>(not yet discovered)")
+            f"target_{k}<br>H = {h:.2f} bits" + (" (team)" + views[k] if own_knowledge else "")
+            + ("" if kn else "<br>(not yet discovered by the team)")
             for k, (h, kn) in enumerate(zip(entropy, known))
         ]
         symbols = ["circle" if kn else "circle-open" for kn in known]
@@ -284,7 +297,26 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
     )
     uav_trace = len(traces) - 1
 
-    changing = [1, 2, 3, *range(trail_first, trail_first + num_uavs), *range(fov_first, fov_first + num_uavs), uav_trace]
+    def link_lines(step):
+        a, b = np.nonzero(np.triu(recording.links[step, : len(nodes), : len(nodes)]))
+        segments = [[nodes[i][step], nodes[k][step], [np.nan] * 3] for i, k in zip(a, b)]
+        return np.array(sum(segments, []), dtype=float).reshape(-1, 3)
+
+    traces.append(
+        dict(type="scatter3d", **xyz(link_lines(0)), mode="lines", name="radio links",
+             line=dict(color="rgb(40,160,90)", width=3, dash="dash"), hoverinfo="skip",
+             visible=True if recording.links.any() else "legendonly")
+    )
+    link_trace = len(traces) - 1
+    if station is not None:
+        traces.append(
+            dict(type="scatter3d", **xyz(np.asarray([station["position"]], dtype=float)), mode="markers+text",
+                 name="ground station", text=["station"], textposition="top center",
+                 marker=dict(size=7, symbol="square", color="rgb(40,160,90)"),
+                 hovertext=[f"ground station, range {station['radius']} m"], hoverinfo="text")
+        )
+
+    changing = [1, 2, 3, *range(trail_first, trail_first + num_uavs), *range(fov_first, fov_first + num_uavs), uav_trace, link_trace]
     frames = []
     for step in range(recording.num_frames):
         data = [dict(type="mesh3d", intensity=known_per_face(fixed, fixed_owner, step))]
@@ -298,6 +330,7 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
             data.append(dict(type="mesh3d", **xyz(fov_vertices(j, step)[0])))
         p, symbols, text = uav_style(step)
         data.append(dict(type="scatter3d", **xyz(p), marker=dict(symbol=symbols), hovertext=text))
+        data.append(dict(type="scatter3d", **xyz(link_lines(step))))
         frames.append(dict(data=data, traces=changing, name=str(step)))
 
     duration = 1000.0 / fps
