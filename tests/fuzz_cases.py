@@ -527,3 +527,28 @@ def reset_seed(front_end: str, seed) -> str:
             raise Violation("a refused reset reseeded the env") from None
         raise
     return "reset"
+
+
+def communication_world(communication: dict, steps: int, seed: int) -> str:
+    """A generated `communication` section, valid or hostile: refused with a documented error, or
+    the world steps with finite outputs, every UAV's beliefs stay finite PMFs, and a snapshot
+    round trip keeps the knowledge."""
+    spec = u.generate_scenario(num_uavs=3, num_targets=6, num_static_obstacles=3, seed=1).to_dict()
+    spec["communication"] = communication
+    world = u.World(u.Scenario.from_toml("", overrides=spec))
+    world.reset(seed)
+    team = _core.ApfTeam(world.num_uavs, 0)
+    for _ in range(steps):
+        if world.terminated or world.truncated:
+            break
+        _step_checked(world, team.act(world))
+        for j in range(world.num_uavs):
+            _finite("own entropies", world.own_entropies(j))
+            total = float(np.sum(world.own_belief(j, 0)))
+            if abs(total - 1.0) > 1e-9:
+                raise Violation(f"uav_{j}'s belief sums to {total}")
+        _finite("disagreement", world.disagreement())
+    copy_of = u.World.from_snapshot(world.snapshot())
+    if copy_of.snapshot() != world.snapshot():
+        raise Violation("a snapshot round trip changed the knowledge")
+    return f"steps={world.steps}"

@@ -375,3 +375,42 @@ def test_refused_steps_leave_teammates_untouched(worker, front_end, fill, index)
 @given(st.sampled_from(["parallel", "gym"]), INTS | FLOATS | st.booleans() | st.none() | st.sampled_from(["1", b"x"]))
 def test_reset_seeds(worker, front_end, seed):
     check(worker, "reset seeds", "reset_seed", front_end, seed)
+
+
+# --- communication ---------------------------------------------------------------------------
+
+VALID_RADIO = st.fixed_dictionaries(
+    {"mode": st.just("range")},
+    optional={
+        "radius": st.sampled_from([3.0, 10.0, 25.0, 60.0, math.inf]),
+        "line_of_sight": st.booleans(),
+        "drop_probability": st.sampled_from([0.0, 0.1, 0.5, 1.0]),
+        "latency_steps": st.integers(0, 6),
+        "relay": st.sampled_from(["component", "hop"]),
+        "reward": st.sampled_from(["own", "union"]),
+        "resolved_entropy": st.sampled_from([0.0, 0.1, 3.0]),
+        "ground_station": st.fixed_dictionaries({"position": st.just([30.0, 30.0, 5.0]), "radius": st.sampled_from([10.0, 40.0, math.inf])}),
+    },
+) | st.fixed_dictionaries({"mode": st.sampled_from(["local", "central"])}, optional={"reward": st.sampled_from(["own", "union"])})
+HOSTILE_RADIO = st.fixed_dictionaries(
+    {"mode": st.sampled_from(["range", "local", "central"]) | SCALARS},
+    optional={
+        "radius": st.sampled_from([5.0, 20.0, 60.0, math.inf]) | FLOATS | INTS,
+        "line_of_sight": st.booleans() | SCALARS,
+        "drop_probability": st.sampled_from([0.0, 0.3, 1.0]) | FLOATS,
+        "latency_steps": st.sampled_from([0, 1, 5, 1000, 1001]) | INTS,
+        "relay": st.sampled_from(["component", "hop"]) | SCALARS,
+        "reward": st.sampled_from(["own", "union"]) | SCALARS,
+        "resolved_entropy": st.sampled_from([0.0, 0.1, 8.0]) | FLOATS,
+        "ground_station": st.fixed_dictionaries(
+            {"position": st.lists(st.sampled_from([10.0, 50.0, 5.0]) | FLOATS, min_size=3, max_size=3), "radius": st.sampled_from([30.0, math.inf]) | FLOATS}
+        ) | VALUES,
+        "typo": VALUES,
+    },
+)
+
+
+@FUZZ
+@given(VALID_RADIO | HOSTILE_RADIO, st.integers(1, 40), st.integers(0, 2**64 - 1))
+def test_communication_sections(worker, communication, steps, seed):
+    check(worker, "communication", "communication_world", communication, steps, seed, timeout=60)
