@@ -16,6 +16,7 @@ nav:
   - The task and its equations: task.md
   - Scenarios and schema: scenarios.md
   - Environments: environments.md
+  - Communication: communication.md
   - Vector engine: vector.md
   - Baselines and leaderboard: baselines.md
   - Full leaderboard: leaderboard/LEADERBOARD.md

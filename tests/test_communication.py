@@ -251,3 +251,16 @@ def test_recordings_of_the_first_format_still_load(tmp_path):
     old = u.load_recording(tmp_path / "old.npz")
     assert not old.links.any()
     np.testing.assert_array_equal(old.own_entropy[:, 0], old.target_entropy)
+
+
+def test_sizes_are_bounded_before_allocation():
+    # Belief copies: one per UAV plus the team's, counted before any belief exists.
+    spec = {"num_classes": 4096, "uavs": [{"position": [5.0, 5.0, 5.0]}, {"position": [10.0, 5.0, 5.0]}],
+            "targets": [{"position": [50.0, 50.0, 0.5]}] * 32768, "communication": {"mode": "local"}}
+    with pytest.raises(u.ScenarioError, match=r"targets: 32768 targets × 4096 classes × 3 belief copies"):
+        u.Scenario.from_toml("", overrides=spec)
+    # Messages in flight: (UAVs + station) × latency × UAVs clock entries.
+    uavs = [{"position": [1.0 + 0.5 * (i % 180), 1.0 + 0.5 * (i // 180), 5.0], "body_radius": 0.2} for i in range(200)]
+    spec = {"uavs": uavs, "communication": {"mode": "range", "latency_steps": 1000}}
+    with pytest.raises(u.ScenarioError, match=r"communication\.latency_steps: 1000 steps of latency among 200 nodes"):
+        u.Scenario.from_toml("", overrides=spec)
