@@ -57,6 +57,7 @@ from uav_info_env.policies import APF_SETTINGS
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling module rl_stats.py
 from rl_stats import iqm_ci, mean_ci, probability_of_improvement  # noqa: E402
+from upper_bound import episode_bound  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SUITE = ROOT / "baselines" / "suite_v2.toml"
@@ -463,6 +464,56 @@ def evaluate(
     return results, skipped
 
 
+def upper_bounds(suite: dict, results: dict[str, list[dict]], distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> list[dict]:
+    """The headline's upper bound (`upper_bound.episode_bound`, by proof) of every (entry, seed)
+    some policy played, in suite order: entry, seed, layout_seed, budget_removed_pct, bound_bits,
+    initial_entropy_bits."""
+    played = {(e["entry"], e["seed"]) for episodes in results.values() for e in episodes}
+    bounds = []
+    for entry in suite["entries"]:
+        for seed in sorted(s for name, s in played if name == entry["name"]):
+            layout = layout_seed(entry, seed)
+            env = uie.parallel_env(scenario=scenario_of(entry, layout), max_steps=entry["max_steps"])
+            bound = episode_bound(env, seed, entry.get("distance_budget", distance_budget))
+            env.close()
+            del bound["uavs_in_reach"]
+            bounds.append(dict(bound, entry=entry["name"], seed=seed, layout_seed=layout))
+    return bounds
+
+
+def beating_the_bound(results: dict[str, list[dict]], bounds: list[dict]) -> dict[str, list[tuple[str, int]]]:
+    """Per policy, the (entry, seed) pairs whose headline exceeds the upper bound (must be none;
+    1e-9 points of rounding allowed)."""
+    bound = {(b["entry"], b["seed"]): b[HEADLINE] for b in bounds}
+    return {
+        name: [(e["entry"], e["seed"]) for e in episodes if e[HEADLINE] > bound[(e["entry"], e["seed"])] + 1e-9]
+        for name, episodes in results.items()
+    }
+
+
+def bound_lines(results: dict[str, list[dict]], bounds: list[dict]) -> list[str]:
+    """The upper bound per entry beside each policy's mean, and each policy's gap to it."""
+    if not bounds:
+        return []
+    by_pair = {(b["entry"], b["seed"]): b[HEADLINE] for b in bounds}
+    beaten = beating_the_bound(results, bounds)
+    lines = [
+        "",
+        "Upper bound (by proof; docs/baselines.md gives the argument): per (entry, seed), the most of the "
+        "initial entropy any policy could remove within the budget, from the start positions, the "
+        "targets, their priors and true classes, the sensors and their fields of view. Per policy, the "
+        "mean gap (bound minus headline, percentage points, over the pairs it played) and the pairs in "
+        "which it exceeds the bound (0 by proof):",
+        "",
+        "| policy | gap to the upper bound (points) | pairs above the bound |",
+        "|---|---|---|",
+    ]
+    for name, episodes in results.items():
+        gaps = [by_pair[(e["entry"], e["seed"])] - e[HEADLINE] for e in episodes]
+        lines.append(f"| {NOT_FAIR.get(name, name)} | {cell(mean_ci(gaps))} | {len(beaten[name])} |")
+    return lines
+
+
 def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float, float]]]:
     """Per policy, every metric pooled over its episodes (`pooled`), and collisions by kind."""
     summary = {}
@@ -549,8 +600,10 @@ def markdown(
     skipped: dict[str, dict[str, str]],
     max_steps: int | None,
     distance_budget: float = DEFAULT_DISTANCE_BUDGET,
+    bounds: list[dict] | None = None,
 ) -> str:
     summary = summarise(results)
+    bounds = bounds or []
     entries = [e["name"] for e in suite["entries"]]
     held_out = {e["name"]: e.get("held_out", False) for e in suite["entries"]}
     played = {name: sorted({sum(e["entry"] == entry for e in episodes) for entry in entries} - {0}) for name, episodes in results.items()}
@@ -590,9 +643,16 @@ def markdown(
             f"| {label} | {count} | {interval_cell(iqm.get(name))} | "
             + " | ".join(cell(stats[k]) for k, _ in METRICS) + " |"
         )
-    lines += ["", "Per entry (" + ", ".join(label for _, label in ENTRY_METRICS) + "):", ""]
-    lines.append("| entry | " + " | ".join(summary) + " |")
-    lines.append("|---" * (len(summary) + 1) + "|")
+    if bounds:
+        headline = [b[HEADLINE] for b in bounds]
+        scores = by_entry(bounds)
+        lines.append(
+            f"| **upper bound** (by proof, not a policy) | {len(bounds)} | {interval_cell(iqm_ci(scores))} | "
+            + " | ".join(cell(mean_ci(headline)) if k == HEADLINE else "–" for k, _ in METRICS) + " |"
+        )
+    lines += ["", "Per entry (" + ", ".join(label for _, label in ENTRY_METRICS) + "; last column: the upper bound on the first):", ""]
+    lines.append("| entry | " + " | ".join(summary) + (" | upper bound |" if bounds else " |"))
+    lines.append("|---" * (len(summary) + 1 + bool(bounds)) + "|")
     for entry in entries:
         cells = []
         for name in summary:
@@ -601,6 +661,8 @@ def markdown(
                 cells.append("skipped")
                 continue
             cells.append(" / ".join(cell(mean_ci([e[k] for e in episodes])) for k, _ in ENTRY_METRICS))
+        if bounds:
+            cells.append(cell(mean_ci([b[HEADLINE] for b in bounds if b["entry"] == entry])))
         label = f"{entry} (held-out)" if held_out.get(entry) else entry
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     pairs = all_pairs(results)
@@ -621,6 +683,7 @@ def markdown(
                 f"| {pair} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} "
                 f"| {interval_cell(p['probability_of_improvement'])} |"
             )
+    lines += bound_lines(results, bounds)
     lines += collision_and_minima_lines(summary)
     lines += ablation_lines(results)
     lines += density_lines(suite, results)
@@ -808,25 +871,71 @@ def json_safe(value):
 
 
 def combine(paths: list[Path], suite: dict, args) -> tuple[dict[str, list[dict]], dict[str, dict[str, str]]]:
-    """The episodes and skips of several runs' JSON files (each run's policies, in order, a
-    policy's episodes from several runs joined in suite order); the runs must have played
-    entries of ``suite`` with the same step cap and budget as ``args`` (their seed counts may
-    differ: the tables count each policy's episodes, pairs are over the seeds both played)."""
+    """The episodes and skips of several runs' JSON files, joined by `merge` in the order given
+    (a later file's episode replaces an earlier one of the same policy, entry and seed); the runs
+    must have played entries of ``suite`` with the same step cap and budget as ``args`` (their
+    seed counts may differ: the tables count each policy's episodes, pairs are over the seeds
+    both played)."""
     results: dict[str, list[dict]] = {}
     skipped: dict[str, dict[str, str]] = {}
+    names = {entry["name"] for entry in suite["entries"]}
     for path in paths:
         report = json.loads(path.read_text())
         run = (report["suite"], report["max_steps_cap"], report["distance_budget_m_per_uav"])
         wanted = (suite["version"], args.max_steps, args.distance_budget)
         if run != wanted:
             raise ValueError(f"{path}: run (suite, max_steps, budget) = {run}, expected {wanted}")
+        played = {name: [] for name in report["episodes"]}
         for name, episodes in report["episodes"].items():
-            # JSON null is an undefined statistic: NaN again. A policy may come in several runs
-            # (each on part of the suite's entries).
-            results.setdefault(name, []).extend(
-                {k: math.nan if v is None and k not in ("target_slots", "layout_seed") else v for k, v in e.items()} for e in episodes
-            )
-            skipped.setdefault(name, {}).update(report["skipped"][name])
+            for e in episodes:
+                if e["entry"] not in names:
+                    raise ValueError(f"{path}: {name} played entry {e['entry']!r}, which suite {suite['version']} does not have")
+                # JSON null is an undefined statistic: NaN again.
+                played[name].append({k: math.nan if v is None and k not in ("target_slots", "layout_seed") else v for k, v in e.items()})
+        results, skipped = merge((results, skipped), (played, report["skipped"]), suite)
+    return results, skipped
+
+
+def parse_seeds(text: str) -> set[int]:
+    """``"10-19"``, ``"0,3,5"`` or a mix (``"0-4,9"``) as a set of seeds."""
+    seeds: set[int] = set()
+    for part in text.split(","):
+        lo, _, hi = part.strip().partition("-")
+        try:
+            first, last = int(lo), int(hi if hi else lo)
+        except ValueError:
+            raise ValueError(f"--seeds: {part!r} is not a seed or a range a-b of seeds") from None
+        if last < first:
+            raise ValueError(f"--seeds: empty range {part!r}")
+        seeds.update(range(first, last + 1))
+    return seeds
+
+
+def select(suite: dict, entries: str | None, seeds: str | None) -> dict:
+    """``suite`` restricted to the named ``entries`` (comma-separated) and, in each, to ``seeds``
+    (`parse_seeds`); raises ValueError naming an entry the suite does not have."""
+    names = {e["name"] for e in suite["entries"]}
+    wanted = names if entries is None else {n.strip() for n in entries.split(",") if n.strip()}
+    if unknown := sorted(wanted - names):
+        raise ValueError(f"--entries: {', '.join(unknown)} not in suite {suite['version']} ({', '.join(sorted(names))})")
+    keep = None if seeds is None else parse_seeds(seeds)
+    chosen = [
+        dict(e, seeds=[s for s in e["seeds"] if keep is None or s in keep]) for e in suite["entries"] if e["name"] in wanted
+    ]
+    return dict(suite, entries=chosen)
+
+
+def merge(old: tuple[dict, dict], new: tuple[dict, dict], suite: dict) -> tuple[dict, dict]:
+    """``old``'s (episodes, skipped) with ``new``'s: a new episode replaces the old one of the same
+    policy, entry and seed; policies keep ``old``'s order, new ones come after, and each policy's
+    episodes are in suite order."""
+    results = {name: list(episodes) for name, episodes in old[0].items()}
+    skipped = {name: dict(reasons) for name, reasons in old[1].items()}
+    for name, episodes in new[0].items():
+        fresh = {(e["entry"], e["seed"]) for e in episodes}
+        kept = [e for e in results.get(name, []) if (e["entry"], e["seed"]) not in fresh]
+        results[name] = kept + list(episodes)
+        skipped.setdefault(name, {}).update(new[1].get(name, {}))
     order = {entry["name"]: i for i, entry in enumerate(suite["entries"])}
     for episodes in results.values():
         episodes.sort(key=lambda e: (order[e["entry"]], e["seed"]))
@@ -861,9 +970,28 @@ def main(argv: list[str] | None = None) -> None:
         help="leaderboard.json files of runs of the same suite with other policies (run in parallel): "
         "write one leaderboard of all their episodes instead of playing",
     )
+    parser.add_argument("--entries", default=None, help="comma-separated suite entries to play (None: all)")
+    parser.add_argument(
+        "--seeds",
+        default=None,
+        help="the suite seeds to play, e.g. 10-19 or 0,3,5 (None: all; with --seeds-per-entry, of those the first K)",
+    )
+    parser.add_argument(
+        "--merge",
+        type=Path,
+        default=None,
+        help="a leaderboard.json of the same suite: its episodes and this run's are written together "
+        "(this run's replace its episodes of the same policy, entry and seed; summary, pairs and "
+        "upper bound recomputed over all); --out may be its folder",
+    )
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots (partial runs to be merged)")
     args = parser.parse_args(argv)
 
     suite = load_suite(args.suite)
+    try:
+        played_suite = select(suite, args.entries, args.seeds)
+    except ValueError as exc:
+        parser.error(str(exc))
     policies: list[tuple[str, str | None]] = [(POLICY_ALIASES.get(p, p), None) for p in args.policies.split(",") if p]
     policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
     if not (math.isfinite(args.distance_budget) and args.distance_budget > 0):
@@ -872,12 +1000,15 @@ def main(argv: list[str] | None = None) -> None:
         results, skipped = combine(args.combine, suite, args)
     else:
         results, skipped = evaluate(
-            suite, policies, args.seeds_per_entry, args.max_steps, args.distance_budget,
+            played_suite, policies, args.seeds_per_entry, args.max_steps, args.distance_budget,
             batched_learned=args.learned_episodes == "batched",
         )  # fmt: skip
+        if args.merge is not None:
+            results, skipped = merge(combine([args.merge], suite, args), (results, skipped), suite)
 
     args.out.mkdir(parents=True, exist_ok=True)
-    text = markdown(suite, results, skipped, args.max_steps, args.distance_budget)
+    bounds = upper_bounds(suite, results, args.distance_budget)
+    text = markdown(suite, results, skipped, args.max_steps, args.distance_budget, bounds)
     (args.out / "LEADERBOARD.md").write_text(text)
     report = {
         "suite": suite["version"],
@@ -888,11 +1019,18 @@ def main(argv: list[str] | None = None) -> None:
         "iqm_headline": iqms(results),
         "entries": entry_info(suite),
         "paired": all_pairs(results),
+        "upper_bound": {
+            "mean": mean_ci([b[HEADLINE] for b in bounds]),
+            "iqm": iqm_ci(by_entry(bounds)),
+            "pairs_above_the_bound": beating_the_bound(results, bounds),
+            "episodes": bounds,
+        },
         "skipped": skipped,
         "episodes": results,
     }
     (args.out / "leaderboard.json").write_text(json.dumps(json_safe(report), indent=1, allow_nan=False))
-    write_plots(suite, results, args.out)
+    if not args.no_plots:
+        write_plots(suite, results, args.out)
     print(text)
     print(f"wrote {args.out / 'LEADERBOARD.md'} and {args.out / 'leaderboard.json'}")
 

@@ -3,6 +3,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import pytest
+
 # The numpy reference implementations live beside the tests.
 sys.path.insert(0, str(Path(__file__).parent))
 
@@ -13,6 +15,23 @@ _SB3_LOGS = tempfile.TemporaryDirectory(prefix="uav_info_env-tests-sb3-")
 os.environ["SB3_LOGDIR"] = _SB3_LOGS.name
 # torch's compiler cache (torchinductor_<user> in the temp folder otherwise): the same folder.
 os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", os.path.join(_SB3_LOGS.name, "torchinductor"))
+
+
+@pytest.fixture(scope="session")
+def ppo_checkpoint(tmp_path_factory) -> Path:
+    """A tiny PPO checkpoint (MLP policy, 256 steps on paper_heterogeneous): the leaderboard tests'
+    learned policy."""
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+
+    from uav_info_env.train.sb3 import UavSb3VecEnv
+
+    env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
+    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    path = tmp_path_factory.mktemp("ppo") / "tiny.zip"
+    model.save(path)
+    return path
 
 
 def pytest_unconfigure(config):

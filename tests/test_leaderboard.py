@@ -61,21 +61,6 @@ def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     assert p["probability_of_improvement"][0] == pytest.approx((3 / 4 + 3.5 / 4) / 2)
 
 
-@pytest.fixture(scope="module")
-def ppo_checkpoint(tmp_path_factory) -> Path:
-    pytest.importorskip("stable_baselines3")
-    from stable_baselines3 import PPO
-
-    from uav_info_env.train.sb3 import UavSb3VecEnv
-
-    env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
-    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
-    model.learn(256)
-    path = tmp_path_factory.mktemp("ppo") / "tiny.zip"
-    model.save(path)
-    return path
-
-
 def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkpoint: Path) -> None:
     lb = load_baseline("leaderboard")
     suite = lb.load_suite(lb.DEFAULT_SUITE)

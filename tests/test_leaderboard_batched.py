@@ -7,33 +7,17 @@ import threading
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from baseline_scripts import load_baseline
 
 
-@pytest.fixture(scope="module")
-def checkpoint(tmp_path_factory) -> Path:
-    pytest.importorskip("stable_baselines3")
-    from stable_baselines3 import PPO
-
-    from uav_info_env.train.sb3 import UavSb3VecEnv
-
-    env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
-    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
-    model.learn(256)
-    path = tmp_path_factory.mktemp("ppo") / "tiny.zip"
-    model.save(path)
-    return path
-
-
-def test_batched_episodes_equal_the_one_at_a_time_episodes(checkpoint: Path) -> None:
+def test_batched_episodes_equal_the_one_at_a_time_episodes(ppo_checkpoint: Path) -> None:
     lb = load_baseline("leaderboard")
     suite = lb.load_suite(lb.DEFAULT_SUITE)
     # Its own layout and two played with refitted target slots (other target counts).
     names = {"paper_heterogeneous", "procedural_4uav", "paper_single"}
     suite["entries"] = [e for e in suite["entries"] if e["name"] in names]
-    policies = [("ppo:tiny", str(checkpoint))]
+    policies = [("ppo:tiny", str(ppo_checkpoint))]
     batched = lb.evaluate(suite, policies, 3, max_steps=80, batched_learned=True)
     sequential = lb.evaluate(suite, policies, 3, max_steps=80, batched_learned=False)
     assert batched[1] == sequential[1]  # the same skips, with the same reasons

@@ -91,43 +91,34 @@ def baselines_page_rows(prefix: str) -> list[str]:
     return rows
 
 
-def test_baselines_page_leaderboard_numbers_are_the_committed_run():
-    """The suite v2 summary block on the baselines page against docs/leaderboard/leaderboard.json."""
-    report = json.loads(LEADERBOARD_JSON.read_text())
-    for row in baselines_page_rows("leaderboard "):
-        # leaderboard <policy>: <pct> % within budget, <bits> bits removed, <collisions> collisions
-        m = re.fullmatch(r"leaderboard (\S+): ([\d.]+) % within budget, ([\d.]+) bits removed, ([\d.]+) collisions", row)
+def check_summary_block(report: dict, prefix: str, columns: list[tuple[str, str]], unit: str) -> None:
+    """The baselines page's lines ``<prefix>leaderboard <policy>: <v> <label>, ...`` (one value per
+    ``columns`` entry: (summary key, label)) and ``<prefix>paired <a> - <b>: <mean> ± <half> <unit>,
+    ahead <n> of <m>`` against ``report`` (a leaderboard.json)."""
+    values = ", ".join(rf"([\d.]+) {re.escape(label)}" for _, label in columns)
+    for row in baselines_page_rows(f"{prefix}leaderboard "):
+        m = re.fullmatch(rf"{prefix}leaderboard (\S+): {values}", row)
         assert m, row
         stats = report["summary"][m.group(1)]
-        assert_printed(m.group(2), stats["budget_removed_pct"][0])
-        assert_printed(m.group(3), stats["entropy_removed_bits"][0])
-        assert_printed(m.group(4), stats["collisions"][0])
-    for row in baselines_page_rows("paired "):
-        # paired <a> - <b>: <mean> ± <half> points, ahead <n> of <m>
-        m = re.fullmatch(r"paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) points, ahead (\d+) of (\d+)", row)
+        for (key, _), printed in zip(columns, m.groups()[1:]):
+            assert_printed(printed, stats[key][0])
+    for row in baselines_page_rows(f"{prefix}paired "):
+        m = re.fullmatch(rf"{prefix}paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) {re.escape(unit)}, ahead (\d+) of (\d+)", row)
         assert m, row
         p = report["paired"][m.group(1)]
         assert_printed(m.group(2), p["difference"][0])
         assert_printed(m.group(3), p["difference"][1])
         assert int(m.group(4)) == p["ahead"] and int(m.group(5)) == p["ahead"] + p["tied"] + p["behind"]
+
+
+def test_baselines_page_leaderboard_numbers_are_the_committed_run():
+    """The suite v2 summary block on the baselines page against docs/leaderboard/leaderboard.json."""
+    columns = [("budget_removed_pct", "% within budget"), ("entropy_removed_bits", "bits removed"), ("collisions", "collisions")]
+    check_summary_block(json.loads(LEADERBOARD_JSON.read_text()), "", columns, "points")
 
 
 def test_baselines_page_suite_v1_numbers_are_the_committed_v1_run():
     """The suite v1 summary block against docs/leaderboard/v1/leaderboard.json."""
     report = json.loads((LEADERBOARD_JSON.parent / "v1" / "leaderboard.json").read_text())
-    for row in baselines_page_rows("v1 leaderboard "):
-        m = re.fullmatch(
-            r"v1 leaderboard (\S+): ([\d.]+) bits removed, ([\d.]+) bits / 100 m \(budget\), ([\d.]+) collisions", row
-        )
-        assert m, row
-        stats = report["summary"][m.group(1)]
-        assert_printed(m.group(2), stats["entropy_removed_bits"][0])
-        assert_printed(m.group(3), stats["bits_per_100m_budget"][0])
-        assert_printed(m.group(4), stats["collisions"][0])
-    for row in baselines_page_rows("v1 paired "):
-        m = re.fullmatch(r"v1 paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) bits / 100 m, ahead (\d+) of (\d+)", row)
-        assert m, row
-        p = report["paired"][m.group(1)]
-        assert_printed(m.group(2), p["difference"][0])
-        assert_printed(m.group(3), p["difference"][1])
-        assert int(m.group(4)) == p["ahead"] and int(m.group(5)) == p["ahead"] + p["tied"] + p["behind"]
+    columns = [("entropy_removed_bits", "bits removed"), ("bits_per_100m_budget", "bits / 100 m (budget)"), ("collisions", "collisions")]
+    check_summary_block(report, "v1 ", columns, "bits / 100 m")
