@@ -7,10 +7,15 @@ prior and true class, the sensors and their fields of view), for each target ``t
 1. **Reach.** A reading counts toward the headline only if it is taken at a step at which the team
    has flown at most ``B = distance_budget × N`` metres in total. A UAV's displacement from its start
    is at most its own path length, which is at most the team's. A UAV can read ``t`` only when its
-   field of view, placed at its body, intersects ``t``'s shape, so the sensor origin is then within
-   ``fov_reach + target_radius`` of ``t``'s centre (`fov_reach`, `shape_radius`: the farthest point of
-   each shape from its origin). UAV ``j`` can therefore read ``t`` within the budget only if
-   ``|start_j − centre_t| ≤ B + fov_reach_j + target_radius_t``: ``U_t`` is the set of such UAVs.
+   field of view, placed at its (gimbal-stabilised: level, turned by yaw) body, intersects ``t``'s
+   shape, which lies within ``ρ_t`` of ``t``'s centre (`shape_radius`). The sensor origin is then in
+   a region around the centre (`reading_region`): for a downward cone of half-angle α and depth L
+   (a frustum: its far corners), every FOV point lies at most L below the origin, not above it,
+   and within ``L·tan α`` of it horizontally, so the origin lies in the vertical cylinder of radius
+   ``L·tan α + ρ_t`` from ``ρ_t`` below to ``L + ρ_t`` above the centre; for a ball or box FOV, in the
+   ball of radius (farthest FOV point from the origin) + ``ρ_t``. UAV ``j`` can therefore read ``t``
+   within the budget only if its start is within ``B`` of that region: ``U_t`` is the set of such
+   UAVs.
 2. **One reading per UAV.** Without ``allow_remeasurement`` a UAV reads a target at most once, so
    ``t``'s belief at the end is ``prior_t × Π_{j ∈ S} L_j(z_j | ·)`` normalised, for some subset
    ``S ⊆ U_t`` and readings ``z_j`` each possible under ``t``'s true class (``L_j(z_j | x_true) > 0``).
@@ -54,20 +59,28 @@ def shape_radius(shape: dict) -> float:
     raise ValueError(f"shape.kind: unknown kind {kind!r}")
 
 
-def fov_reach(fov: dict) -> float:
-    """The largest distance (m) from the sensor origin (the body origin) to any point of a field
-    of view: a cone's base rim (range / cos(half_angle)), a frustum's far corners, a ball's or a
-    box's farthest point from the origin."""
+def distance_to_reading_region(start: np.ndarray, centre: np.ndarray, fov: dict, radius: float) -> float:
+    """A lower bound (m) on how far a UAV starting at ``start`` must move before its field of view
+    ``fov`` (a scenario's FOV spec) can intersect a shape within ``radius`` of ``centre``: the
+    distance from ``start`` to the region its sensor origin must be in (see the module's step 1)."""
+    offset = np.asarray(start, dtype=float) - np.asarray(centre, dtype=float)
     shape = fov["shape"]
-    if shape == "cone":
-        return float(fov["range"] / math.cos(fov["half_angle"]))
-    if shape == "frustum":
-        return float(fov["range"] * math.sqrt(1.0 + math.tan(fov["half_angle_x"]) ** 2 + math.tan(fov["half_angle_y"]) ** 2))
+    if shape in ("cone", "frustum"):
+        depth = float(fov["range"])
+        if shape == "cone":
+            across = depth * math.tan(fov["half_angle"])
+        else:
+            across = depth * math.hypot(math.tan(fov["half_angle_x"]), math.tan(fov["half_angle_y"]))
+        horizontal = max(0.0, math.hypot(offset[0], offset[1]) - (across + radius))
+        vertical = max(0.0, -radius - offset[2], offset[2] - (depth + radius))
+        return math.hypot(horizontal, vertical)
     if shape == "ball":
-        return float(np.linalg.norm(fov.get("center", [0.0, 0.0, 0.0])) + fov["radius"])
-    if shape == "box":
-        return float(np.linalg.norm(fov.get("center", [0.0, 0.0, 0.0])) + np.linalg.norm(fov["half_extents"]))
-    raise ValueError(f"fov.shape: unknown shape {shape!r}")
+        reach = float(np.linalg.norm(fov.get("center", [0.0, 0.0, 0.0])) + fov["radius"])
+    elif shape == "box":
+        reach = float(np.linalg.norm(fov.get("center", [0.0, 0.0, 0.0])) + np.linalg.norm(fov["half_extents"]))
+    else:
+        raise ValueError(f"fov.shape: unknown shape {shape!r}")
+    return max(0.0, float(np.linalg.norm(offset)) - reach - radius)
 
 
 def sensor_likelihood(spec: dict, num_classes: int) -> np.ndarray:
@@ -158,7 +171,7 @@ def episode_bound(env, seed: int, distance_budget: float) -> dict:
         radius = shape_radius(target["shape"])
         near = [
             j for j in range(len(uavs))
-            if np.linalg.norm(starts[j] - centres[t]) <= team_budget + fov_reach(uavs[j]["fov"]) + radius
+            if distance_to_reading_region(starts[j], centres[t], uavs[j]["fov"], radius) <= team_budget
         ]  # fmt: skip
         reach.append(near)
         prior = np.asarray(world.belief(t), dtype=float)

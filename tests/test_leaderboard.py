@@ -107,7 +107,13 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
     text = (tmp_path / "LEADERBOARD.md").read_text()
     for row in ("| random |", "| greedy |", "| informative_greedy |", "| apf_paper |", "| apf_plus |", "| ppo:tiny |", "| paper_wall |"):
         assert row in text
-    assert "upper bound" not in text.replace("not an upper bound", "")
+    # The upper bound is its own row, labelled as no policy, and no episode is above it.
+    assert "| **upper bound** (by proof, not a policy) |" in text
+    assert len(report["upper_bound"]["episodes"]) == len(entries)
+    assert report["upper_bound"]["pairs_above_the_bound"] == {name: [] for name in names}
+    # No policy row is labelled an upper bound (privileged routing is not one).
+    policy_rows = [line for line in text.splitlines() if line.startswith("| ") and "**upper bound**" not in line]
+    assert not any("upper bound" in line.replace("not an upper bound", "") for line in policy_rows)
     # Per-seed layouts: procedural entries record the generator seed each episode played.
     layouts = {e["entry"]: e["layout_seed"] for e in report["episodes"]["apf_plus"]}
     assert layouts["paper_wall"] is None and layouts["procedural_4uav"] is not None
@@ -230,3 +236,47 @@ def test_collisions_are_counted_by_what_was_hit() -> None:
     e = lb.run_episode(env, Down(), seed=0)
     assert e["collisions_by_kind"] == dict.fromkeys(lb.COLLISION_KINDS, 0) | {"ground": 1}
     assert e["collisions"] == 1.0
+
+
+def test_a_run_of_some_policies_and_entries_merges_into_an_existing_leaderboard(tmp_path: Path) -> None:
+    lb = load_baseline("leaderboard")
+    cap = ["--max-steps", "40", "--no-plots"]
+    lb.main(["--policies", "random", "--entries", "paper_single", "--seeds", "0-1", *cap, "--out", str(tmp_path / "a")])
+    first = json.loads((tmp_path / "a" / "leaderboard.json").read_text())
+    assert [(e["entry"], e["seed"]) for e in first["episodes"]["random"]] == [("paper_single", 0), ("paper_single", 1)]
+    # An episode the merge must replace (same policy, entry and seed), marked.
+    first["episodes"]["random"][1]["budget_removed_pct"] = 999.0
+    (tmp_path / "a" / "leaderboard.json").write_text(json.dumps(first))
+
+    # A new policy on a new entry, and random's seed 1 again, merged into that file in place.
+    old = str(tmp_path / "a" / "leaderboard.json")
+    lb.main(["--policies", "greedy", "--entries", "paper_single,procedural_2uav", "--seeds", "0", *cap, "--merge", old, "--out", str(tmp_path / "a")])
+    lb.main(["--policies", "random", "--entries", "paper_single", "--seeds", "1", *cap, "--merge", old, "--out", str(tmp_path / "a")])
+    merged = json.loads((tmp_path / "a" / "leaderboard.json").read_text())
+    assert [(e["entry"], e["seed"]) for e in merged["episodes"]["random"]] == [("paper_single", 0), ("paper_single", 1)]
+    assert [(e["entry"], e["seed"]) for e in merged["episodes"]["greedy"]] == [("paper_single", 0), ("procedural_2uav", 0)]
+    assert 999.0 not in [e["budget_removed_pct"] for e in merged["episodes"]["random"]]
+    # Summary, pairs and bound recomputed over every episode: as one run of the same policies,
+    # entries and seeds gives them.
+    lb.main(["--policies", "random", "--entries", "paper_single", "--seeds", "0-1", *cap, "--out", str(tmp_path / "r")])
+    lb.main(["--policies", "greedy", "--entries", "paper_single,procedural_2uav", "--seeds", "0", *cap, "--out", str(tmp_path / "g")])
+    whole = {
+        name: json.loads((tmp_path / d / "leaderboard.json").read_text())["summary"][name] for name, d in (("random", "r"), ("greedy", "g"))
+    }
+    assert merged["summary"] == whole
+    assert set(merged["paired"]) == {"greedy - random"}
+    pair = merged["paired"]["greedy - random"]
+    assert pair["ahead"] + pair["tied"] + pair["behind"] == 1  # the one (entry, seed) both played
+    assert [(b["entry"], b["seed"]) for b in merged["upper_bound"]["episodes"]] == [
+        ("paper_single", 0), ("paper_single", 1), ("procedural_2uav", 0)
+    ]  # fmt: skip
+
+    # A leaderboard with an entry the suite does not have, or another step cap, is refused.
+    first["episodes"]["random"][0]["entry"] = "gone"
+    (tmp_path / "bad.json").write_text(json.dumps(first))
+    with pytest.raises(ValueError, match="'gone'"):
+        lb.main(["--policies", "random", "--entries", "paper_single", "--seeds", "0", *cap, "--merge", str(tmp_path / "bad.json"), "--out", str(tmp_path / "b")])
+    with pytest.raises(ValueError, match="max_steps"):
+        lb.main(["--policies", "random", "--entries", "paper_single", "--seeds", "0", "--max-steps", "30", "--merge", old, "--out", str(tmp_path / "b")])
+    with pytest.raises(SystemExit):
+        lb.main(["--entries", "nope", "--out", str(tmp_path / "b")])
