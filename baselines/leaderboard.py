@@ -5,9 +5,15 @@
     .venv/bin/python baselines/leaderboard.py --seeds-per-entry 1 --max-steps 200  # smoke test
     .venv/bin/python baselines/leaderboard.py --policies apf_paper,apf_plus,apf_plus-attraction  # ablation
     .venv/bin/python baselines/leaderboard.py --combine a/leaderboard.json b/leaderboard.json
+    .venv/bin/python baselines/leaderboard.py --ppo new.zip --merge docs/leaderboard/leaderboard.json --out docs/leaderboard
+    .venv/bin/python baselines/leaderboard.py --entries my_new_entry --seeds 0-9 --merge docs/leaderboard/leaderboard.json --out docs/leaderboard
 
 Every policy plays every (entry, seed) of the suite file through the same ParallelEnv API
-(``--combine`` writes one leaderboard from runs of disjoint policy sets made in parallel).
+(``--combine`` writes one leaderboard from several runs' JSON files; ``--entries`` and
+``--seeds`` play part of the suite, and ``--merge`` adds a run's episodes to an existing
+leaderboard.json, replacing its episodes of the same policy, entry and seed, so that a new
+policy or a new entry does not re-run the others; summary, pairs and bound are recomputed over
+all episodes).
 ``--max-steps`` caps every entry's step limit (a smoke test: the numbers are then not the
 suite's). A PPO checkpoint plays an entry whose observations have its shape; where they do not,
 the entry is played with ``observation.target_slots`` set to the count that gives that shape
@@ -20,7 +26,9 @@ zeroing, no value thresholds) and ``apf_plus`` (the planner's defaults, with the
 extensions); ``apf_plus-<ext>`` drops one extension from apf_plus and ``apf_paper+<ext>`` adds one
 to apf_paper, ``<ext>`` one of ``attraction``, ``escape``, ``zeroing`` (the ablation). ``apf`` is
 ``apf_plus``; ``oracle`` is the old name of ``privileged_routing`` (joint routing that knows every
-target and obstacle from the start: not a fair competitor, and not an upper bound).
+target and obstacle from the start: not a fair competitor, and not an upper bound). The
+**upper bound** row is no policy: per (entry, seed), a bound by proof on the headline from the
+episode's start (``upper_bound.py``; every episode is checked against it).
 
 An entry with ``layout = "per_seed"`` (procedural entries) plays a new map at every seed: its
 generator seed is ``episode_seed(generate.seed, seed)``, recorded per episode as ``layout_seed``.
