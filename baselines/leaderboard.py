@@ -5,7 +5,7 @@
     .venv/bin/python baselines/leaderboard.py --seeds-per-entry 1 --max-steps 200  # smoke test
     .venv/bin/python baselines/leaderboard.py --policies apf_paper,apf_plus,apf_plus-attraction  # ablation
     .venv/bin/python baselines/leaderboard.py --combine a/leaderboard.json b/leaderboard.json
-    .venv/bin/python baselines/leaderboard.py --ppo new.zip --merge docs/leaderboard/leaderboard.json --out docs/leaderboard
+    .venv/bin/python baselines/leaderboard.py --policies "" --ppo new.zip --merge docs/leaderboard/leaderboard.json --out docs/leaderboard
     .venv/bin/python baselines/leaderboard.py --entries my_new_entry --seeds 0-9 --merge docs/leaderboard/leaderboard.json --out docs/leaderboard
 
 Every policy plays every (entry, seed) of the suite file through the same ParallelEnv API
