@@ -114,7 +114,19 @@ def check_summary_block(report: dict, prefix: str, columns: list[tuple[str, str]
 def test_baselines_page_leaderboard_numbers_are_the_committed_run():
     """The suite v2 summary block on the baselines page against docs/leaderboard/leaderboard.json."""
     columns = [("budget_removed_pct", "% within budget"), ("entropy_removed_bits", "bits removed"), ("collisions", "collisions")]
-    check_summary_block(json.loads(LEADERBOARD_JSON.read_text()), "", columns, "points")
+    report = json.loads(LEADERBOARD_JSON.read_text())
+    check_summary_block(report, "", columns, "points")
+    bound = report["upper_bound"]
+    headline = {(e["entry"], e["seed"]): e["budget_removed_pct"] for e in bound["episodes"]}
+    for row in baselines_page_rows("bound "):
+        # bound: <pct> % within budget over <n> pairs, <k> episodes above it; gap to <policy> <x> points
+        m = re.fullmatch(r"bound: ([\d.]+) % within budget over (\d+) pairs, (\d+) episodes above it; gap to (\S+) ([\d.]+) points", row)
+        assert m, row
+        assert_printed(m.group(1), bound["mean"][0])
+        assert int(m.group(2)) == len(bound["episodes"])
+        assert int(m.group(3)) == sum(len(pairs) for pairs in bound["pairs_above_the_bound"].values()) == 0
+        episodes = report["episodes"][m.group(4)]
+        assert_printed(m.group(5), sum(headline[(e["entry"], e["seed"])] - e["budget_removed_pct"] for e in episodes) / len(episodes))
 
 
 def test_baselines_page_suite_v1_numbers_are_the_committed_v1_run():

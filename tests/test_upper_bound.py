@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import uav_info_env as uie
 from baseline_scripts import load_baseline
@@ -135,3 +137,49 @@ def test_no_policy_beats_the_bound_on_a_tiny_suite(tmp_path) -> None:
     assert lb.beating_the_bound(results, bounds) == {name: [] for name, _ in policies}
     best = max(e["budget_removed_pct"] for episodes in results.values() for e in episodes)
     assert best > 0.0
+
+
+FOVS = [
+    'fov = { shape = "cone", half_angle = 0.6, range = 8.0 }',
+    'fov = { shape = "ball", radius = 4.0, center = [1.0, 0.0, -2.0] }',
+    'fov = { shape = "box", half_extents = [2.0, 3.0, 4.0], center = [0.0, 0.0, -3.0] }',
+    'fov = { shape = "frustum", half_angle_x = 0.4, half_angle_y = 0.2, near = 1.0, range = 9.0 }',
+]
+SHAPES = ['{ kind = "ball", radius = 0.5 }', '{ kind = "cuboid", half_extents = [1.0, 0.5, 0.5] }',
+          '{ kind = "cylinder", radius = 0.8, half_height = 0.5 }']
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    uavs=st.lists(st.tuples(st.floats(5.0, 35.0), st.floats(5.0, 35.0), st.floats(2.0, 12.0), st.sampled_from(FOVS)), min_size=1, max_size=3),
+    targets=st.lists(st.tuples(st.floats(2.0, 38.0), st.floats(2.0, 38.0), st.sampled_from(SHAPES)), min_size=1, max_size=4),
+    sensors=st.lists(st.lists(st.floats(0.05, 1.0), min_size=3, max_size=3), min_size=3, max_size=3),
+    budget=st.floats(1.0, 40.0),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_random_worlds_never_exceed_their_bound(uavs, targets, sensors, budget, seed) -> None:
+    """Random small worlds (FOV shapes, target shapes, 3-class table sensors, starts and budgets):
+    the bound lies in [0, 100] %, grows with the budget, and neither a random nor a greedy episode
+    goes above it."""
+    lb = load_baseline("leaderboard")
+    # Each row leans to its own class, so every sensor is informative (a world whose sensors
+    # all carry no information is over at its reset).
+    rows = [[(v + (1.0 if i == j else 0.0)) / (sum(row) + 1.0) for j, v in enumerate(row)] for i, row in enumerate(sensors)]
+    text = ["num_classes = 3", "max_steps = 150", "dwell_time = 0.2", "workspace = { min = [0.0, 0.0, 0.0], max = [40.0, 40.0, 15.0] }"]
+    for x, y, z, fov in uavs:
+        text += ["[[uavs]]", f"position = [{x}, {y}, {z}]", f"sensor = {{ kind = \"table\", matrix = {rows} }}", fov]
+    for x, y, shape in targets:
+        text += ["[[targets]]", f"position = [{x}, {y}, 1.0]", f"shape = {shape}"]
+    scenario = uie.Scenario.from_toml("\n".join(text))
+    bounds = []
+    for b in (budget, 2 * budget):
+        env = uie.parallel_env(scenario=scenario)
+        bounds.append(load_baseline("upper_bound").episode_bound(env, seed, b))
+        env.close()
+    low, high = (b["budget_removed_pct"] for b in bounds)
+    assert 0.0 <= low <= high + 1e-9 <= 100.0 + 1e-9
+    for policy in (uie.RandomPolicy, uie.GreedyPolicy):
+        env = uie.parallel_env(scenario=scenario)
+        episode = lb.run_episode(env, policy(env), seed, distance_budget=budget)
+        env.close()
+        assert episode["budget_removed_pct"] <= low + 1e-9
