@@ -945,8 +945,11 @@ def merge(old: tuple[dict, dict], new: tuple[dict, dict], suite: dict) -> tuple[
         results[name] = kept + list(episodes)
         skipped.setdefault(name, {}).update(new[1].get(name, {}))
     order = {entry["name"]: i for i, entry in enumerate(suite["entries"])}
-    for episodes in results.values():
+    for name, episodes in results.items():
         episodes.sort(key=lambda e: (order[e["entry"]], e["seed"]))
+        # An entry a policy has played is no longer skipped (a run of an older checkpoint layout).
+        for entry in {e["entry"] for e in episodes}:
+            skipped.setdefault(name, {}).pop(entry, None)
     return results, skipped
 
 

@@ -111,9 +111,10 @@ def test_leaderboard_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkp
     assert "| **upper bound** (by proof, not a policy) |" in text
     assert len(report["upper_bound"]["episodes"]) == len(entries)
     assert report["upper_bound"]["pairs_above_the_bound"] == {name: [] for name in names}
-    # No policy row is labelled an upper bound (privileged routing is not one).
-    policy_rows = [line for line in text.splitlines() if line.startswith("| ") and "**upper bound**" not in line]
-    assert not any("upper bound" in line.replace("not an upper bound", "") for line in policy_rows)
+    # No policy's row is labelled an upper bound (privileged routing is not one).
+    for name in names:
+        label = lb.NOT_FAIR.get(name, name)
+        assert f"| {label} | " in text and "upper bound" not in label
     # Per-seed layouts: procedural entries record the generator seed each episode played.
     layouts = {e["entry"]: e["layout_seed"] for e in report["episodes"]["apf_plus"]}
     assert layouts["paper_wall"] is None and layouts["procedural_4uav"] is not None

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import uav_info_env as uie
@@ -170,7 +170,11 @@ def test_random_worlds_never_exceed_their_bound(uavs, targets, sensors, budget, 
         text += ["[[uavs]]", f"position = [{x}, {y}, {z}]", f"sensor = {{ kind = \"table\", matrix = {rows} }}", fov]
     for x, y, shape in targets:
         text += ["[[targets]]", f"position = [{x}, {y}, 1.0]", f"shape = {shape}"]
-    scenario = uie.Scenario.from_toml("\n".join(text))
+    try:
+        scenario = uie.Scenario.from_toml("\n".join(text))
+    except uie.ScenarioError:
+        assume(False)  # UAVs or targets that overlap
+
     bounds = []
     for b in (budget, 2 * budget):
         env = uie.parallel_env(scenario=scenario)
