@@ -507,9 +507,9 @@ def bound_lines(results: dict[str, list[dict]], bounds: list[dict]) -> list[str]
     beaten = beating_the_bound(results, bounds)
     lines = [
         "",
-        "Upper bound (by proof; docs/baselines.md gives the argument): per (entry, seed), the most of the "
-        "initial entropy any policy could remove within the budget, from the start positions, the "
-        "targets, their priors and true classes, the sensors and their fields of view. Per policy, the "
+        "Upper bound (by proof; docs/baselines.md gives the argument): per (entry, seed), a number no "
+        "policy's headline can exceed, computed from the start positions, the targets, their priors "
+        "and true classes, the sensors and their fields of view. Per policy, the "
         "mean gap (bound minus headline, percentage points, over the pairs it played) and the pairs in "
         "which it exceeds the bound (0 by proof):",
         "",
@@ -638,7 +638,7 @@ def markdown(
         "`entropy_vs_distance.png` (entropy removed vs distance flown per UAV, per policy) and "
         "`density.png` (the density sweep).",
         "",
-        "| policy | episodes | bits / 100 m (budget), IQM [95 % CI] | "
+        "| policy | episodes | removed within budget (% of initial), IQM [95 % CI] | "
         + " | ".join(label for _, label in METRICS) + " |",
         "|---" * (len(METRICS) + 3) + "|",
     ]
