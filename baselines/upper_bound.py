@@ -182,3 +182,36 @@ def episode_bound(env, seed: int, distance_budget: float) -> dict:
         "initial_entropy_bits": h0,
         "uavs_in_reach": reach,
     }
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Prints the bound of one (entry, seed) of a suite, with the UAVs in reach of each target."""
+    import argparse
+    import sys
+    from pathlib import Path
+
+    from uav_info_env.cli import HelpFormatter
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import leaderboard as lb
+
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
+    parser.add_argument("--suite", type=Path, default=lb.DEFAULT_SUITE, help="the suite (TOML)")
+    parser.add_argument("--entry", default="paper_single", help="the suite entry")
+    parser.add_argument("--seed", type=int, default=0, help="the episode seed")
+    args = parser.parse_args(argv)
+    entries = {e["name"]: e for e in lb.load_suite(args.suite)["entries"]}
+    if args.entry not in entries:
+        parser.error(f"--entry: {args.entry!r} is not in {args.suite} ({', '.join(entries)})")
+    entry = entries[args.entry]
+    env = uie.parallel_env(scenario=lb.scenario_of(entry, lb.layout_seed(entry, args.seed)), max_steps=entry["max_steps"])
+    bound = episode_bound(env, args.seed, entry.get("distance_budget", lb.DEFAULT_DISTANCE_BUDGET))
+    env.close()
+    print(f"{args.entry} seed {args.seed}: at most {bound['budget_removed_pct']:.2f} % of the initial entropy "
+          f"({bound['bound_bits']:.3f} of {bound['initial_entropy_bits']:.3f} bits) within the budget")
+    for t, near in enumerate(bound["uavs_in_reach"]):
+        print(f"  target {t}: UAVs in reach {near}")
+
+
+if __name__ == "__main__":
+    main()
