@@ -118,7 +118,7 @@ def test_baselines_page_leaderboard_numbers_are_the_committed_run():
     check_summary_block(report, "", columns, "points")
     bound = report["upper_bound"]
     headline = {(e["entry"], e["seed"]): e["budget_removed_pct"] for e in bound["episodes"]}
-    for row in baselines_page_rows("bound "):
+    for row in baselines_page_rows("bound:"):
         # bound: <pct> % within budget over <n> pairs, <k> episodes above it; gap to <policy> <x> points
         m = re.fullmatch(r"bound: ([\d.]+) % within budget over (\d+) pairs, (\d+) episodes above it; gap to (\S+) ([\d.]+) points", row)
         assert m, row
