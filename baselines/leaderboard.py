@@ -796,8 +796,9 @@ def entry_info(suite: dict) -> list[dict]:
     ]
 
 
-def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[Path]:
-    """entries.png, entropy_vs_distance.png and density.png into ``out`` (matplotlib, Agg)."""
+def write_plots(suite: dict, results: dict[str, list[dict]], out: Path, bounds: list[dict] | None = None) -> list[Path]:
+    """entries.png (with the upper bound's mean per entry, if given), entropy_vs_distance.png and
+    density.png into ``out`` (matplotlib, Agg)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -808,34 +809,39 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
     entries = entry_info(suite)
     written = []
 
-    fig, ax = plt.subplots(figsize=(14, 5))
+    fig, ax = plt.subplots(figsize=(16, 5.5))
     width = 0.8 / max(1, len(names))
+    colours = plt.get_cmap("tab20")
     for i, name in enumerate(names):
         stats = [mean_ci([e[key] for e in results[name] if e["entry"] == entry["name"]]) for entry in entries]
         xs = [j + (i - (len(names) - 1) / 2) * width for j in range(len(entries))]
         means = [m for m, _ in stats]
         errors = [0.0 if math.isnan(h) else h for _, h in stats]
-        ax.bar(xs, means, width, yerr=errors, capsize=2, label=NOT_FAIR.get(name, name))
+        ax.bar(xs, means, width, yerr=errors, capsize=2, color=colours(i % 20), label=NOT_FAIR.get(name, name))
+    if bounds:
+        level = [mean_ci([b[key] for b in bounds if b["entry"] == entry["name"]])[0] for entry in entries]
+        ax.hlines(level, [j - 0.45 for j in range(len(entries))], [j + 0.45 for j in range(len(entries))],
+                  colors="black", linewidths=2, label="upper bound (by proof, mean)")  # fmt: skip
     ax.set_xticks(range(len(entries)))
     ax.set_xticklabels([e["name"] + (" *" if e["held_out"] else "") for e in entries], rotation=40, ha="right")
     ax.set_ylabel("removed within budget (% of initial), mean ± 95 % CI")
     ax.set_title(f"Suite {suite['version']} per entry (* held-out)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     written.append(out / "entries.png")
     fig.savefig(written[-1], dpi=120)
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for name in names:
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for i, name in enumerate(names):
         curves = np.array(
             [[100.0 * r / e["initial_entropy_bits"] for r in e["removed_at_distance_bits"]] for e in results[name]]
         )
-        ax.plot(CURVE_DISTANCES, curves.mean(axis=0), label=NOT_FAIR.get(name, name))
+        ax.plot(CURVE_DISTANCES, curves.mean(axis=0), color=colours(i % 20), label=NOT_FAIR.get(name, name))
     ax.set_xlabel("distance flown per UAV (m)")
     ax.set_ylabel("entropy removed (% of initial), mean over episodes")
     ax.set_title(f"Entropy removed vs distance, all suite {suite['version']} entries")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     written.append(out / "entropy_vs_distance.png")
     fig.savefig(written[-1], dpi=120)
@@ -843,8 +849,8 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
 
     sweep = sorted((e for e in entries if e["sweep"] == "density"), key=lambda e: e["density_per_ha"])
     if sweep:
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
-        for name in names:
+        fig, ax = plt.subplots(figsize=(9, 4.5))
+        for i, name in enumerate(names):
             stats = [mean_ci([e[key] for e in results[name] if e["entry"] == s["name"]]) for s in sweep]
             if all(math.isnan(m) for m, _ in stats):
                 continue
@@ -854,12 +860,13 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
                 yerr=[0.0 if math.isnan(h) else h for _, h in stats],
                 marker="o",
                 capsize=3,
+                color=colours(i % 20),
                 label=NOT_FAIR.get(name, name),
             )
         ax.set_xlabel("fixed obstacles per hectare")
         ax.set_ylabel("removed within budget (% of initial), mean ± 95 % CI")
         ax.set_title("Density sweep (fixed team)")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         written.append(out / "density.png")
         fig.savefig(written[-1], dpi=120)
@@ -1041,7 +1048,7 @@ def main(argv: list[str] | None = None) -> None:
     }
     (args.out / "leaderboard.json").write_text(json.dumps(json_safe(report), indent=1, allow_nan=False))
     if not args.no_plots:
-        write_plots(suite, results, args.out)
+        write_plots(suite, results, args.out, bounds)
     print(text)
     print(f"wrote {args.out / 'LEADERBOARD.md'} and {args.out / 'leaderboard.json'}")
 
