@@ -5,9 +5,15 @@
     .venv/bin/python baselines/leaderboard.py --seeds-per-entry 1 --max-steps 200  # smoke test
     .venv/bin/python baselines/leaderboard.py --policies apf_paper,apf_plus,apf_plus-attraction  # ablation
     .venv/bin/python baselines/leaderboard.py --combine a/leaderboard.json b/leaderboard.json
+    .venv/bin/python baselines/leaderboard.py --policies "" --ppo new.zip --merge docs/leaderboard/leaderboard.json --out docs/leaderboard
+    .venv/bin/python baselines/leaderboard.py --entries my_new_entry --seeds 0-9 --merge docs/leaderboard/leaderboard.json --out docs/leaderboard
 
 Every policy plays every (entry, seed) of the suite file through the same ParallelEnv API
-(``--combine`` writes one leaderboard from runs of disjoint policy sets made in parallel).
+(``--combine`` writes one leaderboard from several runs' JSON files; ``--entries`` and
+``--seeds`` play part of the suite, and ``--merge`` adds a run's episodes to an existing
+leaderboard.json, replacing its episodes of the same policy, entry and seed, so that a new
+policy or a new entry does not re-run the others; summary, pairs and bound are recomputed over
+all episodes).
 ``--max-steps`` caps every entry's step limit (a smoke test: the numbers are then not the
 suite's). A PPO checkpoint plays an entry whose observations have its shape; where they do not,
 the entry is played with ``observation.target_slots`` set to the count that gives that shape
@@ -20,7 +26,9 @@ zeroing, no value thresholds) and ``apf_plus`` (the planner's defaults, with the
 extensions); ``apf_plus-<ext>`` drops one extension from apf_plus and ``apf_paper+<ext>`` adds one
 to apf_paper, ``<ext>`` one of ``attraction``, ``escape``, ``zeroing`` (the ablation). ``apf`` is
 ``apf_plus``; ``oracle`` is the old name of ``privileged_routing`` (joint routing that knows every
-target and obstacle from the start: not a fair competitor, and not an upper bound).
+target and obstacle from the start: not a fair competitor, and not an upper bound). The
+**upper bound** row is no policy: per (entry, seed), a bound by proof on the headline from the
+episode's start (``upper_bound.py``; every episode is checked against it).
 
 An entry with ``layout = "per_seed"`` (procedural entries) plays a new map at every seed: its
 generator seed is ``episode_seed(generate.seed, seed)``, recorded per episode as ``layout_seed``.
@@ -57,6 +65,7 @@ from uav_info_env.policies import APF_SETTINGS
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling module rl_stats.py
 from rl_stats import iqm_ci, mean_ci, probability_of_improvement  # noqa: E402
+from upper_bound import episode_bound  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SUITE = ROOT / "baselines" / "suite_v2.toml"
@@ -473,6 +482,56 @@ def evaluate(
     return results, skipped
 
 
+def upper_bounds(suite: dict, results: dict[str, list[dict]], distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> list[dict]:
+    """The headline's upper bound (`upper_bound.episode_bound`, by proof) of every (entry, seed)
+    some policy played, in suite order: entry, seed, layout_seed, budget_removed_pct, bound_bits,
+    initial_entropy_bits."""
+    played = {(e["entry"], e["seed"]) for episodes in results.values() for e in episodes}
+    bounds = []
+    for entry in suite["entries"]:
+        for seed in sorted(s for name, s in played if name == entry["name"]):
+            layout = layout_seed(entry, seed)
+            env = uie.parallel_env(scenario=scenario_of(entry, layout), max_steps=entry["max_steps"])
+            bound = episode_bound(env, seed, entry.get("distance_budget", distance_budget))
+            env.close()
+            del bound["uavs_in_reach"]
+            bounds.append(dict(bound, entry=entry["name"], seed=seed, layout_seed=layout))
+    return bounds
+
+
+def beating_the_bound(results: dict[str, list[dict]], bounds: list[dict]) -> dict[str, list[tuple[str, int]]]:
+    """Per policy, the (entry, seed) pairs whose headline exceeds the upper bound (must be none;
+    1e-9 points of rounding allowed)."""
+    bound = {(b["entry"], b["seed"]): b[HEADLINE] for b in bounds}
+    return {
+        name: [(e["entry"], e["seed"]) for e in episodes if e[HEADLINE] > bound[(e["entry"], e["seed"])] + 1e-9]
+        for name, episodes in results.items()
+    }
+
+
+def bound_lines(results: dict[str, list[dict]], bounds: list[dict]) -> list[str]:
+    """The upper bound per entry beside each policy's mean, and each policy's gap to it."""
+    if not bounds:
+        return []
+    by_pair = {(b["entry"], b["seed"]): b[HEADLINE] for b in bounds}
+    beaten = beating_the_bound(results, bounds)
+    lines = [
+        "",
+        "Upper bound (by proof; docs/baselines.md gives the argument): per (entry, seed), a number no "
+        "policy's headline can exceed, computed from the start positions, the targets, their priors "
+        "and true classes, the sensors and their fields of view. Per policy, the "
+        "mean gap (bound minus headline, percentage points, over the pairs it played) and the pairs in "
+        "which it exceeds the bound (0 by proof):",
+        "",
+        "| policy | gap to the upper bound (points) | pairs above the bound |",
+        "|---|---|---|",
+    ]
+    for name, episodes in results.items():
+        gaps = [by_pair[(e["entry"], e["seed"])] - e[HEADLINE] for e in episodes]
+        lines.append(f"| {NOT_FAIR.get(name, name)} | {cell(mean_ci(gaps))} | {len(beaten[name])} |")
+    return lines
+
+
 def summarise(results: dict[str, list[dict]]) -> dict[str, dict[str, tuple[float, float]]]:
     """Per policy, every metric pooled over its episodes (`pooled`), and collisions by kind."""
     summary = {}
@@ -559,8 +618,10 @@ def markdown(
     skipped: dict[str, dict[str, str]],
     max_steps: int | None,
     distance_budget: float = DEFAULT_DISTANCE_BUDGET,
+    bounds: list[dict] | None = None,
 ) -> str:
     summary = summarise(results)
+    bounds = bounds or []
     entries = [e["name"] for e in suite["entries"]]
     held_out = {e["name"]: e.get("held_out", False) for e in suite["entries"]}
     played = {name: sorted({sum(e["entry"] == entry for e in episodes) for entry in entries} - {0}) for name, episodes in results.items()}
@@ -587,7 +648,7 @@ def markdown(
         "`entropy_vs_distance.png` (entropy removed vs distance flown per UAV, per policy) and "
         "`density.png` (the density sweep).",
         "",
-        "| policy | episodes | bits / 100 m (budget), IQM [95 % CI] | "
+        "| policy | episodes | removed within budget (% of initial), IQM [95 % CI] | "
         + " | ".join(label for _, label in METRICS) + " |",
         "|---" * (len(METRICS) + 3) + "|",
     ]
@@ -600,9 +661,16 @@ def markdown(
             f"| {label} | {count} | {interval_cell(iqm.get(name))} | "
             + " | ".join(cell(stats[k]) for k, _ in METRICS) + " |"
         )
-    lines += ["", "Per entry (" + ", ".join(label for _, label in ENTRY_METRICS) + "):", ""]
-    lines.append("| entry | " + " | ".join(summary) + " |")
-    lines.append("|---" * (len(summary) + 1) + "|")
+    if bounds:
+        headline = [b[HEADLINE] for b in bounds]
+        scores = by_entry(bounds)
+        lines.append(
+            f"| **upper bound** (by proof, not a policy) | {len(bounds)} | {interval_cell(iqm_ci(scores))} | "
+            + " | ".join(cell(mean_ci(headline)) if k == HEADLINE else "–" for k, _ in METRICS) + " |"
+        )
+    lines += ["", "Per entry (" + ", ".join(label for _, label in ENTRY_METRICS) + "; last column: the upper bound on the first):", ""]
+    lines.append("| entry | " + " | ".join(summary) + (" | upper bound |" if bounds else " |"))
+    lines.append("|---" * (len(summary) + 1 + bool(bounds)) + "|")
     for entry in entries:
         cells = []
         for name in summary:
@@ -611,6 +679,8 @@ def markdown(
                 cells.append("skipped")
                 continue
             cells.append(" / ".join(cell(mean_ci([e[k] for e in episodes])) for k, _ in ENTRY_METRICS))
+        if bounds:
+            cells.append(cell(mean_ci([b[HEADLINE] for b in bounds if b["entry"] == entry])))
         label = f"{entry} (held-out)" if held_out.get(entry) else entry
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     pairs = all_pairs(results)
@@ -631,6 +701,7 @@ def markdown(
                 f"| {pair} | {cell(p['difference'])} | {p['ahead']} | {p['tied']} | {p['behind']} "
                 f"| {interval_cell(p['probability_of_improvement'])} |"
             )
+    lines += bound_lines(results, bounds)
     lines += collision_and_minima_lines(summary)
     lines += ablation_lines(results)
     lines += density_lines(suite, results)
@@ -735,8 +806,9 @@ def entry_info(suite: dict) -> list[dict]:
     ]
 
 
-def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[Path]:
-    """entries.png, entropy_vs_distance.png and density.png into ``out`` (matplotlib, Agg)."""
+def write_plots(suite: dict, results: dict[str, list[dict]], out: Path, bounds: list[dict] | None = None) -> list[Path]:
+    """entries.png (with the upper bound's mean per entry, if given), entropy_vs_distance.png and
+    density.png into ``out`` (matplotlib, Agg)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -747,34 +819,39 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
     entries = entry_info(suite)
     written = []
 
-    fig, ax = plt.subplots(figsize=(14, 5))
+    fig, ax = plt.subplots(figsize=(16, 5.5))
     width = 0.8 / max(1, len(names))
+    colours = plt.get_cmap("tab20")
     for i, name in enumerate(names):
         stats = [mean_ci([e[key] for e in results[name] if e["entry"] == entry["name"]]) for entry in entries]
         xs = [j + (i - (len(names) - 1) / 2) * width for j in range(len(entries))]
         means = [m for m, _ in stats]
         errors = [0.0 if math.isnan(h) else h for _, h in stats]
-        ax.bar(xs, means, width, yerr=errors, capsize=2, label=NOT_FAIR.get(name, name))
+        ax.bar(xs, means, width, yerr=errors, capsize=2, color=colours(i % 20), label=NOT_FAIR.get(name, name))
+    if bounds:
+        level = [mean_ci([b[key] for b in bounds if b["entry"] == entry["name"]])[0] for entry in entries]
+        ax.hlines(level, [j - 0.45 for j in range(len(entries))], [j + 0.45 for j in range(len(entries))],
+                  colors="black", linewidths=2, label="upper bound (by proof, mean)")  # fmt: skip
     ax.set_xticks(range(len(entries)))
     ax.set_xticklabels([e["name"] + (" *" if e["held_out"] else "") for e in entries], rotation=40, ha="right")
     ax.set_ylabel("removed within budget (% of initial), mean ± 95 % CI")
     ax.set_title(f"Suite {suite['version']} per entry (* held-out)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     written.append(out / "entries.png")
     fig.savefig(written[-1], dpi=120)
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for name in names:
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for i, name in enumerate(names):
         curves = np.array(
             [[100.0 * r / e["initial_entropy_bits"] for r in e["removed_at_distance_bits"]] for e in results[name]]
         )
-        ax.plot(CURVE_DISTANCES, curves.mean(axis=0), label=NOT_FAIR.get(name, name))
+        ax.plot(CURVE_DISTANCES, curves.mean(axis=0), color=colours(i % 20), label=NOT_FAIR.get(name, name))
     ax.set_xlabel("distance flown per UAV (m)")
     ax.set_ylabel("entropy removed (% of initial), mean over episodes")
     ax.set_title(f"Entropy removed vs distance, all suite {suite['version']} entries")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     written.append(out / "entropy_vs_distance.png")
     fig.savefig(written[-1], dpi=120)
@@ -782,8 +859,8 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
 
     sweep = sorted((e for e in entries if e["sweep"] == "density"), key=lambda e: e["density_per_ha"])
     if sweep:
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
-        for name in names:
+        fig, ax = plt.subplots(figsize=(9, 4.5))
+        for i, name in enumerate(names):
             stats = [mean_ci([e[key] for e in results[name] if e["entry"] == s["name"]]) for s in sweep]
             if all(math.isnan(m) for m, _ in stats):
                 continue
@@ -793,12 +870,13 @@ def write_plots(suite: dict, results: dict[str, list[dict]], out: Path) -> list[
                 yerr=[0.0 if math.isnan(h) else h for _, h in stats],
                 marker="o",
                 capsize=3,
+                color=colours(i % 20),
                 label=NOT_FAIR.get(name, name),
             )
         ax.set_xlabel("fixed obstacles per hectare")
         ax.set_ylabel("removed within budget (% of initial), mean ± 95 % CI")
         ax.set_title("Density sweep (fixed team)")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         written.append(out / "density.png")
         fig.savefig(written[-1], dpi=120)
@@ -818,28 +896,77 @@ def json_safe(value):
 
 
 def combine(paths: list[Path], suite: dict, args) -> tuple[dict[str, list[dict]], dict[str, dict[str, str]]]:
-    """The episodes and skips of several runs' JSON files (each run's policies, in order, a
-    policy's episodes from several runs joined in suite order); the runs must have played
-    entries of ``suite`` with the same step cap and budget as ``args`` (their seed counts may
-    differ: the tables count each policy's episodes, pairs are over the seeds both played)."""
+    """The episodes and skips of several runs' JSON files, joined by `merge` in the order given
+    (a later file's episode replaces an earlier one of the same policy, entry and seed); the runs
+    must have played entries of ``suite`` with the same step cap and budget as ``args`` (their
+    seed counts may differ: the tables count each policy's episodes, pairs are over the seeds
+    both played)."""
     results: dict[str, list[dict]] = {}
     skipped: dict[str, dict[str, str]] = {}
+    names = {entry["name"] for entry in suite["entries"]}
     for path in paths:
         report = json.loads(path.read_text())
         run = (report["suite"], report["max_steps_cap"], report["distance_budget_m_per_uav"])
         wanted = (suite["version"], args.max_steps, args.distance_budget)
         if run != wanted:
             raise ValueError(f"{path}: run (suite, max_steps, budget) = {run}, expected {wanted}")
+        played = {name: [] for name in report["episodes"]}
         for name, episodes in report["episodes"].items():
-            # JSON null is an undefined statistic: NaN again. A policy may come in several runs
-            # (each on part of the suite's entries).
-            results.setdefault(name, []).extend(
-                {k: math.nan if v is None and k not in ("target_slots", "layout_seed") else v for k, v in e.items()} for e in episodes
-            )
-            skipped.setdefault(name, {}).update(report["skipped"][name])
+            for e in episodes:
+                if e["entry"] not in names:
+                    raise ValueError(f"{path}: {name} played entry {e['entry']!r}, which suite {suite['version']} does not have")
+                # JSON null is an undefined statistic: NaN again.
+                played[name].append({k: math.nan if v is None and k not in ("target_slots", "layout_seed") else v for k, v in e.items()})
+        results, skipped = merge((results, skipped), (played, report["skipped"]), suite)
+    return results, skipped
+
+
+def parse_seeds(text: str) -> set[int]:
+    """``"10-19"``, ``"0,3,5"`` or a mix (``"0-4,9"``) as a set of seeds."""
+    seeds: set[int] = set()
+    for part in text.split(","):
+        lo, _, hi = part.strip().partition("-")
+        try:
+            first, last = int(lo), int(hi if hi else lo)
+        except ValueError:
+            raise ValueError(f"--seeds: {part!r} is not a seed or a range a-b of seeds") from None
+        if last < first:
+            raise ValueError(f"--seeds: empty range {part!r}")
+        seeds.update(range(first, last + 1))
+    return seeds
+
+
+def select(suite: dict, entries: str | None, seeds: str | None) -> dict:
+    """``suite`` restricted to the named ``entries`` (comma-separated) and, in each, to ``seeds``
+    (`parse_seeds`); raises ValueError naming an entry the suite does not have."""
+    names = {e["name"] for e in suite["entries"]}
+    wanted = names if entries is None else {n.strip() for n in entries.split(",") if n.strip()}
+    if unknown := sorted(wanted - names):
+        raise ValueError(f"--entries: {', '.join(unknown)} not in suite {suite['version']} ({', '.join(sorted(names))})")
+    keep = None if seeds is None else parse_seeds(seeds)
+    chosen = [
+        dict(e, seeds=[s for s in e["seeds"] if keep is None or s in keep]) for e in suite["entries"] if e["name"] in wanted
+    ]
+    return dict(suite, entries=chosen)
+
+
+def merge(old: tuple[dict, dict], new: tuple[dict, dict], suite: dict) -> tuple[dict, dict]:
+    """``old``'s (episodes, skipped) with ``new``'s: a new episode replaces the old one of the same
+    policy, entry and seed; policies keep ``old``'s order, new ones come after, and each policy's
+    episodes are in suite order."""
+    results = {name: list(episodes) for name, episodes in old[0].items()}
+    skipped = {name: dict(reasons) for name, reasons in old[1].items()}
+    for name, episodes in new[0].items():
+        fresh = {(e["entry"], e["seed"]) for e in episodes}
+        kept = [e for e in results.get(name, []) if (e["entry"], e["seed"]) not in fresh]
+        results[name] = kept + list(episodes)
+        skipped.setdefault(name, {}).update(new[1].get(name, {}))
     order = {entry["name"]: i for i, entry in enumerate(suite["entries"])}
-    for episodes in results.values():
+    for name, episodes in results.items():
         episodes.sort(key=lambda e: (order[e["entry"]], e["seed"]))
+        # An entry a policy has played is no longer skipped (a run of an older checkpoint layout).
+        for entry in {e["entry"] for e in episodes}:
+            skipped.setdefault(name, {}).pop(entry, None)
     return results, skipped
 
 
@@ -871,9 +998,28 @@ def main(argv: list[str] | None = None) -> None:
         help="leaderboard.json files of runs of the same suite with other policies (run in parallel): "
         "write one leaderboard of all their episodes instead of playing",
     )
+    parser.add_argument("--entries", default=None, help="comma-separated suite entries to play (None: all)")
+    parser.add_argument(
+        "--seeds",
+        default=None,
+        help="the suite seeds to play, e.g. 10-19 or 0,3,5 (None: all; with --seeds-per-entry, of those the first K)",
+    )
+    parser.add_argument(
+        "--merge",
+        type=Path,
+        default=None,
+        help="a leaderboard.json of the same suite: its episodes and this run's are written together "
+        "(this run's replace its episodes of the same policy, entry and seed; summary, pairs and "
+        "upper bound recomputed over all); --out may be its folder",
+    )
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots (partial runs to be merged)")
     args = parser.parse_args(argv)
 
     suite = load_suite(args.suite)
+    try:
+        played_suite = select(suite, args.entries, args.seeds)
+    except ValueError as exc:
+        parser.error(str(exc))
     policies: list[tuple[str, str | None]] = [(POLICY_ALIASES.get(p, p), None) for p in args.policies.split(",") if p]
     policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
     if not (math.isfinite(args.distance_budget) and args.distance_budget > 0):
@@ -882,12 +1028,15 @@ def main(argv: list[str] | None = None) -> None:
         results, skipped = combine(args.combine, suite, args)
     else:
         results, skipped = evaluate(
-            suite, policies, args.seeds_per_entry, args.max_steps, args.distance_budget,
+            played_suite, policies, args.seeds_per_entry, args.max_steps, args.distance_budget,
             batched_learned=args.learned_episodes == "batched",
         )  # fmt: skip
+        if args.merge is not None:
+            results, skipped = merge(combine([args.merge], suite, args), (results, skipped), suite)
 
     args.out.mkdir(parents=True, exist_ok=True)
-    text = markdown(suite, results, skipped, args.max_steps, args.distance_budget)
+    bounds = upper_bounds(suite, results, args.distance_budget)
+    text = markdown(suite, results, skipped, args.max_steps, args.distance_budget, bounds)
     (args.out / "LEADERBOARD.md").write_text(text)
     report = {
         "suite": suite["version"],
@@ -898,11 +1047,18 @@ def main(argv: list[str] | None = None) -> None:
         "iqm_headline": iqms(results),
         "entries": entry_info(suite),
         "paired": all_pairs(results),
+        "upper_bound": {
+            "mean": mean_ci([b[HEADLINE] for b in bounds]),
+            "iqm": iqm_ci(by_entry(bounds)),
+            "pairs_above_the_bound": beating_the_bound(results, bounds),
+            "episodes": bounds,
+        },
         "skipped": skipped,
         "episodes": results,
     }
     (args.out / "leaderboard.json").write_text(json.dumps(json_safe(report), indent=1, allow_nan=False))
-    write_plots(suite, results, args.out)
+    if not args.no_plots:
+        write_plots(suite, results, args.out, bounds)
     print(text)
     print(f"wrote {args.out / 'LEADERBOARD.md'} and {args.out / 'leaderboard.json'}")
 
