@@ -10,7 +10,9 @@ seeds, step limits and distance budgets) and the levels (a ``[communication]`` s
 the paper's central station to no links at all). Each (layout, level) is played like a leaderboard
 entry (``leaderboard.py``'s episodes and metrics), and per policy, layout and level the script
 reports bits / 100 m within the distance budget, the % of the initial entropy removed within it,
-redundant readings, the UAVs' final disagreement with the team (bits) and the messages sent, each
+redundant readings (of a target the team had resolved), same-sensor repeats (a reading of a target
+by a sensor model the team already has a reading of, which Sec. V-A says cannot make it more
+certain), the UAVs' final disagreement with the team (bits) and the messages sent, each
 mean ± 95 % CI over the seeds, plus the paired difference to the same policy at ``central`` (same
 seeds, same maps). With ``--vb`` it also measures Sec. V-B's implicit cooperation (the share of the
 precise UAV's readings that follow a wide reading, ``apf.py``'s aim) at every level, for the precise
@@ -40,6 +42,7 @@ METRICS = [
     ("bits_per_100m_budget", "bits / 100 m (budget)"),
     ("budget_removed_pct", "removed within budget (%)"),
     ("redundant_measurements", "redundant readings"),
+    ("repeat_readings", "same-sensor repeats"),
     ("disagreement_bits", "disagreement (bits)"),
     ("messages", "messages"),
 ]

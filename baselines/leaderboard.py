@@ -267,6 +267,11 @@ def run_episode(
     obstacles = spec.get("obstacles", [])
     moving = {i for i, o in enumerate(obstacles) if o.get("motion", {}).get("kind", "static") != "static"}
     collisions = dict.fromkeys(COLLISION_KINDS, 0)
+    # Sec. V-A: a target read by a sensor model cannot be made more certain by that model again;
+    # a reading of a (sensor model, target) pair the team already has is a repeat.
+    sensors = [json.dumps(u["sensor"], sort_keys=True) for u in spec["uavs"]]
+    read: set[tuple[str, int]] = set()
+    repeats = 0
     trace = [(0.0, 0.0, h0)]  # (time, team distance, global entropy)
     episode_return = 0.0
     while env.agents:
@@ -277,6 +282,11 @@ def run_episode(
         hits = {id(e): e for events in env.last_events.values() for e in events if e["type"] == "collision"}
         for e in hits.values():
             collisions[collision_kind(e, moving)] += 1
+        readings = {id(e): e for events in env.last_events.values() for e in events if e["type"] == "measurement"}
+        for e in sorted(readings.values(), key=lambda e: e["substep"]):
+            key = (sensors[e["uav"]], e["target"])
+            repeats += key in read
+            read.add(key)
         m = env.metrics()
         trace.append((m["time"], float(np.sum(m["distance_per_uav"])), m["global_entropy"]))
     end = env.metrics()
@@ -307,6 +317,7 @@ def run_episode(
         "local_minima_per_uav": local_minima_per_uav(policy, uavs),
         "episode_return": episode_return,
         "redundant_measurements": end["redundant_measurements"],
+        "repeat_readings": repeats,
         "disagreement_bits": end["disagreement"],
         "messages": end["communication"]["messages"],
         "records_lost": end["communication"]["records_lost"],
