@@ -1,10 +1,12 @@
 //! Quadrotor flight (paper Sec. II-A and DESIGN §4.1–4.3): airframe parameters, the rigid
 //! body of eq. (1), the geometric tracking controller, the reference smoother, the planning
-//! model of eq. (2), the high-level commands, and [`Vehicle`], one UAV tying them together.
+//! model of eq. (2), the high-level commands, the velocity-tracking loop and the action heads
+//! built on it, and [`Vehicle`], one UAV tying them together.
 //!
 //! Layering: imports only `snapshot` of the crate (and nalgebra); the world and the policies fly
 //! its vehicles.
 
+mod action_head;
 mod airframe;
 mod command;
 mod geometric_controller;
@@ -12,7 +14,9 @@ mod planning_model;
 mod reference_smoother;
 mod rigid_body;
 mod vehicle;
+mod velocity_tracking;
 
+pub use action_head::ActionHead;
 pub use airframe::{AirframeParams, ControllerGains, ProcessNoise, STANDARD_GRAVITY};
 pub use command::{Command, CommandKind, CommandLimits, DynamicsMode};
 pub use geometric_controller::{
@@ -24,4 +28,8 @@ pub use rigid_body::{hat, vee, wrap_angle, RigidBody, VehicleState};
 pub use vehicle::{
     check_actuator_limits, check_physics_dt, Vehicle, VehicleMotion, DEFAULT_PHYSICS_DT,
     DIVERGENCE_DISTANCE, DIVERGENCE_SPEED, MAX_PHYSICS_DT, MAX_RATE_TIMES_DT,
+};
+pub use velocity_tracking::{
+    bound_acceleration, command_for_acceleration, tracking_acceleration, velocity_tracking_command,
+    VELOCITY_TIME_CONSTANT, WAYPOINT_LOOKAHEAD,
 };

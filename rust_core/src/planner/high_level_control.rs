@@ -1,3 +1,5 @@
+use crate::flight::bound_acceleration;
+
 /// High-level control, eq. (12): the reference one decision period ahead,
 /// `q_r(t + dt) = q + q̇ dt − ½ (∇U ⊘ [M, M, M, I]) dt²`.
 ///
@@ -25,18 +27,6 @@ pub fn high_level_reference(
         max_yaw_accel,
     );
     (integrate_reference(q, q_dot, &accel, dt), accel)
-}
-
-/// Scales the translational part of `accel` down to `max_accel` (keeping its direction) and
-/// clamps the yaw part to `±max_yaw_accel`.
-pub fn bound_acceleration(mut accel: [f64; 4], max_accel: f64, max_yaw_accel: f64) -> [f64; 4] {
-    let translational = (accel[0] * accel[0] + accel[1] * accel[1] + accel[2] * accel[2]).sqrt();
-    if translational > max_accel {
-        let scale = max_accel / translational;
-        accel[..3].iter_mut().for_each(|a| *a *= scale);
-    }
-    accel[3] = accel[3].max(-max_yaw_accel).min(max_yaw_accel);
-    accel
 }
 
 /// Where eq. (2) (noise off) takes `q` in `dt` under the constant acceleration `accel`.

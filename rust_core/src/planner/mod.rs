@@ -2,7 +2,8 @@
 //! potentials, their sum and gradient (eq. (8)-(9)), high-level control (eq. (12)), the mode
 //! planner (Fig. 2) and the minimum-escaping roadmap.
 //!
-//! Layering: the paper's equations on a [`PlanningSpace`] (a trait), so it imports no world; the
+//! Layering: the paper's equations on a [`PlanningSpace`] (a trait), so it imports no world (of
+//! `flight` only the acceleration bound the vehicles share); the
 //! world implements the space and the policies run the planner.
 
 mod attractive;
@@ -18,11 +19,12 @@ mod value_zeroing;
 #[cfg(test)]
 mod wall_space;
 
+pub use crate::flight::bound_acceleration;
 pub use attractive::{
     attraction_scale, attractive_potential, attractive_potential_slope, attracts,
 };
 pub use escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
-pub use high_level_control::{bound_acceleration, high_level_reference, integrate_reference};
+pub use high_level_control::{high_level_reference, integrate_reference};
 pub use mode_planner::{ModePlanner, PlannerInput, PlannerMode, PlannerOutput, PlanningVehicle};
 pub use params::PlannerParams;
 pub use path_shortcut::shortcut_path;

@@ -2,9 +2,10 @@ use nalgebra::Vector3;
 use rand::Rng;
 
 use super::escape_roadmap::{build_escape_roadmap, EscapeRoadmap};
-use super::high_level_control::{bound_acceleration, high_level_reference, integrate_reference};
+use super::high_level_control::{high_level_reference, integrate_reference};
 use super::params::PlannerParams;
 use super::planning_space::PlanningSpace;
+use crate::flight::bound_acceleration;
 
 /// The escape subspace doubles in size after each escape that brought no measurement, up to
 /// this many times.

@@ -1,6 +1,8 @@
 use serde::{Deserialize, Serialize};
 
-use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT};
+use crate::flight::{
+    ActionHead, AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT,
+};
 use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
 
@@ -136,6 +138,10 @@ pub struct UavSpec {
     pub start_region: Option<StartRegionSpec>,
     /// Action type: `accel`, `velocity`, `waypoint` or `thrust_torque`. Default `accel`.
     pub command: CommandKind,
+    /// What the UAV's env action means: `command` (a normalised command of kind `command`) or
+    /// `tracked_velocity` (a normalised desired velocity and yaw rate, tracked by the reference
+    /// policies' loop into a `command` of that kind; not with `thrust_torque`). Default `command`.
+    pub action: ActionHead,
     /// `full` (eq. (1) + controller) or `kinematic` (eq. (2)). Default `full`.
     pub dynamics: DynamicsMode,
     /// Radius of the ball that is the UAV's collision body, m. Default 0.25.
@@ -160,6 +166,7 @@ impl Default for UavSpec {
             yaw: 0.0,
             start_region: None,
             command: CommandKind::Accel,
+            action: ActionHead::Command,
             dynamics: DynamicsMode::Full,
             body_radius: 0.25,
             detection_range: 15.0,

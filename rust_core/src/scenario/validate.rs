@@ -8,7 +8,7 @@ use super::schema::{
     FovSpec, MotionSpec, OutsideRangeSpec, Scenario, SensorSpec, ShapeSpec, UavSpec,
 };
 use super::start_region::{StartObstacles, StartSampler};
-use crate::flight::{CommandKind, DynamicsMode};
+use crate::flight::{ActionHead, CommandKind, DynamicsMode};
 use crate::geometry::{pose_at, BroadPhase, Geometry, Workspace};
 use crate::info::{OutsideRange, SensorModel, MAX_CLASSES};
 use crate::{Error, Result};
@@ -252,6 +252,12 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
             return Err(at(
                 format!("{path}.command"),
                 "thrust_torque needs dynamics = \"full\" (the kinematic model has no thrust)",
+            ));
+        }
+        if uav.action == ActionHead::TrackedVelocity && uav.command == CommandKind::ThrustTorque {
+            return Err(at(
+                format!("{path}.action"),
+                "tracked_velocity drives accel, velocity or waypoint commands, not thrust_torque",
             ));
         }
         finite_positive(&format!("{path}.body_radius"), uav.body_radius)?;

@@ -8,7 +8,7 @@ use super::contact::PairScratch;
 use super::dwell::DwellTimer;
 use super::motion::ObstacleMotion;
 use super::state::{rebuild_moving_phase, Fixed, UavState, World};
-use crate::flight::{CommandKind, DynamicsMode, Vehicle};
+use crate::flight::{ActionHead, CommandKind, DynamicsMode, Vehicle};
 use crate::geometry::pose_at;
 use crate::geometry::{BroadPhase, Geometry};
 use crate::info::{sample_pmf_index, Belief};
@@ -244,6 +244,14 @@ impl World {
                 format!(
                     "uav_{uav} flies the kinematic model, which takes no thrust_torque commands"
                 ),
+            ));
+        }
+        if kind == CommandKind::ThrustTorque
+            && self.scenario.uavs[uav].action == ActionHead::TrackedVelocity
+        {
+            return Err(Error::param(
+                "kind",
+                format!("uav_{uav} has the tracked_velocity action head, which drives no thrust_torque commands"),
             ));
         }
         self.uavs[uav].command = kind;

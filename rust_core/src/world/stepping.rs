@@ -7,7 +7,8 @@ use crate::{interrupt, Error, Result};
 
 impl World {
     /// One decision step: `actions[j]` is UAV j's normalised action in [-1, 1]^4 (values outside
-    /// are clipped; the flight module scales it to a physical command of the UAV's command kind).
+    /// are clipped; the flight module's action head of the UAV turns it into a physical command
+    /// of the UAV's command kind).
     /// Actions of disabled UAVs are ignored. Runs `decision_period / physics_dt` sub-steps (see
     /// the module doc for their order).
     ///
@@ -67,8 +68,15 @@ impl World {
                 continue;
             }
             let clipped = action.map(|v| v.clamp(-1.0, 1.0));
-            let limits = &self.scenario.uavs[j].limits;
-            let command = limits.command_from_normalized(uav.command, &clipped);
+            let spec = &self.scenario.uavs[j];
+            let command = spec.action.command(
+                uav.command,
+                &clipped,
+                &uav.vehicle.configuration_rate(),
+                &spec.limits,
+                self.scenario.decision_period,
+                &format!("uav_{j}"),
+            )?;
             uav.vehicle
                 .set_command(command)
                 .map_err(|e| Error::InvalidAction {

@@ -5,6 +5,7 @@
 use super::*;
 use crate::scenario::Scenario;
 
+mod action_head;
 mod collisions;
 mod episodes;
 mod interrupt;
