@@ -154,3 +154,35 @@ def test_make_vec_defaults_to_the_rust_vector_env_and_checks_its_arguments() -> 
         BatchEnv("paper_single", 2, max_steps=3, max_cycles=4)
     with pytest.raises(ParameterError, match="observation"):
         UavSb3VecEnv("paper_single", 2, observation="image")
+
+
+def test_tracked_velocity_follows_the_first_order_loop_in_every_front_end() -> None:
+    """``action_kind="tracked_velocity"`` on the kinematic model with accel commands: each step
+    applies ``(v_d - v) / 0.5 s`` for the whole 0.1 s period, so from hover the velocity after k
+    steps is ``v_d (1 - 0.8**k)`` (v_d = action * max_speed 2 m/s); the command kind is kept."""
+    action = np.array([0.25, -0.5, 0.0, 0.0])
+    desired = 2.0 * action[:3]
+    env = uie.parallel_env("paper_single", action_kind="tracked_velocity", dynamics="kinematic")
+    env.reset(seed=0)
+    assert env.scenario.to_dict()["uavs"][0]["command"] == "accel"
+    batch = BatchEnv("paper_single", 1, seed=0, action_kind="tracked_velocity", dynamics="kinematic")
+    batch.reset(0)
+    np.testing.assert_array_equal(batch.batch.configurations()[0], env.world.configurations())
+    for k in range(1, 11):
+        env.step({agent: action for agent in env.agents})
+        batch.step(action[None, None, :])
+        expected = desired * (1.0 - 0.8**k)
+        np.testing.assert_allclose(env.world.configuration_rates()[0, :3], expected, atol=1e-9)
+        np.testing.assert_array_equal(batch.batch.configurations()[0], env.world.configurations())
+
+
+def test_action_kinds_set_the_action_head_and_bad_pairs_name_the_field() -> None:
+    tracked = uie.parallel_env("paper_single", action_kind="tracked_velocity")
+    assert tracked.scenario.to_dict()["uavs"][0]["action"] == "tracked_velocity"
+    # A command kind over a tracked_velocity scenario makes the action a command again.
+    again = uie.parallel_env(tracked.scenario, action_kind="velocity")
+    assert again.scenario.to_dict()["uavs"][0]["action"] == "command"
+    uavs = tracked.scenario.to_dict()["uavs"]
+    uavs[0]["command"] = "thrust_torque"
+    with pytest.raises(uie.ScenarioError, match=r"uavs\[0\]\.action"):
+        tracked.scenario.replace({"uavs": uavs})

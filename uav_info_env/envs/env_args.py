@@ -26,7 +26,10 @@ __all__ = [
     "resolve_env_args",
 ]
 
-ACTION_KINDS = ("accel", "velocity", "waypoint", "thrust_torque")
+ACTION_KINDS = ("accel", "velocity", "waypoint", "thrust_torque", "tracked_velocity")
+"""``action_kind`` values: a command kind (the action is a normalised command of that kind), or
+``tracked_velocity`` (the action is a normalised desired velocity and yaw rate that the engine
+tracks with the reference policies' first-order loop into each UAV's own command kind)."""
 DYNAMICS_MODES = ("full", "kinematic")
 OBSERVATION_MODES = ("flat", "dict")
 
@@ -69,7 +72,8 @@ def resolve_env_args(
     """The scenario an env runs and its observation mode.
 
     ``scenario`` (built-in name, TOML path or `Scenario`) gets ``overrides`` merged in
-    (``load_scenario``); then every UAV's command kind and dynamics mode are set when given, and
+    (``load_scenario``); then every UAV's command kind (or, for ``tracked_velocity``, its action
+    head, the command kind kept) and dynamics mode are set when given, and
     the step limit is replaced when ``max_steps`` or its alias ``max_cycles`` is given (both
     given: they must agree). Bad values raise `ParameterError` naming the argument.
     """
@@ -92,8 +96,10 @@ def resolve_env_args(
     if action_kind is not None or dynamics is not None:
         uavs = resolved.to_dict()["uavs"]
         for uav in uavs:
-            if action_kind is not None:
-                uav["command"] = action_kind
+            if action_kind == "tracked_velocity":
+                uav["action"] = "tracked_velocity"
+            elif action_kind is not None:
+                uav["command"], uav["action"] = action_kind, "command"
             if dynamics is not None:
                 uav["dynamics"] = dynamics
         replacement["uavs"] = uavs

@@ -60,7 +60,8 @@ class InfoSearchParallelEnv(ParallelEnv):
             ``"human"`` (a matplotlib window updated at every step).
         max_steps: step limit (truncation); default the scenario's ``max_steps``.
         action_kind: every UAV's action type (``accel``, ``velocity``, ``waypoint``,
-            ``thrust_torque``); default the scenario's (``accel`` unless it says otherwise).
+            ``thrust_torque``, or ``tracked_velocity``: a desired velocity the engine tracks into
+            the UAV's command kind); default the scenario's (``accel`` unless it says otherwise).
         dynamics: ``full`` (eq. (1) + controller) or ``kinematic`` (eq. (2)); default the
             scenario's (``full`` unless it says otherwise). ``thrust_torque`` needs ``full``.
         max_cycles: PettingZoo's name for ``max_steps`` (an alias; give one, or both equal).
