@@ -219,6 +219,7 @@ class StepResult(TypedDict):
     distance_flown: npt.NDArray[np.float64]
     thrust_impulse: npt.NDArray[np.float64]
     collided: npt.NDArray[np.bool_]
+    budget_spent: npt.NDArray[np.bool_]
     events: list[dict[str, Any]]
     terminated: bool
     truncated: bool

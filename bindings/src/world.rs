@@ -154,7 +154,9 @@ impl PyWorld {
 
     /// One decision step. `actions`: array-like of shape (num_uavs, 4), float64 or float32, in
     /// [-1, 1]. Ctrl-C during a long step raises KeyboardInterrupt with the world as before. Returns a dict: rewards (per agent, `step_rewards`), information_gain, distance_flown, thrust_impulse (float64 arrays
-    /// per UAV), collided (bool array), events (list of dicts), terminated, truncated.
+    /// per UAV), collided and budget_spent (bool arrays: the UAV left play this step by a
+    /// collision, or by reaching the scenario's `budget.distance`), events (list of dicts),
+    /// terminated, truncated.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -184,6 +186,7 @@ impl PyWorld {
         d.set_item("distance_flown", outcome.distance_flown.into_pyarray(py))?;
         d.set_item("thrust_impulse", outcome.thrust_impulse.into_pyarray(py))?;
         d.set_item("collided", outcome.collided.into_pyarray(py))?;
+        d.set_item("budget_spent", outcome.budget_spent.into_pyarray(py))?;
         let events = PyList::empty(py);
         for event in &outcome.events {
             events.append(event_dict(py, event)?)?;

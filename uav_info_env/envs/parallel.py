@@ -77,7 +77,8 @@ class InfoSearchParallelEnv(ParallelEnv):
             reported ``terminated`` when the episode ends; a fixed agent set, as SuperSuit's
             ``pettingzoo_env_to_vec_env_v1``, TorchRL's ``PettingZooWrapper`` on its defaults
             and MPE-style loops expect. ``"remove"``: PettingZoo's agent removal, the agent is
-            terminated in its collision step and leaves ``agents``.
+            terminated in its collision step and leaves ``agents``. A UAV that spends the
+            scenario's ``budget.distance`` is treated the same way (without the penalty).
         done_agent_actions: with ``dead_uavs="remove"``, what ``step`` does with an action for an
             agent that is already done: ``"raise"`` (`ActionError`, the default) or
             ``"ignore"`` (for libraries that send an action for every possible agent and mask
@@ -223,6 +224,7 @@ class InfoSearchParallelEnv(ParallelEnv):
 
         live, flying = self.agents, set(self._flying)
         collided = out["collided"]
+        left_play = collided | out["budget_spent"]  # a UAV out of budget ends as if it landed
         self._distance += out["distance_flown"]
         self._thrust += out["thrust_impulse"]
         self._bits += out["information_gain"]
@@ -248,7 +250,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self.last_events = {agent: events_of[self._index[agent]] for agent in live}
         episode_terminated, episode_truncated = out["terminated"], out["truncated"]
         episode_over = episode_terminated or episode_truncated
-        self._flying = [a for a in self._flying if not collided[self._index[a]]]
+        self._flying = [a for a in self._flying if not left_play[self._index[a]]]
         observations = self._observations()
         rewards, terminations, truncations, infos = {}, {}, {}, {}
         for agent in live:
@@ -260,9 +262,9 @@ class InfoSearchParallelEnv(ParallelEnv):
                 continue
             rewards[agent] = float(reward_values[i])
             if self.dead_uavs == "stay":
-                terminations[agent] = episode_over and (bool(collided[i]) or episode_terminated)
+                terminations[agent] = episode_over and (bool(left_play[i]) or episode_terminated)
             else:
-                terminations[agent] = bool(collided[i]) or episode_terminated
+                terminations[agent] = bool(left_play[i]) or episode_terminated
             truncations[agent] = episode_truncated and not terminations[agent]
             infos[agent] = self._info(i, events_of[i], out["information_gain"], step_measurements, collided)
         if episode_over:

@@ -15,8 +15,8 @@ pub struct BatchBuffers<'a> {
     pub final_observations: &'a mut [f32],
     /// `(n, r)`: the agent's reward (`step_rewards`); 0 for an agent that did not act.
     pub rewards: &'a mut [f64],
-    /// `(n, r)`: the agent is terminated after this step: it has collided (now or earlier in the
-    /// episode) or the world's episode terminated.
+    /// `(n, r)`: the agent is terminated after this step: it has collided or spent its distance
+    /// budget (now or earlier in the episode) or the world's episode terminated.
     pub terminated: &'a mut [bool],
     /// `(n, r)`: the agent acted in this step (it was flying and its world was not being reset),
     /// i.e. its reward and flags are its own; the first `active` step with `terminated` or the

@@ -27,8 +27,9 @@ struct Slot {
     /// [`super::BatchApf`] that the world has started a new episode even when (seed, episode)
     /// repeats after a reset with the same seed.
     started: u64,
-    /// Which UAVs are still flying, tracked from the step outcomes' `collided` (a UAV is only
-    /// ever disabled by a collision) so that stepping needs no per-step allocation for it.
+    /// Which UAVs are still flying, tracked from the step outcomes' `collided` and
+    /// `budget_spent` (the only ways a UAV leaves play) so that stepping needs no per-step
+    /// allocation for it.
     alive: Vec<bool>,
     /// `NextStep` mode: the episode ended in the previous call; the next call resets the world.
     pending_reset: bool,
@@ -595,7 +596,7 @@ fn step_world(
         if !slot.alive[j] {
             out.rewards[j] = 0.0;
         }
-        slot.alive[j] &= !outcome.collided[j];
+        slot.alive[j] &= !(outcome.collided[j] || outcome.budget_spent[j]);
         out.terminated[j] = !slot.alive[j] || outcome.terminated;
     }
     *out.truncated = outcome.truncated;

@@ -6,6 +6,7 @@
 //! Layering: above `info`, `geometry`, `flight`, `planner` (its parameter tables) and `seeding`;
 //! it asks `observation` for the layout size its limits bound. Never imports `world` outside tests.
 
+mod budget;
 mod builtin;
 mod field_error;
 mod generator;
@@ -17,6 +18,7 @@ mod strict;
 mod validate;
 
 pub use crate::planner::PlannerParams;
+pub use budget::{BudgetSpec, MAX_DISTANCE_BUDGET};
 pub use builtin::BUILTIN_SCENARIOS;
 pub(crate) use field_error::under;
 pub use generator::{generate, generate_interruptible, GeneratorSpec, MAX_GENERATED_WORKSPACE};

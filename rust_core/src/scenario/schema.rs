@@ -6,6 +6,7 @@ use crate::flight::{
 use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
 
+pub use super::budget::BudgetSpec;
 pub use super::start_region::StartRegionSpec;
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is
@@ -41,6 +42,8 @@ pub struct Scenario {
     pub workspace: WorkspaceSpec,
     /// Reward weights read by the env. Defaults in [`RewardSpec`].
     pub reward: RewardSpec,
+    /// Per-UAV budgets (distance flown). Defaults in [`BudgetSpec`]: none.
+    pub budget: BudgetSpec,
     /// APF planner gains and thresholds (eq. (10)-(12), Sec. IV): the planner's own
     /// [`PlannerParams`], so the planner and the scenario share one schema.
     pub planner: PlannerParams,
@@ -68,6 +71,7 @@ impl Default for Scenario {
             entropy_threshold: 0.0,
             workspace: WorkspaceSpec::default(),
             reward: RewardSpec::default(),
+            budget: BudgetSpec::default(),
             planner: PlannerParams::default(),
             observation: ObservationConfig::default(),
             uavs: Vec::new(),

@@ -231,6 +231,7 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
     finite_non_negative("reward.distance_penalty", reward.distance_penalty)?;
     finite_non_negative("reward.energy_penalty", reward.energy_penalty)?;
     finite_non_negative("reward.collision_penalty", reward.collision_penalty)?;
+    scenario.budget.validate()?;
 
     scenario.planner.validate("planner")?;
 

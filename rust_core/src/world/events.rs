@@ -45,9 +45,11 @@ pub struct StepOutcome {
     pub thrust_impulse: Vec<f64>,
     /// Whether the UAV collided during this step.
     pub collided: Vec<bool>,
+    /// Whether the UAV spent its distance budget (`[budget]`) during this step and left play.
+    pub budget_spent: Vec<bool>,
     /// Events in the order they happened.
     pub events: Vec<Event>,
-    /// The episode ended: every UAV is disabled, the targets' total entropy reached the
+    /// The episode ended: every UAV is disabled (collided or out of budget), the targets' total entropy reached the
     /// threshold, or (with at least one target) no live UAV can gain information any more
     /// (undiscovered targets count as still informative).
     pub terminated: bool,
@@ -67,8 +69,10 @@ impl StepOutcome {
             values.clear();
             values.resize(num_uavs, 0.0);
         }
-        self.collided.clear();
-        self.collided.resize(num_uavs, false);
+        for flags in [&mut self.collided, &mut self.budget_spent] {
+            flags.clear();
+            flags.resize(num_uavs, false);
+        }
         self.events.clear();
         self.terminated = false;
         self.truncated = false;

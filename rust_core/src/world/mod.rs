@@ -4,7 +4,8 @@
 //!
 //! One decision step ([`World::step`]) runs `decision_period / physics_dt` physics sub-steps;
 //! each sub-step, in this order: (1) moving obstacles advance; (2) every live UAV integrates one
-//! physics step (in index order, sharing the world's generator); (3) collisions are detected and
+//! physics step (in index order, sharing the world's generator), and a UAV that has now flown
+//! the scenario's distance budget leaves play; (3) collisions are detected and
 //! the colliding UAVs disabled; (4) unknown objects within a live UAV's detection range are
 //! discovered; (5) every live UAV's dwell timers advance and completed dwells produce readings.
 //!
@@ -12,6 +13,7 @@
 //! `policies` or `batch` outside tests.
 
 mod beliefs;
+mod budget;
 mod collision;
 mod construction;
 mod contact;

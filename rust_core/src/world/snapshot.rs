@@ -224,11 +224,14 @@ impl World {
                     "uav_{i}: its collision names an object that does not exist"
                 )));
             }
-            // A UAV is disabled exactly when it collides.
-            if saved.alive != saved.collision.is_none() {
+            // A UAV is disabled exactly when it collides or has spent its distance budget.
+            let spent = scenario.budget.distance_spent(saved.distance_flown);
+            if saved.alive == (saved.collision.is_some() || spent) {
                 return Err(Error::Snapshot(format!(
-                    "uav_{i}: alive is {} but its collision is {:?}",
-                    saved.alive, saved.collision
+                    "uav_{i}: alive is {} but its collision is {:?} and its distance budget is {}",
+                    saved.alive,
+                    saved.collision,
+                    if spent { "spent" } else { "not spent" }
                 )));
             }
             saved.dwell.check_restorable(num_targets)?;

@@ -111,6 +111,7 @@ impl World {
     fn substep(&mut self, substep: u32, outcome: &mut StepOutcome) -> Result<()> {
         self.advance_moving_obstacles();
         self.integrate_physics(outcome);
+        self.spend_budgets(outcome);
         self.detect_collisions(substep, outcome);
         self.discover_nearby(substep, outcome);
         self.sense(substep, outcome)

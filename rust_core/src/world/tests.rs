@@ -6,6 +6,7 @@ use super::*;
 use crate::scenario::Scenario;
 
 mod action_head;
+mod budget;
 mod collisions;
 mod episodes;
 mod interrupt;
