@@ -151,8 +151,8 @@ class BatchEnv:
     ]:
         """``actions``: (N, agents, 4) in [-1, 1]. Returns observations (N, agents, size) float32,
         rewards (N, agents) float64, terminated and truncated (N, agents) bool (an agent is
-        terminated once it has collided or its world terminated; truncated while it is flying at
-        the step limit), and an info dict of (N, agents) / (N,) arrays: ``active`` (the agent
+        terminated once it has collided, spent its distance budget or its world terminated;
+        truncated while it is flying at the step limit), and an info dict of (N, agents) / (N,) arrays: ``active`` (the agent
         acted: its reward and flags are its own), ``episode_over`` and ``reset`` per world, and
         ``final_observation`` (same_step only)."""
         observations, rewards, terminated, truncated = self.batch.step(actions)
