@@ -37,7 +37,8 @@ struct Normaliser {
     centre: Vector3<f64>,
     /// 1 / the workspace's half-size, 1/m per axis.
     per_half: Vector3<f64>,
-    /// 1 / the workspace's diagonal, 1/m.
+    /// 1 / the length relative positions are divided by (`observation.relative_scale`, by
+    /// default the workspace's diagonal), 1/m.
     per_diagonal: f64,
     /// 1 / log2 K, 1/bit.
     per_max_entropy: f64,
@@ -51,7 +52,7 @@ impl Normaliser {
         Normaliser {
             centre: ws.min.coords + half,
             per_half: half.map(|h| 1.0 / h),
-            per_diagonal: 1.0 / size.norm(),
+            per_diagonal: 1.0 / world.scenario().observation.relative_length(size.norm()),
             per_max_entropy: 1.0 / (world.scenario().num_classes as f64).log2(),
         }
     }

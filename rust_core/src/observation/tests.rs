@@ -143,3 +143,37 @@ fn state_has_every_object() {
     let f = layout.field("target_1.known").unwrap();
     assert_eq!(out[f.offset], 0.0);
 }
+
+/// `observation.relative_scale = 20` m: relative positions of targets and teammates are in units
+/// of 20 m (not the 53.85 m diagonal), beyond ±1 clipped; bad scales name the field.
+#[test]
+fn relative_scale_divides_relative_positions_by_a_fixed_length() {
+    let text = format!("[observation]\nrelative_scale = 20.0\n{SCENARIO}");
+    let mut world = World::new(Scenario::from_toml(&text).unwrap()).unwrap();
+    world.reset(0);
+    let (layout, obs) = observe(&world, 0);
+    close(
+        get(&layout, &obs, "targets[0].relative_position"),
+        &[10.0 / 20.0, 0.0, -7.5 / 20.0],
+    );
+    close(
+        get(&layout, &obs, "uavs[0].relative_position"),
+        &[3.0 / 20.0, 4.0 / 20.0, 0.0],
+    );
+    let text = format!("[observation]\nrelative_scale = 5.0\n{SCENARIO}");
+    let mut world = World::new(Scenario::from_toml(&text).unwrap()).unwrap();
+    world.reset(0);
+    let (layout, obs) = observe(&world, 0);
+    close(
+        get(&layout, &obs, "targets[0].relative_position"),
+        &[1.0, 0.0, -1.0],
+    );
+    for bad in ["-1.0", "nan", "1e-9", "1e9"] {
+        let text = format!("[observation]\nrelative_scale = {bad}\n{SCENARIO}");
+        let err = Scenario::from_toml(&text).and_then(World::new).unwrap_err();
+        assert!(
+            err.to_string().contains("observation.relative_scale"),
+            "{bad}: {err}"
+        );
+    }
+}

@@ -232,6 +232,10 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
     finite_non_negative("reward.energy_penalty", reward.energy_penalty)?;
     finite_non_negative("reward.collision_penalty", reward.collision_penalty)?;
     scenario.budget.validate()?;
+    scenario
+        .observation
+        .validate()
+        .map_err(|e| under("observation", e))?;
 
     scenario.planner.validate("planner")?;
 

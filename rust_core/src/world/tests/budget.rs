@@ -29,7 +29,10 @@ fn a_uav_leaves_play_in_the_step_its_distance_reaches_the_budget() {
             let mut rewards = [f64::NAN];
             step_rewards(&world.scenario().reward, &outcome, &mut rewards);
             assert_eq!(rewards, [0.0], "no collision penalty, nothing measured");
-            assert!(outcome.terminated, "the only UAV left play: the episode ends");
+            assert!(
+                outcome.terminated,
+                "the only UAV left play: the episode ends"
+            );
             break;
         }
     }
@@ -58,7 +61,10 @@ fn snapshots_carry_a_spent_budget() {
     let bytes = world.snapshot().unwrap();
     let restored = World::from_snapshot(&bytes).unwrap();
     assert!(restored.budget_spent(0).unwrap());
-    assert_eq!(restored.uav_totals(0).unwrap(), world.uav_totals(0).unwrap());
+    assert_eq!(
+        restored.uav_totals(0).unwrap(),
+        world.uav_totals(0).unwrap()
+    );
     assert_eq!(restored.snapshot().unwrap(), bytes);
 }
 
