@@ -257,15 +257,25 @@ def quadrotor(params: dict, limits: dict | None, physics_dt: float, mode: str, c
     return f"diverged={quad.diverged}"
 
 
-def world_flight(dynamics: str, command: str, airframe: dict, action: list, steps: int) -> str:
+def world_flight(dynamics: str, command: str, airframe: dict, action: list, steps: int,
+                 head: str = "command", budget: float = 0.0) -> str:
     spec = u.Scenario.builtin("paper_single").to_dict()
     spec["max_steps"] = 0
+    spec["budget"] = {"distance": budget}
     for uav in spec["uavs"]:
         uav["dynamics"] = dynamics
         uav["command"] = command
+        uav["action"] = head
         uav["airframe"].update(airframe)
     if dynamics == "kinematic":
         spec["physics_dt"] = spec["decision_period"]
+    if head == "tracked_velocity" and command == "thrust_torque":
+        try:
+            u.Scenario.from_toml("", overrides=spec)
+        except u.ScenarioError as exc:
+            assert "uavs[0].action" in str(exc), exc
+            return "refused"
+        raise AssertionError("tracked_velocity with thrust_torque was accepted")
     scenario = u.Scenario.from_toml("", overrides=spec)
     world = u.World(scenario)
     world.reset(0)

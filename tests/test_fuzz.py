@@ -261,9 +261,10 @@ def test_quadrotor(worker, params, limits, dt, mode, kind, command, duration, re
 @given(st.sampled_from(["full", "kinematic"]), st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque"]),
        st.fixed_dictionaries({}, optional={"max_body_rate": st.sampled_from([1.0, 35.0, 1000.0]),
                                            "controller": st.fixed_dictionaries({}, optional={f: st.sampled_from([1e-3, 1.0, 50.0, 1e3]) for f in GAIN_FIELDS})}),
-       st.lists(st.sampled_from([-1.0, 1.0, 0.0, 0.3]), min_size=4, max_size=4), st.integers(1, 40))
-def test_world_flight_stays_finite(worker, dynamics, command, airframe, action, steps):
-    check(worker, "world flight", "world_flight", dynamics, command, airframe, action, steps, timeout=60)
+       st.lists(st.sampled_from([-1.0, 1.0, 0.0, 0.3]), min_size=4, max_size=4), st.integers(1, 40),
+       st.sampled_from(["command", "tracked_velocity"]), st.sampled_from([0.0, 0.05, 0.5, 5.0]))
+def test_world_flight_stays_finite(worker, dynamics, command, airframe, action, steps, head, budget):
+    check(worker, "world flight", "world_flight", dynamics, command, airframe, action, steps, head, budget, timeout=60)
 
 
 # --- call sequences --------------------------------------------------------------------------
