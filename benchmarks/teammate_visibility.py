@@ -28,6 +28,7 @@ sys.path.insert(0, str(ROOT / "baselines"))
 import leaderboard as lb  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
+from uav_info_env.cli import HelpFormatter  # noqa: E402
 
 
 def hidden_teammates(scenario, seed: int, max_steps: int) -> tuple[float, float]:
@@ -54,7 +55,7 @@ def bits_per_100m(scenario, checkpoint: str, seed: int, max_steps: int, **overri
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--suite", type=Path, default=ROOT / "baselines" / "suite_v1.toml")
     parser.add_argument("--entry", default="procedural_8uav")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
