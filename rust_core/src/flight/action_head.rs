@@ -1,12 +1,10 @@
 //! What a UAV's normalised env action means: a command of its kind, or a velocity tracked by the
 //! loop of [`velocity_tracking`](super::velocity_tracking).
-use std::str::FromStr;
-
 use serde::{Deserialize, Serialize};
 
 use super::command::{Command, CommandKind, CommandLimits};
 use super::velocity_tracking::velocity_tracking_command;
-use crate::{Error, Result};
+use crate::Result;
 
 /// How the env turns a UAV's action `a ∈ [-1, 1]⁴` into the command its vehicle flies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -24,21 +22,10 @@ pub enum ActionHead {
 }
 
 impl ActionHead {
-    /// Both heads, in declaration order.
-    pub const ALL: [ActionHead; 2] = [ActionHead::Command, ActionHead::TrackedVelocity];
-
-    /// The snake_case name used in scenario files and by Python.
-    pub fn name(self) -> &'static str {
-        match self {
-            ActionHead::Command => "command",
-            ActionHead::TrackedVelocity => "tracked_velocity",
-        }
-    }
-
     /// The command that `action` (clipped to [-1, 1], NaN as 0) means for a UAV of command kind
     /// `kind`, limits `limits`, rates `q_dot` (`[vx, vy, vz, yaw_rate]`) and decision period `dt`
-    /// (s). Errors ([`Error::InvalidAction`] naming `agent`) for `TrackedVelocity` with a
-    /// `thrust_torque` kind.
+    /// (s). Errors ([`crate::Error::InvalidAction`]) for `TrackedVelocity` with a
+    /// `thrust_torque` kind (which scenario validation refuses).
     pub fn command(
         self,
         kind: CommandKind,
@@ -46,7 +33,6 @@ impl ActionHead {
         q_dot: &[f64; 4],
         limits: &CommandLimits,
         dt: f64,
-        agent: &str,
     ) -> Result<Command> {
         match self {
             ActionHead::Command => Ok(limits.command_from_normalized(kind, action)),
@@ -58,26 +44,10 @@ impl ActionHead {
                     a[2] * limits.max_speed,
                     a[3] * limits.max_yaw_rate,
                 ];
-                let command = velocity_tracking_command(kind, &desired, q_dot, limits, dt, agent)?;
+                let head = "the tracked_velocity head";
+                let command = velocity_tracking_command(kind, &desired, q_dot, limits, dt, head)?;
                 Ok(limits.clamp(command))
             }
         }
-    }
-}
-
-impl FromStr for ActionHead {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        ActionHead::ALL
-            .into_iter()
-            .find(|h| h.name() == s)
-            .ok_or_else(|| {
-                Error::param(
-                    "action",
-                    format!(
-                        "unknown action head {s:?}; expected \"command\" or \"tracked_velocity\""
-                    ),
-                )
-            })
     }
 }

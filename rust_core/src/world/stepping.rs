@@ -69,14 +69,19 @@ impl World {
             }
             let clipped = action.map(|v| v.clamp(-1.0, 1.0));
             let spec = &self.scenario.uavs[j];
-            let command = spec.action.command(
-                uav.command,
-                &clipped,
-                &uav.vehicle.configuration_rate(),
-                &spec.limits,
-                self.scenario.decision_period,
-                &format!("uav_{j}"),
-            )?;
+            let command = spec
+                .action
+                .command(
+                    uav.command,
+                    &clipped,
+                    &uav.vehicle.configuration_rate(),
+                    &spec.limits,
+                    self.scenario.decision_period,
+                )
+                .map_err(|e| Error::InvalidAction {
+                    agent: format!("uav_{j}"),
+                    message: e.to_string(),
+                })?;
             uav.vehicle
                 .set_command(command)
                 .map_err(|e| Error::InvalidAction {
