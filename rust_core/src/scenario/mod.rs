@@ -6,6 +6,7 @@
 //! Layering: above `info`, `geometry`, `flight`, `planner` (its parameter tables) and `seeding`;
 //! it asks `observation` for the layout size its limits bound. Never imports `world` outside tests.
 
+mod budget;
 mod builtin;
 mod communication;
 mod field_error;
@@ -18,6 +19,7 @@ mod strict;
 mod validate;
 
 pub use crate::planner::PlannerParams;
+pub use budget::{BudgetSpec, MAX_DISTANCE_BUDGET};
 pub use builtin::BUILTIN_SCENARIOS;
 pub use communication::{
     CommunicationMode, CommunicationSpec, GroundStationSpec, InformationReward, RelayMode,

@@ -1,10 +1,13 @@
 use serde::{Deserialize, Serialize};
 
-use crate::flight::{AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT};
+use crate::flight::{
+    ActionHead, AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT,
+};
 use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
 
 pub use super::communication::CommunicationSpec;
+pub use super::budget::BudgetSpec;
 pub use super::start_region::StartRegionSpec;
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is
@@ -40,6 +43,8 @@ pub struct Scenario {
     pub workspace: WorkspaceSpec,
     /// Reward weights read by the env. Defaults in [`RewardSpec`].
     pub reward: RewardSpec,
+    /// Per-UAV budgets (distance flown). Defaults in [`BudgetSpec`]: none.
+    pub budget: BudgetSpec,
     /// APF planner gains and thresholds (eq. (10)-(12), Sec. IV): the planner's own
     /// [`PlannerParams`], so the planner and the scenario share one schema.
     pub planner: PlannerParams,
@@ -70,6 +75,7 @@ impl Default for Scenario {
             entropy_threshold: 0.0,
             workspace: WorkspaceSpec::default(),
             reward: RewardSpec::default(),
+            budget: BudgetSpec::default(),
             planner: PlannerParams::default(),
             observation: ObservationConfig::default(),
             communication: CommunicationSpec::default(),
@@ -141,6 +147,10 @@ pub struct UavSpec {
     pub start_region: Option<StartRegionSpec>,
     /// Action type: `accel`, `velocity`, `waypoint` or `thrust_torque`. Default `accel`.
     pub command: CommandKind,
+    /// What the UAV's env action means: `command` (a normalised command of kind `command`) or
+    /// `tracked_velocity` (a normalised desired velocity and yaw rate, tracked by the reference
+    /// policies' loop into a `command` of that kind; not with `thrust_torque`). Default `command`.
+    pub action: ActionHead,
     /// `full` (eq. (1) + controller) or `kinematic` (eq. (2)). Default `full`.
     pub dynamics: DynamicsMode,
     /// Radius of the ball that is the UAV's collision body, m. Default 0.25.
@@ -165,6 +175,7 @@ impl Default for UavSpec {
             yaw: 0.0,
             start_region: None,
             command: CommandKind::Accel,
+            action: ActionHead::Command,
             dynamics: DynamicsMode::Full,
             body_radius: 0.25,
             detection_range: 15.0,

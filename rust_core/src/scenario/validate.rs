@@ -8,7 +8,7 @@ use super::schema::{
     FovSpec, MotionSpec, OutsideRangeSpec, Scenario, SensorSpec, ShapeSpec, UavSpec,
 };
 use super::start_region::{StartObstacles, StartSampler};
-use crate::flight::{CommandKind, DynamicsMode};
+use crate::flight::{ActionHead, CommandKind, DynamicsMode};
 use crate::geometry::{pose_at, BroadPhase, Geometry, Workspace};
 use crate::info::{OutsideRange, SensorModel, MAX_CLASSES};
 use crate::{Error, Result};
@@ -231,6 +231,11 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
     finite_non_negative("reward.distance_penalty", reward.distance_penalty)?;
     finite_non_negative("reward.energy_penalty", reward.energy_penalty)?;
     finite_non_negative("reward.collision_penalty", reward.collision_penalty)?;
+    scenario.budget.validate()?;
+    scenario
+        .observation
+        .validate()
+        .map_err(|e| under("observation", e))?;
 
     scenario.planner.validate("planner")?;
     super::communication::check_communication(scenario)?;
@@ -253,6 +258,12 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
             return Err(at(
                 format!("{path}.command"),
                 "thrust_torque needs dynamics = \"full\" (the kinematic model has no thrust)",
+            ));
+        }
+        if uav.action == ActionHead::TrackedVelocity && uav.command == CommandKind::ThrustTorque {
+            return Err(at(
+                format!("{path}.action"),
+                "tracked_velocity drives accel, velocity or waypoint commands, not thrust_torque",
             ));
         }
         finite_positive(&format!("{path}.body_radius"), uav.body_radius)?;

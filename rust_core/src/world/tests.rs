@@ -5,6 +5,8 @@
 use super::*;
 use crate::scenario::Scenario;
 
+mod action_head;
+mod budget;
 mod collisions;
 mod communication;
 mod episodes;
