@@ -269,6 +269,49 @@ def test_ctrl_c_stops_the_generator():
     assert elapsed < 20, elapsed
 
 
+# The grid baselines' first decision on a 3.6 M-cell grid (300 x 300 x 40 m at 1 m cells, 16
+# UAVs, 256 targets) runs for minutes. In a child process with a timeout, so that a decision
+# that ignores Ctrl-C fails the test instead of hanging it.
+_GRID_DECISION = """
+import os, signal, threading, time
+import numpy as np
+import uav_info_env as u
+from uav_info_env import _core
+scenario = u.generate_scenario(num_uavs=16, num_targets=256, workspace_size=[300, 300, 40], seed=5)
+params = {{"cell_size": 1.0}}
+if {batched}:
+    batch = u.BatchWorld(scenario, 2, threads=2)
+    team = _core.BatchGridBaseline("{kind}", batch, params)
+    call, state = (lambda: team.act(batch)), batch.snapshot
+else:
+    world = u.World(scenario)
+    world.reset(0)
+    team = _core.GridBaselineTeam("{kind}", 16, 0, params)
+    call, state = (lambda: team.act(world)), world.snapshot
+before = state()
+threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+start = time.monotonic()
+try:
+    call()
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("latency", time.monotonic() - start - 1.0)
+assert state() == before
+if not {batched}:
+    assert team.goals() == [None] * 16, team.goals()
+"""
+
+
+@pytest.mark.parametrize("batched", [False, True], ids=["single", "batched"])
+@pytest.mark.parametrize("kind", ["informative_greedy", "oracle"])
+def test_ctrl_c_stops_a_grid_baseline_decision_on_a_large_grid(kind, batched):
+    result = run_isolated(_GRID_DECISION.format(kind=kind, batched=batched), timeout=150)
+    assert result.returncode == 0, result.stderr[-2000:]
+    words = result.stdout.split()
+    assert words[0] == "latency", result.stdout
+    assert float(words[1]) < 5.0, result.stdout  # about 0.01 s measured on a quiet machine
+
+
 class _InterruptingArray:
     def __array__(self, dtype=None, copy=None):
         raise KeyboardInterrupt

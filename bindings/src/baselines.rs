@@ -4,12 +4,16 @@
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
 use rust_core::batch::BatchTeams;
-use rust_core::policies::{BaselineParams, InformativeGreedyTeam, OracleTeam, TeamPolicy};
+use rust_core::interrupt::Poll;
+use rust_core::policies::{
+    BaselineParams, GreedyProgress, InformativeGreedyTeam, OracleProgress, OracleTeam, TeamPolicy,
+};
 use rust_core::world::World;
 
 use crate::errors::IntoPyResult;
 use crate::policy::actions_array;
 use crate::serde_dict::from_py_dict;
+use crate::signals::Signals;
 use crate::vector::PyBatchWorld;
 use crate::world::PyWorld;
 
@@ -51,7 +55,15 @@ impl GridTeam {
     }
 }
 
+/// A [`GridTeam`]'s progress.
+enum GridProgress {
+    InformativeGreedy(GreedyProgress),
+    Oracle(OracleProgress),
+}
+
 impl TeamPolicy for GridTeam {
+    type Progress = GridProgress;
+
     fn reset(&mut self, seed: u64) {
         match self {
             GridTeam::InformativeGreedy(team) => team.reset(seed),
@@ -59,10 +71,32 @@ impl TeamPolicy for GridTeam {
         }
     }
 
-    fn act(&mut self, world: &World, actions: &mut [[f64; 4]]) -> rust_core::Result<()> {
+    fn decide(
+        &mut self,
+        world: &World,
+        actions: &mut [[f64; 4]],
+        poll: &mut Poll,
+    ) -> rust_core::Result<()> {
         match self {
-            GridTeam::InformativeGreedy(team) => team.act(world, actions),
-            GridTeam::Oracle(team) => team.act(world, actions),
+            GridTeam::InformativeGreedy(team) => team.decide(world, actions, poll),
+            GridTeam::Oracle(team) => team.decide(world, actions, poll),
+        }
+    }
+
+    fn progress(&self) -> GridProgress {
+        match self {
+            GridTeam::InformativeGreedy(team) => GridProgress::InformativeGreedy(team.progress()),
+            GridTeam::Oracle(team) => GridProgress::Oracle(team.progress()),
+        }
+    }
+
+    fn set_progress(&mut self, progress: GridProgress) {
+        match (self, progress) {
+            (GridTeam::InformativeGreedy(team), GridProgress::InformativeGreedy(p)) => {
+                team.set_progress(p)
+            }
+            (GridTeam::Oracle(team), GridProgress::Oracle(p)) => team.set_progress(p),
+            _ => unreachable!("a team's progress is of its own kind"),
         }
     }
 }
@@ -109,6 +143,7 @@ impl PyGridBaselineTeam {
     }
 
     /// One decision for every UAV: (num_uavs, 4) float32 env actions (zeros for disabled UAVs).
+    /// Ctrl-C stops it (KeyboardInterrupt) with the team as it was before the call.
     fn act<'py>(
         &mut self,
         py: Python<'py>,
@@ -117,7 +152,10 @@ impl PyGridBaselineTeam {
         let world = &world.inner;
         let team = &mut self.inner;
         let mut actions = vec![[0.0; 4]; self.num_uavs];
-        py.detach(|| team.act(world, &mut actions)).py_err()?;
+        let mut signals = Signals::default();
+        let result = py
+            .detach(|| team.act_interruptible(world, &mut actions, &mut || signals.interrupted()));
+        signals.result(result)?;
         actions_array(py, actions)
     }
 
@@ -155,7 +193,8 @@ impl PyBatchGridBaseline {
     }
 
     /// One decision for every UAV of every world of `batch` (the batch these teams were built
-    /// for): (N, agents, 4) float64 env actions, zeros for disabled UAVs.
+    /// for): (N, agents, 4) float64 env actions, zeros for disabled UAVs. Ctrl-C stops it
+    /// (KeyboardInterrupt) with every team as it was before the call.
     fn act<'py>(
         &mut self,
         py: Python<'py>,
@@ -165,7 +204,10 @@ impl PyBatchGridBaseline {
         let (n, r) = (world.num_worlds(), world.num_agents());
         self.actions.resize(n * r, [0.0; 4]);
         let (teams, actions) = (&mut self.inner, &mut self.actions);
-        py.detach(|| teams.act(world, actions)).py_err()?;
+        let mut signals = Signals::default();
+        let result =
+            py.detach(|| teams.act_interruptible(world, actions, &mut || signals.interrupted()));
+        signals.result(result)?;
         let flat: Vec<f64> = self.actions.iter().flatten().copied().collect();
         flat.into_pyarray(py).reshape([n, r, 4])
     }

@@ -1,3 +1,5 @@
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use super::batch_apf::apf_seed;
@@ -65,6 +67,29 @@ impl<P: TeamPolicy> BatchTeams<P> {
     /// One decision for every UAV of every world: the `(n, r)` normalised env actions,
     /// world-major, into `actions` (zeros for disabled UAVs).
     pub fn act(&mut self, batch: &BatchWorld, actions: &mut [[f64; 4]]) -> Result<()> {
+        self.act_worlds(batch, actions, None)
+    }
+
+    /// [`act`](Self::act), the worlds planned on the batch's pool while the calling thread asks
+    /// `interrupted` every [`POLL_INTERVAL`](super::POLL_INTERVAL) whether to stop; each team
+    /// polls the flag it sets. Stopped, it returns [`Error::Interrupted`] and every team is put
+    /// back as it was ([`TeamPolicy::set_progress`]): the teams decide afterwards exactly as if
+    /// the call had not been made.
+    pub fn act_interruptible(
+        &mut self,
+        batch: &BatchWorld,
+        actions: &mut [[f64; 4]],
+        interrupted: &mut dyn FnMut() -> bool,
+    ) -> Result<()> {
+        self.act_worlds(batch, actions, Some(interrupted))
+    }
+
+    fn act_worlds(
+        &mut self,
+        batch: &BatchWorld,
+        actions: &mut [[f64; 4]],
+        interrupted: Option<&mut dyn FnMut() -> bool>,
+    ) -> Result<()> {
         let (n, r) = (self.members.len(), self.num_agents);
         if batch.num_worlds() != n || batch.num_agents() != r {
             return Err(Error::param(
@@ -83,8 +108,15 @@ impl<P: TeamPolicy> BatchTeams<P> {
             ));
         }
         let seed = batch.seed();
+        let before: Vec<_> = match interrupted {
+            Some(_) => (self.members.iter())
+                .map(|m| (m.started, m.team.progress()))
+                .collect(),
+            None => Vec::new(),
+        };
+        let stop = AtomicBool::new(false);
         let members = &mut self.members;
-        batch.install(|| {
+        let act_all = || {
             members
                 .par_iter_mut()
                 .zip(actions.par_chunks_mut(r))
@@ -96,8 +128,24 @@ impl<P: TeamPolicy> BatchTeams<P> {
                         member.team.reset(apf_seed(world_seed, i));
                         member.started = Some(started);
                     }
-                    member.team.act(batch.world(i)?, out)
+                    let mut stopped = || stop.load(Ordering::Relaxed);
+                    member
+                        .team
+                        .act_interruptible(batch.world(i)?, out, &mut stopped)
                 })
-        })?
+        };
+        let Some(interrupted) = interrupted else {
+            return batch.install(act_all)?;
+        };
+        let result = batch.install_interruptible(act_all, interrupted, &stop)?;
+        if stop.load(Ordering::Relaxed) || matches!(result, Err(Error::Interrupted)) {
+            // A team reset in this call is reset again by the next (its start is put back).
+            for (member, (started, progress)) in self.members.iter_mut().zip(before) {
+                member.started = started;
+                member.team.set_progress(progress);
+            }
+            return Err(Error::Interrupted);
+        }
+        result
     }
 }

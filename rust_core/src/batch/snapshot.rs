@@ -165,24 +165,49 @@ mod tests {
         let mut scenario = Scenario::builtin("paper_single").unwrap();
         scenario.max_steps = 2;
         let mut batch = BatchWorld::new(scenario, 3, 1, AutoresetMode::NextStep, 1).unwrap();
-        let (n, r, size) = (3, batch.num_agents(), batch.observation_size());
-        let (mut o, mut f) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
-        let (mut rw, mut t, mut a) = (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
-        let (mut tr, mut e, mut rs) = (vec![false; n], vec![false; n], vec![false; n]);
+        let mut buffers = Buffers::of(&batch);
         for _ in 0..steps {
-            let out = BatchBuffers {
-                observations: &mut o,
-                final_observations: &mut f,
-                rewards: &mut rw,
-                terminated: &mut t,
-                active: &mut a,
-                truncated: &mut tr,
-                episode_over: &mut e,
-                reset: &mut rs,
-            };
-            batch.step(&vec![[0.1; 4]; n * r], out).unwrap();
+            let actions = vec![[0.1; 4]; 3 * batch.num_agents()];
+            batch.step(&actions, buffers.out()).unwrap();
         }
         batch
+    }
+
+    /// Owned output buffers for one of `batch`'s steps.
+    struct Buffers {
+        floats: [Vec<f32>; 2],
+        rewards: Vec<f64>,
+        per_agent: [Vec<bool>; 2],
+        per_world: [Vec<bool>; 3],
+    }
+
+    impl Buffers {
+        fn of(batch: &BatchWorld) -> Buffers {
+            let (n, r) = (batch.num_worlds(), batch.num_agents());
+            let size = n * r * batch.observation_size();
+            Buffers {
+                floats: [vec![0.0; size], vec![0.0; size]],
+                rewards: vec![0.0; n * r],
+                per_agent: [vec![false; n * r], vec![false; n * r]],
+                per_world: [vec![false; n], vec![false; n], vec![false; n]],
+            }
+        }
+
+        fn out(&mut self) -> BatchBuffers<'_> {
+            let [o, f] = &mut self.floats;
+            let [t, a] = &mut self.per_agent;
+            let [tr, e, rs] = &mut self.per_world;
+            BatchBuffers {
+                observations: o,
+                final_observations: f,
+                rewards: &mut self.rewards,
+                terminated: t,
+                active: a,
+                truncated: tr,
+                episode_over: e,
+                reset: rs,
+            }
+        }
     }
 
     fn forged(batch: &BatchWorld, tamper: impl FnOnce(&mut BatchSnapshot)) -> Vec<u8> {
@@ -241,26 +266,13 @@ mod tests {
         }
         let mut batch = BatchWorld::new(scenario, worlds, 1, AutoresetMode::NextStep, 1).unwrap();
         let before = batch.snapshot().unwrap();
-        let (n, r, size) = (worlds, batch.num_agents(), batch.observation_size());
-        let (mut o, mut f) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
-        let (mut rw, mut t, mut a) = (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
-        let (mut tr, mut e, mut rs) = (vec![false; n], vec![false; n], vec![false; n]);
-        let out = BatchBuffers {
-            observations: &mut o,
-            final_observations: &mut f,
-            rewards: &mut rw,
-            terminated: &mut t,
-            active: &mut a,
-            truncated: &mut tr,
-            episode_over: &mut e,
-            reset: &mut rs,
-        };
+        let mut buffers = Buffers::of(&batch);
+        let actions = vec![[0.01, 0.01, 0.0, 0.0]; worlds * batch.num_agents()];
         let mut polls = 0;
-        let result =
-            batch.step_interruptible(&vec![[0.01, 0.01, 0.0, 0.0]; n * r], out, &mut || {
-                polls += 1;
-                true
-            });
+        let result = batch.step_interruptible(&actions, buffers.out(), &mut || {
+            polls += 1;
+            true
+        });
         assert_eq!(
             result,
             Err(Error::Interrupted),

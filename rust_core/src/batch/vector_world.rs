@@ -529,6 +529,17 @@ impl BatchWorld {
         self.pool.install(op)
     }
 
+    /// [`install`](Self::install) while the calling thread polls `interrupted`, setting `stop`
+    /// when it says so (see [`ProcessPool::install_interruptible`]).
+    pub(super) fn install_interruptible<R: Send>(
+        &self,
+        op: impl FnOnce() -> R + Send,
+        interrupted: &mut dyn FnMut() -> bool,
+        stop: &AtomicBool,
+    ) -> Result<R> {
+        self.pool.install_interruptible(op, interrupted, stop)
+    }
+
     /// Whether each UAV of world `index` is still flying.
     pub fn alive(&self, index: usize) -> Result<&[bool]> {
         self.world(index)?;

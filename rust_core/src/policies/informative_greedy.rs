@@ -1,5 +1,6 @@
-use super::grid::{BaselineParams, GridPilot, OccupancyGrid, TargetFields};
+use super::grid::{BaselineParams, GridPilot, OccupancyGrid, PilotProgress, TargetFields};
 use super::team_policy::{check_team, TeamPolicy};
+use crate::interrupt::Poll;
 use crate::world::World;
 use crate::Result;
 
@@ -9,9 +10,11 @@ struct Knowledge {
     measurements: u64,
     alive: Vec<bool>,
     known_targets: usize,
+    /// Fixed obstacles in the grid.
+    obstacles: usize,
 }
 
-fn knowledge(world: &World) -> Result<Knowledge> {
+fn knowledge(world: &World, obstacles: usize) -> Result<Knowledge> {
     let mut known_targets = 0;
     for t in 0..world.num_targets() {
         known_targets += usize::from(world.target_known(t)?);
@@ -20,6 +23,7 @@ fn knowledge(world: &World) -> Result<Knowledge> {
         measurements: world.measurements(),
         alive: world.alive(),
         known_targets,
+        obstacles,
     })
 }
 
@@ -58,12 +62,14 @@ impl InformativeGreedyTeam {
         &self.goals
     }
 
-    fn choose_goals(&mut self, world: &World) -> Result<()> {
+    /// Chooses every UAV's goal (see the type's doc); interrupted (`poll`), the goals are as
+    /// they were.
+    fn choose_goals(&mut self, world: &World, poll: &mut Poll) -> Result<()> {
         let pilot = self.pilot.as_mut().expect("built before choosing");
         let alive = world.alive();
+        let mut goals = vec![None; self.num_uavs];
         let mut taken = vec![false; world.num_targets()];
         for (uav, &flying) in alive.iter().enumerate() {
-            self.goals[uav] = None;
             if !flying {
                 continue;
             }
@@ -73,7 +79,7 @@ impl InformativeGreedyTeam {
                 if value <= 0.0 || pilot.given_up(uav, t) {
                     continue;
                 }
-                let length = pilot.length_to(world, uav, t)?;
+                let length = pilot.length_to(world, uav, t, poll)?;
                 if !length.is_finite() {
                     continue;
                 }
@@ -86,46 +92,76 @@ impl InformativeGreedyTeam {
             }
             if let Some((_, _, t)) = best {
                 taken[t] = true;
-                self.goals[uav] = Some(t);
+                goals[uav] = Some(t);
             }
         }
+        self.goals = goals;
         Ok(())
     }
 }
 
+/// An [`InformativeGreedyTeam`]'s [`TeamPolicy::Progress`].
+#[derive(Debug, Clone)]
+pub struct GreedyProgress {
+    goals: Vec<Option<usize>>,
+    planned_with: Option<Knowledge>,
+    pilot: Option<PilotProgress>,
+}
+
 impl TeamPolicy for InformativeGreedyTeam {
+    type Progress = GreedyProgress;
+
     fn reset(&mut self, _seed: u64) {
         self.pilot = None;
         self.goals.iter_mut().for_each(|g| *g = None);
         self.planned_with = None;
     }
 
-    fn act(&mut self, world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
+    fn decide(&mut self, world: &World, actions: &mut [[f64; 4]], poll: &mut Poll) -> Result<()> {
         check_team(world, self.num_uavs, actions)?;
-        let mut discovered = false;
-        match self.pilot.as_mut() {
+        let pilot = match self.pilot.as_mut() {
             None => {
-                let grid = OccupancyGrid::new(world, &self.params, |o| {
-                    world.obstacle_known(o).unwrap_or(false)
-                })?;
+                let known = |o| world.obstacle_known(o).unwrap_or(false);
+                let grid = OccupancyGrid::new(world, &self.params, known, poll)?;
                 let fields = TargetFields::new(world, grid);
-                self.pilot = Some(GridPilot::new(world, &self.params, fields));
+                self.pilot
+                    .insert(GridPilot::new(world, &self.params, fields))
             }
-            Some(pilot) => discovered = pilot.fields.add_known_obstacles(world)?,
-        }
-        let now = knowledge(world)?;
+            Some(pilot) => {
+                // A newly added obstacle changes the knowledge below: goals are chosen again.
+                pilot.fields.add_known_obstacles(world, poll)?;
+                pilot
+            }
+        };
+        let now = knowledge(world, pilot.fields.grid().num_included())?;
         let stale = self.goals.iter().enumerate().any(|(uav, g)| {
             g.is_some_and(|t| world.information_value(uav, t).unwrap_or(0.0) <= 0.0)
         });
-        if discovered || stale || self.planned_with.as_ref() != Some(&now) {
-            self.choose_goals(world)?;
+        if stale || self.planned_with.as_ref() != Some(&now) {
+            self.choose_goals(world, poll)?;
             self.planned_with = Some(now);
         }
         let pilot = self.pilot.as_mut().expect("built above");
         // A UAV that gave its goal up hovers this step and takes another from the next.
-        if pilot.fly(world, &self.goals, actions)? {
-            self.choose_goals(world)?;
+        if pilot.fly(world, &self.goals, actions, poll)? {
+            self.choose_goals(world, poll)?;
         }
         Ok(())
+    }
+
+    fn progress(&self) -> GreedyProgress {
+        GreedyProgress {
+            goals: self.goals.clone(),
+            planned_with: self.planned_with.clone(),
+            pilot: self.pilot.as_ref().map(GridPilot::progress),
+        }
+    }
+
+    fn set_progress(&mut self, progress: GreedyProgress) {
+        // The grid and the fields computed stay (caches of the fixed obstacles).
+        (self.goals, self.planned_with) = (progress.goals, progress.planned_with);
+        if let Some(pilot) = self.pilot.as_mut() {
+            pilot.set_progress(progress.pilot);
+        }
     }
 }

@@ -17,6 +17,8 @@ pub mod commands;
 mod greedy;
 pub mod grid;
 mod informative_greedy;
+#[cfg(test)]
+mod interrupt_tests;
 mod oracle;
 mod team_policy;
 
@@ -24,8 +26,8 @@ pub use apf_team::ApfTeam;
 pub use commands::{command_from_plan, velocity_tracking_action, VELOCITY_TIME_CONSTANT};
 pub use greedy::greedy_actions;
 pub use grid::BaselineParams;
-pub use informative_greedy::InformativeGreedyTeam;
-pub use oracle::OracleTeam;
+pub use informative_greedy::{GreedyProgress, InformativeGreedyTeam};
+pub use oracle::{OracleProgress, OracleTeam};
 pub use team_policy::TeamPolicy;
 
 #[cfg(test)]

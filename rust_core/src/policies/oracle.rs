@@ -1,9 +1,12 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::grid::{BaselineParams, GridPilot, OccupancyGrid, RouteProblem, TargetFields};
+use super::grid::{
+    BaselineParams, GridPilot, OccupancyGrid, PilotProgress, RouteProblem, TargetFields,
+};
 use super::team_policy::{check_team, TeamPolicy};
 use crate::info::SensorModel;
+use crate::interrupt::Poll;
 use crate::world::World;
 use crate::Result;
 
@@ -64,7 +67,8 @@ impl OracleTeam {
         }
     }
 
-    fn plan(&mut self, world: &World) -> Result<()> {
+    /// Solves the routing problem from now (`poll` counting the work).
+    fn plan(&mut self, world: &World, poll: &mut Poll) -> Result<()> {
         let alive = world.alive();
         let (r, n) = (world.num_uavs(), world.num_targets());
         let mut problem = RouteProblem {
@@ -85,25 +89,37 @@ impl OracleTeam {
                     problem.value[uav][t] = 0.0;
                 }
                 if problem.value[uav][t] > 0.0 {
-                    problem.start[uav][t] = pilot.length_to(world, uav, t)?;
+                    problem.start[uav][t] = pilot.length_to(world, uav, t, poll)?;
                 }
             }
             for a in 0..n {
-                let Some(from) = pilot.fields.goal(world, uav, a)?.representative else {
+                let Some(from) = pilot.fields.goal(world, uav, a, poll)?.representative else {
                     continue;
                 };
                 let from = pilot.fields.grid().center(from);
                 for b in (0..n).filter(|&b| b != a && problem.value[uav][b] > 0.0) {
-                    problem.between[uav][a][b] = pilot.fields.length_from(world, uav, b, &from)?;
+                    problem.between[uav][a][b] =
+                        pilot.fields.length_from(world, uav, b, &from, poll)?;
                 }
             }
         }
-        self.routes = problem.solve(self.params.restarts, &mut self.rng);
+        self.routes = problem.solve(self.params.restarts, &mut self.rng, poll)?;
         Ok(())
     }
 }
 
+/// An [`OracleTeam`]'s [`TeamPolicy::Progress`].
+#[derive(Debug, Clone)]
+pub struct OracleProgress {
+    routes: Vec<Vec<usize>>,
+    rng: ChaCha8Rng,
+    planned_with: Option<(u64, Vec<bool>)>,
+    pilot: Option<PilotProgress>,
+}
+
 impl TeamPolicy for OracleTeam {
+    type Progress = OracleProgress;
+
     fn reset(&mut self, seed: u64) {
         self.seed = seed;
         self.rng = ChaCha8Rng::seed_from_u64(seed);
@@ -113,12 +129,9 @@ impl TeamPolicy for OracleTeam {
         self.planned_with = None;
     }
 
-    fn act(&mut self, world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
+    fn decide(&mut self, world: &World, actions: &mut [[f64; 4]], poll: &mut Poll) -> Result<()> {
         check_team(world, self.num_uavs, actions)?;
         if self.pilot.is_none() {
-            let grid = OccupancyGrid::new(world, &self.params, |_| true)?;
-            let fields = TargetFields::new(world, grid);
-            self.pilot = Some(GridPilot::new(world, &self.params, fields));
             let k = world.scenario().num_classes;
             self.sensors = world
                 .scenario()
@@ -126,6 +139,9 @@ impl TeamPolicy for OracleTeam {
                 .iter()
                 .map(|u| u.sensor.model(k))
                 .collect::<Result<_>>()?;
+            let grid = OccupancyGrid::new(world, &self.params, |_| true, poll)?;
+            let fields = TargetFields::new(world, grid);
+            self.pilot = Some(GridPilot::new(world, &self.params, fields));
         }
         let now = (world.measurements(), world.alive());
         let finished = (0..self.num_uavs).any(|u| {
@@ -134,14 +150,32 @@ impl TeamPolicy for OracleTeam {
                 .is_some_and(|&t| self.value(world, u, t).unwrap_or(0.0) <= 0.0)
         });
         if finished || self.planned_with.as_ref() != Some(&now) {
-            self.plan(world)?;
+            self.plan(world, poll)?;
             self.planned_with = Some(now);
         }
         let goals: Vec<Option<usize>> = self.routes.iter().map(|r| r.first().copied()).collect();
         let pilot = self.pilot.as_mut().expect("built above");
-        if pilot.fly(world, &goals, actions)? {
-            self.plan(world)?;
+        if pilot.fly(world, &goals, actions, poll)? {
+            self.plan(world, poll)?;
         }
         Ok(())
+    }
+
+    fn progress(&self) -> OracleProgress {
+        OracleProgress {
+            routes: self.routes.clone(),
+            rng: self.rng.clone(),
+            planned_with: self.planned_with.clone(),
+            pilot: self.pilot.as_ref().map(GridPilot::progress),
+        }
+    }
+
+    fn set_progress(&mut self, progress: OracleProgress) {
+        // The grid and the fields computed stay (caches of the fixed obstacles).
+        self.routes = progress.routes;
+        self.planned_with = progress.planned_with;
+        if let Some(pilot) = self.pilot.as_mut() {
+            pilot.set_progress(progress.pilot);
+        }
     }
 }

@@ -6,6 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::grid::*;
 use super::*;
+use crate::interrupt::Poll;
 use crate::scenario::Scenario;
 use crate::world::World;
 
@@ -39,7 +40,7 @@ fn wall_distance(p: &Point3<f64>) -> f64 {
 fn every_point_of_a_free_cell_keeps_the_clearance_from_the_wall_and_faces() {
     let world = walled_world();
     let params = BaselineParams::default();
-    let grid = OccupancyGrid::new(&world, &params, |_| true).expect("grid");
+    let grid = OccupancyGrid::new(&world, &params, |_| true, &mut Poll::never()).expect("grid");
     let body = world.body(0).unwrap().ball_radius().unwrap();
     let keep = body + params.clearance;
     let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -67,7 +68,7 @@ fn every_point_of_a_free_cell_keeps_the_clearance_from_the_wall_and_faces() {
 fn free_moves_never_cut_the_wall_corner() {
     let world = walled_world();
     let params = BaselineParams::default();
-    let grid = OccupancyGrid::new(&world, &params, |_| true).expect("grid");
+    let grid = OccupancyGrid::new(&world, &params, |_| true, &mut Poll::never()).expect("grid");
     let keep = world.body(0).unwrap().ball_radius().unwrap() + params.clearance;
     let mut moves = Vec::new();
     let mut checked = 0;
@@ -104,9 +105,10 @@ fn distance_field_is_the_grid_metric_in_free_space_and_detours_round_the_wall() 
     let world = walled_world();
     let params = BaselineParams::default();
     let s = params.cell_size;
-    let open = OccupancyGrid::new(&world, &params, |_| false).expect("grid without the wall");
+    let open = OccupancyGrid::new(&world, &params, |_| false, &mut Poll::never())
+        .expect("grid without the wall");
     let source = open.cell_of(&Point3::new(10.0, 20.0, 8.0)).unwrap();
-    let field = DistanceField::new(&open, &[source]);
+    let field = DistanceField::new(&open, &[source], &mut Poll::never()).expect("field");
     let src = open.center(source);
     for p in [[30.0, 20.0, 8.0], [14.0, 33.0, 4.0], [25.0, 5.0, 12.0]] {
         let cell = open.cell_of(&Point3::from(p)).unwrap();
@@ -115,10 +117,10 @@ fn distance_field_is_the_grid_metric_in_free_space_and_detours_round_the_wall() 
         assert!((field.at(cell) - octile(d, s)).abs() < 1e-3, "{p:?}");
     }
     // Through the wall's gap above y = 30: at least the detour via its end.
-    let walled = OccupancyGrid::new(&world, &params, |_| true).expect("grid");
+    let walled = OccupancyGrid::new(&world, &params, |_| true, &mut Poll::never()).expect("grid");
     let from = walled.cell_of(&Point3::new(10.0, 10.0, 8.0)).unwrap();
     let to = walled.cell_of(&Point3::new(30.0, 10.0, 8.0)).unwrap();
-    let field = DistanceField::new(&walled, &[from]);
+    let field = DistanceField::new(&walled, &[from], &mut Poll::never()).expect("field");
     let (a, b) = (walled.center(from), walled.center(to));
     let end = Point3::new(20.0, 30.0, 8.0);
     assert!(field.at(to) >= (end - a).norm() + (b - end).norm());
@@ -202,7 +204,9 @@ fn route_search_finds_the_brute_force_optimum_on_small_instances() {
                 .collect(),
             horizon: 100.0,
         };
-        let routes = problem.solve(16, &mut rng);
+        let routes = problem
+            .solve(16, &mut rng, &mut Poll::never())
+            .expect("solved");
         let mut visited: Vec<usize> = routes.iter().flatten().copied().collect();
         visited.sort_unstable();
         assert_eq!(
@@ -226,7 +230,9 @@ fn unreachable_or_worthless_targets_are_left_out_of_the_routes() {
         between: vec![vec![vec![0.0; 3]; 3]],
         horizon: 100.0,
     };
-    let routes = problem.solve(4, &mut ChaCha8Rng::seed_from_u64(0));
+    let routes = problem
+        .solve(4, &mut ChaCha8Rng::seed_from_u64(0), &mut Poll::never())
+        .expect("solved");
     assert_eq!(routes, vec![vec![0]]);
 }
 
@@ -272,7 +278,7 @@ fn out_of_range_parameters_name_their_field() {
         cell_size: 0.01,
         ..Default::default()
     };
-    let message = OccupancyGrid::new(&world, &tiny, |_| true)
+    let message = OccupancyGrid::new(&world, &tiny, |_| true, &mut Poll::never())
         .unwrap_err()
         .to_string();
     assert!(message.starts_with("cell_size"), "{message}");
@@ -289,7 +295,9 @@ fn a_target_goes_to_the_uav_that_gains_most_there() {
         between: vec![vec![vec![0.0, 10.0], vec![10.0, 0.0]]; 2],
         horizon: 100.0,
     };
-    let routes = problem.solve(4, &mut ChaCha8Rng::seed_from_u64(0));
+    let routes = problem
+        .solve(4, &mut ChaCha8Rng::seed_from_u64(0), &mut Poll::never())
+        .expect("solved");
     assert_eq!(routes[0].len(), 2, "{routes:?}");
     assert!(routes[1].is_empty(), "{routes:?}");
 }
@@ -303,9 +311,10 @@ fn measuring_cells_are_the_whole_fov_footprint() {
     // horizontal distance + margin inside the first bound measures, and none beyond the second.
     let world = walled_world();
     let params = BaselineParams::default();
-    let open = OccupancyGrid::new(&world, &params, |_| false).expect("grid without the wall");
+    let open = OccupancyGrid::new(&world, &params, |_| false, &mut Poll::never())
+        .expect("grid without the wall");
     let mut fields = TargetFields::new(&world, open.clone());
-    let goal = fields.goal(&world, 0, 0).expect("goal");
+    let goal = fields.goal(&world, 0, 0, &mut Poll::never()).expect("goal");
     let (alpha, r, margin) = (0.5f64, 0.5, TRACKING_MARGIN);
     let horizontal = |c: &Point3<f64>| ((c.x - 30.0).powi(2) + (c.y - 10.0).powi(2)).sqrt();
     let mut widest: f64 = 0.0;

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::state::rebuild_moving_phase;
 use super::World;
-use crate::flight::{CommandKind, DynamicsMode, VehicleMotion};
+use crate::flight::{CommandKind, DynamicsMode, Vehicle, VehicleMotion};
 use crate::scenario::Scenario;
 use crate::snapshot::{check_finite, check_len, check_unit, decode, encode, Kind};
 use crate::world::{CollisionWith, DwellTimer, ObstacleMotion, SharedBeliefs};
@@ -96,12 +96,11 @@ impl World {
     /// and then the world is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         let snapshot: WorldSnapshot = decode(Kind::World, bytes)?;
-        let mut world = if snapshot.scenario_toml == self.fixed.scenario_toml {
-            self.clone()
-        } else {
-            let scenario = snapshot_scenario(&snapshot.scenario_toml)?;
-            World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?
-        };
+        if snapshot.scenario_toml == self.fixed.scenario_toml {
+            return self.set_episode_state(snapshot.state);
+        }
+        let scenario = snapshot_scenario(&snapshot.scenario_toml)?;
+        let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
         world.set_episode_state(snapshot.state)?;
         *self = world;
         Ok(())
@@ -141,35 +140,47 @@ impl World {
 
     /// Checks `state` against this world's scenario, installs it (entropies recomputed), and
     /// checks the invariants that follow from the installed state (end flags, live UAVs inside
-    /// the workspace). On error the world may hold part of `state`: callers install into a world
-    /// they discard on error (a copy, or a new world).
+    /// the workspace). On error the world is as it was: the state is moved in by swapping, and
+    /// swapped out again when a check of the installed state fails (no copy either way).
     pub(crate) fn set_episode_state(&mut self, mut state: WorldState) -> Result<()> {
-        let vehicles = self.check_episode_state(&mut state)?;
-        for ((uav, saved), vehicle) in self.uavs.iter_mut().zip(state.uavs).zip(vehicles) {
-            uav.vehicle = vehicle;
-            uav.refresh_pose();
-            uav.command = saved.command;
-            uav.alive = saved.alive;
-            uav.collision = saved.collision;
-            uav.dwell = saved.dwell;
-            uav.distance_flown = saved.distance_flown;
-            uav.information_gain = saved.information_gain;
-            uav.measurements = saved.measurements;
+        let mut vehicles = self.check_episode_state(&mut state)?;
+        self.swap_episode_state(&mut state, &mut vehicles);
+        let installed = self.check_installed_state();
+        if installed.is_err() {
+            self.swap_episode_state(&mut state, &mut vehicles);
         }
-        self.moving_poses = state.moving_poses;
-        self.moving_motion = state.moving_motion;
+        installed
+    }
+
+    /// Exchanges the world's episode state with `state` (`vehicles`: the UAVs' vehicles in
+    /// `state`'s motion), then rebuilds what follows from it (poses, moving broad phase).
+    /// Twice is the identity.
+    fn swap_episode_state(&mut self, state: &mut WorldState, vehicles: &mut [Vehicle]) {
+        use std::mem::swap;
+        for ((uav, saved), vehicle) in self.uavs.iter_mut().zip(&mut state.uavs).zip(vehicles) {
+            swap(&mut uav.vehicle, vehicle);
+            uav.refresh_pose();
+            swap(&mut uav.command, &mut saved.command);
+            swap(&mut uav.alive, &mut saved.alive);
+            swap(&mut uav.collision, &mut saved.collision);
+            swap(&mut uav.dwell, &mut saved.dwell);
+            swap(&mut uav.distance_flown, &mut saved.distance_flown);
+            swap(&mut uav.information_gain, &mut saved.information_gain);
+            swap(&mut uav.measurements, &mut saved.measurements);
+        }
+        swap(&mut self.moving_poses, &mut state.moving_poses);
+        swap(&mut self.moving_motion, &mut state.moving_motion);
         rebuild_moving_phase(&self.fixed, &self.moving_poses, &mut self.moving_phase);
-        self.target_known = state.target_known;
-        self.obstacle_known = state.obstacle_known;
-        self.true_classes = state.true_classes;
-        self.beliefs = state.beliefs;
-        self.measured_by = state.measured_by;
-        self.measurements = state.measurements;
-        self.rng = state.rng;
-        self.steps = state.steps;
-        self.terminated = state.terminated;
-        self.truncated = state.truncated;
-        self.check_installed_state()
+        swap(&mut self.target_known, &mut state.target_known);
+        swap(&mut self.obstacle_known, &mut state.obstacle_known);
+        swap(&mut self.true_classes, &mut state.true_classes);
+        swap(&mut self.beliefs, &mut state.beliefs);
+        swap(&mut self.measured_by, &mut state.measured_by);
+        swap(&mut self.measurements, &mut state.measurements);
+        swap(&mut self.rng, &mut state.rng);
+        swap(&mut self.steps, &mut state.steps);
+        swap(&mut self.terminated, &mut state.terminated);
+        swap(&mut self.truncated, &mut state.truncated);
     }
 
     /// The invariants of an installed state: every live UAV inside the workspace, and the end
@@ -196,7 +207,7 @@ impl World {
 
     /// Every check of [`set_episode_state`](Self::set_episode_state); returns the vehicles with
     /// the snapshot's motion (built from this world's, so that only their motion is restored).
-    fn check_episode_state(&self, state: &mut WorldState) -> Result<Vec<crate::flight::Vehicle>> {
+    fn check_episode_state(&self, state: &mut WorldState) -> Result<Vec<Vehicle>> {
         let scenario = &self.scenario;
         let (num_uavs, num_targets) = (scenario.uavs.len(), scenario.targets.len());
         let num_obstacles = scenario.obstacles.len();

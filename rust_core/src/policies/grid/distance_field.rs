@@ -2,6 +2,8 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::occupancy_grid::OccupancyGrid;
+use crate::interrupt::Poll;
+use crate::Result;
 
 /// Shortest path lengths (m) through the free cells of an [`OccupancyGrid`] to the nearest of a
 /// set of source cells, by Dijkstra's algorithm over the grid's free moves; `INFINITY` where no
@@ -33,8 +35,9 @@ impl PartialOrd for Queued {
 }
 
 impl DistanceField {
-    /// The field of `sources` (free cells; blocked ones are left out).
-    pub fn new(grid: &OccupancyGrid, sources: &[usize]) -> DistanceField {
+    /// The field of `sources` (free cells; blocked ones are left out), one unit of `poll`'s
+    /// work per cell settled ([`Error::Interrupted`](crate::Error::Interrupted) when it stops).
+    pub fn new(grid: &OccupancyGrid, sources: &[usize], poll: &mut Poll) -> Result<DistanceField> {
         let mut distance = vec![f64::INFINITY; grid.num_cells()];
         let mut heap = BinaryHeap::new();
         for &s in sources.iter().filter(|&&s| grid.is_free(s)) {
@@ -46,6 +49,7 @@ impl DistanceField {
             if d > distance[cell] {
                 continue;
             }
+            poll.work(1)?;
             grid.free_moves(cell, &mut moves);
             for &(next, step) in &moves {
                 let through = d + step;
@@ -55,9 +59,9 @@ impl DistanceField {
                 }
             }
         }
-        DistanceField {
+        Ok(DistanceField {
             distance: distance.into_iter().map(|d| d as f32).collect(),
-        }
+        })
     }
 
     /// The path length from `cell` to the sources, m (`INFINITY`: unreachable).

@@ -3,6 +3,7 @@ use parry3d_f64::na::Point3;
 
 use super::params::BaselineParams;
 use super::target_fields::TargetFields;
+use crate::interrupt::Poll;
 use crate::policies::commands::velocity_tracking_action;
 use crate::world::World;
 use crate::Result;
@@ -28,6 +29,14 @@ pub struct GridPilot {
     moves: Vec<(usize, f64)>,
 }
 
+/// What a [`GridPilot`] has learnt during an episode (its holds and the targets given up),
+/// kept by a team to put back when a decision is interrupted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PilotProgress {
+    holding: Vec<Option<(usize, f64, f64)>>,
+    given_up: Vec<bool>,
+}
+
 impl GridPilot {
     pub fn new(world: &World, params: &BaselineParams, fields: TargetFields) -> GridPilot {
         GridPilot {
@@ -40,26 +49,59 @@ impl GridPilot {
         }
     }
 
+    /// What the pilot has learnt this episode.
+    pub fn progress(&self) -> PilotProgress {
+        PilotProgress {
+            holding: self.holding.clone(),
+            given_up: self.given_up.clone(),
+        }
+    }
+
+    /// Puts `progress` back (`None`: as new, nothing learnt).
+    pub fn set_progress(&mut self, progress: Option<PilotProgress>) {
+        match progress {
+            Some(p) => (self.holding, self.given_up) = (p.holding, p.given_up),
+            None => {
+                self.holding.iter_mut().for_each(|h| *h = None);
+                self.given_up.iter_mut().for_each(|g| *g = false);
+            }
+        }
+    }
+
     /// Whether UAV `uav` has given target `target` up.
     pub fn given_up(&self, uav: usize, target: usize) -> bool {
         self.given_up[uav * self.num_targets + target]
     }
 
     /// The path length (m) from UAV `uav` to its measuring cells of `target`.
-    pub fn length_to(&mut self, world: &World, uav: usize, target: usize) -> Result<f64> {
+    pub fn length_to(
+        &mut self,
+        world: &World,
+        uav: usize,
+        target: usize,
+        poll: &mut Poll,
+    ) -> Result<f64> {
         let p = Point3::from(world.uav_pose(uav)?.translation.vector);
-        self.fields.length_from(world, uav, target, &p)
+        self.fields.length_from(world, uav, target, &p, poll)
     }
 
     /// Every live UAV's action towards `goals[uav]` (a braking action without a goal) into
     /// `actions`; zeros for disabled UAVs. Returns whether a UAV gave its goal up (re-plan).
+    /// The goals' fields are computed first (`poll` counting the work), so an interrupted
+    /// call has changed no hold.
     pub fn fly(
         &mut self,
         world: &World,
         goals: &[Option<usize>],
         actions: &mut [[f64; 4]],
+        poll: &mut Poll,
     ) -> Result<bool> {
         let alive = world.alive();
+        for uav in (0..world.num_uavs()).filter(|&u| alive[u]) {
+            if let Some(target) = goals[uav] {
+                self.fields.goal(world, uav, target, poll)?;
+            }
+        }
         let mut gave_up = false;
         for uav in 0..world.num_uavs() {
             actions[uav] = [0.0; 4];
@@ -93,13 +135,11 @@ impl GridPilot {
     fn steer(&mut self, world: &World, uav: usize, target: usize) -> Result<(Vector3<f64>, bool)> {
         let spec = &world.scenario().uavs[uav];
         let p = Point3::from(world.uav_pose(uav)?.translation.vector);
-        let fields = &mut self.fields;
-        fields.goal(world, uav, target)?;
-        let g = fields.group(uav);
+        let fields = &self.fields;
         let grid = fields.grid();
         let goal = fields
-            .cached_goal(g, target)
-            .expect("goal computed just above");
+            .cached_goal(fields.group(uav), target)
+            .expect("fly computes the goals first");
         let Some(cell) = grid.cell_of(&p) else {
             return Ok((Vector3::zeros(), false));
         };

@@ -13,7 +13,7 @@ mod route_search;
 mod target_fields;
 
 pub use distance_field::DistanceField;
-pub use grid_pilot::GridPilot;
+pub use grid_pilot::{GridPilot, PilotProgress};
 pub use occupancy_grid::OccupancyGrid;
 pub use params::BaselineParams;
 pub use route_search::RouteProblem;

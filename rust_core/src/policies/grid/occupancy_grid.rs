@@ -2,6 +2,7 @@ use parry3d_f64::na::{Point3, Vector3};
 use parry3d_f64::query::Ray;
 
 use super::params::BaselineParams;
+use crate::interrupt::Poll;
 use crate::world::World;
 use crate::{Error, Result};
 
@@ -39,11 +40,13 @@ pub struct OccupancyGrid {
 }
 
 impl OccupancyGrid {
-    /// The grid over `world`'s workspace with the fixed obstacles for which `include(o)` holds.
+    /// The grid over `world`'s workspace with the fixed obstacles for which `include(o)` holds,
+    /// one unit of `poll`'s work per cell tested ([`Error::Interrupted`] when it stops).
     pub fn new(
         world: &World,
         params: &BaselineParams,
         include: impl Fn(usize) -> bool,
+        poll: &mut Poll,
     ) -> Result<OccupancyGrid> {
         params.validate()?;
         let ws = world.workspace();
@@ -72,6 +75,7 @@ impl OccupancyGrid {
             included: vec![false; world.num_obstacles()],
         };
         for cell in 0..cells {
+            poll.work(1)?;
             let c = grid.center(cell);
             let near_face = (0..3)
                 .any(|k| c[k] - ws.min[k] < grid.inflation || ws.max[k] - c[k] < grid.inflation);
@@ -79,18 +83,19 @@ impl OccupancyGrid {
         }
         for o in 0..world.num_obstacles() {
             if include(o) {
-                grid.add_obstacle(world, o)?;
+                grid.add_obstacle(world, o, poll)?;
             }
         }
         Ok(grid)
     }
 
-    /// Rasterises fixed obstacle `o` (once; moving obstacles are ignored).
-    pub fn add_obstacle(&mut self, world: &World, o: usize) -> Result<()> {
+    /// Rasterises fixed obstacle `o` (once; moving obstacles are ignored), one unit of `poll`'s
+    /// work per cell tested. Interrupted, `o` is not yet included and some of its cells may be
+    /// blocked already: adding it again completes it.
+    pub fn add_obstacle(&mut self, world: &World, o: usize, poll: &mut Poll) -> Result<()> {
         if self.included[o] || world.obstacle_moving(o)? {
             return Ok(());
         }
-        self.included[o] = true;
         let shape = world.obstacle_shape(o)?;
         let pose = shape.placed(&world.obstacle_pose(o)?);
         let aabb = shape.shape().compute_aabb(&pose);
@@ -99,6 +104,7 @@ impl OccupancyGrid {
         for i in lo[0]..=hi[0] {
             for j in lo[1]..=hi[1] {
                 for k in lo[2]..=hi[2] {
+                    poll.work(1)?;
                     let cell = self.index([i, j, k]);
                     if !self.blocked[cell] {
                         let d = shape
@@ -109,7 +115,13 @@ impl OccupancyGrid {
                 }
             }
         }
+        self.included[o] = true;
         Ok(())
+    }
+
+    /// Number of obstacles rasterised.
+    pub fn num_included(&self) -> usize {
+        self.included.iter().filter(|&&i| i).count()
     }
 
     /// Whether obstacle `o` is rasterised.

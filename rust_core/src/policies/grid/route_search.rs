@@ -1,6 +1,9 @@
 use rand::seq::SliceRandom;
 use rand::Rng;
 
+use crate::interrupt::Poll;
+use crate::Result;
+
 /// A team routing problem: which UAV visits which targets in which order. Each target is
 /// visited by at most one UAV; `value[u][t]` (bits) is what UAV `u` gains there, `start[u][t]`
 /// the path length (m) from UAV `u` to target `t`, `between[u][a][b]` from target `a` to `b`
@@ -49,8 +52,14 @@ impl RouteProblem {
         self.value[u][t] > 0.0 && self.start[u][t].is_finite()
     }
 
-    /// The cheapest place (UAV, position, cost increase) to insert `t` into `routes`.
-    fn cheapest_insertion(&self, routes: &[Vec<usize>], t: usize) -> Option<(usize, usize, f64)> {
+    /// The cheapest place (UAV, position, cost increase) to insert `t` into `routes`; `poll`
+    /// counts a unit of work per visit of each route tried.
+    fn cheapest_insertion(
+        &self,
+        routes: &[Vec<usize>],
+        t: usize,
+        poll: &mut Poll,
+    ) -> Result<Option<(usize, usize, f64)>> {
         let mut best: Option<(usize, usize, f64)> = None;
         let mut trial = Vec::new();
         for (u, route) in routes.iter().enumerate() {
@@ -58,6 +67,7 @@ impl RouteProblem {
                 continue;
             }
             let before = self.route_cost(u, route);
+            poll.work((route.len() + 1).pow(2))?;
             for pos in 0..=route.len() {
                 trial.clear();
                 trial.extend_from_slice(&route[..pos]);
@@ -69,12 +79,12 @@ impl RouteProblem {
                 }
             }
         }
-        best
+        Ok(best)
     }
 
     /// Moves a visit to its cheapest place and reverses route segments (2-opt) while either
-    /// lowers the cost.
-    fn improve(&self, routes: &mut [Vec<usize>]) {
+    /// lowers the cost. Interrupted (`poll`), `routes` are left incomplete (a visit may be out).
+    fn improve(&self, routes: &mut [Vec<usize>], poll: &mut Poll) -> Result<()> {
         const EPS: f64 = 1e-9;
         for _ in 0..100 {
             let mut improved = false;
@@ -86,7 +96,7 @@ impl RouteProblem {
                     let with = self.cost(routes);
                     routes[u].remove(i);
                     let without = self.cost(routes);
-                    match self.cheapest_insertion(routes, t) {
+                    match self.cheapest_insertion(routes, t, poll)? {
                         Some((v, pos, delta)) if without + delta < with - EPS => {
                             routes[v].insert(pos, t);
                             improved = true;
@@ -98,6 +108,7 @@ impl RouteProblem {
             }
             // 2-opt within each route.
             for (u, route) in routes.iter_mut().enumerate() {
+                poll.work(route.len().pow(3))?;
                 for i in 0..route.len() {
                     for j in i + 1..route.len() {
                         let before = self.route_cost(u, route);
@@ -114,12 +125,20 @@ impl RouteProblem {
                 break;
             }
         }
+        Ok(())
     }
 
     /// Near-optimal routes: `restarts` constructions by cheapest insertion (the first in
     /// decreasing order of the best value a UAV gets from the target, the others in random
     /// orders from `rng`), each improved by [`improve`](Self::improve); the cheapest is kept.
-    pub fn solve<R: Rng>(&self, restarts: usize, rng: &mut R) -> Vec<Vec<usize>> {
+    /// `poll` counts the work ([`Error::Interrupted`](crate::Error::Interrupted) when it stops,
+    /// `rng` then advanced part-way).
+    pub fn solve<R: Rng>(
+        &self,
+        restarts: usize,
+        rng: &mut R,
+        poll: &mut Poll,
+    ) -> Result<Vec<Vec<usize>>> {
         let num_uavs = self.value.len();
         let num_targets = self.value.first().map_or(0, Vec::len);
         let best_value = |t: usize| {
@@ -137,17 +156,18 @@ impl RouteProblem {
             }
             let mut routes = vec![Vec::new(); num_uavs];
             for &t in &order {
-                if let Some((u, pos, _)) = self.cheapest_insertion(&routes, t) {
+                if let Some((u, pos, _)) = self.cheapest_insertion(&routes, t, poll)? {
                     routes[u].insert(pos, t);
                 }
             }
-            self.improve(&mut routes);
+            self.improve(&mut routes, poll)?;
             let cost = self.cost(&routes);
             if best.as_ref().is_none_or(|(c, _)| cost < *c) {
                 best = Some((cost, routes));
             }
         }
-        best.map(|(_, r)| r)
-            .unwrap_or_else(|| vec![Vec::new(); num_uavs])
+        Ok(best
+            .map(|(_, r)| r)
+            .unwrap_or_else(|| vec![Vec::new(); num_uavs]))
     }
 }

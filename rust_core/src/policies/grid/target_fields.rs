@@ -3,6 +3,7 @@ use parry3d_f64::na::Point3;
 use super::distance_field::DistanceField;
 use super::occupancy_grid::OccupancyGrid;
 use crate::geometry::planar_pose;
+use crate::interrupt::Poll;
 use crate::world::World;
 use crate::Result;
 
@@ -76,27 +77,39 @@ impl TargetFields {
     }
 
     /// Adds the fixed obstacles newly known to the team (`known(o)`) to the grid; when any is
-    /// added every goal is recomputed on demand. Returns whether any was added.
-    pub fn add_known_obstacles(&mut self, world: &World) -> Result<bool> {
-        let mut added = false;
+    /// added every goal is recomputed on demand. Returns whether any was added. Interrupted
+    /// (`poll`), the goals are dropped already and the obstacles not yet added are added by the
+    /// next call.
+    pub fn add_known_obstacles(&mut self, world: &World, poll: &mut Poll) -> Result<bool> {
+        let mut new = Vec::new();
         for o in 0..world.num_obstacles() {
             if !self.grid.includes(o) && world.obstacle_known(o)? && !world.obstacle_moving(o)? {
-                self.grid.add_obstacle(world, o)?;
-                added = true;
+                new.push(o);
             }
         }
-        if added {
-            self.goals.iter_mut().for_each(|g| *g = None);
+        if new.is_empty() {
+            return Ok(false);
         }
-        Ok(added)
+        self.goals.iter_mut().for_each(|g| *g = None);
+        for o in new {
+            self.grid.add_obstacle(world, o, poll)?;
+        }
+        Ok(true)
     }
 
-    /// Where UAV `uav`'s group measures target `target`, computed on first use.
-    pub fn goal(&mut self, world: &World, uav: usize, target: usize) -> Result<&TargetGoal> {
+    /// Where UAV `uav`'s group measures target `target`, computed on first use (`poll` counting
+    /// the work; interrupted, nothing is kept).
+    pub fn goal(
+        &mut self,
+        world: &World,
+        uav: usize,
+        target: usize,
+        poll: &mut Poll,
+    ) -> Result<&TargetGoal> {
         let g = self.group_of_uav[uav];
         let slot = g * self.num_targets + target;
         if self.goals[slot].is_none() {
-            let goal = self.compute_goal(world, self.group_uav[g], target)?;
+            let goal = self.compute_goal(world, self.group_uav[g], target, poll)?;
             self.goals[slot] = Some(goal);
         }
         Ok(self.goals[slot].as_ref().expect("just computed"))
@@ -115,12 +128,13 @@ impl TargetFields {
         uav: usize,
         target: usize,
         position: &Point3<f64>,
+        poll: &mut Poll,
     ) -> Result<f64> {
         let Some(cell) = self.grid.cell_of(position) else {
             return Ok(f64::INFINITY);
         };
         let grid_free = self.grid.is_free(cell);
-        let goal = self.goal(world, uav, target)?;
+        let goal = self.goal(world, uav, target, poll)?;
         if grid_free {
             return Ok(goal.field.at(cell));
         }
@@ -136,7 +150,13 @@ impl TargetFields {
             .fold(f64::INFINITY, f64::min))
     }
 
-    fn compute_goal(&self, world: &World, uav: usize, target: usize) -> Result<TargetGoal> {
+    fn compute_goal(
+        &self,
+        world: &World,
+        uav: usize,
+        target: usize,
+        poll: &mut Poll,
+    ) -> Result<TargetGoal> {
         let grid = &self.grid;
         let target_pose = world.target_pose(target)?;
         let p = target_pose.translation.vector;
@@ -157,7 +177,10 @@ impl TargetFields {
         let lo = Point3::from(target_box.mins - fov_box.maxs);
         let hi = Point3::from(target_box.maxs - fov_box.mins);
         let mut cells = Vec::new();
+        // Work per cell: the five FOV tests, and a ray per rasterised obstacle.
+        let work = 5 + grid.num_included();
         for cell in grid.cells_in_box(lo, hi) {
+            poll.work(work)?;
             if !grid.is_free(cell) {
                 continue;
             }
@@ -185,7 +208,7 @@ impl TargetFields {
             };
             key(a).total_cmp(&key(b)).then(a.cmp(&b))
         });
-        let field = DistanceField::new(grid, &cells);
+        let field = DistanceField::new(grid, &cells, poll)?;
         Ok(TargetGoal {
             cells,
             representative,

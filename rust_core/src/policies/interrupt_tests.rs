@@ -1,0 +1,85 @@
+//! Interrupted decisions of the grid baselines: stopped at various polls, a team decides
+//! afterwards exactly as an untouched copy (same actions, step by step).
+use super::grid::BaselineParams;
+use super::{InformativeGreedyTeam, OracleTeam, TeamPolicy};
+use crate::scenario::Scenario;
+use crate::world::World;
+use crate::Error;
+
+/// Steps a reference team and a team whose hook interrupts it at the triangular poll counts
+/// (1, 3, 6, 10, ... counted over the whole run, so gaps grow and every decision completes),
+/// each interrupted decision made again until it completes; the actions must be the
+/// reference's at every step. Returns how many calls were interrupted.
+fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
+    scenario: &str,
+    make: impl Fn(usize) -> P,
+) -> usize {
+    let scenario = Scenario::builtin(scenario).expect("builtin");
+    let r = scenario.uavs.len();
+    let mut world = World::new(scenario.clone()).unwrap();
+    let mut reference_world = World::new(scenario).unwrap();
+    let (mut team, mut reference) = (make(r), make(r));
+    let (mut polls, mut next_stop, mut gap) = (0, 1, 1);
+    let mut hook = || {
+        polls += 1;
+        let stop = polls == next_stop;
+        if stop {
+            gap += 1;
+            next_stop += gap;
+        }
+        stop
+    };
+    let mut interrupted = 0;
+    for step in 0..50 {
+        if world.is_done() {
+            break;
+        }
+        let mut expected = vec![[0.0; 4]; r];
+        reference.act(&reference_world, &mut expected).unwrap();
+        let mut actions = vec![[0.0; 4]; r];
+        loop {
+            match team.act_interruptible(&world, &mut actions, &mut hook) {
+                Err(Error::Interrupted) => interrupted += 1,
+                other => break other.unwrap(),
+            }
+        }
+        assert_eq!(actions, expected, "step {step}");
+        world.step(&actions).unwrap();
+        reference_world.step(&expected).unwrap();
+    }
+    interrupted
+}
+
+/// Small cells: a grid and fields large enough to be polled several times per decision.
+fn fine() -> BaselineParams {
+    BaselineParams {
+        cell_size: 0.5,
+        ..BaselineParams::default()
+    }
+}
+
+#[test]
+fn an_interrupted_informative_greedy_decision_changes_nothing() {
+    for scenario in ["paper_heterogeneous", "paper_wall"] {
+        let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
+            InformativeGreedyTeam::new(r, fine()).unwrap()
+        });
+        assert!(
+            interrupted >= 5,
+            "{scenario}: only {interrupted} calls interrupted"
+        );
+    }
+}
+
+#[test]
+fn an_interrupted_oracle_decision_changes_nothing() {
+    for scenario in ["paper_heterogeneous", "paper_wall"] {
+        let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
+            OracleTeam::new(r, 7, fine()).unwrap()
+        });
+        assert!(
+            interrupted >= 5,
+            "{scenario}: only {interrupted} calls interrupted"
+        );
+    }
+}
