@@ -2,7 +2,7 @@
 //! afterwards exactly as an untouched copy (same actions, step by step).
 use super::grid::BaselineParams;
 use super::{InformativeGreedyTeam, OracleTeam, TeamPolicy};
-use crate::scenario::Scenario;
+use crate::scenario::{generate, GeneratorSpec, Scenario};
 use crate::world::World;
 use crate::Error;
 
@@ -14,7 +14,19 @@ fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
     scenario: &str,
     make: impl Fn(usize) -> P,
 ) -> usize {
-    let scenario = Scenario::builtin(scenario).expect("builtin");
+    let scenario = match scenario {
+        // Many targets (route searches long enough to poll) and a short hold timeout (UAVs give
+        // targets up, and the team plans again after flying).
+        "generated" => generate(&GeneratorSpec {
+            num_uavs: 3,
+            num_targets: 40,
+            workspace_size: [60.0, 60.0, 20.0],
+            seed: 2,
+            ..GeneratorSpec::default()
+        })
+        .expect("generated"),
+        name => Scenario::builtin(name).expect("builtin"),
+    };
     let r = scenario.uavs.len();
     let mut world = World::new(scenario.clone()).unwrap();
     let mut reference_world = World::new(scenario).unwrap();
@@ -50,19 +62,21 @@ fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
     interrupted
 }
 
-/// Small cells: a grid and fields large enough to be polled several times per decision.
-fn fine() -> BaselineParams {
+/// Small cells (a grid and fields large enough to be polled several times per decision), and
+/// a short hold timeout (targets given up, then a plan after flying).
+fn impatient() -> BaselineParams {
     BaselineParams {
         cell_size: 0.5,
+        hold_timeout: 0.3,
         ..BaselineParams::default()
     }
 }
 
 #[test]
 fn an_interrupted_informative_greedy_decision_changes_nothing() {
-    for scenario in ["paper_heterogeneous", "paper_wall"] {
+    for scenario in ["paper_heterogeneous", "paper_wall", "generated"] {
         let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
-            InformativeGreedyTeam::new(r, fine()).unwrap()
+            InformativeGreedyTeam::new(r, impatient()).unwrap()
         });
         assert!(
             interrupted >= 5,
@@ -73,9 +87,9 @@ fn an_interrupted_informative_greedy_decision_changes_nothing() {
 
 #[test]
 fn an_interrupted_oracle_decision_changes_nothing() {
-    for scenario in ["paper_heterogeneous", "paper_wall"] {
+    for scenario in ["paper_heterogeneous", "paper_wall", "generated"] {
         let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
-            OracleTeam::new(r, 7, fine()).unwrap()
+            OracleTeam::new(r, 7, impatient()).unwrap()
         });
         assert!(
             interrupted >= 5,

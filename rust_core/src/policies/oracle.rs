@@ -172,7 +172,7 @@ impl TeamPolicy for OracleTeam {
 
     fn set_progress(&mut self, progress: OracleProgress) {
         // The grid and the fields computed stay (caches of the fixed obstacles).
-        self.routes = progress.routes;
+        (self.routes, self.rng) = (progress.routes, progress.rng);
         self.planned_with = progress.planned_with;
         if let Some(pilot) = self.pilot.as_mut() {
             pilot.set_progress(progress.pilot);

@@ -548,6 +548,14 @@ mod tests {
                 "{what}: the world changed"
             );
         }
+        // Derived state (poses, the moving obstacles' broad phase) too: the next steps are an
+        // untouched copy's.
+        let mut untouched = world.clone();
+        let actions = vec![[0.3, -0.2, 0.1, 0.0]; world.num_uavs()];
+        for _ in 0..5 {
+            assert_eq!(victim.step(&actions), untouched.step(&actions));
+        }
+        assert_eq!(victim.snapshot().unwrap(), untouched.snapshot().unwrap());
     }
 
     #[test]
