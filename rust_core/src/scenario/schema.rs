@@ -6,8 +6,8 @@ use crate::flight::{
 use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
 
-pub use super::communication::CommunicationSpec;
 pub use super::budget::BudgetSpec;
+pub use super::communication::CommunicationSpec;
 pub use super::start_region::StartRegionSpec;
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is

@@ -38,24 +38,21 @@ impl World {
         }
     }
 
-    /// Checks `extras` against this world (its episode state already installed) and installs
-    /// them. On error the world may hold part of them (callers install into a copy).
-    pub(crate) fn set_episode_extras(&mut self, extras: Option<WorldExtras>) -> Result<()> {
-        let extras = extras.unwrap_or_default();
+    /// Checks `extras` against this world (its episode state already installed), recomputing
+    /// what derives from the logs (first readings, components).
+    pub(crate) fn check_episode_extras(&self, extras: &mut WorldExtras) -> Result<()> {
         if extras.redundant_measurements > self.measurements {
             return Err(corrupt(format!(
                 "{} redundant readings among {} readings",
                 extras.redundant_measurements, self.measurements
             )));
         }
-        self.redundant_measurements = extras.redundant_measurements;
-        match (extras.knowledge, self.scenario.communication.per_uav()) {
+        match (
+            extras.knowledge.as_mut(),
+            self.scenario.communication.per_uav(),
+        ) {
             (None, false) => Ok(()),
-            (Some(mut knowledge), true) => {
-                self.check_knowledge(&mut knowledge)?;
-                self.knowledge = Some(Box::new(knowledge));
-                self.refresh_own_beliefs()
-            }
+            (Some(knowledge), true) => self.check_knowledge(knowledge),
             (None, true) => Err(corrupt(
                 "the scenario gives each UAV its own knowledge, the snapshot has none".into(),
             )),
@@ -63,6 +60,13 @@ impl World {
                 "the snapshot has per-UAV knowledge, the scenario's mode is central".into(),
             )),
         }
+    }
+
+    /// Installs extras that [`check_episode_extras`](Self::check_episode_extras) accepted (their
+    /// belief copies have no update pending, so nothing is left to recompute).
+    pub(crate) fn install_episode_extras(&mut self, extras: WorldExtras) {
+        self.redundant_measurements = extras.redundant_measurements;
+        self.knowledge = extras.knowledge.map(Box::new);
     }
 
     /// The invariants of per-UAV knowledge (see the module doc).
