@@ -55,10 +55,10 @@ impl GridTeam {
     }
 }
 
-/// A [`GridTeam`]'s progress.
+/// A [`GridTeam`]'s progress (boxed, as the teams).
 enum GridProgress {
-    InformativeGreedy(GreedyProgress),
-    Oracle(OracleProgress),
+    InformativeGreedy(Box<GreedyProgress>),
+    Oracle(Box<OracleProgress>),
 }
 
 impl TeamPolicy for GridTeam {
@@ -85,17 +85,19 @@ impl TeamPolicy for GridTeam {
 
     fn progress(&self) -> GridProgress {
         match self {
-            GridTeam::InformativeGreedy(team) => GridProgress::InformativeGreedy(team.progress()),
-            GridTeam::Oracle(team) => GridProgress::Oracle(team.progress()),
+            GridTeam::InformativeGreedy(team) => {
+                GridProgress::InformativeGreedy(Box::new(team.progress()))
+            }
+            GridTeam::Oracle(team) => GridProgress::Oracle(Box::new(team.progress())),
         }
     }
 
     fn set_progress(&mut self, progress: GridProgress) {
         match (self, progress) {
             (GridTeam::InformativeGreedy(team), GridProgress::InformativeGreedy(p)) => {
-                team.set_progress(p)
+                team.set_progress(*p)
             }
-            (GridTeam::Oracle(team), GridProgress::Oracle(p)) => team.set_progress(p),
+            (GridTeam::Oracle(team), GridProgress::Oracle(p)) => team.set_progress(*p),
             _ => unreachable!("a team's progress is of its own kind"),
         }
     }

@@ -71,14 +71,15 @@ mod tests {
             asked += 1;
             asked == 3
         };
-        let mut poll = Poll::new(&mut hook);
-        for _ in 0..2 * WORK_PER_POLL - 1 {
-            poll.work(1).expect("the hook said go on");
+        {
+            let mut poll = Poll::new(&mut hook);
+            for _ in 0..2 * WORK_PER_POLL - 1 {
+                poll.work(1).expect("the hook said go on");
+            }
+            poll.work(1).expect("asked the second time: go on");
+            poll.work(WORK_PER_POLL - 1).expect("not asked");
+            assert!(matches!(poll.work(1), Err(Error::Interrupted)));
         }
-        poll.work(1).expect("asked the second time: go on");
-        poll.work(WORK_PER_POLL - 1).expect("not asked");
-        assert!(matches!(poll.work(1), Err(Error::Interrupted)));
-        drop(poll);
         assert_eq!(asked, 3);
     }
 }
