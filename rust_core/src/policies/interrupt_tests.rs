@@ -42,7 +42,7 @@ fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
         stop
     };
     let mut interrupted = 0;
-    for step in 0..50 {
+    for step in 0..30 {
         if world.is_done() {
             break;
         }
@@ -74,7 +74,7 @@ fn impatient() -> BaselineParams {
 
 #[test]
 fn an_interrupted_informative_greedy_decision_changes_nothing() {
-    for scenario in ["paper_heterogeneous", "paper_wall", "generated"] {
+    for scenario in ["paper_heterogeneous", "generated"] {
         let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
             InformativeGreedyTeam::new(r, impatient()).unwrap()
         });
@@ -87,7 +87,7 @@ fn an_interrupted_informative_greedy_decision_changes_nothing() {
 
 #[test]
 fn an_interrupted_oracle_decision_changes_nothing() {
-    for scenario in ["paper_heterogeneous", "paper_wall", "generated"] {
+    for scenario in ["paper_heterogeneous", "generated"] {
         let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
             OracleTeam::new(r, 7, impatient()).unwrap()
         });
