@@ -222,7 +222,11 @@ def test_reward_sum_is_entropy_removed_minus_penalties():
     assert set(m) == {
         "initial_global_entropy", "global_entropy", "accuracy", "measurements",
         "distance_per_uav", "collisions", "steps", "time",
+        "mean_own_entropy", "disagreement", "redundant_measurements", "communication",
     }  # fmt: skip
+    # The default central station: every UAV knows what the team knows.
+    assert m["mean_own_entropy"] == pytest.approx(m["global_entropy"], abs=1e-9)
+    assert m["disagreement"] == 0.0 and m["communication"]["messages"] == 0
 
 
 def dive(agent_names):
