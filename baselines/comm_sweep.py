@@ -168,7 +168,7 @@ def plot(suite: dict, summary: dict, out: Path) -> Path:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--suite", type=Path, default=lb.DEFAULT_SUITE, help="the suite (TOML) with a [communication_sweep] table")
-    parser.add_argument("--policies", default="random,greedy,informative_greedy,apf_paper,apf_plus", help="comma-separated reference policies")
+    parser.add_argument("--policies", default="random,greedy,informative_greedy,apf_paper,apf_plus,privileged_routing", help="comma-separated reference policies")
     parser.add_argument("--ppo", action="append", default=[], help="learned checkpoint (.zip); repeatable")
     parser.add_argument("--seeds-per-entry", type=int, default=None, help="the first K seeds of each layout (None: all)")
     parser.add_argument("--max-steps", type=int, default=None, help="cap every step limit (smoke tests)")
