@@ -23,14 +23,15 @@ pub enum ActionHead {
 
 impl ActionHead {
     /// The command that `action` (clipped to [-1, 1], NaN as 0) means for a UAV of command kind
-    /// `kind`, limits `limits`, rates `q_dot` (`[vx, vy, vz, yaw_rate]`) and decision period `dt`
+    /// `kind`, limits `limits`, rates `q_dot()` (`[vx, vy, vz, yaw_rate]`, asked for only by the
+    /// tracking head: it costs trigonometry) and decision period `dt`
     /// (s). Errors ([`crate::Error::InvalidAction`]) for `TrackedVelocity` with a
     /// `thrust_torque` kind (which scenario validation refuses).
     pub fn command(
         self,
         kind: CommandKind,
         action: &[f64; 4],
-        q_dot: &[f64; 4],
+        q_dot: impl FnOnce() -> [f64; 4],
         limits: &CommandLimits,
         dt: f64,
     ) -> Result<Command> {
@@ -45,7 +46,8 @@ impl ActionHead {
                     a[3] * limits.max_yaw_rate,
                 ];
                 let head = "the tracked_velocity head";
-                let command = velocity_tracking_command(kind, &desired, q_dot, limits, dt, head)?;
+                let command =
+                    velocity_tracking_command(kind, &desired, &q_dot(), limits, dt, head)?;
                 Ok(limits.clamp(command))
             }
         }

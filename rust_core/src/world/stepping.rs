@@ -74,7 +74,7 @@ impl World {
                 .command(
                     uav.command,
                     &clipped,
-                    &uav.vehicle.configuration_rate(),
+                    || uav.vehicle.configuration_rate(),
                     &spec.limits,
                     self.scenario.decision_period,
                 )
