@@ -29,7 +29,7 @@ GO_TO_FRAME = """
 const [name, done] = arguments;
 const gd = document.querySelector('.plotly-graph-div');
 Plotly.animate(gd, [name], {mode: 'immediate', frame: {duration: 0, redraw: true}, transition: {duration: 0}})
-  .then(() => { const uavs = gd._fullData[gd._fullData.length - 1]; done([Array.from(uavs.x), Array.from(uavs.y)]); });
+  .then(() => { const uavs = gd._fullData.find((t) => t.name === 'UAVs'); done([Array.from(uavs.x), Array.from(uavs.y)]); });
 """
 
 
