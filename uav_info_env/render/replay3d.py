@@ -302,11 +302,12 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
         segments = [[nodes[i][step], nodes[k][step], [np.nan] * 3] for i, k in zip(a, b)]
         return np.array(sum(segments, []), dtype=float).reshape(-1, 3)
 
-    traces.append(
-        dict(type="scatter3d", **xyz(link_lines(0)), mode="lines", name="radio links",
-             line=dict(color="rgb(40,160,90)", width=3, dash="dash"), hoverinfo="skip",
-             visible=True if recording.links.any() else "legendonly")
+    links: dict[str, Any] = dict(
+        type="scatter3d", **xyz(link_lines(0)), mode="lines", name="radio links",
+        line=dict(color="rgb(40,160,90)", width=3, dash="dash"), hoverinfo="skip",
     )
+    links["visible"] = True if recording.links.any() else "legendonly"
+    traces.append(links)
     link_trace = len(traces) - 1
     if station is not None:
         traces.append(
