@@ -43,6 +43,22 @@ impl Knowledge {
         }
     }
 
+    /// The nodes that receive a record `origin` takes now (see [`receivers`](Self::receivers)),
+    /// after every UAV that reads the union but does not receive it got its own copy of the
+    /// union as it is before the record (`union`: the team's beliefs and discovery flags).
+    fn prepare_receivers(
+        &mut self,
+        origin: usize,
+        flood: bool,
+        alive: &[bool],
+        union: (&super::beliefs::SharedBeliefs, &[bool], &[bool]),
+    ) -> Vec<usize> {
+        let mut receivers = Vec::new();
+        self.receivers(origin, flood, alive, &mut receivers);
+        self.copy_union_for_the_rest(&receivers, union.0, union.1, union.2);
+        receivers
+    }
+
     /// Appends `record` to `origin`'s log; every receiver now holds it.
     fn append(&mut self, origin: usize, record: Record, receivers: &[usize], num_targets: usize) {
         let r = self.num_uavs();
@@ -90,14 +106,12 @@ impl World {
             return Ok((bits, bits));
         };
         let alive: Vec<bool> = self.uavs.iter().map(|u| u.alive).collect();
-        let mut receivers = Vec::new();
         let flood = self.scenario.communication.floods_within_step();
-        knowledge.receivers(origin, flood, &alive, &mut receivers);
-        knowledge.copy_union_for_the_rest(
-            &receivers,
-            &self.beliefs,
-            &self.target_known,
-            &self.obstacle_known,
+        let receivers = knowledge.prepare_receivers(
+            origin,
+            flood,
+            &alive,
+            (&self.beliefs, &self.target_known, &self.obstacle_known),
         );
         let union_bits = self.beliefs.update(target, reading, sensor)?;
         let mut own_bits = union_bits;
@@ -131,14 +145,12 @@ impl World {
             return;
         };
         let alive: Vec<bool> = self.uavs.iter().map(|u| u.alive).collect();
-        let mut receivers = Vec::new();
         let flood = self.scenario.communication.floods_within_step();
-        knowledge.receivers(origin, flood, &alive, &mut receivers);
-        knowledge.copy_union_for_the_rest(
-            &receivers,
-            &self.beliefs,
-            &self.target_known,
-            &self.obstacle_known,
+        let receivers = knowledge.prepare_receivers(
+            origin,
+            flood,
+            &alive,
+            (&self.beliefs, &self.target_known, &self.obstacle_known),
         );
         match object {
             ObjectRef::Target(t) => self.target_known[t] = true,

@@ -231,7 +231,7 @@ fn a_record_delivered_twice_changes_nothing() {
         (world.snapshot().unwrap(), world.vector_clock(2)),
         after_once
     );
-    let _ = first;
+    assert!(first > 0, "node 2 was offered nothing it lacked");
 }
 
 /// Node `uav`'s belief of every target recomputed from the records it holds: the prior times
