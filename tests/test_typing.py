@@ -54,3 +54,22 @@ def test_the_stubs_reject_wrong_argument_types(cache: Path, tmp_path: Path) -> N
     world.reset(0)
     with pytest.raises(uie.ActionError):
         world.step("nope")  # type: ignore[arg-type]
+
+
+def test_both_vector_envs_step_to_one_named_type(cache: Path, tmp_path: Path) -> None:
+    user = tmp_path / "vector_user.py"
+    user.write_text(
+        "import numpy as np\n"
+        "from uav_info_env.envs.vector import BatchEnv, UavVectorEnv, VectorStepResult\n"
+        "def play(batch: BatchEnv, single: UavVectorEnv, a: np.ndarray) -> None:\n"
+        "    both: list[VectorStepResult] = [batch.step(a), single.step(a)]\n"
+        "    _, rewards, terminated, _, info = both[1]\n"
+        "    reveal_type(rewards)\n"  # line 6
+        "    reveal_type(terminated)\n"  # line 7
+        "    wrong: int = batch.step(a)\n"  # line 8
+    )
+    run = mypy(str(user), cache=cache)
+    lines = {int(line.split(":")[1]): line for line in run.stdout.splitlines() if line.startswith(str(user))}
+    assert "numpy.float64" in lines[6] and "numpy.bool" in lines[7], run.stdout
+    # The only error is the deliberate one: both steps fit the one named type.
+    assert [n for n, line in lines.items() if ": error:" in line] == [8], run.stdout

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from typing import TYPE_CHECKING, Any, Callable, Literal
+from typing import TYPE_CHECKING, Any, Callable, Literal, TypeAlias
 
 import gymnasium as gym
 import numpy as np
@@ -42,7 +42,19 @@ from ..layout import Layout
 if TYPE_CHECKING:
     from .._core import Numbers  # the stubs' numeric array-like
 
-__all__ = ["BatchEnv", "UavVectorEnv", "episode_seed", "hold_still"]
+__all__ = ["BatchEnv", "UavVectorEnv", "VectorStepResult", "episode_seed", "hold_still"]
+
+#: What ``BatchEnv.step`` and ``UavVectorEnv.step`` return: observations (one float32 array, or
+#: with ``observation="dict"`` a dict of named views of it), rewards (float64), terminated and
+#: truncated (bool), and the info dict. The shapes are ``(N, agents, ...)`` for ``BatchEnv`` and
+#: ``(N, ...)`` for ``UavVectorEnv`` (the learner's row of each world).
+VectorStepResult: TypeAlias = tuple[
+    npt.NDArray[np.float32] | dict[str, npt.NDArray[np.float32]],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+    npt.NDArray[np.bool_],
+    dict[str, Any],
+]
 
 _AUTORESET_MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 
@@ -142,13 +154,7 @@ class BatchEnv:
 
     def step(
         self, actions: Numbers
-    ) -> tuple[
-        npt.NDArray[np.float32],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.bool_],
-        npt.NDArray[np.bool_],
-        dict[str, Any],
-    ]:
+    ) -> VectorStepResult:
         """``actions``: (N, agents, 4) in [-1, 1]. Returns observations (N, agents, size) float32,
         rewards (N, agents) float64, terminated and truncated (N, agents) bool (an agent is
         terminated once it has collided, spent its distance budget or its world terminated;
@@ -297,13 +303,7 @@ class UavVectorEnv(VectorEnv):
 
     def step(
         self, actions: Numbers
-    ) -> tuple[
-        npt.NDArray[np.float32],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.bool_],
-        npt.NDArray[np.bool_],
-        dict[str, Any],
-    ]:
+    ) -> VectorStepResult:
         self._actions[:, self.learner] = as_actions(actions, [self._actions.shape[0], 4], "actions")
         if len(self._others):
             # The learner's actions are checked before the teammates plan (a planner that has
