@@ -27,4 +27,6 @@ pub use vector_world::{BatchWorld, MAX_BATCH_VALUES, MAX_BATCH_WORLDS};
 #[cfg(test)]
 mod batch_apf_tests;
 #[cfg(test)]
+mod over_at_reset_tests;
+#[cfg(test)]
 mod tests;

@@ -131,7 +131,8 @@ impl BatchWorld {
                 .map_err(|e| Error::Snapshot(format!("world {i}: {e}")))?;
             // The batch's masks follow from the world: its live agents are the world's, and a
             // world waits for its reset exactly when its episode is over (next_step mode; a
-            // same_step world is reset in the step that ends it).
+            // same_step world is reset in the step that ends it). A world over since its reset
+            // (no step taken) waits for its ending step, or in next_step mode for its reset.
             if saved.alive != world.alive() {
                 return Err(Error::Snapshot(format!(
                     "world {i}: the batch's live agents differ from the world's"
@@ -141,8 +142,13 @@ impl BatchWorld {
                 || snapshot
                     .ends_episode
                     .is_some_and(|j| !saved.alive.get(j).copied().unwrap_or(true));
-            let pending_expected = over && snapshot.mode == AutoresetMode::NextStep;
-            if saved.pending_reset != pending_expected || (over && !pending_expected) {
+            let next_step = snapshot.mode == AutoresetMode::NextStep;
+            let consistent = if world.is_done() && world.steps() == 0 {
+                next_step || !saved.pending_reset
+            } else {
+                saved.pending_reset == (over && next_step) && (next_step || !over)
+            };
+            if !consistent {
                 return Err(Error::Snapshot(format!(
                     "world {i}: episode over {over}, pending reset {} (in {} mode)",
                     saved.pending_reset,

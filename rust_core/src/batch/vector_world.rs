@@ -285,7 +285,8 @@ impl BatchWorld {
     }
 
     /// Errors, naming the world and agent, on the first non-finite action of an agent that will
-    /// act (flying, in a world that is not about to be reset); others' actions are ignored.
+    /// act (flying, in a world that is neither about to be reset nor over since its reset);
+    /// others' actions are ignored.
     pub fn check_actions(&self, actions: &[[f64; 4]]) -> Result<()> {
         let expected = self.slots.len() * self.num_agents;
         if actions.len() != expected {
@@ -310,7 +311,7 @@ impl BatchWorld {
             .zip(actions.chunks_exact(self.num_agents))
             .enumerate()
         {
-            if slot.pending_reset {
+            if slot.pending_reset || slot.world.is_done() {
                 continue;
             }
             for (j, action) in row.iter().enumerate() {
@@ -598,21 +599,31 @@ fn step_world(
         *out.reset = true;
         return slot.observe(out.observations);
     }
-    slot.world
-        .step_into_interruptible(actions, &mut slot.outcome, interrupted)?;
-    let outcome = &slot.outcome;
-    step_rewards(&slot.world.scenario().reward, outcome, out.rewards);
-    for j in 0..slot.alive.len() {
-        out.active[j] = slot.alive[j];
-        if !slot.alive[j] {
-            out.rewards[j] = 0.0;
+    let over = if slot.world.is_done() {
+        // Over since its reset (nothing to learn, e.g. every sensor uninformative): this step
+        // ends the episode, reward 0, without moving the world.
+        out.rewards.fill(0.0);
+        out.active.copy_from_slice(&slot.alive);
+        out.terminated.fill(slot.world.terminated());
+        *out.truncated = slot.world.truncated();
+        true
+    } else {
+        slot.world
+            .step_into_interruptible(actions, &mut slot.outcome, interrupted)?;
+        let outcome = &slot.outcome;
+        step_rewards(&slot.world.scenario().reward, outcome, out.rewards);
+        for j in 0..slot.alive.len() {
+            out.active[j] = slot.alive[j];
+            if !slot.alive[j] {
+                out.rewards[j] = 0.0;
+            }
+            slot.alive[j] &= !(outcome.collided[j] || outcome.budget_spent[j]);
+            out.terminated[j] = !slot.alive[j] || outcome.terminated;
         }
-        slot.alive[j] &= !(outcome.collided[j] || outcome.budget_spent[j]);
-        out.terminated[j] = !slot.alive[j] || outcome.terminated;
-    }
-    *out.truncated = outcome.truncated;
-    let focus_out = rules.ends_episode.is_some_and(|j| !slot.alive[j]);
-    let over = outcome.terminated || outcome.truncated || focus_out;
+        *out.truncated = outcome.truncated;
+        let focus_out = rules.ends_episode.is_some_and(|j| !slot.alive[j]);
+        outcome.terminated || outcome.truncated || focus_out
+    };
     *out.episode_over = over;
     *out.reset = false;
     if !over {

@@ -1,0 +1,73 @@
+//! A world over from its reset (every sensor uninformative: nothing can be learned) in a batch:
+//! its next step ends the episode (reward 0, the world's own flags, the world not moved), the
+//! auto-reset follows the mode, and snapshots of every such state restore.
+use super::*;
+use crate::scenario::Scenario;
+
+/// One UAV whose sensor reads every class alike: the world terminates at its reset.
+fn uninformative() -> Scenario {
+    Scenario::from_toml(
+        "num_classes = 3\nmax_steps = 50\n\
+         workspace = { min = [0.0, 0.0, 0.0], max = [40.0, 40.0, 15.0] }\n\
+         [[uavs]]\nposition = [5.0, 5.0, 2.0]\n\
+         sensor = { kind = \"table\", matrix = [[0.2, 0.3, 0.5], [0.2, 0.3, 0.5], [0.2, 0.3, 0.5]] }\n\
+         [[targets]]\nposition = [20.0, 20.0, 1.0]\n",
+    )
+    .expect("valid")
+}
+
+/// Steps a 2-world batch 4 times and returns per step (rewards, terminated, episode_over,
+/// reset), checking that every state in between snapshots and restores.
+fn play(mode: AutoresetMode) -> Vec<(Vec<f64>, Vec<bool>, Vec<bool>, Vec<bool>)> {
+    let scenario = uninformative();
+    let mut batch = BatchWorld::new(scenario, 2, 7, mode, 1).unwrap();
+    assert!(
+        batch.world(0).unwrap().is_done(),
+        "the world is over at its reset"
+    );
+    let size = batch.observation_size();
+    let (mut obs, mut fin) = (vec![0.0; 2 * size], vec![0.0; 2 * size]);
+    let (mut rewards, mut term, mut active) = (vec![1.0; 2], vec![false; 2], vec![false; 2]);
+    let (mut trunc, mut over, mut reset) = (vec![true; 2], vec![false; 2], vec![false; 2]);
+    let start = batch.world(0).unwrap().configuration(0).unwrap();
+    // An action that is not finite is ignored: no agent of an ended world acts.
+    let actions = vec![[f64::NAN, 0.0, 1.0, 0.0]; 2];
+    let mut steps = Vec::new();
+    for _ in 0..4 {
+        let snapshot = batch.snapshot().unwrap();
+        BatchWorld::from_snapshot(&snapshot, 1).expect("the state before the step restores");
+        let out = BatchBuffers {
+            observations: &mut obs,
+            final_observations: &mut fin,
+            rewards: &mut rewards,
+            terminated: &mut term,
+            active: &mut active,
+            truncated: &mut trunc,
+            episode_over: &mut over,
+            reset: &mut reset,
+        };
+        batch.step(&actions, out).unwrap();
+        let world = batch.world(0).unwrap();
+        assert_eq!(world.steps(), 0, "the world never moves");
+        assert_eq!(world.configuration(0).unwrap(), start);
+        assert_eq!(trunc, [false, false]);
+        steps.push((rewards.clone(), term.clone(), over.clone(), reset.clone()));
+    }
+    steps
+}
+
+#[test]
+fn next_step_mode_ends_then_resets_on_alternate_steps() {
+    let (ended, restarted) = (
+        (vec![0.0; 2], vec![true; 2], vec![true; 2], vec![false; 2]),
+        (vec![0.0; 2], vec![false; 2], vec![false; 2], vec![true; 2]),
+    );
+    let expected = vec![ended.clone(), restarted.clone(), ended, restarted];
+    assert_eq!(play(AutoresetMode::NextStep), expected);
+}
+
+#[test]
+fn same_step_mode_ends_and_resets_in_every_step() {
+    let ended_and_reset = (vec![0.0; 2], vec![true; 2], vec![true; 2], vec![true; 2]);
+    assert_eq!(play(AutoresetMode::SameStep), vec![ended_and_reset; 4]);
+}
