@@ -1,5 +1,6 @@
 """The AEC form of the env (``env()``): PettingZoo's ``parallel_to_aec`` of the ParallelEnv,
-order-enforced, with the package's errors where the converter would raise a bare assertion."""
+order-enforced, with the package's errors where the converter would raise a bare assertion, and
+an episode over from its reset starting with no agents (as the ParallelEnv does)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from typing import Any
 
 from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
-from pettingzoo.utils.conversions import parallel_to_aec
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .._core import ActionError, StateError
 from .env_args import ScenarioLike
@@ -33,7 +34,7 @@ def env(
         observation=observation,
         **kwargs,
     )
-    return _AecEnv(parallel_to_aec(parallel))
+    return _AecEnv(_ParallelToAec(parallel))
 
 
 class _AecEnv(wrappers.OrderEnforcingWrapper):
@@ -50,3 +51,19 @@ class _AecEnv(wrappers.OrderEnforcingWrapper):
             raise ActionError(f"{agent}: this agent is done (terminated or truncated) and takes None")
         super().step(action)
 
+
+
+class _ParallelToAec(parallel_to_aec_wrapper):
+    """PettingZoo's converter, which cannot start an agent cycle on no agents: a world over from
+    its reset starts with no agents, nothing selected and empty per-agent dicts."""
+
+    def reset(self, seed: int | None = None, options: dict | None = None) -> None:
+        try:
+            super().reset(seed=seed, options=options)
+        except ZeroDivisionError:
+            if self.env.agents:
+                raise
+            # The converter's agent selector divides by the number of agents.
+            self.agent_selection = None
+            self.terminations, self.truncations, self.rewards, self.infos = {}, {}, {}, {}
+            self._cumulative_rewards = {}

@@ -141,9 +141,10 @@ class InfoSearchEnv(gym.Env):
             reset_policy(seed=inner_seed)
         self._observations = observations
         self._last_observation = observations[self.agent]
+        self._reset_info = infos[self.agent]
         self._done = False
         self._started = True
-        return self._last_observation, infos[self.agent]
+        return self._last_observation, self._reset_info
 
     def step(self, action):
         if not self._started:
@@ -154,6 +155,11 @@ class InfoSearchEnv(gym.Env):
         # The learner's action is checked before the teammates plan (a planner that has planned
         # has moved on): a refused step changes nothing.
         actions = {self.agent: parallel.check_action(self.agent, action)}
+        if not parallel.agents:
+            # Over from its reset (nothing to learn): this step ends the episode, reward 0.
+            self._done = True
+            world = parallel.world
+            return self._last_observation, 0.0, world.terminated, world.truncated, self._reset_info
         live_others = [a for a in parallel.agents if a != self.agent]
         if live_others:
             planned = self._other_policy(self._observations) if self._other_policy else {}

@@ -200,13 +200,17 @@ class InfoSearchParallelEnv(ParallelEnv):
             world_seed = int(self.np_random.integers(0, 2**63 - 1))
         self.world.reset(world_seed)
         self._started = True
-        self.agents = list(self.possible_agents)
-        self._flying = list(self.possible_agents)
+        # A world over from its reset (nothing left to learn, e.g. every sensor uninformative)
+        # starts with no agents, as PettingZoo's `while env.agents` loops expect; its
+        # observations and infos are still given for every agent.
+        over = self.world.terminated or self.world.truncated
+        self.agents = [] if over else list(self.possible_agents)
+        self._flying = list(self.agents)
         self._reset_totals()
         self._initial_entropy = self.world.total_entropy
         if self._track_paths:
             self._paths = [[p] for p in self.world.configurations()[:, :3]]
-        observations = self._observations()
+        observations = self._observations(self.possible_agents)
         self.last_events = {agent: [] for agent in self.possible_agents}
         no_step = np.zeros(self.world.num_uavs)
         infos = {
@@ -420,17 +424,18 @@ class InfoSearchParallelEnv(ParallelEnv):
                 f"{', '.join(missing)}: missing action (every live agent must act each step)"
             )
 
-    def _observations(self) -> dict[str, Any]:
+    def _observations(self, agents: list[str] | None = None) -> dict[str, Any]:
         # Rust writes into the persistent buffer; the agents get rows of one copy, so an
         # observation a user keeps never changes under them at the next step.
+        agents = self.agents if agents is None else agents
         values = self.world.observe(out=self._observation_buffer).copy()
         if self.dead_uavs == "stay":
             for agent in self.agents:
                 if agent not in self._flying:  # a dead UAV observes zeros
                     values[self._index[agent]] = 0.0
         if self.observation_mode == "flat":
-            return {agent: values[self._index[agent]] for agent in self.agents}
-        return {agent: self.layout.split(values[self._index[agent]]) for agent in self.agents}
+            return {agent: values[self._index[agent]] for agent in agents}
+        return {agent: self.layout.split(values[self._index[agent]]) for agent in agents}
 
     def _info(
         self,
