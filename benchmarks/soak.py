@@ -4,8 +4,9 @@ The sweep: N worlds x M steps in every action kind and both dynamics modes, with
 actions, checking after every step that observations and rewards are finite and inside their
 spaces, and every few steps that each sampled world's beliefs are PMFs and its entropies finite.
 
-The mix (``--minutes``): rounds, until the time is up, that each take a random action kind and
-dynamics mode and interleave, at random, batch steps (random or APF actions), snapshots replayed
+The mix (``--minutes``): rounds, until the time is up, that each take a random action kind
+(tracked_velocity included), dynamics mode, radio (central, range links with or without drops
+and latency, local) and distance budget (none, 30 m or 100 m per UAV) and interleave, at random, batch steps (random or APF actions), snapshots replayed
 (restored, stepped again with the same actions: bit-identical), restores of a snapshot of another
 scenario (every size switched, the next step equal to the source's), pickles of the batch, of a
 World and of a ParallelEnv (equal after the round trip), seeded and unseeded resets and command
@@ -36,15 +37,27 @@ from uav_info_env._core import BatchApf, observation_layout
 from uav_info_env.envs.vector import BatchEnv
 from uav_info_env.cli import HelpFormatter
 
+# (dynamics, action kind): the four command kinds, and tracked_velocity (the velocity-tracking
+# action head over accel commands).
 COMBOS = [
     ("kinematic", "accel"),
     ("kinematic", "velocity"),
     ("kinematic", "waypoint"),
+    ("kinematic", "tracked_velocity"),
     ("full", "accel"),
     ("full", "velocity"),
     ("full", "waypoint"),
+    ("full", "tracked_velocity"),
     ("full", "thrust_torque"),
 ]
+
+# The mix's radio settings: the default, range links (with drops and latency) and none.
+RADIOS = {
+    "central": {"mode": "central"},
+    "range": {"mode": "range", "radius": 20.0},
+    "range with drops and latency": {"mode": "range", "radius": 20.0, "drop_probability": 0.3, "latency_steps": 3},
+    "local": {"mode": "local"},
+}
 
 
 def rss_mb() -> float:
@@ -55,13 +68,18 @@ def rss_mb() -> float:
     return float("nan")
 
 
-def scenario(dynamics: str, command: str, seed: int) -> u.Scenario:
+def scenario(dynamics: str, kind: str, seed: int, radio: str = "central", budget: float = 0.0) -> u.Scenario:
+    """The procedural scenario in `dynamics` and action `kind`, with the radio of `RADIOS` and a
+    distance budget per UAV (m; 0: none)."""
     spec = u.generate_scenario(num_uavs=4, seed=seed).to_dict()
     for uav in spec["uavs"]:
         uav["dynamics"] = dynamics
-        uav["command"] = command
+        uav["command"] = "accel" if kind == "tracked_velocity" else kind
+        uav["action"] = "tracked_velocity" if kind == "tracked_velocity" else "command"
     if dynamics == "kinematic":
         spec["physics_dt"] = spec["decision_period"]
+    spec["communication"] = RADIOS[radio]
+    spec["budget"] = {"distance": budget}
     return u.Scenario.from_toml("", overrides=spec)
 
 
@@ -119,10 +137,14 @@ def checked(batch: u.BatchWorld, outputs) -> None:
 def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: collections.Counter) -> int:
     """One round of the mix (see the module doc); returns its agent-steps."""
     dynamics, command = COMBOS[rng.integers(len(COMBOS))]
+    radio = list(RADIOS)[rng.integers(len(RADIOS))]
+    budget = float(rng.choice([0.0, 30.0, 100.0]))
     seed = int(rng.integers(2**63))
-    batch = u.BatchWorld(scenario(dynamics, command, seed % 1000), worlds, seed=seed,
+    batch = u.BatchWorld(scenario(dynamics, command, seed % 1000, radio, budget), worlds, seed=seed,
                          autoreset_mode=("next_step", "same_step")[rng.integers(2)])
-    other = u.BatchWorld(scenario(*COMBOS[rng.integers(len(COMBOS))], seed % 1000 + 1), int(rng.integers(1, 4)))
+    other_radio = list(RADIOS)[rng.integers(len(RADIOS))]
+    other = u.BatchWorld(scenario(*COMBOS[rng.integers(len(COMBOS))], seed % 1000 + 1, other_radio),
+                         int(rng.integers(1, 4)))
     planners = None if command == "thrust_torque" else BatchApf(batch)
     agent_steps = 0
 
@@ -131,7 +153,7 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
             a = planners.act(batch)
             assert np.all(np.isfinite(a)) and np.all(np.abs(a) <= 1.0 + 1e-9)
             return a
-        return rng.uniform(-1.0, 1.0, (batch.num_worlds, batch.num_agents, 4))
+        return rng.uniform(-1.0, 1.0, (batch.num_envs, batch.num_agents, 4))
 
     for _ in range(steps):
         event = rng.random()
@@ -142,7 +164,7 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
             batch.restore(data)
             again = [tuple(o.copy() for o in batch.step(a)) for a in replay]
             assert all(np.array_equal(x, y) for a, b in zip(first, again) for x, y in zip(a, b)), "replay differs"
-            agent_steps += 6 * batch.num_worlds * batch.num_agents
+            agent_steps += 6 * batch.num_envs * batch.num_agents
             counts["snapshot replays"] += 1
         elif event < 0.06:
             # Restore across scenarios, then back to a batch of this round's scenario.
@@ -150,7 +172,7 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
             batch.restore(other.snapshot())
             assert batch.observations.shape == other.observations.shape
             assert np.array_equal(batch.state(), other.state())
-            probe = np.zeros((other.num_worlds, other.num_agents, 4))
+            probe = np.zeros((other.num_envs, other.num_agents, 4))
             assert all(np.array_equal(x, y) for x, y in zip(batch.step(probe), other.step(probe)))
             other.restore(saved)
             batch, other = other, batch
@@ -175,7 +197,9 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
         elif event < 0.085:
             world = u.World(batch.scenario)
             world.reset(int(rng.integers(2**32)))
-            kinds = ["accel", "velocity", "waypoint"] + (["thrust_torque"] if dynamics == "full" else [])
+            # thrust_torque needs full dynamics and the command head (tracked_velocity refuses it).
+            torque = dynamics == "full" and command != "tracked_velocity"
+            kinds = ["accel", "velocity", "waypoint"] + (["thrust_torque"] if torque else [])
             for j in range(world.num_uavs):
                 world.set_command_kind(j, kinds[rng.integers(len(kinds))])
             for _ in range(20):
@@ -187,10 +211,12 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
             counts["command kind changes"] += 1
         else:
             checked(batch, batch.step(actions()))
-            agent_steps += batch.num_worlds * batch.num_agents
+            agent_steps += batch.num_envs * batch.num_agents
             counts["steps"] += 1
     assert np.all(np.isfinite(batch.total_entropy()))
     counts[f"rounds {dynamics}/{command}"] += 1
+    counts[f"rounds with radio {radio}"] += 1
+    counts[f"rounds with budget {budget:g} m"] += 1
     return agent_steps
 
 
