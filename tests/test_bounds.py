@@ -15,6 +15,7 @@ import pytest
 import uav_info_env as u
 from uav_info_env import _core
 from uav_info_env import ParameterError, ScenarioError
+from uav_info_env.envs.vector import BatchEnv
 
 _SINGLE = u.Scenario.builtin("paper_single").to_dict()
 
@@ -87,6 +88,9 @@ def test_batch_worlds_values_and_threads():
         u.BatchWorld(wide, 16_384)
     with pytest.raises(ParameterError, match=r"^threads: must be at most 1024, got 1025"):
         u.BatchWorld(scenario, 1, threads=1025)
+    # The vector env names its own argument.
+    with pytest.raises(ParameterError, match=r"^num_envs: must be at most 65536, got 65537"):
+        BatchEnv(scenario, 65_537)
 
 
 def test_grid_baseline_restarts():

@@ -123,14 +123,21 @@ class BatchEnv:
         num_envs = resolve_num_envs(num_envs, num_worlds)
         self.render_mode = check_render_mode(render_mode)
         self._frames: Any = None
-        self.batch = BatchWorld(
-            self.scenario,
-            num_envs,
-            seed=seed,
-            autoreset_mode=autoreset_mode,
-            threads=threads,
-            episode_ends_with=episode_ends_with,
-        )
+        try:
+            self.batch = BatchWorld(
+                self.scenario,
+                num_envs,
+                seed=seed,
+                autoreset_mode=autoreset_mode,
+                threads=threads,
+                episode_ends_with=episode_ends_with,
+            )
+        except ParameterError as error:
+            # The engine names its own argument; this env's is num_envs.
+            message = str(error)
+            if not message.startswith("num_worlds:"):
+                raise
+            raise ParameterError("num_envs:" + message[len("num_worlds:"):]) from None
         self.num_envs = num_envs
         self.num_agents = self.batch.num_agents
         self.agents = [f"uav_{j}" for j in range(self.num_agents)]
