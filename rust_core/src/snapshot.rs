@@ -19,7 +19,7 @@
 //! decoded state is validated against the object it is restored into; any failure is
 //! [`Error::Snapshot`] and leaves the object as it was.
 use serde::de::DeserializeOwned;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::{Error, Result};
 
@@ -152,9 +152,9 @@ pub fn encode_with_tail<T: Serialize, U: Serialize>(
 
 /// [`decode`], then the tail [`encode_with_tail`] wrote, if the payload has one (`None` for a
 /// snapshot written without it).
-pub fn decode_with_tail<T: DeserializeOwned, U: DeserializeOwned>(
+pub fn decode_with_tail<'a, T: Deserialize<'a>, U: Deserialize<'a>>(
     kind: Kind,
-    bytes: &[u8],
+    bytes: &'a [u8],
 ) -> Result<(T, Option<U>)> {
     let mut at = 0;
     if take(bytes, &mut at, MAGIC.len(), "the magic")? != MAGIC {

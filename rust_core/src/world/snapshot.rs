@@ -52,7 +52,8 @@ pub(crate) struct WorldState {
     truncated: bool,
 }
 
-/// What [`World::snapshot`] writes (`S`: `&str` when writing, `String` when reading).
+/// What [`World::snapshot`] writes (`S`: `&str`, borrowed from the bytes when reading; `String`
+/// where the tests edit it).
 #[derive(Serialize, Deserialize)]
 struct WorldSnapshot<S = String> {
     scenario_toml: S,
@@ -85,9 +86,9 @@ impl World {
     /// Errors: [`Error::Snapshot`] (another format version, truncated or corrupted bytes, a state
     /// that does not fit its scenario).
     pub fn from_snapshot(bytes: &[u8]) -> Result<World> {
-        let (snapshot, extras): (WorldSnapshot, Option<WorldExtras>) =
+        let (snapshot, extras): (WorldSnapshot<&str>, Option<WorldExtras>) =
             decode_with_tail(Kind::World, bytes)?;
-        let scenario = snapshot_scenario(&snapshot.scenario_toml)?;
+        let scenario = snapshot_scenario(snapshot.scenario_toml)?;
         let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
         world.set_episode_state(snapshot.state, extras)?;
         Ok(world)
@@ -98,12 +99,13 @@ impl World {
     /// becomes one of the snapshot's scenario. Errors as [`from_snapshot`](Self::from_snapshot),
     /// and then the world is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let (snapshot, extras): (WorldSnapshot, Option<WorldExtras>) =
+        // The scenario text is read in place from `bytes` (no copy to compare it).
+        let (snapshot, extras): (WorldSnapshot<&str>, Option<WorldExtras>) =
             decode_with_tail(Kind::World, bytes)?;
         if snapshot.scenario_toml == self.fixed.scenario_toml {
             return self.set_episode_state(snapshot.state, extras);
         }
-        let scenario = snapshot_scenario(&snapshot.scenario_toml)?;
+        let scenario = snapshot_scenario(snapshot.scenario_toml)?;
         let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
         world.set_episode_state(snapshot.state, extras)?;
         *self = world;
