@@ -110,7 +110,7 @@ impl InformativeGreedyTeam {
 }
 
 /// An [`InformativeGreedyTeam`]'s [`TeamPolicy::Progress`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct GreedyProgress {
     goals: Vec<Option<usize>>,
     planned_with: Option<Knowledge>,

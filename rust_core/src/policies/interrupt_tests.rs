@@ -5,6 +5,7 @@ use super::{InformativeGreedyTeam, OracleTeam, TeamPolicy};
 use crate::scenario::{generate, GeneratorSpec, Scenario};
 use crate::world::World;
 use crate::Error;
+use std::fmt::Debug;
 
 /// Steps a reference team and a team whose hook interrupts it at the triangular poll counts
 /// (1, 3, 6, 10, ... counted over the whole run, so gaps grow and every decision completes),
@@ -60,6 +61,74 @@ fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
         reference_world.step(&expected).unwrap();
     }
     interrupted
+}
+
+/// Decisions on the generated scenario after the first (which builds the team's grid, a cache
+/// it keeps) interrupted at their last poll (late: once the team has drawn from its route
+/// sampler and built routes): the team's progress is exactly as before the call, and the
+/// decision made again equals an untouched team's. Returns how many were interrupted.
+fn interrupted_at_the_last_poll_changes_no_progress<P: TeamPolicy>(
+    make: impl Fn(usize) -> P,
+) -> usize
+where
+    P::Progress: PartialEq + Debug,
+{
+    let scenario = generate(&GeneratorSpec {
+        num_uavs: 3,
+        num_targets: 40,
+        workspace_size: [60.0, 60.0, 20.0],
+        seed: 2,
+        ..GeneratorSpec::default()
+    })
+    .expect("generated");
+    let mut world = World::new(scenario).unwrap();
+    let r = world.num_uavs();
+    let (mut team, mut reference) = (make(r), make(r));
+    let (mut expected, mut actions) = (vec![[0.0; 4]; r], vec![[0.0; 4]; r]);
+    let mut interrupted = 0;
+    for step in 0..12 {
+        let mut polls = 0;
+        let mut count = || {
+            polls += 1;
+            false
+        };
+        reference
+            .act_interruptible(&world, &mut expected, &mut count)
+            .unwrap();
+        if step > 0 && polls > 0 {
+            let before = team.progress();
+            let mut seen = 0;
+            let mut last = || {
+                seen += 1;
+                seen == polls
+            };
+            let result = team.act_interruptible(&world, &mut actions, &mut last);
+            assert!(
+                matches!(result, Err(Error::Interrupted)),
+                "step {step}: {result:?}"
+            );
+            assert_eq!(team.progress(), before, "step {step}");
+            interrupted += 1;
+        }
+        team.act(&world, &mut actions).unwrap();
+        assert_eq!(actions, expected, "step {step}");
+        world.step(&actions).unwrap();
+    }
+    interrupted
+}
+
+#[test]
+fn an_oracle_decision_interrupted_late_changes_no_progress() {
+    // The default cells (a small grid: the polls fall in the route search, after the sampler
+    // has drawn) and a short hold timeout (re-plans).
+    let params = BaselineParams {
+        hold_timeout: 0.3,
+        ..BaselineParams::default()
+    };
+    let interrupted = interrupted_at_the_last_poll_changes_no_progress(|r| {
+        OracleTeam::new(r, 7, params.clone()).unwrap()
+    });
+    assert!(interrupted >= 1, "no decision interrupted");
 }
 
 /// Small cells (a grid and fields large enough to be polled several times per decision), and

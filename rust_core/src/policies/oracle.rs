@@ -109,7 +109,7 @@ impl OracleTeam {
 }
 
 /// An [`OracleTeam`]'s [`TeamPolicy::Progress`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct OracleProgress {
     routes: Vec<Vec<usize>>,
     rng: ChaCha8Rng,

@@ -564,6 +564,13 @@ fn a_snapshot_carries_the_knowledge_and_forgeries_are_refused() {
                 })
             }),
         ),
+        (
+            "more messages in flight than the latency allows",
+            Box::new(|k| {
+                let last = k.in_flight.back().cloned().expect("a message in flight");
+                k.in_flight.extend(std::iter::repeat_n(last, 64));
+            }),
+        ),
     ];
     for (what, edit) in forgeries {
         let forged = forge(&*edit);
