@@ -16,9 +16,12 @@ fn uninformative() -> Scenario {
     .expect("valid")
 }
 
-/// Steps a 2-world batch 4 times and returns per step (rewards, terminated, episode_over,
-/// reset), checking that every state in between snapshots and restores.
-fn play(mode: AutoresetMode) -> Vec<(Vec<f64>, Vec<bool>, Vec<bool>, Vec<bool>)> {
+/// One step's rewards, terminated, episode_over and reset.
+type Flags = (Vec<f64>, Vec<bool>, Vec<bool>, Vec<bool>);
+
+/// Steps a 2-world batch 4 times and returns each step's flags, checking that every state in
+/// between snapshots and restores.
+fn play(mode: AutoresetMode) -> Vec<Flags> {
     let scenario = uninformative();
     let mut batch = BatchWorld::new(scenario, 2, 7, mode, 1).unwrap();
     assert!(
