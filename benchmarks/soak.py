@@ -13,7 +13,7 @@ World and of a ParallelEnv (equal after the round trip), seeded and unseeded res
 kind changes; a refused call is counted as a failure. Prints agent-steps, counts of each event,
 minutes and the process RSS at start, highest and end.
 
-    nice -n 10 .venv/bin/python benchmarks/soak.py                # the docs' run
+    nice -n 10 .venv/bin/python -W error::DeprecationWarning benchmarks/soak.py --minutes 10   # the docs' run
     nice -n 10 .venv/bin/python benchmarks/soak.py --worlds 8 --steps 200 --minutes 1   # a quick look
 
 The scenario is procedural (``generate_scenario(num_uavs=4, seed=i)``: 10 targets, 20 static and
