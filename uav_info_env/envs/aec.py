@@ -65,5 +65,6 @@ class _ParallelToAec(parallel_to_aec_wrapper):
                 raise
             # The converter's agent selector divides by the number of agents.
             self.agent_selection = None
-            self.terminations, self.truncations, self.rewards, self.infos = {}, {}, {}, {}
-            self._cumulative_rewards = {}
+            self.terminations, self.truncations = dict[str, bool](), dict[str, bool]()
+            self.rewards, self._cumulative_rewards = dict[str, float](), dict[str, float]()
+            self.infos = dict[str, dict[str, Any]]()
