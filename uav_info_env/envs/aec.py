@@ -52,7 +52,6 @@ class _AecEnv(wrappers.OrderEnforcingWrapper):
         super().step(action)
 
 
-
 class _ParallelToAec(parallel_to_aec_wrapper):
     """PettingZoo's converter, which cannot start an agent cycle on no agents: a world over from
     its reset starts with no agents, nothing selected and empty per-agent dicts."""
