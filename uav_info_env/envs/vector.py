@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from typing import TYPE_CHECKING, Any, Callable, Literal
+from typing import TYPE_CHECKING, Any, Callable, Literal, TypeAlias
 
 import gymnasium as gym
 import numpy as np
@@ -42,7 +42,19 @@ from ..layout import Layout
 if TYPE_CHECKING:
     from .._core import Numbers  # the stubs' numeric array-like
 
-__all__ = ["BatchEnv", "UavVectorEnv", "episode_seed", "hold_still"]
+__all__ = ["BatchEnv", "UavVectorEnv", "VectorStepResult", "episode_seed", "hold_still"]
+
+#: What ``BatchEnv.step`` and ``UavVectorEnv.step`` return: observations (one float32 array, or
+#: with ``observation="dict"`` a dict of named views of it), rewards (float64), terminated and
+#: truncated (bool), and the info dict. The shapes are ``(N, agents, ...)`` for ``BatchEnv`` and
+#: ``(N, ...)`` for ``UavVectorEnv`` (the learner's row of each world).
+VectorStepResult: TypeAlias = tuple[
+    npt.NDArray[np.float32] | dict[str, npt.NDArray[np.float32]],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+    npt.NDArray[np.bool_],
+    dict[str, Any],
+]
 
 _AUTORESET_MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 
@@ -111,14 +123,21 @@ class BatchEnv:
         num_envs = resolve_num_envs(num_envs, num_worlds)
         self.render_mode = check_render_mode(render_mode)
         self._frames: Any = None
-        self.batch = BatchWorld(
-            self.scenario,
-            num_envs,
-            seed=seed,
-            autoreset_mode=autoreset_mode,
-            threads=threads,
-            episode_ends_with=episode_ends_with,
-        )
+        try:
+            self.batch = BatchWorld(
+                self.scenario,
+                num_envs,
+                seed=seed,
+                autoreset_mode=autoreset_mode,
+                threads=threads,
+                episode_ends_with=episode_ends_with,
+            )
+        except ParameterError as error:
+            # The engine names its own argument; this env's is num_envs.
+            message = str(error)
+            if not message.startswith("num_worlds:"):
+                raise
+            raise ParameterError("num_envs:" + message[len("num_worlds:"):]) from None
         self.num_envs = num_envs
         self.num_agents = self.batch.num_agents
         self.agents = [f"uav_{j}" for j in range(self.num_agents)]
@@ -142,13 +161,7 @@ class BatchEnv:
 
     def step(
         self, actions: Numbers
-    ) -> tuple[
-        npt.NDArray[np.float32],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.bool_],
-        npt.NDArray[np.bool_],
-        dict[str, Any],
-    ]:
+    ) -> VectorStepResult:
         """``actions``: (N, agents, 4) in [-1, 1]. Returns observations (N, agents, size) float32,
         rewards (N, agents) float64, terminated and truncated (N, agents) bool (an agent is
         terminated once it has collided, spent its distance budget or its world terminated;
@@ -297,13 +310,7 @@ class UavVectorEnv(VectorEnv):
 
     def step(
         self, actions: Numbers
-    ) -> tuple[
-        npt.NDArray[np.float32],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.bool_],
-        npt.NDArray[np.bool_],
-        dict[str, Any],
-    ]:
+    ) -> VectorStepResult:
         self._actions[:, self.learner] = as_actions(actions, [self._actions.shape[0], 4], "actions")
         if len(self._others):
             # The learner's actions are checked before the teammates plan (a planner that has
