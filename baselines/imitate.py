@@ -22,6 +22,12 @@ minibatches of ``--batch-size``, Adam at ``--learning-rate``, mean squared error
 policy's action mean (what it plays deterministically) and the expert's action, with
 ``--validation-fraction`` of each round's samples held out to report the loss on unseen states.
 
+The env options (``--action-kind``, ``--budget-distance``, ``--relative-scale``, ``--uav-slots``,
+``--target-slots``) are ``ppo.py``'s: set on every scenario of the training distribution and
+recorded in the checkpoint. The experts act in the UAVs' action head, so with
+``--action-kind tracked_velocity`` the labels are the desired velocity and yaw rate each expert
+plans (normalised by max_speed and max_yaw_rate), not its commands.
+
 The network is an SB3 PPO policy, built exactly as ``ppo.py`` builds it (``--policy entity``:
 the entity encoder, which plays any layout; ``mlp``: an MLP over the mixture's padded slots), so
 ``model.zip`` is a checkpoint the leaderboard plays with ``--ppo`` and ``ppo.py`` can fine-tune.
@@ -61,6 +67,7 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
+import uav_info_env as uie
 from uav_info_env import policies
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
@@ -89,6 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--expert", choices=sorted(EXPERTS), default="informative_greedy", help="the planner imitated")
     parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
     parser.add_argument("--entity-hidden", type=int, default=64, help="entity encoder width per part")
+    ppo.add_env_option_flags(parser)
     parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=64,
                         help="worlds (without parts); --num-worlds is the old name")
     parser.add_argument("--max-steps", type=int, default=1500, help="episode limit of the training worlds")
@@ -123,6 +131,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
     if args.eval_seeds < 0:
         parser.error(f"--eval-seeds: must be >= 0, got {args.eval_seeds}")
+    ppo.env_options(args)
+    if args.parts is not None and args.target_slots is not None:
+        raise uie.ParameterError("--target-slots: a mixture (parts) observes its largest target count")
     return args
 
 
@@ -135,6 +146,8 @@ def ppo_args(args: argparse.Namespace) -> argparse.Namespace:
          "--max-steps", str(args.max_steps), "--threads", str(args.threads)]
     )  # fmt: skip
     built.parts = args.parts
+    for name in ppo.ENV_OPTION_FLAGS:
+        setattr(built, name, getattr(args, name))
     return built
 
 
@@ -214,8 +227,10 @@ def evaluate(args: argparse.Namespace, model: PPO) -> tuple[float, float]:
         return math.nan, math.nan
     seeds = list(range(1000, 1000 + args.eval_seeds))
     limit = args.eval_max_steps or args.max_steps
-    learned = ppo.evaluate(args.scenario, lambda env: PPOPolicy(env, model), seeds, limit)
-    expert = ppo.evaluate(args.scenario, EXPERTS[args.expert][1], seeds, limit)
+    # In the env it trains in (the expert acts in any action head).
+    scenario = ppo.env_options(args).apply(args.scenario)
+    learned = ppo.evaluate(scenario, lambda env: PPOPolicy(env, model), seeds, limit)
+    expert = ppo.evaluate(scenario, EXPERTS[args.expert][1], seeds, limit)
     return statistics.fmean(learned), statistics.fmean(expert)
 
 
@@ -235,6 +250,7 @@ def main(argv: list[str] | None = None) -> None:
     if resumed is not None:
         first = resumed[0] + 1
         model = PPO.load(resumed[1], env=env, device="cpu")
+        ppo.check_same_env(resumed[1], model, built)
         saved = np.load(dataset)
         train_x, train_y, val_x, val_y = (saved[k] for k in ("train_x", "train_y", "val_x", "val_y"))
         sessions = json.loads((args.out / "run.json").read_text()).get("rounds", [])

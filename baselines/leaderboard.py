@@ -19,7 +19,10 @@ suite's). A PPO checkpoint plays an entry whose observations have its shape; whe
 the entry is played with ``observation.target_slots`` set to the count that gives that shape
 (``uav_info_env.train.sb3.target_slots_fitting``: the nearest targets fill the slots, extra slots are
 masked padding) and the table says so; entries no slot count fits (other obstacle or UAV slot
-counts) are listed as skipped, and its overall row is over the entries it played.
+counts) are listed as skipped, and its overall row is over the entries it played. A checkpoint
+that records the env options it was trained with (``uav_info_env.train.checkpoint_env``: action
+head, per-UAV distance budget, relative scale, slot counts) plays every entry with them set;
+one without the record plays the entries as they are.
 
 Two APF rows: ``apf_paper`` (eqs. (8)-(12) and Sec. IV as written plus Sec. V-A's per-sensor
 zeroing, no value thresholds) and ``apf_plus`` (the planner's defaults, with the project's
@@ -190,6 +193,21 @@ def make_policy(name: str, env, checkpoint: str | None):
 DEFAULT_DISTANCE_BUDGET = 100.0  # m per UAV
 # Distances flown per UAV (m) at which each episode's entropy removed is recorded (the curves).
 CURVE_DISTANCES = [float(d) for d in range(0, 401, 20)]
+
+
+def checkpoint_env_options(checkpoint: str):
+    """The env options a checkpoint records (`uav_info_env.train.checkpoint_env`), or ``None``: it
+    then plays every entry's env as the entry defines it."""
+    from uav_info_env.train.checkpoint_env import read_env_options
+
+    return read_env_options(checkpoint)
+
+
+def with_env_record(episode: dict, options) -> dict:
+    """``episode`` with the checkpoint's env record (``env_options``) when it has one."""
+    if options is not None:
+        episode["env_options"] = options.record()
+    return episode
 
 
 def removed_within(trace: list[tuple[float, float]], budget: float) -> float:
@@ -447,11 +465,16 @@ def evaluate(
     refits: dict[tuple[str, str], int | None] = {}
     learned: dict[tuple[str, str], tuple[dict[int, dict], int | None] | Skipped] = {}
 
-    def scenario_for(entry: dict, seed: int):
+    records = {ckpt: checkpoint_env_options(ckpt) for _, ckpt in policies if ckpt is not None}
+
+    def scenario_for(entry: dict, seed: int, ckpt: str | None = None):
+        """The entry's map at ``seed``, with a checkpoint's recorded env options set (the env it
+        was trained in)."""
         layout = layout_seed(entry, seed)
         if (entry["name"], layout) not in scenarios:
             scenarios[(entry["name"], layout)] = scenario_of(entry, layout)
-        return scenarios[(entry["name"], layout)]
+        scenario = scenarios[(entry["name"], layout)]
+        return scenario if records.get(ckpt) is None else records[ckpt].apply(scenario)
 
     bar = tqdm(jobs, unit="episode", file=sys.stderr)
     for name, ckpt, entry, seed in bar:
@@ -463,7 +486,7 @@ def evaluate(
             if key not in learned:
                 try:
                     seeds = entry["seeds"][:seeds_per_entry]
-                    maps = [scenario_for(entry, s) for s in seeds]
+                    maps = [scenario_for(entry, s, ckpt) for s in seeds]
                     learned[key] = play_learned_entry(
                         name, ckpt, maps, seeds, limit, refits, key,
                         entry.get("distance_budget", distance_budget),
@@ -477,10 +500,10 @@ def evaluate(
             else:
                 episode = played[0][seed]
                 episode.update(entry=entry["name"], seed=seed, layout_seed=layout, target_slots=played[1])
-                results[name].append(episode)
+                results[name].append(with_env_record(episode, records.get(ckpt)))
             continue
         try:
-            env, policy, target_slots = open_policy(name, ckpt, scenario_for(entry, seed), limit, refits, key)
+            env, policy, target_slots = open_policy(name, ckpt, scenario_for(entry, seed, ckpt), limit, refits, key)
         except Skipped as exc:
             skipped[name][entry["name"]] = str(exc)
         else:
@@ -488,7 +511,7 @@ def evaluate(
             time_budget = entry.get("time_budget_s", DEFAULT_TIME_BUDGET_S)
             episode = run_episode(env, policy, seed, budget, time_budget)
             episode.update(entry=entry["name"], seed=seed, layout_seed=layout, target_slots=target_slots)
-            results[name].append(episode)
+            results[name].append(with_env_record(episode, records.get(ckpt)))
             env.close()
     return results, skipped
 
@@ -725,6 +748,11 @@ def markdown(
                 f"{name} played {played} with that many target slots (`observation.target_slots`: "
                 "the nearest targets, extra slots masked), to fit its observation shape.",
             ]
+    for name, episodes in results.items():
+        record = next((e["env_options"] for e in episodes if "env_options" in e), None)
+        if record:
+            options = ", ".join(f"{k} = {v}" for k, v in record.items() if k != "version")
+            lines += ["", f"{name} played every entry in the env it was trained in (its checkpoint's record): {options}."]
     for name, reasons in skipped.items():
         if reasons:
             lines += ["", f"{name} skipped {', '.join(reasons)}: {next(iter(reasons.values()))}"]

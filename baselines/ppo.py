@@ -14,6 +14,15 @@ layout) or ``ctde`` (the entity actor with a centralised critic that also sees `
 several scenarios at once (``uav_info_env.train.sb3_mixture.MixtureVecEnv``); without it, on
 ``--scenario`` with ``--num-envs`` worlds.
 
+The env options ``--action-kind`` (a command kind, or ``tracked_velocity``: the action is a
+desired velocity tracked by the planners' loop), ``--budget-distance`` (m per UAV, 0: none),
+``--relative-scale`` (m, 0: the workspace diagonal), ``--uav-slots`` and ``--target-slots`` are
+set on every scenario of the training distribution (built-in, TOML or generated parts) and on
+the evaluation scenario, and recorded in every checkpoint saved
+(``uav_info_env.train.checkpoint_env``), so the leaderboard plays it in the same env. Unset,
+each scenario keeps its own value. ``--resume`` and ``--init-from`` refuse a checkpoint recorded
+with other options.
+
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
 masked), so ``--total-timesteps`` counts agent-steps; with ``--dead-uav-samples exclude`` (the
 default, ``uav_info_env.train.sb3.LivePPO``) only flying UAVs' steps count, and dead UAVs' zero
@@ -50,6 +59,8 @@ from stable_baselines3.common.logger import Logger
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
+from uav_info_env.envs.env_args import ACTION_KINDS
+from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, record_env_options
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
@@ -167,6 +178,35 @@ def progress_bar_available() -> bool:
 
 
 POLICIES = ("mlp", "entity", "ctde")
+# The env options set on every scenario of the training distribution and recorded in the
+# checkpoint (uav_info_env.train.checkpoint_env), by flag.
+ENV_OPTION_FLAGS = {
+    "action_kind": "--action-kind", "budget_distance": "--budget-distance",
+    "relative_scale": "--relative-scale", "uav_slots": "--uav-slots", "target_slots": "--target-slots",
+}  # fmt: skip
+
+
+def add_env_option_flags(parser: argparse.ArgumentParser) -> None:
+    """The env-option flags (shared with imitate.py); None: the scenarios' own values."""
+    parser.add_argument("--action-kind", choices=ACTION_KINDS, default=None,
+                        help="action head of every UAV: a command kind, or tracked_velocity (None: the scenarios')")
+    parser.add_argument("--budget-distance", type=float, default=None,
+                        help="budget.distance, m per UAV (0: none; None: the scenarios')")
+    parser.add_argument("--relative-scale", type=float, default=None,
+                        help="observation.relative_scale, m (0: the workspace diagonal; None: the scenarios')")
+    parser.add_argument("--uav-slots", type=int, default=None, help="observation.uav_slots (None: the scenarios')")
+    parser.add_argument(
+        "--target-slots", type=int, default=None,
+        help="observation.target_slots (None: the scenario's; K slots let an mlp checkpoint play any scenario; "
+        "not with parts, which observe their largest target count)",
+    )  # fmt: skip
+
+
+def env_options(args: argparse.Namespace) -> EnvOptions:
+    """The env options the flags give, validated (a bad one raises ParameterError naming its flag)."""
+    options = EnvOptions(**{name: getattr(args, name) for name in ENV_OPTION_FLAGS})
+    options.check(ENV_OPTION_FLAGS.__getitem__)
+    return options
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -185,12 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--total-timesteps", type=int, default=1_000_000, help="agent-steps")
     parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=256,
                         help="worlds per batch step (without parts); --num-worlds is the old name")
-    parser.add_argument(
-        "--target-slots",
-        type=int,
-        default=None,
-        help="observation.target_slots (None: the scenario's; K slots let an mlp checkpoint play any scenario)",
-    )
+    add_env_option_flags(parser)
     parser.add_argument("--team-share", type=float, default=None, help="reward.team_share (default: the scenario's)")
     parser.add_argument(
         "--distance-penalty", type=float, default=None, help="reward.distance_penalty per m (default: the scenario's)"
@@ -269,8 +304,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         parser.error(f"--gamma: must be in (0, 1], got {args.gamma}")
     if not 0.0 <= args.gae_lambda <= 1.0:
         parser.error(f"--gae-lambda: must be in [0, 1], got {args.gae_lambda}")
-    if args.target_slots is not None and args.target_slots < 1:
-        parser.error(f"--target-slots: must be >= 1, got {args.target_slots}")
+    env_options(args)
+    if args.parts is not None and args.target_slots is not None:
+        raise uie.ParameterError("--target-slots: a mixture (parts) observes its largest target count")
     return args
 
 
@@ -284,10 +320,12 @@ def reward_overrides(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def training_env(args: argparse.Namespace) -> UavSb3VecEnv | MixtureVecEnv:
+    """The training env: ``--scenario``, or the parts, each scenario with the env options set."""
     critic_state = args.policy == "ctde"
+    options = env_options(args)
     if args.parts is None:
         return UavSb3VecEnv(
-            args.scenario, args.num_worlds, seed=args.seed, threads=args.threads, critic_state=critic_state,
+            options.apply(args.scenario), args.num_worlds, seed=args.seed, threads=args.threads, critic_state=critic_state,
             **reward_overrides(args),
         )  # fmt: skip
     parts = []
@@ -295,7 +333,7 @@ def training_env(args: argparse.Namespace) -> UavSb3VecEnv | MixtureVecEnv:
         if ("scenario" in part) == ("generate" in part) or "num_worlds" not in part:
             raise uie.ScenarioError(f"parts[{i}]: give num_worlds and exactly one of 'scenario' or 'generate'")
         scenario = uie.generate_scenario(**part["generate"]) if "generate" in part else part["scenario"]
-        parts.append((scenario, int(part["num_worlds"])))
+        parts.append((options.apply(scenario), int(part["num_worlds"])))
     return MixtureVecEnv(
         parts, seed=args.seed, threads=args.threads, critic_state=critic_state, **reward_overrides(args)
     )
@@ -315,7 +353,7 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
             policy_kwargs["features_extractor_class"] = EntityExtractor
         policy_kwargs["features_extractor_kwargs"] = extractor_kwargs
     algorithm = LivePPO if args.dead_uav_samples == "exclude" else PPO
-    return algorithm(
+    model = algorithm(
         policy,
         env,
         n_steps=args.n_steps,
@@ -330,6 +368,19 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
         tensorboard_log=tensorboard_log,
         verbose=0,
     )
+    record_env_options(model, env_options(args))  # saved with the model: played in the same env
+    return model
+
+
+def check_same_env(source: Path, model: Any, args: argparse.Namespace) -> None:
+    """Refuse a checkpoint (``--resume``, ``--init-from``) recorded with other env options than the
+    flags give (one without a record counts as all-default), naming the first differing flag."""
+    theirs, ours = model_env_options(model) or EnvOptions(), env_options(args)
+    for name, flag in ENV_OPTION_FLAGS.items():
+        if getattr(theirs, name) != getattr(ours, name):
+            raise uie.ParameterError(
+                f"{flag}: {source} was trained with {getattr(theirs, name)!r}, the flags give {getattr(ours, name)!r}"
+            )
 
 
 def newest_checkpoint(out: Path) -> Path | None:
@@ -341,16 +392,12 @@ def main(argv: list[str] | None = None) -> None:
     args = parse_args(argv)
     torch.set_num_threads(args.torch_threads)
     scenario_label = str(args.scenario)
-    if args.parts is not None and args.policy == "mlp":
-        if args.target_slots is not None:
-            raise uie.ParameterError("--target-slots: a mixture (parts) observes its largest target count")
-    elif args.target_slots is not None:
-        args.scenario = uie.load_scenario(args.scenario, observation__target_slots=args.target_slots)
     env = training_env(args)
     if isinstance(env, MixtureVecEnv) and args.policy == "mlp":
-        # The MLP is tied to the mixture's padded target slots: it is evaluated with them.
+        # The MLP is tied to the mixture's padded target slots: it is evaluated (and recorded) with them.
         args.target_slots = env.layout.kinds[0].slots
-        args.scenario = uie.load_scenario(args.scenario, observation__target_slots=args.target_slots)
+    # Evaluated in the env it trains in (the APF level too: the planners act in any action head).
+    args.scenario = env_options(args).apply(args.scenario)
     args.eval_max_steps = args.eval_max_steps or args.max_steps
     args.eval_seed_list = list(range(1000, 1000 + args.eval_seeds))
     (args.out / "checkpoints").mkdir(parents=True, exist_ok=True)
@@ -372,6 +419,7 @@ def main(argv: list[str] | None = None) -> None:
     if checkpoint is not None:
         algorithm = LivePPO if args.dead_uav_samples == "exclude" else PPO
         model = algorithm.load(checkpoint, env=env, device="cpu", tensorboard_log=tensorboard_log)
+        check_same_env(checkpoint, model, args)
         previous = args.out / "run.json"
         if previous.exists():
             sessions = json.loads(previous.read_text()).get("sessions", [])
@@ -381,7 +429,9 @@ def main(argv: list[str] | None = None) -> None:
             print(f"--resume: no checkpoint in {args.out / 'checkpoints'}; starting afresh", flush=True)
         model = new_model(args, env, tensorboard_log)
         if args.init_from is not None:
-            model.policy.load_state_dict(PPO.load(args.init_from, device="cpu").policy.state_dict())
+            source = PPO.load(args.init_from, device="cpu")
+            check_same_env(args.init_from, source, args)
+            model.policy.load_state_dict(source.policy.state_dict())
             print(f"policy weights from {args.init_from}", flush=True)
     if tensorboard_log is None:
         # SB3's default logger makes an empty SB3-<time> folder in the system temp folder per run.

@@ -6,8 +6,11 @@ may import them, never the reverse.
 
 Each single-world policy takes the env (a ParallelEnv from `uav_info_env.parallel_env`, or
 a bare ``uav_info_env._core.World``), and ``policy(observations)`` returns ``{agent: action}``
-for the live agents, with actions in the agents' ``Box(-1, 1, (4,))`` for their command kind —
-the same type a learned policy returns, so APF and PPO are compared on equal footing.
+for the live agents, with actions in the agents' ``Box(-1, 1, (4,))`` for their action head —
+a normalised command of the UAV's kind, or, for a UAV with the ``tracked_velocity`` head, the
+normalised desired velocity and yaw rate the policy plans (which the env tracks with the loop
+the policy would run itself) — the same type a learned policy returns, so APF and PPO are
+compared on equal footing.
 ``policy.actions()`` gives all UAVs' actions as one ``(num_uavs, 4)`` float32 array (zeros for
 disabled UAVs). The batched forms return ``(N, agents, 4)`` for every world of a batch in one
 Rust call.

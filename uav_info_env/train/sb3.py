@@ -51,6 +51,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
 from .._core import ParameterError, Scenario, as_actions
+from .checkpoint_env import IncompatibleCheckpointError, model_env_options
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
 from ..envs.parallel import parallel_env
 from ..envs.vector import BatchEnv, resolve_num_envs
@@ -407,11 +408,6 @@ class UpdateThreads(BaseCallback):
         return True
 
 
-class IncompatibleCheckpointError(ValueError):
-    """The checkpoint was trained on observations of another shape (another scenario layout:
-    other UAV or target counts), so it cannot act in this env."""
-
-
 def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) -> int | None:
     """The ``observation.target_slots`` (≥ 1) with which the agents of ``scenario`` (with
     ``overrides``, as for `uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
@@ -449,7 +445,7 @@ class PPOPolicy:
     A checkpoint with the entity encoder (``uav_info_env.train.nets``) plays the env's own observation
     layout, whatever its slot counts; a centralised-critic one acts from the agent's observation
     alone (its critic, and so the state, is not used to act). Any other checkpoint needs the
-    env's observations to have its training shape (else [`IncompatibleCheckpointError`][uav_info_env.train.sb3.IncompatibleCheckpointError])."""
+    env's observations to have its training shape (else [`IncompatibleCheckpointError`][uav_info_env.train.checkpoint_env.IncompatibleCheckpointError])."""
 
     def __init__(self, env: Any, checkpoint: str | os.PathLike[str] | PPO) -> None:
         self.env = env
@@ -457,6 +453,9 @@ class PPOPolicy:
             self.model = checkpoint
         else:
             self.model = PPO.load(os.fspath(checkpoint), device="cpu")
+        options = model_env_options(self.model)
+        if options is not None and (reason := options.mismatch(env.scenario)) is not None:
+            raise IncompatibleCheckpointError(f"checkpoint: {reason} (build the env with its EnvOptions.apply)")
         self._state_shape: tuple[int, ...] | None = None
         if isinstance(self.model.observation_space, gym.spaces.Dict):
             self._state_shape = self.model.observation_space["state"].shape

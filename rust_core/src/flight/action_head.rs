@@ -21,6 +21,32 @@ pub enum ActionHead {
     TrackedVelocity,
 }
 
+/// The desired rates `[vx, vy, vz, yaw_rate]` (m/s, rad/s) a `TrackedVelocity` action means:
+/// `a[0..3] · max_speed`, `a[3] · max_yaw_rate`, `a` clipped to [-1, 1] (NaN as 0).
+pub fn desired_velocity(action: &[f64; 4], limits: &CommandLimits) -> [f64; 4] {
+    let a = action.map(|x| if x.is_nan() { 0.0 } else { x.clamp(-1.0, 1.0) });
+    let scale = [
+        limits.max_speed,
+        limits.max_speed,
+        limits.max_speed,
+        limits.max_yaw_rate,
+    ];
+    std::array::from_fn(|i| a[i] * scale[i])
+}
+
+/// The `TrackedVelocity` action that asks for the rates `desired` (`[vx, vy, vz, yaw_rate]`, m/s
+/// and rad/s): the inverse of [`desired_velocity`], `desired / [max_speed ×3, max_yaw_rate]`,
+/// each component clipped to [-1, 1] (a rate beyond the UAV's limit asks for the limit).
+pub fn tracked_velocity_action(desired: &[f64; 4], limits: &CommandLimits) -> [f64; 4] {
+    let scale = [
+        limits.max_speed,
+        limits.max_speed,
+        limits.max_speed,
+        limits.max_yaw_rate,
+    ];
+    std::array::from_fn(|i| (desired[i] / scale[i]).clamp(-1.0, 1.0))
+}
+
 impl ActionHead {
     /// The command that `action` (clipped to [-1, 1], NaN as 0) means for a UAV of command kind
     /// `kind`, limits `limits`, rates `q_dot()` (`[vx, vy, vz, yaw_rate]`, asked for only by the
@@ -38,18 +64,42 @@ impl ActionHead {
         match self {
             ActionHead::Command => Ok(limits.command_from_normalized(kind, action)),
             ActionHead::TrackedVelocity => {
-                let a = action.map(|x| if x.is_nan() { 0.0 } else { x.clamp(-1.0, 1.0) });
-                let desired = [
-                    a[0] * limits.max_speed,
-                    a[1] * limits.max_speed,
-                    a[2] * limits.max_speed,
-                    a[3] * limits.max_yaw_rate,
-                ];
+                let desired = desired_velocity(action, limits);
                 let head = "the tracked_velocity head";
                 let command =
                     velocity_tracking_command(kind, &desired, &q_dot(), limits, dt, head)?;
                 Ok(limits.clamp(command))
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_desired_velocity_within_the_limits_round_trips_through_the_action() {
+        let limits = CommandLimits::default();
+        let desired = [
+            0.7 * limits.max_speed,
+            -0.2,
+            0.0,
+            -0.5 * limits.max_yaw_rate,
+        ];
+        let back = desired_velocity(&tracked_velocity_action(&desired, &limits), &limits);
+        for i in 0..4 {
+            assert!(
+                (back[i] - desired[i]).abs() < 1e-12,
+                "{desired:?} -> {back:?}"
+            );
+        }
+        // Beyond the limits the action asks for the limit; NaN asks for nothing.
+        let fast = tracked_velocity_action(&[3.0 * limits.max_speed, 0.0, 0.0, 0.0], &limits);
+        assert_eq!(fast[0], 1.0);
+        assert_eq!(
+            desired_velocity(&[f64::NAN, 2.0, 0.0, 0.0], &limits)[..2],
+            [0.0, limits.max_speed]
+        );
     }
 }

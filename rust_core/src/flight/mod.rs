@@ -16,7 +16,7 @@ mod rigid_body;
 mod vehicle;
 mod velocity_tracking;
 
-pub use action_head::ActionHead;
+pub use action_head::{desired_velocity, tracked_velocity_action, ActionHead};
 pub use airframe::{AirframeParams, ControllerGains, ProcessNoise, STANDARD_GRAVITY};
 pub use command::{Command, CommandKind, CommandLimits, DynamicsMode};
 pub use geometric_controller::{
@@ -30,6 +30,6 @@ pub use vehicle::{
     DIVERGENCE_DISTANCE, DIVERGENCE_SPEED, MAX_PHYSICS_DT, MAX_RATE_TIMES_DT,
 };
 pub use velocity_tracking::{
-    bound_acceleration, command_for_acceleration, tracking_acceleration, velocity_tracking_command,
-    VELOCITY_TIME_CONSTANT, WAYPOINT_LOOKAHEAD,
+    bound_acceleration, command_for_acceleration, tracking_acceleration, velocity_for_acceleration,
+    velocity_tracking_command, VELOCITY_TIME_CONSTANT, WAYPOINT_LOOKAHEAD,
 };

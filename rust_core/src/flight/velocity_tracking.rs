@@ -38,6 +38,13 @@ pub fn tracking_acceleration(
     bound_acceleration(raw, limits.max_accel, limits.max_yaw_accel)
 }
 
+/// The desired rates whose tracking asks for the acceleration `accel` from the rates `q_dot`:
+/// `q_dot + VELOCITY_TIME_CONSTANT · accel`, the inverse of [`tracking_acceleration`] (exact
+/// while `accel` is within the bounds, as a planner's bounded acceleration is).
+pub fn velocity_for_acceleration(q_dot: &[f64; 4], accel: &[f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|i| q_dot[i] + VELOCITY_TIME_CONSTANT * accel[i])
+}
+
 /// The command of kind `kind` that carries out the acceleration `accel` (eq. (2)'s u) over one
 /// decision period `dt` from the rates `q_dot`: `accel` is `accel` itself, `velocity` the
 /// velocity it reaches at the end of the period, `waypoint` the point [`WAYPOINT_LOOKAHEAD`]
@@ -106,6 +113,19 @@ mod tests {
         let a = tracking_acceleration(&[3.0, -3.0, 0.0, 0.0], &[0.0; 4], &limits);
         assert!((a[0].hypot(a[1]) - limits.max_accel).abs() < 1e-12, "{a:?}");
         assert!((a[0] + a[1]).abs() < 1e-12, "{a:?}");
+    }
+
+    #[test]
+    fn the_velocity_for_a_bounded_acceleration_is_tracked_back_into_it() {
+        let limits = CommandLimits::default();
+        let q_dot = [1.2, -0.4, 0.3, 0.2];
+        for accel in [[2.0, -1.0, 0.5, 0.3], [0.0; 4], [-2.9, 0.0, 0.0, -0.1]] {
+            let desired = velocity_for_acceleration(&q_dot, &accel);
+            let back = tracking_acceleration(&desired, &q_dot, &limits);
+            for i in 0..4 {
+                assert!((back[i] - accel[i]).abs() < 1e-12, "{accel:?} -> {back:?}");
+            }
+        }
     }
 
     #[test]

@@ -2,7 +2,7 @@ use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::commands::command_from_plan;
+use super::commands::action_from_plan;
 use crate::planner::{
     attractive_potential, EscapeRoadmap, ModePlanner, PlannerInput, PlannerMode, PlannerParams,
     PlanningVehicle,
@@ -78,7 +78,8 @@ impl ApfTeam {
     }
 
     /// One decision for every UAV of `world`: writes each live UAV's env action (normalised to
-    /// `[-1, 1]⁴` for its command kind) into `actions`; disabled UAVs get zeros.
+    /// `[-1, 1]⁴` for its action head: its command kind, or its desired velocity) into
+    /// `actions`; disabled UAVs get zeros.
     pub fn act(&mut self, world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
         let scenario = world.scenario();
         let params = &scenario.planner;
@@ -107,9 +108,7 @@ impl ApfTeam {
             };
             let space = world.planning_view(uav, None)?;
             let output = self.planners[uav].plan(&input, &space, params, &vehicle, &mut self.rng);
-            let kind = world.command_kind(uav)?;
-            let command = command_from_plan(kind, &input, &output, &format!("uav_{uav}"))?;
-            *action = spec.limits.normalized_from_command(&command);
+            *action = action_from_plan(world, uav, &input, &output)?;
         }
         Ok(())
     }

@@ -23,7 +23,9 @@ mod oracle;
 mod team_policy;
 
 pub use apf_team::ApfTeam;
-pub use commands::{command_from_plan, velocity_tracking_action, VELOCITY_TIME_CONSTANT};
+pub use commands::{
+    action_from_plan, command_from_plan, velocity_tracking_action, VELOCITY_TIME_CONSTANT,
+};
 pub use greedy::greedy_actions;
 pub use grid::BaselineParams;
 pub use informative_greedy::{GreedyProgress, InformativeGreedyTeam};

@@ -1,0 +1,195 @@
+"""The env a checkpoint was trained in: the training scripts' env-option flags reach every
+scenario of the training distribution, the checkpoint records them, and the leaderboard plays
+the checkpoint in that env (an old checkpoint, without the record, plays exactly as before)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import uav_info_env as uie  # noqa: E402
+from baseline_scripts import load_baseline  # noqa: E402
+from uav_info_env.train.checkpoint_env import (  # noqa: E402
+    EnvOptions,
+    IncompatibleCheckpointError,
+    read_env_options,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+OPTIONS = ["--action-kind", "tracked_velocity", "--budget-distance", "40", "--relative-scale", "150",
+           "--uav-slots", "4"]  # fmt: skip
+RECORD = {"version": 1, "action_kind": "tracked_velocity", "budget_distance": 40.0, "relative_scale": 150.0,
+          "uav_slots": 4}  # fmt: skip
+TINY_IMITATION = [
+    "--steps-per-round", "12", "--epochs", "1", "--batch-size", "64", "--eval-seeds", "0",
+    "--validation-fraction", "0", "--entity-hidden", "8", "--max-steps", "60",
+]  # fmt: skip
+
+
+def tiny_mixture(tmp_path: Path) -> Path:
+    config = tmp_path / "tiny.toml"
+    config.write_text(
+        'scenario = "paper_single"\n'
+        "[[parts]]\nscenario = \"paper_single\"\nnum_worlds = 2\n"
+        "[[parts]]\ngenerate = { num_uavs = 3, num_targets = 7, seed = 9 }\nnum_worlds = 2\n"
+    )
+    return config
+
+
+def uav_fields(scenario) -> list[tuple[str, str]]:
+    return [(u["action"], u["command"]) for u in scenario.to_dict()["uavs"]]
+
+
+def test_options_set_every_field_and_keep_the_rest() -> None:
+    base = uie.load_scenario("paper_heterogeneous")
+    applied = EnvOptions.from_record(RECORD).apply(base)
+    spec = applied.to_dict()
+    assert spec["budget"]["distance"] == 40.0
+    assert spec["observation"]["relative_scale"] == 150.0 and spec["observation"]["uav_slots"] == 4
+    assert [a for a, _ in uav_fields(applied)] == ["tracked_velocity"] * len(spec["uavs"])
+    assert [c for _, c in uav_fields(applied)] == [c for _, c in uav_fields(base)]  # own command kinds kept
+    # A command kind given sets that kind on every UAV; no option changes nothing.
+    assert set(uav_fields(EnvOptions(action_kind="velocity").apply(base))) == {("command", "velocity")}
+    assert EnvOptions().apply(base).to_dict() == base.to_dict()
+    assert EnvOptions().record() == {"version": 1}
+
+
+@pytest.mark.parametrize(
+    ("flag", "value"),
+    [("--budget-distance", "-1"), ("--budget-distance", "nan"), ("--relative-scale", "inf"),
+     ("--relative-scale", "1e-9"), ("--uav-slots", "-1"), ("--uav-slots", "100000"), ("--target-slots", "0")],
+)  # fmt: skip
+@pytest.mark.parametrize("script", ["ppo", "imitate"])
+def test_a_bad_env_option_is_refused_naming_its_flag(script: str, flag: str, value: str) -> None:
+    with pytest.raises(uie.ParameterError, match=flag):
+        load_baseline(script).parse_args([flag, value])
+
+
+def test_a_malformed_record_is_refused() -> None:
+    for record in ({"version": 2}, {"version": 1, "typo": 1}, {"version": 1, "uav_slots": 2.5}, [1], None,
+                   {"version": 1, "budget_distance": -3.0}, {"version": 1, "action_kind": "teleport"}):  # fmt: skip
+        with pytest.raises(uie.ParameterError, match="uav_info_env_env"):
+            EnvOptions.from_record(record)
+
+
+@pytest.mark.parametrize("script", ["ppo", "imitate"])
+def test_the_options_reach_every_part_of_the_training_distribution(tmp_path: Path, script: str) -> None:
+    """Built-in and generated parts alike train with the head, budget, scale and slots."""
+    ppo = load_baseline("ppo")
+    argv = ["--config", str(tiny_mixture(tmp_path)), "--policy", "entity", *OPTIONS]
+    args = ppo.parse_args(argv) if script == "ppo" else load_baseline("imitate").ppo_args(
+        load_baseline("imitate").parse_args(argv))  # fmt: skip
+    env = ppo.training_env(args)
+    assert len(env.parts) == 2
+    for part in env.parts:
+        spec = part.env.scenario.to_dict()
+        assert {u["action"] for u in spec["uavs"]} == {"tracked_velocity"}
+        assert spec["budget"]["distance"] == 40.0
+        assert (spec["observation"]["relative_scale"], spec["observation"]["uav_slots"]) == (150.0, 4)
+    env.close()
+
+
+def played_alone(checkpoint: Path, entry_name: str, seed: int, scenario, max_steps: int) -> dict:
+    """One episode of the checkpoint on a suite entry, in the env built here by hand."""
+    lb = load_baseline("leaderboard")
+    from uav_info_env.train.sb3 import PPOPolicy
+
+    entry = next(e for e in lb.load_suite(lb.DEFAULT_SUITE)["entries"] if e["name"] == entry_name)
+    env = uie.parallel_env(scenario=scenario, max_steps=min(max_steps, entry["max_steps"]))
+    return lb.run_episode(env, PPOPolicy(env, checkpoint), seed, entry.get("distance_budget", 100.0))
+
+
+def test_a_tracked_velocity_dagger_checkpoint_plays_every_suite_entry_with_its_head(tmp_path: Path) -> None:
+    imitate = load_baseline("imitate")
+    out = tmp_path / "run"
+    imitate.main(["--config", str(tiny_mixture(tmp_path)), "--rounds", "2", "--beta", "0", "--out", str(out),
+                  *OPTIONS, *TINY_IMITATION])  # fmt: skip
+    assert read_env_options(out / "model.zip") == EnvOptions.from_record(RECORD)
+    assert json.loads((out / "run.json").read_text())["options"]["action_kind"] == "tracked_velocity"
+
+    lb = load_baseline("leaderboard")
+    board = tmp_path / "board"
+    lb.main(["--policies", "", "--ppo", str(out / "model.zip"), "--seeds-per-entry", "1", "--max-steps", "20",
+             "--out", str(board), "--no-plots"])  # fmt: skip
+    report = json.loads((board / "leaderboard.json").read_text())
+    assert report["skipped"]["ppo:model"] == {}
+    episodes = report["episodes"]["ppo:model"]
+    assert [e["entry"] for e in episodes] == [e["name"] for e in lb.load_suite(lb.DEFAULT_SUITE)["entries"]]
+    assert all(e["env_options"] == RECORD for e in episodes)
+    assert "tracked_velocity" in (board / "LEADERBOARD.md").read_text()
+    # The leaderboard's episode is the one played in the env built with the head, budget, scale
+    # and slots by hand: what the UAVs flew and removed.
+    heldout = next(e for e in episodes if e["entry"] == "heldout_16uav")  # generated, 16 UAVs
+    for e in (episodes[0], heldout):
+        suite_entry = next(x for x in lb.load_suite(lb.DEFAULT_SUITE)["entries"] if x["name"] == e["entry"])
+        scenario = lb.scenario_of(suite_entry, lb.layout_seed(suite_entry, e["seed"]))
+        by_hand = uie.load_scenario(scenario, budget__distance=40.0, observation__relative_scale=150.0,
+                                    observation__uav_slots=4)  # fmt: skip
+        alone = played_alone(out / "model.zip", e["entry"], e["seed"],
+                             uie.parallel_env(by_hand, action_kind="tracked_velocity").scenario, 20)  # fmt: skip
+        for key in ("distance_m", "entropy_removed_bits", "budget_removed_pct"):
+            assert e[key] == pytest.approx(alone[key], rel=1e-9, abs=1e-12), (e["entry"], key)
+
+
+def test_a_checkpoint_is_refused_in_an_env_of_another_head(tmp_path: Path) -> None:
+    imitate = load_baseline("imitate")
+    out = tmp_path / "run"
+    imitate.main(["--scenario", "paper_single", "--num-worlds", "1", "--rounds", "1", "--out", str(out), *OPTIONS,
+                  *TINY_IMITATION])  # fmt: skip
+    from uav_info_env.train.sb3 import PPOPolicy
+
+    with pytest.raises(IncompatibleCheckpointError, match=r"uavs\[0\]"):
+        PPOPolicy(uie.parallel_env("paper_single", observation__relative_scale=150.0), out / "model.zip")
+    with pytest.raises(IncompatibleCheckpointError, match="relative_scale"):
+        PPOPolicy(uie.parallel_env("paper_single", action_kind="tracked_velocity"), out / "model.zip")
+    # Fine-tuning or resuming with other env options is refused, naming the flag.
+    with pytest.raises(uie.ParameterError, match="--action-kind"):
+        load_baseline("ppo").main(["--scenario", "paper_single", "--policy", "entity", "--entity-hidden", "8",
+                                   "--init-from", str(out / "model.zip"), "--total-timesteps", "8", "--max-steps", "60",
+                                   "--eval-max-steps", "5",
+                                   "--eval-seeds", "1", "--out", str(tmp_path / "ft"), "--no-progress"])  # fmt: skip
+
+
+def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: Path) -> None:
+    ppo = load_baseline("ppo")
+    out = tmp_path / "ppo"
+    ppo.main(["--config", str(tiny_mixture(tmp_path)), "--policy", "entity", "--entity-hidden", "8",
+              "--total-timesteps", "64", "--n-steps", "8", "--batch-size", "64", "--n-epochs", "1",
+              "--eval-every", "100000", "--eval-seeds", "1", "--eval-max-steps", "5", "--max-steps", "60",
+              "--out", str(out), "--no-progress", *OPTIONS])  # fmt: skip
+    assert read_env_options(out / "model.zip") == EnvOptions.from_record(RECORD)
+    lb = load_baseline("leaderboard")
+    board = tmp_path / "board"
+    lb.main(["--policies", "", "--ppo", str(out / "model.zip"), "--entries", "paper_heterogeneous,procedural_8uav",
+             "--seeds", "0", "--max-steps", "20", "--out", str(board), "--no-plots"])  # fmt: skip
+    episodes = json.loads((board / "leaderboard.json").read_text())["episodes"]["ppo:model"]
+    assert [e["entry"] for e in episodes] == ["paper_heterogeneous", "procedural_8uav"]
+    heterogeneous = uie.load_scenario("paper_heterogeneous", budget__distance=40.0,
+                                      observation__relative_scale=150.0, observation__uav_slots=4)  # fmt: skip
+    alone = played_alone(out / "model.zip", "paper_heterogeneous", 0,
+                         uie.parallel_env(heterogeneous, action_kind="tracked_velocity").scenario, 20)  # fmt: skip
+    assert episodes[0]["distance_m"] == pytest.approx(alone["distance_m"], rel=1e-9)
+    assert episodes[0]["env_options"] == RECORD
+
+
+def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Path) -> None:
+    """A checkpoint without the record: every entry's env as the entry defines it, so the
+    committed suite-v2 figures are reproduced (paper_single, seed 0, full step limit)."""
+    checkpoint = ROOT / "docs" / "checkpoints" / "dagger_entity_r2_s0.zip"
+    assert read_env_options(checkpoint) is None
+    committed = json.loads((ROOT / "docs" / "leaderboard" / "leaderboard.json").read_text())
+    old = next(e for e in committed["episodes"]["ppo:dagger_entity_r2_s0"] if (e["entry"], e["seed"]) == ("paper_single", 0))
+    lb = load_baseline("leaderboard")
+    lb.main(["--policies", "", "--ppo", str(checkpoint), "--entries", "paper_single", "--seeds", "0",
+             "--out", str(tmp_path), "--no-plots"])  # fmt: skip
+    (new,) = json.loads((tmp_path / "leaderboard.json").read_text())["episodes"]["ppo:dagger_entity_r2_s0"]
+    assert "env_options" not in new
+    for key in ("budget_removed_pct", "distance_m", "entropy_removed_bits", "collisions"):
+        assert new[key] == pytest.approx(old[key], rel=1e-6, abs=1e-9), key
+    assert not math.isnan(new["budget_removed_pct"]) and np.isfinite(new["distance_m"])
