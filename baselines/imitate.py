@@ -96,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--expert", choices=sorted(EXPERTS), default="informative_greedy", help="the planner imitated")
     parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
     parser.add_argument("--entity-hidden", type=int, default=64, help="entity encoder width per part")
+    parser.add_argument("--entity-pooling", choices=("deepset", "attention"), default="deepset",
+                        help="how the entity encoder pools a kind's slots (as ppo.py's)")
     ppo.add_env_option_flags(parser)
     parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=64,
                         help="worlds (without parts); --num-worlds is the old name")
@@ -141,7 +143,8 @@ def ppo_args(args: argparse.Namespace) -> argparse.Namespace:
     """``ppo.py``'s options for the same network and training distribution (its defaults
     otherwise), so that the env and the model are built as PPO builds them."""
     built = ppo.parse_args(
-        ["--policy", args.policy, "--entity-hidden", str(args.entity_hidden), "--seed", str(args.seed),
+        ["--policy", args.policy, "--entity-hidden", str(args.entity_hidden), "--entity-pooling", args.entity_pooling,
+         "--seed", str(args.seed),
          "--scenario", str(args.scenario), "--num-worlds", str(args.num_worlds),
          "--max-steps", str(args.max_steps), "--threads", str(args.threads)]
     )  # fmt: skip

@@ -563,3 +563,27 @@ def communication_world(communication: dict, steps: int, seed: int) -> str:
     if copy_of.snapshot() != world.snapshot():
         raise Violation("a snapshot round trip changed the knowledge")
     return f"steps={world.steps}"
+
+
+def checkpoint_record(record) -> str:
+    """A checkpoint's env record (``uav_info_env.train.checkpoint_env``): refused with
+    ``ParameterError``, or options that build a world whose reference policy flies finite actions
+    in [-1, 1] in every head."""
+    from uav_info_env.train.checkpoint_env import EnvOptions
+
+    try:
+        options = EnvOptions.from_record(record)
+    except u.ParameterError:
+        return "refused"
+    world = u.World(options.apply("paper_heterogeneous"))
+    world.reset(0)
+    team = _core.ApfTeam(world.num_uavs, 0)
+    for _ in range(5):
+        if world.terminated or world.truncated:
+            break
+        actions = team.act(world)
+        _finite("APF actions", actions)
+        if np.abs(actions).max() > 1.0:
+            raise Violation(f"APF actions outside [-1, 1]: {np.abs(actions).max()}")
+        _step_checked(world, actions)
+    return "flown"

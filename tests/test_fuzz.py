@@ -415,3 +415,17 @@ HOSTILE_RADIO = st.fixed_dictionaries(
 @given(VALID_RADIO | HOSTILE_RADIO, st.integers(1, 40), st.integers(0, 2**64 - 1))
 def test_communication_sections(worker, communication, steps, seed):
     check(worker, "communication", "communication_world", communication, steps, seed, timeout=60)
+
+
+# --- checkpoint env records ------------------------------------------------------------------
+
+RECORD_VALUES = st.sampled_from(["tracked_velocity", "accel", "velocity", "waypoint", "thrust_torque", "teleport"]) | VALUES
+
+
+@FUZZ
+@given(st.fixed_dictionaries(
+    {"version": st.just(1) | VALUES},
+    optional={k: RECORD_VALUES for k in ("action_kind", "budget_distance", "relative_scale", "uav_slots", "target_slots", "typo")},
+) | VALUES)  # fmt: skip
+def test_checkpoint_env_records(worker, record):
+    check(worker, "checkpoint records", "checkpoint_record", record, timeout=60)

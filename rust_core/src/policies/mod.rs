@@ -16,6 +16,8 @@ mod apf_variant_tests;
 pub mod commands;
 mod greedy;
 pub mod grid;
+#[cfg(test)]
+mod head_tests;
 mod informative_greedy;
 #[cfg(test)]
 mod interrupt_tests;
