@@ -8,7 +8,11 @@ APF's level on the same evaluation seeds.
 
 The runs must share their evaluation points (same ``eval_every``); the table printed (and
 written beside the PNG as CSV) gives, per point, the mean, the CI's half-width, the IQM and its
-CI, and the seeds.
+CI, and the seeds. ``imitate.py``'s ``imitate.csv`` files are read too: the points are then its
+rounds (0: behaviour cloning), the reference line the expert's level on the same seeds.
+
+    .venv/bin/python baselines/learning_curves.py out/iev_s{0,1,2}/imitate.csv --label "DAgger" \
+        --out docs/training_runs/dagger_velocity/learning_curves.png
 """
 
 from __future__ import annotations
@@ -27,12 +31,21 @@ from rl_stats import iqm_ci, mean_ci  # noqa: E402
 
 
 def read_eval(path: Path) -> dict[int, tuple[float, float]]:
-    """agent-steps -> (PPO's mean entropy removed, APF's) of one run's eval.csv."""
+    """agent-steps -> (PPO's mean entropy removed, APF's) of one run's eval.csv; for an
+    ``imitate.csv``, round -> (the network's, the expert's)."""
     with open(path, newline="") as f:
-        return {
-            int(row["agent_steps"]): (float(row["ppo_entropy_removed_bits"]), float(row["apf_entropy_removed_bits"]))
-            for row in csv.DictReader(f)
-        }
+        rows = list(csv.DictReader(f))
+    if rows and "round" in rows[0]:
+        return {int(r["round"]): (float(r["entropy_removed_bits"]), float(r["expert_entropy_removed_bits"])) for r in rows}
+    return {
+        int(row["agent_steps"]): (float(row["ppo_entropy_removed_bits"]), float(row["apf_entropy_removed_bits"]))
+        for row in rows
+    }
+
+
+def is_imitation(path: Path) -> bool:
+    with open(path, newline="") as f:
+        return "round" in (csv.DictReader(f).fieldnames or [])
 
 
 def curves(runs: list[dict[int, tuple[float, float]]]) -> list[dict]:
@@ -58,12 +71,19 @@ def main(argv: list[str] | None = None) -> list[dict]:
     rows = curves([read_eval(p) for p in args.eval_csv])
     if not rows:
         parser.error("the runs share no evaluation point")
+    imitation = {is_imitation(p) for p in args.eval_csv}
+    if len(imitation) != 1:
+        parser.error("give eval.csv files of ppo.py runs or imitate.csv files of imitate.py runs, not both")
+    imitation = imitation.pop()
+    step, reference = ("round", "expert") if imitation else ("agent-steps", "APF")
     args.out.parent.mkdir(parents=True, exist_ok=True)
+    names = {"agent_steps": "round", "apf": "expert"} if imitation else {}
+    written = [{names.get(k, k): v for k, v in r.items()} for r in rows]
     with open(args.out.with_suffix(".csv"), "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer = csv.DictWriter(f, fieldnames=list(written[0]))
         writer.writeheader()
-        writer.writerows(rows)
-    print("| agent-steps | entropy removed (bits), mean ± 95 % CI | IQM [95 % bootstrap CI] | seeds | APF |")
+        writer.writerows(written)
+    print(f"| {step} | entropy removed (bits), mean ± 95 % CI | IQM [95 % bootstrap CI] | seeds | {reference} |")
     print("|---|---|---|---|---|")
     for r in rows:
         ci = "n/a" if np.isnan(r["ci95"]) else f"{r['ci95']:.2f}"
@@ -75,7 +95,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    x = np.array([r["agent_steps"] for r in rows]) / 1e6
+    x = np.array([r["agent_steps"] for r in rows]) / (1 if imitation else 1e6)
     mean = np.array([r["mean"] for r in rows])
     half = np.nan_to_num(np.array([r["ci95"] for r in rows]))
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
@@ -84,8 +104,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ax.plot(x, [r["iqm"] for r in rows], marker=".", linestyle=":", label="IQM")
     ax.fill_between(x, [r["iqm_low"] for r in rows], [r["iqm_high"] for r in rows], alpha=0.15,
                     label="IQM's 95 % stratified bootstrap CI")  # fmt: skip
-    ax.axhline(rows[0]["apf"], color="k", linestyle="--", label="APF (same evaluation seeds)")
-    ax.set_xlabel("agent-steps (millions)")
+    ax.axhline(rows[0]["apf"], color="k", linestyle="--", label=f"{reference} (same evaluation seeds)")
+    ax.set_xlabel("round (0: behaviour cloning)" if imitation else "agent-steps (millions)")
     ax.set_ylabel("entropy removed per evaluation episode (bits)")
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)

@@ -38,3 +38,23 @@ def test_mean_and_t_interval_over_seeds_at_shared_points(tmp_path):
     two = CURVES.main([str(paths[0]), str(paths[1]), "--out", str(out)])
     assert [r["agent_steps"] for r in two] == [100, 200]
     assert two[1]["ci95"] == pytest.approx(12.706 * math.sqrt(2) / math.sqrt(2), rel=1e-3)
+
+
+def test_imitation_runs_are_curves_over_rounds_against_the_expert(tmp_path):
+    paths = []
+    for i, bits in enumerate([[5.0, 9.0], [7.0, 11.0], [6.0, 10.0]]):
+        paths.append(tmp_path / f"imitate_{i}.csv")
+        with open(paths[-1], "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["round", "samples", "round_samples", "train_loss", "validation_loss", "wall_s",
+                             "entropy_removed_bits", "expert_entropy_removed_bits"])
+            for k, b in enumerate(bits):
+                writer.writerow([k, 100 * (k + 1) + i, 100 + i, 0.1, 0.1, 1.0, b, 24.0])
+    out = tmp_path / "curves.png"
+    CURVES.main([str(p) for p in paths] + ["--out", str(out)])
+    with open(out.with_suffix(".csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["round"]) for r in rows] == [0, 1]  # rounds shared although sample counts differ
+    assert float(rows[1]["mean"]) == pytest.approx(10.0)
+    assert float(rows[1]["ci95"]) == pytest.approx(4.302652729911275 * 1.0 / math.sqrt(3))  # t(0.975, 2) · sd / √n
+    assert float(rows[0]["expert"]) == 24.0
