@@ -67,7 +67,6 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
-import uav_info_env as uie
 from uav_info_env import policies
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
@@ -133,9 +132,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
     if args.eval_seeds < 0:
         parser.error(f"--eval-seeds: must be >= 0, got {args.eval_seeds}")
-    ppo.env_options(args)
-    if args.parts is not None and args.target_slots is not None:
-        raise uie.ParameterError("--target-slots: a mixture (parts) observes its largest target count")
+    ppo.check_env_flags(args)
     return args
 
 

@@ -209,6 +209,14 @@ def env_options(args: argparse.Namespace) -> EnvOptions:
     return options
 
 
+def check_env_flags(args: argparse.Namespace) -> None:
+    """The env-option flags as given on the command line or in the config file: valid, and no
+    ``--target-slots`` with parts (a mixture observes its largest target count)."""
+    env_options(args)
+    if args.parts is not None and args.target_slots is not None:
+        raise uie.ParameterError("--target-slots: a mixture (parts) observes its largest target count")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--config", type=Path, help="TOML file of options (underscored names) and parts")
@@ -304,9 +312,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         parser.error(f"--gamma: must be in (0, 1], got {args.gamma}")
     if not 0.0 <= args.gae_lambda <= 1.0:
         parser.error(f"--gae-lambda: must be in [0, 1], got {args.gae_lambda}")
-    env_options(args)
-    if args.parts is not None and args.target_slots is not None:
-        raise uie.ParameterError("--target-slots: a mixture (parts) observes its largest target count")
+    check_env_flags(args)
     return args
 
 

@@ -193,3 +193,10 @@ def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Pat
     for key in ("budget_removed_pct", "distance_m", "entropy_removed_bits", "collisions"):
         assert new[key] == pytest.approx(old[key], rel=1e-6, abs=1e-9), key
     assert not math.isnan(new["budget_removed_pct"]) and np.isfinite(new["distance_m"])
+
+
+@pytest.mark.parametrize("script", ["ppo", "imitate"])
+def test_target_slots_with_parts_are_refused(tmp_path: Path, script: str) -> None:
+    """A mixture observes its largest target count: a --target-slots it would not train with is refused."""
+    with pytest.raises(uie.ParameterError, match="--target-slots"):
+        load_baseline(script).parse_args(["--config", str(tiny_mixture(tmp_path)), "--target-slots", "5"])
