@@ -16,6 +16,8 @@ mod apf_variant_tests;
 pub mod commands;
 mod greedy;
 pub mod grid;
+#[cfg(test)]
+mod head_tests;
 mod informative_greedy;
 #[cfg(test)]
 mod interrupt_tests;
@@ -23,7 +25,9 @@ mod oracle;
 mod team_policy;
 
 pub use apf_team::ApfTeam;
-pub use commands::{command_from_plan, velocity_tracking_action, VELOCITY_TIME_CONSTANT};
+pub use commands::{
+    action_from_plan, command_from_plan, velocity_tracking_action, VELOCITY_TIME_CONSTANT,
+};
 pub use greedy::greedy_actions;
 pub use grid::BaselineParams;
 pub use informative_greedy::{GreedyProgress, InformativeGreedyTeam};
