@@ -51,6 +51,7 @@ from stable_baselines3.common.logger import Logger
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
+from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
 
@@ -182,6 +183,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="deepset",
         help="how the entity encoder pools a kind's slots: masked mean and max, or the own state's attention",
     )
+    parser.add_argument(
+        "--normalize-observations",
+        action=argparse.BooleanOptionalAction,
+        default=False,
+        help="a running mean/variance normaliser in front of the network (masks and padding untouched), "
+        "saved with the checkpoint (uav_info_env.train.normalize)",
+    )
     parser.add_argument("--total-timesteps", type=int, default=1_000_000, help="agent-steps")
     parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=256,
                         help="worlds per batch step (without parts); --num-worlds is the old name")
@@ -305,9 +313,14 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
     policy: Any = "MlpPolicy"
     # Adam's multi-tensor implementation: the same update, fewer per-parameter kernel calls.
     policy_kwargs: dict[str, Any] = {"optimizer_kwargs": {"foreach": True}, "log_std_init": args.log_std_init}
+    layout = env.layout if isinstance(env, MixtureVecEnv) else EntityLayout.of_observation(env.env.scenario)
+    if args.policy == "mlp" and args.normalize_observations:
+        policy_kwargs["features_extractor_class"] = NormalizedFlattenExtractor
+        policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
     if args.policy != "mlp":
-        layout = env.layout if isinstance(env, MixtureVecEnv) else EntityLayout.of_observation(env.env.scenario)
         extractor_kwargs: dict[str, Any] = {"layout": layout, "hidden": args.entity_hidden, "pooling": args.entity_pooling}
+        if args.normalize_observations:
+            extractor_kwargs["normalize"] = True
         if args.policy == "ctde":
             policy = CentralisedCriticPolicy
             extractor_kwargs["state_layout"] = env.state_layout
@@ -389,9 +402,12 @@ def main(argv: list[str] | None = None) -> None:
     done = int(model.num_timesteps)
     env.seed(args.seed + done)
     callback = EvalAgainstApf(args, apf_level, started, done)
-    callbacks: Any = callback
+    callbacks: Any = [callback]
+    if normalizers(model.policy):
+        callbacks.append(NormalizerUpdate())
     if args.torch_update_threads is not None:
-        callbacks = CallbackList([callback, UpdateThreads(args.torch_update_threads, args.torch_threads)])
+        callbacks.append(UpdateThreads(args.torch_update_threads, args.torch_threads))
+    callbacks = CallbackList(callbacks)
     train_started = time.perf_counter()
     model.learn(
         max(args.total_timesteps - done, 0),

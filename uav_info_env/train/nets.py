@@ -35,6 +35,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
 from .._core import Scenario, observation_layout
+from .normalize import ObservationNormalizer
 
 __all__ = [
     "CentralisedCriticPolicy",
@@ -197,16 +198,19 @@ POOLINGS = {"deepset": _DeepSet, "attention": _AttentionPool}
 
 
 class _EntityEncoder(nn.Module):
-    def __init__(self, layout: EntityLayout, hidden: int, pooling: str = "deepset") -> None:
+    def __init__(self, layout: EntityLayout, hidden: int, pooling: str = "deepset", normalize: bool = False) -> None:
         super().__init__()
         if pooling not in POOLINGS:
             raise ValueError(f"pooling: expected one of {sorted(POOLINGS)}, got {pooling!r}")
         self.layout = layout
+        self.normalizer = ObservationNormalizer(layout) if normalize else None
         self.own = nn.Sequential(nn.Linear(layout.own, hidden), nn.ReLU()) if layout.own else None
         self.sets = nn.ModuleList(POOLINGS[pooling](k.width, hidden) for k in layout.kinds)
         self.out_dim = (hidden if layout.own else 0) + sum(s.out_dim for s in self.sets)
 
     def forward(self, values: torch.Tensor) -> torch.Tensor:
+        if self.normalizer is not None:
+            values = self.normalizer(values)
         own, entities = self.layout.split(values)
         own_embedded = self.own(own) if self.own is not None else None
         parts = [s(e, own_embedded) for s, e in zip(self.sets, entities)]
@@ -224,15 +228,23 @@ class EntityExtractor(BaseFeaturesExtractor):
     agent's observation (a Box, or the ``obs`` entry of a Dict). ``layout``:
     `EntityLayout.of_observation`; ``hidden``: embedding width per part; ``pooling``:
     ``"deepset"`` (default: masked mean and max) or ``"attention"`` (the own state's query over
-    the unmasked slots, and the masked max; padded slots skipped)."""
+    the unmasked slots, and the masked max; padded slots skipped); ``normalize``: an
+    `ObservationNormalizer` (``uav_info_env.train.normalize``) in front, whose running
+    statistics are saved with the weights (default ``False``: raw observations, as every
+    checkpoint trained before it)."""
 
     def __init__(
-        self, observation_space: gym.Space, layout: EntityLayout, hidden: int = 64, pooling: str = "deepset"
+        self,
+        observation_space: gym.Space,
+        layout: EntityLayout,
+        hidden: int = 64,
+        pooling: str = "deepset",
+        normalize: bool = False,
     ) -> None:
         space = observation_space["obs"] if isinstance(observation_space, gym.spaces.Dict) else observation_space
         if space.shape != (layout.size,):
             raise ValueError(f"layout: describes {layout.size} values, the observations have {space.shape}")
-        encoder = _EntityEncoder(layout, hidden, pooling)
+        encoder = _EntityEncoder(layout, hidden, pooling, normalize)
         super().__init__(observation_space, encoder.out_dim)
         self.encoder = encoder
 
@@ -252,8 +264,9 @@ class CentralCriticExtractor(BaseFeaturesExtractor):
         state_layout: EntityLayout,
         hidden: int = 64,
         pooling: str = "deepset",
+        normalize: bool = False,
     ) -> None:
-        actor = EntityExtractor(observation_space, layout, hidden, pooling)
+        actor = EntityExtractor(observation_space, layout, hidden, pooling, normalize)
         super().__init__(observation_space, actor.features_dim)
         self.obs_encoder = actor.encoder
         self.state_encoder = _EntityEncoder(state_layout, hidden, pooling)

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The ablation of the PPO set-up in docs/training.md ("Ablation of the PPO set-up"): each arm of
+# baselines/configs/ablation/setup/ (one change from the old set-up) trained with seeds 0 and 1
+# side by side (two processes, torch and the engine on one thread each, under nice), then every
+# checkpoint ranked on suite v1 (the first 3 seeds per entry, step limits capped at 600).
+#   bash docs/training_runs/ablation_setup.sh train baseline live_samples ...   # arms, in order
+#   bash docs/training_runs/ablation_setup.sh rank                              # every trained arm
+# Logs, eval.csv and run.json land in docs/training_runs/ablation_setup/, checkpoints in
+# out/ablation_setup/.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+logs=docs/training_runs/ablation_setup
+out=out/ablation_setup
+mkdir -p "$logs" "$out"
+export OMP_NUM_THREADS=1
+
+train() {  # arm seed
+    local run="$1_s$2"
+    nice -n 10 .venv/bin/python baselines/ppo.py --config "baselines/configs/ablation/setup/$1.toml" \
+        --seed "$2" --out "$out/$run" --no-progress > "$logs/$run.log" 2>&1
+    cp "$out/$run/eval.csv" "$logs/${run}_eval.csv"
+    cp "$out/$run/run.json" "$logs/${run}_run.json"
+    cp "$out/$run/model.zip" "$out/$run.zip"
+}
+
+case "${1:-}" in
+train)
+    shift
+    for arm in "$@"; do
+        train "$arm" 0 & first=$!
+        train "$arm" 1 & second=$!
+        wait "$first" && wait "$second"
+    done
+    ;;
+rank)
+    checkpoints=()
+    for zip in "$out"/*_s[0-9].zip; do checkpoints+=(--ppo "$zip"); done
+    nice -n 10 .venv/bin/python baselines/leaderboard.py --policies greedy,apf "${checkpoints[@]}" \
+        --seeds-per-entry 3 --max-steps 600 --out "$logs/leaderboard" > "$logs/leaderboard.log" 2>&1
+    ;;
+*)
+    echo "usage: $0 train ARM... | rank" >&2
+    exit 2
+    ;;
+esac

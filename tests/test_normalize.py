@@ -1,0 +1,229 @@
+"""The observation normaliser (``uav_info_env.train.normalize``): its statistics against numpy's
+mean and variance over the same observations (read through the engine's field names, not the
+normaliser's slicing), masks/padding/dead rows untouched, the statistics a training run ends
+with, and a normalised checkpoint played by the leaderboard with its saved statistics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import torch  # noqa: E402
+from stable_baselines3 import PPO  # noqa: E402
+from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
+
+import uav_info_env as uie  # noqa: E402
+from baseline_scripts import load_baseline  # noqa: E402
+from uav_info_env._core import observation_layout  # noqa: E402
+from uav_info_env.train.nets import EntityExtractor, EntityLayout, policy_for_layout  # noqa: E402
+from uav_info_env.train.normalize import ObservationNormalizer, normalizers, NormalizerUpdate  # noqa: E402
+from uav_info_env.train.sb3 import UavSb3VecEnv  # noqa: E402
+
+EPSILON, CLIP = 1e-8, 10.0
+
+
+def field_columns(scenario) -> dict[str, list[list[int]]]:
+    """Per part ("own", "targets", ...) the value columns of each slot, from the engine's field
+    names (``own.x``, ``targets[k].name``), the masks (``*.mask``) apart: part -> slot -> columns."""
+    parts: dict[str, dict[int, list[int]]] = {}
+    for name, start, stop, *_ in observation_layout(scenario):
+        kind, _, field = name.partition(".")
+        slot = 0
+        if "[" in kind:
+            kind, slot = kind.split("[")[0], int(kind.split("[")[1].rstrip("]"))
+        if field == "mask":
+            parts.setdefault(kind + ".mask", {})[slot] = list(range(start, stop))
+        else:
+            parts.setdefault(kind, {}).setdefault(slot, []).extend(range(start, stop))
+    return {part: [slots[k] for k in sorted(slots)] for part, slots in parts.items()}
+
+
+def reference_samples(observations: np.ndarray, scenario) -> dict[str, np.ndarray]:
+    """Per part, the values the statistics must count: own values of rows that are not all zero,
+    an entity kind's values of the slots whose mask is 1 (one row per slot)."""
+    columns = field_columns(scenario)
+    rows = [row for row in observations if np.any(row != 0)]
+    samples = {"own": np.array([row[columns["own"][0]] for row in rows])}
+    for kind in ("targets", "obstacles", "uavs"):
+        values = [row[cols] for row in rows for cols, mask in zip(columns[kind], columns[kind + ".mask"])
+                  if row[mask[0]] == 1.0]  # fmt: skip
+        samples[kind] = np.array(values)
+    return samples
+
+
+def observations_of(scenario: str, steps: int, seed: int = 0) -> np.ndarray:
+    """Flat observations of a few random-action steps of 3 worlds, with one UAV's rows zeroed
+    (a dead UAV, as UavSb3VecEnv delivers it)."""
+    env = uie.BatchEnv(scenario, 3, seed=seed, max_steps=500)
+    rng = np.random.default_rng(seed)
+    env.reset(seed)
+    batches = []
+    for _ in range(steps):
+        env.step(rng.uniform(-1, 1, size=(3, env.num_agents, 4)))
+        batches.append(env.batch.observations.reshape(-1, env.layout.size).copy())
+    values = np.concatenate(batches).astype(np.float32)
+    values[:: env.num_agents * 2] = 0.0
+    return values
+
+
+def test_statistics_are_numpys_mean_and_variance_over_flying_uavs_and_present_slots() -> None:
+    scenario = uie.load_scenario("paper_heterogeneous")
+    first, second = observations_of("paper_heterogeneous", 6, 0), observations_of("paper_heterogeneous", 4, 1)
+    normalizer = ObservationNormalizer(EntityLayout.of_observation(scenario))
+    normalizer.merge(normalizer.moments(first))
+    normalizer.merge(normalizer.moments(second))  # two updates: the running merge
+    samples = reference_samples(np.concatenate([first, second]), scenario)
+    for part, values in samples.items():
+        assert len(values) > 10, part
+        count, mean, var = normalizer.statistics(part)
+        assert count == len(values), part
+        np.testing.assert_allclose(mean, values.mean(axis=0), rtol=1e-9, atol=1e-12, err_msg=part)
+        np.testing.assert_allclose(var, values.var(axis=0), rtol=1e-7, atol=1e-12, err_msg=part)
+
+
+def set_statistics(normalizer: ObservationNormalizer, seed: int) -> None:
+    """Arbitrary statistics, far from the identity."""
+    rng = np.random.default_rng(seed)
+    for name, width in normalizer.parts:
+        getattr(normalizer, f"{name}_count").fill_(100.0)
+        getattr(normalizer, f"{name}_mean").copy_(torch.from_numpy(rng.uniform(-0.5, 0.5, width)))
+        getattr(normalizer, f"{name}_var").copy_(torch.from_numpy(rng.uniform(0.01, 2.0, width)))
+
+
+def reference_normalised(observations: np.ndarray, scenario, normalizer: ObservationNormalizer) -> np.ndarray:
+    """numpy's ``clip((x - mean) / sqrt(var + eps))`` per value, by field names; masks kept, padded
+    slots and all-zero rows zero."""
+    columns = field_columns(scenario)
+    out = np.zeros_like(observations, dtype=np.float64)
+    for r, row in enumerate(observations):
+        if not np.any(row != 0):
+            continue
+        for part in ("own", "targets", "obstacles", "uavs"):
+            _, mean, var = normalizer.statistics(part)
+            masks = columns.get(part + ".mask", [[None]] * len(columns[part]))
+            for cols, mask in zip(columns[part], masks):
+                if mask[0] is not None:
+                    out[r, mask[0]] = row[mask[0]]
+                    if row[mask[0]] != 1.0:
+                        continue
+                out[r, cols] = np.clip((row[cols] - mean) / np.sqrt(var + EPSILON), -CLIP, CLIP)
+    return out
+
+
+def test_normalised_values_keep_masks_padding_and_dead_rows() -> None:
+    scenario = uie.load_scenario("paper_heterogeneous", observation__target_slots=40)  # padded slots
+    normalizer = ObservationNormalizer(EntityLayout.of_observation(scenario))
+    set_statistics(normalizer, 3)
+    env = uie.BatchEnv(scenario, 2, seed=0)
+    env.reset(0)
+    env.step(np.zeros((2, env.num_agents, 4)))
+    observations = env.batch.observations.reshape(-1, env.layout.size).astype(np.float32)
+    observations[0] = 0.0
+    out = normalizer(torch.from_numpy(observations)).numpy()
+    np.testing.assert_allclose(out, reference_normalised(observations, scenario, normalizer), rtol=1e-5, atol=1e-5)
+    assert not out[0].any()  # a dead UAV's row stays all zero
+
+
+class Recorder(VecEnvWrapper):
+    """Every observation the wrapped env returns."""
+
+    def __init__(self, venv) -> None:
+        super().__init__(venv)
+        self.seen: list[np.ndarray] = []
+
+    def reset(self):
+        observations = self.venv.reset()
+        self.seen.append(observations.copy())
+        return observations
+
+    def step_wait(self):
+        observations, *rest = self.venv.step_wait()
+        self.seen.append(observations.copy())
+        return (observations, *rest)
+
+
+def entity_model(env, normalize: bool, seed: int = 0) -> PPO:
+    layout = EntityLayout.of_observation(uie.load_scenario("paper_heterogeneous"))
+    kwargs = {"layout": layout, "hidden": 16, "normalize": normalize}
+    return PPO(
+        "MlpPolicy", env, n_steps=8, batch_size=32, n_epochs=1, seed=seed, device="cpu",
+        policy_kwargs={"features_extractor_class": EntityExtractor, "features_extractor_kwargs": kwargs},
+    )  # fmt: skip
+
+
+def test_training_ends_with_the_statistics_of_every_observation_but_the_last_rollouts() -> None:
+    scenario = uie.load_scenario("paper_heterogeneous")
+    env = Recorder(UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100))
+    model = entity_model(env, normalize=True)
+    model.learn(3 * 8 * env.num_envs, callback=NormalizerUpdate())
+    assert len(env.seen) == 1 + 3 * 8  # the reset, then 3 rollouts of 8 steps
+    # The third rollout's observations take effect with the next rollout (none): not counted.
+    samples = reference_samples(np.concatenate(env.seen[: 1 + 2 * 8]), scenario)
+    (normalizer,) = normalizers(model.policy)
+    for part in ("own", "targets", "uavs"):
+        count, mean, var = normalizer.statistics(part)
+        assert count == len(samples[part]), part
+        np.testing.assert_allclose(mean, samples[part].mean(axis=0), rtol=1e-6, atol=1e-9, err_msg=part)
+        np.testing.assert_allclose(var, samples[part].var(axis=0), rtol=1e-6, atol=1e-9, err_msg=part)
+
+
+class ReferencePolicy:
+    """The checkpoint's weights without its normaliser, fed numpy-normalised observations."""
+
+    def __init__(self, env, model: PPO, normalizer: ObservationNormalizer) -> None:
+        self.env, self.normalizer = env, normalizer
+        self.policy = policy_for_layout(model, EntityLayout.of_observation(env.scenario))
+
+    def reset(self, seed=None) -> None:
+        pass
+
+    def __call__(self, observations: dict) -> dict:
+        agents = [a for a in self.env.agents if a in observations]
+        if not agents:
+            return {}
+        batch = np.stack([observations[a] for a in agents])
+        normalised = reference_normalised(batch, self.env.scenario, self.normalizer).astype(np.float32)
+        with torch.no_grad():
+            actions = self.policy._predict(torch.from_numpy(normalised), deterministic=True).numpy()
+        return dict(zip(agents, np.clip(actions, -1.0, 1.0).astype(np.float32)))
+
+
+def test_the_leaderboard_plays_a_normalised_checkpoint_with_its_saved_statistics(tmp_path: Path) -> None:
+    env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
+    model = entity_model(env, normalize=True)
+    (normalizer,) = normalizers(model.policy)
+    set_statistics(normalizer, 7)
+    path = tmp_path / "normalised.zip"
+    model.save(path)
+    # The same weights, no normaliser: the reference network.
+    raw = entity_model(env, normalize=False)
+    weights = {k: v for k, v in model.policy.state_dict().items() if "normalizer" not in k}
+    raw.policy.load_state_dict(weights)
+
+    lb = load_baseline("leaderboard")
+    suite = lb.load_suite(lb.ROOT / "baselines" / "suite_v1.toml")
+    # Its own layout and another (other UAV, target and obstacle counts).
+    suite["entries"] = [e for e in suite["entries"] if e["name"] in ("paper_heterogeneous", "procedural_4uav")]
+    for batched in (True, False):
+        episodes, skipped = lb.evaluate(suite, [("ppo:normalised", str(path))], 2, max_steps=60,
+                                        batched_learned=batched)  # fmt: skip
+        assert not skipped["ppo:normalised"]
+        for episode in episodes["ppo:normalised"]:
+            entry = next(e for e in suite["entries"] if e["name"] == episode["entry"])
+            play = uie.parallel_env(scenario=lb.scenario_of(entry, lb.layout_seed(entry, episode["seed"])),
+                                    max_steps=60)  # fmt: skip
+            reference = lb.run_episode(play, ReferencePolicy(play, raw, normalizer), episode["seed"],
+                                       entry.get("distance_budget", lb.DEFAULT_DISTANCE_BUDGET))  # fmt: skip
+            for key in ("distance_flown_m", "entropy_removed_bits"):
+                np.testing.assert_allclose(episode[key], reference[key], rtol=1e-5, err_msg=f"{episode['entry']} {key}")
+
+
+def test_checkpoints_without_the_option_have_no_normaliser() -> None:
+    # Every committed checkpoint predates the option: none gains a normaliser on load.
+    for path in sorted((Path(__file__).parents[1] / "docs" / "checkpoints").glob("*.zip")):
+        model = PPO.load(path, device="cpu")
+        assert not normalizers(model.policy), path.name
