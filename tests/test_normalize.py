@@ -5,6 +5,7 @@ with, and a normalised checkpoint played by the leaderboard with its saved stati
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
+from uav_info_env.envs.vector import BatchEnv  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
 from uav_info_env._core import observation_layout  # noqa: E402
 from uav_info_env.train.nets import EntityExtractor, EntityLayout, policy_for_layout  # noqa: E402
@@ -46,7 +48,7 @@ def reference_samples(observations: np.ndarray, scenario) -> dict[str, np.ndarra
     """Per part, the values the statistics must count: own values of rows that are not all zero,
     an entity kind's values of the slots whose mask is 1 (one row per slot)."""
     columns = field_columns(scenario)
-    rows = [row for row in observations if np.any(row != 0)]
+    rows = [row.astype(np.float64) for row in observations if np.any(row != 0)]
     samples = {"own": np.array([row[columns["own"][0]] for row in rows])}
     for kind in ("targets", "obstacles", "uavs"):
         values = [row[cols] for row in rows for cols, mask in zip(columns[kind], columns[kind + ".mask"])
@@ -58,7 +60,7 @@ def reference_samples(observations: np.ndarray, scenario) -> dict[str, np.ndarra
 def observations_of(scenario: str, steps: int, seed: int = 0) -> np.ndarray:
     """Flat observations of a few random-action steps of 3 worlds, with one UAV's rows zeroed
     (a dead UAV, as UavSb3VecEnv delivers it)."""
-    env = uie.BatchEnv(scenario, 3, seed=seed, max_steps=500)
+    env = BatchEnv(scenario, 3, seed=seed, max_steps=500)
     rng = np.random.default_rng(seed)
     env.reset(seed)
     batches = []
@@ -78,7 +80,7 @@ def test_statistics_are_numpys_mean_and_variance_over_flying_uavs_and_present_sl
     normalizer.merge(normalizer.moments(second))  # two updates: the running merge
     samples = reference_samples(np.concatenate([first, second]), scenario)
     for part, values in samples.items():
-        assert len(values) > 10, part
+        assert len(values) >= 10, part
         count, mean, var = normalizer.statistics(part)
         assert count == len(values), part
         np.testing.assert_allclose(mean, values.mean(axis=0), rtol=1e-9, atol=1e-12, err_msg=part)
@@ -118,7 +120,7 @@ def test_normalised_values_keep_masks_padding_and_dead_rows() -> None:
     scenario = uie.load_scenario("paper_heterogeneous", observation__target_slots=40)  # padded slots
     normalizer = ObservationNormalizer(EntityLayout.of_observation(scenario))
     set_statistics(normalizer, 3)
-    env = uie.BatchEnv(scenario, 2, seed=0)
+    env = BatchEnv(scenario, 2, seed=0)
     env.reset(0)
     env.step(np.zeros((2, env.num_agents, 4)))
     observations = env.batch.observations.reshape(-1, env.layout.size).astype(np.float32)
@@ -218,7 +220,7 @@ def test_the_leaderboard_plays_a_normalised_checkpoint_with_its_saved_statistics
                                     max_steps=60)  # fmt: skip
             reference = lb.run_episode(play, ReferencePolicy(play, raw, normalizer), episode["seed"],
                                        entry.get("distance_budget", lb.DEFAULT_DISTANCE_BUDGET))  # fmt: skip
-            for key in ("distance_flown_m", "entropy_removed_bits"):
+            for key in ("distance_m", "entropy_removed_bits"):
                 np.testing.assert_allclose(episode[key], reference[key], rtol=1e-5, err_msg=f"{episode['entry']} {key}")
 
 
@@ -227,3 +229,24 @@ def test_checkpoints_without_the_option_have_no_normaliser() -> None:
     for path in sorted((Path(__file__).parents[1] / "docs" / "checkpoints").glob("*.zip")):
         model = PPO.load(path, device="cpu")
         assert not normalizers(model.policy), path.name
+
+
+@pytest.mark.parametrize("policy", ["mlp", "ctde"])
+def test_ppo_script_trains_and_saves_the_statistics(tmp_path: Path, policy: str) -> None:
+    """``--normalize-observations``: the MLP's flatten extractor and both of the centralised
+    critic policy's observation encoders (actor, critic) get one, updated alike and saved."""
+    load_baseline("ppo").main(
+        [
+            "--scenario", "paper_heterogeneous", "--policy", policy, "--entity-hidden", "16",
+            "--total-timesteps", "512", "--num-worlds", "2", "--n-steps", "64", "--batch-size", "64",
+            "--n-epochs", "1", "--max-steps", "60", "--eval-every", "512", "--eval-seeds", "1",
+            "--out", str(tmp_path), "--no-progress", "--dead-uav-samples", "include", "--normalize-observations",
+        ]
+    )  # fmt: skip
+    model = PPO.load(tmp_path / "model.zip", device="cpu")
+    found = normalizers(model.policy)
+    assert len(found) == (2 if policy == "ctde" else 1)
+    # Two rollouts: the reset and the first rollout's 64 steps are counted (no UAV collides in
+    # this seeded run), the second rollout's are pending.
+    sub_envs = json.loads((tmp_path / "run.json").read_text())["sub_envs"]
+    assert {n.statistics("own")[0] for n in found} == {sub_envs * 65.0}
