@@ -4,7 +4,8 @@
 # side by side (two processes, torch and the engine on one thread each, under nice), then every
 # checkpoint ranked on suite v1 (the first 3 seeds per entry, step limits capped at 600).
 #   bash docs/training_runs/ablation_setup.sh train baseline live_samples ...   # arms, in order
-#   bash docs/training_runs/ablation_setup.sh rank                              # every trained arm
+#   bash docs/training_runs/ablation_setup.sh rank baseline live_samples ...    # greedy, APF with the first
+#   bash docs/training_runs/ablation_setup.sh combine                           # one leaderboard of all
 # Logs, eval.csv and run.json land in docs/training_runs/ablation_setup/, checkpoints in
 # out/ablation_setup/.
 set -euo pipefail
@@ -32,14 +33,23 @@ train)
         wait "$first" && wait "$second"
     done
     ;;
-rank)
-    checkpoints=()
-    for zip in "$out"/*_s[0-9].zip; do checkpoints+=(--ppo "$zip"); done
-    nice -n 10 .venv/bin/python baselines/leaderboard.py --policies greedy,apf "${checkpoints[@]}" \
-        --seeds-per-entry 3 --max-steps 600 --out "$logs/leaderboard" > "$logs/leaderboard.log" 2>&1
+rank)  # the given arms' checkpoints, each arm a run of its own (greedy and APF with the first)
+    shift
+    policies=greedy,apf
+    for arm in "$@"; do
+        nice -n 10 .venv/bin/python baselines/leaderboard.py --suite baselines/suite_v1.toml \
+            --policies "$policies" --ppo "$out/${arm}_s0.zip" --ppo "$out/${arm}_s1.zip" \
+            --seeds-per-entry 3 --max-steps 600 --no-plots --out "$out/rank/$arm" > "$out/rank_$arm.log" 2>&1
+        policies=""
+    done
+    ;;
+combine)  # one leaderboard of every ranked arm
+    nice -n 10 .venv/bin/python baselines/leaderboard.py --suite baselines/suite_v1.toml \
+        --seeds-per-entry 3 --max-steps 600 --combine "$out"/rank/*/leaderboard.json \
+        --out "$logs/leaderboard" > "$logs/leaderboard.log" 2>&1
     ;;
 *)
-    echo "usage: $0 train ARM... | rank" >&2
+    echo "usage: $0 train ARM... | rank ARM... | combine" >&2
     exit 2
     ;;
 esac
