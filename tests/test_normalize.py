@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 pytest.importorskip("stable_baselines3")
 
@@ -250,3 +252,42 @@ def test_ppo_script_trains_and_saves_the_statistics(tmp_path: Path, policy: str)
     # this seeded run), the second rollout's are pending.
     sub_envs = json.loads((tmp_path / "run.json").read_text())["sub_envs"]
     assert {n.statistics("own")[0] for n in found} == {sub_envs * 65.0}
+
+
+@settings(max_examples=40, deadline=None, derandomize=True, database=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    scale=st.sampled_from([0.0, 1e-12, 1e-6, 1.0]),
+    masked=st.floats(0.0, 1.0),
+    rows=st.integers(1, 40),
+    shift=st.floats(-1.3, 0.7),
+)
+def test_fuzz_normalised_values_stay_finite_and_bounded(
+    seed: int, scale: float, masked: float, rows: int, shift: float
+) -> None:
+    """Statistics of any batch of observations in the observation space (values in [-1, 1],
+    masks 0/1), including constant values (``scale`` 0: zero variance) and near-constant ones,
+    then observations ``shift`` away from them: the normalised values are finite and within
+    ±clip, masks kept, padding zero."""
+    scenario = uie.load_scenario("paper_heterogeneous")
+    layout = EntityLayout.of_observation(scenario)
+    rng = np.random.default_rng(seed)
+    columns = field_columns(scenario)
+
+    def batch(offset: float = 0.0) -> np.ndarray:
+        values = np.clip(0.3 + offset + scale * rng.standard_normal((rows, layout.size)), -1, 1).astype(np.float32)
+        for kind in ("targets", "obstacles", "uavs"):
+            for mask in columns[kind + ".mask"]:
+                values[:, mask[0]] = rng.random(rows) >= masked
+        return values
+
+    normalizer = ObservationNormalizer(layout)
+    for _ in range(3):
+        normalizer.merge(normalizer.moments(batch()))
+    observations = batch(shift)
+    out = normalizer(torch.from_numpy(observations)).numpy()
+    assert np.isfinite(out).all() and np.abs(out).max() <= CLIP
+    for kind in ("targets", "obstacles", "uavs"):
+        for cols, mask in zip(columns[kind], columns[kind + ".mask"]):
+            np.testing.assert_array_equal(out[:, mask[0]], observations[:, mask[0]])
+            assert not out[observations[:, mask[0]] == 0][:, cols].any()
