@@ -69,7 +69,7 @@ def main() -> None:
         paired = "–" if arm == "baseline" else f"{mean:+.2f} ± {half:.2f}"
         counts = "–" if arm == "baseline" else f"{ahead} / {behind}"
         print(f"| {arm} | {cells[0]} | {paired} | {counts} | {cells[1]} | {rate[arm][0]:,.0f} / {rate[arm][1]:,.0f} |")
-    for name in ("greedy", "apf"):
+    for name in ("greedy", "apf_plus"):  # the leaderboard's "apf" is the stronger APF row, apf_plus
         if name in episodes:
             values = by_episode(episodes[name], HEADLINE)
             collisions = by_episode(episodes[name], "collisions")
