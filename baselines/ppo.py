@@ -23,6 +23,11 @@ the evaluation scenario, and recorded in every checkpoint saved
 each scenario keeps its own value. ``--resume`` and ``--init-from`` refuse a checkpoint recorded
 with other options.
 
+``--normalize-observations`` puts a running mean/variance normaliser in front of the network
+(``uav_info_env.train.normalize``; masks, padding and dead UAVs' zero rows untouched); its
+statistics are part of the network's weights, so the checkpoint plays with them wherever it is
+loaded.
+
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
 masked), so ``--total-timesteps`` counts agent-steps; with ``--dead-uav-samples exclude`` (the
 default, ``uav_info_env.train.sb3.LivePPO``) only flying UAVs' steps count, and dead UAVs' zero
@@ -444,6 +449,12 @@ def main(argv: list[str] | None = None) -> None:
         if args.init_from is not None:
             source = PPO.load(args.init_from, device="cpu")
             check_same_env(args.init_from, source, args)
+            if bool(normalizers(source.policy)) != args.normalize_observations:
+                raise uie.ParameterError(
+                    f"--normalize-observations: {args.init_from} was trained "
+                    f"{'with' if normalizers(source.policy) else 'without'} the normaliser, the flags give "
+                    f"{args.normalize_observations}"
+                )
             model.policy.load_state_dict(source.policy.state_dict())
             print(f"policy weights from {args.init_from}", flush=True)
     if tensorboard_log is None:

@@ -252,6 +252,11 @@ def test_ppo_script_trains_and_saves_the_statistics(tmp_path: Path, policy: str)
     # this seeded run), the second rollout's are pending.
     sub_envs = json.loads((tmp_path / "run.json").read_text())["sub_envs"]
     assert {n.statistics("own")[0] for n in found} == {sub_envs * 65.0}
+    # Its weights were trained on normalised inputs: a run without the normaliser refuses them.
+    with pytest.raises(uie.ParameterError, match="--normalize-observations"):
+        load_baseline("ppo").main(["--policy", policy, "--init-from", str(tmp_path / "model.zip"),
+                                   "--out", str(tmp_path / "refused"), "--total-timesteps", "1", "--num-worlds", "1",
+                                   "--eval-seeds", "1", "--eval-max-steps", "5"])  # fmt: skip
 
 
 @settings(max_examples=40, deadline=None, derandomize=True, database=None)
