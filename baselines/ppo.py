@@ -23,6 +23,11 @@ the evaluation scenario, and recorded in every checkpoint saved
 each scenario keeps its own value. ``--resume`` and ``--init-from`` refuse a checkpoint recorded
 with other options.
 
+``--normalize-observations`` puts a running mean/variance normaliser in front of the network
+(``uav_info_env.train.normalize``; masks, padding and dead UAVs' zero rows untouched); its
+statistics are part of the network's weights, so the checkpoint plays with them wherever it is
+loaded.
+
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
 masked), so ``--total-timesteps`` counts agent-steps; with ``--dead-uav-samples exclude`` (the
 default, ``uav_info_env.train.sb3.LivePPO``) only flying UAVs' steps count, and dead UAVs' zero
@@ -62,6 +67,7 @@ from uav_info_env.cli import HelpFormatter
 from uav_info_env.envs.env_args import ACTION_KINDS
 from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, record_env_options
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
+from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
 
@@ -230,6 +236,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="deepset",
         help="how the entity encoder pools a kind's slots: masked mean and max, or the own state's attention",
     )
+    parser.add_argument(
+        "--normalize-observations",
+        action=argparse.BooleanOptionalAction,
+        default=False,
+        help="a running mean/variance normaliser in front of the network (masks and padding untouched), "
+        "saved with the checkpoint (uav_info_env.train.normalize)",
+    )
     parser.add_argument("--total-timesteps", type=int, default=1_000_000, help="agent-steps")
     parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=256,
                         help="worlds per batch step (without parts); --num-worlds is the old name")
@@ -349,9 +362,14 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
     policy: Any = "MlpPolicy"
     # Adam's multi-tensor implementation: the same update, fewer per-parameter kernel calls.
     policy_kwargs: dict[str, Any] = {"optimizer_kwargs": {"foreach": True}, "log_std_init": args.log_std_init}
+    layout = env.layout if isinstance(env, MixtureVecEnv) else EntityLayout.of_observation(env.env.scenario)
+    if args.policy == "mlp" and args.normalize_observations:
+        policy_kwargs["features_extractor_class"] = NormalizedFlattenExtractor
+        policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
     if args.policy != "mlp":
-        layout = env.layout if isinstance(env, MixtureVecEnv) else EntityLayout.of_observation(env.env.scenario)
         extractor_kwargs: dict[str, Any] = {"layout": layout, "hidden": args.entity_hidden, "pooling": args.entity_pooling}
+        if args.normalize_observations:
+            extractor_kwargs["normalize"] = True
         if args.policy == "ctde":
             policy = CentralisedCriticPolicy
             extractor_kwargs["state_layout"] = env.state_layout
@@ -437,6 +455,12 @@ def main(argv: list[str] | None = None) -> None:
         if args.init_from is not None:
             source = PPO.load(args.init_from, device="cpu")
             check_same_env(args.init_from, source, args)
+            if bool(normalizers(source.policy)) != args.normalize_observations:
+                raise uie.ParameterError(
+                    f"--normalize-observations: {args.init_from} was trained "
+                    f"{'with' if normalizers(source.policy) else 'without'} the normaliser, the flags give "
+                    f"{args.normalize_observations}"
+                )
             model.policy.load_state_dict(source.policy.state_dict())
             print(f"policy weights from {args.init_from}", flush=True)
     if tensorboard_log is None:
@@ -445,9 +469,12 @@ def main(argv: list[str] | None = None) -> None:
     done = int(model.num_timesteps)
     env.seed(args.seed + done)
     callback = EvalAgainstApf(args, apf_level, started, done)
-    callbacks: Any = callback
+    callbacks: Any = [callback]
+    if normalizers(model.policy):
+        callbacks.append(NormalizerUpdate())
     if args.torch_update_threads is not None:
-        callbacks = CallbackList([callback, UpdateThreads(args.torch_update_threads, args.torch_threads)])
+        callbacks.append(UpdateThreads(args.torch_update_threads, args.torch_threads))
+    callbacks = CallbackList(callbacks)
     train_started = time.perf_counter()
     model.learn(
         max(args.total_timesteps - done, 0),
