@@ -49,6 +49,19 @@ def _world_snapshot(world) -> tuple:
     )
 
 
+def _fly_apf(world: u.World, steps: int) -> None:
+    """Fly the APF team for up to `steps` decisions; its actions must be finite and in [-1, 1]."""
+    team = _core.ApfTeam(world.num_uavs, 0)
+    for _ in range(steps):
+        if world.terminated or world.truncated:
+            break
+        actions = team.act(world)
+        _finite("APF actions", actions)
+        if np.abs(actions).max() > 1.0:
+            raise Violation(f"APF actions outside [-1, 1]: {np.abs(actions).max()}")
+        _step_checked(world, actions)
+
+
 def _step_checked(world, actions) -> dict:
     """world.step(actions); on an exception the world must be unchanged; on success, finite."""
     before = _world_snapshot(world)
@@ -482,15 +495,7 @@ def planner_values(field: str, value, steps: int) -> str:
     scenario = u.Scenario.from_toml("", overrides=spec)
     world = u.World(scenario)
     world.reset(0)
-    team = _core.ApfTeam(world.num_uavs, 0)
-    for _ in range(steps):
-        if world.terminated or world.truncated:
-            break
-        actions = team.act(world)
-        _finite("APF actions", actions)
-        if np.abs(actions).max() > 1.0:
-            raise Violation(f"APF actions outside [-1, 1]: {np.abs(actions).max()}")
-        _step_checked(world, actions)
+    _fly_apf(world, steps)
     return "planned"
 
 
@@ -577,13 +582,5 @@ def checkpoint_record(record) -> str:
         return "refused"
     world = u.World(options.apply("paper_heterogeneous"))
     world.reset(0)
-    team = _core.ApfTeam(world.num_uavs, 0)
-    for _ in range(5):
-        if world.terminated or world.truncated:
-            break
-        actions = team.act(world)
-        _finite("APF actions", actions)
-        if np.abs(actions).max() > 1.0:
-            raise Violation(f"APF actions outside [-1, 1]: {np.abs(actions).max()}")
-        _step_checked(world, actions)
+    _fly_apf(world, 5)
     return "flown"

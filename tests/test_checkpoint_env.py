@@ -15,6 +15,7 @@ pytest.importorskip("stable_baselines3")
 
 import uav_info_env as uie  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
+from test_imitate import tiny_config  # noqa: E402
 from uav_info_env.train.checkpoint_env import (  # noqa: E402
     EnvOptions,
     IncompatibleCheckpointError,
@@ -30,16 +31,6 @@ TINY_IMITATION = [
     "--steps-per-round", "12", "--epochs", "1", "--batch-size", "64", "--eval-seeds", "0",
     "--validation-fraction", "0", "--entity-hidden", "8", "--max-steps", "60",
 ]  # fmt: skip
-
-
-def tiny_mixture(tmp_path: Path) -> Path:
-    config = tmp_path / "tiny.toml"
-    config.write_text(
-        'scenario = "paper_single"\n'
-        "[[parts]]\nscenario = \"paper_single\"\nnum_worlds = 2\n"
-        "[[parts]]\ngenerate = { num_uavs = 3, num_targets = 7, seed = 9 }\nnum_worlds = 2\n"
-    )
-    return config
 
 
 def uav_fields(scenario) -> list[tuple[str, str]]:
@@ -82,7 +73,7 @@ def test_a_malformed_record_is_refused() -> None:
 def test_the_options_reach_every_part_of_the_training_distribution(tmp_path: Path, script: str) -> None:
     """Built-in and generated parts alike train with the head, budget, scale and slots."""
     ppo = load_baseline("ppo")
-    argv = ["--config", str(tiny_mixture(tmp_path)), "--policy", "entity", *OPTIONS]
+    argv = ["--config", str(tiny_config(tmp_path)), "--policy", "entity", *OPTIONS]
     args = ppo.parse_args(argv) if script == "ppo" else load_baseline("imitate").ppo_args(
         load_baseline("imitate").parse_args(argv))  # fmt: skip
     env = ppo.training_env(args)
@@ -108,7 +99,7 @@ def played_alone(checkpoint: Path, entry_name: str, seed: int, scenario, max_ste
 def test_a_tracked_velocity_dagger_checkpoint_plays_every_suite_entry_with_its_head(tmp_path: Path) -> None:
     imitate = load_baseline("imitate")
     out = tmp_path / "run"
-    imitate.main(["--config", str(tiny_mixture(tmp_path)), "--rounds", "2", "--beta", "0", "--out", str(out),
+    imitate.main(["--config", str(tiny_config(tmp_path)), "--rounds", "2", "--beta", "0", "--out", str(out),
                   *OPTIONS, *TINY_IMITATION])  # fmt: skip
     assert read_env_options(out / "model.zip") == EnvOptions.from_record(RECORD)
     assert json.loads((out / "run.json").read_text())["options"]["action_kind"] == "tracked_velocity"
@@ -159,7 +150,7 @@ def test_a_checkpoint_is_refused_in_an_env_of_another_head(tmp_path: Path) -> No
 def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: Path) -> None:
     ppo = load_baseline("ppo")
     out = tmp_path / "ppo"
-    ppo.main(["--config", str(tiny_mixture(tmp_path)), "--policy", "entity", "--entity-hidden", "8",
+    ppo.main(["--config", str(tiny_config(tmp_path)), "--policy", "entity", "--entity-hidden", "8",
               "--total-timesteps", "64", "--n-steps", "8", "--batch-size", "64", "--n-epochs", "1",
               "--eval-every", "100000", "--eval-seeds", "1", "--eval-max-steps", "5", "--max-steps", "60",
               "--out", str(out), "--no-progress", *OPTIONS])  # fmt: skip
@@ -199,4 +190,4 @@ def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Pat
 def test_target_slots_with_parts_are_refused(tmp_path: Path, script: str) -> None:
     """A mixture observes its largest target count: a --target-slots it would not train with is refused."""
     with pytest.raises(uie.ParameterError, match="--target-slots"):
-        load_baseline(script).parse_args(["--config", str(tiny_mixture(tmp_path)), "--target-slots", "5"])
+        load_baseline(script).parse_args(["--config", str(tiny_config(tmp_path)), "--target-slots", "5"])
