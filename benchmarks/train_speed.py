@@ -22,6 +22,12 @@ the same PPO settings as the shipped run: ``n_steps=256``, ``batch_size=1024``, 
 - ``big_batch_1thread``: as ``big_batch`` with torch on 1 thread throughout (the minibatch size
   alone).
 - ``big_batch_entity``: as ``big_batch`` with the entity encoder.
+- ``big_batch_entity_1thread``: as ``big_batch_1thread`` with the entity encoder.
+- ``machine``: minibatches of 16,384 and 2 epochs, torch on 2 threads during the updates, the
+  engine on every core (``ppo.py --batch-size 16384 --n-epochs 2 --torch-update-threads 2
+  --threads 0``).
+- ``machine_entity``, ``machine_attention``: as ``machine`` with the entity encoder, deep-set or
+  attention pooling (the imitation checkpoint's network; padded slots skipped).
 
 Each measurement trains a fresh model for at least ``--agent-steps`` (whole rollouts), then steps
 the same VecEnv alone for a quarter of those agent-steps from a reset (fixed actions) for the
@@ -61,6 +67,15 @@ SETUPS: dict[str, dict[str, Any]] = {
                           "ppo": {"batch_size": 8192, "n_epochs": 3}},
     "big_batch_entity": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True, "policy": "entity",
                          "ppo": {"batch_size": 8192, "n_epochs": 3}, "update_threads": 2},
+    "big_batch_entity_1thread": {"num_worlds": 256, "threads": 1, "torch_threads": 1, "foreach": True,
+                                 "policy": "entity", "ppo": {"batch_size": 8192, "n_epochs": 3}},
+    "machine": {"num_worlds": 256, "threads": 0, "torch_threads": 1, "foreach": True, "policy": "mlp",
+                "ppo": {"batch_size": 16384, "n_epochs": 2}, "update_threads": 2},
+    "machine_entity": {"num_worlds": 256, "threads": 0, "torch_threads": 1, "foreach": True, "policy": "entity",
+                       "ppo": {"batch_size": 16384, "n_epochs": 2}, "update_threads": 2},
+    "machine_attention": {"num_worlds": 256, "threads": 0, "torch_threads": 1, "foreach": True,
+                          "policy": "entity", "pooling": "attention",
+                          "ppo": {"batch_size": 16384, "n_epochs": 2}, "update_threads": 2},
 }  # fmt: skip
 
 
@@ -106,7 +121,7 @@ def measure(name: str, agent_steps: int) -> dict[str, Any]:
         if setup["policy"] == "entity":
             layout = EntityLayout.of_observation(env.env.scenario)
             policy_kwargs["features_extractor_class"] = EntityExtractor
-            policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
+            policy_kwargs["features_extractor_kwargs"] = {"layout": layout, "pooling": setup.get("pooling", "deepset")}
         settings = {**PPO_SETTINGS, **setup.get("ppo", {})}
         model = PPO("MlpPolicy", env, seed=0, device="cpu", policy_kwargs=policy_kwargs, **settings)
         model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-* folder in the temp folder

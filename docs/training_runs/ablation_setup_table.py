@@ -23,7 +23,7 @@ from scipy import stats
 
 ARMS = [
     "baseline", "live_samples", "gamma_997", "log_std_m1", "attention", "big_batch", "normalize",
-    "tracked_velocity", "budget_100", "relative_scale_150", "all",
+    "tracked_velocity", "budget_100", "relative_scale_150", "all", "machine_compute", "machine_compute_lr",
 ]  # fmt: skip
 HEADLINE = "bits_per_100m_budget"
 
