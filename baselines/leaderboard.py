@@ -748,15 +748,23 @@ def markdown(
                 f"{name} played {played} with that many target slots (`observation.target_slots`: "
                 "the nearest targets, extra slots masked), to fit its observation shape.",
             ]
-    for name, episodes in results.items():
-        record = next((e["env_options"] for e in episodes if "env_options" in e), None)
-        if record:
-            options = ", ".join(f"{k} = {v}" for k, v in record.items() if k != "version")
-            lines += ["", f"{name} played every entry in the env it was trained in (its checkpoint's record): {options}."]
+    lines += env_option_lines(results)
     for name, reasons in skipped.items():
         if reasons:
             lines += ["", f"{name} skipped {', '.join(reasons)}: {next(iter(reasons.values()))}"]
     return "\n".join(lines) + "\n"
+
+
+def env_option_lines(results: dict[str, list[dict]]) -> list[str]:
+    """A note per learned policy whose checkpoint records env options: the env it played every
+    entry in. A record with no option set (or none) plays every entry as the entry defines it."""
+    lines: list[str] = []
+    for name, episodes in results.items():
+        record = next((e["env_options"] for e in episodes if "env_options" in e), None) or {}
+        options = ", ".join(f"{k} = {v}" for k, v in record.items() if k != "version")
+        if options:
+            lines += ["", f"{name} played every entry in the env it was trained in (its checkpoint's record): {options}."]
+    return lines
 
 
 def collision_and_minima_lines(summary: dict) -> list[str]:

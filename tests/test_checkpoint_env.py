@@ -191,3 +191,17 @@ def test_target_slots_with_parts_are_refused(tmp_path: Path, script: str) -> Non
     """A mixture observes its largest target count: a --target-slots it would not train with is refused."""
     with pytest.raises(uie.ParameterError, match="--target-slots"):
         load_baseline(script).parse_args(["--config", str(tiny_config(tmp_path)), "--target-slots", "5"])
+
+
+def test_the_board_notes_only_records_that_set_an_option() -> None:
+    """A record with no option set (ppo.py writes one for every run) plays the entries as they
+    are, so the board notes nothing for it; a record that sets options is noted with them."""
+    lines = load_baseline("leaderboard").env_option_lines({
+        "greedy": [{"entry": "paper_single"}],
+        "ppo:plain": [{"env_options": {"version": 1}}],
+        "ppo:velocity": [{"env_options": {"version": 1, "action_kind": "tracked_velocity", "uav_slots": 7}}],
+    })  # fmt: skip
+    notes = [line for line in lines if line]
+    assert len(notes) == 1
+    assert notes[0].startswith("ppo:velocity played every entry")
+    assert "action_kind = tracked_velocity, uav_slots = 7" in notes[0]
