@@ -28,11 +28,19 @@ with other options.
 statistics are part of the network's weights, so the checkpoint plays with them wherever it is
 loaded.
 
+``--critic-warmup-steps N`` (``uav_info_env.train.warmup.CriticWarmup``) makes every update up
+to N agent-steps train the value function only, the actor (its weights, log-std, the features
+extractor it shares with the critic, and any normaliser's statistics) frozen, so a policy given
+by ``--init-from`` flies unchanged while its untrained critic fits its returns;
+``--critic-warmup-learning-rate`` is Adam's step size during those updates. ``updates.csv``
+logs every update's value loss, explained variance, KL and noise, and whether the actor was
+frozen.
+
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
 masked), so ``--total-timesteps`` counts agent-steps; with ``--dead-uav-samples exclude`` (the
 default, ``uav_info_env.train.sb3.LivePPO``) only flying UAVs' steps count, and dead UAVs' zero
-observations are in no minibatch. Every ``--eval-every`` agent-steps the
-current policy plays ``--eval-seeds`` episodes of ``--scenario`` through the PettingZoo
+observations are in no minibatch. Every ``--eval-every`` agent-steps (and at step 0
+after ``--init-from``) the current policy plays ``--eval-seeds`` episodes of ``--scenario`` through the PettingZoo
 ParallelEnv, exactly as the leaderboard plays it (deterministic actions, ``PPOPolicy``), and the
 mean entropy removed per episode is written to ``eval.csv`` next to the APF planner's on the same
 seeds; a checkpoint is saved at each evaluation. ``--resume`` continues from the newest checkpoint
@@ -70,6 +78,7 @@ from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, En
 from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
+from uav_info_env.train.warmup import CriticWarmup, check_warmup_steps
 
 ROOT = Path(__file__).resolve().parents[1]
 EVAL_FIELDS = [
@@ -116,6 +125,11 @@ class EvalAgainstApf(BaseCallback):
             with open(self.csv_path, "w", newline="") as f:
                 csv.writer(f).writerow(EVAL_FIELDS)
 
+    def _on_training_start(self) -> None:
+        # A run started from trained weights (--init-from) puts their level on the curve first.
+        if self.last_eval < 0 and self.args.init_from is not None:
+            self.evaluate_now()
+
     def _on_step(self) -> bool:
         if self.num_timesteps >= self.next_eval:
             self.next_eval += self.args.eval_every
@@ -151,6 +165,41 @@ class EvalAgainstApf(BaseCallback):
             f"per episode (APF {self.apf_level:.2f}), train return {row[5]:.3g}",
             flush=True,
         )
+
+
+UPDATE_FIELDS = ["agent_steps", "actor_frozen", "learning_rate", "value_loss", "explained_variance",
+                 "approx_kl", "clip_fraction", "policy_gradient_loss", "std"]  # fmt: skip
+
+
+class UpdateLog(BaseCallback):
+    """Appends each PPO update's statistics (SB3's ``train/*`` log values) to ``updates.csv``:
+    read when the next rollout starts and at the end, before the logger drops them."""
+
+    def __init__(self, path: Path, warmup: CriticWarmup, append: bool) -> None:
+        super().__init__()
+        self.path, self.warmup = path, warmup
+        if not append:
+            with open(path, "w", newline="") as f:
+                csv.writer(f).writerow(UPDATE_FIELDS)
+
+    def _write(self) -> None:
+        values = self.logger.name_to_value
+        if "train/value_loss" not in values:
+            return
+        row = [self.model.num_timesteps, int(self.warmup.frozen)]
+        row += [values.get(f"train/{name}", math.nan) for name in UPDATE_FIELDS[2:]]
+        with open(self.path, "a", newline="") as f:
+            csv.writer(f).writerow(row)
+        values.pop("train/value_loss")
+
+    def _on_rollout_start(self) -> None:
+        self._write()
+
+    def _on_training_end(self) -> None:
+        self._write()
+
+    def _on_step(self) -> bool:
+        return True
 
 
 def plot_learning_curve(csv_path: Path, png_path: Path, scenario: str, apf_level: float) -> None:
@@ -266,6 +315,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="a checkpoint (e.g. imitate.py's model.zip) whose policy weights, log-std included, start the run; "
         "the network options must match it (None: fresh weights)",
     )
+    parser.add_argument(
+        "--critic-warmup-steps", type=int, default=0,
+        help="agent-steps during which only the value function learns (the actor, log-std and the extractor "
+        "it shares with the critic frozen), e.g. after --init-from; 0: none",
+    )  # fmt: skip
+    parser.add_argument(
+        "--critic-warmup-learning-rate", type=float, default=None,
+        help="Adam's step size during the critic warm-up (None: --learning-rate)",
+    )  # fmt: skip
     parser.add_argument("--gamma", type=float, default=0.99, help="discount per decision step, in (0, 1]")
     parser.add_argument("--gae-lambda", type=float, default=0.95, help="GAE lambda, in [0, 1]")
     parser.add_argument(
@@ -321,6 +379,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
             parser.error(f"--{name.replace('_', '-')}: must be >= 1, got {getattr(args, name)}")
     if not (math.isfinite(args.learning_rate) and args.learning_rate > 0):
         parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
+    try:
+        check_warmup_steps(args.critic_warmup_steps, "--critic-warmup-steps")
+    except uie.ParameterError as error:
+        parser.error(str(error))
+    rate = args.critic_warmup_learning_rate
+    if rate is not None and not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
+        parser.error(f"--critic-warmup-learning-rate: must be > 0, got {rate!r}")
     if not 0.0 < args.gamma <= 1.0:
         parser.error(f"--gamma: must be in (0, 1], got {args.gamma}")
     if not 0.0 <= args.gae_lambda <= 1.0:
@@ -469,9 +534,10 @@ def main(argv: list[str] | None = None) -> None:
     done = int(model.num_timesteps)
     env.seed(args.seed + done)
     callback = EvalAgainstApf(args, apf_level, started, done)
-    callbacks: Any = [callback]
+    warmup = CriticWarmup(args.critic_warmup_steps, args.critic_warmup_learning_rate)
+    callbacks: Any = [callback, UpdateLog(args.out / "updates.csv", warmup, append=done > 0), warmup]
     if normalizers(model.policy):
-        callbacks.append(NormalizerUpdate())
+        callbacks.append(NormalizerUpdate(hold_until=args.critic_warmup_steps))
     if args.torch_update_threads is not None:
         callbacks.append(UpdateThreads(args.torch_update_threads, args.torch_threads))
     callbacks = CallbackList(callbacks)

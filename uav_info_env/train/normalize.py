@@ -150,11 +150,17 @@ class NormalizerUpdate(BaseCallback):
     """Updates every `ObservationNormalizer` of the model's policy (see the module docstring):
     the first reset's observations before the first rollout (unless the statistics already
     count some: a resumed or initialised run), then each rollout's step observations when the
-    next rollout starts. With ``Dict`` observations, the ``"obs"`` entry."""
+    next rollout starts. With ``Dict`` observations, the ``"obs"`` entry.
 
-    def __init__(self) -> None:
+    ``hold_until`` (agent-steps, default 0): the statistics are held while the model's
+    ``num_timesteps`` is at most this (a critic warm-up, ``uav_info_env.train.warmup``, during
+    which the actor, normaliser included, must not change); the counts gathered meanwhile take
+    effect at the first rollout after it."""
+
+    def __init__(self, hold_until: int = 0) -> None:
         super().__init__()
         self.pending: list[Moments] | None = None
+        self.hold_until = hold_until
 
     def _observations(self, observations: Any) -> npt.NDArray[np.floating[Any]]:
         return observations["obs"] if isinstance(observations, dict) else observations
@@ -178,7 +184,8 @@ class NormalizerUpdate(BaseCallback):
             self._commit()
 
     def _on_rollout_start(self) -> None:
-        self._commit()
+        if self.model.num_timesteps > self.hold_until:
+            self._commit()
 
     def _on_step(self) -> bool:
         self._add(self.locals["new_obs"])
