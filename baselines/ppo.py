@@ -78,7 +78,7 @@ from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, En
 from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
-from uav_info_env.train.warmup import CriticWarmup, check_warmup_steps
+from uav_info_env.train.warmup import CriticWarmup, check_warmup_learning_rate, check_warmup_steps
 
 ROOT = Path(__file__).resolve().parents[1]
 EVAL_FIELDS = [
@@ -379,13 +379,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
             parser.error(f"--{name.replace('_', '-')}: must be >= 1, got {getattr(args, name)}")
     if not (math.isfinite(args.learning_rate) and args.learning_rate > 0):
         parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
-    try:
+    try:  # also the config file's values, which argparse does not convert
         check_warmup_steps(args.critic_warmup_steps, "--critic-warmup-steps")
+        check_warmup_learning_rate(args.critic_warmup_learning_rate, "--critic-warmup-learning-rate")
     except uie.ParameterError as error:
         parser.error(str(error))
-    rate = args.critic_warmup_learning_rate
-    if rate is not None and not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
-        parser.error(f"--critic-warmup-learning-rate: must be > 0, got {rate!r}")
     if not 0.0 < args.gamma <= 1.0:
         parser.error(f"--gamma: must be in (0, 1], got {args.gamma}")
     if not 0.0 <= args.gae_lambda <= 1.0:

@@ -584,3 +584,18 @@ def checkpoint_record(record) -> str:
     world.reset(0)
     _fly_apf(world, 5)
     return "flown"
+
+
+def critic_warmup(steps, learning_rate) -> str:
+    """A critic warm-up's agent-steps and step size (``uav_info_env.train.warmup``): refused with
+    ``ParameterError``, or an integer >= 0 and None or a finite rate > 0."""
+    from uav_info_env.train.warmup import CriticWarmup
+
+    try:
+        warmup = CriticWarmup(steps, learning_rate)
+    except u.ParameterError:
+        return "refused"
+    rate = warmup.learning_rate
+    if type(warmup.steps) is not int or warmup.steps < 0 or not (rate is None or (math.isfinite(rate) and rate > 0)):
+        raise Violation(f"accepted steps={steps!r}, learning_rate={learning_rate!r}")
+    return "accepted"

@@ -429,3 +429,12 @@ RECORD_VALUES = st.sampled_from(["tracked_velocity", "accel", "velocity", "waypo
 ) | VALUES)  # fmt: skip
 def test_checkpoint_env_records(worker, record):
     check(worker, "checkpoint records", "checkpoint_record", record, timeout=60)
+
+
+# --- critic warm-up ---------------------------------------------------------------------------
+
+
+@FUZZ
+@given(st.integers(-(2**70), 2**70) | VALUES, st.none() | st.floats() | VALUES)
+def test_critic_warmup_arguments(worker, steps, learning_rate):
+    check(worker, "critic warm-up", "critic_warmup", steps, learning_rate, timeout=60)

@@ -171,3 +171,64 @@ def test_bad_warmup_steps_are_refused_naming_the_field(steps) -> None:
 def test_bad_warmup_learning_rates_are_refused_naming_the_field(rate) -> None:
     with pytest.raises(uie.ParameterError, match="critic_warmup_learning_rate"):
         CriticWarmup(10, learning_rate=rate)
+
+
+def test_ppo_script_warms_the_critic_of_an_initialised_policy_up(tmp_path) -> None:
+    """ppo.py --init-from with a warm-up of the whole first run: the evaluation at step 0 and the
+    one after the warm-up updates are the same episodes (the actor did not move), updates.csv
+    marks those updates frozen at the warm-up step size, and a second run without the warm-up
+    moves the actor."""
+    import csv
+
+    from baseline_scripts import load_baseline
+
+    script = load_baseline("ppo")
+    common = ["--scenario", "paper_heterogeneous", "--policy", "entity", "--entity-hidden", "16", "--num-worlds", "2",
+              "--n-steps", "64", "--batch-size", "64", "--n-epochs", "2", "--max-steps", "60", "--eval-every", "256",
+              "--eval-seeds", "1", "--no-progress", "--dead-uav-samples", "include"]  # fmt: skip
+    script.main([*common, "--total-timesteps", "256", "--out", str(tmp_path / "a")])
+    source = tmp_path / "a" / "model.zip"
+    for name, warmup in (("warm", "512"), ("cold", "0")):
+        script.main([*common, "--total-timesteps", "512", "--init-from", str(source), "--critic-warmup-steps", warmup,
+                     "--critic-warmup-learning-rate", "1e-3", "--learning-rate", "1e-3", "--out", str(tmp_path / name)])  # fmt: skip
+    rows = {}
+    for name in ("warm", "cold"):
+        with open(tmp_path / name / "eval.csv", newline="") as f:
+            rows[name] = [(int(r["agent_steps"]), float(r["ppo_entropy_removed_bits"])) for r in csv.DictReader(f)]
+    assert [s for s, _ in rows["warm"]] == [0, 256, 512]
+    assert len({bits for _, bits in rows["warm"]}) == 1  # the same episodes throughout
+    with open(tmp_path / "warm" / "updates.csv", newline="") as f:
+        updates = list(csv.DictReader(f))
+    assert [(u["agent_steps"], u["actor_frozen"], float(u["learning_rate"])) for u in updates] == [
+        ("256", "1", 1e-3), ("512", "1", 1e-3)]  # fmt: skip
+    assert all(float(u["approx_kl"]) == 0.0 for u in updates)
+    from stable_baselines3 import PPO
+
+    start = PPO.load(source, device="cpu").policy.state_dict()
+    warm = PPO.load(tmp_path / "warm" / "model.zip", device="cpu").policy.state_dict()
+    cold = PPO.load(tmp_path / "cold" / "model.zip", device="cpu").policy.state_dict()
+    assert torch.equal(warm["action_net.weight"], start["action_net.weight"])
+    assert not torch.equal(warm["value_net.weight"], start["value_net.weight"])
+    assert not torch.equal(cold["action_net.weight"], start["action_net.weight"])
+
+
+@pytest.mark.parametrize(
+    "argv, config, flag",
+    [
+        (["--critic-warmup-steps", "-1"], "", "--critic-warmup-steps"),
+        (["--critic-warmup-steps", "1e5"], "", "--critic-warmup-steps"),
+        ([], "critic_warmup_steps = 1.5\n", "--critic-warmup-steps"),
+        ([], "critic_warmup_steps = true\n", "--critic-warmup-steps"),
+        (["--critic-warmup-learning-rate", "0"], "", "--critic-warmup-learning-rate"),
+        (["--critic-warmup-learning-rate", "nan"], "", "--critic-warmup-learning-rate"),
+        ([], 'critic_warmup_learning_rate = "fast"\n', "--critic-warmup-learning-rate"),
+    ],
+)
+def test_ppo_script_refuses_bad_warmup_flags_naming_them(tmp_path, capsys, argv, config, flag) -> None:
+    from baseline_scripts import load_baseline
+
+    path = tmp_path / "run.toml"
+    path.write_text(config)
+    with pytest.raises(SystemExit):
+        load_baseline("ppo").parse_args(["--config", str(path), *argv])
+    assert flag in capsys.readouterr().err

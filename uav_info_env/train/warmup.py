@@ -25,6 +25,8 @@ while they are frozen). An observation normaliser inside the network is part of 
 
 from __future__ import annotations
 
+import math
+from numbers import Integral, Real
 from typing import Any
 
 import torch
@@ -33,7 +35,7 @@ from stable_baselines3.common.utils import ConstantSchedule
 
 from .._core import ParameterError
 
-__all__ = ["CriticWarmup", "actor_parameters", "check_warmup_steps"]
+__all__ = ["CriticWarmup", "actor_parameters", "check_warmup_learning_rate", "check_warmup_steps"]
 
 
 def actor_parameters(policy: Any) -> list[torch.nn.Parameter]:
@@ -52,11 +54,21 @@ def actor_parameters(policy: Any) -> list[torch.nn.Parameter]:
 
 
 def check_warmup_steps(steps: Any, name: str = "critic_warmup_steps") -> int:
-    """``steps`` as agent-steps of warm-up: an integer ≥ 0 (a bool or a float is refused with a
-    `ParameterError` naming ``name``)."""
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+    """``steps`` as agent-steps of warm-up: an integer ≥ 0 (anything else, a bool or a float
+    included, is refused with a `ParameterError` naming ``name``)."""
+    if isinstance(steps, bool) or not isinstance(steps, Integral) or steps < 0:
         raise ParameterError(f"{name}: must be an integer >= 0 (agent-steps), got {steps!r}")
-    return steps
+    return int(steps)
+
+
+def check_warmup_learning_rate(rate: Any, name: str = "critic_warmup_learning_rate") -> float | None:
+    """``rate`` as the warm-up's step size: None (the run's own) or a finite number > 0 (else a
+    `ParameterError` naming ``name``)."""
+    if rate is None:
+        return None
+    if isinstance(rate, bool) or not isinstance(rate, Real) or not (math.isfinite(rate) and rate > 0):
+        raise ParameterError(f"{name}: must be a finite number > 0, got {rate!r}")
+    return float(rate)
 
 
 class CriticWarmup(BaseCallback):
@@ -74,9 +86,7 @@ class CriticWarmup(BaseCallback):
     def __init__(self, steps: int, learning_rate: float | None = None) -> None:
         super().__init__()
         self.steps = check_warmup_steps(steps)
-        if learning_rate is not None and not (isinstance(learning_rate, (int, float)) and 0 < learning_rate < float("inf")):
-            raise ParameterError(f"critic_warmup_learning_rate: must be > 0, got {learning_rate!r}")
-        self.learning_rate = learning_rate
+        self.learning_rate = check_warmup_learning_rate(learning_rate)
         self.frozen = False
         self._schedule: Any = None
 
