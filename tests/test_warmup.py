@@ -167,7 +167,7 @@ def test_bad_warmup_steps_are_refused_naming_the_field(steps) -> None:
         CriticWarmup(steps)
 
 
-@pytest.mark.parametrize("rate", [0.0, -1e-3, float("nan"), float("inf"), "1e-3"])
+@pytest.mark.parametrize("rate", [0.0, -1e-3, float("nan"), float("inf"), "1e-3", True, 10**400])
 def test_bad_warmup_learning_rates_are_refused_naming_the_field(rate) -> None:
     with pytest.raises(uie.ParameterError, match="critic_warmup_learning_rate"):
         CriticWarmup(10, learning_rate=rate)

@@ -66,9 +66,13 @@ def check_warmup_learning_rate(rate: Any, name: str = "critic_warmup_learning_ra
     `ParameterError` naming ``name``)."""
     if rate is None:
         return None
-    if isinstance(rate, bool) or not isinstance(rate, Real) or not (math.isfinite(rate) and rate > 0):
+    try:
+        value = float(rate) if isinstance(rate, Real) and not isinstance(rate, bool) else math.nan
+    except OverflowError:  # an int beyond float's range
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
         raise ParameterError(f"{name}: must be a finite number > 0, got {rate!r}")
-    return float(rate)
+    return value
 
 
 class CriticWarmup(BaseCallback):
