@@ -6,7 +6,9 @@ APF's level on the same evaluation seeds.
     .venv/bin/python baselines/learning_curves.py out/final/entity_s{0,1,2}/eval.csv \
         --label "generalist_entity, 3 seeds" --out docs/training_runs/final/learning_curves.png
 
-The runs must share their evaluation points (same ``eval_every``); the table printed (and
+The runs must share their evaluation points (same ``eval_every``; with ``--every N`` each
+evaluation counts at the nearest multiple of N agent-steps: runs that exclude dead UAVs'
+samples evaluate a few agent-steps past each multiple, a different few per seed); the table printed (and
 written beside the PNG as CSV) gives, per point, the mean, the CI's half-width, the IQM and its
 CI, and the seeds. ``imitate.py``'s ``imitate.csv`` files are read too: the points are then its
 rounds (0: behaviour cloning), the reference line the expert's level on the same seeds.
@@ -30,17 +32,23 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling module r
 from rl_stats import iqm_ci, mean_ci  # noqa: E402
 
 
-def read_eval(path: Path) -> dict[int, tuple[float, float]]:
-    """agent-steps -> (PPO's mean entropy removed, APF's) of one run's eval.csv; for an
-    ``imitate.csv``, round -> (the network's, the expert's)."""
+def read_eval(path: Path, every: int | None = None) -> dict[int, tuple[float, float]]:
+    """agent-steps -> (PPO's mean entropy removed, APF's) of one run's eval.csv, each point at
+    the nearest multiple of ``every`` when given (two evaluations at one point: ValueError); for
+    an ``imitate.csv``, round -> (the network's, the expert's)."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if rows and "round" in rows[0]:
         return {int(r["round"]): (float(r["entropy_removed_bits"]), float(r["expert_entropy_removed_bits"])) for r in rows}
-    return {
-        int(row["agent_steps"]): (float(row["ppo_entropy_removed_bits"]), float(row["apf_entropy_removed_bits"]))
-        for row in rows
-    }
+    points: dict[int, tuple[float, float]] = {}
+    for row in rows:
+        step = int(row["agent_steps"])
+        if every is not None:
+            step = round(step / every) * every
+            if step in points:
+                raise ValueError(f"{path}: two evaluations at {step:,} agent-steps with --every {every}")
+        points[step] = (float(row["ppo_entropy_removed_bits"]), float(row["apf_entropy_removed_bits"]))
+    return points
 
 
 def is_imitation(path: Path) -> bool:
@@ -67,8 +75,17 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("eval_csv", type=Path, nargs="+", help="eval.csv of each training seed")
     parser.add_argument("--label", default="PPO", help="legend label of the curve")
     parser.add_argument("--out", type=Path, default=Path("out/learning_curves.png"), help="PNG to write (a CSV beside it)")
+    parser.add_argument(
+        "--every", type=int, default=None,
+        help="count each evaluation at the nearest multiple of this many agent-steps (the runs' --eval-every)",
+    )  # fmt: skip
     args = parser.parse_args(argv)
-    rows = curves([read_eval(p) for p in args.eval_csv])
+    if args.every is not None and args.every < 1:
+        parser.error(f"--every: must be >= 1, got {args.every}")
+    try:
+        rows = curves([read_eval(p, args.every) for p in args.eval_csv])
+    except ValueError as error:
+        parser.error(str(error))
     if not rows:
         parser.error("the runs share no evaluation point")
     imitation = {is_imitation(p) for p in args.eval_csv}

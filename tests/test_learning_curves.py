@@ -58,3 +58,17 @@ def test_imitation_runs_are_curves_over_rounds_against_the_expert(tmp_path):
     assert float(rows[1]["mean"]) == pytest.approx(10.0)
     assert float(rows[1]["ci95"]) == pytest.approx(4.302652729911275 * 1.0 / math.sqrt(3))  # t(0.975, 2) · sd / √n
     assert float(rows[0]["expert"]) == 24.0
+
+
+def test_every_counts_evaluations_a_few_steps_apart_at_one_point(tmp_path):
+    """Runs that exclude dead UAVs' samples evaluate a few agent-steps past each multiple of
+    --eval-every, a different few per seed: without --every they share only step 0."""
+    write_eval(tmp_path / "s0.csv", [(0, 24.0), (300_111, 23.0), (600_416, 22.0)])
+    write_eval(tmp_path / "s1.csv", [(0, 24.0), (300_127, 25.0), (600_096, 20.0)])
+    files = [str(tmp_path / "s0.csv"), str(tmp_path / "s1.csv")]
+    assert [r["agent_steps"] for r in CURVES.main([*files, "--out", str(tmp_path / "a.png")])] == [0]
+    rows = CURVES.main([*files, "--every", "300000", "--out", str(tmp_path / "b.png")])
+    assert [(r["agent_steps"], r["mean"]) for r in rows] == [(0, 24.0), (300_000, 24.0), (600_000, 21.0)]
+    write_eval(tmp_path / "s2.csv", [(0, 24.0), (290_000, 23.0), (310_000, 22.0)])
+    with pytest.raises(SystemExit):
+        CURVES.main([str(tmp_path / "s2.csv"), "--every", "300000", "--out", str(tmp_path / "c.png")])
