@@ -7,8 +7,9 @@ APF's level on the same evaluation seeds.
         --label "generalist_entity, 3 seeds" --out docs/training_runs/final/learning_curves.png
 
 The runs must share their evaluation points (same ``eval_every``; with ``--every N`` each
-evaluation counts at the nearest multiple of N agent-steps: runs that exclude dead UAVs'
-samples evaluate a few agent-steps past each multiple, a different few per seed); the table printed (and
+evaluation counts at the nearest multiple of N agent-steps, the nearest evaluation when two
+share one: runs that exclude dead UAVs' samples evaluate a few agent-steps past each multiple, a
+different few per seed, and once more after their last update); the table printed (and
 written beside the PNG as CSV) gives, per point, the mean, the CI's half-width, the IQM and its
 CI, and the seeds. ``imitate.py``'s ``imitate.csv`` files are read too: the points are then its
 rounds (0: behaviour cloning), the reference line the expert's level on the same seeds.
@@ -34,20 +35,22 @@ from rl_stats import iqm_ci, mean_ci  # noqa: E402
 
 def read_eval(path: Path, every: int | None = None) -> dict[int, tuple[float, float]]:
     """agent-steps -> (PPO's mean entropy removed, APF's) of one run's eval.csv, each point at
-    the nearest multiple of ``every`` when given (two evaluations at one point: ValueError); for
-    an ``imitate.csv``, round -> (the network's, the expert's)."""
+    the nearest multiple of ``every`` when given (of two evaluations there, the nearer; the
+    earlier at equal distances); for an ``imitate.csv``, round -> (the network's, the expert's)."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if rows and "round" in rows[0]:
         return {int(r["round"]): (float(r["entropy_removed_bits"]), float(r["expert_entropy_removed_bits"])) for r in rows}
     points: dict[int, tuple[float, float]] = {}
+    offsets: dict[int, int] = {}
     for row in rows:
-        step = int(row["agent_steps"])
+        step = point = int(row["agent_steps"])
         if every is not None:
-            step = round(step / every) * every
-            if step in points:
-                raise ValueError(f"{path}: two evaluations at {step:,} agent-steps with --every {every}")
-        points[step] = (float(row["ppo_entropy_removed_bits"]), float(row["apf_entropy_removed_bits"]))
+            point = round(step / every) * every
+            if point in points and offsets[point] <= abs(step - point):
+                continue
+        points[point] = (float(row["ppo_entropy_removed_bits"]), float(row["apf_entropy_removed_bits"]))
+        offsets[point] = abs(step - point)
     return points
 
 
@@ -82,10 +85,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     args = parser.parse_args(argv)
     if args.every is not None and args.every < 1:
         parser.error(f"--every: must be >= 1, got {args.every}")
-    try:
-        rows = curves([read_eval(p, args.every) for p in args.eval_csv])
-    except ValueError as error:
-        parser.error(str(error))
+    rows = curves([read_eval(p, args.every) for p in args.eval_csv])
     if not rows:
         parser.error("the runs share no evaluation point")
     imitation = {is_imitation(p) for p in args.eval_csv}

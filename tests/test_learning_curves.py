@@ -69,6 +69,7 @@ def test_every_counts_evaluations_a_few_steps_apart_at_one_point(tmp_path):
     assert [r["agent_steps"] for r in CURVES.main([*files, "--out", str(tmp_path / "a.png")])] == [0]
     rows = CURVES.main([*files, "--every", "300000", "--out", str(tmp_path / "b.png")])
     assert [(r["agent_steps"], r["mean"]) for r in rows] == [(0, 24.0), (300_000, 24.0), (600_000, 21.0)]
-    write_eval(tmp_path / "s2.csv", [(0, 24.0), (290_000, 23.0), (310_000, 22.0)])
-    with pytest.raises(SystemExit):
-        CURVES.main([str(tmp_path / "s2.csv"), "--every", "300000", "--out", str(tmp_path / "c.png")])
+    # Two evaluations near one multiple (the last rollout's and the final one): the nearer counts.
+    write_eval(tmp_path / "s2.csv", [(0, 24.0), (300_500, 23.0), (300_100, 22.0), (310_000, 21.0)])
+    rows = CURVES.main([str(tmp_path / "s2.csv"), "--every", "300000", "--out", str(tmp_path / "c.png")])
+    assert [(r["agent_steps"], r["mean"]) for r in rows] == [(0, 24.0), (300_000, 22.0)]
