@@ -110,6 +110,23 @@ def test_actor_parameters_are_what_moves_the_actor() -> None:
     assert rest and all(n.startswith(("value_net", "mlp_extractor.value_net")) for n in rest)
 
 
+def test_a_centralised_critic_keeps_its_own_extractor_learning() -> None:
+    """CentralisedCriticPolicy does not share its extractor: the actor's is frozen, the critic's
+    (over the global state) is not."""
+    from uav_info_env.train.nets import CentralisedCriticPolicy
+
+    env = UavSb3VecEnv("paper_heterogeneous", 2, seed=5, threads=1, max_steps=50, critic_state=True)
+    layout = EntityLayout.of_observation(env.env.scenario)
+    model = LivePPO(CentralisedCriticPolicy, env, n_steps=8, batch_size=16, device="cpu", policy_kwargs={
+        "features_extractor_kwargs": {"layout": layout, "hidden": 8, "state_layout": env.state_layout}})  # fmt: skip
+    policy = model.policy
+    assert not policy.share_features_extractor
+    frozen = {id(p) for p in actor_parameters(policy)}
+    assert {id(p) for p in policy.pi_features_extractor.parameters()} <= frozen
+    assert not frozen & {id(p) for p in policy.vf_features_extractor.parameters()}
+    assert not frozen & {id(p) for p in policy.value_net.parameters()}
+
+
 def test_warmup_trains_the_critic_only_then_the_actor() -> None:
     model, probe = make_model()
     before = copy.deepcopy(model.policy.state_dict())
