@@ -1,7 +1,9 @@
 """Critic warm-up (uav_info_env.train.warmup): during the warm-up updates the actor's parameters
 and its actions are bit-identical while the value head changes and its loss falls; after it the
-actor moves. The references are the parameters and actions before training and SB3's own value
-loss; the normaliser's statistics are held too."""
+actor moves. The references are the parameters and actions before training and the value
+head's squared error against each update's own returns (read from the rollout buffer before
+the update); the normaliser's statistics are held too, and a centralised critic's extractor
+keeps learning."""
 
 from __future__ import annotations
 
