@@ -20,6 +20,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "baselines"))
 from rl_stats import mean_ci  # noqa: E402
 
+from uav_info_env.cli import HelpFormatter  # noqa: E402
+
 
 def pairs(episodes: dict[str, list[dict]], a: str, b: str, key: str) -> dict[str, list[tuple[float, float]]]:
     """entry -> [(a's value, b's value)] over the seeds both played, in suite order."""
@@ -32,7 +34,7 @@ def pairs(episodes: dict[str, list[dict]], a: str, b: str, key: str) -> dict[str
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("leaderboard", type=Path, help="a leaderboard.json holding both policies' episodes")
     parser.add_argument("a", help="policy name as in the leaderboard (e.g. ppo:NAME)")
     parser.add_argument("b", help="the policy it is compared with")
