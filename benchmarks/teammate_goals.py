@@ -11,7 +11,10 @@ above 0.5 bits whose horizontal bearing lies within 15 degrees of its horizontal
 within 30 m (none if no target qualifies). Per episode it reports the share of heading UAV-steps
 whose target some teammate heads for at the same step, and the same-sensor repeats within the
 budget (a reading of a target by a sensor model the team already holds a reading of, as the
-leaderboard counts them). The informative greedy flies its entry's env (as on the leaderboard),
+leaderboard counts them). For the informative greedy, whose planner assigns every UAV its own
+target (its ``goals``), it also reports the share of heading UAV-steps whose heading target is the
+UAV's actual goal, and the share whose actual goal another heading UAV also has: how far the flight-read
+goal is from the planned one. The informative greedy flies its entry's env (as on the leaderboard),
 the checkpoint the env it records; both are counted only while a UAV has flown less than the
 checkpoint's distance budget. Mean ± 95 % CI over the seeds, and paired by seed.
 """
@@ -68,13 +71,19 @@ def episode(env, policy, seed: int, budget: float) -> dict:
     policy.reset(seed=seed)
     sensors = [json.dumps(u["sensor"], sort_keys=True) for u in env.scenario.to_dict()["uavs"]]
     read: set[tuple[str, int]] = set()
-    heading = shared = repeats = 0
+    heading = shared = repeats = matches = planned_shared = 0
+    planned = hasattr(policy, "goals")
     while env.agents:
         moving = env.world.alive() & (env.metrics()["distance_per_uav"] < budget)
         goals = heading_targets(env.world, moving)
         aimed = goals[goals >= 0]
         heading += len(aimed)
         shared += int(sum(np.count_nonzero(aimed == g) > 1 for g in aimed))
+        if planned:
+            plan = [policy.goals.get(f"uav_{i}") for i in range(len(goals))]
+            matches += sum(plan[i] == goals[i] for i in np.flatnonzero(goals >= 0))
+            live_plan = [plan[i] for i in np.flatnonzero(goals >= 0) if plan[i] is not None]
+            planned_shared += sum(live_plan.count(g) > 1 for g in live_plan)
         observations, *_ = env.step(policy(observations))
         readings = {id(e): e for events in env.last_events.values() for e in events if e["type"] == "measurement"}
         for e in sorted(readings.values(), key=lambda e: e["substep"]):
@@ -83,8 +92,11 @@ def episode(env, policy, seed: int, budget: float) -> dict:
                 repeats += key in read
                 read.add(key)
     env.close()
-    return {"seed": seed, "heading_steps": heading, "shared_share": shared / heading if heading else math.nan,
-            "repeat_readings": repeats}  # fmt: skip
+    share = (lambda n: n / heading) if heading else (lambda n: math.nan)
+    result = {"seed": seed, "heading_steps": heading, "shared_share": share(shared), "repeat_readings": repeats}
+    if planned:
+        result |= {"heading_is_goal_share": share(matches), "goal_shared_share": share(planned_shared)}
+    return result
 
 
 def main() -> None:
@@ -115,6 +127,8 @@ def main() -> None:
         result[f"learned_minus_informative_greedy_{key}"] = mean_ci(
             [a[key] - b[key] for a, b in zip(runs["learned"], runs["informative_greedy"])]
         )
+    for key in ("heading_is_goal_share", "goal_shared_share"):
+        result[f"informative_greedy_{key}"] = mean_ci([e[key] for e in runs["informative_greedy"]])
     print(json.dumps(result, indent=1))
     result["episodes"] = runs
     if args.out is not None:
