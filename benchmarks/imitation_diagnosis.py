@@ -56,8 +56,9 @@ def teacher_targets(scenario, seed: int, limit: int) -> int:
     expert.reset(seed=seed)
     while env.agents:
         observations, *_ = env.step(expert(observations))
+    measured = measured_targets(env)
     env.close()
-    return measured_targets(env)
+    return measured
 
 
 def replay(scenario, checkpoint: str, seed: int, limit: int, budget: float) -> dict:
@@ -85,7 +86,7 @@ def replay(scenario, checkpoint: str, seed: int, limit: int, budget: float) -> d
         observations, *_ = env.step(acts)
         stuck += (env.world.time - before) * sum(slow)
         slow.clear()
-    m = env.metrics()
+    m, measured = env.metrics(), measured_targets(env)
     env.close()
     uavs = len(m["distance_per_uav"])
     return {
@@ -93,7 +94,7 @@ def replay(scenario, checkpoint: str, seed: int, limit: int, budget: float) -> d
         "collisions": float(m["collisions"]),
         "budget_spent": float(np.all(m["distance_per_uav"] >= budget - 1e-6)),
         "stuck_s": stuck / uavs,
-        "targets_measured": measured_targets(env),
+        "targets_measured": measured,
         "label_mse": statistics.fmean(sum(errors, [])),
         "opposed": statistics.fmean(sum(opposed, [])),
         "label_mse_by_quarter": [statistics.fmean(e) if e else None for e in errors],
