@@ -425,7 +425,8 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
     policy: Any = "MlpPolicy"
     # Adam's multi-tensor implementation: the same update, fewer per-parameter kernel calls.
     policy_kwargs: dict[str, Any] = {"optimizer_kwargs": {"foreach": True}, "log_std_init": args.log_std_init}
-    layout = env.layout if isinstance(env, MixtureVecEnv) else EntityLayout.of_observation(env.env.scenario)
+    if args.policy != "mlp" or args.normalize_observations:
+        layout = env.layout if isinstance(env, MixtureVecEnv) else EntityLayout.of_observation(env.env.scenario)
     if args.policy == "mlp" and args.normalize_observations:
         policy_kwargs["features_extractor_class"] = NormalizedFlattenExtractor
         policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
@@ -518,10 +519,11 @@ def main(argv: list[str] | None = None) -> None:
         if args.init_from is not None:
             source = PPO.load(args.init_from, device="cpu")
             check_same_env(args.init_from, source, args)
-            if bool(normalizers(source.policy)) != args.normalize_observations:
+            normalized = bool(normalizers(source.policy))
+            if normalized != args.normalize_observations:
                 raise uie.ParameterError(
                     f"--normalize-observations: {args.init_from} was trained "
-                    f"{'with' if normalizers(source.policy) else 'without'} the normaliser, the flags give "
+                    f"{'with' if normalized else 'without'} the normaliser, the flags give "
                     f"{args.normalize_observations}"
                 )
             model.policy.load_state_dict(source.policy.state_dict())

@@ -61,6 +61,14 @@ def merge_moments(a: Moments, b: Moments) -> Moments:
     return count, mean, m2
 
 
+def sample_moments(sample: npt.NDArray[np.float64]) -> Moments:
+    """The moments of the rows of ``sample`` (n, width); n may be 0."""
+    if not len(sample):
+        return 0.0, np.zeros(sample.shape[1]), np.zeros(sample.shape[1])
+    mean = sample.mean(axis=0)
+    return float(len(sample)), mean, ((sample - mean) ** 2).sum(axis=0)
+
+
 class ObservationNormalizer(nn.Module):
     """Normalises flat observations of ``layout`` (see the module docstring) with running
     statistics: ``clip`` (default 10, as SB3's ``VecNormalize``) bounds the normalised values,
@@ -93,11 +101,7 @@ class ObservationNormalizer(nn.Module):
         for kind in self.layout.kinds:
             slots = rows[:, kind.offset : kind.stop].reshape(-1, kind.width)
             samples.append(slots[slots[:, -1] > 0.5, :-1])
-        return [
-            (float(len(s)), s.mean(axis=0), ((s - s.mean(axis=0)) ** 2).sum(axis=0))
-            if len(s) else (0.0, np.zeros(s.shape[1]), np.zeros(s.shape[1]))
-            for s in samples
-        ]  # fmt: skip
+        return [sample_moments(s) for s in samples]
 
     def merge(self, moments: list[Moments]) -> None:
         """Add a batch's `moments` to the running statistics."""
@@ -161,25 +165,27 @@ class NormalizerUpdate(BaseCallback):
         super().__init__()
         self.pending: list[Moments] | None = None
         self.hold_until = hold_until
+        self.normalizers: list[ObservationNormalizer] = []
 
     def _observations(self, observations: Any) -> npt.NDArray[np.floating[Any]]:
         return observations["obs"] if isinstance(observations, dict) else observations
 
     def _add(self, observations: Any) -> None:
-        first = normalizers(self.model.policy)[0]
-        batch = first.moments(self._observations(observations))
+        batch = self.normalizers[0].moments(self._observations(observations))
         self.pending = batch if self.pending is None else [merge_moments(a, b) for a, b in zip(self.pending, batch)]
 
     def _commit(self) -> None:
         if self.pending is not None:
-            for normalizer in normalizers(self.model.policy):
+            for normalizer in self.normalizers:
                 normalizer.merge(self.pending)
         self.pending = None
 
     def _on_training_start(self) -> None:
-        if not normalizers(self.model.policy):
+        # Found once: the policy's modules do not change during training, and _add runs every step.
+        self.normalizers = normalizers(self.model.policy)
+        if not self.normalizers:
             raise ValueError("NormalizerUpdate: the policy has no ObservationNormalizer (normalize=True)")
-        if all(n.statistics("own")[0] == 0 for n in normalizers(self.model.policy)):
+        if all(n.statistics("own")[0] == 0 for n in self.normalizers):
             self._add(self.model._last_obs)
             self._commit()
 
