@@ -600,11 +600,16 @@ ENTRY_METRICS = [
     ("collisions", "collisions"),
 ]
 
+def paired_values(results: dict[str, list[dict]], a: str, b: str, key: str = HEADLINE) -> list[tuple[str, float, float]]:
+    """(entry, ``a``'s ``key``, ``b``'s) over the (entry, seed) pairs both played, in ``a``'s order."""
+    theirs = {(e["entry"], e["seed"]): e[key] for e in results[b]}
+    return [(e["entry"], e[key], theirs[(e["entry"], e["seed"])]) for e in results[a] if (e["entry"], e["seed"]) in theirs]
+
+
 def paired_difference(results: dict[str, list[dict]], a: str, b: str, key: str = HEADLINE) -> dict | None:
     """``a``'s ``key`` minus ``b``'s over the (entry, seed) pairs both played: (mean, 95 % CI
     half-width) and the pairs in which ``a`` is ahead, tied and behind (None: no pair)."""
-    theirs = {(e["entry"], e["seed"]): e[key] for e in results[b]}
-    diffs = [e[key] - theirs[(e["entry"], e["seed"])] for e in results[a] if (e["entry"], e["seed"]) in theirs]
+    diffs = [x - y for _, x, y in paired_values(results, a, b, key)]
     diffs = [d for d in diffs if math.isfinite(d)]
     if not diffs:
         return None

@@ -18,18 +18,18 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "baselines"))
+import leaderboard as lb  # noqa: E402
 from rl_stats import mean_ci  # noqa: E402
 
 from uav_info_env.cli import HelpFormatter  # noqa: E402
 
 
 def pairs(episodes: dict[str, list[dict]], a: str, b: str, key: str) -> dict[str, list[tuple[float, float]]]:
-    """entry -> [(a's value, b's value)] over the seeds both played, in suite order."""
-    theirs = {(e["entry"], e["seed"]): e[key] for e in episodes[b]}
+    """entry -> [(a's value, b's value)] over the seeds both played (the leaderboard's pairing),
+    in suite order."""
     out: dict[str, list[tuple[float, float]]] = {}
-    for e in episodes[a]:
-        if (e["entry"], e["seed"]) in theirs:
-            out.setdefault(e["entry"], []).append((e[key], theirs[(e["entry"], e["seed"])]))
+    for entry, mine, theirs in lb.paired_values(episodes, a, b, key):
+        out.setdefault(entry, []).append((mine, theirs))
     return out
 
 
