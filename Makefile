@@ -5,7 +5,8 @@
 #                 BenchMARL's tests in its own virtualenv (benchmarl-test)
 #   make docs   - the MkDocs site into site/, strict (a broken link fails)
 #   make benchmarl-test - BenchMARL's runner on the env, in a virtualenv of its own (.venv-benchmarl)
-#   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_34, checked by maturin) into dist/
+#   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_17, checked by maturin and auditwheel)
+#                 into dist/
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -37,15 +38,23 @@ demo: EXTRAS = plot
 demo: build
 	$(PY) examples/paper_cooperation.py
 
-# One wheel for every CPython >= 3.10 (pyo3's abi3-py310), tagged manylinux_2_34: maturin checks
-# the extension's glibc symbol versions and linked libraries against that policy and fails if
-# they do not fit (a build on this glibc 2.36 links symbols up to GLIBC_2.34; the release
-# workflow builds manylinux_2_17 wheels in the manylinux container). tests/test_packaging.py
-# installs it into a clean virtualenv without Rust.
-WHEEL_POLICY ?= manylinux_2_34
-wheel: $(DEPS_STAMP)
+# One wheel for every CPython >= 3.10 (pyo3's abi3-py310), tagged manylinux_2_17 (glibc >= 2.17):
+# zig (the ziglang package, installed into the virtualenv) links the extension against glibc
+# 2.17's symbol versions whatever the glibc of this machine, with no container. maturin checks the
+# extension against the policy and fails if it does not fit, then auditwheel reports the tag the
+# wheel is consistent with. tests/test_packaging.py installs the wheel into a clean virtualenv
+# without Rust and runs an episode.
+WHEEL_POLICY ?= manylinux_2_17
+WHEEL_STAMP := $(VENV)/.wheel-tools-stamp
+$(WHEEL_STAMP): $(DEPS_STAMP)
+	$(PY) -m pip install --quiet "ziglang>=0.13,<0.18" "auditwheel>=6,<7"
+	touch $@
+
+wheel: $(WHEEL_STAMP)
 	rm -f dist/uav_info_env-*.whl
-	$(VENV)/bin/maturin build --release --quiet --compatibility $(WHEEL_POLICY) --out dist
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/maturin build --release --quiet --zig \
+		--compatibility $(WHEEL_POLICY) --out dist
+	$(VENV)/bin/auditwheel show dist/uav_info_env-*.whl
 
 # BenchMARL 1.5.2 pins torchrl<0.12 and the torchrl extra is 0.15: BenchMARL gets a virtualenv of
 # its own with this package's wheel and the benchmarl extra; its tests (tests/benchmarl_venv/) run

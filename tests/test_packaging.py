@@ -1,8 +1,8 @@
-"""The wheel of ``make wheel``: abi3 (CPython >= 3.10) with a manylinux tag (a policy maturin
-checked the extension against), the uav_info_env
-package, the compiled module and its metadata and nothing else; it installs into a clean
-virtualenv whose PATH has no Rust and runs the README's quickstart there. A source install
-without Rust fails at once, saying what to install."""
+"""The wheel of ``make wheel``: abi3 (CPython >= 3.10) tagged manylinux_2_17 (the policy maturin
+checked the extension against, and the tag auditwheel finds it consistent with), the
+uav_info_env package, the compiled module and its metadata and nothing else; it installs into a
+clean virtualenv whose PATH has no Rust and runs the README's quickstart there. A source install
+without Rust fails at once, with one line saying what to install."""
 
 from __future__ import annotations
 
@@ -16,7 +16,13 @@ from pathlib import Path
 
 import pytest
 
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    tomllib = pytest.importorskip("tomli")
+
 ROOT = Path(__file__).resolve().parents[1]
+VERSION = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
 
 
 @pytest.fixture(scope="module")
@@ -43,18 +49,36 @@ def no_rust_path() -> str:
     return path
 
 
-def test_wheel_is_abi3_with_a_manylinux_tag(wheel: Path, wheel_names: list[str]) -> None:
-    assert re.fullmatch(r"uav_info_env-0\.1\.0-cp310-abi3-manylinux_2_\d+_x86_64\.whl", wheel.name), wheel.name
+def test_the_versions_agree() -> None:
+    cargo = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["package"]["version"]
+    citation = re.search(r"^version: (.*)$", (ROOT / "CITATION.cff").read_text(), re.M).group(1)
+    changelog = re.search(r"^## (\d+\.\d+\.\d+)", (ROOT / "CHANGELOG.md").read_text(), re.M).group(1)
+    card = re.search(r"^\| (\d+\.\d+\.\d+) \|", (ROOT / "docs" / "environments.md").read_text(), re.M).group(1)
+    assert cargo == citation == changelog == card == VERSION
+
+
+def test_wheel_is_abi3_and_manylinux_2_17(wheel: Path, wheel_names: list[str]) -> None:
+    # maturin writes the PEP 600 tag and its legacy alias (manylinux2014 = manylinux_2_17).
+    name = re.escape(f"uav_info_env-{VERSION}-cp310-abi3-")
+    assert re.fullmatch(name + r"(manylinux2014_x86_64\.)?manylinux_2_17_x86_64\.whl", wheel.name), wheel.name
     with zipfile.ZipFile(wheel) as archive:
-        tags = re.findall(r"^Tag: (.*)$", archive.read("uav_info_env-0.1.0.dist-info/WHEEL").decode(), re.M)
-    assert tags == [wheel.name.split("-", 2)[2].removesuffix(".whl")]
+        wheel_file = archive.read(f"uav_info_env-{VERSION}.dist-info/WHEEL").decode()
+    tags = re.findall(r"^Tag: (.*)$", wheel_file, re.M)
+    assert [f"cp310-abi3-{platform}" for platform in wheel.name.split("-")[-1].removesuffix(".whl").split(".")] == tags
     # The stable-ABI module name: no interpreter tag in it.
     assert "uav_info_env/_core.abi3.so" in wheel_names
 
 
 def test_wheel_contains_only_the_package_and_metadata(wheel_names):
     tops = {name.split("/")[0] for name in wheel_names}
-    assert tops == {"uav_info_env", "uav_info_env-0.1.0.dist-info"}, tops
+    assert tops == {"uav_info_env", f"uav_info_env-{VERSION}.dist-info"}, tops
+
+
+def test_auditwheel_finds_the_wheel_consistent_with_manylinux_2_17(wheel: Path) -> None:
+    auditwheel = ROOT / ".venv" / "bin" / "auditwheel"  # installed by make wheel
+    report = subprocess.run([str(auditwheel), "show", str(wheel)], check=True, capture_output=True, text=True).stdout
+    tag = re.search(r'consistent with the following platform tag:\s*"([^"]+)"', report)
+    assert tag is not None and tag.group(1) == "manylinux_2_17_x86_64", report
 
 
 def test_wheel_ships_the_compiled_module_and_typing(wheel_names):
@@ -95,5 +119,9 @@ def test_a_source_install_without_rust_fails_at_once_saying_what_to_install(tmp_
     )  # fmt: skip
     assert run.returncode != 0
     out = run.stdout + run.stderr
-    assert "needs a Rust toolchain" in out and "prebuilt wheel" in out, out[-2000:]
+    # pip shows the backend's output as "[N lines of output]" followed by those lines: one line.
+    shown = re.search(r"\[(\d+) lines? of output\]\n\s*(.*)\n", out)
+    assert shown is not None, out[-2000:]
+    assert shown.group(1) == "1" and "needs a Rust toolchain" in shown.group(2), out[-2000:]
+    assert "prebuilt wheel" in shown.group(2) and "Traceback" not in out, out[-2000:]
     assert not list(tmp_path.glob("*.whl"))
