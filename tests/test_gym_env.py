@@ -47,6 +47,13 @@ def test_check_env_passes_with_warnings_as_errors(scenario, agent):
         check_env(env.unwrapped)
 
 
+def test_check_env_without_its_render_check_passes_with_every_warning_an_error():
+    env = make(scenario="paper_heterogeneous", agent="uav_1", other_policy=HoldStill("uav_1"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=True)
+
+
 def test_learner_drives_its_uav_and_others_follow_their_policy():
     others = HoldStill()
     env = make(scenario="paper_heterogeneous", other_policy=others)

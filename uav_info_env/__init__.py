@@ -1,6 +1,7 @@
 """uav_info_env: information-driven multi-UAV sensing, with a Rust engine.
 
-The public API is re-exported here. The package is split by concern: ``envs`` (the PettingZoo,
+The public API is re-exported here; ``make_env(scenario, num_envs, wrapper=...)`` builds every
+framework's form of the env (``factory``). The package is split by concern: ``envs`` (the PettingZoo,
 Gymnasium and vector envs), ``policies`` (every reference policy), ``render`` (frames, videos,
 the 3-D replay, recordings) and ``train`` (SB3, RLlib and the networks); ``_core`` is the Rust
 extension, ``layout`` and ``scenario`` its layouts and scenario loading. Each layer imports only
@@ -37,6 +38,7 @@ from .envs.gym_env import ENV_ID, InfoSearchEnv
 from .envs.gym_env import register as _register_gymnasium
 from .envs.aec import env
 from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, parallel_env, raw_env
+from .factory import make_env
 from .policies import (
     APFPolicy,
     GreedyPolicy,
@@ -89,6 +91,7 @@ __all__ = [
     "info_search_v0",
     "load_recording",
     "load_scenario",
+    "make_env",
     "parallel_env",
     "raw_env",
     "record_episode",

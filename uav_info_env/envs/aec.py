@@ -12,7 +12,7 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .._core import ActionError, StateError
 from .env_args import ScenarioLike
-from .parallel import parallel_env
+from .parallel import InfoSearchParallelEnv, parallel_env
 
 
 def env(
@@ -25,7 +25,7 @@ def env(
     **kwargs: Any,
 ) -> AECEnv:
     """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced."""
-    parallel = parallel_env(
+    return aec_from_parallel(parallel_env(
         scenario,
         render_mode=render_mode,
         max_steps=max_steps,
@@ -33,7 +33,11 @@ def env(
         dynamics=dynamics,
         observation=observation,
         **kwargs,
-    )
+    ))
+
+
+def aec_from_parallel(parallel: InfoSearchParallelEnv) -> AECEnv:
+    """The AEC form of an existing ParallelEnv (``env()`` builds one and converts it)."""
     return _AecEnv(_ParallelToAec(parallel))
 
 

@@ -48,21 +48,20 @@ SUITE = Path(__file__).resolve().parents[2] / "baselines" / "suite_v1.toml"
 
 class UavTaskClass(TaskClass):
     """One env configuration: ``config`` holds ``scenario`` (a built-in name or TOML path) or
-    ``generate`` (``generate_scenario`` arguments), and optionally ``max_steps``, ``dynamics``
-    and ``action_kind`` (``parallel_env``'s)."""
+    ``generate`` (``generate_scenario`` arguments), and optionally the arguments of
+    ``parallel_env`` (``max_steps``, ``dynamics``, ``action_kind``, scenario overrides, ...).
+    ``uav_info_env.make_env(scenario, wrapper="benchmarl", **options)`` builds one."""
 
     def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: int | None, device: Any) -> Callable[[], EnvBase]:
-        config = copy.deepcopy(self.config)
+        config = copy.deepcopy(dict(self.config))
 
         def make() -> EnvBase:
-            generate = config.get("generate")
-            scenario = generate_scenario(**generate) if generate else config["scenario"]
-            env = parallel_env(
-                scenario,
-                max_steps=config.get("max_steps"),
-                dynamics=config.get("dynamics"),
-                action_kind=config.get("action_kind"),
-            )
+            options = dict(config)
+            generate = options.pop("generate", None)
+            scenario = generate_scenario(**generate) if generate else options.pop("scenario")
+            options.pop("scenario", None)
+            # None (a YAML null) means the scenario's own value.
+            env = parallel_env(scenario, **{k: v for k, v in options.items() if v is not None})
             return PettingZooWrapper(env=env, return_state=True, seed=seed, device=device)
 
         return make
