@@ -18,6 +18,14 @@ export CARGO_TERM_COLOR ?= never
 # What `build` installs besides the runtime dependencies: everything the tests need by default.
 EXTRAS ?= test
 
+# TORCH_INDEX=<PyTorch's CPU wheel index> (its URL: pytorch.org, "Get started", compute platform
+# CPU): every pip install of these targets also looks there, and pip takes its X.Y.Z+cpu torch
+# builds (no CUDA libraries, 4.2 GB fewer in the test virtualenv) over the default index's X.Y.Z.
+TORCH_INDEX ?=
+ifneq ($(strip $(TORCH_INDEX)),)
+export PIP_EXTRA_INDEX_URL := $(TORCH_INDEX)
+endif
+
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 

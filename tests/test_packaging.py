@@ -98,6 +98,7 @@ def readme_quickstart() -> str:
 def test_the_wheel_installs_and_runs_the_quickstart_without_rust(wheel: Path, tmp_path: Path) -> None:
     env = {**os.environ, "PATH": no_rust_path()}
     env.pop("VIRTUAL_ENV", None)
+    env.pop("PYTHONPATH", None)  # nothing of the checkout's
     subprocess.run([sys.executable, "-m", "venv", str(tmp_path / "venv")], check=True, env=env)
     python = str(tmp_path / "venv" / "bin" / "python")
     subprocess.run([python, "-m", "pip", "install", "--quiet", str(wheel)], check=True, env=env, cwd=tmp_path)
