@@ -6,7 +6,8 @@
 #   make docs   - the MkDocs site into site/, strict (a broken link fails)
 #   make benchmarl-test - BenchMARL's runner on the env, in a virtualenv of its own (.venv-benchmarl)
 #   make wheel  - the abi3 wheel (CPython >= 3.10, manylinux_2_17, checked by maturin and auditwheel)
-#                 into dist/
+#                 into dist/ (the release workflow, .github/workflows/release.yml, builds every
+#                 platform's and publishes them)
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python

@@ -110,6 +110,11 @@ def test_the_wheel_installs_and_runs_the_quickstart_without_rust(wheel: Path, tm
     installed, summary = run.stdout.splitlines()[:2]
     assert installed.startswith(str(tmp_path / "venv"))
     assert re.fullmatch(r"\d+ steps, \d+\.\d\d bits removed, \d+ collisions, return -?\d+\.\d\d", summary), summary
+    # The release workflow's check of every wheel, here on this one.
+    smoke = subprocess.run(
+        [python, str(ROOT / ".github" / "wheel_smoke.py")], env=env, cwd=tmp_path, capture_output=True, text=True,
+    )  # fmt: skip
+    assert smoke.returncode == 0, smoke.stderr[-2000:]
 
 
 def test_a_source_install_without_rust_fails_at_once_saying_what_to_install(tmp_path: Path) -> None:
