@@ -80,9 +80,11 @@ rust-test:
 	cargo clippy --workspace --all-targets --release -- -D warnings
 	cargo test --workspace --release
 
-# BenchMARL's tests run in their own virtualenv (benchmarl-test), not here.
+# BenchMARL's tests run in their own virtualenv (benchmarl-test), not here. Skipped browser tests
+# (no Chromium) leave a note that `test` prints last.
+BROWSER_NOTE := $(abspath $(VENV))/browser-tests-skipped.txt
 py-test: build
-	$(PY) -m pytest --ignore=tests/benchmarl_venv
+	UAV_INFO_ENV_BROWSER_NOTE=$(BROWSER_NOTE) $(PY) -m pytest --ignore=tests/benchmarl_venv
 
 # The site, with the example episode's video, frame and embedded 3-D replay generated into
 # docs/generated/ first.
@@ -91,6 +93,7 @@ docs: build
 	$(VENV)/bin/mkdocs build --strict --quiet
 
 test: rust-test py-test docs benchmarl-test
+	@if [ -f $(BROWSER_NOTE) ]; then echo; cat $(BROWSER_NOTE); fi
 
 bench:
 	cargo bench -p rust_core

@@ -38,8 +38,31 @@ def pytest_unconfigure(config):
     _SB3_LOGS.cleanup()
 
 
+def browser_skip_note(terminalreporter) -> str | None:
+    """One line when the browser tests (tests/test_browser.py) skipped: how many, and how to run
+    them."""
+    skipped = [r for r in terminalreporter.stats.get("skipped", []) if "test_browser.py" in r.nodeid]
+    if not skipped:
+        return None
+    longrepr = skipped[0].longrepr
+    reason = longrepr[2].removeprefix("Skipped: ") if isinstance(longrepr, tuple) else str(longrepr)
+    return f"BROWSER TESTS SKIPPED ({len(skipped)}): {reason}; then run make test again"
+
+
 def pytest_terminal_summary(terminalreporter):
-    """The fuzz suite's counts of inputs per category and outcome (issue 11)."""
+    """A visible line when the browser tests skipped (also written to the file that
+    $UAV_INFO_ENV_BROWSER_NOTE names, for `make test` to repeat at its end); the fuzz suite's
+    counts of inputs per category and outcome."""
+    note = browser_skip_note(terminalreporter)
+    note_file = os.environ.get("UAV_INFO_ENV_BROWSER_NOTE")
+    if note:
+        terminalreporter.write_sep("!", note, yellow=True, bold=True)
+    if note_file:
+        if note:
+            Path(note_file).write_text(note + "\n")
+        else:
+            Path(note_file).unlink(missing_ok=True)
+
     from fuzz_support import COUNTS, FAILURE_OUTCOMES
 
     if not COUNTS:

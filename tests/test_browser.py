@@ -1,6 +1,8 @@
 """The 3-D replay and the docs site in a real browser (headless Chromium): they render (the
-screenshot is not blank), log no console error, and the replay has one frame per step and moves
-to the step the slider asks for."""
+screenshot is not blank), log no console error, and the replay has one frame per step; its
+controls, clicked as a user clicks them, work: the slider moves the UAVs to the step under the
+pointer, play runs the episode to its last step, the legend hides and shows traces. Without
+Chromium these tests skip, and the session's summary (and `make test`'s last line) says so."""
 
 from __future__ import annotations
 
@@ -33,6 +35,22 @@ Plotly.animate(gd, [name], {mode: 'immediate', frame: {duration: 0, redraw: true
 """
 
 
+UAV_XY = """
+const gd = document.querySelector('.plotly-graph-div');
+const uavs = gd._fullData.find((t) => t.name === 'UAVs');
+return [Array.from(uavs.x), Array.from(uavs.y)];
+"""
+IDLE = """
+const t = document.querySelector('.plotly-graph-div')._transitionData;
+return !t._animationRaf && (!t._frameQueue || t._frameQueue.length === 0) && !t._frameWaitingCnt;
+"""
+SLIDER_ACTIVE = "return document.querySelector('.plotly-graph-div')._fullLayout.sliders[0].active"
+VISIBLE = """
+const gd = document.querySelector('.plotly-graph-div');
+return gd.data.find((t) => t.name === arguments[0]).visible;
+"""
+
+
 def wait_for(session, script: str, timeout: float = 180.0):
     from selenium.webdriver.support.ui import WebDriverWait
 
@@ -59,6 +77,88 @@ def test_replay_renders_in_headless_chromium(tmp_path):
     # The 3-D scene itself (the screen's middle, where the workspace is drawn) is not empty.
     h, w, _ = image.shape
     assert_not_blank(image[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4], min_colours=32)
+
+
+def control(session, css: str, text: str):
+    """The replay's control (a legend entry's toggle, a button) whose label is ``text``."""
+    return session.execute_script(
+        """const [css, text] = arguments;
+        for (const item of document.querySelectorAll(css)) {
+          if (item.textContent === text) return item;
+        }
+        return null;""", css, text,
+    )  # fmt: skip
+
+
+def legend_toggle(session, name: str):
+    item = session.execute_script(
+        """for (const entry of document.querySelectorAll('.legend .traces')) {
+          if (entry.querySelector('.legendtext').textContent === arguments[0]) return entry.querySelector('.legendtoggle');
+        }
+        return null;""", name,
+    )  # fmt: skip
+    assert item is not None, f"no legend entry {name!r}"
+    return item
+
+
+def click(session, element, x_fraction: float = 0.5) -> None:
+    """A real pointer click on ``element``, at ``x_fraction`` of its width."""
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    width = element.rect["width"]
+    ActionChains(session).move_to_element_with_offset(element, int((x_fraction - 0.5) * width), 0).click().perform()
+
+
+def wait_until(session, predicate, timeout: float = 60.0):
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    return WebDriverWait(session, timeout, poll_frequency=0.2).until(lambda _: predicate())
+
+
+def uavs_at(session, positions: np.ndarray, step: int) -> None:
+    """The drawn UAVs reach the recording's positions at ``step``, and the animation is over."""
+    at = lambda: np.allclose(session.execute_script(UAV_XY), positions[step, :, :2].T, atol=1e-3)  # noqa: E731
+    wait_until(session, at)
+    wait_until(session, lambda: session.execute_script(IDLE))
+
+
+def test_replay_controls_work_when_clicked(tmp_path):
+    env = uie.parallel_env("paper_wall", dynamics="kinematic")
+    npz = uie.record_episode(env, uie.APFPolicy(env), tmp_path / "episode.npz", max_steps=STEPS, seed=2)
+    positions = uie.load_recording(npz).uav_positions
+    assert not np.allclose(positions[5, :, :2], positions[-1, :, :2], atol=1e-2)  # the UAVs move
+    with chromium() as session:
+        session.get(uie.replay(npz).as_uri())
+        assert wait_for(session, FRAME_COUNT) == STEPS + 1
+        wait_until(session, lambda: session.execute_script(IDLE))
+        assert console_errors(session) == []
+
+        # The slider: a click a third of the way along its rail goes to the step there.
+        click(session, wait_for(session, "return document.querySelector('.slider-rail-touch-rect')"), 1 / 3)
+        step = wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) or None)
+        assert abs(step - STEPS / 3) <= 1.5, step
+        uavs_at(session, positions, step)
+        assert console_errors(session) == []
+
+        # Play: the episode runs on to its last step and the slider follows.
+        click(session, control(session, ".updatemenu-button", "▶ play"))
+        wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) == STEPS, timeout=180)
+        uavs_at(session, positions, STEPS)
+        assert console_errors(session) == []
+
+        # The legend: a click hides a shown trace and shows it again; a click shows one that
+        # starts hidden (a UAV's whole path).
+        visible = lambda name: session.execute_script(VISIBLE, name)  # noqa: E731
+        assert visible("targets") in (True, None)
+        click(session, legend_toggle(session, "targets"))
+        wait_until(session, lambda: visible("targets") == "legendonly")
+        click(session, legend_toggle(session, "targets"))
+        wait_until(session, lambda: visible("targets") is True)
+        assert visible("uav_0 whole path") == "legendonly"
+        click(session, legend_toggle(session, "uav_0 whole path"))
+        wait_until(session, lambda: visible("uav_0 whole path") is True)
+        errors = console_errors(session)
+    assert not errors, errors
 
 
 @pytest.fixture(scope="module")
