@@ -1,14 +1,14 @@
 """The communication sweep of suite v2: every policy on two layouts at six communication levels.
 
-    .venv/bin/python baselines/comm_sweep.py                       # the reference policies, all seeds
-    .venv/bin/python baselines/comm_sweep.py --ppo docs/checkpoints/dagger_entity_r2_s0.zip
-    .venv/bin/python baselines/comm_sweep.py --seeds-per-entry 1 --max-steps 100   # smoke test
-    .venv/bin/python baselines/comm_sweep.py --combine a/communication.json b/communication.json
+    .venv/bin/python -m baselines.comm_sweep                       # the reference policies, all seeds
+    .venv/bin/python -m baselines.comm_sweep --ppo docs/checkpoints/dagger_entity_r2_s0.zip
+    .venv/bin/python -m baselines.comm_sweep --seeds-per-entry 1 --max-steps 100   # smoke test
+    .venv/bin/python -m baselines.comm_sweep --combine a/communication.json b/communication.json
 
 The suite's ``[communication_sweep]`` table names the layouts (entries of the suite: their maps,
 seeds, step limits and distance budgets) and the levels (a ``[communication]`` section each, from
 the paper's central station to no links at all). Each (layout, level) is played like a leaderboard
-entry (``leaderboard.py``'s episodes and metrics), and per policy, layout and level the script
+entry (``uav_info_env.benchmark``'s episodes and metrics), and per policy, layout and level the script
 reports bits / 100 m within the distance budget, the % of the initial entropy removed within it,
 redundant readings (of a target the team had resolved), same-sensor repeats (a reading of a target
 by a sensor model the team already has a reading of, which Sec. V-A says cannot make it more
@@ -27,16 +27,19 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import leaderboard as lb  # noqa: E402
-from rl_stats import mean_ci  # noqa: E402
+from uav_info_env import ScenarioError
+from uav_info_env.benchmark import DEFAULT_POLICIES, load_suite, open_policies
+from uav_info_env.benchmark.board import json_safe
+from uav_info_env.benchmark.play import play
+from uav_info_env.benchmark.report import cell
+from uav_info_env.benchmark.stats import mean_ci
+from uav_info_env.cli import HelpFormatter
 
-from uav_info_env.cli import HelpFormatter  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 METRICS = [
     ("bits_per_100m_budget", "bits / 100 m (budget)"),
@@ -57,7 +60,7 @@ def sweep_entries(suite: dict) -> list[dict]:
     entries = []
     for layout in sweep["layouts"]:
         if layout not in base:
-            raise lb.uie.ScenarioError(f"communication_sweep.layouts: no entry named {layout!r}")
+            raise ScenarioError(f"communication_sweep.layouts: no entry named {layout!r}")
         for level in sweep["levels"]:
             entry = dict(base[layout], name=f"{layout} @ {level['name']}", communication=dict(level["communication"]))
             entry.update(layout_entry=layout, level=level["name"])
@@ -91,7 +94,7 @@ def summarise(suite: dict, results: dict[str, list[dict]]) -> dict:
 def vb_share(levels: list[dict], seeds: int) -> dict:
     """Sec. V-B per level and APF setting: the precise UAV's readings that follow a wide reading,
     over ``seeds`` episodes with the precise UAV started anywhere (``apf.py``'s aim)."""
-    import apf
+    from baselines import apf
 
     shares = {}
     for setting in ("apf_paper", "apf_plus"):
@@ -124,7 +127,7 @@ def markdown(suite: dict, summary: dict, vb: dict | None) -> str:
                 row = layouts.get(layout, {}).get(level)
                 if row is None:
                     continue
-                cells = [lb.cell(row[key]) for key, _ in METRICS] + [lb.cell(row["vs_central"])]
+                cells = [cell(row[key]) for key, _ in METRICS] + [cell(row["vs_central"])]
                 lines.append(f"| {policy} | {level} | {row['seeds']} | " + " | ".join(cells) + " |")
         lines.append("")
     if vb:
@@ -167,17 +170,17 @@ def plot(suite: dict, summary: dict, out: Path) -> Path:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=Path, default=lb.DEFAULT_SUITE, help="the suite (TOML) with a [communication_sweep] table")
-    parser.add_argument("--policies", default="random,greedy,informative_greedy,apf_paper,apf_plus,privileged_routing", help="comma-separated reference policies")
+    parser.add_argument("--suite", default="v2", help="a shipped suite's name or a suite TOML file with a [communication_sweep] table")
+    parser.add_argument("--policies", default=",".join(DEFAULT_POLICIES), help="comma-separated reference policies")
     parser.add_argument("--ppo", action="append", default=[], help="learned checkpoint (.zip); repeatable")
     parser.add_argument("--seeds-per-entry", type=int, default=None, help="the first K seeds of each layout (None: all)")
     parser.add_argument("--max-steps", type=int, default=None, help="cap every step limit (smoke tests)")
     parser.add_argument("--vb", type=int, default=0, metavar="SEEDS", help="also measure Sec. V-B at every level over SEEDS episodes")
-    parser.add_argument("--out", type=Path, default=lb.ROOT / "out" / "communication", help="output folder")
+    parser.add_argument("--out", type=Path, default=ROOT / "out" / "communication", help="output folder")
     parser.add_argument("--combine", type=Path, nargs="+", help="communication.json files of runs with other policies: merge instead of playing")
     args = parser.parse_args(argv)
 
-    suite = lb.load_suite(args.suite)
+    suite = load_suite(args.suite)
     if "communication_sweep" not in suite:
         parser.error(f"--suite: {args.suite} has no [communication_sweep] table")
     if args.combine:
@@ -189,15 +192,16 @@ def main(argv: list[str] | None = None) -> None:
                 results.setdefault(policy, []).extend(episodes)
             vb = report.get("vb") or vb
     else:
-        policies = [(lb.POLICY_ALIASES.get(p, p), None) for p in args.policies.split(",") if p]
-        policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
-        results, _ = lb.evaluate({"entries": sweep_entries(suite)}, policies, args.seeds_per_entry, args.max_steps)
+        specs = [p for p in args.policies.split(",") if p] + list(args.ppo)
+        entries = [dict(e, seeds=e["seeds"][: args.seeds_per_entry]) for e in sweep_entries(suite)]
+        played = play(open_policies(specs), {"version": suite["version"], "entries": entries}, args.max_steps)
+        results = {name: row.episodes for name, row in played.items()}
         vb = vb_share(suite["communication_sweep"]["levels"], args.vb) if args.vb else None
     summary = summarise(suite, results)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "COMMUNICATION.md").write_text(markdown(suite, summary, vb))
     report = {"suite": suite["version"], "summary": summary, "vb": vb, "episodes": results}
-    (args.out / "communication.json").write_text(json.dumps(lb.json_safe(report), indent=1))
+    (args.out / "communication.json").write_text(json.dumps(json_safe(report), indent=1))
     written = [args.out / "COMMUNICATION.md", args.out / "communication.json"]
     try:
         written.append(plot(suite, summary, args.out))

@@ -71,8 +71,7 @@ from uav_info_env import policies
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import ppo  # noqa: E402
+from baselines import ppo
 
 ROOT = Path(__file__).resolve().parents[1]
 # The expert's batched form (labels) and single-world form (evaluation), by name.

@@ -22,15 +22,13 @@ from __future__ import annotations
 
 import argparse
 import csv
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from uav_info_env.cli import HelpFormatter
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling module rl_stats.py
-from rl_stats import iqm_ci, mean_ci  # noqa: E402
+from uav_info_env.benchmark.stats import iqm_ci, mean_ci
 
 
 def read_eval(path: Path, every: int | None = None) -> dict[int, tuple[float, float]]:

@@ -1,4 +1,4 @@
-"""The statistics of the leaderboard and the learning curves, in one place.
+"""The statistics of the benchmark and the learning curves, in one place.
 
 - `mean_ci`: the mean and the half-width of its 95 % Student-t confidence interval (scipy's
   t quantile).
@@ -15,14 +15,18 @@
 Scores are given per task: a mapping ``{task: [score of each run]}`` (on the leaderboard a task
 is a suite entry and a run a seed) or, for a single task, a plain sequence. Non-finite scores
 are dropped; the bootstrap resamples a runs x tasks matrix, so a task with more runs than the
-task with the fewest counts its first runs only. The bootstrap is seeded, so a table is
-reproducible. Needs the ``stats`` extra (rliable, scipy).
+task with the fewest counts its first runs only. The bootstrap is seeded (``seed``; rliable's
+``random_state`` does not reach its resampling, numpy's global generator does, so it is seeded
+for the call and put back), so a table is reproducible. Finite scores give finite statistics:
+the scores are scaled by a power of two (exact) before any sum, so values near the float range
+do not overflow. Needs the ``stats`` extra (rliable, scipy).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 import warnings
 from collections.abc import Mapping, Sequence
 from typing import Union
@@ -33,6 +37,24 @@ Scores = Union[Mapping[str, Sequence[float]], Sequence[float]]
 
 REPS = 2000  # bootstrap replications (rliable's examples use 2,000 to 50,000)
 SEED = 0
+# A stratified bootstrap resamples the runs within each task: with one run a task has nothing to
+# resample, so an interval needs this many runs in every task (below it, the point and NaN).
+MIN_RUNS = 2
+
+
+def power_of_two_scale(values: np.ndarray) -> float:
+    """A power of two near the largest magnitude of ``values`` (1 when all are 0): dividing by it
+    is exact, and the scaled values' sums cannot overflow."""
+    largest = float(np.max(np.abs(values))) if values.size else 0.0
+    if largest == 0.0 or not math.isfinite(largest):
+        return 1.0
+    return math.ldexp(1.0, math.frexp(largest)[1] - 1)
+
+
+def _finite_float(x: float) -> float:
+    """``x`` clipped to the float range: an interval wider than the largest float is reported
+    at its largest, not as inf."""
+    return float(np.clip(x, -sys.float_info.max, sys.float_info.max))
 
 
 def mean_ci(values: Sequence[float]) -> tuple[float, float]:
@@ -43,11 +65,13 @@ def mean_ci(values: Sequence[float]) -> tuple[float, float]:
     finite = np.array([v for v in values if math.isfinite(v)], dtype=float)
     if finite.size == 0:
         return math.nan, math.nan
-    mean = float(finite.mean())
+    scale = power_of_two_scale(finite)
+    scaled = finite / scale
+    mean = float(scaled.mean()) * scale
     if finite.size < 2:
         return mean, math.nan
-    sem = finite.std(ddof=1) / math.sqrt(finite.size)
-    return mean, float(stats.t.ppf(0.975, finite.size - 1) * sem)
+    sem = scaled.std(ddof=1) / math.sqrt(finite.size)
+    return mean, _finite_float(float(stats.t.ppf(0.975, finite.size - 1) * sem) * scale)
 
 
 def score_matrix(scores: Scores) -> np.ndarray:
@@ -82,13 +106,18 @@ def _interval(data: dict, func, reps: int, seed: int) -> tuple[float, float, flo
 
 def iqm_ci(scores: Scores, reps: int = REPS, seed: int = SEED) -> tuple[float, float, float]:
     """(IQM, lower, upper): the interquartile mean of every run of every task and its 95 %
-    stratified bootstrap CI (rliable). NaNs when there is no run."""
+    stratified bootstrap CI (rliable). NaNs when there is no run; the interval is NaN with fewer
+    than `MIN_RUNS` runs per task."""
     from rliable import metrics
 
     matrix = score_matrix(scores)
     if matrix.size == 0:
         return math.nan, math.nan, math.nan
-    return _interval({"x": matrix}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps, seed)
+    scale = power_of_two_scale(matrix)
+    if matrix.shape[0] < MIN_RUNS:
+        return float(metrics.aggregate_iqm(matrix / scale)) * scale, math.nan, math.nan
+    point, lower, upper = _interval({"x": matrix / scale}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps, seed)
+    return point * scale, lower * scale, upper * scale
 
 
 def improvement(x: np.ndarray, y: np.ndarray) -> float:
@@ -108,6 +137,8 @@ def probability_of_improvement(x: Scores, y: Scores, reps: int = REPS, seed: int
     mx, my = score_matrix(x), score_matrix(y)
     if mx.size == 0 or my.size == 0:
         return math.nan, math.nan, math.nan
+    if min(mx.shape[0], my.shape[0]) < MIN_RUNS:
+        return improvement(mx, my), math.nan, math.nan
     return _interval({"x, y": [mx, my]}, improvement, reps, seed)
 
 

@@ -1,4 +1,4 @@
-"""An upper bound, by proof, on the leaderboard's headline: the entropy removed within an entry's
+"""An upper bound, by proof, on the benchmark's headline: the entropy removed within an entry's
 distance budget as % of the episode's initial entropy (docs/baselines.md gives the argument).
 
 Given full knowledge of an episode (the UAVs' start positions, every target's position, shape,
@@ -36,7 +36,8 @@ import math
 
 import numpy as np
 
-import uav_info_env as uie
+from .. import _core as uie
+from ..envs.parallel import parallel_env
 
 # Above this many readings per sensor pair the exact two-UAV enumeration is skipped (bounded
 # by the prior's entropy instead): 4096 x 4096 combinations is the largest K the engine allows.
@@ -187,25 +188,24 @@ def episode_bound(env, seed: int, distance_budget: float) -> dict:
 def main(argv: list[str] | None = None) -> None:
     """Prints the bound of one (entry, seed) of a suite, with the UAVs in reach of each target."""
     import argparse
-    import sys
-    from pathlib import Path
 
-    from uav_info_env.cli import HelpFormatter
+    from ..cli import HelpFormatter
+    from .suite import DEFAULT_SUITE, entry_budgets, layout_seed, load_suite, scenario_of
 
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    import leaderboard as lb
-
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=Path, default=lb.DEFAULT_SUITE, help="the suite (TOML)")
+    parser = argparse.ArgumentParser(prog="python -m uav_info_env.benchmark.bound", description=__doc__, formatter_class=HelpFormatter)
+    parser.add_argument("--suite", default=DEFAULT_SUITE, help="a shipped suite's name or a suite TOML file")
     parser.add_argument("--entry", default="paper_single", help="the suite entry")
     parser.add_argument("--seed", type=int, default=0, help="the episode seed")
     args = parser.parse_args(argv)
-    entries = {e["name"]: e for e in lb.load_suite(args.suite)["entries"]}
+    try:
+        entries = {e["name"]: e for e in load_suite(args.suite)["entries"]}
+    except uie.UavInfoError as exc:
+        parser.error(str(exc))
     if args.entry not in entries:
         parser.error(f"--entry: {args.entry!r} is not in {args.suite} ({', '.join(entries)})")
     entry = entries[args.entry]
-    env = uie.parallel_env(scenario=lb.scenario_of(entry, lb.layout_seed(entry, args.seed)), max_steps=entry["max_steps"])
-    bound = episode_bound(env, args.seed, entry.get("distance_budget", lb.DEFAULT_DISTANCE_BUDGET))
+    env = parallel_env(scenario=scenario_of(entry, layout_seed(entry, args.seed)), max_steps=entry["max_steps"])
+    bound = episode_bound(env, args.seed, entry_budgets(entry)[0])
     env.close()
     print(f"{args.entry} seed {args.seed}: at most {bound['budget_removed_pct']:.2f} % of the initial entropy "
           f"({bound['bound_bits']:.3f} of {bound['initial_entropy_bits']:.3f} bits) within the budget")

@@ -1,0 +1,326 @@
+"""One protocol for every policy the benchmark plays: `open_policy` turns a specification (a
+built-in name, ``module:attr``, a checkpoint file, or a live object) into a `BoardPolicy`, once;
+the play loop only ever talks to that.
+
+A `BoardPolicy` carries its row name, where it came from (``source``: a row is one policy), the
+env record of a checkpoint (the env it was trained in), and per entry the env it needs
+(`BoardPolicy.env_kwargs`) and an `Actor` that acts for all of the entry's worlds at once.
+
+The convention for your own policy (the one of ``uav_info_env.policies``): a class or factory
+called with the env (a PettingZoo ``ParallelEnv``), whose instances are called with the
+observations ``{agent: obs}`` and return ``{agent: action}`` (each action a ``(4,)`` array in
+[-1, 1]); an optional ``reset(seed=None)`` is called at the start of every episode. Such a
+policy gets one instance per world. A class whose instances also have
+``act_batch(observations)`` is played in its batched form instead: one instance, made with the
+first world's env (for its spaces and observation layout), is called once per step with every
+world's observations as one ``(worlds, agents, obs_size)`` float32 array and returns
+``(worlds, agents, 4)`` actions; rows of finished worlds and collided UAVs are zeros and their
+actions are ignored. It must act from the observations alone (it is not told which world is
+which).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Protocol
+
+import numpy as np
+
+from .. import policies as reference
+from .errors import PolicyError
+
+__all__ = [
+    "APF_EXTENSIONS",
+    "BUILTIN_POLICIES",
+    "DEFAULT_POLICIES",
+    "Actor",
+    "BoardPolicy",
+    "Incompatible",
+    "NOT_FAIR",
+    "PolicyError",
+    "apf_planner",
+    "open_policy",
+]
+
+# Labels of policies that are not fair competitors (they know more than the env shows).
+NOT_FAIR = {"privileged_routing": "privileged_routing (knows all from the start; not a fair competitor)"}
+
+_REFERENCE: dict[str, Callable[[Any], Any]] = {
+    "random": reference.RandomPolicy,
+    "greedy": reference.GreedyPolicy,
+    "informative_greedy": reference.InformativeGreedyPolicy,
+    "apf_paper": reference.APFPolicy,
+    "apf_plus": reference.APFPolicy,
+    "privileged_routing": reference.PrivilegedRoutingPolicy,
+}
+DEFAULT_POLICIES = ("random", "greedy", "informative_greedy", "apf_paper", "apf_plus", "privileged_routing")
+
+# The extensions the APF ablation drops from apf_plus (``apf_plus-<ext>``) or adds to apf_paper
+# (``apf_paper+<ext>``): each one `[planner]` field.
+APF_EXTENSIONS = {"attraction": "attraction_min_value", "escape": "escape_min_value", "zeroing": "value_zeroing"}
+BUILTIN_POLICIES = DEFAULT_POLICIES + tuple(
+    f"{base}{sign}{ext}" for base, sign in (("apf_plus", "-"), ("apf_paper", "+")) for ext in APF_EXTENSIONS
+)
+CHECKPOINT_SUFFIXES = (".zip", ".pt", ".pth")
+
+
+def apf_planner(name: str) -> dict[str, Any] | None:
+    """The `[planner]` overrides of APF setting ``name`` (apf_paper, apf_plus, apf_plus-<ext>,
+    apf_paper+<ext>); ``None`` for a policy that is not an APF setting."""
+    paper, plus = reference.APF_SETTINGS["apf_paper"], reference.APF_SETTINGS["apf_plus"]
+    for base, sign, other, settings in (("apf_plus", "-", paper, plus), ("apf_paper", "+", plus, paper)):
+        if name == base:
+            return dict(settings)
+        if name.startswith(base + sign) and name[len(base) + 1 :] in APF_EXTENSIONS:
+            key = APF_EXTENSIONS[name[len(base) + 1 :]]
+            return dict(settings, **{key: other[key]})
+    return None
+
+
+class Incompatible(Exception):
+    """The policy cannot play this entry (a checkpoint of another observation layout)."""
+
+
+class Actor(Protocol):
+    """Acts for the worlds of one entry, played side by side."""
+
+    def reset(self, seeds: list[int]) -> None:
+        """Every world starts an episode (world ``k`` with ``seeds[k]``)."""
+
+    def act(self, worlds: list[int], observations: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        """Actions of the running ``worlds`` (indices, ascending) from their observations."""
+        ...
+
+    def local_minima_per_uav(self, world: int) -> float:
+        """The APF planner's local-minimum detections per UAV in ``world``'s episode (NaN for
+        other policies)."""
+        ...
+
+
+class _PerWorld:
+    """One instance of a single-world policy per world."""
+
+    def __init__(self, factory: Callable[[Any], Any], envs: list[Any]) -> None:
+        self.envs = envs
+        self.instances = [factory(env) for env in envs]
+
+    def reset(self, seeds: list[int]) -> None:
+        for instance, seed in zip(self.instances, seeds):
+            reset = getattr(instance, "reset", None)
+            if reset is not None:
+                reset(seed=seed)
+
+    def act(self, worlds: list[int], observations: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        return [_checked_actions(self.instances[k](obs), k) for k, obs in zip(worlds, observations)]
+
+    def local_minima_per_uav(self, world: int) -> float:
+        instance = self.instances[world]
+        if not hasattr(instance, "local_minima_detected"):
+            return math.nan
+        agents = self.envs[world].possible_agents
+        return float(np.mean([instance.local_minima_detected(a) for a in agents]))
+
+
+class _RowBatched:
+    """A memoryless policy over stacked agent rows: one call per step for every live agent of
+    every running world, in world order then agent order."""
+
+    def __init__(self, act_rows: Callable[[np.ndarray], np.ndarray], envs: list[Any]) -> None:
+        self.act_rows, self.envs = act_rows, envs
+
+    def reset(self, seeds: list[int]) -> None:
+        """Nothing to reset: the policy is memoryless."""
+
+    def act(self, worlds: list[int], observations: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        agents = [[a for a in self.envs[k].agents if a in obs] for k, obs in zip(worlds, observations)]
+        rows = [np.stack([obs[a] for a in names]) for names, obs in zip(agents, observations) if names]
+        if not rows:
+            return [{} for _ in worlds]
+        actions = np.asarray(self.act_rows(np.concatenate(rows)), dtype=np.float32)
+        total = sum(len(names) for names in agents)
+        if actions.shape != (total, 4):
+            raise PolicyError(f"policy: expected actions of shape ({total}, 4), got {actions.shape}")
+        out, start = [], 0
+        for names in agents:
+            out.append(dict(zip(names, actions[start : start + len(names)])))
+            start += len(names)
+        return out
+
+    def local_minima_per_uav(self, world: int) -> float:
+        return math.nan
+
+
+class _ArrayBatched:
+    """A user policy's ``act_batch``: every world's observations as one (worlds, agents, obs)
+    array, zeros for finished worlds."""
+
+    def __init__(self, instance: Any, envs: list[Any]) -> None:
+        self.instance, self.envs = instance, envs
+        env = envs[0]
+        self.agents = list(env.possible_agents)
+        self.size = int(np.prod(env.observation_space(self.agents[0]).shape))
+
+    def reset(self, seeds: list[int]) -> None:
+        reset = getattr(self.instance, "reset", None)
+        if reset is not None:
+            reset(seed=seeds[0])
+
+    def act(self, worlds: list[int], observations: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        batch = np.zeros((len(self.envs), len(self.agents), self.size), dtype=np.float32)
+        for k, obs in zip(worlds, observations):
+            for j, agent in enumerate(self.agents):
+                if agent in obs:
+                    batch[k, j] = obs[agent]
+        actions = np.asarray(self.instance.act_batch(batch), dtype=np.float32)
+        if actions.shape != (len(self.envs), len(self.agents), 4):
+            raise PolicyError(
+                f"policy: act_batch must return ({len(self.envs)}, {len(self.agents)}, 4) actions, got {actions.shape}"
+            )
+        return [
+            _checked_actions({a: actions[k, j] for j, a in enumerate(self.agents) if a in self.envs[k].agents}, k)
+            for k in worlds
+        ]
+
+    def local_minima_per_uav(self, world: int) -> float:
+        return math.nan
+
+
+def _checked_actions(actions: Any, world: int) -> dict[str, Any]:
+    if not isinstance(actions, dict):
+        raise PolicyError(f"policy: world {world}: expected a dict {{agent: action}}, got {type(actions).__name__}")
+    return actions
+
+
+@dataclass
+class BoardPolicy:
+    """A policy opened for the board (`open_policy`).
+
+    ``name`` is its row; ``source`` says what it was opened from and identifies it (two
+    different sources may not share a row); ``env_options`` is a checkpoint's record of the env
+    it was trained in (``uav_info_env.train.checkpoint_env.EnvOptions``), applied to every entry.
+    ``make_actor(envs)`` builds the entry's `Actor`; ``fit(scenario)`` the env keyword
+    arguments the policy needs on a scenario (raises `Incompatible`); ``planner`` the APF
+    setting's `[planner]` overrides."""
+
+    name: str
+    source: str
+    kind: str
+    make_actor: Callable[[list[Any]], Actor]
+    env_options: Any = None
+    planner: dict[str, Any] = field(default_factory=dict)
+    fit: Callable[[Any], dict[str, Any]] | None = None
+    # Picklable description to open it again in another process (None: pickle the object).
+    spec: Any = None
+
+    def scenario(self, scenario: Any) -> Any:
+        """``scenario`` with the checkpoint's recorded env options set (as it was trained)."""
+        return scenario if self.env_options is None else self.env_options.apply(scenario)
+
+    def env_kwargs(self, scenario: Any) -> dict[str, Any]:
+        """``parallel_env`` keyword arguments (besides the scenario and step limit) this policy
+        plays ``scenario`` with; raises `Incompatible` when it cannot play it."""
+        kwargs = {f"planner__{k}": v for k, v in self.planner.items()}
+        if self.fit is not None:
+            kwargs.update(self.fit(scenario))
+        return kwargs
+
+    def target_slots(self, kwargs: dict[str, Any]) -> int | None:
+        """The target slot count ``env_kwargs`` refitted the observations to (None: as is)."""
+        value = kwargs.get("observation__target_slots")
+        return None if value is None else int(value)
+
+
+def file_digest(path: Path) -> str:
+    """The first 16 hex digits of ``path``'s SHA-256 (a checkpoint's identity on the board)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()[:16]
+
+
+def open_policy(spec: Any, name: str | None = None) -> BoardPolicy:
+    """The `BoardPolicy` of ``spec``: a built-in name (`BUILTIN_POLICIES`), ``"module:attr"``
+    (imported from the usual import path: a class or factory of the convention in the module
+    doc), a checkpoint file (``.zip``: stable-baselines3; ``.pt``/``.pth``: a TorchScript or
+    pickled torch module, a TorchRL policy module or a BenchMARL experiment checkpoint; a
+    folder: an RLlib checkpoint), or a live object (a policy class or factory, an SB3 model, a
+    ``torch.nn.Module``, a TorchRL ``TensorDictModule``). ``name`` is the row's name (default: the
+    built-in's name, ``attr`` or the checkpoint's file name). Loading a checkpoint runs code from
+    it: open only checkpoints you trust. Raises `PolicyError` naming the spec."""
+    from . import adapters
+
+    if isinstance(spec, (str, os.PathLike)):
+        text = os.fspath(spec)
+        if text in BUILTIN_POLICIES:
+            return _builtin(text, name)
+        path = Path(text)
+        if path.suffix in CHECKPOINT_SUFFIXES or path.is_dir() or (path.exists() and ":" not in text):
+            if not path.exists():
+                raise PolicyError(f"policy: {text!r}: no such checkpoint file")
+            return adapters.open_checkpoint(path, name)
+        if ":" in text:
+            return _from_module(text, name)
+        raise PolicyError(
+            f"policy: {text!r} is not a built-in ({', '.join(BUILTIN_POLICIES)}), a module:attr or a checkpoint file"
+        )
+    return adapters.open_object(spec, name)
+
+
+def _builtin(text: str, name: str | None) -> BoardPolicy:
+    base = text if text in _REFERENCE else text.split("-")[0].split("+")[0]
+    factory = _REFERENCE[base]
+    return BoardPolicy(
+        name=name or text,
+        source=f"built-in {text}",
+        kind="builtin",
+        make_actor=lambda envs: _PerWorld(factory, envs),
+        planner=apf_planner(text) or {},
+        spec=text,
+    )
+
+
+def _from_module(text: str, name: str | None) -> BoardPolicy:
+    module_name, _, attr = text.partition(":")
+    if not module_name or not attr:
+        raise PolicyError(f"policy: {text!r}: expected module:attr (e.g. mypolicy:Policy)")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise PolicyError(f"policy: {text!r}: cannot import {module_name!r}: {exc}") from None
+    except Exception as exc:  # the user's module failed while importing
+        raise PolicyError(f"policy: {text!r}: importing {module_name!r} raised {type(exc).__name__}: {exc}") from None
+    target: Any = module
+    for part in attr.split("."):
+        if not hasattr(target, part):
+            raise PolicyError(f"policy: {text!r}: {module_name!r} has no attribute {attr!r}")
+        target = getattr(target, part)
+    if not callable(target):
+        raise PolicyError(f"policy: {text!r}: {attr!r} is not a class or factory (not callable)")
+    return python_policy(target, name or attr.split(".")[-1], source=text, spec=text)
+
+
+def python_policy(factory: Callable[[Any], Any], name: str, source: str, spec: Any = None) -> BoardPolicy:
+    """A policy of the module doc's convention: per world, or batched when its instances have
+    ``act_batch``."""
+
+    def make_actor(envs: list[Any]) -> Actor:
+        first = factory(envs[0])
+        if hasattr(first, "act_batch"):
+            return _ArrayBatched(first, envs)
+        return _PerWorld(lambda env: first if env is envs[0] else factory(env), envs)
+
+    return BoardPolicy(name=name, source=source, kind="python", make_actor=make_actor, spec=spec)
+
+
+def row_policy(
+    act_rows: Callable[[np.ndarray], np.ndarray], name: str, source: str, kind: str, **fields: Any
+) -> BoardPolicy:
+    """A memoryless policy over stacked agent observations ``(B, obs_size)`` → ``(B, 4)`` (the
+    learned adapters' form)."""
+    return BoardPolicy(name=name, source=source, kind=kind, make_actor=lambda envs: _RowBatched(act_rows, envs), **fields)
