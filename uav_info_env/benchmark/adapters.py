@@ -67,17 +67,9 @@ def open_checkpoint(path: Path, name: str | None) -> BoardPolicy:
 def open_object(obj: Any, name: str | None) -> BoardPolicy:
     """The policy of a live object: an SB3 model, a TorchRL module, a torch module, or a policy
     class or factory of the package's convention."""
-    try:
-        from stable_baselines3.common.base_class import BaseAlgorithm
-    except ImportError:
-        BaseAlgorithm = None  # noqa: N806
-    if BaseAlgorithm is not None and isinstance(obj, BaseAlgorithm):
+    if _is_sb3_model(obj):
         return sb3_policy(obj, name or f"{type(obj).__name__.lower()}:model", source=f"live {type(obj).__name__} model")
-    try:
-        import torch
-    except ImportError:
-        torch = None  # type: ignore[assignment]
-    if torch is not None and isinstance(obj, torch.nn.Module):
+    if _is_torch_module(obj):
         if _is_tensordict_module(obj):
             return torchrl_policy(obj, name or "torchrl:policy", source=f"TorchRL module {type(obj).__name__}")
         return torch_module_policy(obj, name or "torch:module", source=f"torch module {type(obj).__name__}")
@@ -85,6 +77,22 @@ def open_object(obj: Any, name: str | None) -> BoardPolicy:
         label = f"{getattr(obj, '__module__', '?')}:{getattr(obj, '__qualname__', type(obj).__name__)}"
         return python_policy(obj, name or getattr(obj, "__name__", "policy"), source=label, spec=obj)
     raise PolicyError(f"policy: {type(obj).__name__} is not a policy class or factory, a model or a module")
+
+
+def _is_sb3_model(obj: Any) -> bool:
+    try:
+        from stable_baselines3.common.base_class import BaseAlgorithm
+    except ImportError:
+        return False
+    return isinstance(obj, BaseAlgorithm)
+
+
+def _is_torch_module(obj: Any) -> bool:
+    try:
+        import torch
+    except ImportError:
+        return False
+    return isinstance(obj, torch.nn.Module)
 
 
 # ----------------------------------------------------------------------------- stable-baselines3
@@ -134,7 +142,7 @@ def sb3_policy(model: Any, name: str, source: str) -> BoardPolicy:
         reason = attempt(scenario)
         if reason is None:
             return {}
-        slots = target_slots_fitting(model.observation_space.shape, scenario)
+        slots = target_slots_fitting(model.observation_space.shape or (), scenario)
         if slots is None or attempt(scenario, observation__target_slots=slots) is not None:
             raise Incompatible(reason)
         return {"observation__target_slots": slots}
@@ -157,7 +165,7 @@ def _shape_fit(shape: tuple[int, ...] | None) -> Callable[[Any], dict[str, Any]]
 
         env = parallel_env(scenario)
         own = env.observation_space(env.possible_agents[0]).shape
-        if shape is None or own == shape:
+        if shape is None or own is None or own == shape:
             return {}
         slots = target_slots_fitting(shape, scenario)
         if slots is None:

@@ -65,8 +65,8 @@ def evaluate(
     Raises `SuiteError`, `PolicyError` or ``ValueError`` for bad arguments before anything is
     played."""
     base = suite if isinstance(suite, dict) else load_suite(suite)
-    chosen = select(base, list(entries) if isinstance(entries, (list, tuple)) else entries,
-                    list(seeds) if isinstance(seeds, (list, tuple)) else seeds)  # fmt: skip
+    chosen = select(base, entries if entries is None or isinstance(entries, str) else list(entries),
+                    seeds if seeds is None or isinstance(seeds, str) else list(seeds))  # fmt: skip
     check_run_arguments(seeds_per_entry, max_steps, distance_budget, workers)
     if seeds_per_entry is not None:
         chosen = dict(chosen, entries=[dict(e, seeds=e["seeds"][:seeds_per_entry]) for e in chosen["entries"]])

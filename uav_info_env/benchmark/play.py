@@ -159,7 +159,7 @@ def _play_on_ray(jobs: list[tuple[BoardPolicy, dict[str, Any]]], args: list[tupl
     except ImportError:
         raise PolicyError("use_ray: needs ray, which is not installed: pip install uav_info_env[rllib]") from None
     if not ray.is_initialized():
-        ray.init(logging_level="ERROR", include_dashboard=False)
+        ray.init(include_dashboard=False)
     remote = ray.remote(num_cpus=1)(_worker_job)
     refs = [remote.remote(policy.spec, policy.name, *a) for (policy, _), a in zip(jobs, args)]
     for ref in refs:

@@ -92,7 +92,7 @@ def _source(name_or_path: str | Path) -> tuple[str, bytes, Path | None]:
     """The suite's label in messages, its bytes and its folder (for relative scenario paths)."""
     text = str(name_or_path)
     if isinstance(name_or_path, str) and text in suite_names():
-        data = resources.files(__package__).joinpath("suites", f"{text}.toml").read_bytes()
+        data = resources.files(__package__).joinpath("suites").joinpath(f"{text}.toml").read_bytes()
         return f"suite {text}", data, None
     path = Path(name_or_path)
     if not path.is_file():
