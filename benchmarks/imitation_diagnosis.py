@@ -24,15 +24,12 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "baselines"))
-
-import leaderboard as lb  # noqa: E402
+from uav_info_env.benchmark import suite as lb  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
@@ -111,7 +108,7 @@ def mean_of(episodes: list[dict], key: str):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=Path, default=ROOT / "baselines" / "suite_v2.toml", help="suite file")
+    parser.add_argument("--suite", default="v2", help="a shipped suite (v0, v1, v2) or a suite file")
     parser.add_argument("--entries", nargs="+", default=["paper_single"], help="suite entries")
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(20)), help="episode seeds")
     parser.add_argument("--checkpoint", default=str(ROOT / "docs" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),

@@ -14,12 +14,10 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "baselines"))
-import leaderboard as lb  # noqa: E402
-from rl_stats import mean_ci  # noqa: E402
+from uav_info_env.benchmark.board import paired_values
+from uav_info_env.benchmark.stats import mean_ci
 
 from uav_info_env.cli import HelpFormatter  # noqa: E402
 
@@ -28,7 +26,7 @@ def pairs(episodes: dict[str, list[dict]], a: str, b: str, key: str) -> dict[str
     """entry -> [(a's value, b's value)] over the seeds both played (the leaderboard's pairing),
     in suite order."""
     out: dict[str, list[tuple[float, float]]] = {}
-    for entry, mine, theirs in lb.paired_values(episodes, a, b, key):
+    for entry, mine, theirs in paired_values(episodes[a], episodes[b], key):
         out.setdefault(entry, []).append((mine, theirs))
     return out
 

@@ -24,16 +24,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "baselines"))
-
-import leaderboard as lb  # noqa: E402
-from rl_stats import mean_ci  # noqa: E402
+from uav_info_env.benchmark import suite as lb  # noqa: E402
+from uav_info_env.benchmark.stats import mean_ci  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
@@ -101,7 +98,7 @@ def episode(env, policy, seed: int, budget: float) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=Path, default=ROOT / "baselines" / "suite_v2.toml", help="suite file")
+    parser.add_argument("--suite", default="v2", help="a shipped suite (v0, v1, v2) or a suite file")
     parser.add_argument("--entry", default="procedural_8uav", help="suite entry")
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)), help="episode seeds")
     parser.add_argument("--checkpoint", default=str(ROOT / "docs" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),

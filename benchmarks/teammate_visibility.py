@@ -16,16 +16,13 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "baselines"))
-
-import leaderboard as lb  # noqa: E402
+from uav_info_env.benchmark import suite as lb  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
@@ -50,13 +47,16 @@ def hidden_teammates(scenario, seed: int, max_steps: int) -> tuple[float, float]
 
 def bits_per_100m(scenario, checkpoint: str, seed: int, max_steps: int, **overrides) -> float:
     env = uie.parallel_env(scenario=scenario, max_steps=max_steps, **overrides)
-    metrics = lb.run_episode(env, lb.make_policy("ppo", env, checkpoint), seed)
+    from uav_info_env.benchmark.play import run_episode
+    from uav_info_env.train.sb3 import PPOPolicy
+
+    metrics = run_episode(env, PPOPolicy(env, checkpoint), seed)
     return metrics["bits_per_100m_budget"]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=Path, default=ROOT / "baselines" / "suite_v1.toml", help="suite file")
+    parser.add_argument("--suite", type=Path, default=ROOT / "uav_info_env" / "benchmark" / "suites" / "v1.toml", help="suite file")
     parser.add_argument("--entry", default="procedural_8uav", help="suite entry (a generated scenario)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="episode seeds")
     parser.add_argument("--checkpoint", default=str(ROOT / "docs" / "checkpoints" / "dagger_entity_r2_s0.zip"),

@@ -15,6 +15,9 @@ pytest.importorskip("stable_baselines3")
 
 import uav_info_env as uie  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
+from uav_info_env.benchmark import load_suite  # noqa: E402
+from uav_info_env.benchmark.cli import main as benchmark_main  # noqa: E402
+from uav_info_env.benchmark.suite import layout_seed, scenario_of  # noqa: E402
 from test_imitate import tiny_config  # noqa: E402
 from uav_info_env.train.checkpoint_env import (  # noqa: E402
     EnvOptions,
@@ -88,12 +91,12 @@ def test_the_options_reach_every_part_of_the_training_distribution(tmp_path: Pat
 
 def played_alone(checkpoint: Path, entry_name: str, seed: int, scenario, max_steps: int) -> dict:
     """One episode of the checkpoint on a suite entry, in the env built here by hand."""
-    lb = load_baseline("leaderboard")
+    from uav_info_env.benchmark.play import run_episode
     from uav_info_env.train.sb3 import PPOPolicy
 
-    entry = next(e for e in lb.load_suite(lb.DEFAULT_SUITE)["entries"] if e["name"] == entry_name)
+    entry = next(e for e in load_suite()["entries"] if e["name"] == entry_name)
     env = uie.parallel_env(scenario=scenario, max_steps=min(max_steps, entry["max_steps"]))
-    return lb.run_episode(env, PPOPolicy(env, checkpoint), seed, entry.get("distance_budget", 100.0))
+    return run_episode(env, PPOPolicy(env, checkpoint), seed, entry.get("distance_budget", 100.0))
 
 
 def test_a_tracked_velocity_dagger_checkpoint_plays_every_suite_entry_with_its_head(tmp_path: Path) -> None:
@@ -104,22 +107,21 @@ def test_a_tracked_velocity_dagger_checkpoint_plays_every_suite_entry_with_its_h
     assert read_env_options(out / "model.zip") == EnvOptions.from_record(RECORD)
     assert json.loads((out / "run.json").read_text())["options"]["action_kind"] == "tracked_velocity"
 
-    lb = load_baseline("leaderboard")
     board = tmp_path / "board"
-    lb.main(["--policies", "", "--ppo", str(out / "model.zip"), "--seeds-per-entry", "1", "--max-steps", "20",
-             "--out", str(board), "--no-plots"])  # fmt: skip
+    assert benchmark_main(["--policy", str(out / "model.zip"), "--seeds-per-entry", "1", "--max-steps", "20",
+                           "--out", str(board), "--no-plots", "--no-progress"]) == 0  # fmt: skip
     report = json.loads((board / "leaderboard.json").read_text())
-    assert report["skipped"]["ppo:model"] == {}
+    assert report["rows"]["ppo:model"]["incompatible"] == {}
     episodes = report["episodes"]["ppo:model"]
-    assert [e["entry"] for e in episodes] == [e["name"] for e in lb.load_suite(lb.DEFAULT_SUITE)["entries"]]
+    assert [e["entry"] for e in episodes] == [e["name"] for e in load_suite()["entries"]]
     assert all(e["env_options"] == RECORD for e in episodes)
     assert "tracked_velocity" in (board / "LEADERBOARD.md").read_text()
     # The leaderboard's episode is the one played in the env built with the head, budget, scale
     # and slots by hand: what the UAVs flew and removed.
     heldout = next(e for e in episodes if e["entry"] == "heldout_16uav")  # generated, 16 UAVs
     for e in (episodes[0], heldout):
-        suite_entry = next(x for x in lb.load_suite(lb.DEFAULT_SUITE)["entries"] if x["name"] == e["entry"])
-        scenario = lb.scenario_of(suite_entry, lb.layout_seed(suite_entry, e["seed"]))
+        suite_entry = next(x for x in load_suite()["entries"] if x["name"] == e["entry"])
+        scenario = scenario_of(suite_entry, layout_seed(suite_entry, e["seed"]))
         by_hand = uie.load_scenario(scenario, budget__distance=40.0, observation__relative_scale=150.0,
                                     observation__uav_slots=4)  # fmt: skip
         alone = played_alone(out / "model.zip", e["entry"], e["seed"],
@@ -155,10 +157,9 @@ def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: P
               "--eval-every", "100000", "--eval-seeds", "1", "--eval-max-steps", "5", "--max-steps", "60",
               "--out", str(out), "--no-progress", *OPTIONS])  # fmt: skip
     assert read_env_options(out / "model.zip") == EnvOptions.from_record(RECORD)
-    lb = load_baseline("leaderboard")
     board = tmp_path / "board"
-    lb.main(["--policies", "", "--ppo", str(out / "model.zip"), "--entries", "paper_heterogeneous,procedural_8uav",
-             "--seeds", "0", "--max-steps", "20", "--out", str(board), "--no-plots"])  # fmt: skip
+    assert benchmark_main(["--policy", str(out / "model.zip"), "--entries", "paper_heterogeneous,procedural_8uav",
+                           "--seeds", "0", "--max-steps", "20", "--out", str(board), "--no-plots", "--no-progress"]) == 0  # fmt: skip
     episodes = json.loads((board / "leaderboard.json").read_text())["episodes"]["ppo:model"]
     assert [e["entry"] for e in episodes] == ["paper_heterogeneous", "procedural_8uav"]
     heterogeneous = uie.load_scenario("paper_heterogeneous", budget__distance=40.0,
@@ -176,9 +177,8 @@ def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Pat
     assert read_env_options(checkpoint) is None
     committed = json.loads((ROOT / "docs" / "leaderboard" / "leaderboard.json").read_text())
     old = next(e for e in committed["episodes"]["ppo:dagger_entity_r2_s0"] if (e["entry"], e["seed"]) == ("paper_single", 0))
-    lb = load_baseline("leaderboard")
-    lb.main(["--policies", "", "--ppo", str(checkpoint), "--entries", "paper_single", "--seeds", "0",
-             "--out", str(tmp_path), "--no-plots"])  # fmt: skip
+    assert benchmark_main(["--policy", str(checkpoint), "--entries", "paper_single", "--seeds", "0",
+                           "--out", str(tmp_path), "--no-plots", "--no-progress"]) == 0  # fmt: skip
     (new,) = json.loads((tmp_path / "leaderboard.json").read_text())["episodes"]["ppo:dagger_entity_r2_s0"]
     assert "env_options" not in new
     for key in ("budget_removed_pct", "distance_m", "entropy_removed_bits", "collisions"):
@@ -196,12 +196,15 @@ def test_target_slots_with_parts_are_refused(tmp_path: Path, script: str) -> Non
 def test_the_board_notes_only_records_that_set_an_option() -> None:
     """A record with no option set (ppo.py writes one for every run) plays the entries as they
     are, so the board notes nothing for it; a record that sets options is noted with them."""
-    lines = load_baseline("leaderboard").env_option_lines({
-        "greedy": [{"entry": "paper_single"}],
-        "ppo:plain": [{"env_options": {"version": 1}}],
-        "ppo:velocity": [{"env_options": {"version": 1, "action_kind": "tracked_velocity", "uav_slots": 7}}],
-    })  # fmt: skip
-    notes = [line for line in lines if line]
+    from uav_info_env.benchmark import Board, Row
+    from uav_info_env.benchmark.report import _notes
+
+    board = Board(load_suite())
+    for name, episode in (("greedy", {}), ("ppo:plain", {"env_options": {"version": 1}}),
+                          ("ppo:velocity", {"env_options": {"version": 1, "action_kind": "tracked_velocity", "uav_slots": 7}})):
+        board.add(Row(name, "built-in greedy" if name == "greedy" else f"built-in {name}",
+                      [dict(episode, entry="paper_single", seed=0)]))  # fmt: skip
+    notes = [line for line in _notes(board) if line]
     assert len(notes) == 1
     assert notes[0].startswith("ppo:velocity played every entry")
     assert "action_kind = tracked_velocity, uav_slots = 7" in notes[0]

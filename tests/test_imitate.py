@@ -65,15 +65,16 @@ def test_a_tiny_dagger_run_writes_a_checkpoint_the_leaderboard_plays_everywhere(
     assert int(rows[1]["samples"]) == int(rows[0]["samples"]) + int(rows[1]["round_samples"])
     assert (out / "model.zip").exists()
 
-    lb = load_baseline("leaderboard")
-    suite = lb.load_suite(lb.DEFAULT_SUITE)
+    from uav_info_env.benchmark import load_suite
+    from uav_info_env.benchmark.cli import main as benchmark_main
+
     board = tmp_path / "board"
-    lb.main(["--policies", "", "--ppo", str(out / "model.zip"), "--seeds-per-entry", "1", "--max-steps", "20",
-             "--out", str(board)])  # fmt: skip
+    assert benchmark_main(["--policy", str(out / "model.zip"), "--seeds-per-entry", "1", "--max-steps", "20",
+                           "--out", str(board), "--no-progress"]) == 0  # fmt: skip
     report = json.loads((board / "leaderboard.json").read_text())
-    assert report["skipped"]["ppo:model"] == {}
+    assert report["rows"]["ppo:model"]["incompatible"] == {}
     played = [e["entry"] for e in report["episodes"]["ppo:model"]]
-    assert played == [e["name"] for e in suite["entries"]]
+    assert played == [e["name"] for e in load_suite()["entries"]]
 
 
 def test_a_run_resumes_after_its_last_round(tmp_path: Path) -> None:

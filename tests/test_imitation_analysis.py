@@ -12,9 +12,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-sys.path.insert(0, str(ROOT / "baselines"))
 
-import leaderboard as lb  # noqa: E402
 import paired_by_entry  # noqa: E402
 import teammate_goals  # noqa: E402
 
@@ -69,7 +67,9 @@ def test_pairs_by_entry_match_the_leaderboards_pairing():
     a, b = "ppo:dagger_velocity_entity_r4_s2", "greedy"
     per_entry = paired_by_entry.pairs(episodes, a, b, "budget_removed_pct")
     diffs = [x - y for values in per_entry.values() for x, y in values]
-    reference = lb.paired_difference(episodes, a, b)
+    from uav_info_env.benchmark.board import paired_difference
+
+    reference = paired_difference(episodes[a], episodes[b])
     assert len(diffs) == reference["ahead"] + reference["tied"] + reference["behind"] == 320
     assert math.isclose(float(np.mean(diffs)), reference["difference"][0], rel_tol=1e-12)
     assert sum(d > 0 for d in diffs) == reference["ahead"]

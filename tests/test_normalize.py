@@ -208,22 +208,21 @@ def test_the_leaderboard_plays_a_normalised_checkpoint_with_its_saved_statistics
     weights = {k: v for k, v in model.policy.state_dict().items() if "normalizer" not in k}
     raw.policy.load_state_dict(weights)
 
-    lb = load_baseline("leaderboard")
-    suite = lb.load_suite(lb.ROOT / "baselines" / "suite_v1.toml")
+    from uav_info_env import benchmark
+    from uav_info_env.benchmark.play import run_episode
+    from uav_info_env.benchmark.suite import entry_budgets, layout_seed, scenario_of
+
     # Its own layout and another (other UAV, target and obstacle counts).
-    suite["entries"] = [e for e in suite["entries"] if e["name"] in ("paper_heterogeneous", "procedural_4uav")]
-    for batched in (True, False):
-        episodes, skipped = lb.evaluate(suite, [("ppo:normalised", str(path))], 2, max_steps=60,
-                                        batched_learned=batched)  # fmt: skip
-        assert not skipped["ppo:normalised"]
-        for episode in episodes["ppo:normalised"]:
-            entry = next(e for e in suite["entries"] if e["name"] == episode["entry"])
-            play = uie.parallel_env(scenario=lb.scenario_of(entry, lb.layout_seed(entry, episode["seed"])),
-                                    max_steps=60)  # fmt: skip
-            reference = lb.run_episode(play, ReferencePolicy(play, raw, normalizer), episode["seed"],
-                                       entry.get("distance_budget", lb.DEFAULT_DISTANCE_BUDGET))  # fmt: skip
-            for key in ("distance_m", "entropy_removed_bits"):
-                np.testing.assert_allclose(episode[key], reference[key], rtol=1e-5, err_msg=f"{episode['entry']} {key}")
+    board = benchmark.evaluate(str(path), suite="v1", entries=["paper_heterogeneous", "procedural_4uav"],
+                               name="ppo:normalised", seeds_per_entry=2, max_steps=60)  # fmt: skip
+    row = board.rows["ppo:normalised"]
+    assert not row.incompatible and len(row.episodes) == 4
+    for episode in row.episodes:
+        entry = next(e for e in board.suite["entries"] if e["name"] == episode["entry"])
+        play = uie.parallel_env(scenario=scenario_of(entry, layout_seed(entry, episode["seed"])), max_steps=60)
+        reference = run_episode(play, ReferencePolicy(play, raw, normalizer), episode["seed"], entry_budgets(entry)[0])
+        for key in ("distance_m", "entropy_removed_bits"):
+            np.testing.assert_allclose(episode[key], reference[key], rtol=1e-5, err_msg=f"{episode['entry']} {key}")
 
 
 def test_checkpoints_without_the_option_have_no_normaliser() -> None:

@@ -1,4 +1,4 @@
-"""baselines/rl_stats.py, the leaderboard's and the learning curves' statistics, against hand
+"""uav_info_env.benchmark.stats, the benchmark's and the learning curves' statistics, against hand
 computations on fixed samples: rliable's IQM and probability of improvement, the stratification
 of its bootstrap, and scipy's Student-t interval."""
 
@@ -11,9 +11,7 @@ import pytest
 
 pytest.importorskip("rliable")
 
-from baseline_scripts import load_baseline  # noqa: E402
-
-STATS = load_baseline("rl_stats")
+from uav_info_env.benchmark import stats as STATS  # noqa: E402
 
 # Two tasks of 8 runs each.
 SAMPLE = {"a": [1, 2, 3, 4, 5, 6, 7, 8], "b": [2, 3, 4, 5, 6, 7, 8, 100]}

@@ -23,8 +23,9 @@ from uav_info_env.train.sb3_mixture import MixtureVecEnv  # noqa: E402
 
 
 def suite_scenarios() -> dict[str, uie.Scenario]:
-    lb = load_baseline("leaderboard")
-    return {e["name"]: lb.scenario_of(e) for e in lb.load_suite(lb.DEFAULT_SUITE)["entries"]}
+    from uav_info_env.benchmark import load_suite, scenario_of
+
+    return {e["name"]: scenario_of(e) for e in load_suite()["entries"]}
 
 
 def test_layout_slots_are_the_engine_fields_of_every_suite_entry() -> None:
@@ -207,12 +208,12 @@ def test_one_checkpoint_plays_every_suite_layout_with_its_trained_weights(genera
 
 
 def test_the_leaderboard_plays_the_generalist_on_every_entry_natively(generalist_checkpoint: Path) -> None:
-    lb = load_baseline("leaderboard")
-    suite = lb.load_suite(lb.DEFAULT_SUITE)
-    results, skipped = lb.evaluate(suite, [("ppo:generalist", str(generalist_checkpoint))], 1, max_steps=15)
-    assert skipped["ppo:generalist"] == {}
-    episodes = results["ppo:generalist"]
-    assert [e["entry"] for e in episodes] == [e["name"] for e in suite["entries"]]
+    from uav_info_env import benchmark
+
+    board = benchmark.evaluate(str(generalist_checkpoint), name="ppo:generalist", seeds_per_entry=1, max_steps=15)
+    assert board.rows["ppo:generalist"].incompatible == {}
+    episodes = board.rows["ppo:generalist"].episodes
+    assert [e["entry"] for e in episodes] == [e["name"] for e in board.suite["entries"]]
     assert all(e["target_slots"] is None for e in episodes)  # no refit: each entry's own layout
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import sys
@@ -10,15 +11,18 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SCRIPTS = sorted(
-    p for folder in ("examples", "baselines", "benchmarks") for p in (ROOT / folder).glob("*.py")
-)
+# Scripts run by path (examples, benchmarks) and modules run with -m (the training scripts of the
+# package `baselines`, the benchmark's command line).
+COMMANDS = {p.relative_to(ROOT).as_posix(): [str(p)] for folder in ("examples", "benchmarks") for p in sorted((ROOT / folder).glob("*.py"))}
+COMMANDS.update({f"-m baselines.{p.stem}": ["-m", f"baselines.{p.stem}"] for p in sorted((ROOT / "baselines").glob("*.py")) if p.stem != "__init__"})
+COMMANDS["-m uav_info_env.benchmark"] = ["-m", "uav_info_env.benchmark"]
 
 
-@pytest.mark.parametrize("script", SCRIPTS, ids=[p.relative_to(ROOT).as_posix() for p in SCRIPTS])
-def test_help_shows_every_default(script, tmp_path):
+@pytest.mark.parametrize("command", list(COMMANDS.values()), ids=list(COMMANDS))
+def test_help_shows_every_default(command, tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
     result = subprocess.run(
-        [sys.executable, str(script), "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=120
+        [sys.executable, *command, "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=120, env=env
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith("usage:")

@@ -11,7 +11,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import uav_info_env as uie
-from baseline_scripts import load_baseline
+from uav_info_env.benchmark import bound
+from uav_info_env.benchmark.play import run_episode
 
 # Two classes, a binary symmetric sensor (p(z = x) = 0.8), uniform priors (1 bit per target), a
 # downward cone of depth 20 m and half-angle 0.5 rad (20 tan 0.5 = 10.93 m wide at its base),
@@ -39,7 +40,7 @@ def h2(p: float) -> float:
 
 
 def bound_of(text: str, budget: float) -> dict:
-    ub = load_baseline("upper_bound")
+    ub = bound
     env = uie.parallel_env(scenario=uie.Scenario.from_toml(text), max_steps=50)
     try:
         return ub.episode_bound(env, 0, budget)
@@ -62,7 +63,7 @@ def test_one_uav_one_reading_by_hand() -> None:
 
 
 def test_the_reading_region_by_hand() -> None:
-    ub = load_baseline("upper_bound")
+    ub = bound
     cone = {"shape": "cone", "half_angle": 0.5, "range": 20.0}
     centre = np.array([0.0, 0.0, 0.5])
     # Straight above at 30.5 m: the cone's base (20 m down) must reach the ball's top (1 m up).
@@ -108,7 +109,7 @@ def test_readings_impossible_under_the_true_class_do_not_count() -> None:
 
 def test_the_two_reading_minimum_is_the_exhaustive_one() -> None:
     # Against a direct enumeration over every pair of readings (numpy, small random sensors).
-    ub = load_baseline("upper_bound")
+    ub = bound
     rng = np.random.default_rng(3)
     for _ in range(5):
         k = 5
@@ -126,16 +127,15 @@ def test_the_two_reading_minimum_is_the_exhaustive_one() -> None:
 def test_no_policy_beats_the_bound_on_a_tiny_suite(tmp_path) -> None:
     # One UAV (paper_single) and two UAVs (paper_heterogeneous, procedural_2uav): entries where
     # the bound is below 100 %, so the check is not vacuous.
-    lb = load_baseline("leaderboard")
-    suite = lb.load_suite(lb.DEFAULT_SUITE)
-    suite = lb.select(suite, "paper_single,paper_heterogeneous,procedural_2uav", "0-1")
-    policies = [(n, None) for n in ("random", "greedy", "apf_paper", "apf_plus", "informative_greedy", "privileged_routing")]
-    results, _ = lb.evaluate(suite, policies, None, max_steps=600)
-    bounds = lb.upper_bounds(suite, results)
+    from uav_info_env import benchmark
+
+    policies = ["random", "greedy", "apf_paper", "apf_plus", "informative_greedy", "privileged_routing"]
+    board = benchmark.evaluate(policies, entries="paper_single,paper_heterogeneous,procedural_2uav", seeds="0-1", max_steps=600)
+    bounds = board.bounds()
     assert len(bounds) == 6
     assert all(b["budget_removed_pct"] < 100.0 for b in bounds)
-    assert lb.beating_the_bound(results, bounds) == {name: [] for name, _ in policies}
-    best = max(e["budget_removed_pct"] for episodes in results.values() for e in episodes)
+    assert board.above_the_bound() == {name: [] for name in policies}
+    best = max(e["budget_removed_pct"] for episodes in board.results.values() for e in episodes)
     assert best > 0.0
 
 
@@ -161,7 +161,6 @@ def test_random_worlds_never_exceed_their_bound(uavs, targets, sensors, budget, 
     """Random small worlds (FOV shapes, target shapes, 3-class table sensors, starts and budgets):
     the bound lies in [0, 100] %, grows with the budget, and neither a random nor a greedy episode
     goes above it."""
-    lb = load_baseline("leaderboard")
     # Each row leans to its own class, so every sensor is informative (a world whose sensors
     # all carry no information is over at its reset).
     rows = [[(v + (1.0 if i == j else 0.0)) / (sum(row) + 1.0) for j, v in enumerate(row)] for i, row in enumerate(sensors)]
@@ -178,12 +177,12 @@ def test_random_worlds_never_exceed_their_bound(uavs, targets, sensors, budget, 
     bounds = []
     for b in (budget, 2 * budget):
         env = uie.parallel_env(scenario=scenario)
-        bounds.append(load_baseline("upper_bound").episode_bound(env, seed, b))
+        bounds.append(bound.episode_bound(env, seed, b))
         env.close()
     low, high = (b["budget_removed_pct"] for b in bounds)
     assert 0.0 <= low <= high + 1e-9 <= 100.0 + 1e-9
     for policy in (uie.RandomPolicy, uie.GreedyPolicy):
         env = uie.parallel_env(scenario=scenario)
-        episode = lb.run_episode(env, policy(env), seed, distance_budget=budget)
+        episode = run_episode(env, policy(env), seed, distance_budget=budget)
         env.close()
         assert episode["budget_removed_pct"] <= low + 1e-9

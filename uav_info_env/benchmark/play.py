@@ -14,19 +14,22 @@ depend on where or in which order the jobs ran.
 
 from __future__ import annotations
 
+import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from typing import Any, Callable, Iterable
 
+import numpy as np
+
 from ..envs.parallel import parallel_env
 from .errors import PolicyError
 from .metrics import EpisodeTracker
 from .policy import BoardPolicy, Incompatible, open_policy
-from .suite import Suite, entry_budgets, layout_seed, scenario_of
+from .suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_TIME_BUDGET_S, Suite, entry_budgets, layout_seed, scenario_of
 
-__all__ = ["Played", "play", "play_entry"]
+__all__ = ["Played", "play", "play_entry", "run_episode"]
 
 
 @dataclass
@@ -77,6 +80,25 @@ def play_entry(
     finally:
         for env in envs:
             env.close()
+
+
+def run_episode(env: Any, policy: Any, seed: int, distance_budget: float = DEFAULT_DISTANCE_BUDGET,
+                time_budget: float = DEFAULT_TIME_BUDGET_S) -> dict[str, Any]:  # fmt: skip
+    """One episode of a single-world ``policy`` (the package's convention: ``policy(observations)``
+    gives ``{agent: action}``, optional ``reset(seed=...)``) in ``env``, one step at a time: the
+    reference the side-by-side play is equal to."""
+    observations, _ = env.reset(seed=seed)
+    reset = getattr(policy, "reset", None)
+    if reset is not None:
+        reset(seed=seed)
+    tracker = EpisodeTracker(env, distance_budget, time_budget)
+    while env.agents:
+        observations, rewards, _, _, _ = env.step(policy(observations))
+        tracker.step(rewards)
+    minima = math.nan
+    if hasattr(policy, "local_minima_detected"):
+        minima = float(np.mean([policy.local_minima_detected(a) for a in env.possible_agents]))
+    return tracker.finish(minima)
 
 
 def _run_job(policy: BoardPolicy, entry: dict[str, Any], seeds: list[int], max_steps: int | None,
