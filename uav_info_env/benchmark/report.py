@@ -58,7 +58,7 @@ def markdown(board: Board, written_by: str = "`python -m uav_info_env.benchmark`
     lines = [
         f"# Leaderboard (suite {suite['version']})",
         "",
-        f"{len(board.rows)} policies, {episodes} episodes on {len(played)} of the suite's {len(entries)} entries "
+        f"{len(board.rows)} {'policy' if len(board.rows) == 1 else 'policies'}, {episodes} episodes on {len(played)} of the suite's {len(entries)} entries "
         f"({len(seeds)} (entry, seed) pairs). Written by {written_by}.{cap}",
         "",
         "Mean ± 95 % CI (Student t) over each policy's episodes. For the headline, also the interquartile mean "
