@@ -208,3 +208,50 @@ def test_the_board_notes_only_records_that_set_an_option() -> None:
     assert len(notes) == 1
     assert notes[0].startswith("ppo:velocity played every entry")
     assert "action_kind = tracked_velocity, uav_slots = 7" in notes[0]
+
+
+def _zip_with_data(path: Path, data: bytes, name: str = "data") -> Path:
+    import zipfile
+
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr(name, data)
+    return path
+
+
+def test_a_malformed_checkpoint_record_is_a_parameter_error_naming_the_file(tmp_path: Path, ppo_checkpoint: Path) -> None:
+    truncated = tmp_path / "truncated.zip"
+    truncated.write_bytes(ppo_checkpoint.read_bytes()[: ppo_checkpoint.stat().st_size // 2])
+    cases = {
+        "truncated": truncated,
+        "no data": _zip_with_data(tmp_path / "nodata.zip", b"{}", name="other"),
+        "not UTF-8": _zip_with_data(tmp_path / "latin.zip", b'{"a": "\xe9"}'),
+        "not JSON": _zip_with_data(tmp_path / "text.zip", b"not json"),
+        "a list": _zip_with_data(tmp_path / "list.zip", b"[1, 2]"),
+        "deep nesting": _zip_with_data(tmp_path / "deep.zip", b"[" * 100_000 + b"]" * 100_000),
+        "version true": _zip_with_data(tmp_path / "true.zip", json.dumps({"uav_info_env_env": {"version": True}}).encode()),
+        "a string field": _zip_with_data(tmp_path / "str.zip", json.dumps({"uav_info_env_env": {"version": 1, "uav_slots": "7"}}).encode()),
+        "not a file": tmp_path / "missing.zip",
+    }
+    for what, path in cases.items():
+        with pytest.raises(uie.ParameterError) as exc:
+            read_env_options(path)
+        assert str(path) in str(exc.value), what
+
+
+def test_reading_the_record_runs_no_code_from_the_checkpoint(tmp_path: Path) -> None:
+    """SB3's data entry holds pickled values (":serialized:"): the record is read as JSON, so a
+    pickle that would write a file when loaded is never loaded."""
+    import base64
+    import pickle
+
+    marker = tmp_path / "ran"
+
+    class Payload:
+        def __reduce__(self):
+            return (Path.write_text, (marker, "code ran"))
+
+    data = {"policy_class": {":serialized:": base64.b64encode(pickle.dumps(Payload())).decode()},
+            "uav_info_env_env": {"version": 1, "uav_slots": 3}}  # fmt: skip
+    path = _zip_with_data(tmp_path / "evil.zip", json.dumps(data).encode())
+    assert read_env_options(path) == EnvOptions(uav_slots=3)
+    assert not marker.exists()

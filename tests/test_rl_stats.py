@@ -77,3 +77,26 @@ def test_mean_ci_is_the_student_t_interval_and_ragged_tasks_are_cut() -> None:
     # Task b's extra runs (and a NaN) are left out: a 2 x 2 matrix.
     np.testing.assert_array_equal(STATS.score_matrix({"a": [1, math.nan, 2], "b": [3, 4, 5]}), [[1, 3], [2, 4]])
     assert all(math.isnan(v) for v in STATS.iqm_ci({"a": []}))
+
+
+def test_finite_scores_near_the_float_range_give_finite_statistics() -> None:
+    """The sums are taken over scores scaled by a power of two: no overflow to inf or NaN."""
+    mean, half = STATS.mean_ci([1e308, 1e308])
+    assert (mean, half) == (1e308, 0.0)
+    assert STATS.mean_ci([1.7e308, 1.6e308, 1.5e308])[0] == pytest.approx(1.6e308, rel=1e-12)
+    iqm, low, high = STATS.iqm_ci([1e308] * 4)
+    assert (iqm, low, high) == (1e308, 1e308, 1e308)
+    huge = {"a": [1e308, 1.5e308, 1.7e308], "b": [1.2e308, 1.4e308, 1.6e308]}
+    assert all(np.isfinite(STATS.iqm_ci(huge)))
+    # Ordinary scores are exactly what they were without the scaling.
+    rng = np.random.default_rng(3)
+    values = list(rng.normal(10.0, 4.0, size=40))
+    assert STATS.mean_ci(values)[0] == float(np.mean(values))
+
+
+def test_an_interval_needs_two_runs_in_every_task() -> None:
+    """One run per task leaves a stratified bootstrap nothing to resample: the point, no interval."""
+    iqm, low, high = STATS.iqm_ci({"a": [0.0], "b": [27.5], "c": [12.0], "d": [12.6]})
+    assert iqm == pytest.approx((12.0 + 12.6) / 2) and np.isnan(low) and np.isnan(high)
+    p, low, high = STATS.probability_of_improvement({"a": [1.0], "b": [2.0]}, {"a": [0.0], "b": [3.0]})
+    assert p == 0.5 and np.isnan(low) and np.isnan(high)

@@ -88,7 +88,8 @@ class EnvOptions:
     @classmethod
     def from_record(cls, record: Any) -> EnvOptions:
         """The options of a record (`record`'s output); a malformed record raises `ParameterError`."""
-        if not isinstance(record, dict) or record.get("version") != ENV_RECORD_VERSION:
+        version_ok = isinstance(record, dict) and type(record.get("version")) is int and record["version"] == ENV_RECORD_VERSION
+        if not version_ok:
             version = record.get("version") if isinstance(record, dict) else record
             raise ParameterError(
                 f"{ENV_RECORD_ATTRIBUTE}: expected a record of version {ENV_RECORD_VERSION}, got {version!r}"
@@ -153,15 +154,36 @@ class EnvOptions:
 
 
 def read_env_options(checkpoint: str | os.PathLike[str]) -> EnvOptions | None:
-    """The env options recorded in an SB3 checkpoint (``.zip``), without loading its network;
-    ``None`` for a checkpoint without the record."""
-    with zipfile.ZipFile(os.fspath(checkpoint)) as archive:
-        if archive.getinfo("data").file_size > _MAX_DATA_BYTES:
-            raise ParameterError(f"checkpoint: its data entry is over {_MAX_DATA_BYTES} bytes")
-        data = json.loads(archive.read("data"))
+    """The env options recorded in an SB3 checkpoint (``.zip``), without loading its network and
+    without unpickling anything (the record is plain JSON in the ``data`` entry); ``None`` for a
+    checkpoint without the record. A file that is not such a checkpoint raises `ParameterError`
+    naming it and what is wrong."""
+    path = os.fspath(checkpoint)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            try:
+                info = archive.getinfo("data")
+            except KeyError:
+                raise ParameterError(f"{path}: not an SB3 checkpoint (no 'data' entry)") from None
+            if info.file_size > _MAX_DATA_BYTES:
+                raise ParameterError(f"{path}: its data entry is over {_MAX_DATA_BYTES} bytes")
+            raw = archive.read(info)
+    except (OSError, zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, RuntimeError, ValueError) as exc:
+        if isinstance(exc, ParameterError):
+            raise
+        raise ParameterError(f"{path}: not a readable checkpoint ({type(exc).__name__}: {exc})") from None
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise ParameterError(f"{path}: its data entry is not JSON ({type(exc).__name__})") from None
+    if not isinstance(data, dict):
+        raise ParameterError(f"{path}: its data entry is a JSON {type(data).__name__}, not an object")
     if ENV_RECORD_ATTRIBUTE not in data:
         return None
-    return EnvOptions.from_record(data[ENV_RECORD_ATTRIBUTE])
+    try:
+        return EnvOptions.from_record(data[ENV_RECORD_ATTRIBUTE])
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc}") from None
 
 
 def record_env_options(model: Any, options: EnvOptions) -> None:
