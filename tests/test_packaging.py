@@ -71,7 +71,10 @@ def test_wheel_is_abi3_and_manylinux_2_17(wheel: Path, wheel_names: list[str]) -
 
 def test_wheel_contains_only_the_package_and_metadata(wheel_names):
     tops = {name.split("/")[0] for name in wheel_names}
-    assert tops == {"uav_info_env", f"uav_info_env-{VERSION}.dist-info"}, tops
+    # hydra_plugins: the Hydra search-path plugin of BenchMARL's command line (a namespace
+    # package: no __init__.py at its top).
+    assert tops == {"uav_info_env", "hydra_plugins", f"uav_info_env-{VERSION}.dist-info"}, tops
+    assert "hydra_plugins/__init__.py" not in wheel_names
 
 
 def test_auditwheel_finds_the_wheel_consistent_with_manylinux_2_17(wheel: Path) -> None:

@@ -3,6 +3,15 @@
 MASAC, ...) on them. Needs the ``benchmarl`` extra, in a virtualenv of its own: BenchMARL 1.5.2
 pins ``torchrl<0.12`` (``make benchmarl-test``; docs: training and learned policies).
 
+From BenchMARL's own command line every suite-v2 entry (the built-in scenarios among them) is
+the task ``uav_info/<entry>``:
+
+    python -m benchmarl.run algorithm=mappo task=uav_info/paper_heterogeneous task.max_steps=100
+
+The wheel ships the tasks' configs (``benchmarl_conf/task/uav_info/*.yaml``) and a Hydra
+search-path plugin (``hydra_plugins/uav_info_env_searchpath``) that adds them to Hydra's search
+path and, BenchMARL being loaded, enters the tasks in its task registry (`register_tasks`).
+
 The env is the ParallelEnv through TorchRL's ``PettingZooWrapper`` on its defaults (the agents
 one group ``"uav"``, the global ``state()`` for centralised critics), with the default
 ``dead_uavs="stay"``: a collided UAV stays in the group until the episode ends.
@@ -25,7 +34,6 @@ one group ``"uav"``, the global ``state()`` for centralised critics), with the d
 from __future__ import annotations
 
 import copy
-import sys
 from pathlib import Path
 from typing import Any, Callable
 
@@ -33,17 +41,18 @@ from benchmarl.environments.common import Task, TaskClass
 from torchrl.envs import EnvBase
 from torchrl.envs.libs.pettingzoo import PettingZooWrapper
 
+from .._core import ParameterError
 from ..envs.parallel import parallel_env
 from ..scenario import generate_scenario
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # the benchmarl extra brings tomli there
-    import tomli as tomllib
+__all__ = ["ENV_NAME", "UavTask", "UavTaskClass", "register_tasks", "suite_task", "task_names"]
 
-__all__ = ["UavTask", "UavTaskClass", "suite_task"]
-
-SUITE = Path(__file__).resolve().parents[2] / "baselines" / "suite_v1.toml"
+ENV_NAME = "uav_info"
+"""The tasks' group on BenchMARL's command line: ``task=uav_info/<entry>``."""
+SUITE = "v2"
+"""The benchmark suite whose entries are the tasks (``uav_info_env.benchmark.suite``)."""
+CONFIG_DIR = Path(__file__).resolve().parent / "benchmarl_conf"
+"""Hydra config folder of the tasks: ``task/uav_info/<entry>.yaml``."""
 
 
 class UavTaskClass(TaskClass):
@@ -56,12 +65,20 @@ class UavTaskClass(TaskClass):
         config = copy.deepcopy(dict(self.config))
 
         def make() -> EnvBase:
-            options = dict(config)
+            options = {k: v for k, v in config.items() if v is not None}  # None (YAML null): the scenario's
             generate = options.pop("generate", None)
-            scenario = generate_scenario(**generate) if generate else options.pop("scenario")
+            entry, suite = options.pop("entry", None), options.pop("suite", SUITE)
+            if entry is not None:
+                from ..benchmark import suite as suites  # the benchmark's modules only when asked for
+
+                spec = _suite_entry(suites.load_suite(suite), entry, suite)
+                # A per-seed entry's map follows the experiment's seed, as on the board.
+                layout = None if seed is None else suites.layout_seed(spec, seed)
+                scenario = suites.scenario_of(spec, layout)
+            else:
+                scenario = generate_scenario(**generate) if generate else options.pop("scenario")
             options.pop("scenario", None)
-            # None (a YAML null) means the scenario's own value.
-            env = parallel_env(scenario, **{k: v for k, v in options.items() if v is not None})
+            env = parallel_env(scenario, **options)
             return PettingZooWrapper(env=env, return_state=True, seed=seed, device=device)
 
         return make
@@ -110,7 +127,7 @@ class UavTaskClass(TaskClass):
 
     @staticmethod
     def env_name() -> str:
-        return "uav_info_env"
+        return ENV_NAME
 
 
 class UavTask(Task):
@@ -128,13 +145,61 @@ class UavTask(Task):
         return UavTaskClass(name=self.name, config={"scenario": self.name.lower(), **(config or {})})
 
 
-def suite_task(entry: str, suite: str | Path = SUITE, **config: Any) -> UavTaskClass:
-    """The benchmark suite's entry ``entry`` (by default of a checkout's ``baselines/suite_v1.toml``) as a task;
-    ``config`` adds ``max_steps`` (default: the entry's), ``dynamics``, ``action_kind``."""
-    with open(suite, "rb") as f:
-        entries = {e["name"]: e for e in tomllib.load(f)["entries"]}
+def _suite_entry(suite: dict[str, Any], entry: str, label: str | Path) -> dict[str, Any]:
+    entries = {e["name"]: e for e in suite["entries"]}
     if entry not in entries:
-        raise KeyError(f"entry: {entry!r} is not in {suite}; entries: {sorted(entries)}")
-    spec = entries[entry]
-    source = {"generate": spec["generate"]} if "generate" in spec else {"scenario": spec["scenario"]}
-    return UavTaskClass(name=entry.upper(), config={**source, "max_steps": spec["max_steps"], **config})
+        raise ParameterError(f"entry: {entry!r} is not an entry of suite {str(label)!r}; entries: {sorted(entries)}")
+    return entries[entry]
+
+
+def suite_task(entry: str, suite: str | Path = SUITE, **config: Any) -> UavTaskClass:
+    """The benchmark suite's entry ``entry`` as a task (suite ``v2`` by default: a name of
+    ``uav_info_env.benchmark.suite.suite_names()`` or a suite TOML file); ``config`` adds
+    ``parallel_env``'s arguments (``max_steps``, default the entry's; ``dynamics``,
+    ``action_kind``, ...). The entry's scenario is built in each env (a per-seed map at the
+    experiment's seed). An unknown entry raises `ParameterError` listing the suite's."""
+    from ..benchmark.suite import load_suite
+
+    spec = _suite_entry(load_suite(suite), entry, suite)
+    return UavTaskClass(
+        name=entry.upper(),
+        config={"suite": str(suite), "entry": entry, "max_steps": spec["max_steps"], **config},
+    )
+
+
+class _RegisteredTask:
+    """A task of BenchMARL's registry (what its Hydra runner looks ``uav_info/<entry>`` up in):
+    ``get_task(config)`` with the config Hydra composed from the entry's YAML."""
+
+    def __init__(self, entry: str) -> None:
+        self.name = entry.upper()
+        self.entry = entry
+
+    def get_task(self, config: dict[str, Any] | None = None) -> UavTaskClass:
+        config = dict(config or {})
+        entry = config.pop("entry", self.entry)
+        return suite_task(entry, config.pop("suite", SUITE), **config)
+
+    @staticmethod
+    def associated_class() -> type[UavTaskClass]:
+        return UavTaskClass
+
+    @staticmethod
+    def env_name() -> str:
+        return ENV_NAME
+
+
+def task_names() -> list[str]:
+    """Every task's name on BenchMARL's command line, ``uav_info/<entry>``: one per config file
+    the package ships (each suite-v2 entry)."""
+    return sorted(f"{ENV_NAME}/{path.stem}" for path in (CONFIG_DIR / "task" / ENV_NAME).glob("*.yaml"))
+
+
+def register_tasks() -> None:
+    """Enters every task in BenchMARL's ``task_config_registry`` (``benchmarl.environments``; an
+    internal registry, hence the extra's pin of BenchMARL's version), where its Hydra runner
+    looks up ``task=uav_info/<entry>``. The Hydra plugin calls this once BenchMARL is loaded."""
+    from benchmarl.environments import task_config_registry
+
+    for name in task_names():
+        task_config_registry.setdefault(name, _RegisteredTask(name.split("/", 1)[1]))

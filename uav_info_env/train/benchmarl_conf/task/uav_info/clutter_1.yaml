@@ -1,0 +1,9 @@
+# Suite v2's entry clutter_1 as a BenchMARL task (uav_info_env.train.benchmarl.suite_task):
+#   python -m benchmarl.run algorithm=mappo task=uav_info/clutter_1 task.max_steps=200
+# suite and entry name the entry; the other keys are uav_info_env.parallel_env's arguments
+# (null: the scenario's own value).
+suite: v2
+entry: clutter_1
+max_steps: 1200
+dynamics: null
+action_kind: null
