@@ -65,15 +65,17 @@ wheel: $(WHEEL_STAMP)
 		--compatibility $(WHEEL_POLICY) --out dist
 	$(VENV)/bin/auditwheel show dist/uav_info_env-*.whl
 
-# BenchMARL 1.5.2 pins torchrl<0.12 and the torchrl extra is 0.15: BenchMARL gets a virtualenv of
+# BenchMARL 1.5 pins torchrl<0.12 and the torchrl extra is 0.15: BenchMARL gets a virtualenv of
 # its own with this package's wheel and the benchmarl extra; its tests (tests/benchmarl_venv/) run
-# there, against the installed wheel (pytest from the checkout imports only tests/).
+# there, against the installed wheel (-o pythonpath= keeps the checkout off sys.path), among them a
+# MAPPO run from BenchMARL's Hydra command line (the wheel's plugin finds the tasks; an editable
+# install's would not be found).
 BENCHMARL_VENV := .venv-benchmarl
 benchmarl-test: wheel
 	test -x $(BENCHMARL_VENV)/bin/python || $(PYTHON) -m venv $(BENCHMARL_VENV)
 	$(BENCHMARL_VENV)/bin/pip install --quiet --force-reinstall --no-deps dist/uav_info_env-*.whl
 	$(BENCHMARL_VENV)/bin/pip install --quiet "$$(ls dist/uav_info_env-*.whl)[benchmarl]" "pytest>=8,<10"
-	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider tests/benchmarl_venv
+	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider -o pythonpath= tests/benchmarl_venv
 
 rust-test:
 	cargo fmt --all --check
