@@ -15,13 +15,10 @@ import argparse
 import statistics
 import tempfile
 import time
-from pathlib import Path
 
 from typing import Any
 
 from uav_info_env.cli import HelpFormatter
-
-SUITE = Path(__file__).resolve().parents[1] / "baselines" / "suite_v1.toml"
 
 
 def experiment_config(frames: int, batch: int, folder: str) -> Any:
@@ -59,7 +56,8 @@ def evaluate(experiment: Any, episodes: int, max_steps: int) -> tuple[float, flo
 
 def main(argv: list[str] | None = None) -> list[dict]:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--entry", default="paper_heterogeneous", help="suite v1 entry")
+    parser.add_argument("--entry", default="paper_heterogeneous", help="entry of the suite")
+    parser.add_argument("--suite", default="v2", help="benchmark suite: a name (v0, v1, v2) or a TOML file")
     parser.add_argument("--algorithms", default="mappo,ippo,masac", help="comma-separated")
     parser.add_argument("--frames", type=int, default=12_000, help="env steps of training per algorithm")
     parser.add_argument("--batch", type=int, default=600, help="frames collected per iteration")
@@ -78,7 +76,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     with tempfile.TemporaryDirectory(prefix="uav_info_env-benchmarl-") as folder:
         for name in args.algorithms.split(","):
             experiment = Experiment(
-                task=suite_task(args.entry, SUITE, max_steps=args.max_steps, dynamics="kinematic"),
+                task=suite_task(args.entry, args.suite, max_steps=args.max_steps, dynamics="kinematic"),
                 algorithm_config=algorithms[name].get_from_yaml(),
                 model_config=MlpConfig.get_from_yaml(),
                 critic_model_config=MlpConfig.get_from_yaml(),
