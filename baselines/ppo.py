@@ -65,6 +65,10 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("train", "torch", "stable_baselines3")
+
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList

@@ -25,6 +25,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("rllib", "ray")
+
 import ray
 from ray.rllib.algorithms.ppo import PPOConfig
 from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec

@@ -19,6 +19,10 @@ import os
 import platform
 from pathlib import Path
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("rllib", "ray")
+
 import ray
 from ray.rllib.env.multi_agent_env_runner import MultiAgentEnvRunner
 from uav_info_env.cli import HelpFormatter

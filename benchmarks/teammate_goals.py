@@ -34,6 +34,10 @@ from uav_info_env.benchmark.stats import mean_ci  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("train", "torch", "stable_baselines3")
+
 from uav_info_env.train.checkpoint_env import read_env_options  # noqa: E402
 from uav_info_env.train.sb3 import PPOPolicy  # noqa: E402
 

@@ -10,6 +10,10 @@ import argparse
 import math
 from pathlib import Path
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("plot", "matplotlib")
+
 import matplotlib
 
 matplotlib.use("Agg")

@@ -16,6 +16,10 @@ import argparse
 import time
 from pathlib import Path
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("plot", "matplotlib")
+
 import matplotlib
 
 matplotlib.use("Agg")

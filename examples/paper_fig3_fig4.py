@@ -12,6 +12,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("plot", "matplotlib")
+
 import matplotlib
 
 matplotlib.use("Agg")

@@ -12,6 +12,10 @@ from __future__ import annotations
 
 import argparse
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("rllib", "ray")
+
 import ray
 from ray.rllib.algorithms.ppo import PPOConfig
 

@@ -19,6 +19,10 @@ from __future__ import annotations
 import argparse
 import time
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("supersuit", "supersuit", "stable_baselines3")
+
 import supersuit as ss
 from stable_baselines3 import PPO
 from stable_baselines3.common.logger import Logger

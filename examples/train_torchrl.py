@@ -16,6 +16,10 @@ from __future__ import annotations
 import argparse
 import time
 
+from uav_info_env.cli import needs_extra  # noqa: E402
+
+needs_extra("torchrl", "torch", "torchrl", "tensordict")
+
 import torch
 from tensordict.nn import NormalParamExtractor, TensorDictModule
 from torch import nn
