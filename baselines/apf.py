@@ -33,14 +33,13 @@ from __future__ import annotations
 import argparse
 import ast
 import statistics
-import sys
 import time
 import tomllib
 
 import numpy as np
 
 import uav_info_env as uie
-from uav_info_env.cli import HelpFormatter
+from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.policies import APF_SETTINGS
 
 
@@ -196,7 +195,7 @@ def paper_aims(seeds: range, overrides: dict | None = None, scenarios=PAPER_SCEN
         scenario, extra = name, {}
         if name == ANYWHERE:
             scenario, extra = "paper_heterogeneous", anywhere_overrides()
-        traces = [play_traced(scenario, seed, **(overrides or {}), **extra) for seed in seeds]
+        traces = [play_traced(scenario, seed, **(overrides or {}), **extra) for seed in progress(seeds, desc=name, unit="episode")]
         distance = sum(float(t["flown"][-1].sum()) for t in traces)
         common = dict(
             seeds=len(traces),
@@ -265,7 +264,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     rows = []
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     print(f"{'seed':>4} {'H0':>7} {'H':>7} {'acc':>5} {'meas':>4} {'dist m':>7} {'coll':>4} {'sim s':>6} {'wall s':>6}")
-    for n, seed in enumerate(seeds, 1):
+    for seed in progress(seeds, desc=args.scenario, unit="episode"):
         env = uie.parallel_env(args.scenario, **overrides)
         policy = uie.APFPolicy(env)
         observations, _ = env.reset(seed=seed)
@@ -277,12 +276,9 @@ def main(argv: list[str] | None = None) -> list[dict]:
         m = env.metrics()
         row = dict(m, seed=seed, wall=wall, distance=float(sum(m["distance_per_uav"])))
         rows.append(row)
-        sys.stderr.write(f"\r[{'#' * (30 * n // len(seeds)):<30}] {n}/{len(seeds)}")
-        sys.stderr.flush()
-        print(f"\r{seed:>4} {m['initial_global_entropy']:7.2f} {m['global_entropy']:7.2f} "
-              f"{m['accuracy']:5.2f} {m['measurements']:4d} {row['distance']:7.1f} "
-              f"{m['collisions']:4d} {m['time']:6.1f} {wall:6.2f}")
-    sys.stderr.write("\n")
+        say(f"{seed:>4} {m['initial_global_entropy']:7.2f} {m['global_entropy']:7.2f} "
+            f"{m['accuracy']:5.2f} {m['measurements']:4d} {row['distance']:7.1f} "
+            f"{m['collisions']:4d} {m['time']:6.1f} {wall:6.2f}")
     mean = lambda key: statistics.fmean(r[key] for r in rows)  # noqa: E731
     print(f"mean over {len(rows)} seeds: entropy {mean('initial_global_entropy'):.2f} -> "
           f"{mean('global_entropy'):.2f} bits, accuracy {mean('accuracy'):.2f}, "

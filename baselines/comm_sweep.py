@@ -34,7 +34,7 @@ import numpy as np
 from uav_info_env import ScenarioError
 from uav_info_env.benchmark import DEFAULT_POLICIES, load_suite, open_policies
 from uav_info_env.benchmark.board import json_safe
-from uav_info_env.benchmark.play import play
+from uav_info_env.benchmark.play import play, progress_bar
 from uav_info_env.benchmark.report import cell
 from uav_info_env.benchmark.stats import mean_ci
 from uav_info_env.cli import HelpFormatter
@@ -194,7 +194,12 @@ def main(argv: list[str] | None = None) -> None:
     else:
         specs = [p for p in args.policies.split(",") if p] + list(args.ppo)
         entries = [dict(e, seeds=e["seeds"][: args.seeds_per_entry]) for e in sweep_entries(suite)]
-        played = play(open_policies(specs), {"version": suite["version"], "entries": entries}, args.max_steps)
+        policies = open_policies(specs)
+        update, close = progress_bar(len(policies) * sum(len(e["seeds"]) for e in entries))
+        try:
+            played = play(policies, {"version": suite["version"], "entries": entries}, args.max_steps, progress=update)
+        finally:
+            close()
         results = {name: row.episodes for name, row in played.items()}
         vb = vb_share(suite["communication_sweep"]["levels"], args.vb) if args.vb else None
     summary = summarise(suite, results)

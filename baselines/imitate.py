@@ -72,7 +72,7 @@ import torch
 from stable_baselines3 import PPO
 
 from uav_info_env import policies
-from uav_info_env.cli import HelpFormatter
+from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
 from baselines import ppo
@@ -172,9 +172,9 @@ def collect(
     ``beta``: the probability, per UAV and step, that the expert's action is played rather than
     the policy's (1: behaviour cloning, no forward pass)."""
     kept_observations, kept_actions = [], []
-    for step in range(steps):
+    for step in progress(range(steps), desc="collect", unit="step"):
         if step and step % 100 == 0:
-            print(f"  step {step}/{steps}: {sum(len(x) for x in kept_observations)} samples", flush=True)
+            say(f"  step {step}/{steps}: {sum(len(x) for x in kept_observations)} samples")
         expert = np.concatenate([e.actions().reshape(-1, 4) for e in experts]).astype(np.float32)
         live = live_rows(observations)
         kept_observations.append(observations[live])
@@ -197,7 +197,7 @@ def fit(policy: Any, observations: np.ndarray, actions: np.ndarray, args: argpar
     optimiser = torch.optim.Adam(policy.parameters(), lr=args.learning_rate)
     x, y = torch.as_tensor(observations), torch.as_tensor(actions)
     loss_sum = 0.0
-    for _ in range(args.epochs):
+    for _ in progress(range(args.epochs), desc="fit", unit="epoch"):
         loss_sum = 0.0
         order = torch.randperm(len(x))
         for start in range(0, len(x), args.batch_size):

@@ -165,7 +165,8 @@ class EvalAgainstApf(BaseCallback):
             self.logger.record("eval/entropy_removed_bits", row[2])
             self.logger.record("eval/apf_entropy_removed_bits", self.apf_level)
         print(
-            f"[eval] {self.num_timesteps} agent-steps, {row[1]:.0f} s: PPO removes {row[2]:.2f} bits "
+            f"[eval] {self.num_timesteps} agent-steps, {row[1]:.0f} s since this session started (wall, the "
+            f"APF reference included): PPO removes {row[2]:.2f} bits "
             f"per episode (APF {self.apf_level:.2f}), train return {row[5]:.3g}",
             flush=True,
         )
@@ -574,7 +575,8 @@ def main(argv: list[str] | None = None) -> None:
         "options": options,
     }
     (args.out / "run.json").write_text(json.dumps(run, indent=1))
-    print(f"saved {args.out / 'model.zip'}; {run['agent_steps']} agent-steps in {wall:.0f} s")
+    print(f"saved {args.out / 'model.zip'}; {run['agent_steps']} agent-steps in {wall:.0f} s of training "
+          "(wall time of learn() over every session, its evaluations and checkpoints included)")
 
 
 if __name__ == "__main__":

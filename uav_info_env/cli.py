@@ -98,3 +98,36 @@ def needs_extra(extra: str, *packages: str) -> None:
     raise SystemExit(
         f"{script} needs {', '.join(missing)}, not installed here: pip install uav_info_env[{extra}]"
     )
+
+
+def progress(iterable: Any, *, total: int | None = None, desc: str | None = None, unit: str = "it") -> Any:
+    """``iterable`` with a progress bar on stderr: tqdm's (the ``train`` and ``stats`` extras
+    bring it), or without tqdm a one-line counter. `say` prints beside it."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _counter(iterable, total, desc)
+    return tqdm(iterable, total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True)
+
+
+def _counter(iterable: Any, total: int | None, desc: str | None) -> Any:
+    if total is None and hasattr(iterable, "__len__"):
+        total = len(iterable)
+    label = f"{desc}: " if desc else ""
+    n = 0
+    for n, item in enumerate(iterable, 1):
+        yield item
+        sys.stderr.write(f"\r{label}{n}/{total if total is not None else '?'}")
+        sys.stderr.flush()
+    if n:
+        sys.stderr.write("\n")
+
+
+def say(text: str) -> None:
+    """Prints ``text`` on stdout without breaking a `progress` bar (tqdm's ``write``)."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        print(text, flush=True)
+        return
+    tqdm.write(text, file=sys.stdout)
