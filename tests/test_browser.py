@@ -20,6 +20,8 @@ import pytest
 import uav_info_env as uie
 from browser import assert_not_blank, chromium, console_errors, screenshot
 
+pytest_plugins = ["pytester"]  # the skip-note test runs a pytest session of its own
+
 ROOT = Path(__file__).resolve().parents[1]
 STEPS = 15
 
@@ -203,3 +205,17 @@ def test_docs_pages_render_in_headless_chromium(docs_site, page):
     assert "uav_info_env" in title
     assert not errors, errors
     assert_not_blank(image)
+
+
+def test_skipped_browser_tests_leave_a_visible_line(pytester, monkeypatch) -> None:
+    # A session where the browser tests skip for want of Chromium: the summary's last lines and
+    # the note file (make test prints it last) say so, with the install command.
+    pytester.makeconftest((ROOT / "tests" / "conftest.py").read_text().replace("from fuzz_support import COUNTS, FAILURE_OUTCOMES", "COUNTS, FAILURE_OUTCOMES = {}, ()"))
+    pytester.makepyfile(test_browser="import pytest\n\ndef test_replay():\n    pytest.skip('headless Chromium is not installed: apt-get install chromium chromium-driver')\n")
+    note = pytester.path / "note.txt"
+    monkeypatch.setenv("UAV_INFO_ENV_BROWSER_NOTE", str(note))
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
+    result.assert_outcomes(skipped=1)
+    line = "BROWSER TESTS SKIPPED (1): headless Chromium is not installed: apt-get install chromium chromium-driver; then run make test again"
+    assert any(line in out for out in result.outlines)
+    assert note.read_text() == line + "\n"
