@@ -66,7 +66,7 @@ from typing import Any
 import numpy as np
 from uav_info_env.cli import needs_extra  # noqa: E402
 
-needs_extra("train", "torch", "stable_baselines3", "tqdm")
+needs_extra("train", "torch", "stable_baselines3")
 
 import torch
 from stable_baselines3 import PPO
