@@ -28,6 +28,7 @@ import argparse
 import json
 import math
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +38,7 @@ import leaderboard as lb  # noqa: E402
 from rl_stats import mean_ci  # noqa: E402
 
 from uav_info_env.cli import HelpFormatter  # noqa: E402
+from script_options import Int, PathValue  # noqa: E402
 
 METRICS = [
     ("bits_per_100m_budget", "bits / 100 m (budget)"),
@@ -47,6 +49,61 @@ METRICS = [
     ("messages", "messages"),
 ]
 HEADLINE = "bits_per_100m_budget"
+
+
+REFERENCE_POLICIES = ("random", "greedy", "informative_greedy", "privileged_routing")
+
+
+def check_sweep(suite: dict) -> None:
+    """The suite's ``[communication_sweep]`` table in form and meaning, before anything is
+    played: ``layouts`` name entries of the suite (with seeds), ``levels`` are tables of a
+    ``name`` and a ``communication`` section, and each level's section is valid on each layout's
+    map (the engine's own check). Raises ``ValueError`` naming the key at fault."""
+    sweep = suite.get("communication_sweep")
+    if not isinstance(sweep, dict):
+        raise ValueError("communication_sweep: expected a table with layouts and levels")
+    unknown = sorted(set(sweep) - {"layouts", "levels"})
+    if unknown:
+        raise ValueError(f"communication_sweep: unknown key(s) {unknown}; keys: ['layouts', 'levels']")
+    layouts, levels = sweep.get("layouts"), sweep.get("levels")
+    if not isinstance(layouts, list) or not layouts or not all(isinstance(name, str) for name in layouts):
+        raise ValueError(f"communication_sweep.layouts: expected a non-empty list of entry names, got {layouts!r:.80}")
+    if not isinstance(levels, list) or not levels:
+        raise ValueError(f"communication_sweep.levels: expected a non-empty list of tables, got {levels!r:.80}")
+    entries = {entry.get("name"): entry for entry in suite.get("entries", []) if isinstance(entry, dict)}
+    for i, layout in enumerate(layouts):
+        if layout not in entries:
+            raise ValueError(f"communication_sweep.layouts[{i}]: no entry named {layout!r}; entries: {sorted(map(str, entries))}")
+        seeds = entries[layout].get("seeds")
+        if not isinstance(seeds, list) or not seeds or not all(type(s) is int and 0 <= s < 2**64 for s in seeds):
+            raise ValueError(f"{layout}.seeds: expected a non-empty list of integers in [0, 2^64), got {seeds!r:.80}")
+    names = set()
+    for j, level in enumerate(levels):
+        where = f"communication_sweep.levels[{j}]"
+        if not isinstance(level, dict) or set(level) != {"name", "communication"}:
+            raise ValueError(f"{where}: expected a table of exactly 'name' and 'communication', got {level!r:.80}")
+        if not isinstance(level["name"], str) or not level["name"] or level["name"] in names:
+            raise ValueError(f"{where}.name: expected a name no other level has, got {level['name']!r:.80}")
+        names.add(level["name"])
+        if not isinstance(level["communication"], dict):
+            raise ValueError(f"{where}.communication: expected a table, got {level['communication']!r:.80}")
+    for entry in sweep_entries(suite):
+        try:
+            lb.scenario_of(entry, lb.layout_seed(entry, entry["seeds"][0]))
+        except (lb.uie.UavInfoError, ValueError, TypeError, OSError) as error:
+            j = [level["name"] for level in levels].index(entry["level"])
+            raise ValueError(f"communication_sweep.levels[{j}] ({entry['level']!r}) on {entry['layout_entry']!r}: {error}") from None
+
+
+def check_policies(names: list[str]) -> None:
+    """Every name a reference policy of the leaderboard (or an old alias of one)."""
+    for name in names:
+        try:
+            apf = lb.apf_planner(name)
+        except ValueError as error:  # an APF setting with an unknown extension
+            raise ValueError(f"--policies: {error}") from None
+        if name not in REFERENCE_POLICIES and apf is None:
+            raise ValueError(f"--policies: unknown policy {name!r}; policies: {[*REFERENCE_POLICIES, 'apf_paper', 'apf_plus']}")
 
 
 def sweep_entries(suite: dict) -> list[dict]:
@@ -167,29 +224,60 @@ def plot(suite: dict, summary: dict, out: Path) -> Path:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=Path, default=lb.DEFAULT_SUITE, help="the suite (TOML) with a [communication_sweep] table")
+    parser.add_argument("--suite", type=PathValue(), default=lb.DEFAULT_SUITE, help="the suite (TOML) with a [communication_sweep] table")
     parser.add_argument("--policies", default="random,greedy,informative_greedy,apf_paper,apf_plus,privileged_routing", help="comma-separated reference policies")
-    parser.add_argument("--ppo", action="append", default=[], help="learned checkpoint (.zip); repeatable")
-    parser.add_argument("--seeds-per-entry", type=int, default=None, help="the first K seeds of each layout (None: all)")
-    parser.add_argument("--max-steps", type=int, default=None, help="cap every step limit (smoke tests)")
-    parser.add_argument("--vb", type=int, default=0, metavar="SEEDS", help="also measure Sec. V-B at every level over SEEDS episodes")
-    parser.add_argument("--out", type=Path, default=lb.ROOT / "out" / "communication", help="output folder")
-    parser.add_argument("--combine", type=Path, nargs="+", help="communication.json files of runs with other policies: merge instead of playing")
+    parser.add_argument("--ppo", type=PathValue(), action="append", default=[], help="learned checkpoint (.zip); repeatable")
+    parser.add_argument("--seeds-per-entry", type=Int(1), default=None, help="the first K seeds of each layout (None: all)")
+    parser.add_argument("--max-steps", type=Int(1, 2**64 - 1), default=None, help="cap every step limit (smoke tests)")
+    parser.add_argument("--vb", type=Int(0), default=0, metavar="SEEDS", help="also measure Sec. V-B at every level over SEEDS episodes")
+    parser.add_argument("--out", type=PathValue(), default=lb.ROOT / "out" / "communication", help="output folder")
+    parser.add_argument("--combine", type=PathValue(), nargs="+", help="communication.json files of runs with other policies: merge instead of playing")
     args = parser.parse_args(argv)
 
-    suite = lb.load_suite(args.suite)
+    # Every value checked before anything is played: one line and exit status 2 for a bad one.
+    try:
+        suite = lb.load_suite(args.suite)
+    except OSError as error:
+        parser.error(f"--suite: cannot read {args.suite}: {error.strerror or error}")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, lb.uie.UavInfoError, ValueError) as error:
+        parser.error(f"--suite: {args.suite}: {error}")
     if "communication_sweep" not in suite:
         parser.error(f"--suite: {args.suite} has no [communication_sweep] table")
+    try:
+        check_sweep(suite)
+    except ValueError as error:
+        parser.error(f"--suite: {args.suite}: {error}")
+    names = [lb.POLICY_ALIASES.get(p, p) for p in args.policies.split(",") if p]
+    try:
+        check_policies(names)
+    except ValueError as error:
+        parser.error(str(error))
+    for checkpoint in args.ppo:
+        if not checkpoint.is_file():
+            parser.error(f"--ppo: no checkpoint at {checkpoint}")
+    if args.out.exists() and not args.out.is_dir():
+        parser.error(f"--out: {args.out} is not a folder")
+    reports = []
+    for path in args.combine or []:
+        try:
+            report = json.loads(path.read_text())
+        except OSError as error:
+            parser.error(f"--combine: cannot read {path}: {error.strerror or error}")
+        except (ValueError, UnicodeDecodeError) as error:
+            parser.error(f"--combine: {path}: not JSON: {error}")
+        if not isinstance(report, dict) or not isinstance(report.get("episodes"), dict):
+            parser.error(f"--combine: {path}: not a communication.json (no 'episodes' table)")
+        reports.append(report)
+
     if args.combine:
         results: dict[str, list[dict]] = {}
         vb = None
-        for path in args.combine:
-            report = json.loads(path.read_text())
+        for report in reports:
             for policy, episodes in report["episodes"].items():
                 results.setdefault(policy, []).extend(episodes)
             vb = report.get("vb") or vb
     else:
-        policies = [(lb.POLICY_ALIASES.get(p, p), None) for p in args.policies.split(",") if p]
+        policies = [(name, None) for name in names]
         policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
         results, _ = lb.evaluate({"entries": sweep_entries(suite)}, policies, args.seeds_per_entry, args.max_steps)
         vb = vb_share(suite["communication_sweep"]["levels"], args.vb) if args.vb else None

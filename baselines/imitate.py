@@ -56,10 +56,12 @@ import argparse
 import csv
 import json
 import math
+import os
 import re
 import statistics
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -73,6 +75,7 @@ from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import ppo  # noqa: E402
+from script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 # The expert's batched form (labels) and single-world form (evaluation), by name.
@@ -89,50 +92,41 @@ CSV_FIELDS = [
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--config", type=Path, help="TOML file of options (underscored names) and parts")
+    parser.add_argument("--config", type=PathValue(), help="TOML file of options (underscored names) and parts")
     parser.add_argument("--scenario", default="paper_heterogeneous", help="training scenario without parts, and the evaluation scenario")
-    parser.add_argument("--seed", type=int, default=0, help="run seed (worlds, mixing, minibatch order, initial weights)")
+    parser.add_argument("--seed", type=Int(0, MAX_SEED), default=0, help="run seed (worlds, mixing, minibatch order, initial weights)")
     parser.add_argument("--expert", choices=sorted(EXPERTS), default="informative_greedy", help="the planner imitated")
     parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
-    parser.add_argument("--entity-hidden", type=int, default=64, help="entity encoder width per part")
+    parser.add_argument("--entity-hidden", type=Int(1, ppo.MAX_HIDDEN), default=64, help="entity encoder width per part")
     parser.add_argument("--entity-pooling", choices=("deepset", "attention"), default="deepset",
                         help="how the entity encoder pools a kind's slots (as ppo.py's)")
     ppo.add_env_option_flags(parser)
-    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=64,
+    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=Int(1, MAX_WORLDS), default=64,
                         help="worlds (without parts); --num-worlds is the old name")
-    parser.add_argument("--max-steps", type=int, default=1500, help="episode limit of the training worlds")
-    parser.add_argument("--rounds", type=int, default=3, help="rounds: behaviour cloning, then rounds-1 DAgger rounds")
-    parser.add_argument("--steps-per-round", type=int, default=200, help="batch steps of every world per round")
-    parser.add_argument("--beta", type=float, default=0.5, help="in round K a UAV takes the expert's action with probability beta**K, in [0, 1]")
-    parser.add_argument("--epochs", type=int, default=4, help="passes over the aggregated samples per round")
-    parser.add_argument("--batch-size", type=int, default=4096, help="minibatch size")
-    parser.add_argument("--learning-rate", type=float, default=1e-3, help="Adam's step size")
-    parser.add_argument("--validation-fraction", type=float, default=0.05, help="share of each round's samples held out, in [0, 0.5]")
-    parser.add_argument("--log-std", type=float, default=-1.0, help="the saved policy's log-std (PPO fine-tuning's initial noise)")
-    parser.add_argument("--eval-seeds", type=int, default=2, help="evaluation episodes per round (seeds 1000..; 0: none)")
-    parser.add_argument("--eval-max-steps", type=int, default=None, help="evaluation episode limit (None: --max-steps)")
-    parser.add_argument("--threads", type=int, default=1, help="batch engine threads (0: all cores)")
-    parser.add_argument("--torch-threads", type=int, default=2, help="torch intra-op threads")
-    parser.add_argument("--out", type=Path, default=ROOT / "out" / "imitate", help="output folder")
+    parser.add_argument("--max-steps", type=Int(1, ppo.MAX_STEPS), default=1500, help="episode limit of the training worlds")
+    parser.add_argument("--rounds", type=Int(1), default=3, help="rounds: behaviour cloning, then rounds-1 DAgger rounds")
+    parser.add_argument("--steps-per-round", type=Int(1), default=200, help="batch steps of every world per round")
+    parser.add_argument("--beta", type=Float(0.0, 1.0), default=0.5, help="in round K a UAV takes the expert's action with probability beta**K, in [0, 1]")
+    parser.add_argument("--epochs", type=Int(1), default=4, help="passes over the aggregated samples per round")
+    parser.add_argument("--batch-size", type=Int(1), default=4096, help="minibatch size")
+    parser.add_argument("--learning-rate", type=Float(0.0, open_low=True), default=1e-3, help="Adam's step size")
+    parser.add_argument("--validation-fraction", type=Float(0.0, 0.5), default=0.05, help="share of each round's samples held out, in [0, 0.5]")
+    parser.add_argument("--log-std", type=Float(-ppo.LOG_STD_BOUND, ppo.LOG_STD_BOUND), default=-1.0, help="the saved policy's log-std (PPO fine-tuning's initial noise)")
+    parser.add_argument("--eval-seeds", type=Int(0), default=2, help="evaluation episodes per round (seeds 1000..; 0: none)")
+    parser.add_argument("--eval-max-steps", type=Int(1, ppo.MAX_STEPS), default=None, help="evaluation episode limit (None: --max-steps)")
+    parser.add_argument("--threads", type=Int(0, MAX_THREADS), default=1, help="batch engine threads (0: all cores)")
+    parser.add_argument("--torch-threads", type=Int(1, MAX_THREADS), default=2, help="torch intra-op threads")
+    parser.add_argument("--out", type=PathValue(), default=ROOT / "out" / "imitate", help="output folder")
     parser.add_argument("--resume", action="store_true", help="continue after OUT/rounds' newest")
     return parser
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """The command line over the config file over the defaults, every value checked before any
+    work (``parser.error``: one line, exit status 2)."""
     parser = build_parser()
     args = ppo.parse_with_config(parser, argv)
-    for name in ("rounds", "steps_per_round", "epochs", "batch_size", "num_worlds", "max_steps"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name.replace('_', '-')}: must be >= 1, got {getattr(args, name)}")
-    if not 0.0 <= args.beta <= 1.0:
-        parser.error(f"--beta: must be in [0, 1], got {args.beta}")
-    if not 0.0 <= args.validation_fraction <= 0.5:
-        parser.error(f"--validation-fraction: must be in [0, 0.5], got {args.validation_fraction}")
-    if not (math.isfinite(args.learning_rate) and args.learning_rate > 0):
-        parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
-    if args.eval_seeds < 0:
-        parser.error(f"--eval-seeds: must be >= 0, got {args.eval_seeds}")
-    ppo.check_env_flags(args)
+    ppo.check_training(parser, args)
     return args
 
 
@@ -221,6 +215,68 @@ def newest_round(out: Path) -> tuple[int, Path] | None:
     return max(found) if found else None
 
 
+DATASET_KEYS = ("train_x", "train_y", "val_x", "val_y")
+
+
+def finished_round(out: Path) -> tuple[int, Path, dict[str, np.ndarray]] | None:
+    """The last round a previous session finished, its network and the samples up to it, or
+    None. ``dataset.npz`` is written last in a round (it names its round), so a session that
+    stopped anywhere inside a round left the previous round as its last finished one; a damaged
+    or inconsistent output is skipped with a warning."""
+    dataset = out / "dataset.npz"
+    if not dataset.exists():
+        return None
+    try:
+        with np.load(dataset, allow_pickle=False) as saved:
+            arrays = {k: saved[k] for k in DATASET_KEYS}
+            finished = int(saved["round"]) if "round" in saved else None
+    except Exception as error:  # noqa: BLE001 - whatever np.load raises, the file is not a data set
+        warnings.warn(f"--resume: {dataset} is damaged ({type(error).__name__}: {error}); starting afresh", stacklevel=2)
+        return None
+    if finished is None:  # written before data sets named their round: the newest round's
+        newest = newest_round(out)
+        if newest is None:
+            return None
+        finished = newest[0]
+    network = out / "rounds" / f"round_{finished}.zip"
+    damage = ppo.checkpoint_damage(network) if network.exists() else "missing"
+    if damage is not None:
+        warnings.warn(f"--resume: {dataset} is of round {finished}, whose {network} is {damage}; starting afresh", stacklevel=2)
+        return None
+    return finished, network, arrays
+
+
+def write_atomically(path: Path, write: Any, mode: str = "w") -> None:
+    """``write(file)`` into a temporary file renamed over ``path``: a run stopped while writing
+    leaves the previous file, never part of one."""
+    partial = path.with_name(path.name + ".partial")
+    with open(partial, mode, **({"newline": ""} if mode == "w" else {})) as f:
+        write(f)
+    os.replace(partial, path)
+
+
+def previous_rows(path: Path, finished: int) -> list[list[str]]:
+    """``imitate.csv``'s rows of the rounds up to ``finished`` (a later round's row belongs to
+    a round that did not finish)."""
+    if not path.exists():
+        return []
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))[1:]
+    return [r for r in rows if r and r[0].isdigit() and int(r[0]) <= finished]
+
+
+def previous_sessions(path: Path, finished: int) -> list[dict[str, Any]]:
+    """``run.json``'s rounds up to ``finished``; none if it is missing or unreadable."""
+    try:
+        rounds = json.loads(path.read_text()).get("rounds", [])
+        return [r for r in rounds if int(r["round"]) <= finished]
+    except FileNotFoundError:
+        return []
+    except (ValueError, TypeError, KeyError, AttributeError, OSError) as error:
+        warnings.warn(f"--resume: {path} is unreadable ({error}); its rounds' wall time is not counted", stacklevel=2)
+        return []
+
+
 def evaluate(args: argparse.Namespace, model: PPO) -> tuple[float, float]:
     """Mean entropy removed per episode by the network and by the expert on the eval seeds."""
     if args.eval_seeds == 0:
@@ -240,30 +296,31 @@ def main(argv: list[str] | None = None) -> None:
     built = ppo_args(args)
     env = ppo.training_env(built)
     experts = [EXPERTS[args.expert][0](part.env) for part in sub_env_parts(env)]
-    (args.out / "rounds").mkdir(parents=True, exist_ok=True)
     dataset = args.out / "dataset.npz"
     csv_path = args.out / "imitate.csv"
 
+    # Nothing is written before a round has finished: a session that fails leaves the folder
+    # as it found it, or, part-way through writing a round, without that round's data set.
     sessions: list[dict[str, Any]] = []
+    rows: list[list[Any]] = []
     first = 0
-    resumed = newest_round(args.out) if args.resume else None
+    resumed = finished_round(args.out) if args.resume else None
     if resumed is not None:
-        first = resumed[0] + 1
-        model = PPO.load(resumed[1], env=env, device="cpu")
-        ppo.check_same_env(resumed[1], model, built)
-        saved = np.load(dataset)
-        train_x, train_y, val_x, val_y = (saved[k] for k in ("train_x", "train_y", "val_x", "val_y"))
-        sessions = json.loads((args.out / "run.json").read_text()).get("rounds", [])
-        print(f"resuming after round {resumed[0]} ({len(train_x) + len(val_x)} samples)", flush=True)
+        finished, network, saved = resumed
+        first = finished + 1
+        model = PPO.load(network, env=env, device="cpu")
+        ppo.check_same_env(network, model, built)
+        train_x, train_y, val_x, val_y = (saved[k] for k in DATASET_KEYS)
+        rows = previous_rows(csv_path, finished)
+        sessions = previous_sessions(args.out / "run.json", finished)
+        print(f"resuming after round {finished} ({len(train_x) + len(val_x)} samples)", flush=True)
     else:
         if args.resume:
-            print(f"--resume: no round in {args.out / 'rounds'}; starting afresh", flush=True)
+            print(f"--resume: no finished round in {args.out}; starting afresh", flush=True)
         model = ppo.new_model(built, env, None)
         size = env.observation_space.shape[0]
         train_x = val_x = np.zeros((0, size), dtype=np.float32)
         train_y = val_y = np.zeros((0, 4), dtype=np.float32)
-        with open(csv_path, "w", newline="") as f:
-            csv.writer(f).writerow(CSV_FIELDS)
     policy = model.policy
     policy.set_training_mode(False)
 
@@ -281,22 +338,30 @@ def main(argv: list[str] | None = None) -> None:
             policy.log_std.fill_(args.log_std)
         val_loss = validation_loss(policy, val_x, val_y)
         removed, expert_removed = evaluate(args, model)
-        model.save(args.out / "rounds" / f"round_{k}.zip")
-        np.savez(dataset, train_x=train_x, train_y=train_y, val_x=val_x, val_y=val_y)
         row = [k, len(train_x) + len(val_x), len(x), train_loss, val_loss, round(time.perf_counter() - started, 1),
                removed, expert_removed]  # fmt: skip
-        with open(csv_path, "a", newline="") as f:
-            csv.writer(f).writerow(row)
+        rows.append(row)
+        # The round's wall time is saved with it, so an interrupted session still counts.
+        sessions.append({"round": k, "samples": len(x), "wall_s": round(time.perf_counter() - started, 1)})
+        if k == first and resumed is None:
+            dataset.unlink(missing_ok=True)  # an older run's last round is no longer this folder's
+        (args.out / "rounds").mkdir(parents=True, exist_ok=True)
+        ppo.save_atomically(model, args.out / "rounds" / f"round_{k}.zip")
+        write_atomically(csv_path, lambda f: csv.writer(f).writerows([CSV_FIELDS, *rows]))
+        write_run(args, sessions, train_x, val_x)
+        # Last: the round is finished once its data set, which names it, is in place.
+        write_atomically(
+            dataset,
+            lambda f: np.savez(f, train_x=train_x, train_y=train_y, val_x=val_x, val_y=val_y, round=np.int64(k)),
+            mode="wb",
+        )
         print(
             f"[round {k}] {row[1]} samples (+{len(x)}), loss {train_loss:.4f} (validation {val_loss:.4f}), "
             f"{row[5]:.0f} s; removes {removed:.2f} bits per eval episode ({args.expert} {expert_removed:.2f})",
             flush=True,
         )
-        # The round's wall time is saved with it, so an interrupted session still counts.
-        sessions.append({"round": k, "samples": len(x), "wall_s": round(time.perf_counter() - started, 1)})
         started = time.perf_counter()
-        write_run(args, sessions, train_x, val_x)
-    model.save(args.out / "model.zip")
+    ppo.save_atomically(model, args.out / "model.zip")
     print(f"saved {args.out / 'model.zip'}")
 
 
@@ -311,7 +376,7 @@ def write_run(args: argparse.Namespace, sessions: list[dict[str, Any]], train_x:
         "rounds": sessions,
         "options": options,
     }
-    (args.out / "run.json").write_text(json.dumps(run, indent=1))
+    write_atomically(args.out / "run.json", lambda f: f.write(json.dumps(run, indent=1)))
 
 
 if __name__ == "__main__":

@@ -58,10 +58,13 @@ import csv
 import importlib.util
 import json
 import math
-import statistics
+import os
 import re
+import statistics
 import time
-import tomllib
+import warnings
+import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -72,13 +75,16 @@ from stable_baselines3.common.logger import Logger
 
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
-from uav_info_env.envs.env_args import ACTION_KINDS
+from uav_info_env.envs.env_args import ACTION_KINDS, resolve_env_args
 from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, record_env_options
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
 from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
-from uav_info_env.train.warmup import CriticWarmup, check_warmup_learning_rate, check_warmup_steps
+from uav_info_env.train.warmup import CriticWarmup
+
+import script_options
+from script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 
 ROOT = Path(__file__).resolve().parents[1]
 EVAL_FIELDS = [
@@ -142,7 +148,7 @@ class EvalAgainstApf(BaseCallback):
         # a step's dead samples off after the callbacks have seen it).
         self.num_timesteps = self.model.num_timesteps
         self.last_eval = self.num_timesteps
-        self.model.save(args.out / "checkpoints" / f"ppo_{self.num_timesteps}.zip")
+        save_atomically(self.model, args.out / "checkpoints" / f"ppo_{self.num_timesteps}.zip")
         removed = evaluate(
             args.scenario, lambda env: PPOPolicy(env, self.model), args.eval_seed_list, args.eval_max_steps
         )
@@ -233,6 +239,11 @@ def progress_bar_available() -> bool:
 
 
 POLICIES = ("mlp", "entity", "ctde")
+MAX_SLOTS = 4096  # the engine's bound on observation slots
+MAX_STEPS = 2**64 - 1  # the engine's step counter
+MAX_HIDDEN = 4096  # entity encoder width: the network's size grows with its square
+MAX_ROLLOUT = 2**20  # rollout steps per sub-env (SB3 allocates them per sub-env up front)
+LOG_STD_BOUND = 20.0  # a Gaussian sd between e^-20 and e^20
 # The env options set on every scenario of the training distribution and recorded in the
 # checkpoint (uav_info_env.train.checkpoint_env), by flag.
 ENV_OPTION_FLAGS = {
@@ -245,13 +256,13 @@ def add_env_option_flags(parser: argparse.ArgumentParser) -> None:
     """The env-option flags (shared with imitate.py); None: the scenarios' own values."""
     parser.add_argument("--action-kind", choices=ACTION_KINDS, default=None,
                         help="action head of every UAV: a command kind, or tracked_velocity (None: the scenarios')")
-    parser.add_argument("--budget-distance", type=float, default=None,
+    parser.add_argument("--budget-distance", type=Float(), default=None,
                         help="budget.distance, m per UAV (0: none; None: the scenarios')")
-    parser.add_argument("--relative-scale", type=float, default=None,
+    parser.add_argument("--relative-scale", type=Float(), default=None,
                         help="observation.relative_scale, m (0: the workspace diagonal; None: the scenarios')")
-    parser.add_argument("--uav-slots", type=int, default=None, help="observation.uav_slots (None: the scenarios')")
+    parser.add_argument("--uav-slots", type=Int(0, MAX_SLOTS), default=None, help="observation.uav_slots (None: the scenarios')")
     parser.add_argument(
-        "--target-slots", type=int, default=None,
+        "--target-slots", type=Int(1, MAX_SLOTS), default=None,
         help="observation.target_slots (None: the scenario's; K slots let an mlp checkpoint play any scenario; "
         "not with parts, which observe their largest target count)",
     )  # fmt: skip
@@ -274,11 +285,11 @@ def check_env_flags(args: argparse.Namespace) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--config", type=Path, help="TOML file of options (underscored names) and parts")
+    parser.add_argument("--config", type=PathValue(), help="TOML file of options (underscored names) and parts")
     parser.add_argument("--scenario", default="paper_heterogeneous", help="built-in name or TOML path")
-    parser.add_argument("--seed", type=int, default=0, help="training seed")
+    parser.add_argument("--seed", type=Int(0, MAX_SEED), default=0, help="training seed")
     parser.add_argument("--policy", choices=POLICIES, default="mlp", help="network: MLP over slots, entity encoder, or entity encoder + centralised critic")
-    parser.add_argument("--entity-hidden", type=int, default=64, help="entity encoder width per part")
+    parser.add_argument("--entity-hidden", type=Int(1, MAX_HIDDEN), default=64, help="entity encoder width per part")
     parser.add_argument(
         "--entity-pooling",
         choices=("deepset", "attention"),
@@ -292,42 +303,42 @@ def build_parser() -> argparse.ArgumentParser:
         help="a running mean/variance normaliser in front of the network (masks and padding untouched), "
         "saved with the checkpoint (uav_info_env.train.normalize)",
     )
-    parser.add_argument("--total-timesteps", type=int, default=1_000_000, help="agent-steps")
-    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=int, default=256,
+    parser.add_argument("--total-timesteps", type=Int(1), default=1_000_000, help="agent-steps")
+    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=Int(1, MAX_WORLDS), default=256,
                         help="worlds per batch step (without parts); --num-worlds is the old name")
     add_env_option_flags(parser)
-    parser.add_argument("--team-share", type=float, default=None, help="reward.team_share (default: the scenario's)")
+    parser.add_argument("--team-share", type=Float(), default=None, help="reward.team_share (default: the scenario's)")
     parser.add_argument(
-        "--distance-penalty", type=float, default=None, help="reward.distance_penalty per m (default: the scenario's)"
+        "--distance-penalty", type=Float(), default=None, help="reward.distance_penalty per m (default: the scenario's)"
     )
-    parser.add_argument("--max-steps", type=int, default=1500, help="training episode limit (the suite's)")
-    parser.add_argument("--eval-every", type=int, default=100_000, help="agent-steps between evaluations")
-    parser.add_argument("--eval-seeds", type=int, default=3, help="evaluation episodes (seeds 1000..)")
-    parser.add_argument("--eval-max-steps", type=int, default=None, help="evaluation episode limit (None: --max-steps)")
-    parser.add_argument("--n-steps", type=int, default=256, help="rollout length per sub-env")
-    parser.add_argument("--batch-size", type=int, default=1024, help="PPO minibatch size")
-    parser.add_argument("--n-epochs", type=int, default=5, help="PPO epochs per rollout")
-    parser.add_argument("--learning-rate", type=float, default=3e-4, help="Adam's step size (SB3's default)")
+    parser.add_argument("--max-steps", type=Int(1, MAX_STEPS), default=1500, help="training episode limit (the suite's)")
+    parser.add_argument("--eval-every", type=Int(1), default=100_000, help="agent-steps between evaluations")
+    parser.add_argument("--eval-seeds", type=Int(1), default=3, help="evaluation episodes (seeds 1000..)")
+    parser.add_argument("--eval-max-steps", type=Int(1, MAX_STEPS), default=None, help="evaluation episode limit (None: --max-steps)")
+    parser.add_argument("--n-steps", type=Int(1, MAX_ROLLOUT), default=256, help="rollout length per sub-env")
+    parser.add_argument("--batch-size", type=Int(2), default=1024, help="PPO minibatch size")
+    parser.add_argument("--n-epochs", type=Int(1), default=5, help="PPO epochs per rollout")
+    parser.add_argument("--learning-rate", type=Float(0.0, open_low=True), default=3e-4, help="Adam's step size (SB3's default)")
     parser.add_argument(
         "--init-from",
-        type=Path,
+        type=PathValue(),
         default=None,
         help="a checkpoint (e.g. imitate.py's model.zip) whose policy weights, log-std included, start the run; "
         "the network options must match it (None: fresh weights)",
     )
     parser.add_argument(
-        "--critic-warmup-steps", type=int, default=0,
+        "--critic-warmup-steps", type=Int(0), default=0,
         help="agent-steps during which only the value function learns (the actor, log-std and the extractor "
         "it shares with the critic frozen), e.g. after --init-from; 0: none",
     )  # fmt: skip
     parser.add_argument(
-        "--critic-warmup-learning-rate", type=float, default=None,
+        "--critic-warmup-learning-rate", type=Float(0.0, open_low=True), default=None,
         help="Adam's step size during the critic warm-up (None: --learning-rate)",
     )  # fmt: skip
-    parser.add_argument("--gamma", type=float, default=0.99, help="discount per decision step, in (0, 1]")
-    parser.add_argument("--gae-lambda", type=float, default=0.95, help="GAE lambda, in [0, 1]")
+    parser.add_argument("--gamma", type=Float(0.0, 1.0, open_low=True), default=0.99, help="discount per decision step, in (0, 1]")
+    parser.add_argument("--gae-lambda", type=Float(0.0, 1.0), default=0.95, help="GAE lambda, in [0, 1]")
     parser.add_argument(
-        "--log-std-init", type=float, default=0.0, help="initial log of the Gaussian policy's sd (0: SB3's, sd 1)"
+        "--log-std-init", type=Float(-LOG_STD_BOUND, LOG_STD_BOUND), default=0.0, help="initial log of the Gaussian policy's sd (0: SB3's, sd 1)"
     )
     parser.add_argument(
         "--dead-uav-samples",
@@ -336,15 +347,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="exclude: dead UAVs' zero-observation samples are in no minibatch and no agent-step count "
         "(LivePPO); include: SB3's PPO as is, every sample trained on and counted",
     )
-    parser.add_argument("--threads", type=int, default=1, help="batch engine threads (0: all cores)")
-    parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads")
+    parser.add_argument("--threads", type=Int(0, MAX_THREADS), default=1, help="batch engine threads (0: all cores)")
+    parser.add_argument("--torch-threads", type=Int(1, MAX_THREADS), default=1, help="torch intra-op threads")
     parser.add_argument(
         "--torch-update-threads",
-        type=int,
+        type=Int(1, MAX_THREADS),
         default=None,
         help="torch threads during each PPO update, --torch-threads during rollouts (None: --torch-threads throughout)",
     )
-    parser.add_argument("--out", type=Path, default=ROOT / "out" / "ppo", help="output folder")
+    parser.add_argument("--out", type=PathValue(), default=ROOT / "out" / "ppo", help="output folder")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoints' newest")
     parser.add_argument("--tensorboard", action="store_true", help="log to OUT/tb (needs tensorboard)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -353,42 +364,72 @@ def build_parser() -> argparse.ArgumentParser:
 
 def parse_with_config(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
     """The command line over ``--config``'s file (options with underscores, plus ``parts``) over
-    the parser's defaults; an option the parser does not know is refused."""
-    known, _ = parser.parse_known_args(argv)
-    parts = None
-    if known.config is not None:
-        with open(known.config, "rb") as f:
-            config = tomllib.load(f)
-        parts = config.pop("parts", None)
-        options = {a.dest for a in parser._actions} - {"help", "config", "resume"}
-        unknown = sorted(set(config) - options)
-        if unknown:
-            parser.error(f"{known.config}: unknown option(s) {unknown}; options: {sorted(options)}")
-        parser.set_defaults(**config)
-    args = parser.parse_args(argv)
-    args.parts = parts
-    return args
+    the parser's defaults, every value of either checked by the parser's own schema
+    (``script_options``); an option the parser does not know is refused."""
+    return script_options.parse_with_config(parser, argv)
+
+
+# The reward and episode options, by flag, as scenario overrides.
+SCENARIO_FLAGS = {"team_share": ("--team-share", "reward__team_share"),
+                  "distance_penalty": ("--distance-penalty", "reward__distance_penalty"),
+                  "max_steps": ("--max-steps", "max_steps")}  # fmt: skip
+
+
+def check_training(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """What needs the engine to check, before any work (shared with imitate.py): the env
+    options, ``--scenario`` and every part of the training distribution resolve to scenarios,
+    and the reward and episode options are valid on them; else ``parser.error`` naming the flag
+    or the part."""
+    try:
+        check_env_flags(args)
+        options = env_options(args)
+    except uie.ParameterError as error:
+        parser.error(str(error))
+    try:
+        args.parts = script_options.check_parts(args.parts)
+    except ValueError as error:
+        parser.error(f"{args.config}: {error}")
+    scenarios = [("--scenario", args.scenario)]
+    for i, part in enumerate(args.parts or []):
+        if "generate" in part:
+            try:
+                scenarios.append((f"parts[{i}].generate", uie.generate_scenario(**part["generate"])))
+            except (uie.UavInfoError, ValueError, TypeError, OverflowError) as error:
+                parser.error(f"{args.config}: parts[{i}].generate: {error}")
+        else:
+            scenarios.append((f"parts[{i}].scenario", part["scenario"]))
+    for label, scenario in scenarios:
+        where = label if label == "--scenario" else f"{args.config}: {label}"
+        try:
+            scenario = uie.load_scenario(scenario) if isinstance(scenario, (str, Path)) else scenario
+        except OSError as error:
+            parser.error(f"{where}: cannot read {scenario}: {error.strerror or error}")
+        except (uie.UavInfoError, ValueError) as error:
+            parser.error(f"{where}: {error}")
+        try:
+            scenario = options.apply(scenario)
+        except (uie.UavInfoError, ValueError) as error:
+            parser.error(f"{where}: with the env options: {error}")
+        for name, (flag, override) in SCENARIO_FLAGS.items():
+            value = getattr(args, name, None)
+            if value is None:
+                continue
+            try:
+                resolve_env_args(scenario, **{override: value})
+            except (uie.UavInfoError, ValueError, OverflowError) as error:
+                parser.error(f"{flag}: {error}")
+    if getattr(args, "init_from", None) is not None and not args.init_from.is_file():
+        parser.error(f"--init-from: no checkpoint at {args.init_from}")
+    if args.out.exists() and not args.out.is_dir():
+        parser.error(f"--out: {args.out} is not a folder")
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    """The command line over the config file over the defaults."""
+    """The command line over the config file over the defaults, every value checked before any
+    work (``parser.error``: one line, exit status 2)."""
     parser = build_parser()
     args = parse_with_config(parser, argv)
-    for name in ("total_timesteps", "num_worlds", "eval_every", "eval_seeds", "n_steps", "batch_size", "n_epochs"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name.replace('_', '-')}: must be >= 1, got {getattr(args, name)}")
-    if not (math.isfinite(args.learning_rate) and args.learning_rate > 0):
-        parser.error(f"--learning-rate: must be > 0, got {args.learning_rate}")
-    try:  # also the config file's values, which argparse does not convert
-        check_warmup_steps(args.critic_warmup_steps, "--critic-warmup-steps")
-        check_warmup_learning_rate(args.critic_warmup_learning_rate, "--critic-warmup-learning-rate")
-    except uie.ParameterError as error:
-        parser.error(str(error))
-    if not 0.0 < args.gamma <= 1.0:
-        parser.error(f"--gamma: must be in (0, 1], got {args.gamma}")
-    if not 0.0 <= args.gae_lambda <= 1.0:
-        parser.error(f"--gae-lambda: must be in [0, 1], got {args.gae_lambda}")
-    check_env_flags(args)
+    check_training(parser, args)
     return args
 
 
@@ -472,8 +513,78 @@ def check_same_env(source: Path, model: Any, args: argparse.Namespace) -> None:
 
 
 def newest_checkpoint(out: Path) -> Path | None:
+    """The newest intact checkpoint in ``OUT/checkpoints``; a damaged newer one (a run killed
+    while saving it, a bad copy) is skipped with a warning."""
     found = [(int(m.group(1)), p) for p in out.glob("checkpoints/ppo_*.zip") if (m := re.fullmatch(r"ppo_(\d+)\.zip", p.name))]
-    return max(found)[1] if found else None
+    for _, path in sorted(found, reverse=True):
+        damage = checkpoint_damage(path)
+        if damage is None:
+            return path
+        warnings.warn(f"--resume: {path} is damaged ({damage}); skipped", stacklevel=2)
+    return None
+
+
+# What SB3 writes into every checkpoint and reads back.
+CHECKPOINT_MEMBERS = ("data", "policy.pth")
+
+
+def checkpoint_damage(path: Path) -> str | None:
+    """Why ``path`` is not a whole SB3 checkpoint (not a zip, a member's checksum wrong, a member
+    missing), or None."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()
+            names = set(archive.namelist())
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError, RuntimeError, zlib.error) as error:
+        return f"{type(error).__name__}: {error}"
+    if bad is not None:
+        return f"member {bad!r} fails its checksum"
+    missing = [m for m in CHECKPOINT_MEMBERS if m not in names]
+    return f"no {missing} member" if missing else None
+
+
+def save_atomically(model: Any, path: Path) -> None:
+    """``model.save(path)`` through a temporary file renamed over ``path``: a run killed while
+    saving leaves the previous file, never part of one."""
+    partial = path.with_name(path.name + ".partial")
+    with open(partial, "wb") as f:
+        model.save(f)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(partial, path)
+
+
+def keep_rows_up_to(path: Path, done: int, column: str = "agent_steps") -> None:
+    """Drop the rows of ``path`` (a CSV) written after ``done`` agent-steps: a resumed run
+    continues from its checkpoint, not from what a later, lost one had logged."""
+    if not path.exists():
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows or column not in rows[0]:
+        return
+    index = rows[0].index(column)
+    kept = [rows[0]] + [r for r in rows[1:] if len(r) > index and r[index].isdigit() and int(r[index]) <= done]
+    if len(kept) != len(rows):
+        partial = path.with_name(path.name + ".partial")
+        with open(partial, "w", newline="") as f:
+            csv.writer(f).writerows(kept)
+        os.replace(partial, path)
+
+
+def previous_sessions(out: Path, done: int) -> list[dict[str, Any]]:
+    """The training sessions ``OUT/run.json`` records, up to ``done`` agent-steps (a session that
+    went past a lost checkpoint ends at ``done``); none if the file is missing or unreadable."""
+    path = out / "run.json"
+    if not path.exists():
+        return []
+    try:
+        sessions = json.loads(path.read_text()).get("sessions", [])
+        kept = [dict(s, to_agent_steps=min(int(s["to_agent_steps"]), done)) for s in sessions if int(s["from_agent_steps"]) < done]
+    except (ValueError, TypeError, KeyError, AttributeError, OSError) as error:
+        warnings.warn(f"--resume: {path} is unreadable ({error}); its sessions are not counted", stacklevel=2)
+        return []
+    return kept
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -508,9 +619,9 @@ def main(argv: list[str] | None = None) -> None:
         algorithm = LivePPO if args.dead_uav_samples == "exclude" else PPO
         model = algorithm.load(checkpoint, env=env, device="cpu", tensorboard_log=tensorboard_log)
         check_same_env(checkpoint, model, args)
-        previous = args.out / "run.json"
-        if previous.exists():
-            sessions = json.loads(previous.read_text()).get("sessions", [])
+        sessions = previous_sessions(args.out, int(model.num_timesteps))
+        for log in ("eval.csv", "updates.csv"):
+            keep_rows_up_to(args.out / log, int(model.num_timesteps))
         print(f"resuming from {checkpoint} ({model.num_timesteps} agent-steps)", flush=True)
     else:
         if args.resume:
@@ -551,7 +662,7 @@ def main(argv: list[str] | None = None) -> None:
     train_wall = time.perf_counter() - train_started
     if callback.last_eval != model.num_timesteps:
         callback.evaluate_now()  # the final policy is always on the curve
-    model.save(args.out / "model.zip")
+    save_atomically(model, args.out / "model.zip")
     plot_learning_curve(args.out / "eval.csv", args.out / "learning_curve.png", scenario_label, apf_level)
     sessions.append({"from_agent_steps": done, "to_agent_steps": int(model.num_timesteps), "train_wall_s": round(train_wall, 1)})
     wall = sum(s["train_wall_s"] for s in sessions)
