@@ -99,7 +99,12 @@ class PathValue:
         return "a path"
 
 
-CHECKERS = (Int, Float, PathValue)
+def has_checker(action: argparse.Action) -> bool:
+    """Whether the option's type is one of the checkers above (by its ``check``: a script and
+    its tests may hold two copies of this module)."""
+    return callable(getattr(action.type, "check", None))
+
+
 FLAG_ACTIONS = (argparse._StoreTrueAction, argparse._StoreFalseAction, argparse.BooleanOptionalAction)
 
 
@@ -112,7 +117,7 @@ def check_value(action: argparse.Action, value: Any) -> Any:
         return value
     if not isinstance(action, argparse._StoreAction) or action.nargs is not None:
         raise argparse.ArgumentTypeError("cannot be set in a config file")
-    if isinstance(action.type, CHECKERS):
+    if has_checker(action):
         value = action.type.check(value)
     elif action.type is not None or not isinstance(value, str):
         raise argparse.ArgumentTypeError(f"expected a string, got {value!r}")
@@ -126,7 +131,7 @@ def unchecked_options(parser: argparse.ArgumentParser) -> list[str]:
     a scenario name, a list of names); the script checks them itself."""
     return [
         a.dest for a in parser._actions
-        if isinstance(a, argparse._StoreAction) and a.choices is None and not isinstance(a.type, CHECKERS)
+        if isinstance(a, argparse._StoreAction) and a.choices is None and not has_checker(a)
     ]  # fmt: skip
 
 
@@ -188,16 +193,18 @@ def check_parts(parts: Any) -> list[dict[str, Any]] | None:
         unknown = sorted(set(part) - set(PART_KEYS))
         if unknown:
             raise ValueError(f"parts[{i}]: unknown key(s) {unknown}; keys: {list(PART_KEYS)}")
-        if ("scenario" in part) == ("generate" in part) or "num_worlds" not in part:
-            raise ValueError(f"parts[{i}]: give num_worlds and exactly one of 'scenario' or 'generate'")
-        try:
-            PART_WORLDS.check(part["num_worlds"])
-        except argparse.ArgumentTypeError as error:
-            raise ValueError(f"parts[{i}].num_worlds: {error}") from None
         if "scenario" in part and (not isinstance(part["scenario"], str) or not part["scenario"]):
             raise ValueError(f"parts[{i}].scenario: expected a built-in name or a TOML path, got {part['scenario']!r:.80}")
         if "generate" in part and not isinstance(part["generate"], dict):
             raise ValueError(f"parts[{i}].generate: expected a table of generator arguments, got {part['generate']!r:.80}")
+        if ("scenario" in part) == ("generate" in part):
+            raise ValueError(f"parts[{i}]: give exactly one of 'scenario' or 'generate'")
+        if "num_worlds" not in part:
+            raise ValueError(f"parts[{i}].num_worlds: missing (the part's worlds per batch step)")
+        try:
+            PART_WORLDS.check(part["num_worlds"])
+        except argparse.ArgumentTypeError as error:
+            raise ValueError(f"parts[{i}].num_worlds: {error}") from None
     return parts
 
 
