@@ -117,3 +117,45 @@ def test_ppo_starts_from_the_imitation_policy(tmp_path: Path) -> None:
         student.predict(obs, deterministic=True)[0], teacher.predict(obs, deterministic=True)[0], atol=1e-6
     )
     assert float(student.policy.log_std.mean()) == pytest.approx(-1.0)
+
+
+def test_a_run_that_fails_in_its_first_round_leaves_nothing(tmp_path: Path, monkeypatch) -> None:
+    """A round is written only once it has finished: a failure inside round 0 leaves no
+    imitate.csv, no round and no data set for a later --resume."""
+    imitate = load_baseline("imitate")
+
+    def fail(*_: object) -> None:
+        raise RuntimeError("evaluation failed")
+
+    monkeypatch.setattr(imitate, "evaluate", fail)
+    out = tmp_path / "run"
+    with pytest.raises(RuntimeError, match="evaluation failed"):
+        imitate.main(["--config", str(tiny_config(tmp_path)), "--rounds", "1", "--out", str(out), *TINY])
+    assert not out.exists() or sorted(p.name for p in out.rglob("*")) == []
+
+
+def test_a_resume_after_a_round_cut_short_redoes_that_round(tmp_path: Path, monkeypatch) -> None:
+    """A session stopped while writing round 1 (its network saved, its data set not): the next
+    --resume continues after round 0, the last finished round, and the outputs list each round
+    once, with round 1's samples added to round 0's."""
+    imitate = load_baseline("imitate")
+    common = ["--config", str(tiny_config(tmp_path)), "--out", str(tmp_path / "run"), *TINY]
+    imitate.main([*common, "--rounds", "1"])
+    round_0 = np.load(tmp_path / "run" / "dataset.npz")["train_x"]
+    savez = np.savez
+
+    def stop(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(np, "savez", stop)
+    with pytest.raises(KeyboardInterrupt):
+        imitate.main([*common, "--rounds", "2", "--resume"])
+    monkeypatch.setattr(np, "savez", savez)
+    imitate.main([*common, "--rounds", "2", "--resume"])
+    rows = list(csv.DictReader(open(tmp_path / "run" / "imitate.csv")))
+    assert [int(r["round"]) for r in rows] == [0, 1]
+    after = np.load(tmp_path / "run" / "dataset.npz")["train_x"]
+    np.testing.assert_array_equal(after[: len(round_0)], round_0)
+    assert len(after) == int(rows[1]["samples"]) == len(round_0) + int(rows[1]["round_samples"])
+    run = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert [r["round"] for r in run["rounds"]] == [0, 1]

@@ -100,3 +100,27 @@ def test_a_config_file_with_an_unknown_option_is_refused(tmp_path: Path) -> None
     config.write_text("total_timestep = 10\n")
     with pytest.raises(SystemExit):
         load_baseline("ppo").main(["--config", str(config)])
+
+
+def test_resume_skips_a_damaged_newest_checkpoint(tmp_path: Path) -> None:
+    """A run killed while saving its newest checkpoint leaves half of it: --resume warns, names
+    it and continues from the newest intact one, and the logs hold each evaluation once."""
+    script = load_baseline("ppo")
+    common = [
+        "--scenario", "paper_heterogeneous", "--num-worlds", "2", "--n-steps", "64", "--batch-size", "64",
+        "--n-epochs", "1", "--max-steps", "60", "--eval-every", "256", "--eval-seeds", "1",
+        "--out", str(tmp_path), "--no-progress", "--dead-uav-samples", "include",
+    ]  # fmt: skip
+    script.main([*common, "--total-timesteps", "512"])
+    newest = tmp_path / "checkpoints" / "ppo_512.zip"
+    data = newest.read_bytes()
+    newest.write_bytes(data[: len(data) // 2])
+    with pytest.warns(UserWarning, match="ppo_512.zip is damaged"):
+        script.main([*common, "--total-timesteps", "512", "--resume"])
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert [(s["from_agent_steps"], s["to_agent_steps"]) for s in run["sessions"]] == [(0, 256), (256, 512)]
+    with open(tmp_path / "eval.csv", newline="") as f:
+        assert [int(r["agent_steps"]) for r in csv.DictReader(f)] == [256, 512]
+    from stable_baselines3 import PPO
+
+    assert PPO.load(newest, device="cpu").num_timesteps == 512  # saved again, whole
