@@ -6,7 +6,7 @@
 
 A run is its config file (``baselines/configs/imitate_*.toml``: any option below, with
 underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``--seed``; flags
-given on the command line override the file.
+given on the command line override the file, both checked by ``ppo.py``'s schema before any work.
 
 Round 0 is behaviour cloning: the expert (``--expert``: ``informative_greedy`` by default,
 ``apf``, or ``oracle``, which knows the whole world: an upper bound, not a fair teacher) flies
@@ -42,7 +42,9 @@ Outputs in ``--out``: ``model.zip``, ``rounds/round_K.zip`` (the network after r
 ``dataset.npz`` (the aggregated samples), ``imitate.csv`` (per round: samples, training and
 validation loss, wall time, and the entropy the network removes on ``--eval-seeds`` episodes of
 ``--scenario`` against the expert's on the same seeds) and ``run.json`` (the budget: samples,
-wall time per session, every option). ``--resume`` continues after the newest finished round.
+wall time per session, every option). A round's outputs are written once it has finished, its
+data set last (it names its round): ``--resume`` continues after the last finished round, and a
+run that fails in its first round leaves nothing.
 
 The worlds fly on from round to round (auto-resetting when an episode ends), so the rounds
 together cover ``rounds * steps_per_round`` steps of the episodes: give ``--max-steps`` or more

@@ -7,8 +7,9 @@
 
 A run is its config file (``baselines/configs/*.toml``: any option below, with underscores, plus
 ``parts``, the training distribution) and ``--seed``; flags given on the command line override the
-file. ``--policy``: ``mlp`` (SB3's MLP over the flat observation, tied to its slot counts),
-``entity`` (the permutation-invariant entity encoder, ``uav_info_env.train.nets``, which plays any
+file; both go through one schema (``script_options``) before any work, a bad value ending the
+run with one line naming it and exit status 2. ``--policy``: ``mlp`` (SB3's MLP over the flat
+observation, tied to its slot counts), ``entity`` (the permutation-invariant entity encoder, ``uav_info_env.train.nets``, which plays any
 layout) or ``ctde`` (the entity actor with a centralised critic that also sees ``state()``).
 ``parts = [{scenario = "...", num_worlds = 8}, {generate = {...}, num_worlds = 8}]`` trains on
 several scenarios at once (``uav_info_env.train.sb3_mixture.MixtureVecEnv``); without it, on
@@ -43,8 +44,9 @@ observations are in no minibatch. Every ``--eval-every`` agent-steps (and at ste
 after ``--init-from``) the current policy plays ``--eval-seeds`` episodes of ``--scenario`` through the PettingZoo
 ParallelEnv, exactly as the leaderboard plays it (deterministic actions, ``PPOPolicy``), and the
 mean entropy removed per episode is written to ``eval.csv`` next to the APF planner's on the same
-seeds; a checkpoint is saved at each evaluation. ``--resume`` continues from the newest checkpoint
-in ``OUT/checkpoints`` (the worlds restart from fresh episodes, seeded by the seed and the step
+seeds; a checkpoint is saved at each evaluation (through a temporary file renamed into place).
+``--resume`` continues from the newest intact checkpoint in ``OUT/checkpoints`` (a damaged newer
+one is skipped with a warning, and the log rows written after the one used are dropped; the worlds restart from fresh episodes, seeded by the seed and the step
 count, so a resumed run is reproducible but not identical to an uninterrupted one). At the end:
 ``model.zip`` (what the leaderboard loads), ``eval.csv``, ``learning_curve.png`` (entropy removed
 vs agent-steps, APF as a line) and ``run.json`` (the budget: agent-steps, wall time per session,
