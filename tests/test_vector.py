@@ -163,3 +163,27 @@ def test_gymnasium_vector_env_drives_the_others_with_the_callable() -> None:
     _, _, _, _, info = env.step(np.zeros((3, 4)))
     assert seen == [(3, 2, env.single_observation_space.shape[0])]
     assert "final_obs" in info and info["final_obs"].shape == (3, env.single_observation_space.shape[0])
+
+
+@pytest.mark.parametrize("bad", [{"scenario": "no_such_scenario"}, {"num_envs": 0}, {"other_actions": "telepathy"}])
+def test_a_vector_env_whose_constructor_failed_closes_quietly(bad) -> None:
+    """A constructor that raised part-way leaves an object that gymnasium still closes when it is
+    collected: that close raises nothing (it used to print an ignored AttributeError)."""
+    import gc
+    import sys
+
+    from uav_info_env import UavInfoError
+
+    ignored = []
+    previous, sys.unraisablehook = sys.unraisablehook, ignored.append
+    try:
+        try:
+            UavVectorEnv(**{"scenario": "paper_heterogeneous", "num_envs": 2, **bad})
+        except UavInfoError:
+            pass
+        else:
+            raise AssertionError(f"{bad} was accepted")
+        gc.collect()
+    finally:
+        sys.unraisablehook = previous
+    assert [repr(u.exc_value) for u in ignored] == []

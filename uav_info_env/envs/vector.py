@@ -346,4 +346,8 @@ class UavVectorEnv(VectorEnv):
         return None if frames is None else tuple(frames)
 
     def close_extras(self, **kwargs: Any) -> None:
-        self.env.close()
+        # Also called (by VectorEnv.__del__) on an object whose constructor raised before the
+        # batch env existed: nothing to close then.
+        env = self.__dict__.get("env")
+        if env is not None:
+            env.close()
