@@ -45,7 +45,7 @@ from .policies import (
     PrivilegedRoutingPolicy,
     RandomPolicy,
 )
-from .render.episode_recording import EpisodeRecording, load_recording
+from .render.episode_recording import EpisodeRecording, RecordingError, load_recording
 from .render.recording import record_episode
 from .render.replay3d import replay
 from .scenario import builtin_names, generate_scenario, load_scenario
@@ -73,6 +73,7 @@ __all__ = [
     "ParameterError",
     "Quadrotor",
     "RandomPolicy",
+    "RecordingError",
     "Scenario",
     "ScenarioError",
     "SensorModel",

@@ -22,22 +22,63 @@ state after ``reset``), ``r`` UAVs, ``n`` targets, ``m`` obstacles:
 
 Recordings of the first format (`"uav_info_env.episode/1"`, without the last two arrays) load with
 each UAV's entropies equal to the team's and no links.
+
+`load_recording` checks a file against this table before it returns: the archive and every
+array readable (checksums included), every array present with its dtype kind (float, bool, str)
+and its shape, the sizes `T`, `r`, `n`, `m` the same across arrays (`T` ≥ 1) and equal to the
+scenario's counts of UAVs, targets and obstacles, float arrays finite, `meta` a JSON object with
+a known `format`, a `scenario` table the replay can draw, an integer or null `seed` and a string
+`policy`. Anything else raises `RecordingError` (a `ValueError` and a `UavInfoError`) naming the
+file and the field; a file that cannot be opened raises the `OSError` of opening it.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import zipfile
+import zlib
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._core import UavInfoError
 from .scene import Scene, SceneStatics
 
 FORMAT = "uav_info_env.episode/2"
 FIRST_FORMAT = "uav_info_env.episode/1"
+
+
+class RecordingError(UavInfoError, ValueError):
+    """A file that is not a valid episode recording; the message names the file and the field."""
+
+
+# Each array's dtype kind ("f" float, "b" bool, "U" str) and shape in the sizes T (frames),
+# r (UAVs), n (targets), m (obstacles); `links` has r + 1 nodes (the ground station).
+ARRAYS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "time": ("f", ("T",)),
+    "uav_positions": ("f", ("T", "r", "3")),
+    "uav_yaws": ("f", ("T", "r")),
+    "uav_alive": ("b", ("T", "r")),
+    "uav_modes": ("U", ("T", "r")),
+    "target_positions": ("f", ("n", "3")),
+    "target_entropy": ("f", ("T", "n")),
+    "target_known": ("b", ("T", "n")),
+    "obstacle_positions": ("f", ("T", "m", "3")),
+    "obstacle_known": ("b", ("T", "m")),
+    "global_entropy": ("f", ("T",)),
+    "own_entropy": ("f", ("T", "r", "n")),
+    "links": ("b", ("T", "r+1", "r+1")),
+}
+SECOND_FORMAT_ONLY = ("own_entropy", "links")
+# Deflate never expands data more than about 1032 times: an array header claiming more than this
+# many bytes per stored byte is forged, refused before numpy allocates it.
+MAX_DEFLATE_RATIO = 1100
+# Whatever reading a damaged archive or array raises (truncation, bit flips, bad headers).
+_READ_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, KeyError, TypeError,
+                MemoryError, NotImplementedError, RuntimeError)  # fmt: skip
 
 
 @dataclass
@@ -105,26 +146,124 @@ class EpisodeRecording:
 
 def load_recording(path: str | os.PathLike[str]) -> EpisodeRecording:
     """Reads a recording written by `EpisodeRecording.save` (or ``record_episode(...,
-    "x.npz")``). Raises ``ValueError`` naming the file when it is not one."""
-    with np.load(path, allow_pickle=False) as data:
-        try:
-            meta = json.loads(str(data["meta"]))
-        except KeyError:
-            raise ValueError(f"{path}: not an episode recording (no 'meta' array)") from None
-        if meta.get("format") not in (FORMAT, FIRST_FORMAT):
-            raise ValueError(f"{path}: format {meta.get('format')!r}, expected {FORMAT!r}")
-        arrays = {
-            f.name: data[f.name]
-            for f in fields(EpisodeRecording)
-            if f.name not in ("scenario", "seed", "policy") and f.name in data
-        }
+    "x.npz")``), checked against the format (the module docstring): a file that is not one
+    raises `RecordingError` (a ``ValueError``) naming the file and the field."""
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (FileNotFoundError, PermissionError, IsADirectoryError, NotADirectoryError):
+        raise  # the file cannot be opened: the OSError of opening it
+    except OSError:
+        raise RecordingError(f"{path}: not an episode recording (not a numpy .npz archive)") from None
+    except _READ_ERRORS as error:
+        raise RecordingError(f"{path}: not an episode recording ({type(error).__name__}: {error})") from None
+    if not isinstance(archive, np.lib.npyio.NpzFile):
+        raise RecordingError(f"{path}: not an episode recording (a single array, not an .npz archive)")
+    with archive as data:
+        meta = _read_meta(path, data)
+        names = [name for name in ARRAYS if meta["format"] == FORMAT or name not in SECOND_FORMAT_ONLY]
+        missing = [name for name in names if name not in data.files]
+        if missing:
+            raise RecordingError(f"{path}: {missing[0]}: missing (a recording of format {meta['format']!r} has {names})")
+        arrays = {name: _read_array(path, data, name) for name in names}
+    sizes = _check_shapes(path, arrays)
+    _check_scenario(path, meta["scenario"], sizes)
     if meta["format"] == FIRST_FORMAT:
         steps, uavs = arrays["uav_alive"].shape
         arrays["own_entropy"] = np.repeat(arrays["target_entropy"][:, None, :], uavs, axis=1)
         arrays["links"] = np.zeros((steps, uavs + 1, uavs + 1), dtype=bool)
-    return EpisodeRecording(
-        scenario=meta["scenario"], seed=meta.get("seed"), policy=meta.get("policy", ""), **arrays
-    )
+    return EpisodeRecording(scenario=meta["scenario"], seed=meta["seed"], policy=meta["policy"], **arrays)
+
+
+def _read_meta(path: Any, data: Any) -> dict[str, Any]:
+    if "meta" not in data.files:
+        raise RecordingError(f"{path}: meta: missing (not an episode recording)")
+    raw = _read_array(path, data, "meta")
+    if raw.dtype.kind != "U" or raw.shape != ():
+        raise RecordingError(f"{path}: meta: expected a string array of shape (), got {raw.dtype} {raw.shape}")
+    try:
+        meta = json.loads(str(raw))
+    except ValueError as error:  # JSONDecodeError, or nesting too deep for the decoder
+        raise RecordingError(f"{path}: meta: not JSON ({error})") from None
+    except RecursionError:
+        raise RecordingError(f"{path}: meta: not JSON (nested too deep)") from None
+    if not isinstance(meta, dict):
+        raise RecordingError(f"{path}: meta: expected a JSON object, got {type(meta).__name__}")
+    if meta.get("format") not in (FORMAT, FIRST_FORMAT):
+        raise RecordingError(f"{path}: meta.format: {meta.get('format')!r:.100}, expected {FORMAT!r}")
+    if not isinstance(meta.get("scenario"), dict):
+        raise RecordingError(f"{path}: meta.scenario: expected a table, got {type(meta.get('scenario')).__name__}")
+    seed = meta.setdefault("seed", None)
+    if seed is not None and (type(seed) is not int or not 0 <= seed < 2**64):
+        raise RecordingError(f"{path}: meta.seed: expected null or an integer in [0, 2^64), got {seed!r:.100}")
+    if not isinstance(meta.setdefault("policy", ""), str):
+        raise RecordingError(f"{path}: meta.policy: expected a string, got {meta['policy']!r:.100}")
+    return meta
+
+
+def _read_array(path: Any, data: Any, name: str) -> np.ndarray:
+    """Array ``name`` of the archive, its header checked against the stored size before numpy
+    allocates it; a damaged member (bad checksum, cut short, bad header) is a RecordingError."""
+    try:
+        info = data.zip.getinfo(f"{name}.npy")
+        with data.zip.open(info) as member:
+            version = np.lib.format.read_magic(member)
+            if version == (1, 0):
+                shape, _, dtype = np.lib.format.read_array_header_1_0(member)
+            elif version == (2, 0):
+                shape, _, dtype = np.lib.format.read_array_header_2_0(member)
+            else:
+                raise ValueError(f"npy format version {version}")
+        claimed = int(np.prod(shape, dtype=object)) * dtype.itemsize
+        stored = info.compress_size * (MAX_DEFLATE_RATIO if info.compress_type == zipfile.ZIP_DEFLATED else 1)
+        if claimed > stored + 4096:
+            raise ValueError(f"its header claims {claimed} bytes, more than its {info.compress_size} stored bytes can hold")
+        if dtype.hasobject:
+            raise ValueError("object arrays are not part of the format")
+        array = data[name]
+    except _READ_ERRORS as error:
+        raise RecordingError(f"{path}: {name}: unreadable ({type(error).__name__}: {error})") from None
+    return array
+
+
+def _check_shapes(path: Any, arrays: dict[str, np.ndarray]) -> dict[str, int]:
+    """Every array's dtype kind and shape as ``ARRAYS`` states, the sizes agreeing; the sizes."""
+    sizes: dict[str, int] = {"3": 3}
+    source: dict[str, str] = {"3": "the format"}  # the array each size was first read from
+    for name, array in arrays.items():
+        kind, dims = ARRAYS[name]
+        if array.dtype.kind != kind:
+            expected = {"f": "float", "b": "bool", "U": "str"}[kind]
+            raise RecordingError(f"{path}: {name}: expected a {expected} array, got dtype {array.dtype}")
+        if array.ndim != len(dims):
+            raise RecordingError(f"{path}: {name}: expected shape ({', '.join(dims)}), got {array.shape}")
+        for dim, size in zip(dims, array.shape):
+            symbol, extra = (dim[:-2], 1) if dim.endswith("+1") else (dim, 0)
+            known = sizes.setdefault(symbol, size - extra)
+            source.setdefault(symbol, name)
+            if size != known + extra:
+                raise RecordingError(
+                    f"{path}: {name}: shape {array.shape} disagrees with {source[symbol]} "
+                    f"({dim} = {known + extra} there)"
+                )
+        if kind == "f" and not np.isfinite(array).all():
+            raise RecordingError(f"{path}: {name}: not finite")
+    if sizes["T"] < 1:
+        raise RecordingError(f"{path}: time: no frame (at least the state after reset is recorded)")
+    return sizes
+
+
+def _check_scenario(path: Any, scenario: dict[str, Any], sizes: dict[str, int]) -> None:
+    """The recorded scenario describes what the arrays show: the replay can draw it, and it has
+    the arrays' counts of UAVs, targets and obstacles."""
+    try:
+        SceneStatics.from_scenario(scenario)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as error:
+        raise RecordingError(f"{path}: meta.scenario: not a scenario the replay can draw ({type(error).__name__}: {error})") from None
+    for key, size in (("uavs", "r"), ("targets", "n"), ("obstacles", "m")):
+        if len(scenario[key]) != sizes[size]:
+            raise RecordingError(
+                f"{path}: meta.scenario.{key}: {len(scenario[key])} in the scenario, {sizes[size]} in the arrays"
+            )
 
 
 class EpisodeRecorder:
