@@ -599,3 +599,311 @@ def critic_warmup(steps, learning_rate) -> str:
     if type(warmup.steps) is not int or warmup.steps < 0 or not (rate is None or (math.isfinite(rate) and rate > 0)):
         raise Violation(f"accepted steps={steps!r}, learning_rate={learning_rate!r}")
     return "accepted"
+
+
+# --- episode recordings --------------------------------------------------------------------
+
+_RECORDING: dict = {}
+
+
+def _recording_file() -> tuple[bytes, dict]:
+    """A genuine recording (paper_heterogeneous, 6 APF steps), made once per worker: its bytes and
+    its arrays."""
+    if not _RECORDING:
+        import tempfile
+        from pathlib import Path
+
+        folder = Path(tempfile.mkdtemp(prefix="uav-fuzz-recording-"))
+        env = u.parallel_env("paper_heterogeneous", max_steps=6)
+        path = u.record_episode(env, u.APFPolicy(env), folder / "episode.npz", seed=1)
+        with np.load(path, allow_pickle=False) as data:
+            _RECORDING["arrays"] = {name: data[name] for name in data.files}
+        _RECORDING["bytes"] = path.read_bytes()
+        _RECORDING["folder"] = folder
+    return _RECORDING["bytes"], _RECORDING["arrays"]
+
+
+def _load_checked(data: bytes, identical: bool) -> str:
+    """``load_recording`` of ``data``: ``RecordingError`` (nothing else) or a recording whose arrays
+    all agree in size and draw; ``identical``: its arrays must also be the genuine file's (an
+    edit of the archive's bytes either is refused or changed nothing a reader sees)."""
+    from uav_info_env import RecordingError
+
+    path = _RECORDING["folder"] / "edited.npz"
+    path.write_bytes(data)
+    try:
+        recording = u.load_recording(path)
+    except RecordingError as error:
+        if str(path) not in str(error):
+            raise Violation(f"RecordingError without the file name: {error}") from None
+        return "refused"
+    except BaseException as error:  # noqa: BLE001 - the documented error is RecordingError alone
+        raise Violation(f"load_recording raised {type(error).__name__}: {error}") from None
+    try:
+        return _check_loaded(recording, identical)
+    except Violation:
+        raise
+    except BaseException as error:  # noqa: BLE001 - an accepted recording must replay
+        raise Violation(f"accepted, then {type(error).__name__}: {error}") from None
+
+
+def _check_loaded(recording, identical: bool) -> str:
+    frames, uavs = recording.uav_alive.shape
+    sizes = {
+        "time": (frames,), "uav_positions": (frames, uavs, 3), "uav_yaws": (frames, uavs),
+        "uav_modes": (frames, uavs), "global_entropy": (frames,), "links": (frames, uavs + 1, uavs + 1),
+        "target_entropy": (frames, len(recording.target_positions)),
+        "own_entropy": (frames, uavs, len(recording.target_positions)),
+        "obstacle_known": (frames, len(recording.scenario["obstacles"])),
+    }  # fmt: skip
+    for name, shape in sizes.items():
+        if getattr(recording, name).shape != shape:
+            raise Violation(f"accepted {name} of shape {getattr(recording, name).shape}, expected {shape}")
+    if frames < 1 or uavs != len(recording.scenario["uavs"]):
+        raise Violation(f"accepted {frames} frames of {uavs} UAVs for a scenario of {len(recording.scenario['uavs'])}")
+    from uav_info_env.render.replay3d import replay_figure
+
+    for step in (0, frames - 1):
+        recording.scene(step)
+    if len(replay_figure(recording)["frames"]) != frames:
+        raise Violation(f"the replay of {frames} frames has another number of frames")
+    if identical:
+        _, genuine = _recording_file()
+        for name in sizes:
+            if not np.array_equal(getattr(recording, name), genuine[name]):
+                raise Violation(f"an edit of the file's bytes changed {name} without an error")
+    return "loaded"
+
+
+def recording_bytes(kind: str, where: float, bit: int) -> str:
+    """The genuine recording cut at a fraction ``where`` of its length, or one bit flipped there."""
+    data, _ = _recording_file()
+    position = min(int(where * len(data)), len(data) - 1)
+    if kind == "truncate":
+        return _load_checked(data[:position], identical=True)
+    flipped = bytearray(data)
+    flipped[position] ^= 1 << bit
+    return _load_checked(bytes(flipped), identical=True)
+
+
+def _edit_array(array: np.ndarray, edit: str, k: int, value) -> np.ndarray | None:
+    if edit == "drop":
+        return None
+    if edit == "cut" and array.ndim:
+        axis = k % array.ndim
+        return np.take(array, range(min(k, array.shape[axis])), axis=axis)
+    if edit == "grow" and array.ndim:
+        return np.concatenate([array, array[:1]], axis=k % array.ndim)
+    if edit == "flatten":
+        return array.reshape(-1)
+    if edit == "scalar":
+        return np.array(value)
+    if edit == "transpose":
+        return array.T
+    if edit == "dtype":
+        return array.astype([np.float16, np.float64, np.int64, np.uint8, np.bool_, np.str_][k % 6])
+    if edit == "fill":
+        try:
+            return np.full(array.shape, value)
+        except (TypeError, ValueError, OverflowError):
+            return np.array(value)
+    return array
+
+
+def recording_array(name: str, edit: str, k: int, value) -> str:
+    """The genuine recording with one array (``meta`` included) dropped, cut, grown, flattened,
+    replaced by a scalar, transposed, recast or filled with a hostile value."""
+    import io
+
+    _, arrays = _recording_file()
+    arrays = dict(arrays)
+    try:
+        changed = _edit_array(arrays[name], edit, k, value)
+    except (TypeError, ValueError, OverflowError):
+        return "not an array"
+    if changed is None:
+        del arrays[name]
+    else:
+        arrays[name] = changed
+    buffer = io.BytesIO()
+    try:
+        np.savez_compressed(buffer, **arrays)
+    except (TypeError, ValueError, OverflowError):
+        return "not an array"
+    return _load_checked(buffer.getvalue(), identical=False)
+
+
+def recording_meta(path: list, value) -> str:
+    """The genuine recording with one field of its ``meta`` JSON (a path into it) set to a hostile
+    value (or the whole ``meta`` when the path is empty)."""
+    import io
+    import json
+
+    _, arrays = _recording_file()
+    meta = json.loads(str(arrays["meta"]))
+    if not path:
+        meta = value
+    else:
+        target = meta
+        try:
+            for key in path[:-1]:
+                target = target[key]
+            target[path[-1]] = value
+        except (KeyError, IndexError, TypeError):
+            return "no such field"
+    try:
+        text = json.dumps(meta, allow_nan=True)
+    except (TypeError, ValueError, OverflowError):
+        return "not JSON"
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **dict(arrays, meta=np.array(text)))
+    return _load_checked(buffer.getvalue(), identical=False)
+
+
+# --- training configs ------------------------------------------------------------------------
+
+# The training scripts' documented bounds, per config key (the scripts' --help and
+# docs/training.md): (kind, low, high); low/high None when unbounded, "open" marks low excluded.
+_COUNT = ("int", 1, None)
+TRAINING_BOUNDS: dict[str, dict[str, tuple]] = {
+    "ppo": {
+        "seed": ("int", 0, 2**32 - 1), "entity_hidden": ("int", 1, 4096), "total_timesteps": _COUNT,
+        "num_worlds": ("int", 1, 2**16), "max_steps": ("int", 1, 2**64 - 1), "eval_every": _COUNT,
+        "eval_seeds": _COUNT, "eval_max_steps": ("int", 1, 2**64 - 1), "n_steps": ("int", 1, 2**20),
+        "batch_size": ("int", 2, None), "n_epochs": _COUNT, "critic_warmup_steps": ("int", 0, None),
+        "threads": ("int", 0, 1024), "torch_threads": ("int", 1, 1024), "torch_update_threads": ("int", 1, 1024),
+        "uav_slots": ("int", 0, 4096), "target_slots": ("int", 1, 4096),
+        "learning_rate": ("float", "open", 0.0, None), "critic_warmup_learning_rate": ("float", "open", 0.0, None),
+        "gamma": ("float", "open", 0.0, 1.0), "gae_lambda": ("float", 0.0, 1.0), "log_std_init": ("float", -20.0, 20.0),
+        "budget_distance": ("float", 0.0, 1e7), "relative_scale": ("scale",),
+        "team_share": ("float", 0.0, 1.0), "distance_penalty": ("float", 0.0, None),
+        "policy": ("choice", "mlp", "entity", "ctde"), "entity_pooling": ("choice", "deepset", "attention"),
+        "dead_uav_samples": ("choice", "exclude", "include"),
+        "action_kind": ("choice", "accel", "velocity", "waypoint", "thrust_torque", "tracked_velocity"),
+        "normalize_observations": ("bool",), "tensorboard": ("bool",), "no_progress": ("bool",),
+        "scenario": ("scenario",), "out": ("path",), "init_from": ("file",),
+    },
+    "imitate": {
+        "seed": ("int", 0, 2**32 - 1), "entity_hidden": ("int", 1, 4096), "num_worlds": ("int", 1, 2**16),
+        "max_steps": ("int", 1, 2**64 - 1), "rounds": _COUNT, "steps_per_round": _COUNT, "epochs": _COUNT,
+        "batch_size": _COUNT, "eval_seeds": ("int", 0, None), "eval_max_steps": ("int", 1, 2**64 - 1),
+        "threads": ("int", 0, 1024), "torch_threads": ("int", 1, 1024),
+        "uav_slots": ("int", 0, 4096), "target_slots": ("int", 1, 4096),
+        "beta": ("float", 0.0, 1.0), "learning_rate": ("float", "open", 0.0, None),
+        "validation_fraction": ("float", 0.0, 0.5), "log_std": ("float", -20.0, 20.0),
+        "budget_distance": ("float", 0.0, 1e7), "relative_scale": ("scale",),
+        "expert": ("choice", "informative_greedy", "apf", "oracle"), "policy": ("choice", "entity", "mlp"),
+        "entity_pooling": ("choice", "deepset", "attention"),
+        "action_kind": ("choice", "accel", "velocity", "waypoint", "thrust_torque", "tracked_velocity"),
+        "scenario": ("scenario",), "out": ("path",),
+    },
+}  # fmt: skip
+
+
+def _toml(value) -> str:
+    """``value`` as a TOML value (inline tables and arrays; nan and inf as TOML spells them)."""
+    import json
+
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf") if math.isinf(value) else repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {_toml(v)}" for k, v in value.items()) + "}"
+    raise TypeError(f"no TOML form for {value!r}")
+
+
+def _within(bounds: tuple, value) -> bool:
+    """Whether ``value`` is what ``bounds`` documents (an independent statement of the schema)."""
+    from pathlib import Path
+
+    kind = bounds[0]
+    if kind == "int":
+        return type(value) is int and (bounds[1] is None or value >= bounds[1]) and (bounds[2] is None or value <= bounds[2])
+    if kind == "float":
+        open_low = bounds[1] == "open"
+        low, high = bounds[2:] if open_low else bounds[1:]
+        if not isinstance(value, float) or not math.isfinite(value):
+            return False
+        return (low is None or (value > low if open_low else value >= low)) and (high is None or value <= high)
+    if kind == "scale":  # 0 (the workspace diagonal) or [1e-3, 1e7] m
+        return isinstance(value, float) and (value == 0.0 or 1e-3 <= value <= 1e7)
+    if kind == "choice":
+        return value in bounds[1:]
+    if kind == "bool":
+        return type(value) is bool
+    if kind == "path":
+        return isinstance(value, Path)
+    if kind == "file":
+        return isinstance(value, Path) and value.is_file()
+    if kind == "scenario":
+        return isinstance(value, str)
+    return False
+
+
+def _script(name: str):
+    import sys
+    from pathlib import Path
+
+    baselines = str(Path(__file__).resolve().parents[1] / "baselines")
+    if baselines not in sys.path:
+        sys.path.insert(0, baselines)
+    import importlib
+
+    return importlib.import_module(name)
+
+
+def training_config(script: str, values: dict) -> str:
+    """Each (key, value) of ``values`` alone in a config file of ``script`` (ppo, imitate), parsed
+    as the script parses it: refused with exit status 2 and one line naming the key, or accepted
+    with the value the documented bounds allow, unchanged (a traceback is a violation)."""
+    import contextlib
+    import io
+    import tempfile
+    from pathlib import Path
+
+    module = _script(script)
+    bounds = TRAINING_BOUNDS[script]
+    outcomes = []
+    with tempfile.TemporaryDirectory(prefix="uav-fuzz-config-") as folder:
+        for key, value in values.items():
+            try:
+                text = f"{key} = {_toml(value)}\n"
+            except TypeError:
+                continue
+            config = Path(folder) / "run.toml"
+            config.write_text(text)
+            err = io.StringIO()
+            try:
+                with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+                    args = module.parse_args(["--config", str(config)])
+            except SystemExit as exit_:
+                lines = err.getvalue().strip().splitlines()
+                if exit_.code != 2 or not lines or ": error: " not in lines[-1] or "Traceback" in err.getvalue():
+                    raise Violation(f"{script} {text!r}: exit {exit_.code}, stderr {err.getvalue()[-500:]!r}") from None
+                if key.split(".")[0] not in lines[-1] and f"--{key.replace('_', '-')}" not in lines[-1]:
+                    raise Violation(f"{script} {text!r}: the error does not name {key}: {lines[-1]}")
+                outcomes.append("refused")
+                continue
+            except BaseException as error:  # noqa: BLE001 - anything but parser.error is a traceback
+                raise Violation(f"{script} {text!r}: {type(error).__name__}: {error}") from None
+            if key == "parts":
+                if not (isinstance(value, list) and value and all(isinstance(p, dict) for p in value)):
+                    raise Violation(f"{script}: accepted parts = {value!r}")
+            elif key not in bounds:
+                raise Violation(f"{script}: accepted the unknown key {key!r}")
+            else:
+                accepted = getattr(args, key)
+                if not _within(bounds[key], accepted):
+                    raise Violation(f"{script}: accepted {key} = {value!r} as {accepted!r}")
+                expected = float(value) if bounds[key][0] in ("float", "scale") else Path(value) if bounds[key][0] in ("path", "file") else value
+                if accepted != expected:
+                    raise Violation(f"{script}: {key} = {value!r} became {accepted!r}")
+            outcomes.append("accepted")
+    return f"{outcomes.count('refused')} refused, {outcomes.count('accepted')} accepted"

@@ -438,3 +438,76 @@ def test_checkpoint_env_records(worker, record):
 @given(st.integers(-(2**70), 2**70) | VALUES, st.none() | st.floats() | VALUES)
 def test_critic_warmup_arguments(worker, steps, learning_rate):
     check(worker, "critic warm-up", "critic_warmup", steps, learning_rate, timeout=60)
+
+
+# --- episode recordings ----------------------------------------------------------------------
+
+RECORDING_ARRAYS = ["meta", "time", "uav_positions", "uav_yaws", "uav_alive", "uav_modes", "target_positions",
+                    "target_entropy", "target_known", "obstacle_positions", "obstacle_known", "global_entropy",
+                    "own_entropy", "links"]  # fmt: skip
+
+
+@FUZZ
+@given(st.sampled_from(["truncate", "flip"]), st.floats(0.0, 1.0), st.integers(0, 7))
+def test_recording_truncations_and_bit_flips(worker, kind, where, bit):
+    check(worker, "recording bytes", "recording_bytes", kind, where, bit, timeout=60)
+
+
+@FUZZ
+@given(st.sampled_from(RECORDING_ARRAYS), st.sampled_from(["drop", "cut", "grow", "flatten", "scalar", "transpose", "dtype", "fill"]),
+       st.integers(0, 8), SCALARS)
+def test_recording_array_edits(worker, name, edit, k, value):
+    check(worker, "recording arrays", "recording_array", name, edit, k, value, timeout=60)
+
+
+META_PATHS = [[], ["format"], ["seed"], ["policy"], ["scenario"], ["scenario", "uavs"], ["scenario", "targets"],
+              ["scenario", "obstacles"], ["scenario", "workspace"], ["scenario", "workspace", "min"],
+              ["scenario", "num_classes"], ["scenario", "uavs", 0, "fov"], ["scenario", "uavs", 0, "sensor"],
+              ["scenario", "targets", 0, "shape"], ["scenario", "obstacles", 0, "shape"], ["scenario", "typo"]]  # fmt: skip
+
+
+@FUZZ
+@given(st.sampled_from(META_PATHS), VALUES)
+def test_recording_meta_edits(worker, path, value):
+    check(worker, "recording meta", "recording_meta", path, value, timeout=60)
+
+
+# --- training configs ------------------------------------------------------------------------
+
+PPO_KEYS = ["seed", "entity_hidden", "total_timesteps", "num_worlds", "max_steps", "eval_every", "eval_seeds",
+            "eval_max_steps", "n_steps", "batch_size", "n_epochs", "critic_warmup_steps", "threads", "torch_threads",
+            "torch_update_threads", "uav_slots", "target_slots", "learning_rate", "critic_warmup_learning_rate",
+            "gamma", "gae_lambda", "log_std_init", "budget_distance", "relative_scale", "team_share",
+            "distance_penalty", "policy", "entity_pooling", "dead_uav_samples", "action_kind",
+            "normalize_observations", "tensorboard", "no_progress", "scenario", "out", "init_from", "parts",
+            "resume", "config", "typo"]  # fmt: skip
+IMITATE_KEYS = ["seed", "entity_hidden", "num_worlds", "max_steps", "rounds", "steps_per_round", "epochs",
+                "batch_size", "eval_seeds", "eval_max_steps", "threads", "torch_threads", "uav_slots",
+                "target_slots", "beta", "learning_rate", "validation_fraction", "log_std", "budget_distance",
+                "relative_scale", "expert", "policy", "entity_pooling", "action_kind", "scenario", "out", "parts",
+                "resume", "typo"]  # fmt: skip
+# Values that are valid for some key, so that acceptance is exercised too.
+PLAUSIBLE = st.sampled_from([0, 1, 2, 7, 64, 1024, 4096, 2**16, 0.0, 0.5, 1.0, 1e-3, -1.0, 20.0, True, False,
+                             "mlp", "entity", "ctde", "attention", "include", "apf", "oracle", "tracked_velocity",
+                             "paper_single", "missing.toml", "out/x", "pyproject.toml"])  # fmt: skip
+PART = st.fixed_dictionaries(
+    {},
+    optional={
+        "scenario": st.sampled_from(["paper_single", "paper_wall", "missing.toml"]) | SCALARS,
+        "generate": st.fixed_dictionaries({}, optional={"num_uavs": st.integers(-2, 4) | SCALARS, "num_targets": st.integers(-1, 6),
+                                                        "seed": INTS, "typo": SCALARS}) | VALUES,
+        "num_worlds": st.integers(-1, 3) | SCALARS,
+        "typo": SCALARS,
+    },
+)  # fmt: skip
+CONFIG_VALUES = PLAUSIBLE | VALUES | st.lists(PART, max_size=3)
+
+
+@FUZZ
+@given(st.sampled_from(["ppo", "imitate"]).flatmap(
+    lambda script: st.tuples(st.just(script), st.fixed_dictionaries({k: CONFIG_VALUES for k in (PPO_KEYS if script == "ppo" else IMITATE_KEYS)}))
+))  # fmt: skip
+def test_training_config_values(worker, case):
+    """One input: a hostile value for every key of a script's config, each key alone in its file."""
+    script, values = case
+    check(worker, "training configs", "training_config", script, values, timeout=120)

@@ -121,6 +121,8 @@ def meta_with(recording: Path, edit) -> np.ndarray:
         (lambda m: m.update(format="uav_info_env.episode/9"), "meta.format"),
         (lambda m: m.update(scenario=[]), "meta.scenario"),
         (lambda m: m["scenario"].pop("workspace"), "meta.scenario"),
+        (lambda m: m["scenario"].update(num_classes=1), "meta.scenario"),
+        (lambda m: m["scenario"]["targets"][0].update(shape={"kind": "teapot"}), "meta.scenario"),
         (lambda m: m["scenario"]["uavs"].pop(), "meta.scenario.uavs"),
         (lambda m: m["scenario"]["obstacles"].append(m["scenario"]["obstacles"][0]), "meta.scenario.obstacles"),
         (lambda m: m.update(seed="3"), "meta.seed"),

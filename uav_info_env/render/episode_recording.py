@@ -27,8 +27,8 @@ each UAV's entropies equal to the team's and no links.
 array readable (checksums included), every array present with its dtype kind (float, bool, str)
 and its shape, the sizes `T`, `r`, `n`, `m` the same across arrays (`T` ≥ 1) and equal to the
 scenario's counts of UAVs, targets and obstacles, float arrays finite, `meta` a JSON object with
-a known `format`, a `scenario` table the replay can draw, an integer or null `seed` and a string
-`policy`. Anything else raises `RecordingError` (a `ValueError` and a `UavInfoError`) naming the
+a known `format`, a `scenario` table the engine accepts (as `Scenario.from_toml("", overrides=...)`
+does), an integer or null `seed` and a string `policy`. Anything else raises `RecordingError` (a `ValueError` and a `UavInfoError`) naming the
 file and the field; a file that cannot be opened raises the `OSError` of opening it.
 """
 
@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from .._core import UavInfoError
+from .._core import Scenario, UavInfoError
 from .scene import Scene, SceneStatics
 
 FORMAT = "uav_info_env.episode/2"
@@ -253,8 +253,12 @@ def _check_shapes(path: Any, arrays: dict[str, np.ndarray]) -> dict[str, int]:
 
 
 def _check_scenario(path: Any, scenario: dict[str, Any], sizes: dict[str, int]) -> None:
-    """The recorded scenario describes what the arrays show: the replay can draw it, and it has
-    the arrays' counts of UAVs, targets and obstacles."""
+    """The recorded scenario describes what the arrays show: a scenario the engine accepts, which
+    the replay can draw, with the arrays' counts of UAVs, targets and obstacles."""
+    try:
+        Scenario.from_toml("", overrides=scenario)
+    except (UavInfoError, ValueError, TypeError, OverflowError, RecursionError) as error:
+        raise RecordingError(f"{path}: meta.scenario: not a valid scenario ({error})") from None
     try:
         SceneStatics.from_scenario(scenario)
     except (KeyError, TypeError, ValueError, AttributeError, IndexError) as error:
