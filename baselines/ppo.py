@@ -9,8 +9,9 @@ A run is its config file (``baselines/configs/*.toml``: any option below, with u
 ``parts``, the training distribution) and ``--seed``; flags given on the command line override the
 file; both go through one schema (``script_options``) before any work, a bad value ending the
 run with one line naming it and exit status 2. ``--policy``: ``mlp`` (SB3's MLP over the flat
-observation, tied to its slot counts), ``entity`` (the permutation-invariant entity encoder, ``uav_info_env.train.nets``, which plays any
-layout) or ``ctde`` (the entity actor with a centralised critic that also sees ``state()``).
+observation, tied to its slot counts), ``entity`` (the permutation-invariant entity encoder,
+``uav_info_env.train.nets``, which plays any layout) or ``ctde`` (the entity actor with a
+centralised critic that also sees ``state()``).
 ``parts = [{scenario = "...", num_worlds = 8}, {generate = {...}, num_worlds = 8}]`` trains on
 several scenarios at once (``uav_info_env.train.sb3_mixture.MixtureVecEnv``); without it, on
 ``--scenario`` with ``--num-envs`` worlds.
@@ -46,8 +47,10 @@ ParallelEnv, exactly as the leaderboard plays it (deterministic actions, ``PPOPo
 mean entropy removed per episode is written to ``eval.csv`` next to the APF planner's on the same
 seeds; a checkpoint is saved at each evaluation (through a temporary file renamed into place).
 ``--resume`` continues from the newest intact checkpoint in ``OUT/checkpoints`` (a damaged newer
-one is skipped with a warning, and the log rows written after the one used are dropped; the worlds restart from fresh episodes, seeded by the seed and the step
-count, so a resumed run is reproducible but not identical to an uninterrupted one). At the end:
+one is skipped with a warning, and the log rows written after the one used are dropped); a run
+that does not resume replaces the folder's earlier run, its checkpoints included. The resumed
+worlds restart from fresh episodes, seeded by the seed and the step count, so a resumed run is
+reproducible but not identical to an uninterrupted one. At the end:
 ``model.zip`` (what the leaderboard loads), ``eval.csv``, ``learning_curve.png`` (entropy removed
 vs agent-steps, APF as a line) and ``run.json`` (the budget: agent-steps, wall time per session,
 every option).
@@ -645,6 +648,14 @@ def main(argv: list[str] | None = None) -> None:
         # SB3's default logger makes an empty SB3-<time> folder in the system temp folder per run.
         model.set_logger(Logger(folder=None, output_formats=[]))
     done = int(model.num_timesteps)
+    if checkpoint is None:
+        # A fresh run replaces the folder's earlier run (its logs start afresh below): a later
+        # --resume must not continue the earlier run's checkpoints with this run's logs.
+        stale = sorted((args.out / "checkpoints").glob("ppo_*.zip"))
+        for path in stale:
+            path.unlink()
+        if stale:
+            print(f"a fresh run in {args.out}: the earlier run's {len(stale)} checkpoint(s) removed", flush=True)
     env.seed(args.seed + done)
     callback = EvalAgainstApf(args, apf_level, started, done)
     warmup = CriticWarmup(args.critic_warmup_steps, args.critic_warmup_learning_rate)

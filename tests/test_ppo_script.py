@@ -104,14 +104,19 @@ def test_a_config_file_with_an_unknown_option_is_refused(tmp_path: Path) -> None
 
 def test_resume_skips_a_damaged_newest_checkpoint(tmp_path: Path) -> None:
     """A run killed while saving its newest checkpoint leaves half of it: --resume warns, names
-    it and continues from the newest intact one, and the logs hold each evaluation once."""
+    it and continues from the newest intact one, and the logs hold each evaluation once. A run
+    that does not resume first replaces an earlier run's checkpoints."""
     script = load_baseline("ppo")
     common = [
         "--scenario", "paper_heterogeneous", "--num-worlds", "2", "--n-steps", "64", "--batch-size", "64",
         "--n-epochs", "1", "--max-steps", "60", "--eval-every", "256", "--eval-seeds", "1",
         "--out", str(tmp_path), "--no-progress", "--dead-uav-samples", "include",
     ]  # fmt: skip
+    # An earlier run's checkpoint in the folder: the fresh run replaces it.
+    (tmp_path / "checkpoints").mkdir()
+    (tmp_path / "checkpoints" / "ppo_100000.zip").write_bytes(b"an earlier run")
     script.main([*common, "--total-timesteps", "512"])
+    assert sorted(p.name for p in (tmp_path / "checkpoints").iterdir()) == ["ppo_256.zip", "ppo_512.zip"]
     newest = tmp_path / "checkpoints" / "ppo_512.zip"
     data = newest.read_bytes()
     newest.write_bytes(data[: len(data) // 2])
