@@ -57,9 +57,10 @@ def test_options_set_every_field_and_keep_the_rest() -> None:
      ("--relative-scale", "1e-9"), ("--uav-slots", "-1"), ("--uav-slots", "100000"), ("--target-slots", "0")],
 )  # fmt: skip
 @pytest.mark.parametrize("script", ["ppo", "imitate"])
-def test_a_bad_env_option_is_refused_naming_its_flag(script: str, flag: str, value: str) -> None:
-    with pytest.raises(uie.ParameterError, match=flag):
+def test_a_bad_env_option_is_refused_naming_its_flag(script: str, flag: str, value: str, capsys) -> None:
+    with pytest.raises(SystemExit) as exit_info:
         load_baseline(script).parse_args([flag, value])
+    assert exit_info.value.code == 2 and flag in capsys.readouterr().err.strip().splitlines()[-1]
 
 
 def test_a_malformed_record_is_refused() -> None:
@@ -187,10 +188,11 @@ def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Pat
 
 
 @pytest.mark.parametrize("script", ["ppo", "imitate"])
-def test_target_slots_with_parts_are_refused(tmp_path: Path, script: str) -> None:
+def test_target_slots_with_parts_are_refused(tmp_path: Path, script: str, capsys) -> None:
     """A mixture observes its largest target count: a --target-slots it would not train with is refused."""
-    with pytest.raises(uie.ParameterError, match="--target-slots"):
+    with pytest.raises(SystemExit) as exit_info:
         load_baseline(script).parse_args(["--config", str(tiny_config(tmp_path)), "--target-slots", "5"])
+    assert exit_info.value.code == 2 and "--target-slots" in capsys.readouterr().err.strip().splitlines()[-1]
 
 
 def test_the_board_notes_only_records_that_set_an_option() -> None:
