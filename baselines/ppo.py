@@ -81,7 +81,7 @@ from stable_baselines3.common.logger import Logger
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.envs.env_args import ACTION_KINDS, resolve_env_args
-from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, record_env_options
+from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, read_env_options, record_env_options
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
 from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
@@ -423,10 +423,27 @@ def check_training(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
                 resolve_env_args(scenario, **{override: value})
             except (uie.UavInfoError, ValueError, OverflowError) as error:
                 parser.error(f"{flag}: {error}")
-    if getattr(args, "init_from", None) is not None and not args.init_from.is_file():
-        parser.error(f"--init-from: no checkpoint at {args.init_from}")
+    if getattr(args, "init_from", None) is not None:
+        check_init_from(parser, args.init_from, options)
     if args.out.exists() and not args.out.is_dir():
         parser.error(f"--out: {args.out} is not a folder")
+
+
+def check_init_from(parser: argparse.ArgumentParser, source: Path, options: EnvOptions) -> None:
+    """``--init-from``: a whole checkpoint recorded with the env options the flags give (its
+    record read without loading its network), else ``parser.error``."""
+    if not source.is_file():
+        parser.error(f"--init-from: no checkpoint at {source}")
+    damage = checkpoint_damage(source)
+    if damage is not None:
+        parser.error(f"--init-from: {source} is not a whole checkpoint ({damage})")
+    try:
+        theirs = read_env_options(source) or EnvOptions()
+    except uie.ParameterError as error:
+        parser.error(f"--init-from: {source}: {error}")
+    for name, flag in ENV_OPTION_FLAGS.items():
+        if getattr(theirs, name) != getattr(options, name):
+            parser.error(f"{flag}: {source} was trained with {getattr(theirs, name)!r}, the flags give {getattr(options, name)!r}")
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:

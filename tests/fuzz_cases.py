@@ -840,8 +840,10 @@ def _within(bounds: tuple, value) -> bool:
         return type(value) is bool
     if kind == "path":
         return isinstance(value, Path)
-    if kind == "file":
-        return isinstance(value, Path) and value.is_file()
+    if kind == "file":  # a checkpoint: a zip file
+        import zipfile
+
+        return isinstance(value, Path) and value.is_file() and zipfile.is_zipfile(value)
     if kind == "scenario":
         return isinstance(value, str)
     return False

@@ -129,7 +129,7 @@ def test_a_tracked_velocity_dagger_checkpoint_plays_every_suite_entry_with_its_h
             assert e[key] == pytest.approx(alone[key], rel=1e-9, abs=1e-12), (e["entry"], key)
 
 
-def test_a_checkpoint_is_refused_in_an_env_of_another_head(tmp_path: Path) -> None:
+def test_a_checkpoint_is_refused_in_an_env_of_another_head(tmp_path: Path, capsys) -> None:
     imitate = load_baseline("imitate")
     out = tmp_path / "run"
     imitate.main(["--scenario", "paper_single", "--num-worlds", "1", "--rounds", "1", "--out", str(out), *OPTIONS,
@@ -140,12 +140,14 @@ def test_a_checkpoint_is_refused_in_an_env_of_another_head(tmp_path: Path) -> No
         PPOPolicy(uie.parallel_env("paper_single", observation__relative_scale=150.0), out / "model.zip")
     with pytest.raises(IncompatibleCheckpointError, match="relative_scale"):
         PPOPolicy(uie.parallel_env("paper_single", action_kind="tracked_velocity"), out / "model.zip")
-    # Fine-tuning or resuming with other env options is refused, naming the flag.
-    with pytest.raises(uie.ParameterError, match="--action-kind"):
+    # Fine-tuning with other env options is refused before any work, naming the flag.
+    with pytest.raises(SystemExit) as exit_info:
         load_baseline("ppo").main(["--scenario", "paper_single", "--policy", "entity", "--entity-hidden", "8",
                                    "--init-from", str(out / "model.zip"), "--total-timesteps", "8", "--max-steps", "60",
                                    "--eval-max-steps", "5",
                                    "--eval-seeds", "1", "--out", str(tmp_path / "ft"), "--no-progress"])  # fmt: skip
+    assert exit_info.value.code == 2 and "--action-kind" in capsys.readouterr().err.strip().splitlines()[-1]
+    assert not (tmp_path / "ft").exists()
 
 
 def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: Path) -> None:

@@ -71,6 +71,7 @@ def test_ppo_refuses_a_bad_config_value(tmp_path: Path, capsys, setting: str, na
         (["--team-share", "nan"], ["--team-share"]),
         (["--distance-penalty", "-1"], ["--distance-penalty"]),
         (["--init-from", "missing.zip"], ["--init-from", "missing.zip"]),
+        (["--init-from", str(BASELINES / "suite_v2.toml")], ["--init-from", "not a whole checkpoint"]),
         (["--config", "missing.toml"], ["--config", "missing.toml"]),
     ],
 )
