@@ -45,9 +45,6 @@ class Int:
             raise argparse.ArgumentTypeError(f"must be <= {self.high}, got {value}")
         return value
 
-    def describe(self) -> str:
-        return f"an integer in [{self.low}, {self.high}]"
-
 
 class Float:
     """A finite number in ``[low, high]`` (``None``: unbounded; ``open_low``: ``> low``)."""
@@ -78,9 +75,6 @@ class Float:
             raise argparse.ArgumentTypeError(f"must be <= {self.high}, got {value!r}")
         return number
 
-    def describe(self) -> str:
-        return f"a finite number in {'(' if self.open_low else '['}{self.low}, {self.high}]"
-
 
 class PathValue:
     """A file or folder path (a string in a config file)."""
@@ -94,9 +88,6 @@ class PathValue:
         if not isinstance(value, str) or not value or "\0" in value:
             raise argparse.ArgumentTypeError(f"expected a path, got {value!r}")
         return Path(value)
-
-    def describe(self) -> str:
-        return "a path"
 
 
 def has_checker(action: argparse.Action) -> bool:

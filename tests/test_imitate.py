@@ -159,3 +159,18 @@ def test_a_resume_after_a_round_cut_short_redoes_that_round(tmp_path: Path, monk
     assert len(after) == int(rows[1]["samples"]) == len(round_0) + int(rows[1]["round_samples"])
     run = json.loads((tmp_path / "run" / "run.json").read_text())
     assert [r["round"] for r in run["rounds"]] == [0, 1]
+
+
+def test_a_run_whose_data_set_does_not_name_its_round_resumes_after_its_newest_round(tmp_path: Path) -> None:
+    """Data sets written before they named their round: the newest round's network is theirs."""
+    imitate = load_baseline("imitate")
+    common = ["--config", str(tiny_config(tmp_path)), "--out", str(tmp_path / "run"), *TINY]
+    imitate.main([*common, "--rounds", "1"])
+    dataset = tmp_path / "run" / "dataset.npz"
+    with np.load(dataset) as saved:
+        arrays = {k: saved[k] for k in saved.files if k != "round"}
+    np.savez(dataset, **arrays)
+    imitate.main([*common, "--rounds", "2", "--resume"])
+    rows = list(csv.DictReader(open(tmp_path / "run" / "imitate.csv")))
+    assert [int(r["round"]) for r in rows] == [0, 1]
+    assert len(np.load(dataset)["train_x"]) == int(rows[1]["samples"]) > len(arrays["train_x"])
