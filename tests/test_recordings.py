@@ -159,3 +159,18 @@ def test_a_file_that_is_not_an_archive_is_refused(tmp_path: Path) -> None:
 def test_a_missing_file_is_the_oserror_of_opening_it(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError):
         uie.load_recording(tmp_path / "nowhere.npz")
+
+
+def test_the_replay_command_line_refuses_a_damaged_recording_in_one_line(tmp_path: Path, recording: Path, capsys) -> None:
+    from uav_info_env.render import replay3d
+
+    data = recording.read_bytes()
+    path = tmp_path / "cut.npz"
+    path.write_bytes(data[: len(data) // 3])
+    for target in (path, tmp_path / "nowhere.npz"):
+        with pytest.raises(SystemExit) as exit_info:
+            replay3d.main([str(target)])
+        err = capsys.readouterr().err
+        assert exit_info.value.code == 2 and "Traceback" not in err
+        assert str(target) in err.strip().splitlines()[-1]
+    assert not (tmp_path / "cut.html").exists()

@@ -411,7 +411,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("-o", "--out", type=Path, default=None,
                         help="the HTML to write (default: the recording's path with .html)")
     args = parser.parse_args(argv)
-    print(replay(args.recording, args.out))
+    try:
+        written = replay(args.recording, args.out)
+    except OSError as error:  # the recording cannot be opened, or the HTML written
+        parser.error(f"{error.filename or args.recording}: {error.strerror or error}")
+    except ValueError as error:  # RecordingError names the file and the field; a folder as --out
+        parser.error(str(error))
+    print(written)
 
 
 if __name__ == "__main__":
