@@ -20,6 +20,7 @@ nav:
   - Vector engine: vector.md
   - Baselines and leaderboard: baselines.md
   - Full leaderboard: leaderboard/LEADERBOARD.md
+  - Put your policy on the board: benchmark.md
   - Training and learned policies: training.md
   - Benchmarks: benchmarks.md
   - Reliability: reliability.md
@@ -32,6 +33,8 @@ exclude_docs: |
   training_runs/**/*.*
   !training_runs/**/*.png
   leaderboard/leaderboard.json
+  leaderboard/marl_eval.json
+  leaderboard/episodes.csv
   generated/*.npz
   _hooks/
 # Fails the build on a relative link or image that reaches no file of the built site.

@@ -1,7 +1,7 @@
 """Run the paper's APF planner on a scenario for N seeds and print the episode metrics.
 
-    .venv/bin/python baselines/apf.py --scenario paper_heterogeneous --seeds 10
-    .venv/bin/python baselines/apf.py --scenario paper_wall --seeds 20 --set planner__escape_enabled=false
+    .venv/bin/python -m baselines.apf --scenario paper_heterogeneous --seeds 10
+    .venv/bin/python -m baselines.apf --scenario paper_wall --seeds 20 --set planner__escape_enabled=false
 
 Per seed: entropy before/after (bits), accuracy, measurements, distance flown, collisions,
 simulated and wall time; then the means. ``--set key=value`` passes scenario overrides
@@ -12,8 +12,8 @@ random starts, full dynamics, for each planner setting of ``--planner`` (``apf_p
 paper as written plus Sec. V-A's rule; ``apf_plus``: the defaults, with the project's
 extensions; both by default), and prints one line per aim with its figure:
 
-    .venv/bin/python baselines/apf.py --aims --seeds 20
-    .venv/bin/python baselines/apf.py --aims --seeds 20 --planner apf_paper --only paper_wall
+    .venv/bin/python -m baselines.apf --aims --seeds 20
+    .venv/bin/python -m baselines.apf --aims --seeds 20 --planner apf_paper --only paper_wall
 
 - every scenario: collisions with fixed obstacles (aim 0) and bits removed per 100 m flown;
 - ``paper_heterogeneous``: the share of the precise UAV's measurements that follow a wide reading

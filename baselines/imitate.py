@@ -1,8 +1,8 @@
 """Imitate a reference planner: behaviour cloning, then DAgger, into the network PPO trains.
 
-    .venv/bin/python baselines/imitate.py --config baselines/configs/imitate_entity.toml --seed 0
-    .venv/bin/python baselines/imitate.py --config baselines/configs/imitate_entity.toml --seed 0 --resume
-    .venv/bin/python baselines/leaderboard.py --ppo out/imitate/model.zip
+    .venv/bin/python -m baselines.imitate --config baselines/configs/imitate_entity.toml --seed 0
+    .venv/bin/python -m baselines.imitate --config baselines/configs/imitate_entity.toml --seed 0 --resume
+    .venv/bin/python -m uav_info_env.benchmark --policy out/imitate/model.zip
 
 A run is its config file (``baselines/configs/imitate_*.toml``: any option below, with
 underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``--seed``; flags

@@ -3,7 +3,7 @@ evaluation episode, and its interquartile mean (IQM) with a 95 % stratified boot
 (rliable, ``rl_stats.py``), from the ``eval.csv`` of several ``ppo.py`` runs of one config, with
 APF's level on the same evaluation seeds.
 
-    .venv/bin/python baselines/learning_curves.py out/final/entity_s{0,1,2}/eval.csv \
+    .venv/bin/python -m baselines.learning_curves out/final/entity_s{0,1,2}/eval.csv \
         --label "generalist_entity, 3 seeds" --out docs/training_runs/final/learning_curves.png
 
 The runs must share their evaluation points (same ``eval_every``; with ``--every N`` each
@@ -14,7 +14,7 @@ written beside the PNG as CSV) gives, per point, the mean, the CI's half-width, 
 CI, and the seeds. ``imitate.py``'s ``imitate.csv`` files are read too: the points are then its
 rounds (0: behaviour cloning), the reference line the expert's level on the same seeds.
 
-    .venv/bin/python baselines/learning_curves.py out/iev_s{0,1,2}/imitate.csv --label "DAgger" \
+    .venv/bin/python -m baselines.learning_curves out/iev_s{0,1,2}/imitate.csv --label "DAgger" \
         --out docs/training_runs/dagger_velocity/learning_curves.png
 """
 

@@ -1,9 +1,9 @@
 """Train stable-baselines3 PPO, every UAV learning one shared policy, from a config file and a seed.
 
-    .venv/bin/python baselines/ppo.py --config baselines/configs/generalist_entity.toml --seed 0
-    .venv/bin/python baselines/ppo.py --config baselines/configs/generalist_entity.toml --seed 0 --resume
-    .venv/bin/python baselines/ppo.py --scenario paper_heterogeneous --total-timesteps 1000000
-    .venv/bin/python baselines/leaderboard.py --ppo out/ppo/model.zip
+    .venv/bin/python -m baselines.ppo --config baselines/configs/generalist_entity.toml --seed 0
+    .venv/bin/python -m baselines.ppo --config baselines/configs/generalist_entity.toml --seed 0 --resume
+    .venv/bin/python -m baselines.ppo --scenario paper_heterogeneous --total-timesteps 1000000
+    .venv/bin/python -m uav_info_env.benchmark --policy out/ppo/model.zip
 
 A run is its config file (``baselines/configs/*.toml``: any option below, with underscores, plus
 ``parts``, the training distribution) and ``--seed``; flags given on the command line override the

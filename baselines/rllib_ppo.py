@@ -1,12 +1,12 @@
 """Multi-agent PPO with Ray RLlib (new API stack) on a Ray cluster: one Rust batch of worlds per
 env runner (``uav_info_env.train.rllib``).
 
-    .venv/bin/python baselines/rllib_ppo.py --iterations 50 --env-runners 2 --envs-per-runner 8 \\
+    .venv/bin/python -m baselines.rllib_ppo --iterations 50 --env-runners 2 --envs-per-runner 8 \\
         --out out/rllib_ppo                       # a local Ray cluster, started by the script
-    .venv/bin/python baselines/rllib_ppo.py --address auto ...   # an existing cluster
+    .venv/bin/python -m baselines.rllib_ppo --address auto ...   # an existing cluster
 
-Every UAV learns one shared policy (``--policies shared``, parameter sharing) or each sensor
-type its own (``--policies per-sensor``: the UAVs grouped by sensor model,
+Every UAV learns one shared policy (``--policy shared``, parameter sharing) or each sensor
+type its own (``--policy per-sensor``: the UAVs grouped by sensor model,
 ``uav_info_env.train.rllib.sensor_groups``). Each iteration samples ``--batch`` agent-steps
 (``train_batch_size_per_learner``) from the env runners, then trains the learner on them.
 Writes ``OUT/progress.csv`` (one row per iteration: agent-steps sampled, mean episode return,

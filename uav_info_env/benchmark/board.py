@@ -25,6 +25,7 @@ from . import stats
 from .bound import episode_bound
 from .errors import BoardError
 from .metrics import COLLISION_KINDS, CURVE_DISTANCES, HEADLINE, METRICS
+from .policy import BUILTIN_POLICIES
 from .suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
 
 __all__ = ["Board", "FORMAT", "Row"]
@@ -33,29 +34,32 @@ FORMAT = 2
 """The board JSON's format version (1: boards written before the statistics were stored; they are
 read and every statistic recomputed)."""
 MAX_BOARD_BYTES = 1 << 30
-# Episode fields that hold numbers (null: an undefined statistic, NaN in memory).
-NUMBER_FIELDS = tuple(k for k, _ in METRICS) + (
-    "initial_entropy_bits", "bits_per_100m", "local_minima_per_uav", "redundant_measurements", "repeat_readings",
-    "disagreement_bits", "messages", "records_lost",
-)  # fmt: skip
+# Episode fields that hold numbers (null: an undefined statistic, NaN in memory); the optional
+# ones (the communication counters) are absent from boards older than per-UAV knowledge.
+NUMBER_FIELDS = tuple(k for k, _ in METRICS) + ("initial_entropy_bits", "bits_per_100m", "local_minima_per_uav")
+OPTIONAL_NUMBER_FIELDS = ("redundant_measurements", "repeat_readings", "disagreement_bits", "messages", "records_lost")
 OPTIONAL_INT_FIELDS = ("layout_seed", "target_slots")
 
 
 @dataclass
 class Row:
     """One policy's row: its episodes (suite order), the entries it cannot play (entry → reason),
-    its source and its statistics (computed on demand, cached with their digest)."""
+    its source and its statistics (computed on demand, cached with their digest). A row is a
+    value: `Board.add` makes a new one rather than changing the episodes of one in place."""
 
     name: str
     source: str
     episodes: list[dict[str, Any]] = field(default_factory=list)
     incompatible: dict[str, str] = field(default_factory=dict)
     cached: dict[str, Any] | None = None
+    _digest: str | None = field(default=None, repr=False, compare=False)
 
     def digest(self) -> str:
         """A digest of the episodes (what the cached statistics were computed from)."""
-        text = json.dumps(json_safe(self.episodes), sort_keys=True, allow_nan=False)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        if self._digest is None:
+            text = json.dumps(json_safe(self.episodes), sort_keys=True, allow_nan=False)
+            self._digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+        return self._digest
 
     def statistics(self) -> dict[str, Any]:
         """``summary`` (every metric's mean ± 95 % t half-width, collisions by kind, local minima)
@@ -208,6 +212,14 @@ class Board:
                     out[f"{a} - {b}"] = cached["pair"]
         return out
 
+    def bound_iqm(self) -> tuple[float, float, float]:
+        """The IQM of the upper bound over the (entry, seed) pairs played, with its interval."""
+        bounds = self.bounds()
+        key = tuple((b["entry"], b["seed"]) for b in bounds)
+        if getattr(self, "_bound_iqm", (None,))[0] != key:
+            self._bound_iqm = (key, stats.iqm_ci(by_entry(bounds)) if bounds else (math.nan,) * 3)
+        return self._bound_iqm[1]
+
     def bounds(self) -> list[dict[str, Any]]:
         """The headline's upper bound (by proof, `uav_info_env.benchmark.bound`) of every
         (entry, seed) some row played, in suite order; computed once per (entry, seed)."""
@@ -290,7 +302,7 @@ class Board:
             "pair_digests": {f"{a} - {b}": c["digests"] for (a, b), c in self._pairs.items() if f"{a} - {b}" in pairs},
             "upper_bound": {
                 "mean": stats.mean_ci([b[HEADLINE] for b in bounds]),
-                "iqm": stats.iqm_ci(by_entry(bounds)) if bounds else (math.nan,) * 3,
+                "iqm": self.bound_iqm(),
                 "pairs_above_the_bound": self.above_the_bound(),
                 "episodes": bounds,
             },
@@ -329,7 +341,9 @@ class Board:
             pairs = [(e["entry"], e["seed"]) for e in checked]
             if len(set(pairs)) != len(pairs):
                 raise BoardError(f"{where}: an (entry, seed) pair appears twice")
-            source = meta.get("source", f"a format-1 board ({path.name})") if fmt == FORMAT else f"a format-1 board ({path.name})"
+            # A format-1 board names no sources: its built-in rows are the built-ins.
+            legacy = f"built-in {name}" if name in BUILTIN_POLICIES else f"a format-1 board ({path.name})"
+            source = meta.get("source", legacy) if fmt == FORMAT else legacy
             incompatible = meta.get("incompatible", {}) if fmt == FORMAT else incompatible_all.get(name, {})
             if not isinstance(source, str) or not isinstance(incompatible, dict):
                 raise BoardError(f"{path}: rows.{name}: source must be a string, incompatible an object")
@@ -340,19 +354,21 @@ class Board:
                 if isinstance(summary, dict) and isinstance(iqm_value, list):
                     row.cached = {"digest": meta["digest"], "summary": _nan_tree(summary), "iqm_headline": tuple(_nan_tree(iqm_value))}
             board.rows[row.name] = row
-        if fmt == FORMAT:
-            board._restore_caches(report, path)
+        board._restore_caches(report, fmt)
         return board
 
-    def _restore_caches(self, report: dict[str, Any], path: Path) -> None:
-        """The stored pairs and bounds, where well-formed (a malformed cache is recomputed)."""
-        digests = report.get("pair_digests", {})
-        for label, pair in report.get("paired", {}).items():
+    def _restore_caches(self, report: dict[str, Any], fmt: int) -> None:
+        """The stored pairs (format 2: with their rows' digests) and bounds, where well-formed
+        (a malformed cache is recomputed)."""
+        digests = report.get("pair_digests", {}) if fmt == FORMAT else {}
+        paired = report.get("paired", {})
+        for label, pair in paired.items() if isinstance(paired, dict) else ():
             a, sep, b = label.partition(" - ")
             d = digests.get(label) if isinstance(digests, dict) else None
             if sep and a in self.rows and b in self.rows and isinstance(d, list) and isinstance(pair, dict):
                 self._pairs[(a, b)] = {"digests": d, "pair": _nan_tree(pair)}
-        for b in report.get("upper_bound", {}).get("episodes", []):
+        upper = report.get("upper_bound", {})
+        for b in upper.get("episodes", []) if isinstance(upper, dict) else ():
             if isinstance(b, dict) and isinstance(b.get("entry"), str) and isinstance(b.get("seed"), int):
                 self._bounds[(b["entry"], b["seed"])] = _nan_tree(b)
 
@@ -409,8 +425,10 @@ def _check_episode(e: Any, where: str, seeds: dict[str, set[int]]) -> dict[str, 
     if isinstance(seed, bool) or not isinstance(seed, int) or seed not in seeds[entry]:
         raise BoardError(f"{where}: seed: {seed!r} is not a seed of entry {entry!r}")
     out = dict(e)
-    for key in NUMBER_FIELDS:
+    for key in NUMBER_FIELDS + OPTIONAL_NUMBER_FIELDS:
         if key not in e:
+            if key in OPTIONAL_NUMBER_FIELDS:
+                continue
             raise BoardError(f"{where}: missing field {key!r}")
         value = e[key]
         if value is None:

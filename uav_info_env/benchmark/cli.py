@@ -171,7 +171,7 @@ def _run(args: argparse.Namespace) -> int:
             row = Row(policy.name, policy.source, played[policy.name].episodes, played[policy.name].incompatible)
             board.add(row, replace=args.replace)
     written = write_board(board, args.out, plots=not args.no_plots)
-    print(board.markdown())
+    print((args.out / "LEADERBOARD.md").read_text())
     print(f"wrote {', '.join(str(p) for p in written)}")
     return 0
 

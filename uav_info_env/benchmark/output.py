@@ -48,11 +48,12 @@ def write_board(board: Board, out: Path, plots: bool = True, written_by: str | N
         folder = Path(tmp)
         page = markdown(board) if written_by is None else markdown(board, written_by)
         (folder / "LEADERBOARD.md").write_text(page)
-        (folder / "leaderboard.json").write_text(json.dumps(board.to_json(), indent=1, allow_nan=False))
+        # Compact: the C encoder (an indented dump takes the pure-Python one, seconds on a full board).
+        (folder / "leaderboard.json").write_text(json.dumps(board.to_json(), separators=(",", ":"), allow_nan=False))
         (folder / "episodes.csv").write_text(csv_episodes(board))
         (folder / "summary.csv").write_text(csv_summary(board))
         (folder / "leaderboard.tex").write_text(latex_table(board))
-        (folder / "marl_eval.json").write_text(json.dumps(marl_eval(board), indent=1, allow_nan=False))
+        (folder / "marl_eval.json").write_text(json.dumps(marl_eval(board), separators=(",", ":"), allow_nan=False))
         figures = [p.name for p in write_plots(board, folder)] if plots else []
         names = list(BOARD_FILES) + figures
         with _interrupts_held():

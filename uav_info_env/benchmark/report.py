@@ -13,7 +13,7 @@ import math
 from typing import Any
 
 from . import stats
-from .board import Board, by_entry
+from .board import Board
 from .metrics import COLLISION_KINDS, ENTRY_METRICS, HEADLINE, METRICS
 from .policy import NOT_FAIR, apf_planner
 
@@ -97,7 +97,7 @@ def markdown(board: Board, written_by: str = "`python -m uav_info_env.benchmark`
     if bounds:
         headline = [b[HEADLINE] for b in bounds]
         lines.append(
-            f"| **upper bound** (by proof, not a policy) | {len(bounds)} | {interval_cell(stats.iqm_ci(by_entry(bounds)))} | "
+            f"| **upper bound** (by proof, not a policy) | {len(bounds)} | {interval_cell(board.bound_iqm())} | "
             + " | ".join(cell(stats.mean_ci(headline)) if k == HEADLINE else "–" for k, _ in METRICS) + " |"
         )
     if played:

@@ -25,6 +25,7 @@ do not overflow. Needs the ``stats`` extra (rliable, scipy).
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
 import warnings
@@ -57,11 +58,17 @@ def _finite_float(x: float) -> float:
     return float(np.clip(x, -sys.float_info.max, sys.float_info.max))
 
 
+@functools.lru_cache(maxsize=None)
+def t_quantile(dof: int) -> float:
+    """The Student-t 0.975 quantile at ``dof`` degrees of freedom (scipy)."""
+    from scipy import stats
+
+    return float(stats.t.ppf(0.975, dof))
+
+
 def mean_ci(values: Sequence[float]) -> tuple[float, float]:
     """Mean and half-width of its 95 % Student-t confidence interval over the finite values
     (NaN, printed "n/a", for a single value: one episode has no spread to estimate)."""
-    from scipy import stats
-
     finite = np.array([v for v in values if math.isfinite(v)], dtype=float)
     if finite.size == 0:
         return math.nan, math.nan
@@ -71,7 +78,7 @@ def mean_ci(values: Sequence[float]) -> tuple[float, float]:
     if finite.size < 2:
         return mean, math.nan
     sem = scaled.std(ddof=1) / math.sqrt(finite.size)
-    return mean, _finite_float(float(stats.t.ppf(0.975, finite.size - 1) * sem) * scale)
+    return mean, _finite_float(float(t_quantile(finite.size - 1) * sem) * scale)
 
 
 def score_matrix(scores: Scores) -> np.ndarray:

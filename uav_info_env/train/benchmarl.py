@@ -130,7 +130,7 @@ class UavTask(Task):
 
 
 def suite_task(entry: str, suite: str | Path = SUITE, **config: Any) -> UavTaskClass:
-    """The benchmark suite's entry ``entry`` (by default of a checkout's ``baselines/suite_v1.toml``) as a task;
+    """The benchmark suite's entry ``entry`` (by default of a checkout's ``uav_info_env/benchmark/suites/v1.toml``) as a task;
     ``config`` adds ``max_steps`` (default: the entry's), ``dynamics``, ``action_kind``."""
     with open(suite, "rb") as f:
         entries = {e["name"]: e for e in tomllib.load(f)["entries"]}
