@@ -1,14 +1,14 @@
 """The communication sweep of suite v2: every policy on two layouts at six communication levels.
 
-    .venv/bin/python baselines/comm_sweep.py                       # the reference policies, all seeds
-    .venv/bin/python baselines/comm_sweep.py --ppo docs/checkpoints/dagger_entity_r2_s0.zip
-    .venv/bin/python baselines/comm_sweep.py --seeds-per-entry 1 --max-steps 100   # smoke test
-    .venv/bin/python baselines/comm_sweep.py --combine a/communication.json b/communication.json
+    .venv/bin/python -m baselines.comm_sweep                       # the reference policies, all seeds
+    .venv/bin/python -m baselines.comm_sweep --policy docs/checkpoints/dagger_entity_r2_s0.zip
+    .venv/bin/python -m baselines.comm_sweep --seeds-per-entry 1 --max-steps 100   # smoke test
+    .venv/bin/python -m baselines.comm_sweep --combine a/communication.json b/communication.json
 
 The suite's ``[communication_sweep]`` table names the layouts (entries of the suite: their maps,
 seeds, step limits and distance budgets) and the levels (a ``[communication]`` section each, from
 the paper's central station to no links at all). Each (layout, level) is played like a leaderboard
-entry (``leaderboard.py``'s episodes and metrics), and per policy, layout and level the script
+entry (``uav_info_env.benchmark``'s episodes and metrics), and per policy, layout and level the script
 reports bits / 100 m within the distance budget, the % of the initial entropy removed within it,
 redundant readings (of a target the team had resolved), same-sensor repeats (a reading of a target
 by a sensor model the team already has a reading of, which Sec. V-A says cannot make it more
@@ -27,18 +27,22 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import leaderboard as lb  # noqa: E402
-from rl_stats import mean_ci  # noqa: E402
+from uav_info_env import ScenarioError, UavInfoError
+from uav_info_env.benchmark import DEFAULT_POLICIES, load_suite, open_policies
+from uav_info_env.benchmark.board import json_safe
+from uav_info_env.benchmark.play import play
+from uav_info_env.benchmark.report import cell
+from uav_info_env.benchmark.stats import mean_ci
+from uav_info_env.benchmark.suite import layout_seed, scenario_of
+from uav_info_env.cli import HelpFormatter
 
-from uav_info_env.cli import HelpFormatter  # noqa: E402
-from script_options import Int, PathValue  # noqa: E402
+from baselines.script_options import Int, PathValue
+
+ROOT = Path(__file__).resolve().parents[1]
 
 METRICS = [
     ("bits_per_100m_budget", "bits / 100 m (budget)"),
@@ -51,61 +55,6 @@ METRICS = [
 HEADLINE = "bits_per_100m_budget"
 
 
-REFERENCE_POLICIES = ("random", "greedy", "informative_greedy", "privileged_routing")
-
-
-def check_sweep(suite: dict) -> None:
-    """The suite's ``[communication_sweep]`` table in form and meaning, before anything is
-    played: ``layouts`` name entries of the suite (with seeds), ``levels`` are tables of a
-    ``name`` and a ``communication`` section, and each level's section is valid on each layout's
-    map (the engine's own check). Raises ``ValueError`` naming the key at fault."""
-    sweep = suite.get("communication_sweep")
-    if not isinstance(sweep, dict):
-        raise ValueError("communication_sweep: expected a table with layouts and levels")
-    unknown = sorted(set(sweep) - {"layouts", "levels"})
-    if unknown:
-        raise ValueError(f"communication_sweep: unknown key(s) {unknown}; keys: ['layouts', 'levels']")
-    layouts, levels = sweep.get("layouts"), sweep.get("levels")
-    if not isinstance(layouts, list) or not layouts or not all(isinstance(name, str) for name in layouts):
-        raise ValueError(f"communication_sweep.layouts: expected a non-empty list of entry names, got {layouts!r:.80}")
-    if not isinstance(levels, list) or not levels:
-        raise ValueError(f"communication_sweep.levels: expected a non-empty list of tables, got {levels!r:.80}")
-    entries = {entry.get("name"): entry for entry in suite.get("entries", []) if isinstance(entry, dict)}
-    for i, layout in enumerate(layouts):
-        if layout not in entries:
-            raise ValueError(f"communication_sweep.layouts[{i}]: no entry named {layout!r}; entries: {sorted(map(str, entries))}")
-        seeds = entries[layout].get("seeds")
-        if not isinstance(seeds, list) or not seeds or not all(type(s) is int and 0 <= s < 2**64 for s in seeds):
-            raise ValueError(f"{layout}.seeds: expected a non-empty list of integers in [0, 2^64), got {seeds!r:.80}")
-    names = set()
-    for j, level in enumerate(levels):
-        where = f"communication_sweep.levels[{j}]"
-        if not isinstance(level, dict) or set(level) != {"name", "communication"}:
-            raise ValueError(f"{where}: expected a table of exactly 'name' and 'communication', got {level!r:.80}")
-        if not isinstance(level["name"], str) or not level["name"] or level["name"] in names:
-            raise ValueError(f"{where}.name: expected a name no other level has, got {level['name']!r:.80}")
-        names.add(level["name"])
-        if not isinstance(level["communication"], dict):
-            raise ValueError(f"{where}.communication: expected a table, got {level['communication']!r:.80}")
-    for entry in sweep_entries(suite):
-        try:
-            lb.scenario_of(entry, lb.layout_seed(entry, entry["seeds"][0]))
-        except (lb.uie.UavInfoError, ValueError, TypeError, OSError) as error:
-            j = [level["name"] for level in levels].index(entry["level"])
-            raise ValueError(f"communication_sweep.levels[{j}] ({entry['level']!r}) on {entry['layout_entry']!r}: {error}") from None
-
-
-def check_policies(names: list[str]) -> None:
-    """Every name a reference policy of the leaderboard (or an old alias of one)."""
-    for name in names:
-        try:
-            apf = lb.apf_planner(name)
-        except ValueError as error:  # an APF setting with an unknown extension
-            raise ValueError(f"--policies: {error}") from None
-        if name not in REFERENCE_POLICIES and apf is None:
-            raise ValueError(f"--policies: unknown policy {name!r}; policies: {[*REFERENCE_POLICIES, 'apf_paper', 'apf_plus']}")
-
-
 def sweep_entries(suite: dict) -> list[dict]:
     """One leaderboard entry per (layout, level): the layout's entry with the level's
     ``communication`` section, named ``"<layout> @ <level>"``."""
@@ -114,12 +63,27 @@ def sweep_entries(suite: dict) -> list[dict]:
     entries = []
     for layout in sweep["layouts"]:
         if layout not in base:
-            raise lb.uie.ScenarioError(f"communication_sweep.layouts: no entry named {layout!r}")
+            raise ScenarioError(f"communication_sweep.layouts: no entry named {layout!r}")
         for level in sweep["levels"]:
             entry = dict(base[layout], name=f"{layout} @ {level['name']}", communication=dict(level["communication"]))
             entry.update(layout_entry=layout, level=level["name"])
             entries.append(entry)
     return entries
+
+
+def check_levels(suite: dict) -> None:
+    """Each level's ``communication`` section valid on each layout's map (the engine's own check;
+    the suite's loader checks the sweep table's form), before anything is played. Raises
+    ``ValueError`` naming the level and the layout."""
+    levels = [level["name"] for level in suite["communication_sweep"]["levels"]]
+    for entry in sweep_entries(suite):
+        try:
+            scenario_of(entry, layout_seed(entry, entry["seeds"][0]))
+        except (UavInfoError, ValueError, TypeError, OSError) as error:
+            j = levels.index(entry["level"])
+            raise ValueError(
+                f"communication_sweep.levels[{j}] ({entry['level']!r}) on {entry['layout_entry']!r}: {error}"
+            ) from None
 
 
 def summarise(suite: dict, results: dict[str, list[dict]]) -> dict:
@@ -148,7 +112,7 @@ def summarise(suite: dict, results: dict[str, list[dict]]) -> dict:
 def vb_share(levels: list[dict], seeds: int) -> dict:
     """Sec. V-B per level and APF setting: the precise UAV's readings that follow a wide reading,
     over ``seeds`` episodes with the precise UAV started anywhere (``apf.py``'s aim)."""
-    import apf
+    from baselines import apf
 
     shares = {}
     for setting in ("apf_paper", "apf_plus"):
@@ -181,7 +145,7 @@ def markdown(suite: dict, summary: dict, vb: dict | None) -> str:
                 row = layouts.get(layout, {}).get(level)
                 if row is None:
                     continue
-                cells = [lb.cell(row[key]) for key, _ in METRICS] + [lb.cell(row["vs_central"])]
+                cells = [cell(row[key]) for key, _ in METRICS] + [cell(row["vs_central"])]
                 lines.append(f"| {policy} | {level} | {row['seeds']} | " + " | ".join(cells) + " |")
         lines.append("")
     if vb:
@@ -224,37 +188,27 @@ def plot(suite: dict, summary: dict, out: Path) -> Path:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=PathValue(), default=lb.DEFAULT_SUITE, help="the suite (TOML) with a [communication_sweep] table")
-    parser.add_argument("--policies", default="random,greedy,informative_greedy,apf_paper,apf_plus,privileged_routing", help="comma-separated reference policies")
+    parser.add_argument("--suite", default="v2", help="a shipped suite's name or a suite TOML file with a [communication_sweep] table")
+    parser.add_argument("--policies", default=",".join(DEFAULT_POLICIES), help="comma-separated reference policies")
     parser.add_argument("--ppo", type=PathValue(), action="append", default=[], help="learned checkpoint (.zip); repeatable")
     parser.add_argument("--seeds-per-entry", type=Int(1), default=None, help="the first K seeds of each layout (None: all)")
     parser.add_argument("--max-steps", type=Int(1, 2**64 - 1), default=None, help="cap every step limit (smoke tests)")
     parser.add_argument("--vb", type=Int(0), default=0, metavar="SEEDS", help="also measure Sec. V-B at every level over SEEDS episodes")
-    parser.add_argument("--out", type=PathValue(), default=lb.ROOT / "out" / "communication", help="output folder")
+    parser.add_argument("--out", type=PathValue(), default=ROOT / "out" / "communication", help="output folder")
     parser.add_argument("--combine", type=PathValue(), nargs="+", help="communication.json files of runs with other policies: merge instead of playing")
     args = parser.parse_args(argv)
 
     # Every value checked before anything is played: one line and exit status 2 for a bad one.
     try:
-        suite = lb.load_suite(args.suite)
-    except OSError as error:
-        parser.error(f"--suite: cannot read {args.suite}: {error.strerror or error}")
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError, lb.uie.UavInfoError, ValueError) as error:
-        parser.error(f"--suite: {args.suite}: {error}")
+        suite = load_suite(args.suite)
+    except UavInfoError as error:  # SuiteError: names the file, the entry and the field
+        parser.error(f"--suite: {error}")
     if "communication_sweep" not in suite:
         parser.error(f"--suite: {args.suite} has no [communication_sweep] table")
     try:
-        check_sweep(suite)
+        check_levels(suite)
     except ValueError as error:
         parser.error(f"--suite: {args.suite}: {error}")
-    names = [lb.POLICY_ALIASES.get(p, p) for p in args.policies.split(",") if p]
-    try:
-        check_policies(names)
-    except ValueError as error:
-        parser.error(str(error))
-    for checkpoint in args.ppo:
-        if not checkpoint.is_file():
-            parser.error(f"--ppo: no checkpoint at {checkpoint}")
     if args.out.exists() and not args.out.is_dir():
         parser.error(f"--out: {args.out} is not a folder")
     reports = []
@@ -268,6 +222,12 @@ def main(argv: list[str] | None = None) -> None:
         if not isinstance(report, dict) or not isinstance(report.get("episodes"), dict):
             parser.error(f"--combine: {path}: not a communication.json (no 'episodes' table)")
         reports.append(report)
+    if not args.combine:
+        specs = [p for p in args.policies.split(",") if p] + [str(c) for c in args.ppo]
+        try:
+            policies = open_policies(specs)
+        except UavInfoError as error:  # PolicyError: names the policy and why
+            parser.error(f"--policies/--ppo: {error}")
 
     if args.combine:
         results: dict[str, list[dict]] = {}
@@ -277,15 +237,15 @@ def main(argv: list[str] | None = None) -> None:
                 results.setdefault(policy, []).extend(episodes)
             vb = report.get("vb") or vb
     else:
-        policies = [(name, None) for name in names]
-        policies += [(f"ppo:{Path(c).stem}", c) for c in args.ppo]
-        results, _ = lb.evaluate({"entries": sweep_entries(suite)}, policies, args.seeds_per_entry, args.max_steps)
+        entries = [dict(e, seeds=e["seeds"][: args.seeds_per_entry]) for e in sweep_entries(suite)]
+        played = play(policies, {"version": suite["version"], "entries": entries}, args.max_steps)
+        results = {name: row.episodes for name, row in played.items()}
         vb = vb_share(suite["communication_sweep"]["levels"], args.vb) if args.vb else None
     summary = summarise(suite, results)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "COMMUNICATION.md").write_text(markdown(suite, summary, vb))
     report = {"suite": suite["version"], "summary": summary, "vb": vb, "episodes": results}
-    (args.out / "communication.json").write_text(json.dumps(lb.json_safe(report), indent=1))
+    (args.out / "communication.json").write_text(json.dumps(json_safe(report), indent=1))
     written = [args.out / "COMMUNICATION.md", args.out / "communication.json"]
     try:
         written.append(plot(suite, summary, args.out))

@@ -1,8 +1,8 @@
 """Imitate a reference planner: behaviour cloning, then DAgger, into the network PPO trains.
 
-    .venv/bin/python baselines/imitate.py --config baselines/configs/imitate_entity.toml --seed 0
-    .venv/bin/python baselines/imitate.py --config baselines/configs/imitate_entity.toml --seed 0 --resume
-    .venv/bin/python baselines/leaderboard.py --ppo out/imitate/model.zip
+    .venv/bin/python -m baselines.imitate --config baselines/configs/imitate_entity.toml --seed 0
+    .venv/bin/python -m baselines.imitate --config baselines/configs/imitate_entity.toml --seed 0 --resume
+    .venv/bin/python -m uav_info_env.benchmark --policy out/imitate/model.zip
 
 A run is its config file (``baselines/configs/imitate_*.toml``: any option below, with
 underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``--seed``; flags
@@ -61,7 +61,6 @@ import math
 import os
 import re
 import statistics
-import sys
 import time
 import warnings
 from pathlib import Path
@@ -75,9 +74,8 @@ from uav_info_env import policies
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import ppo  # noqa: E402
-from script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue  # noqa: E402
+from baselines import ppo
+from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 
 ROOT = Path(__file__).resolve().parents[1]
 # The expert's batched form (labels) and single-world form (evaluation), by name.

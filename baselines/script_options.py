@@ -210,7 +210,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     import importlib
 
-    importlib.import_module(args.script).parse_args(["--config", args.config])
+    importlib.import_module(f"baselines.{args.script}").parse_args(["--config", args.config])
     print(f"{args.config}: ok")
 
 

@@ -850,15 +850,9 @@ def _within(bounds: tuple, value) -> bool:
 
 
 def _script(name: str):
-    import sys
-    from pathlib import Path
-
-    baselines = str(Path(__file__).resolve().parents[1] / "baselines")
-    if baselines not in sys.path:
-        sys.path.insert(0, baselines)
     import importlib
 
-    return importlib.import_module(name)
+    return importlib.import_module(f"baselines.{name}")
 
 
 def training_config(script: str, values: dict) -> str:

@@ -10,7 +10,9 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from baseline_scripts import BASELINES, load_baseline  # noqa: E402
+from baseline_scripts import load_baseline  # noqa: E402
+
+SUITE_V2 = Path(__file__).resolve().parents[1] / "uav_info_env" / "benchmark" / "suites" / "v2.toml"
 
 
 def refused(capsys, run, *names: str) -> str:
@@ -71,7 +73,7 @@ def test_ppo_refuses_a_bad_config_value(tmp_path: Path, capsys, setting: str, na
         (["--team-share", "nan"], ["--team-share"]),
         (["--distance-penalty", "-1"], ["--distance-penalty"]),
         (["--init-from", "missing.zip"], ["--init-from", "missing.zip"]),
-        (["--init-from", str(BASELINES / "suite_v2.toml")], ["--init-from", "not a whole checkpoint"]),
+        (["--init-from", str(SUITE_V2)], ["--init-from", "not a whole checkpoint"]),
         (["--config", "missing.toml"], ["--config", "missing.toml"]),
     ],
 )
@@ -123,7 +125,7 @@ def test_every_option_has_a_schema() -> None:
 
 
 def sweep_suite(tmp_path: Path, old: str, new: str) -> Path:
-    text = (BASELINES / "suite_v2.toml").read_text()
+    text = SUITE_V2.read_text()
     assert old in text
     path = tmp_path / "suite.toml"
     path.write_text(text.replace(old, new, 1))
