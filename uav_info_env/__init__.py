@@ -2,10 +2,12 @@
 
 The public API is re-exported here. The package is split by concern: ``envs`` (the PettingZoo,
 Gymnasium and vector envs), ``policies`` (every reference policy), ``render`` (frames, videos,
-the 3-D replay, recordings) and ``train`` (SB3, RLlib and the networks); ``_core`` is the Rust
-extension, ``layout`` and ``scenario`` its layouts and scenario loading. Each layer imports only
-those before it in this list read backwards: ``train`` → ``envs`` → ``policies``/``render`` →
-``layout``/``scenario``/``optional`` → ``_core``.
+the 3-D replay, recordings), ``train`` (SB3, RLlib and the networks) and ``benchmark`` (the
+suites, play, statistics, the board and its command line, ``python -m uav_info_env.benchmark``);
+``_core`` is the Rust extension, ``layout`` and ``scenario`` its layouts and scenario loading.
+Each layer imports only those before it in this list read backwards: ``benchmark`` → ``train``
+→ ``envs`` → ``policies``/``render`` → ``layout``/``scenario``/``optional`` → ``_core`` (the
+benchmark reaches ``train`` only inside the adapters that need a framework).
 
 Classes are labelled ``1..K`` as in the paper; readings are labelled by each sensor's
 ``readings`` array (``0`` is the explicit out-of-range symbol of ``range_limited(...,

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import uav_info_env as uie
-from uav_info_env.benchmark import Board, Row, load_suite, metrics, policy, report, stats
+from uav_info_env.benchmark import Board, Row, load_suite, metrics, open_policy, policy, report, stats
 from uav_info_env.benchmark import board as board_module
 from uav_info_env.benchmark import suite as suite_module
 from uav_info_env.benchmark.cli import main
@@ -191,7 +191,7 @@ def test_apf_settings_and_their_ablation_steps() -> None:
     assert policy.apf_planner("apf_paper+escape") == dict(paper, escape_min_value=1.0)
     assert policy.apf_planner("greedy") is None and policy.apf_planner("apf_plus-speed") is None
     with pytest.raises(policy.PolicyError, match="apf_plus-speed"):
-        policy.open_policy("apf_plus-speed")
+        open_policy("apf_plus-speed")
     # apf_plus is the planner's defaults: the scenario's [planner] table unchanged.
     defaults = uie.load_scenario("paper_heterogeneous").to_dict()["planner"]
     assert {k: defaults[k] for k in plus} == plus

@@ -16,10 +16,12 @@ Ray), ``metrics`` (one episode's scores), ``stats`` (intervals, IQM, probability
 The statistics need the ``stats`` extra; ``--help`` does not.
 """
 
-from .board import Board, Row
+from .board import BoardData, Row
 from .errors import BoardError, PolicyError, SuiteError
 from .evaluate import evaluate, merge, open_policies
-from .policy import BUILTIN_POLICIES, DEFAULT_POLICIES, BoardPolicy, open_policy
+from .output import Board
+from .policy import BUILTIN_POLICIES, DEFAULT_POLICIES, BoardPolicy
+from .specs import open_policy
 from .suite import DEFAULT_SUITE, load_suite, scenario_of, suite_names
 
 __all__ = [
@@ -27,6 +29,7 @@ __all__ = [
     "DEFAULT_POLICIES",
     "DEFAULT_SUITE",
     "Board",
+    "BoardData",
     "BoardError",
     "BoardPolicy",
     "PolicyError",

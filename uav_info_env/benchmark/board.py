@@ -18,7 +18,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from ..envs.parallel import parallel_env
 from . import stats
@@ -28,7 +28,9 @@ from .metrics import COLLISION_KINDS, CURVE_DISTANCES, HEADLINE, METRICS
 from .policy import BUILTIN_POLICIES
 from .suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
 
-__all__ = ["Board", "FORMAT", "Row"]
+__all__ = ["BoardData", "FORMAT", "Row"]
+
+B = TypeVar("B", bound="BoardData")
 
 FORMAT = 2
 """The board JSON's format version (1: boards written before the statistics were stored; they are
@@ -138,8 +140,9 @@ def entry_info(suite: Suite) -> list[dict[str, Any]]:
     ]
 
 
-class Board:
-    """The rows of one suite run with one step cap and default budget (see the module doc)."""
+class BoardData:
+    """The rows of one suite run with one step cap and default budget (see the module doc); the
+    outputs (page, CSV, files) are `uav_info_env.benchmark.output.Board`'s."""
 
     def __init__(self, suite: Suite, max_steps_cap: int | None = None,
                  distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> None:  # fmt: skip
@@ -247,38 +250,6 @@ class Board:
             for name, row in self.rows.items()
         }
 
-    # ------------------------------------------------------------------ outputs
-    def markdown(self) -> str:
-        """The board's Markdown page (`uav_info_env.benchmark.report.markdown`)."""
-        from .report import markdown
-
-        return markdown(self)
-
-    def csv(self) -> str:
-        """One CSV line per (policy, entry, seed) (`uav_info_env.benchmark.report.csv_episodes`)."""
-        from .report import csv_episodes
-
-        return csv_episodes(self)
-
-    def marl_eval(self) -> dict[str, Any]:
-        """marl-eval's raw-data JSON of the board (`uav_info_env.benchmark.report.marl_eval`)."""
-        from .report import marl_eval
-
-        return marl_eval(self)
-
-    def write(self, out: str | Path, plots: bool = True) -> list[Path]:
-        """Every output file into the folder ``out``, atomically (`uav_info_env.benchmark.output`)."""
-        from .output import write_board
-
-        return write_board(self, Path(out), plots=plots)
-
-    def merge_into(self, path: str | Path, replace: bool = False) -> Board:
-        """The board saved at ``path`` with this board's rows added (see `add`)."""
-        published = Board.load(Path(path), self.suite, self.max_steps_cap, self.distance_budget)
-        for row in self.rows.values():
-            published.add(row, replace=replace)
-        return published
-
     # ------------------------------------------------------------------ JSON
     def to_json(self) -> dict[str, Any]:
         """The board as a JSON object (NaN as null), statistics included."""
@@ -311,10 +282,11 @@ class Board:
         return json_safe(report)
 
     @classmethod
-    def load(cls, path: Path, suite: Suite, max_steps_cap: int | None = None,
-             distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> Board:  # fmt: skip
+    def load(cls: type[B], path: Path, suite: Suite, max_steps_cap: int | None = None,
+             distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> B:  # fmt: skip
         """The board saved at ``path`` (format 1 or 2), checked against ``suite`` and the run's
-        step cap and budget; raises `BoardError` naming the file and the field."""
+        step cap and budget; raises `BoardError` naming the file and the field. Returns an
+        instance of the class it is called on."""
         report = _read_json(path)
         board = cls(suite, max_steps_cap, distance_budget)
         fmt = report.get("format", 1)

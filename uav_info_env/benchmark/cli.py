@@ -122,7 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .board import Board
+    from .output import Board
     from .errors import BoardError, PolicyError, SuiteError
     from .evaluate import check_run_arguments, open_policies
     from .output import write_board

@@ -7,10 +7,12 @@ import math
 from pathlib import Path
 from typing import Any, Sequence
 
-from .board import Board, Row
+from .board import Row
 from .errors import PolicyError, SuiteError
+from .output import Board
 from .play import play, progress_bar
-from .policy import BoardPolicy, open_policy
+from .policy import BoardPolicy
+from .specs import open_policy
 from .suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_SUITE, Suite, load_suite, select
 
 __all__ = ["evaluate", "merge", "open_policies"]

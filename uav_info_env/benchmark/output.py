@@ -1,6 +1,8 @@
-"""Writing a board's files so that an interrupted write leaves the previous board as it was:
-every file is written into a temporary folder beside them, then all are renamed into place
-(``os.replace``, atomic per file) with Ctrl-C held off until the last rename."""
+"""A board and its outputs: `Board` is the board data (`uav_info_env.benchmark.board.BoardData`)
+that writes itself, and `write_board` writes its files so that an interrupted write leaves the
+previous board as it was: every file is written into a temporary folder beside them, then all
+are renamed into place (``os.replace``, atomic per file) with Ctrl-C held off until the last
+rename."""
 
 from __future__ import annotations
 
@@ -13,11 +15,11 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
-from .board import Board
+from .board import BoardData
 from .plots import write_plots
 from .report import csv_episodes, csv_summary, latex_table, markdown, marl_eval
 
-__all__ = ["BOARD_FILES", "PLOT_FILES", "write_board"]
+__all__ = ["BOARD_FILES", "Board", "PLOT_FILES", "write_board"]
 
 BOARD_FILES = ("LEADERBOARD.md", "leaderboard.json", "episodes.csv", "summary.csv", "leaderboard.tex", "marl_eval.json")
 PLOT_FILES = ("entries.png", "entropy_vs_distance.png", "density.png")
@@ -39,7 +41,7 @@ def _interrupts_held() -> Iterator[None]:
             raise KeyboardInterrupt
 
 
-def write_board(board: Board, out: Path, plots: bool = True, written_by: str | None = None) -> list[Path]:
+def write_board(board: BoardData, out: Path, plots: bool = True, written_by: str | None = None) -> list[Path]:
     """The board's page, JSON, CSV tables, LaTeX table, marl-eval JSON and (``plots``) figures
     into ``out``; a figure the board has no data for is removed if an older one is there.
     Returns the files written."""
@@ -63,3 +65,32 @@ def write_board(board: Board, out: Path, plots: bool = True, written_by: str | N
                 for stale in set(PLOT_FILES) - set(figures):
                     (out / stale).unlink(missing_ok=True)
     return [out / name for name in names]
+
+
+class Board(BoardData):
+    """What `uav_info_env.benchmark.evaluate` returns and `Board.load` reads: the board data,
+    with its outputs."""
+
+    def markdown(self) -> str:
+        """The board's Markdown page (`uav_info_env.benchmark.report.markdown`)."""
+        return markdown(self)
+
+    def csv(self) -> str:
+        """One CSV line per (policy, entry, seed) (`uav_info_env.benchmark.report.csv_episodes`)."""
+        return csv_episodes(self)
+
+    def marl_eval(self) -> dict[str, Any]:
+        """marl-eval's raw-data JSON of the board (`uav_info_env.benchmark.report.marl_eval`)."""
+        return marl_eval(self)
+
+    def write(self, out: str | Path, plots: bool = True) -> list[Path]:
+        """Every output file into the folder ``out``, atomically (`write_board`)."""
+        return write_board(self, Path(out), plots=plots)
+
+    def merge_into(self, path: str | Path, replace: bool = False) -> Board:
+        """The board saved at ``path`` with this board's rows added (`BoardData.add`: a row of
+        another source under an existing name is refused unless ``replace``)."""
+        published = Board.load(Path(path), self.suite, self.max_steps_cap, self.distance_budget)
+        for row in self.rows.values():
+            published.add(row, replace=replace)
+        return published

@@ -26,7 +26,8 @@ import numpy as np
 from ..envs.parallel import parallel_env
 from .errors import PolicyError
 from .metrics import EpisodeTracker
-from .policy import BoardPolicy, Incompatible, open_policy
+from .policy import BoardPolicy, Incompatible
+from .specs import open_policy
 from .suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_TIME_BUDGET_S, Suite, entry_budgets, layout_seed, scenario_of
 
 __all__ = ["Played", "play", "play_entry", "run_episode"]

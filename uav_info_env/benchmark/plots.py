@@ -12,14 +12,14 @@ import numpy as np
 
 from ..optional import require
 from . import stats
-from .board import Board
+from .board import BoardData
 from .metrics import CURVE_DISTANCES, HEADLINE
 from .policy import NOT_FAIR
 
 __all__ = ["write_plots"]
 
 
-def write_plots(board: Board, out: Path) -> list[Path]:
+def write_plots(board: BoardData, out: Path) -> list[Path]:
     """``entries.png``, ``entropy_vs_distance.png`` and (with a density entry played)
     ``density.png`` into ``out``; returns the files written."""
     matplotlib = require("matplotlib", "the board's plots")

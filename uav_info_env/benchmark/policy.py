@@ -1,6 +1,6 @@
-"""One protocol for every policy the benchmark plays: `open_policy` turns a specification (a
-built-in name, ``module:attr``, a checkpoint file, or a live object) into a `BoardPolicy`, once;
-the play loop only ever talks to that.
+"""One protocol for every policy the benchmark plays: `uav_info_env.benchmark.specs.open_policy`
+turns a specification (a built-in name, ``module:attr``, a checkpoint file, or a live object)
+into a `BoardPolicy`, once; the play loop only ever talks to that.
 
 A `BoardPolicy` carries its row name, where it came from (``source``: a row is one policy), the
 env record of a checkpoint (the env it was trained in), and per entry the env it needs
@@ -22,9 +22,7 @@ which).
 from __future__ import annotations
 
 import hashlib
-import importlib
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Protocol
@@ -44,7 +42,9 @@ __all__ = [
     "NOT_FAIR",
     "PolicyError",
     "apf_planner",
-    "open_policy",
+    "python_policy",
+    "reference_policy",
+    "row_policy",
 ]
 
 # Labels of policies that are not fair competitors (they know more than the env shows).
@@ -66,7 +66,6 @@ APF_EXTENSIONS = {"attraction": "attraction_min_value", "escape": "escape_min_va
 BUILTIN_POLICIES = DEFAULT_POLICIES + tuple(
     f"{base}{sign}{ext}" for base, sign in (("apf_plus", "-"), ("apf_paper", "+")) for ext in APF_EXTENSIONS
 )
-CHECKPOINT_SUFFIXES = (".zip", ".pt", ".pth")
 
 
 def apf_planner(name: str) -> dict[str, Any] | None:
@@ -244,35 +243,8 @@ def file_digest(path: Path) -> str:
     return digest.hexdigest()[:16]
 
 
-def open_policy(spec: Any, name: str | None = None) -> BoardPolicy:
-    """The `BoardPolicy` of ``spec``: a built-in name (`BUILTIN_POLICIES`), ``"module:attr"``
-    (imported from the usual import path: a class or factory of the convention in the module
-    doc), a checkpoint file (``.zip``: stable-baselines3; ``.pt``/``.pth``: a TorchScript or
-    pickled torch module, a TorchRL policy module or a BenchMARL experiment checkpoint; a
-    folder: an RLlib checkpoint), or a live object (a policy class or factory, an SB3 model, a
-    ``torch.nn.Module``, a TorchRL ``TensorDictModule``). ``name`` is the row's name (default: the
-    built-in's name, ``attr`` or the checkpoint's file name). Loading a checkpoint runs code from
-    it: open only checkpoints you trust. Raises `PolicyError` naming the spec."""
-    from . import adapters
-
-    if isinstance(spec, (str, os.PathLike)):
-        text = os.fspath(spec)
-        if text in BUILTIN_POLICIES:
-            return _builtin(text, name)
-        path = Path(text)
-        if path.suffix in CHECKPOINT_SUFFIXES or path.is_dir() or (path.exists() and ":" not in text):
-            if not path.exists():
-                raise PolicyError(f"policy: {text!r}: no such checkpoint file")
-            return adapters.open_checkpoint(path, name)
-        if ":" in text:
-            return _from_module(text, name)
-        raise PolicyError(
-            f"policy: {text!r} is not a built-in ({', '.join(BUILTIN_POLICIES)}), a module:attr or a checkpoint file"
-        )
-    return adapters.open_object(spec, name)
-
-
-def _builtin(text: str, name: str | None) -> BoardPolicy:
+def reference_policy(text: str, name: str | None = None) -> BoardPolicy:
+    """The built-in policy ``text`` (one of `BUILTIN_POLICIES`), one instance per world."""
     base = text if text in _REFERENCE else text.split("-")[0].split("+")[0]
     factory = _REFERENCE[base]
     return BoardPolicy(
@@ -283,26 +255,6 @@ def _builtin(text: str, name: str | None) -> BoardPolicy:
         planner=apf_planner(text) or {},
         spec=text,
     )
-
-
-def _from_module(text: str, name: str | None) -> BoardPolicy:
-    module_name, _, attr = text.partition(":")
-    if not module_name or not attr:
-        raise PolicyError(f"policy: {text!r}: expected module:attr (e.g. mypolicy:Policy)")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise PolicyError(f"policy: {text!r}: cannot import {module_name!r}: {exc}") from None
-    except Exception as exc:  # the user's module failed while importing
-        raise PolicyError(f"policy: {text!r}: importing {module_name!r} raised {type(exc).__name__}: {exc}") from None
-    target: Any = module
-    for part in attr.split("."):
-        if not hasattr(target, part):
-            raise PolicyError(f"policy: {text!r}: {module_name!r} has no attribute {attr!r}")
-        target = getattr(target, part)
-    if not callable(target):
-        raise PolicyError(f"policy: {text!r}: {attr!r} is not a class or factory (not callable)")
-    return python_policy(target, name or attr.split(".")[-1], source=text, spec=text)
 
 
 def python_policy(factory: Callable[[Any], Any], name: str, source: str, spec: Any = None) -> BoardPolicy:

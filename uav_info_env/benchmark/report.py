@@ -13,7 +13,7 @@ import math
 from typing import Any
 
 from . import stats
-from .board import Board
+from .board import BoardData
 from .metrics import COLLISION_KINDS, ENTRY_METRICS, HEADLINE, METRICS
 from .policy import NOT_FAIR, apf_planner
 
@@ -45,7 +45,7 @@ def label(name: str) -> str:
     return NOT_FAIR.get(name, name)
 
 
-def markdown(board: Board, written_by: str = "`python -m uav_info_env.benchmark`") -> str:
+def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchmark`") -> str:
     """The board's page."""
     suite = board.suite
     entries = [e["name"] for e in suite["entries"]]
@@ -129,7 +129,7 @@ def markdown(board: Board, written_by: str = "`python -m uav_info_env.benchmark`
     return "\n".join(lines) + "\n"
 
 
-def _entry_lines(board: Board, played: list[str], held_out: dict[str, bool], bounds: list[dict[str, Any]]) -> list[str]:
+def _entry_lines(board: BoardData, played: list[str], held_out: dict[str, bool], bounds: list[dict[str, Any]]) -> list[str]:
     names = list(board.rows)
     lines = [
         "",
@@ -155,7 +155,7 @@ def _entry_lines(board: Board, played: list[str], held_out: dict[str, bool], bou
     return lines
 
 
-def _bound_lines(board: Board, bounds: list[dict[str, Any]]) -> list[str]:
+def _bound_lines(board: BoardData, bounds: list[dict[str, Any]]) -> list[str]:
     if not bounds:
         return []
     by_pair = {(b["entry"], b["seed"]): b[HEADLINE] for b in bounds}
@@ -176,7 +176,7 @@ def _bound_lines(board: Board, bounds: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def _collision_lines(board: Board, statistics: dict[str, dict[str, Any]]) -> list[str]:
+def _collision_lines(board: BoardData, statistics: dict[str, dict[str, Any]]) -> list[str]:
     lines = [
         "",
         "Collisions per episode by what was hit, and local minima detected per UAV-episode (APF settings only):",
@@ -191,7 +191,7 @@ def _collision_lines(board: Board, statistics: dict[str, dict[str, Any]]) -> lis
     return lines
 
 
-def _ablation_lines(board: Board) -> list[str]:
+def _ablation_lines(board: BoardData) -> list[str]:
     """The APF ablation: each APF setting against apf_paper and apf_plus, paired by (entry, seed)."""
     settings = [n for n, row in board.rows.items() if apf_planner(n) is not None and row.source == f"built-in {n}"]
     if len(settings) < 2:
@@ -222,13 +222,13 @@ def _ablation_lines(board: Board) -> list[str]:
     return lines
 
 
-def _density_levels(board: Board) -> list[dict[str, Any]]:
+def _density_levels(board: BoardData) -> list[dict[str, Any]]:
     played = set(board.played_entries())
     levels = [e for e in board.suite["entries"] if e.get("sweep") in ("density", "clutter") and e["name"] in played]
     return sorted(levels, key=lambda e: (e["sweep"], e.get("density_per_ha", 0)))
 
 
-def _density_lines(board: Board) -> list[str]:
+def _density_lines(board: BoardData) -> list[str]:
     """The density and clutter sweeps: per level played, the headline per policy and APF local
     minima per UAV-episode."""
     levels = _density_levels(board)
@@ -253,7 +253,7 @@ def _density_lines(board: Board) -> list[str]:
     return lines
 
 
-def _notes(board: Board) -> list[str]:
+def _notes(board: BoardData) -> list[str]:
     lines: list[str] = []
     for name, row in board.rows.items():
         refit = {e["entry"]: e["target_slots"] for e in row.episodes if e.get("target_slots") is not None}
@@ -277,7 +277,7 @@ def _notes(board: Board) -> list[str]:
 # ----------------------------------------------------------------------------- exports
 
 
-def csv_episodes(board: Board) -> str:
+def csv_episodes(board: BoardData) -> str:
     """One line per (policy, entry, seed): the episode's metrics (empty: undefined)."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
@@ -289,7 +289,7 @@ def csv_episodes(board: Board) -> str:
     return out.getvalue()
 
 
-def csv_summary(board: Board) -> str:
+def csv_summary(board: BoardData) -> str:
     """One line per policy: episodes, the headline's IQM and interval, each metric's mean and
     95 % t half-width."""
     out = io.StringIO()
@@ -313,7 +313,7 @@ def _tex(text: str) -> str:
     return text
 
 
-def latex_table(board: Board) -> str:
+def latex_table(board: BoardData) -> str:
     """A booktabs table: per policy the headline's IQM [95 % CI], mean ± CI, accuracy and
     collisions."""
     lines = [
@@ -332,7 +332,7 @@ def latex_table(board: Board) -> str:
     return "\n".join(lines)
 
 
-def marl_eval(board: Board, env_name: str = "uav_info_env") -> dict[str, Any]:
+def marl_eval(board: BoardData, env_name: str = "uav_info_env") -> dict[str, Any]:
     """marl-eval's raw-data JSON: environment → task (entry) → algorithm (row) → run (``run_<seed>``)
     → ``step_0`` with ``step_count`` (the episode's steps are not stored: the evaluation's
     index, 0) and each metric as a one-episode list, plus ``absolute_metrics``. Run and step names
