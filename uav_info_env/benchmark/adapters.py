@@ -10,8 +10,10 @@ actions, clipped to the action box [-1, 1]).
   ``policy.predict(..., deterministic=True)``. A ``.zip``'s algorithm is read from its JSON
   ``data`` entry (the policy class's module, PPO's ``clip_range``) before anything is loaded.
 - torch: a ``torch.nn.Module`` mapping ``(B, obs_size)`` float32 observations to ``(B, 4)``
-  actions, live or saved (``torch.jit.save``, or ``torch.save`` of the whole module; a
-  ``state_dict`` alone is refused: it has no network to run).
+  actions, live or saved: ``torch.save`` of the whole module, TorchScript (``torch.jit.save``),
+  or a ``torch.export`` program (``torch.export.save`` to a ``.pt2`` file, exported with a
+  dynamic batch dimension: the board stacks a varying number of agents). A ``state_dict`` alone
+  is refused: it has no network to run.
 - TorchRL: a ``TensorDictModule`` (or a sequence, a ``ProbabilisticActor``) as trained on
   ``PettingZooWrapper(uav_info_env.parallel_env(...))``: the wrapper puts the agents in one group
   ``"uav"``, so the module reads ``("uav", "observation")`` of shape ``(worlds, agents,
@@ -76,21 +78,28 @@ def _why(exc: BaseException) -> str:
 
 def open_checkpoint(path: Path, name: str | None) -> BoardPolicy:
     """The policy saved at ``path`` (see the module doc for the formats): a folder is an RLlib
-    checkpoint, a ``.zip`` an SB3 model, anything else a torch file (TorchScript, a pickled
-    module, a BenchMARL experiment checkpoint)."""
+    checkpoint, a ``.zip`` an SB3 model, a ``.pt2`` a ``torch.export`` program, anything else a
+    torch file (TorchScript, a pickled module, a BenchMARL experiment checkpoint)."""
     if path.is_dir():
         return rllib_policy(path, name)
     if path.suffix == ".zip":
         return sb3_checkpoint_policy(path, name)
     torch = _require("torch", f"policy {path}", "train")
     digest = file_digest(path)
-    try:
-        loaded: Any = torch.jit.load(str(path), map_location="cpu")
-    except Exception:  # not TorchScript: a pickled module or a BenchMARL checkpoint
+    loaded: Any = None
+    if path.suffix == ".pt2":
         try:
-            loaded = torch.load(str(path), map_location="cpu", weights_only=False)
+            loaded = torch.export.load(str(path)).module()
         except Exception as exc:
-            raise PolicyError(f"policy: {path}: not a torch checkpoint this benchmark reads ({_why(exc)})") from None
+            raise PolicyError(f"policy: {path}: not a torch.export program ({_why(exc)})") from None
+    else:
+        try:
+            loaded = _load_torchscript(torch, path)
+        except Exception:  # not TorchScript: a pickled module or a BenchMARL checkpoint
+            try:
+                loaded = torch.load(str(path), map_location="cpu", weights_only=False)
+            except Exception as exc:
+                raise PolicyError(f"policy: {path}: not a torch checkpoint this benchmark reads ({_why(exc)})") from None
     if isinstance(loaded, dict):
         if _is_benchmarl_state(loaded):
             return benchmarl_policy(path, name)
@@ -105,6 +114,18 @@ def open_checkpoint(path: Path, name: str | None) -> BoardPolicy:
     policy.source = f"{policy.kind} checkpoint sha256:{digest} ({path.name})"
     policy.spec = str(path)
     return policy
+
+
+def _load_torchscript(torch: Any, path: Path) -> Any:
+    """A TorchScript module (``torch.jit.save``). Releases of torch that dropped TorchScript
+    from the public API (``torch.jit.load`` gone) still ship its loader in
+    ``torch.jit._serialization``: files saved with earlier releases keep playing."""
+    load = getattr(torch.jit, "load", None)
+    if load is None:
+        from torch.jit import _serialization
+
+        load = _serialization.load
+    return load(str(path), map_location="cpu")
 
 
 def open_object(obj: Any, name: str | None) -> BoardPolicy:
@@ -265,7 +286,10 @@ def torch_module_policy(module: Any, name: str, source: str, obs_size: int | Non
     target slots are refitted to it); default: its first linear layer's input width, if any."""
     import torch
 
-    module.eval()
+    try:
+        module.eval()
+    except NotImplementedError:  # a torch.export program's module: its mode was fixed at export
+        pass
     if obs_size is None:
         obs_size = _input_width(module)
 
