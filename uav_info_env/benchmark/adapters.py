@@ -21,9 +21,10 @@ actions, clipped to the action box [-1, 1]).
   ``"action"``) gets ``(B, obs_size)`` rows. It runs under ``set_exploration_type(DETERMINISTIC)``
   (a ``ProbabilisticActor`` plays its distribution's deterministic action, e.g. a
   ``TanhNormal``'s tanh of the mean). Live or saved with ``torch.save``.
-- BenchMARL: an experiment checkpoint (``<experiment>/checkpoints/checkpoint_*.pt``), restored
-  with ``Experiment.reload_from_file`` (which reads the experiment's ``config.pkl`` beside the
-  ``checkpoints`` folder); its policy acts as a TorchRL module on its group's keys.
+- BenchMARL: an experiment checkpoint (``<experiment>/checkpoints/checkpoint_*.pt``, in its
+  experiment folder as BenchMARL wrote it), restored with ``Experiment.reload_from_file`` (which
+  reads the experiment's ``config.pkl`` beside the ``checkpoints`` folder); its policy acts as a
+  TorchRL module on its group's keys.
 - RLlib: a checkpoint folder (``Algorithm.save_to_path``) of the new API stack: the RLModules
   in ``learner_group/learner/rl_module/<module id>``. One module acts for every UAV; several
   are this package's one policy per sensor type (``baselines/rllib_ppo.py --policies
@@ -251,7 +252,6 @@ def _shape_fit(shape: tuple[int, ...] | None, agents: int | None = None) -> Call
 
     def fit(scenario: Any) -> dict[str, Any]:
         from ..envs.parallel import parallel_env
-        from ..train.sb3 import target_slots_fitting
 
         env = parallel_env(scenario)
         if agents is not None and len(env.possible_agents) != agents:
@@ -259,12 +259,30 @@ def _shape_fit(shape: tuple[int, ...] | None, agents: int | None = None) -> Call
         own = env.observation_space(env.possible_agents[0]).shape
         if shape is None or own is None or own == shape:
             return {}
-        slots = target_slots_fitting(shape, scenario)
+        slots = _target_slots_fitting(shape, scenario)
         if slots is None:
             raise Incompatible(f"the policy takes observations of shape {shape}, this entry's are {own}")
         return {"observation__target_slots": slots}
 
     return fit
+
+
+def _target_slots_fitting(shape: tuple[int, ...], scenario: Any) -> int | None:
+    """The target slot count giving ``scenario``'s agents flat observations of ``shape`` (None:
+    none does). ``uav_info_env.train.sb3.target_slots_fitting`` without its module's
+    stable-baselines3 import: a torch, TorchRL or BenchMARL policy does not need SB3."""
+    from ..envs.parallel import parallel_env
+
+    if len(shape) != 1:
+        return None
+
+    def size(slots: int) -> int:
+        env = parallel_env(scenario, observation__target_slots=slots)
+        return int(np.prod(env.observation_space(env.possible_agents[0]).shape or (0,)))
+
+    one, per_slot = size(1), size(2) - size(1)
+    slots, rest = divmod(int(shape[0]) - (one - per_slot), per_slot)
+    return slots if rest == 0 and slots >= 1 else None
 
 
 # ----------------------------------------------------------------------------- torch
@@ -383,8 +401,11 @@ def _is_benchmarl_state(state: dict[Any, Any]) -> bool:
 
 def benchmarl_policy(path: Path, name: str | None) -> BoardPolicy:
     """A BenchMARL experiment checkpoint (``checkpoint_*.pt``), restored with its experiment's
-    configuration (``Experiment.reload_from_file``: the experiment's ``config.pkl`` two levels
-    up); its policy acts through `torchrl_policy` on the experiment's one group."""
+    configuration (``Experiment.reload_from_file``: the experiment's ``config.pkl``, which
+    BenchMARL writes two levels up for runs from Python and from its hydra runner alike); its
+    policy acts through `torchrl_policy` on the experiment's one group. Restoring builds the
+    experiment as BenchMARL does (its env, collector and losses), on the CPU and without
+    loggers; it rewrites the experiment folder's ``config.pkl``."""
     _require("benchmarl", f"policy {path}", "benchmarl")
     from benchmarl.experiment import Experiment
 
@@ -393,8 +414,12 @@ def benchmarl_policy(path: Path, name: str | None) -> BoardPolicy:
             f"policy: {path}: a BenchMARL checkpoint without its experiment's config.pkl "
             f"(expected in {path.resolve().parent.parent}): keep the experiment folder as BenchMARL wrote it"
         )
+    # Restored to act here: on the CPU, in the checkpoint's own folder (not the save folder of
+    # the machine it was trained on), with no loggers (a wandb logger would go online).
+    patch = {"sampling_device": "cpu", "train_device": "cpu", "buffer_device": "cpu", "restore_map_location": "cpu",
+             "save_folder": None, "loggers": []}  # fmt: skip
     try:
-        experiment = Experiment.reload_from_file(str(path))
+        experiment = Experiment.reload_from_file(str(path), experiment_patch=patch)
     except Exception as exc:
         raise PolicyError(f"policy: {path}: cannot restore the BenchMARL experiment ({_why(exc)})") from None
     groups = list(experiment.group_map)
