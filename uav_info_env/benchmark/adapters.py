@@ -416,7 +416,7 @@ def benchmarl_policy(path: Path, name: str | None) -> BoardPolicy:
         )
     # Restored to act here: on the CPU, in the checkpoint's own folder (not the save folder of
     # the machine it was trained on), with no loggers (a wandb logger would go online).
-    patch = {"sampling_device": "cpu", "train_device": "cpu", "buffer_device": "cpu", "restore_map_location": "cpu",
+    patch: dict[str, Any] = {"sampling_device": "cpu", "train_device": "cpu", "buffer_device": "cpu", "restore_map_location": "cpu",
              "save_folder": None, "loggers": []}  # fmt: skip
     try:
         experiment = Experiment.reload_from_file(str(path), experiment_patch=patch)
