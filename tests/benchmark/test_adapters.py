@@ -347,7 +347,6 @@ def rllib_mean(path: Path, module_id: str):
     return mean
 
 
-@pytest.mark.slow
 def test_rllib_checkpoint_acts_for_each_uav_with_its_sensors_module(rllib_checkpoint: Path, tmp_path: Path) -> None:
     means = {m: rllib_mean(rllib_checkpoint, m) for m in ("sensor_0", "sensor_1")}
     policy = open_policy(rllib_checkpoint, "rllib")
@@ -432,3 +431,18 @@ def test_slot_refit_without_sb3_is_the_sb3_modules_refit() -> None:
     for width in range(obs_size() - 40, obs_size() + 40):
         assert _target_slots_fitting((width,), scenario) == target_slots_fitting((width,), scenario), width
     assert _target_slots_fitting((obs_size(),), scenario) is not None
+
+
+def test_a_module_of_a_package_not_installed_says_which(tmp_path: Path, monkeypatch) -> None:
+    torch = pytest.importorskip("torch")
+    package = tmp_path / "pkg"
+    package.mkdir()
+    (package / "gone_policy_pkg.py").write_text("import torch\nclass Net(torch.nn.Linear):\n    pass\n")
+    monkeypatch.syspath_prepend(str(package))
+    import gone_policy_pkg
+
+    torch.save(gone_policy_pkg.Net(3, 4), tmp_path / "net.pt")
+    monkeypatch.delitem(sys.modules, "gone_policy_pkg")
+    monkeypatch.setattr(sys, "path", [p for p in sys.path if p != str(package)])
+    with pytest.raises(PolicyError, match=r"net\.pt needs gone_policy_pkg, which is not installed"):
+        open_policy(tmp_path / "net.pt")

@@ -99,6 +99,8 @@ def open_checkpoint(path: Path, name: str | None) -> BoardPolicy:
         except Exception:  # not TorchScript: a pickled module or a BenchMARL checkpoint
             try:
                 loaded = torch.load(str(path), map_location="cpu", weights_only=False)
+            except ModuleNotFoundError as exc:  # the pickle names a class of a package not installed here
+                raise PolicyError(f"policy {path} needs {exc.name}, which is not installed") from None
             except Exception as exc:
                 raise PolicyError(f"policy: {path}: not a torch checkpoint this benchmark reads ({_why(exc)})") from None
     if isinstance(loaded, dict):
