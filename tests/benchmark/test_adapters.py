@@ -303,6 +303,34 @@ def test_torchrl_probabilistic_actor_plays_its_deterministic_action(tmp_path: Pa
     assert_plays(open_policy(tmp_path / "actor.pt"), reference)
 
 
+def test_torchrl_multiagent_network_acts_per_agent_and_refuses_other_team_sizes() -> None:
+    torch = pytest.importorskip("torch")
+    pytest.importorskip("torchrl")
+    from tensordict import TensorDict
+    from tensordict.nn import TensorDictModule
+    from torchrl.modules import MultiAgentMLP
+
+    from uav_info_env.benchmark.policy import Incompatible
+
+    torch.manual_seed(0)
+    net = MultiAgentMLP(n_agent_inputs=obs_size(), n_agent_outputs=4, n_agents=2, centralized=False,
+                        share_params=False, depth=1, num_cells=8)  # fmt: skip
+    module = TensorDictModule(net, in_keys=[("uav", "observation")], out_keys=[("uav", "action")])
+    policy = open_policy(module, "per_agent")
+    checked = 0
+    for observations, actions in board_actions(policy):
+        obs = torch.as_tensor(np.stack([observations["uav_0"], observations["uav_1"]]))[None]
+        with torch.no_grad():
+            expected = module(TensorDict({"uav": TensorDict({"observation": obs}, batch_size=[1, 2])}, batch_size=[1]))
+        for j, agent in enumerate(("uav_0", "uav_1")):  # each agent its own network, in agent order
+            np.testing.assert_allclose(actions[agent], np.clip(expected["uav", "action"][0, j].numpy(), -1, 1), rtol=1e-5, atol=1e-6)
+            checked += 1
+    assert checked == 2 * 3 * len(SEEDS)
+    four = next(e for e in load_suite("v2")["entries"] if e["name"] == "procedural_4uav")
+    with pytest.raises(Incompatible, match="teams of 2 UAVs, this entry has 4"):
+        policy.env_kwargs(scenario_of(four, None))
+
+
 # ----------------------------------------------------------------------------- RLlib
 
 

@@ -359,6 +359,15 @@ class _GroupModule:
         return np.clip(actions.reshape(worlds, agents, 4), -1.0, 1.0)
 
 
+def _multiagent_net(module: Any) -> Any:
+    """``module``'s first TorchRL multi-agent network (one input per agent of a fixed team), if any."""
+    try:
+        from torchrl.modules.models.multiagent import MultiAgentNetBase
+    except ImportError:
+        return None
+    return next((m for m in module.modules() if isinstance(m, MultiAgentNetBase)), None)
+
+
 def torchrl_policy(
     module: Any, name: str, source: str, group: str = "uav", obs_size: int | None = None, agents: int | None = None
 ) -> BoardPolicy:
@@ -366,14 +375,20 @@ def torchrl_policy(
     group's keys (``(group, "observation")`` in, ``(group, "action")`` out) it gets every world's
     observations as ``(worlds, agents, obs_size)`` (zeros for finished worlds and collided UAVs,
     whose actions are ignored); on flat keys, ``(B, obs_size)`` rows of the live agents.
-    ``obs_size`` (default: its first linear layer's input width) refits an entry's target
-    slots; ``agents`` refuses entries of another team size (a per-agent network)."""
+    ``obs_size`` (default: a multi-agent network's per-agent input width, else its first
+    linear layer's input width) refits an entry's target slots; ``agents`` (default: a
+    multi-agent network's ``n_agents``) refuses entries of another team size."""
     import torch
     from tensordict import TensorDict
     from torchrl.envs.utils import set_exploration_type
 
     in_keys = list(getattr(module, "in_keys", []))
     module.eval()
+    net = _multiagent_net(module)
+    if net is not None:  # a network of a fixed team size (TorchRL's MultiAgentMLP and the like)
+        agents = int(net.n_agents) if agents is None else agents
+        width = getattr(net, "n_agent_inputs", None)
+        obs_size = int(width) if obs_size is None and width is not None else obs_size
     if obs_size is None:
         obs_size = _input_width(module)
     fit = _shape_fit(None if obs_size is None else (obs_size,), agents)
