@@ -416,11 +416,14 @@ def test_unreadable_checkpoints_are_one_line_policy_errors_naming_the_file(ppo_c
     (tmp_path / "truncated.zip").write_bytes(ppo_checkpoint.read_bytes()[:1000])
     (tmp_path / "text.pt").write_text("not a checkpoint")
     (tmp_path / "text.zip").write_text("not a zip")
+    (tmp_path / "text.pt2").write_text("not a program")
     torch.save([1, 2, 3], tmp_path / "list.pt")
     torch.save({"state": {"a": 1}, "weights": torch.zeros(2)}, tmp_path / "dict.pt")
     (tmp_path / "folder").mkdir()
     cases = {
         "missing.pt": "no such checkpoint file",
+        "missing.pt2": "no such checkpoint file",
+        "text.pt2": "not a torch.export program",
         "truncated.pt": "not a torch checkpoint",
         "text.pt": "not a torch checkpoint",
         "truncated.zip": "not a stable-baselines3 model",

@@ -10,8 +10,8 @@ actions, clipped to the action box [-1, 1]).
   ``policy.predict(..., deterministic=True)``. A ``.zip``'s algorithm is read from its JSON
   ``data`` entry (the policy class's module, PPO's ``clip_range``) before anything is loaded.
 - torch: a ``torch.nn.Module`` mapping ``(B, obs_size)`` float32 observations to ``(B, 4)``
-  actions, live or saved: ``torch.save`` of the whole module, TorchScript (``torch.jit.save``),
-  or a ``torch.export`` program (``torch.export.save`` to a ``.pt2`` file, exported with a
+  actions, live or saved: ``torch.save`` of the whole module, TorchScript (``torch.jit.save``;
+  still read by torch releases whose public API dropped it), or a ``torch.export`` program (``torch.export.save`` to a ``.pt2`` file, exported with a
   dynamic batch dimension: the board stacks a varying number of agents). A ``state_dict`` alone
   is refused: it has no network to run.
 - TorchRL: a ``TensorDictModule`` (or a sequence, a ``ProbabilisticActor``) as trained on
@@ -20,7 +20,8 @@ actions, clipped to the action box [-1, 1]).
   obs_size)`` and writes ``("uav", "action")``; a module of flat keys (``"observation"``,
   ``"action"``) gets ``(B, obs_size)`` rows. It runs under ``set_exploration_type(DETERMINISTIC)``
   (a ``ProbabilisticActor`` plays its distribution's deterministic action, e.g. a
-  ``TanhNormal``'s tanh of the mean). Live or saved with ``torch.save``.
+  ``TanhNormal``'s tanh of the mean). A multi-agent network of a fixed team
+  (``MultiAgentMLP``) plays only entries of its team size. Live or saved with ``torch.save``.
 - BenchMARL: an experiment checkpoint (``<experiment>/checkpoints/checkpoint_*.pt``, in its
   experiment folder as BenchMARL wrote it), restored with ``Experiment.reload_from_file`` (which
   reads the experiment's ``config.pkl`` beside the ``checkpoints`` folder); its policy acts as a
@@ -29,8 +30,11 @@ actions, clipped to the action box [-1, 1]).
   in ``learner_group/learner/rl_module/<module id>``. One module acts for every UAV; several
   are this package's one policy per sensor type (``baselines/rllib_ppo.py --policies
   per-sensor``, modules named by ``uav_info_env.train.rllib.sensor_groups`` of the training env):
-  each UAV of an entry is acted for by the module trained on its sensor model. The action is
-  the module's inference distribution made deterministic (a diagonal Gaussian's mean).
+  each UAV of an entry is acted for by the module trained on its sensor model (an entry with a
+  sensor no module was trained on is incompatible). The checkpoint's ``policy_mapping_fn`` is
+  not used: it maps the training env's agent ids, not an entry's. The action is the module's
+  inference distribution made deterministic (a diagonal Gaussian's mean: the first half of
+  ``action_dist_inputs``, mean then log-std).
 
 Loading a checkpoint runs code from it (pickles, as ``torch.load`` warns): open only
 checkpoints you trust. The env record of an SB3 checkpoint is read as JSON, without unpickling

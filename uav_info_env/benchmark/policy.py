@@ -66,7 +66,7 @@ APF_EXTENSIONS = {"attraction": "attraction_min_value", "escape": "escape_min_va
 BUILTIN_POLICIES = DEFAULT_POLICIES + tuple(
     f"{base}{sign}{ext}" for base, sign in (("apf_plus", "-"), ("apf_paper", "+")) for ext in APF_EXTENSIONS
 )
-CHECKPOINT_SUFFIXES = (".zip", ".pt", ".pth")
+CHECKPOINT_SUFFIXES = (".zip", ".pt", ".pth", ".pt2")
 
 
 def apf_planner(name: str) -> dict[str, Any] | None:
