@@ -14,7 +14,7 @@ from .policy import BUILTIN_POLICIES, BoardPolicy, python_policy, reference_poli
 
 __all__ = ["CHECKPOINT_SUFFIXES", "open_policy"]
 
-CHECKPOINT_SUFFIXES = (".zip", ".pt", ".pth")
+CHECKPOINT_SUFFIXES = (".zip", ".pt", ".pth", ".pt2")
 
 
 def open_policy(spec: Any, name: str | None = None) -> BoardPolicy:
