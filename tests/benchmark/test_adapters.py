@@ -342,7 +342,9 @@ def rllib_checkpoint(tmp_path_factory) -> Path:
     import ray
     from types import SimpleNamespace
 
-    from baselines.rllib_ppo import build_config
+    from baseline_scripts import load_baseline
+
+    build_config = load_baseline("rllib_ppo").build_config
 
     args = SimpleNamespace(scenario=ENTRY, max_steps=20, seed=0, policies="per-sensor", env_runners=0,
                            envs_per_runner=2, batch=80, minibatch=40, epochs=1)  # fmt: skip
@@ -451,17 +453,6 @@ def test_a_benchmarl_checkpoint_without_benchmarl_says_what_to_install(tmp_path:
     torch.save({"state": {"n_iters_performed": 1, "total_frames": 10}, "loss_uav": {}}, tmp_path / "checkpoint_10.pt")
     with pytest.raises(PolicyError, match=r"checkpoint_10\.pt needs benchmarl, which is not installed: pip install uav_info_env\[benchmarl\]"):
         open_policy(tmp_path / "checkpoint_10.pt")
-
-
-def test_slot_refit_without_sb3_is_the_sb3_modules_refit() -> None:
-    pytest.importorskip("stable_baselines3")
-    from uav_info_env.benchmark.adapters import _target_slots_fitting
-    from uav_info_env.train.sb3 import target_slots_fitting
-
-    scenario = uie.parallel_env(ENTRY).scenario
-    for width in range(obs_size() - 40, obs_size() + 40):
-        assert _target_slots_fitting((width,), scenario) == target_slots_fitting((width,), scenario), width
-    assert _target_slots_fitting((obs_size(),), scenario) is not None
 
 
 def test_a_module_of_a_package_not_installed_says_which(tmp_path: Path, monkeypatch) -> None:

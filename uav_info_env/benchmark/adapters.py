@@ -51,6 +51,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..train.checkpoint_env import target_slots_fitting
 from .errors import PolicyError
 from .policy import BoardPolicy, Incompatible, _ArrayBatched, _RowBatched, file_digest, python_policy, row_policy
 
@@ -217,7 +218,7 @@ def sb3_policy(model: Any, name: str, source: str) -> BoardPolicy:
 
     from ..envs.parallel import parallel_env
     from ..train.checkpoint_env import IncompatibleCheckpointError, model_env_options
-    from ..train.sb3 import PPOPolicy, target_slots_fitting
+    from ..train.sb3 import PPOPolicy
 
     if not isinstance(model, PPO):
         policy_net = model.policy
@@ -265,30 +266,12 @@ def _shape_fit(shape: tuple[int, ...] | None, agents: int | None = None) -> Call
         own = env.observation_space(env.possible_agents[0]).shape
         if shape is None or own is None or own == shape:
             return {}
-        slots = _target_slots_fitting(shape, scenario)
+        slots = target_slots_fitting(shape, scenario)
         if slots is None:
             raise Incompatible(f"the policy takes observations of shape {shape}, this entry's are {own}")
         return {"observation__target_slots": slots}
 
     return fit
-
-
-def _target_slots_fitting(shape: tuple[int, ...], scenario: Any) -> int | None:
-    """The target slot count giving ``scenario``'s agents flat observations of ``shape`` (None:
-    none does). ``uav_info_env.train.sb3.target_slots_fitting`` without its module's
-    stable-baselines3 import: a torch, TorchRL or BenchMARL policy does not need SB3."""
-    from ..envs.parallel import parallel_env
-
-    if len(shape) != 1:
-        return None
-
-    def size(slots: int) -> int:
-        env = parallel_env(scenario, observation__target_slots=slots)
-        return int(np.prod(env.observation_space(env.possible_agents[0]).shape or (0,)))
-
-    one, per_slot = size(1), size(2) - size(1)
-    slots, rest = divmod(int(shape[0]) - (one - per_slot), per_slot)
-    return slots if rest == 0 and slots >= 1 else None
 
 
 # ----------------------------------------------------------------------------- torch

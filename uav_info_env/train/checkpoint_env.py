@@ -25,8 +25,11 @@ import json
 import math
 import os
 import zipfile
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from typing import Any
+
+import numpy as np
 
 from .._core import ParameterError, Scenario
 from ..envs.env_args import ACTION_KINDS, resolve_env_args
@@ -34,7 +37,7 @@ from ..scenario import load_scenario
 
 __all__ = [
     "ENV_RECORD_ATTRIBUTE", "ENV_RECORD_VERSION", "EnvOptions", "IncompatibleCheckpointError", "model_env_options",
-    "read_env_options", "record_env_options",
+    "read_env_options", "record_env_options", "target_slots_fitting",
 ]  # fmt: skip
 
 ENV_RECORD_ATTRIBUTE = "uav_info_env_env"
@@ -151,6 +154,30 @@ class EnvOptions:
         """``scenario`` (built-in name, TOML path or `Scenario`) with these options set."""
         overrides = {_OVERRIDES[k]: v for k, v in asdict(self).items() if k in _OVERRIDES and v is not None}
         return resolve_env_args(scenario, action_kind=self.action_kind, **overrides).scenario
+
+
+def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) -> int | None:
+    """The ``observation.target_slots`` (≥ 1) with which the agents of ``scenario`` (with
+    ``overrides``, as for `uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
+    ``None`` when no slot count does (other obstacle or UAV slot counts, another own-state layout).
+
+    With fewer slots than targets the slots hold the nearest known targets; with more, the extra
+    slots are masked padding (``ObservationConfig``), so a checkpoint trained with K slots plays any
+    scenario of the same other slot counts.
+    """
+    from ..envs.parallel import parallel_env
+
+    if len(shape) != 1:
+        return None
+
+    def size(slots: int) -> int:
+        env = parallel_env(scenario, **overrides, observation__target_slots=slots)
+        return int(np.prod(env.observation_space(env.possible_agents[0]).shape or (0,)))
+
+    one, two = size(1), size(2)
+    per_slot = two - one
+    slots, rest = divmod(int(shape[0]) - (one - per_slot), per_slot)
+    return slots if rest == 0 and slots >= 1 else None
 
 
 def read_env_options(checkpoint: str | os.PathLike[str]) -> EnvOptions | None:

@@ -51,7 +51,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
 from .._core import ParameterError, Scenario, as_actions
-from .checkpoint_env import IncompatibleCheckpointError, model_env_options
+from .checkpoint_env import IncompatibleCheckpointError, model_env_options, target_slots_fitting
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
 from ..envs.parallel import parallel_env
 from ..envs.vector import BatchEnv, resolve_num_envs
@@ -406,28 +406,6 @@ class UpdateThreads(BaseCallback):
 
     def _on_step(self) -> bool:
         return True
-
-
-def target_slots_fitting(shape: Sequence[int], scenario: Any, **overrides: Any) -> int | None:
-    """The ``observation.target_slots`` (≥ 1) with which the agents of ``scenario`` (with
-    ``overrides``, as for `uav_info_env.parallel_env`) observe flat vectors of ``shape``, or
-    ``None`` when no slot count does (other obstacle or UAV slot counts, another own-state layout).
-
-    With fewer slots than targets the slots hold the nearest known targets; with more, the extra
-    slots are masked padding (``ObservationConfig``), so a checkpoint trained with K slots plays any
-    scenario of the same other slot counts.
-    """
-    if len(shape) != 1:
-        return None
-
-    def size(slots: int) -> int:
-        env = parallel_env(scenario, **overrides, observation__target_slots=slots)
-        return int(np.prod(env.observation_space(env.possible_agents[0]).shape or (0,)))
-
-    one, two = size(1), size(2)
-    per_slot = two - one
-    slots, rest = divmod(int(shape[0]) - (one - per_slot), per_slot)
-    return slots if rest == 0 and slots >= 1 else None
 
 
 def uses_entity_encoder(model: PPO) -> bool:
