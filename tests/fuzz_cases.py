@@ -850,8 +850,15 @@ def _within(bounds: tuple, value) -> bool:
 
 
 def _script(name: str):
+    """``baselines.<name>``, the checkout's training script (its root appended to the import path,
+    as tests/baseline_scripts.py does: the package itself stays the installed one)."""
     import importlib
+    import sys
+    from pathlib import Path
 
+    root = str(Path(__file__).resolve().parents[1])
+    if root not in sys.path:
+        sys.path.append(root)
     return importlib.import_module(f"baselines.{name}")
 
 

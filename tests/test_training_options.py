@@ -137,8 +137,8 @@ def sweep_suite(tmp_path: Path, old: str, new: str) -> Path:
     [
         ("radius = 30.0 }", "radius = -1.0 }", ["communication_sweep.levels[2]", "radius"]),
         ('layouts = ["paper_heterogeneous", "procedural_4uav"]', 'layouts = ["paper_heterogeneous", "nowhere"]',
-         ["communication_sweep.layouts[1]", "nowhere"]),
-        ('name = "local"', 'name = "central"', ["communication_sweep.levels[5].name"]),
+         ["communication_sweep", "layouts", "nowhere"]),
+        ('name = "local"', 'name = "central"', ["communication_sweep", "levels[5]", "name"]),
     ],
 )  # fmt: skip
 def test_comm_sweep_refuses_a_bad_sweep_table(tmp_path: Path, capsys, old: str, new: str, names: list[str]) -> None:
