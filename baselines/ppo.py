@@ -61,6 +61,7 @@ from __future__ import annotations
 import argparse
 import csv
 import importlib.util
+import io
 import json
 import math
 import os
@@ -424,14 +425,16 @@ def check_training(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
             except (uie.UavInfoError, ValueError, OverflowError) as error:
                 parser.error(f"{flag}: {error}")
     if getattr(args, "init_from", None) is not None:
-        check_init_from(parser, args.init_from, options)
+        check_init_from(parser, args, options)
     if args.out.exists() and not args.out.is_dir():
         parser.error(f"--out: {args.out} is not a folder")
 
 
-def check_init_from(parser: argparse.ArgumentParser, source: Path, options: EnvOptions) -> None:
+def check_init_from(parser: argparse.ArgumentParser, args: argparse.Namespace, options: EnvOptions) -> None:
     """``--init-from``: a whole checkpoint recorded with the env options the flags give (its
-    record read without loading its network), else ``parser.error``."""
+    record read without loading its network), with a normaliser if and only if the flags ask
+    for one; else ``parser.error``."""
+    source = args.init_from
     if not source.is_file():
         parser.error(f"--init-from: no checkpoint at {source}")
     damage = checkpoint_damage(source)
@@ -444,6 +447,17 @@ def check_init_from(parser: argparse.ArgumentParser, source: Path, options: EnvO
     for name, flag in ENV_OPTION_FLAGS.items():
         if getattr(theirs, name) != getattr(options, name):
             parser.error(f"{flag}: {source} was trained with {getattr(theirs, name)!r}, the flags give {getattr(options, name)!r}")
+    try:  # the weights alone (tensors only), for whether a normaliser is among them
+        with zipfile.ZipFile(source) as archive:
+            weights = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
+    except Exception as error:  # noqa: BLE001 - whatever torch.load raises, the weights are unreadable
+        parser.error(f"--init-from: {source}: its weights cannot be read ({type(error).__name__}: {error})")
+    normalized = any(key.endswith("normalizer.own_count") for key in weights)
+    if normalized != args.normalize_observations:
+        parser.error(
+            f"--normalize-observations: {source} was trained {'with' if normalized else 'without'} "
+            f"the normaliser, the flags give {args.normalize_observations}"
+        )
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:

@@ -233,7 +233,7 @@ def test_checkpoints_without_the_option_have_no_normaliser() -> None:
 
 
 @pytest.mark.parametrize("policy", ["mlp", "ctde"])
-def test_ppo_script_trains_and_saves_the_statistics(tmp_path: Path, policy: str) -> None:
+def test_ppo_script_trains_and_saves_the_statistics(tmp_path: Path, policy: str, capsys) -> None:
     """``--normalize-observations``: the MLP's flatten extractor and both of the centralised
     critic policy's observation encoders (actor, critic) get one, updated alike and saved."""
     load_baseline("ppo").main(
@@ -251,11 +251,15 @@ def test_ppo_script_trains_and_saves_the_statistics(tmp_path: Path, policy: str)
     # this seeded run), the second rollout's are pending.
     sub_envs = json.loads((tmp_path / "run.json").read_text())["sub_envs"]
     assert {n.statistics("own")[0] for n in found} == {sub_envs * 65.0}
-    # Its weights were trained on normalised inputs: a run without the normaliser refuses them.
-    with pytest.raises(uie.ParameterError, match="--normalize-observations"):
+    # Its weights were trained on normalised inputs: a run without the normaliser refuses them,
+    # before any work.
+    with pytest.raises(SystemExit) as exit_info:
         load_baseline("ppo").main(["--policy", policy, "--init-from", str(tmp_path / "model.zip"),
                                    "--out", str(tmp_path / "refused"), "--total-timesteps", "1", "--num-worlds", "1",
                                    "--eval-seeds", "1", "--eval-max-steps", "5"])  # fmt: skip
+    assert exit_info.value.code == 2
+    assert "--normalize-observations" in capsys.readouterr().err.strip().splitlines()[-1]
+    assert not (tmp_path / "refused").exists()
 
 
 @settings(max_examples=40, deadline=None, derandomize=True, database=None)
