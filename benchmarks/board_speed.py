@@ -54,7 +54,8 @@ def main() -> None:
                              "--merge", str(folder / "leaderboard.json"), "--out", str(folder)], folder)  # fmt: skip
             figures["merge_20_episode_row_s"] = round(seconds, 2)
             print(f"--merge of a 20-episode row onto {args.board.name}: {seconds:.1f} s (load {load:.1f})")
-        for kind, spec in (("heuristic", "seek_uncertain:SeekUncertain"), ("learned", args.learned)):
+        learned = None if args.learned is None else args.learned.resolve()
+        for kind, spec in (("heuristic", "seek_uncertain:SeekUncertain"), ("learned", learned)):
             if spec is None or args.only not in (None, kind):
                 continue
             for workers in args.workers:
