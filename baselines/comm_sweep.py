@@ -1,7 +1,7 @@
 """The communication sweep of suite v2: every policy on two layouts at six communication levels.
 
     .venv/bin/python -m baselines.comm_sweep                       # the reference policies, all seeds
-    .venv/bin/python -m baselines.comm_sweep --ppo docs/checkpoints/dagger_entity_r2_s0.zip
+    .venv/bin/python -m baselines.comm_sweep --policy docs/checkpoints/dagger_entity_r2_s0.zip
     .venv/bin/python -m baselines.comm_sweep --seeds-per-entry 1 --max-steps 100   # smoke test
     .venv/bin/python -m baselines.comm_sweep --combine a/communication.json b/communication.json
 
@@ -31,13 +31,16 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_info_env import ScenarioError
+from uav_info_env import ScenarioError, UavInfoError
 from uav_info_env.benchmark import DEFAULT_POLICIES, load_suite, open_policies
 from uav_info_env.benchmark.board import json_safe
 from uav_info_env.benchmark.play import play, progress_bar
 from uav_info_env.benchmark.report import cell
 from uav_info_env.benchmark.stats import mean_ci
+from uav_info_env.benchmark.suite import layout_seed, scenario_of
 from uav_info_env.cli import HelpFormatter
+
+from baselines.script_options import Int, PathValue
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -66,6 +69,21 @@ def sweep_entries(suite: dict) -> list[dict]:
             entry.update(layout_entry=layout, level=level["name"])
             entries.append(entry)
     return entries
+
+
+def check_levels(suite: dict) -> None:
+    """Each level's ``communication`` section valid on each layout's map (the engine's own check;
+    the suite's loader checks the sweep table's form), before anything is played. Raises
+    ``ValueError`` naming the level and the layout."""
+    levels = [level["name"] for level in suite["communication_sweep"]["levels"]]
+    for entry in sweep_entries(suite):
+        try:
+            scenario_of(entry, layout_seed(entry, entry["seeds"][0]))
+        except (UavInfoError, ValueError, TypeError, OSError) as error:
+            j = levels.index(entry["level"])
+            raise ValueError(
+                f"communication_sweep.levels[{j}] ({entry['level']!r}) on {entry['layout_entry']!r}: {error}"
+            ) from None
 
 
 def summarise(suite: dict, results: dict[str, list[dict]]) -> dict:
@@ -172,29 +190,54 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--suite", default="v2", help="a shipped suite's name or a suite TOML file with a [communication_sweep] table")
     parser.add_argument("--policies", default=",".join(DEFAULT_POLICIES), help="comma-separated reference policies")
-    parser.add_argument("--ppo", action="append", default=[], help="learned checkpoint (.zip); repeatable")
-    parser.add_argument("--seeds-per-entry", type=int, default=None, help="the first K seeds of each layout (None: all)")
-    parser.add_argument("--max-steps", type=int, default=None, help="cap every step limit (smoke tests)")
-    parser.add_argument("--vb", type=int, default=0, metavar="SEEDS", help="also measure Sec. V-B at every level over SEEDS episodes")
-    parser.add_argument("--out", type=Path, default=ROOT / "out" / "communication", help="output folder")
-    parser.add_argument("--combine", type=Path, nargs="+", help="communication.json files of runs with other policies: merge instead of playing")
+    parser.add_argument("--ppo", type=PathValue(), action="append", default=[], help="learned checkpoint (.zip); repeatable")
+    parser.add_argument("--seeds-per-entry", type=Int(1), default=None, help="the first K seeds of each layout (None: all)")
+    parser.add_argument("--max-steps", type=Int(1, 2**64 - 1), default=None, help="cap every step limit (smoke tests)")
+    parser.add_argument("--vb", type=Int(0), default=0, metavar="SEEDS", help="also measure Sec. V-B at every level over SEEDS episodes")
+    parser.add_argument("--out", type=PathValue(), default=ROOT / "out" / "communication", help="output folder")
+    parser.add_argument("--combine", type=PathValue(), nargs="+", help="communication.json files of runs with other policies: merge instead of playing")
     args = parser.parse_args(argv)
 
-    suite = load_suite(args.suite)
+    # Every value checked before anything is played: one line and exit status 2 for a bad one.
+    try:
+        suite = load_suite(args.suite)
+    except UavInfoError as error:  # SuiteError: names the file, the entry and the field
+        parser.error(f"--suite: {error}")
     if "communication_sweep" not in suite:
         parser.error(f"--suite: {args.suite} has no [communication_sweep] table")
+    try:
+        check_levels(suite)
+    except ValueError as error:
+        parser.error(f"--suite: {args.suite}: {error}")
+    if args.out.exists() and not args.out.is_dir():
+        parser.error(f"--out: {args.out} is not a folder")
+    reports = []
+    for path in args.combine or []:
+        try:
+            report = json.loads(path.read_text())
+        except OSError as error:
+            parser.error(f"--combine: cannot read {path}: {error.strerror or error}")
+        except (ValueError, UnicodeDecodeError) as error:
+            parser.error(f"--combine: {path}: not JSON: {error}")
+        if not isinstance(report, dict) or not isinstance(report.get("episodes"), dict):
+            parser.error(f"--combine: {path}: not a communication.json (no 'episodes' table)")
+        reports.append(report)
+    if not args.combine:
+        specs = [p for p in args.policies.split(",") if p] + [str(c) for c in args.ppo]
+        try:
+            policies = open_policies(specs)
+        except UavInfoError as error:  # PolicyError: names the policy and why
+            parser.error(f"--policies/--ppo: {error}")
+
     if args.combine:
         results: dict[str, list[dict]] = {}
         vb = None
-        for path in args.combine:
-            report = json.loads(path.read_text())
+        for report in reports:
             for policy, episodes in report["episodes"].items():
                 results.setdefault(policy, []).extend(episodes)
             vb = report.get("vb") or vb
     else:
-        specs = [p for p in args.policies.split(",") if p] + list(args.ppo)
         entries = [dict(e, seeds=e["seeds"][: args.seeds_per_entry]) for e in sweep_entries(suite)]
-        policies = open_policies(specs)
         update, close = progress_bar(len(policies) * sum(len(e["seeds"]) for e in entries))
         try:
             played = play(policies, {"version": suite["version"], "entries": entries}, args.max_steps, progress=update)

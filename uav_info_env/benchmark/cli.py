@@ -122,7 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .board import Board
+    from .output import Board
     from .errors import BoardError, PolicyError, SuiteError
     from .evaluate import check_run_arguments, open_policies
     from .output import write_board
@@ -171,7 +171,7 @@ def _run(args: argparse.Namespace) -> int:
             row = Row(policy.name, policy.source, played[policy.name].episodes, played[policy.name].incompatible)
             board.add(row, replace=args.replace)
     written = write_board(board, args.out, plots=not args.no_plots)
-    print(board.markdown())
+    print((args.out / "LEADERBOARD.md").read_text())
     print(f"wrote {', '.join(str(p) for p in written)}")
     return 0
 
