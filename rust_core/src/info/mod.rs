@@ -11,7 +11,7 @@ mod sampling;
 mod sensor_model;
 
 pub use belief::Belief;
-pub use entropy::entropy_bits;
+pub use entropy::{divergence_bits, entropy_bits, DIVERGENCE_FLOOR};
 pub use gaussian_sensor::OutsideRange;
 pub use information::{
     conditional_entropy, expected_posterior_entropy_per_class, information_value,

@@ -24,9 +24,45 @@ pub const MAX_SUBSTEPS_PER_DECISION: f64 = 1e6;
 
 /// Most readings drawn in one `SensorModel` sampling call (128 MiB of int64).
 pub const MAX_SAMPLES: usize = 1 << 24;
-/// Most belief values (`targets × classes`, summed over the worlds of a batch) one world or one
-/// batch holds (2 GiB of f64 with their caches).
-pub const MAX_BELIEF_VALUES: usize = 1 << 28;
+/// Most bytes of beliefs (every copy's PMFs and their caches, see [`belief_bytes`], summed over
+/// the worlds of a batch) one world or one batch holds: 512 MiB. A snapshot holds them once more
+/// and a restore or an unpickle builds another copy beside the bytes, so the whole lifecycle
+/// (state, snapshot, restore, pickle) stays within 4 GB.
+pub const MAX_BELIEF_BYTES: usize = 1 << 29;
+
+/// Bytes one copy of one target's belief takes: its PMF (8 per class) and the vector holding it
+/// (24), its cached entropy (8) and its cached information value under each distinct sensor
+/// model (8 each).
+fn target_belief_bytes(num_classes: usize, sensors: usize) -> usize {
+    num_classes
+        .saturating_mul(8)
+        .saturating_add(32)
+        .saturating_add(sensors.saturating_mul(8))
+}
+
+/// Distinct sensor models of the scenario's UAVs (a world caches information values per model).
+fn distinct_sensors(scenario: &Scenario) -> usize {
+    let mut seen: Vec<&super::schema::SensorSpec> = Vec::new();
+    for uav in &scenario.uavs {
+        if !seen.contains(&&uav.sensor) {
+            seen.push(&uav.sensor);
+        }
+    }
+    seen.len()
+}
+
+/// Bytes of beliefs one world of `scenario` holds at most: every copy (see [`belief_copies`]) of
+/// every target's belief with its caches.
+pub fn belief_bytes(scenario: &Scenario) -> usize {
+    scenario
+        .targets
+        .len()
+        .saturating_mul(belief_copies(scenario))
+        .saturating_mul(target_belief_bytes(
+            scenario.num_classes,
+            distinct_sensors(scenario),
+        ))
+}
 
 /// Checks the size of a policy team (`field` names the argument): 1..=[`MAX_UAVS`].
 pub fn check_team_size(field: &str, num_uavs: usize) -> Result<()> {
@@ -50,16 +86,16 @@ pub fn check_sample_count(field: &str, n: usize) -> Result<()> {
     Ok(())
 }
 
-/// Checks `worlds` copies of `scenario`'s beliefs (`targets × classes` values each) against
-/// [`MAX_BELIEF_VALUES`]; `field` names the argument that sets `worlds`.
+/// Checks `worlds` copies of `scenario`'s beliefs ([`belief_bytes`] each) against
+/// [`MAX_BELIEF_BYTES`]; `field` names the argument that sets `worlds`.
 pub fn check_belief_values(field: &str, scenario: &Scenario, worlds: usize) -> Result<()> {
-    let values = belief_values(scenario).saturating_mul(worlds);
-    if values > MAX_BELIEF_VALUES {
+    let bytes = belief_bytes(scenario).saturating_mul(worlds);
+    if bytes > MAX_BELIEF_BYTES {
         return Err(Error::param(
             field,
             format!(
-                "{worlds} world(s) of {} targets × {} classes × {} belief copies hold {values} \
-                 belief values, at most {MAX_BELIEF_VALUES}",
+                "{worlds} world(s) of {} targets × {} classes × {} belief copies hold {bytes} \
+                 bytes of beliefs, at most {MAX_BELIEF_BYTES} (512 MiB)",
                 scenario.targets.len(),
                 scenario.num_classes,
                 belief_copies(scenario)
@@ -73,15 +109,6 @@ pub fn check_belief_values(field: &str, scenario: &Scenario, worlds: usize) -> R
 /// (`communication.mode` other than `central`).
 fn belief_copies(scenario: &Scenario) -> usize {
     scenario.communication.belief_copies(scenario.uavs.len())
-}
-
-/// Belief values one world of `scenario` may hold (`targets × classes × copies`).
-fn belief_values(scenario: &Scenario) -> usize {
-    scenario
-        .targets
-        .len()
-        .saturating_mul(scenario.num_classes)
-        .saturating_mul(belief_copies(scenario))
 }
 
 fn at_most(path: &str, value: usize, bound: usize) -> Result<()> {
@@ -112,13 +139,13 @@ pub(crate) fn check_counts(scenario: &Scenario) -> Result<()> {
         slots.uav_slots,
         MAX_OBSERVATION_SLOTS,
     )?;
-    let beliefs = belief_values(scenario);
-    if beliefs > MAX_BELIEF_VALUES {
+    let beliefs = belief_bytes(scenario);
+    if beliefs > MAX_BELIEF_BYTES {
         return Err(at(
             "targets",
             format!(
-                "{} targets × {} classes × {} belief copies are {beliefs} belief values, at most \
-                 {MAX_BELIEF_VALUES}",
+                "{} targets × {} classes × {} belief copies are {beliefs} bytes of beliefs, at \
+                 most {MAX_BELIEF_BYTES} (512 MiB)",
                 scenario.targets.len(),
                 scenario.num_classes,
                 belief_copies(scenario)

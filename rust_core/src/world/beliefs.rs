@@ -171,6 +171,12 @@ impl SharedBeliefs {
         (&mut self.entropies, &mut self.values)
     }
 
+    /// The belief of target `target`, for tests that forge snapshots.
+    #[cfg(test)]
+    pub(crate) fn belief_mut(&mut self, target: usize) -> &mut Belief {
+        &mut self.beliefs[target]
+    }
+
     /// Number of targets.
     pub fn len(&self) -> usize {
         self.num_targets

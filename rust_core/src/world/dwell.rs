@@ -41,15 +41,28 @@ impl DwellTimer {
             .unwrap_or(0)
     }
 
-    /// Snapshot validation: targets strictly ascending and below `num_targets`.
-    pub(crate) fn check_restorable(&self, num_targets: usize) -> crate::Result<()> {
+    /// Snapshot validation: targets strictly ascending and below `num_targets`, every count
+    /// below `needed` (a count that reaches it completes a measurement and restarts at 0).
+    pub(crate) fn check_restorable(&self, num_targets: usize, needed: u32) -> crate::Result<()> {
         let ordered = self.counts.windows(2).all(|w| w[0].0 < w[1].0);
         if !ordered || self.counts.iter().any(|(t, _)| *t >= num_targets) {
             return Err(crate::Error::Snapshot(format!(
                 "dwell counters name targets outside 0..{num_targets} or out of order"
             )));
         }
+        if let Some(&(t, count)) = self.counts.iter().find(|(_, c)| *c >= needed.max(1)) {
+            return Err(crate::Error::Snapshot(format!(
+                "the dwell counter of target {t} is {count} sub-steps, a measurement completes \
+                 at {needed}"
+            )));
+        }
         Ok(())
+    }
+
+    /// A timer with these counts, for tests that forge snapshots.
+    #[cfg(test)]
+    pub(crate) fn from_counts(counts: Vec<(usize, u32)>) -> Self {
+        DwellTimer { counts }
     }
 
     /// Forgets every count.

@@ -5,6 +5,7 @@
 //! state, and what can be derived (first readings, components) is recomputed.
 use serde::{Deserialize, Serialize};
 
+use super::beliefs::SharedBeliefs;
 use super::knowledge::{Knowledge, Record, NO_READING};
 use super::World;
 use crate::snapshot::check_len;
@@ -214,6 +215,177 @@ impl World {
             ));
         }
         super::radio::components(nodes, &k.links, &mut k.component);
+        self.check_log_meaning(k)?;
+        self.check_radio_counters(k)?;
+        let everything: Vec<u32> = k.logs.iter().map(|log| log.len() as u32).collect();
+        self.check_beliefs_follow_records(k, &everything, &self.beliefs)
+            .map_err(|e| corrupt(format!("the team's beliefs: {e}")))?;
+        for (uav, own) in k.own.iter().enumerate() {
+            if let Some(own) = own.as_deref() {
+                self.check_beliefs_follow_records(k, k.clock(uav), &own.beliefs)
+                    .map_err(|e| corrupt(format!("uav_{uav}'s own beliefs: {e}")))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// What the logs say against what the world counted: each UAV's log holds exactly the
+    /// readings it counted, of targets it knew of, and discovers each object at most once and
+    /// only if it was not known a priori (a UAV never discovers what it knows of).
+    fn check_log_meaning(&self, k: &Knowledge) -> Result<()> {
+        let (n, m) = (self.num_targets(), self.num_obstacles());
+        let mut found_target = vec![false; n];
+        let mut found_obstacle = vec![false; m];
+        for (origin, log) in k.logs.iter().enumerate() {
+            found_target.fill(false);
+            found_obstacle.fill(false);
+            let knows = |t: usize| match k.own[origin].as_deref() {
+                Some(own) => own.target_known[t],
+                None => self.target_known[t],
+            };
+            let mut readings = 0u64;
+            for (position, record) in log.iter().enumerate() {
+                let repeated = match *record {
+                    Record::Measurement { target, .. } => {
+                        readings += 1;
+                        if !knows(target as usize) {
+                            return Err(corrupt(format!(
+                                "uav_{origin}'s record {position} reads target {target}, which it \
+                                 does not know of"
+                            )));
+                        }
+                        false
+                    }
+                    Record::TargetFound(t) => {
+                        let t = t as usize;
+                        let again = found_target[t] || self.scenario.targets[t].known;
+                        found_target[t] = true;
+                        again
+                    }
+                    Record::ObstacleFound(o) => {
+                        let o = o as usize;
+                        let again = found_obstacle[o] || self.scenario.obstacles[o].known;
+                        found_obstacle[o] = true;
+                        again
+                    }
+                };
+                if repeated {
+                    return Err(corrupt(format!(
+                        "uav_{origin}'s record {position} discovers an object known a priori or \
+                         already discovered by it"
+                    )));
+                }
+            }
+            let counted = u64::from(self.uavs[origin].measurements);
+            if readings != counted {
+                return Err(corrupt(format!(
+                    "uav_{origin}'s log holds {readings} readings, the world counted {counted}"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The radio's counters against what the steps so far could produce: at most one message
+    /// each way per candidate link and step, a record reaching each node at most once, a sync
+    /// bringing at least one record, a dropped link losing at most every record of both ends.
+    fn check_radio_counters(&self, k: &Knowledge) -> Result<()> {
+        let s = &k.stats;
+        let nodes = k.num_nodes() as u128;
+        let steps = u128::from(self.steps);
+        let pairs = steps * nodes * nodes.saturating_sub(1) / 2;
+        let records: u128 = k.logs.iter().map(|log| log.len() as u128).sum();
+        let held: u128 = k.clocks.iter().map(|&c| u128::from(c)).sum();
+        let fits = [
+            (
+                "messages",
+                s.messages % 2 == 0
+                    && u128::from(s.messages) / 2 + u128::from(s.links_dropped) <= pairs,
+            ),
+            ("links_dropped", u128::from(s.links_dropped) <= pairs),
+            (
+                "records_sent",
+                u128::from(s.records_sent) <= held.saturating_sub(records),
+            ),
+            ("syncs", s.syncs <= s.records_sent),
+            (
+                "records_lost",
+                u128::from(s.records_lost) <= 2 * records * u128::from(s.links_dropped),
+            ),
+        ];
+        if let Some((field, _)) = fits.iter().find(|(_, fits)| !fits) {
+            return Err(corrupt(format!(
+                "the radio counter {field} ({s:?}) is more than {} steps of {nodes} nodes and \
+                 {records} records can produce",
+                self.steps
+            )));
+        }
+        Ok(())
+    }
+
+    /// Checks that `beliefs` are the priors times the likelihoods of the readings of each
+    /// origin's log up to `held[origin]` (eq. (4)). Bayes updates commute, but the rounding of
+    /// their product depends on the order they arrived in, so a target with readings is compared
+    /// within [`BELIEF_TOLERANCE`] of the product in log order; a target without any is the
+    /// prior exactly.
+    fn check_beliefs_follow_records(
+        &self,
+        k: &Knowledge,
+        held: &[u32],
+        beliefs: &SharedBeliefs,
+    ) -> std::result::Result<(), String> {
+        let compiled = &self.fixed.compiled;
+        let mut readings: Vec<(u32, u32, usize)> = Vec::new();
+        for (origin, log) in k.logs.iter().enumerate() {
+            for record in &log[..held[origin] as usize] {
+                if let Record::Measurement { target, reading } = *record {
+                    readings.push((target, reading, compiled.uav_sensor[origin]));
+                }
+            }
+        }
+        // Stable: each target's readings stay in origin, then log, order.
+        readings.sort_by_key(|&(target, _, _)| target);
+        let priors = &self.fixed.initial_beliefs;
+        let mut next = 0;
+        for t in 0..self.num_targets() {
+            let prior = priors.belief(t);
+            let stored = beliefs.belief(t).probabilities();
+            let end = next + readings[next..].partition_point(|r| r.0 as usize == t);
+            if next == end {
+                if stored != prior.probabilities() {
+                    return Err(format!(
+                        "target {t} has no reading but its belief is not its prior"
+                    ));
+                }
+                continue;
+            }
+            let mut expected = prior.clone();
+            for &(_, reading, sensor) in &readings[next..end] {
+                // As a world's update: a reading with no posterior leaves the belief as it was.
+                match expected.bayes_update(reading as usize, &compiled.sensors[sensor]) {
+                    Ok(()) | Err(Error::ImpossibleReading { .. }) => {}
+                    Err(other) => return Err(other.to_string()),
+                }
+            }
+            next = end;
+            let gap = expected
+                .probabilities()
+                .iter()
+                .zip(stored)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            if gap > BELIEF_TOLERANCE {
+                return Err(format!(
+                    "target {t}'s belief is {gap} away from its prior times the likelihoods of \
+                     its readings"
+                ));
+            }
+        }
         Ok(())
     }
 }
+
+/// Largest difference allowed between a restored belief and the prior times the likelihoods of
+/// its readings: the rounding of one order of Bayes updates against another is many orders of
+/// magnitude below it, a belief that differs in meaning far above it.
+const BELIEF_TOLERANCE: f64 = 1e-6;

@@ -46,8 +46,12 @@ impl ObstacleMotion {
     pub(crate) fn check_restorable(&self, fresh: &ObstacleMotion) -> crate::Result<()> {
         let fits = match (self, fresh) {
             (ObstacleMotion::Static, ObstacleMotion::Static) => true,
-            (ObstacleMotion::Bounce { velocity }, ObstacleMotion::Bounce { .. }) => {
-                velocity.iter().all(|v| v.is_finite())
+            (ObstacleMotion::Bounce { velocity }, ObstacleMotion::Bounce { velocity: fresh }) => {
+                // A bounce only turns components inwards: their sizes are the scenario's.
+                velocity
+                    .iter()
+                    .zip(fresh.iter())
+                    .all(|(v, f)| v.abs() == f.abs())
             }
             (
                 ObstacleMotion::Waypoints {
@@ -69,6 +73,34 @@ impl ObstacleMotion {
             ));
         }
         Ok(())
+    }
+
+    /// The box (per-axis low and high corners, m) the centre of an obstacle whose motion is
+    /// `self`, started at `start` with box half-sizes `half`, stays in: the hull of the start and
+    /// the loop's points for waypoints; of the start and the workspace shrunk by the half-sizes
+    /// for a bounce (a reflection puts the centre back between those faces). A margin of 1e-6
+    /// of the coordinates' scale covers the rounding of the steps.
+    pub(crate) fn reachable_box(
+        &self,
+        start: &Vector3<f64>,
+        half: &Vector3<f64>,
+        workspace: &Workspace,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let (mut low, mut high) = (*start, *start);
+        let mut include = |p: &Vector3<f64>| {
+            low = low.inf(p);
+            high = high.sup(p);
+        };
+        match self {
+            ObstacleMotion::Static => {}
+            ObstacleMotion::Bounce { .. } => {
+                include(&(workspace.min.coords + half));
+                include(&(workspace.max.coords - half));
+            }
+            ObstacleMotion::Waypoints { points, .. } => points.iter().for_each(include),
+        }
+        let margin = 1e-6 * (1.0 + low.abs().max().max(high.abs().max()));
+        (low.add_scalar(-margin), high.add_scalar(margin))
     }
 
     /// Whether the obstacle ever moves.

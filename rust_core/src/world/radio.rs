@@ -96,8 +96,8 @@ impl World {
         let knowledge = self.knowledge.as_deref_mut().expect("checked above");
         components(nodes, &links, &mut knowledge.component);
         knowledge.links = links;
-        knowledge.stats.records_lost += lost;
-        knowledge.stats.links_dropped += dropped;
+        knowledge.stats.records_lost = knowledge.stats.records_lost.saturating_add(lost);
+        knowledge.stats.links_dropped = knowledge.stats.links_dropped.saturating_add(dropped);
     }
 
     /// The exchange at the end of a step: messages due now arrive, the link graph is formed from
@@ -129,7 +129,9 @@ impl World {
         let spec = &self.scenario.communication;
         let (relay, latency) = (spec.relay, spec.latency_steps);
         let knowledge = self.knowledge.as_deref_mut().expect("checked above");
-        knowledge.stats.messages += 2 * knowledge.links.len() as u64;
+        // Saturating: a counter stops at u64::MAX instead of wrapping (also for a restored one).
+        let sent = 2 * knowledge.links.len() as u64;
+        knowledge.stats.messages = knowledge.stats.messages.saturating_add(sent);
         let nodes = knowledge.num_nodes();
         let r = knowledge.num_uavs();
         // What each live node is sent: the elementwise maximum of its component's clocks, or of

@@ -71,7 +71,8 @@ impl Knowledge {
         for &node in receivers {
             self.clocks[node * r + origin] += 1;
         }
-        self.stats.records_sent += receivers.len().saturating_sub(1) as u64;
+        let others = receivers.len().saturating_sub(1) as u64;
+        self.stats.records_sent = self.stats.records_sent.saturating_add(others);
     }
 }
 
@@ -194,9 +195,9 @@ impl World {
         if node < r && knowledge.own[node].is_some() && knowledge.holds_everything(node) {
             knowledge.own[node] = None;
         }
-        knowledge.stats.records_sent += received;
+        knowledge.stats.records_sent = knowledge.stats.records_sent.saturating_add(received);
         if received > 0 {
-            knowledge.stats.syncs += 1;
+            knowledge.stats.syncs = knowledge.stats.syncs.saturating_add(1);
         }
         Ok(received)
     }

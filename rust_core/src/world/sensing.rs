@@ -114,7 +114,7 @@ impl World {
             self.measurements += 1;
             let uav = &mut self.uavs[j];
             uav.information_gain += bits;
-            uav.measurements += 1;
+            uav.measurements = uav.measurements.saturating_add(1);
             outcome.information_gain[j] += bits;
             outcome.events.push(Event::Measurement {
                 uav: j,

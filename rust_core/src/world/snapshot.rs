@@ -259,7 +259,10 @@ impl World {
                     if spent { "spent" } else { "not spent" }
                 )));
             }
-            saved.dwell.check_restorable(num_targets)?;
+            saved
+                .dwell
+                .check_restorable(num_targets, self.fixed.compiled.dwell_substeps)
+                .map_err(|e| Error::Snapshot(format!("uav_{i}: {e}")))?;
             check_finite(
                 &format!("uav_{i} totals"),
                 [saved.distance_flown, saved.information_gain],
@@ -292,6 +295,19 @@ impl World {
             let start = fixed.moving_start[k].translation.vector;
             let fresh = ObstacleMotion::new(&scenario.obstacles[obstacle].motion, start);
             state.moving_motion[k].check_restorable(&fresh)?;
+            let (low, high) = state.moving_motion[k].reachable_box(
+                &start,
+                &fixed.moving_half[k],
+                &fixed.workspace,
+            );
+            let centre = pose.translation.vector;
+            if let Some(axis) = (0..3).find(|&a| !(low[a]..=high[a]).contains(&centre[a])) {
+                return Err(Error::Snapshot(format!(
+                    "moving obstacle {k} (obstacles[{obstacle}]) is at {} m on axis {axis}, \
+                     outside the {}..{} m its motion can reach",
+                    centre[axis], low[axis], high[axis]
+                )));
+            }
         }
         check_len(
             "target discovery flags",
@@ -332,13 +348,33 @@ impl World {
                 )));
             }
             let targets = row.iter().filter(|&&m| m).count() as u64;
-            if targets > u64::from(uav.measurements) {
+            // Without re-measurement a UAV reads each target once; with it, at most one reading
+            // per target and sub-step.
+            let most = if scenario.allow_remeasurement {
+                u128::from(state.steps) * u128::from(fixed.compiled.substeps) * num_targets as u128
+            } else {
+                u128::from(targets)
+            };
+            let counted = u64::from(uav.measurements);
+            if targets > counted || u128::from(counted) > most {
                 return Err(Error::Snapshot(format!(
-                    "uav_{j} has measured {targets} targets in {} measurements",
-                    uav.measurements
+                    "uav_{j} has measured {targets} targets in {counted} measurements over {} \
+                     steps",
+                    state.steps
                 )));
             }
             total += u64::from(uav.measurements);
+        }
+        // A target nobody has read still holds its prior (per-UAV knowledge checks the rest
+        // against the logs' readings).
+        for t in 0..num_targets {
+            let read = (0..num_uavs).any(|j| state.measured_by[j * num_targets + t]);
+            let prior = fixed.initial_beliefs.belief(t).probabilities();
+            if !read && state.beliefs.belief(t).probabilities() != prior {
+                return Err(Error::Snapshot(format!(
+                    "target {t}'s belief: nobody has read it, but it is not its prior"
+                )));
+            }
         }
         if total != state.measurements {
             return Err(Error::Snapshot(format!(
@@ -586,6 +622,81 @@ mod tests {
             assert_eq!(victim.step(&actions), untouched.step(&actions));
         }
         assert_eq!(victim.snapshot().unwrap(), untouched.snapshot().unwrap());
+    }
+
+    #[test]
+    fn forged_positions_counters_and_beliefs_out_of_their_range_are_refused() {
+        type Forgery = (&'static str, &'static str, fn(&mut WorldState));
+        let forgeries: [Forgery; 7] = [
+            ("moving obstacle at 1e300 m", "moving obstacle 0", |s| {
+                s.moving_poses[0].translation.vector.x = 1e300
+            }),
+            ("moving obstacle 1 km away", "outside the", |s| {
+                s.moving_poses[0].translation.vector.y += 1e3
+            }),
+            (
+                "dwell counter of 2^32 - 1",
+                "dwell counter of target",
+                |s| {
+                    s.uavs[0].dwell = DwellTimer::from_counts(vec![(0, u32::MAX)]);
+                },
+            ),
+            ("bounce speed", "motion does not fit", |s| {
+                for motion in &mut s.moving_motion {
+                    if let ObstacleMotion::Bounce { velocity } = motion {
+                        velocity.x *= 1e6;
+                    }
+                }
+            }),
+            (
+                "a belief certain of a target nobody read",
+                "nobody has read it",
+                |s| {
+                    let t = (0..s.true_classes.len())
+                        .find(|&t| !s.measured_by[t])
+                        .unwrap();
+                    let k = s.beliefs.belief(t).num_classes();
+                    let mut certain = vec![0.0; k];
+                    certain[0] = 1.0;
+                    *s.beliefs.belief_mut(t) = crate::info::Belief::from_prior(&certain).unwrap();
+                    let n = s.beliefs.len();
+                    let (_, values) = s.beliefs.caches_mut();
+                    values.iter_mut().skip(t).step_by(n).for_each(|v| *v = 0.0);
+                },
+            ),
+            (
+                "more measurements than measured targets",
+                "measurements over",
+                |s| {
+                    s.uavs[0].measurements += 1;
+                    s.measurements += 1;
+                },
+            ),
+            ("2^32 - 1 measurements", "measurements over", |s| {
+                s.measurements += u64::from(u32::MAX - s.uavs[0].measurements);
+                s.uavs[0].measurements = u32::MAX;
+            }),
+        ];
+        let world = mid_episode("paper_single");
+        assert!(world
+            .moving_motion
+            .iter()
+            .any(|m| matches!(m, ObstacleMotion::Bounce { .. })));
+        let mut victim = world.clone();
+        let before = victim.snapshot().unwrap();
+        for (what, message, tamper) in forgeries {
+            let bytes = forged(&world, tamper);
+            match victim.restore(&bytes) {
+                Err(Error::Snapshot(m)) => assert!(m.contains(message), "{what}: {m}"),
+                other => panic!("{what}: {other:?}"),
+            }
+            assert!(World::from_snapshot(&bytes).is_err(), "{what}");
+            assert_eq!(
+                victim.snapshot().unwrap(),
+                before,
+                "{what}: the world changed"
+            );
+        }
     }
 
     #[test]

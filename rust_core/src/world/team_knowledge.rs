@@ -3,6 +3,7 @@
 //! the radio's traffic.
 use super::knowledge::{CommunicationStats, Record};
 use super::state::World;
+use crate::info::divergence_bits;
 
 impl World {
     /// Mean over the UAVs of the sum of their own entropies, bits (the team's total entropy in
@@ -17,8 +18,10 @@ impl World {
 
     /// Disagreement with the team, bits: the mean over the UAVs of `Σ_t D_KL(union_t ‖ own_t)`,
     /// the bits a UAV's own belief lacks of what the union of all logs knows (0 in `central`
-    /// mode and for a UAV holding every record). Always finite: every reading a UAV holds the
-    /// union holds too, so its belief is zero only where the union's is.
+    /// mode and for a UAV holding every record). Always finite: a class the UAV's belief rules
+    /// out but the union's does not (a UAV certain of a wrong class) counts as the smallest
+    /// positive probability, 2^-1074 (see [`divergence_bits`]), so each target adds at most
+    /// 1074 bits.
     pub fn disagreement(&self) -> f64 {
         let Some(knowledge) = self.knowledge.as_deref() else {
             return 0.0;
@@ -29,13 +32,7 @@ impl World {
             for t in 0..self.num_targets() {
                 let union = self.beliefs.belief(t).probabilities();
                 let mine = own.beliefs.belief(t).probabilities();
-                total += union
-                    .iter()
-                    .zip(mine)
-                    .filter(|(&p, &q)| p > 0.0 && q > 0.0)
-                    .map(|(&p, &q)| p * (p / q).log2())
-                    .sum::<f64>()
-                    .max(0.0);
+                total += divergence_bits(union, mine);
             }
         }
         total / r
