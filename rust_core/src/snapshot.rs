@@ -82,20 +82,41 @@ fn corrupt(message: impl Into<String>) -> Error {
     Error::Snapshot(message.into())
 }
 
-/// Encodes `state` as a snapshot of `kind`: header + postcard payload.
+/// Encodes `state` as a snapshot of `kind`: header + postcard payload. The payload's size is
+/// counted first and the bytes allocated once at their final length, the payload written in
+/// place: the peak memory is the state plus the snapshot, no growing buffer or second copy.
 pub fn encode<T: Serialize>(kind: Kind, state: &T) -> Result<Vec<u8>> {
-    let payload = postcard::to_stdvec(state)
-        .map_err(|e| corrupt(format!("cannot encode the {}: {e}", kind.name())))?;
+    let cannot = |e: postcard::Error| corrupt(format!("cannot encode the {}: {e}", kind.name()));
+    let payload_len = postcard::experimental::serialized_size(state).map_err(cannot)?;
     let version = CRATE_VERSION.as_bytes();
-    let mut bytes = Vec::with_capacity(26 + version.len() + payload.len());
+    let header_len = 26 + version.len();
+    let mut bytes = Vec::new();
+    bytes
+        .try_reserve_exact(header_len + payload_len)
+        .map_err(|_| {
+            corrupt(format!(
+                "cannot encode the {}: no memory for {payload_len} bytes",
+                kind.name()
+            ))
+        })?;
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     bytes.push(version.len() as u8);
     bytes.extend_from_slice(version);
     bytes.push(kind as u8);
-    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(&checksum(&bytes, &payload).to_le_bytes());
-    bytes.extend_from_slice(&payload);
+    bytes.extend_from_slice(&(payload_len as u64).to_le_bytes());
+    bytes.resize(header_len + payload_len, 0);
+    let written = postcard::to_slice(state, &mut bytes[header_len..])
+        .map_err(cannot)?
+        .len();
+    if written != payload_len {
+        return Err(corrupt(format!(
+            "cannot encode the {}: {written} payload bytes written, {payload_len} counted",
+            kind.name()
+        )));
+    }
+    let crc = checksum(&bytes[..header_len - 4], &bytes[header_len..]);
+    bytes[header_len - 4..header_len].copy_from_slice(&crc.to_le_bytes());
     Ok(bytes)
 }
 

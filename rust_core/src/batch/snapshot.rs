@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::BatchWorld;
 use crate::batch::AutoresetMode;
 use crate::snapshot::{check_len, decode_with_tail, encode_with_tail, Kind};
-use crate::world::{snapshot_scenario, WorldExtras, WorldState};
+use crate::world::{snapshot_scenario, WorldExtras, WorldState, WorldStateRef};
 use crate::{Error, Result};
 
 /// One world of the batch.
@@ -20,14 +20,24 @@ struct SlotState {
     pending_reset: bool,
 }
 
-/// What [`BatchWorld::snapshot`] writes.
+/// What [`BatchWorld::snapshot`] writes (`W`: the world's state, borrowed when writing).
 #[derive(Serialize, Deserialize)]
-struct BatchSnapshot {
-    scenario_toml: String,
+struct BatchSnapshot<S = String, W = SlotState> {
+    scenario_toml: S,
     seed: u64,
     mode: AutoresetMode,
     ends_episode: Option<usize>,
-    slots: Vec<SlotState>,
+    slots: Vec<W>,
+}
+
+/// [`SlotState`] borrowed for writing (the same bytes, no copy of the beliefs).
+#[derive(Serialize)]
+struct SlotStateRef<'a> {
+    world: WorldStateRef<'a>,
+    episode: u64,
+    started: u64,
+    alive: &'a [bool],
+    pending_reset: bool,
 }
 
 impl BatchWorld {
@@ -36,26 +46,26 @@ impl BatchWorld {
     pub fn snapshot(&self) -> Result<Vec<u8>> {
         let first = &self.slots[0].world;
         let snapshot = BatchSnapshot {
-            scenario_toml: first.scenario_toml().to_owned(),
+            scenario_toml: first.scenario_toml(),
             seed: self.seed,
             mode: self.mode,
             ends_episode: self.ends_episode,
             slots: self
                 .slots
                 .iter()
-                .map(|slot| SlotState {
-                    world: slot.world.episode_state(),
+                .map(|slot| SlotStateRef {
+                    world: slot.world.episode_state_ref(),
                     episode: slot.episode,
                     started: slot.started,
-                    alive: slot.alive.clone(),
+                    alive: &slot.alive,
                     pending_reset: slot.pending_reset,
                 })
                 .collect(),
         };
-        let extras: Vec<WorldExtras> = self
+        let extras: Vec<_> = self
             .slots
             .iter()
-            .map(|slot| slot.world.episode_extras())
+            .map(|slot| slot.world.episode_extras_ref())
             .collect();
         encode_with_tail(Kind::BatchWorld, &snapshot, &extras)
     }

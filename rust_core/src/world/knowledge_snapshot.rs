@@ -30,12 +30,29 @@ impl WorldExtras {
     }
 }
 
+/// [`WorldExtras`] borrowed from a world, for writing (the same bytes, no copy of the logs and
+/// beliefs).
+#[derive(Serialize)]
+pub(crate) struct WorldExtrasRef<'a> {
+    redundant_measurements: u64,
+    knowledge: Option<&'a Knowledge>,
+}
+
 impl World {
-    /// The state a snapshot carries after [`episode_state`](Self::episode_state).
+    /// The state a snapshot carries after the episode state, as a copy.
+    #[cfg(test)]
     pub(crate) fn episode_extras(&self) -> WorldExtras {
         WorldExtras {
             redundant_measurements: self.redundant_measurements,
             knowledge: self.knowledge.as_deref().cloned(),
+        }
+    }
+
+    /// The state a snapshot carries after the episode state, borrowed for writing.
+    pub(crate) fn episode_extras_ref(&self) -> WorldExtrasRef<'_> {
+        WorldExtrasRef {
+            redundant_measurements: self.redundant_measurements,
+            knowledge: self.knowledge.as_deref(),
         }
     }
 

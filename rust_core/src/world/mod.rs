@@ -51,7 +51,7 @@ pub use motion::ObstacleMotion;
 pub use planning_view::PlanningView;
 pub use reward::step_rewards;
 pub use sensing::measurable;
-pub(crate) use snapshot::{snapshot_scenario, WorldState};
+pub(crate) use snapshot::{snapshot_scenario, WorldState, WorldStateRef};
 pub use state::World;
 
 #[cfg(test)]

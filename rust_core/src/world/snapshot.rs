@@ -52,12 +52,31 @@ pub(crate) struct WorldState {
     truncated: bool,
 }
 
+/// [`WorldState`] borrowed from a world, for writing: the same fields in the same order, so the
+/// same bytes, without copying the beliefs.
+#[derive(Serialize)]
+pub(crate) struct WorldStateRef<'a> {
+    uavs: Vec<UavSnapshot>,
+    moving_poses: &'a [Isometry3<f64>],
+    moving_motion: &'a [ObstacleMotion],
+    target_known: &'a [bool],
+    obstacle_known: &'a [bool],
+    true_classes: &'a [i64],
+    beliefs: &'a SharedBeliefs,
+    measured_by: &'a [bool],
+    measurements: u64,
+    rng: &'a ChaCha8Rng,
+    steps: u64,
+    terminated: bool,
+    truncated: bool,
+}
+
 /// What [`World::snapshot`] writes (`S`: `&str`, borrowed from the bytes when reading; `String`
-/// where the tests edit it).
+/// where the tests edit it; `W`: the state, borrowed when writing).
 #[derive(Serialize, Deserialize)]
-struct WorldSnapshot<S = String> {
+struct WorldSnapshot<S = String, W = WorldState> {
     scenario_toml: S,
-    state: WorldState,
+    state: W,
 }
 
 /// The scenario of a snapshot (its TOML re-validated); a bad one is a corrupt snapshot.
@@ -77,9 +96,9 @@ impl World {
     pub fn snapshot(&self) -> Result<Vec<u8>> {
         let snapshot = WorldSnapshot {
             scenario_toml: self.fixed.scenario_toml.as_str(),
-            state: self.episode_state(),
+            state: self.episode_state_ref(),
         };
-        encode_with_tail(Kind::World, &snapshot, &self.episode_extras())
+        encode_with_tail(Kind::World, &snapshot, &self.episode_extras_ref())
     }
 
     /// A new world in the state of `bytes` (from [`snapshot`](Self::snapshot)).
@@ -112,23 +131,46 @@ impl World {
         Ok(())
     }
 
-    /// The episode state (no scenario).
+    fn uav_snapshots(&self) -> Vec<UavSnapshot> {
+        self.uavs
+            .iter()
+            .map(|u| UavSnapshot {
+                motion: u.vehicle.motion(),
+                command: u.command,
+                alive: u.alive,
+                collision: u.collision,
+                dwell: u.dwell.clone(),
+                distance_flown: u.distance_flown,
+                information_gain: u.information_gain,
+                measurements: u.measurements,
+            })
+            .collect()
+    }
+
+    /// The episode state (no scenario) borrowed for writing (see [`WorldStateRef`]).
+    pub(crate) fn episode_state_ref(&self) -> WorldStateRef<'_> {
+        WorldStateRef {
+            uavs: self.uav_snapshots(),
+            moving_poses: &self.moving_poses,
+            moving_motion: &self.moving_motion,
+            target_known: &self.target_known,
+            obstacle_known: &self.obstacle_known,
+            true_classes: &self.true_classes,
+            beliefs: &self.beliefs,
+            measured_by: &self.measured_by,
+            measurements: self.measurements,
+            rng: &self.rng,
+            steps: self.steps,
+            terminated: self.terminated,
+            truncated: self.truncated,
+        }
+    }
+
+    /// The episode state (no scenario), as a copy.
+    #[cfg(test)]
     pub(crate) fn episode_state(&self) -> WorldState {
         WorldState {
-            uavs: self
-                .uavs
-                .iter()
-                .map(|u| UavSnapshot {
-                    motion: u.vehicle.motion(),
-                    command: u.command,
-                    alive: u.alive,
-                    collision: u.collision,
-                    dwell: u.dwell.clone(),
-                    distance_flown: u.distance_flown,
-                    information_gain: u.information_gain,
-                    measurements: u.measurements,
-                })
-                .collect(),
+            uavs: self.uav_snapshots(),
             moving_poses: self.moving_poses.clone(),
             moving_motion: self.moving_motion.clone(),
             target_known: self.target_known.clone(),
@@ -492,6 +534,19 @@ mod tests {
                 expected,
                 "{name}: restore"
             );
+        }
+    }
+
+    #[test]
+    fn the_borrowed_encoding_writes_the_bytes_of_the_owned_state() {
+        for name in ["paper_single", "paper_heterogeneous"] {
+            let world = mid_episode(name);
+            let owned = WorldSnapshot {
+                scenario_toml: world.scenario_toml().to_owned(),
+                state: world.episode_state(),
+            };
+            let bytes = encode_with_tail(Kind::World, &owned, &world.episode_extras()).unwrap();
+            assert_eq!(world.snapshot().unwrap(), bytes, "{name}");
         }
     }
 
