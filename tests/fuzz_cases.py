@@ -599,3 +599,90 @@ def critic_warmup(steps, learning_rate) -> str:
     if type(warmup.steps) is not int or warmup.steps < 0 or not (rate is None or (math.isfinite(rate) and rate > 0)):
         raise Violation(f"accepted steps={steps!r}, learning_rate={learning_rate!r}")
     return "accepted"
+
+
+# --- forged per-UAV knowledge tails (snapshot hardening) -------------------------------------
+
+
+def _knowledge_world(mode: str, steps: int):
+    """A generated 3-UAV world with per-UAV knowledge (`mode`: "local", or "range" with drops and
+    latency), flown by the APF team for `steps` decisions."""
+    spec = u.generate_scenario(num_uavs=3, num_targets=6, num_static_obstacles=3, seed=1).to_dict()
+    spec["communication"] = {"mode": "local"} if mode == "local" else {
+        "mode": "range", "radius": 25.0, "drop_probability": 0.3, "latency_steps": 2}
+    world = u.World(u.Scenario.from_toml("", overrides=spec))
+    world.reset(4)
+    team = _core.ApfTeam(world.num_uavs, 0)
+    for _ in range(steps):
+        if world.terminated or world.truncated:
+            break
+        world.step(team.act(world))
+    return world
+
+
+def _check_knowledge_sound(world) -> None:
+    """What an accepted per-UAV state must satisfy, read through the public accessors: each log
+    discovers an object at most once and holds no more readings than the world counted, clocks
+    hold no more than the logs, own beliefs are PMFs, the disagreement and counters finite."""
+    readings = 0
+    for j in range(world.num_uavs):
+        records = world.records(j)
+        found = [(kind, index) for kind, index, _ in records if kind != "measurement"]
+        if len(found) != len(set(found)):
+            raise Violation(f"uav_{j}'s log discovers an object twice")
+        readings += sum(kind == "measurement" for kind, _, _ in records)
+        for target in range(world.num_targets):
+            belief = world.own_belief(j, target)
+            _finite("own belief", belief)
+            if abs(float(belief.sum()) - 1.0) > 1e-9 or belief.min() < 0:
+                raise Violation(f"uav_{j}'s belief of target {target} is not a PMF")
+    if readings != world.measurements:
+        raise Violation(f"the logs hold {readings} readings, the world counted {world.measurements}")
+    logs = [len(world.records(j)) for j in range(world.num_uavs)]
+    for node in range(world.num_uavs):
+        clock = world.vector_clock(node)
+        if any(int(c) > n for c, n in zip(clock, logs)):
+            raise Violation(f"node {node} holds records that were never taken: {clock} of {logs}")
+    _finite("disagreement", world.disagreement())
+    # At most one message each way per candidate link and step, a sync brings a record.
+    stats = world.communication_stats()
+    pairs = world.steps * world.num_uavs * (world.num_uavs - 1) // 2
+    if stats["messages"] % 2 or stats["messages"] // 2 + stats["links_dropped"] > pairs or stats["syncs"] > stats["records_sent"]:
+        raise Violation(f"radio counters beyond what {world.steps} steps produce: {stats}")
+
+
+def forged_knowledge_tail(mode: str, steps: int, edits: list, window: int) -> str:
+    """A per-UAV world's snapshot whose knowledge tail (the payload's end: logs, clocks, messages
+    in flight, links, counters) is edited (byte ``(position, value)`` pairs within the last
+    ``window`` bytes; a negative value inserts ``-value - 1`` instead of overwriting) and resealed
+    with a correct CRC: refused with the victim unchanged, or accepted as a sound state that
+    steps on."""
+    from snapshot_forgery import payload_of, reseal
+
+    world = _knowledge_world(mode, steps)
+    genuine = world.snapshot()
+    payload = bytearray(payload_of(genuine))
+    for position, value in edits:
+        at = len(payload) - 1 - position % min(window, len(payload))
+        if value < 0:
+            payload.insert(at, (-value - 1) % 256)
+        else:
+            payload[at] = value % 256
+    forged = reseal(genuine, bytes(payload))
+    victim = u.World(world.scenario)
+    victim.reset(5)
+    before = (_world_snapshot(victim), victim.snapshot())
+    try:
+        victim.restore(forged)
+    except BaseException:
+        if (_world_snapshot(victim), victim.snapshot()) != before:
+            raise Violation("a refused restore changed the world") from None
+        raise
+    _check_knowledge_sound(victim)
+    team = _core.ApfTeam(victim.num_uavs, 0)
+    for _ in range(3):
+        if victim.terminated or victim.truncated:
+            break
+        _step_checked(victim, team.act(victim))
+        _check_knowledge_sound(victim)
+    return "accepted"

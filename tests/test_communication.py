@@ -264,3 +264,35 @@ def test_sizes_are_bounded_before_allocation():
     spec = {"uavs": uavs, "communication": {"mode": "range", "latency_steps": 1000}}
     with pytest.raises(u.ScenarioError, match=r"communication\.latency_steps: 1000 steps of latency among 200 nodes"):
         u.Scenario.from_toml("", overrides=spec)
+
+
+# --- disagreement of a maximally wrong UAV ---------------------------------------------------
+
+
+def _divergence_reference(p: np.ndarray, q: np.ndarray) -> float:
+    """D_KL(p || q) in bits with numpy, a zero of q where p > 0 counted as 2^-1074 (the
+    documented cap of World.disagreement)."""
+    mask = p > 0
+    q = np.where(q[mask] == 0.0, 2.0**-1074, q[mask])
+    return float(max(np.sum(p[mask] * (np.log2(p[mask]) - np.log2(q))), 0.0))
+
+
+def test_a_maximally_wrong_belief_diverges_by_the_documented_cap():
+    # The team's belief spread over three classes; the UAV certain of the fourth.
+    team = np.array([0.6, 0.3, 0.1, 0.0])
+    wrong = np.array([0.0, 0.0, 0.0, 1.0])
+    got = u.Belief(team).divergence_from(u.Belief(wrong))
+    assert np.isfinite(got)
+    assert got == pytest.approx(_divergence_reference(team, wrong), rel=1e-12)
+    # Each excluded class weighs p (log2 p + 1074): about 1072.7 bits here, not 0.
+    assert got > 1000
+    # Certain of the wrong one of two classes: exactly the cap.
+    assert u.Belief([1.0, 0.0]).divergence_from(u.Belief([0.0, 1.0])) == 1074.0
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        p, q = rng.dirichlet(np.ones(16)), rng.dirichlet(np.ones(16))
+        q[rng.integers(16)] = 0.0
+        q /= q.sum()
+        assert u.Belief(p).divergence_from(u.Belief(q)) == pytest.approx(_divergence_reference(p, q), rel=1e-12)
+    with pytest.raises(u.ParameterError, match="^other: has 3 classes, this belief 4"):
+        u.Belief(team).divergence_from(u.Belief(np.ones(3) / 3))

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
 import uav_info_env as u
@@ -438,3 +438,16 @@ def test_checkpoint_env_records(worker, record):
 @given(st.integers(-(2**70), 2**70) | VALUES, st.none() | st.floats() | VALUES)
 def test_critic_warmup_arguments(worker, steps, learning_rate):
     check(worker, "critic warm-up", "critic_warmup", steps, learning_rate, timeout=60)
+
+
+# --- forged per-UAV knowledge tails ----------------------------------------------------------
+
+
+@FUZZ
+@example("local", 5, [(0, 127)], 8)  # the last byte: links_dropped, 127 links in 5 steps without a radio
+@example("range", 30, [(2, 100)], 8)  # records_lost
+@given(st.sampled_from(["local", "range"]), st.integers(5, 60),
+       st.lists(st.tuples(st.integers(0, 2**16), st.integers(-256, 255)), min_size=1, max_size=4),
+       st.sampled_from([8, 64, 512, 4096]))
+def test_forged_knowledge_tails(worker, mode, steps, edits, window):
+    check(worker, "forged knowledge tails", "forged_knowledge_tail", mode, steps, edits, window, timeout=60)

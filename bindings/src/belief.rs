@@ -66,6 +66,23 @@ impl PyBelief {
         self.inner.update(reading, &sensor.inner).py_err()
     }
 
+    /// D_KL(self || other) in bits: the term of `World.disagreement` for one target. A class
+    /// `other` rules out and `self` does not counts as probability 2^-1074 (finite, at most 1074
+    /// bits). Errors: `ParameterError` naming `other` when the class counts differ.
+    fn divergence_from(&self, other: PyRef<'_, PyBelief>) -> PyResult<f64> {
+        let (k, k_other) = (self.inner.num_classes(), other.inner.num_classes());
+        if k != k_other {
+            return Err(parameter_error(
+                "other",
+                format!("has {k_other} classes, this belief {k}"),
+            ));
+        }
+        Ok(rust_core::info::divergence_bits(
+            self.inner.probabilities(),
+            other.inner.probabilities(),
+        ))
+    }
+
     /// Expected information value V = I(X; Z) of one reading of `sensor`, eq. (7), in bits.
     fn information_value(&self, sensor: PyRef<'_, PySensorModel>) -> PyResult<f64> {
         self.inner.information_value(&sensor.inner).py_err()
