@@ -309,17 +309,21 @@ impl World {
     fn check_radio_counters(&self, k: &Knowledge) -> Result<()> {
         let s = &k.stats;
         let nodes = k.num_nodes() as u128;
+        let per_step = nodes * nodes.saturating_sub(1) / 2;
+        // Messages are sent at each step's end; links are formed there and at the reset.
         let steps = u128::from(self.steps);
-        let pairs = steps * nodes * nodes.saturating_sub(1) / 2;
         let records: u128 = k.logs.iter().map(|log| log.len() as u128).sum();
         let held: u128 = k.clocks.iter().map(|&c| u128::from(c)).sum();
+        let (messages, dropped) = (u128::from(s.messages), u128::from(s.links_dropped));
         let fits = [
             (
                 "messages",
-                s.messages % 2 == 0
-                    && u128::from(s.messages) / 2 + u128::from(s.links_dropped) <= pairs,
+                messages % 2 == 0 && messages / 2 <= steps * per_step,
             ),
-            ("links_dropped", u128::from(s.links_dropped) <= pairs),
+            (
+                "links_dropped",
+                messages / 2 + dropped <= (steps + 1) * per_step,
+            ),
             (
                 "records_sent",
                 u128::from(s.records_sent) <= held.saturating_sub(records),
@@ -327,7 +331,7 @@ impl World {
             ("syncs", s.syncs <= s.records_sent),
             (
                 "records_lost",
-                u128::from(s.records_lost) <= 2 * records * u128::from(s.links_dropped),
+                u128::from(s.records_lost) <= 2 * records * dropped,
             ),
         ];
         if let Some((field, _)) = fits.iter().find(|(_, fits)| !fits) {

@@ -644,7 +644,7 @@ fn knowledge_that_contradicts_the_world_is_refused_naming_the_field() {
         .expect("a UAV with its own copy");
     let unread = (0..world.num_targets())
         .find(|&t| (0..3).all(|j| !world.measured_by[j * world.num_targets() + t]))
-        .expect("a target nobody read") as usize;
+        .expect("a target nobody read");
     type Forgery = Box<dyn Fn(&mut super::knowledge::Knowledge)>;
     let forgeries: Vec<(&str, &str, Forgery)> = vec![
         (
@@ -733,7 +733,13 @@ fn knowledge_that_contradicts_the_world_is_refused_naming_the_field() {
 
 #[test]
 fn genuine_snapshots_of_every_radio_are_accepted_and_counters_saturate() {
-    let radios: Vec<Box<dyn Fn(&mut CommunicationSpec)>> = vec![
+    type Radio = Box<dyn Fn(&mut CommunicationSpec)>;
+    let radios: Vec<Radio> = vec![
+        // Every pair in range, most links dropped: drops from the reset's link graph on.
+        Box::new(|c| {
+            range(1e6)(c);
+            c.drop_probability = 0.9;
+        }),
         Box::new(|c| c.mode = CommunicationMode::Local),
         Box::new(|c| range(12.0)(c)),
         Box::new(|c| {
@@ -751,6 +757,15 @@ fn genuine_snapshots_of_every_radio_are_accepted_and_counters_saturate() {
         for seed in 0..3 {
             let mut world = World::new(with_radio(small_generated(seed, 4), radio)).unwrap();
             world.reset(seed + 40);
+            // Links are formed (and may be dropped) at the reset already.
+            if i == 0 {
+                assert!(world.communication_stats().links_dropped > 0);
+            }
+            let bytes = world.snapshot().unwrap();
+            assert_eq!(
+                World::from_snapshot(&bytes).unwrap().snapshot().unwrap(),
+                bytes
+            );
             let mut team = ApfTeam::new(4, seed);
             let mut actions = vec![[0.0; 4]; 4];
             let mut steps = 0;
