@@ -1,8 +1,9 @@
 //! The part of a world's snapshot that older snapshots of the same format do not carry: the
 //! redundant-reading count and the per-UAV knowledge. It travels after the episode state (see
 //! [`crate::snapshot::encode_with_tail`]); a snapshot without it reads as a `central` world with
-//! no redundant readings. On restore every log, clock and flag is checked against the installed
-//! state, and what can be derived (first readings, components) is recomputed.
+//! no redundant readings. On restore every log, clock, flag, belief copy and radio counter is
+//! checked against the installed state (docs/reliability.md lists the checks), and what can be
+//! derived (first readings, components) is recomputed.
 use serde::{Deserialize, Serialize};
 
 use super::beliefs::SharedBeliefs;
