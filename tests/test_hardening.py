@@ -394,3 +394,58 @@ def test_diverged_uav_is_disabled_with_its_own_collision_kind():
     assert not world.alive().any()
     assert np.all(np.isfinite(result["rewards"])) and np.all(np.isfinite(world.observe()))
     assert np.all(np.isfinite(world.configurations()))
+
+
+# --- per-UAV knowledge in forged snapshots ---------------------------------------------------
+
+
+def _split_trailing_varints(payload: bytes, count: int) -> tuple[bytes, list[int]]:
+    """The payload without its last `count` postcard varints, and their values (a varint's last
+    byte is below 0x80, its earlier ones are not)."""
+    ends, at = [], len(payload)
+    for _ in range(count):
+        start = at - 1
+        while start > 0 and payload[start - 1] >= 0x80:
+            start -= 1
+        ends.append((start, at))
+        at = start
+    values = []
+    for start, end in reversed(ends):
+        values.append(sum((b & 0x7F) << (7 * i) for i, b in enumerate(payload[start:end])))
+    return payload[:at], values
+
+
+def _varint(n: int) -> bytes:
+    out = bytearray()
+    while True:
+        byte, n = n & 0x7F, n >> 7
+        out.append(byte | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
+
+
+def test_forged_radio_counters_are_refused_and_never_wrap():
+    from snapshot_forgery import payload_of, reseal
+
+    spec = u.generate_scenario(num_uavs=3, num_targets=4, seed=2).to_dict()
+    spec["communication"] = {"mode": "range", "radius": 1e6}
+    world = u.World(u.Scenario.from_toml("", overrides=spec))
+    world.reset(1)
+    for _ in range(4):
+        world.step(np.zeros((3, 4)))
+    genuine = world.snapshot()
+    # The payload ends with the radio's counters: messages, records_sent, records_lost, syncs,
+    # links_dropped.
+    head, counters = _split_trailing_varints(payload_of(genuine), 5)
+    stats = world.communication_stats()
+    assert counters == [stats[k] for k in ("messages", "records_sent", "records_lost", "syncs", "links_dropped")]
+    assert reseal(genuine, head + b"".join(map(_varint, counters))) == genuine
+    before = world.snapshot()
+    for field, value in [(0, 2**64 - 1), (0, stats["messages"] + 1), (0, 4 * 6 + 2), (1, 2**64 - 1),
+                         (3, stats["records_sent"] + 1), (4, 2**64 - 1), (2, 2**40)]:
+        forged = list(counters)
+        forged[field] = value
+        name = ("messages", "records_sent", "records_lost", "syncs", "links_dropped")[field]
+        with pytest.raises(u.SnapshotError, match=f"radio counter {name}"):
+            world.restore(reseal(genuine, head + b"".join(map(_varint, forged))))
+        assert world.snapshot() == before
