@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
 import uav_info_env as u
@@ -511,3 +511,16 @@ def test_training_config_values(worker, case):
     """One input: a hostile value for every key of a script's config, each key alone in its file."""
     script, values = case
     check(worker, "training configs", "training_config", script, values, timeout=120)
+
+
+# --- forged per-UAV knowledge tails ----------------------------------------------------------
+
+
+@FUZZ
+@example("local", 5, [(0, 127)], 8)  # the last byte: links_dropped, 127 links in 5 steps without a radio
+@example("range", 30, [(2, 100)], 8)  # records_lost
+@given(st.sampled_from(["local", "range"]), st.integers(5, 60),
+       st.lists(st.tuples(st.integers(0, 2**16), st.integers(-256, 255)), min_size=1, max_size=4),
+       st.sampled_from([8, 64, 512, 4096]))
+def test_forged_knowledge_tails(worker, mode, steps, edits, window):
+    check(worker, "forged knowledge tails", "forged_knowledge_tail", mode, steps, edits, window, timeout=60)
