@@ -6,6 +6,7 @@ without Rust fails at once, with one line saying what to install."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -134,3 +135,44 @@ def test_a_source_install_without_rust_fails_at_once_saying_what_to_install(tmp_
     assert shown.group(1) == "1" and "needs a Rust toolchain" in shown.group(2), out[-2000:]
     assert "prebuilt wheel" in shown.group(2) and "Traceback" not in out, out[-2000:]
     assert not list(tmp_path.glob("*.whl"))
+
+
+MYPOL = '''
+import numpy as np
+
+
+class Policy:
+    """Hover: every UAV commands zero acceleration."""
+
+    def __init__(self, env):
+        pass
+
+    def __call__(self, observations):
+        return {agent: np.zeros(4, np.float32) for agent in observations}
+'''
+
+
+def test_the_installed_benchmark_ranks_a_policy_from_outside_the_checkout(wheel: Path, tmp_path: Path) -> None:
+    """The wheel with its stats extra, a policy module on PYTHONPATH in a folder of its own: the
+    benchmark's command line writes the board with its row, and --help lists its options."""
+    env = {**os.environ, "PATH": no_rust_path()}
+    env.pop("VIRTUAL_ENV", None)
+    subprocess.run([sys.executable, "-m", "venv", str(tmp_path / "venv")], check=True, env=env)
+    python = str(tmp_path / "venv" / "bin" / "python")
+    subprocess.run([python, "-m", "pip", "install", "--quiet", f"{wheel}[stats]"], check=True, env=env, cwd=tmp_path)
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "mypol.py").write_text(MYPOL)
+    env["PYTHONPATH"] = str(tmp_path / "mine")
+    shown = subprocess.run([python, "-m", "uav_info_env.benchmark", "--help"], env=env, cwd=tmp_path,
+                           capture_output=True, text=True)  # fmt: skip
+    assert shown.returncode == 0 and all(o in shown.stdout for o in ("--policy", "--name", "--merge")), shown.stderr
+    out = tmp_path / "board"
+    run = subprocess.run(
+        [python, "-m", "uav_info_env.benchmark", "--policy", "mypol:Policy", "--suite", "v2", "--entries",
+         "paper_heterogeneous", "--seeds", "0-3", "--max-steps", "40", "--no-plots", "--no-progress", "--out", str(out)],
+        env=env, cwd=tmp_path, capture_output=True, text=True,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr[-2000:]
+    report = json.loads((out / "leaderboard.json").read_text())
+    assert [e["seed"] for e in report["episodes"]["Policy"]] == [0, 1, 2, 3]
+    assert "| Policy | 4 (1/16 entries) |" in (out / "LEADERBOARD.md").read_text()
