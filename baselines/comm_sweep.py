@@ -37,7 +37,7 @@ from uav_info_env.benchmark.board import json_safe
 from uav_info_env.benchmark.play import play, progress_bar
 from uav_info_env.benchmark.report import cell
 from uav_info_env.benchmark.stats import mean_ci
-from uav_info_env.benchmark.suite import layout_seed, scenario_of
+from uav_info_env.suite import layout_seed, scenario_of
 from uav_info_env.cli import HelpFormatter
 
 from baselines.script_options import Int, PathValue

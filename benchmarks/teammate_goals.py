@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-from uav_info_env.benchmark import suite as lb  # noqa: E402
+from uav_info_env import suite as lb  # noqa: E402
 from uav_info_env.benchmark.stats import mean_ci  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402

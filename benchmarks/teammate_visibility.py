@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-from uav_info_env.benchmark import suite as lb  # noqa: E402
+from uav_info_env import suite as lb  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from uav_info_env.benchmark.suite import load_suite
+from uav_info_env.suite import load_suite
 
 yaml = pytest.importorskip("yaml")
 

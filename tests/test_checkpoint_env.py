@@ -17,7 +17,7 @@ import uav_info_env as uie  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
 from uav_info_env.benchmark import load_suite  # noqa: E402
 from uav_info_env.benchmark.cli import main as benchmark_main  # noqa: E402
-from uav_info_env.benchmark.suite import layout_seed, scenario_of  # noqa: E402
+from uav_info_env.suite import layout_seed, scenario_of  # noqa: E402
 from test_imitate import tiny_config  # noqa: E402
 from uav_info_env.train.checkpoint_env import (  # noqa: E402
     EnvOptions,

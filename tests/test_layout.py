@@ -25,6 +25,9 @@ def test_old_module_path_is_the_new_module(old):
         warnings.simplefilter("always")
         module = importlib.import_module(f"uav_info_env.{old}")
     assert module is new
+    # The module keeps its own spec, so its relative imports do not warn afterwards.
+    assert new.__spec__.name == f"uav_info_env.{_legacy_paths.MOVED[old]}"
+    assert not [w for w in caught if issubclass(w.category, ImportWarning)]
     assert any(
         issubclass(w.category, DeprecationWarning) and _legacy_paths.MOVED[old] in str(w.message)
         for w in caught
@@ -71,7 +74,8 @@ ALLOWED = {
     "policies": {"policies", "_core"},
     "render": {"render", "_core", "layout", "optional"},
     "envs": {"envs", "_core", "layout", "scenario", "render", "policies", "optional"},
-    "train": {"train", "_core", "layout", "scenario", "envs", "render", "policies", "optional"},
+    "train": {"train", "_core", "layout", "scenario", "suite", "envs", "render", "policies", "optional"},
+    "benchmark": {"benchmark", "_core", "layout", "scenario", "suite", "envs", "render", "policies", "optional", "train", "cli"},
 }
 
 

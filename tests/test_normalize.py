@@ -210,7 +210,7 @@ def test_the_leaderboard_plays_a_normalised_checkpoint_with_its_saved_statistics
 
     from uav_info_env import benchmark
     from uav_info_env.benchmark.play import run_episode
-    from uav_info_env.benchmark.suite import entry_budgets, layout_seed, scenario_of
+    from uav_info_env.suite import entry_budgets, layout_seed, scenario_of
 
     # Its own layout and another (other UAV, target and obstacle counts).
     board = benchmark.evaluate(str(path), suite="v1", entries=["paper_heterogeneous", "procedural_4uav"],

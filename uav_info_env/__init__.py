@@ -5,10 +5,10 @@ framework's form of the env (``factory``). The package is split by concern: ``en
 Gymnasium and vector envs), ``policies`` (every reference policy), ``render`` (frames, videos,
 the 3-D replay, recordings), ``train`` (SB3, RLlib and the networks) and ``benchmark`` (the
 suites, play, statistics, the board and its command line, ``python -m uav_info_env.benchmark``);
-``_core`` is the Rust extension, ``layout`` and ``scenario`` its layouts and scenario loading.
-Each layer imports only those before it in this list read backwards: ``benchmark`` → ``train``
-→ ``envs`` → ``policies``/``render`` → ``layout``/``scenario``/``optional`` → ``_core`` (the
-benchmark reaches ``train`` only inside the adapters that need a framework).
+``_core`` is the Rust extension, ``layout``, ``scenario`` and ``suite`` its layouts, scenario
+loading and the benchmark's suites. Each layer imports only those before it in this list read
+backwards: ``benchmark`` → ``train`` → ``envs`` → ``policies``/``render`` →
+``layout``/``scenario``/``suite``/``optional`` → ``_core``.
 
 Classes are labelled ``1..K`` as in the paper; readings are labelled by each sensor's
 ``readings`` array (``0`` is the explicit out-of-range symbol of ``range_limited(...,

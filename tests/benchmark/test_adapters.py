@@ -20,7 +20,7 @@ import pytest
 
 import uav_info_env as uie
 from uav_info_env.benchmark import PolicyError, evaluate, open_policy
-from uav_info_env.benchmark.suite import load_suite, scenario_of
+from uav_info_env.suite import load_suite, scenario_of
 
 ROOT = Path(__file__).resolve().parents[2]
 ENTRY = "paper_heterogeneous"

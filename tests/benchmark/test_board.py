@@ -13,7 +13,7 @@ import pytest
 import uav_info_env as uie
 from uav_info_env.benchmark import Board, Row, load_suite, metrics, open_policy, policy, report, stats
 from uav_info_env.benchmark import board as board_module
-from uav_info_env.benchmark import suite as suite_module
+from uav_info_env import suite as suite_module
 from uav_info_env.benchmark.cli import main
 from uav_info_env.benchmark.play import run_episode
 
@@ -83,7 +83,7 @@ def test_the_board_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkpoi
     training_targets = uie.World(uie.load_scenario("paper_heterogeneous")).num_targets
     slots = {e["entry"]: e["target_slots"] for e in report["episodes"]["ppo:tiny"]}
     assert report["rows"]["ppo:tiny"]["incompatible"] == {}
-    assert report["rows"]["ppo:tiny"]["source"].startswith("sb3 checkpoint sha256:")
+    assert report["rows"]["ppo:tiny"]["source"].startswith("sb3 PPO checkpoint sha256:")
     assert slots == {name: None if name == "paper_heterogeneous" else training_targets for name in entries}
 
     # paper_single starts from 10 uniform targets over 256 classes: 80 bits.

@@ -19,7 +19,7 @@ import uav_info_env as uie
 from uav_info_env import benchmark
 from uav_info_env.benchmark import load_suite, open_policy
 from uav_info_env.benchmark.play import play_entry, run_episode
-from uav_info_env.benchmark.suite import entry_budgets, layout_seed, scenario_of
+from uav_info_env.suite import entry_budgets, layout_seed, scenario_of
 
 # A hand-written heuristic in a module of its own: fly to the target of the highest entropy in
 # the observation (a (4,) accel action towards its relative position), in both forms.

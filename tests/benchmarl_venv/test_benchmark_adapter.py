@@ -25,7 +25,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type  # noqa: E4
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.benchmark import PolicyError, open_policy  # noqa: E402
 from uav_info_env.benchmark.play import play_entry  # noqa: E402
-from uav_info_env.benchmark.suite import load_suite  # noqa: E402
+from uav_info_env.suite import load_suite  # noqa: E402
 from uav_info_env.train.benchmarl import UavTask  # noqa: E402
 
 FRAMES = 120

@@ -21,7 +21,7 @@ from benchmarl.experiment import Experiment, ExperimentConfig  # noqa: E402
 from benchmarl.models import MlpConfig  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
-from uav_info_env.benchmark.suite import load_suite  # noqa: E402
+from uav_info_env.suite import load_suite  # noqa: E402
 from uav_info_env.train.benchmarl import UavTask, UavTaskClass, suite_task, task_names  # noqa: E402
 
 FRAMES = 120

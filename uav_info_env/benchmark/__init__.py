@@ -8,7 +8,8 @@ report, plots and the command line (``python -m uav_info_env.benchmark``).
     board.write("out/mine")                                   # Markdown, JSON, CSV, LaTeX, marl-eval, plots
     board.merge_into("docs/leaderboard/leaderboard.json").write("out/merged")
 
-Modules: ``suite`` (the suites and their validation), ``policy`` (the policy protocol) and
+Modules (the suites are loaded and validated by ``uav_info_env.suite``, beside scenario loading):
+``policy`` (the policy protocol), ``specs`` (what a ``--policy`` names) and
 ``adapters`` (SB3, torch, TorchRL, BenchMARL, RLlib), ``play`` (lockstep play, local processes,
 Ray), ``metrics`` (one episode's scores), ``stats`` (intervals, IQM, probability of improvement),
 ``bound`` (the upper bound by proof), ``board`` (rows, cached statistics, merging, the JSON),
@@ -22,7 +23,7 @@ from .evaluate import evaluate, merge, open_policies
 from .output import Board
 from .policy import BUILTIN_POLICIES, DEFAULT_POLICIES, BoardPolicy
 from .specs import open_policy
-from .suite import DEFAULT_SUITE, load_suite, scenario_of, suite_names
+from ..suite import DEFAULT_SUITE, load_suite, scenario_of, suite_names
 
 __all__ = [
     "BUILTIN_POLICIES",

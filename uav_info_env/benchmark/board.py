@@ -26,7 +26,7 @@ from .bound import episode_bound
 from .errors import BoardError
 from .metrics import COLLISION_KINDS, CURVE_DISTANCES, HEADLINE, METRICS
 from .policy import BUILTIN_POLICIES
-from .suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
+from ..suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
 
 __all__ = ["BoardData", "FORMAT", "Row"]
 

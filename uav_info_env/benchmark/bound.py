@@ -190,7 +190,7 @@ def main(argv: list[str] | None = None) -> None:
     import argparse
 
     from ..cli import HelpFormatter
-    from .suite import DEFAULT_SUITE, entry_budgets, layout_seed, load_suite, scenario_of
+    from ..suite import DEFAULT_SUITE, entry_budgets, layout_seed, load_suite, scenario_of
 
     parser = argparse.ArgumentParser(prog="python -m uav_info_env.benchmark.bound", description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--suite", default=DEFAULT_SUITE, help="a shipped suite's name or a suite TOML file")

@@ -108,7 +108,7 @@ MISSING_STATS = "the benchmark's statistics need {missing}: pip install 'uav_inf
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    from .suite import suite_names
+    from ..suite import suite_names
     from .policy import BUILTIN_POLICIES
 
     if args.list:
@@ -128,7 +128,7 @@ def _run(args: argparse.Namespace) -> int:
     from .output import write_board
     from .play import play, progress_bar
     from .policy import DEFAULT_POLICIES
-    from .suite import DEFAULT_SUITE, load_suite, select
+    from ..suite import DEFAULT_SUITE, load_suite, select
     from .board import Row
 
     usage = parser()

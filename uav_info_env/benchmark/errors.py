@@ -8,12 +8,10 @@
 
 from __future__ import annotations
 
-from .._core import ParameterError, ScenarioError
+from .._core import ParameterError
+from ..suite import SuiteError
 
-
-class SuiteError(ScenarioError):
-    """A suite file (or a selection of its entries and seeds) that is not valid."""
-
+__all__ = ["BoardError", "PolicyError", "SuiteError"]
 
 class BoardError(ParameterError):
     """A leaderboard JSON that is malformed, of another suite, or in conflict with a new row."""

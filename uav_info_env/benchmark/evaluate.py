@@ -13,7 +13,7 @@ from .output import Board
 from .play import play, progress_bar
 from .policy import BoardPolicy
 from .specs import open_policy
-from .suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_SUITE, Suite, load_suite, select
+from ..suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_SUITE, Suite, load_suite, select
 
 __all__ = ["evaluate", "merge", "open_policies"]
 

@@ -28,7 +28,7 @@ from .errors import PolicyError
 from .metrics import EpisodeTracker
 from .policy import BoardPolicy, Incompatible
 from .specs import open_policy
-from .suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_TIME_BUDGET_S, Suite, entry_budgets, layout_seed, scenario_of
+from ..suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_TIME_BUDGET_S, Suite, entry_budgets, layout_seed, scenario_of
 
 __all__ = ["Played", "play", "play_entry", "run_episode"]
 

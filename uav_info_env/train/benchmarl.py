@@ -50,7 +50,7 @@ __all__ = ["ENV_NAME", "UavTask", "UavTaskClass", "register_tasks", "suite_task"
 ENV_NAME = "uav_info"
 """The tasks' group on BenchMARL's command line: ``task=uav_info/<entry>``."""
 SUITE = "v2"
-"""The benchmark suite whose entries are the tasks (``uav_info_env.benchmark.suite``)."""
+"""The benchmark suite whose entries are the tasks (``uav_info_env.suite``)."""
 CONFIG_DIR = Path(__file__).resolve().parent / "benchmarl_conf"
 """Hydra config folder of the tasks: ``task/uav_info/<entry>.yaml``."""
 
@@ -69,7 +69,7 @@ class UavTaskClass(TaskClass):
             generate = options.pop("generate", None)
             entry, suite = options.pop("entry", None), options.pop("suite", SUITE)
             if entry is not None:
-                from ..benchmark import suite as suites  # the benchmark's modules only when asked for
+                from .. import suite as suites  # the benchmark's modules only when asked for
 
                 spec = _suite_entry(suites.load_suite(suite), entry, suite)
                 # A per-seed entry's map follows the experiment's seed, as on the board.
@@ -154,11 +154,11 @@ def _suite_entry(suite: dict[str, Any], entry: str, label: str | Path) -> dict[s
 
 def suite_task(entry: str, suite: str | Path = SUITE, **config: Any) -> UavTaskClass:
     """The benchmark suite's entry ``entry`` as a task (suite ``v2`` by default: a name of
-    ``uav_info_env.benchmark.suite.suite_names()`` or a suite TOML file); ``config`` adds
+    ``uav_info_env.suite.suite_names()`` or a suite TOML file); ``config`` adds
     ``parallel_env``'s arguments (``max_steps``, default the entry's; ``dynamics``,
     ``action_kind``, ...). The entry's scenario is built in each env (a per-seed map at the
     experiment's seed). An unknown entry raises `ParameterError` listing the suite's."""
-    from ..benchmark.suite import load_suite
+    from ..suite import load_suite
 
     spec = _suite_entry(load_suite(suite), entry, suite)
     return UavTaskClass(

@@ -1,6 +1,8 @@
 """Benchmark suites: which scenarios, seeds, step limits and budgets every policy is ranked on.
 
-The suites ship as package data (``suites/v0.toml``, ``v1.toml``, ``v2.toml``); `load_suite`
+The suites ship as package data of the benchmark (``benchmark/suites/v0.toml``, ``v1.toml``,
+``v2.toml``); they are loaded here, beside scenario loading, so that every layer (the training
+stacks' tasks as well as ``uav_info_env.benchmark``) can read them; `load_suite`
 takes one by name (``"v2"``; `DEFAULT_SUITE` is the newest) or a path to a TOML file of the same
 form, and validates it as a whole before anything is played. A suite is a dict:
 
@@ -35,9 +37,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .. import _core
-from ..scenario import generate_scenario, load_scenario
-from .errors import SuiteError
+from . import _core
+from ._core import ScenarioError
+from .scenario import generate_scenario, load_scenario
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -45,6 +47,7 @@ else:  # pragma: no cover - the python_version < '3.11' dependency brings tomli
     import tomli as tomllib
 
 __all__ = [
+    "SuiteError",
     "DEFAULT_DISTANCE_BUDGET",
     "DEFAULT_SUITE",
     "DEFAULT_TIME_BUDGET_S",
@@ -58,6 +61,12 @@ __all__ = [
 ]
 
 Suite = dict[str, Any]
+
+
+class SuiteError(ScenarioError):
+    """A suite file (or a selection of its entries and seeds) that is not valid: names the file,
+    the entry and the field."""
+
 
 DEFAULT_DISTANCE_BUDGET = 100.0  # m per UAV
 DEFAULT_TIME_BUDGET_S = 60.0  # s, the T of "removed by T"
@@ -75,7 +84,7 @@ MAX_SEED = 2**53
 
 def suite_names() -> list[str]:
     """The names of the shipped suites, oldest first (``["v0", "v1", "v2"]``)."""
-    folder = resources.files(__package__).joinpath("suites")
+    folder = resources.files(__package__).joinpath("benchmark").joinpath("suites")
     names = [p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml")]
     return sorted(names, key=lambda n: (len(n), n))
 
@@ -92,7 +101,7 @@ def _source(name_or_path: str | Path) -> tuple[str, bytes, Path | None]:
     """The suite's label in messages, its bytes and its folder (for relative scenario paths)."""
     text = str(name_or_path)
     if isinstance(name_or_path, str) and text in suite_names():
-        data = resources.files(__package__).joinpath("suites").joinpath(f"{text}.toml").read_bytes()
+        data = resources.files(__package__).joinpath("benchmark").joinpath("suites").joinpath(f"{text}.toml").read_bytes()
         return f"suite {text}", data, None
     path = Path(name_or_path)
     if not path.is_file():
