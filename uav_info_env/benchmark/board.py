@@ -159,26 +159,12 @@ class BoardData:
         (`BoardError` naming both) unless ``replace``, which then replaces the whole row; from
         the same source, its new episodes are added, and those of (entry, seed) pairs the row
         already has replace the old ones only with ``replace`` (else `BoardError`)."""
-        old = self.rows.get(row.name)
-        if old is None:
-            self.rows[row.name] = row
-            return
-        if old.source != row.source:
-            if not replace:
-                raise BoardError(
-                    f"row {row.name!r}: already on the board from {old.source}, now from {row.source}; "
-                    "give the new policy another --name, or --replace the row"
-                )
-            self.rows[row.name] = row
-            return
         fresh = {(e["entry"], e["seed"]) for e in row.episodes}
-        overlap = [pair for pair in ((e["entry"], e["seed"]) for e in old.episodes) if pair in fresh]
-        if overlap and not replace:
-            entry, seed = overlap[0]
-            raise BoardError(
-                f"row {row.name!r}: already has {len(overlap)} of these episodes (e.g. {entry} seed {seed}); "
-                "pass --replace to replace them"
-            )
+        self.check_add(row.name, row.source, fresh, replace)
+        old = self.rows.get(row.name)
+        if old is None or old.source != row.source:
+            self.rows[row.name] = row
+            return
         kept = [e for e in old.episodes if (e["entry"], e["seed"]) not in fresh]
         order = {e["name"]: i for i, e in enumerate(self.suite["entries"])}
         episodes = sorted(kept + row.episodes, key=lambda e: (order[e["entry"]], e["seed"]))
@@ -186,6 +172,25 @@ class BoardData:
         for entry in {e["entry"] for e in episodes}:
             incompatible.pop(entry, None)
         self.rows[row.name] = Row(row.name, row.source, episodes, incompatible, old.cached)
+
+    def check_add(self, name: str, source: str, pairs: set[tuple[str, int]], replace: bool = False) -> None:
+        """Raises the `BoardError` that `add` would raise for a row ``name`` from ``source`` with
+        episodes on the (entry, seed) ``pairs``, before any of them is played."""
+        old = self.rows.get(name)
+        if old is None or replace:
+            return
+        if old.source != source:
+            raise BoardError(
+                f"row {name!r}: already on the board from {old.source}, now from {source}; "
+                "give the new policy another --name, or --replace the row"
+            )
+        overlap = [pair for pair in ((e["entry"], e["seed"]) for e in old.episodes) if pair in pairs]
+        if overlap:
+            entry, seed = overlap[0]
+            raise BoardError(
+                f"row {name!r}: already has {len(overlap)} of these episodes (e.g. {entry} seed {seed}); "
+                "pass --replace to replace them"
+            )
 
     @property
     def results(self) -> dict[str, list[dict[str, Any]]]:

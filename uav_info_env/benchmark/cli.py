@@ -122,14 +122,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .output import Board
+    from ..suite import DEFAULT_SUITE, load_suite
+    from .board import Row
     from .errors import BoardError, PolicyError, SuiteError
-    from .evaluate import check_run_arguments, open_policies
-    from .output import write_board
+    from .evaluate import open_policies, selection
+    from .output import Board, write_board
     from .play import play, progress_bar
     from .policy import DEFAULT_POLICIES
-    from ..suite import DEFAULT_SUITE, load_suite, select
-    from .board import Row
 
     usage = parser()
     try:
@@ -143,18 +142,15 @@ def _run(args: argparse.Namespace) -> int:
                 for row in other.rows.values():
                     board.add(row, replace=True)
         else:
-            chosen = select(suite, args.entries, args.seeds)
-            check_run_arguments(args.seeds_per_entry, args.max_steps, args.distance_budget, args.workers)
-            if args.seeds_per_entry is not None:
-                chosen = dict(chosen, entries=[dict(e, seeds=e["seeds"][: args.seeds_per_entry]) for e in chosen["entries"]])
+            chosen = selection(suite, args.entries, args.seeds, args.seeds_per_entry, args.max_steps,
+                               args.distance_budget, args.workers)  # fmt: skip
             pairs = args.policies or [[p, None] for p in DEFAULT_POLICIES]
             policies = open_policies([p for p, _ in pairs], [n for _, n in pairs])
             board = Board.load(args.merge, suite, args.max_steps, args.distance_budget) if args.merge else Board(
                 suite, args.max_steps, args.distance_budget)  # fmt: skip
+            planned = {(e["name"], s) for e in chosen["entries"] for s in e["seeds"]}
             for policy in policies:  # refused before playing: a row of another policy, or kept episodes
-                if args.merge and not args.replace:
-                    board.add(Row(policy.name, policy.source, [], {}), replace=False)
-                    _check_overlap(board, policy.name, chosen)
+                board.check_add(policy.name, policy.source, planned, args.replace)
     except (SuiteError, BoardError, PolicyError) as exc:
         usage.error(str(exc))
     if not args.combine:
@@ -174,18 +170,3 @@ def _run(args: argparse.Namespace) -> int:
     print((args.out / "LEADERBOARD.md").read_text())
     print(f"wrote {', '.join(str(p) for p in written)}")
     return 0
-
-
-def _check_overlap(board: Any, name: str, chosen: dict[str, Any]) -> None:
-    """A row already on the board must not have any of the episodes this run plays (without
-    ``--replace``)."""
-    from .errors import BoardError
-
-    have = {(e["entry"], e["seed"]) for e in board.rows[name].episodes}
-    for entry in chosen["entries"]:
-        for seed in entry["seeds"]:
-            if (entry["name"], seed) in have:
-                raise BoardError(
-                    f"row {name!r}: the board already has its episode on {entry['name']} seed {seed}; "
-                    "pass --replace to replace its episodes"
-                )

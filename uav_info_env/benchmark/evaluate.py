@@ -67,11 +67,7 @@ def evaluate(
     Raises `SuiteError`, `PolicyError` or ``ValueError`` for bad arguments before anything is
     played."""
     base = suite if isinstance(suite, dict) else load_suite(suite)
-    chosen = select(base, entries if entries is None or isinstance(entries, str) else list(entries),
-                    seeds if seeds is None or isinstance(seeds, str) else list(seeds))  # fmt: skip
-    check_run_arguments(seeds_per_entry, max_steps, distance_budget, workers)
-    if seeds_per_entry is not None:
-        chosen = dict(chosen, entries=[dict(e, seeds=e["seeds"][:seeds_per_entry]) for e in chosen["entries"]])
+    chosen = selection(base, entries, seeds, seeds_per_entry, max_steps, distance_budget, workers)
     opened = open_policies(policy, name)
     total = len(opened) * sum(len(e["seeds"]) for e in chosen["entries"])
     update, close = progress_bar(total, progress)
@@ -83,6 +79,25 @@ def evaluate(
     for p in opened:
         board.add(Row(p.name, p.source, played[p.name].episodes, played[p.name].incompatible))
     return board
+
+
+def selection(
+    suite: Suite,
+    entries: str | Sequence[str] | None,
+    seeds: str | Sequence[int] | None,
+    seeds_per_entry: int | None,
+    max_steps: int | None,
+    distance_budget: float,
+    workers: int,
+) -> Suite:
+    """What a run plays: ``suite`` restricted to ``entries``, ``seeds`` and the first
+    ``seeds_per_entry`` seeds of each, after every one of the run's numbers is checked."""
+    chosen = select(suite, entries if entries is None or isinstance(entries, str) else list(entries),
+                    seeds if seeds is None or isinstance(seeds, str) else list(seeds))  # fmt: skip
+    check_run_arguments(seeds_per_entry, max_steps, distance_budget, workers)
+    if seeds_per_entry is not None:
+        chosen = dict(chosen, entries=[dict(e, seeds=e["seeds"][:seeds_per_entry]) for e in chosen["entries"]])
+    return chosen
 
 
 def check_run_arguments(seeds_per_entry: int | None, max_steps: int | None, distance_budget: float, workers: int) -> None:

@@ -16,7 +16,7 @@ first world's env (for its spaces and observation layout), is called once per st
 world's observations as one ``(worlds, agents, obs_size)`` float32 array and returns
 ``(worlds, agents, 4)`` actions; rows of finished worlds and collided UAVs are zeros and their
 actions are ignored. It must act from the observations alone (it is not told which world is
-which).
+which); its ``reset(seed=...)``, if any, is called once per entry, with the first world's seed.
 """
 
 from __future__ import annotations
