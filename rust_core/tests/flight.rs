@@ -460,6 +460,66 @@ fn planning_model_with_constant_u_matches_the_closed_form() {
     }
 }
 
+/// eq. (2)'s white noises, stepped by the kinematic model from rest with no command: after N
+/// sub-steps `q_N − q_0 = Σ ν_k + dt Σ_{m=1}^{N-1} (N − m) ω_m`, so each coordinate's variance is
+/// `N σ_ν² + dt² σ_ω² (N − 1) N (2N − 1) / 6`. The sample variance over 300 seeded runs (per
+/// axis, x, y, z and θ) must agree within 20 % (the sampling error is about 8 % at 1σ).
+#[test]
+fn kinematic_noise_spreads_q_as_eq_2_predicts() {
+    let (sigma_nu, sigma_omega, sigma_yaw, sigma_yaw_rate) = (2e-3, 1e-3, 3e-3, 2e-3);
+    let params = AirframeParams {
+        process_noise: ProcessNoise {
+            position_std: sigma_nu,
+            velocity_std: sigma_omega,
+            yaw_std: sigma_yaw,
+            yaw_rate_std: sigma_yaw_rate,
+            ..ProcessNoise::default()
+        },
+        ..AirframeParams::default()
+    };
+    let (n, runs) = (400usize, 300u64);
+    let mut samples = vec![Vec::new(); 4];
+    for seed in 0..runs {
+        let mut v = Vehicle::new(
+            params.clone(),
+            CommandLimits::default(),
+            DynamicsMode::Kinematic,
+            DEFAULT_PHYSICS_DT,
+        )
+        .unwrap();
+        v.reset(Vector3::zeros(), 0.0);
+        v.set_command(Command::Accel {
+            accel: Vector3::zeros(),
+            yaw_accel: 0.0,
+        })
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for _ in 0..n {
+            v.substep(&mut rng);
+        }
+        for (axis, value) in v.configuration().iter().enumerate() {
+            samples[axis].push(*value);
+        }
+    }
+    let (dt, nf) = (DEFAULT_PHYSICS_DT, n as f64);
+    let drift = (nf - 1.0) * nf * (2.0 * nf - 1.0) / 6.0;
+    for (axis, values) in samples.iter().enumerate() {
+        let (nu, omega) = if axis < 3 {
+            (sigma_nu, sigma_omega)
+        } else {
+            (sigma_yaw, sigma_yaw_rate)
+        };
+        let expected = nf * nu * nu + dt * dt * omega * omega * drift;
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        let variance =
+            values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (values.len() - 1) as f64;
+        assert!(
+            (variance / expected - 1.0).abs() < 0.2,
+            "axis {axis}: sample variance {variance:.3e}, eq. (2) gives {expected:.3e}"
+        );
+    }
+}
+
 fn prop_assert_close(a: f64, b: f64, tolerance: f64) {
     assert!((a - b).abs() <= tolerance, "{a} vs {b}");
 }

@@ -327,6 +327,46 @@ shape = { kind = "cuboid", half_extents = [0.5, 10.0, 10.0] }
         }
     }
 
+    /// eq. (9)'s θ row: with a box FOV offset from the body (3 m ahead, 1 m to the side), turning
+    /// the UAV moves the FOV, so ρ and the potential depend on θ; ∂U/∂θ must match the central
+    /// difference and be far from 0 (a yaw-symmetric FOV, as above, cannot tell).
+    #[test]
+    fn the_yaw_row_of_the_gradient_matches_central_differences() {
+        let text = r#"
+[workspace]
+min = [0.0, 0.0, 0.0]
+max = [40.0, 40.0, 20.0]
+[[uavs]]
+position = [10.0, 10.0, 5.0]
+fov = { shape = "box", half_extents = [1.0, 0.5, 2.0], center = [3.0, 1.0, -3.0] }
+[[targets]]
+position = [25.0, 12.0, 0.5]
+"#;
+        let world = World::new(Scenario::from_toml(text).unwrap()).unwrap();
+        let view = world.planning_view(0, None).unwrap();
+        for q in [
+            [12.0, 9.0, 6.0, 0.2],
+            [20.0, 14.0, 5.0, -1.0],
+            [18.0, 6.0, 4.0, 2.0],
+        ] {
+            let (_, gradient) = view.potential(&q);
+            let h = 1e-6;
+            let (mut plus, mut minus) = (q, q);
+            plus[3] += h;
+            minus[3] -= h;
+            let numeric = (view.potential(&plus).0 - view.potential(&minus).0) / (2.0 * h);
+            assert!(
+                numeric.abs() > 1e-4,
+                "q {q:?}: the potential does not depend on θ ({numeric})"
+            );
+            assert!(
+                (gradient[3] - numeric).abs() < 1e-6 * numeric.abs().max(1.0),
+                "q {q:?}: ∂U/∂θ {} vs {numeric}",
+                gradient[3]
+            );
+        }
+    }
+
     #[test]
     fn free_space_and_segments_respect_the_wall() {
         let world = world();
