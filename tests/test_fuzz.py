@@ -1,4 +1,4 @@
-"""Property-based fuzzing of every Python front end (issue 11).
+"""Property-based fuzzing of every Python front end.
 
 Hypothesis generates hostile inputs (scenario fields and overrides, TOML text, generator
 arguments, actions of every dtype/shape/value/layout, Quadrotor parameters and commands, call

@@ -1,4 +1,4 @@
-"""Named regression tests for the defects of issue 11 (one per example the issue names, plus one
+"""Named regression tests for defects hostile inputs found (one per example they named, plus one
 per defect class the fuzz suite covers). Inputs that used to abort the interpreter run in a
 subprocess, so a regression fails the test instead of killing the run."""
 

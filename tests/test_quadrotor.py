@@ -1,4 +1,4 @@
-"""uav_info_env.Quadrotor against physical and analytic references (issue 3)."""
+"""uav_info_env.Quadrotor against physical and analytic references."""
 
 import math
 
@@ -145,7 +145,7 @@ def test_bad_parameters_raise_parameter_error_naming_the_field(kwargs, field):
 
 def test_bad_commands_are_named():
     quad = uie.Quadrotor()
-    # Commands follow the package's one action policy: ActionError (issue 11).
+    # Commands follow the package's one action policy: ActionError.
     with pytest.raises(uie.ActionError, match=r"command\.velocity\[2\]"):
         quad.step("velocity", [0.0, 0.0, math.nan, 0.0], 0.1)
     with pytest.raises(uie.ParameterError, match="command_kind"):

@@ -1,5 +1,5 @@
 //! `uav_info_env.Quadrotor`: one vehicle of the flight engine, for examples and control
-//! research (issue 3). Stepping releases the GIL.
+//! research. Stepping releases the GIL.
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;

@@ -1,5 +1,5 @@
-//! Behaviour of the flight engine against physical and analytic references (issue 3, "Must
-//! show"): free fall, hover, torque-free rotation, controller step/yaw/recovery/circle, actuator
+//! Behaviour of the flight engine against physical and analytic references: free fall, hover,
+//! torque-free rotation, controller step/yaw/recovery/circle, actuator
 //! saturation, eq. (2)'s closed form, and input validation.
 use std::f64::consts::{FRAC_PI_2, PI};
 

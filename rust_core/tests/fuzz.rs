@@ -1,4 +1,4 @@
-//! Property-based fuzzing of the engine's input paths (issue 11): the scenario parser, the step
+//! Property-based fuzzing of the engine's input paths: the scenario parser, the step
 //! API and belief updates. proptest runs each case under `catch_unwind`, so a panic fails the
 //! property; every property also checks the result (finite outputs, unchanged state after an
 //! error, a PMF after an update). `PROPTEST_CASES` raises the count for longer local runs.

@@ -1,4 +1,4 @@
-//! The batched vector engine (DESIGN §2): N worlds of one scenario stepped in one call, in
+//! The batched vector engine (docs/index.md): N worlds of one scenario stepped in one call, in
 //! parallel on a local rayon pool, writing observations, rewards and episode flags into
 //! caller-provided buffers, with per-world auto-reset (Gymnasium's `autoreset_mode`).
 //!

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::airframe::{check_range, AirframeParams};
 use crate::{Error, Result};
 
-/// Which of the four command families an action means (DESIGN §5).
+/// Which of the four command families an action means (docs/environments.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CommandKind {
@@ -60,7 +60,7 @@ impl FromStr for CommandKind {
     }
 }
 
-/// Which model advances a vehicle (DESIGN §5).
+/// Which model advances a vehicle (docs/environments.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DynamicsMode {

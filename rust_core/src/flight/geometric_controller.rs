@@ -1,6 +1,6 @@
 //! The geometric tracking controller on SE(3) of T. Lee, M. Leok and N. H. McClamroch,
 //! "Geometric tracking control of a quadrotor UAV on SE(3)", IEEE CDC 2010, in this engine's
-//! z-up frame (DESIGN §4.3).
+//! z-up frame (docs/task.md).
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::airframe::AirframeParams;

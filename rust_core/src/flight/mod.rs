@@ -1,4 +1,4 @@
-//! Quadrotor flight (paper Sec. II-A and DESIGN §4.1–4.3): airframe parameters, the rigid
+//! Quadrotor flight (paper Sec. II-A and docs/task.md): airframe parameters, the rigid
 //! body of eq. (1), the geometric tracking controller, the reference smoother, the planning
 //! model of eq. (2), the high-level commands, the velocity-tracking loop and the action heads
 //! built on it, and [`Vehicle`], one UAV tying them together.

@@ -1,4 +1,4 @@
-//! The reference smoother of DESIGN §4.3: turns the stepwise high-level reference into a
+//! The reference smoother (docs/task.md): turns the stepwise high-level reference into a
 //! trajectory with continuous derivatives for the geometric controller.
 use nalgebra::{Matrix3, Matrix5, Vector2, Vector3, Vector4};
 

@@ -1,7 +1,7 @@
 //! The quadrotor rigid body of eq. (1) and its integrator.
 //!
 //! The paper writes eq. (1) with e3 pointing **down**: `M p'' = −u_f R e3 + M g e3`. This
-//! engine's world frame is z **up** (DESIGN §3), so with the body z axis along the thrust the
+//! engine's world frame is z **up** (docs/task.md), so with the body z axis along the thrust the
 //! same physics reads
 //!
 //! ```text

@@ -1,4 +1,4 @@
-//! One UAV: the command it holds, and the model that advances it (DESIGN §4.1–4.3, §5).
+//! One UAV: the command it holds, and the model that advances it (docs/task.md, docs/environments.md).
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};

@@ -1,4 +1,4 @@
-//! Agents' observations and the global state (DESIGN §5): flat float32 vectors with a named,
+//! Agents' observations and the global state (docs/environments.md): flat float32 vectors with a named,
 //! exported layout, values normalised to documented ranges, fixed slots with masks.
 //!
 //! Layering: reads a `world` and its `scenario`; imported by `batch` and the bindings.

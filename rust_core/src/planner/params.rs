@@ -97,7 +97,7 @@ pub struct PlannerParams {
     /// subspaces. Default 6.0.
     pub escape_connection_radius: f64,
     /// Clearance (m) a milestone or edge keeps from obstacles (and the workspace faces).
-    /// Default 1.0 (issue 13: with 0.5, escape paths hugging an obstacle hit it through the
+    /// Default 1.0 (measured: with 0.5, escape paths hugging an obstacle hit it through the
     /// controller's lag: 1 of 50 procedural 4-UAV worlds and 2 of 10 `paper_wall` seeds; with 1.0
     /// none of the 50). Valid range `[0, ∞)`.
     pub escape_clearance: f64,

@@ -14,7 +14,7 @@ pub const MAX_LATENCY_STEPS: u32 = 1000;
 /// pending message per node and step, each a clock of one entry per UAV).
 pub const MAX_IN_FLIGHT_CLOCK_ENTRIES: usize = 1 << 24;
 
-/// Who knows what (DESIGN §4.4): one team belief, or one belief per UAV.
+/// Who knows what (docs/task.md): one team belief, or one belief per UAV.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CommunicationMode {

@@ -1,4 +1,4 @@
-//! The scenario schema, owned by Rust (DESIGN §2, §6): serde structs deserialised from TOML with
+//! The scenario schema, owned by Rust (docs/scenarios.md): serde structs deserialised from TOML with
 //! unknown fields rejected, every field's unit and default documented on the field, validation
 //! errors naming the field path (`uavs[1].sensor.sigma: must be > 0`), TOML round trip with
 //! overrides, and a procedural generator.

@@ -105,7 +105,7 @@ impl Default for WorkspaceSpec {
     }
 }
 
-/// Reward weights (DESIGN §5). The env computes, per agent and step:
+/// Reward weights (docs/environments.md). The env computes, per agent and step:
 /// `(1 − team_share) · own_bits + team_share · team_bits / r − distance_penalty · metres −
 /// energy_penalty · thrust_impulse − collision_penalty · collided`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -162,9 +162,9 @@ pub struct UavSpec {
     /// Field of view, fixed in the (gimbal-stabilised, yaw-only) body frame. Default a downward
     /// cone of half-angle 0.5 rad and range 20 m.
     pub fov: FovSpec,
-    /// Airframe parameters (issue 3's defaults).
+    /// Airframe parameters (defaults: a Crazyflie-class quadrotor, `AirframeParams`).
     pub airframe: AirframeParams,
-    /// Limits scaling normalised actions to physical commands (issue 3's defaults).
+    /// Limits scaling normalised actions to physical commands (defaults: `CommandLimits`).
     pub limits: CommandLimits,
 }
 

@@ -1,4 +1,4 @@
-//! The multi-UAV world and its step engine (DESIGN §4.4, §5): UAVs flying the flight module's
+//! The multi-UAV world and its step engine (docs/task.md, docs/environments.md): UAVs flying the flight module's
 //! vehicles, fixed and moving obstacles, targets with hidden true classes, FOV sensing with
 //! occlusion and dwell, shared beliefs with cached information values, collisions, discovery.
 //!

@@ -1,7 +1,7 @@
 use super::events::StepOutcome;
 use crate::scenario::RewardSpec;
 
-/// Per-agent rewards of one decision step (DESIGN §5), the one definition shared by every env
+/// Per-agent rewards of one decision step (docs/environments.md), the one definition shared by every env
 /// front end (single, vector, batch):
 /// `(1 − team_share) · own_bits + team_share · team_bits / r − distance_penalty · metres −
 /// energy_penalty · thrust_impulse − collision_penalty · [collided this step]`,

@@ -8,7 +8,7 @@ use crate::info::SensorModel;
 use crate::scenario::InformationReward;
 use crate::Result;
 
-/// Whether a UAV whose (gimbal-stabilised) body is at `body` can measure a target (DESIGN §4.4):
+/// Whether a UAV whose (gimbal-stabilised) body is at `body` can measure a target (docs/task.md):
 /// its placed FOV intersects the target's shape (parry `intersection_test`) **and** the line of
 /// sight from the sensor origin (the body origin) to the target's centre crosses no obstacle of
 /// `obstacles` (parry ray casts through each set's BVH).

@@ -210,7 +210,7 @@ impl OccupancyGrid {
     }
 
     /// Whether the segment `from`–`to` crosses none of the rasterised obstacles (parry ray
-    /// casts: the line of sight a measurement needs, DESIGN §4.4).
+    /// casts: the line of sight a measurement needs, docs/task.md).
     pub fn line_of_sight(&self, world: &World, from: &Point3<f64>, to: &Point3<f64>) -> bool {
         let ray = Ray::new(*from, to - from);
         (0..self.included.len())
