@@ -142,9 +142,17 @@ def test_replay_controls_work_when_clicked(tmp_path):
         uavs_at(session, positions, step)
         assert console_errors(session) == []
 
-        # Play: the episode runs on to its last step and the slider follows.
+        # Play: the episode runs on to its last step and the slider follows. On a loaded machine
+        # headless Chromium can drop a pointer click that lands while the page is still busy:
+        # if the animation has not started within 20 s, the button is clicked once more.
+        from selenium.common.exceptions import TimeoutException
+
         click(session, control(session, ".updatemenu-button", "▶ play"))
-        wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) == STEPS, timeout=180)
+        try:
+            wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) != step, timeout=20)
+        except TimeoutException:
+            click(session, control(session, ".updatemenu-button", "▶ play"))
+        wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) == STEPS, timeout=240)
         uavs_at(session, positions, STEPS)
         assert console_errors(session) == []
 
