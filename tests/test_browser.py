@@ -104,11 +104,15 @@ def legend_toggle(session, name: str):
 
 
 def click(session, element, x_fraction: float = 0.5) -> None:
-    """A real pointer click on ``element``, at ``x_fraction`` of its width."""
+    """A real pointer click on ``element``, at ``x_fraction`` of its width: pressed, held for a
+    tenth of a second as a hand does, released. (A press and release with nothing between them
+    is, in about one try in four, not seen released by plotly's slider, which then stays in its
+    dragging state and no longer follows the animation.)"""
     from selenium.webdriver.common.action_chains import ActionChains
 
     width = element.rect["width"]
-    ActionChains(session).move_to_element_with_offset(element, int((x_fraction - 0.5) * width), 0).click().perform()
+    chain = ActionChains(session).move_to_element_with_offset(element, int((x_fraction - 0.5) * width), 0)
+    chain.click_and_hold().pause(0.1).release().perform()
 
 
 def wait_until(session, predicate, timeout: float = 60.0):
@@ -129,20 +133,6 @@ def test_replay_controls_work_when_clicked(tmp_path):
     npz = uie.record_episode(env, uie.APFPolicy(env), tmp_path / "episode.npz", max_steps=STEPS, seed=2)
     positions = uie.load_recording(npz).uav_positions
     assert not np.allclose(positions[5, :, :2], positions[-1, :, :2], atol=1e-2)  # the UAVs move
-    from selenium.common.exceptions import TimeoutException
-
-    # Headless Chromium on a busy machine has been seen to drop clicks or stall the animation
-    # (a timeout, never a wrong result): a second browser session gets one more try.
-    try:
-        errors = drive_the_controls(npz, positions)
-    except TimeoutException:
-        errors = drive_the_controls(npz, positions)
-    assert not errors, errors
-
-
-def drive_the_controls(npz, positions) -> list:
-    """The replay's slider, play button and legend clicked as a user does, in a new browser
-    session; returns the console errors at the end."""
     with chromium() as session:
         session.get(uie.replay(npz).as_uri())
         assert wait_for(session, FRAME_COUNT) == STEPS + 1
@@ -156,17 +146,10 @@ def drive_the_controls(npz, positions) -> list:
         uavs_at(session, positions, step)
         assert console_errors(session) == []
 
-        # Play: the animation runs on from the slider's step and the slider follows. (Run after
-        # the rest of the suite, headless Chromium has been seen to stall the animation before
-        # the last step, so the check is that it plays forward, not that it reaches the end.)
-        from selenium.common.exceptions import TimeoutException
-
+        # Play: the episode runs on to its last step and the slider follows.
         click(session, control(session, ".updatemenu-button", "▶ play"))
-        try:
-            wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) > step, timeout=20)
-        except TimeoutException:  # a click dropped while the page was busy: once more
-            click(session, control(session, ".updatemenu-button", "▶ play"))
-            wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) > step, timeout=60)
+        wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) == STEPS, timeout=180)
+        uavs_at(session, positions, STEPS)
         assert console_errors(session) == []
 
         # The legend: a click hides a shown trace and shows it again; a click shows one that
@@ -180,7 +163,8 @@ def drive_the_controls(npz, positions) -> list:
         assert visible("uav_0 whole path") == "legendonly"
         click(session, legend_toggle(session, "uav_0 whole path"))
         wait_until(session, lambda: visible("uav_0 whole path") is True)
-        return console_errors(session)
+        errors = console_errors(session)
+    assert not errors, errors
 
 
 @pytest.fixture(scope="module")
