@@ -46,6 +46,12 @@ IDLE = """
 const t = document.querySelector('.plotly-graph-div')._transitionData;
 return !t._animationRaf && (!t._frameQueue || t._frameQueue.length === 0) && !t._frameWaitingCnt;
 """
+REPLAY_STATE = """
+const gd = document.querySelector('.plotly-graph-div');
+const t = gd._transitionData, slider = document.querySelector('g.slider-group').__data__;
+return {active: gd._fullLayout.sliders[0].active, dragging: slider._dragging, animating: !!t._animationRaf,
+        queued: t._frameQueue ? t._frameQueue.length : null, frame: t._currentFrame ? t._currentFrame.name : null};
+"""
 SLIDER_ACTIVE = "return document.querySelector('.plotly-graph-div')._fullLayout.sliders[0].active"
 VISIBLE = """
 const gd = document.querySelector('.plotly-graph-div');
@@ -116,9 +122,15 @@ def click(session, element, x_fraction: float = 0.5) -> None:
 
 
 def wait_until(session, predicate, timeout: float = 60.0):
+    """``predicate()`` once truthy; a timeout's message says where the replay stands then."""
+    from selenium.common.exceptions import TimeoutException
     from selenium.webdriver.support.ui import WebDriverWait
 
-    return WebDriverWait(session, timeout, poll_frequency=0.2).until(lambda _: predicate())
+    try:
+        return WebDriverWait(session, timeout, poll_frequency=0.2).until(lambda _: predicate())
+    except TimeoutException as timeout_error:
+        state = session.execute_script(REPLAY_STATE) if session.execute_script(FRAME_COUNT) else None
+        raise TimeoutException(f"after {timeout} s, replay state: {state}") from timeout_error
 
 
 def uavs_at(session, positions: np.ndarray, step: int) -> None:

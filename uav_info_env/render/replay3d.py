@@ -13,23 +13,21 @@ entropy in bits); each UAV's path, its FOV volume (the FOV cut at the ground) an
 Command line: ``python -m uav_info_env.render.replay3d episode.npz [-o episode.html]``.
 """
 
+
 from __future__ import annotations
 
 import argparse
 import base64
-import math
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .episode_recording import EpisodeRecording, load_recording
 from ..optional import require
+from .episode_recording import EpisodeRecording, load_recording
+from .replay_meshes import fov_mesh, merge, place, shape_mesh
 from .top_down import ENTROPY_STOPS, uav_colour
-from .scene import half_height
-
-CIRCLE_SEGMENTS = 16
 
 
 def rgb(colour: tuple[int, int, int], alpha: float | None = None) -> str:
@@ -38,112 +36,6 @@ def rgb(colour: tuple[int, int, int], alpha: float | None = None) -> str:
     return f"rgba({colour[0]}, {colour[1]}, {colour[2]}, {alpha})"
 
 
-# --------------------------------------------------------------------------- meshes
-def box_mesh(half: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (8, 3) and triangles (12, 3) of a box centred on the origin."""
-    hx, hy, hz = half
-    vertices = np.array(
-        [[sx * hx, sy * hy, sz * hz] for sz in (-1, 1) for sy in (-1, 1) for sx in (-1, 1)], float
-    )
-    faces = np.array(
-        [
-            [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5],  # bottom, top
-            [0, 4, 5], [0, 5, 1], [2, 3, 7], [2, 7, 6],  # -y, +y
-            [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],  # -x, +x
-        ]
-    )
-    return vertices, faces
-
-
-def prism_mesh(radius: float, half: float, segments: int = CIRCLE_SEGMENTS) -> tuple[np.ndarray, np.ndarray]:
-    """A vertical cylinder (a ``segments``-gon prism) centred on the origin."""
-    angles = np.linspace(0, 2 * math.pi, segments, endpoint=False)
-    ring = np.stack([radius * np.cos(angles), radius * np.sin(angles)], axis=1)
-    vertices = np.vstack(
-        [np.c_[ring, np.full(segments, -half)], np.c_[ring, np.full(segments, half)], [[0, 0, -half], [0, 0, half]]]
-    )
-    faces = []
-    for k in range(segments):
-        n = (k + 1) % segments
-        faces += [[k, n, segments + n], [k, segments + n, segments + k]]
-        faces += [[2 * segments, n, k], [2 * segments + 1, segments + k, segments + n]]
-    return vertices, np.array(faces)
-
-
-def sphere_mesh(radius: float, rings: int = 6, segments: int = 12) -> tuple[np.ndarray, np.ndarray]:
-    vertices = []
-    for a in np.linspace(0, math.pi, rings + 1):
-        for b in np.linspace(0, 2 * math.pi, segments, endpoint=False):
-            vertices.append([radius * math.sin(a) * math.cos(b), radius * math.sin(a) * math.sin(b), radius * math.cos(a)])
-    faces = []
-    for i in range(rings):
-        for k in range(segments):
-            a, b = i * segments + k, i * segments + (k + 1) % segments
-            faces += [[a, b, b + segments], [a, b + segments, a + segments]]
-    return np.array(vertices), np.array(faces)
-
-
-def shape_mesh(shape: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    """A solid shape of the scenario schema as a triangle mesh in its own frame."""
-    kind = shape.get("kind")
-    if kind == "cuboid":
-        return box_mesh(tuple(shape["half_extents"]))
-    if kind == "wall":
-        return box_mesh((shape["length"] / 2, shape["thickness"] / 2, shape["height"] / 2))
-    if kind in ("cylinder", "capsule"):
-        return prism_mesh(float(shape["radius"]), half_height(shape))
-    return sphere_mesh(float(shape.get("radius", 0.5)))
-
-
-def fov_mesh(fov: dict[str, Any], altitude: float) -> tuple[np.ndarray, np.ndarray]:
-    """A FOV volume in the UAV's yaw frame (origin at the sensor), cut at the ground ``altitude``
-    metres below it."""
-    shape = fov.get("shape")
-    if shape in ("cone", "frustum"):
-        depth = max(min(fov["range"], altitude), 1e-3)
-        near = min(float(fov.get("near", 0.0)), depth)
-        if shape == "cone":
-            angles = np.linspace(0, 2 * math.pi, CIRCLE_SEGMENTS, endpoint=False)
-            radius = depth * math.tan(fov["half_angle"])
-            base = np.c_[radius * np.cos(angles), radius * np.sin(angles), np.full(CIRCLE_SEGMENTS, -depth)]
-            vertices = np.vstack([[[0.0, 0.0, 0.0]], base])
-            cone = [[0, 1 + k, 1 + (k + 1) % CIRCLE_SEGMENTS] for k in range(CIRCLE_SEGMENTS)]
-            return vertices, np.array(cone)
-        tx, ty = math.tan(fov["half_angle_x"]), math.tan(fov["half_angle_y"])
-        vertices = np.array(
-            [[sx * d * tx, sy * d * ty, -d] for d in (near, depth) for sy in (-1, 1) for sx in (-1, 1)]
-        )
-        _, faces = box_mesh((1, 1, 1))
-        return vertices, faces
-    if shape == "ball":
-        vertices, faces = sphere_mesh(float(fov["radius"]))
-        return vertices + np.asarray(fov.get("center", [0, 0, 0]), float), faces
-    if shape == "box":
-        vertices, faces = box_mesh(tuple(fov["half_extents"]))
-        return vertices + np.asarray(fov.get("center", [0, 0, 0]), float), faces
-    return np.zeros((3, 3)), np.array([[0, 1, 2]])
-
-
-def place(vertices: np.ndarray, position: np.ndarray, yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return vertices @ rotation.T + np.asarray(position, float)
-
-
-def merge(meshes: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One vertex and face array for several meshes, and each face's mesh index."""
-    vertices, faces, owner, offset = [], [], [], 0
-    for index, (v, f) in enumerate(meshes):
-        vertices.append(v)
-        faces.append(f + offset)
-        owner.append(np.full(len(f), index))
-        offset += len(v)
-    if not meshes:
-        return np.zeros((0, 3)), np.zeros((0, 3), int), np.zeros(0, int)
-    return np.vstack(vertices), np.vstack(faces), np.concatenate(owner)
-
-
-# --------------------------------------------------------------------------- figure
 def typed(values, dtype: str = "f4") -> dict[str, str]:
     """An array in plotly.js's typed-array form (``{"dtype", "bdata"}``, base64 little-endian):
     compact, and written without per-number JSON."""
@@ -164,112 +56,128 @@ def mesh_trace(vertices, faces, **kwargs) -> dict[str, Any]:
     )
 
 
-def replay_figure(recording: EpisodeRecording, fps: float | None = None):
-    """The plotly figure of a recording (as a dict: ``data``, ``layout``, ``frames``): one
-    animation frame per recorded step."""
-    spec = recording.scenario
-    statics = recording.statics()
-    lo, hi = statics.workspace_min, statics.workspace_max
-    ground = lo[2]
-    num_uavs = recording.uav_positions.shape[1]
-    obstacles = spec["obstacles"]
-    moving = [k for k in range(len(obstacles)) if statics.obstacle_moving[k]]
-    fixed = [k for k in range(len(obstacles)) if not statics.obstacle_moving[k]]
-    shapes = [shape_mesh(o["shape"]) for o in obstacles]
-    yaws = [float(o.get("yaw", 0.0)) for o in obstacles]
-    if fps is None:
-        fps = 1.0 / float(spec.get("decision_period", 0.1))
+class ReplayScene:
+    """What the replay's traces read, step by step: the recording, its statics and the
+    obstacles' meshes."""
 
-    def obstacle_meshes(indices, step):
-        return merge(
-            [(place(shapes[k][0], recording.obstacle_positions[step, k], yaws[k]), shapes[k][1]) for k in indices]
-        )
+    def __init__(self, recording: EpisodeRecording):
+        self.recording = recording
+        self.spec = recording.scenario
+        self.statics = recording.statics()
+        self.ground = self.statics.workspace_min[2]
+        self.num_uavs = recording.uav_positions.shape[1]
+        obstacles = self.spec["obstacles"]
+        self.moving = [k for k in range(len(obstacles)) if self.statics.obstacle_moving[k]]
+        self.fixed = [k for k in range(len(obstacles)) if not self.statics.obstacle_moving[k]]
+        self.shapes = [shape_mesh(o["shape"]) for o in obstacles]
+        self.yaws = [float(o.get("yaw", 0.0)) for o in obstacles]
+        communication = self.spec.get("communication", {})
+        self.own_knowledge = communication.get("mode", "central") != "central"
+        self.station = communication.get("ground_station")
+        # The radio network's nodes: the UAVs, then the ground station (it does not move).
+        self.nodes = [recording.uav_positions[:, j] for j in range(self.num_uavs)]
+        if self.station is not None:
+            position = np.asarray(self.station["position"], dtype=np.float32)
+            self.nodes.append(np.repeat(position[None], recording.num_frames, axis=0))
 
-    def known_per_face(indices, owner, step):
-        return typed(recording.obstacle_known[step, indices][owner] if len(indices) else [])
+    def obstacles(self, indices: list[int], step: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One mesh of the obstacles ``indices`` where they are at ``step``, and each face's
+        obstacle."""
+        positions = self.recording.obstacle_positions[step]
+        return merge([(place(self.shapes[k][0], positions[k], self.yaws[k]), self.shapes[k][1]) for k in indices])
 
-    def fov_vertices(j, step):
-        p = recording.uav_positions[step, j].astype(float)
-        v, f = fov_mesh(statics.fov_specs[j], p[2] - ground)
-        if not recording.uav_alive[step, j]:
+    def known_per_face(self, indices: list[int], owner: np.ndarray, step: int) -> dict[str, str]:
+        return typed(self.recording.obstacle_known[step, indices][owner] if len(indices) else [])
+
+    def fov(self, j: int, step: int) -> tuple[np.ndarray, np.ndarray]:
+        p = self.recording.uav_positions[step, j].astype(float)
+        v, f = fov_mesh(self.statics.fov_specs[j], p[2] - self.ground)
+        if not self.recording.uav_alive[step, j]:
             v = np.repeat(p[None], len(v), axis=0)  # a downed UAV senses nothing
         else:
-            v = place(v, p, float(recording.uav_yaws[step, j]))
+            v = place(v, p, float(self.recording.uav_yaws[step, j]))
         return v, f
 
-    own_knowledge = spec.get("communication", {}).get("mode", "central") != "central"
-    station = spec.get("communication", {}).get("ground_station")
-    nodes = [*(recording.uav_positions[:, j] for j in range(num_uavs))]
-    if station is not None:
-        nodes.append(np.repeat(np.asarray(station["position"], dtype=np.float32)[None], recording.num_frames, axis=0))
+    def link_lines(self, step: int) -> np.ndarray:
+        n = len(self.nodes)
+        a, b = np.nonzero(np.triu(self.recording.links[step, :n, :n]))
+        segments = [[self.nodes[i][step], self.nodes[k][step], [np.nan] * 3] for i, k in zip(a, b)]
+        return np.array(sum(segments, []), dtype=float).reshape(-1, 3)
 
-    def target_style(step):
-        entropy = recording.target_entropy[step]
-        known = recording.target_known[step]
-        # Each UAV's own view beside the team's (the union of what every UAV learned).
-        views = [
-            "".join(f"<br>uav_{j}: {recording.own_entropy[step, j, k]:.2f} bits" for j in range(num_uavs))
-            if own_knowledge else ""
-            for k in range(len(entropy))
-        ]
-        text = [
-            f"target_{k}<br>H = {h:.2f} bits" + (" (team)" + views[k] if own_knowledge else "")
-            + ("" if kn else "<br>(not yet discovered by the team)")
-            for k, (h, kn) in enumerate(zip(entropy, known))
-        ]
-        symbols = ["circle" if kn else "circle-open" for kn in known]
-        return entropy, symbols, text
 
-    def uav_style(step):
-        p = recording.uav_positions[step]
-        text = [
-            f"{statics.uav_labels[j]}<br>mode: {recording.uav_modes[step, j] or '–'}"
-            f"<br>z = {p[j, 2]:.1f} m" + ("" if recording.uav_alive[step, j] else "<br>down")
-            for j in range(num_uavs)
-        ]
-        symbols = ["diamond" if a else "x" for a in recording.uav_alive[step]]
-        return p, symbols, text
-
-    colourscale = [[f, rgb(c)] for f, c in ENTROPY_STOPS]
+# --------------------------------------------------------------------------- traces
+# Each kind of trace that changes over the episode has a ``*_frame(scene, step)``, its data at a
+# step (what an animation frame carries), and a ``*_traces(scene)``, the whole traces (style and
+# the first step's data) the figure starts with.
+def workspace_trace(scene: ReplayScene) -> dict[str, Any]:
+    lo, hi = scene.statics.workspace_min, scene.statics.workspace_max
     corners = np.array([[x, y, z] for z in (lo[2], hi[2]) for y in (lo[1], hi[1]) for x in (lo[0], hi[0])])
     edges = [(0, 1), (1, 3), (3, 2), (2, 0), (4, 5), (5, 7), (7, 6), (6, 4), (0, 4), (1, 5), (2, 6), (3, 7)]
     box_line = np.array(sum(([corners[a], corners[b], [np.nan] * 3] for a, b in edges), []))
+    return dict(type="scatter3d", **xyz(box_line), mode="lines", line=dict(color="rgb(120,120,120)", width=2),
+                name="workspace", hoverinfo="skip")
 
-    traces = [
-        dict(
-            type="scatter3d", **xyz(box_line), mode="lines",
-            line=dict(color="rgb(120,120,120)", width=2), name="workspace", hoverinfo="skip",
-        )
-    ]
-    v, f, fixed_owner = obstacle_meshes(fixed, 0)
-    traces.append(
-        mesh_trace(v, f, intensity=known_per_face(fixed, fixed_owner, 0), intensitymode="cell",
-                   colorscale=[[0, "rgb(205,205,210)"], [1, "rgb(90,90,98)"]], cmin=0, cmax=1,
-                   showscale=False, opacity=0.55, name="obstacles (pale: not yet discovered)",
-                   showlegend=True)
-    )
-    v, f, moving_owner = obstacle_meshes(moving, 0)
-    traces.append(
-        mesh_trace(v, f, intensity=known_per_face(moving, moving_owner, 0), intensitymode="cell",
-                   colorscale=[[0, "rgb(225,195,165)"], [1, "rgb(170,95,40)"]], cmin=0, cmax=1,
-                   showscale=False, opacity=0.7, name="moving obstacles", showlegend=True)
-    )
-    entropy, symbols, text = target_style(0)
-    targets = recording.target_positions
-    traces.append(
-        dict(
-            type="scatter3d", **xyz(targets), mode="markers", name="targets",
-            marker=dict(size=6, color=typed(entropy), colorscale=colourscale, cmin=0, cmax=statics.max_entropy,
-                        symbol=symbols, colorbar=dict(title=dict(text="target entropy (bits)"), len=0.6)),
-            text=text, hoverinfo="text",
-        )
-    )
-    # Each UAV's trail up to the frame shown (the frames extend it); its whole path, future
-    # included, is one click on the legend away ("legendonly").
-    trail_first = len(traces)
+
+def obstacle_frames(scene: ReplayScene, step: int) -> list[dict[str, Any]]:
+    """The fixed obstacles (only their colour changes: pale until discovered) and the moving
+    ones."""
+    v, _, owner = scene.obstacles(scene.fixed, step)
+    frames = [dict(type="mesh3d", intensity=scene.known_per_face(scene.fixed, owner, step))]
+    v, _, owner = scene.obstacles(scene.moving, step)
+    frames.append(dict(type="mesh3d", **xyz(v), intensity=scene.known_per_face(scene.moving, owner, step)))
+    return frames
+
+
+def obstacle_traces(scene: ReplayScene) -> list[dict[str, Any]]:
+    traces = []
+    for indices, pale, dark, opacity, name in (
+        (scene.fixed, "rgb(205,205,210)", "rgb(90,90,98)", 0.55, "obstacles (pale: not yet discovered)"),
+        (scene.moving, "rgb(225,195,165)", "rgb(170,95,40)", 0.7, "moving obstacles"),
+    ):
+        v, f, owner = scene.obstacles(indices, 0)
+        traces.append(mesh_trace(v, f, intensity=scene.known_per_face(indices, owner, 0), intensitymode="cell",
+                                 colorscale=[[0, pale], [1, dark]], cmin=0, cmax=1, showscale=False,
+                                 opacity=opacity, name=name, showlegend=True))
+    return traces
+
+
+def target_frame(scene: ReplayScene, step: int) -> dict[str, Any]:
+    """Targets coloured by the team's entropy; hover: the team's and each UAV's own."""
+    recording = scene.recording
+    entropy, known = recording.target_entropy[step], recording.target_known[step]
+    text = []
+    for k, (h, kn) in enumerate(zip(entropy, known)):
+        line = f"target_{k}<br>H = {h:.2f} bits"
+        if scene.own_knowledge:  # each UAV's own view beside the team's (the union of what they learned)
+            line += " (team)" + "".join(
+                f"<br>uav_{j}: {recording.own_entropy[step, j, k]:.2f} bits" for j in range(scene.num_uavs)
+            )
+        text.append(line + ("" if kn else "<br>(not yet discovered by the team)"))
+    symbols = ["circle" if kn else "circle-open" for kn in known]
+    return dict(type="scatter3d", marker=dict(color=typed(entropy), symbol=symbols), text=text)
+
+
+def target_trace(scene: ReplayScene) -> dict[str, Any]:
+    frame = target_frame(scene, 0)
+    colourscale = [[f, rgb(c)] for f, c in ENTROPY_STOPS]
+    marker = dict(size=6, color=frame["marker"]["color"], colorscale=colourscale, cmin=0,
+                  cmax=scene.statics.max_entropy, symbol=frame["marker"]["symbol"],
+                  colorbar=dict(title=dict(text="target entropy (bits)"), len=0.6))
+    return dict(type="scatter3d", **xyz(scene.recording.target_positions), mode="markers", name="targets",
+                marker=marker, text=frame["text"], hoverinfo="text")
+
+
+def trail_frames(scene: ReplayScene, step: int) -> list[dict[str, Any]]:
+    return [dict(type="scatter3d", **xyz(scene.recording.uav_positions[: step + 1, j])) for j in range(scene.num_uavs)]
+
+
+def trail_traces(scene: ReplayScene) -> list[dict[str, Any]]:
+    """Each UAV's trail up to the frame shown (the frames extend it), then its whole path, future
+    included, one click on the legend away ("legendonly")."""
+    traces = []
     for whole in (False, True):
-        for j in range(num_uavs):
-            path = recording.uav_positions[:, j] if whole else recording.uav_positions[:1, j]
+        for j in range(scene.num_uavs):
+            path = scene.recording.uav_positions[:, j] if whole else scene.recording.uav_positions[:1, j]
             trace: dict[str, Any] = dict(
                 type="scatter3d", **xyz(path), mode="lines", hoverinfo="skip",
                 name=f"uav_{j} whole path" if whole else f"uav_{j} path",
@@ -279,68 +187,70 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
             if whole:
                 trace["visible"] = "legendonly"
             traces.append(trace)
-    fov_first = len(traces)
-    for j in range(num_uavs):
-        v, f = fov_vertices(j, 0)
-        traces.append(
-            mesh_trace(v, f, color=rgb(uav_colour(j)), opacity=0.18, name=f"uav_{j} FOV",
-                       showlegend=True)
-        )
-    p, symbols, text = uav_style(0)
-    traces.append(
-        dict(
-            type="scatter3d", **xyz(p), mode="markers+text", name="UAVs",
-            marker=dict(size=5, color=[rgb(uav_colour(j)) for j in range(num_uavs)], symbol=symbols),
-            text=[f"uav_{j}" for j in range(num_uavs)], textposition="top center",
-            hovertext=text, hoverinfo="text",
-        )
-    )
-    uav_trace = len(traces) - 1
+    return traces
 
-    def link_lines(step):
-        a, b = np.nonzero(np.triu(recording.links[step, : len(nodes), : len(nodes)]))
-        segments = [[nodes[i][step], nodes[k][step], [np.nan] * 3] for i, k in zip(a, b)]
-        return np.array(sum(segments, []), dtype=float).reshape(-1, 3)
 
-    links: dict[str, Any] = dict(
-        type="scatter3d", **xyz(link_lines(0)), mode="lines", name="radio links",
-        line=dict(color="rgb(40,160,90)", width=3, dash="dash"), hoverinfo="skip",
-    )
-    links["visible"] = True if recording.links.any() else "legendonly"
-    traces.append(links)
-    link_trace = len(traces) - 1
-    if station is not None:
-        traces.append(
-            dict(type="scatter3d", **xyz(np.asarray([station["position"]], dtype=float)), mode="markers+text",
-                 name="ground station", text=["station"], textposition="top center",
+def fov_frames(scene: ReplayScene, step: int) -> list[dict[str, Any]]:
+    return [dict(type="mesh3d", **xyz(scene.fov(j, step)[0])) for j in range(scene.num_uavs)]
+
+
+def fov_traces(scene: ReplayScene) -> list[dict[str, Any]]:
+    return [
+        mesh_trace(*scene.fov(j, 0), color=rgb(uav_colour(j)), opacity=0.18, name=f"uav_{j} FOV", showlegend=True)
+        for j in range(scene.num_uavs)
+    ]
+
+
+def uav_frame(scene: ReplayScene, step: int) -> dict[str, Any]:
+    """The UAVs' markers (a cross when down); hover: sensor, planner mode, altitude."""
+    recording, statics = scene.recording, scene.statics
+    p = recording.uav_positions[step]
+    text = [
+        f"{statics.uav_labels[j]}<br>mode: {recording.uav_modes[step, j] or '–'}"
+        f"<br>z = {p[j, 2]:.1f} m" + ("" if recording.uav_alive[step, j] else "<br>down")
+        for j in range(scene.num_uavs)
+    ]
+    symbols = ["diamond" if a else "x" for a in recording.uav_alive[step]]
+    return dict(type="scatter3d", **xyz(p), marker=dict(symbol=symbols), hovertext=text)
+
+
+def uav_trace(scene: ReplayScene) -> dict[str, Any]:
+    frame = uav_frame(scene, 0)
+    marker = dict(size=5, color=[rgb(uav_colour(j)) for j in range(scene.num_uavs)], symbol=frame["marker"]["symbol"])
+    return dict(type="scatter3d", x=frame["x"], y=frame["y"], z=frame["z"], mode="markers+text", name="UAVs",
+                marker=marker, text=[f"uav_{j}" for j in range(scene.num_uavs)], textposition="top center",
+                hovertext=frame["hovertext"], hoverinfo="text")
+
+
+def link_frame(scene: ReplayScene, step: int) -> dict[str, Any]:
+    return dict(type="scatter3d", **xyz(scene.link_lines(step)))
+
+
+def link_trace(scene: ReplayScene) -> dict[str, Any]:
+    return dict(type="scatter3d", **xyz(scene.link_lines(0)), mode="lines", name="radio links",
+                line=dict(color="rgb(40,160,90)", width=3, dash="dash"), hoverinfo="skip",
+                visible=True if scene.recording.links.any() else "legendonly")
+
+
+def station_traces(scene: ReplayScene) -> list[dict[str, Any]]:
+    if scene.station is None:
+        return []
+    return [dict(type="scatter3d", **xyz(np.asarray([scene.station["position"]], dtype=float)),
+                 mode="markers+text", name="ground station", text=["station"], textposition="top center",
                  marker=dict(size=7, symbol="square", color="rgb(40,160,90)"),
-                 hovertext=[f"ground station, range {station['radius']} m"], hoverinfo="text")
-        )
+                 hovertext=[f"ground station, range {scene.station['radius']} m"], hoverinfo="text")]
 
-    changing = [1, 2, 3, *range(trail_first, trail_first + num_uavs), *range(fov_first, fov_first + num_uavs), uav_trace, link_trace]
-    frames = []
-    for step in range(recording.num_frames):
-        data = [dict(type="mesh3d", intensity=known_per_face(fixed, fixed_owner, step))]
-        v, _, _ = obstacle_meshes(moving, step)
-        data.append(dict(type="mesh3d", **xyz(v), intensity=known_per_face(moving, moving_owner, step)))
-        entropy, symbols, text = target_style(step)
-        data.append(dict(type="scatter3d", marker=dict(color=typed(entropy), symbol=symbols), text=text))
-        for j in range(num_uavs):
-            data.append(dict(type="scatter3d", **xyz(recording.uav_positions[: step + 1, j])))
-        for j in range(num_uavs):
-            data.append(dict(type="mesh3d", **xyz(fov_vertices(j, step)[0])))
-        p, symbols, text = uav_style(step)
-        data.append(dict(type="scatter3d", **xyz(p), marker=dict(symbol=symbols), hovertext=text))
-        data.append(dict(type="scatter3d", **xyz(link_lines(step))))
-        frames.append(dict(data=data, traces=changing, name=str(step)))
 
-    duration = 1000.0 / fps
-    play = dict(frame=dict(duration=duration, redraw=True), fromcurrent=True, mode="immediate",
-                transition=dict(duration=0))
-    layout = dict(
-        title=dict(text=f"{spec.get('name', 'episode')}: {recording.num_frames - 1} steps"
-        + (f", seed {recording.seed}" if recording.seed is not None else "")
-        + (f", {recording.policy}" if recording.policy else "")),
+# --------------------------------------------------------------------------- figure
+def scene_layout(scene: ReplayScene) -> dict[str, Any]:
+    """The title, the 3-D axes (to scale) and the camera."""
+    recording, spec = scene.recording, scene.spec
+    lo, hi = scene.statics.workspace_min, scene.statics.workspace_max
+    title = f"{spec.get('name', 'episode')}: {recording.num_frames - 1} steps"
+    title += f", seed {recording.seed}" if recording.seed is not None else ""
+    title += f", {recording.policy}" if recording.policy else ""
+    return dict(
+        title=dict(text=title),
         scene=dict(
             xaxis=dict(title=dict(text="x (m)"), range=[lo[0], hi[0]]),
             yaxis=dict(title=dict(text="y (m)"), range=[lo[1], hi[1]]),
@@ -352,26 +262,52 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None):
         ),
         legend=dict(x=0, y=1, bgcolor="rgba(255,255,255,0.6)"),
         margin=dict(l=0, r=0, t=40, b=0),
+    )
+
+
+def playback_controls(recording: EpisodeRecording, fps: float) -> dict[str, Any]:
+    """The play/pause buttons (``fps`` frames a second) and the time slider, one step per frame."""
+    play = dict(frame=dict(duration=1000.0 / fps, redraw=True), fromcurrent=True, mode="immediate",
+                transition=dict(duration=0))
+    pause = dict(frame=dict(duration=0, redraw=False), mode="immediate")
+    go_to = dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))
+    return dict(
         updatemenus=[
             dict(type="buttons", direction="left", x=0.0, y=0.0, xanchor="left", yanchor="top",
                  pad=dict(t=40, r=10),
                  buttons=[dict(label="▶ play", method="animate", args=[None, play]),
-                          dict(label="❚❚ pause", method="animate",
-                               args=[[None], dict(frame=dict(duration=0, redraw=False), mode="immediate")])])
+                          dict(label="❚❚ pause", method="animate", args=[[None], pause])])
         ],
         sliders=[
-            dict(
-                active=0, x=0.2, y=0.0, len=0.78, pad=dict(t=30),
-                currentvalue=dict(prefix="t = ", suffix=" s"),
-                steps=[
-                    dict(method="animate", label=f"{recording.time[step]:.1f}",
-                         args=[[str(step)], dict(mode="immediate", frame=dict(duration=0, redraw=True),
-                                                 transition=dict(duration=0))])
-                    for step in range(recording.num_frames)
-                ],
-            )
+            dict(active=0, x=0.2, y=0.0, len=0.78, pad=dict(t=30), currentvalue=dict(prefix="t = ", suffix=" s"),
+                 steps=[dict(method="animate", label=f"{recording.time[step]:.1f}", args=[[str(step)], go_to])
+                        for step in range(recording.num_frames)])
         ],
     )
+
+
+def replay_figure(recording: EpisodeRecording, fps: float | None = None) -> dict[str, Any]:
+    """The plotly figure of a recording (as a dict: ``data``, ``layout``, ``frames``): one
+    animation frame per recorded step, which carries only the traces that change."""
+    scene = ReplayScene(recording)
+    n = scene.num_uavs
+    traces = [workspace_trace(scene), *obstacle_traces(scene), target_trace(scene)]  # 0-3
+    trails = len(traces)
+    traces += trail_traces(scene)  # n trails, then n whole paths
+    fovs = len(traces)
+    traces += fov_traces(scene)
+    uavs = len(traces)
+    traces += [uav_trace(scene), link_trace(scene), *station_traces(scene)]
+    changing = [1, 2, 3, *range(trails, trails + n), *range(fovs, fovs + n), uavs, uavs + 1]
+    frames = [
+        dict(data=[*obstacle_frames(scene, step), target_frame(scene, step), *trail_frames(scene, step),
+                   *fov_frames(scene, step), uav_frame(scene, step), link_frame(scene, step)],
+             traces=changing, name=str(step))
+        for step in range(recording.num_frames)
+    ]
+    if fps is None:
+        fps = 1.0 / float(scene.spec.get("decision_period", 0.1))
+    layout = scene_layout(scene) | playback_controls(recording, fps)
     return dict(data=traces, layout=layout, frames=frames)
 
 
