@@ -19,26 +19,20 @@ nav:
   - Communication: communication.md
   - Vector engine: vector.md
   - Baselines and leaderboard: baselines.md
-  - Full leaderboard: leaderboard/LEADERBOARD.md
+  - Full leaderboard: ../results/leaderboard/LEADERBOARD.md
   - Put your policy on the board: benchmark.md
   - Training and learned policies: training.md
   - Benchmarks: benchmarks.md
   - Reliability: reliability.md
   - Visualisation: visualisation.md
   - API reference: api.md
-# The checkpoint and the leaderboard's JSON stay where the scripts and tests read them, but are
-# not site content.
 exclude_docs: |
-  checkpoints/
-  training_runs/**/*.*
-  !training_runs/**/*.png
-  leaderboard/leaderboard.json
-  leaderboard/marl_eval.json
-  leaderboard/episodes.csv
   generated/*.npz
   _hooks/
-# Fails the build on a relative link or image that reaches no file of the built site.
 hooks:
+  # The leaderboard's pages and the figures of results/ (beside docs/) as files of the site.
+  - docs/_hooks/results_files.py
+  # Fails the build on a relative link or image that reaches no file of the built site.
   - docs/_hooks/site_links.py
 validation:
   links:

@@ -1,7 +1,7 @@
 """The communication sweep of suite v2: every policy on two layouts at six communication levels.
 
     .venv/bin/python -m baselines.comm_sweep                       # the reference policies, all seeds
-    .venv/bin/python -m baselines.comm_sweep --policy docs/checkpoints/dagger_entity_r2_s0.zip
+    .venv/bin/python -m baselines.comm_sweep --policy results/checkpoints/dagger_entity_r2_s0.zip
     .venv/bin/python -m baselines.comm_sweep --seeds-per-entry 1 --max-steps 100   # smoke test
     .venv/bin/python -m baselines.comm_sweep --combine a/communication.json b/communication.json
 

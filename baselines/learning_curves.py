@@ -4,7 +4,7 @@ evaluation episode, and its interquartile mean (IQM) with a 95 % stratified boot
 APF's level on the same evaluation seeds.
 
     .venv/bin/python -m baselines.learning_curves out/final/entity_s{0,1,2}/eval.csv \
-        --label "generalist_entity, 3 seeds" --out docs/training_runs/final/learning_curves.png
+        --label "generalist_entity, 3 seeds" --out results/training_runs/final/learning_curves.png
 
 The runs must share their evaluation points (same ``eval_every``; with ``--every N`` each
 evaluation counts at the nearest multiple of N agent-steps, the nearest evaluation when two
@@ -15,7 +15,7 @@ CI, and the seeds. ``imitate.py``'s ``imitate.csv`` files are read too: the poin
 rounds (0: behaviour cloning), the reference line the expert's level on the same seeds.
 
     .venv/bin/python -m baselines.learning_curves out/iev_s{0,1,2}/imitate.csv --label "DAgger" \
-        --out docs/training_runs/dagger_velocity/learning_curves.png
+        --out results/training_runs/dagger_velocity/learning_curves.png
 """
 
 from __future__ import annotations

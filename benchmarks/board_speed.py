@@ -2,7 +2,7 @@
 numpy heuristic over the full suite, and the shipped learned checkpoint over the full suite.
 
     .venv/bin/python benchmarks/board_speed.py                       # merge + heuristic (workers 1 and 2)
-    .venv/bin/python benchmarks/board_speed.py --learned docs/checkpoints/dagger_velocity_entity_r4_s2.zip
+    .venv/bin/python benchmarks/board_speed.py --learned results/checkpoints/dagger_velocity_entity_r4_s2.zip
     .venv/bin/python benchmarks/board_speed.py --only merge
 
 Each figure is the wall time of the command line (``python -m uav_info_env.benchmark``, a fresh
@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-BOARD = ROOT / "docs" / "leaderboard" / "leaderboard.json"
+BOARD = ROOT / "results" / "leaderboard" / "leaderboard.json"
 
 
 def timed(argv: list[str], cwd: Path) -> float:

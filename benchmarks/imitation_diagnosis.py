@@ -1,8 +1,8 @@
 """Where an imitation checkpoint loses to its teacher on a suite entry, measured on replays.
 
     .venv/bin/python benchmarks/imitation_diagnosis.py --entries paper_single paper_heterogeneous \
-        --checkpoint docs/checkpoints/dagger_velocity_entity_r4_s2.zip \
-        --out docs/training_runs/dagger_velocity_v2/diagnosis_r4_s2.json
+        --checkpoint results/checkpoints/dagger_velocity_entity_r4_s2.zip \
+        --out results/training_runs/dagger_velocity_v2/diagnosis_r4_s2.json
 
 For every seed of each entry (suite v2 by default) it plays the checkpoint in the env it records
 (its action head and per-UAV distance budget), and at every step asks the expert (the informative
@@ -115,7 +115,7 @@ def main() -> None:
     parser.add_argument("--suite", default="v2", help="a shipped suite (v0, v1, v2) or a suite file")
     parser.add_argument("--entries", nargs="+", default=["paper_single"], help="suite entries")
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(20)), help="episode seeds")
-    parser.add_argument("--checkpoint", default=str(ROOT / "docs" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
+    parser.add_argument("--checkpoint", default=str(ROOT / "results" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
                         help="imitation checkpoint (its env record gives the action head and budget)")
     parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON here")
     args = parser.parse_args()

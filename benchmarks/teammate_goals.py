@@ -2,8 +2,8 @@
 informative greedy on a suite entry.
 
     .venv/bin/python benchmarks/teammate_goals.py --entry procedural_8uav \
-        --checkpoint docs/checkpoints/dagger_velocity_entity_r4_s2.zip \
-        --out docs/training_runs/teammate_goals_8uav.json
+        --checkpoint results/checkpoints/dagger_velocity_entity_r4_s2.zip \
+        --out results/training_runs/teammate_goals_8uav.json
 
 Neither policy's goal is observable from outside, so the goal is read from the flight: at every
 step, a live UAV with budget left moving faster than 0.5 m/s heads for the nearest target still
@@ -105,7 +105,7 @@ def main() -> None:
     parser.add_argument("--suite", default="v2", help="a shipped suite (v0, v1, v2) or a suite file")
     parser.add_argument("--entry", default="procedural_8uav", help="suite entry")
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)), help="episode seeds")
-    parser.add_argument("--checkpoint", default=str(ROOT / "docs" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
+    parser.add_argument("--checkpoint", default=str(ROOT / "results" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
                         help="learned checkpoint (its env record gives the action head and budget)")
     parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON here")
     args = parser.parse_args()

@@ -1,7 +1,7 @@
 """What a UAV of a large team cannot see of its teammates, and whether more teammate slots help.
 
     .venv/bin/python benchmarks/teammate_visibility.py --entry procedural_8uav --seeds 0 1 2
-        --checkpoint docs/checkpoints/dagger_entity_r2_s0.zip --out docs/training_runs/teammates.json
+        --checkpoint results/checkpoints/dagger_entity_r2_s0.zip --out results/training_runs/teammates.json
 
 For every step of the informative greedy's episodes on a suite v1 entry it counts, per flying UAV,
 its flying teammates and how many of them fall outside the observation's ``uav_slots`` (the
@@ -59,7 +59,7 @@ def main() -> None:
     parser.add_argument("--suite", type=Path, default=ROOT / "uav_info_env" / "benchmark" / "suites" / "v1.toml", help="suite file")
     parser.add_argument("--entry", default="procedural_8uav", help="suite entry (a generated scenario)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="episode seeds")
-    parser.add_argument("--checkpoint", default=str(ROOT / "docs" / "checkpoints" / "dagger_entity_r2_s0.zip"),
+    parser.add_argument("--checkpoint", default=str(ROOT / "results" / "checkpoints" / "dagger_entity_r2_s0.zip"),
                         help="entity-encoder checkpoint to play")
     parser.add_argument("--max-steps", type=int, default=None, help="episode limit (default: the entry's)")
     parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON here")

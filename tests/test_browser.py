@@ -174,6 +174,7 @@ def docs_site(tmp_path_factory):
     shutil.copytree(ROOT / "docs", work / "docs", ignore=shutil.ignore_patterns("generated"))
     shutil.copy(ROOT / "mkdocs.yml", work / "mkdocs.yml")
     (work / "uav_info_env").symlink_to(ROOT / "uav_info_env")
+    (work / "results").symlink_to(ROOT / "results")  # the leaderboard's pages and the figures
     subprocess.run(
         [sys.executable, str(ROOT / "examples" / "record_videos.py"), "--out", str(work / "docs" / "generated"),
          "--steps", "20", "--quiet"], check=True, timeout=300,

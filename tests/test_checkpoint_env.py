@@ -176,9 +176,9 @@ def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: P
 def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Path) -> None:
     """A checkpoint without the record: every entry's env as the entry defines it, so the
     committed suite-v2 figures are reproduced (paper_single, seed 0, full step limit)."""
-    checkpoint = ROOT / "docs" / "checkpoints" / "dagger_entity_r2_s0.zip"
+    checkpoint = ROOT / "results" / "checkpoints" / "dagger_entity_r2_s0.zip"
     assert read_env_options(checkpoint) is None
-    committed = json.loads((ROOT / "docs" / "leaderboard" / "leaderboard.json").read_text())
+    committed = json.loads((ROOT / "results" / "leaderboard" / "leaderboard.json").read_text())
     old = next(e for e in committed["episodes"]["ppo:dagger_entity_r2_s0"] if (e["entry"], e["seed"]) == ("paper_single", 0))
     assert benchmark_main(["--policy", str(checkpoint), "--entries", "paper_single", "--seeds", "0",
                            "--out", str(tmp_path), "--no-plots", "--no-progress"]) == 0  # fmt: skip

@@ -63,7 +63,7 @@ def test_heading_target_is_the_nearest_open_target_ahead():
 
 
 def test_pairs_by_entry_match_the_leaderboards_pairing():
-    episodes = json.loads((ROOT / "docs" / "leaderboard" / "leaderboard.json").read_text())["episodes"]
+    episodes = json.loads((ROOT / "results" / "leaderboard" / "leaderboard.json").read_text())["episodes"]
     a, b = "ppo:dagger_velocity_entity_r4_s2", "greedy"
     per_entry = paired_by_entry.pairs(episodes, a, b, "budget_removed_pct")
     diffs = [x - y for values in per_entry.values() for x, y in values]

@@ -32,7 +32,7 @@ def test_block_runs(name, index, block, tmp_path, monkeypatch):
 
 # ----- The numbers the pages' code blocks claim, re-computed (or read from the committed run) -----
 
-LEADERBOARD_JSON = ROOT / "docs" / "leaderboard" / "leaderboard.json"
+LEADERBOARD_JSON = ROOT / "results" / "leaderboard" / "leaderboard.json"
 
 
 def page(name: str) -> str:
@@ -112,7 +112,7 @@ def check_summary_block(report: dict, prefix: str, columns: list[tuple[str, str]
 
 
 def test_baselines_page_leaderboard_numbers_are_the_committed_run():
-    """The suite v2 summary block on the baselines page against docs/leaderboard/leaderboard.json."""
+    """The suite v2 summary block on the baselines page against results/leaderboard/leaderboard.json."""
     columns = [("budget_removed_pct", "% within budget"), ("entropy_removed_bits", "bits removed"), ("collisions", "collisions")]
     report = json.loads(LEADERBOARD_JSON.read_text())
     check_summary_block(report, "", columns, "points")
@@ -130,7 +130,7 @@ def test_baselines_page_leaderboard_numbers_are_the_committed_run():
 
 
 def test_baselines_page_suite_v1_numbers_are_the_committed_v1_run():
-    """The suite v1 summary block against docs/leaderboard/v1/leaderboard.json."""
+    """The suite v1 summary block against results/leaderboard/v1/leaderboard.json."""
     report = json.loads((LEADERBOARD_JSON.parent / "v1" / "leaderboard.json").read_text())
     columns = [("entropy_removed_bits", "bits removed"), ("bits_per_100m_budget", "bits / 100 m (budget)"), ("collisions", "collisions")]
     check_summary_block(report, "v1 ", columns, "bits / 100 m")

@@ -6,7 +6,7 @@ report, plots and the command line (``python -m uav_info_env.benchmark``).
     board = benchmark.evaluate("mypolicy:Policy", suite="v2", entries=["paper_heterogeneous"], seeds="0-3")
     print(board.markdown())
     board.write("out/mine")                                   # Markdown, JSON, CSV, LaTeX, marl-eval, plots
-    board.merge_into("docs/leaderboard/leaderboard.json").write("out/merged")
+    board.merge_into("results/leaderboard/leaderboard.json").write("out/merged")
 
 Modules (the suites are loaded and validated by ``uav_info_env.suite``, beside scenario loading):
 ``policy`` (the policy protocol), ``specs`` (what a ``--policy`` names) and

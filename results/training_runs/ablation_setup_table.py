@@ -2,7 +2,7 @@
 per arm, bits / 100 m (budget) and collisions per episode of each seed, the paired difference
 to the baseline arm, and the training rate.
 
-    .venv/bin/python docs/training_runs/ablation_setup_table.py docs/training_runs/ablation_setup
+    .venv/bin/python results/training_runs/ablation_setup_table.py results/training_runs/ablation_setup
 
 The paired difference: per suite episode (entry, seed), the arm's mean over its two training
 seeds minus the baseline arm's, then the mean over the episodes ± the 95 % Student-t half-width.

@@ -3,10 +3,10 @@
 # seeds 0 and 1, one run after another under nice, then the leaderboard over all checkpoints on
 # suite v1 (the first 3 seeds per entry, step limits capped at 600). Logs, eval.csv and run.json
 # land here.
-#   bash docs/training_runs/ablation.sh
+#   bash results/training_runs/ablation.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-logs=docs/training_runs/ablation
+logs=results/training_runs/ablation
 mkdir -p "$logs"
 checkpoints=()
 for arm in entity entity_team entity_distance mlp ctde; do

@@ -3,14 +3,14 @@
 # baselines/configs/ablation/setup/ (one change from the old set-up) trained with seeds 0 and 1
 # side by side (two processes, torch and the engine on one thread each, under nice), then every
 # checkpoint ranked on suite v1 (the first 3 seeds per entry, step limits capped at 600).
-#   bash docs/training_runs/ablation_setup.sh train baseline live_samples ...   # arms, in order
-#   bash docs/training_runs/ablation_setup.sh rank baseline live_samples ...    # greedy, APF with the first
-#   bash docs/training_runs/ablation_setup.sh combine                           # one leaderboard of all
-# Logs, eval.csv and run.json land in docs/training_runs/ablation_setup/, checkpoints in
+#   bash results/training_runs/ablation_setup.sh train baseline live_samples ...   # arms, in order
+#   bash results/training_runs/ablation_setup.sh rank baseline live_samples ...    # greedy, APF with the first
+#   bash results/training_runs/ablation_setup.sh combine                           # one leaderboard of all
+# Logs, eval.csv and run.json land in results/training_runs/ablation_setup/, checkpoints in
 # out/ablation_setup/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-logs=docs/training_runs/ablation_setup
+logs=results/training_runs/ablation_setup
 out=out/ablation_setup
 mkdir -p "$logs" "$out"
 export OMP_NUM_THREADS=1
