@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "benchmarks"))
+sys.path.insert(0, str(ROOT / "results" / "analyses"))
 
 import paired_by_entry  # noqa: E402
 import teammate_goals  # noqa: E402

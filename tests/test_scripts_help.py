@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-# Scripts run by path (examples, benchmarks) and modules run with -m (the training scripts of the
-# package `baselines`, the benchmark's command line).
-COMMANDS = {p.relative_to(ROOT).as_posix(): [str(p)] for folder in ("examples", "benchmarks") for p in sorted((ROOT / folder).glob("*.py"))}
+# Scripts run by path (examples, benchmarks, the analyses in results/) and modules run with -m (the
+# training scripts of the package `baselines`, the benchmark's command line).
+COMMANDS = {p.relative_to(ROOT).as_posix(): [str(p)] for folder in ("examples", "benchmarks", "results/analyses") for p in sorted((ROOT / folder).glob("*.py"))}
 COMMANDS.update({f"-m baselines.{p.stem}": ["-m", f"baselines.{p.stem}"] for p in sorted((ROOT / "baselines").glob("*.py")) if p.stem != "__init__"})
 COMMANDS["-m uav_info_env.benchmark"] = ["-m", "uav_info_env.benchmark"]
 

@@ -1,9 +1,9 @@
 """How often two UAVs of a team head for the same target: a learned checkpoint against the
 informative greedy on a suite entry.
 
-    .venv/bin/python benchmarks/teammate_goals.py --entry procedural_8uav \
+    .venv/bin/python results/analyses/teammate_goals.py --entry procedural_8uav \
         --checkpoint results/checkpoints/dagger_velocity_entity_r4_s2.zip \
-        --out results/training_runs/teammate_goals_8uav.json
+        --out results/analyses/teammate_goals_8uav.json
 
 Neither policy's goal is observable from outside, so the goal is read from the flight: at every
 step, a live UAV with budget left moving faster than 0.5 m/s heads for the nearest target still
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 from uav_info_env import suite as lb  # noqa: E402
 from uav_info_env.benchmark.stats import mean_ci  # noqa: E402
 

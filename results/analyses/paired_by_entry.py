@@ -1,6 +1,6 @@
 """Per suite entry, one policy's headline minus another's, paired by seed, from a leaderboard.json.
 
-    .venv/bin/python benchmarks/paired_by_entry.py out/leaderboard/leaderboard.json \
+    .venv/bin/python results/analyses/paired_by_entry.py out/leaderboard/leaderboard.json \
         ppo:dagger_velocity_entity_r4_s2 greedy
 
 Prints, per entry, both policies' mean headline (% of the initial entropy removed within the

@@ -2,7 +2,7 @@
 earlier commit, read with ``git show``) against today's, in one run, on the same episode (APF
 planner, same seed). Prints seconds per episode (the fastest of --repeats runs) and the ratios.
 
-Run: .venv/bin/python benchmarks/recording_speed.py [--steps 300] [--baseline-commit 37a3ed2]
+Run: .venv/bin/python results/analyses/recording_speed.py [--steps 300] [--baseline-commit 37a3ed2]
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pathlib import Path
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def load_old_rendering(commit: str):

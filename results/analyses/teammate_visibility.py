@@ -1,7 +1,7 @@
 """What a UAV of a large team cannot see of its teammates, and whether more teammate slots help.
 
-    .venv/bin/python benchmarks/teammate_visibility.py --entry procedural_8uav --seeds 0 1 2
-        --checkpoint results/checkpoints/dagger_entity_r2_s0.zip --out results/training_runs/teammates.json
+    .venv/bin/python results/analyses/teammate_visibility.py --entry procedural_8uav --seeds 0 1 2
+        --checkpoint results/checkpoints/dagger_entity_r2_s0.zip --out results/analyses/teammates_8uav.json
 
 For every step of the informative greedy's episodes on a suite v1 entry it counts, per flying UAV,
 its flying teammates and how many of them fall outside the observation's ``uav_slots`` (the
@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 from uav_info_env import suite as lb  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402

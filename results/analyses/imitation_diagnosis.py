@@ -1,8 +1,8 @@
 """Where an imitation checkpoint loses to its teacher on a suite entry, measured on replays.
 
-    .venv/bin/python benchmarks/imitation_diagnosis.py --entries paper_single paper_heterogeneous \
+    .venv/bin/python results/analyses/imitation_diagnosis.py --entries paper_single paper_heterogeneous \
         --checkpoint results/checkpoints/dagger_velocity_entity_r4_s2.zip \
-        --out results/training_runs/dagger_velocity_v2/diagnosis_r4_s2.json
+        --out results/analyses/diagnosis_r4_s2.json
 
 For every seed of each entry (suite v2 by default) it plays the checkpoint in the env it records
 (its action head and per-UAV distance budget), and at every step asks the expert (the informative
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 from uav_info_env import suite as lb  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
