@@ -22,6 +22,7 @@ nav:
   - Full leaderboard: ../results/leaderboard/LEADERBOARD.md
   - Put your policy on the board: benchmark.md
   - Training and learned policies: training.md
+  - Training results: training_results.md
   - Benchmarks: benchmarks.md
   - Reliability: reliability.md
   - Visualisation: visualisation.md

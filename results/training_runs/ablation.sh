@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The reduced-budget ablation of docs/training.md: every arm of baselines/configs/ablation/ with
+# The reduced-budget ablation of docs/training_results.md: every arm of baselines/configs/ablation/ with
 # seeds 0 and 1, one run after another under nice, then the leaderboard over all checkpoints on
 # suite v1 (the first 3 seeds per entry, step limits capped at 600). Logs, eval.csv and run.json
 # land here.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The ablation of the PPO set-up in docs/training.md ("Ablation of the PPO set-up"): each arm of
+# The ablation of the PPO set-up in docs/training_results.md ("Ablation of the PPO set-up"): each arm of
 # baselines/configs/ablation/setup/ (one change from the old set-up) trained with seeds 0 and 1
 # side by side (two processes, torch and the engine on one thread each, under nice), then every
 # checkpoint ranked on suite v1 (the first 3 seeds per entry, step limits capped at 600).

@@ -1,4 +1,4 @@
-"""The table of the PPO set-up ablation (docs/training.md) from its leaderboard.json and run.json files:
+"""The table of the PPO set-up ablation (docs/training_results.md) from its leaderboard.json and run.json files:
 per arm, bits / 100 m (budget) and collisions per episode of each seed, the paired difference
 to the baseline arm, and the training rate.
 
