@@ -1,8 +1,8 @@
-"""The table of the PPO set-up ablation (docs/training.md) from its leaderboard.json and run.json files:
+"""The table of the PPO set-up ablation (docs/training_results.md) from its leaderboard.json and run.json files:
 per arm, bits / 100 m (budget) and collisions per episode of each seed, the paired difference
 to the baseline arm, and the training rate.
 
-    .venv/bin/python docs/training_runs/ablation_setup_table.py docs/training_runs/ablation_setup
+    .venv/bin/python results/training_runs/ablation_setup_table.py results/training_runs/ablation_setup
 
 The paired difference: per suite episode (entry, seed), the arm's mean over its two training
 seeds minus the baseline arm's, then the mean over the episodes ± the 95 % Student-t half-width.
