@@ -51,7 +51,7 @@ demo: build
 # zig (the ziglang package, installed into the virtualenv) links the extension against glibc
 # 2.17's symbol versions whatever the glibc of this machine, with no container. maturin checks the
 # extension against the policy and fails if it does not fit, then auditwheel reports the tag the
-# wheel is consistent with. tests/test_packaging.py installs the wheel into a clean virtualenv
+# wheel is consistent with. tests/project/test_packaging.py installs the wheel into a clean virtualenv
 # without Rust and runs an episode.
 WHEEL_POLICY ?= manylinux_2_17
 WHEEL_STAMP := $(VENV)/.wheel-tools-stamp

@@ -5,8 +5,9 @@ from pathlib import Path
 
 import pytest
 
-# The numpy reference implementations live beside the tests.
-sys.path.insert(0, str(Path(__file__).parent))
+# The tests' helpers (numpy references, the browser, the fuzz cases, script loading) and their
+# data live in tests/support/, importable by name from every test folder.
+sys.path.insert(0, str(Path(__file__).parent / "support"))
 
 # SB3's default logger (a model whose learn() runs without set_logger) makes an empty
 # SB3-<time> folder in the system temp folder each time: point it at one folder, removed at the
@@ -39,7 +40,7 @@ def pytest_unconfigure(config):
 
 
 def browser_skip_note(terminalreporter) -> str | None:
-    """One line when the browser tests (tests/test_browser.py) skipped: how many, and how to run
+    """One line when the browser tests (tests/render/test_browser.py) skipped: how many, and how to run
     them."""
     skipped = [r for r in terminalreporter.stats.get("skipped", []) if "test_browser.py" in r.nodeid]
     if not skipped:

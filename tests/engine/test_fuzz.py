@@ -2,7 +2,7 @@
 
 Hypothesis generates hostile inputs (scenario fields and overrides, TOML text, generator
 arguments, actions of every dtype/shape/value/layout, Quadrotor parameters and commands, call
-sequences, batch arguments, beliefs); each runs in a crash-proof worker (tests/fuzz_support.py)
+sequences, batch arguments, beliefs); each runs in a crash-proof worker (tests/support/fuzz_support.py)
 and must end in a documented exception or a valid result (finite, inside its space, state
 unchanged after an error). The per-category counts are printed at the end of the session.
 ``UAV_FUZZ_LONG=1`` multiplies the number of inputs by 25 for local runs.

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 # Scripts run by path (examples, benchmarks, the analyses in results/) and modules run with -m (the
 # training scripts of the package `baselines`, the benchmark's command line).
 COMMANDS = {p.relative_to(ROOT).as_posix(): [str(p)] for folder in ("examples", "benchmarks", "results/analyses") for p in sorted((ROOT / folder).glob("*.py"))}

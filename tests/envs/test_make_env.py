@@ -19,7 +19,7 @@ from pettingzoo.test import api_test, parallel_api_test
 import uav_info_env as uie
 from uav_info_env.factory import WRAPPERS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LIMIT = 7
 OPTIONS = dict(max_steps=LIMIT, dynamics="kinematic", action_kind="velocity")
 

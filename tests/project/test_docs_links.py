@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from mkdocs.exceptions import Abort
 
-HOOK = Path(__file__).resolve().parents[1] / "docs" / "_hooks" / "site_links.py"
+HOOK = Path(__file__).resolve().parents[2] / "docs" / "_hooks" / "site_links.py"
 
 
 def load_hook():

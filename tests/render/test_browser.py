@@ -22,7 +22,7 @@ from browser import assert_not_blank, chromium, console_errors, screenshot
 
 pytest_plugins = ["pytester"]  # the skip-note test runs a pytest session of its own
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 STEPS = 15
 
 FRAME_COUNT = """

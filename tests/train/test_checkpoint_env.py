@@ -25,7 +25,7 @@ from uav_info_env.train.checkpoint_env import (  # noqa: E402
     read_env_options,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 OPTIONS = ["--action-kind", "tracked_velocity", "--budget-distance", "40", "--relative-scale", "150",
            "--uav-slots", "4"]  # fmt: skip
 RECORD = {"version": 1, "action_kind": "tracked_velocity", "budget_distance": 40.0, "relative_scale": 150.0,

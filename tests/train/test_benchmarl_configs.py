@@ -14,7 +14,7 @@ from uav_info_env.suite import load_suite
 
 yaml = pytest.importorskip("yaml")
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CONFIGS = ROOT / "uav_info_env" / "train" / "benchmarl_conf" / "task" / "uav_info"
 
 

@@ -1,4 +1,4 @@
-"""The crash-proof runner of the fuzz suite (tests/test_fuzz.py).
+"""The crash-proof runner of the fuzz suite (tests/engine/test_fuzz.py).
 
 Each case runs in a worker subprocess (spawned, so nothing of the test process leaks into it)
 and comes back classified:

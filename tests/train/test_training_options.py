@@ -12,7 +12,7 @@ pytest.importorskip("stable_baselines3")
 
 from baseline_scripts import load_baseline  # noqa: E402
 
-SUITE_V2 = Path(__file__).resolve().parents[1] / "uav_info_env" / "benchmark" / "suites" / "v2.toml"
+SUITE_V2 = Path(__file__).resolve().parents[2] / "uav_info_env" / "benchmark" / "suites" / "v2.toml"
 
 
 def refused(capsys, run, *names: str) -> str:

@@ -1,4 +1,4 @@
-"""The fuzz suite's cases, run inside the worker subprocess of tests/fuzz_support.py.
+"""The fuzz suite's cases, run inside the worker subprocess of tests/support/fuzz_support.py.
 
 Each case calls the package with one generated input and checks what it can about the result:
 outputs finite and inside their spaces, and, when the call raised, the object left exactly as it
@@ -851,12 +851,12 @@ def _within(bounds: tuple, value) -> bool:
 
 def _script(name: str):
     """``baselines.<name>``, the checkout's training script (its root appended to the import path,
-    as tests/baseline_scripts.py does: the package itself stays the installed one)."""
+    as tests/support/baseline_scripts.py does: the package itself stays the installed one)."""
     import importlib
     import sys
     from pathlib import Path
 
-    root = str(Path(__file__).resolve().parents[1])
+    root = str(Path(__file__).resolve().parents[2])
     if root not in sys.path:
         sys.path.append(root)
     return importlib.import_module(f"baselines.{name}")

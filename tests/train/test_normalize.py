@@ -227,7 +227,7 @@ def test_the_leaderboard_plays_a_normalised_checkpoint_with_its_saved_statistics
 
 def test_checkpoints_without_the_option_have_no_normaliser() -> None:
     # Every committed checkpoint predates the option: none gains a normaliser on load.
-    for path in sorted((Path(__file__).parents[1] / "results" / "checkpoints").glob("*.zip")):
+    for path in sorted((Path(__file__).parents[2] / "results" / "checkpoints").glob("*.zip")):
         model = PPO.load(path, device="cpu")
         assert not normalizers(model.policy), path.name
 

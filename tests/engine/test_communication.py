@@ -30,7 +30,7 @@ def generated(seed: int = 3, num_uavs: int = 3):
 
 
 def test_central_is_bit_identical_to_the_engine_before_per_uav_knowledge():
-    expected = json.loads((HERE / "data" / "central_trace.json").read_text())
+    expected = json.loads((HERE.parent / "support" / "data" / "central_trace.json").read_text())
     assert central_trace.digests() == expected
 
 

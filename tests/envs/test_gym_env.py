@@ -42,7 +42,7 @@ def test_check_env_passes_with_warnings_as_errors(scenario, agent):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         # The checker also renders in "human" mode; without a display that warns by design
-        # (tests/test_visualisation.py).
+        # (tests/render/test_visualisation.py).
         warnings.simplefilter("ignore", HeadlessRenderWarning)
         check_env(env.unwrapped)
 
