@@ -1,73 +1,94 @@
-//! `uav_info_env._core.GridBaselineTeam` and `BatchGridBaseline`: the grid-planning reference
-//! baselines of `rust_core::policies` (the informative greedy and privileged joint routing, "oracle") for
-//! one world, and for every world of a `BatchWorld` in one call (GIL released).
+//! `uav_info_env._core.GridBaselineTeam` and `BatchTeams`: the grid-planning reference baselines
+//! of `rust_core::policies` (the informative greedy and privileged joint routing) for one world,
+//! and every team policy (those and the APF) for every world of a `BatchWorld` in one call (GIL
+//! released).
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use rust_core::batch::BatchTeams;
+use rust_core::batch::{apf_seed, BatchTeams};
 use rust_core::interrupt::Poll;
 use rust_core::policies::{
-    BaselineParams, GreedyProgress, InformativeGreedyTeam, OracleProgress, OracleTeam, TeamPolicy,
+    ApfTeam, BaselineParams, GreedyProgress, InformativeGreedyTeam, PrivilegedRoutingProgress,
+    PrivilegedRoutingTeam, TeamPolicy,
 };
 use rust_core::world::World;
 
-use crate::errors::IntoPyResult;
+use crate::errors::{parameter_error, IntoPyResult};
 use crate::policy::actions_array;
 use crate::serde_dict::from_py_dict;
 use crate::signals::Signals;
 use crate::vector::PyBatchWorld;
 use crate::world::PyWorld;
 
-/// One of the grid baselines, chosen by name.
-/// (Boxed: the two teams differ much in size.)
-enum GridTeam {
+/// The grid baselines' kinds ([`GridBaselineTeam`](PyGridBaselineTeam)).
+const GRID_KINDS: [&str; 2] = ["informative_greedy", "privileged_routing"];
+/// Every team policy's kind ([`BatchTeams`](PyBatchTeams)).
+const TEAM_KINDS: [&str; 3] = ["apf", "informative_greedy", "privileged_routing"];
+
+/// One of the team policies, chosen by name.
+/// (Boxed: the teams differ much in size.)
+enum Team {
+    Apf(Box<ApfTeam>),
     InformativeGreedy(Box<InformativeGreedyTeam>),
-    Oracle(Box<OracleTeam>),
+    PrivilegedRouting(Box<PrivilegedRoutingTeam>),
 }
 
-impl GridTeam {
+impl Team {
+    /// The team of `kind`, one of `kinds`; `params` are the grid baselines' (the APF's gains
+    /// are the scenario's).
     fn new(
+        kinds: &[&str],
         kind: &str,
         num_uavs: usize,
         seed: u64,
         params: &BaselineParams,
     ) -> rust_core::Result<Self> {
+        if !kinds.contains(&kind) {
+            return Err(rust_core::Error::param(
+                "kind",
+                format!("must be one of {kinds:?}, got {kind:?}"),
+            ));
+        }
         Ok(match kind {
-            "informative_greedy" => GridTeam::InformativeGreedy(Box::new(
-                InformativeGreedyTeam::new(num_uavs, params.clone())?,
-            )),
-            "oracle" => {
-                GridTeam::Oracle(Box::new(OracleTeam::new(num_uavs, seed, params.clone())?))
-            }
-            other => {
-                return Err(rust_core::Error::param(
-                    "kind",
-                    format!("must be \"informative_greedy\" or \"oracle\", got {other:?}"),
-                ))
-            }
+            "apf" => Team::Apf(Box::new(ApfTeam::new(num_uavs, seed))),
+            "informative_greedy" => Team::InformativeGreedy(Box::new(InformativeGreedyTeam::new(
+                num_uavs,
+                params.clone(),
+            )?)),
+            _ => Team::PrivilegedRouting(Box::new(PrivilegedRoutingTeam::new(
+                num_uavs,
+                seed,
+                params.clone(),
+            )?)),
         })
     }
 
+    /// Each UAV's current goal target (the grid baselines; None for the APF, which has none).
     fn goals(&self) -> Vec<Option<usize>> {
         match self {
-            GridTeam::InformativeGreedy(team) => team.goals().to_vec(),
-            GridTeam::Oracle(team) => team.routes().iter().map(|r| r.first().copied()).collect(),
+            Team::Apf(team) => vec![None; team.modes().len()],
+            Team::InformativeGreedy(team) => team.goals().to_vec(),
+            Team::PrivilegedRouting(team) => {
+                team.routes().iter().map(|r| r.first().copied()).collect()
+            }
         }
     }
 }
 
-/// A [`GridTeam`]'s progress (boxed, as the teams).
-enum GridProgress {
+/// A [`Team`]'s progress (boxed, as the teams).
+enum TeamProgress {
+    Apf(Box<ApfTeam>),
     InformativeGreedy(Box<GreedyProgress>),
-    Oracle(Box<OracleProgress>),
+    PrivilegedRouting(Box<PrivilegedRoutingProgress>),
 }
 
-impl TeamPolicy for GridTeam {
-    type Progress = GridProgress;
+impl TeamPolicy for Team {
+    type Progress = TeamProgress;
 
     fn reset(&mut self, seed: u64) {
         match self {
-            GridTeam::InformativeGreedy(team) => team.reset(seed),
-            GridTeam::Oracle(team) => team.reset(seed),
+            Team::Apf(team) => team.reset(seed),
+            Team::InformativeGreedy(team) => team.reset(seed),
+            Team::PrivilegedRouting(team) => team.reset(seed),
         }
     }
 
@@ -78,26 +99,33 @@ impl TeamPolicy for GridTeam {
         poll: &mut Poll,
     ) -> rust_core::Result<()> {
         match self {
-            GridTeam::InformativeGreedy(team) => team.decide(world, actions, poll),
-            GridTeam::Oracle(team) => team.decide(world, actions, poll),
+            Team::Apf(team) => team.decide(world, actions, poll),
+            Team::InformativeGreedy(team) => team.decide(world, actions, poll),
+            Team::PrivilegedRouting(team) => team.decide(world, actions, poll),
         }
     }
 
-    fn progress(&self) -> GridProgress {
+    fn progress(&self) -> TeamProgress {
         match self {
-            GridTeam::InformativeGreedy(team) => {
-                GridProgress::InformativeGreedy(Box::new(team.progress()))
+            Team::Apf(team) => TeamProgress::Apf(Box::new(team.progress())),
+            Team::InformativeGreedy(team) => {
+                TeamProgress::InformativeGreedy(Box::new(team.progress()))
             }
-            GridTeam::Oracle(team) => GridProgress::Oracle(Box::new(team.progress())),
+            Team::PrivilegedRouting(team) => {
+                TeamProgress::PrivilegedRouting(Box::new(team.progress()))
+            }
         }
     }
 
-    fn set_progress(&mut self, progress: GridProgress) {
+    fn set_progress(&mut self, progress: TeamProgress) {
         match (self, progress) {
-            (GridTeam::InformativeGreedy(team), GridProgress::InformativeGreedy(p)) => {
+            (Team::Apf(team), TeamProgress::Apf(p)) => team.set_progress(*p),
+            (Team::InformativeGreedy(team), TeamProgress::InformativeGreedy(p)) => {
                 team.set_progress(*p)
             }
-            (GridTeam::Oracle(team), GridProgress::Oracle(p)) => team.set_progress(*p),
+            (Team::PrivilegedRouting(team), TeamProgress::PrivilegedRouting(p)) => {
+                team.set_progress(*p)
+            }
             _ => unreachable!("a team's progress is of its own kind"),
         }
     }
@@ -112,12 +140,12 @@ fn params_from(params: Option<&Bound<'_, PyAny>>) -> PyResult<BaselineParams> {
     Ok(params)
 }
 
-/// A grid baseline for every UAV of one world: `kind` "informative_greedy" or "oracle" (the
-/// oracle, privileged joint routing, knows every target and obstacle from the start: not a fair
-/// competitor); `params` a dict of `BaselineParams` fields to change.
+/// A grid baseline for every UAV of one world: `kind` "informative_greedy" or
+/// "privileged_routing" (privileged joint routing knows every target and obstacle from the
+/// start: not a fair competitor); `params` a dict of `BaselineParams` fields to change.
 #[pyclass(name = "GridBaselineTeam", module = "uav_info_env._core")]
 pub struct PyGridBaselineTeam {
-    inner: GridTeam,
+    inner: Team,
     num_uavs: usize,
 }
 
@@ -133,12 +161,12 @@ impl PyGridBaselineTeam {
     ) -> PyResult<Self> {
         let params = params_from(params)?;
         Ok(PyGridBaselineTeam {
-            inner: GridTeam::new(kind, num_uavs, seed, &params).py_err()?,
+            inner: Team::new(&GRID_KINDS, kind, num_uavs, seed, &params).py_err()?,
             num_uavs,
         })
     }
 
-    /// Back to the start of an episode (the oracle's orderings reseeded).
+    /// Back to the start of an episode (privileged routing's orderings reseeded).
     #[pyo3(signature = (seed = 0))]
     fn reset(&mut self, seed: u64) {
         self.inner.reset(seed);
@@ -167,16 +195,17 @@ impl PyGridBaselineTeam {
     }
 }
 
-/// A grid baseline for every UAV of every world of `batch`, each world's team reset whenever
-/// the world starts an episode (seeded `apf_seed(episode_seed(seed, k), i)` as `BatchApf`).
-#[pyclass(name = "BatchGridBaseline", module = "uav_info_env._core")]
-pub struct PyBatchGridBaseline {
-    inner: BatchTeams<GridTeam>,
+/// A team policy for every UAV of every world of `batch`: `kind` "apf", "informative_greedy" or
+/// "privileged_routing", `params` the grid baselines' (None for the APF). Each world's team is
+/// reset whenever the world starts an episode, seeded `apf_seed(episode_seed(seed, k), i)`.
+#[pyclass(name = "BatchTeams", module = "uav_info_env._core")]
+pub struct PyBatchTeams {
+    inner: BatchTeams<Team>,
     actions: Vec<[f64; 4]>,
 }
 
 #[pymethods]
-impl PyBatchGridBaseline {
+impl PyBatchTeams {
     #[new]
     #[pyo3(signature = (kind, batch, params = None))]
     fn new(
@@ -184,13 +213,19 @@ impl PyBatchGridBaseline {
         batch: PyRef<'_, PyBatchWorld>,
         params: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        if kind == "apf" && params.is_some_and(|p| !p.is_none()) {
+            return Err(parameter_error(
+                "params",
+                "the APF takes its gains from the scenario's [planner] table, not params",
+            ));
+        }
         let params = params_from(params)?;
         let r = batch.inner.num_agents();
-        let inner =
-            BatchTeams::new(&batch.inner, || GridTeam::new(kind, r, 0, &params)).py_err()?;
-        Ok(PyBatchGridBaseline {
+        let inner = BatchTeams::new(&batch.inner, || Team::new(&TEAM_KINDS, kind, r, 0, &params))
+            .py_err()?;
+        Ok(PyBatchTeams {
             inner,
-            actions: vec![[0.0; 4]; batch.inner.num_worlds() * r],
+            actions: vec![[0.0; 4]; batch.inner.num_envs() * r],
         })
     }
 
@@ -203,7 +238,7 @@ impl PyBatchGridBaseline {
         batch: PyRef<'py, PyBatchWorld>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let world = &batch.inner;
-        let (n, r) = (world.num_worlds(), world.num_agents());
+        let (n, r) = (world.num_envs(), world.num_agents());
         self.actions.resize(n * r, [0.0; 4]);
         let (teams, actions) = (&mut self.inner, &mut self.actions);
         let mut signals = Signals::default();
@@ -214,14 +249,42 @@ impl PyBatchGridBaseline {
         flat.into_pyarray(py).reshape([n, r, 4])
     }
 
+    /// Each UAV's planner mode in world `index` (the APF's: gradient_navigation, measuring or
+    /// minimum_escaping).
+    fn modes(&self, index: usize) -> PyResult<Vec<&'static str>> {
+        match self.team(index)? {
+            Team::Apf(team) => Ok(team.modes().into_iter().map(|m| m.as_str()).collect()),
+            _ => Err(parameter_error("kind", "only the APF has planner modes")),
+        }
+    }
+
+    /// Each UAV's current goal target (index) in world `index`, or None (always None for the
+    /// APF).
+    fn goals(&self, index: usize) -> PyResult<Vec<Option<usize>>> {
+        Ok(self.team(index)?.goals())
+    }
+
     #[getter]
     fn num_envs(&self) -> usize {
-        self.inner.num_worlds()
+        self.inner.num_envs()
     }
-    /// Deprecated alias of `num_envs`.
-    #[getter]
-    fn num_worlds(&self, py: Python<'_>) -> PyResult<usize> {
-        crate::vector::warn_num_worlds(py)?;
-        Ok(self.inner.num_worlds())
+}
+
+impl PyBatchTeams {
+    fn team(&self, index: usize) -> PyResult<&Team> {
+        self.inner.team(index).ok_or_else(|| {
+            parameter_error(
+                "index",
+                format!("world {index} is outside 0..{}", self.inner.num_envs()),
+            )
+        })
     }
+}
+
+/// The seed of the team of world `index` in an episode with world seed `world_seed` (world 0
+/// keeps `world_seed`, as `APFPolicy.reset(seed)` after `env.reset(seed)`).
+#[pyfunction]
+#[pyo3(name = "apf_seed")]
+pub fn apf_seed_py(world_seed: u64, index: usize) -> u64 {
+    apf_seed(world_seed, index)
 }

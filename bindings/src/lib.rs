@@ -4,10 +4,10 @@ use pyo3::prelude::*;
 
 mod actions;
 mod baselines;
-mod batch_apf;
 mod belief;
 mod errors;
 mod events;
+mod names;
 mod observation;
 mod pickling;
 mod policy;
@@ -34,17 +34,18 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::PyWorld>()?;
     m.add_class::<policy::PyApfTeam>()?;
     m.add_class::<vector::PyBatchWorld>()?;
-    m.add_class::<batch_apf::PyBatchApf>()?;
     m.add_class::<baselines::PyGridBaselineTeam>()?;
-    m.add_class::<baselines::PyBatchGridBaseline>()?;
+    m.add_class::<baselines::PyBatchTeams>()?;
     m.add_function(wrap_pyfunction!(actions::as_actions, m)?)?;
-    m.add_function(wrap_pyfunction!(batch_apf::apf_seed_py, m)?)?;
+    m.add_function(wrap_pyfunction!(baselines::apf_seed_py, m)?)?;
     m.add_function(wrap_pyfunction!(vector::episode_seed_py, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::generate_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::builtin_names, m)?)?;
     m.add_function(wrap_pyfunction!(observation::observation_layout, m)?)?;
     m.add_function(wrap_pyfunction!(policy::greedy_actions_py, m)?)?;
     m.add_function(wrap_pyfunction!(observation::state_layout_py, m)?)?;
+    observation::register(m)?;
+    names::register(m)?;
     m.add("DEFAULT_PHYSICS_DT", rust_core::flight::DEFAULT_PHYSICS_DT)?;
     m.add(
         "OUT_OF_RANGE_READING",

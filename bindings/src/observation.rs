@@ -3,8 +3,9 @@ use numpy::{PyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethod
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use rust_core::observation::{
-    agent_layout, state_layout, write_agent_observations, write_state, ObservationLayout,
-    ObservationScratch,
+    agent_layout, observation_entity_slots, state_layout, write_agent_observations, write_state,
+    ObservationLayout, ObservationScratch, OBSERVATION_ENTITIES, OWN_OBSERVATION_WIDTH,
+    STATE_ENTITIES,
 };
 use rust_core::world::World;
 
@@ -36,6 +37,37 @@ pub fn state_layout_py<'py>(
     scenario: PyRef<'_, PyScenario>,
 ) -> PyResult<Bound<'py, PyList>> {
     layout_list(py, &state_layout(&scenario.inner))
+}
+
+/// The entity slots of an agent's observation in `scenario`: `(own, [(kind, offset, slots,
+/// width), ...])`, `own` values of the agent's own block first, then each kind's `slots` slots of
+/// `width` values (its mask last) from `offset`, in layout order.
+#[pyfunction]
+pub fn observation_entities(
+    scenario: PyRef<'_, PyScenario>,
+) -> (usize, Vec<(&'static str, usize, usize, usize)>) {
+    let mut offset = OWN_OBSERVATION_WIDTH;
+    let slots = observation_entity_slots(&scenario.inner);
+    let kinds = (OBSERVATION_ENTITIES.iter().zip(slots))
+        .map(|(kind, slots)| {
+            let span = (kind.name, offset, slots, kind.width);
+            offset += slots * kind.width;
+            span
+        })
+        .collect();
+    (OWN_OBSERVATION_WIDTH, kinds)
+}
+
+/// Adds `OBSERVATION_ENTITY_WIDTHS` and `STATE_ENTITY_WIDTHS` (lists of (kind, values per
+/// entity), in layout order; an observation slot's mask included) to `m`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let widths = |kinds: &[rust_core::observation::EntityKind]| -> Vec<(&'static str, usize)> {
+        kinds.iter().map(|k| (k.name, k.width)).collect()
+    };
+    m.add("OBSERVATION_ENTITY_WIDTHS", widths(&OBSERVATION_ENTITIES))?;
+    m.add("STATE_ENTITY_WIDTHS", widths(&STATE_ENTITIES))?;
+    m.add_function(wrap_pyfunction!(observation_entities, m)?)?;
+    Ok(())
 }
 
 /// Writes every agent's observation into `out` (float32, shape (num_uavs, size), C-contiguous),

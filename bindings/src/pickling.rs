@@ -7,14 +7,13 @@ use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use rand_chacha::ChaCha8Rng;
-use rust_core::batch::{BatchApf, BatchWorld};
+use rust_core::batch::BatchWorld;
 use rust_core::flight::{AirframeParams, CommandLimits, DynamicsMode, Vehicle, VehicleMotion};
 use rust_core::info::{Belief, SensorModel};
 use rust_core::policies::ApfTeam;
 use rust_core::snapshot::{decode, encode, Kind};
 use rust_core::world::World;
 
-use crate::batch_apf::PyBatchApf;
 use crate::belief::PyBelief;
 use crate::errors::{to_py_err, IntoPyResult};
 use crate::policy::PyApfTeam;
@@ -57,9 +56,6 @@ copy_and_pickle!(PyWorld, |w: &PyWorld| PyWorld::from_world(w.inner.clone()));
 copy_and_pickle!(PyApfTeam, |t: &PyApfTeam| PyApfTeam {
     inner: t.inner.clone()
 });
-copy_and_pickle!(PyBatchApf, |p: &PyBatchApf| PyBatchApf::from_planners(
-    p.inner.clone()
-));
 copy_and_pickle!(PyQuadrotor, |q: &PyQuadrotor| PyQuadrotor {
     vehicle: q.vehicle.clone(),
     rng: q.rng.clone(),
@@ -110,22 +106,6 @@ impl PyApfTeam {
         Ok(PyApfTeam {
             inner: ApfTeam::from_snapshot(data).py_err()?,
         })
-    }
-}
-
-#[pymethods]
-impl PyBatchApf {
-    /// Every world's planner state as versioned bytes.
-    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        Ok(PyBytes::new(py, &self.inner.snapshot().py_err()?))
-    }
-
-    /// The planners of `data` (from `snapshot()`).
-    #[staticmethod]
-    fn from_snapshot(data: &[u8]) -> PyResult<PyBatchApf> {
-        Ok(PyBatchApf::from_planners(
-            BatchApf::from_snapshot(data).py_err()?,
-        ))
     }
 }
 

@@ -3,7 +3,7 @@
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rust_core::policies::{greedy_actions, ApfTeam};
+use rust_core::policies::{greedy_actions, ApfTeam, TeamPolicy};
 
 use crate::errors::{parameter_error, IntoPyResult};
 use crate::world::PyWorld;
@@ -48,16 +48,6 @@ impl PyApfTeam {
         world: PyRef<'py, PyWorld>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let world = &world.inner;
-        if world.num_uavs() != self.inner.modes().len() {
-            return Err(parameter_error(
-                "world",
-                format!(
-                    "has {} UAVs, this team plans for {}",
-                    world.num_uavs(),
-                    self.inner.modes().len()
-                ),
-            ));
-        }
         let team = &mut self.inner;
         let mut actions = vec![[0.0; 4]; world.num_uavs()];
         py.detach(|| team.act(world, &mut actions)).py_err()?;

@@ -137,7 +137,7 @@ impl PyBatchWorld {
 
     /// Converts a step's `(N, r, 4)` actions into the reused action buffer.
     fn read_step_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
+        let (n, r) = (self.inner.num_envs(), self.inner.num_agents());
         let values = read_actions(actions, &[n, r, 4], "actions")?;
         for (slot, row) in self.actions.iter_mut().zip(values.chunks_exact(4)) {
             *slot = [row[0], row[1], row[2], row[3]];
@@ -149,7 +149,7 @@ impl PyBatchWorld {
     pub(crate) fn sizes(&self) -> [usize; 4] {
         let b = &self.inner;
         [
-            b.num_worlds(),
+            b.num_envs(),
             b.num_agents(),
             b.observation_size(),
             b.state_size(),
@@ -210,7 +210,7 @@ impl PyBatchWorld {
         py: Python<'py>,
         value: impl Fn(&rust_core::world::World) -> T,
     ) -> PyResult<Bound<'py, PyArray1<T>>> {
-        let values = (0..self.inner.num_worlds())
+        let values = (0..self.inner.num_envs())
             .map(|i| self.inner.world(i).map(&value))
             .collect::<rust_core::Result<Vec<T>>>()
             .py_err()?;
@@ -381,7 +381,7 @@ impl PyBatchWorld {
 
     /// (N, r) bool: the UAV is still flying.
     fn alive<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
-        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
+        let (n, r) = (self.inner.num_envs(), self.inner.num_agents());
         let mut data = Vec::with_capacity(n * r);
         for i in 0..n {
             data.extend_from_slice(self.inner.alive(i).py_err()?);
@@ -390,7 +390,7 @@ impl PyBatchWorld {
     }
     /// (N, r, 4) float64 configurations q = [x, y, z, yaw].
     fn configurations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let (n, r) = (self.inner.num_worlds(), self.inner.num_agents());
+        let (n, r) = (self.inner.num_envs(), self.inner.num_agents());
         let mut data = Vec::with_capacity(n * r * 4);
         for i in 0..n {
             let world = self.inner.world(i).py_err()?;
@@ -414,7 +414,7 @@ impl PyBatchWorld {
     }
     /// (N,) uint64 index of each world's current episode since the last seeded reset.
     fn episodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u64>>> {
-        let values = (0..self.inner.num_worlds())
+        let values = (0..self.inner.num_envs())
             .map(|i| self.inner.episode(i))
             .collect::<rust_core::Result<Vec<u64>>>()
             .py_err()?;
@@ -423,13 +423,7 @@ impl PyBatchWorld {
 
     #[getter]
     fn num_envs(&self) -> usize {
-        self.inner.num_worlds()
-    }
-    /// Deprecated alias of `num_envs`.
-    #[getter]
-    fn num_worlds(&self, py: Python<'_>) -> PyResult<usize> {
-        warn_num_worlds(py)?;
-        Ok(self.inner.num_worlds())
+        self.inner.num_envs()
     }
     #[getter]
     fn num_agents(&self) -> usize {
@@ -465,23 +459,12 @@ impl PyBatchWorld {
     fn __repr__(&self) -> String {
         format!(
             "BatchWorld(num_envs={}, num_agents={}, autoreset_mode={:?}, threads={})",
-            self.inner.num_worlds(),
+            self.inner.num_envs(),
             self.inner.num_agents(),
             self.inner.mode().name(),
             self.inner.threads()
         )
     }
-}
-
-/// The `DeprecationWarning` of the batches' `num_worlds`, the old name of `num_envs`.
-pub(crate) fn warn_num_worlds(py: Python<'_>) -> PyResult<()> {
-    let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
-    PyErr::warn(
-        py,
-        &category,
-        c"num_worlds is deprecated: use num_envs (the number of worlds)",
-        1,
-    )
 }
 
 /// The seed of episode `episode` (0-based) of a world reset with `seed` (the batch's rule:

@@ -17,7 +17,7 @@
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
 //! - [`policies`]: every reference policy acting through env actions: the APF team, the greedy,
-//!   and the grid-planning informative greedy and oracle (privileged joint routing: not a fair
+//!   and the grid-planning informative greedy and privileged joint routing (not a fair
 //!   competitor, not an upper bound).
 //! - [`snapshot`]: the versioned binary format of world, batch and planner snapshots.
 //! - [`interrupt`]: the hook long calls poll to stop early (Ctrl-C from Python).

@@ -2,11 +2,20 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use super::batch_apf::apf_seed;
 use super::episode_seed::episode_seed;
 use super::vector_world::BatchWorld;
 use crate::policies::TeamPolicy;
 use crate::{Error, Result};
+
+/// The seed of the team of world `index` in an episode whose world seed is `world_seed`
+/// (`episode_seed(seed, k)` for the batch's episode `k`).
+///
+/// World 0 keeps the world seed itself, so it plans exactly as a team reset with the seed of a
+/// single env's `reset(seed)`; the other worlds mix in their index (the same SplitMix mix as
+/// [`episode_seed`]) so that no two worlds sample the same escape roadmaps or route orderings.
+pub fn apf_seed(world_seed: u64, index: usize) -> u64 {
+    episode_seed(world_seed, index as u64)
+}
 
 /// One world's team policy and the episode it was reset for.
 struct Member<P> {
@@ -16,8 +25,8 @@ struct Member<P> {
 }
 
 /// A [`TeamPolicy`] acting for every UAV of every world of a [`BatchWorld`] in one call, the
-/// worlds planned in parallel on the batch's own pool — the grid baselines batched as
-/// [`BatchApf`](super::BatchApf) batches the APF planner.
+/// worlds planned in parallel on the batch's own pool: the APF planner
+/// ([`ApfTeam`](crate::policies::ApfTeam)) and the grid baselines alike.
 ///
 /// World `i`'s team is reset whenever that world starts an episode, with
 /// [`apf_seed`]`(episode_seed(seed, k), i)` for its episode `k` (the world seed itself for world
@@ -31,7 +40,7 @@ pub struct BatchTeams<P: TeamPolicy> {
 impl<P: TeamPolicy> std::fmt::Debug for BatchTeams<P> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("BatchTeams")
-            .field("num_worlds", &self.members.len())
+            .field("num_envs", &self.members.len())
             .field("num_agents", &self.num_agents)
             .finish()
     }
@@ -40,7 +49,7 @@ impl<P: TeamPolicy> std::fmt::Debug for BatchTeams<P> {
 impl<P: TeamPolicy> BatchTeams<P> {
     /// One team per world of `batch`, made by `make` (reset lazily, at the first `act`).
     pub fn new(batch: &BatchWorld, make: impl Fn() -> Result<P>) -> Result<Self> {
-        let members = (0..batch.num_worlds())
+        let members = (0..batch.num_envs())
             .map(|_| {
                 Ok(Member {
                     team: make()?,
@@ -55,7 +64,7 @@ impl<P: TeamPolicy> BatchTeams<P> {
     }
 
     /// Number of worlds planned for.
-    pub fn num_worlds(&self) -> usize {
+    pub fn num_envs(&self) -> usize {
         self.members.len()
     }
 
@@ -91,12 +100,12 @@ impl<P: TeamPolicy> BatchTeams<P> {
         interrupted: Option<&mut dyn FnMut() -> bool>,
     ) -> Result<()> {
         let (n, r) = (self.members.len(), self.num_agents);
-        if batch.num_worlds() != n || batch.num_agents() != r {
+        if batch.num_envs() != n || batch.num_agents() != r {
             return Err(Error::param(
                 "batch",
                 format!(
                     "has {} worlds × {} UAVs, these teams are for {n} × {r}",
-                    batch.num_worlds(),
+                    batch.num_envs(),
                     batch.num_agents()
                 ),
             ));
@@ -122,6 +131,11 @@ impl<P: TeamPolicy> BatchTeams<P> {
                 .zip(actions.par_chunks_mut(r))
                 .enumerate()
                 .try_for_each(|(i, (member, out))| {
+                    // Stopped: the worlds not yet planned are not started (a team that does not
+                    // poll, as the APF's, would otherwise finish every world first).
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(Error::Interrupted);
+                    }
                     let started = batch.episodes_started(i)?;
                     if member.started != Some(started) {
                         let world_seed = episode_seed(seed, batch.episode(i)?);

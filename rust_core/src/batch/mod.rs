@@ -9,7 +9,6 @@
 //! imports it.
 
 mod autoreset;
-mod batch_apf;
 mod batch_teams;
 mod buffers;
 mod episode_seed;
@@ -17,15 +16,14 @@ mod process_pool;
 mod vector_world;
 
 pub use autoreset::AutoresetMode;
-pub use batch_apf::{apf_seed, BatchApf};
-pub use batch_teams::BatchTeams;
+pub use batch_teams::{apf_seed, BatchTeams};
 pub use buffers::BatchBuffers;
 pub use episode_seed::episode_seed;
 pub use process_pool::{MAX_THREADS, POLL_INTERVAL};
 pub use vector_world::{BatchWorld, MAX_BATCH_VALUES, MAX_BATCH_WORLDS};
 
 #[cfg(test)]
-mod batch_apf_tests;
+mod apf_teams_tests;
 #[cfg(test)]
 mod over_at_reset_tests;
 #[cfg(test)]

@@ -218,7 +218,7 @@ mod tests {
 
     impl Buffers {
         fn of(batch: &BatchWorld) -> Buffers {
-            let (n, r) = (batch.num_worlds(), batch.num_agents());
+            let (n, r) = (batch.num_envs(), batch.num_agents());
             let size = n * r * batch.observation_size();
             Buffers {
                 floats: [vec![0.0; size], vec![0.0; size]],

@@ -4,10 +4,15 @@
 //! Layering: reads a `world` and its `scenario`; imported by `batch` and the bindings.
 
 mod config;
+mod entities;
 mod layout;
 mod observe;
 
 pub use config::ObservationConfig;
+pub use entities::{
+    observation_entity_slots, state_entity_counts, EntityKind, OBSERVATION_ENTITIES,
+    OWN_OBSERVATION_WIDTH, STATE_ENTITIES,
+};
 pub use layout::{
     agent_layout, state_layout, target_slot_count, ObservationField, ObservationLayout,
 };

@@ -3,6 +3,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::commands::action_from_plan;
+use super::team_policy::{check_team, TeamPolicy};
+use crate::interrupt::Poll;
 use crate::planner::{
     attractive_potential, EscapeRoadmap, ModePlanner, PlannerInput, PlannerMode, PlannerParams,
     PlanningVehicle,
@@ -14,7 +16,9 @@ use crate::Result;
 const PLANNER_STREAM: u64 = 0x4150_465f_504c_414e; // "APF_PLAN"
 
 /// The APF planners of every UAV of one world (paper Sec. IV): one [`ModePlanner`] per UAV, each
-/// reading only the team's shared knowledge through [`World::planning_view`].
+/// reading only the team's shared knowledge through [`World::planning_view`]. As a
+/// [`TeamPolicy`] it batches like the grid baselines
+/// ([`BatchTeams`](crate::batch::BatchTeams)).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ApfTeam {
     planners: Vec<ModePlanner>,
@@ -57,11 +61,6 @@ impl ApfTeam {
             .try_for_each(ModePlanner::check_restorable)
     }
 
-    /// Back to gradient navigation for every UAV, with the sampler reseeded.
-    pub fn reset(&mut self, seed: u64) {
-        *self = ApfTeam::new(self.planners.len(), seed);
-    }
-
     /// Each UAV's current mode.
     pub fn modes(&self) -> Vec<PlannerMode> {
         self.planners.iter().map(ModePlanner::mode).collect()
@@ -76,11 +75,24 @@ impl ApfTeam {
     pub fn roadmap(&self, uav: usize) -> Option<&EscapeRoadmap> {
         self.planners.get(uav).and_then(ModePlanner::roadmap)
     }
+}
+
+impl TeamPolicy for ApfTeam {
+    /// The whole team: its planners' modes, timers and roadmaps and the sampler's generator all
+    /// change in a decision.
+    type Progress = ApfTeam;
+
+    /// Back to gradient navigation for every UAV, with the sampler reseeded.
+    fn reset(&mut self, seed: u64) {
+        *self = ApfTeam::new(self.planners.len(), seed);
+    }
 
     /// One decision for every UAV of `world`: writes each live UAV's env action (normalised to
     /// `[-1, 1]⁴` for its action head: its command kind, or its desired velocity) into
-    /// `actions`; disabled UAVs get zeros.
-    pub fn act(&mut self, world: &World, actions: &mut [[f64; 4]]) -> Result<()> {
+    /// `actions`; disabled UAVs get zeros. A decision is not split by polls (an escape roadmap
+    /// is built in one go), so an interrupted batch stops between worlds.
+    fn decide(&mut self, world: &World, actions: &mut [[f64; 4]], _poll: &mut Poll) -> Result<()> {
+        check_team(world, self.planners.len(), actions)?;
         let scenario = world.scenario();
         let params = &scenario.planner;
         let alive = world.alive();
@@ -111,6 +123,14 @@ impl ApfTeam {
             *action = action_from_plan(world, uav, &input, &output)?;
         }
         Ok(())
+    }
+
+    fn progress(&self) -> ApfTeam {
+        self.clone()
+    }
+
+    fn set_progress(&mut self, progress: ApfTeam) {
+        *self = progress;
     }
 }
 

@@ -2,7 +2,7 @@
 //! both sides of its value (a mutation that zeroes it or halves it flips an assertion), and the
 //! zeroing rule against the definition (same sensor model: worthless; other model: untouched).
 use super::apf_team::{measurement_coming, most_attractive_target_point};
-use super::ApfTeam;
+use super::{ApfTeam, TeamPolicy};
 use crate::planner::{PlannerMode, PlannerParams, ValueZeroing};
 use crate::scenario::Scenario;
 use crate::world::World;

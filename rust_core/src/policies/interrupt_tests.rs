@@ -1,7 +1,7 @@
 //! Interrupted decisions of the grid baselines: stopped at various polls, a team decides
 //! afterwards exactly as an untouched copy (same actions, step by step).
 use super::grid::BaselineParams;
-use super::{InformativeGreedyTeam, OracleTeam, TeamPolicy};
+use super::{InformativeGreedyTeam, PrivilegedRoutingTeam, TeamPolicy};
 use crate::scenario::{generate, GeneratorSpec, Scenario};
 use crate::world::World;
 use crate::Error;
@@ -118,7 +118,7 @@ where
 }
 
 #[test]
-fn an_oracle_decision_interrupted_late_changes_no_progress() {
+fn a_privileged_routing_decision_interrupted_late_changes_no_progress() {
     // The default cells (a small grid: the polls fall in the route search, after the sampler
     // has drawn) and a short hold timeout (re-plans).
     let params = BaselineParams {
@@ -126,7 +126,7 @@ fn an_oracle_decision_interrupted_late_changes_no_progress() {
         ..BaselineParams::default()
     };
     let interrupted = interrupted_at_the_last_poll_changes_no_progress(|r| {
-        OracleTeam::new(r, 7, params.clone()).unwrap()
+        PrivilegedRoutingTeam::new(r, 7, params.clone()).unwrap()
     });
     assert!(interrupted >= 1, "no decision interrupted");
 }
@@ -155,10 +155,10 @@ fn an_interrupted_informative_greedy_decision_changes_nothing() {
 }
 
 #[test]
-fn an_interrupted_oracle_decision_changes_nothing() {
+fn an_interrupted_privileged_routing_decision_changes_nothing() {
     for scenario in ["paper_heterogeneous", "generated"] {
         let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
-            OracleTeam::new(r, 7, impatient()).unwrap()
+            PrivilegedRoutingTeam::new(r, 7, impatient()).unwrap()
         });
         assert!(
             interrupted >= 5,

@@ -1,7 +1,7 @@
 //! Every reference policy, acting through the env's own action interface: the paper's APF
 //! planner (every UAV plans alone from the team's shared knowledge, decentralised as in the
 //! paper), the naive greedy, and the grid-planning baselines: the obstacle-aware informative
-//! greedy (known obstacles only, a fair competitor) and privileged joint routing ([`OracleTeam`]:
+//! greedy (known obstacles only, a fair competitor) and privileged joint routing ([`PrivilegedRoutingTeam`]:
 //! knows everything from the start, **not** a fair competitor, and not an upper bound — its
 //! routes are heuristic and other policies beat it on some seeds).
 //!
@@ -21,7 +21,7 @@ mod head_tests;
 mod informative_greedy;
 #[cfg(test)]
 mod interrupt_tests;
-mod oracle;
+mod privileged_routing;
 mod team_policy;
 
 pub use apf_team::ApfTeam;
@@ -31,7 +31,7 @@ pub use commands::{
 pub use greedy::greedy_actions;
 pub use grid::BaselineParams;
 pub use informative_greedy::{GreedyProgress, InformativeGreedyTeam};
-pub use oracle::{OracleProgress, OracleTeam};
+pub use privileged_routing::{PrivilegedRoutingProgress, PrivilegedRoutingTeam};
 pub use team_policy::TeamPolicy;
 
 #[cfg(test)]

@@ -271,7 +271,7 @@ fn out_of_range_parameters_name_their_field() {
         let message = params.validate().unwrap_err().to_string();
         assert!(message.starts_with(field), "{message}");
         assert!(InformativeGreedyTeam::new(1, params.clone()).is_err());
-        assert!(OracleTeam::new(1, 0, params).is_err());
+        assert!(PrivilegedRoutingTeam::new(1, 0, params).is_err());
     }
     let world = walled_world();
     let tiny = BaselineParams {

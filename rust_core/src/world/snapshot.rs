@@ -445,7 +445,7 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     use super::*;
-    use crate::policies::ApfTeam;
+    use crate::policies::{ApfTeam, TeamPolicy};
     use crate::snapshot::{decode_with_tail, encode, encode_with_tail};
 
     /// A central world's snapshot state (its tail, the extras, left aside).

@@ -1,6 +1,6 @@
-//! The grid planning that the informative greedy and the oracle share: a 3-D occupancy grid of
+//! The grid planning that the informative greedy and privileged routing share: a 3-D occupancy grid of
 //! the fixed obstacles, distance fields over it (shortest paths), per-target measuring cells and
-//! fields, the oracle's route search, and the pilot that flies a grid path while avoiding other
+//! fields, privileged routing's route search, and the pilot that flies a grid path while avoiding other
 //! UAVs and moving obstacles locally.
 //!
 //! Layering: uses [`commands`](super::commands) and the world; the team files above use it.

@@ -3,11 +3,11 @@ use serde::{Deserialize, Serialize};
 use crate::{Error, Result};
 
 /// The parameters of the grid-planning reference baselines ([`InformativeGreedyTeam`] and
-/// [`OracleTeam`]). A plain struct with documented defaults, like rapier's
+/// [`PrivilegedRoutingTeam`]). A plain struct with documented defaults, like rapier's
 /// `IntegrationParameters`; from Python a dict of the fields to change, unknown fields refused.
 ///
 /// [`InformativeGreedyTeam`]: super::InformativeGreedyTeam
-/// [`OracleTeam`]: super::OracleTeam
+/// [`PrivilegedRoutingTeam`]: super::PrivilegedRoutingTeam
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BaselineParams {
@@ -30,10 +30,10 @@ pub struct BaselineParams {
     /// `V / (L + length_offset)` (so a target under the UAV is not worth infinitely much), m.
     /// Default 1.0; valid (0, 1000].
     pub length_offset: f64,
-    /// Orderings the oracle tries per re-plan (random insertion orders, each improved by local
+    /// Orderings privileged routing tries per re-plan (random insertion orders, each improved by local
     /// search; the first is the value-ordered one). Default 16; valid 1..=1000.
     pub restarts: usize,
-    /// Distance per UAV over which the oracle's routes reward information (the area under the
+    /// Distance per UAV over which privileged routing's routes reward information (the area under the
     /// entropy-removed-vs-distance curve up to it, from each re-plan), m. Default 100.0 (the
     /// leaderboard's budget per UAV); valid (0, 1e5].
     pub horizon: f64,

@@ -10,10 +10,10 @@ use crate::interrupt::Poll;
 use crate::world::World;
 use crate::Result;
 
-/// Stream of the oracle's route sampler, apart from the world's and the APF's streams.
-const ORACLE_STREAM: u64 = 0x4f52_4143_4c45_5254; // "ORACLERT"
+/// Stream of the privileged routing's route sampler, apart from the world's and the APF's streams.
+const ROUTING_STREAM: u64 = 0x4f52_4143_4c45_5254; // "ORACLERT": the seed stream of the routes, kept so that routes stay the same
 
-/// Privileged joint routing (the leaderboard's `privileged_routing`; "oracle" in the code) —
+/// Privileged joint routing (`privileged_routing` on the leaderboard and in Python) —
 /// **not a fair competitor, and not an upper bound** (its routes are heuristic): it knows every target and every fixed
 /// obstacle from the start (discovered or not) and plans the whole team's visiting order. Each
 /// time a reading arrives or a UAV is lost or gives a target up, it solves a [`RouteProblem`]
@@ -22,7 +22,7 @@ const ORACLE_STREAM: u64 = 0x4f52_4143_4c45_5254; // "ORACLERT"
 /// `restarts` orderings, and every UAV flies to the first target of its route with a
 /// [`GridPilot`]. Deterministic per seed (the orderings are drawn from ChaCha8 seeded by it).
 #[derive(Debug, Clone)]
-pub struct OracleTeam {
+pub struct PrivilegedRoutingTeam {
     params: BaselineParams,
     num_uavs: usize,
     seed: u64,
@@ -33,13 +33,13 @@ pub struct OracleTeam {
     planned_with: Option<(u64, Vec<bool>)>,
 }
 
-impl OracleTeam {
-    /// The oracle for `num_uavs` UAVs, route sampling seeded by `seed`; refuses `params` out of
+impl PrivilegedRoutingTeam {
+    /// Privileged routing for `num_uavs` UAVs, route sampling seeded by `seed`; refuses `params` out of
     /// their documented ranges.
     pub fn new(num_uavs: usize, seed: u64, params: BaselineParams) -> Result<Self> {
         crate::scenario::check_team_size("num_uavs", num_uavs)?;
         params.validate()?;
-        let mut team = OracleTeam {
+        let mut team = PrivilegedRoutingTeam {
             params,
             num_uavs,
             seed,
@@ -108,22 +108,22 @@ impl OracleTeam {
     }
 }
 
-/// An [`OracleTeam`]'s [`TeamPolicy::Progress`].
+/// An [`PrivilegedRoutingTeam`]'s [`TeamPolicy::Progress`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct OracleProgress {
+pub struct PrivilegedRoutingProgress {
     routes: Vec<Vec<usize>>,
     rng: ChaCha8Rng,
     planned_with: Option<(u64, Vec<bool>)>,
     pilot: Option<PilotProgress>,
 }
 
-impl TeamPolicy for OracleTeam {
-    type Progress = OracleProgress;
+impl TeamPolicy for PrivilegedRoutingTeam {
+    type Progress = PrivilegedRoutingProgress;
 
     fn reset(&mut self, seed: u64) {
         self.seed = seed;
         self.rng = ChaCha8Rng::seed_from_u64(seed);
-        self.rng.set_stream(ORACLE_STREAM);
+        self.rng.set_stream(ROUTING_STREAM);
         self.pilot = None;
         self.routes.iter_mut().for_each(Vec::clear);
         self.planned_with = None;
@@ -161,8 +161,8 @@ impl TeamPolicy for OracleTeam {
         Ok(())
     }
 
-    fn progress(&self) -> OracleProgress {
-        OracleProgress {
+    fn progress(&self) -> PrivilegedRoutingProgress {
+        PrivilegedRoutingProgress {
             routes: self.routes.clone(),
             rng: self.rng.clone(),
             planned_with: self.planned_with.clone(),
@@ -170,7 +170,7 @@ impl TeamPolicy for OracleTeam {
         }
     }
 
-    fn set_progress(&mut self, progress: OracleProgress) {
+    fn set_progress(&mut self, progress: PrivilegedRoutingProgress) {
         // The grid and the fields computed stay (caches of the fixed obstacles).
         (self.routes, self.rng) = (progress.routes, progress.rng);
         self.planned_with = progress.planned_with;

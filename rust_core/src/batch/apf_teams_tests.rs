@@ -1,10 +1,11 @@
-//! The batched APF against its independent reference: one `ApfTeam` per single world, each
+//! The APF batched as a `TeamPolicy` against its independent reference: one `ApfTeam` per single world, each
 //! world reset `(episode_seed(seed, k), i)` and its team seeded `apf_seed(world seed, i)`,
 //! stepped with its own planned actions across auto-resets and a reset with the same seed.
 use super::*;
-use crate::policies::ApfTeam;
+use crate::policies::{ApfTeam, TeamPolicy};
 use crate::scenario::{generate, GeneratorSpec, Scenario};
 use crate::world::World;
+use crate::Error;
 
 /// Three UAVs among obstacles, episodes of 15 steps so that the batch auto-resets twice.
 fn scenario() -> Scenario {
@@ -65,7 +66,7 @@ impl SingleFollower {
 
 fn step_batch(batch: &mut BatchWorld, actions: &[[f64; 4]]) {
     let (n, r, size) = (
-        batch.num_worlds(),
+        batch.num_envs(),
         batch.num_agents(),
         batch.observation_size(),
     );
@@ -93,7 +94,7 @@ fn batched_apf_plans_as_one_team_per_single_world() {
     let mut batch =
         BatchWorld::new(scenario.clone(), n, seed, AutoresetMode::SameStep, 2).expect("batch");
     let r = batch.num_agents();
-    let mut apf = BatchApf::new(&batch);
+    let mut apf = BatchTeams::new(&batch, || Ok(ApfTeam::new(r, 0))).expect("teams");
     let mut singles: Vec<_> = (0..n)
         .map(|i| SingleFollower::new(&scenario, seed, i))
         .collect();
@@ -126,7 +127,7 @@ fn reset_with_the_same_seed_restarts_the_planners() {
         BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
     let r = batch.num_agents();
     let size = batch.observation_size();
-    let mut apf = BatchApf::new(&batch);
+    let mut apf = BatchTeams::new(&batch, || Ok(ApfTeam::new(r, 0))).expect("teams");
     let mut first = vec![[0.0; 4]; n * r];
     apf.act(&batch, &mut first).expect("plans");
     let mut actions = first.clone();
@@ -146,8 +147,51 @@ fn reset_with_the_same_seed_restarts_the_planners() {
 fn mismatched_batch_or_buffer_is_an_error() {
     let batch = BatchWorld::new(scenario(), 2, 0, AutoresetMode::NextStep, 1).expect("batch");
     let other = BatchWorld::new(scenario(), 3, 0, AutoresetMode::NextStep, 1).expect("batch");
-    let mut apf = BatchApf::new(&batch);
     let r = batch.num_agents();
+    let mut apf = BatchTeams::new(&batch, || Ok(ApfTeam::new(r, 0))).expect("teams");
     assert!(apf.act(&other, &mut vec![[0.0; 4]; 3 * r]).is_err());
     assert!(apf.act(&batch, &mut vec![[0.0; 4]; r]).is_err());
+}
+
+/// Every world's team as bytes, to compare teams.
+fn team_bytes(teams: &BatchTeams<ApfTeam>) -> Vec<Vec<u8>> {
+    (0..teams.num_envs())
+        .map(|i| teams.team(i).expect("team").snapshot().expect("bytes"))
+        .collect()
+}
+
+#[test]
+fn an_interrupted_batch_decision_puts_every_team_back() {
+    // Enough worlds that planning them on one thread outlasts a poll interval (≈ 0.5 s, against
+    // 50 ms), so that the hook is asked while the teams plan.
+    let (n, seed) = (2048, 3);
+    let mut batch =
+        BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
+    let r = batch.num_agents();
+    let make = || Ok(ApfTeam::new(r, 0));
+    let (mut teams, mut reference) = (
+        BatchTeams::new(&batch, make).expect("teams"),
+        BatchTeams::new(&batch, make).expect("teams"),
+    );
+    let mut actions = vec![[0.0; 4]; n * r];
+    for _ in 0..3 {
+        reference.act(&batch, &mut actions).expect("plans");
+        teams.act(&batch, &mut actions).expect("plans");
+        step_batch(&mut batch, &actions);
+    }
+    let before = team_bytes(&teams);
+    let mut asked = 0;
+    let result = teams.act_interruptible(&batch, &mut actions, &mut || {
+        asked += 1;
+        true
+    });
+    assert_eq!(result, Err(Error::Interrupted), "asked {asked} times");
+    assert_eq!(team_bytes(&teams), before, "every team is put back");
+    let (mut expected, mut got) = (vec![[0.0; 4]; n * r], vec![[0.0; 4]; n * r]);
+    for step in 0..3 {
+        reference.act(&batch, &mut expected).expect("plans");
+        teams.act(&batch, &mut got).expect("plans");
+        assert_eq!(got, expected, "step {step} after the interruption");
+        step_batch(&mut batch, &got);
+    }
 }
