@@ -41,6 +41,7 @@ import numpy as np
 import uav_info_env as uie
 from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.policies import APF_SETTINGS
+from uav_info_env.agents import agent_name
 
 
 def parse_overrides(pairs: list[str]) -> dict:
@@ -80,7 +81,7 @@ def play_traced(scenario: str, seed: int, **overrides) -> dict:
     world = uie.World(uie.load_scenario(scenario, **overrides))
     world.reset(seed)
     policy = uie.APFPolicy(world, seed=seed)
-    agents = [f"uav_{j}" for j in range(world.num_uavs)]
+    agents = [agent_name(j) for j in range(world.num_uavs)]
     positions, modes, minima, events = [world.configurations()[:, :3].copy()], [], [], []
     initial_entropy = world.total_entropy
     while not (world.terminated or world.truncated):

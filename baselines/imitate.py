@@ -9,7 +9,7 @@ underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``
 given on the command line override the file, both checked by ``ppo.py``'s schema before any work.
 
 Round 0 is behaviour cloning: the expert (``--expert``: ``informative_greedy`` by default,
-``apf``, or ``oracle``, which knows the whole world: an upper bound, not a fair teacher) flies
+``apf``, or ``privileged_routing``, which knows the whole world: an upper bound, not a fair teacher) flies
 every world of the training distribution for ``--steps-per-round`` batch steps and its actions
 are recorded beside the observations. Each later round is a DAgger round: every UAV follows the
 current network, except that at each step it takes the expert's action with probability
@@ -86,7 +86,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXPERTS = {
     "informative_greedy": (policies.BatchInformativeGreedyPolicy, policies.InformativeGreedyPolicy),
     "apf": (policies.BatchAPFPolicy, policies.APFPolicy),
-    "oracle": (policies.BatchOraclePolicy, policies.OraclePolicy),
+    "privileged_routing": (policies.BatchPrivilegedRoutingPolicy, policies.PrivilegedRoutingPolicy),
 }
 CSV_FIELDS = [
     "round", "samples", "round_samples", "train_loss", "validation_loss", "wall_s",

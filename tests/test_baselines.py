@@ -16,7 +16,7 @@ from uav_info_env.policies.apf import apf_seed
 from uav_info_env.envs.vector import BatchEnv, episode_seed
 
 SEEDS = range(4)
-BASELINES = {"informative_greedy": uie.InformativeGreedyPolicy, "oracle": uie.PrivilegedRoutingPolicy}
+BASELINES = {"informative_greedy": uie.InformativeGreedyPolicy, "privileged_routing": uie.PrivilegedRoutingPolicy}
 
 
 def obstacle_world(max_steps: int = 700):
@@ -108,7 +108,7 @@ N, BATCH_SEED = 3, 9
 
 @pytest.mark.parametrize("kind, single, batched", [
     ("informative_greedy", uie.InformativeGreedyPolicy, BatchInformativeGreedyPolicy),
-    ("oracle", uie.PrivilegedRoutingPolicy, BatchPrivilegedRoutingPolicy),
+    ("privileged_routing", uie.PrivilegedRoutingPolicy, BatchPrivilegedRoutingPolicy),
 ])
 def test_batched_baseline_equals_one_team_per_single_world(kind, single, batched) -> None:
     scenario = load_scenario(obstacle_world(), max_steps=25)
@@ -152,7 +152,7 @@ def test_bad_parameters_raise_a_parameter_error_naming_the_field() -> None:
     with pytest.raises(uie.ParameterError, match="kind"):
         uie._core.GridBaselineTeam("astar", world.num_uavs)
     with pytest.raises(uie.ParameterError, match="UAVs"):
-        uie._core.GridBaselineTeam("oracle", world.num_uavs + 1).act(world)
+        uie._core.GridBaselineTeam("privileged_routing", world.num_uavs + 1).act(world)
 
 
 def removed_within_budget(scenario, make_policy, seed: int, budget_per_uav: float = 100.0) -> float:
@@ -192,15 +192,3 @@ def test_the_oracle_is_an_upper_bound_on_apf_with_wide_and_precise_uavs() -> Non
     apf = np.array([removed_within_budget(scenario, uie.APFPolicy, s) for s in range(3)])
     assert apf.min() > 1.0, apf  # APF does measure here
     assert (oracle >= apf).all(), f"oracle {oracle} vs apf {apf}"
-
-
-def test_the_old_oracle_names_still_work_and_warn() -> None:
-    world = uie.World(uie.load_scenario("paper_single"))
-    with pytest.warns(DeprecationWarning, match="PrivilegedRoutingPolicy"):
-        old = uie.OraclePolicy(world)
-    assert isinstance(old, uie.PrivilegedRoutingPolicy)
-    from uav_info_env.policies import BatchOraclePolicy, BatchPrivilegedRoutingPolicy
-
-    with pytest.warns(DeprecationWarning, match="BatchPrivilegedRoutingPolicy"):
-        old_batch = BatchOraclePolicy(BatchEnv("paper_single", 2, seed=0))
-    assert isinstance(old_batch, BatchPrivilegedRoutingPolicy)

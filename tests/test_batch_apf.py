@@ -104,7 +104,7 @@ def test_the_planners_refuse_another_batch() -> None:
     policy = BatchAPFPolicy(env)
     other = BatchEnv(scenario(), N + 1, seed=SEED)
     with pytest.raises(ParameterError, match="worlds"):
-        policy._planners.act(other.batch)
+        policy._teams.act(other.batch)
 
 
 def test_unknown_other_actions_is_an_error() -> None:

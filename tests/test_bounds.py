@@ -144,7 +144,7 @@ def test_bounds_on_work_run_in_a_subprocess(call, match):
 
 def test_a_long_key_in_a_parameter_dict():
     with pytest.raises(ParameterError, match="a key is longer than 256 characters"):
-        _core.GridBaselineTeam("oracle", 2, 0, {"x" * 257: 1.0})
+        _core.GridBaselineTeam("privileged_routing", 2, 0, {"x" * 257: 1.0})
 
 
 def test_nesting_of_scenario_toml_text():

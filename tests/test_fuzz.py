@@ -349,7 +349,7 @@ def test_forged_batch_buffers(worker, buffer, value):
 
 
 @FUZZ
-@given(st.sampled_from(["apf", "oracle", "informative_greedy", "sample", "bogus"]), INTS | st.integers(0, 2048))
+@given(st.sampled_from(["apf", "privileged_routing", "informative_greedy", "sample", "bogus"]), INTS | st.integers(0, 2048))
 def test_team_and_sample_sizes(worker, kind, n):
     check(worker, "team and sample sizes", "team_size", kind, n)
 

@@ -1,5 +1,5 @@
-"""The package layout: old flat module paths still import, as the very modules at the new paths,
-with a DeprecationWarning naming the new path; subpackages keep to their layering."""
+"""The package layout: modules live at their subpackage paths only (the old flat paths are
+gone); subpackages keep to their layering."""
 
 from __future__ import annotations
 
@@ -12,35 +12,14 @@ from pathlib import Path
 import pytest
 
 import uav_info_env
-from uav_info_env import _legacy_paths
 
 PACKAGE = Path(uav_info_env.__file__).parent
 
 
-@pytest.mark.parametrize("old", sorted(_legacy_paths.MOVED))
-def test_old_module_path_is_the_new_module(old):
-    new = importlib.import_module(f"uav_info_env.{_legacy_paths.MOVED[old]}")
-    sys.modules.pop(f"uav_info_env.{old}", None)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        module = importlib.import_module(f"uav_info_env.{old}")
-    assert module is new
-    # The module keeps its own spec, so its relative imports do not warn afterwards.
-    assert new.__spec__.name == f"uav_info_env.{_legacy_paths.MOVED[old]}"
-    assert not [w for w in caught if issubclass(w.category, ImportWarning)]
-    assert any(
-        issubclass(w.category, DeprecationWarning) and _legacy_paths.MOVED[old] in str(w.message)
-        for w in caught
-    )
-
-
-def test_from_import_of_an_old_path_works():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)
-        from uav_info_env.vector import UavVectorEnv  # noqa: PLC0415
-    from uav_info_env.envs.vector import UavVectorEnv as moved
-
-    assert UavVectorEnv is moved
+@pytest.mark.parametrize("old", ["parallel", "vector", "sb3", "nets", "batch_apf", "baseline_policies"])
+def test_old_flat_module_paths_are_gone(old):
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module(f"uav_info_env.{old}")
 
 
 def test_unknown_submodule_still_fails():

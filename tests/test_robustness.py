@@ -139,7 +139,7 @@ def test_a_buffer_reshaped_from_python_is_a_parameter_error_and_changes_nothing(
     "make",
     [
         lambda n: _core.ApfTeam(n),
-        lambda n: _core.GridBaselineTeam("oracle", n),
+        lambda n: _core.GridBaselineTeam("privileged_routing", n),
         lambda n: _core.GridBaselineTeam("informative_greedy", n),
         lambda n: u.SensorModel.gaussian(5, 8).sample(1, 0, n),
     ],
@@ -156,7 +156,7 @@ def test_huge_counts_do_not_abort_the_process():
         """
         import uav_info_env as u
         from uav_info_env import _core
-        for make in (lambda: _core.ApfTeam(10**10), lambda: _core.GridBaselineTeam("oracle", 10**10),
+        for make in (lambda: _core.ApfTeam(10**10), lambda: _core.GridBaselineTeam("privileged_routing", 10**10),
                      lambda: u.SensorModel.gaussian(5, 8).sample(1, 0, 2**40)):
             try:
                 make()
@@ -281,7 +281,7 @@ scenario = u.generate_scenario(num_uavs=16, num_targets=256, workspace_size=[300
 params = {{"cell_size": 1.0}}
 if {batched}:
     batch = u.BatchWorld(scenario, 2, threads=2)
-    team = _core.BatchGridBaseline("{kind}", batch, params)
+    team = _core.BatchTeams("{kind}", batch, params)
     call, state = (lambda: team.act(batch)), batch.snapshot
 else:
     world = u.World(scenario)
@@ -303,7 +303,7 @@ if not {batched}:
 
 
 @pytest.mark.parametrize("batched", [False, True], ids=["single", "batched"])
-@pytest.mark.parametrize("kind", ["informative_greedy", "oracle"])
+@pytest.mark.parametrize("kind", ["informative_greedy", "privileged_routing"])
 def test_ctrl_c_stops_a_grid_baseline_decision_on_a_large_grid(kind, batched):
     result = run_isolated(_GRID_DECISION.format(kind=kind, batched=batched), timeout=150)
     assert result.returncode == 0, result.stderr[-2000:]

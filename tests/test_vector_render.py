@@ -1,7 +1,7 @@
 """The vector envs with ``render_mode="rgb_array"`` under the ecosystems' own recorders: SB3's
 ``VecVideoRecorder`` over ``UavSb3VecEnv`` and Gymnasium's vector ``RecordVideo`` over
 ``UavVectorEnv`` write videos whose frames are the worlds' top-down frames (read back with
-imageio); and ``num_envs`` is the one name of the world count (``num_worlds`` deprecated)."""
+imageio); and ``num_envs`` is the one name of the world count."""
 
 from __future__ import annotations
 
@@ -76,18 +76,17 @@ def test_gymnasium_vector_record_video(tmp_path) -> None:
     assert len(list(tmp_path.glob("*.mp4"))) == 1
 
 
-def test_num_envs_is_the_one_name_and_num_worlds_a_deprecated_alias() -> None:
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", DeprecationWarning)
-        for env in (BatchEnv("paper_single", num_envs=3), UavVectorEnv("paper_single", num_envs=3)):
-            assert env.num_envs == 3
-        assert UavSb3VecEnv("paper_single", num_envs=3).num_worlds == 3
-        assert uie.BatchWorld(uie.load_scenario("paper_single"), 3).num_envs == 3
-    with pytest.warns(DeprecationWarning, match="num_envs"):
-        assert UavSb3VecEnv("paper_single", num_worlds=2).num_worlds == 2
-    with pytest.warns(DeprecationWarning, match="num_envs"):
-        assert BatchEnv("paper_single", num_worlds=2).num_envs == 2
-    with pytest.warns(DeprecationWarning, match="num_envs"):
-        assert uie.BatchWorld(uie.load_scenario("paper_single"), 2).num_worlds == 2
-    with pytest.raises(ParameterError, match="num_worlds"), pytest.warns(DeprecationWarning):
-        BatchEnv("paper_single", num_envs=3, num_worlds=2)
+def test_num_envs_is_the_one_name_of_the_world_count() -> None:
+    for env in (BatchEnv("paper_single", num_envs=3), UavVectorEnv("paper_single", num_envs=3)):
+        assert env.num_envs == 3
+    assert UavSb3VecEnv("paper_single", num_envs=3).num_worlds == 3
+    batch = uie.BatchWorld(uie.load_scenario("paper_single"), 3)
+    assert batch.num_envs == 3 and not hasattr(batch, "num_worlds")
+    for make in (BatchEnv, UavVectorEnv, UavSb3VecEnv):
+        with pytest.raises(TypeError, match="num_worlds"):
+            make("paper_single", num_worlds=2)
+    # The engine names the argument as the envs do, with nothing rewritten on the way.
+    with pytest.raises(ParameterError, match="^num_envs: must be at least 1"):
+        uie.BatchWorld(uie.load_scenario("paper_single"), 0)
+    with pytest.raises(ParameterError, match="^num_envs: must be at least 1"):
+        BatchEnv("paper_single", num_envs=0)

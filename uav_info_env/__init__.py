@@ -34,7 +34,6 @@ from ._core import (
     __version__,
     episode_seed,
 )
-from . import _legacy_paths
 from .envs import info_search_v0
 from .envs.gym_env import ENV_ID, InfoSearchEnv
 from .envs.gym_env import register as _register_gymnasium
@@ -45,7 +44,6 @@ from .policies import (
     APFPolicy,
     GreedyPolicy,
     InformativeGreedyPolicy,
-    OraclePolicy,
     PrivilegedRoutingPolicy,
     RandomPolicy,
 )
@@ -55,7 +53,6 @@ from .render.replay3d import replay
 from .scenario import builtin_names, generate_scenario, load_scenario
 
 _register_gymnasium()
-_legacy_paths.install(__name__)
 
 __all__ = [
     "APFPolicy",
@@ -72,7 +69,6 @@ __all__ = [
     "LayoutField",
     "MAX_CLASSES",
     "OUT_OF_RANGE_READING",
-    "OraclePolicy",
     "PrivilegedRoutingPolicy",
     "ParameterError",
     "Quadrotor",

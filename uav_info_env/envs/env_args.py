@@ -14,7 +14,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._core import ParameterError, Scenario
+from .._core import ACTION_HEADS, COMMAND_KINDS, DYNAMICS_MODES, ParameterError, Scenario
 from ..scenario import load_scenario
 
 __all__ = [
@@ -26,11 +26,12 @@ __all__ = [
     "resolve_env_args",
 ]
 
-ACTION_KINDS = ("accel", "velocity", "waypoint", "thrust_torque", "tracked_velocity")
-"""``action_kind`` values: a command kind (the action is a normalised command of that kind), or
-``tracked_velocity`` (the action is a normalised desired velocity and yaw rate that the engine
-tracks with the reference policies' first-order loop into each UAV's own command kind)."""
-DYNAMICS_MODES = ("full", "kinematic")
+_TRACKED_VELOCITY = ACTION_HEADS[1]
+ACTION_KINDS = (*COMMAND_KINDS, _TRACKED_VELOCITY)
+"""``action_kind`` values (the engine's names): a command kind (the action is a normalised
+command of that kind), or ``tracked_velocity`` (the action is a normalised desired velocity and
+yaw rate that the engine tracks with the reference policies' first-order loop into each UAV's
+own command kind)."""
 OBSERVATION_MODES = ("flat", "dict")
 
 ScenarioLike = str | os.PathLike[str] | Scenario
@@ -96,10 +97,10 @@ def resolve_env_args(
     if action_kind is not None or dynamics is not None:
         uavs = resolved.to_dict()["uavs"]
         for uav in uavs:
-            if action_kind == "tracked_velocity":
-                uav["action"] = "tracked_velocity"
+            if action_kind == _TRACKED_VELOCITY:
+                uav["action"] = _TRACKED_VELOCITY
             elif action_kind is not None:
-                uav["command"], uav["action"] = action_kind, "command"
+                uav["command"], uav["action"] = action_kind, ACTION_HEADS[0]
             if dynamics is not None:
                 uav["dynamics"] = dynamics
         replacement["uavs"] = uavs

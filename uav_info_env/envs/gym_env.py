@@ -25,6 +25,7 @@ import numpy as np
 from .._core import ParameterError, StateError
 from .env_args import check_seed
 from .parallel import InfoSearchParallelEnv, ScenarioLike
+from ..agents import agent_index, agent_name
 
 ENV_ID = "uav_info_env/InfoSearch-v0"
 POLICY_NAMES = ("apf", "greedy", "random")
@@ -80,7 +81,7 @@ class InfoSearchEnv(gym.Env):
         if other_policy in (None, "apf", "greedy"):
             # Both planners fly accel, velocity or waypoint commands: refused now, not at every step.
             uavs = self.parallel.scenario.to_dict()["uavs"]
-            teammates = [u for i, u in enumerate(uavs) if f"uav_{i}" != agent]
+            teammates = [u for i, u in enumerate(uavs) if agent_name(i) != agent]
             if any(u.get("command") == "thrust_torque" for u in teammates):
                 raise ParameterError(
                     f"other_policy: {other_policy or 'apf'!r} cannot fly thrust_torque teammates "
@@ -203,10 +204,8 @@ def make_vector_env(
             f"other_policy: the vector env has 'apf', 'hold_still' or a batched callable, "
             f"got {other_policy!r}"
         )
-    if not (isinstance(agent, str) and agent.startswith("uav_") and agent[4:].isdigit()):
-        raise ParameterError(f"agent: expected a name 'uav_<index>', got {agent!r}")
     return UavVectorEnv(
-        scenario, num_envs, learner=int(agent[4:]), other_actions=other_policy or "apf",
+        scenario, num_envs, learner=agent_index(agent), other_actions=other_policy or "apf",
         render_mode=render_mode, **kwargs,
     )
 

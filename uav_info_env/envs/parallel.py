@@ -46,6 +46,7 @@ from .env_args import ScenarioLike, check_seed, resolve_env_args
 from ..render.top_down import render_top_down
 from ..render.scene import Scene, SceneStatics, fov_footprint_radius, scene_from_world  # noqa: F401 (re-exported)
 from ..render.window import HumanWindow
+from ..agents import agent_name
 
 ENV_NAME = "info_search_v0"
 
@@ -146,7 +147,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self.layout = Layout(_observation_layout(self.scenario))
         self.state_layout = Layout(_state_layout(self.scenario))
         num_uavs = self.world.num_uavs
-        self.possible_agents = [f"uav_{i}" for i in range(num_uavs)]
+        self.possible_agents = [agent_name(i) for i in range(num_uavs)]
         self._index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
         # The agents whose UAV flies (``agents`` less the dead ones kept by dead_uavs="stay").

@@ -19,7 +19,7 @@ Every vector env takes the arguments of ``parallel_env`` (``max_steps`` or its a
 [`uav_info_env.envs.env_args.resolve_env_args`][uav_info_env.envs.env_args.resolve_env_args] as for the single env. ``observation="dict"``
 returns a dict of named views of the flat arrays (``(N, agents, k)`` per field).
 
-The number of worlds is ``num_envs`` everywhere (``num_worlds`` is a deprecated alias). With
+The number of worlds is ``num_envs`` everywhere. With
 ``render_mode="rgb_array"``, ``render()`` draws every world's top-down frame (Gymnasium's
 vector ``RecordVideo``, SB3's ``VecVideoRecorder``).
 """
@@ -38,6 +38,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from .._core import BatchWorld, ParameterError, Scenario, as_actions, episode_seed, observation_layout
 from .env_args import resolve_env_args
 from ..layout import Layout
+from ..agents import agent_name
 
 if TYPE_CHECKING:
     from .._core import Numbers  # the stubs' numeric array-like
@@ -63,16 +64,6 @@ def _action_space() -> gym.spaces.Box:
     return gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
 
 
-def resolve_num_envs(num_envs: int | None, num_worlds: int | None, default: int = 8) -> int:
-    """``num_envs``, or the deprecated ``num_worlds`` (with a ``DeprecationWarning``)."""
-    if num_worlds is not None:
-        warnings.warn("num_worlds is deprecated: pass num_envs (the number of worlds)", DeprecationWarning, stacklevel=3)
-        if num_envs is not None and num_envs != num_worlds:
-            raise ParameterError(f"num_envs: {num_envs} and its deprecated alias num_worlds: {num_worlds} differ")
-        return num_worlds
-    return default if num_envs is None else num_envs
-
-
 def check_render_mode(render_mode: str | None) -> str | None:
     if render_mode not in (None, "rgb_array"):
         raise ParameterError(f"render_mode: the vector envs render None or 'rgb_array', got {render_mode!r}")
@@ -96,14 +87,13 @@ class BatchEnv:
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
-        num_envs: int | None = None,
+        num_envs: int = 8,
         *,
         seed: int = 0,
         autoreset_mode: Literal["next_step", "same_step"] = "next_step",
         threads: int = 0,
         episode_ends_with: int | None = None,
         render_mode: str | None = None,
-        num_worlds: int | None = None,
         max_steps: int | None = None,
         max_cycles: int | None = None,
         action_kind: str | None = None,
@@ -120,27 +110,19 @@ class BatchEnv:
             observation=observation,
             **overrides,
         )
-        num_envs = resolve_num_envs(num_envs, num_worlds)
         self.render_mode = check_render_mode(render_mode)
         self._frames: Any = None
-        try:
-            self.batch = BatchWorld(
-                self.scenario,
-                num_envs,
-                seed=seed,
-                autoreset_mode=autoreset_mode,
-                threads=threads,
-                episode_ends_with=episode_ends_with,
-            )
-        except ParameterError as error:
-            # The engine names its own argument; this env's is num_envs.
-            message = str(error)
-            if not message.startswith("num_worlds:"):
-                raise
-            raise ParameterError("num_envs:" + message[len("num_worlds:"):]) from None
+        self.batch = BatchWorld(
+            self.scenario,
+            num_envs,
+            seed=seed,
+            autoreset_mode=autoreset_mode,
+            threads=threads,
+            episode_ends_with=episode_ends_with,
+        )
         self.num_envs = num_envs
         self.num_agents = self.batch.num_agents
-        self.agents = [f"uav_{j}" for j in range(self.num_agents)]
+        self.agents = [agent_name(j) for j in range(self.num_agents)]
         self.autoreset_mode = autoreset_mode
         self.layout = Layout(observation_layout(self.scenario))
         self.single_observation_space = (
@@ -241,7 +223,7 @@ class UavVectorEnv(VectorEnv):
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_single",
-        num_envs: int | None = None,
+        num_envs: int = 8,
         *,
         seed: int = 0,
         learner: int = 0,
@@ -249,10 +231,8 @@ class UavVectorEnv(VectorEnv):
         autoreset_mode: Literal["next_step", "same_step"] = "next_step",
         threads: int = 0,
         render_mode: str | None = None,
-        num_worlds: int | None = None,
         **overrides: Any,
     ) -> None:
-        num_envs = resolve_num_envs(num_envs, num_worlds)
         self.env = BatchEnv(
             scenario,
             num_envs,

@@ -25,14 +25,13 @@ Rust call.
   best value per metre; a fair competitor.
 - `PrivilegedRoutingPolicy` / `BatchPrivilegedRoutingPolicy` (``privileged_routing``)
   — joint routing with full knowledge from the start: **not** a fair competitor, and not an upper
-  bound (its routes are heuristic). ``OraclePolicy`` / ``BatchOraclePolicy`` are deprecated
-  aliases.
+  bound (its routes are heuristic).
 """
 
 from .apf import APF_SETTINGS, APFPolicy, BatchAPFPolicy, apf_seed
 from .greedy import GreedyPolicy
 from .informative_greedy import BatchInformativeGreedyPolicy, InformativeGreedyPolicy
-from .oracle import BatchOraclePolicy, BatchPrivilegedRoutingPolicy, OraclePolicy, PrivilegedRoutingPolicy
+from .privileged_routing import BatchPrivilegedRoutingPolicy, PrivilegedRoutingPolicy
 from .random import RandomPolicy
 from .world_policy import _WorldPolicy  # noqa: F401 (the base a user's own policy may extend)
 
@@ -41,11 +40,9 @@ __all__ = [
     "APFPolicy",
     "BatchAPFPolicy",
     "BatchInformativeGreedyPolicy",
-    "BatchOraclePolicy",
     "BatchPrivilegedRoutingPolicy",
     "GreedyPolicy",
     "InformativeGreedyPolicy",
-    "OraclePolicy",
     "PrivilegedRoutingPolicy",
     "RandomPolicy",
     "apf_seed",

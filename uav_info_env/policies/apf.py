@@ -4,8 +4,9 @@
   (decentralised), switching between gradient navigation, measuring and minimum escaping (PRM
   roadmap); gains in the scenario's ``[planner]`` table. All UAVs are planned in one Rust call.
 - [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy] — every UAV of every world of a [`BatchEnv`][uav_info_env.envs.vector.BatchEnv]
-  in one Rust call (``_core.BatchApf``: the worlds planned in parallel on the batch's threads, GIL
-  released).
+  in one Rust call (``_core.BatchTeams("apf", ...)``, the batching of the grid baselines: the
+  worlds planned in parallel on the batch's threads, GIL released, Ctrl-C leaving every team as
+  it was).
 
 World ``i``'s batched planners are reset whenever the world starts an episode (a reset or an
 auto-reset), seeded ``apf_seed(episode_seed(seed, k), i)`` for its episode ``k``; ``apf_seed(s, 0)
@@ -18,23 +19,29 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-from .._core import ApfTeam, BatchApf, apf_seed
+from .._core import ApfTeam, apf_seed, planner_presets
+from ..agents import agent_name
+from .grid import _BatchTeamPolicy
 from .world_policy import _WorldPolicy
 
 __all__ = ["APF_SETTINGS", "APFPolicy", "BatchAPFPolicy", "apf_seed"]
 
-#: The planner's two named settings, as the scenario ``[planner]`` fields each sets (the Rust
-#: ``PlannerParams::paper`` and ``PlannerParams::plus``): ``apf_paper`` is eqs. (8)-(12) and
-#: Sec. IV as written plus Sec. V-A's rule (a target measured by a sensor model is worth nothing
-#: to every UAV carrying it), with no value thresholds; ``apf_plus`` is the planner's defaults,
-#: with the project's extensions (value thresholds that leave low values to a teammate and keep
-#: them out of escapes, and per-UAV zeroing). Pass one as ``planner=`` overrides to an env.
-APF_SETTINGS: dict[str, dict[str, Any]] = {
-    "apf_paper": {"attraction_min_value": 0.0, "escape_min_value": 0.0, "value_zeroing": "per_sensor"},
-    "apf_plus": {"attraction_min_value": 1.0, "escape_min_value": 1.0, "value_zeroing": "per_uav"},
-}
+def _settings() -> dict[str, dict[str, Any]]:
+    presets = planner_presets()
+    paper, plus = presets["apf_paper"], presets["apf_plus"]
+    differ = [key for key in paper if paper[key] != plus[key]]
+    return {name: {key: preset[key] for key in differ} for name, preset in presets.items()}
+
+
+#: The planner's two named settings (the engine's ``PlannerParams::paper`` and
+#: ``PlannerParams::plus``), as the scenario ``[planner]`` fields in which they differ:
+#: ``apf_paper`` is eqs. (8)-(12) and Sec. IV as written plus Sec. V-A's rule (a target measured by
+#: a sensor model is worth nothing to every UAV carrying it), with no value thresholds;
+#: ``apf_plus`` is the planner's defaults, with the project's extensions (value thresholds that
+#: leave low values to a teammate and keep them out of escapes, and per-UAV zeroing). Pass one as
+#: ``planner=`` overrides to an env: the scenario's other gains stay as they are.
+APF_SETTINGS: dict[str, dict[str, Any]] = _settings()
 
 
 class APFPolicy(_WorldPolicy):
@@ -53,7 +60,7 @@ class APFPolicy(_WorldPolicy):
     @property
     def modes(self) -> dict[str, str]:
         """Each UAV's planner mode: gradient_navigation, measuring or minimum_escaping."""
-        return {f"uav_{i}": mode for i, mode in enumerate(self._team.modes())}
+        return {agent_name(i): mode for i, mode in enumerate(self._team.modes())}
 
     def roadmap(self, agent: str) -> dict[str, np.ndarray] | None:
         """The agent's last escape roadmap (subspace, milestones, potentials, edges, path)."""
@@ -64,21 +71,11 @@ class APFPolicy(_WorldPolicy):
         return self._team.local_minima_detected(self._index(agent))
 
 
-class BatchAPFPolicy:
+class BatchAPFPolicy(_BatchTeamPolicy):
     """APF actions for all (world, UAV) pairs of ``env`` (a ``BatchEnv`` or a ``_core.BatchWorld``)."""
 
-    def __init__(self, env: Any) -> None:
-        self.batch = getattr(env, "batch", env)
-        self._planners = BatchApf(self.batch)
-
-    def actions(self) -> npt.NDArray[np.float64]:
-        """(N, agents, 4) env actions for the worlds' current states (zeros for collided UAVs)."""
-        return self._planners.act(self.batch)
-
-    def __call__(self, observations: Any = None) -> npt.NDArray[np.float64]:
-        """Same as `actions`; the planners read the worlds, not the observations."""
-        return self.actions()
+    kind = "apf"
 
     def modes(self, world: int) -> list[str]:
         """Each UAV's planner mode in world ``world``."""
-        return self._planners.modes(world)
+        return self._teams.modes(world)

@@ -1,10 +1,12 @@
-"""What the grid-planning reference policies share (Rust: ``rust_core::policies::grid``): one team
-object per world (``_core.GridBaselineTeam``) or per batch (``_core.BatchGridBaseline``) of the
-given ``kind``, on the same interface as [`APFPolicy`][uav_info_env.policies.apf.APFPolicy].
+"""What the team policies share: the grid-planning baselines' one team object per world
+(``_core.GridBaselineTeam``, Rust: ``rust_core::policies::grid``), on the same interface as
+[`APFPolicy`][uav_info_env.policies.apf.APFPolicy], and every batched team policy's one object per
+batch (``_core.BatchTeams`` of the given ``kind``, the APF's included).
 
 The batched forms act for every world of a [`BatchEnv`][uav_info_env.envs.vector.BatchEnv] in one
-call (the worlds in parallel, seeded like [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy], so
-world ``i`` acts as the single-world policy after ``reset(seed)`` with its seed).
+call (the worlds in parallel, world ``i``'s team seeded ``apf_seed(episode_seed(seed, k), i)`` in
+its episode ``k``, so world ``i`` acts as the single-world policy after ``reset(seed)`` with its
+seed).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _core
+from ..agents import agent_name
 from .world_policy import _WorldPolicy
 
 
@@ -34,15 +37,15 @@ class _GridBaselinePolicy(_WorldPolicy):
     @property
     def goals(self) -> dict[str, int | None]:
         """Each UAV's current goal target index (None: nothing worth flying to)."""
-        return {f"uav_{i}": goal for i, goal in enumerate(self._team.goals())}
+        return {agent_name(i): goal for i, goal in enumerate(self._team.goals())}
 
 
-class _BatchGridBaselinePolicy:
+class _BatchTeamPolicy:
     kind = ""
 
     def __init__(self, env: Any, params: dict[str, Any] | None = None) -> None:
         self.batch = getattr(env, "batch", env)
-        self._teams = _core.BatchGridBaseline(self.kind, self.batch, params)
+        self._teams = _core.BatchTeams(self.kind, self.batch, params)
 
     def actions(self) -> npt.NDArray[np.float64]:
         """(N, agents, 4) env actions for the worlds' current states (zeros for collided UAVs)."""

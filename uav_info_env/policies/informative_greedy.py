@@ -6,7 +6,7 @@ other UAVs and moving obstacles locally. A fair competitor: it knows what the AP
 
 from __future__ import annotations
 
-from .grid import _BatchGridBaselinePolicy, _GridBaselinePolicy
+from .grid import _BatchTeamPolicy, _GridBaselinePolicy
 
 __all__ = ["BatchInformativeGreedyPolicy", "InformativeGreedyPolicy"]
 
@@ -17,7 +17,7 @@ class InformativeGreedyPolicy(_GridBaselinePolicy):
     kind = "informative_greedy"
 
 
-class BatchInformativeGreedyPolicy(_BatchGridBaselinePolicy):
+class BatchInformativeGreedyPolicy(_BatchTeamPolicy):
     """The informative greedy for every world of a batch."""
 
     kind = "informative_greedy"

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core
+from ..agents import agent_index, agent_name
 
 
 class _WorldPolicy:
@@ -26,11 +27,11 @@ class _WorldPolicy:
         agents = getattr(self.env, "agents", None)
         if agents is not None:
             return list(agents)
-        return [f"uav_{i}" for i, alive in enumerate(self.world.alive()) if alive]
+        return [agent_name(i) for i, alive in enumerate(self.world.alive()) if alive]
 
     def _index(self, agent: str) -> int:
         index = getattr(self.env, "agent_index", None)
-        return index(agent) if index is not None else int(agent.split("_")[1])
+        return index(agent) if index is not None else agent_index(agent)
 
     def reset(self, seed: int | None = None) -> None:
         """Called at the start of an episode."""

@@ -22,8 +22,6 @@ express poorly; it runs the slot network on the unmasked slots only.
 
 from __future__ import annotations
 
-import re
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,7 +32,7 @@ from stable_baselines3.common.policies import MultiInputActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from .._core import Scenario, observation_layout
+from .._core import STATE_ENTITY_WIDTHS, Scenario, observation_entities
 from .normalize import ObservationNormalizer
 
 __all__ = [
@@ -45,9 +43,6 @@ __all__ = [
     "policy_for_layout",
     "state_entity_layout",
 ]
-
-_SLOT = re.compile(r"^(\w+)\[(\d+)\]\.")
-
 
 @dataclass(frozen=True)
 class EntityKind:
@@ -76,42 +71,10 @@ class EntityLayout:
         return self.kinds[-1].stop if self.kinds else self.own
 
     @classmethod
-    def of_fields(cls, fields: Sequence[tuple[Any, ...]], widths: dict[str, int]) -> EntityLayout:
-        """From layout fields ``(name, start, stop, ...)`` (``observation_layout``) named
-        ``own.*`` then ``KIND[k].*``, with ``widths[KIND]`` values per slot; every kind of
-        ``widths`` is in the layout, in that order (with 0 slots if absent)."""
-        own = 0
-        spans: dict[str, list[int]] = {}  # kind -> [start, stop, slots]
-        for name, start, stop, *_ in fields:
-            match = _SLOT.match(name)
-            if match is None:
-                if spans:
-                    raise ValueError(f"layout: own field {name!r} after the entity slots")
-                own = stop
-                continue
-            kind, slot = match.group(1), int(match.group(2))
-            if kind not in widths:
-                raise ValueError(f"layout: entity kind {kind!r} not among {list(widths)}")
-            span = spans.setdefault(kind, [start, start, 0])
-            if span[1] != start:
-                raise ValueError(f"layout: field {name!r} is not contiguous with its kind")
-            span[1], span[2] = stop, max(span[2], slot + 1)
-        built, offset = [], own
-        for kind, width in widths.items():
-            start, stop, slots = spans.get(kind, [offset, offset, 0])
-            if start != offset or stop - start != slots * width:
-                raise ValueError(
-                    f"layout: {kind!r} takes values {start}..{stop} for {slots} slots, expected "
-                    f"{width} each from {offset} (has the engine's layout changed?)"
-                )
-            built.append(EntityKind(kind, start, slots, width))
-            offset = stop
-        return cls(own, tuple(built))
-
-    @classmethod
     def of_observation(cls, scenario: Scenario) -> EntityLayout:
-        """The layout of an agent's observation in ``scenario``."""
-        return cls.of_fields(observation_layout(scenario), OBSERVATION_WIDTHS)
+        """The layout of an agent's observation in ``scenario`` (the engine's entity slots)."""
+        own, kinds = observation_entities(scenario)
+        return cls(own, tuple(EntityKind(*kind) for kind in kinds))
 
     def split(self, values: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
         """``values`` (B, size) as the own part (B, own) and per kind (B, slots, width)."""
@@ -122,11 +85,9 @@ class EntityLayout:
         return own, entities
 
 
-# Values per slot, mask included, of the engine's observation_layout (checked when parsed).
-OBSERVATION_WIDTHS = {"targets": 8, "obstacles": 5, "uavs": 7}
 # Values per entity of the engine's state_layout, in its order; the critic's state slots append
 # a mask value to each.
-STATE_WIDTHS = {"uavs": 9, "targets": 5, "obstacles": 4}
+STATE_WIDTHS = dict(STATE_ENTITY_WIDTHS)
 
 
 def state_entity_layout(counts: dict[str, int]) -> EntityLayout:

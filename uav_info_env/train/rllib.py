@@ -37,6 +37,7 @@ from .._core import ParameterError, observation_layout
 from ..envs.env_args import resolve_env_args
 from ..layout import Layout
 from ..envs.vector import BatchEnv
+from ..agents import agent_name
 
 __all__ = [
     "UavMultiAgentEnv",
@@ -66,7 +67,7 @@ def sensor_groups(env_config: dict[str, Any] | None = None) -> dict[str, list[st
         key = repr(uav["sensor"])
         if key not in keys:
             keys.append(key)
-        groups.setdefault(f"sensor_{keys.index(key)}", []).append(f"uav_{j}")
+        groups.setdefault(f"sensor_{keys.index(key)}", []).append(agent_name(j))
     return groups
 
 
@@ -79,7 +80,7 @@ class UavMultiAgentEnv(MultiAgentEnv):
         scenario, observation = resolve_env_args(**_env_kwargs(self.env_config))
         layout = Layout(observation_layout(scenario))
         space = layout.box() if observation == "flat" else layout.dict_space()
-        self.possible_agents = [f"uav_{j}" for j in range(scenario.num_uavs)]
+        self.possible_agents = [agent_name(j) for j in range(scenario.num_uavs)]
         self.agents = list(self.possible_agents)
         self.observation_spaces = {a: space for a in self.possible_agents}
         self.action_spaces = {

@@ -54,7 +54,7 @@ from .._core import ParameterError, Scenario, as_actions
 from .checkpoint_env import IncompatibleCheckpointError, model_env_options, target_slots_fitting
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
 from ..envs.parallel import parallel_env
-from ..envs.vector import BatchEnv, resolve_num_envs
+from ..envs.vector import BatchEnv
 
 __all__ = [
     "IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UpdateThreads", "UavSb3VecEnv", "live_rows",
@@ -89,8 +89,7 @@ class OneObjectVecEnv(VecEnv):
 
 class UavSb3VecEnv(OneObjectVecEnv):
     """``num_envs`` worlds of ``scenario`` as ``num_envs * num_agents`` SB3 sub-envs: SB3's
-    ``self.num_envs`` counts the sub-envs, ``self.num_worlds`` the worlds (``num_worlds=`` is
-    the constructor's deprecated alias of ``num_envs``). ``render_mode="rgb_array"``:
+    ``self.num_envs`` counts the sub-envs, ``self.num_worlds`` the worlds. ``render_mode="rgb_array"``:
     ``render()`` tiles every world's top-down frame (SB3's ``VecVideoRecorder``)."""
 
     render_mode: str | None = None
@@ -98,17 +97,16 @@ class UavSb3VecEnv(OneObjectVecEnv):
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
-        num_envs: int | None = None,
+        num_envs: int = 8,
         *,
         seed: int = 0,
         threads: int = 0,
         critic_state: bool = False,
         state_counts: dict[str, int] | None = None,
         render_mode: str | None = None,
-        num_worlds: int | None = None,
         **overrides: Any,
     ) -> None:
-        num_worlds = resolve_num_envs(num_envs, num_worlds)
+        num_worlds = num_envs
         self.env = BatchEnv(
             scenario,
             num_worlds,

@@ -10,6 +10,7 @@ import numpy as np
 from ..errors import PolicyError
 from ..policy import BoardPolicy, Incompatible, file_digest, row_policy
 from .common import require as _require, shape_fit as _shape_fit, why as _why
+from ...agents import agent_index, agent_name
 
 __all__ = ["rllib_policy"]
 
@@ -117,7 +118,7 @@ def rllib_policy(path: Path, name: str | None, module_id: str | None = None) -> 
             f"({', '.join(sorted(groups))}); choose one module (module_id) to act for every UAV"
         )
     uavs = resolve_env_args(**_env_kwargs(env_config)).scenario.to_dict()["uavs"]
-    sensors = [(uavs[int(agents[0].split("_")[1])]["sensor"], module) for module, agents in groups.items()]
+    sensors = [(uavs[agent_index(agents[0])]["sensor"], module) for module, agents in groups.items()]
 
     def module_of_sensor(sensor: Any) -> str | None:
         return next((module for trained, module in sensors if trained == sensor), None)
@@ -134,7 +135,7 @@ def rllib_policy(path: Path, name: str | None, module_id: str | None = None) -> 
         entry = parallel_env(scenario).scenario.to_dict()["uavs"]
         unknown = [j for j, uav in enumerate(entry) if module_of_sensor(uav["sensor"]) is None]
         if unknown:
-            raise Incompatible(f"no module of this checkpoint was trained on the sensor of uav_{unknown[0]}")
+            raise Incompatible(f"no module of this checkpoint was trained on the sensor of {agent_name(unknown[0])}")
         return shape_fit(scenario)
 
     acts = {mid: rows_of(modules[mid]) for mid in ids}
