@@ -50,11 +50,11 @@ def _imported_subpackages(path: Path) -> set[str]:
 
 # What each subpackage may import of the others (its __init__.py says so too).
 ALLOWED = {
-    "policies": {"policies", "_core"},
-    "render": {"render", "_core", "layout", "optional"},
-    "envs": {"envs", "_core", "layout", "scenario", "render", "policies", "optional"},
-    "train": {"train", "_core", "layout", "scenario", "suite", "envs", "render", "policies", "optional"},
-    "benchmark": {"benchmark", "_core", "layout", "scenario", "suite", "envs", "render", "policies", "optional", "train", "cli"},
+    "policies": {"policies", "_core", "agents"},
+    "render": {"render", "_core", "agents", "layout", "optional"},
+    "envs": {"envs", "_core", "agents", "layout", "scenario", "render", "policies", "optional"},
+    "train": {"train", "_core", "agents", "layout", "scenario", "suite", "envs", "render", "policies", "optional"},
+    "benchmark": {"benchmark", "_core", "agents", "layout", "scenario", "suite", "envs", "render", "policies", "optional", "train", "cli"},
 }
 
 

@@ -21,35 +21,30 @@ use crate::world::PyWorld;
 
 /// The grid baselines' kinds ([`GridBaselineTeam`](PyGridBaselineTeam)).
 const GRID_KINDS: [&str; 2] = ["informative_greedy", "privileged_routing"];
-/// Every team policy's kind ([`BatchTeams`](PyBatchTeams)).
-const TEAM_KINDS: [&str; 3] = ["apf", "informative_greedy", "privileged_routing"];
 
-/// One of the team policies, chosen by name.
+/// One of the grid baselines, chosen by name.
 /// (Boxed: the teams differ much in size.)
-enum Team {
-    Apf(Box<ApfTeam>),
+#[derive(Clone)]
+pub(crate) enum Team {
     InformativeGreedy(Box<InformativeGreedyTeam>),
     PrivilegedRouting(Box<PrivilegedRoutingTeam>),
 }
 
 impl Team {
-    /// The team of `kind`, one of `kinds`; `params` are the grid baselines' (the APF's gains
-    /// are the scenario's).
+    /// The grid baseline of `kind`.
     fn new(
-        kinds: &[&str],
         kind: &str,
         num_uavs: usize,
         seed: u64,
         params: &BaselineParams,
     ) -> rust_core::Result<Self> {
-        if !kinds.contains(&kind) {
+        if !GRID_KINDS.contains(&kind) {
             return Err(rust_core::Error::param(
                 "kind",
-                format!("must be one of {kinds:?}, got {kind:?}"),
+                format!("must be one of {GRID_KINDS:?}, got {kind:?}"),
             ));
         }
         Ok(match kind {
-            "apf" => Team::Apf(Box::new(ApfTeam::new(num_uavs, seed))),
             "informative_greedy" => Team::InformativeGreedy(Box::new(InformativeGreedyTeam::new(
                 num_uavs,
                 params.clone(),
@@ -62,10 +57,8 @@ impl Team {
         })
     }
 
-    /// Each UAV's current goal target (the grid baselines; None for the APF, which has none).
     fn goals(&self) -> Vec<Option<usize>> {
         match self {
-            Team::Apf(team) => vec![None; team.modes().len()],
             Team::InformativeGreedy(team) => team.goals().to_vec(),
             Team::PrivilegedRouting(team) => {
                 team.routes().iter().map(|r| r.first().copied()).collect()
@@ -75,8 +68,7 @@ impl Team {
 }
 
 /// A [`Team`]'s progress (boxed, as the teams).
-enum TeamProgress {
-    Apf(Box<ApfTeam>),
+pub(crate) enum TeamProgress {
     InformativeGreedy(Box<GreedyProgress>),
     PrivilegedRouting(Box<PrivilegedRoutingProgress>),
 }
@@ -86,7 +78,6 @@ impl TeamPolicy for Team {
 
     fn reset(&mut self, seed: u64) {
         match self {
-            Team::Apf(team) => team.reset(seed),
             Team::InformativeGreedy(team) => team.reset(seed),
             Team::PrivilegedRouting(team) => team.reset(seed),
         }
@@ -99,7 +90,6 @@ impl TeamPolicy for Team {
         poll: &mut Poll,
     ) -> rust_core::Result<()> {
         match self {
-            Team::Apf(team) => team.decide(world, actions, poll),
             Team::InformativeGreedy(team) => team.decide(world, actions, poll),
             Team::PrivilegedRouting(team) => team.decide(world, actions, poll),
         }
@@ -107,7 +97,6 @@ impl TeamPolicy for Team {
 
     fn progress(&self) -> TeamProgress {
         match self {
-            Team::Apf(team) => TeamProgress::Apf(Box::new(team.progress())),
             Team::InformativeGreedy(team) => {
                 TeamProgress::InformativeGreedy(Box::new(team.progress()))
             }
@@ -119,7 +108,6 @@ impl TeamPolicy for Team {
 
     fn set_progress(&mut self, progress: TeamProgress) {
         match (self, progress) {
-            (Team::Apf(team), TeamProgress::Apf(p)) => team.set_progress(*p),
             (Team::InformativeGreedy(team), TeamProgress::InformativeGreedy(p)) => {
                 team.set_progress(*p)
             }
@@ -161,7 +149,7 @@ impl PyGridBaselineTeam {
     ) -> PyResult<Self> {
         let params = params_from(params)?;
         Ok(PyGridBaselineTeam {
-            inner: Team::new(&GRID_KINDS, kind, num_uavs, seed, &params).py_err()?,
+            inner: Team::new(kind, num_uavs, seed, &params).py_err()?,
             num_uavs,
         })
     }
@@ -195,13 +183,44 @@ impl PyGridBaselineTeam {
     }
 }
 
+/// The teams of a [`PyBatchTeams`]: the APF's (snapshotted as bytes) or a grid baseline's.
+#[derive(Clone)]
+pub(crate) enum Teams {
+    Apf(BatchTeams<ApfTeam>),
+    Grid(BatchTeams<Team>),
+}
+
 /// A team policy for every UAV of every world of `batch`: `kind` "apf", "informative_greedy" or
-/// "privileged_routing", `params` the grid baselines' (None for the APF). Each world's team is
-/// reset whenever the world starts an episode, seeded `apf_seed(episode_seed(seed, k), i)`.
+/// "privileged_routing", `params` the grid baselines' (None for the APF, whose gains are the
+/// scenario's). Each world's team is reset whenever the world starts an episode, seeded
+/// `apf_seed(episode_seed(seed, k), i)`.
 #[pyclass(name = "BatchTeams", module = "uav_info_env._core")]
 pub struct PyBatchTeams {
-    inner: BatchTeams<Team>,
+    pub(crate) inner: Teams,
     actions: Vec<[f64; 4]>,
+}
+
+impl PyBatchTeams {
+    pub(crate) fn from_teams(inner: Teams) -> Self {
+        PyBatchTeams {
+            inner,
+            actions: Vec::new(),
+        }
+    }
+
+    fn num_teams(&self) -> usize {
+        match &self.inner {
+            Teams::Apf(teams) => teams.num_envs(),
+            Teams::Grid(teams) => teams.num_envs(),
+        }
+    }
+
+    fn outside(&self, index: usize) -> PyErr {
+        parameter_error(
+            "index",
+            format!("world {index} is outside 0..{}", self.num_teams()),
+        )
+    }
 }
 
 #[pymethods]
@@ -213,20 +232,21 @@ impl PyBatchTeams {
         batch: PyRef<'_, PyBatchWorld>,
         params: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        if kind == "apf" && params.is_some_and(|p| !p.is_none()) {
-            return Err(parameter_error(
-                "params",
-                "the APF takes its gains from the scenario's [planner] table, not params",
-            ));
-        }
-        let params = params_from(params)?;
         let r = batch.inner.num_agents();
-        let inner = BatchTeams::new(&batch.inner, || Team::new(&TEAM_KINDS, kind, r, 0, &params))
-            .py_err()?;
-        Ok(PyBatchTeams {
-            inner,
-            actions: vec![[0.0; 4]; batch.inner.num_envs() * r],
-        })
+        let inner = if kind == "apf" {
+            if params.is_some_and(|p| !p.is_none()) {
+                return Err(parameter_error(
+                    "params",
+                    "the APF takes its gains from the scenario's [planner] table, not params",
+                ));
+            }
+            Teams::Apf(BatchTeams::new(&batch.inner, || Ok(ApfTeam::new(r, 0))).py_err()?)
+        } else {
+            let params = params_from(params)?;
+            let make = || Team::new(kind, r, 0, &params);
+            Teams::Grid(BatchTeams::new(&batch.inner, make).py_err()?)
+        };
+        Ok(PyBatchTeams::from_teams(inner))
     }
 
     /// One decision for every UAV of every world of `batch` (the batch these teams were built
@@ -242,8 +262,13 @@ impl PyBatchTeams {
         self.actions.resize(n * r, [0.0; 4]);
         let (teams, actions) = (&mut self.inner, &mut self.actions);
         let mut signals = Signals::default();
-        let result =
-            py.detach(|| teams.act_interruptible(world, actions, &mut || signals.interrupted()));
+        let result = py.detach(|| {
+            let mut interrupted = || signals.interrupted();
+            match teams {
+                Teams::Apf(teams) => teams.act_interruptible(world, actions, &mut interrupted),
+                Teams::Grid(teams) => teams.act_interruptible(world, actions, &mut interrupted),
+            }
+        });
         signals.result(result)?;
         let flat: Vec<f64> = self.actions.iter().flatten().copied().collect();
         flat.into_pyarray(py).reshape([n, r, 4])
@@ -252,32 +277,26 @@ impl PyBatchTeams {
     /// Each UAV's planner mode in world `index` (the APF's: gradient_navigation, measuring or
     /// minimum_escaping).
     fn modes(&self, index: usize) -> PyResult<Vec<&'static str>> {
-        match self.team(index)? {
-            Team::Apf(team) => Ok(team.modes().into_iter().map(|m| m.as_str()).collect()),
-            _ => Err(parameter_error("kind", "only the APF has planner modes")),
+        match &self.inner {
+            Teams::Apf(teams) => {
+                let team = teams.team(index).ok_or_else(|| self.outside(index))?;
+                Ok(team.modes().into_iter().map(|m| m.as_str()).collect())
+            }
+            Teams::Grid(_) => Err(parameter_error("kind", "only the APF has planner modes")),
         }
     }
 
-    /// Each UAV's current goal target (index) in world `index`, or None (always None for the
-    /// APF).
+    /// Each UAV's current goal target (index) in world `index`, or None (the grid baselines).
     fn goals(&self, index: usize) -> PyResult<Vec<Option<usize>>> {
-        Ok(self.team(index)?.goals())
+        match &self.inner {
+            Teams::Grid(teams) => Ok(teams.team(index).ok_or_else(|| self.outside(index))?.goals()),
+            Teams::Apf(_) => Err(parameter_error("kind", "the APF has no goal targets")),
+        }
     }
 
     #[getter]
     fn num_envs(&self) -> usize {
-        self.inner.num_envs()
-    }
-}
-
-impl PyBatchTeams {
-    fn team(&self, index: usize) -> PyResult<&Team> {
-        self.inner.team(index).ok_or_else(|| {
-            parameter_error(
-                "index",
-                format!("world {index} is outside 0..{}", self.inner.num_envs()),
-            )
-        })
+        self.num_teams()
     }
 }
 

@@ -7,7 +7,7 @@ use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use rand_chacha::ChaCha8Rng;
-use rust_core::batch::BatchWorld;
+use rust_core::batch::{BatchTeams, BatchWorld};
 use rust_core::flight::{AirframeParams, CommandLimits, DynamicsMode, Vehicle, VehicleMotion};
 use rust_core::info::{Belief, SensorModel};
 use rust_core::policies::ApfTeam;
@@ -15,6 +15,7 @@ use rust_core::snapshot::{decode, encode, Kind};
 use rust_core::world::World;
 
 use crate::belief::PyBelief;
+use crate::baselines::{PyBatchTeams, Teams};
 use crate::errors::{to_py_err, IntoPyResult};
 use crate::policy::PyApfTeam;
 use crate::quadrotor::PyQuadrotor;
@@ -56,6 +57,9 @@ copy_and_pickle!(PyWorld, |w: &PyWorld| PyWorld::from_world(w.inner.clone()));
 copy_and_pickle!(PyApfTeam, |t: &PyApfTeam| PyApfTeam {
     inner: t.inner.clone()
 });
+copy_and_pickle!(PyBatchTeams, |t: &PyBatchTeams| PyBatchTeams::from_teams(
+    t.inner.clone()
+));
 copy_and_pickle!(PyQuadrotor, |q: &PyQuadrotor| PyQuadrotor {
     vehicle: q.vehicle.clone(),
     rng: q.rng.clone(),
@@ -106,6 +110,29 @@ impl PyApfTeam {
         Ok(PyApfTeam {
             inner: ApfTeam::from_snapshot(data).py_err()?,
         })
+    }
+}
+
+#[pymethods]
+impl PyBatchTeams {
+    /// The APF teams' state as versioned bytes (the grid baselines' teams are not snapshotted:
+    /// `SnapshotError`).
+    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        match &self.inner {
+            Teams::Apf(teams) => Ok(PyBytes::new(py, &teams.snapshot().py_err()?)),
+            Teams::Grid(_) => Err(rust_core::Error::Snapshot(
+                "only the APF's batched teams have snapshots".into(),
+            ))
+            .py_err(),
+        }
+    }
+
+    /// The APF teams of `data` (from `snapshot()`).
+    #[staticmethod]
+    fn from_snapshot(data: &[u8]) -> PyResult<PyBatchTeams> {
+        Ok(PyBatchTeams::from_teams(Teams::Apf(
+            BatchTeams::from_snapshot(data).py_err()?,
+        )))
     }
 }
 

@@ -41,8 +41,8 @@ pub enum Kind {
     BatchWorld = 2,
     ApfTeam = 3,
     Vehicle = 4,
-    // 5 was the batched APF's planners (no longer snapshotted); not reused, so such bytes are
-    // refused as an unknown kind.
+    /// The APF teams of a batch (`BatchTeams<ApfTeam>`).
+    BatchApf = 5,
     SensorModel = 6,
     Belief = 7,
     /// A pickled `BatchWorld`'s output buffers (the bindings' part of its pickle).
@@ -56,6 +56,7 @@ impl Kind {
             Kind::BatchWorld => "BatchWorld",
             Kind::ApfTeam => "ApfTeam",
             Kind::Vehicle => "Vehicle",
+            Kind::BatchApf => "BatchApf",
             Kind::SensorModel => "SensorModel",
             Kind::Belief => "Belief",
             Kind::BatchOutputs => "BatchWorld's buffers",
@@ -68,6 +69,7 @@ impl Kind {
             Kind::BatchWorld,
             Kind::ApfTeam,
             Kind::Vehicle,
+            Kind::BatchApf,
             Kind::SensorModel,
             Kind::Belief,
             Kind::BatchOutputs,

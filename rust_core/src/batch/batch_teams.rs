@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use super::episode_seed::episode_seed;
 use super::vector_world::BatchWorld;
-use crate::policies::TeamPolicy;
+use crate::policies::{ApfTeam, TeamPolicy};
 use crate::{Error, Result};
 
 /// The seed of the team of world `index` in an episode whose world seed is `world_seed`
@@ -18,6 +18,7 @@ pub fn apf_seed(world_seed: u64, index: usize) -> u64 {
 }
 
 /// One world's team policy and the episode it was reset for.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 struct Member<P> {
     team: P,
     /// `BatchWorld::episodes_started` when the team was last reset (`None`: never).
@@ -32,6 +33,7 @@ struct Member<P> {
 /// [`apf_seed`]`(episode_seed(seed, k), i)` for its episode `k` (the world seed itself for world
 /// 0), so it acts exactly as a single team reset with that seed on
 /// `World::reset_indexed(episode_seed(seed, k), i)`, whatever N or the thread count.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct BatchTeams<P: TeamPolicy> {
     members: Vec<Member<P>>,
     num_agents: usize,
@@ -161,5 +163,23 @@ impl<P: TeamPolicy> BatchTeams<P> {
             return Err(Error::Interrupted);
         }
         result
+    }
+}
+
+impl BatchTeams<ApfTeam> {
+    /// Every world's planner state and the episode it was reset for, as versioned bytes
+    /// ([`crate::snapshot`]); restore it next to the batch's own snapshot.
+    pub fn snapshot(&self) -> Result<Vec<u8>> {
+        crate::snapshot::encode(crate::snapshot::Kind::BatchApf, self)
+    }
+
+    /// The planners of `bytes` (from [`snapshot`](Self::snapshot)); `act` checks them against
+    /// the batch they are used with. Errors: [`Error::Snapshot`].
+    pub fn from_snapshot(bytes: &[u8]) -> Result<Self> {
+        let teams: Self = crate::snapshot::decode(crate::snapshot::Kind::BatchApf, bytes)?;
+        for member in &teams.members {
+            member.team.check_restorable(Some(teams.num_agents))?;
+        }
+        Ok(teams)
     }
 }
