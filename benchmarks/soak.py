@@ -19,8 +19,8 @@ minutes and the process RSS at start, highest and end.
 The scenario is procedural (``generate_scenario(num_uavs=4, seed=i)``: 10 targets, 20 static and
 4 moving obstacles); kinematic runs use ``physics_dt = decision_period`` (one sub-step), full runs
 the default 0.005 s (20 sub-steps). Random actions are uniform in [-1, 1]^4 (most UAVs crash, so
-worlds auto-reset often: resets are soaked too); APF actions come from ``BatchApf`` in the same
-call pattern as ``BatchApfPolicy`` (not for thrust_torque, which the planner does not drive).
+worlds auto-reset often: resets are soaked too); APF actions come from ``BatchTeams("apf", ...)`` in the same
+call pattern as ``BatchAPFPolicy`` (not for thrust_torque, which the planner does not drive).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ import time
 import numpy as np
 
 import uav_info_env as u
-from uav_info_env._core import BatchApf, observation_layout
+from uav_info_env._core import BatchTeams, observation_layout
 from uav_info_env.envs.vector import BatchEnv
 from uav_info_env.cli import HelpFormatter
 
@@ -96,7 +96,7 @@ def soak(dynamics: str, command: str, policy: str, worlds: int, steps: int, seed
     low = np.array([f[3] for f in layout for _ in range(f[2] - f[1])], dtype=np.float32)
     high = np.array([f[4] for f in layout for _ in range(f[2] - f[1])], dtype=np.float32)
     env.reset(seed)
-    planners = BatchApf(env.batch) if policy == "apf" else None
+    planners = BatchTeams("apf", env.batch) if policy == "apf" else None
     rng = np.random.default_rng(seed)
     for step in range(steps):
         if planners is None:
@@ -145,7 +145,7 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
     other_radio = list(RADIOS)[rng.integers(len(RADIOS))]
     other = u.BatchWorld(scenario(*COMBOS[rng.integers(len(COMBOS))], seed % 1000 + 1, other_radio),
                          int(rng.integers(1, 4)))
-    planners = None if command == "thrust_torque" else BatchApf(batch)
+    planners = None if command == "thrust_torque" else BatchTeams("apf", batch)
     agent_steps = 0
 
     def actions() -> np.ndarray:
@@ -176,7 +176,7 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
             assert all(np.array_equal(x, y) for x, y in zip(batch.step(probe), other.step(probe)))
             other.restore(saved)
             batch, other = other, batch
-            planners = None if command == "thrust_torque" else BatchApf(batch)
+            planners = None if command == "thrust_torque" else BatchTeams("apf", batch)
             counts["restores across scenarios"] += 1
         elif event < 0.07:
             copy_ = pickle.loads(pickle.dumps(batch))

@@ -80,10 +80,10 @@ def test_latency_steps():
 
 def test_batch_worlds_values_and_threads():
     scenario = u.Scenario.builtin("paper_single")
-    with pytest.raises(ParameterError, match=r"^num_worlds: must be at most 65536, got 65537"):
+    with pytest.raises(ParameterError, match=r"^num_envs: must be at most 65536, got 65537"):
         u.BatchWorld(scenario, 65_537)
     wide = u.Scenario.from_toml("", overrides=spec_with(observation={"target_slots": 4096}))
-    with pytest.raises(ParameterError, match=r"^num_worlds: 16384 worlds of this scenario need \d+ observation values"):
+    with pytest.raises(ParameterError, match=r"^num_envs: 16384 worlds of this scenario need \d+ observation values"):
         u.BatchWorld(wide, 16_384)
     with pytest.raises(ParameterError, match=r"^threads: must be at most 1024, got 1025"):
         u.BatchWorld(scenario, 1, threads=1025)

@@ -57,7 +57,7 @@ def test_observe_into_a_read_only_array_is_a_parameter_error():
 
 
 def test_batch_of_2_62_worlds_is_a_parameter_error():
-    with pytest.raises(ParameterError, match="num_worlds"):
+    with pytest.raises(ParameterError, match="num_envs"):
         u.BatchWorld(u.Scenario.builtin("paper_single"), 2**62)
 
 

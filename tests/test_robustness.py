@@ -70,7 +70,7 @@ def test_batch_restore_of_another_scenario_switches_every_size(num_worlds):
     source.step(np.full((3, source.num_agents, 4), 0.1))
     target = u.BatchWorld(u.Scenario.builtin("paper_single"), num_worlds, seed=1)
     target.restore(source.snapshot())
-    assert (target.num_worlds, target.num_agents) == (3, source.num_agents)
+    assert (target.num_envs, target.num_agents) == (3, source.num_agents)
     np.testing.assert_array_equal(target.observations, source.observations)
     np.testing.assert_array_equal(target.state(), source.state())
     actions = np.full((3, source.num_agents, 4), -0.3)
@@ -176,7 +176,7 @@ def test_total_beliefs_of_a_batch_are_bounded():
     spec["targets"] = [{"position": [10.0 + (i % 60), 10.0 + (i // 60) % 60, 1.0]} for i in range(4096)]
     spec["observation"] = {"target_slots": 1, "obstacle_slots": 1, "uav_slots": 1}
     scenario = u.Scenario.from_toml("", overrides=spec)
-    with pytest.raises(ParameterError, match="num_worlds: 64 world"):
+    with pytest.raises(ParameterError, match="num_envs: 64 world"):
         u.BatchWorld(scenario, 64)
 
 
@@ -356,12 +356,12 @@ def test_refused_learner_action_leaves_the_vector_env_untouched():
     for _ in range(3):
         env.step(np.full((2, 4), 0.2))
     twin = copy.deepcopy(env)
-    planners = env.other_actions.planners._planners.snapshot()
+    planners = env.other_actions.planners._teams.snapshot()
     bad = np.zeros((2, 4))
     bad[1, 2] = np.inf
     with pytest.raises(ActionError, match=r"world 1, uav_0"):
         env.step(bad)
-    assert env.other_actions.planners._planners.snapshot() == planners
+    assert env.other_actions.planners._teams.snapshot() == planners
     for k in range(150):
         a, b = env.step(np.full((2, 4), 0.1)), twin.step(np.full((2, 4), 0.1))
         np.testing.assert_array_equal(a[0], b[0], err_msg=f"step {k}")

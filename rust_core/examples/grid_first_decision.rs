@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use rust_core::interrupt::{Poll, WORK_PER_POLL};
 use rust_core::policies::grid::{DistanceField, OccupancyGrid};
-use rust_core::policies::{BaselineParams, InformativeGreedyTeam, OracleTeam, TeamPolicy};
+use rust_core::policies::{BaselineParams, InformativeGreedyTeam, PrivilegedRoutingTeam, TeamPolicy};
 use rust_core::scenario::{generate, GeneratorSpec};
 use rust_core::world::World;
 
@@ -72,7 +72,7 @@ fn main() {
     decide("informative greedy", &mut |hook| {
         greedy.act_interruptible(&world, &mut actions, hook)
     });
-    let mut oracle = OracleTeam::new(r, 0, params.clone()).unwrap();
+    let mut oracle = PrivilegedRoutingTeam::new(r, 0, params.clone()).unwrap();
     decide("privileged routing", &mut |hook| {
         oracle.act_interruptible(&world, &mut actions, hook)
     });
