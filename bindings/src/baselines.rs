@@ -289,7 +289,10 @@ impl PyBatchTeams {
     /// Each UAV's current goal target (index) in world `index`, or None (the grid baselines).
     fn goals(&self, index: usize) -> PyResult<Vec<Option<usize>>> {
         match &self.inner {
-            Teams::Grid(teams) => Ok(teams.team(index).ok_or_else(|| self.outside(index))?.goals()),
+            Teams::Grid(teams) => Ok(teams
+                .team(index)
+                .ok_or_else(|| self.outside(index))?
+                .goals()),
             Teams::Apf(_) => Err(parameter_error("kind", "the APF has no goal targets")),
         }
     }

@@ -14,8 +14,8 @@ use rust_core::policies::ApfTeam;
 use rust_core::snapshot::{decode, encode, Kind};
 use rust_core::world::World;
 
-use crate::belief::PyBelief;
 use crate::baselines::{PyBatchTeams, Teams};
+use crate::belief::PyBelief;
 use crate::errors::{to_py_err, IntoPyResult};
 use crate::policy::PyApfTeam;
 use crate::quadrotor::PyQuadrotor;

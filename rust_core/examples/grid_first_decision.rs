@@ -9,7 +9,9 @@ use std::time::Instant;
 
 use rust_core::interrupt::{Poll, WORK_PER_POLL};
 use rust_core::policies::grid::{DistanceField, OccupancyGrid};
-use rust_core::policies::{BaselineParams, InformativeGreedyTeam, PrivilegedRoutingTeam, TeamPolicy};
+use rust_core::policies::{
+    BaselineParams, InformativeGreedyTeam, PrivilegedRoutingTeam, TeamPolicy,
+};
 use rust_core::scenario::{generate, GeneratorSpec};
 use rust_core::world::World;
 

@@ -106,13 +106,21 @@ mod tests {
         let builtin = BUILTIN_SCENARIOS.map(|(name, _)| Scenario::builtin(name).expect("builtin"));
         for (name, scenario) in builtin.iter().chain([&generated]).enumerate() {
             let layout = agent_layout(scenario);
-            let own = layout.fields().iter().take_while(|f| f.name.starts_with("own."));
+            let own = layout
+                .fields()
+                .iter()
+                .take_while(|f| f.name.starts_with("own."));
             assert_eq!(own.map(|f| f.len).sum::<usize>(), OWN_OBSERVATION_WIDTH);
             let mut offset = OWN_OBSERVATION_WIDTH;
             let slots = observation_entity_slots(scenario);
             for (kind, slots) in OBSERVATION_ENTITIES.iter().zip(slots) {
                 let end = check_kind(&layout, offset, &format!("{}[", kind.name), slots);
-                assert_eq!(end - offset, slots * kind.width, "scenario {name}: {}", kind.name);
+                assert_eq!(
+                    end - offset,
+                    slots * kind.width,
+                    "scenario {name}: {}",
+                    kind.name
+                );
                 offset = end;
             }
             assert_eq!(offset, layout.size(), "scenario {name}");
@@ -124,7 +132,12 @@ mod tests {
                 // `uavs` → `uav_0.…`
                 let prefix = format!("{}_", kind.name.trim_end_matches('s'));
                 let end = check_kind(&layout, offset, &prefix, count);
-                assert_eq!(end - offset, count * kind.width, "scenario {name}: {}", kind.name);
+                assert_eq!(
+                    end - offset,
+                    count * kind.width,
+                    "scenario {name}: {}",
+                    kind.name
+                );
                 offset = end;
             }
             assert_eq!(offset, layout.size(), "scenario {name}");
