@@ -160,38 +160,61 @@ fn team_bytes(teams: &BatchTeams<ApfTeam>) -> Vec<Vec<u8>> {
         .collect()
 }
 
-#[test]
-fn an_interrupted_batch_decision_puts_every_team_back() {
-    // Enough worlds that planning them on one thread outlasts a poll interval (≈ 0.5 s, against
-    // 50 ms), so that the hook is asked while the teams plan.
-    let (n, seed) = (2048, 3);
-    let mut batch =
-        BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
-    let r = batch.num_agents();
-    let make = || Ok(ApfTeam::new(r, 0));
-    let (mut teams, mut reference) = (
-        BatchTeams::new(&batch, make).expect("teams"),
-        BatchTeams::new(&batch, make).expect("teams"),
-    );
-    let mut actions = vec![[0.0; 4]; n * r];
+/// Steps `batch` three times with `teams` and `reference` acting alike, then asks `teams` for
+/// an interruptible decision whose hook always says stop. `None` when the decision ended before
+/// the hook was first asked (one poll interval), otherwise the teams' bytes before the call.
+fn interrupt_after_three_steps(
+    batch: &mut BatchWorld,
+    teams: &mut BatchTeams<ApfTeam>,
+    reference: &mut BatchTeams<ApfTeam>,
+) -> Option<Vec<Vec<u8>>> {
+    let mut actions = vec![[0.0; 4]; batch.num_envs() * batch.num_agents()];
     for _ in 0..3 {
-        reference.act(&batch, &mut actions).expect("plans");
-        teams.act(&batch, &mut actions).expect("plans");
-        step_batch(&mut batch, &actions);
+        reference.act(batch, &mut actions).expect("plans");
+        teams.act(batch, &mut actions).expect("plans");
+        step_batch(batch, &actions);
     }
-    let before = team_bytes(&teams);
+    let before = team_bytes(teams);
     let mut asked = 0;
-    let result = teams.act_interruptible(&batch, &mut actions, &mut || {
+    let result = teams.act_interruptible(batch, &mut actions, &mut || {
         asked += 1;
         true
     });
-    assert_eq!(result, Err(Error::Interrupted), "asked {asked} times");
-    assert_eq!(team_bytes(&teams), before, "every team is put back");
-    let (mut expected, mut got) = (vec![[0.0; 4]; n * r], vec![[0.0; 4]; n * r]);
-    for step in 0..3 {
-        reference.act(&batch, &mut expected).expect("plans");
-        teams.act(&batch, &mut got).expect("plans");
-        assert_eq!(got, expected, "step {step} after the interruption");
-        step_batch(&mut batch, &got);
+    if asked == 0 {
+        assert!(result.is_ok());
+        return None;
+    }
+    assert_eq!(result, Err(Error::Interrupted));
+    Some(before)
+}
+
+#[test]
+fn an_interrupted_batch_decision_puts_every_team_back() {
+    // The hook is asked only after a poll interval (50 ms) of planning: the batch doubles until
+    // planning it on one thread lasts that long.
+    let seed = 3;
+    let mut n = 1024;
+    loop {
+        let mut batch =
+            BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
+        let r = batch.num_agents();
+        let make = || Ok(ApfTeam::new(r, 0));
+        let mut teams = BatchTeams::new(&batch, make).expect("teams");
+        let mut reference = BatchTeams::new(&batch, make).expect("teams");
+        let Some(before) = interrupt_after_three_steps(&mut batch, &mut teams, &mut reference)
+        else {
+            assert!(n < 1 << 15, "{n} worlds planned within one poll interval");
+            n *= 2;
+            continue;
+        };
+        assert_eq!(team_bytes(&teams), before, "every team is put back");
+        let (mut expected, mut got) = (vec![[0.0; 4]; n * r], vec![[0.0; 4]; n * r]);
+        for step in 0..3 {
+            reference.act(&batch, &mut expected).expect("plans");
+            teams.act(&batch, &mut got).expect("plans");
+            assert_eq!(got, expected, "step {step} after the interruption");
+            step_batch(&mut batch, &got);
+        }
+        return;
     }
 }
