@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rust_core::planner::build_escape_roadmap;
-use rust_core::policies::ApfTeam;
+use rust_core::policies::{ApfTeam, TeamPolicy};
 use rust_core::scenario::{generate, GeneratorSpec};
 use rust_core::world::World;
 use std::hint::black_box;
