@@ -197,3 +197,19 @@ def test_wall_crossings_are_the_first_steps_east_of_the_wall() -> None:
     positions = np.zeros((80, 3, 3))
     positions[:, :, 0] = x
     assert APF.crossing_times({"positions": positions, "dt": 0.1}) == [0.5, 5.0]
+
+
+@pytest.mark.parametrize("setting", ["apf_paper", "apf_plus"])
+def test_the_named_settings_make_the_engines_presets(setting):
+    """``APF_SETTINGS[name]`` applied to a scenario with default gains gives the engine's full
+    preset (``PlannerParams::paper`` / ``plus``), and only the fields the presets differ in are
+    restated, so a scenario's own gains survive."""
+    from uav_info_env._core import planner_presets
+    from uav_info_env.policies import APF_SETTINGS
+
+    presets = planner_presets()
+    scenario = uie.load_scenario("paper_single", planner=APF_SETTINGS[setting])
+    assert scenario.to_dict()["planner"] == presets[setting]
+    assert presets["apf_paper"] != presets["apf_plus"]
+    for key in APF_SETTINGS[setting]:
+        assert presets["apf_paper"][key] != presets["apf_plus"][key], key

@@ -186,3 +186,19 @@ def test_action_kinds_set_the_action_head_and_bad_pairs_name_the_field() -> None
     uavs[0]["command"] = "thrust_torque"
     with pytest.raises(uie.ScenarioError, match=r"uavs\[0\]\.action"):
         tracked.scenario.replace({"uavs": uavs})
+
+
+def test_the_kinds_and_modes_are_the_engines():
+    """Every engine command kind and dynamics mode is accepted (the names come from the engine),
+    and ``tracked_velocity`` is the engine's action head."""
+    from uav_info_env import _core
+    from uav_info_env.envs.env_args import ACTION_KINDS, DYNAMICS_MODES, resolve_env_args
+
+    assert set(_core.COMMAND_KINDS) == {"accel", "velocity", "waypoint", "thrust_torque"}
+    assert ACTION_KINDS == (*_core.COMMAND_KINDS, "tracked_velocity")
+    for dynamics in DYNAMICS_MODES:
+        uavs = resolve_env_args("paper_single", dynamics=dynamics).scenario.to_dict()["uavs"]
+        assert {u["dynamics"] for u in uavs} == {dynamics}
+    for kind in _core.COMMAND_KINDS:
+        uavs = resolve_env_args("paper_single", action_kind=kind).scenario.to_dict()["uavs"]
+        assert {(u["command"], u["action"]) for u in uavs} == {(kind, "command")}
