@@ -20,7 +20,7 @@ CASES = [
     ("paper_wall", "apf", 5, 1200),
     ("paper_single", "greedy", 2, 300),
     ("procedural_4uav", "informative_greedy", 1, 300),
-    ("procedural_4uav", "oracle", 2, 200),
+    ("procedural_4uav", "privileged_routing", 2, 200),
 ]
 
 
