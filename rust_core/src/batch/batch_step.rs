@@ -49,7 +49,7 @@ impl BatchWorld {
 
     /// [`step`](Self::step), for a step long enough to take a noticeable time (more than
     /// [`WORK_PER_POLL`](interrupt::WORK_PER_POLL) UAV sub-steps in all) run on the pool while
-    /// the calling thread asks `interrupted` every [`POLL_INTERVAL`](super::POLL_INTERVAL)
+    /// the calling thread asks `interrupted` every [`POLL_INTERVAL`](crate::batch::POLL_INTERVAL)
     /// whether to stop. Stopped, it returns [`Error::Interrupted`] with every world and its
     /// bookkeeping as before the call (the output buffers may hold part of the step).
     pub fn step_interruptible(

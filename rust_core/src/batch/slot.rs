@@ -8,7 +8,7 @@ use crate::Result;
 pub(super) struct Slot {
     pub(super) world: World,
     pub(super) scratch: ObservationScratch,
-    /// Episodes started since the last [`BatchWorld::reset`] (0 during the first).
+    /// Episodes started since the last [`BatchWorld::reset`](super::BatchWorld::reset) (0 during the first).
     pub(super) episode: u64,
     /// Episodes started since the batch was built (resets included): tells followers such as
     /// [`BatchTeams`](crate::batch::BatchTeams) that the world has started a new episode even when (seed, episode)

@@ -34,7 +34,7 @@ pub const MAX_BATCH_VALUES: usize = 1 << 28;
 /// World `i`'s episode `k` (counted from the last [`reset`](Self::reset), 0-based) is
 /// `World::reset_indexed(episode_seed(seed, k), i)`: the results of a world depend on (seed, i,
 /// k) and its actions only, whatever the batch size or the number of threads. Auto-reset follows
-/// the [`AutoresetMode`]. Rewards are [`step_rewards`]; an agent that did not act (it collided
+/// the [`AutoresetMode`]. Rewards are [`step_rewards`](crate::world::step_rewards); an agent that did not act (it collided
 /// earlier, or its world is being reset) gets reward 0 and `active = false`.
 pub struct BatchWorld {
     slots: Vec<Slot>,
