@@ -515,7 +515,7 @@ def refused_learner_step(front_end: str, fill: float, index: int) -> str:
     env.step(good)
     action.flat[index % action.size] = fill
     twin = copy.deepcopy(env)
-    planners = lambda: (env._other_policy._team if front_end == "gym" else env.other_actions.planners._planners).snapshot()  # noqa: E731
+    planners = lambda: (env._other_policy._team if front_end == "gym" else env.other_actions.planners._teams).snapshot()  # noqa: E731
     before = planners()
     try:
         env.step(action)
@@ -792,7 +792,7 @@ TRAINING_BOUNDS: dict[str, dict[str, tuple]] = {
         "beta": ("float", 0.0, 1.0), "learning_rate": ("float", "open", 0.0, None),
         "validation_fraction": ("float", 0.0, 0.5), "log_std": ("float", -20.0, 20.0),
         "budget_distance": ("float", 0.0, 1e7), "relative_scale": ("scale",),
-        "expert": ("choice", "informative_greedy", "apf", "oracle"), "policy": ("choice", "entity", "mlp"),
+        "expert": ("choice", "informative_greedy", "apf", "privileged_routing"), "policy": ("choice", "entity", "mlp"),
         "entity_pooling": ("choice", "deepset", "attention"),
         "action_kind": ("choice", "accel", "velocity", "waypoint", "thrust_torque", "tracked_velocity"),
         "scenario": ("scenario",), "out": ("path",),

@@ -488,7 +488,7 @@ IMITATE_KEYS = ["seed", "entity_hidden", "num_worlds", "max_steps", "rounds", "s
                 "resume", "typo"]  # fmt: skip
 # Values that are valid for some key, so that acceptance is exercised too.
 PLAUSIBLE = st.sampled_from([0, 1, 2, 7, 64, 1024, 4096, 2**16, 0.0, 0.5, 1.0, 1e-3, -1.0, 20.0, True, False,
-                             "mlp", "entity", "ctde", "attention", "include", "apf", "oracle", "tracked_velocity",
+                             "mlp", "entity", "ctde", "attention", "include", "apf", "privileged_routing", "tracked_velocity",
                              "paper_single", "missing.toml", "out/x", "pyproject.toml"])  # fmt: skip
 PART = st.fixed_dictionaries(
     {},
