@@ -1,73 +1,85 @@
-//! `uav_info_env._core.GridBaselineTeam` and `BatchGridBaseline`: the grid-planning reference
-//! baselines of `rust_core::policies` (the informative greedy and privileged joint routing, "oracle") for
-//! one world, and for every world of a `BatchWorld` in one call (GIL released).
+//! `uav_info_env._core.GridBaselineTeam` and `BatchTeams`: the grid-planning reference baselines
+//! of `rust_core::policies` (the informative greedy and privileged joint routing) for one world,
+//! and every team policy (those and the APF) for every world of a `BatchWorld` in one call (GIL
+//! released).
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use rust_core::batch::BatchTeams;
+use rust_core::batch::{apf_seed, BatchTeams};
 use rust_core::interrupt::Poll;
 use rust_core::policies::{
-    BaselineParams, GreedyProgress, InformativeGreedyTeam, OracleProgress, OracleTeam, TeamPolicy,
+    ApfTeam, BaselineParams, GreedyProgress, InformativeGreedyTeam, PrivilegedRoutingProgress,
+    PrivilegedRoutingTeam, TeamPolicy,
 };
 use rust_core::world::World;
 
-use crate::errors::IntoPyResult;
+use crate::errors::{parameter_error, IntoPyResult};
 use crate::policy::actions_array;
 use crate::serde_dict::from_py_dict;
 use crate::signals::Signals;
 use crate::vector::PyBatchWorld;
 use crate::world::PyWorld;
 
+/// The grid baselines' kinds ([`GridBaselineTeam`](PyGridBaselineTeam)).
+const GRID_KINDS: [&str; 2] = ["informative_greedy", "privileged_routing"];
+
 /// One of the grid baselines, chosen by name.
-/// (Boxed: the two teams differ much in size.)
-enum GridTeam {
+/// (Boxed: the teams differ much in size.)
+#[derive(Clone)]
+pub(crate) enum Team {
     InformativeGreedy(Box<InformativeGreedyTeam>),
-    Oracle(Box<OracleTeam>),
+    PrivilegedRouting(Box<PrivilegedRoutingTeam>),
 }
 
-impl GridTeam {
+impl Team {
+    /// The grid baseline of `kind`.
     fn new(
         kind: &str,
         num_uavs: usize,
         seed: u64,
         params: &BaselineParams,
     ) -> rust_core::Result<Self> {
+        if !GRID_KINDS.contains(&kind) {
+            return Err(rust_core::Error::param(
+                "kind",
+                format!("must be one of {GRID_KINDS:?}, got {kind:?}"),
+            ));
+        }
         Ok(match kind {
-            "informative_greedy" => GridTeam::InformativeGreedy(Box::new(
-                InformativeGreedyTeam::new(num_uavs, params.clone())?,
-            )),
-            "oracle" => {
-                GridTeam::Oracle(Box::new(OracleTeam::new(num_uavs, seed, params.clone())?))
-            }
-            other => {
-                return Err(rust_core::Error::param(
-                    "kind",
-                    format!("must be \"informative_greedy\" or \"oracle\", got {other:?}"),
-                ))
-            }
+            "informative_greedy" => Team::InformativeGreedy(Box::new(InformativeGreedyTeam::new(
+                num_uavs,
+                params.clone(),
+            )?)),
+            _ => Team::PrivilegedRouting(Box::new(PrivilegedRoutingTeam::new(
+                num_uavs,
+                seed,
+                params.clone(),
+            )?)),
         })
     }
 
     fn goals(&self) -> Vec<Option<usize>> {
         match self {
-            GridTeam::InformativeGreedy(team) => team.goals().to_vec(),
-            GridTeam::Oracle(team) => team.routes().iter().map(|r| r.first().copied()).collect(),
+            Team::InformativeGreedy(team) => team.goals().to_vec(),
+            Team::PrivilegedRouting(team) => {
+                team.routes().iter().map(|r| r.first().copied()).collect()
+            }
         }
     }
 }
 
-/// A [`GridTeam`]'s progress (boxed, as the teams).
-enum GridProgress {
+/// A [`Team`]'s progress (boxed, as the teams).
+pub(crate) enum TeamProgress {
     InformativeGreedy(Box<GreedyProgress>),
-    Oracle(Box<OracleProgress>),
+    PrivilegedRouting(Box<PrivilegedRoutingProgress>),
 }
 
-impl TeamPolicy for GridTeam {
-    type Progress = GridProgress;
+impl TeamPolicy for Team {
+    type Progress = TeamProgress;
 
     fn reset(&mut self, seed: u64) {
         match self {
-            GridTeam::InformativeGreedy(team) => team.reset(seed),
-            GridTeam::Oracle(team) => team.reset(seed),
+            Team::InformativeGreedy(team) => team.reset(seed),
+            Team::PrivilegedRouting(team) => team.reset(seed),
         }
     }
 
@@ -78,26 +90,30 @@ impl TeamPolicy for GridTeam {
         poll: &mut Poll,
     ) -> rust_core::Result<()> {
         match self {
-            GridTeam::InformativeGreedy(team) => team.decide(world, actions, poll),
-            GridTeam::Oracle(team) => team.decide(world, actions, poll),
+            Team::InformativeGreedy(team) => team.decide(world, actions, poll),
+            Team::PrivilegedRouting(team) => team.decide(world, actions, poll),
         }
     }
 
-    fn progress(&self) -> GridProgress {
+    fn progress(&self) -> TeamProgress {
         match self {
-            GridTeam::InformativeGreedy(team) => {
-                GridProgress::InformativeGreedy(Box::new(team.progress()))
+            Team::InformativeGreedy(team) => {
+                TeamProgress::InformativeGreedy(Box::new(team.progress()))
             }
-            GridTeam::Oracle(team) => GridProgress::Oracle(Box::new(team.progress())),
+            Team::PrivilegedRouting(team) => {
+                TeamProgress::PrivilegedRouting(Box::new(team.progress()))
+            }
         }
     }
 
-    fn set_progress(&mut self, progress: GridProgress) {
+    fn set_progress(&mut self, progress: TeamProgress) {
         match (self, progress) {
-            (GridTeam::InformativeGreedy(team), GridProgress::InformativeGreedy(p)) => {
+            (Team::InformativeGreedy(team), TeamProgress::InformativeGreedy(p)) => {
                 team.set_progress(*p)
             }
-            (GridTeam::Oracle(team), GridProgress::Oracle(p)) => team.set_progress(*p),
+            (Team::PrivilegedRouting(team), TeamProgress::PrivilegedRouting(p)) => {
+                team.set_progress(*p)
+            }
             _ => unreachable!("a team's progress is of its own kind"),
         }
     }
@@ -112,12 +128,12 @@ fn params_from(params: Option<&Bound<'_, PyAny>>) -> PyResult<BaselineParams> {
     Ok(params)
 }
 
-/// A grid baseline for every UAV of one world: `kind` "informative_greedy" or "oracle" (the
-/// oracle, privileged joint routing, knows every target and obstacle from the start: not a fair
-/// competitor); `params` a dict of `BaselineParams` fields to change.
+/// A grid baseline for every UAV of one world: `kind` "informative_greedy" or
+/// "privileged_routing" (privileged joint routing knows every target and obstacle from the
+/// start: not a fair competitor); `params` a dict of `BaselineParams` fields to change.
 #[pyclass(name = "GridBaselineTeam", module = "uav_info_env._core")]
 pub struct PyGridBaselineTeam {
-    inner: GridTeam,
+    inner: Team,
     num_uavs: usize,
 }
 
@@ -133,12 +149,12 @@ impl PyGridBaselineTeam {
     ) -> PyResult<Self> {
         let params = params_from(params)?;
         Ok(PyGridBaselineTeam {
-            inner: GridTeam::new(kind, num_uavs, seed, &params).py_err()?,
+            inner: Team::new(kind, num_uavs, seed, &params).py_err()?,
             num_uavs,
         })
     }
 
-    /// Back to the start of an episode (the oracle's orderings reseeded).
+    /// Back to the start of an episode (privileged routing's orderings reseeded).
     #[pyo3(signature = (seed = 0))]
     fn reset(&mut self, seed: u64) {
         self.inner.reset(seed);
@@ -167,16 +183,48 @@ impl PyGridBaselineTeam {
     }
 }
 
-/// A grid baseline for every UAV of every world of `batch`, each world's team reset whenever
-/// the world starts an episode (seeded `apf_seed(episode_seed(seed, k), i)` as `BatchApf`).
-#[pyclass(name = "BatchGridBaseline", module = "uav_info_env._core")]
-pub struct PyBatchGridBaseline {
-    inner: BatchTeams<GridTeam>,
+/// The teams of a [`PyBatchTeams`]: the APF's (snapshotted as bytes) or a grid baseline's.
+#[derive(Clone)]
+pub(crate) enum Teams {
+    Apf(BatchTeams<ApfTeam>),
+    Grid(BatchTeams<Team>),
+}
+
+/// A team policy for every UAV of every world of `batch`: `kind` "apf", "informative_greedy" or
+/// "privileged_routing", `params` the grid baselines' (None for the APF, whose gains are the
+/// scenario's). Each world's team is reset whenever the world starts an episode, seeded
+/// `apf_seed(episode_seed(seed, k), i)`.
+#[pyclass(name = "BatchTeams", module = "uav_info_env._core")]
+pub struct PyBatchTeams {
+    pub(crate) inner: Teams,
     actions: Vec<[f64; 4]>,
 }
 
+impl PyBatchTeams {
+    pub(crate) fn from_teams(inner: Teams) -> Self {
+        PyBatchTeams {
+            inner,
+            actions: Vec::new(),
+        }
+    }
+
+    fn num_teams(&self) -> usize {
+        match &self.inner {
+            Teams::Apf(teams) => teams.num_envs(),
+            Teams::Grid(teams) => teams.num_envs(),
+        }
+    }
+
+    fn outside(&self, index: usize) -> PyErr {
+        parameter_error(
+            "index",
+            format!("world {index} is outside 0..{}", self.num_teams()),
+        )
+    }
+}
+
 #[pymethods]
-impl PyBatchGridBaseline {
+impl PyBatchTeams {
     #[new]
     #[pyo3(signature = (kind, batch, params = None))]
     fn new(
@@ -184,14 +232,21 @@ impl PyBatchGridBaseline {
         batch: PyRef<'_, PyBatchWorld>,
         params: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let params = params_from(params)?;
         let r = batch.inner.num_agents();
-        let inner =
-            BatchTeams::new(&batch.inner, || GridTeam::new(kind, r, 0, &params)).py_err()?;
-        Ok(PyBatchGridBaseline {
-            inner,
-            actions: vec![[0.0; 4]; batch.inner.num_worlds() * r],
-        })
+        let inner = if kind == "apf" {
+            if params.is_some_and(|p| !p.is_none()) {
+                return Err(parameter_error(
+                    "params",
+                    "the APF takes its gains from the scenario's [planner] table, not params",
+                ));
+            }
+            Teams::Apf(BatchTeams::new(&batch.inner, || Ok(ApfTeam::new(r, 0))).py_err()?)
+        } else {
+            let params = params_from(params)?;
+            let make = || Team::new(kind, r, 0, &params);
+            Teams::Grid(BatchTeams::new(&batch.inner, make).py_err()?)
+        };
+        Ok(PyBatchTeams::from_teams(inner))
     }
 
     /// One decision for every UAV of every world of `batch` (the batch these teams were built
@@ -203,25 +258,55 @@ impl PyBatchGridBaseline {
         batch: PyRef<'py, PyBatchWorld>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let world = &batch.inner;
-        let (n, r) = (world.num_worlds(), world.num_agents());
+        let (n, r) = (world.num_envs(), world.num_agents());
         self.actions.resize(n * r, [0.0; 4]);
         let (teams, actions) = (&mut self.inner, &mut self.actions);
         let mut signals = Signals::default();
-        let result =
-            py.detach(|| teams.act_interruptible(world, actions, &mut || signals.interrupted()));
+        let result = py.detach(|| {
+            let mut interrupted = || signals.interrupted();
+            match teams {
+                Teams::Apf(teams) => teams.act_interruptible(world, actions, &mut interrupted),
+                Teams::Grid(teams) => teams.act_interruptible(world, actions, &mut interrupted),
+            }
+        });
         signals.result(result)?;
         let flat: Vec<f64> = self.actions.iter().flatten().copied().collect();
         flat.into_pyarray(py).reshape([n, r, 4])
     }
 
+    /// Each UAV's planner mode in world `index` (the APF's: gradient_navigation, measuring or
+    /// minimum_escaping).
+    fn modes(&self, index: usize) -> PyResult<Vec<&'static str>> {
+        match &self.inner {
+            Teams::Apf(teams) => {
+                let team = teams.team(index).ok_or_else(|| self.outside(index))?;
+                Ok(team.modes().into_iter().map(|m| m.as_str()).collect())
+            }
+            Teams::Grid(_) => Err(parameter_error("kind", "only the APF has planner modes")),
+        }
+    }
+
+    /// Each UAV's current goal target (index) in world `index`, or None (the grid baselines).
+    fn goals(&self, index: usize) -> PyResult<Vec<Option<usize>>> {
+        match &self.inner {
+            Teams::Grid(teams) => Ok(teams
+                .team(index)
+                .ok_or_else(|| self.outside(index))?
+                .goals()),
+            Teams::Apf(_) => Err(parameter_error("kind", "the APF has no goal targets")),
+        }
+    }
+
     #[getter]
     fn num_envs(&self) -> usize {
-        self.inner.num_worlds()
+        self.num_teams()
     }
-    /// Deprecated alias of `num_envs`.
-    #[getter]
-    fn num_worlds(&self, py: Python<'_>) -> PyResult<usize> {
-        crate::vector::warn_num_worlds(py)?;
-        Ok(self.inner.num_worlds())
-    }
+}
+
+/// The seed of the team of world `index` in an episode with world seed `world_seed` (world 0
+/// keeps `world_seed`, as `APFPolicy.reset(seed)` after `env.reset(seed)`).
+#[pyfunction]
+#[pyo3(name = "apf_seed")]
+pub fn apf_seed_py(world_seed: u64, index: usize) -> u64 {
+    apf_seed(world_seed, index)
 }

@@ -41,6 +41,7 @@ pub enum Kind {
     BatchWorld = 2,
     ApfTeam = 3,
     Vehicle = 4,
+    /// The APF teams of a batch (`BatchTeams<ApfTeam>`).
     BatchApf = 5,
     SensorModel = 6,
     Belief = 7,

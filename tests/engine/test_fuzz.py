@@ -349,7 +349,7 @@ def test_forged_batch_buffers(worker, buffer, value):
 
 
 @FUZZ
-@given(st.sampled_from(["apf", "oracle", "informative_greedy", "sample", "bogus"]), INTS | st.integers(0, 2048))
+@given(st.sampled_from(["apf", "privileged_routing", "informative_greedy", "sample", "bogus"]), INTS | st.integers(0, 2048))
 def test_team_and_sample_sizes(worker, kind, n):
     check(worker, "team and sample sizes", "team_size", kind, n)
 
@@ -488,7 +488,7 @@ IMITATE_KEYS = ["seed", "entity_hidden", "num_worlds", "max_steps", "rounds", "s
                 "resume", "typo"]  # fmt: skip
 # Values that are valid for some key, so that acceptance is exercised too.
 PLAUSIBLE = st.sampled_from([0, 1, 2, 7, 64, 1024, 4096, 2**16, 0.0, 0.5, 1.0, 1e-3, -1.0, 20.0, True, False,
-                             "mlp", "entity", "ctde", "attention", "include", "apf", "oracle", "tracked_velocity",
+                             "mlp", "entity", "ctde", "attention", "include", "apf", "privileged_routing", "tracked_velocity",
                              "paper_single", "missing.toml", "out/x", "pyproject.toml"])  # fmt: skip
 PART = st.fixed_dictionaries(
     {},
