@@ -7,6 +7,7 @@ mod belief;
 mod entropy;
 mod gaussian_sensor;
 mod information;
+mod sample_limit;
 mod sampling;
 mod sensor_model;
 
@@ -17,5 +18,6 @@ pub use information::{
     conditional_entropy, expected_posterior_entropy_per_class, information_value,
     reading_distribution,
 };
+pub use sample_limit::{check_sample_count, MAX_SAMPLES};
 pub use sampling::sample_pmf_index;
 pub use sensor_model::{SensorModel, MAX_CLASSES, OUT_OF_RANGE_READING};

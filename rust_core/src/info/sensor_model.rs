@@ -258,14 +258,14 @@ impl SensorModel {
     }
 
     /// `n` readings (labels) drawn as [`sample_index`](Self::sample_index) does, one after
-    /// another from `rng`. Errors: `size` above [`crate::scenario::MAX_SAMPLES`].
+    /// another from `rng`. Errors: `size` above [`MAX_SAMPLES`](super::MAX_SAMPLES).
     pub fn sample_readings<R: Rng + ?Sized>(
         &self,
         class_index: usize,
         n: usize,
         rng: &mut R,
     ) -> Result<Vec<i64>> {
-        crate::scenario::check_sample_count("size", n)?;
+        super::check_sample_count("size", n)?;
         Ok((0..n)
             .map(|_| self.readings[self.sample_index(class_index, rng)])
             .collect())

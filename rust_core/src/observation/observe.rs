@@ -1,7 +1,7 @@
 use parry3d_f64::na::Vector3;
 
-use super::layout::target_slot_count;
 use crate::geometry::Separation;
+use crate::scenario::target_slot_count;
 use crate::world::World;
 use crate::Result;
 

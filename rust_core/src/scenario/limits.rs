@@ -3,6 +3,8 @@
 //! scenario the engine is meant for and low enough that the allocations they permit fit in memory.
 use super::field_error::at;
 use super::schema::Scenario;
+// The sampling limit lives with the sensor models that enforce it; listed here with the rest.
+pub use crate::info::{check_sample_count, MAX_SAMPLES};
 use crate::{Error, Result};
 
 /// Most UAVs in a scenario (the pairwise UAV checks are quadratic in it).
@@ -22,8 +24,6 @@ pub const MAX_WORLD_OBSERVATION: usize = 1 << 24;
 /// Most physics sub-steps per decision step (`decision_period / physics_dt`).
 pub const MAX_SUBSTEPS_PER_DECISION: f64 = 1e6;
 
-/// Most readings drawn in one `SensorModel` sampling call (128 MiB of int64).
-pub const MAX_SAMPLES: usize = 1 << 24;
 /// Most bytes of beliefs (every copy's PMFs and their caches, see [`belief_bytes`], summed over
 /// the worlds of a batch) one world or one batch holds: 512 MiB. A snapshot holds them once more
 /// and a restore or an unpickle builds another copy beside the bytes, so the whole lifecycle
@@ -70,17 +70,6 @@ pub fn check_team_size(field: &str, num_uavs: usize) -> Result<()> {
         return Err(Error::param(
             field,
             format!("must be in 1..={MAX_UAVS}, got {num_uavs}"),
-        ));
-    }
-    Ok(())
-}
-
-/// Checks a count `n` of readings to draw against [`MAX_SAMPLES`].
-pub fn check_sample_count(field: &str, n: usize) -> Result<()> {
-    if n > MAX_SAMPLES {
-        return Err(Error::param(
-            field,
-            format!("must be at most {MAX_SAMPLES}, got {n}"),
         ));
     }
     Ok(())
@@ -167,7 +156,7 @@ pub(crate) fn check_counts(scenario: &Scenario) -> Result<()> {
 /// Checks the size of the observations the scenario's layout gives (called once the counts are
 /// known to be bounded, so the layout is cheap to build).
 pub(crate) fn check_observation_size(scenario: &Scenario) -> Result<()> {
-    let size = crate::observation::agent_layout(scenario).size();
+    let size = super::observation_layout::agent_layout(scenario).size();
     if size > MAX_OBSERVATION_SIZE {
         return Err(at(
             "observation",

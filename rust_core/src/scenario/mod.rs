@@ -3,8 +3,11 @@
 //! errors naming the field path (`uavs[1].sensor.sigma: must be > 0`), TOML round trip with
 //! overrides, and a procedural generator.
 //!
+//! It also holds the observation schema (the `[observation]` slot counts and the layouts they give),
+//! because its limits bound the layout's size; `observation` re-exports it beside the writers.
+//!
 //! Layering: above `info`, `geometry`, `flight`, `planner` (its parameter tables) and `seeding`;
-//! it asks `observation` for the layout size its limits bound. Never imports `world` outside tests.
+//! never imports `world` or `observation` outside tests.
 
 mod budget;
 mod builtin;
@@ -13,6 +16,8 @@ mod field_error;
 mod generator;
 mod io;
 mod limits;
+mod observation_config;
+mod observation_layout;
 mod schema;
 mod start_region;
 mod strict;
@@ -29,6 +34,10 @@ pub(crate) use field_error::under;
 pub use generator::{generate, generate_interruptible, GeneratorSpec, MAX_GENERATED_WORKSPACE};
 pub use io::{merge_overrides, MAX_KEY_LENGTH};
 pub use limits::*;
+pub use observation_config::ObservationConfig;
+pub use observation_layout::{
+    agent_layout, state_layout, target_slot_count, ObservationField, ObservationLayout,
+};
 pub use schema::{
     FovSpec, MotionSpec, ObstacleSpec, OutsideRangeSpec, RewardSpec, Scenario, SensorSpec,
     ShapeSpec, StartRegionSpec, TargetSpec, UavSpec, WorkspaceSpec,

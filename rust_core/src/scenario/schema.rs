@@ -1,9 +1,9 @@
 use serde::{Deserialize, Serialize};
 
+use super::observation_config::ObservationConfig;
 use crate::flight::{
     ActionHead, AirframeParams, CommandKind, CommandLimits, DynamicsMode, DEFAULT_PHYSICS_DT,
 };
-use crate::observation::ObservationConfig;
 use crate::planner::PlannerParams;
 
 pub use super::budget::BudgetSpec;

@@ -1,4 +1,4 @@
-use crate::scenario::Scenario;
+use super::schema::Scenario;
 
 /// One named part of a flat observation: `values[offset..offset + len]`, each in `[low, high]`.
 #[derive(Debug, Clone, PartialEq)]
