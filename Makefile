@@ -77,10 +77,12 @@ benchmarl-test: wheel
 	$(BENCHMARL_VENV)/bin/pip install --quiet "$$(ls dist/uav_info_env-*.whl)[benchmarl]" "pytest>=8,<10"
 	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider -o pythonpath= tests/benchmarl_venv
 
+# Tests and clippy in the test-release profile (release without fat LTO, see Cargo.toml): the
+# release code paths, built in minutes; the wheel and `make build` keep fat LTO.
 rust-test:
 	cargo fmt --all --check
-	cargo clippy --workspace --all-targets --release -- -D warnings
-	cargo test --workspace --release
+	cargo clippy --workspace --all-targets --profile test-release -- -D warnings
+	cargo test --workspace --profile test-release
 
 # BenchMARL's tests run in their own virtualenv (benchmarl-test), not here. Skipped browser tests
 # (no Chromium) leave a note that `test` prints last.

@@ -19,13 +19,13 @@ fn flying(mode: DynamicsMode) -> Vehicle {
         mode,
         DEFAULT_PHYSICS_DT,
     )
-    .unwrap();
+    .expect("the bench airframe and limits are valid");
     v.reset(Vector3::new(0.0, 0.0, 1.0), 0.0);
     v.set_command(Command::Velocity {
         velocity: Vector3::new(1.0, 0.5, 0.0),
         yaw_rate: 0.2,
     })
-    .unwrap();
+    .expect("a finite velocity command");
     v
 }
 
@@ -58,7 +58,7 @@ fn bench_flight(c: &mut Criterion) {
                     offset: Vector3::new(1.0, 0.0, 0.0),
                     yaw_offset: 0.5,
                 })
-                .unwrap();
+                .expect("a finite waypoint command");
                 v
             },
             |v| {

@@ -5,9 +5,11 @@ use rust_core::info::{information_value, Belief, SensorModel};
 use std::hint::black_box;
 
 fn bench_information(c: &mut Criterion) {
-    let wide = SensorModel::gaussian(5.0, 256).unwrap();
-    let mut belief = Belief::uniform(256).unwrap();
-    belief.update(15, &wide).unwrap();
+    let wide = SensorModel::gaussian(5.0, 256).expect("sigma 5 over 256 classes is a valid sensor");
+    let mut belief = Belief::uniform(256).expect("256 classes are valid");
+    belief
+        .update(15, &wide)
+        .expect("reading 15 is possible under a uniform belief");
     let prior = belief.probabilities().to_vec();
 
     let uniform = vec![1.0 / 256.0; 256];
@@ -19,13 +21,20 @@ fn bench_information(c: &mut Criterion) {
     });
     c.bench_function("bayes_update K=256 wide", |b| {
         b.iter_batched_ref(
-            || Belief::uniform(256).unwrap(),
-            |fresh| fresh.bayes_update(black_box(14), &wide).unwrap(),
+            || Belief::uniform(256).expect("256 classes are valid"),
+            |fresh| {
+                fresh
+                    .bayes_update(black_box(14), &wide)
+                    .expect("reading 14 is possible under a uniform belief")
+            },
             criterion::BatchSize::SmallInput,
         )
     });
     c.bench_function("build gaussian sensor K=256", |b| {
-        b.iter(|| SensorModel::gaussian(black_box(5.0), 256).unwrap())
+        b.iter(|| {
+            SensorModel::gaussian(black_box(5.0), 256)
+                .expect("sigma 5 over 256 classes is a valid sensor")
+        })
     });
 }
 

@@ -12,23 +12,32 @@ use rust_core::world::World;
 use std::hint::black_box;
 
 fn bench_planner(c: &mut Criterion) {
-    let scenario = generate(&GeneratorSpec::default()).unwrap();
-    let mut world = World::new(scenario).unwrap();
+    let scenario =
+        generate(&GeneratorSpec::default()).expect("the default generator spec generates");
+    let mut world = World::new(scenario).expect("a generated scenario builds a world");
     world.reset(0);
     let mut team = ApfTeam::new(world.num_uavs(), 0);
     let mut actions = vec![[0.0; 4]; world.num_uavs()];
     // Fly a little so that the UAVs are mid-task, not at rest on their start points.
     for _ in 0..20 {
-        team.act(&world, &mut actions).unwrap();
-        world.step(&actions).unwrap();
+        team.act(&world, &mut actions)
+            .expect("the team acts in its own world");
+        world.step(&actions).expect("the team's actions are valid");
     }
     c.bench_function("APF decision, 4 UAVs, 10 targets, 20+4 obstacles", |b| {
-        b.iter(|| team.act(black_box(&world), &mut actions).unwrap())
+        b.iter(|| {
+            team.act(black_box(&world), &mut actions)
+                .expect("the team acts in its own world")
+        })
     });
 
-    let view = world.planning_view(0, None).unwrap();
-    let q = world.configuration(0).unwrap();
-    let target = world.target_pose(0).unwrap().translation.vector;
+    let view = world.planning_view(0, None).expect("UAV 0 exists");
+    let q = world.configuration(0).expect("UAV 0 exists");
+    let target = world
+        .target_pose(0)
+        .expect("target 0 exists")
+        .translation
+        .vector;
     let goal = Vector3::new(target.x, target.y, q[2]);
     let params = world.scenario().planner.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(1);

@@ -32,20 +32,28 @@ fn bench_snapshot(c: &mut Criterion) {
     let mut target = world.clone();
     let mut group = c.benchmark_group("snapshot (reference world)");
     group.bench_function("snapshot", |b| {
-        b.iter(|| black_box(world.snapshot().unwrap()))
+        b.iter(|| black_box(world.snapshot().expect("a world snapshots")))
     });
     group.bench_function("restore", |b| {
-        b.iter(|| target.restore(black_box(&bytes)).unwrap())
+        b.iter(|| {
+            target
+                .restore(black_box(&bytes))
+                .expect("the world's own snapshot restores")
+        })
     });
     group.bench_function("snapshot + restore", |b| {
-        b.iter(|| target.restore(&world.snapshot().unwrap()).unwrap())
+        b.iter(|| {
+            target
+                .restore(&world.snapshot().expect("a world snapshots"))
+                .expect("the world's own snapshot restores")
+        })
     });
     group.bench_function("clone", |b| b.iter(|| black_box(world.clone())));
     let hold = vec![[0.0; 4]; world.num_uavs()];
     group.bench_function("decision step", |b| {
         b.iter_batched(
             || world.clone(),
-            |mut w| black_box(w.step(&hold).unwrap()),
+            |mut w| black_box(w.step(&hold).expect("holding still is a valid action")),
             criterion::BatchSize::SmallInput,
         )
     });

@@ -31,7 +31,8 @@ fn main() {
     let mut never = || false;
     let start = Instant::now();
     let known = |o| world.obstacle_known(o).unwrap_or(false);
-    let grid = OccupancyGrid::new(&world, &params, known, &mut Poll::new(&mut never)).unwrap();
+    let grid = OccupancyGrid::new(&world, &params, known, &mut Poll::new(&mut never))
+        .expect("the hook never interrupts");
     let grid_s = start.elapsed().as_secs_f64();
     println!(
         "occupancy grid: {} cells ({:?}), {} obstacles: {grid_s:.2} s",
@@ -39,12 +40,13 @@ fn main() {
         grid.dims(),
         grid.num_included()
     );
-    let q = world.configuration(0).unwrap();
+    let q = world.configuration(0).expect("UAV 0 exists");
     let source = grid
         .cell_of(&[q[0], q[1], q[2]].into())
         .expect("uav_0 is inside");
     let start = Instant::now();
-    DistanceField::new(&grid, &[source], &mut Poll::new(&mut never)).unwrap();
+    DistanceField::new(&grid, &[source], &mut Poll::new(&mut never))
+        .expect("the hook never interrupts");
     let field_s = start.elapsed().as_secs_f64();
     println!("one distance field from one cell over the whole grid: {field_s:.2} s");
     let r = world.num_uavs();
@@ -56,7 +58,7 @@ fn main() {
                 false
             };
             let start = Instant::now();
-            team(&mut count).unwrap();
+            team(&mut count).expect("the counting hook never interrupts");
             let s = start.elapsed().as_secs_f64();
             let work = polls as f64 * WORK_PER_POLL as f64;
             println!(
@@ -68,11 +70,13 @@ fn main() {
         );
         };
     let mut actions = vec![[0.0; 4]; r];
-    let mut greedy = InformativeGreedyTeam::new(r, params.clone()).unwrap();
+    let mut greedy =
+        InformativeGreedyTeam::new(r, params.clone()).expect("the default parameters are valid");
     decide("informative greedy", &mut |hook| {
         greedy.act_interruptible(&world, &mut actions, hook)
     });
-    let mut oracle = OracleTeam::new(r, 0, params.clone()).unwrap();
+    let mut oracle =
+        OracleTeam::new(r, 0, params.clone()).expect("the default parameters are valid");
     decide("privileged routing", &mut |hook| {
         oracle.act_interruptible(&world, &mut actions, hook)
     });

@@ -9,20 +9,38 @@
 pub enum Error {
     /// A constructor or function argument is out of its domain (`field` names it).
     #[error("{field}: {message}")]
-    InvalidParameter { field: String, message: String },
+    InvalidParameter {
+        /// The argument at fault.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
 
     /// A reading that has zero probability under the current belief and sensor model: Bayes'
     /// rule (eq. (4)) has no posterior for it.
     #[error("reading {reading}: impossible under the current belief and sensor model (p(z) = 0)")]
-    ImpossibleReading { reading: i64 },
+    ImpossibleReading {
+        /// The reading (a sensor label).
+        reading: i64,
+    },
 
     /// A scenario file or override is malformed; `path` is the field path (e.g. `uavs[1].sensor.sigma`).
     #[error("{path}: {message}")]
-    Scenario { path: String, message: String },
+    Scenario {
+        /// The field path.
+        path: String,
+        /// What is wrong with the field.
+        message: String,
+    },
 
     /// An action for an agent is malformed (wrong length, not finite, unknown agent).
     #[error("{agent}: {message}")]
-    InvalidAction { agent: String, message: String },
+    InvalidAction {
+        /// The agent whose action it is.
+        agent: String,
+        /// What is wrong with the action.
+        message: String,
+    },
 
     /// The call does not fit the environment's state (e.g. stepping before reset or after the end).
     #[error("{0}")]

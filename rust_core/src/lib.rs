@@ -10,9 +10,10 @@
 //!   controller and reference smoother, the planning model of eq. (2), commands and vehicles.
 //! - [`geometry`]: parry shapes, distances with gradients over q (the planner's ρ, ζ), line of
 //!   sight, broad phase.
-//! - [`scenario`]: the scenario schema (TOML), validation, built-ins and the generator.
+//! - [`scenario`]: the scenario schema (TOML) with the observation schema (slots, layouts),
+//!   validation, limits, built-ins and the generator.
 //! - [`world`]: the multi-UAV world and its step engine (sensing, dwell, collisions, discovery).
-//! - [`observation`]: agents' observations and the global state, with exported layouts.
+//! - [`observation`]: agents' observations and the global state, written into those layouts.
 //! - [`batch`]: N worlds stepped in parallel into caller buffers, with auto-reset.
 //! - [`planner`]: the APF planner: potentials (eq. (8)-(11)), high-level control (eq. (12)),
 //!   the mode planner and the minimum-escaping roadmap.
@@ -23,9 +24,10 @@
 //! - [`interrupt`]: the hook long calls poll to stop early (Ctrl-C from Python).
 //! - [`seeding`]: the one seeded generator of an episode (scenario validation and the world share it).
 //!
-//! Layering, bottom up (each imports only what is below it, tests aside): `error`, `interrupt`, `snapshot`,
-//! `seeding`, `geometry`, `info` → `flight`, `planner` → `scenario` (with `observation`'s layout
-//! size) → `world` → `observation` → `policies` → `batch`.
+//! Layering, bottom up (each imports only the modules before it, test code aside; the test
+//! `tests/layering.rs` enforces this list): `error`, `interrupt`, `snapshot`, `seeding`,
+//! `geometry`, `info`, `flight`, `planner`, `scenario` (with the observation schema), `world`,
+//! `observation`, `policies`, `batch`.
 
 pub mod batch;
 pub mod error;

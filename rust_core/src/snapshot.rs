@@ -37,12 +37,19 @@ pub const CRATE_VERSION: &str = env!("CARGO_PKG_VERSION");
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Kind {
+    /// A `World`.
     World = 1,
+    /// A `BatchWorld`.
     BatchWorld = 2,
+    /// An `ApfTeam`.
     ApfTeam = 3,
+    /// A `Vehicle`.
     Vehicle = 4,
+    /// A `BatchApf`.
     BatchApf = 5,
+    /// A `SensorModel`.
     SensorModel = 6,
+    /// A `Belief`.
     Belief = 7,
     /// A pickled `BatchWorld`'s output buffers (the bindings' part of its pickle).
     BatchOutputs = 8,

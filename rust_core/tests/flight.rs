@@ -17,7 +17,7 @@ fn full_vehicle() -> Vehicle {
         DynamicsMode::Full,
         DEFAULT_PHYSICS_DT,
     )
-    .unwrap()
+    .expect("the test airframe and limits are valid")
 }
 
 fn kinematic_vehicle() -> Vehicle {
@@ -27,7 +27,7 @@ fn kinematic_vehicle() -> Vehicle {
         DynamicsMode::Kinematic,
         DEFAULT_PHYSICS_DT,
     )
-    .unwrap()
+    .expect("the test airframe and limits are valid")
 }
 
 fn rng() -> ChaCha8Rng {
@@ -189,7 +189,7 @@ fn step_response(offset: Vector3<f64>, seconds: f64) -> (f64, f64, f64) {
         offset,
         yaw_offset: 0.0,
     })
-    .unwrap();
+    .expect("a finite waypoint command");
     let goal = start + offset;
     let direction = offset.normalize();
     let mut rng = rng();

@@ -12,9 +12,9 @@ fn builtin(name: &str) -> Scenario {
     let text = BUILTIN_SCENARIOS
         .iter()
         .find(|(n, _)| *n == name)
-        .unwrap()
+        .expect("the fuzzed scenarios are built-ins")
         .1;
-    Scenario::from_toml(text).unwrap()
+    Scenario::from_toml(text).expect("a built-in scenario parses")
 }
 
 fn hostile_value() -> impl Strategy<Value = Value> {
@@ -80,9 +80,11 @@ fn set(table: &mut Table, path: &[String], value: Value) {
 
 fn uav_table(scenario: &Scenario) -> Table {
     // uavs[0] as a table, so edits reach the per-UAV fields (airframe, sensor, fov, limits).
-    let table = scenario.to_table().unwrap();
+    let table = scenario
+        .to_table()
+        .expect("a scenario serialises to a table");
     match table.get("uavs") {
-        Some(Value::Array(items)) => items[0].as_table().unwrap().clone(),
+        Some(Value::Array(items)) => items[0].as_table().expect("uavs holds tables").clone(),
         _ => unreachable!(),
     }
 }

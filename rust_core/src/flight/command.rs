@@ -88,20 +88,34 @@ impl FromStr for DynamicsMode {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Command {
     /// Translational acceleration (m/s², world frame) and yaw acceleration (rad/s²).
-    Accel { accel: Vector3<f64>, yaw_accel: f64 },
+    Accel {
+        /// m/s², world frame.
+        accel: Vector3<f64>,
+        /// rad/s².
+        yaw_accel: f64,
+    },
     /// Velocity (m/s, world frame) and yaw rate (rad/s).
     Velocity {
+        /// m/s, world frame.
         velocity: Vector3<f64>,
+        /// rad/s.
         yaw_rate: f64,
     },
     /// Position offset (m, world frame) and yaw offset (rad) from the vehicle's position and
     /// yaw at the time the command is set.
     Waypoint {
+        /// m, world frame.
         offset: Vector3<f64>,
+        /// rad.
         yaw_offset: f64,
     },
     /// Collective thrust (N) and body torque (N·m).
-    ThrustTorque { thrust: f64, torque: Vector3<f64> },
+    ThrustTorque {
+        /// Collective thrust, N.
+        thrust: f64,
+        /// Body-frame torque, N·m.
+        torque: Vector3<f64>,
+    },
 }
 
 impl Command {

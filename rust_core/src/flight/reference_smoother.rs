@@ -43,16 +43,25 @@ impl Reference {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum SmootherTarget {
     /// A position (m) and an unwrapped yaw (rad): 4th-order / 2nd-order filters.
-    Position { position: Vector3<f64>, yaw: f64 },
+    Position {
+        /// m, world frame.
+        position: Vector3<f64>,
+        /// Unwrapped, rad.
+        yaw: f64,
+    },
     /// A velocity (m/s) and a yaw rate (rad/s): 3rd-order / 1st-order filters on the rates.
     Velocity {
+        /// m/s, world frame.
         velocity: Vector3<f64>,
+        /// rad/s.
         yaw_rate: f64,
     },
     /// An acceleration (m/s²) and a yaw acceleration (rad/s²): 2nd-order filter on the
     /// acceleration; the yaw acceleration is applied as is.
     Acceleration {
+        /// m/s², world frame.
         acceleration: Vector3<f64>,
+        /// rad/s².
         yaw_accel: f64,
     },
 }

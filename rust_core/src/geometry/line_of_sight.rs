@@ -7,9 +7,11 @@ use super::shape::Geometry;
 /// A set of placed shapes (obstacles, or targets) with their broad phase, for line-of-sight,
 /// collision and discovery queries.
 pub struct ObstacleSet<'a> {
+    /// The shapes, each in its body's frame.
     pub shapes: &'a [Geometry],
     /// World pose of the body carrying each shape.
     pub poses: &'a [Isometry3<f64>],
+    /// The broad phase over the placed shapes' bounding boxes (same indices).
     pub broad_phase: &'a BroadPhase,
 }
 

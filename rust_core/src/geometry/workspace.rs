@@ -6,11 +6,14 @@ use parry3d_f64::na::{Point3, Vector3};
 /// otherwise has left the workspace.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Workspace {
+    /// The lowest corner, m (its z is the ground).
     pub min: Point3<f64>,
+    /// The highest corner, m.
     pub max: Point3<f64>,
 }
 
 impl Workspace {
+    /// The box from corner `min` to corner `max` (m; the scenario checks `min < max`).
     pub fn new(min: [f64; 3], max: [f64; 3]) -> Self {
         Workspace {
             min: Point3::from(min),

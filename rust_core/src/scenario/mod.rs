@@ -12,6 +12,7 @@
 mod budget;
 mod builtin;
 mod communication;
+mod field_checks;
 mod field_error;
 mod generator;
 mod io;
@@ -19,9 +20,13 @@ mod limits;
 mod observation_config;
 mod observation_layout;
 mod schema;
+mod spec_objects;
 mod start_region;
 mod strict;
 mod validate;
+mod validate_objects;
+mod validate_settings;
+mod validate_uav;
 
 pub use crate::planner::PlannerParams;
 pub use budget::{BudgetSpec, MAX_DISTANCE_BUDGET};

@@ -208,18 +208,28 @@ pub enum OutsideRangeSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SensorSpec {
     /// Reading centred on the class with std `sigma` (classes), over `1..=K`.
-    Gaussian { sigma: f64 },
+    Gaussian {
+        /// Standard deviation, classes (> 0).
+        sigma: f64,
+    },
     /// Precise (std `sigma`) for classes in `[lo, hi]`; `outside` (default `confined`) says what
     /// other classes read.
     RangeLimited {
+        /// Lowest precisely read class.
         lo: i64,
+        /// Highest precisely read class.
         hi: i64,
+        /// Standard deviation inside `[lo, hi]`, classes (> 0).
         sigma: f64,
+        /// What classes outside `[lo, hi]` read.
         #[serde(default)]
         outside: OutsideRangeSpec,
     },
     /// Explicit confusion matrix: `matrix[x − 1][j] = p(z = j + 1 | x)`, K rows each summing to 1.
-    Table { matrix: Vec<Vec<f64>> },
+    Table {
+        /// K rows of K reading probabilities, each row summing to 1.
+        matrix: Vec<Vec<f64>>,
+    },
 }
 
 /// A field of view in the body frame (x forward, z up; the sensor origin is the body origin),
@@ -228,26 +238,39 @@ pub enum SensorSpec {
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum FovSpec {
     /// Downward cone: apex at the sensor, half-angle `half_angle` rad, cut at depth `range` m.
-    Cone { half_angle: f64, range: f64 },
+    Cone {
+        /// Half-angle, rad.
+        half_angle: f64,
+        /// Depth, m.
+        range: f64,
+    },
     /// Ball of `radius` m centred at `center` (body frame, m; default `[0, 0, 0]`).
     Ball {
+        /// Radius, m.
         radius: f64,
+        /// Centre in the body frame, m.
         #[serde(default)]
         center: [f64; 3],
     },
     /// Box of `half_extents` m centred at `center` (body frame, m).
     Box {
+        /// Half-sizes along the body axes, m.
         half_extents: [f64; 3],
+        /// Centre in the body frame, m.
         #[serde(default)]
         center: [f64; 3],
     },
     /// Downward rectangular frustum: half-angles about the body y (`half_angle_x`) and x
     /// (`half_angle_y`) axes, rad, between depths `near` (default 0) and `range` m.
     Frustum {
+        /// Half-angle about the body y axis, rad.
         half_angle_x: f64,
+        /// Half-angle about the body x axis, rad.
         half_angle_y: f64,
+        /// Near depth, m.
         #[serde(default)]
         near: f64,
+        /// Far depth, m.
         range: f64,
     },
 }
@@ -258,18 +281,37 @@ pub enum FovSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// Ball of `radius` m.
-    Ball { radius: f64 },
+    Ball {
+        /// Radius, m.
+        radius: f64,
+    },
     /// Box of `half_extents` m.
-    Cuboid { half_extents: [f64; 3] },
+    Cuboid {
+        /// Half-sizes along the object's axes, m.
+        half_extents: [f64; 3],
+    },
     /// Vertical cylinder of `radius` m and `half_height` m.
-    Cylinder { radius: f64, half_height: f64 },
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Half-height, m.
+        half_height: f64,
+    },
     /// Vertical capsule: segment of half-length `half_height` m swept by `radius` m.
-    Capsule { radius: f64, half_height: f64 },
+    Capsule {
+        /// Radius, m.
+        radius: f64,
+        /// Half-length of the segment, m.
+        half_height: f64,
+    },
     /// Wall: a box `length` m along the object's x axis, `thickness` m along y, `height` m along z
     /// (centred on the position like every shape).
     Wall {
+        /// Along x, m.
         length: f64,
+        /// Along y, m.
         thickness: f64,
+        /// Along z, m.
         height: f64,
     },
 }
@@ -347,8 +389,16 @@ pub enum MotionSpec {
     #[default]
     Static,
     /// Constant `velocity` (m/s), reflected off the workspace faces (its bounding box bounces).
-    Bounce { velocity: [f64; 3] },
+    Bounce {
+        /// m/s, world frame.
+        velocity: [f64; 3],
+    },
     /// Loops through `points` (m; the initial position is where it starts, then it heads to
     /// `points[0]`, …, back to the start) at `speed` m/s.
-    Waypoints { points: Vec<[f64; 3]>, speed: f64 },
+    Waypoints {
+        /// Points visited in order, m.
+        points: Vec<[f64; 3]>,
+        /// m/s (> 0).
+        speed: f64,
+    },
 }

@@ -3,7 +3,9 @@ use super::contact::CollisionWith;
 /// A target or an obstacle, by its index in the scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObjectRef {
+    /// Target `targets[i]`.
     Target(usize),
+    /// Obstacle `obstacles[i]`.
     Obstacle(usize),
 }
 
@@ -14,29 +16,43 @@ pub enum Event {
     /// UAV `uav` measured target `target`: the sensor's `reading` label, and the entropy the
     /// shared belief lost, bits (negative when a surprising reading spreads it).
     Measurement {
+        /// The measuring UAV.
         uav: usize,
+        /// The target measured.
         target: usize,
+        /// The reading's label.
         reading: i64,
+        /// Entropy the shared belief lost, bits.
         bits: f64,
+        /// The sub-step.
         substep: u32,
     },
     /// UAV `uav` collided and is disabled from now on.
     Collision {
+        /// The disabled UAV.
         uav: usize,
+        /// What it hit.
         with: CollisionWith,
+        /// The sub-step.
         substep: u32,
     },
     /// UAV `uav` discovered an object it did not know of (it came within the detection range).
     Discovery {
+        /// The discovering UAV.
         uav: usize,
+        /// The object discovered.
         object: ObjectRef,
+        /// The sub-step.
         substep: u32,
     },
     /// UAV `uav` received `records` records it did not hold, in the exchange at the end of the
     /// step (`communication.mode = "range"`; `substep` is the step's last).
     Sync {
+        /// The receiving UAV.
         uav: usize,
+        /// Records new to it.
         records: u64,
+        /// The step's last sub-step.
         substep: u32,
     },
 }

@@ -22,7 +22,12 @@ use super::beliefs::SharedBeliefs;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Record {
     /// A reading of `target`: column `reading` of the originating UAV's sensor model.
-    Measurement { target: u32, reading: u32 },
+    Measurement {
+        /// The target's index.
+        target: u32,
+        /// The reading's column in the originating UAV's sensor model.
+        reading: u32,
+    },
     /// The originating UAV discovered target `0`.
     TargetFound(u32),
     /// The originating UAV discovered obstacle `0`.

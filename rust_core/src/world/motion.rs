@@ -6,15 +6,20 @@ use crate::scenario::MotionSpec;
 /// The runtime state of an obstacle's motion (see [`MotionSpec`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum ObstacleMotion {
+    /// Never moves.
     Static,
     /// Constant velocity (m/s), reflected off the workspace faces.
     Bounce {
+        /// m/s, world frame.
         velocity: Vector3<f64>,
     },
     /// Loop `points` at `speed` m/s; `next` indexes the point being headed for.
     Waypoints {
+        /// The points, m.
         points: Vec<Vector3<f64>>,
+        /// m/s.
         speed: f64,
+        /// Index of the point headed for.
         next: usize,
     },
 }

@@ -38,6 +38,7 @@ pub struct PilotProgress {
 }
 
 impl GridPilot {
+    /// A pilot for `world`'s UAVs, every UAV free (holding no target), flying over `fields`.
     pub fn new(world: &World, params: &BaselineParams, fields: TargetFields) -> GridPilot {
         GridPilot {
             params: params.clone(),

@@ -11,9 +11,13 @@ use crate::Result;
 /// information is rewarded. Only pairs with value > 0 and finite lengths are visited.
 #[derive(Debug, Clone)]
 pub struct RouteProblem {
+    /// `value[u][t]`: bits UAV `u` gains at target `t`.
     pub value: Vec<Vec<f64>>,
+    /// `start[u][t]`: path length from UAV `u` to target `t`, m.
     pub start: Vec<Vec<f64>>,
+    /// `between[u][a][b]`: path length from target `a` to `b` for UAV `u`, m.
     pub between: Vec<Vec<Vec<f64>>>,
+    /// Distance per UAV over which information is rewarded, m.
     pub horizon: f64,
 }
 
