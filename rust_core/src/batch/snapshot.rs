@@ -289,8 +289,9 @@ mod tests {
     }
 
     /// A batch of `worlds` kinematic `paper_single` worlds whose decision lasts `substeps`
-    /// physics sub-steps, interrupted at the first poll: every world as it was.
-    fn interrupted_step_changes_nothing(worlds: usize, substeps: u32) {
+    /// physics sub-steps, its hook saying stop when first asked: interrupted (`true`), every
+    /// world is as it was; `false` when the step ended before the hook was asked.
+    fn interrupted_step_changes_nothing(worlds: usize, substeps: u32) -> bool {
         let mut scenario = Scenario::builtin("paper_single").unwrap();
         scenario.physics_dt = 0.002;
         scenario.decision_period = 0.002 * f64::from(substeps);
@@ -308,6 +309,9 @@ mod tests {
             polls += 1;
             true
         });
+        if result.is_ok() && polls == 0 {
+            return false;
+        }
         assert_eq!(
             result,
             Err(Error::Interrupted),
@@ -319,13 +323,25 @@ mod tests {
             before,
             "{worlds} worlds x {substeps}"
         );
+        true
     }
 
     #[test]
     fn an_interrupted_long_step_leaves_every_world_as_it_was() {
-        // Worlds long enough to poll themselves (10^6 sub-steps each), and many worlds too short
-        // to (16,000 sub-steps, under one poll's work) that the batch puts back.
-        interrupted_step_changes_nothing(4, 1_000_000);
-        interrupted_step_changes_nothing(512, 16_000);
+        // Worlds long enough to poll themselves (10^6 sub-steps each): they stop at their next
+        // poll once the hook has said so (one poll interval in), far from their end.
+        assert!(interrupted_step_changes_nothing(4, 1_000_000));
+        // Worlds too short to poll (16,000 sub-steps, under one poll's work), run to their end
+        // and put back by the batch: the step must outlast one poll interval for the hook to be
+        // asked, so the batch doubles until it does (dozens of worlds in debug builds, hundreds
+        // in release ones), instead of always paying for the largest.
+        let mut worlds = 16;
+        while !interrupted_step_changes_nothing(worlds, 16_000) {
+            worlds *= 2;
+            assert!(
+                worlds <= 4096,
+                "{worlds} worlds stepped within one poll interval"
+            );
+        }
     }
 }

@@ -14,6 +14,7 @@ mod planning_model;
 mod reference_smoother;
 mod rigid_body;
 mod vehicle;
+mod vehicle_limits;
 mod velocity_tracking;
 
 pub use action_head::{desired_velocity, tracked_velocity_action, ActionHead};
@@ -25,9 +26,10 @@ pub use geometric_controller::{
 pub use planning_model::planning_model_step;
 pub use reference_smoother::{Reference, ReferenceSmoother, SmootherState, SmootherTarget};
 pub use rigid_body::{hat, vee, wrap_angle, RigidBody, VehicleState};
-pub use vehicle::{
-    check_actuator_limits, check_physics_dt, Vehicle, VehicleMotion, DEFAULT_PHYSICS_DT,
-    DIVERGENCE_DISTANCE, DIVERGENCE_SPEED, MAX_PHYSICS_DT, MAX_RATE_TIMES_DT,
+pub use vehicle::{Vehicle, VehicleMotion, DEFAULT_PHYSICS_DT};
+pub use vehicle_limits::{
+    check_actuator_limits, check_physics_dt, DIVERGENCE_DISTANCE, DIVERGENCE_SPEED, MAX_PHYSICS_DT,
+    MAX_RATE_TIMES_DT,
 };
 pub use velocity_tracking::{
     bound_acceleration, command_for_acceleration, tracking_acceleration, velocity_for_acceleration,

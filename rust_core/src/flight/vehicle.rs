@@ -1,15 +1,20 @@
-//! One UAV: the command it holds, and the model that advances it (docs/task.md, docs/environments.md).
+//! One UAV: the command it holds and what it reports (docs/task.md, docs/environments.md); its
+//! integration is in `vehicle/substep.rs`, its evolving state in `vehicle/motion.rs`.
 use nalgebra::{UnitQuaternion, Vector3};
-use rand::Rng;
-use rand_distr::{Distribution, StandardNormal};
 
 use super::airframe::AirframeParams;
 use super::command::{Command, CommandKind, CommandLimits, DynamicsMode};
 use super::geometric_controller::{GeometricController, ThrustTorque};
-use super::planning_model::planning_model_step;
-use super::reference_smoother::{Reference, ReferenceSmoother, SmootherState, SmootherTarget};
+use super::reference_smoother::{Reference, ReferenceSmoother, SmootherTarget};
 use super::rigid_body::{wrap_angle, RigidBody, VehicleState};
+use super::vehicle_limits::{check_actuator_limits, check_physics_dt};
 use crate::{Error, Result};
+
+// The motion snapshot and the sub-step integration read the vehicle's private fields.
+mod motion;
+mod substep;
+
+pub use motion::VehicleMotion;
 
 /// Default physics sub-step (s): 200 Hz, the scenarios' default too (PyFlyt runs 240 Hz, gym-pybullet-drones
 /// 240 Hz); every flight test bound holds at it. The Crazyflie's own attitude loop runs at 500 Hz:
@@ -24,7 +29,7 @@ pub const DEFAULT_PHYSICS_DT: f64 = 0.005;
 /// and torque drive the rigid body of eq. (1) (RK4, controller held over the sub-step).
 /// `thrust_torque` commands bypass smoother and controller and drive eq. (1) directly.
 ///
-/// **Kinematic** mode: eq. (2) ([`planning_model_step`]) advanced every sub-step with
+/// **Kinematic** mode: eq. (2) ([`planning_model_step`](super::planning_model_step)) advanced every sub-step with
 /// `u` chosen by command kind, then clamped per component to `±max_accel` (`±max_yaw_accel`
 /// for θ) and so that the speed stays within `max_speed` (`max_yaw_rate`):
 /// - accel: `u` is the command;
@@ -59,95 +64,6 @@ pub struct Vehicle {
     last_applied: ThrustTorque,
     /// Set when a sub-step diverged (see [`diverged`](Self::diverged)); cleared by a reset.
     diverged: bool,
-}
-
-/// Largest physics sub-step accepted, s.
-pub const MAX_PHYSICS_DT: f64 = 1.0;
-/// Largest `physics_dt × fastest rate` accepted (see [`AirframeParams::fastest_rate`]): the
-/// explicit integration of a loop of rate ω is stable and accurate only for ω·dt well below 1.
-pub const MAX_RATE_TIMES_DT: f64 = 0.5;
-
-/// Checks `physics_dt` for a vehicle of `params` in `mode`: finite, in (0, [`MAX_PHYSICS_DT`]],
-/// and fine enough for the airframe's fastest loop (`physics_dt × fastest_rate ≤`
-/// [`MAX_RATE_TIMES_DT`]). The error names `physics_dt`.
-pub fn check_physics_dt(
-    params: &AirframeParams,
-    mode: DynamicsMode,
-    physics_dt: f64,
-) -> Result<()> {
-    if !(physics_dt.is_finite() && physics_dt > 0.0 && physics_dt <= MAX_PHYSICS_DT) {
-        return Err(Error::param(
-            "physics_dt",
-            format!("must be finite, > 0 and <= {MAX_PHYSICS_DT} s, got {physics_dt}"),
-        ));
-    }
-    let fastest = params.fastest_rate(mode);
-    if physics_dt * fastest > MAX_RATE_TIMES_DT {
-        return Err(Error::param(
-            "physics_dt",
-            format!(
-                "{physics_dt} s is too coarse for this airframe's controller: physics_dt x its \
-                 fastest rate ({fastest:.4} 1/s) must be <= {MAX_RATE_TIMES_DT}"
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// Speed beyond which a vehicle counts as diverged, m/s (no airframe of this engine flies
-/// near it; a numerically unstable integration passes it within a few sub-steps).
-pub const DIVERGENCE_SPEED: f64 = 1.0e3;
-/// Distance from the origin beyond which a vehicle counts as diverged, m.
-pub const DIVERGENCE_DISTANCE: f64 = 1.0e7;
-
-/// The evolving part of a [`Vehicle`] (what a snapshot keeps): its state, the command in force
-/// and the smoother's filters. Parameters, limits, mode and the derived controller and filter
-/// matrices are not part of it: they come from the vehicle it is restored into.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct VehicleMotion {
-    state: VehicleState,
-    configuration: [f64; 4],
-    configuration_rate: [f64; 4],
-    command: Command,
-    target: Option<SmootherTarget>,
-    goal: [f64; 4],
-    last_applied: ThrustTorque,
-    smoother: SmootherState,
-    diverged: bool,
-}
-
-fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    StandardNormal.sample(rng)
-}
-
-#[cfg(test)]
-impl VehicleMotion {
-    /// The rigid-body state, for tests that forge snapshots.
-    pub(crate) fn state_mut(&mut self) -> &mut VehicleState {
-        &mut self.state
-    }
-}
-
-/// `limits.max_thrust` / `limits.max_torque` at most the airframe's (see
-/// [`CommandLimits::for_airframe`]); the error names the field. Scenario validation runs the same
-/// check, so a scenario that validates builds its vehicles.
-pub fn check_actuator_limits(params: &AirframeParams, limits: &CommandLimits) -> Result<()> {
-    let actuator_limits = [
-        ("max_thrust", limits.max_thrust, params.max_thrust, "N"),
-        ("max_torque", limits.max_torque, params.max_torque, "N·m"),
-    ];
-    for (name, commanded, airframe, unit) in actuator_limits {
-        if commanded > airframe {
-            return Err(Error::param(
-                format!("limits.{name}"),
-                format!(
-                    "{commanded} {unit} exceeds the airframe's {name} {airframe} {unit} \
-                     (use CommandLimits::for_airframe)"
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
 
 impl Vehicle {
@@ -238,77 +154,6 @@ impl Vehicle {
         self.configuration_rate = [v.x, v.y, v.z, state.body_rate.z];
         self.target = None;
         self.set_command(Command::zero(CommandKind::Waypoint))
-    }
-
-    /// The vehicle's evolving state (see [`VehicleMotion`]).
-    pub fn motion(&self) -> VehicleMotion {
-        VehicleMotion {
-            state: self.state,
-            configuration: self.configuration,
-            configuration_rate: self.configuration_rate,
-            command: self.command,
-            target: self.target,
-            goal: self.goal,
-            last_applied: self.last_applied,
-            smoother: self.smoother.chain_state(),
-            diverged: self.diverged,
-        }
-    }
-
-    /// Continues from `motion` (from [`motion`](Self::motion) of a vehicle of the same build):
-    /// bit-identically the vehicle it was taken from. Errors, with nothing changed:
-    /// [`Error::Snapshot`] for a non-finite number or a command this vehicle's mode cannot hold.
-    pub fn set_motion(&mut self, motion: &VehicleMotion) -> Result<()> {
-        let m = motion;
-        let s = &m.state;
-        let target = m.target.map(|t| match t {
-            SmootherTarget::Position { position, yaw } => (position, yaw),
-            SmootherTarget::Velocity { velocity, yaw_rate } => (velocity, yaw_rate),
-            SmootherTarget::Acceleration {
-                acceleration,
-                yaw_accel,
-            } => (acceleration, yaw_accel),
-        });
-        let command = m.command.components();
-        let numbers = s
-            .position
-            .iter()
-            .chain(s.velocity.iter())
-            .chain(s.attitude.quaternion().coords.iter())
-            .chain(s.body_rate.iter())
-            .chain(m.configuration.iter())
-            .chain(m.configuration_rate.iter())
-            .chain(m.goal.iter())
-            .chain(command.iter())
-            .chain(std::iter::once(&m.last_applied.thrust))
-            .chain(m.last_applied.torque.iter())
-            .copied()
-            .chain(target.into_iter().flat_map(|(v, x)| [v.x, v.y, v.z, x]))
-            .chain(m.smoother.values());
-        crate::snapshot::check_finite("vehicle state", numbers)?;
-        let attitude = s.attitude.quaternion().coords;
-        crate::snapshot::check_unit("vehicle attitude", attitude.iter().copied())?;
-        if s.velocity.norm() > DIVERGENCE_SPEED || s.position.norm() > DIVERGENCE_DISTANCE {
-            return Err(Error::Snapshot(format!(
-                "vehicle state beyond the divergence limits ({DIVERGENCE_SPEED} m/s, \
-                 {DIVERGENCE_DISTANCE} m)"
-            )));
-        }
-        if self.mode == DynamicsMode::Kinematic && m.command.kind() == CommandKind::ThrustTorque {
-            return Err(Error::Snapshot(
-                "a kinematic vehicle cannot hold a thrust_torque command".into(),
-            ));
-        }
-        self.state = m.state;
-        self.configuration = m.configuration;
-        self.configuration_rate = m.configuration_rate;
-        self.command = m.command;
-        self.target = m.target;
-        self.goal = m.goal;
-        self.last_applied = m.last_applied;
-        self.smoother.set_chain_state(&m.smoother);
-        self.diverged = m.diverged;
-        Ok(())
     }
 
     /// Sets the command held from now on. Components beyond the limits are clamped (see
@@ -402,187 +247,6 @@ impl Vehicle {
             acceleration,
             yaw_accel: yaw_accel.max(-wy * (r_max + r)).min(wy * (r_max - r)),
         }
-    }
-
-    /// Advances the vehicle by one physics sub-step (see the type's doc for each mode). `rng`
-    /// is drawn from only when process noise is on.
-    ///
-    /// The divergence rule: the body rate is bounded by the airframe's `max_body_rate` (its norm
-    /// scaled down), the kinematic yaw is kept wrapped to (−π, π], and a sub-step that leaves a
-    /// non-finite state, a speed above [`DIVERGENCE_SPEED`] or a distance above
-    /// [`DIVERGENCE_DISTANCE`] is undone: the vehicle stays at its last sound state, at rest, and
-    /// [`diverged`](Self::diverged) is set (the world then disables the UAV with its own
-    /// collision kind). A diverged vehicle no longer moves until it is reset.
-    pub fn substep<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        if self.diverged {
-            return;
-        }
-        let (state, configuration) = (self.state, self.configuration);
-        match self.mode {
-            DynamicsMode::Full => self.substep_full(rng),
-            DynamicsMode::Kinematic => self.substep_kinematic(rng),
-        }
-        if !self.is_sound() {
-            self.state = VehicleState {
-                velocity: Vector3::zeros(),
-                body_rate: Vector3::zeros(),
-                ..state
-            };
-            self.configuration = configuration;
-            self.configuration_rate = [0.0; 4];
-            self.last_applied = ThrustTorque {
-                thrust: 0.0,
-                torque: Vector3::zeros(),
-            };
-            self.diverged = true;
-        }
-    }
-
-    /// Whether the state after a sub-step is finite and within the divergence bounds.
-    fn is_sound(&self) -> bool {
-        let (position, velocity) = match self.mode {
-            DynamicsMode::Full => {
-                let s = &self.state;
-                let q = s.attitude.quaternion();
-                if !(s.body_rate.iter().all(|x| x.is_finite())
-                    && q.coords.iter().all(|x| x.is_finite()))
-                {
-                    return false;
-                }
-                (s.position, s.velocity)
-            }
-            DynamicsMode::Kinematic => {
-                let (q, r) = (&self.configuration, &self.configuration_rate);
-                if !(q[3].is_finite() && r[3].is_finite()) {
-                    return false;
-                }
-                (
-                    Vector3::new(q[0], q[1], q[2]),
-                    Vector3::new(r[0], r[1], r[2]),
-                )
-            }
-        };
-        let (thrust, torque) = (self.last_applied.thrust, self.last_applied.torque);
-        position
-            .iter()
-            .chain(velocity.iter())
-            .all(|x| x.is_finite())
-            && thrust.is_finite()
-            && torque.iter().all(|x| x.is_finite())
-            && velocity.norm() <= DIVERGENCE_SPEED
-            && position.norm() <= DIVERGENCE_DISTANCE
-    }
-
-    /// Whether a sub-step diverged since the last reset (see [`substep`](Self::substep)).
-    pub fn diverged(&self) -> bool {
-        self.diverged
-    }
-
-    fn substep_full<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        let applied = match (self.target, self.command) {
-            (Some(target), command) => {
-                let target = match command {
-                    Command::Accel { accel, yaw_accel } => {
-                        let governed = self.governed_acceleration(&accel, yaw_accel);
-                        self.smoother.aim(&governed);
-                        governed
-                    }
-                    _ => target,
-                };
-                let out = self
-                    .controller
-                    .control(&self.state, &self.smoother.reference());
-                self.smoother.advance(&target);
-                out
-            }
-            (None, Command::ThrustTorque { thrust, torque }) => ThrustTorque { thrust, torque },
-            (None, _) => unreachable!("every tracked command has a target"),
-        };
-        let noise = &self.params.process_noise;
-        let mut force_noise = Vector3::zeros();
-        let mut torque = applied.torque;
-        if noise.force_std > 0.0 {
-            force_noise = Vector3::from_fn(|_, _| standard_normal(rng)) * noise.force_std;
-        }
-        if noise.torque_std > 0.0 {
-            torque += Vector3::from_fn(|_, _| standard_normal(rng)) * noise.torque_std;
-        }
-        self.state = self.body.step(
-            &self.state,
-            applied.thrust,
-            &torque,
-            &force_noise,
-            self.physics_dt,
-        );
-        let rate = self.state.body_rate.norm();
-        if rate > self.params.max_body_rate {
-            self.state.body_rate *= self.params.max_body_rate / rate;
-        }
-        self.last_applied = applied;
-    }
-
-    fn substep_kinematic<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        let dt = self.physics_dt;
-        let (q, rate) = (self.configuration, self.configuration_rate);
-        let c = &self.params.controller;
-        let mut u = match self.command {
-            Command::Accel { accel, yaw_accel } => [accel.x, accel.y, accel.z, yaw_accel],
-            Command::Velocity { velocity, yaw_rate } => {
-                let wanted = [velocity.x, velocity.y, velocity.z, yaw_rate];
-                std::array::from_fn(|i| (wanted[i] - rate[i]) / dt)
-            }
-            Command::Waypoint { .. } => std::array::from_fn(|i| {
-                let w = if i < 3 {
-                    c.smoother_bandwidth
-                } else {
-                    c.yaw_smoother_bandwidth
-                };
-                w * w * (self.goal[i] - q[i]) - 2.0 * w * rate[i]
-            }),
-            Command::ThrustTorque { .. } => unreachable!("rejected by set_command"),
-        };
-        let l = &self.limits;
-        for (i, ui) in u.iter_mut().enumerate() {
-            let (a_max, v_max) = if i < 3 {
-                (l.max_accel, l.max_speed)
-            } else {
-                (l.max_yaw_accel, l.max_yaw_rate)
-            };
-            let within_speed = ui.max((-v_max - rate[i]) / dt).min((v_max - rate[i]) / dt);
-            *ui = within_speed.max(-a_max).min(a_max);
-        }
-        let noise = &self.params.process_noise;
-        let mut nu = [0.0; 4];
-        let mut omega = [0.0; 4];
-        for i in 0..4 {
-            let (position_std, rate_std) = if i < 3 {
-                (noise.position_std, noise.velocity_std)
-            } else {
-                (noise.yaw_std, noise.yaw_rate_std)
-            };
-            if position_std > 0.0 {
-                nu[i] = standard_normal(rng) * position_std;
-            }
-            if rate_std > 0.0 {
-                omega[i] = standard_normal(rng) * rate_std;
-            }
-        }
-        let (mut next_q, next_rate) = planning_model_step(&q, &rate, &u, dt, &nu, &omega);
-        // θ kept wrapped (a long yaw-rate command would otherwise lose precision); the waypoint
-        // goal moves by the same whole turns so that the waypoint law is unchanged.
-        let wrapped = wrap_angle(next_q[3]);
-        if wrapped.is_finite() {
-            self.goal[3] += wrapped - next_q[3];
-            next_q[3] = wrapped;
-        }
-        self.configuration = next_q;
-        self.configuration_rate = next_rate;
-        let p = &self.params;
-        let thrust_vector = Vector3::new(u[0], u[1], u[2] + p.gravity) * p.mass;
-        self.last_applied = ThrustTorque {
-            thrust: thrust_vector.norm(),
-            torque: Vector3::new(0.0, 0.0, p.inertia[2] * u[3]),
-        };
     }
 
     /// The physical state. Kinematic mode: position and velocity from q, q'; the attitude is

@@ -11,6 +11,11 @@ use std::fmt::Debug;
 /// (1, 3, 6, 10, ... counted over the whole run, so gaps grow and every decision completes),
 /// each interrupted decision made again until it completes; the actions must be the
 /// reference's at every step. Returns how many calls were interrupted.
+///
+/// It stops once [`ENOUGH_INTERRUPTS`] calls were interrupted and [`ENOUGH_STEPS`] decisions
+/// made (the first builds the grid, the later ones re-use it and plan after flying): the rest
+/// of the 30 steps would check the same again, and the grid searches of small cells take
+/// minutes per run in a debug build.
 fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
     scenario: &str,
     make: impl Fn(usize) -> P,
@@ -57,11 +62,19 @@ fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
             }
         }
         assert_eq!(actions, expected, "step {step}");
+        if interrupted >= ENOUGH_INTERRUPTS && step + 1 >= ENOUGH_STEPS {
+            break;
+        }
         world.step(&actions).unwrap();
         reference_world.step(&expected).unwrap();
     }
     interrupted
 }
+
+/// Interrupted calls after which [`interrupted_team_acts_as_the_untouched_one`] may stop.
+const ENOUGH_INTERRUPTS: usize = 5;
+/// Decisions after which it may stop.
+const ENOUGH_STEPS: usize = 3;
 
 /// Decisions on the generated scenario after the first (which builds the team's grid, a cache
 /// it keeps) interrupted at their last poll (late: once the team has drawn from its route
@@ -142,26 +155,34 @@ fn impatient() -> BaselineParams {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "grid searches of 0.5 m cells take minutes unoptimised: runs in make rust-test"
+)]
 fn an_interrupted_informative_greedy_decision_changes_nothing() {
     for scenario in ["paper_heterogeneous", "generated"] {
         let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
             InformativeGreedyTeam::new(r, impatient()).unwrap()
         });
         assert!(
-            interrupted >= 5,
+            interrupted >= ENOUGH_INTERRUPTS,
             "{scenario}: only {interrupted} calls interrupted"
         );
     }
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "grid searches of 0.5 m cells take minutes unoptimised: runs in make rust-test"
+)]
 fn an_interrupted_oracle_decision_changes_nothing() {
     for scenario in ["paper_heterogeneous", "generated"] {
         let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
             OracleTeam::new(r, 7, impatient()).unwrap()
         });
         assert!(
-            interrupted >= 5,
+            interrupted >= ENOUGH_INTERRUPTS,
             "{scenario}: only {interrupted} calls interrupted"
         );
     }

@@ -22,6 +22,15 @@ pub const BUILTIN_SCENARIOS: [(&str, &str); 3] = [
 
 impl Scenario {
     /// A built-in scenario by name (`paper_single`, `paper_heterogeneous`, `paper_wall`).
+    ///
+    /// ```
+    /// use rust_core::scenario::Scenario;
+    ///
+    /// let single = Scenario::builtin("paper_single").expect("a built-in");
+    /// assert_eq!((single.name.as_str(), single.uavs.len()), ("paper_single", 1));
+    /// assert_eq!(single.targets.len(), 10); // paper Sec. V-A's ten targets
+    /// assert!(Scenario::builtin("paper_double").is_err());
+    /// ```
     pub fn builtin(name: &str) -> Result<Scenario> {
         let (_, text) = BUILTIN_SCENARIOS
             .iter()

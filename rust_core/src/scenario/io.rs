@@ -88,6 +88,23 @@ impl Scenario {
     }
 
     /// Parses and validates TOML text.
+    ///
+    /// Every field but `uavs` has a default; an invalid value is refused with its field path:
+    ///
+    /// ```
+    /// use rust_core::scenario::Scenario;
+    ///
+    /// let text = "num_classes = 4\n[[uavs]]\nposition = [10.0, 10.0, 5.0]\n";
+    /// let scenario = Scenario::from_toml(text).expect("a valid scenario");
+    /// assert_eq!((scenario.num_classes, scenario.uavs.len()), (4, 1));
+    /// assert_eq!(scenario.decision_period, 0.1); // the default
+    ///
+    /// let err = Scenario::from_toml(&text.replace("position = [10.0", "position = [-10.0"));
+    /// match err {
+    ///     Err(rust_core::Error::Scenario { path, .. }) => assert_eq!(path, "uavs[0].position"),
+    ///     other => panic!("a UAV outside the workspace was accepted: {other:?}"),
+    /// }
+    /// ```
     pub fn from_toml(text: &str) -> Result<Scenario> {
         Self::from_toml_with(text, Table::new())
     }

@@ -15,6 +15,23 @@ impl World {
     /// Errors, before anything changes: a finished episode → [`Error::InvalidState`]; a wrong
     /// number of actions or a non-finite entry → [`Error::InvalidAction`] naming the agent
     /// (`uav_3`) and the index.
+    ///
+    /// ```
+    /// use rust_core::scenario::Scenario;
+    /// use rust_core::world::World;
+    ///
+    /// let mut world = World::new(Scenario::builtin("paper_single")?)?;
+    /// let start = world.uav_pose(0)?.translation.vector;
+    /// let outcome = world.step(&[[1.0, 0.0, 0.0, 0.0]])?;
+    /// let moved = (world.uav_pose(0)?.translation.vector - start).norm();
+    /// // One decision period of 20 sub-steps has passed; the path flown is at least the chord.
+    /// assert_eq!((world.steps(), world.substeps_per_step()), (1, 20));
+    /// assert!(moved > 0.0 && outcome.distance_flown[0] >= moved - 1e-12);
+    /// // One action per UAV, or nothing happens.
+    /// assert!(world.step(&[]).is_err());
+    /// assert_eq!(world.steps(), 1);
+    /// # Ok::<(), rust_core::Error>(())
+    /// ```
     pub fn step(&mut self, actions: &[[f64; 4]]) -> Result<StepOutcome> {
         let mut outcome = StepOutcome::default();
         self.step_into(actions, &mut outcome)?;

@@ -3,7 +3,7 @@
 //!
 //! Shared scenario helpers here; the tests, by the concept they check, in the submodules.
 use super::*;
-use crate::scenario::Scenario;
+use crate::scenario::{generate, CommunicationMode, CommunicationSpec, GeneratorSpec, Scenario};
 
 mod action_head;
 mod budget;
@@ -11,6 +11,7 @@ mod collisions;
 mod communication;
 mod episodes;
 mod interrupt;
+mod knowledge_snapshot;
 mod queries;
 mod sensing;
 
@@ -44,4 +45,30 @@ fn world_from(text: &str) -> World {
 
 fn hold(world: &World) -> Vec<[f64; 4]> {
     vec![[0.0; 4]; world.num_uavs()]
+}
+
+/// `scenario` with its `[communication]` table edited by `edit`.
+fn with_radio(mut scenario: Scenario, edit: impl FnOnce(&mut CommunicationSpec)) -> Scenario {
+    edit(&mut scenario.communication);
+    scenario
+}
+
+/// A `range` radio of `radius` m.
+fn range(radius: f64) -> impl FnOnce(&mut CommunicationSpec) {
+    move |c| {
+        c.mode = CommunicationMode::Range;
+        c.radius = radius;
+    }
+}
+
+/// A generated scenario of 8 targets and 4 fixed obstacles.
+fn small_generated(seed: u64, num_uavs: usize) -> Scenario {
+    generate(&GeneratorSpec {
+        num_uavs,
+        num_targets: 8,
+        num_static_obstacles: 4,
+        seed,
+        ..GeneratorSpec::default()
+    })
+    .unwrap()
 }
