@@ -29,9 +29,9 @@ pub const DEFAULT_PHYSICS_DT: f64 = 0.005;
 /// and torque drive the rigid body of eq. (1) (RK4, controller held over the sub-step).
 /// `thrust_torque` commands bypass smoother and controller and drive eq. (1) directly.
 ///
-/// **Kinematic** mode: eq. (2) ([`planning_model_step`](super::planning_model_step)) advanced every sub-step with
-/// `u` chosen by command kind, then clamped per component to `±max_accel` (`±max_yaw_accel`
-/// for θ) and so that the speed stays within `max_speed` (`max_yaw_rate`):
+/// **Kinematic** mode: eq. (2) ([`planning_model_step`](super::planning_model_step)) advanced
+/// every sub-step with `u` chosen by command kind, then clamped per component to `±max_accel`
+/// (`±max_yaw_accel` for θ) and so that the speed stays within `max_speed` (`max_yaw_rate`):
 /// - accel: `u` is the command;
 /// - velocity: `u = (q'_c − q') / dt`, i.e. the commanded rate is reached as fast as the
 ///   acceleration limit allows, without overshoot;
