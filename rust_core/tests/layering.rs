@@ -97,10 +97,7 @@ fn the_checker_flags_upward_imports_and_only_them() {
         .map(|p| {
             let (place, _) = p.split_once(": ").expect("a problem names its place");
             let target = p.split('`').nth(3).expect("a problem names both modules");
-            (
-                place.rsplit_once('/').map_or(place, |(_, file)| file),
-                target,
-            )
+            (place, target)
         })
         .collect();
     assert_eq!(

@@ -322,7 +322,8 @@ fn a_maximally_wrong_uav_disagrees_by_the_documented_cap() {
                 .zip(q)
                 .filter(|(&p, _)| p > 0.0)
                 .map(|(&p, &q)| {
-                    let q = if q == 0.0 { 2f64.powi(-1074) } else { q };
+                    // 2^-1074, the least subnormal (`powi(-1074)` overflows on the way unoptimised).
+                    let q = if q == 0.0 { f64::from_bits(1) } else { q };
                     p * (p.log2() - q.log2())
                 })
                 .sum();
