@@ -1,6 +1,6 @@
 //! The entity kinds of the observation and state layouts and their widths: what entity encoders
 //! (permutation-invariant networks, one per kind) read the flat vectors by.
-use super::layout::target_slot_count;
+use crate::scenario::target_slot_count;
 use crate::scenario::Scenario;
 
 /// One kind of entity: its name and the values per entity (an observation slot's mask
