@@ -1,7 +1,7 @@
 # The README's two commands. Both do their whole set-up (virtualenv, Python deps, the Rust
 # extension built in release) on a fresh machine, then run.
 #   make demo   - the main job: the APF planner on paper_heterogeneous, a summary and plots
-#   make test   - cargo fmt/clippy/test for the workspace, pytest, the docs site (strict), then
+#   make test   - cargo fmt/clippy/test for the workspace, ruff and the stub check (make lint), pytest, the docs site (strict), then
 #                 BenchMARL's tests in its own virtualenv (benchmarl-test)
 #   make docs   - the MkDocs site into site/, strict (a broken link fails)
 #   make benchmarl-test - BenchMARL's runner on the env, in a virtualenv of its own (.venv-benchmarl)
@@ -14,7 +14,7 @@ PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.deps-stamp
 export CARGO_TERM_COLOR ?= never
 
-.PHONY: demo test build docs rust-test py-test bench clean wheel benchmarl-test
+.PHONY: demo test build docs lint rust-test py-test bench clean wheel benchmarl-test
 
 # What `build` installs besides the runtime dependencies: everything the tests need by default.
 EXTRAS ?= test
@@ -96,7 +96,14 @@ docs: build
 	$(PY) examples/record_videos.py --out docs/generated --steps 150 --quiet
 	$(VENV)/bin/mkdocs build --strict --quiet
 
-test: rust-test py-test docs benchmarl-test
+# ruff's lint and formatting (configured in pyproject.toml), and the compiled module's stub
+# (uav_info_env/_core.pyi) against the module itself (mypy's stubtest).
+lint: build
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(PY) -m mypy.stubtest uav_info_env._core
+
+test: rust-test lint py-test docs benchmarl-test
 	@if [ -f $(BROWSER_NOTE) ]; then echo; cat $(BROWSER_NOTE); fi
 
 bench:

@@ -17,7 +17,8 @@ import importlib.util
 import os
 import shutil
 import sys
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 NO_RUST = (
     "uav_info_env: building from source needs a Rust toolchain (cargo not on PATH): install one "

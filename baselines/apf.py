@@ -34,14 +34,14 @@ import argparse
 import ast
 import statistics
 import time
-import tomllib
 
 import numpy as np
+import tomllib
 
 import uav_info_env as uie
+from uav_info_env.agents import agent_name
 from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.policies import APF_SETTINGS
-from uav_info_env.agents import agent_name
 
 
 def parse_overrides(pairs: list[str]) -> dict:
@@ -91,7 +91,9 @@ def play_traced(scenario: str, seed: int, **overrides) -> dict:
         modes.append(list(policy.modes.values()))
         minima.append([policy.local_minima_detected(a) for a in agents])
     positions = np.array(positions)
-    flown = np.concatenate([np.zeros((1, world.num_uavs)), np.cumsum(np.linalg.norm(np.diff(positions, axis=0), axis=2), axis=0)])
+    flown = np.concatenate(
+        [np.zeros((1, world.num_uavs)), np.cumsum(np.linalg.norm(np.diff(positions, axis=0), axis=2), axis=0)]
+    )
     static = [i for i, o in enumerate(_obstacle_specs(world)) if o.get("motion", {}).get("kind", "static") == "static"]
     return dict(
         world=world,
@@ -102,7 +104,9 @@ def play_traced(scenario: str, seed: int, **overrides) -> dict:
         minima=np.array(minima),
         events=events,
         bits=initial_entropy - world.total_entropy,
-        fixed_collisions=sum(1 for e in events if e["type"] == "collision" and e["with"] == "obstacle" and e["index"] in static),
+        fixed_collisions=sum(
+            1 for e in events if e["type"] == "collision" and e["with"] == "obstacle" and e["index"] in static
+        ),
     )
 
 
@@ -132,8 +136,12 @@ def heterogeneous_figures(traces: list[dict]) -> dict:
                     first_wide_step = round(e["time"] / trace["dt"])
         step = len(trace["flown"]) - 1 if first_wide_step is None else first_wide_step
         before_first.append(float(trace["flown"][step, 1]))
-    return dict(precise_measurements=total, followed=followed, share=followed / max(total, 1),
-                precise_distance_before_first_wide=before_first)
+    return dict(
+        precise_measurements=total,
+        followed=followed,
+        share=followed / max(total, 1),
+        precise_distance_before_first_wide=before_first,
+    )
 
 
 def single_figures(traces: list[dict]) -> dict:
@@ -168,12 +176,16 @@ def wall_figures(traces: list[dict], d0: float) -> dict:
     together = [c for c in both if abs(c[1] - c[0]) <= TOGETHER_S]
     at_wall = [m for m in first_minima if m["wall_gap"] <= d0]
     return dict(
-        first_minima=len(first_minima), first_minima_at_wall=len(at_wall),
+        first_minima=len(first_minima),
+        first_minima_at_wall=len(at_wall),
         earliest_first_minimum=min((m["time"] for m in first_minima), default=float("nan")),
-        hidden_measured=len(measured_at), share=len(measured_at) / len(traces),
+        hidden_measured=len(measured_at),
+        share=len(measured_at) / len(traces),
         median_time=statistics.median(measured_at) if measured_at else float("nan"),
-        second_stays=stayed, second_stays_share=stayed / max(len(measured_at), 1),
-        both_cross=len(both), cross_together=len(together),
+        second_stays=stayed,
+        second_stays_share=stayed / max(len(measured_at), 1),
+        both_cross=len(both),
+        cross_together=len(together),
         crossing_gaps=[abs(c[1] - c[0]) for c in both],
     )
 
@@ -196,7 +208,10 @@ def paper_aims(seeds: range, overrides: dict | None = None, scenarios=PAPER_SCEN
         scenario, extra = name, {}
         if name == ANYWHERE:
             scenario, extra = "paper_heterogeneous", anywhere_overrides()
-        traces = [play_traced(scenario, seed, **(overrides or {}), **extra) for seed in progress(seeds, desc=name, unit="episode")]
+        traces = [
+            play_traced(scenario, seed, **(overrides or {}), **extra)
+            for seed in progress(seeds, desc=name, unit="episode")
+        ]
         distance = sum(float(t["flown"][-1].sum()) for t in traces)
         common = dict(
             seeds=len(traces),
@@ -216,28 +231,44 @@ def paper_aims(seeds: range, overrides: dict | None = None, scenarios=PAPER_SCEN
 
 def print_aims(results: dict) -> None:
     for name, r in results.items():
-        print(f"{name}: {r['seeds']} seeds, {r['fixed_collisions']} collisions with fixed obstacles "
-              f"(aim 0), {r['bits_per_100m']:.2f} bits / 100 m")
+        print(
+            f"{name}: {r['seeds']} seeds, {r['fixed_collisions']} collisions with fixed obstacles "
+            f"(aim 0), {r['bits_per_100m']:.2f} bits / 100 m"
+        )
         if name in ("paper_heterogeneous", ANYWHERE):
             d = r["precise_distance_before_first_wide"]
-            print(f"  precise measurements after a wide reading of the same target: {r['followed']}/"
-                  f"{r['precise_measurements']} = {100 * r['share']:.0f} % (aim >= 90 %)")
-            print(f"  precise UAV's distance flown before the first wide reading: median "
-                  f"{statistics.median(d):.2f} m, max {max(d):.2f} m")
+            print(
+                f"  precise measurements after a wide reading of the same target: {r['followed']}/"
+                f"{r['precise_measurements']} = {100 * r['share']:.0f} % (aim >= 90 %)"
+            )
+            print(
+                f"  precise UAV's distance flown before the first wide reading: median "
+                f"{statistics.median(d):.2f} m, max {max(d):.2f} m"
+            )
         elif name == "paper_single":
-            print(f"  all 10 targets measured: {r['all_measured']}/{r['seeds']} seeds = "
-                  f"{100 * r['share']:.0f} % (aim >= 90 %)")
+            print(
+                f"  all 10 targets measured: {r['all_measured']}/{r['seeds']} seeds = "
+                f"{100 * r['share']:.0f} % (aim >= 90 %)"
+            )
         elif name == "paper_wall":
-            print(f"  first local minimum within d0 of the wall: {r['first_minima_at_wall']}/"
-                  f"{r['first_minima']} UAVs (aim: all), earliest at {r['earliest_first_minimum']:.1f} s")
-            print(f"  hidden target measured: {r['hidden_measured']}/{r['seeds']} seeds = "
-                  f"{100 * r['share']:.0f} % (aim >= 90 %), median time {r['median_time']:.1f} s")
-            print(f"  the other UAV does not cross after that measurement: {r['second_stays']}/"
-                  f"{r['hidden_measured']} = {100 * r['second_stays_share']:.0f} % (aim >= 90 %)")
+            print(
+                f"  first local minimum within d0 of the wall: {r['first_minima_at_wall']}/"
+                f"{r['first_minima']} UAVs (aim: all), earliest at {r['earliest_first_minimum']:.1f} s"
+            )
+            print(
+                f"  hidden target measured: {r['hidden_measured']}/{r['seeds']} seeds = "
+                f"{100 * r['share']:.0f} % (aim >= 90 %), median time {r['median_time']:.1f} s"
+            )
+            print(
+                f"  the other UAV does not cross after that measurement: {r['second_stays']}/"
+                f"{r['hidden_measured']} = {100 * r['second_stays_share']:.0f} % (aim >= 90 %)"
+            )
             gaps = r["crossing_gaps"]
             median = f", median gap {statistics.median(gaps):.1f} s" if gaps else ""
-            print(f"  one at a time (Fig. 7): both UAVs cross in {r['both_cross']}/{r['seeds']} seeds, "
-                  f"{r['cross_together']} of them within {TOGETHER_S:g} s of each other (aim: 0){median}")
+            print(
+                f"  one at a time (Fig. 7): both UAVs cross in {r['both_cross']}/{r['seeds']} seeds, "
+                f"{r['cross_together']} of them within {TOGETHER_S:g} s of each other (aim: 0){median}"
+            )
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
@@ -247,8 +278,15 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("--first-seed", type=int, default=0, help="the first seed")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scenario override; repeatable")
     parser.add_argument("--aims", action="store_true", help="measure the paper's behaviours on the paper scenarios")
-    parser.add_argument("--only", action="append", choices=(*PAPER_SCENARIOS, ANYWHERE), help="with --aims: these scenarios only")
-    parser.add_argument("--planner", action="append", choices=sorted(APF_SETTINGS), help="with --aims: these planner settings only (default both)")
+    parser.add_argument(
+        "--only", action="append", choices=(*PAPER_SCENARIOS, ANYWHERE), help="with --aims: these scenarios only"
+    )
+    parser.add_argument(
+        "--planner",
+        action="append",
+        choices=sorted(APF_SETTINGS),
+        help="with --aims: these planner settings only (default both)",
+    )
     args = parser.parse_args(argv)
 
     overrides = parse_overrides(args.set)
@@ -277,15 +315,19 @@ def main(argv: list[str] | None = None) -> list[dict]:
         m = env.metrics()
         row = dict(m, seed=seed, wall=wall, distance=float(sum(m["distance_per_uav"])))
         rows.append(row)
-        say(f"{seed:>4} {m['initial_global_entropy']:7.2f} {m['global_entropy']:7.2f} "
+        say(
+            f"{seed:>4} {m['initial_global_entropy']:7.2f} {m['global_entropy']:7.2f} "
             f"{m['accuracy']:5.2f} {m['measurements']:4d} {row['distance']:7.1f} "
-            f"{m['collisions']:4d} {m['time']:6.1f} {wall:6.2f}")
+            f"{m['collisions']:4d} {m['time']:6.1f} {wall:6.2f}"
+        )
     mean = lambda key: statistics.fmean(r[key] for r in rows)  # noqa: E731
-    print(f"mean over {len(rows)} seeds: entropy {mean('initial_global_entropy'):.2f} -> "
-          f"{mean('global_entropy'):.2f} bits, accuracy {mean('accuracy'):.2f}, "
-          f"{mean('measurements'):.1f} measurements, {mean('distance'):.0f} m, "
-          f"{sum(r['collisions'] for r in rows)} collisions in total, "
-          f"{mean('time'):.0f} s simulated, {mean('wall'):.2f} s wall per episode")
+    print(
+        f"mean over {len(rows)} seeds: entropy {mean('initial_global_entropy'):.2f} -> "
+        f"{mean('global_entropy'):.2f} bits, accuracy {mean('accuracy'):.2f}, "
+        f"{mean('measurements'):.1f} measurements, {mean('distance'):.0f} m, "
+        f"{sum(r['collisions'] for r in rows)} collisions in total, "
+        f"{mean('time'):.0f} s simulated, {mean('wall'):.2f} s wall per episode"
+    )
     return rows
 
 

@@ -67,6 +67,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from uav_info_env.cli import needs_extra  # noqa: E402
 
 needs_extra("train", "torch", "stable_baselines3")
@@ -74,12 +75,11 @@ needs_extra("train", "torch", "stable_baselines3")
 import torch
 from stable_baselines3 import PPO
 
+from baselines import ppo
+from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 from uav_info_env import policies
 from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
-
-from baselines import ppo
-from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 
 ROOT = Path(__file__).resolve().parents[1]
 # The expert's batched form (labels) and single-world form (evaluation), by name.
@@ -97,27 +97,69 @@ CSV_FIELDS = [
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--config", type=PathValue(), help="TOML file of options (underscored names) and parts")
-    parser.add_argument("--scenario", default="paper_heterogeneous", help="training scenario without parts, and the evaluation scenario")
-    parser.add_argument("--seed", type=Int(0, MAX_SEED), default=0, help="run seed (worlds, mixing, minibatch order, initial weights)")
+    parser.add_argument(
+        "--scenario", default="paper_heterogeneous", help="training scenario without parts, and the evaluation scenario"
+    )
+    parser.add_argument(
+        "--seed", type=Int(0, MAX_SEED), default=0, help="run seed (worlds, mixing, minibatch order, initial weights)"
+    )
     parser.add_argument("--expert", choices=sorted(EXPERTS), default="informative_greedy", help="the planner imitated")
     parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
-    parser.add_argument("--entity-hidden", type=Int(1, ppo.MAX_HIDDEN), default=64, help="entity encoder width per part")
-    parser.add_argument("--entity-pooling", choices=("deepset", "attention"), default="deepset",
-                        help="how the entity encoder pools a kind's slots (as ppo.py's)")
+    parser.add_argument(
+        "--entity-hidden", type=Int(1, ppo.MAX_HIDDEN), default=64, help="entity encoder width per part"
+    )
+    parser.add_argument(
+        "--entity-pooling",
+        choices=("deepset", "attention"),
+        default="deepset",
+        help="how the entity encoder pools a kind's slots (as ppo.py's)",
+    )
     ppo.add_env_option_flags(parser)
-    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=Int(1, MAX_WORLDS), default=64,
-                        help="worlds (without parts); --num-worlds is the old name")
-    parser.add_argument("--max-steps", type=Int(1, ppo.MAX_STEPS), default=1500, help="episode limit of the training worlds")
-    parser.add_argument("--rounds", type=Int(1), default=3, help="rounds: behaviour cloning, then rounds-1 DAgger rounds")
+    parser.add_argument(
+        "--num-envs",
+        "--num-worlds",
+        dest="num_worlds",
+        type=Int(1, MAX_WORLDS),
+        default=64,
+        help="worlds (without parts); --num-worlds is the old name",
+    )
+    parser.add_argument(
+        "--max-steps", type=Int(1, ppo.MAX_STEPS), default=1500, help="episode limit of the training worlds"
+    )
+    parser.add_argument(
+        "--rounds", type=Int(1), default=3, help="rounds: behaviour cloning, then rounds-1 DAgger rounds"
+    )
     parser.add_argument("--steps-per-round", type=Int(1), default=200, help="batch steps of every world per round")
-    parser.add_argument("--beta", type=Float(0.0, 1.0), default=0.5, help="in round K a UAV takes the expert's action with probability beta**K, in [0, 1]")
+    parser.add_argument(
+        "--beta",
+        type=Float(0.0, 1.0),
+        default=0.5,
+        help="in round K a UAV takes the expert's action with probability beta**K, in [0, 1]",
+    )
     parser.add_argument("--epochs", type=Int(1), default=4, help="passes over the aggregated samples per round")
     parser.add_argument("--batch-size", type=Int(1), default=4096, help="minibatch size")
     parser.add_argument("--learning-rate", type=Float(0.0, open_low=True), default=1e-3, help="Adam's step size")
-    parser.add_argument("--validation-fraction", type=Float(0.0, 0.5), default=0.05, help="share of each round's samples held out, in [0, 0.5]")
-    parser.add_argument("--log-std", type=Float(-ppo.LOG_STD_BOUND, ppo.LOG_STD_BOUND), default=-1.0, help="the saved policy's log-std (PPO fine-tuning's initial noise)")
-    parser.add_argument("--eval-seeds", type=Int(0), default=2, help="evaluation episodes per round (seeds 1000..; 0: none)")
-    parser.add_argument("--eval-max-steps", type=Int(1, ppo.MAX_STEPS), default=None, help="evaluation episode limit (None: --max-steps)")
+    parser.add_argument(
+        "--validation-fraction",
+        type=Float(0.0, 0.5),
+        default=0.05,
+        help="share of each round's samples held out, in [0, 0.5]",
+    )
+    parser.add_argument(
+        "--log-std",
+        type=Float(-ppo.LOG_STD_BOUND, ppo.LOG_STD_BOUND),
+        default=-1.0,
+        help="the saved policy's log-std (PPO fine-tuning's initial noise)",
+    )
+    parser.add_argument(
+        "--eval-seeds", type=Int(0), default=2, help="evaluation episodes per round (seeds 1000..; 0: none)"
+    )
+    parser.add_argument(
+        "--eval-max-steps",
+        type=Int(1, ppo.MAX_STEPS),
+        default=None,
+        help="evaluation episode limit (None: --max-steps)",
+    )
     parser.add_argument("--threads", type=Int(0, MAX_THREADS), default=1, help="batch engine threads (0: all cores)")
     parser.add_argument("--torch-threads", type=Int(1, MAX_THREADS), default=2, help="torch intra-op threads")
     parser.add_argument("--out", type=PathValue(), default=ROOT / "out" / "imitate", help="output folder")
@@ -215,7 +257,9 @@ def validation_loss(policy: Any, observations: np.ndarray, actions: np.ndarray) 
 
 
 def newest_round(out: Path) -> tuple[int, Path] | None:
-    found = [(int(m.group(1)), p) for p in out.glob("rounds/round_*.zip") if (m := re.fullmatch(r"round_(\d+)\.zip", p.name))]
+    found = [
+        (int(m.group(1)), p) for p in out.glob("rounds/round_*.zip") if (m := re.fullmatch(r"round_(\d+)\.zip", p.name))
+    ]
     return max(found) if found else None
 
 
@@ -235,7 +279,9 @@ def finished_round(out: Path) -> tuple[int, Path, dict[str, np.ndarray]] | None:
             arrays = {k: saved[k] for k in DATASET_KEYS}
             finished = int(saved["round"]) if "round" in saved else None
     except Exception as error:  # noqa: BLE001 - whatever np.load raises, the file is not a data set
-        warnings.warn(f"--resume: {dataset} is damaged ({type(error).__name__}: {error}); starting afresh", stacklevel=2)
+        warnings.warn(
+            f"--resume: {dataset} is damaged ({type(error).__name__}: {error}); starting afresh", stacklevel=2
+        )
         return None
     if finished is None:  # written before data sets named their round: the newest round's
         newest = newest_round(out)
@@ -245,7 +291,9 @@ def finished_round(out: Path) -> tuple[int, Path, dict[str, np.ndarray]] | None:
     network = out / "rounds" / f"round_{finished}.zip"
     damage = ppo.checkpoint_damage(network) if network.exists() else "missing"
     if damage is not None:
-        warnings.warn(f"--resume: {dataset} is of round {finished}, whose {network} is {damage}; starting afresh", stacklevel=2)
+        warnings.warn(
+            f"--resume: {dataset} is of round {finished}, whose {network} is {damage}; starting afresh", stacklevel=2
+        )
         return None
     return finished, network, arrays
 
@@ -356,7 +404,7 @@ def main(argv: list[str] | None = None) -> None:
         # Last: the round is finished once its data set, which names it, is in place.
         write_atomically(
             dataset,
-            lambda f: np.savez(f, train_x=train_x, train_y=train_y, val_x=val_x, val_y=val_y, round=np.int64(k)),
+            lambda f: np.savez(f, train_x=train_x, train_y=train_y, val_x=val_x, val_y=val_y, round=np.int64(k)),  # noqa: B023 (called at once)
             mode="wb",
         )
         print(

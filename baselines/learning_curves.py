@@ -26,9 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_info_env.cli import HelpFormatter
-
 from uav_info_env.benchmark.stats import iqm_ci, mean_ci
+from uav_info_env.cli import HelpFormatter
 
 
 def read_eval(path: Path, every: int | None = None) -> dict[int, tuple[float, float]]:
@@ -38,7 +37,9 @@ def read_eval(path: Path, every: int | None = None) -> dict[int, tuple[float, fl
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if rows and "round" in rows[0]:
-        return {int(r["round"]): (float(r["entropy_removed_bits"]), float(r["expert_entropy_removed_bits"])) for r in rows}
+        return {
+            int(r["round"]): (float(r["entropy_removed_bits"]), float(r["expert_entropy_removed_bits"])) for r in rows
+        }
     points: dict[int, tuple[float, float]] = {}
     offsets: dict[int, int] = {}
     for row in rows:
@@ -75,7 +76,9 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("eval_csv", type=Path, nargs="+", help="eval.csv of each training seed")
     parser.add_argument("--label", default="PPO", help="legend label of the curve")
-    parser.add_argument("--out", type=Path, default=Path("out/learning_curves.png"), help="PNG to write (a CSV beside it)")
+    parser.add_argument(
+        "--out", type=Path, default=Path("out/learning_curves.png"), help="PNG to write (a CSV beside it)"
+    )
     parser.add_argument(
         "--every", type=int, default=None,
         help="count each evaluation at the nearest multiple of this many agent-steps (the runs' --eval-every)",

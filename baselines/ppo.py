@@ -84,6 +84,8 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import Logger
 
 import uav_info_env as uie
+from baselines import script_options
+from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.envs.env_args import ACTION_KINDS, resolve_env_args
 from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, read_env_options, record_env_options
@@ -92,9 +94,6 @@ from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerU
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv
 from uav_info_env.train.warmup import CriticWarmup
-
-from baselines import script_options
-from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 
 ROOT = Path(__file__).resolve().parents[1]
 EVAL_FIELDS = [
@@ -265,13 +264,27 @@ ENV_OPTION_FLAGS = {
 
 def add_env_option_flags(parser: argparse.ArgumentParser) -> None:
     """The env-option flags (shared with imitate.py); None: the scenarios' own values."""
-    parser.add_argument("--action-kind", choices=ACTION_KINDS, default=None,
-                        help="action head of every UAV: a command kind, or tracked_velocity (None: the scenarios')")
-    parser.add_argument("--budget-distance", type=Float(), default=None,
-                        help="budget.distance, m per UAV (0: none; None: the scenarios')")
-    parser.add_argument("--relative-scale", type=Float(), default=None,
-                        help="observation.relative_scale, m (0: the workspace diagonal; None: the scenarios')")
-    parser.add_argument("--uav-slots", type=Int(0, MAX_SLOTS), default=None, help="observation.uav_slots (None: the scenarios')")
+    parser.add_argument(
+        "--action-kind",
+        choices=ACTION_KINDS,
+        default=None,
+        help="action head of every UAV: a command kind, or tracked_velocity (None: the scenarios')",
+    )
+    parser.add_argument(
+        "--budget-distance",
+        type=Float(),
+        default=None,
+        help="budget.distance, m per UAV (0: none; None: the scenarios')",
+    )
+    parser.add_argument(
+        "--relative-scale",
+        type=Float(),
+        default=None,
+        help="observation.relative_scale, m (0: the workspace diagonal; None: the scenarios')",
+    )
+    parser.add_argument(
+        "--uav-slots", type=Int(0, MAX_SLOTS), default=None, help="observation.uav_slots (None: the scenarios')"
+    )
     parser.add_argument(
         "--target-slots", type=Int(1, MAX_SLOTS), default=None,
         help="observation.target_slots (None: the scenario's; K slots let an mlp checkpoint play any scenario; "
@@ -299,7 +312,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--config", type=PathValue(), help="TOML file of options (underscored names) and parts")
     parser.add_argument("--scenario", default="paper_heterogeneous", help="built-in name or TOML path")
     parser.add_argument("--seed", type=Int(0, MAX_SEED), default=0, help="training seed")
-    parser.add_argument("--policy", choices=POLICIES, default="mlp", help="network: MLP over slots, entity encoder, or entity encoder + centralised critic")
+    parser.add_argument(
+        "--policy",
+        choices=POLICIES,
+        default="mlp",
+        help="network: MLP over slots, entity encoder, or entity encoder + centralised critic",
+    )
     parser.add_argument("--entity-hidden", type=Int(1, MAX_HIDDEN), default=64, help="entity encoder width per part")
     parser.add_argument(
         "--entity-pooling",
@@ -315,21 +333,33 @@ def build_parser() -> argparse.ArgumentParser:
         "saved with the checkpoint (uav_info_env.train.normalize)",
     )
     parser.add_argument("--total-timesteps", type=Int(1), default=1_000_000, help="agent-steps")
-    parser.add_argument("--num-envs", "--num-worlds", dest="num_worlds", type=Int(1, MAX_WORLDS), default=256,
-                        help="worlds per batch step (without parts); --num-worlds is the old name")
+    parser.add_argument(
+        "--num-envs",
+        "--num-worlds",
+        dest="num_worlds",
+        type=Int(1, MAX_WORLDS),
+        default=256,
+        help="worlds per batch step (without parts); --num-worlds is the old name",
+    )
     add_env_option_flags(parser)
     parser.add_argument("--team-share", type=Float(), default=None, help="reward.team_share (default: the scenario's)")
     parser.add_argument(
         "--distance-penalty", type=Float(), default=None, help="reward.distance_penalty per m (default: the scenario's)"
     )
-    parser.add_argument("--max-steps", type=Int(1, MAX_STEPS), default=1500, help="training episode limit (the suite's)")
+    parser.add_argument(
+        "--max-steps", type=Int(1, MAX_STEPS), default=1500, help="training episode limit (the suite's)"
+    )
     parser.add_argument("--eval-every", type=Int(1), default=100_000, help="agent-steps between evaluations")
     parser.add_argument("--eval-seeds", type=Int(1), default=3, help="evaluation episodes (seeds 1000..)")
-    parser.add_argument("--eval-max-steps", type=Int(1, MAX_STEPS), default=None, help="evaluation episode limit (None: --max-steps)")
+    parser.add_argument(
+        "--eval-max-steps", type=Int(1, MAX_STEPS), default=None, help="evaluation episode limit (None: --max-steps)"
+    )
     parser.add_argument("--n-steps", type=Int(1, MAX_ROLLOUT), default=256, help="rollout length per sub-env")
     parser.add_argument("--batch-size", type=Int(2), default=1024, help="PPO minibatch size")
     parser.add_argument("--n-epochs", type=Int(1), default=5, help="PPO epochs per rollout")
-    parser.add_argument("--learning-rate", type=Float(0.0, open_low=True), default=3e-4, help="Adam's step size (SB3's default)")
+    parser.add_argument(
+        "--learning-rate", type=Float(0.0, open_low=True), default=3e-4, help="Adam's step size (SB3's default)"
+    )
     parser.add_argument(
         "--init-from",
         type=PathValue(),
@@ -346,10 +376,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--critic-warmup-learning-rate", type=Float(0.0, open_low=True), default=None,
         help="Adam's step size during the critic warm-up (None: --learning-rate)",
     )  # fmt: skip
-    parser.add_argument("--gamma", type=Float(0.0, 1.0, open_low=True), default=0.99, help="discount per decision step, in (0, 1]")
+    parser.add_argument(
+        "--gamma", type=Float(0.0, 1.0, open_low=True), default=0.99, help="discount per decision step, in (0, 1]"
+    )
     parser.add_argument("--gae-lambda", type=Float(0.0, 1.0), default=0.95, help="GAE lambda, in [0, 1]")
     parser.add_argument(
-        "--log-std-init", type=Float(-LOG_STD_BOUND, LOG_STD_BOUND), default=0.0, help="initial log of the Gaussian policy's sd (0: SB3's, sd 1)"
+        "--log-std-init",
+        type=Float(-LOG_STD_BOUND, LOG_STD_BOUND),
+        default=0.0,
+        help="initial log of the Gaussian policy's sd (0: SB3's, sd 1)",
     )
     parser.add_argument(
         "--dead-uav-samples",
@@ -451,7 +486,9 @@ def check_init_from(parser: argparse.ArgumentParser, args: argparse.Namespace, o
         parser.error(f"--init-from: {source}: {error}")
     for name, flag in ENV_OPTION_FLAGS.items():
         if getattr(theirs, name) != getattr(options, name):
-            parser.error(f"{flag}: {source} was trained with {getattr(theirs, name)!r}, the flags give {getattr(options, name)!r}")
+            parser.error(
+                f"{flag}: {source} was trained with {getattr(theirs, name)!r}, the flags give {getattr(options, name)!r}"
+            )
     try:  # the weights alone (tensors only), for whether a normaliser is among them
         with zipfile.ZipFile(source) as archive:
             weights = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
@@ -513,7 +550,11 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
         policy_kwargs["features_extractor_class"] = NormalizedFlattenExtractor
         policy_kwargs["features_extractor_kwargs"] = {"layout": layout}
     if args.policy != "mlp":
-        extractor_kwargs: dict[str, Any] = {"layout": layout, "hidden": args.entity_hidden, "pooling": args.entity_pooling}
+        extractor_kwargs: dict[str, Any] = {
+            "layout": layout,
+            "hidden": args.entity_hidden,
+            "pooling": args.entity_pooling,
+        }
         if args.normalize_observations:
             extractor_kwargs["normalize"] = True
         if args.policy == "ctde":
@@ -556,7 +597,11 @@ def check_same_env(source: Path, model: Any, args: argparse.Namespace) -> None:
 def newest_checkpoint(out: Path) -> Path | None:
     """The newest intact checkpoint in ``OUT/checkpoints``; a damaged newer one (a run killed
     while saving it, a bad copy) is skipped with a warning."""
-    found = [(int(m.group(1)), p) for p in out.glob("checkpoints/ppo_*.zip") if (m := re.fullmatch(r"ppo_(\d+)\.zip", p.name))]
+    found = [
+        (int(m.group(1)), p)
+        for p in out.glob("checkpoints/ppo_*.zip")
+        if (m := re.fullmatch(r"ppo_(\d+)\.zip", p.name))
+    ]
     for _, path in sorted(found, reverse=True):
         damage = checkpoint_damage(path)
         if damage is None:
@@ -621,7 +666,11 @@ def previous_sessions(out: Path, done: int) -> list[dict[str, Any]]:
         return []
     try:
         sessions = json.loads(path.read_text()).get("sessions", [])
-        kept = [dict(s, to_agent_steps=min(int(s["to_agent_steps"]), done)) for s in sessions if int(s["from_agent_steps"]) < done]
+        kept = [
+            dict(s, to_agent_steps=min(int(s["to_agent_steps"]), done))
+            for s in sessions
+            if int(s["from_agent_steps"]) < done
+        ]
     except (ValueError, TypeError, KeyError, AttributeError, OSError) as error:
         warnings.warn(f"--resume: {path} is unreadable ({error}); its sessions are not counted", stacklevel=2)
         return []
@@ -713,7 +762,9 @@ def main(argv: list[str] | None = None) -> None:
         callback.evaluate_now()  # the final policy is always on the curve
     save_atomically(model, args.out / "model.zip")
     plot_learning_curve(args.out / "eval.csv", args.out / "learning_curve.png", scenario_label, apf_level)
-    sessions.append({"from_agent_steps": done, "to_agent_steps": int(model.num_timesteps), "train_wall_s": round(train_wall, 1)})
+    sessions.append(
+        {"from_agent_steps": done, "to_agent_steps": int(model.num_timesteps), "train_wall_s": round(train_wall, 1)}
+    )
     wall = sum(s["train_wall_s"] for s in sessions)
     options = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items() if k not in ("scenario", "out")}
     run = {
@@ -730,8 +781,10 @@ def main(argv: list[str] | None = None) -> None:
         "options": options,
     }
     (args.out / "run.json").write_text(json.dumps(run, indent=1))
-    print(f"saved {args.out / 'model.zip'}; {run['agent_steps']} agent-steps in {wall:.0f} s of training "
-          "(wall time of learn() over every session, its evaluations and checkpoints included)")
+    print(
+        f"saved {args.out / 'model.zip'}; {run['agent_steps']} agent-steps in {wall:.0f} s of training "
+        "(wall time of learn() over every session, its evaluations and checkpoints included)"
+    )
 
 
 if __name__ == "__main__":

@@ -34,8 +34,8 @@ from ray.rllib.algorithms.ppo import PPOConfig
 from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
 from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
-from uav_info_env.train.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner, sensor_groups
 from uav_info_env.cli import HelpFormatter
+from uav_info_env.train.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner, sensor_groups
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRESS_FIELDS = [
@@ -84,9 +84,7 @@ def build_config(args: argparse.Namespace) -> PPOConfig:
         )
         .rl_module(
             rl_module_spec=MultiRLModuleSpec(
-                rl_module_specs={
-                    module: RLModuleSpec(model_config={"fcnet_hiddens": [64, 64]}) for module in groups
-                }
+                rl_module_specs={module: RLModuleSpec(model_config={"fcnet_hiddens": [64, 64]}) for module in groups}
             )
         )
         .training(
@@ -132,7 +130,9 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     parser.add_argument("--env-runners", type=int, default=2, help="remote env runners (Ray actors)")
     parser.add_argument("--envs-per-runner", type=int, default=8, help="worlds in each runner's batch")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "rllib_ppo", help="out")
-    parser.add_argument("--address", default=None, help="Ray cluster address ('auto': the running one); default: start a local cluster")
+    parser.add_argument(
+        "--address", default=None, help="Ray cluster address ('auto': the running one); default: start a local cluster"
+    )
     parser.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local cluster (default: all)")
     parser.add_argument("--object-store-mb", type=int, default=None, help="object store of the local cluster")
     parser.add_argument("--scenario", default="paper_heterogeneous", help="built-in name or TOML path")

@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import argparse
 import math
-import tomllib
 from pathlib import Path
 from typing import Any
+
+import tomllib
 
 # The engine's bounds (docs/reliability.md): threads of a batch, worlds of a batch, slots.
 MAX_THREADS = 1024
@@ -185,9 +186,13 @@ def check_parts(parts: Any) -> list[dict[str, Any]] | None:
         if unknown:
             raise ValueError(f"parts[{i}]: unknown key(s) {unknown}; keys: {list(PART_KEYS)}")
         if "scenario" in part and (not isinstance(part["scenario"], str) or not part["scenario"]):
-            raise ValueError(f"parts[{i}].scenario: expected a built-in name or a TOML path, got {part['scenario']!r:.80}")
+            raise ValueError(
+                f"parts[{i}].scenario: expected a built-in name or a TOML path, got {part['scenario']!r:.80}"
+            )
         if "generate" in part and not isinstance(part["generate"], dict):
-            raise ValueError(f"parts[{i}].generate: expected a table of generator arguments, got {part['generate']!r:.80}")
+            raise ValueError(
+                f"parts[{i}].generate: expected a table of generator arguments, got {part['generate']!r:.80}"
+            )
         if ("scenario" in part) == ("generate" in part):
             raise ValueError(f"parts[{i}]: give exactly one of 'scenario' or 'generate'")
         if "num_worlds" not in part:

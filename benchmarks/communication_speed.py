@@ -21,7 +21,12 @@ import numpy as np
 MODES = {
     "central": {"mode": "central"},
     "range 30 m": {"mode": "range", "radius": 30.0},
-    "range 30 m, 30 % drops, 5-step latency": {"mode": "range", "radius": 30.0, "drop_probability": 0.3, "latency_steps": 5},
+    "range 30 m, 30 % drops, 5-step latency": {
+        "mode": "range",
+        "radius": 30.0,
+        "drop_probability": 0.3,
+        "latency_steps": 5,
+    },
     "local": {"mode": "local"},
 }
 
@@ -64,7 +69,9 @@ def main() -> None:
     parser.add_argument("--num-envs", type=int, default=64, help="worlds in the batch")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds (best of)")
     args = parser.parse_args()
-    print(f"| mode ({args.uavs} UAVs, {args.num_envs} worlds, best of {args.rounds}) | dynamics | agent-steps/s | cost per agent-step vs central |")
+    print(
+        f"| mode ({args.uavs} UAVs, {args.num_envs} worlds, best of {args.rounds}) | dynamics | agent-steps/s | cost per agent-step vs central |"
+    )
     print("|---|---|---:|---:|")
     for dynamics in ("full", "kinematic"):
         best = dict.fromkeys(MODES, 0.0)

@@ -85,7 +85,9 @@ def measure_mpe2(peers_python: Path, seconds: float) -> dict:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--seconds", type=float, default=5.0, help="timed wall time per env")
-    parser.add_argument("--peers-python", type=Path, default=DEFAULT_PEERS_PYTHON, help="python of the peers' virtualenv (mpe2)")
+    parser.add_argument(
+        "--peers-python", type=Path, default=DEFAULT_PEERS_PYTHON, help="python of the peers' virtualenv (mpe2)"
+    )
     args = parser.parse_args(argv)
 
     mpe = measure_mpe2(args.peers_python, args.seconds)

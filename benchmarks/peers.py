@@ -41,9 +41,7 @@ def mpe2_simple_spread(seconds: float) -> dict:
     def step():
         if not env.agents:
             env.reset()
-        actions = {
-            a: rng.uniform(spaces[a].low, spaces[a].high).astype(np.float32) for a in env.agents
-        }
+        actions = {a: rng.uniform(spaces[a].low, spaces[a].high).astype(np.float32) for a in env.agents}
         env.step(actions)
 
     n, elapsed = timed(step, seconds)
@@ -61,9 +59,7 @@ def vmas_navigation(num_envs: int, seconds: float) -> dict:
     import vmas
 
     torch.set_num_threads(2)
-    env = vmas.make_env(
-        "navigation", num_envs=num_envs, device="cpu", continuous_actions=True, seed=0
-    )
+    env = vmas.make_env("navigation", num_envs=num_envs, device="cpu", continuous_actions=True, seed=0)
     env.reset()
     n_agents = len(env.agents)
 

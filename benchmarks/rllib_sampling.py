@@ -25,6 +25,7 @@ needs_extra("rllib", "ray")
 
 import ray
 from ray.rllib.env.multi_agent_env_runner import MultiAgentEnvRunner
+
 from uav_info_env.cli import HelpFormatter
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,8 +74,10 @@ def main() -> None:
     args = parser.parse_args()
 
     script = load_rllib_ppo()
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"ray {ray.__version__}; {args.envs_per_runner} worlds per runner, batch {args.batch}")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"ray {ray.__version__}; {args.envs_per_runner} worlds per runner, batch {args.batch}"
+    )
     ray.init(num_cpus=max(args.runners) + 1, include_dashboard=False)
     configs = [(f"UavMultiAgentEnvRunner x{k}", k, False) for k in args.runners]
     if args.default_runner:
@@ -90,8 +93,10 @@ def main() -> None:
     base = sum(rates[configs[0][0]]) / 2
     for name, both in rates.items():
         rate = sum(both) / 2
-        print(f"{name:<32} {rate:>10,.0f} agent-steps/s sampling   {rate / base:5.2f}x   "
-              f"(passes: {both[0]:,.0f}, {both[1]:,.0f})")
+        print(
+            f"{name:<32} {rate:>10,.0f} agent-steps/s sampling   {rate / base:5.2f}x   "
+            f"(passes: {both[0]:,.0f}, {both[1]:,.0f})"
+        )
 
 
 if __name__ == "__main__":

@@ -34,8 +34,8 @@ import numpy as np
 
 import uav_info_env as u
 from uav_info_env._core import BatchTeams, observation_layout
-from uav_info_env.envs.vector import BatchEnv
 from uav_info_env.cli import HelpFormatter
+from uav_info_env.envs.vector import BatchEnv
 
 # (dynamics, action kind): the four command kinds, and tracked_velocity (the velocity-tracking
 # action head over accel commands).
@@ -140,11 +140,16 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
     radio = list(RADIOS)[rng.integers(len(RADIOS))]
     budget = float(rng.choice([0.0, 30.0, 100.0]))
     seed = int(rng.integers(2**63))
-    batch = u.BatchWorld(scenario(dynamics, command, seed % 1000, radio, budget), worlds, seed=seed,
-                         autoreset_mode=("next_step", "same_step")[rng.integers(2)])
+    batch = u.BatchWorld(
+        scenario(dynamics, command, seed % 1000, radio, budget),
+        worlds,
+        seed=seed,
+        autoreset_mode=("next_step", "same_step")[rng.integers(2)],
+    )
     other_radio = list(RADIOS)[rng.integers(len(RADIOS))]
-    other = u.BatchWorld(scenario(*COMBOS[rng.integers(len(COMBOS))], seed % 1000 + 1, other_radio),
-                         int(rng.integers(1, 4)))
+    other = u.BatchWorld(
+        scenario(*COMBOS[rng.integers(len(COMBOS))], seed % 1000 + 1, other_radio), int(rng.integers(1, 4))
+    )
     planners = None if command == "thrust_torque" else BatchTeams("apf", batch)
     agent_steps = 0
 
@@ -223,9 +228,13 @@ def mixed_round(rng: np.random.Generator, worlds: int, steps: int, counts: colle
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--worlds", type=int, default=64, help="worlds")
-    parser.add_argument("--steps", type=int, default=11000,
-                        help="steps of a kinematic random run; full random runs take 1/8 of it, APF runs 1/16 of those "
-                        "(1/16 and 1/128): the planner costs far more per step than the world")
+    parser.add_argument(
+        "--steps",
+        type=int,
+        default=11000,
+        help="steps of a kinematic random run; full random runs take 1/8 of it, APF runs 1/16 of those "
+        "(1/16 and 1/128): the planner costs far more per step than the world",
+    )
     parser.add_argument("--minutes", type=float, default=9.0, help="minutes of the mix after the sweep")
     parser.add_argument("--mix-worlds", type=int, default=16, help="worlds of each round of the mix")
     args = parser.parse_args()
@@ -239,21 +248,31 @@ def main() -> None:
             t0 = time.perf_counter()
             n = soak(dynamics, command, policy, args.worlds, steps, seed=len(policy) + total % 97)
             total += n
-            print(f"{dynamics:9s} {command:13s} {policy:6s} {n:>11,d} agent-steps "
-                  f"{time.perf_counter() - t0:7.1f} s  RSS {rss_mb():7.1f} MB", flush=True)
+            print(
+                f"{dynamics:9s} {command:13s} {policy:6s} {n:>11,d} agent-steps "
+                f"{time.perf_counter() - t0:7.1f} s  RSS {rss_mb():7.1f} MB",
+                flush=True,
+            )
     sweep_minutes = (time.perf_counter() - start) / 60
-    print(f"sweep: {total:,d} agent-steps in {sweep_minutes:.1f} min; every check passed (finite, in bounds, PMFs)",
-          flush=True)
+    print(
+        f"sweep: {total:,d} agent-steps in {sweep_minutes:.1f} min; every check passed (finite, in bounds, PMFs)",
+        flush=True,
+    )
     rng = np.random.default_rng(2026)
     counts: collections.Counter = collections.Counter()
     mixed, mix_start = 0, time.perf_counter()
     while time.perf_counter() - mix_start < args.minutes * 60:
         mixed += mixed_round(rng, args.mix_worlds, 400, counts)
-    print(f"mix: {mixed:,d} agent-steps in {(time.perf_counter() - mix_start) / 60:.1f} min; "
-          + ", ".join(f"{n:,d} {name}" for name, n in sorted(counts.items())), flush=True)
+    print(
+        f"mix: {mixed:,d} agent-steps in {(time.perf_counter() - mix_start) / 60:.1f} min; "
+        + ", ".join(f"{n:,d} {name}" for name, n in sorted(counts.items())),
+        flush=True,
+    )
     minutes = (time.perf_counter() - start) / 60
-    print(f"total {total + mixed:,d} agent-steps in {minutes:.1f} min; RSS start {start_rss:.1f} MB, "
-          f"highest {peak_rss_mb():.1f} MB, end {rss_mb():.1f} MB; every check passed")
+    print(
+        f"total {total + mixed:,d} agent-steps in {minutes:.1f} min; RSS start {start_rss:.1f} MB, "
+        f"highest {peak_rss_mb():.1f} MB, end {rss_mb():.1f} MB; every check passed"
+    )
 
 
 if __name__ == "__main__":

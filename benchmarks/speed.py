@@ -108,9 +108,7 @@ def peers_python(venv: Path) -> Path:
     if not python.exists():
         print(f"creating the peers' virtualenv at {venv} ({', '.join(PEER_PINS)}; a few GB) ...")
         subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-        subprocess.run(
-            [str(python), "-m", "pip", "install", "--quiet", "--upgrade", "pip"], check=True
-        )
+        subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--upgrade", "pip"], check=True)
         subprocess.run([str(python), "-m", "pip", "install", "--quiet", *PEER_PINS], check=True)
     return python
 
@@ -149,8 +147,10 @@ def main() -> None:
     parser.add_argument("--skip-peers", action="store_true", help="only our env's rows")
     args = parser.parse_args()
 
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"{platform.system()} {platform.release()}, Python {platform.python_version()}")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"{platform.system()} {platform.release()}, Python {platform.python_version()}"
+    )
     rows: list[dict] = []
     for dynamics in ("kinematic", "full"):
         for n in (1, 64, 1024):
@@ -169,8 +169,10 @@ def main() -> None:
     print("\n| env | env-steps/s | agent-steps/s | UAV-s per wall-s |")
     print("| --- | ---: | ---: | ---: |")
     for row in rows:
-        print(f"| {row['name']} | {fmt(row['env_steps_per_s'])} | {fmt(row['agent_steps_per_s'])} "
-              f"| {fmt(row['uav_seconds_per_s'])} |")
+        print(
+            f"| {row['name']} | {fmt(row['env_steps_per_s'])} | {fmt(row['agent_steps_per_s'])} "
+            f"| {fmt(row['uav_seconds_per_s'])} |"
+        )
     ok_peers = [p for p in peers.values() if "error" not in p]
     if ok_peers:
         print("\nRatios (ours / peer): agent-steps/s, and simulated UAV-s per wall-s")
@@ -190,8 +192,7 @@ def main() -> None:
     if "vmas1024" in peers and "error" not in peers["vmas1024"]:
         print(f"aim: >= 5x VMAS navigation 1024 envs: {kin / peers['vmas1024']['agent_steps_per_s']:.1f}x")
     if "pyflyt" in peers and "error" not in peers["pyflyt"]:
-        print(f"aim: full dynamics >= 100x PyFlyt UAV-s per wall-s: "
-              f"{full / peers['pyflyt']['uav_seconds_per_s']:.0f}x")
+        print(f"aim: full dynamics >= 100x PyFlyt UAV-s per wall-s: {full / peers['pyflyt']['uav_seconds_per_s']:.0f}x")
 
 
 if __name__ == "__main__":

@@ -46,6 +46,7 @@ import time
 from typing import Any
 
 import numpy as np
+
 from uav_info_env.cli import needs_extra  # noqa: E402
 
 needs_extra("train", "torch", "stable_baselines3")
@@ -54,9 +55,9 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.logger import Logger
 
+from uav_info_env.cli import HelpFormatter
 from uav_info_env.train.nets import EntityExtractor, EntityLayout
 from uav_info_env.train.sb3 import UavSb3VecEnv, UpdateThreads
-from uav_info_env.cli import HelpFormatter
 
 SCENARIO = "paper_heterogeneous"
 PPO_SETTINGS = {"n_steps": 256, "batch_size": 1024, "n_epochs": 5, "gamma": 0.99}

@@ -59,9 +59,7 @@ def circle(radius: float = 1.0, speed: float = 1.0, seconds: float = 14.0, perio
         quad.step("velocity", [*(tangent + pull), 0.0], period)
         times.append(t + period)
         positions.append(quad.state["position"])
-        targets.append(
-            [radius * math.cos(omega * (t + period)), radius * math.sin(omega * (t + period)), 1.0]
-        )
+        targets.append([radius * math.cos(omega * (t + period)), radius * math.sin(omega * (t + period)), 1.0])
     times, positions, targets = np.array(times), np.array(positions), np.array(targets)
     radial = np.linalg.norm(positions[:, :2], axis=1) - radius
     steady = times >= 4.0
@@ -76,13 +74,10 @@ def main() -> None:
     for axis, name in enumerate("xyz"):
         traj = step_response(axis)
         print(
-            f"1 m step in {name}: settling (2 cm) {traj['settling']:.2f} s, "
-            f"overshoot {traj['overshoot'] * 1e3:.2f} mm"
+            f"1 m step in {name}: settling (2 cm) {traj['settling']:.2f} s, overshoot {traj['overshoot'] * 1e3:.2f} mm"
         )
         axes[0].plot(traj["time"], traj["position"][:, axis] - traj["start"], label=f"{name}")
-        axes[0].plot(
-            traj["time"], traj["reference_position"][:, axis] - traj["start"], "k:", lw=0.8
-        )
+        axes[0].plot(traj["time"], traj["reference_position"][:, axis] - traj["start"], "k:", lw=0.8)
         axes[1].plot(traj["time"], traj["thrust"], label=f"{name} step")
     axes[0].set(xlabel="time (s)", ylabel="displacement (m)", title="1 m steps (dotted: smoothed reference)")
     axes[0].legend()

@@ -37,9 +37,7 @@ def value_table() -> list[tuple[str, float, str]]:
     ]
     for outside, paper in (("confined", "0.3591"), ("uniform", "-"), ("symbol", "-")):
         sensor = uie.SensorModel.range_limited(5, 25, 0.1, outside=outside)
-        rows.append(
-            (f"precise range_limited(5, 25, 0.1, {outside})", prior.information_value(sensor), paper)
-        )
+        rows.append((f"precise range_limited(5, 25, 0.1, {outside})", prior.information_value(sensor), paper))
     return rows
 
 
@@ -73,8 +71,10 @@ def main() -> None:
     for name, model, style in curves:
         expected = uniform.expected_entropy_per_class(model)
         middle = expected[29:226]
-        print(f"{name:<34} {expected[in_range].mean():10.3f} {expected[~in_range].mean():8.3f} "
-              f"{middle.min():7.3f}-{middle.max():.3f}")
+        print(
+            f"{name:<34} {expected[in_range].mean():10.3f} {expected[~in_range].mean():8.3f} "
+            f"{middle.min():7.3f}-{middle.max():.3f}"
+        )
         ax.plot(classes, expected, style, label=name, lw=1.4)
     ax.axvspan(5, 25, color="tab:orange", alpha=0.12, label="precise range [5, 25]")
     ax.set(xlabel="true class x", ylabel="expected posterior entropy (bits)", xlim=(1, K), ylim=(-0.2, 8.2))

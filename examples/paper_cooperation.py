@@ -50,13 +50,17 @@ def main() -> None:
     print(f"APF on {args.scenario}, seed {args.seed}")
     for e in trace.events:
         if e["type"] == "measurement":
-            print(f"  t = {e['time']:5.1f} s  uav_{e['uav']} measured target_{e['target']}: "
-                  f"reading {e['reading']:3d}, {e['bits']:+.3f} bits")
+            print(
+                f"  t = {e['time']:5.1f} s  uav_{e['uav']} measured target_{e['target']}: "
+                f"reading {e['reading']:3d}, {e['bits']:+.3f} bits"
+            )
         elif e["type"] == "collision":
             print(f"  t = {e['time']:5.1f} s  uav_{e['uav']} collided with {e['with']}")
     removed = m["initial_global_entropy"] - m["global_entropy"]
-    print(f"entropy      {m['initial_global_entropy']:.2f} -> {m['global_entropy']:.2f} bits "
-          f"({removed:.2f} removed, {100 * removed / m['initial_global_entropy']:.0f} %)")
+    print(
+        f"entropy      {m['initial_global_entropy']:.2f} -> {m['global_entropy']:.2f} bits "
+        f"({removed:.2f} removed, {100 * removed / m['initial_global_entropy']:.0f} %)"
+    )
     print(f"accuracy     {m['accuracy']:.2f} (MAP class = true class)")
     print(f"measurements {m['measurements']}")
     print(f"distance     {', '.join(f'{d:.0f} m' for d in m['distance_per_uav'])}")

@@ -20,9 +20,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-
 import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
@@ -42,11 +41,15 @@ def main() -> None:
     m = trace.metrics
     for e in trace.events:
         if e["type"] == "measurement":
-            print(f"t = {e['time']:6.1f} s  uav_{e['uav']} measured target_{e['target']} "
-                  f"(reading {e['reading']}, {e['bits']:.3f} bits)")
-    print(f"global entropy {m['initial_global_entropy']:.1f} -> {m['global_entropy']:.2f} bits, "
-          f"{m['measurements']} measurements, {m['distance_per_uav'][0]:.0f} m flown, "
-          f"{m['collisions']} collisions, {m['time']:.1f} s")
+            print(
+                f"t = {e['time']:6.1f} s  uav_{e['uav']} measured target_{e['target']} "
+                f"(reading {e['reading']}, {e['bits']:.3f} bits)"
+            )
+    print(
+        f"global entropy {m['initial_global_entropy']:.1f} -> {m['global_entropy']:.2f} bits, "
+        f"{m['measurements']} measurements, {m['distance_per_uav'][0]:.0f} m flown, "
+        f"{m['collisions']} collisions, {m['time']:.1f} s"
+    )
 
     z = trace.positions[:, 0, 2]
     print(f"altitude flown {z.min():.1f}-{z.max():.1f} m")

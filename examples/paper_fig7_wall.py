@@ -70,21 +70,26 @@ def main() -> None:
         label = "with minimum escaping" if escape else "gradient navigation only"
         print(f"{label}: {m['measurements']} measurement(s), {m['collisions']} collisions, {m['time']:.1f} s")
         for agent, (where, when) in sorted(policy.first_minimum.items()):
-            print(f"  {agent}: first local minimum at t = {when:.1f} s, {WALL_X - where[0]:.1f} m "
-                  f"from the wall's plane (x = {where[0]:.1f}, y = {where[1]:.1f})")
+            print(
+                f"  {agent}: first local minimum at t = {when:.1f} s, {WALL_X - where[0]:.1f} m "
+                f"from the wall's plane (x = {where[0]:.1f}, y = {where[1]:.1f})"
+            )
         measured = [e for e in trace.events if e["type"] == "measurement"]
         if measured:
             print(f"  hidden target measured by uav_{measured[0]['uav']} at t = {measured[0]['time']:.1f} s")
         plot_top_down(ax, env, trace, roadmaps=policy.used_roadmaps if escape else None)
-        for agent, (where, _) in policy.first_minimum.items():
+        for where, _ in policy.first_minimum.values():
             ax.plot(where[0], where[1], "*", color="tab:purple", ms=12, zorder=5)
         if escape:
             for j in range(trace.positions.shape[1]):
                 escaping = np.array([mode.get(f"uav_{j}") == "minimum_escaping" for mode in trace.modes])
                 path = np.where(escaping[:, None], trace.positions[:, j, :2], np.nan)
                 ax.plot(path[:, 0], path[:, 1], lw=3.5, alpha=0.5, color=f"C{j}")
-        ax.set_title(f"{label}: {m['measurements']} measurement(s)\n★ first local minimum"
-                     + ("; thick: flown while escaping" if escape else ""), fontsize=9)
+        ax.set_title(
+            f"{label}: {m['measurements']} measurement(s)\n★ first local minimum"
+            + ("; thick: flown while escaping" if escape else ""),
+            fontsize=9,
+        )
     fig.suptitle("Fig. 7: trapped at the wall, escape through the passage")
     fig.tight_layout()
     fig.savefig(out / "fig7_wall.png", dpi=110)

@@ -37,7 +37,9 @@ def main() -> None:
         session.get(args.replay.resolve().as_uri())
         session.set_script_timeout(60)
         for _ in range(300):
-            if session.execute_script("return !!document.querySelector('.plotly-graph-div')?._transitionData?._frames?.length"):
+            if session.execute_script(
+                "return !!document.querySelector('.plotly-graph-div')?._transitionData?._frames?.length"
+            ):
                 break
             time.sleep(0.2)
         session.execute_async_script(GO_TO_STEP, args.step)

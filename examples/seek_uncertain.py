@@ -73,8 +73,10 @@ def main(argv: list[str] | None = None) -> None:
                                max_steps=args.max_steps)  # fmt: skip
     board.write(args.out)
     row = board.rows["seek_uncertain"].statistics()["summary"]["budget_removed_pct"]
-    print(f"seek_uncertain: {row[0]:.1f} % of the initial entropy removed within the budget (mean of "
-          f"{len(board.rows['seek_uncertain'].episodes)} episodes); board in {args.out}")
+    print(
+        f"seek_uncertain: {row[0]:.1f} % of the initial entropy removed within the budget (mean of "
+        f"{len(board.rows['seek_uncertain'].episodes)} episodes); board in {args.out}"
+    )
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ import argparse
 import statistics
 import tempfile
 import time
-
 from typing import Any
 
 from uav_info_env.cli import HelpFormatter
@@ -87,9 +86,13 @@ def main(argv: list[str] | None = None) -> list[dict]:
             experiment.run()
             wall = time.perf_counter() - started
             team_return, bits = evaluate(experiment, args.episodes, args.max_steps)
-            rows.append(dict(algorithm=name, frames=experiment.total_frames, wall_s=wall, team_return=team_return, bits=bits))
-    print(f"\n{args.entry}, {args.max_steps}-step episodes, kinematic, seed {args.seed}; "
-          f"evaluation: {args.episodes} deterministic episodes\n")
+            rows.append(
+                dict(algorithm=name, frames=experiment.total_frames, wall_s=wall, team_return=team_return, bits=bits)
+            )
+    print(
+        f"\n{args.entry}, {args.max_steps}-step episodes, kinematic, seed {args.seed}; "
+        f"evaluation: {args.episodes} deterministic episodes\n"
+    )
     print("| algorithm | frames | wall (s) | team return | entropy removed (bits) |")
     print("|---|---|---|---|---|")
     for r in rows:

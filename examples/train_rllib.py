@@ -19,8 +19,8 @@ needs_extra("rllib", "ray")
 import ray
 from ray.rllib.algorithms.ppo import PPOConfig
 
-from uav_info_env.train.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner
 from uav_info_env.cli import HelpFormatter
+from uav_info_env.train.rllib import UavMultiAgentEnv, UavMultiAgentEnvRunner
 
 
 def main(argv: list[str] | None = None) -> list[float]:

@@ -55,8 +55,10 @@ def main(argv: list[str] | None = None) -> PPO:
     started = time.perf_counter()
     model.learn(args.timesteps)
     wall = time.perf_counter() - started
-    print(f"SuperSuit + SB3 PPO: {model.num_timesteps} agent-steps in {wall:.1f} s "
-          f"({model.num_timesteps / wall:,.0f} agent-steps/s, {vec_env.num_envs} sub-envs)")
+    print(
+        f"SuperSuit + SB3 PPO: {model.num_timesteps} agent-steps in {wall:.1f} s "
+        f"({model.num_timesteps / wall:,.0f} agent-steps/s, {vec_env.num_envs} sub-envs)"
+    )
     vec_env.close()
     return model
 

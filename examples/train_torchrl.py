@@ -89,9 +89,7 @@ def main(argv: list[str] | None = None) -> list[float]:
         return_log_prob=True,
         log_prob_key=(GROUP, "action_log_prob"),
     )
-    critic = TensorDictModule(
-        BroadcastCritic(state_size, agents), in_keys=["state"], out_keys=[(GROUP, "state_value")]
-    )
+    critic = TensorDictModule(BroadcastCritic(state_size, agents), in_keys=["state"], out_keys=[(GROUP, "state_value")])
     loss = ClipPPOLoss(actor_network=actor, critic_network=critic, entropy_coeff=1e-3)
     loss.set_keys(
         reward=(GROUP, "reward"),
@@ -104,15 +102,15 @@ def main(argv: list[str] | None = None) -> list[float]:
     loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)
     optimiser = torch.optim.Adam(loss.parameters(), lr=3e-4)
 
-    collector = Collector(
-        env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames
-    )
+    collector = Collector(env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames)
     losses = []
     frames = 0
     started = time.perf_counter()
     for batch in collector:
         with torch.no_grad():
-            loss.value_estimator(batch, params=loss.critic_network_params, target_params=loss.target_critic_network_params)
+            loss.value_estimator(
+                batch, params=loss.critic_network_params, target_params=loss.target_critic_network_params
+            )
         terms = loss(batch)
         total = terms["loss_objective"] + terms["loss_critic"] + terms["loss_entropy"]
         optimiser.zero_grad()

@@ -20,6 +20,7 @@ from ._core import (
     MAX_CLASSES,
     OUT_OF_RANGE_READING,
     ActionError,
+    BatchWorld,
     Belief,
     ParameterError,
     Quadrotor,
@@ -29,15 +30,14 @@ from ._core import (
     SnapshotError,
     StateError,
     UavInfoError,
-    BatchWorld,
     World,
     __version__,
     episode_seed,
 )
 from .envs import info_search_v0
+from .envs.aec import env
 from .envs.gym_env import ENV_ID, InfoSearchEnv
 from .envs.gym_env import register as _register_gymnasium
-from .envs.aec import env
 from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, parallel_env, raw_env
 from .factory import make_env
 from .policies import (

@@ -1,13 +1,15 @@
 """Type stubs for the compiled engine module ``uav_info_env._core``."""
 
-from typing import Any, Literal, Sequence, TypedDict, overload
+from collections.abc import Sequence
+from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Self
 
 # What the engine's numeric array arguments take: numpy arrays of numbers or (nested) sequences of
 # numbers. A str, bytes, bool array or None is refused at run time, and by a type checker here.
-Numbers = (
+_Numbers = (
     npt.NDArray[np.floating[Any]]
     | npt.NDArray[np.integer[Any]]
     | float
@@ -33,33 +35,75 @@ STATE_ENTITY_WIDTHS: list[tuple[str, int]]
 # of these, naming the field, argument, agent or index at fault; a call that raises changes
 # nothing. Python's own OverflowError is raised for an int beyond the C integer of an index or
 # count argument (e.g. World.belief(2**70)).
+__all__ = [
+    "UavInfoError",
+    "SnapshotError",
+    "ParameterError",
+    "ScenarioError",
+    "ActionError",
+    "StateError",
+    "SensorModel",
+    "Belief",
+    "Quadrotor",
+    "Scenario",
+    "World",
+    "ApfTeam",
+    "BatchWorld",
+    "GridBaselineTeam",
+    "BatchTeams",
+    "as_actions",
+    "apf_seed",
+    "episode_seed",
+    "generate_scenario",
+    "builtin_names",
+    "observation_layout",
+    "greedy_actions",
+    "state_layout",
+    "OBSERVATION_ENTITY_WIDTHS",
+    "STATE_ENTITY_WIDTHS",
+    "observation_entities",
+    "COMMAND_KINDS",
+    "ACTION_HEADS",
+    "DYNAMICS_MODES",
+    "planner_presets",
+    "DEFAULT_PHYSICS_DT",
+    "OUT_OF_RANGE_READING",
+    "MAX_CLASSES",
+    "__version__",
+]
+
 class UavInfoError(Exception): ...
+
 class ParameterError(UavInfoError, ValueError):
     """An argument outside its domain or its documented bound (sizes, physical ranges), a
     non-writeable `out` array, a reading impossible under the belief (p(z) = 0 exactly)."""
+
 class ScenarioError(UavInfoError, ValueError):
     """A malformed scenario or override: unknown key (in any variant too), struct written as a
     list, value out of range or bound, nesting deeper than 16 levels, key over 256 characters."""
+
 class ActionError(UavInfoError, ValueError):
     """A malformed action or command: None, bool/complex/object/string dtype, ragged or wrong
     shape, non-finite entry of an acting agent."""
+
 class StateError(UavInfoError, RuntimeError): ...
 class SnapshotError(UavInfoError, ValueError): ...
-
 
 def as_actions(value: object, shape: Sequence[int], name: str) -> npt.NDArray[np.float64]:
     """`value` read under the package's one action policy as a float64 array of `shape`, or an
     ActionError naming `name`."""
 
-RngOrSeed = int | np.random.Generator
+_RngOrSeed = int | np.random.Generator
 
+@final
 class SensorModel:
     """A sensor's measurement model p(z | x), eq. (3): a K x R likelihood matrix built once."""
     def snapshot(self) -> bytes: ...  # versioned bytes (docs: State, pickling and snapshots)
     @staticmethod
     def from_snapshot(data: bytes, description: str = ...) -> SensorModel: ...
+    def __copy__(self) -> SensorModel: ...
+    def __deepcopy__(self, memo: object) -> SensorModel: ...
     def __reduce__(self) -> tuple[object, ...]: ...
-
     @staticmethod
     def gaussian(sigma: float, num_classes: int = 256) -> SensorModel: ...
     @staticmethod
@@ -71,9 +115,9 @@ class SensorModel:
         outside: Literal["confined", "uniform", "symbol"] = "confined",
     ) -> SensorModel: ...
     @staticmethod
-    def table(matrix: Numbers) -> SensorModel: ...
+    def table(matrix: _Numbers) -> SensorModel: ...
     @staticmethod
-    def mixture(models: Sequence[SensorModel], weights: Numbers) -> SensorModel: ...
+    def mixture(models: Sequence[SensorModel], weights: _Numbers) -> SensorModel: ...
     @property
     def num_classes(self) -> int: ...
     @property
@@ -82,22 +126,20 @@ class SensorModel:
     def readings(self) -> npt.NDArray[np.int64]: ...
     def likelihood(self) -> npt.NDArray[np.float64]: ...
     @overload
-    def sample(self, true_class: int, rng_or_seed: RngOrSeed, size: None = None) -> int: ...
+    def sample(self, true_class: int, rng_or_seed: _RngOrSeed, size: None = None) -> int: ...
     @overload
-    def sample(
-        self, true_class: int, rng_or_seed: RngOrSeed, size: int
-    ) -> npt.NDArray[np.int64]: ...
+    def sample(self, true_class: int, rng_or_seed: _RngOrSeed, size: int) -> npt.NDArray[np.int64]: ...
 
+@final
 class Belief:
     """A PMF over the classes 1..K, updated by Bayes' rule (eq. (4))."""
     def snapshot(self) -> bytes: ...  # versioned bytes (docs: State, pickling and snapshots)
     @staticmethod
     def from_snapshot(data: bytes) -> Belief: ...
+    def __copy__(self) -> Belief: ...
+    def __deepcopy__(self, memo: object) -> Belief: ...
     def __reduce__(self) -> tuple[object, ...]: ...
-
-    def __init__(
-        self, prior: Numbers | None = None, num_classes: int | None = None
-    ) -> None: ...
+    def __new__(cls, prior: _Numbers | None = None, num_classes: int | None = None) -> Self: ...
     @property
     def num_classes(self) -> int: ...
     @property
@@ -110,8 +152,9 @@ class Belief:
     def expected_entropy_per_class(self, sensor: SensorModel) -> npt.NDArray[np.float64]: ...
     def copy(self) -> Belief: ...
 
-CommandKind = Literal["accel", "velocity", "waypoint", "thrust_torque"]
+_CommandKind = Literal["accel", "velocity", "waypoint", "thrust_torque"]
 
+@final
 class Quadrotor:
     """One quadrotor: reference smoother + geometric controller + eq. (1) rigid body ("full"),
     or the eq. (2) planning model ("kinematic"). Units SI, world frame z up."""
@@ -122,31 +165,36 @@ class Quadrotor:
     def __copy__(self) -> Quadrotor: ...
     def __deepcopy__(self, memo: object) -> Quadrotor: ...
     def __reduce__(self) -> tuple[object, ...]: ...
-
-    def __init__(
-        self,
+    def __new__(
+        cls,
         params: dict[str, object] | None = None,
-        physics_dt: float = 0.005,
+        physics_dt: float = ...,  # DEFAULT_PHYSICS_DT
         limits: dict[str, float] | None = None,
         mode: Literal["full", "kinematic"] = "full",
         seed: int = 0,
-    ) -> None: ...
-    def reset(self, position: Numbers, yaw: float = 0.0) -> None: ...
+    ) -> Self: ...
+    def reset(self, position: _Numbers, yaw: float = 0.0) -> None: ...
     def set_state(
         self,
-        position: Numbers,
-        velocity: Numbers | None = None,
-        quaternion: Numbers | None = None,
-        body_rate: Numbers | None = None,
+        position: _Numbers,
+        velocity: _Numbers | None = None,
+        quaternion: _Numbers | None = None,
+        body_rate: _Numbers | None = None,
     ) -> None: ...
     @overload
     def step(
-        self, command_kind: CommandKind, command: Numbers, duration: float,
+        self,
+        command_kind: _CommandKind,
+        command: _Numbers,
+        duration: float,
         record: Literal[False] = False,
     ) -> None: ...
     @overload
     def step(
-        self, command_kind: CommandKind, command: Numbers, duration: float,
+        self,
+        command_kind: _CommandKind,
+        command: _Numbers,
+        duration: float,
         record: Literal[True],
     ) -> dict[str, npt.NDArray[np.float64]]: ...
     @property
@@ -170,6 +218,7 @@ class Quadrotor:
         """A sub-step diverged (non-finite or runaway state): the vehicle holds its last sound
         state until reset."""
 
+@final
 class Scenario:
     """A validated scenario (Rust owns the schema). ``str(scenario)`` is its complete TOML."""
     @staticmethod
@@ -195,14 +244,14 @@ class Scenario:
     def physics_dt(self) -> float: ...
     @property
     def max_steps(self) -> int: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 def builtin_names() -> list[str]: ...
 
-LayoutField = tuple[str, int, int, float, float]
+_LayoutField = tuple[str, int, int, float, float]
 
-def observation_layout(scenario: Scenario) -> list[LayoutField]: ...
-def state_layout(scenario: Scenario) -> list[LayoutField]: ...
+def observation_layout(scenario: Scenario) -> list[_LayoutField]: ...
+def state_layout(scenario: Scenario) -> list[_LayoutField]: ...
 def observation_entities(scenario: Scenario) -> tuple[int, list[tuple[str, int, int, int]]]: ...
 def planner_presets() -> dict[str, dict[str, Any]]: ...
 def generate_scenario(
@@ -223,14 +272,14 @@ def generate_scenario(
     seed: int = 0,
 ) -> Scenario: ...
 
-class CommunicationStats(TypedDict):
+class _CommunicationStats(TypedDict):
     messages: int
     records_sent: int
     records_lost: int
     syncs: int
     links_dropped: int
 
-class StepResult(TypedDict):
+class _StepResult(TypedDict):
     rewards: npt.NDArray[np.float64]
     information_gain: npt.NDArray[np.float64]
     distance_flown: npt.NDArray[np.float64]
@@ -241,6 +290,7 @@ class StepResult(TypedDict):
     terminated: bool
     truncated: bool
 
+@final
 class World:
     """The low-level multi-UAV world of a scenario."""
     def snapshot(self) -> bytes: ...  # versioned bytes (docs: State, pickling and snapshots)
@@ -251,10 +301,10 @@ class World:
     def __copy__(self) -> World: ...
     def __deepcopy__(self, memo: object) -> World: ...
     def __reduce__(self) -> tuple[object, ...]: ...
-    def __init__(self, scenario: Scenario) -> None: ...
+    def __new__(cls, scenario: Scenario) -> Self: ...
     def reset(self, seed: int, env_index: int = 0) -> None: ...
-    def step(self, actions: Numbers) -> StepResult: ...
-    def set_command_kind(self, uav: int, kind: CommandKind) -> None: ...
+    def step(self, actions: _Numbers) -> _StepResult: ...
+    def set_command_kind(self, uav: int, kind: _CommandKind) -> None: ...
     @property
     def num_uavs(self) -> int: ...
     @property
@@ -299,9 +349,7 @@ class World:
     def obstacle_distance(
         self, uav: int, obstacle: int, q: Sequence[float] | None = None
     ) -> tuple[float, npt.NDArray[np.float64]]: ...
-    def observe(
-        self, out: npt.NDArray[np.float32] | None = None
-    ) -> npt.NDArray[np.float32]: ...
+    def observe(self, out: npt.NDArray[np.float32] | None = None) -> npt.NDArray[np.float32]: ...
     def state(self, out: npt.NDArray[np.float32] | None = None) -> npt.NDArray[np.float32]: ...
     # Each UAV's own knowledge and the radio (docs: Communication).
     @property
@@ -313,7 +361,7 @@ class World:
     def own_target_known(self, uav: int) -> npt.NDArray[np.bool_]: ...
     def mean_own_entropy(self) -> float: ...
     def disagreement(self) -> float: ...
-    def communication_stats(self) -> CommunicationStats: ...
+    def communication_stats(self) -> _CommunicationStats: ...
     def links(self) -> list[tuple[int, int]]: ...
     def in_contact(self, a: int, b: int) -> bool: ...
     def vector_clock(self, node: int) -> npt.NDArray[np.uint32] | None: ...
@@ -321,6 +369,7 @@ class World:
 
 def episode_seed(seed: int, episode: int) -> int: ...
 
+@final
 class BatchWorld:
     """N worlds of one scenario stepped in one call (GIL released) into numpy buffers."""
     def snapshot(self) -> bytes: ...  # versioned bytes (docs: State, pickling and snapshots)
@@ -328,21 +377,19 @@ class BatchWorld:
     @staticmethod
     def from_snapshot(data: bytes, threads: int = 0) -> BatchWorld: ...
     def __reduce__(self) -> tuple[object, ...]: ...
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scenario: Scenario,
         num_envs: int,
         seed: int = 0,
         autoreset_mode: Literal["next_step", "same_step"] = "next_step",
         threads: int = 0,
         episode_ends_with: int | None = None,
-    ) -> None: ...
+    ) -> Self: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(
-        self, actions: Numbers
-    ) -> tuple[
-        npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]
-    ]: ...
+        self, actions: _Numbers
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]: ...
     def check_actions(self, actions: npt.ArrayLike) -> None: ...  # ActionError as step() would
     def observe(self) -> npt.NDArray[np.float32]: ...
     def state(self) -> npt.NDArray[np.float32]: ...
@@ -388,9 +435,10 @@ class BatchWorld:
 def apf_seed(world_seed: int, index: int) -> int: ...
 def greedy_actions(world: World) -> npt.NDArray[np.float32]: ...
 
+@final
 class ApfTeam:
     """The APF planners of every UAV of one world (paper Sec. IV)."""
-    def __init__(self, num_uavs: int, seed: int = 0) -> None: ...
+    def __new__(cls, num_uavs: int, seed: int = 0) -> Self: ...
     def reset(self, seed: int = 0) -> None: ...
     def act(self, world: World) -> npt.NDArray[np.float32]: ...
     def modes(self) -> list[str]: ...
@@ -404,21 +452,21 @@ class ApfTeam:
     def __deepcopy__(self, memo: object) -> ApfTeam: ...
     def __reduce__(self) -> tuple[object, ...]: ...
 
+@final
 class GridBaselineTeam:
     """A grid-planning baseline for every UAV of one world: kind "informative_greedy" or
     "privileged_routing" (privileged joint routing: knows every target and obstacle from the start; not a fair
     competitor, not an upper bound); params: a dict of BaselineParams fields to change."""
-    def __init__(
-        self, kind: str, num_uavs: int, seed: int = 0, params: dict[str, Any] | None = None
-    ) -> None: ...
+    def __new__(cls, kind: str, num_uavs: int, seed: int = 0, params: dict[str, Any] | None = None) -> Self: ...
     def reset(self, seed: int = 0) -> None: ...
     def act(self, world: World) -> npt.NDArray[np.float32]: ...
     def goals(self) -> list[int | None]: ...
 
+@final
 class BatchTeams:
     """A team policy for every UAV of every world of a BatchWorld, in one call: kind "apf",
     "informative_greedy" or "privileged_routing"; params the grid baselines' (None for "apf")."""
-    def __init__(self, kind: str, batch: BatchWorld, params: dict[str, Any] | None = None) -> None: ...
+    def __new__(cls, kind: str, batch: BatchWorld, params: dict[str, Any] | None = None) -> Self: ...
     def act(self, batch: BatchWorld) -> npt.NDArray[np.float64]: ...
     def modes(self, index: int) -> list[str]: ...
     def goals(self, index: int) -> list[int | None]: ...

@@ -95,9 +95,7 @@ def needs_extra(extra: str, *packages: str) -> None:
         sys.meta_path.insert(0, _StandinFinder(missing))
         return
     script = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "this script"
-    raise SystemExit(
-        f"{script} needs {', '.join(missing)}, not installed here: pip install uav_info_env[{extra}]"
-    )
+    raise SystemExit(f"{script} needs {', '.join(missing)}, not installed here: pip install uav_info_env[{extra}]")
 
 
 def progress(iterable: Any, *, total: int | None = None, desc: str | None = None, unit: str = "it") -> Any:

@@ -107,9 +107,7 @@ def make_env(
         if seed is not None:
             raise ParameterError("seed: BenchMARL seeds its envs from the Experiment's seed; pass seed=None")
         benchmarl = _import(wrapper, ".train.benchmarl")
-        return benchmarl.UavTaskClass(
-            name=str(scenario).upper(), config={"scenario": scenario, **env_options}
-        )
+        return benchmarl.UavTaskClass(name=str(scenario).upper(), config={"scenario": scenario, **env_options})
     if wrapper in ("pettingzoo", "pettingzoo_aec"):
         from .envs.aec import aec_from_parallel
         from .envs.parallel import parallel_env

@@ -37,8 +37,7 @@ class Layout:
             return self._by_name[name]
         except KeyError:
             raise KeyError(
-                f"{name!r}: no such observation field; fields look like "
-                f"{[f.name for f in self.fields[:6]]} …"
+                f"{name!r}: no such observation field; fields look like {[f.name for f in self.fields[:6]]} …"
             ) from None
 
     def __contains__(self, name: object) -> bool:
@@ -64,10 +63,7 @@ class Layout:
 
     def dict_space(self) -> spaces.Dict:
         return spaces.Dict(
-            {
-                f.name: spaces.Box(f.low, f.high, shape=(f.stop - f.start,), dtype=np.float32)
-                for f in self.fields
-            }
+            {f.name: spaces.Box(f.low, f.high, shape=(f.stop - f.start,), dtype=np.float32) for f in self.fields}
         )
 
     def split(self, values: np.ndarray) -> dict[str, np.ndarray]:

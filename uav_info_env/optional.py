@@ -22,6 +22,5 @@ def require(module: str, feature: str) -> ModuleType:
     except ImportError as error:
         extra = EXTRA_OF[module.split(".")[0]]
         raise ImportError(
-            f"{feature} needs {module.split('.')[0]}, which is not installed: "
-            f"pip install uav_info_env[{extra}]"
+            f"{feature} needs {module.split('.')[0]}, which is not installed: pip install uav_info_env[{extra}]"
         ) from error

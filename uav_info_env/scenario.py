@@ -43,8 +43,7 @@ def load_scenario(name_or_path: str | os.PathLike[str] | Scenario, **overrides: 
             from ._core import ParameterError
 
             raise ParameterError(
-                f"name: no built-in scenario {name!r} and not a .toml path; "
-                f"built-ins: {builtin_names()}"
+                f"name: no built-in scenario {name!r} and not a .toml path; built-ins: {builtin_names()}"
             )
     else:
         with open(name, encoding="utf-8") as handle:

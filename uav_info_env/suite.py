@@ -101,7 +101,9 @@ def _source(name_or_path: str | Path) -> tuple[str, bytes, Path | None]:
     """The suite's label in messages, its bytes and its folder (for relative scenario paths)."""
     text = str(name_or_path)
     if isinstance(name_or_path, str) and text in suite_names():
-        data = resources.files(__package__).joinpath("benchmark").joinpath("suites").joinpath(f"{text}.toml").read_bytes()
+        data = (
+            resources.files(__package__).joinpath("benchmark").joinpath("suites").joinpath(f"{text}.toml").read_bytes()
+        )
         return f"suite {text}", data, None
     path = Path(name_or_path)
     if not path.is_file():
@@ -150,7 +152,9 @@ def validate_suite(raw: dict[str, Any], label: str = "suite", folder: Path | Non
         checked.append(_validate_entry(entry, where, folder))
     suite: Suite = {"version": version, "entries": checked, "source": label}
     if "communication_sweep" in raw:
-        suite["communication_sweep"] = _validate_sweep(raw["communication_sweep"], f"{label}: communication_sweep", seen)
+        suite["communication_sweep"] = _validate_sweep(
+            raw["communication_sweep"], f"{label}: communication_sweep", seen
+        )
     return suite
 
 
@@ -199,7 +203,7 @@ def _validate_entry(entry: dict[str, Any], where: str, folder: Path | None) -> d
         raise SuiteError(f"{where}: sweep: must be a string, got {entry['sweep']!r}")
     layout = entry.get("layout", "fixed")
     if layout not in LAYOUTS:
-        raise SuiteError(f"{where}: layout: must be \"fixed\" or \"per_seed\", got {layout!r}")
+        raise SuiteError(f'{where}: layout: must be "fixed" or "per_seed", got {layout!r}')
     if layout == "per_seed" and "generate" not in entry:
         raise SuiteError(f"{where}: layout: \"per_seed\" needs a 'generate' table")
     checked = dict(entry)
@@ -275,7 +279,9 @@ def scenario_of(entry: dict[str, Any], layout: int | None = None) -> _core.Scena
 def entry_budgets(entry: dict[str, Any], distance_budget: float = DEFAULT_DISTANCE_BUDGET) -> tuple[float, float]:
     """``entry``'s distance budget (m per UAV; ``distance_budget`` where it sets none) and time
     budget (s)."""
-    return float(entry.get("distance_budget", distance_budget)), float(entry.get("time_budget_s", DEFAULT_TIME_BUDGET_S))
+    return float(entry.get("distance_budget", distance_budget)), float(
+        entry.get("time_budget_s", DEFAULT_TIME_BUDGET_S)
+    )
 
 
 def parse_seeds(text: str) -> set[int]:

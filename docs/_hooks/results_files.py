@@ -20,8 +20,16 @@ def results_files(results: Path, docs_dir: str, site_dir: str, use_directory_url
     for path in paths:
         inside = f"results/{path.relative_to(results).as_posix()}"
         dest_uri = File(inside, None, site_dir, use_directory_urls).dest_uri
-        files.append(File(f"../{inside}", docs_dir, site_dir, use_directory_urls, dest_uri=dest_uri,
-                          inclusion=InclusionLevel.INCLUDED))
+        files.append(
+            File(
+                f"../{inside}",
+                docs_dir,
+                site_dir,
+                use_directory_urls,
+                dest_uri=dest_uri,
+                inclusion=InclusionLevel.INCLUDED,
+            )
+        )
     return files
 
 

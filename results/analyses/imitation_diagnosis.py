@@ -29,11 +29,12 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-from uav_info_env import suite as lb  # noqa: E402
-
 import uav_info_env as uie  # noqa: E402
-from uav_info_env.cli import HelpFormatter  # noqa: E402
-from uav_info_env.cli import needs_extra  # noqa: E402
+from uav_info_env import suite as lb  # noqa: E402
+from uav_info_env.cli import (
+    HelpFormatter,  # noqa: E402
+    needs_extra,  # noqa: E402
+)
 
 needs_extra("train", "torch", "stable_baselines3")
 
@@ -106,7 +107,10 @@ def replay(scenario, checkpoint: str, seed: int, limit: int, budget: float) -> d
 def mean_of(episodes: list[dict], key: str):
     values = [e[key] for e in episodes]
     if isinstance(values[0], list):
-        return [statistics.fmean(v) if (v := [x[k] for x in values if x[k] is not None]) else None for k in range(len(values[0]))]
+        return [
+            statistics.fmean(v) if (v := [x[k] for x in values if x[k] is not None]) else None
+            for k in range(len(values[0]))
+        ]
     return statistics.fmean(values)
 
 
@@ -115,8 +119,11 @@ def main() -> None:
     parser.add_argument("--suite", default="v2", help="a shipped suite (v0, v1, v2) or a suite file")
     parser.add_argument("--entries", nargs="+", default=["paper_single"], help="suite entries")
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(20)), help="episode seeds")
-    parser.add_argument("--checkpoint", default=str(ROOT / "results" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
-                        help="imitation checkpoint (its env record gives the action head and budget)")
+    parser.add_argument(
+        "--checkpoint",
+        default=str(ROOT / "results" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
+        help="imitation checkpoint (its env record gives the action head and budget)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON here")
     args = parser.parse_args()
     options = read_env_options(args.checkpoint)

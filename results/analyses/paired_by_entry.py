@@ -18,7 +18,6 @@ from pathlib import Path
 
 from uav_info_env.benchmark.board import paired_values
 from uav_info_env.benchmark.stats import mean_ci
-
 from uav_info_env.cli import HelpFormatter  # noqa: E402
 
 
@@ -50,7 +49,9 @@ def main() -> None:
         every += diffs
         m, ci = mean_ci(diffs)
         mine, theirs = statistics.fmean(x for x, _ in values), statistics.fmean(y for _, y in values)
-        print(f"| {entry} | {mine:.1f} | {theirs:.1f} | {m:+.2f} ± {ci:.2f} | {sum(d > 0 for d in diffs)} of {len(diffs)} |")
+        print(
+            f"| {entry} | {mine:.1f} | {theirs:.1f} | {m:+.2f} ± {ci:.2f} | {sum(d > 0 for d in diffs)} of {len(diffs)} |"
+        )
     m, ci = mean_ci(every)
     print(f"| all | | | {m:+.2f} ± {ci:.2f} | {sum(d > 0 for d in every)} of {len(every)} |")
 

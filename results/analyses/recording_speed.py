@@ -24,8 +24,11 @@ ROOT = Path(__file__).resolve().parents[2]
 def load_old_rendering(commit: str):
     """The ``uav_info_env/rendering.py`` of ``commit`` as a module of its own."""
     source = subprocess.run(
-        ["git", "show", f"{commit}:uav_info_env/rendering.py"], cwd=ROOT, check=True,
-        capture_output=True, text=True,
+        ["git", "show", f"{commit}:uav_info_env/rendering.py"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
     ).stdout
     with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as file:
         file.write(source)
@@ -55,8 +58,9 @@ def main() -> None:
     parser.add_argument("--scenario", default="paper_heterogeneous", help="built-in name or TOML path")
     parser.add_argument("--steps", type=int, default=300, help="episode length")
     parser.add_argument("--seed", type=int, default=0, help="episode seed")
-    parser.add_argument("--baseline-commit", default="37a3ed2",
-                        help="the commit whose rendering.py (and GIF writer) is 'before'")
+    parser.add_argument(
+        "--baseline-commit", default="37a3ed2", help="the commit whose rendering.py (and GIF writer) is 'before'"
+    )
     parser.add_argument("--out", type=Path, default=Path("out/recording_speed"), help="where the files go")
     parser.add_argument("--repeats", type=int, default=3, help="runs per row; the fastest is reported")
     args = parser.parse_args()
@@ -87,10 +91,12 @@ def main() -> None:
     rows = [("episode alone (no recording)", bare), (f"before ({args.baseline_commit}), .gif", before)]
     for suffix in (".gif", ".mp4", ".html", ".npz"):
         path = args.out / f"after{suffix}"
-        seconds = best(lambda: uie.record_episode(env, policy, path, max_steps=args.steps, seed=args.seed))
+        seconds = best(lambda: uie.record_episode(env, policy, path, max_steps=args.steps, seed=args.seed))  # noqa: B023 (called at once)
         rows.append((f"now, {suffix}", seconds))
 
-    print(f"{args.scenario}, APF, seed {args.seed}, {steps} steps ({steps + 1} frames); Python {sys.version.split()[0]}")
+    print(
+        f"{args.scenario}, APF, seed {args.seed}, {steps} steps ({steps + 1} frames); Python {sys.version.split()[0]}"
+    )
     print("| recording | s per episode | before / this |")
     print("|---|---:|---:|")
     for name, seconds in rows:

@@ -29,12 +29,13 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
+import uav_info_env as uie  # noqa: E402
 from uav_info_env import suite as lb  # noqa: E402
 from uav_info_env.benchmark.stats import mean_ci  # noqa: E402
-
-import uav_info_env as uie  # noqa: E402
-from uav_info_env.cli import HelpFormatter  # noqa: E402
-from uav_info_env.cli import needs_extra  # noqa: E402
+from uav_info_env.cli import (
+    HelpFormatter,  # noqa: E402
+    needs_extra,  # noqa: E402
+)
 
 needs_extra("train", "torch", "stable_baselines3")
 
@@ -105,8 +106,11 @@ def main() -> None:
     parser.add_argument("--suite", default="v2", help="a shipped suite (v0, v1, v2) or a suite file")
     parser.add_argument("--entry", default="procedural_8uav", help="suite entry")
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)), help="episode seeds")
-    parser.add_argument("--checkpoint", default=str(ROOT / "results" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
-                        help="learned checkpoint (its env record gives the action head and budget)")
+    parser.add_argument(
+        "--checkpoint",
+        default=str(ROOT / "results" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"),
+        help="learned checkpoint (its env record gives the action head and budget)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON here")
     args = parser.parse_args()
     options = read_env_options(args.checkpoint)
@@ -121,7 +125,12 @@ def main() -> None:
         learned_scenario = options.apply(scenario) if options is not None else scenario
         env = uie.parallel_env(scenario=learned_scenario, max_steps=limit)
         runs["learned"].append(episode(env, PPOPolicy(env, args.checkpoint), seed, budget))
-    result: dict = {"entry": args.entry, "checkpoint": Path(args.checkpoint).name, "budget_m": budget, "seeds": args.seeds}
+    result: dict = {
+        "entry": args.entry,
+        "checkpoint": Path(args.checkpoint).name,
+        "budget_m": budget,
+        "seeds": args.seeds,
+    }
     for key in ("shared_share", "repeat_readings"):
         for name, episodes in runs.items():
             result[f"{name}_{key}"] = mean_ci([e[key] for e in episodes])

@@ -16,15 +16,14 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import tomllib
 from pathlib import Path
 
 import numpy as np
+import tomllib
 
 ROOT = Path(__file__).resolve().parents[2]
-from uav_info_env import suite as lb  # noqa: E402
-
 import uav_info_env as uie  # noqa: E402
+from uav_info_env import suite as lb  # noqa: E402
 from uav_info_env.cli import HelpFormatter  # noqa: E402
 
 
@@ -56,11 +55,16 @@ def bits_per_100m(scenario, checkpoint: str, seed: int, max_steps: int, **overri
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--suite", type=Path, default=ROOT / "uav_info_env" / "benchmark" / "suites" / "v1.toml", help="suite file")
+    parser.add_argument(
+        "--suite", type=Path, default=ROOT / "uav_info_env" / "benchmark" / "suites" / "v1.toml", help="suite file"
+    )
     parser.add_argument("--entry", default="procedural_8uav", help="suite entry (a generated scenario)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="episode seeds")
-    parser.add_argument("--checkpoint", default=str(ROOT / "results" / "checkpoints" / "dagger_entity_r2_s0.zip"),
-                        help="entity-encoder checkpoint to play")
+    parser.add_argument(
+        "--checkpoint",
+        default=str(ROOT / "results" / "checkpoints" / "dagger_entity_r2_s0.zip"),
+        help="entity-encoder checkpoint to play",
+    )
     parser.add_argument("--max-steps", type=int, default=None, help="episode limit (default: the entry's)")
     parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON here")
     args = parser.parse_args()

@@ -94,7 +94,9 @@ def assert_batched_equals_alone(spec: Any, **kwargs: Any) -> None:
         expected, actual = numbers(alone.episodes[0]), numbers(episode)
         assert sorted(actual) == sorted(expected)
         keys = sorted(expected)
-        np.testing.assert_allclose([actual[k] for k in keys], [expected[k] for k in keys], rtol=1e-6, err_msg=str(episode["seed"]))
+        np.testing.assert_allclose(
+            [actual[k] for k in keys], [expected[k] for k in keys], rtol=1e-6, err_msg=str(episode["seed"])
+        )
         moved += actual["distance_m"] > 0
     assert moved == len(SEEDS)  # the policy flew: the episodes say something about its actions
 
@@ -229,7 +231,7 @@ def test_torch_module_plays_its_outputs_live_and_saved(tmp_path: Path) -> None:
 
 
 def test_torch_module_plays_from_the_command_line(tmp_path: Path) -> None:
-    torch = pytest.importorskip("torch")
+    pytest.importorskip("torch")
     module, _ = tanh_mlp()
     save_torchscript(module, tmp_path / "mlp.pt")
     assert_cli_row(tmp_path / "mlp.pt", tmp_path, "mlp_row")
@@ -323,7 +325,9 @@ def test_torchrl_multiagent_network_acts_per_agent_and_refuses_other_team_sizes(
         with torch.no_grad():
             expected = module(TensorDict({"uav": TensorDict({"observation": obs}, batch_size=[1, 2])}, batch_size=[1]))
         for j, agent in enumerate(("uav_0", "uav_1")):  # each agent its own network, in agent order
-            np.testing.assert_allclose(actions[agent], np.clip(expected["uav", "action"][0, j].numpy(), -1, 1), rtol=1e-5, atol=1e-6)
+            np.testing.assert_allclose(
+                actions[agent], np.clip(expected["uav", "action"][0, j].numpy(), -1, 1), rtol=1e-5, atol=1e-6
+            )
             checked += 1
     assert checked == 2 * 3 * len(SEEDS)
     four = next(e for e in load_suite("v2")["entries"] if e["name"] == "procedural_4uav")
@@ -339,9 +343,9 @@ def rllib_checkpoint(tmp_path_factory) -> Path:
     """A per-sensor PPO checkpoint of ``baselines/rllib_ppo.py``'s configuration after one tiny
     iteration (local env runner and learner)."""
     pytest.importorskip("ray.rllib")
-    import ray
     from types import SimpleNamespace
 
+    import ray
     from baseline_scripts import load_baseline
 
     build_config = load_baseline("rllib_ppo").build_config
@@ -385,7 +389,9 @@ def test_rllib_checkpoint_acts_for_each_uav_with_its_sensors_module(rllib_checkp
     checked = 0
     for observations, actions in board_actions(policy):
         for agent, module in (("uav_0", "sensor_0"), ("uav_1", "sensor_1")):
-            np.testing.assert_allclose(actions[agent], np.clip(means[module](observations[agent]), -1, 1), rtol=1e-5, atol=1e-6)
+            np.testing.assert_allclose(
+                actions[agent], np.clip(means[module](observations[agent]), -1, 1), rtol=1e-5, atol=1e-6
+            )
             other = "sensor_1" if module == "sensor_0" else "sensor_0"
             assert not np.allclose(actions[agent], np.clip(means[other](observations[agent]), -1, 1))
             checked += 1
@@ -409,7 +415,9 @@ def test_rllib_checkpoint_acts_for_each_uav_with_its_sensors_module(rllib_checkp
 # ----------------------------------------------------------------------------- bad checkpoints
 
 
-def test_unreadable_checkpoints_are_one_line_policy_errors_naming_the_file(ppo_checkpoint: Path, tmp_path: Path) -> None:
+def test_unreadable_checkpoints_are_one_line_policy_errors_naming_the_file(
+    ppo_checkpoint: Path, tmp_path: Path
+) -> None:
     torch = pytest.importorskip("torch")
     module, _ = tanh_mlp()
     torch.save(module, tmp_path / "whole.pt")
@@ -451,7 +459,10 @@ def test_a_benchmarl_checkpoint_without_benchmarl_says_what_to_install(tmp_path:
         pass
     # The shape of a BenchMARL Experiment.state_dict(): counters under "state", a loss per group.
     torch.save({"state": {"n_iters_performed": 1, "total_frames": 10}, "loss_uav": {}}, tmp_path / "checkpoint_10.pt")
-    with pytest.raises(PolicyError, match=r"checkpoint_10\.pt needs benchmarl, which is not installed: pip install uav_info_env\[benchmarl\]"):
+    with pytest.raises(
+        PolicyError,
+        match=r"checkpoint_10\.pt needs benchmarl, which is not installed: pip install uav_info_env\[benchmarl\]",
+    ):
         open_policy(tmp_path / "checkpoint_10.pt")
 
 

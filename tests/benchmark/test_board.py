@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 import uav_info_env as uie
+from uav_info_env import suite as suite_module
 from uav_info_env.benchmark import Board, Row, load_suite, metrics, open_policy, policy, report, stats
 from uav_info_env.benchmark import board as board_module
-from uav_info_env import suite as suite_module
 from uav_info_env.benchmark.cli import main
 from uav_info_env.benchmark.play import run_episode
 
@@ -43,9 +43,17 @@ def test_removed_within_a_budget_is_read_off_the_distance_trace() -> None:
 def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     key = metrics.HEADLINE
     results = {
-        "apf": [{"entry": "a", "seed": 0, key: 5.0}, {"entry": "a", "seed": 1, key: 3.0}, {"entry": "b", "seed": 0, key: 1.0}],
+        "apf": [
+            {"entry": "a", "seed": 0, key: 5.0},
+            {"entry": "a", "seed": 1, key: 3.0},
+            {"entry": "b", "seed": 0, key: 1.0},
+        ],
         # Listed in another order; ("b", 0) is a tie, ("a", 1) has APF behind.
-        "greedy": [{"entry": "b", "seed": 0, key: 1.0}, {"entry": "a", "seed": 1, key: 4.0}, {"entry": "a", "seed": 0, key: 2.0}],
+        "greedy": [
+            {"entry": "b", "seed": 0, key: 1.0},
+            {"entry": "a", "seed": 1, key: 4.0},
+            {"entry": "a", "seed": 0, key: 2.0},
+        ],
     }
     board = Board({"version": "t", "entries": []})
     for name, episodes in results.items():
@@ -114,7 +122,15 @@ def test_the_board_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkpoi
     text = (tmp_path / "LEADERBOARD.md").read_text()
     assert f"7 policies, {7 * len(entries)} episodes on {len(entries)} of the suite's {len(entries)} entries" in text
     assert f"| apf_plus | {len(entries)} ({len(entries)}/{len(entries)} entries) | {iqm:.3g} [n/a] |" in text
-    for row in ("| random |", "| greedy |", "| informative_greedy |", "| apf_paper |", "| apf_plus |", "| ppo:tiny |", "| paper_wall |"):
+    for row in (
+        "| random |",
+        "| greedy |",
+        "| informative_greedy |",
+        "| apf_paper |",
+        "| apf_plus |",
+        "| ppo:tiny |",
+        "| paper_wall |",
+    ):
         assert row in text
     # The upper bound is its own row, labelled as no policy, and no episode is above it.
     assert "| **upper bound** (by proof, not a policy) |" in text
@@ -156,7 +172,9 @@ def test_a_partial_run_says_what_it_played_and_draws_no_empty_figure(tmp_path: P
     # play an entry: "incompatible", apart.
     board = Board(load_suite())
     board.add(Row("a", "built-in a", [dict(e, entry="paper_single") for e in [_episode(0), _episode(1)]]))
-    board.add(Row("b", "built-in b", [dict(_episode(0), entry="paper_wall")], {"paper_single": "observations of shape (9,)"}))
+    board.add(
+        Row("b", "built-in b", [dict(_episode(0), entry="paper_wall")], {"paper_single": "observations of shape (9,)"})
+    )
     board.add(Row("c", "built-in c", [dict(_episode(0), entry="paper_wall")]))
     page = board.markdown()
     single = next(line for line in page.splitlines() if line.startswith("| paper_single |"))
@@ -173,7 +191,18 @@ def _episode(seed: int, headline: float = 10.0) -> dict:
 
 
 def test_per_seed_layouts_draw_a_new_map_from_the_entry_and_the_episode_seed() -> None:
-    entry = {"name": "p", "layout": "per_seed", "generate": {"num_uavs": 2, "num_targets": 3, "num_static_obstacles": 4, "num_moving_obstacles": 0, "workspace_size": [40.0, 40.0, 20.0], "seed": 11}}
+    entry = {
+        "name": "p",
+        "layout": "per_seed",
+        "generate": {
+            "num_uavs": 2,
+            "num_targets": 3,
+            "num_static_obstacles": 4,
+            "num_moving_obstacles": 0,
+            "workspace_size": [40.0, 40.0, 20.0],
+            "seed": 11,
+        },
+    }
     seeds = [suite_module.layout_seed(entry, s) for s in range(5)]
     assert seeds == [uie.episode_seed(11, s) for s in range(5)] and len(set(seeds)) == 5
     maps = [suite_module.scenario_of(entry, s).to_dict()["targets"][0]["position"] for s in seeds]

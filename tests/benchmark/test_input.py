@@ -20,28 +20,101 @@ SUITES = [
     ("no entries", 'version = "t"\n', "'entries'"),
     ("empty entries", 'version = "t"\nentries = []\n', "'entries'"),
     ("missing seeds", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nmax_steps = 5\n', "'seeds'"),
-    ("missing name", 'version = "t"\n[[entries]]\nscenario = "paper_single"\nseeds = [0]\nmax_steps = 5\n', "entries[0]: missing required key 'name'"),
-    ("missing max_steps", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0]\n', "'max_steps'"),
-    ("zero budget", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "distance_budget = 0.0\n", "distance_budget: must be > 0"),
-    ("NaN budget", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "distance_budget = nan\n", "distance_budget: must be a finite number"),
-    ("negative time budget", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "time_budget_s = -1\n", "time_budget_s: must be > 0"),
-    ("two entries of one name", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "[[entries]]\n" + GOOD_ENTRY, "a second entry of this name"),
-    ("no seeds", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = []\nmax_steps = 5\n', "seeds: must be a non-empty list"),
-    ("duplicate seeds", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0, 0]\nmax_steps = 5\n', "seeds: each seed once"),
-    ("negative seed", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [-1]\nmax_steps = 5\n', "seeds[0]"),
-    ("a misspelt key", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "distance_budjet = 50.0\n", "did you mean 'distance_budget'"),
+    (
+        "missing name",
+        'version = "t"\n[[entries]]\nscenario = "paper_single"\nseeds = [0]\nmax_steps = 5\n',
+        "entries[0]: missing required key 'name'",
+    ),
+    (
+        "missing max_steps",
+        'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0]\n',
+        "'max_steps'",
+    ),
+    (
+        "zero budget",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "distance_budget = 0.0\n",
+        "distance_budget: must be > 0",
+    ),
+    (
+        "NaN budget",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "distance_budget = nan\n",
+        "distance_budget: must be a finite number",
+    ),
+    (
+        "negative time budget",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "time_budget_s = -1\n",
+        "time_budget_s: must be > 0",
+    ),
+    (
+        "two entries of one name",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "[[entries]]\n" + GOOD_ENTRY,
+        "a second entry of this name",
+    ),
+    (
+        "no seeds",
+        'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = []\nmax_steps = 5\n',
+        "seeds: must be a non-empty list",
+    ),
+    (
+        "duplicate seeds",
+        'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0, 0]\nmax_steps = 5\n',
+        "seeds: each seed once",
+    ),
+    (
+        "negative seed",
+        'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [-1]\nmax_steps = 5\n',
+        "seeds[0]",
+    ),
+    (
+        "a misspelt key",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "distance_budjet = 50.0\n",
+        "did you mean 'distance_budget'",
+    ),
     ("an unknown top key", 'version = "t"\nentrys = 1\n[[entries]]\n' + GOOD_ENTRY, "did you mean 'entries'"),
-    ("zero max_steps", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0]\nmax_steps = 0\n', "max_steps: must be an integer ≥ 1"),
-    ("a float max_steps", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0]\nmax_steps = 5.5\n', "max_steps"),
+    (
+        "zero max_steps",
+        'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0]\nmax_steps = 0\n',
+        "max_steps: must be an integer ≥ 1",
+    ),
+    (
+        "a float max_steps",
+        'version = "t"\n[[entries]]\nname = "a"\nscenario = "paper_single"\nseeds = [0]\nmax_steps = 5.5\n',
+        "max_steps",
+    ),
     ("a misspelt layout", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + 'layout = "per-seed"\n', "layout: must be"),
-    ("per_seed without generate", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + 'layout = "per_seed"\n', "needs a 'generate' table"),
-    ("both scenario and generate", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "generate = { num_uavs = 1 }\n", "exactly one of"),
-    ("an unknown scenario", 'version = "t"\n[[entries]]\nname = "a"\nscenario = "nope"\nseeds = [0]\nmax_steps = 5\n', "entry 'a': scenario"),
-    ("a bad generator argument", 'version = "t"\n[[entries]]\nname = "a"\ngenerate = { num_uavz = 2 }\nseeds = [0]\nmax_steps = 5\n', "entry 'a': generate"),
-    ("a bad communication table", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY + 'communication = { mode = "range", radius = -1.0 }\n', "entry 'a'"),
+    (
+        "per_seed without generate",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + 'layout = "per_seed"\n',
+        "needs a 'generate' table",
+    ),
+    (
+        "both scenario and generate",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + "generate = { num_uavs = 1 }\n",
+        "exactly one of",
+    ),
+    (
+        "an unknown scenario",
+        'version = "t"\n[[entries]]\nname = "a"\nscenario = "nope"\nseeds = [0]\nmax_steps = 5\n',
+        "entry 'a': scenario",
+    ),
+    (
+        "a bad generator argument",
+        'version = "t"\n[[entries]]\nname = "a"\ngenerate = { num_uavz = 2 }\nseeds = [0]\nmax_steps = 5\n',
+        "entry 'a': generate",
+    ),
+    (
+        "a bad communication table",
+        'version = "t"\n[[entries]]\n' + GOOD_ENTRY + 'communication = { mode = "range", radius = -1.0 }\n',
+        "entry 'a'",
+    ),
     ("not TOML", "version = \n", "not a TOML file"),
-    ("a sweep of an unknown layout", 'version = "t"\n[[entries]]\n' + GOOD_ENTRY
-     + '[communication_sweep]\nlayouts = ["b"]\n[[communication_sweep.levels]]\nname = "c"\ncommunication = { mode = "central" }\n', "no entry named 'b'"),
+    (
+        "a sweep of an unknown layout",
+        'version = "t"\n[[entries]]\n'
+        + GOOD_ENTRY
+        + '[communication_sweep]\nlayouts = ["b"]\n[[communication_sweep.levels]]\nname = "c"\ncommunication = { mode = "central" }\n',
+        "no entry named 'b'",
+    ),
 ]
 
 
@@ -95,7 +168,9 @@ ARGUMENTS = [
 
 
 @pytest.mark.parametrize("case", ARGUMENTS, ids=[" ".join(c[0]) for c in ARGUMENTS])
-def test_a_bad_argument_is_a_usage_error(case, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_bad_argument_is_a_usage_error(
+    case, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     argv, expected = case
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(play_module, "play_entry", lambda *a, **k: pytest.fail("an episode was played"))
@@ -134,7 +209,9 @@ def test_help_works_without_the_extras_and_a_run_names_the_missing_one(tmp_path:
     import sys
 
     def run(*argv: str) -> subprocess.CompletedProcess[str]:
-        return subprocess.run([sys.executable, "-c", BLOCK_EXTRAS, *argv], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+        return subprocess.run(
+            [sys.executable, "-c", BLOCK_EXTRAS, *argv], capture_output=True, text=True, cwd=tmp_path, timeout=120
+        )
 
     shown = run("--help")
     assert shown.returncode == 0, shown.stderr

@@ -10,8 +10,7 @@ from pathlib import Path
 import pytest
 
 from uav_info_env import benchmark
-from uav_info_env.benchmark import Board, BoardError, Row, load_suite
-from uav_info_env.benchmark import output
+from uav_info_env.benchmark import Board, BoardError, Row, load_suite, output
 from uav_info_env.benchmark.cli import main
 
 CAP = ["--max-steps", "40", "--no-plots", "--no-progress"]
@@ -24,7 +23,9 @@ def files(folder: Path) -> dict[str, bytes]:
 def test_a_merge_equals_a_full_recompute(tmp_path: Path) -> None:
     """A board of three rows with a fourth merged onto it (its statistics, pairs and bounds
     computed from the stored ones) is the board of all four computed from their episodes."""
-    three = benchmark.evaluate(["random", "greedy", "apf_plus"], entries="paper_single,procedural_2uav", seeds="0-2", max_steps=40)
+    three = benchmark.evaluate(
+        ["random", "greedy", "apf_plus"], entries="paper_single,procedural_2uav", seeds="0-2", max_steps=40
+    )
     three.write(tmp_path / "three", plots=False)
     fourth = benchmark.evaluate("informative_greedy", entries="paper_single,procedural_2uav", seeds="0-2", max_steps=40)
     merged = fourth.merge_into(tmp_path / "three" / "leaderboard.json")
@@ -43,10 +44,30 @@ def test_merging_in_place_replaces_only_what_it_says(tmp_path: Path) -> None:
     assert main(["--policy", "random", "--entries", "paper_single", "--seeds", "0-1", *CAP, "--out", str(board)]) == 0
     old = str(board / "leaderboard.json")
     # A new policy on a new entry: added; the random row is untouched.
-    assert main(["--policy", "greedy", "--entries", "paper_single,procedural_2uav", "--seeds", "0", *CAP, "--merge", old, "--out", str(board)]) == 0
+    assert (
+        main(
+            [
+                "--policy",
+                "greedy",
+                "--entries",
+                "paper_single,procedural_2uav",
+                "--seeds",
+                "0",
+                *CAP,
+                "--merge",
+                old,
+                "--out",
+                str(board),
+            ]
+        )
+        == 0
+    )
     merged = json.loads((board / "leaderboard.json").read_text())
     assert [(e["entry"], e["seed"]) for e in merged["episodes"]["random"]] == [("paper_single", 0), ("paper_single", 1)]
-    assert [(e["entry"], e["seed"]) for e in merged["episodes"]["greedy"]] == [("paper_single", 0), ("procedural_2uav", 0)]
+    assert [(e["entry"], e["seed"]) for e in merged["episodes"]["greedy"]] == [
+        ("paper_single", 0),
+        ("procedural_2uav", 0),
+    ]
     pair = merged["paired"]["greedy - random"]
     assert pair["ahead"] + pair["tied"] + pair["behind"] == 1  # the one (entry, seed) both played
     assert [(b["entry"], b["seed"]) for b in merged["upper_bound"]["episodes"]] == [
@@ -55,10 +76,42 @@ def test_merging_in_place_replaces_only_what_it_says(tmp_path: Path) -> None:
     # random's seed 1 again: refused without --replace (exit 2, nothing written) ...
     before = files(board)
     with pytest.raises(SystemExit) as exc:
-        main(["--policy", "random", "--entries", "paper_single", "--seeds", "1", *CAP, "--merge", old, "--out", str(board)])
+        main(
+            [
+                "--policy",
+                "random",
+                "--entries",
+                "paper_single",
+                "--seeds",
+                "1",
+                *CAP,
+                "--merge",
+                old,
+                "--out",
+                str(board),
+            ]
+        )
     assert exc.value.code == 2 and files(board) == before
     # ... and replaced with it: the same episode, deterministic.
-    assert main(["--policy", "random", "--entries", "paper_single", "--seeds", "1", *CAP, "--merge", old, "--replace", "--out", str(board)]) == 0
+    assert (
+        main(
+            [
+                "--policy",
+                "random",
+                "--entries",
+                "paper_single",
+                "--seeds",
+                "1",
+                *CAP,
+                "--merge",
+                old,
+                "--replace",
+                "--out",
+                str(board),
+            ]
+        )
+        == 0
+    )
     again = json.loads((board / "leaderboard.json").read_text())
     assert again["episodes"] == merged["episodes"]
 
@@ -73,14 +126,43 @@ def test_a_row_is_one_policy(tmp_path: Path, ppo_checkpoint: Path, capsys: pytes
     model.policy.action_net.bias.data += 1.0  # another policy
     model.save(other)
     with pytest.raises(SystemExit) as exc:
-        main(["--policy", str(ppo_checkpoint), "--policy", str(other), "--entries", "paper_single", *CAP, "--out", str(tmp_path / "x")])
+        main(
+            [
+                "--policy",
+                str(ppo_checkpoint),
+                "--policy",
+                str(other),
+                "--entries",
+                "paper_single",
+                *CAP,
+                "--out",
+                str(tmp_path / "x"),
+            ]
+        )
     assert exc.value.code == 2
     message = capsys.readouterr().err.strip().splitlines()[-1]
     assert "'ppo:tiny'" in message and message.count("sha256:") == 2, message
     assert not (tmp_path / "x").exists()
     # A board's row merged under its name from another policy: refused, then --replace swaps it.
     board = tmp_path / "board"
-    assert main(["--policy", "greedy", "--name", "mine", "--entries", "paper_single", "--seeds", "0", *CAP, "--out", str(board)]) == 0
+    assert (
+        main(
+            [
+                "--policy",
+                "greedy",
+                "--name",
+                "mine",
+                "--entries",
+                "paper_single",
+                "--seeds",
+                "0",
+                *CAP,
+                "--out",
+                str(board),
+            ]
+        )
+        == 0
+    )
     with pytest.raises(SystemExit) as exc:
         main(["--policy", "random", "--name", "mine", "--entries", "paper_single", "--seeds", "1", *CAP,
               "--merge", str(board / "leaderboard.json"), "--out", str(board)])  # fmt: skip
@@ -145,14 +227,30 @@ CASES = ["truncated", "a list", "no episodes", "another suite", "another format"
          "a boolean number", "deep nesting"]  # fmt: skip
 
 
-def test_a_malformed_board_is_refused_before_anything_is_played(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_malformed_board_is_refused_before_anything_is_played(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     report = json.loads(good_board(tmp_path).read_text())
     for how in CASES:
         path = tmp_path / f"{how.replace(' ', '_')}.json"
         path.write_text(broken(report, how))
         out = tmp_path / "out"
         with pytest.raises(SystemExit) as exc:
-            main(["--policy", "random", "--entries", "paper_single", "--seeds", "0", *CAP, "--merge", str(path), "--out", str(out)])
+            main(
+                [
+                    "--policy",
+                    "random",
+                    "--entries",
+                    "paper_single",
+                    "--seeds",
+                    "0",
+                    *CAP,
+                    "--merge",
+                    str(path),
+                    "--out",
+                    str(out),
+                ]
+            )
         assert exc.value.code == 2, how
         err = capsys.readouterr().err.strip().splitlines()
         assert err[-1].startswith("usage:") is False and str(path) in err[-1], (how, err[-1])
@@ -163,7 +261,24 @@ def test_a_malformed_board_is_refused_before_anything_is_played(tmp_path: Path, 
 
 def test_an_interrupted_write_leaves_the_previous_board(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     out = tmp_path / "board"
-    assert main(["--policy", "greedy", "--entries", "paper_single", "--seeds", "0", "--max-steps", "40", "--no-progress", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "--policy",
+                "greedy",
+                "--entries",
+                "paper_single",
+                "--seeds",
+                "0",
+                "--max-steps",
+                "40",
+                "--no-progress",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     before = files(out)
 
     def interrupted(*args: object, **kwargs: object) -> list[Path]:

@@ -78,7 +78,9 @@ def heuristic_module(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 def one_at_a_time(spec: str, entry: dict, seed: int, max_steps: int) -> dict:
     policy = open_policy(spec)
     scenario = policy.scenario(scenario_of(entry, layout_seed(entry, seed)))
-    env = uie.parallel_env(scenario=scenario, max_steps=min(max_steps, entry["max_steps"]), **policy.env_kwargs(scenario))
+    env = uie.parallel_env(
+        scenario=scenario, max_steps=min(max_steps, entry["max_steps"]), **policy.env_kwargs(scenario)
+    )
     actor = policy.make_actor([env])
 
     class Single:  # the actor of one world, as a single-world policy
@@ -177,7 +179,9 @@ def test_local_processes_and_ray_give_the_serial_episodes(heuristic_module: Path
         assert benchmark.evaluate(policies, workers=2, **common).to_json()["episodes"] == serial
         ray = pytest.importorskip("ray")
         try:
-            ray.init(num_cpus=2, include_dashboard=False, runtime_env={"env_vars": {"PYTHONPATH": os.environ["PYTHONPATH"]}})
+            ray.init(
+                num_cpus=2, include_dashboard=False, runtime_env={"env_vars": {"PYTHONPATH": os.environ["PYTHONPATH"]}}
+            )
             assert benchmark.evaluate(policies, use_ray=True, **common).to_json()["episodes"] == serial
         finally:
             ray.shutdown()

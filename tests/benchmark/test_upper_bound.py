@@ -84,9 +84,13 @@ def test_the_reading_region_by_hand() -> None:
 def test_two_uavs_read_a_target_twice_by_hand() -> None:
     # A second UAV beside the first: two agreeing readings leave [16/17, 1/17] on the near
     # target; the far target is now in reach of both (team budget 2 x 40 m): the same.
-    text = HAND.replace("[[targets]]", "[[uavs]]\nposition = [12.0, 10.0, 10.0]\n"
-                        "sensor = { kind = \"table\", matrix = [[0.8, 0.2], [0.2, 0.8]] }\n"
-                        "fov = { shape = \"cone\", half_angle = 0.5, range = 20.0 }\n[[targets]]", 1)
+    text = HAND.replace(
+        "[[targets]]",
+        "[[uavs]]\nposition = [12.0, 10.0, 10.0]\n"
+        'sensor = { kind = "table", matrix = [[0.8, 0.2], [0.2, 0.8]] }\n'
+        'fov = { shape = "cone", half_angle = 0.5, range = 20.0 }\n[[targets]]',
+        1,
+    )
     b = bound_of(text, 40.0)
     assert b["uavs_in_reach"] == [[0, 1], [0, 1]]
     assert b["bound_bits"] == pytest.approx(2.0 * (1.0 - h2(16.0 / 17.0)), abs=1e-12)
@@ -98,8 +102,9 @@ def test_readings_impossible_under_the_true_class_do_not_count() -> None:
     # Three classes; reading 3 is certain of class 3 but impossible under class 1, the true class.
     # Readings 1 and 2 (p(z | x) = 0.5, 0.5, 0 for x = 1, 2, 3) leave [0.5, 0.5, 0] on a uniform
     # prior: the target loses at most log2(3) - 1 bits.
-    text = (HAND.replace("num_classes = 2", "num_classes = 3")
-            .replace("[[0.8, 0.2], [0.2, 0.8]]", "[[0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.0, 0.0, 1.0]]"))
+    text = HAND.replace("num_classes = 2", "num_classes = 3").replace(
+        "[[0.8, 0.2], [0.2, 0.8]]", "[[0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.0, 0.0, 1.0]]"
+    )
     b = bound_of(text, 10.0)
     assert b["bound_bits"] == pytest.approx(math.log2(3) - 1.0, abs=1e-12)
     # With class 3 true, reading 3 is possible and removes the whole log2(3).
@@ -130,7 +135,9 @@ def test_no_policy_beats_the_bound_on_a_tiny_suite(tmp_path) -> None:
     from uav_info_env import benchmark
 
     policies = ["random", "greedy", "apf_paper", "apf_plus", "informative_greedy", "privileged_routing"]
-    board = benchmark.evaluate(policies, entries="paper_single,paper_heterogeneous,procedural_2uav", seeds="0-1", max_steps=600)
+    board = benchmark.evaluate(
+        policies, entries="paper_single,paper_heterogeneous,procedural_2uav", seeds="0-1", max_steps=600
+    )
     bounds = board.bounds()
     assert len(bounds) == 6
     assert all(b["budget_removed_pct"] < 100.0 for b in bounds)
@@ -145,14 +152,23 @@ FOVS = [
     'fov = { shape = "box", half_extents = [2.0, 3.0, 4.0], center = [0.0, 0.0, -3.0] }',
     'fov = { shape = "frustum", half_angle_x = 0.4, half_angle_y = 0.2, near = 1.0, range = 9.0 }',
 ]
-SHAPES = ['{ kind = "ball", radius = 0.5 }', '{ kind = "cuboid", half_extents = [1.0, 0.5, 0.5] }',
-          '{ kind = "cylinder", radius = 0.8, half_height = 0.5 }']
+SHAPES = [
+    '{ kind = "ball", radius = 0.5 }',
+    '{ kind = "cuboid", half_extents = [1.0, 0.5, 0.5] }',
+    '{ kind = "cylinder", radius = 0.8, half_height = 0.5 }',
+]
 
 
 @settings(max_examples=25, deadline=None)
 @given(
-    uavs=st.lists(st.tuples(st.floats(5.0, 35.0), st.floats(5.0, 35.0), st.floats(2.0, 12.0), st.sampled_from(FOVS)), min_size=1, max_size=3),
-    targets=st.lists(st.tuples(st.floats(2.0, 38.0), st.floats(2.0, 38.0), st.sampled_from(SHAPES)), min_size=1, max_size=4),
+    uavs=st.lists(
+        st.tuples(st.floats(5.0, 35.0), st.floats(5.0, 35.0), st.floats(2.0, 12.0), st.sampled_from(FOVS)),
+        min_size=1,
+        max_size=3,
+    ),
+    targets=st.lists(
+        st.tuples(st.floats(2.0, 38.0), st.floats(2.0, 38.0), st.sampled_from(SHAPES)), min_size=1, max_size=4
+    ),
     sensors=st.lists(st.lists(st.floats(0.05, 1.0), min_size=3, max_size=3), min_size=3, max_size=3),
     budget=st.floats(1.0, 40.0),
     seed=st.integers(0, 2**32 - 1),
@@ -163,10 +179,17 @@ def test_random_worlds_never_exceed_their_bound(uavs, targets, sensors, budget, 
     goes above it."""
     # Each row leans to its own class, so every sensor is informative (a world whose sensors
     # all carry no information is over at its reset).
-    rows = [[(v + (1.0 if i == j else 0.0)) / (sum(row) + 1.0) for j, v in enumerate(row)] for i, row in enumerate(sensors)]
-    text = ["num_classes = 3", "max_steps = 150", "dwell_time = 0.2", "workspace = { min = [0.0, 0.0, 0.0], max = [40.0, 40.0, 15.0] }"]
+    rows = [
+        [(v + (1.0 if i == j else 0.0)) / (sum(row) + 1.0) for j, v in enumerate(row)] for i, row in enumerate(sensors)
+    ]
+    text = [
+        "num_classes = 3",
+        "max_steps = 150",
+        "dwell_time = 0.2",
+        "workspace = { min = [0.0, 0.0, 0.0], max = [40.0, 40.0, 15.0] }",
+    ]
     for x, y, z, fov in uavs:
-        text += ["[[uavs]]", f"position = [{x}, {y}, {z}]", f"sensor = {{ kind = \"table\", matrix = {rows} }}", fov]
+        text += ["[[uavs]]", f"position = [{x}, {y}, {z}]", f'sensor = {{ kind = "table", matrix = {rows} }}', fov]
     for x, y, shape in targets:
         text += ["[[targets]]", f"position = [{x}, {y}, 1.0]", f"shape = {shape}"]
     try:

@@ -106,7 +106,9 @@ def test_benchmarl_checkpoints_that_cannot_be_restored_are_policy_errors(checkpo
     (tmp_path / "a" / "checkpoints").mkdir(parents=True)
     alone = tmp_path / "a" / "checkpoints" / checkpoint.name
     shutil.copy(checkpoint, alone)
-    with pytest.raises(PolicyError, match=rf"{alone.name}: a BenchMARL checkpoint without its experiment's config\.pkl"):
+    with pytest.raises(
+        PolicyError, match=rf"{alone.name}: a BenchMARL checkpoint without its experiment's config\.pkl"
+    ):
         open_policy(alone)
     # Truncated.
     truncated = tmp_path / "truncated.pt"

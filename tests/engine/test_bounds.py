@@ -12,8 +12,7 @@ import textwrap
 import pytest
 
 import uav_info_env as u
-from uav_info_env import _core
-from uav_info_env import ParameterError, ScenarioError
+from uav_info_env import ParameterError, ScenarioError, _core
 from uav_info_env.envs.vector import BatchEnv
 
 _SINGLE = u.Scenario.builtin("paper_single").to_dict()
@@ -46,8 +45,11 @@ def test_obstacles_in_a_scenario():
 
 def test_waypoints_of_a_moving_obstacle():
     points = [[30.0, 30.0, 1.0 + (k % 2)] for k in range(4097)]
-    mover = {"shape": {"kind": "ball", "radius": 0.2}, "position": [30.0, 30.0, 1.0],
-             "motion": {"kind": "waypoints", "points": points, "speed": 1.0}}
+    mover = {
+        "shape": {"kind": "ball", "radius": 0.2},
+        "position": [30.0, 30.0, 1.0],
+        "motion": {"kind": "waypoints", "points": points, "speed": 1.0},
+    }
     refused(spec_with(obstacles=[mover]), r"^obstacles\[0\]\.motion\.points: must be at most 4096, got 4097")
 
 
@@ -59,8 +61,10 @@ def test_observation_slots(slot):
 def test_values_in_one_world_observations():
     # 256 UAVs, each with 4096 slots of each kind (81,930 values): 2^24.3 values in all.
     slots = {"target_slots": 4096, "obstacle_slots": 4096, "uav_slots": 4096}
-    refused(spec_with(uavs=uavs(256), observation=slots),
-            r"^observation: gives 81930 values for each of 256 UAVs, at most 16777216 in all")
+    refused(
+        spec_with(uavs=uavs(256), observation=slots),
+        r"^observation: gives 81930 values for each of 256 UAVs, at most 16777216 in all",
+    )
 
 
 def test_classes_of_a_scenario_belief_and_sensor():
@@ -74,8 +78,10 @@ def test_physics_substeps_per_decision():
 
 
 def test_latency_steps():
-    refused(spec_with(communication={"mode": "range", "latency_steps": 1001}),
-            r"^communication\.latency_steps: must be at most 1000, got 1001")
+    refused(
+        spec_with(communication={"mode": "range", "latency_steps": 1001}),
+        r"^communication\.latency_steps: must be at most 1000, got 1001",
+    )
 
 
 def test_batch_worlds_values_and_threads():
@@ -100,8 +106,11 @@ def test_grid_baseline_restarts():
 
 
 def test_generator_counts_and_workspace():
-    for field, value, bound in [("num_uavs", 1025, 1024), ("num_targets", 65_537, 65536),
-                                ("num_static_obstacles", 65_537, 65536)]:
+    for field, value, bound in [
+        ("num_uavs", 1025, 1024),
+        ("num_targets", 65_537, 65536),
+        ("num_static_obstacles", 65_537, 65536),
+    ]:
         with pytest.raises(ParameterError, match=rf"^{field}: must be at most {bound}, got {value}"):
             u.generate_scenario(**{field: value})
     with pytest.raises(ParameterError, match=r"^target_clutter: must be at most 65526, got 65600"):
@@ -113,20 +122,27 @@ def test_generator_counts_and_workspace():
 
 
 def run_isolated(code: str, timeout: float = 60) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout
+    )
 
 
 @pytest.mark.parametrize(
     "call, match",
     [
         # Without the bound, a grid of 7e9 cells would be allocated.
-        ("""
+        (
+            """
          world = u.World(u.Scenario.builtin("paper_single")); world.reset(0)
          u.InformativeGreedyPolicy(world, params={"cell_size": 0.015})(world.observe())
-         """, "cell_size: 0.015 m gives"),
+         """,
+            "cell_size: 0.015 m gives",
+        ),
         # Without the bound, 2e302 sub-steps would be flown.
-        ("u.Quadrotor().step('velocity', [0.0, 0.0, 0.0, 0.0], 1e300)",
-         "duration: is more than 1000000000 physics sub-steps"),
+        (
+            "u.Quadrotor().step('velocity', [0.0, 0.0, 0.0, 0.0], 1e300)",
+            "duration: is more than 1000000000 physics sub-steps",
+        ),
     ],
     ids=["grid cells", "Quadrotor sub-steps"],
 )
@@ -134,7 +150,7 @@ def test_bounds_on_work_run_in_a_subprocess(call, match):
     result = run_isolated(f"""
         import uav_info_env as u
         try:
-{textwrap.indent(textwrap.dedent(call), ' ' * 12)}
+{textwrap.indent(textwrap.dedent(call), " " * 12)}
         except u.ParameterError as e:
             print(e)
         """)

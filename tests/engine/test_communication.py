@@ -9,14 +9,13 @@ import json
 import pickle
 from pathlib import Path
 
+import central_trace
 import numpy as np
 import pytest
 from pettingzoo.test import parallel_api_test
 
 import uav_info_env as u
 from uav_info_env import _core
-
-import central_trace
 
 HERE = Path(__file__).parent
 
@@ -90,7 +89,9 @@ def test_infinite_range_without_loss_or_delay_equals_central():
             if world.terminated or world.truncated:
                 break
             out = world.step(team.act(world))
-            trace.append((out["rewards"].tobytes(), repr(out["events"]), world.observe().tobytes(), world.entropies().tobytes()))
+            trace.append(
+                (out["rewards"].tobytes(), repr(out["events"]), world.observe().tobytes(), world.entropies().tobytes())
+            )
         traces.append(trace)
     assert traces[0] == traces[1]
 
@@ -113,7 +114,9 @@ def _sensor_model(spec: dict, num_classes: int):
     if spec["kind"] == "gaussian":
         return u.SensorModel.gaussian(spec["sigma"], num_classes)
     if spec["kind"] == "range_limited":
-        return u.SensorModel.range_limited(spec["lo"], spec["hi"], spec["sigma"], num_classes, spec.get("outside", "confined"))
+        return u.SensorModel.range_limited(
+            spec["lo"], spec["hi"], spec["sigma"], num_classes, spec.get("outside", "confined")
+        )
     raise AssertionError(spec)
 
 
@@ -146,7 +149,9 @@ def test_each_uav_believes_exactly_the_records_it_holds(communication):
             expected = _held_beliefs(world, priors, likelihoods, uav)
             got = np.array([world.own_belief(uav, t) for t in range(world.num_targets)])
             np.testing.assert_allclose(got, expected, atol=1e-9)
-            np.testing.assert_allclose(world.own_entropies(uav), [-(p[p > 0] * np.log2(p[p > 0])).sum() for p in expected], atol=1e-9)
+            np.testing.assert_allclose(
+                world.own_entropies(uav), [-(p[p > 0] * np.log2(p[p > 0])).sum() for p in expected], atol=1e-9
+            )
         readings = world.measurements
     assert readings > 0, "no reading to check"
 
@@ -179,7 +184,12 @@ def test_snapshots_pickles_and_copies_carry_the_knowledge():
     team = _core.ApfTeam(world.num_uavs, 1)
     for _ in range(80):
         world.step(team.act(world))
-    copies = [u.World.from_snapshot(world.snapshot()), pickle.loads(pickle.dumps(world)), copy.deepcopy(world), world.copy()]
+    copies = [
+        u.World.from_snapshot(world.snapshot()),
+        pickle.loads(pickle.dumps(world)),
+        copy.deepcopy(world),
+        world.copy(),
+    ]
     teams = [copy.deepcopy(team) for _ in copies]
     for _ in range(60):
         if world.terminated or world.truncated:
@@ -191,7 +201,9 @@ def test_snapshots_pickles_and_copies_carry_the_knowledge():
             other.step(actions)
     for other in copies:
         assert other.snapshot() == world.snapshot()
-        assert [other.vector_clock(n).tolist() for n in range(world.num_uavs)] == [world.vector_clock(n).tolist() for n in range(world.num_uavs)]
+        assert [other.vector_clock(n).tolist() for n in range(world.num_uavs)] == [
+            world.vector_clock(n).tolist() for n in range(world.num_uavs)
+        ]
 
 
 def test_a_radio_scenario_passes_the_pettingzoo_checker():
@@ -224,8 +236,12 @@ def test_the_batch_engine_matches_single_worlds_with_a_radio():
 
 
 def test_the_replay_draws_the_links_and_each_uavs_view(tmp_path):
-    scenario = radio(generated(seed=4, num_uavs=3), mode="range", radius=25.0,
-                     ground_station={"position": [50.0, 50.0, 5.0], "radius": 30.0})
+    scenario = radio(
+        generated(seed=4, num_uavs=3),
+        mode="range",
+        radius=25.0,
+        ground_station={"position": [50.0, 50.0, 5.0], "radius": 30.0},
+    )
     env = u.parallel_env(scenario, max_steps=80)
     path = u.record_episode(env, u.APFPolicy(env), tmp_path / "episode.npz", seed=2)
     recording = u.load_recording(path)
@@ -255,8 +271,12 @@ def test_recordings_of_the_first_format_still_load(tmp_path):
 
 def test_sizes_are_bounded_before_allocation():
     # Belief copies: one per UAV plus the team's, counted before any belief exists.
-    spec = {"num_classes": 4096, "uavs": [{"position": [5.0, 5.0, 5.0]}, {"position": [10.0, 5.0, 5.0]}],
-            "targets": [{"position": [50.0, 50.0, 0.5]}] * 32768, "communication": {"mode": "local"}}
+    spec = {
+        "num_classes": 4096,
+        "uavs": [{"position": [5.0, 5.0, 5.0]}, {"position": [10.0, 5.0, 5.0]}],
+        "targets": [{"position": [50.0, 50.0, 0.5]}] * 32768,
+        "communication": {"mode": "local"},
+    }
     with pytest.raises(u.ScenarioError, match=r"targets: 32768 targets × 4096 classes × 3 belief copies"):
         u.Scenario.from_toml("", overrides=spec)
     # Messages in flight: (UAVs + station) × latency × UAVs clock entries.

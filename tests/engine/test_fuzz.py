@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 import pytest
+from fuzz_support import LONG, Worker, check
 from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
 import uav_info_env as u
-from fuzz_support import LONG, Worker, check
 
 EXAMPLES = 1000 if LONG else 40
 FUZZ = settings(
@@ -41,14 +41,24 @@ def worker():
 # --- hostile values --------------------------------------------------------------------------
 
 FLOATS = st.sampled_from(
-    [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e-300, 5e-324, 1e-9, 1e17, 1e308, -1e308,
-     0.5, 2.0, 100.0, 1e6]
+    [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e-300, 5e-324, 1e-9, 1e17, 1e308, -1e308, 0.5, 2.0, 100.0, 1e6]
 ) | st.floats(allow_nan=True, allow_infinity=True)
-INTS = st.sampled_from([0, -1, 1, 2**31, 2**32 + 1, 2**62, 2**63 - 1, 2**63, 2**64 - 1, 2**64, -(2**63), 10**30]) | st.integers(-(2**70), 2**70)
-SCALARS = st.sampled_from([1, 2, 3, 0.1, 4.0, 10.0, 0.005]) | FLOATS | INTS | st.booleans() | st.sampled_from(["", "x", "static", "accel", "full", "x" * 300])
+INTS = st.sampled_from(
+    [0, -1, 1, 2**31, 2**32 + 1, 2**62, 2**63 - 1, 2**63, 2**64 - 1, 2**64, -(2**63), 10**30]
+) | st.integers(-(2**70), 2**70)
+SCALARS = (
+    st.sampled_from([1, 2, 3, 0.1, 4.0, 10.0, 0.005])
+    | FLOATS
+    | INTS
+    | st.booleans()
+    | st.sampled_from(["", "x", "static", "accel", "full", "x" * 300])
+)
 VALUES = st.recursive(
     SCALARS,
-    lambda children: st.lists(children, max_size=4) | st.dictionaries(st.sampled_from(["kind", "typo", "radius", "a"]), children, max_size=3),
+    lambda children: (
+        st.lists(children, max_size=4)
+        | st.dictionaries(st.sampled_from(["kind", "typo", "radius", "a"]), children, max_size=3)
+    ),
     max_leaves=8,
 )
 
@@ -67,8 +77,13 @@ def _leaf_paths(value, path=()):
 
 def _base_spec() -> dict:
     spec = u.Scenario.builtin("paper_heterogeneous").to_dict()
-    spec["obstacles"].append({"position": [40, 40, 5], "motion": {"kind": "waypoints", "points": [[45, 45, 5]], "speed": 1.0}})
-    spec["uavs"][0]["sensor"] = {"kind": "table", "matrix": (np.eye(spec["num_classes"]) * 0.5 + 0.5 / spec["num_classes"]).tolist()}
+    spec["obstacles"].append(
+        {"position": [40, 40, 5], "motion": {"kind": "waypoints", "points": [[45, 45, 5]], "speed": 1.0}}
+    )
+    spec["uavs"][0]["sensor"] = {
+        "kind": "table",
+        "matrix": (np.eye(spec["num_classes"]) * 0.5 + 0.5 / spec["num_classes"]).tolist(),
+    }
     return spec
 
 
@@ -139,10 +154,26 @@ def test_scenario_positional_structs_are_refused(worker, path):
 
 
 TOML_PIECES = st.sampled_from(
-    ["[[uavs]]\n", "position = [5, 5, 5]\n", "[uavs.sensor]\n", "kind = \"gaussian\"\n", "sigma = 1e400\n",
-     "num_classes = 99999999999\n", "a = " + "[" * 5000 + "]" * 5000 + "\n", "b = {" * 300 + "}" * 300 + "\n",
-     "max_steps = -1\n", "physics_dt = 10\n", "[observation]\nuav_slots = 4611686018427387904\n",
-     "[[targets]]\n", "prior = [1, 0]\n", "x = \"\\u0000\"\n", "\x00", "=", "[", "num_classes = 2\n"]
+    [
+        "[[uavs]]\n",
+        "position = [5, 5, 5]\n",
+        "[uavs.sensor]\n",
+        'kind = "gaussian"\n',
+        "sigma = 1e400\n",
+        "num_classes = 99999999999\n",
+        "a = " + "[" * 5000 + "]" * 5000 + "\n",
+        "b = {" * 300 + "}" * 300 + "\n",
+        "max_steps = -1\n",
+        "physics_dt = 10\n",
+        "[observation]\nuav_slots = 4611686018427387904\n",
+        "[[targets]]\n",
+        "prior = [1, 0]\n",
+        'x = "\\u0000"\n',
+        "\x00",
+        "=",
+        "[",
+        "num_classes = 2\n",
+    ]
 )
 
 
@@ -153,7 +184,11 @@ def test_scenario_text(worker, pieces):
 
 
 @FUZZ
-@given(st.integers(1, 300_000), st.integers(1, 1_000_000), st.sampled_from(["dict", "list", "dotted", "long_key", "self_list", "self_dict"]))
+@given(
+    st.integers(1, 300_000),
+    st.integers(1, 1_000_000),
+    st.sampled_from(["dict", "list", "dotted", "long_key", "self_list", "self_dict"]),
+)
 def test_override_nesting_and_keys(worker, depth, key_length, kind):
     check(worker, "override nesting", "overrides_nested", depth, key_length, kind, timeout=60)
 
@@ -161,19 +196,36 @@ def test_override_nesting_and_keys(worker, depth, key_length, kind):
 # --- generator -------------------------------------------------------------------------------
 
 GENERATOR_FIELDS = {
-    "num_uavs": INTS, "num_targets": INTS, "num_static_obstacles": INTS, "num_moving_obstacles": INTS,
-    "workspace_size": st.lists(FLOATS, min_size=3, max_size=3), "obstacle_half_width": st.lists(FLOATS, min_size=2, max_size=2),
-    "obstacle_height": st.lists(FLOATS, min_size=2, max_size=2), "moving_radius": FLOATS, "moving_speed": FLOATS,
-    "target_radius": FLOATS, "uav_altitude": FLOATS, "precise_fraction": FLOATS, "clearance": FLOATS, "seed": INTS,
+    "num_uavs": INTS,
+    "num_targets": INTS,
+    "num_static_obstacles": INTS,
+    "num_moving_obstacles": INTS,
+    "workspace_size": st.lists(FLOATS, min_size=3, max_size=3),
+    "obstacle_half_width": st.lists(FLOATS, min_size=2, max_size=2),
+    "obstacle_height": st.lists(FLOATS, min_size=2, max_size=2),
+    "moving_radius": FLOATS,
+    "moving_speed": FLOATS,
+    "target_radius": FLOATS,
+    "uav_altitude": FLOATS,
+    "precise_fraction": FLOATS,
+    "clearance": FLOATS,
+    "seed": INTS,
 }
-MODEST = {"num_uavs": st.integers(1, 6), "num_targets": st.integers(0, 30), "num_static_obstacles": st.integers(0, 40),
-          "num_moving_obstacles": st.integers(0, 6), "seed": st.integers(0, 2**64 - 1)}
+MODEST = {
+    "num_uavs": st.integers(1, 6),
+    "num_targets": st.integers(0, 30),
+    "num_static_obstacles": st.integers(0, 40),
+    "num_moving_obstacles": st.integers(0, 6),
+    "seed": st.integers(0, 2**64 - 1),
+}
 
 
 @FUZZ
-@given(st.dictionaries(st.sampled_from(sorted(GENERATOR_FIELDS)), VALUES, max_size=3)
-       | st.fixed_dictionaries({}, optional={k: v for k, v in GENERATOR_FIELDS.items()}),
-       st.fixed_dictionaries({}, optional=MODEST))
+@given(
+    st.dictionaries(st.sampled_from(sorted(GENERATOR_FIELDS)), VALUES, max_size=3)
+    | st.fixed_dictionaries({}, optional={k: v for k, v in GENERATOR_FIELDS.items()}),
+    st.fixed_dictionaries({}, optional=MODEST),
+)
 def test_generator(worker, hostile, modest):
     kwargs = {**modest, **hostile}
     check(worker, "generator", "generate", kwargs, 2, timeout=60)
@@ -182,8 +234,26 @@ def test_generator(worker, hostile, modest):
 # --- actions ---------------------------------------------------------------------------------
 
 ACTION_KINDS = st.sampled_from(
-    ["float64", "float32", "float16", "longdouble", "int64", "int8", "uint64", "uint8", "bool", "complex128",
-     "complex64", "object", "str", "none", "list", "datetime64[s]", "timedelta64[s]", "V8"]
+    [
+        "float64",
+        "float32",
+        "float16",
+        "longdouble",
+        "int64",
+        "int8",
+        "uint64",
+        "uint8",
+        "bool",
+        "complex128",
+        "complex64",
+        "object",
+        "str",
+        "none",
+        "list",
+        "datetime64[s]",
+        "timedelta64[s]",
+        "V8",
+    ]
 )
 ACTION_FILLS = st.sampled_from([0.0, 0.5, -1.0, 1.0, 2.0, -7.0, 1e300, -1e300, math.nan, math.inf, -math.inf, 1e-320])
 LAYOUTS = st.sampled_from(["c", "fortran", "strided"])
@@ -209,7 +279,13 @@ def test_parallel_actions(worker, kind, delta, fill, layout):
 
 
 @FUZZ
-@given(ACTION_KINDS, SHAPE_DELTA, ACTION_FILLS, LAYOUTS, st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque"]))
+@given(
+    ACTION_KINDS,
+    SHAPE_DELTA,
+    ACTION_FILLS,
+    LAYOUTS,
+    st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque"]),
+)
 def test_quadrotor_actions(worker, kind, delta, fill, layout, command_kind):
     check(worker, "actions Quadrotor.step", "quadrotor_action", kind, delta, fill, layout, command_kind)
 
@@ -221,7 +297,9 @@ def test_one_action_policy_across_front_ends(worker):
             name: worker.run("actions policy", name, (kind, 0, 0.5, "fortran"))[0]
             for name in ["world_action", "batch_action", "parallel_action"]
         }
-        outcomes["quadrotor_action"] = worker.run("actions policy", "quadrotor_action", (kind, 0, 0.5, "fortran", "velocity"))[0]
+        outcomes["quadrotor_action"] = worker.run(
+            "actions policy", "quadrotor_action", (kind, 0, 0.5, "fortran", "velocity")
+        )[0]
         expected = "ok" if kind in ("float64", "float32", "int64", "uint8", "list") else "error"
         assert set(outcomes.values()) == {expected}, (kind, outcomes)
 
@@ -229,9 +307,25 @@ def test_one_action_policy_across_front_ends(worker):
 # --- flight ----------------------------------------------------------------------------------
 
 AIRFRAME_FIELDS = ["mass", "arm_length", "max_thrust", "max_torque", "gravity", "max_body_rate"]
-GAIN_FIELDS = ["position_gain", "velocity_gain", "attitude_gain", "rate_gain", "smoother_bandwidth", "yaw_smoother_bandwidth"]
+GAIN_FIELDS = [
+    "position_gain",
+    "velocity_gain",
+    "attitude_gain",
+    "rate_gain",
+    "smoother_bandwidth",
+    "yaw_smoother_bandwidth",
+]
 NOISE_FIELDS = ["force_std", "torque_std", "position_std", "yaw_std", "velocity_std", "yaw_rate_std"]
-LIMIT_FIELDS = ["max_accel", "max_yaw_accel", "max_speed", "max_yaw_rate", "max_waypoint_offset", "max_yaw_offset", "max_thrust", "max_torque"]
+LIMIT_FIELDS = [
+    "max_accel",
+    "max_yaw_accel",
+    "max_speed",
+    "max_yaw_rate",
+    "max_waypoint_offset",
+    "max_yaw_offset",
+    "max_thrust",
+    "max_torque",
+]
 # Half plausible, half hostile, and at most two fields per dict, so that valid vehicles fly too.
 PLAUSIBLE = st.sampled_from([0.03, 0.1, 0.5, 1.0, 4.0, 10.0, 40.0, 100.0, 1e3])
 SOME_FLOAT = PLAUSIBLE | FLOATS
@@ -239,30 +333,62 @@ PARAMS = st.dictionaries(
     st.sampled_from([*AIRFRAME_FIELDS, "inertia", "controller", "process_noise"]),
     SOME_FLOAT,
     max_size=2,
-).map(lambda d: {
-    **{k: v for k, v in d.items() if k not in ("inertia", "controller", "process_noise")},
-    **({"controller": {GAIN_FIELDS[int(abs(d["controller"])) % 6 if math.isfinite(d["controller"]) else 0]: d["controller"]}} if "controller" in d else {}),
-    **({"process_noise": {NOISE_FIELDS[0]: d["process_noise"]}} if "process_noise" in d else {}),
-    **({"inertia": [d["inertia"]] * 3} if "inertia" in d else {}),
-})
+).map(
+    lambda d: {
+        **{k: v for k, v in d.items() if k not in ("inertia", "controller", "process_noise")},
+        **(
+            {
+                "controller": {
+                    GAIN_FIELDS[int(abs(d["controller"])) % 6 if math.isfinite(d["controller"]) else 0]: d["controller"]
+                }
+            }
+            if "controller" in d
+            else {}
+        ),
+        **({"process_noise": {NOISE_FIELDS[0]: d["process_noise"]}} if "process_noise" in d else {}),
+        **({"inertia": [d["inertia"]] * 3} if "inertia" in d else {}),
+    }
+)
 LIMITS = st.none() | st.dictionaries(st.sampled_from(LIMIT_FIELDS), SOME_FLOAT, max_size=2)
 COMMAND_KINDS = st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque", "bogus"])
-COMMANDS = st.lists(st.sampled_from([0.0, 1.0, -1.0, 0.265, 1e3, -1e6, 1e300, math.nan]) | FLOATS, min_size=4, max_size=4)
+COMMANDS = st.lists(
+    st.sampled_from([0.0, 1.0, -1.0, 0.265, 1e3, -1e6, 1e300, math.nan]) | FLOATS, min_size=4, max_size=4
+)
 
 
 @FUZZ
-@given(PARAMS, LIMITS, FLOATS | st.sampled_from([0.005, 0.001, 0.02, 0.1]), st.sampled_from(["full", "kinematic", "x"]),
-       COMMAND_KINDS, COMMANDS, st.sampled_from([0.005, 0.5, 3.0, 30.0, 1e-9, -1.0, math.nan, 1e9, 1e12]), st.booleans())
+@given(
+    PARAMS,
+    LIMITS,
+    FLOATS | st.sampled_from([0.005, 0.001, 0.02, 0.1]),
+    st.sampled_from(["full", "kinematic", "x"]),
+    COMMAND_KINDS,
+    COMMANDS,
+    st.sampled_from([0.005, 0.5, 3.0, 30.0, 1e-9, -1.0, math.nan, 1e9, 1e12]),
+    st.booleans(),
+)
 def test_quadrotor(worker, params, limits, dt, mode, kind, command, duration, record):
     check(worker, "quadrotor", "quadrotor", params, limits, dt, mode, kind, command, duration, record, timeout=120)
 
 
 @FUZZ
-@given(st.sampled_from(["full", "kinematic"]), st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque"]),
-       st.fixed_dictionaries({}, optional={"max_body_rate": st.sampled_from([1.0, 35.0, 1000.0]),
-                                           "controller": st.fixed_dictionaries({}, optional={f: st.sampled_from([1e-3, 1.0, 50.0, 1e3]) for f in GAIN_FIELDS})}),
-       st.lists(st.sampled_from([-1.0, 1.0, 0.0, 0.3]), min_size=4, max_size=4), st.integers(1, 40),
-       st.sampled_from(["command", "tracked_velocity"]), st.sampled_from([0.0, 0.05, 0.5, 5.0]))
+@given(
+    st.sampled_from(["full", "kinematic"]),
+    st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque"]),
+    st.fixed_dictionaries(
+        {},
+        optional={
+            "max_body_rate": st.sampled_from([1.0, 35.0, 1000.0]),
+            "controller": st.fixed_dictionaries(
+                {}, optional={f: st.sampled_from([1e-3, 1.0, 50.0, 1e3]) for f in GAIN_FIELDS}
+            ),
+        },
+    ),
+    st.lists(st.sampled_from([-1.0, 1.0, 0.0, 0.3]), min_size=4, max_size=4),
+    st.integers(1, 40),
+    st.sampled_from(["command", "tracked_velocity"]),
+    st.sampled_from([0.0, 0.05, 0.5, 5.0]),
+)
 def test_world_flight_stays_finite(worker, dynamics, command, airframe, action, steps, head, budget):
     check(worker, "world flight", "world_flight", dynamics, command, airframe, action, steps, head, budget, timeout=60)
 
@@ -272,11 +398,24 @@ def test_world_flight_stays_finite(worker, dynamics, command, airframe, action, 
 OPERATIONS = st.one_of(
     st.tuples(st.just("step"), st.lists(st.lists(FLOATS, min_size=4, max_size=4), min_size=1, max_size=4)),
     st.tuples(st.just("reset"), st.tuples(INTS) | st.tuples(INTS, INTS)),
-    st.tuples(st.just("observe"), st.tuples(st.sampled_from([(3, 10), (0,), (2, 2, 2)]) | st.just((2, 70)), st.sampled_from(["float32", "float64"]), st.booleans())),
+    st.tuples(
+        st.just("observe"),
+        st.tuples(
+            st.sampled_from([(3, 10), (0,), (2, 2, 2)]) | st.just((2, 70)),
+            st.sampled_from(["float32", "float64"]),
+            st.booleans(),
+        ),
+    ),
     st.tuples(st.just("state"), st.tuples(st.integers(0, 400), st.booleans())),
-    st.tuples(st.just("set_command_kind"), st.tuples(INTS, st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque", "", "ACCEL"]))),
-    st.tuples(st.sampled_from(["target_distance", "obstacle_distance"]),
-              st.tuples(INTS, INTS) | st.tuples(st.integers(0, 3), st.integers(0, 3), st.lists(FLOATS, min_size=4, max_size=4))),
+    st.tuples(
+        st.just("set_command_kind"),
+        st.tuples(INTS, st.sampled_from(["accel", "velocity", "waypoint", "thrust_torque", "", "ACCEL"])),
+    ),
+    st.tuples(
+        st.sampled_from(["target_distance", "obstacle_distance"]),
+        st.tuples(INTS, INTS)
+        | st.tuples(st.integers(0, 3), st.integers(0, 3), st.lists(FLOATS, min_size=4, max_size=4)),
+    ),
     st.tuples(st.just("belief"), st.tuples(INTS)),
     st.tuples(st.just("accessors"), st.just(())),
     st.tuples(st.just("copy"), st.just(())),
@@ -290,7 +429,13 @@ def test_world_call_sequences(worker, operations):
 
 
 @FUZZ
-@given(INTS, INTS, st.sampled_from(["next_step", "same_step", "bogus"]), st.sampled_from([0, 1, 2, 2**40, -1]), st.none() | INTS)
+@given(
+    INTS,
+    INTS,
+    st.sampled_from(["next_step", "same_step", "bogus"]),
+    st.sampled_from([0, 1, 2, 2**40, -1]),
+    st.none() | INTS,
+)
 def test_batch_construction(worker, num_worlds, seed, mode, threads, ends_with):
     if isinstance(num_worlds, int) and 0 < num_worlds <= 64 or num_worlds > 2**16:
         check(worker, "batch arguments", "batch_construct", num_worlds, seed, mode, threads, ends_with, timeout=60)
@@ -300,17 +445,40 @@ def test_batch_construction(worker, num_worlds, seed, mode, threads, ends_with):
 
 SENSORS = st.one_of(
     st.tuples(st.just("gaussian"), st.tuples(SOME_FLOAT, st.sampled_from([2, 8, 2, 8, 4096, 4097, 0, 2**62]))),
-    st.tuples(st.just("range_limited"), st.tuples(INTS, INTS, FLOATS, st.sampled_from([2, 8, 64]), st.sampled_from(["confined", "uniform", "symbol", "x"]))),
-    st.tuples(st.just("table"), st.tuples(st.sampled_from([[[1.0, 0.0], [0.0, 1.0]], [[1e-300, 1.0 - 1e-300], [1.0 - 1e-300, 1e-300]], [[0.5, 0.5]], [[math.nan, 1], [1, 0]]]))),
+    st.tuples(
+        st.just("range_limited"),
+        st.tuples(
+            INTS, INTS, FLOATS, st.sampled_from([2, 8, 64]), st.sampled_from(["confined", "uniform", "symbol", "x"])
+        ),
+    ),
+    st.tuples(
+        st.just("table"),
+        st.tuples(
+            st.sampled_from(
+                [
+                    [[1.0, 0.0], [0.0, 1.0]],
+                    [[1e-300, 1.0 - 1e-300], [1.0 - 1e-300, 1e-300]],
+                    [[0.5, 0.5]],
+                    [[math.nan, 1], [1, 0]],
+                ]
+            )
+        ),
+    ),
 )
 
 
-PRIORS = st.lists(st.floats(0, 1) | st.just(1e-300), min_size=2, max_size=8).map(lambda p: list(np.asarray(p) / sum(p)) if sum(p) > 0 else p)
+PRIORS = st.lists(st.floats(0, 1) | st.just(1e-300), min_size=2, max_size=8).map(
+    lambda p: list(np.asarray(p) / sum(p)) if sum(p) > 0 else p
+)
 
 
 @FUZZ
-@given(st.none() | PRIORS | st.lists(FLOATS, min_size=0, max_size=8), st.none() | st.sampled_from([2, 8, 64, 0, 1, 2**62]),
-       SENSORS, st.lists(INTS | st.integers(-2, 70), max_size=12))
+@given(
+    st.none() | PRIORS | st.lists(FLOATS, min_size=0, max_size=8),
+    st.none() | st.sampled_from([2, 8, 64, 0, 1, 2**62]),
+    SENSORS,
+    st.lists(INTS | st.integers(-2, 70), max_size=12),
+)
 def test_beliefs(worker, prior, k, sensor, readings):
     if prior is not None and k is not None and len(prior) != k and k in (2, 8):
         k = None  # mostly let the prior set K, so that updates run
@@ -330,14 +498,23 @@ SCENARIO_NAMES = st.sampled_from(["paper_single", "paper_heterogeneous", "paper_
 
 
 @FUZZ
-@given(st.sampled_from(["world", "batch"]), SCENARIO_NAMES, st.integers(0, 6), SCENARIO_NAMES,
-       st.tuples(st.integers(1, 3), st.integers(1, 3)))
+@given(
+    st.sampled_from(["world", "batch"]),
+    SCENARIO_NAMES,
+    st.integers(0, 6),
+    SCENARIO_NAMES,
+    st.tuples(st.integers(1, 3), st.integers(1, 3)),
+)
 def test_restore_across_scenarios(worker, kind, source, steps, target, worlds):
     check(worker, "restore across scenarios", "restore_across", kind, source, steps, target, worlds, timeout=60)
 
 
 @FUZZ
-@given(SCENARIO_NAMES, st.integers(0, 5), st.lists(st.tuples(st.integers(0, 2**20) | st.integers(0, 600), st.integers(0, 255)), min_size=1, max_size=6))
+@given(
+    SCENARIO_NAMES,
+    st.integers(0, 5),
+    st.lists(st.tuples(st.integers(0, 2**20) | st.integers(0, 600), st.integers(0, 255)), min_size=1, max_size=6),
+)
 def test_forged_world_snapshots(worker, name, steps, edits):
     check(worker, "forged snapshots", "forged_world_snapshot", name, steps, edits, timeout=60)
 
@@ -349,15 +526,36 @@ def test_forged_batch_buffers(worker, buffer, value):
 
 
 @FUZZ
-@given(st.sampled_from(["apf", "privileged_routing", "informative_greedy", "sample", "bogus"]), INTS | st.integers(0, 2048))
+@given(
+    st.sampled_from(["apf", "privileged_routing", "informative_greedy", "sample", "bogus"]), INTS | st.integers(0, 2048)
+)
 def test_team_and_sample_sizes(worker, kind, n):
     check(worker, "team and sample sizes", "team_size", kind, n)
 
 
-PLANNER_FIELDS = ["eta1", "d0", "eta_uav", "d0_uav", "eta2", "sigma", "a", "damping", "gradient_threshold",
-                  "stall_speed", "stall_time", "trap_radius", "trap_time", "escape_min_value", "attraction_min_value",
-                  "escape_milestones", "escape_margin", "escape_connection_radius", "escape_clearance",
-                  "waypoint_tolerance", "escape_timeout"]
+PLANNER_FIELDS = [
+    "eta1",
+    "d0",
+    "eta_uav",
+    "d0_uav",
+    "eta2",
+    "sigma",
+    "a",
+    "damping",
+    "gradient_threshold",
+    "stall_speed",
+    "stall_time",
+    "trap_radius",
+    "trap_time",
+    "escape_min_value",
+    "attraction_min_value",
+    "escape_milestones",
+    "escape_margin",
+    "escape_connection_radius",
+    "escape_clearance",
+    "waypoint_tolerance",
+    "escape_timeout",
+]
 
 
 @FUZZ
@@ -390,9 +588,13 @@ VALID_RADIO = st.fixed_dictionaries(
         "relay": st.sampled_from(["component", "hop"]),
         "reward": st.sampled_from(["own", "union"]),
         "resolved_entropy": st.sampled_from([0.0, 0.1, 3.0]),
-        "ground_station": st.fixed_dictionaries({"position": st.just([30.0, 30.0, 5.0]), "radius": st.sampled_from([10.0, 40.0, math.inf])}),
+        "ground_station": st.fixed_dictionaries(
+            {"position": st.just([30.0, 30.0, 5.0]), "radius": st.sampled_from([10.0, 40.0, math.inf])}
+        ),
     },
-) | st.fixed_dictionaries({"mode": st.sampled_from(["local", "central"])}, optional={"reward": st.sampled_from(["own", "union"])})
+) | st.fixed_dictionaries(
+    {"mode": st.sampled_from(["local", "central"])}, optional={"reward": st.sampled_from(["own", "union"])}
+)
 HOSTILE_RADIO = st.fixed_dictionaries(
     {"mode": st.sampled_from(["range", "local", "central"]) | SCALARS},
     optional={
@@ -404,8 +606,12 @@ HOSTILE_RADIO = st.fixed_dictionaries(
         "reward": st.sampled_from(["own", "union"]) | SCALARS,
         "resolved_entropy": st.sampled_from([0.0, 0.1, 8.0]) | FLOATS,
         "ground_station": st.fixed_dictionaries(
-            {"position": st.lists(st.sampled_from([10.0, 50.0, 5.0]) | FLOATS, min_size=3, max_size=3), "radius": st.sampled_from([30.0, math.inf]) | FLOATS}
-        ) | VALUES,
+            {
+                "position": st.lists(st.sampled_from([10.0, 50.0, 5.0]) | FLOATS, min_size=3, max_size=3),
+                "radius": st.sampled_from([30.0, math.inf]) | FLOATS,
+            }
+        )
+        | VALUES,
         "typo": VALUES,
     },
 )
@@ -419,7 +625,9 @@ def test_communication_sections(worker, communication, steps, seed):
 
 # --- checkpoint env records ------------------------------------------------------------------
 
-RECORD_VALUES = st.sampled_from(["tracked_velocity", "accel", "velocity", "waypoint", "thrust_torque", "teleport"]) | VALUES
+RECORD_VALUES = (
+    st.sampled_from(["tracked_velocity", "accel", "velocity", "waypoint", "thrust_torque", "teleport"]) | VALUES
+)
 
 
 @FUZZ
@@ -454,8 +662,12 @@ def test_recording_truncations_and_bit_flips(worker, kind, where, bit):
 
 
 @FUZZ
-@given(st.sampled_from(RECORDING_ARRAYS), st.sampled_from(["drop", "cut", "grow", "flatten", "scalar", "transpose", "dtype", "fill"]),
-       st.integers(0, 8), SCALARS)
+@given(
+    st.sampled_from(RECORDING_ARRAYS),
+    st.sampled_from(["drop", "cut", "grow", "flatten", "scalar", "transpose", "dtype", "fill"]),
+    st.integers(0, 8),
+    SCALARS,
+)
 def test_recording_array_edits(worker, name, edit, k, value):
     check(worker, "recording arrays", "recording_array", name, edit, k, value, timeout=60)
 
@@ -519,8 +731,11 @@ def test_training_config_values(worker, case):
 @FUZZ
 @example("local", 5, [(0, 127)], 8)  # the last byte: links_dropped, 127 links in 5 steps without a radio
 @example("range", 30, [(2, 100)], 8)  # records_lost
-@given(st.sampled_from(["local", "range"]), st.integers(5, 60),
-       st.lists(st.tuples(st.integers(0, 2**16), st.integers(-256, 255)), min_size=1, max_size=4),
-       st.sampled_from([8, 64, 512, 4096]))
+@given(
+    st.sampled_from(["local", "range"]),
+    st.integers(5, 60),
+    st.lists(st.tuples(st.integers(0, 2**16), st.integers(-256, 255)), min_size=1, max_size=4),
+    st.sampled_from([8, 64, 512, 4096]),
+)
 def test_forged_knowledge_tails(worker, mode, steps, edits, window):
     check(worker, "forged knowledge tails", "forged_knowledge_tail", mode, steps, edits, window, timeout=60)

@@ -18,7 +18,9 @@ from uav_info_env.envs.vector import BatchEnv
 
 
 def run_isolated(code: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout
+    )
 
 
 # --- 1. no panic crosses into Python ---------------------------------------------------------
@@ -175,7 +177,13 @@ def test_physics_dt_has_an_upper_bound():
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("mass", 1e9), ("gravity", 1e6), ("max_body_rate", -1.0), ("controller.rate_gain", 1e9), ("process_noise.force_std", 1e9)],
+    [
+        ("mass", 1e9),
+        ("gravity", 1e6),
+        ("max_body_rate", -1.0),
+        ("controller.rate_gain", 1e9),
+        ("process_noise.force_std", 1e9),
+    ],
 )
 def test_physical_parameters_have_plausible_ranges(field, value):
     params: dict = {}
@@ -246,7 +254,9 @@ def test_failed_world_step_leaves_the_world_unchanged():
 # --- 5. one input policy ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("bad", [None, np.zeros((2, 4), complex), np.zeros((2, 4), bool), np.full((2, 4), "x"), np.zeros((2, 4), object)])
+@pytest.mark.parametrize(
+    "bad", [None, np.zeros((2, 4), complex), np.zeros((2, 4), bool), np.full((2, 4), "x"), np.zeros((2, 4), object)]
+)
 def test_world_step_rejects_what_the_parallel_env_rejects(bad):
     world = u.World(u.Scenario.builtin("paper_heterogeneous"))
     world.reset(0)
@@ -288,7 +298,9 @@ def test_generator_blames_obstacle_height_for_a_bad_height():
 
 @pytest.mark.parametrize("value", [2**63, 2**64 - 1])
 def test_full_u64_seeds_and_max_steps_are_accepted(value):
-    scenario = u.generate_scenario(seed=value, num_uavs=1, num_targets=1, num_static_obstacles=0, num_moving_obstacles=0)
+    scenario = u.generate_scenario(
+        seed=value, num_uavs=1, num_targets=1, num_static_obstacles=0, num_moving_obstacles=0
+    )
     assert str(value) in scenario.name
     long = u.Scenario.builtin("paper_single", {"max_steps": value})
     assert long.max_steps == value
@@ -441,8 +453,15 @@ def test_forged_radio_counters_are_refused_and_never_wrap():
     assert counters == [stats[k] for k in ("messages", "records_sent", "records_lost", "syncs", "links_dropped")]
     assert reseal(genuine, head + b"".join(map(_varint, counters))) == genuine
     before = world.snapshot()
-    for field, value in [(0, 2**64 - 1), (0, stats["messages"] + 1), (0, 4 * 6 + 2), (1, 2**64 - 1),
-                         (3, stats["records_sent"] + 1), (4, 2**64 - 1), (2, 2**40)]:
+    for field, value in [
+        (0, 2**64 - 1),
+        (0, stats["messages"] + 1),
+        (0, 4 * 6 + 2),
+        (1, 2**64 - 1),
+        (3, stats["records_sent"] + 1),
+        (4, 2**64 - 1),
+        (2, 2**40),
+    ]:
         forged = list(counters)
         forged[field] = value
         name = ("messages", "records_sent", "records_lost", "syncs", "links_dropped")[field]

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+import reference_information as ref
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import reference_information as ref
 import uav_info_env as uie
 
 K = 256
@@ -51,10 +51,7 @@ def _precise_reference_value(outside: str) -> float:
     matrix = np.zeros((K, width))
     for x in range(1, K + 1):
         if x in inside:
-            row = [
-                ref.normal_cdf((z + 0.5 - x) / 0.1) - ref.normal_cdf((z - 0.5 - x) / 0.1)
-                for z in readings
-            ]
+            row = [ref.normal_cdf((z + 0.5 - x) / 0.1) - ref.normal_cdf((z - 0.5 - x) / 0.1) for z in readings]
             matrix[x - 1, : len(readings)] = np.array(row) / sum(row)
         elif outside == "symbol":
             matrix[x - 1, -1] = 1.0
@@ -63,9 +60,7 @@ def _precise_reference_value(outside: str) -> float:
     return ref.mutual_information(np.full(K, 1.0 / K), matrix)
 
 
-@pytest.mark.parametrize(
-    ("outside", "about"), [("confined", 0.3603), ("uniform", 0.6125), ("symbol", 0.7696)]
-)
+@pytest.mark.parametrize(("outside", "about"), [("confined", 0.3603), ("uniform", 0.6125), ("symbol", 0.7696)])
 def test_precise_sensor_variants_have_their_own_values(outside, about):
     sensor = uie.SensorModel.range_limited(5, 25, 0.1, outside=outside)
     v = uie.Belief().information_value(sensor)
@@ -134,9 +129,7 @@ def test_random_problems_agree_with_numpy(problem):
     sensor = uie.SensorModel.table(matrix)
     belief = uie.Belief(prior)
     assert belief.entropy() == pytest.approx(ref.entropy(prior), abs=1e-12)
-    assert belief.information_value(sensor) == pytest.approx(
-        ref.mutual_information(prior, matrix), abs=1e-12
-    )
+    assert belief.information_value(sensor) == pytest.approx(ref.mutual_information(prior, matrix), abs=1e-12)
     np.testing.assert_allclose(
         belief.expected_entropy_per_class(sensor),
         ref.expected_entropy_per_class(prior, matrix),
@@ -144,9 +137,7 @@ def test_random_problems_agree_with_numpy(problem):
         atol=1e-12,
     )
     belief.update(int(sensor.readings[column]), sensor)
-    np.testing.assert_allclose(
-        belief.probabilities, ref.posterior(prior, matrix, column), rtol=0, atol=1e-12
-    )
+    np.testing.assert_allclose(belief.probabilities, ref.posterior(prior, matrix, column), rtol=0, atol=1e-12)
 
 
 @settings(max_examples=50, deadline=None)

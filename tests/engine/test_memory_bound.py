@@ -34,8 +34,12 @@ def _spec(num_targets: int) -> dict:
     template["dynamics"] = "kinematic"
     spec["workspace"] = {"min": [0.0, 0.0, 0.0], "max": [200.0, 200.0, 30.0]}
     spec["uavs"] = [dict(template, position=[5.0 + 10 * (i % 16), 5.0 + 10 * (i // 16), 20.0]) for i in range(UAVS)]
-    spec["targets"] = [{"position": [2.0 + 0.19 * (i % 1000), 190.0 + 5 * (i // 1000), 0.5], "known": True} for i in range(num_targets)]
-    spec["obstacles"] = [{"position": [5.0, 5.0, 14.0], "known": False, "shape": {"kind": "cuboid", "half_extents": [0.5, 0.5, 0.5]}}]
+    spec["targets"] = [
+        {"position": [2.0 + 0.19 * (i % 1000), 190.0 + 5 * (i // 1000), 0.5], "known": True} for i in range(num_targets)
+    ]
+    spec["obstacles"] = [
+        {"position": [5.0, 5.0, 14.0], "known": False, "shape": {"kind": "cuboid", "half_extents": [0.5, 0.5, 0.5]}}
+    ]
     spec["communication"] = {"mode": "local"}
     spec["observation"] = {"target_slots": 1, "obstacle_slots": 1, "uav_slots": 1}
     return spec

@@ -16,18 +16,19 @@ import time
 
 import numpy as np
 import pytest
+from snapshot_forgery import batch_buffers
 
 import uav_info_env as u
-from uav_info_env import _core
-from uav_info_env import ActionError, ParameterError, ScenarioError, SnapshotError, StateError
+from uav_info_env import ActionError, ParameterError, ScenarioError, SnapshotError, StateError, _core
 from uav_info_env.envs.gym_env import InfoSearchEnv
 from uav_info_env.envs.vector import UavVectorEnv
 from uav_info_env.render.replay3d import replay
-from snapshot_forgery import batch_buffers
 
 
 def run_isolated(code: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def stepped_world(name: str, steps: int = 5, seed: int = 3) -> u.World:
@@ -111,8 +112,16 @@ def test_escape_milestones_are_bounded():
 
 def test_generator_start_spread_in_a_narrow_workspace_does_not_panic():
     args = dict(
-        num_uavs=1, num_targets=0, num_static_obstacles=0, num_moving_obstacles=0, workspace_size=[1.2, 1.2, 30],
-        obstacle_half_width=[0.1, 0.2], moving_radius=0.2, target_radius=0.2, clearance=0, start_spread=0.5,
+        num_uavs=1,
+        num_targets=0,
+        num_static_obstacles=0,
+        num_moving_obstacles=0,
+        workspace_size=[1.2, 1.2, 30],
+        obstacle_half_width=[0.1, 0.2],
+        moving_radius=0.2,
+        target_radius=0.2,
+        clearance=0,
+        start_spread=0.5,
     )
     try:
         u.generate_scenario(**args)
@@ -209,8 +218,16 @@ def test_pickle_of_a_batch_round_trips_every_buffer():
         batch.step(np.full((3, batch.num_agents, 4), 0.4))
     batch.state()
     copy_ = pickle.loads(pickle.dumps(batch))
-    for name in ("observations", "final_observations", "rewards", "terminated", "active", "truncated",
-                 "episode_over", "reset_mask"):
+    for name in (
+        "observations",
+        "final_observations",
+        "rewards",
+        "terminated",
+        "active",
+        "truncated",
+        "episode_over",
+        "reset_mask",
+    ):
         np.testing.assert_array_equal(getattr(copy_, name), getattr(batch, name), err_msg=name)
 
 
@@ -264,8 +281,12 @@ def test_ctrl_c_stops_a_long_batch_step_and_leaves_the_batch_as_it_was():
 
 def test_ctrl_c_stops_the_generator():
     # A quarter of a second of generation on a quiet machine: interrupted early, in the placement.
-    elapsed = _interrupted(lambda: u.generate_scenario(num_static_obstacles=60_000, num_targets=60_000,
-                                                       workspace_size=[100_000, 100_000, 50]), after=0.05)
+    elapsed = _interrupted(
+        lambda: u.generate_scenario(
+            num_static_obstacles=60_000, num_targets=60_000, workspace_size=[100_000, 100_000, 50]
+        ),
+        after=0.05,
+    )
     assert elapsed < 20, elapsed
 
 

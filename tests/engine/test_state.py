@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 import uav_info_env as uie
 from uav_info_env import SnapshotError, World
 from uav_info_env._core import ApfTeam
-from uav_info_env.train.sb3 import UavSb3VecEnv
 from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.train.sb3 import UavSb3VecEnv
 
 FORMAT_VERSION_BYTES = slice(8, 12)
 
@@ -298,9 +298,7 @@ def test_quadrotor_copies_continue_bit_identically():
 
 
 def test_sensor_model_belief_and_scenario_round_trip():
-    sensor = uie.SensorModel.mixture(
-        [uie.SensorModel.gaussian(0.8, 6), uie.SensorModel.gaussian(2.5, 6)], [0.3, 0.7]
-    )
+    sensor = uie.SensorModel.mixture([uie.SensorModel.gaussian(0.8, 6), uie.SensorModel.gaussian(2.5, 6)], [0.3, 0.7])
     for clone in (pickle.loads(pickle.dumps(sensor)), copy.deepcopy(sensor)):
         assert np.array_equal(clone.likelihood(), sensor.likelihood())
         assert np.array_equal(clone.readings, sensor.readings)
@@ -364,7 +362,9 @@ def test_vector_env_copies_continue_bit_identically_across_processes(index):
     deep = copy.deepcopy(original)
     # 60 steps of 40-step episodes: auto-resets (and the APF teammates' re-seeding) inside.
     expected = without_wall_clock(batch_trace(original, 3, 60, shape))
-    assert data_equivalence(without_wall_clock(batch_trace(pickle.loads(data), 3, 60, shape)), expected, exact=True), name
+    assert data_equivalence(without_wall_clock(batch_trace(pickle.loads(data), 3, 60, shape)), expected, exact=True), (
+        name
+    )
     assert data_equivalence(without_wall_clock(batch_trace(deep, 3, 60, shape)), expected, exact=True), name
     spawned_trace = without_wall_clock(spawned(continue_vector, data, 3, 60, shape))
     assert data_equivalence(spawned_trace, expected, exact=True), name

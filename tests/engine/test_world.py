@@ -135,7 +135,9 @@ def test_wall_blocks_the_hidden_target_in_paper_wall() -> None:
 
 def test_collision_with_a_wall_disables_the_uav_and_ends_the_episode() -> None:
     text = HOVER.format(dwell=0.5, again="false") + uav(20, 20, 10, 'command = "velocity"') + target(5, 5)
-    text += '\n[[obstacles]]\nposition = [25.0, 20.0, 10.0]\nshape = { kind = "cuboid", half_extents = [0.5, 10.0, 9.0] }\n'
+    text += (
+        '\n[[obstacles]]\nposition = [25.0, 20.0, 10.0]\nshape = { kind = "cuboid", half_extents = [0.5, 10.0, 9.0] }\n'
+    )
     world = make(text)
     limits_speed = 2.0  # flight's default max_speed, m/s
     # Kinematic velocity command: contact once x + 0.25 >= 24.5, i.e. after 4.25 m.

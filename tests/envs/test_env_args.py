@@ -11,8 +11,8 @@ import pytest
 
 import uav_info_env as uie
 from uav_info_env import ParameterError
-from uav_info_env.train.sb3 import UavSb3VecEnv
 from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.train.sb3 import UavSb3VecEnv
 
 SEED, WORLDS = 5, 2
 # Every argument changes what world 0 does: velocity commands with kinematic dynamics fly
@@ -55,9 +55,7 @@ class GymVectorAdapter:
             )  # fmt: skip
             assert isinstance(self.env, UavVectorEnv)
         else:
-            self.env = UavVectorEnv(
-                "paper_heterogeneous", WORLDS, seed=SEED, other_actions=constant_actions, **ARGS
-            )
+            self.env = UavVectorEnv("paper_heterogeneous", WORLDS, seed=SEED, other_actions=constant_actions, **ARGS)
         self.scenario = self.env.env.scenario
 
     def reset(self) -> dict:
@@ -130,9 +128,7 @@ def test_vector_api_runs_the_world_parallel_env_runs_with_the_same_arguments(api
     expected, _ = reference.reset(seed=SEED)
     assert_same_fields(adapter.reset(), expected["uav_0"], f"{api} reset")
     for step in range(1, 7):
-        observations, _, _, truncations, _ = reference.step(
-            {a: ACTION.astype(np.float32) for a in reference.agents}
-        )
+        observations, _, _, truncations, _ = reference.step({a: ACTION.astype(np.float32) for a in reference.agents})
         actual, truncated = adapter.step()
         assert_same_fields(actual, observations["uav_0"], f"{api} step {step}")
         assert truncated == truncations["uav_0"] == (step == 6), f"{api} step {step}"

@@ -34,9 +34,7 @@ def make(**kwargs):
     return gym.make(uie.ENV_ID, **kwargs)
 
 
-@pytest.mark.parametrize(
-    "scenario,agent", [("paper_single", "uav_0"), ("paper_heterogeneous", "uav_1")]
-)
+@pytest.mark.parametrize("scenario,agent", [("paper_single", "uav_0"), ("paper_heterogeneous", "uav_1")])
 def test_check_env_passes_with_warnings_as_errors(scenario, agent):
     env = make(scenario=scenario, agent=agent, other_policy=HoldStill(agent), render_mode="rgb_array")
     with warnings.catch_warnings():

@@ -86,7 +86,7 @@ def zero_step_episode(env, wrapper: str) -> int:
         return steps
     if wrapper == "pettingzoo_aec":
         env.reset()
-        for agent in env.agent_iter():
+        for _agent in env.agent_iter():
             _, _, terminated, truncated, _ = env.last()
             env.step(None if terminated or truncated else np.zeros(4, np.float32))
         return env.unwrapped.world.steps
@@ -227,7 +227,9 @@ def hide(monkeypatch, package: str, user: str) -> None:
 
 def test_a_missing_framework_names_its_extra(monkeypatch) -> None:
     hide(monkeypatch, "stable_baselines3", "uav_info_env.train.sb3")
-    with pytest.raises(ImportError, match=re.escape("needs stable_baselines3, which is not installed: pip install uav_info_env[train]")):
+    with pytest.raises(
+        ImportError, match=re.escape("needs stable_baselines3, which is not installed: pip install uav_info_env[train]")
+    ):
         uie.make_env("paper_single", wrapper="sb3")
     hide(monkeypatch, "ray", "uav_info_env.train.rllib")
     with pytest.raises(ImportError, match=re.escape("pip install uav_info_env[rllib]")):

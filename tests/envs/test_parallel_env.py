@@ -231,16 +231,21 @@ def test_reward_sum_is_entropy_removed_minus_penalties():
 
 def dive(agent_names):
     """Full downward acceleration for the named agents, zero for the others."""
+
     def policy(env):
         return lambda observations: {
             a: np.array([0, 0, -1, 0], float) if a in agent_names else np.zeros(4) for a in env.agents
         }
+
     return policy
 
 
 def test_collided_agent_is_terminated_penalised_and_removed():
     env = uie.parallel_env(
-        "paper_heterogeneous", dynamics="kinematic", max_steps=400, reward__collision_penalty=4.0,
+        "paper_heterogeneous",
+        dynamics="kinematic",
+        max_steps=400,
+        reward__collision_penalty=4.0,
         dead_uavs="remove",
     )
     observations, _ = env.reset(seed=0)
@@ -316,9 +321,9 @@ def test_episode_ends_when_every_uav_is_down():
 def test_truncation_at_max_steps():
     env = uie.parallel_env("paper_heterogeneous", dynamics="kinematic", max_steps=5)
     env.reset(seed=0)
-    for step in range(5):
+    for _ in range(5):
         _, _, terminations, truncations, _ = env.step({a: np.zeros(4) for a in env.agents})
-    assert step == 4 and env.agents == []
+    assert env.agents == []
     assert truncations == {"uav_0": True, "uav_1": True}
     assert terminations == {"uav_0": False, "uav_1": False}
     assert env.metrics()["steps"] == 5

@@ -53,8 +53,13 @@ class SingleWorld:
             self.pending = False
             self.episode += 1
             self.world.reset(episode_seed(self.seed, self.episode), env_index=self.index)
-            return {"obs": self.world.observe(), "rewards": np.zeros(r), "reset": True,
-                    "terminated": np.zeros(r, bool), "active": np.zeros(r, bool)}
+            return {
+                "obs": self.world.observe(),
+                "rewards": np.zeros(r),
+                "reset": True,
+                "terminated": np.zeros(r, bool),
+                "active": np.zeros(r, bool),
+            }
         alive = self.world.alive()
         result = self.world.step(actions)
         self.pending = result["terminated"] or result["truncated"]
@@ -139,7 +144,7 @@ def test_gymnasium_vector_env_autoreset_next_step() -> None:
     assert env.observation_space.contains(obs)
     ended = np.zeros(N, bool)
     crashes = 0
-    for step in range(20):
+    for _ in range(20):
         obs, rewards, terminated, truncated, info = env.step(np.tile([0.0, 0.0, -1.0, 0.0], (N, 1)))
         # A world that ended last step is reset now: reward 0, no flags (Gymnasium's rule).
         assert np.all(rewards[ended] == 0) and not np.any(terminated[ended] | truncated[ended])

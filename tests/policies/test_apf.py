@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from baseline_scripts import load_baseline
 
 import uav_info_env as uie
-from baseline_scripts import load_baseline
 from uav_info_env.render.plotting import run_episode
 
 APF = load_baseline("apf")
@@ -138,8 +138,7 @@ def _check_cooperation(trace) -> int:
         if before == 0.0:
             continue  # the precise UAV had already measured it
         precise_later = [
-            f for f in trace.events
-            if f["type"] == "measurement" and f["uav"] == 1 and f["target"] == e["target"]
+            f for f in trace.events if f["type"] == "measurement" and f["uav"] == 1 and f["target"] == e["target"]
         ]
         if 8 <= e["reading"] <= 22:  # posterior peak well inside [5, 25]
             assert after > 2 * before
@@ -159,7 +158,11 @@ def test_procedural_teams_do_not_collide_but_with_moving_obstacles():
     for seed in range(50):
         scenario = uie.generate_scenario(num_uavs=4, num_moving_obstacles=4, seed=seed)
         world, _, events = play(scenario, seed, max_steps=1200)
-        moving = {i for i, spec in enumerate(_obstacle_specs(world)) if spec.get("motion", {}).get("kind", "static") != "static"}
+        moving = {
+            i
+            for i, spec in enumerate(_obstacle_specs(world))
+            if spec.get("motion", {}).get("kind", "static") != "static"
+        }
         for e in events:
             if e["type"] == "collision":
                 assert e["with"] == "obstacle" and e["index"] in moving, (seed, e)

@@ -4,16 +4,15 @@ repeat themselves per seed, and act in a batch exactly as one team per single wo
 
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 import pytest
+import tomllib
 
 import uav_info_env as uie
 from uav_info_env import World, generate_scenario, load_scenario
+from uav_info_env.envs.vector import BatchEnv, episode_seed
 from uav_info_env.policies import BatchInformativeGreedyPolicy, BatchPrivilegedRoutingPolicy
 from uav_info_env.policies.apf import apf_seed
-from uav_info_env.envs.vector import BatchEnv, episode_seed
 
 SEEDS = range(4)
 BASELINES = {"informative_greedy": uie.InformativeGreedyPolicy, "privileged_routing": uie.PrivilegedRoutingPolicy}
@@ -83,7 +82,11 @@ def test_baseline_never_collides_with_a_fixed_obstacle(episodes, baseline) -> No
     fixed = {o for o, spec in enumerate(obstacles) if spec["motion"]["kind"] == "static"}
     assert len(fixed) == 10
     for seed, e in zip(SEEDS, episodes[baseline]):
-        hits = [c for c in e["collisions"] if c["with"] in ("ground", "out_of_bounds") or (c["with"] == "obstacle" and c["index"] in fixed)]
+        hits = [
+            c
+            for c in e["collisions"]
+            if c["with"] in ("ground", "out_of_bounds") or (c["with"] == "obstacle" and c["index"] in fixed)
+        ]
         assert not hits, f"seed {seed}: {hits}"
 
 
@@ -106,10 +109,13 @@ def test_the_wall_is_flown_round_to_the_hidden_target() -> None:
 N, BATCH_SEED = 3, 9
 
 
-@pytest.mark.parametrize("kind, single, batched", [
-    ("informative_greedy", uie.InformativeGreedyPolicy, BatchInformativeGreedyPolicy),
-    ("privileged_routing", uie.PrivilegedRoutingPolicy, BatchPrivilegedRoutingPolicy),
-])
+@pytest.mark.parametrize(
+    "kind, single, batched",
+    [
+        ("informative_greedy", uie.InformativeGreedyPolicy, BatchInformativeGreedyPolicy),
+        ("privileged_routing", uie.PrivilegedRoutingPolicy, BatchPrivilegedRoutingPolicy),
+    ],
+)
 def test_batched_baseline_equals_one_team_per_single_world(kind, single, batched) -> None:
     scenario = load_scenario(obstacle_world(), max_steps=25)
     env = BatchEnv(scenario, N, seed=BATCH_SEED, autoreset_mode="same_step", threads=2)

@@ -10,8 +10,8 @@ import pytest
 
 from uav_info_env import World, generate_scenario, load_scenario
 from uav_info_env._core import ApfTeam, ParameterError
-from uav_info_env.policies.apf import BatchAPFPolicy, apf_seed
 from uav_info_env.envs.vector import BatchEnv, UavVectorEnv, episode_seed
+from uav_info_env.policies.apf import BatchAPFPolicy, apf_seed
 
 N, SEED = 3, 7
 

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import math
-import re
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -29,7 +27,7 @@ def run_example(name: str, cwd: Path) -> str:
 def numbers_after(label: str, out: str) -> list[float]:
     """The numbers on the printed line that starts with ``label``."""
     line = next(line for line in out.splitlines() if line.strip().startswith(label))
-    return [float(x) for x in re.findall(r"(?<![\d.])-?\d+(?:\.\d+)?", line[len(label) + line.index(label):])]
+    return [float(x) for x in re.findall(r"(?<![\d.])-?\d+(?:\.\d+)?", line[len(label) + line.index(label) :])]
 
 
 def test_information_values_example(tmp_path):
@@ -67,16 +65,33 @@ def test_apf_examples_print_the_papers_behaviour(tmp_path):
     # Every first local minimum within d0 = 6 m of the wall's plane, none at the start.
     gaps = [float(m) for m in re.findall(r"s, (-?\d+\.\d) m from the wall", out)]
     assert len(gaps) == 4 and all(0.0 < g <= 6.0 for g in gaps), gaps
-    for png in ("cooperation_paths.png", "cooperation_values.png", "fig3_path.png",
-                "fig4_entropy.png", "fig7_wall.png"):
+    for png in (
+        "cooperation_paths.png",
+        "cooperation_values.png",
+        "fig3_path.png",
+        "fig4_entropy.png",
+        "fig7_wall.png",
+    ):
         assert (tmp_path / "out" / png).stat().st_size > 10_000, png
 
 
 def test_apf_baseline_script_runs(tmp_path):
     result = subprocess.run(
-        [sys.executable, str(ROOT / "baselines" / "apf.py"), "--scenario", "paper_single",
-         "--seeds", "2", "--set", "max_steps=200"],
-        cwd=tmp_path, check=True, capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            str(ROOT / "baselines" / "apf.py"),
+            "--scenario",
+            "paper_single",
+            "--seeds",
+            "2",
+            "--set",
+            "max_steps=200",
+        ],
+        cwd=tmp_path,
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert "mean over 2 seeds" in result.stdout
 
@@ -90,9 +105,7 @@ def run_training_example(name: str, *args: str, env: dict[str, str] | None = Non
 
 
 def test_torchrl_example_collects_and_updates():
-    out = run_training_example(
-        "train_torchrl.py", "--frames", "200", "--frames-per-batch", "100", "--max-steps", "50"
-    )
+    out = run_training_example("train_torchrl.py", "--frames", "200", "--frames-per-batch", "100", "--max-steps", "50")
     assert "frames 200: loss" in out and "400 agent-steps" in out
 
 

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import ast
 import importlib
-import sys
-import warnings
 from pathlib import Path
 
 import pytest
@@ -54,7 +52,20 @@ ALLOWED = {
     "render": {"render", "_core", "agents", "layout", "optional"},
     "envs": {"envs", "_core", "agents", "layout", "scenario", "render", "policies", "optional"},
     "train": {"train", "_core", "agents", "layout", "scenario", "suite", "envs", "render", "policies", "optional"},
-    "benchmark": {"benchmark", "_core", "agents", "layout", "scenario", "suite", "envs", "render", "policies", "optional", "train", "cli"},
+    "benchmark": {
+        "benchmark",
+        "_core",
+        "agents",
+        "layout",
+        "scenario",
+        "suite",
+        "envs",
+        "render",
+        "policies",
+        "optional",
+        "train",
+        "cli",
+    },
 }
 
 

@@ -73,8 +73,8 @@ def test_task_page_information_numbers_are_what_the_models_compute():
 
 
 def test_vector_and_training_pages_shapes_are_what_the_envs_give():
-    from uav_info_env.train.sb3 import UavSb3VecEnv
     from uav_info_env.envs.vector import BatchEnv
+    from uav_info_env.train.sb3 import UavSb3VecEnv
 
     num_envs, agents = claimed("docs/vector.md", r"# \((\d+), (\d+), size\) float32")
     env = BatchEnv("paper_heterogeneous", num_envs=int(num_envs), seed=0)
@@ -103,7 +103,9 @@ def check_summary_block(report: dict, prefix: str, columns: list[tuple[str, str]
         for (key, _), printed in zip(columns, m.groups()[1:]):
             assert_printed(printed, stats[key][0])
     for row in baselines_page_rows(f"{prefix}paired "):
-        m = re.fullmatch(rf"{prefix}paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) {re.escape(unit)}, ahead (\d+) of (\d+)", row)
+        m = re.fullmatch(
+            rf"{prefix}paired (\S+ - \S+): (-?[\d.]+) ± ([\d.]+) {re.escape(unit)}, ahead (\d+) of (\d+)", row
+        )
         assert m, row
         p = report["paired"][m.group(1)]
         assert_printed(m.group(2), p["difference"][0])
@@ -113,24 +115,38 @@ def check_summary_block(report: dict, prefix: str, columns: list[tuple[str, str]
 
 def test_baselines_page_leaderboard_numbers_are_the_committed_run():
     """The suite v2 summary block on the baselines page against results/leaderboard/leaderboard.json."""
-    columns = [("budget_removed_pct", "% within budget"), ("entropy_removed_bits", "bits removed"), ("collisions", "collisions")]
+    columns = [
+        ("budget_removed_pct", "% within budget"),
+        ("entropy_removed_bits", "bits removed"),
+        ("collisions", "collisions"),
+    ]
     report = json.loads(LEADERBOARD_JSON.read_text())
     check_summary_block(report, "", columns, "points")
     bound = report["upper_bound"]
     headline = {(e["entry"], e["seed"]): e["budget_removed_pct"] for e in bound["episodes"]}
     for row in baselines_page_rows("bound:"):
         # bound: <pct> % within budget over <n> pairs, <k> episodes above it; gap to <policy> <x> points
-        m = re.fullmatch(r"bound: ([\d.]+) % within budget over (\d+) pairs, (\d+) episodes above it; gap to (\S+) ([\d.]+) points", row)
+        m = re.fullmatch(
+            r"bound: ([\d.]+) % within budget over (\d+) pairs, (\d+) episodes above it; gap to (\S+) ([\d.]+) points",
+            row,
+        )
         assert m, row
         assert_printed(m.group(1), bound["mean"][0])
         assert int(m.group(2)) == len(bound["episodes"])
         assert int(m.group(3)) == sum(len(pairs) for pairs in bound["pairs_above_the_bound"].values()) == 0
         episodes = report["episodes"][m.group(4)]
-        assert_printed(m.group(5), sum(headline[(e["entry"], e["seed"])] - e["budget_removed_pct"] for e in episodes) / len(episodes))
+        assert_printed(
+            m.group(5),
+            sum(headline[(e["entry"], e["seed"])] - e["budget_removed_pct"] for e in episodes) / len(episodes),
+        )
 
 
 def test_baselines_page_suite_v1_numbers_are_the_committed_v1_run():
     """The suite v1 summary block against results/leaderboard/v1/leaderboard.json."""
     report = json.loads((LEADERBOARD_JSON.parent / "v1" / "leaderboard.json").read_text())
-    columns = [("entropy_removed_bits", "bits removed"), ("bits_per_100m_budget", "bits / 100 m (budget)"), ("collisions", "collisions")]
+    columns = [
+        ("entropy_removed_bits", "bits removed"),
+        ("bits_per_100m_budget", "bits / 100 m (budget)"),
+        ("collisions", "collisions"),
+    ]
     check_summary_block(report, "v1 ", columns, "bits / 100 m")

@@ -39,7 +39,13 @@ def test_linux_wheels_are_manylinux_2_17_for_both_architectures() -> None:
 def test_every_wheel_is_tested_without_rust_on_two_pythons() -> None:
     matrix = JOBS["test-wheels"]["strategy"]["matrix"]
     artifacts = {entry["artifact"] for entry in matrix["include"]}
-    built = {"wheels-linux-x86_64", "wheels-linux-aarch64", "wheels-macos-x86_64", "wheels-macos-aarch64", "wheels-windows-x64"}
+    built = {
+        "wheels-linux-x86_64",
+        "wheels-linux-aarch64",
+        "wheels-macos-x86_64",
+        "wheels-macos-aarch64",
+        "wheels-windows-x64",
+    }
     assert artifacts == built and set(matrix["python"]) == {"3.10", "3.13"}
     script = "\n".join(s.get("run", "") for s in JOBS["test-wheels"]["steps"])
     assert "command -v cargo" in script and "wheel_smoke.py" in script

@@ -14,8 +14,18 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 # Scripts run by path (examples, benchmarks, the analyses in results/) and modules run with -m (the
 # training scripts of the package `baselines`, the benchmark's command line).
-COMMANDS = {p.relative_to(ROOT).as_posix(): [str(p)] for folder in ("examples", "benchmarks", "results/analyses") for p in sorted((ROOT / folder).glob("*.py"))}
-COMMANDS.update({f"-m baselines.{p.stem}": ["-m", f"baselines.{p.stem}"] for p in sorted((ROOT / "baselines").glob("*.py")) if p.stem != "__init__"})
+COMMANDS = {
+    p.relative_to(ROOT).as_posix(): [str(p)]
+    for folder in ("examples", "benchmarks", "results/analyses")
+    for p in sorted((ROOT / folder).glob("*.py"))
+}
+COMMANDS.update(
+    {
+        f"-m baselines.{p.stem}": ["-m", f"baselines.{p.stem}"]
+        for p in sorted((ROOT / "baselines").glob("*.py"))
+        if p.stem != "__init__"
+    }
+)
 COMMANDS["-m uav_info_env.benchmark"] = ["-m", "uav_info_env.benchmark"]
 
 
@@ -77,4 +87,6 @@ def test_a_run_without_its_extra_names_the_extra_in_one_line(without_extras, tmp
         cwd=tmp_path, env=without_extras, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert result.returncode == 1 and not result.stdout
-    assert result.stderr == "ppo.py needs torch, stable_baselines3, not installed here: pip install uav_info_env[train]\n"
+    assert (
+        result.stderr == "ppo.py needs torch, stable_baselines3, not installed here: pip install uav_info_env[train]\n"
+    )

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser import assert_not_blank, chromium, console_errors, screenshot
 
 import uav_info_env as uie
-from browser import assert_not_blank, chromium, console_errors, screenshot
 
 pytest_plugins = ["pytester"]  # the skip-note test runs a pytest session of its own
 
@@ -188,11 +188,25 @@ def docs_site(tmp_path_factory):
     (work / "uav_info_env").symlink_to(ROOT / "uav_info_env")
     (work / "results").symlink_to(ROOT / "results")  # the leaderboard's pages and the figures
     subprocess.run(
-        [sys.executable, str(ROOT / "examples" / "record_videos.py"), "--out", str(work / "docs" / "generated"),
-         "--steps", "20", "--quiet"], check=True, timeout=300,
+        [
+            sys.executable,
+            str(ROOT / "examples" / "record_videos.py"),
+            "--out",
+            str(work / "docs" / "generated"),
+            "--steps",
+            "20",
+            "--quiet",
+        ],
+        check=True,
+        timeout=300,
     )
-    subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--quiet", "-d", str(work / "site")],
-                   cwd=work, check=True, timeout=300)
+    subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--quiet", "-d", str(work / "site")],
+        cwd=work,
+        check=True,
+        timeout=300,
+    )
+
     class QuietHandler(http.server.SimpleHTTPRequestHandler):
         def log_message(self, *args):
             pass
@@ -227,8 +241,14 @@ def test_docs_pages_render_in_headless_chromium(docs_site, page):
 def test_skipped_browser_tests_leave_a_visible_line(pytester, monkeypatch) -> None:
     # A session where the browser tests skip for want of Chromium: the summary's last lines and
     # the note file (make test prints it last) say so, with the install command.
-    pytester.makeconftest((ROOT / "tests" / "conftest.py").read_text().replace("from fuzz_support import COUNTS, FAILURE_OUTCOMES", "COUNTS, FAILURE_OUTCOMES = {}, ()"))
-    pytester.makepyfile(test_browser="import pytest\n\ndef test_replay():\n    pytest.skip('headless Chromium is not installed: apt-get install chromium chromium-driver')\n")
+    pytester.makeconftest(
+        (ROOT / "tests" / "conftest.py")
+        .read_text()
+        .replace("from fuzz_support import COUNTS, FAILURE_OUTCOMES", "COUNTS, FAILURE_OUTCOMES = {}, ()")
+    )
+    pytester.makepyfile(
+        test_browser="import pytest\n\ndef test_replay():\n    pytest.skip('headless Chromium is not installed: apt-get install chromium chromium-driver')\n"
+    )
     note = pytester.path / "note.txt"
     monkeypatch.setenv("UAV_INFO_ENV_BROWSER_NOTE", str(note))
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider")

@@ -161,7 +161,9 @@ def test_a_missing_file_is_the_oserror_of_opening_it(tmp_path: Path) -> None:
         uie.load_recording(tmp_path / "nowhere.npz")
 
 
-def test_the_replay_command_line_refuses_a_damaged_recording_in_one_line(tmp_path: Path, recording: Path, capsys) -> None:
+def test_the_replay_command_line_refuses_a_damaged_recording_in_one_line(
+    tmp_path: Path, recording: Path, capsys
+) -> None:
     from uav_info_env.render import replay3d
 
     data = recording.read_bytes()

@@ -5,8 +5,6 @@ imageio); and ``num_envs`` is the one name of the world count."""
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 

@@ -13,12 +13,12 @@ from PIL import Image
 
 import uav_info_env as uie
 from uav_info_env.envs.env_args import resolve_env_args
+from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
 from uav_info_env.layout import Layout
 from uav_info_env.render.episode_recording import EpisodeRecorder
-from uav_info_env.render.top_down import entropy_colour, render_top_down, uav_colour
 from uav_info_env.render.replay3d import replay_figure
 from uav_info_env.render.scene import SceneStatics, scene_from_state, scene_from_world
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.render.top_down import entropy_colour, render_top_down, uav_colour
 from uav_info_env.render.video_wrappers import RecordVectorVideo, RecordVideo
 from uav_info_env.render.window import HeadlessRenderWarning
 
@@ -201,8 +201,9 @@ def test_human_mode_without_a_display_warns_once_and_says_what_to_do(monkeypatch
 
 
 def test_parallel_record_video_wrapper_writes_the_triggered_episodes(tmp_path):
-    env = RecordVideo(kinematic_env(max_steps=5), tmp_path / "videos", episode_trigger=lambda k: k != 1,
-                      video_format="gif")
+    env = RecordVideo(
+        kinematic_env(max_steps=5), tmp_path / "videos", episode_trigger=lambda k: k != 1, video_format="gif"
+    )
     for seed in range(3):
         observations, _ = env.reset(seed=seed)
         while env.agents:
@@ -238,10 +239,13 @@ def test_state_scene_matches_the_world_scene():
         assert a.known == b.known
 
 
-@pytest.mark.parametrize(("make", "worlds", "size"), [
-    (lambda: BatchEnv(kinematic("paper_heterogeneous"), num_envs=4, seed=0), "grid", (640, 640)),
-    (lambda: UavVectorEnv(kinematic("paper_heterogeneous"), num_envs=3, seed=0), 0, (640, 640)),
-])
+@pytest.mark.parametrize(
+    ("make", "worlds", "size"),
+    [
+        (lambda: BatchEnv(kinematic("paper_heterogeneous"), num_envs=4, seed=0), "grid", (640, 640)),
+        (lambda: UavVectorEnv(kinematic("paper_heterogeneous"), num_envs=3, seed=0), 0, (640, 640)),
+    ],
+)
 def test_vector_record_video_writes_world_0_or_a_grid(tmp_path, make, worlds, size):
     env = RecordVectorVideo(make(), tmp_path, worlds=worlds, video_length=7, video_format="mp4")
     env.reset(seed=0)
@@ -313,8 +317,13 @@ def test_replay_command_line_writes_the_html_beside_the_recording(tmp_path):
 
     env = kinematic_env("paper_single")
     npz = uie.record_episode(env, hover(env), tmp_path / "run.npz", max_steps=4, seed=0)
-    result = subprocess.run([sys.executable, "-m", "uav_info_env.render.replay3d", str(npz)],
-                            capture_output=True, text=True, timeout=120, check=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "uav_info_env.render.replay3d", str(npz)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
     assert result.stdout.strip() == str(tmp_path / "run.html")
     assert "Plotly.newPlot" in (tmp_path / "run.html").read_text()
     with pytest.raises(ValueError, match="not an episode recording"):

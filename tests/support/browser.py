@@ -7,9 +7,8 @@ from contextlib import contextmanager
 import numpy as np
 import pytest
 
-from uav_info_env.render.headless_chromium import INSTALL_HINT, find_chromium
+from uav_info_env.render.headless_chromium import INSTALL_HINT, console_errors, find_chromium, screenshot  # noqa: F401 (for the tests)
 from uav_info_env.render.headless_chromium import chromium as launch
-from uav_info_env.render.headless_chromium import console_errors, screenshot  # noqa: F401 (for the tests)
 
 
 @contextmanager

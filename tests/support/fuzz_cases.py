@@ -254,8 +254,16 @@ def quadrotor_action(kind: str, shape_delta: int, fill: float, layout: str, comm
 # --- flight ----------------------------------------------------------------------------------
 
 
-def quadrotor(params: dict, limits: dict | None, physics_dt: float, mode: str, command_kind: str,
-              command: list, duration: float, record: bool) -> str:
+def quadrotor(
+    params: dict,
+    limits: dict | None,
+    physics_dt: float,
+    mode: str,
+    command_kind: str,
+    command: list,
+    duration: float,
+    record: bool,
+) -> str:
     quad = u.Quadrotor(params=params, limits=limits, physics_dt=physics_dt, mode=mode)
     quad.reset([0.0, 0.0, 5.0], 0.3)
     trace = quad.step(command_kind, command, duration, record=record)
@@ -270,8 +278,9 @@ def quadrotor(params: dict, limits: dict | None, physics_dt: float, mode: str, c
     return f"diverged={quad.diverged}"
 
 
-def world_flight(dynamics: str, command: str, airframe: dict, action: list, steps: int,
-                 head: str = "command", budget: float = 0.0) -> str:
+def world_flight(
+    dynamics: str, command: str, airframe: dict, action: list, steps: int, head: str = "command", budget: float = 0.0
+) -> str:
     spec = u.Scenario.builtin("paper_single").to_dict()
     spec["max_steps"] = 0
     spec["budget"] = {"distance": budget}
@@ -346,8 +355,7 @@ def documented_errors():
 def batch_construct(num_worlds, seed, autoreset_mode, threads, episode_ends_with) -> str:
     from uav_info_env._core import BatchWorld
 
-    batch = BatchWorld(u.Scenario.builtin("paper_single"), num_worlds, seed, autoreset_mode,
-                       threads, episode_ends_with)
+    batch = BatchWorld(u.Scenario.builtin("paper_single"), num_worlds, seed, autoreset_mode, threads, episode_ends_with)
     batch.step(np.zeros((batch.num_envs, batch.num_agents, 4)))
     _finite("observations", batch.observations)
     return "built"
@@ -394,8 +402,15 @@ def _scenario(name: str):
 def restore_across(kind: str, source: str, steps: int, target: str, worlds: tuple) -> str:
     """A snapshot of ``source`` after ``steps`` steps restored into an object of ``target``: the
     object must become the source's (sizes, observations, state, next step)."""
-    actions_of = lambda obj: np.full((*obj.observations.shape[:2], 4), 0.3) if kind == "batch" else np.full((obj.num_uavs, 4), 0.3)  # noqa: E731
-    make = (lambda name, n: u.BatchWorld(_scenario(name), n)) if kind == "batch" else (lambda name, n: u.World(_scenario(name)))
+
+    def actions_of(obj):
+        return np.full((*obj.observations.shape[:2], 4), 0.3) if kind == "batch" else np.full((obj.num_uavs, 4), 0.3)
+
+    make = (
+        (lambda name, n: u.BatchWorld(_scenario(name), n))
+        if kind == "batch"
+        else (lambda name, n: u.World(_scenario(name)))
+    )
     src, dst = make(source, worlds[0]), make(target, worlds[1])
     if kind == "world":
         src.reset(1)
@@ -825,7 +840,11 @@ def _within(bounds: tuple, value) -> bool:
 
     kind = bounds[0]
     if kind == "int":
-        return type(value) is int and (bounds[1] is None or value >= bounds[1]) and (bounds[2] is None or value <= bounds[2])
+        return (
+            type(value) is int
+            and (bounds[1] is None or value >= bounds[1])
+            and (bounds[2] is None or value <= bounds[2])
+        )
     if kind == "float":
         open_low = bounds[1] == "open"
         low, high = bounds[2:] if open_low else bounds[1:]
@@ -891,7 +910,7 @@ def training_config(script: str, values: dict) -> str:
                 if exit_.code != 2 or not lines or ": error: " not in lines[-1] or "Traceback" in err.getvalue():
                     raise Violation(f"{script} {text!r}: exit {exit_.code}, stderr {err.getvalue()[-500:]!r}") from None
                 if key.split(".")[0] not in lines[-1] and f"--{key.replace('_', '-')}" not in lines[-1]:
-                    raise Violation(f"{script} {text!r}: the error does not name {key}: {lines[-1]}")
+                    raise Violation(f"{script} {text!r}: the error does not name {key}: {lines[-1]}") from None
                 outcomes.append("refused")
                 continue
             except BaseException as error:  # noqa: BLE001 - anything but parser.error is a traceback
@@ -905,7 +924,13 @@ def training_config(script: str, values: dict) -> str:
                 accepted = getattr(args, key)
                 if not _within(bounds[key], accepted):
                     raise Violation(f"{script}: accepted {key} = {value!r} as {accepted!r}")
-                expected = float(value) if bounds[key][0] in ("float", "scale") else Path(value) if bounds[key][0] in ("path", "file") else value
+                expected = (
+                    float(value)
+                    if bounds[key][0] in ("float", "scale")
+                    else Path(value)
+                    if bounds[key][0] in ("path", "file")
+                    else value
+                )
                 if accepted != expected:
                     raise Violation(f"{script}: {key} = {value!r} became {accepted!r}")
             outcomes.append("accepted")
@@ -919,8 +944,11 @@ def _knowledge_world(mode: str, steps: int):
     """A generated 3-UAV world with per-UAV knowledge (`mode`: "local", or "range" with drops and
     latency), flown by the APF team for `steps` decisions."""
     spec = u.generate_scenario(num_uavs=3, num_targets=6, num_static_obstacles=3, seed=1).to_dict()
-    spec["communication"] = {"mode": "local"} if mode == "local" else {
-        "mode": "range", "radius": 25.0, "drop_probability": 0.3, "latency_steps": 2}
+    spec["communication"] = (
+        {"mode": "local"}
+        if mode == "local"
+        else {"mode": "range", "radius": 25.0, "drop_probability": 0.3, "latency_steps": 2}
+    )
     world = u.World(u.Scenario.from_toml("", overrides=spec))
     world.reset(4)
     team = _core.ApfTeam(world.num_uavs, 0)
@@ -958,7 +986,11 @@ def _check_knowledge_sound(world) -> None:
     # At most one message each way per candidate link and step, a sync brings a record.
     stats = world.communication_stats()
     pairs = world.steps * world.num_uavs * (world.num_uavs - 1) // 2
-    if stats["messages"] % 2 or stats["messages"] // 2 + stats["links_dropped"] > pairs or stats["syncs"] > stats["records_sent"]:
+    if (
+        stats["messages"] % 2
+        or stats["messages"] // 2 + stats["links_dropped"] > pairs
+        or stats["syncs"] > stats["records_sent"]
+    ):
         raise Violation(f"radio counters beyond what {world.steps} steps produce: {stats}")
 
 

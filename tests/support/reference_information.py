@@ -41,9 +41,7 @@ def posterior(prior: np.ndarray, likelihood: np.ndarray, column: int) -> np.ndar
 def conditional_entropy(prior: np.ndarray, likelihood: np.ndarray) -> float:
     """eq. (6): H(X|Z) = sum_z p(z) H(X | z)."""
     pz = prior @ likelihood
-    return float(
-        sum(pz[j] * entropy(posterior(prior, likelihood, j)) for j in range(len(pz)) if pz[j] > 0)
-    )
+    return float(sum(pz[j] * entropy(posterior(prior, likelihood, j)) for j in range(len(pz)) if pz[j] > 0))
 
 
 def mutual_information(prior: np.ndarray, likelihood: np.ndarray) -> float:
@@ -54,10 +52,5 @@ def mutual_information(prior: np.ndarray, likelihood: np.ndarray) -> float:
 def expected_entropy_per_class(prior: np.ndarray, likelihood: np.ndarray) -> np.ndarray:
     """For each true x: sum_z p(z | x) H(X | z)."""
     pz = prior @ likelihood
-    h = np.array(
-        [
-            entropy(posterior(prior, likelihood, j)) if pz[j] > 0 else 0.0
-            for j in range(likelihood.shape[1])
-        ]
-    )
+    h = np.array([entropy(posterior(prior, likelihood, j)) if pz[j] > 0 else 0.0 for j in range(likelihood.shape[1])])
     return likelihood @ h

@@ -46,14 +46,18 @@ def batch_buffers(batch, **replace: np.ndarray) -> bytes:
     """The pickled buffers of ``batch`` (its ``__reduce__`` state) with arrays in ``replace``
     (by buffer name) put in, postcard-encoded and resealed."""
     arrays = {
-        "observations": batch.observations, "final_observations": batch.final_observations,
-        "rewards": batch.rewards, "terminated": batch.terminated, "active": batch.active,
-        "truncated": batch.truncated, "episode_over": batch.episode_over, "reset": batch.reset_mask,
+        "observations": batch.observations,
+        "final_observations": batch.final_observations,
+        "rewards": batch.rewards,
+        "terminated": batch.terminated,
+        "active": batch.active,
+        "truncated": batch.truncated,
+        "episode_over": batch.episode_over,
+        "reset": batch.reset_mask,
         "states": batch.state(),
     }
     arrays.update(replace)
     payload = b"".join(
-        _bools(a) if a.dtype == bool else _floats(a, "<d" if a.dtype == np.float64 else "<f")
-        for a in arrays.values()
+        _bools(a) if a.dtype == bool else _floats(a, "<d" if a.dtype == np.float64 else "<f") for a in arrays.values()
     )
     return reseal(batch.__reduce__()[2], payload)

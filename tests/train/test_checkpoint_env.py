@@ -13,12 +13,13 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-import uav_info_env as uie  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
+from test_imitate import tiny_config  # noqa: E402
+
+import uav_info_env as uie  # noqa: E402
 from uav_info_env.benchmark import load_suite  # noqa: E402
 from uav_info_env.benchmark.cli import main as benchmark_main  # noqa: E402
 from uav_info_env.suite import layout_seed, scenario_of  # noqa: E402
-from test_imitate import tiny_config  # noqa: E402
 from uav_info_env.train.checkpoint_env import (  # noqa: E402
     EnvOptions,
     IncompatibleCheckpointError,
@@ -179,7 +180,9 @@ def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Pat
     checkpoint = ROOT / "results" / "checkpoints" / "dagger_entity_r2_s0.zip"
     assert read_env_options(checkpoint) is None
     committed = json.loads((ROOT / "results" / "leaderboard" / "leaderboard.json").read_text())
-    old = next(e for e in committed["episodes"]["ppo:dagger_entity_r2_s0"] if (e["entry"], e["seed"]) == ("paper_single", 0))
+    old = next(
+        e for e in committed["episodes"]["ppo:dagger_entity_r2_s0"] if (e["entry"], e["seed"]) == ("paper_single", 0)
+    )
     assert benchmark_main(["--policy", str(checkpoint), "--entries", "paper_single", "--seeds", "0",
                            "--out", str(tmp_path), "--no-plots", "--no-progress"]) == 0  # fmt: skip
     (new,) = json.loads((tmp_path / "leaderboard.json").read_text())["episodes"]["ppo:dagger_entity_r2_s0"]
@@ -204,8 +207,11 @@ def test_the_board_notes_only_records_that_set_an_option() -> None:
     from uav_info_env.benchmark.report import _notes
 
     board = Board(load_suite())
-    for name, episode in (("greedy", {}), ("ppo:plain", {"env_options": {"version": 1}}),
-                          ("ppo:velocity", {"env_options": {"version": 1, "action_kind": "tracked_velocity", "uav_slots": 7}})):
+    for name, episode in (
+        ("greedy", {}),
+        ("ppo:plain", {"env_options": {"version": 1}}),
+        ("ppo:velocity", {"env_options": {"version": 1, "action_kind": "tracked_velocity", "uav_slots": 7}}),
+    ):
         board.add(Row(name, "built-in greedy" if name == "greedy" else f"built-in {name}",
                       [dict(episode, entry="paper_single", seed=0)]))  # fmt: skip
     notes = [line for line in _notes(board) if line]
@@ -222,7 +228,9 @@ def _zip_with_data(path: Path, data: bytes, name: str = "data") -> Path:
     return path
 
 
-def test_a_malformed_checkpoint_record_is_a_parameter_error_naming_the_file(tmp_path: Path, ppo_checkpoint: Path) -> None:
+def test_a_malformed_checkpoint_record_is_a_parameter_error_naming_the_file(
+    tmp_path: Path, ppo_checkpoint: Path
+) -> None:
     truncated = tmp_path / "truncated.zip"
     truncated.write_bytes(ppo_checkpoint.read_bytes()[: ppo_checkpoint.stat().st_size // 2])
     cases = {
@@ -232,8 +240,12 @@ def test_a_malformed_checkpoint_record_is_a_parameter_error_naming_the_file(tmp_
         "not JSON": _zip_with_data(tmp_path / "text.zip", b"not json"),
         "a list": _zip_with_data(tmp_path / "list.zip", b"[1, 2]"),
         "deep nesting": _zip_with_data(tmp_path / "deep.zip", b"[" * 100_000 + b"]" * 100_000),
-        "version true": _zip_with_data(tmp_path / "true.zip", json.dumps({"uav_info_env_env": {"version": True}}).encode()),
-        "a string field": _zip_with_data(tmp_path / "str.zip", json.dumps({"uav_info_env_env": {"version": 1, "uav_slots": "7"}}).encode()),
+        "version true": _zip_with_data(
+            tmp_path / "true.zip", json.dumps({"uav_info_env_env": {"version": True}}).encode()
+        ),
+        "a string field": _zip_with_data(
+            tmp_path / "str.zip", json.dumps({"uav_info_env_env": {"version": 1, "uav_slots": "7"}}).encode()
+        ),
         "not a file": tmp_path / "missing.zip",
     }
     for what, path in cases.items():

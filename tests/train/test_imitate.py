@@ -13,8 +13,9 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-import uav_info_env as uie  # noqa: E402
 from baseline_scripts import load_baseline  # noqa: E402
+
+import uav_info_env as uie  # noqa: E402
 
 TINY = [
     "--steps-per-round", "12", "--epochs", "1", "--batch-size", "64", "--eval-seeds", "0",
@@ -50,7 +51,7 @@ def tiny_config(tmp_path: Path) -> Path:
     config = tmp_path / "tiny.toml"
     config.write_text(
         'scenario = "paper_single"\n'
-        "[[parts]]\nscenario = \"paper_single\"\nnum_worlds = 2\n"
+        '[[parts]]\nscenario = "paper_single"\nnum_worlds = 2\n'
         "[[parts]]\ngenerate = { num_uavs = 3, num_targets = 7, seed = 9 }\nnum_worlds = 2\n"
     )
     return config

@@ -6,7 +6,6 @@ import csv
 import math
 
 import pytest
-
 from baseline_scripts import load_baseline
 
 CURVES = load_baseline("learning_curves")
@@ -15,8 +14,16 @@ CURVES = load_baseline("learning_curves")
 def write_eval(path, rows):
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["agent_steps", "wall_s", "ppo_entropy_removed_bits", "ppo_entropy_removed_sd",
-                         "apf_entropy_removed_bits", "train_episode_return"])
+        writer.writerow(
+            [
+                "agent_steps",
+                "wall_s",
+                "ppo_entropy_removed_bits",
+                "ppo_entropy_removed_sd",
+                "apf_entropy_removed_bits",
+                "train_episode_return",
+            ]
+        )
         for steps, bits in rows:
             writer.writerow([steps, 1.0, bits, 0.0, 24.0, 0.0])
 
@@ -46,8 +53,18 @@ def test_imitation_runs_are_curves_over_rounds_against_the_expert(tmp_path):
         paths.append(tmp_path / f"imitate_{i}.csv")
         with open(paths[-1], "w", newline="") as f:
             writer = csv.writer(f)
-            writer.writerow(["round", "samples", "round_samples", "train_loss", "validation_loss", "wall_s",
-                             "entropy_removed_bits", "expert_entropy_removed_bits"])
+            writer.writerow(
+                [
+                    "round",
+                    "samples",
+                    "round_samples",
+                    "train_loss",
+                    "validation_loss",
+                    "wall_s",
+                    "entropy_removed_bits",
+                    "expert_entropy_removed_bits",
+                ]
+            )
             for k, b in enumerate(bits):
                 writer.writerow([k, 100 * (k + 1) + i, 100 + i, 0.1, 0.1, 1.0, b, 24.0])
     out = tmp_path / "curves.png"

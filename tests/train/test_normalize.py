@@ -16,15 +16,15 @@ from hypothesis import strategies as st
 pytest.importorskip("stable_baselines3")
 
 import torch  # noqa: E402
+from baseline_scripts import load_baseline  # noqa: E402
 from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
-from uav_info_env.envs.vector import BatchEnv  # noqa: E402
-from baseline_scripts import load_baseline  # noqa: E402
 from uav_info_env._core import observation_layout  # noqa: E402
+from uav_info_env.envs.vector import BatchEnv  # noqa: E402
 from uav_info_env.train.nets import EntityExtractor, EntityLayout, policy_for_layout  # noqa: E402
-from uav_info_env.train.normalize import ObservationNormalizer, normalizers, NormalizerUpdate  # noqa: E402
+from uav_info_env.train.normalize import NormalizerUpdate, ObservationNormalizer, normalizers  # noqa: E402
 from uav_info_env.train.sb3 import UavSb3VecEnv  # noqa: E402
 
 EPSILON, CLIP = 1e-8, 10.0

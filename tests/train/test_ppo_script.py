@@ -9,9 +9,9 @@ import json
 from pathlib import Path
 
 import pytest
+from baseline_scripts import load_baseline
 
 import uav_info_env as uie
-from baseline_scripts import load_baseline
 
 pytest.importorskip("stable_baselines3")
 
@@ -85,7 +85,10 @@ def test_a_config_run_resumes_from_its_checkpoint_and_plays_every_layout(tmp_pat
         steps = [int(r["agent_steps"]) for r in csv.DictReader(f)]
     assert steps == sorted(set(steps)) and steps[-1] >= 1024 and any(s > stopped for s in steps)
     run = json.loads((tmp_path / "run" / "run.json").read_text())
-    assert [(s["from_agent_steps"], s["to_agent_steps"]) for s in run["sessions"]] == [(0, stopped), (stopped, run["agent_steps"])]
+    assert [(s["from_agent_steps"], s["to_agent_steps"]) for s in run["sessions"]] == [
+        (0, stopped),
+        (stopped, run["agent_steps"]),
+    ]
     assert run["policy"] == "ctde" and run["options"]["entity_hidden"] == 16 and run["sub_envs"] == 2 * 2 + 2 * 3
 
     from uav_info_env.train.sb3 import PPOPolicy

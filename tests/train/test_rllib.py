@@ -13,11 +13,11 @@ import pytest
 
 pytest.importorskip("ray.rllib")
 
+from baseline_scripts import load_baseline  # noqa: E402
 from ray.rllib.utils.pre_checks.env import check_multiagent_environments  # noqa: E402
+from test_vector import crash_scenario, scripted_actions  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
-from baseline_scripts import load_baseline  # noqa: E402
-from test_vector import crash_scenario, scripted_actions  # noqa: E402
 from uav_info_env.train.rllib import UavMultiAgentEnv, UavVectorMultiAgentEnv, sensor_groups  # noqa: E402
 
 SEED, WORLDS = 7, 2
@@ -29,7 +29,10 @@ def dive(step: int, worlds: int, agents: int) -> np.ndarray:
 
 # crash_scenario: 3 UAVs, 8-step limit, uav_0 of even worlds dives (episodes truncated, a UAV
 # dies mid-episode); paper_single diving: the only UAV hits the ground (episodes terminated).
-CASES = {"truncated": (crash_scenario(), {}, scripted_actions), "terminated": ("paper_single", {"dynamics": "kinematic"}, dive)}
+CASES = {
+    "truncated": (crash_scenario(), {}, scripted_actions),
+    "terminated": ("paper_single", {"dynamics": "kinematic"}, dive),
+}
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -50,9 +53,7 @@ def test_vector_env_world_zero_is_the_parallel_env(case: str) -> None:
             np.testing.assert_array_equal(observations[0][agent], value, f"step {step} {agent}")
         assert set(observations[0]) == set(expected)
         actions = actions_at(step, WORLDS, env.batch.num_agents)
-        world_actions = [
-            {a: actions[i, env.possible_agents.index(a)] for a in observations[i]} for i in range(WORLDS)
-        ]
+        world_actions = [{a: actions[i, env.possible_agents.index(a)] for a in observations[i]} for i in range(WORLDS)]
         observations, rewards, terminateds, truncateds, _ = env.step(world_actions)
         if not reference.agents:
             # The world ended at the last step: this step starts episode k + 1 (next-step reset).

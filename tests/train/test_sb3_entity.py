@@ -15,7 +15,6 @@ import torch  # noqa: E402
 from stable_baselines3 import PPO  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
-from baseline_scripts import load_baseline  # noqa: E402
 from uav_info_env._core import state_layout  # noqa: E402
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout  # noqa: E402
 from uav_info_env.train.sb3 import PPOPolicy, UavSb3VecEnv  # noqa: E402

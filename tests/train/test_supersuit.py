@@ -16,9 +16,9 @@ pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
+from test_vector import crash_scenario  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
-from test_vector import crash_scenario  # noqa: E402
 
 SEED, COPIES = 2, 2
 LIMIT = 8  # crash_scenario's step limit; its uav_0 flies 0.4 m above the ground

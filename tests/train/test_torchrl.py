@@ -126,9 +126,7 @@ def test_removed_uavs_are_masked_and_the_episode_goes_on() -> None:
 
 
 def test_collector_gathers_frames_across_episodes() -> None:
-    collector = Collector(
-        lambda: wrapped(seed=4), policy=None, frames_per_batch=50, total_frames=100
-    )
+    collector = Collector(lambda: wrapped(seed=4), policy=None, frames_per_batch=50, total_frames=100)
     batches = list(collector)
     collector.shutdown()
     assert [b.numel() for b in batches] == [50, 50]

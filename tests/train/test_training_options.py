@@ -99,7 +99,12 @@ def test_imitate_refuses_a_bad_command_line_value(tmp_path: Path, capsys, argv: 
 
 @pytest.mark.parametrize(
     "setting, names",
-    [("log_std = nan", ["log_std"]), ('expert = "human"', ["expert"]), ("rounds = 0", ["rounds"]), ("beta = true", ["beta"])],
+    [
+        ("log_std = nan", ["log_std"]),
+        ('expert = "human"', ["expert"]),
+        ("rounds = 0", ["rounds"]),
+        ("beta = true", ["beta"]),
+    ],
 )
 def test_imitate_refuses_a_bad_config_value(tmp_path: Path, capsys, setting: str, names: list[str]) -> None:
     config = tmp_path / "bad.toml"
@@ -162,4 +167,8 @@ def test_comm_sweep_refuses_a_bad_sweep_table(tmp_path: Path, capsys, old: str, 
 )
 def test_comm_sweep_refuses_a_bad_command_line_value(tmp_path: Path, capsys, argv: list[str], names: list[str]) -> None:
     sweep = load_baseline("comm_sweep")
-    refused(capsys, lambda: sweep.main([*argv, "--max-steps", "2", "--seeds-per-entry", "1", "--out", str(tmp_path / "o")]), *names)
+    refused(
+        capsys,
+        lambda: sweep.main([*argv, "--max-steps", "2", "--seeds-per-entry", "1", "--out", str(tmp_path / "o")]),
+        *names,
+    )

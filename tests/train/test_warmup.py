@@ -48,7 +48,10 @@ class PerUpdate(BaseCallback):
     def _on_rollout_end(self) -> None:  # the returns are computed; the update follows
         buffer = self.model.rollout_buffer
         live = buffer.live.reshape(-1)
-        self.rollout = (buffer.observations.reshape(live.size, -1)[live].copy(), buffer.returns.reshape(-1)[live].copy())
+        self.rollout = (
+            buffer.observations.reshape(live.size, -1)[live].copy(),
+            buffer.returns.reshape(-1)[live].copy(),
+        )
         self.before = self._value_error()
 
     def _record(self) -> None:
@@ -150,7 +153,9 @@ def test_warmup_trains_the_critic_only_then_the_actor() -> None:
         assert error_after < error_before, record["value_error"]
     # After the warm-up the actor moves, and gradients reach it again.
     moved = [name for name in actor if not torch.equal(after[0]["state"][name], before[name])]
-    assert "action_net.weight" in moved and "log_std" in moved and any(n.startswith("features_extractor") for n in moved)
+    assert (
+        "action_net.weight" in moved and "log_std" in moved and any(n.startswith("features_extractor") for n in moved)
+    )
     assert not np.array_equal(after[0]["actions"], actions_before)
     assert all(p.requires_grad for p in model.policy.parameters())
 

@@ -17,13 +17,13 @@ Ray), ``metrics`` (one episode's scores), ``stats`` (intervals, IQM, probability
 The statistics need the ``stats`` extra; ``--help`` does not.
 """
 
+from ..suite import DEFAULT_SUITE, load_suite, scenario_of, suite_names
 from .board import BoardData, Row
 from .errors import BoardError, PolicyError, SuiteError
 from .evaluate import evaluate, merge, open_policies
 from .output import Board
 from .policy import BUILTIN_POLICIES, DEFAULT_POLICIES, BoardPolicy
 from .specs import open_policy
-from ..suite import DEFAULT_SUITE, load_suite, scenario_of, suite_names
 
 __all__ = [
     "BUILTIN_POLICIES",

@@ -21,12 +21,12 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from ..envs.parallel import parallel_env
+from ..suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
 from . import stats
 from .bound import episode_bound
 from .errors import BoardError
 from .metrics import COLLISION_KINDS, CURVE_DISTANCES, HEADLINE, METRICS
 from .policy import BUILTIN_POLICIES
-from ..suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
 
 __all__ = ["BoardData", "FORMAT", "Row"]
 
@@ -81,7 +81,9 @@ def summarise(episodes: list[dict[str, Any]]) -> dict[str, tuple[float, float]]:
     return row
 
 
-def by_entry(episodes: list[dict[str, Any]], key: str = HEADLINE, entries: list[str] | None = None) -> dict[str, list[float]]:
+def by_entry(
+    episodes: list[dict[str, Any]], key: str = HEADLINE, entries: list[str] | None = None
+) -> dict[str, list[float]]:
     """``{entry: [key of each seed]}`` (in seed order) over ``entries`` (default: those played)."""
     scores: dict[str, list[float]] = {}
     for e in sorted(episodes, key=lambda e: e["seed"]):
@@ -97,7 +99,9 @@ def iqm(episodes: list[dict[str, Any]], key: str = HEADLINE) -> tuple[float, flo
     return stats.iqm_ci(by_entry(episodes, key))
 
 
-def paired_values(a: list[dict[str, Any]], b: list[dict[str, Any]], key: str = HEADLINE) -> list[tuple[str, float, float]]:
+def paired_values(
+    a: list[dict[str, Any]], b: list[dict[str, Any]], key: str = HEADLINE
+) -> list[tuple[str, float, float]]:
     """(entry, ``a``'s ``key``, ``b``'s) over the (entry, seed) pairs both played, in ``a``'s order."""
     theirs = {(e["entry"], e["seed"]): e[key] for e in b}
     return [(e["entry"], e[key], theirs[(e["entry"], e["seed"])]) for e in a if (e["entry"], e["seed"]) in theirs]
@@ -329,7 +333,11 @@ class BoardData:
                 summary = report.get("summary", {}).get(name)
                 iqm_value = report.get("iqm_headline", {}).get(name)
                 if isinstance(summary, dict) and isinstance(iqm_value, list):
-                    row.cached = {"digest": meta["digest"], "summary": _nan_tree(summary), "iqm_headline": tuple(_nan_tree(iqm_value))}
+                    row.cached = {
+                        "digest": meta["digest"],
+                        "summary": _nan_tree(summary),
+                        "iqm_headline": tuple(_nan_tree(iqm_value)),
+                    }
             board.rows[row.name] = row
         board._restore_caches(report, fmt)
         return board
@@ -413,13 +421,17 @@ def _check_episode(e: Any, where: str, seeds: dict[str, set[int]]) -> dict[str, 
         elif isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise BoardError(f"{where}: {key}: expected a finite number or null, got {value!r}")
     curve = e.get("removed_at_distance_bits")
-    if not isinstance(curve, list) or len(curve) != len(CURVE_DISTANCES) or not all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in curve
+    if (
+        not isinstance(curve, list)
+        or len(curve) != len(CURVE_DISTANCES)
+        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in curve)
     ):
         raise BoardError(f"{where}: removed_at_distance_bits: expected {len(CURVE_DISTANCES)} finite numbers")
     kinds = e.get("collisions_by_kind")
-    if not isinstance(kinds, dict) or set(kinds) != set(COLLISION_KINDS) or not all(
-        isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in kinds.values()
+    if (
+        not isinstance(kinds, dict)
+        or set(kinds) != set(COLLISION_KINDS)
+        or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in kinds.values())
     ):
         raise BoardError(f"{where}: collisions_by_kind: expected a count ≥ 0 for each of {', '.join(COLLISION_KINDS)}")
     for key in OPTIONAL_INT_FIELDS:

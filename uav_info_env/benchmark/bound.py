@@ -91,7 +91,9 @@ def sensor_likelihood(spec: dict, num_classes: int) -> np.ndarray:
     if kind == "gaussian":
         model = uie.SensorModel.gaussian(spec["sigma"], num_classes)
     elif kind == "range_limited":
-        model = uie.SensorModel.range_limited(spec["lo"], spec["hi"], spec["sigma"], num_classes, spec.get("outside", "confined"))
+        model = uie.SensorModel.range_limited(
+            spec["lo"], spec["hi"], spec["sigma"], num_classes, spec.get("outside", "confined")
+        )
     elif kind == "table":
         model = uie.SensorModel.table(np.asarray(spec["matrix"], dtype=float))
     else:
@@ -192,7 +194,9 @@ def main(argv: list[str] | None = None) -> None:
     from ..cli import HelpFormatter
     from ..suite import DEFAULT_SUITE, entry_budgets, layout_seed, load_suite, scenario_of
 
-    parser = argparse.ArgumentParser(prog="python -m uav_info_env.benchmark.bound", description=__doc__, formatter_class=HelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m uav_info_env.benchmark.bound", description=__doc__, formatter_class=HelpFormatter
+    )
     parser.add_argument("--suite", default=DEFAULT_SUITE, help="a shipped suite's name or a suite TOML file")
     parser.add_argument("--entry", default="paper_single", help="the suite entry")
     parser.add_argument("--seed", type=int, default=0, help="the episode seed")
@@ -207,8 +211,10 @@ def main(argv: list[str] | None = None) -> None:
     env = parallel_env(scenario=scenario_of(entry, layout_seed(entry, args.seed)), max_steps=entry["max_steps"])
     bound = episode_bound(env, args.seed, entry_budgets(entry)[0])
     env.close()
-    print(f"{args.entry} seed {args.seed}: at most {bound['budget_removed_pct']:.2f} % of the initial entropy "
-          f"({bound['bound_bits']:.3f} of {bound['initial_entropy_bits']:.3f} bits) within the budget")
+    print(
+        f"{args.entry} seed {args.seed}: at most {bound['budget_removed_pct']:.2f} % of the initial entropy "
+        f"({bound['bound_bits']:.3f} of {bound['initial_entropy_bits']:.3f} bits) within the budget"
+    )
     for t, near in enumerate(bound["uavs_in_reach"]):
         print(f"  target {t}: UAVs in reach {near}")
 

@@ -33,8 +33,9 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from ..cli import HelpFormatter
 
@@ -82,20 +83,43 @@ def _budget(text: str) -> float:
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=HelpFormatter)
-    p.add_argument("--policy", action=_PolicyAction, metavar="SPEC", help="a policy to rank (repeatable): built-in name, module:attr or checkpoint")
+    p.add_argument(
+        "--policy",
+        action=_PolicyAction,
+        metavar="SPEC",
+        help="a policy to rank (repeatable): built-in name, module:attr or checkpoint",
+    )
     p.add_argument("--name", action=_PolicyAction, metavar="NAME", help="the row name of the --policy just before")
-    p.add_argument("--suite", default=None, help="a shipped suite's name (v0, v1, v2) or a suite TOML file (default: the newest)")
+    p.add_argument(
+        "--suite", default=None, help="a shipped suite's name (v0, v1, v2) or a suite TOML file (default: the newest)"
+    )
     p.add_argument("--entries", default=None, help="comma-separated entries to play (default: all)")
-    p.add_argument("--seeds", default=None, help="the seeds to play, e.g. 0-3 or 0,3,5 (default: every seed of each entry)")
+    p.add_argument(
+        "--seeds", default=None, help="the seeds to play, e.g. 0-3 or 0,3,5 (default: every seed of each entry)"
+    )
     p.add_argument("--seeds-per-entry", type=_positive_int, default=None, help="the first K of each entry's seeds")
     p.add_argument("--max-steps", type=_positive_int, default=None, help="cap every entry's step limit (a smoke test)")
     p.add_argument("--distance-budget", type=_budget, default=100.0, help="m per UAV, for entries that set none")
     p.add_argument("--out", type=Path, default=Path("out") / "leaderboard", help="output folder")
     p.add_argument("--merge", type=Path, default=None, help="a leaderboard.json to add this run's rows to")
-    p.add_argument("--replace", action="store_true", help="with --merge: replace a row's existing episodes (or a row of another policy)")
-    p.add_argument("--combine", type=Path, nargs="+", default=None, help="leaderboard.json files of the same suite: write one board of their rows instead of playing")
-    p.add_argument("--workers", type=_positive_int, default=1, help="local processes playing (policy, entry) jobs in parallel")
-    p.add_argument("--ray", action="store_true", help="play the jobs on a Ray cluster (RAY_ADDRESS, or a local instance)")
+    p.add_argument(
+        "--replace",
+        action="store_true",
+        help="with --merge: replace a row's existing episodes (or a row of another policy)",
+    )
+    p.add_argument(
+        "--combine",
+        type=Path,
+        nargs="+",
+        default=None,
+        help="leaderboard.json files of the same suite: write one board of their rows instead of playing",
+    )
+    p.add_argument(
+        "--workers", type=_positive_int, default=1, help="local processes playing (policy, entry) jobs in parallel"
+    )
+    p.add_argument(
+        "--ray", action="store_true", help="play the jobs on a Ray cluster (RAY_ADDRESS, or a local instance)"
+    )
     p.add_argument("--no-plots", action="store_true", help="write no PNG figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--list", action="store_true", help="list the built-in policies and shipped suites, then exit")

@@ -13,6 +13,7 @@ from ..suite import SuiteError
 
 __all__ = ["BoardError", "PolicyError", "SuiteError"]
 
+
 class BoardError(ParameterError):
     """A leaderboard JSON that is malformed, of another suite, or in conflict with a new row."""
 

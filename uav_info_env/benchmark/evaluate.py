@@ -4,16 +4,17 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
+from ..suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_SUITE, Suite, load_suite, select
 from .board import Row
 from .errors import PolicyError, SuiteError
 from .output import Board
 from .play import play, progress_bar
 from .policy import BoardPolicy
 from .specs import open_policy
-from ..suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_SUITE, Suite, load_suite, select
 
 __all__ = ["evaluate", "merge", "open_policies"]
 
@@ -35,7 +36,9 @@ def open_policies(policies: Any, names: Sequence[str | None] | str | None = None
         if other is not None:
             if other.source == policy.source:
                 continue  # the same policy given twice: one row
-            raise PolicyError(f"row {policy.name!r}: two policies, {other.source} and {policy.source}; give each its own name")
+            raise PolicyError(
+                f"row {policy.name!r}: two policies, {other.source} and {policy.source}; give each its own name"
+            )
         opened[policy.name] = policy
     return list(opened.values())
 
@@ -100,14 +103,20 @@ def selection(
     return chosen
 
 
-def check_run_arguments(seeds_per_entry: int | None, max_steps: int | None, distance_budget: float, workers: int) -> None:
+def check_run_arguments(
+    seeds_per_entry: int | None, max_steps: int | None, distance_budget: float, workers: int
+) -> None:
     """The run's numbers, each checked (`SuiteError` / `PolicyError` naming the argument)."""
-    if seeds_per_entry is not None and (isinstance(seeds_per_entry, bool) or not isinstance(seeds_per_entry, int) or seeds_per_entry < 1):
+    if seeds_per_entry is not None and (
+        isinstance(seeds_per_entry, bool) or not isinstance(seeds_per_entry, int) or seeds_per_entry < 1
+    ):
         raise SuiteError(f"seeds_per_entry: must be an integer ≥ 1, got {seeds_per_entry!r}")
     if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1):
         raise SuiteError(f"max_steps: must be an integer ≥ 1, got {max_steps!r}")
-    if isinstance(distance_budget, bool) or not isinstance(distance_budget, (int, float)) or not (
-        math.isfinite(distance_budget) and distance_budget > 0
+    if (
+        isinstance(distance_budget, bool)
+        or not isinstance(distance_budget, (int, float))
+        or not (math.isfinite(distance_budget) and distance_budget > 0)
     ):
         raise SuiteError(f"distance_budget: must be a finite number > 0 (m per UAV), got {distance_budget!r}")
     if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 1024:

@@ -16,19 +16,20 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from multiprocessing import get_context
-from typing import Any, Callable, Iterable
+from typing import Any
 
 import numpy as np
 
 from ..envs.parallel import parallel_env
+from ..suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_TIME_BUDGET_S, Suite, entry_budgets, layout_seed, scenario_of
 from .errors import PolicyError
 from .metrics import EpisodeTracker
 from .policy import BoardPolicy, Incompatible
 from .specs import open_policy
-from ..suite import DEFAULT_DISTANCE_BUDGET, DEFAULT_TIME_BUDGET_S, Suite, entry_budgets, layout_seed, scenario_of
 
 __all__ = ["Played", "play", "play_entry", "run_episode"]
 
@@ -73,7 +74,9 @@ def play_entry(
         record = None if policy.env_options is None else policy.env_options.record()
         for k, (tracker, seed) in enumerate(zip(trackers, seeds)):
             episode = tracker.finish(actor.local_minima_per_uav(k))
-            episode.update(entry=entry["name"], seed=seed, layout_seed=layouts[k], target_slots=policy.target_slots(kwargs))
+            episode.update(
+                entry=entry["name"], seed=seed, layout_seed=layouts[k], target_slots=policy.target_slots(kwargs)
+            )
             if record is not None:
                 episode["env_options"] = record
             episodes.append(episode)
@@ -153,7 +156,7 @@ def play(
     else:
         outcomes = (_run_job(policy, *a) for (policy, _), a in zip(jobs, args))
     played = {policy.name: Played() for policy in policies}
-    for ((policy, entry), (episodes, reason)) in zip(jobs, outcomes):
+    for (policy, entry), (episodes, reason) in zip(jobs, outcomes):
         row = played[policy.name]
         row.episodes.extend(episodes)
         if reason is not None:

@@ -63,7 +63,10 @@ def write_plots(board: BoardData, out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(9, 4.5))
     for i, name in enumerate(names):
         curves = np.array(
-            [[100.0 * r / e["initial_entropy_bits"] for r in e["removed_at_distance_bits"]] for e in board.rows[name].episodes]
+            [
+                [100.0 * r / e["initial_entropy_bits"] for r in e["removed_at_distance_bits"]]
+                for e in board.rows[name].episodes
+            ]
         )
         ax.plot(CURVE_DISTANCES, curves.mean(axis=0), color=colours(i % 20), label=NOT_FAIR.get(name, name))
     ax.set_xlabel("distance flown per UAV (m)")

@@ -23,9 +23,10 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -275,4 +276,6 @@ def row_policy(
 ) -> BoardPolicy:
     """A memoryless policy over stacked agent observations ``(B, obs_size)`` → ``(B, 4)`` (the
     learned adapters' form)."""
-    return BoardPolicy(name=name, source=source, kind=kind, make_actor=lambda envs: _RowBatched(act_rows, envs), **fields)
+    return BoardPolicy(
+        name=name, source=source, kind=kind, make_actor=lambda envs: _RowBatched(act_rows, envs), **fields
+    )

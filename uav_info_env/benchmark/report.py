@@ -54,7 +54,11 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
     episodes = sum(len(row.episodes) for row in board.rows.values())
     seeds = sorted({(e["entry"], e["seed"]) for row in board.rows.values() for e in row.episodes})
     statistics = {name: row.statistics() for name, row in board.rows.items()}
-    cap = f" Step limits capped at {board.max_steps_cap} (a smoke test, not the suite's numbers)." if board.max_steps_cap else ""
+    cap = (
+        f" Step limits capped at {board.max_steps_cap} (a smoke test, not the suite's numbers)."
+        if board.max_steps_cap
+        else ""
+    )
     lines = [
         f"# Leaderboard (suite {suite['version']})",
         "",
@@ -63,18 +67,21 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
         "",
         "Mean ± 95 % CI (Student t) over each policy's episodes. For the headline, also the interquartile mean "
         "(IQM, the mean of the middle 50 % of episodes) with its 95 % stratified bootstrap CI (seeds resampled "
-        f"within each entry; rliable; {stats.REPS} replications, seed {stats.SEED}; \"n/a\" with fewer than "
+        f'within each entry; rliable; {stats.REPS} replications, seed {stats.SEED}; "n/a" with fewer than '
         f"{stats.MIN_RUNS} seeds in an entry). Headline: the entropy removed by the time the team has flown the "
         "entry's distance budget per UAV, as % of the episode's initial entropy (comparable across entries; a "
         "team that flies less keeps what it removed, so crashing or stopping earns nothing more). Removed by T: "
         "% of initial entropy removed by the entry's time budget; area: the mean over the step limit of the % "
         "removed so far (so hovering costs); time and distance to 50 % of the initial entropy are over the "
         "episodes that reach it. Log-loss: mean over targets of −log2 of the belief's probability of the true "
-        "class. CIs are \"n/a\" over a single episode. privileged_routing knows every target and obstacle from "
+        'class. CIs are "n/a" over a single episode. privileged_routing knows every target and obstacle from '
         "the start: not a fair competitor and not an upper bound. Entries marked held-out lie outside the "
         "training distribution (team size, target count or obstacle density).",
     ]
-    plots = ["`entries.png` (per-entry headline with 95 % CIs)", "`entropy_vs_distance.png` (entropy removed vs distance flown per UAV, per policy)"]
+    plots = [
+        "`entries.png` (per-entry headline with 95 % CIs)",
+        "`entropy_vs_distance.png` (entropy removed vs distance flown per UAV, per policy)",
+    ]
     if _density_levels(board):
         plots.append("`density.png` (the density sweep)")
     if episodes:
@@ -82,7 +89,8 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
     lines += [
         "",
         "| policy | episodes | removed within budget (% of initial), IQM [95 % CI] | "
-        + " | ".join(text for _, text in METRICS) + " |",
+        + " | ".join(text for _, text in METRICS)
+        + " |",
         "|---" * (len(METRICS) + 3) + "|",
     ]
     for name, row in board.rows.items():
@@ -91,14 +99,16 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
         s = statistics[name]
         lines.append(
             f"| {label(name)} | {count} | {interval_cell(s['iqm_headline'])} | "
-            + " | ".join(cell(s["summary"][k]) for k, _ in METRICS) + " |"
+            + " | ".join(cell(s["summary"][k]) for k, _ in METRICS)
+            + " |"
         )
     bounds = board.bounds()
     if bounds:
         headline = [b[HEADLINE] for b in bounds]
         lines.append(
             f"| **upper bound** (by proof, not a policy) | {len(bounds)} | {interval_cell(board.bound_iqm())} | "
-            + " | ".join(cell(stats.mean_ci(headline)) if k == HEADLINE else "–" for k, _ in METRICS) + " |"
+            + " | ".join(cell(stats.mean_ci(headline)) if k == HEADLINE else "–" for k, _ in METRICS)
+            + " |"
         )
     if played:
         lines += _entry_lines(board, played, held_out, bounds)
@@ -129,12 +139,16 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
     return "\n".join(lines) + "\n"
 
 
-def _entry_lines(board: BoardData, played: list[str], held_out: dict[str, bool], bounds: list[dict[str, Any]]) -> list[str]:
+def _entry_lines(
+    board: BoardData, played: list[str], held_out: dict[str, bool], bounds: list[dict[str, Any]]
+) -> list[str]:
     names = list(board.rows)
     lines = [
         "",
-        "Per entry (" + ", ".join(text for _, text in ENTRY_METRICS) + (
-            "; last column: the upper bound on the first" if bounds else "") + "):",
+        "Per entry ("
+        + ", ".join(text for _, text in ENTRY_METRICS)
+        + ("; last column: the upper bound on the first" if bounds else "")
+        + "):",
         "",
         "| entry | " + " | ".join(names) + (" | upper bound |" if bounds else " |"),
         "|---" * (len(names) + 1 + bool(bounds)) + "|",
@@ -241,7 +255,10 @@ def _density_lines(board: BoardData) -> list[str]:
         "Density and clutter sweeps (fixed obstacles per hectare; maps = distinct layouts played): headline per "
         "policy, then local minima per UAV-episode for the APF settings:",
         "",
-        "| entry | sweep | obstacles / ha | maps | " + " | ".join(names) + "".join(f" | minima {n}" for n in apf) + " |",
+        "| entry | sweep | obstacles / ha | maps | "
+        + " | ".join(names)
+        + "".join(f" | minima {n}" for n in apf)
+        + " |",
         "|---" * (4 + len(names) + len(apf)) + "|",
     ]
     for level in levels:
@@ -249,7 +266,11 @@ def _density_lines(board: BoardData) -> list[str]:
         maps = len({e["layout_seed"] for episodes in of.values() for e in episodes})
         cells = [cell(stats.mean_ci([e[HEADLINE] for e in of[n]])) for n in names]
         cells += [cell(stats.mean_ci([e["local_minima_per_uav"] for e in of[n]])) for n in apf]
-        lines.append(f"| {level['name']} | {level['sweep']} | {level.get('density_per_ha', 0):g} | {maps} | " + " | ".join(cells) + " |")
+        lines.append(
+            f"| {level['name']} | {level['sweep']} | {level.get('density_per_ha', 0):g} | {maps} | "
+            + " | ".join(cells)
+            + " |"
+        )
     return lines
 
 
@@ -264,7 +285,10 @@ def _notes(board: BoardData) -> list[str]:
         record = next((e["env_options"] for e in row.episodes if "env_options" in e), None) or {}
         options = ", ".join(f"{k} = {v}" for k, v in record.items() if k != "version")
         if options:
-            lines += ["", f"{name} played every entry in the env it was trained in (its checkpoint's record): {options}."]
+            lines += [
+                "",
+                f"{name} played every entry in the env it was trained in (its checkpoint's record): {options}.",
+            ]
         if row.incompatible:
             reason = next(iter(row.incompatible.values()))
             lines += ["", f"{name} is incompatible with {', '.join(row.incompatible)}: {reason}"]
@@ -285,7 +309,9 @@ def csv_episodes(board: BoardData) -> str:
     for name, row in board.rows.items():
         for e in row.episodes:
             values = ["" if isinstance(e[k], float) and math.isnan(e[k]) else repr(float(e[k])) for k in EXPORTED]
-            writer.writerow([name, e["entry"], e["seed"], "" if e.get("layout_seed") is None else e["layout_seed"]] + values)
+            writer.writerow(
+                [name, e["entry"], e["seed"], "" if e.get("layout_seed") is None else e["layout_seed"]] + values
+            )
     return out.getvalue()
 
 
@@ -303,7 +329,9 @@ def csv_summary(board: BoardData) -> str:
         values = list(s["iqm_headline"])
         for key, _ in METRICS:
             values += list(s["summary"][key])
-        writer.writerow([name, row.source, len(row.episodes)] + ["" if math.isnan(v) else repr(float(v)) for v in values])
+        writer.writerow(
+            [name, row.source, len(row.episodes)] + ["" if math.isnan(v) else repr(float(v)) for v in values]
+        )
     return out.getvalue()
 
 
@@ -327,7 +355,10 @@ def latex_table(board: BoardData) -> str:
         s = row.statistics()
         mean = _tex(cell(s["summary"][HEADLINE])).replace("±", pm)
         accuracy = _tex(cell(s["summary"]["accuracy"])).replace("±", pm)
-        lines.append(f"{_tex(label(name))} & {len(row.episodes)} & {_tex(interval_cell(s['iqm_headline']))} & {mean} & {accuracy} " + r"\\")
+        lines.append(
+            f"{_tex(label(name))} & {len(row.episodes)} & {_tex(interval_cell(s['iqm_headline']))} & {mean} & {accuracy} "
+            + r"\\"
+        )
     lines += [r"\bottomrule", r"\end{tabular}", ""]
     return "\n".join(lines)
 

@@ -30,11 +30,10 @@ import math
 import sys
 import warnings
 from collections.abc import Mapping, Sequence
-from typing import Union
 
 import numpy as np
 
-Scores = Union[Mapping[str, Sequence[float]], Sequence[float]]
+Scores = Mapping[str, Sequence[float]] | Sequence[float]
 
 REPS = 2000  # bootstrap replications (rliable's examples use 2,000 to 50,000)
 SEED = 0
@@ -58,7 +57,7 @@ def _finite_float(x: float) -> float:
     return float(np.clip(x, -sys.float_info.max, sys.float_info.max))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def t_quantile(dof: int) -> float:
     """The Student-t 0.975 quantile at ``dof`` degrees of freedom (scipy)."""
     from scipy import stats

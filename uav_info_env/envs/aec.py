@@ -25,15 +25,17 @@ def env(
     **kwargs: Any,
 ) -> AECEnv:
     """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced."""
-    return aec_from_parallel(parallel_env(
-        scenario,
-        render_mode=render_mode,
-        max_steps=max_steps,
-        action_kind=action_kind,
-        dynamics=dynamics,
-        observation=observation,
-        **kwargs,
-    ))
+    return aec_from_parallel(
+        parallel_env(
+            scenario,
+            render_mode=render_mode,
+            max_steps=max_steps,
+            action_kind=action_kind,
+            dynamics=dynamics,
+            observation=observation,
+            **kwargs,
+        )
+    )
 
 
 def aec_from_parallel(parallel: InfoSearchParallelEnv) -> AECEnv:

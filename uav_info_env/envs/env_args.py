@@ -88,9 +88,7 @@ def resolve_env_args(
     if max_cycles is not None:
         cycles = _step_limit("max_cycles", max_cycles)
         if limit is not None and limit != cycles:
-            raise ParameterError(
-                f"max_cycles: is an alias of max_steps; got max_steps={limit} and max_cycles={cycles}"
-            )
+            raise ParameterError(f"max_cycles: is an alias of max_steps; got max_steps={limit} and max_cycles={cycles}")
         limit = cycles
     resolved = load_scenario(scenario, **overrides)
     replacement: dict[str, Any] = {}

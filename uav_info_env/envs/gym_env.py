@@ -17,15 +17,16 @@ limit. Other UAVs that collide simply stop flying.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from .._core import ParameterError, StateError
+from ..agents import agent_index, agent_name
 from .env_args import check_seed
 from .parallel import InfoSearchParallelEnv, ScenarioLike
-from ..agents import agent_index, agent_name
 
 ENV_ID = "uav_info_env/InfoSearch-v0"
 POLICY_NAMES = ("apf", "greedy", "random")
@@ -74,8 +75,7 @@ class InfoSearchEnv(gym.Env):
         )
         if agent not in self.parallel.possible_agents:
             raise ParameterError(
-                f"agent: {agent!r} is not an agent of the scenario; "
-                f"agents are {self.parallel.possible_agents}"
+                f"agent: {agent!r} is not an agent of the scenario; agents are {self.parallel.possible_agents}"
             )
         self.agent = agent
         if other_policy in (None, "apf", "greedy"):
@@ -201,12 +201,15 @@ def make_vector_env(
 
     if isinstance(other_policy, str) and other_policy not in ("apf", "hold_still"):
         raise ParameterError(
-            f"other_policy: the vector env has 'apf', 'hold_still' or a batched callable, "
-            f"got {other_policy!r}"
+            f"other_policy: the vector env has 'apf', 'hold_still' or a batched callable, got {other_policy!r}"
         )
     return UavVectorEnv(
-        scenario, num_envs, learner=agent_index(agent), other_actions=other_policy or "apf",
-        render_mode=render_mode, **kwargs,
+        scenario,
+        num_envs,
+        learner=agent_index(agent),
+        other_actions=other_policy or "apf",
+        render_mode=render_mode,
+        **kwargs,
     )
 
 

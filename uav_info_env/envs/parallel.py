@@ -41,12 +41,12 @@ from pettingzoo import ParallelEnv
 from .._core import ActionError, ParameterError, StateError, World, as_actions
 from .._core import observation_layout as _observation_layout
 from .._core import state_layout as _state_layout
-from ..layout import Layout, LayoutField  # noqa: F401 (re-exported)
-from .env_args import ScenarioLike, check_seed, resolve_env_args
-from ..render.top_down import render_top_down
-from ..render.scene import Scene, SceneStatics, fov_footprint_radius, scene_from_world  # noqa: F401 (re-exported)
-from ..render.window import HumanWindow
 from ..agents import agent_name
+from ..layout import Layout, LayoutField  # noqa: F401 (re-exported)
+from ..render.scene import Scene, SceneStatics, fov_footprint_radius, scene_from_world  # noqa: F401 (re-exported)
+from ..render.top_down import render_top_down
+from ..render.window import HumanWindow
+from .env_args import ScenarioLike, check_seed, resolve_env_args
 
 ENV_NAME = "info_search_v0"
 
@@ -116,8 +116,7 @@ class InfoSearchParallelEnv(ParallelEnv):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(
-                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
-                f"got {render_mode!r}"
+                f"render_mode: expected None or one of {self.metadata['render_modes']}, got {render_mode!r}"
             )
         self.scenario, self.observation_mode = resolve_env_args(
             scenario,
@@ -131,9 +130,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         self.world = World(self.scenario)
         self.render_mode = render_mode
         if done_agent_actions not in ("raise", "ignore"):
-            raise ParameterError(
-                f"done_agent_actions: expected 'raise' or 'ignore', got {done_agent_actions!r}"
-            )
+            raise ParameterError(f"done_agent_actions: expected 'raise' or 'ignore', got {done_agent_actions!r}")
         self.done_agent_actions = done_agent_actions
         if dead_uavs not in ("stay", "remove"):
             raise ParameterError(f"dead_uavs: expected 'stay' or 'remove', got {dead_uavs!r}")
@@ -190,9 +187,7 @@ class InfoSearchParallelEnv(ParallelEnv):
             self._np_random, self._np_random_seed = seeding.np_random()
         return self._np_random
 
-    def reset(
-        self, seed: int | None = None, options: dict | None = None
-    ) -> tuple[dict[str, Any], dict[str, dict]]:
+    def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict[str, Any], dict[str, dict]]:
         seed = check_seed(seed)
         if seed is not None:
             self._np_random, self._np_random_seed = seeding.np_random(seed)
@@ -214,10 +209,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         observations = self._observations(self.possible_agents)
         self.last_events = {agent: [] for agent in self.possible_agents}
         no_step = np.zeros(self.world.num_uavs)
-        infos = {
-            agent: self._info(i, [], no_step, no_step)
-            for i, agent in enumerate(self.possible_agents)
-        }
+        infos = {agent: self._info(i, [], no_step, no_step) for i, agent in enumerate(self.possible_agents)}
         if self.render_mode == "human":
             self.render()
         return observations, infos
@@ -292,8 +284,7 @@ class InfoSearchParallelEnv(ParallelEnv):
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             warnings.warn(
-                "render(): the env was made with render_mode=None; pass render_mode='rgb_array' "
-                "or 'human'",
+                "render(): the env was made with render_mode=None; pass render_mode='rgb_array' or 'human'",
                 stacklevel=2,
             )
             return None
@@ -326,9 +317,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         try:
             return self._index[agent]
         except (KeyError, TypeError):
-            raise ActionError(
-                f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
-            ) from None
+            raise ActionError(f"{agent!r}: unknown agent; possible agents are {self.possible_agents}") from None
 
     def check_action(self, agent: str, action: Any) -> np.ndarray:
         """``action`` as the (4,) float64 array ``agent`` would fly, or the `ActionError`
@@ -398,17 +387,13 @@ class InfoSearchParallelEnv(ParallelEnv):
 
     def _stack_actions(self, actions: dict[str, Any]) -> None:
         if not isinstance(actions, dict):
-            raise ActionError(
-                f"actions: expected a dict {{agent: action}}, got {type(actions).__name__}"
-            )
+            raise ActionError(f"actions: expected a dict {{agent: action}}, got {type(actions).__name__}")
         buffer = self._action_buffer
         buffer.fill(0.0)
         for agent, action in actions.items():
             index = self._index.get(agent) if isinstance(agent, str) else None
             if index is None:
-                raise ActionError(
-                    f"{agent!r}: unknown agent; possible agents are {self.possible_agents}"
-                )
+                raise ActionError(f"{agent!r}: unknown agent; possible agents are {self.possible_agents}")
             if agent not in self._flying:
                 if self.done_agent_actions == "ignore" or agent in self.agents:
                     continue  # a dead UAV kept by dead_uavs="stay": its action is ignored
@@ -421,9 +406,7 @@ class InfoSearchParallelEnv(ParallelEnv):
             buffer[index] = self.check_action(agent, action)
         missing = [a for a in self._flying if a not in actions]
         if missing:
-            raise ActionError(
-                f"{', '.join(missing)}: missing action (every live agent must act each step)"
-            )
+            raise ActionError(f"{', '.join(missing)}: missing action (every live agent must act each step)")
 
     def _observations(self, agents: list[str] | None = None) -> dict[str, Any]:
         # Rust writes into the persistent buffer; the agents get rows of one copy, so an
@@ -459,6 +442,7 @@ class InfoSearchParallelEnv(ParallelEnv):
         if self.info_events:
             info["events"] = events
         return info
+
 
 raw_env = InfoSearchParallelEnv
 

@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import os
 import warnings
-from typing import TYPE_CHECKING, Any, Callable, Literal, TypeAlias
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 
 import gymnasium as gym
 import numpy as np
@@ -36,12 +37,12 @@ import numpy.typing as npt
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from .._core import BatchWorld, ParameterError, Scenario, as_actions, episode_seed, observation_layout
-from .env_args import resolve_env_args
-from ..layout import Layout
 from ..agents import agent_name
+from ..layout import Layout
+from .env_args import resolve_env_args
 
 if TYPE_CHECKING:
-    from .._core import Numbers  # the stubs' numeric array-like
+    from .._core import _Numbers as Numbers  # the stubs' numeric array-like
 
 __all__ = ["BatchEnv", "UavVectorEnv", "VectorStepResult", "episode_seed", "hold_still"]
 
@@ -141,9 +142,7 @@ class BatchEnv:
         observations = self.batch.reset(seed)
         return self.in_observation_mode(observations), self._info()
 
-    def step(
-        self, actions: Numbers
-    ) -> VectorStepResult:
+    def step(self, actions: Numbers) -> VectorStepResult:
         """``actions``: (N, agents, 4) in [-1, 1]. Returns observations (N, agents, size) float32,
         rewards (N, agents) float64, terminated and truncated (N, agents) bool (an agent is
         terminated once it has collided, spent its distance budget or its world terminated;
@@ -177,7 +176,9 @@ class BatchEnv:
     def render(self) -> list[np.ndarray] | None:
         """Every world's top-down frame (H x W x 3 uint8) with ``render_mode="rgb_array"``."""
         if self.render_mode is None:
-            warnings.warn("render(): the env was made with render_mode=None; pass render_mode='rgb_array'", stacklevel=2)
+            warnings.warn(
+                "render(): the env was made with render_mode=None; pass render_mode='rgb_array'", stacklevel=2
+            )
             return None
         if self._frames is None:
             from ..render.vector_frames import BatchFrames
@@ -256,9 +257,7 @@ class UavVectorEnv(VectorEnv):
         }
         self.single_observation_space = self.env.single_observation_space
         self.single_action_space = self.env.single_action_space
-        self.observation_space = gym.vector.utils.batch_space(
-            self.single_observation_space, num_envs
-        )
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
         self._actions = np.zeros((num_envs, r, 4))
 
@@ -275,9 +274,7 @@ class UavVectorEnv(VectorEnv):
             return _PlannedOthers(BatchAPFPolicy(self.env), self._others)
         from .._core import ParameterError
 
-        raise ParameterError(
-            f"other_actions: expected 'apf', 'hold_still' or a callable, got {spec!r}"
-        )
+        raise ParameterError(f"other_actions: expected 'apf', 'hold_still' or a callable, got {spec!r}")
 
     def reset(
         self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
@@ -288,18 +285,14 @@ class UavVectorEnv(VectorEnv):
         self._last_observations = self.env.batch.observations
         return self._learner_observations(self._last_observations), self._learner_info(info)
 
-    def step(
-        self, actions: Numbers
-    ) -> VectorStepResult:
+    def step(self, actions: Numbers) -> VectorStepResult:
         self._actions[:, self.learner] = as_actions(actions, [self._actions.shape[0], 4], "actions")
         if len(self._others):
             # The learner's actions are checked before the teammates plan (a planner that has
             # planned has moved on): a refused step changes nothing.
             self._actions[:, self._others] = 0.0
             self.env.batch.check_actions(self._actions)
-            self._actions[:, self._others] = self.other_actions(
-                self._last_observations[:, self._others]
-            )
+            self._actions[:, self._others] = self.other_actions(self._last_observations[:, self._others])
         _, rewards, terminated, truncated, info = self.env.step(self._actions)
         self._last_observations = self.env.batch.observations
         j = self.learner

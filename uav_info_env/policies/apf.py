@@ -27,6 +27,7 @@ from .world_policy import _WorldPolicy
 
 __all__ = ["APF_SETTINGS", "APFPolicy", "BatchAPFPolicy", "apf_seed"]
 
+
 def _settings() -> dict[str, dict[str, Any]]:
     presets = planner_presets()
     paper, plus = presets["apf_paper"], presets["apf_plus"]

@@ -22,4 +22,3 @@ class BatchPrivilegedRoutingPolicy(_BatchTeamPolicy):
     """`PrivilegedRoutingPolicy` for every world of a batch."""
 
     kind = "privileged_routing"
-

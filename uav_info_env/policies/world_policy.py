@@ -1,6 +1,5 @@
 """The interface every single-world reference policy shares (see the package doc)."""
 
-
 from __future__ import annotations
 
 from typing import Any

@@ -121,9 +121,7 @@ class EpisodeRecording:
             target_known=self.target_known[step],
             obstacle_centres=self.obstacle_positions[step].astype(float),
             obstacle_known=self.obstacle_known[step],
-            uav_paths=[self.uav_positions[: step + 1, j] for j in range(self.uav_positions.shape[1])]
-            if paths
-            else [],
+            uav_paths=[self.uav_positions[: step + 1, j] for j in range(self.uav_positions.shape[1])] if paths else [],
             caption=f"t = {self.time[step]:.1f} s   H = {self.global_entropy[step]:.1f} / "
             f"{self.global_entropy[0]:.1f} bits",
         )
@@ -135,11 +133,7 @@ class EpisodeRecording:
             path = path.with_name(path.name + ".npz")
         path.parent.mkdir(parents=True, exist_ok=True)
         meta = {"format": FORMAT, "scenario": self.scenario, "seed": self.seed, "policy": self.policy}
-        arrays = {
-            f.name: getattr(self, f.name)
-            for f in fields(self)
-            if f.name not in ("scenario", "seed", "policy")
-        }
+        arrays = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("scenario", "seed", "policy")}
         np.savez_compressed(path, meta=np.array(json.dumps(meta)), **arrays)
         return path
 
@@ -163,7 +157,9 @@ def load_recording(path: str | os.PathLike[str]) -> EpisodeRecording:
         names = [name for name in ARRAYS if meta["format"] == FORMAT or name not in SECOND_FORMAT_ONLY]
         missing = [name for name in names if name not in data.files]
         if missing:
-            raise RecordingError(f"{path}: {missing[0]}: missing (a recording of format {meta['format']!r} has {names})")
+            raise RecordingError(
+                f"{path}: {missing[0]}: missing (a recording of format {meta['format']!r} has {names})"
+            )
         arrays = {name: _read_array(path, data, name) for name in names}
     sizes = _check_shapes(path, arrays)
     _check_scenario(path, meta["scenario"], sizes)
@@ -216,7 +212,9 @@ def _read_array(path: Any, data: Any, name: str) -> np.ndarray:
         claimed = int(np.prod(shape, dtype=object)) * dtype.itemsize
         stored = info.compress_size * (MAX_DEFLATE_RATIO if info.compress_type == zipfile.ZIP_DEFLATED else 1)
         if claimed > stored + 4096:
-            raise ValueError(f"its header claims {claimed} bytes, more than its {info.compress_size} stored bytes can hold")
+            raise ValueError(
+                f"its header claims {claimed} bytes, more than its {info.compress_size} stored bytes can hold"
+            )
         if dtype.hasobject:
             raise ValueError("object arrays are not part of the format")
         array = data[name]
@@ -262,7 +260,9 @@ def _check_scenario(path: Any, scenario: dict[str, Any], sizes: dict[str, int]) 
     try:
         SceneStatics.from_scenario(scenario)
     except (KeyError, TypeError, ValueError, AttributeError, IndexError) as error:
-        raise RecordingError(f"{path}: meta.scenario: not a scenario the replay can draw ({type(error).__name__}: {error})") from None
+        raise RecordingError(
+            f"{path}: meta.scenario: not a scenario the replay can draw ({type(error).__name__}: {error})"
+        ) from None
     for key, size in (("uavs", "r"), ("targets", "n"), ("obstacles", "m")):
         if len(scenario[key]) != sizes[size]:
             raise RecordingError(

@@ -77,9 +77,7 @@ def plot_top_down(ax, env, trace: EpisodeTrace, roadmaps: dict[str, dict] | None
         colour = "tab:brown" if ob.moving else "0.35"
         if ob.half_extents is not None:
             hx, hy = ob.half_extents
-            rect = patches.Rectangle(
-                (ob.center[0] - hx, ob.center[1] - hy), 2 * hx, 2 * hy, color=colour, alpha=0.8
-            )
+            rect = patches.Rectangle((ob.center[0] - hx, ob.center[1] - hy), 2 * hx, 2 * hy, color=colour, alpha=0.8)
             ax.add_patch(rect)
         else:
             ax.add_patch(patches.Circle(ob.center[:2], ob.radius, color=colour, alpha=0.8))

@@ -5,11 +5,12 @@ recording itself, replayable later with `uav_info_env.replay`)."""
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-from .episode_recording import EpisodeRecorder
 from ..optional import require
+from .episode_recording import EpisodeRecorder
 from .top_down import render_top_down_image
 from .video import VIDEO_SUFFIXES, VideoWriter
 

@@ -13,7 +13,6 @@ entropy in bits); each UAV's path, its FOV volume (the FOV cut at the ground) an
 Command line: ``python -m uav_info_env.render.replay3d episode.npz [-o episode.html]``.
 """
 
-
 from __future__ import annotations
 
 import argparse
@@ -51,8 +50,14 @@ def xyz(points: np.ndarray) -> dict[str, dict[str, str]]:
 def mesh_trace(vertices, faces, **kwargs) -> dict[str, Any]:
     faces = np.asarray(faces, dtype=int).reshape(-1, 3)
     return dict(
-        type="mesh3d", **xyz(vertices), i=typed(faces[:, 0], "i4"), j=typed(faces[:, 1], "i4"),
-        k=typed(faces[:, 2], "i4"), flatshading=True, hoverinfo="skip", **kwargs,
+        type="mesh3d",
+        **xyz(vertices),
+        i=typed(faces[:, 0], "i4"),
+        j=typed(faces[:, 1], "i4"),
+        k=typed(faces[:, 2], "i4"),
+        flatshading=True,
+        hoverinfo="skip",
+        **kwargs,
     )
 
 
@@ -114,8 +119,14 @@ def workspace_trace(scene: ReplayScene) -> dict[str, Any]:
     corners = np.array([[x, y, z] for z in (lo[2], hi[2]) for y in (lo[1], hi[1]) for x in (lo[0], hi[0])])
     edges = [(0, 1), (1, 3), (3, 2), (2, 0), (4, 5), (5, 7), (7, 6), (6, 4), (0, 4), (1, 5), (2, 6), (3, 7)]
     box_line = np.array(sum(([corners[a], corners[b], [np.nan] * 3] for a, b in edges), []))
-    return dict(type="scatter3d", **xyz(box_line), mode="lines", line=dict(color="rgb(120,120,120)", width=2),
-                name="workspace", hoverinfo="skip")
+    return dict(
+        type="scatter3d",
+        **xyz(box_line),
+        mode="lines",
+        line=dict(color="rgb(120,120,120)", width=2),
+        name="workspace",
+        hoverinfo="skip",
+    )
 
 
 def obstacle_frames(scene: ReplayScene, step: int) -> list[dict[str, Any]]:
@@ -135,9 +146,21 @@ def obstacle_traces(scene: ReplayScene) -> list[dict[str, Any]]:
         (scene.moving, "rgb(225,195,165)", "rgb(170,95,40)", 0.7, "moving obstacles"),
     ):
         v, f, owner = scene.obstacles(indices, 0)
-        traces.append(mesh_trace(v, f, intensity=scene.known_per_face(indices, owner, 0), intensitymode="cell",
-                                 colorscale=[[0, pale], [1, dark]], cmin=0, cmax=1, showscale=False,
-                                 opacity=opacity, name=name, showlegend=True))
+        traces.append(
+            mesh_trace(
+                v,
+                f,
+                intensity=scene.known_per_face(indices, owner, 0),
+                intensitymode="cell",
+                colorscale=[[0, pale], [1, dark]],
+                cmin=0,
+                cmax=1,
+                showscale=False,
+                opacity=opacity,
+                name=name,
+                showlegend=True,
+            )
+        )
     return traces
 
 
@@ -160,11 +183,24 @@ def target_frame(scene: ReplayScene, step: int) -> dict[str, Any]:
 def target_trace(scene: ReplayScene) -> dict[str, Any]:
     frame = target_frame(scene, 0)
     colourscale = [[f, rgb(c)] for f, c in ENTROPY_STOPS]
-    marker = dict(size=6, color=frame["marker"]["color"], colorscale=colourscale, cmin=0,
-                  cmax=scene.statics.max_entropy, symbol=frame["marker"]["symbol"],
-                  colorbar=dict(title=dict(text="target entropy (bits)"), len=0.6))
-    return dict(type="scatter3d", **xyz(scene.recording.target_positions), mode="markers", name="targets",
-                marker=marker, text=frame["text"], hoverinfo="text")
+    marker = dict(
+        size=6,
+        color=frame["marker"]["color"],
+        colorscale=colourscale,
+        cmin=0,
+        cmax=scene.statics.max_entropy,
+        symbol=frame["marker"]["symbol"],
+        colorbar=dict(title=dict(text="target entropy (bits)"), len=0.6),
+    )
+    return dict(
+        type="scatter3d",
+        **xyz(scene.recording.target_positions),
+        mode="markers",
+        name="targets",
+        marker=marker,
+        text=frame["text"],
+        hoverinfo="text",
+    )
 
 
 def trail_frames(scene: ReplayScene, step: int) -> list[dict[str, Any]]:
@@ -179,7 +215,10 @@ def trail_traces(scene: ReplayScene) -> list[dict[str, Any]]:
         for j in range(scene.num_uavs):
             path = scene.recording.uav_positions[:, j] if whole else scene.recording.uav_positions[:1, j]
             trace: dict[str, Any] = dict(
-                type="scatter3d", **xyz(path), mode="lines", hoverinfo="skip",
+                type="scatter3d",
+                **xyz(path),
+                mode="lines",
+                hoverinfo="skip",
                 name=f"uav_{j} whole path" if whole else f"uav_{j} path",
                 line=dict(color=rgb(uav_colour(j)), width=2 if whole else 3, dash="dot" if whole else "solid"),
                 opacity=0.35 if whole else 0.6,
@@ -217,9 +256,19 @@ def uav_frame(scene: ReplayScene, step: int) -> dict[str, Any]:
 def uav_trace(scene: ReplayScene) -> dict[str, Any]:
     frame = uav_frame(scene, 0)
     marker = dict(size=5, color=[rgb(uav_colour(j)) for j in range(scene.num_uavs)], symbol=frame["marker"]["symbol"])
-    return dict(type="scatter3d", x=frame["x"], y=frame["y"], z=frame["z"], mode="markers+text", name="UAVs",
-                marker=marker, text=[f"uav_{j}" for j in range(scene.num_uavs)], textposition="top center",
-                hovertext=frame["hovertext"], hoverinfo="text")
+    return dict(
+        type="scatter3d",
+        x=frame["x"],
+        y=frame["y"],
+        z=frame["z"],
+        mode="markers+text",
+        name="UAVs",
+        marker=marker,
+        text=[f"uav_{j}" for j in range(scene.num_uavs)],
+        textposition="top center",
+        hovertext=frame["hovertext"],
+        hoverinfo="text",
+    )
 
 
 def link_frame(scene: ReplayScene, step: int) -> dict[str, Any]:
@@ -227,18 +276,33 @@ def link_frame(scene: ReplayScene, step: int) -> dict[str, Any]:
 
 
 def link_trace(scene: ReplayScene) -> dict[str, Any]:
-    return dict(type="scatter3d", **xyz(scene.link_lines(0)), mode="lines", name="radio links",
-                line=dict(color="rgb(40,160,90)", width=3, dash="dash"), hoverinfo="skip",
-                visible=True if scene.recording.links.any() else "legendonly")
+    return dict(
+        type="scatter3d",
+        **xyz(scene.link_lines(0)),
+        mode="lines",
+        name="radio links",
+        line=dict(color="rgb(40,160,90)", width=3, dash="dash"),
+        hoverinfo="skip",
+        visible=True if scene.recording.links.any() else "legendonly",
+    )
 
 
 def station_traces(scene: ReplayScene) -> list[dict[str, Any]]:
     if scene.station is None:
         return []
-    return [dict(type="scatter3d", **xyz(np.asarray([scene.station["position"]], dtype=float)),
-                 mode="markers+text", name="ground station", text=["station"], textposition="top center",
-                 marker=dict(size=7, symbol="square", color="rgb(40,160,90)"),
-                 hovertext=[f"ground station, range {scene.station['radius']} m"], hoverinfo="text")]
+    return [
+        dict(
+            type="scatter3d",
+            **xyz(np.asarray([scene.station["position"]], dtype=float)),
+            mode="markers+text",
+            name="ground station",
+            text=["station"],
+            textposition="top center",
+            marker=dict(size=7, symbol="square", color="rgb(40,160,90)"),
+            hovertext=[f"ground station, range {scene.station['radius']} m"],
+            hoverinfo="text",
+        )
+    ]
 
 
 # --------------------------------------------------------------------------- figure
@@ -267,21 +331,40 @@ def scene_layout(scene: ReplayScene) -> dict[str, Any]:
 
 def playback_controls(recording: EpisodeRecording, fps: float) -> dict[str, Any]:
     """The play/pause buttons (``fps`` frames a second) and the time slider, one step per frame."""
-    play = dict(frame=dict(duration=1000.0 / fps, redraw=True), fromcurrent=True, mode="immediate",
-                transition=dict(duration=0))
+    play = dict(
+        frame=dict(duration=1000.0 / fps, redraw=True), fromcurrent=True, mode="immediate", transition=dict(duration=0)
+    )
     pause = dict(frame=dict(duration=0, redraw=False), mode="immediate")
     go_to = dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))
     return dict(
         updatemenus=[
-            dict(type="buttons", direction="left", x=0.0, y=0.0, xanchor="left", yanchor="top",
-                 pad=dict(t=40, r=10),
-                 buttons=[dict(label="▶ play", method="animate", args=[None, play]),
-                          dict(label="❚❚ pause", method="animate", args=[[None], pause])])
+            dict(
+                type="buttons",
+                direction="left",
+                x=0.0,
+                y=0.0,
+                xanchor="left",
+                yanchor="top",
+                pad=dict(t=40, r=10),
+                buttons=[
+                    dict(label="▶ play", method="animate", args=[None, play]),
+                    dict(label="❚❚ pause", method="animate", args=[[None], pause]),
+                ],
+            )
         ],
         sliders=[
-            dict(active=0, x=0.2, y=0.0, len=0.78, pad=dict(t=30), currentvalue=dict(prefix="t = ", suffix=" s"),
-                 steps=[dict(method="animate", label=f"{recording.time[step]:.1f}", args=[[str(step)], go_to])
-                        for step in range(recording.num_frames)])
+            dict(
+                active=0,
+                x=0.2,
+                y=0.0,
+                len=0.78,
+                pad=dict(t=30),
+                currentvalue=dict(prefix="t = ", suffix=" s"),
+                steps=[
+                    dict(method="animate", label=f"{recording.time[step]:.1f}", args=[[str(step)], go_to])
+                    for step in range(recording.num_frames)
+                ],
+            )
         ],
     )
 
@@ -300,9 +383,18 @@ def replay_figure(recording: EpisodeRecording, fps: float | None = None) -> dict
     traces += [uav_trace(scene), link_trace(scene), *station_traces(scene)]
     changing = [1, 2, 3, *range(trails, trails + n), *range(fovs, fovs + n), uavs, uavs + 1]
     frames = [
-        dict(data=[*obstacle_frames(scene, step), target_frame(scene, step), *trail_frames(scene, step),
-                   *fov_frames(scene, step), uav_frame(scene, step), link_frame(scene, step)],
-             traces=changing, name=str(step))
+        dict(
+            data=[
+                *obstacle_frames(scene, step),
+                target_frame(scene, step),
+                *trail_frames(scene, step),
+                *fov_frames(scene, step),
+                uav_frame(scene, step),
+                link_frame(scene, step),
+            ],
+            traces=changing,
+            name=str(step),
+        )
         for step in range(recording.num_frames)
     ]
     if fps is None:
@@ -320,8 +412,13 @@ def write_replay_html(recording: EpisodeRecording, path: str | os.PathLike[str],
     # The figure is built from plain dicts in plotly.js's schema; skipping plotly.py's
     # validation of every frame makes writing ~10x faster.
     pio.write_html(
-        replay_figure(recording, fps=fps), path, validate=False, include_plotlyjs=True,
-        full_html=True, auto_play=False, config=dict(displaylogo=False, responsive=True),
+        replay_figure(recording, fps=fps),
+        path,
+        validate=False,
+        include_plotlyjs=True,
+        full_html=True,
+        auto_play=False,
+        config=dict(displaylogo=False, responsive=True),
     )
     return path
 
@@ -344,8 +441,9 @@ def main(argv: list[str] | None = None) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     parser.add_argument("recording", type=Path, help="the episode recording (.npz)")
-    parser.add_argument("-o", "--out", type=Path, default=None,
-                        help="the HTML to write (default: the recording's path with .html)")
+    parser.add_argument(
+        "-o", "--out", type=Path, default=None, help="the HTML to write (default: the recording's path with .html)"
+    )
     args = parser.parse_args(argv)
     try:
         written = replay(args.recording, args.out)

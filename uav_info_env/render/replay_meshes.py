@@ -17,14 +17,21 @@ CIRCLE_SEGMENTS = 16
 def box_mesh(half: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (8, 3) and triangles (12, 3) of a box centred on the origin."""
     hx, hy, hz = half
-    vertices = np.array(
-        [[sx * hx, sy * hy, sz * hz] for sz in (-1, 1) for sy in (-1, 1) for sx in (-1, 1)], float
-    )
+    vertices = np.array([[sx * hx, sy * hy, sz * hz] for sz in (-1, 1) for sy in (-1, 1) for sx in (-1, 1)], float)
     faces = np.array(
         [
-            [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5],  # bottom, top
-            [0, 4, 5], [0, 5, 1], [2, 3, 7], [2, 7, 6],  # -y, +y
-            [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],  # -x, +x
+            [0, 1, 3],
+            [0, 3, 2],
+            [4, 6, 7],
+            [4, 7, 5],  # bottom, top
+            [0, 4, 5],
+            [0, 5, 1],
+            [2, 3, 7],
+            [2, 7, 6],  # -y, +y
+            [0, 2, 6],
+            [0, 6, 4],
+            [1, 5, 7],
+            [1, 7, 3],  # -x, +x
         ]
     )
     return vertices, faces
@@ -49,7 +56,9 @@ def sphere_mesh(radius: float, rings: int = 6, segments: int = 12) -> tuple[np.n
     vertices = []
     for a in np.linspace(0, math.pi, rings + 1):
         for b in np.linspace(0, 2 * math.pi, segments, endpoint=False):
-            vertices.append([radius * math.sin(a) * math.cos(b), radius * math.sin(a) * math.sin(b), radius * math.cos(a)])
+            vertices.append(
+                [radius * math.sin(a) * math.cos(b), radius * math.sin(a) * math.sin(b), radius * math.cos(a)]
+            )
     faces = []
     for i in range(rings):
         for k in range(segments):
@@ -85,9 +94,7 @@ def fov_mesh(fov: dict[str, Any], altitude: float) -> tuple[np.ndarray, np.ndarr
             cone = [[0, 1 + k, 1 + (k + 1) % CIRCLE_SEGMENTS] for k in range(CIRCLE_SEGMENTS)]
             return vertices, np.array(cone)
         tx, ty = math.tan(fov["half_angle_x"]), math.tan(fov["half_angle_y"])
-        vertices = np.array(
-            [[sx * d * tx, sy * d * ty, -d] for d in (near, depth) for sy in (-1, 1) for sx in (-1, 1)]
-        )
+        vertices = np.array([[sx * d * tx, sy * d * ty, -d] for d in (near, depth) for sy in (-1, 1) for sx in (-1, 1)])
         _, faces = box_mesh((1, 1, 1))
         return vertices, faces
     if shape == "ball":

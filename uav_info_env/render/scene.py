@@ -8,8 +8,9 @@ A scenario's fixed facts (workspace, shapes, sensors, FOVs) are read once into
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -115,7 +116,7 @@ class SceneStatics:
     max_entropy: float
 
     @classmethod
-    def from_scenario(cls, scenario: Any) -> "SceneStatics":
+    def from_scenario(cls, scenario: Any) -> SceneStatics:
         spec = scenario.to_dict() if hasattr(scenario, "to_dict") else dict(scenario)
         radii = []
         for target in spec["targets"]:
@@ -137,15 +138,11 @@ class SceneStatics:
 
     def fov_radii(self, uav_positions: np.ndarray) -> np.ndarray:
         ground = self.workspace_min[2]
-        return np.array(
-            [fov_footprint_radius(f, p[2] - ground) for f, p in zip(self.fov_specs, uav_positions)]
-        )
+        return np.array([fov_footprint_radius(f, p[2] - ground) for f, p in zip(self.fov_specs, uav_positions)])
 
     def obstacles(self, centres: np.ndarray, known: np.ndarray) -> list[ObstacleFootprint]:
         footprints = []
-        for spec, centre, is_known, moving in zip(
-            self.obstacle_specs, centres, known, self.obstacle_moving
-        ):
+        for spec, centre, is_known, moving in zip(self.obstacle_specs, centres, known, self.obstacle_moving):
             half, radius = planar_extent(spec["shape"])
             dz = half_height(spec["shape"])
             footprints.append(
@@ -212,9 +209,7 @@ def scene_from_world(
     )
 
 
-def scene_from_state(
-    statics: SceneStatics, layout: Any, state: np.ndarray, caption: str = ""
-) -> Scene:
+def scene_from_state(statics: SceneStatics, layout: Any, state: np.ndarray, caption: str = "") -> Scene:
     """The scene described by one global-state vector (``World.state()`` or one row of
     ``BatchWorld.state()``; ``layout`` is its `Layout`): positions
     are un-normalised from the workspace half-size, entropies from ``log2 K``."""

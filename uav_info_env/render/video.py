@@ -12,9 +12,10 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from PIL import Image
@@ -78,8 +79,14 @@ class VideoWriter:
             if self._encoder is None:
                 # yuv420p needs even sides; macro_block_size=2 pads odd ones by a pixel.
                 self._encoder = self._ffmpeg.write_frames(
-                    str(self.path), size, fps=self.fps, codec="libx264", pix_fmt_out="yuv420p",
-                    quality=7, macro_block_size=2, ffmpeg_log_level="error",
+                    str(self.path),
+                    size,
+                    fps=self.fps,
+                    codec="libx264",
+                    pix_fmt_out="yuv420p",
+                    quality=7,
+                    macro_block_size=2,
+                    ffmpeg_log_level="error",
                     output_params=["-preset", "veryfast"],
                 )
                 self._encoder.send(None)
@@ -93,16 +100,14 @@ class VideoWriter:
         if self._gif_frames:
             first, *rest = [future.result() for future in self._gif_frames]
             self._quantiser.shutdown()
-            first.save(
-                self.path, save_all=True, append_images=rest, duration=round(1000 / self.fps), loop=0
-            )
+            first.save(self.path, save_all=True, append_images=rest, duration=round(1000 / self.fps), loop=0)
             self._gif_frames = []
         if self._encoder is not None:
             self._encoder.close()
             self._encoder = None
         return self.path
 
-    def __enter__(self) -> "VideoWriter":
+    def __enter__(self) -> VideoWriter:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -118,4 +123,3 @@ def write_video(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps:
     for frame in frames:
         writer.append(frame)
     return writer.close()
-

@@ -6,16 +6,17 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 from pettingzoo.utils.wrappers import BaseParallelWrapper
 
 from .._core import state_layout
 from ..layout import Layout
-from .top_down import render_top_down, render_top_down_image
 from .scene import SceneStatics, scene_from_state
+from .top_down import render_top_down, render_top_down_image
 from .video import VideoWriter, check_video_path
 
 
@@ -105,7 +106,9 @@ def find_batch(env: Any) -> Any:
         seen = getattr(seen, "env", None)
         if seen is None:
             break
-    raise TypeError(f"env: expected a uav_info_env vector env (BatchEnv, UavVectorEnv, UavSb3VecEnv), got {type(env).__name__}")
+    raise TypeError(
+        f"env: expected a uav_info_env vector env (BatchEnv, UavVectorEnv, UavSb3VecEnv), got {type(env).__name__}"
+    )
 
 
 class RecordVectorVideo:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import os
 import sys
 import warnings
-
 from typing import Any
 
 import numpy as np
@@ -27,9 +26,7 @@ def missing_display() -> str | None:
     backend = str(plt.get_backend()).lower()
     if backend.removeprefix("module://") in NON_INTERACTIVE_BACKENDS:
         return f"matplotlib's backend is the non-interactive {backend!r}"
-    if sys.platform.startswith("linux") and not (
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-    ):
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         return "neither DISPLAY nor WAYLAND_DISPLAY is set"
     return None
 

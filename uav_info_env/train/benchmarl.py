@@ -34,8 +34,9 @@ one group ``"uav"``, the global ``state()`` for centralised critics), with the d
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from benchmarl.environments.common import Task, TaskClass
 from torchrl.envs import EnvBase
@@ -61,7 +62,9 @@ class UavTaskClass(TaskClass):
     ``parallel_env`` (``max_steps``, ``dynamics``, ``action_kind``, scenario overrides, ...).
     ``uav_info_env.make_env(scenario, wrapper="benchmarl", **options)`` builds one."""
 
-    def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: int | None, device: Any) -> Callable[[], EnvBase]:
+    def get_env_fun(
+        self, num_envs: int, continuous_actions: bool, seed: int | None, device: Any
+    ) -> Callable[[], EnvBase]:
         config = copy.deepcopy(dict(self.config))
 
         def make() -> EnvBase:

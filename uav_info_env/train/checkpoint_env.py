@@ -91,7 +91,9 @@ class EnvOptions:
     @classmethod
     def from_record(cls, record: Any) -> EnvOptions:
         """The options of a record (`record`'s output); a malformed record raises `ParameterError`."""
-        version_ok = isinstance(record, dict) and type(record.get("version")) is int and record["version"] == ENV_RECORD_VERSION
+        version_ok = (
+            isinstance(record, dict) and type(record.get("version")) is int and record["version"] == ENV_RECORD_VERSION
+        )
         if not version_ok:
             version = record.get("version") if isinstance(record, dict) else record
             raise ParameterError(
@@ -119,7 +121,9 @@ class EnvOptions:
                 continue
             integral = name.endswith("slots")
             if isinstance(value, bool) or not isinstance(value, int if integral else (int, float)):
-                raise ParameterError(f"{label(name)}: expected {'an integer' if integral else 'a number'}, got {value!r}")
+                raise ParameterError(
+                    f"{label(name)}: expected {'an integer' if integral else 'a number'}, got {value!r}"
+                )
             if name == "target_slots" and value < 1:  # 0 is the scenario default (one per target)
                 raise ParameterError(f"{label(name)}: must be >= 1, got {value!r}")
             if not integral and not math.isfinite(value):
@@ -143,8 +147,10 @@ class EnvOptions:
                 else:
                     same = head == "command" and uav["command"] == self.action_kind
                 if not same:
-                    return (f"uavs[{i}]: trained with action_kind {self.action_kind!r}, this UAV has the "
-                            f"{head!r} head with {uav['command']!r} commands")
+                    return (
+                        f"uavs[{i}]: trained with action_kind {self.action_kind!r}, this UAV has the "
+                        f"{head!r} head with {uav['command']!r} commands"
+                    )
         scale = spec.get("observation", {}).get("relative_scale", 0.0)
         if self.relative_scale is not None and scale != self.relative_scale:
             return f"observation.relative_scale: trained with {self.relative_scale}, this env has {scale}"

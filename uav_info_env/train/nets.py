@@ -44,6 +44,7 @@ __all__ = [
     "state_entity_layout",
 ]
 
+
 @dataclass(frozen=True)
 class EntityKind:
     """``slots`` consecutive slots of ``width`` values each, from ``offset``; a slot's last value
@@ -79,9 +80,7 @@ class EntityLayout:
     def split(self, values: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
         """``values`` (B, size) as the own part (B, own) and per kind (B, slots, width)."""
         own = values[:, : self.own]
-        entities = [
-            values[:, k.offset : k.stop].reshape(values.shape[0], k.slots, k.width) for k in self.kinds
-        ]
+        entities = [values[:, k.offset : k.stop].reshape(values.shape[0], k.slots, k.width) for k in self.kinds]
         return own, entities
 
 
@@ -107,9 +106,7 @@ class _DeepSet(nn.Module):
 
     def __init__(self, width: int, hidden: int) -> None:
         super().__init__()
-        self.phi = nn.Sequential(
-            nn.Linear(width - 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()
-        )
+        self.phi = nn.Sequential(nn.Linear(width - 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
         self.out_dim = 2 * hidden
 
     def forward(self, slots: torch.Tensor, own: torch.Tensor | None = None) -> torch.Tensor:
@@ -130,9 +127,7 @@ class _AttentionPool(nn.Module):
 
     def __init__(self, width: int, hidden: int) -> None:
         super().__init__()
-        self.phi = nn.Sequential(
-            nn.Linear(width - 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()
-        )
+        self.phi = nn.Sequential(nn.Linear(width - 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
         self.query = nn.Linear(hidden, hidden)
         self.key = nn.Linear(hidden, hidden)
         self.value = nn.Linear(hidden, hidden)

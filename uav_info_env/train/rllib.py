@@ -34,10 +34,10 @@ from ray.rllib.env.multi_agent_env_runner import MultiAgentEnvRunner
 from ray.rllib.env.vector.vector_multi_agent_env import VectorMultiAgentEnv
 
 from .._core import ParameterError, observation_layout
-from ..envs.env_args import resolve_env_args
-from ..layout import Layout
-from ..envs.vector import BatchEnv
 from ..agents import agent_name
+from ..envs.env_args import resolve_env_args
+from ..envs.vector import BatchEnv
+from ..layout import Layout
 
 __all__ = [
     "UavMultiAgentEnv",
@@ -83,9 +83,7 @@ class UavMultiAgentEnv(MultiAgentEnv):
         self.possible_agents = [agent_name(j) for j in range(scenario.num_uavs)]
         self.agents = list(self.possible_agents)
         self.observation_spaces = {a: space for a in self.possible_agents}
-        self.action_spaces = {
-            a: gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32) for a in self.possible_agents
-        }
+        self.action_spaces = {a: gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32) for a in self.possible_agents}
         self._worlds: UavVectorMultiAgentEnv | None = None  # built at the first reset
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -115,9 +113,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
     unstepped object: the worlds live in `batch`).
     """
 
-    def __init__(
-        self, env_config: dict[str, Any] | None = None, num_envs: int = 1, seed: int | None = None
-    ) -> None:
+    def __init__(self, env_config: dict[str, Any] | None = None, num_envs: int = 1, seed: int | None = None) -> None:
         super().__init__()
         config = dict(env_config or {})
         threads = config.get("threads", 1)
@@ -215,8 +211,6 @@ class UavMultiAgentEnvRunner(MultiAgentEnvRunner):
             self.env.close()
         config = dict(self.config.env_config)
         seed = config.get("seed", 0) + (self.worker_index or 0)
-        self.env = UavVectorMultiAgentEnv(
-            config, num_envs=self.config.num_envs_per_env_runner, seed=seed
-        )
+        self.env = UavVectorMultiAgentEnv(config, num_envs=self.config.num_envs_per_env_runner, seed=seed)
         self.num_envs = self.env.num_envs
         self._needs_initial_reset = True

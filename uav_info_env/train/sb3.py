@@ -51,10 +51,9 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
 from .._core import ParameterError, Scenario, as_actions
+from ..envs.vector import BatchEnv
 from .checkpoint_env import IncompatibleCheckpointError, model_env_options, target_slots_fitting
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
-from ..envs.parallel import parallel_env
-from ..envs.vector import BatchEnv
 
 __all__ = [
     "IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UpdateThreads", "UavSb3VecEnv", "live_rows",
@@ -193,9 +192,7 @@ class UavSb3VecEnv(OneObjectVecEnv):
         done = (done_now | dead_episode_over).reshape(n)
         self._dirty = np.flatnonzero(done)
         if len(self._dirty):
-            self._fill_done_infos(
-                observations, self.env.batch.final_observations, done_now, truncated, terminated
-            )
+            self._fill_done_infos(observations, self.env.batch.final_observations, done_now, truncated, terminated)
         return self._observation(), flat_rewards, done, self._infos
 
     def _fill_done_infos(
@@ -226,9 +223,7 @@ class UavSb3VecEnv(OneObjectVecEnv):
                     "t": elapsed,
                 }
             else:
-                info["terminal_observation"] = self.env.in_observation_mode(
-                    np.zeros(self._size, dtype=np.float32)
-                )
+                info["terminal_observation"] = self.env.in_observation_mode(np.zeros(self._size, dtype=np.float32))
                 if self._state is not None:
                     zeros = np.zeros(self._state.space.shape, dtype=np.float32)
                     info["terminal_observation"] = {"obs": info["terminal_observation"], "state": zeros}

@@ -18,8 +18,8 @@ import numpy as np
 import numpy.typing as npt
 
 from .._core import Scenario
-from .nets import EntityLayout
 from ..scenario import load_scenario
+from .nets import EntityLayout
 from .sb3 import OneObjectVecEnv, UavSb3VecEnv
 
 __all__ = ["MixtureVecEnv"]

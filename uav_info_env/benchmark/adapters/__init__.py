@@ -50,7 +50,8 @@ from typing import Any
 from ..errors import PolicyError
 from ..policy import BoardPolicy, file_digest, python_policy
 from .benchmarl_checkpoint import benchmarl_policy, is_benchmarl_state
-from .common import require as _require, why as _why
+from .common import require as _require
+from .common import why as _why
 from .rllib_checkpoint import rllib_policy
 from .sb3 import sb3_checkpoint_policy, sb3_policy
 from .torch_modules import _is_tensordict_module, torch_module_policy, torchrl_policy
@@ -92,7 +93,9 @@ def open_checkpoint(path: Path, name: str | None) -> BoardPolicy:
             except ModuleNotFoundError as exc:  # the pickle names a class of a package not installed here
                 raise PolicyError(f"policy {path} needs {exc.name}, which is not installed") from None
             except Exception as exc:
-                raise PolicyError(f"policy: {path}: not a torch checkpoint this benchmark reads ({_why(exc)})") from None
+                raise PolicyError(
+                    f"policy: {path}: not a torch checkpoint this benchmark reads ({_why(exc)})"
+                ) from None
     if isinstance(loaded, dict):
         if is_benchmarl_state(loaded):
             return benchmarl_policy(path, name)

@@ -5,15 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-
 from ..errors import PolicyError
 from ..policy import BoardPolicy, file_digest
-from .common import require as _require, why as _why
+from .common import require as _require
+from .common import why as _why
 from .torch_modules import torchrl_policy
 
 __all__ = ["benchmarl_policy", "is_benchmarl_state"]
-
-
 
 
 def is_benchmarl_state(state: dict[Any, Any]) -> bool:
@@ -48,7 +46,9 @@ def benchmarl_policy(path: Path, name: str | None) -> BoardPolicy:
         raise PolicyError(f"policy: {path}: cannot restore the BenchMARL experiment ({_why(exc)})") from None
     groups = list(experiment.group_map)
     if len(groups) != 1:
-        raise PolicyError(f"policy: {path}: an experiment of {len(groups)} agent groups ({', '.join(groups)}); the env has one")
+        raise PolicyError(
+            f"policy: {path}: an experiment of {len(groups)} agent groups ({', '.join(groups)}); the env has one"
+        )
     group = groups[0]
     spec = experiment.observation_spec[group, "observation"]
     policy = torchrl_policy(experiment.policy, name or f"benchmarl:{path.parent.parent.name or path.stem}",

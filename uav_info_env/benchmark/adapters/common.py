@@ -3,7 +3,8 @@ and the refit of an entry's target slots to a policy's observation width."""
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from ...train.checkpoint_env import target_slots_fitting
 from ..errors import PolicyError
@@ -18,14 +19,15 @@ def require(module: str, feature: str, extra: str) -> Any:
     try:
         return importlib.import_module(module)
     except ImportError:
-        raise PolicyError(f"{feature} needs {module}, which is not installed: pip install uav_info_env[{extra}]") from None
+        raise PolicyError(
+            f"{feature} needs {module}, which is not installed: pip install uav_info_env[{extra}]"
+        ) from None
 
 
 def why(exc: BaseException) -> str:
     """An exception as one line (some frameworks' messages run over several)."""
     text = " ".join(str(exc).split())
     return f"{type(exc).__name__}: {text[:300]}{'...' if len(text) > 300 else ''}"
-
 
 
 def shape_fit(shape: tuple[int, ...] | None, agents: int | None = None) -> Callable[[Any], dict[str, Any]]:

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
+from ...agents import agent_index, agent_name
 from ..errors import PolicyError
 from ..policy import BoardPolicy, Incompatible, file_digest, row_policy
-from .common import require as _require, shape_fit as _shape_fit, why as _why
-from ...agents import agent_index, agent_name
+from .common import require as _require
+from .common import shape_fit as _shape_fit
+from .common import why as _why
 
 __all__ = ["rllib_policy"]
-
-
 
 
 def _rllib_env_config(path: Path) -> dict[str, Any]:
@@ -73,7 +74,9 @@ def rllib_policy(path: Path, name: str | None, module_id: str | None = None) -> 
     root = path / "learner_group" / "learner" / "rl_module"
     ids = sorted(c.name for c in root.iterdir() if c.is_dir()) if root.is_dir() else []
     if not ids:
-        raise PolicyError(f"policy: {path}: not an RLlib checkpoint folder (no learner_group/learner/rl_module/<module id>)")
+        raise PolicyError(
+            f"policy: {path}: not an RLlib checkpoint folder (no learner_group/learner/rl_module/<module id>)"
+        )
     if module_id is not None:
         if module_id not in ids:
             raise PolicyError(f"policy: {path}: no RLModule {module_id!r} (it has {', '.join(ids)})")
@@ -98,11 +101,15 @@ def rllib_policy(path: Path, name: str | None, module_id: str | None = None) -> 
 
     shapes = {getattr(modules[mid].observation_space, "shape", None) for mid in ids}
     # A folder has no one file to hash: its modules' weights identify it.
-    digest = "+".join(file_digest(root / mid / "module_state.pkl") for mid in ids if (root / mid / "module_state.pkl").is_file())
+    digest = "+".join(
+        file_digest(root / mid / "module_state.pkl") for mid in ids if (root / mid / "module_state.pkl").is_file()
+    )
     source = f"rllib checkpoint sha256:{digest} ({path.name}, module{'s' if len(ids) > 1 else ''} {', '.join(ids)})"
     shape = next(iter(shapes)) if len(shapes) == 1 else None
     if len(ids) == 1:
-        policy = row_policy(rows_of(modules[ids[0]]), name or f"rllib:{path.name}", source, "rllib", fit=_shape_fit(shape))
+        policy = row_policy(
+            rows_of(modules[ids[0]]), name or f"rllib:{path.name}", source, "rllib", fit=_shape_fit(shape)
+        )
         policy.spec = str(path)
         return policy
 

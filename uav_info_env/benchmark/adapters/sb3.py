@@ -9,13 +9,14 @@ from typing import Any
 
 import numpy as np
 
+from ...train.checkpoint_env import target_slots_fitting
 from ..errors import PolicyError
 from ..policy import BoardPolicy, Incompatible, _RowBatched, file_digest, row_policy
-from .common import require as _require, shape_fit as _shape_fit, why as _why
-from ...train.checkpoint_env import target_slots_fitting
+from .common import require as _require
+from .common import shape_fit as _shape_fit
+from .common import why as _why
 
 __all__ = ["sb3_checkpoint_policy", "sb3_policy"]
-
 
 
 # The algorithm of a saved model, by the module of its policy class (actor-critic policies,

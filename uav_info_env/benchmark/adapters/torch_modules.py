@@ -12,8 +12,6 @@ from .common import shape_fit as _shape_fit
 __all__ = ["torch_module_policy", "torchrl_policy"]
 
 
-
-
 def _input_width(module: Any) -> int | None:
     """The input width of ``module``'s first linear layer (TorchScript modules included), if any."""
     for sub in module.modules():
@@ -76,7 +74,9 @@ class _GroupModule:
 
         obs = torch.as_tensor(observations, dtype=torch.float32)
         worlds, agents = obs.shape[:2]
-        data = TensorDict({self.group: TensorDict({"observation": obs}, batch_size=[worlds, agents])}, batch_size=[worlds])
+        data = TensorDict(
+            {self.group: TensorDict({"observation": obs}, batch_size=[worlds, agents])}, batch_size=[worlds]
+        )
         with torch.no_grad(), set_exploration_type(_deterministic()):
             out = self.module(data)
         actions = out.get((self.group, "action")).detach().cpu().numpy().astype(np.float32)
