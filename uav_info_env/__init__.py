@@ -39,6 +39,7 @@ from .envs.aec import env
 from .envs.gym_env import ENV_ID, InfoSearchEnv
 from .envs.gym_env import register as _register_gymnasium
 from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, parallel_env, raw_env
+from .errors import ParameterTypeError
 from .factory import make_env
 from .policies import (
     APFPolicy,
@@ -71,6 +72,7 @@ __all__ = [
     "OUT_OF_RANGE_READING",
     "PrivilegedRoutingPolicy",
     "ParameterError",
+    "ParameterTypeError",
     "Quadrotor",
     "RandomPolicy",
     "RecordingError",

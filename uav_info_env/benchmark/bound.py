@@ -38,6 +38,7 @@ import numpy as np
 
 from .. import _core as uie
 from ..envs.parallel import parallel_env
+from ..errors import ParameterError
 
 # Above this many readings per sensor pair the exact two-UAV enumeration is skipped (bounded
 # by the prior's entropy instead): 4096 x 4096 combinations is the largest K the engine allows.
@@ -57,7 +58,7 @@ def shape_radius(shape: dict) -> float:
         return float(shape["radius"] + shape["half_height"])
     if kind == "wall":
         return 0.5 * math.sqrt(shape["length"] ** 2 + shape["thickness"] ** 2 + shape["height"] ** 2)
-    raise ValueError(f"shape.kind: unknown kind {kind!r}")
+    raise ParameterError(f"shape.kind: unknown kind {kind!r}")
 
 
 def distance_to_reading_region(start: np.ndarray, centre: np.ndarray, fov: dict, radius: float) -> float:
@@ -80,7 +81,7 @@ def distance_to_reading_region(start: np.ndarray, centre: np.ndarray, fov: dict,
     elif shape == "box":
         reach = float(np.linalg.norm(fov.get("center", [0.0, 0.0, 0.0])) + np.linalg.norm(fov["half_extents"]))
     else:
-        raise ValueError(f"fov.shape: unknown shape {shape!r}")
+        raise ParameterError(f"fov.shape: unknown shape {shape!r}")
     return max(0.0, float(np.linalg.norm(offset)) - reach - radius)
 
 
@@ -97,7 +98,7 @@ def sensor_likelihood(spec: dict, num_classes: int) -> np.ndarray:
     elif kind == "table":
         model = uie.SensorModel.table(np.asarray(spec["matrix"], dtype=float))
     else:
-        raise ValueError(f"sensor.kind: unknown kind {kind!r}")
+        raise ParameterError(f"sensor.kind: unknown kind {kind!r}")
     return np.asarray(model.likelihood())
 
 

@@ -33,6 +33,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..errors import ParameterError
+
 Scores = Mapping[str, Sequence[float]] | Sequence[float]
 
 REPS = 2000  # bootstrap replications (rliable's examples use 2,000 to 50,000)
@@ -139,7 +141,7 @@ def probability_of_improvement(x: Scores, y: Scores, reps: int = REPS, seed: int
     ``y`` on the same task (ties count half), averaged over the tasks, with its 95 % stratified
     bootstrap CI. ``x`` and ``y`` name the same tasks (mappings) or are one task each."""
     if isinstance(x, Mapping) and isinstance(y, Mapping) and list(x) != list(y):
-        raise ValueError(f"x, y: the same tasks in the same order are needed, got {list(x)} and {list(y)}")
+        raise ParameterError(f"x, y: the same tasks in the same order are needed, got {list(x)} and {list(y)}")
     mx, my = score_matrix(x), score_matrix(y)
     if mx.size == 0 or my.size == 0:
         return math.nan, math.nan, math.nan

@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from .._core import Scenario, UavInfoError
+from .._core import Scenario, StateError, UavInfoError
 from .scene import Scene, SceneStatics
 
 FORMAT = "uav_info_env.episode/2"
@@ -311,7 +311,7 @@ class EpisodeRecorder:
 
     def recording(self) -> EpisodeRecording:
         if not self._steps:
-            raise ValueError("recording(): nothing captured; call capture() after reset()")
+            raise StateError("recording(): nothing captured; call capture() after reset()")
         columns = list(zip(*self._steps))
         world = self.env.world
         num_obstacles = world.num_obstacles

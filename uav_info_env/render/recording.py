@@ -9,6 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from ..errors import ParameterError, ParameterTypeError
 from ..optional import require
 from .episode_recording import EpisodeRecorder
 from .top_down import render_top_down_image
@@ -31,13 +32,13 @@ def record_episode(
     (the recording). Stops after ``max_steps`` steps if given. Returns the path written."""
     parallel = getattr(env, "unwrapped", env)
     if not hasattr(parallel, "render_frame"):
-        raise TypeError(f"env: expected a uav_info_env ParallelEnv, got {type(env).__name__}")
+        raise ParameterTypeError(f"env: expected a uav_info_env ParallelEnv, got {type(env).__name__}")
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in OUTPUT_SUFFIXES:
-        raise ValueError(f"path: expected a name ending in {', '.join(OUTPUT_SUFFIXES)}, got {path.name!r}")
+        raise ParameterError(f"path: expected a name ending in {', '.join(OUTPUT_SUFFIXES)}, got {path.name!r}")
     if path.is_dir():
-        raise ValueError(f"path: {str(path)!r} is a folder; expected a file to write")
+        raise ParameterError(f"path: {str(path)!r} is a folder; expected a file to write")
     if suffix == ".html":
         require("plotly.graph_objects", "the 3-D replay")  # fail before playing, not after
     video = VideoWriter(path, fps=parallel.metadata["render_fps"]) if suffix in VIDEO_SUFFIXES else None

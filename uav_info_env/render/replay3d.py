@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..optional import require
 from .episode_recording import EpisodeRecording, load_recording
 from .replay_meshes import fov_mesh, merge, place, shape_mesh
@@ -429,7 +430,7 @@ def replay(path: str | os.PathLike[str], out: str | os.PathLike[str] | None = No
     path = Path(path)
     out = Path(out) if out is not None else path.with_suffix(".html")
     if out.is_dir():  # before the replay is built, not after
-        raise ValueError(f"out: {str(out)!r} is a folder; expected a file to write")
+        raise ParameterError(f"out: {str(out)!r} is a folder; expected a file to write")
     return write_replay_html(load_recording(path), out)
 
 

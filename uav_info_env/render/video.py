@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
+from ..errors import ParameterError
 from ..optional import require
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
@@ -28,7 +29,7 @@ VIDEO_SUFFIXES = (".gif", ".mp4")
 def check_video_path(path: str | os.PathLike[str]) -> Path:
     path = Path(path)
     if path.suffix.lower() not in VIDEO_SUFFIXES:
-        raise ValueError(f"path: a video must end in {' or '.join(VIDEO_SUFFIXES)}, got {path.name!r}")
+        raise ParameterError(f"path: a video must end in {' or '.join(VIDEO_SUFFIXES)}, got {path.name!r}")
     return path
 
 
@@ -39,7 +40,7 @@ class VideoWriter:
     def __init__(self, path: str | os.PathLike[str], fps: float = 10.0) -> None:
         self.path = check_video_path(path)
         if not fps > 0:
-            raise ValueError(f"fps: must be > 0, got {fps}")
+            raise ParameterError(f"fps: must be > 0, got {fps}")
         self.fps = float(fps)
         self.frames_written = 0
         self._gif_frames: list[Future[Image.Image]] = []
@@ -55,17 +56,17 @@ class VideoWriter:
         """Adds a frame: an (H, W, 3) uint8 array or an RGB Pillow image."""
         if isinstance(frame, Image.Image):
             if frame.mode != "RGB":
-                raise ValueError(f"frame: expected an RGB image, got mode {frame.mode}")
+                raise ParameterError(f"frame: expected an RGB image, got mode {frame.mode}")
             image, size = frame, frame.size
         else:
             frame = np.asarray(frame)
             if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
-                raise ValueError(f"frame: expected an (H, W, 3) uint8 array, got {frame.shape} {frame.dtype}")
+                raise ParameterError(f"frame: expected an (H, W, 3) uint8 array, got {frame.shape} {frame.dtype}")
             image, size = None, (frame.shape[1], frame.shape[0])
         if self._size is None:
             self._size = size
         elif size != self._size:
-            raise ValueError(f"frame {self.frames_written}: size {size} differs from the first frame's {self._size}")
+            raise ParameterError(f"frame {self.frames_written}: size {size} differs from the first frame's {self._size}")
         if self.path.suffix.lower() == ".gif":
             image = image or Image.fromarray(frame)
             if self._palette is None:
@@ -96,7 +97,7 @@ class VideoWriter:
     def close(self) -> Path:
         """Finishes the file; returns its path."""
         if self.frames_written == 0:
-            raise ValueError(f"{self.path.name}: nothing to write, no frame was appended")
+            raise ParameterError(f"{self.path.name}: nothing to write, no frame was appended")
         if self._gif_frames:
             first, *rest = [future.result() for future in self._gif_frames]
             self._quantiser.shutdown()

@@ -14,6 +14,7 @@ import numpy as np
 from pettingzoo.utils.wrappers import BaseParallelWrapper
 
 from .._core import state_layout
+from ..errors import ParameterError, ParameterTypeError
 from ..layout import Layout
 from .scene import SceneStatics, scene_from_state
 from .top_down import render_top_down, render_top_down_image
@@ -52,7 +53,7 @@ class RecordVideo(BaseParallelWrapper):
     ) -> None:
         super().__init__(env)
         if not hasattr(env.unwrapped, "render_frame"):
-            raise TypeError(f"env: expected a uav_info_env ParallelEnv, got {type(env).__name__}")
+            raise ParameterTypeError(f"env: expected a uav_info_env ParallelEnv, got {type(env).__name__}")
         self.video_folder = Path(video_folder)
         self.episode_trigger = episode_trigger or capped_cubic_video_schedule
         self.name_prefix = name_prefix
@@ -106,7 +107,7 @@ def find_batch(env: Any) -> Any:
         seen = getattr(seen, "env", None)
         if seen is None:
             break
-    raise TypeError(
+    raise ParameterTypeError(
         f"env: expected a uav_info_env vector env (BatchEnv, UavVectorEnv, UavSb3VecEnv), got {type(env).__name__}"
     )
 
@@ -144,9 +145,9 @@ class RecordVectorVideo:
             self.worlds = [int(w) for w in worlds]
         for w in self.worlds:
             if not 0 <= w < num_worlds:
-                raise ValueError(f"worlds: world {w} does not exist (the env has {num_worlds})")
+                raise ParameterError(f"worlds: world {w} does not exist (the env has {num_worlds})")
         if video_length < 1:
-            raise ValueError(f"video_length: must be >= 1, got {video_length}")
+            raise ParameterError(f"video_length: must be >= 1, got {video_length}")
         video_path(video_folder, name_prefix, 0, video_format)
         self.video_folder = Path(video_folder)
         self.video_length = int(video_length)

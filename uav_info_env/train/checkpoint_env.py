@@ -33,6 +33,7 @@ import numpy as np
 
 from .._core import ParameterError, Scenario
 from ..envs.env_args import ACTION_KINDS, resolve_env_args
+from ..errors import UavInfoError
 from ..scenario import load_scenario
 
 __all__ = [
@@ -56,7 +57,7 @@ _OVERRIDES = {
 }
 
 
-class IncompatibleCheckpointError(ValueError):
+class IncompatibleCheckpointError(UavInfoError, ValueError):
     """The checkpoint cannot act in this env: it was trained on observations of another shape
     (another scenario layout: other UAV or target counts), or its record says its actions or
     observations mean something else here (another action head or relative scale)."""

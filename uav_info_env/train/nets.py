@@ -33,6 +33,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
 from .._core import STATE_ENTITY_WIDTHS, Scenario, observation_entities
+from ..errors import ParameterError
 from .normalize import ObservationNormalizer
 
 __all__ = [
@@ -157,7 +158,7 @@ class _EntityEncoder(nn.Module):
     def __init__(self, layout: EntityLayout, hidden: int, pooling: str = "deepset", normalize: bool = False) -> None:
         super().__init__()
         if pooling not in POOLINGS:
-            raise ValueError(f"pooling: expected one of {sorted(POOLINGS)}, got {pooling!r}")
+            raise ParameterError(f"pooling: expected one of {sorted(POOLINGS)}, got {pooling!r}")
         self.layout = layout
         self.normalizer = ObservationNormalizer(layout) if normalize else None
         self.own = nn.Sequential(nn.Linear(layout.own, hidden), nn.ReLU()) if layout.own else None
@@ -199,7 +200,7 @@ class EntityExtractor(BaseFeaturesExtractor):
     ) -> None:
         space = observation_space["obs"] if isinstance(observation_space, gym.spaces.Dict) else observation_space
         if space.shape != (layout.size,):
-            raise ValueError(f"layout: describes {layout.size} values, the observations have {space.shape}")
+            raise ParameterError(f"layout: describes {layout.size} values, the observations have {space.shape}")
         encoder = _EntityEncoder(layout, hidden, pooling, normalize)
         super().__init__(observation_space, encoder.out_dim)
         self.encoder = encoder

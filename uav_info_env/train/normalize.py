@@ -41,6 +41,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
+from ..errors import ParameterError
+
 if TYPE_CHECKING:
     from .nets import EntityLayout
 
@@ -137,7 +139,9 @@ class NormalizedFlattenExtractor(BaseFeaturesExtractor):
 
     def __init__(self, observation_space: gym.Space, layout: EntityLayout) -> None:
         if observation_space.shape != (layout.size,):
-            raise ValueError(f"layout: describes {layout.size} values, the observations have {observation_space.shape}")
+            raise ParameterError(
+                f"layout: describes {layout.size} values, the observations have {observation_space.shape}"
+            )
         super().__init__(observation_space, layout.size)
         self.normalizer = ObservationNormalizer(layout)
 
@@ -184,7 +188,7 @@ class NormalizerUpdate(BaseCallback):
         # Found once: the policy's modules do not change during training, and _add runs every step.
         self.normalizers = normalizers(self.model.policy)
         if not self.normalizers:
-            raise ValueError("NormalizerUpdate: the policy has no ObservationNormalizer (normalize=True)")
+            raise ParameterError("NormalizerUpdate: the policy has no ObservationNormalizer (normalize=True)")
         if all(n.statistics("own")[0] == 0 for n in self.normalizers):
             self._add(self.model._last_obs)
             self._commit()

@@ -156,7 +156,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
 
     def step(self, actions: list[dict[str, Any]]):  # type: ignore[override]  # RLlib's ArrayType
         if len(actions) != self.num_envs:
-            raise ValueError(f"actions: expected {self.num_envs} dicts (one per world), got {len(actions)}")
+            raise ParameterError(f"actions: expected {self.num_envs} dicts (one per world), got {len(actions)}")
         self._actions.fill(0.0)
         for i, world_actions in enumerate(actions):
             for agent, action in world_actions.items():

@@ -266,7 +266,7 @@ class _CriticState:
         counts = own if counts is None else counts
         for kind, count in own.items():
             if counts.get(kind, 0) < count:
-                raise ValueError(f"state_counts[{kind!r}]: {counts.get(kind)} slots for {count} entities")
+                raise ParameterError(f"state_counts[{kind!r}]: {counts.get(kind)} slots for {count} entities")
         self.env = env
         self.layout = state_entity_layout(counts)
         self.space = gym.spaces.Box(-1.0, 1.0, shape=(self.layout.size,), dtype=np.float32)

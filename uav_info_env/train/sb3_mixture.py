@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._core import Scenario
+from ..errors import ParameterError
 from ..scenario import load_scenario
 from .nets import EntityLayout
 from .sb3 import OneObjectVecEnv, UavSb3VecEnv
@@ -46,7 +47,7 @@ class MixtureVecEnv(OneObjectVecEnv):
         **kwargs: Any,
     ) -> None:
         if not parts:
-            raise ValueError("parts: at least one (scenario, num_worlds) pair")
+            raise ParameterError("parts: at least one (scenario, num_worlds) pair")
         overrides = {k: v for k, v in kwargs.items() if k not in ("threads",)}
         scenarios = [load_scenario(s, **overrides) for s, _ in parts]
         counts = [_counts(s) for s in scenarios]
@@ -62,7 +63,7 @@ class MixtureVecEnv(OneObjectVecEnv):
         ]  # fmt: skip
         layouts = {EntityLayout.of_observation(env.env.scenario) for env in self.parts}
         if len(layouts) != 1:
-            raise ValueError(
+            raise ParameterError(
                 "parts: the scenarios' observation layouts differ in obstacle or UAV slots "
                 f"({sorted(str(layout) for layout in layouts)}); give them the same [observation] slots"
             )
