@@ -128,6 +128,7 @@ def sb3_env():
     return UavSb3VecEnv(ENTRY, 2, seed=0, max_steps=50)
 
 
+@pytest.mark.slow
 def test_sb3_ppo_checkpoint_plays_its_predict_and_batched_equals_alone(ppo_checkpoint: Path) -> None:
     from stable_baselines3 import PPO
 
@@ -162,6 +163,7 @@ def test_sb3_saved_sac_model_is_opened_as_sac(tmp_path: Path) -> None:
     assert_plays(policy, lambda obs: loaded.predict(obs, deterministic=True)[0])
 
 
+@pytest.mark.slow
 def test_sb3_checkpoint_plays_from_the_command_line(ppo_checkpoint: Path, tmp_path: Path) -> None:
     assert_cli_row(ppo_checkpoint, tmp_path, "x")
 
@@ -211,6 +213,7 @@ def save_torchscript(module: Any, path: Path) -> None:
         _serialization.save(_script.script(module), path)
 
 
+@pytest.mark.slow
 def test_torch_module_plays_its_outputs_live_and_saved(tmp_path: Path) -> None:
     torch = pytest.importorskip("torch")
     module, reference = tanh_mlp()
@@ -230,6 +233,7 @@ def test_torch_module_plays_its_outputs_live_and_saved(tmp_path: Path) -> None:
     assert_batched_equals_alone(module)
 
 
+@pytest.mark.slow
 def test_torch_module_plays_from_the_command_line(tmp_path: Path) -> None:
     pytest.importorskip("torch")
     module, _ = tanh_mlp()
@@ -282,6 +286,7 @@ def test_torchrl_keys_are_the_ones_pettingzoo_wrapper_produces() -> None:
     env.step(td)  # the wrapper takes what the module writes
 
 
+@pytest.mark.slow
 def test_torchrl_module_plays_its_outputs_live_and_saved(tmp_path: Path) -> None:
     torch = pytest.importorskip("torch")
     pytest.importorskip("torchrl")
@@ -381,6 +386,7 @@ def rllib_mean(path: Path, module_id: str):
     return mean
 
 
+@pytest.mark.slow
 def test_rllib_checkpoint_acts_for_each_uav_with_its_sensors_module(rllib_checkpoint: Path, tmp_path: Path) -> None:
     means = {m: rllib_mean(rllib_checkpoint, m) for m in ("sensor_0", "sensor_1")}
     policy = open_policy(rllib_checkpoint, "rllib")

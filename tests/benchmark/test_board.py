@@ -18,6 +18,7 @@ from uav_info_env.benchmark.cli import main
 from uav_info_env.benchmark.play import run_episode
 
 
+@pytest.mark.slow
 def test_mean_ci_is_the_student_t_interval() -> None:
     # 1..5: mean 3, sd sqrt(2.5); t_{0.975, 4} = 2.776 (tables).
     mean, half = stats.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
@@ -40,6 +41,7 @@ def test_removed_within_a_budget_is_read_off_the_distance_trace() -> None:
     assert metrics.removed_within(trace, 1000.0) == 7.2
 
 
+@pytest.mark.slow
 def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     key = metrics.HEADLINE
     results = {
@@ -72,6 +74,7 @@ def test_paired_differences_match_each_pair_by_entry_and_seed() -> None:
     assert p["probability_of_improvement"][0] == pytest.approx((3 / 4 + 3.5 / 4) / 2)
 
 
+@pytest.mark.slow
 def test_the_board_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkpoint: Path) -> None:
     suite = load_suite()
     entries = [e["name"] for e in suite["entries"]]
@@ -160,6 +163,7 @@ def test_the_board_end_to_end_on_one_seed_per_entry(tmp_path: Path, ppo_checkpoi
     assert r"\begin{tabular}" in (tmp_path / "leaderboard.tex").read_text()
 
 
+@pytest.mark.slow
 def test_a_partial_run_says_what_it_played_and_draws_no_empty_figure(tmp_path: Path) -> None:
     assert main(["--policy", "greedy", "--entries", "paper_heterogeneous", "--seeds", "0-1", "--max-steps", "30",
                  "--out", str(tmp_path), "--no-progress"]) == 0  # fmt: skip

@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 PAGE = ROOT / "docs" / "benchmark.md"
 
@@ -17,6 +19,7 @@ def blocks(language: str) -> list[str]:
     return re.findall(rf"```{language}\n(.*?)```", PAGE.read_text(), flags=re.S)
 
 
+@pytest.mark.slow
 def test_the_python_on_the_page_runs(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
@@ -43,6 +46,7 @@ def benchmark_row(policy) -> list:
     return board.to_json()["episodes"]["seek_uncertain"]
 
 
+@pytest.mark.slow
 def test_the_command_on_the_page_runs(tmp_path: Path) -> None:
     command = next(b for b in blocks("bash") if "seek_uncertain:SeekUncertain" in b and "--merge" not in b)
     argv = command.replace("\\\n", " ").split()

@@ -167,6 +167,7 @@ ARGUMENTS = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ARGUMENTS, ids=[" ".join(c[0]) for c in ARGUMENTS])
 def test_a_bad_argument_is_a_usage_error(
     case, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
@@ -204,6 +205,7 @@ BLOCK_EXTRAS = (
 )
 
 
+@pytest.mark.slow
 def test_help_works_without_the_extras_and_a_run_names_the_missing_one(tmp_path: Path) -> None:
     import subprocess
     import sys

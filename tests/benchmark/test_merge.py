@@ -20,6 +20,7 @@ def files(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()}
 
 
+@pytest.mark.slow
 def test_a_merge_equals_a_full_recompute(tmp_path: Path) -> None:
     """A board of three rows with a fourth merged onto it (its statistics, pairs and bounds
     computed from the stored ones) is the board of all four computed from their episodes."""
@@ -39,6 +40,7 @@ def test_a_merge_equals_a_full_recompute(tmp_path: Path) -> None:
     assert len(merged._pairs) == 6 and len(merged._bounds) == 6
 
 
+@pytest.mark.slow
 def test_merging_in_place_replaces_only_what_it_says(tmp_path: Path) -> None:
     board = tmp_path / "a"
     assert main(["--policy", "random", "--entries", "paper_single", "--seeds", "0-1", *CAP, "--out", str(board)]) == 0
@@ -227,6 +229,7 @@ CASES = ["truncated", "a list", "no episodes", "another suite", "another format"
          "a boolean number", "deep nesting"]  # fmt: skip
 
 
+@pytest.mark.slow
 def test_a_malformed_board_is_refused_before_anything_is_played(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -259,6 +262,7 @@ def test_a_malformed_board_is_refused_before_anything_is_played(
             Board.load(path, load_suite(), 40)
 
 
+@pytest.mark.slow
 def test_an_interrupted_write_leaves_the_previous_board(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     out = tmp_path / "board"
     assert (

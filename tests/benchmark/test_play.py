@@ -108,6 +108,7 @@ def assert_same_episodes(batched: list[dict], alone: list[dict], exact: bool = T
                 assert a[key] == value, (a["seed"], key)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec", ["apf_plus", "random", "seekpolicy:Seek", "seekpolicy:BatchSeek"])
 def test_side_by_side_equals_one_at_a_time(spec: str, heuristic_module: Path) -> None:
     entries = {e["name"]: e for e in load_suite()["entries"]}
@@ -151,6 +152,7 @@ def test_the_batched_form_is_called_once_per_step_for_every_world(heuristic_modu
     assert len(calls) == 30 and all(shape[:2] == (4, 2) for shape in calls)
 
 
+@pytest.mark.slow
 def test_a_policy_from_outside_the_checkout_through_the_command_line(tmp_path: Path, heuristic_module: Path) -> None:
     out = tmp_path / "board"
     env = dict(os.environ, PYTHONPATH=str(heuristic_module))
@@ -169,6 +171,7 @@ def test_a_policy_from_outside_the_checkout_through_the_command_line(tmp_path: P
     assert board.to_json()["episodes"]["seek"] == report["episodes"]["seek"]
 
 
+@pytest.mark.slow
 def test_local_processes_and_ray_give_the_serial_episodes(heuristic_module: Path) -> None:
     common = dict(entries=["paper_single", "procedural_2uav"], seeds="0-1", max_steps=40)
     policies = ["greedy", "seekpolicy:Seek"]

@@ -129,6 +129,7 @@ def test_the_two_reading_minimum_is_the_exhaustive_one() -> None:
         assert ub.min_entropy_two(prior, a, b, true_class=2) == pytest.approx(best, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_no_policy_beats_the_bound_on_a_tiny_suite(tmp_path) -> None:
     # One UAV (paper_single) and two UAVs (paper_heterogeneous, procedural_2uav): entries where
     # the bound is below 100 %, so the check is not vacuous.
@@ -159,6 +160,7 @@ SHAPES = [
 ]
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(
     uavs=st.lists(

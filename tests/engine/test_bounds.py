@@ -38,6 +38,7 @@ def test_uavs_in_a_scenario():
     refused(spec_with(uavs=uavs(1025)), r"^uavs: must be at most 1024, got 1025")
 
 
+@pytest.mark.slow
 def test_obstacles_in_a_scenario():
     wall = {"shape": {"kind": "ball", "radius": 0.1}, "position": [30.0, 30.0, 1.0]}
     refused(spec_with(obstacles=[wall] * 65_537), r"^obstacles: must be at most 65536, got 65537")

@@ -28,6 +28,7 @@ def generated(seed: int = 3, num_uavs: int = 3):
     return u.generate_scenario(num_uavs=num_uavs, num_targets=8, num_static_obstacles=4, seed=seed)
 
 
+@pytest.mark.slow
 def test_central_is_bit_identical_to_the_engine_before_per_uav_knowledge():
     expected = json.loads((HERE.parent / "support" / "data" / "central_trace.json").read_text())
     assert central_trace.digests() == expected
@@ -120,6 +121,7 @@ def _sensor_model(spec: dict, num_classes: int):
     raise AssertionError(spec)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "communication",
     [

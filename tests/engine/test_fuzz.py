@@ -113,6 +113,7 @@ def _copy(spec):
 # --- scenario fields -------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.lists(st.tuples(st.sampled_from(PATHS), VALUES), min_size=1, max_size=3))
 def test_scenario_fields(worker, edits):
@@ -128,6 +129,7 @@ def test_scenario_fields(worker, edits):
 TABLE_PATHS = [p for p in PATHS if isinstance(_get(BASE, p), dict)] + [()]
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.sampled_from(TABLE_PATHS), st.sampled_from(["typo", "Kind", "x" * 50, "mass "]), VALUES)
 def test_scenario_unknown_keys_are_refused(worker, path, key, value):
@@ -142,6 +144,7 @@ def test_scenario_unknown_keys_are_refused(worker, path, key, value):
 STRUCT_PATHS = [p for p in TABLE_PATHS if p and not isinstance(p[-1], int) or (p and isinstance(p[-1], int))]
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.sampled_from([p for p in TABLE_PATHS if p]))
 def test_scenario_positional_structs_are_refused(worker, path):
@@ -266,12 +269,14 @@ def test_world_actions(worker, kind, delta, fill, layout):
     check(worker, "actions World.step", "world_action", kind, delta, fill, layout)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(ACTION_KINDS, SHAPE_DELTA, ACTION_FILLS, LAYOUTS)
 def test_batch_actions(worker, kind, delta, fill, layout):
     check(worker, "actions BatchEnv.step", "batch_action", kind, delta, fill, layout)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(ACTION_KINDS, SHAPE_DELTA, ACTION_FILLS, LAYOUTS)
 def test_parallel_actions(worker, kind, delta, fill, layout):
@@ -371,6 +376,7 @@ def test_quadrotor(worker, params, limits, dt, mode, kind, command, duration, re
     check(worker, "quadrotor", "quadrotor", params, limits, dt, mode, kind, command, duration, record, timeout=120)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(
     st.sampled_from(["full", "kinematic"]),
@@ -422,6 +428,7 @@ OPERATIONS = st.one_of(
 )
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.lists(OPERATIONS, min_size=1, max_size=12))
 def test_world_call_sequences(worker, operations):
@@ -485,6 +492,7 @@ def test_beliefs(worker, prior, k, sensor, readings):
     check(worker, "beliefs", "belief_updates", prior, k, sensor, readings)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(SENSORS, INTS, INTS, st.none() | st.sampled_from([0, 1, 10, 2**40, -1]))
 def test_sensor_sampling(worker, sensor, true_class, seed, size):
@@ -497,6 +505,7 @@ def test_sensor_sampling(worker, sensor, true_class, seed, size):
 SCENARIO_NAMES = st.sampled_from(["paper_single", "paper_heterogeneous", "paper_wall", "generated_2", "generated_5"])
 
 
+@pytest.mark.slow
 @FUZZ
 @given(
     st.sampled_from(["world", "batch"]),
@@ -509,6 +518,7 @@ def test_restore_across_scenarios(worker, kind, source, steps, target, worlds):
     check(worker, "restore across scenarios", "restore_across", kind, source, steps, target, worlds, timeout=60)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(
     SCENARIO_NAMES,
@@ -519,6 +529,7 @@ def test_forged_world_snapshots(worker, name, steps, edits):
     check(worker, "forged snapshots", "forged_world_snapshot", name, steps, edits, timeout=60)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.sampled_from(["observations", "final_observations", "rewards", "states", "terminated", "reset"]), FLOATS)
 def test_forged_batch_buffers(worker, buffer, value):
@@ -564,12 +575,14 @@ def test_planner_values(worker, field, value, steps):
     check(worker, "planner values", "planner_values", field, value, steps, timeout=60)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.sampled_from(["gym", "vector"]), ACTION_FILLS, st.integers(0, 7))
 def test_refused_steps_leave_teammates_untouched(worker, front_end, fill, index):
     check(worker, "refused steps, teammates", "refused_learner_step", front_end, fill, index, timeout=60)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.sampled_from(["parallel", "gym"]), INTS | FLOATS | st.booleans() | st.none() | st.sampled_from(["1", b"x"]))
 def test_reset_seeds(worker, front_end, seed):
@@ -617,6 +630,7 @@ HOSTILE_RADIO = st.fixed_dictionaries(
 )
 
 
+@pytest.mark.slow
 @FUZZ
 @given(VALID_RADIO | HOSTILE_RADIO, st.integers(1, 40), st.integers(0, 2**64 - 1))
 def test_communication_sections(worker, communication, steps, seed):
@@ -642,6 +656,7 @@ def test_checkpoint_env_records(worker, record):
 # --- critic warm-up ---------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.integers(-(2**70), 2**70) | VALUES, st.none() | st.floats() | VALUES)
 def test_critic_warmup_arguments(worker, steps, learning_rate):
@@ -715,6 +730,7 @@ PART = st.fixed_dictionaries(
 CONFIG_VALUES = PLAUSIBLE | VALUES | st.lists(PART, max_size=3)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.sampled_from(["ppo", "imitate"]).flatmap(
     lambda script: st.tuples(st.just(script), st.fixed_dictionaries({k: CONFIG_VALUES for k in (PPO_KEYS if script == "ppo" else IMITATE_KEYS)}))
@@ -728,6 +744,7 @@ def test_training_config_values(worker, case):
 # --- forged per-UAV knowledge tails ----------------------------------------------------------
 
 
+@pytest.mark.slow
 @FUZZ
 @example("local", 5, [(0, 127)], 8)  # the last byte: links_dropped, 127 links in 5 steps without a radio
 @example("range", 30, [(2, 100)], 8)  # records_lost

@@ -125,6 +125,7 @@ def test_recorded_substeps_are_bounded_before_allocation():
         quad.step("velocity", [0, 0, 0, 0], 1e6, record=True)
 
 
+@pytest.mark.slow
 def test_too_many_targets_are_refused_before_building():
     spec = u.Scenario.builtin("paper_single").to_dict()
     spec["targets"] = [spec["targets"][0]] * 70_000
@@ -331,6 +332,7 @@ def test_batch_env_works_in_a_child_forked_after_its_pool_started():
     assert queue.get(timeout=5) is True
 
 
+@pytest.mark.slow
 def test_long_quadrotor_step_is_interruptible():
     result = run_isolated(
         """

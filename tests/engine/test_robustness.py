@@ -177,6 +177,7 @@ def test_huge_counts_do_not_abort_the_process():
     assert result.returncode == 0 and "alive" in result.stdout, result.stderr
 
 
+@pytest.mark.slow
 def test_total_beliefs_of_a_batch_are_bounded():
     spec = u.Scenario.builtin("paper_single").to_dict()
     spec["num_classes"] = 4096
@@ -323,6 +324,7 @@ if not {batched}:
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("batched", [False, True], ids=["single", "batched"])
 @pytest.mark.parametrize("kind", ["informative_greedy", "privileged_routing"])
 def test_ctrl_c_stops_a_grid_baseline_decision_on_a_large_grid(kind, batched):

@@ -56,6 +56,7 @@ def continue_world(data: bytes, seed: int, steps: int) -> list:
     return world_trace(pickle.loads(data), seed, steps)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper_single", "paper_heterogeneous", "paper_wall"])
 def test_world_copies_continue_bit_identically(name):
     original = mid_episode_world(name)
@@ -165,6 +166,7 @@ def continue_parallel(data: bytes, seed: int, steps: int) -> list:
     return parallel_trace(pickle.loads(data), seed, steps)
 
 
+@pytest.mark.slow
 def test_parallel_env_copies_continue_bit_identically_across_processes():
     original = mid_episode_parallel(render_mode="rgb_array")
     data = pickle.dumps(original)
@@ -228,6 +230,7 @@ def continue_gym(data: bytes, seed: int, steps: int) -> list:
     return gym_trace(pickle.loads(data), seed, steps)
 
 
+@pytest.mark.slow
 def test_gym_env_with_apf_teammates_continues_bit_identically_across_processes():
     import gymnasium as gym
 
@@ -355,6 +358,7 @@ def continue_vector(data: bytes, seed: int, steps: int, shape) -> list:
     return batch_trace(pickle.loads(data), seed, steps, shape)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("index", [0, 1, 2])
 def test_vector_env_copies_continue_bit_identically_across_processes(index):
     name, original, shape = make_vector_envs()[index]

@@ -26,12 +26,14 @@ def cache(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("mypy_cache")
 
 
+@pytest.mark.slow
 def test_the_package_type_checks(cache: Path) -> None:
     run = mypy("-p", "uav_info_env", cache=cache)
     assert run.returncode == 0, run.stdout
     assert run.stdout.startswith("Success: no issues found")
 
 
+@pytest.mark.slow
 def test_the_stubs_reject_wrong_argument_types(cache: Path, tmp_path: Path) -> None:
     user = tmp_path / "user.py"
     user.write_text(

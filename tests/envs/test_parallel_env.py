@@ -32,6 +32,7 @@ def hold(env):
     return lambda observations: {a: np.zeros(4, np.float32) for a in env.agents}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario,kind,dynamics", COMBINATIONS)
 def test_parallel_api_and_seed(scenario, kind, dynamics):
     def make():
@@ -83,6 +84,7 @@ def test_scenario_forms_are_equivalent(tmp_path):
     assert overridden.scenario.to_dict()["reward"]["collision_penalty"] == 2.5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", BUILTINS)
 def test_observations_stay_in_their_spaces(scenario):
     env = uie.parallel_env(scenario, dynamics="kinematic", max_steps=500)

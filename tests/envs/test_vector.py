@@ -170,6 +170,7 @@ def test_gymnasium_vector_env_drives_the_others_with_the_callable() -> None:
     assert "final_obs" in info and info["final_obs"].shape == (3, env.single_observation_space.shape[0])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bad", [{"scenario": "no_such_scenario"}, {"num_envs": 0}, {"other_actions": "telepathy"}])
 def test_a_vector_env_whose_constructor_failed_closes_quietly(bad) -> None:
     """A constructor that raised part-way leaves an object that gymnasium still closes when it is

@@ -74,6 +74,7 @@ def test_pure_gradient_navigation_is_trapped_by_the_wall(seed):
     assert trace["fixed_collisions"] == 0
 
 
+@pytest.mark.slow
 def test_paper_wall_aims():
     """Sec. V-C over 8 random-start seeds (CI's reduced count; baselines/apf.py --aims measures
     20): every UAV's first local minimum is detected at the wall (within d0), never at the start;
@@ -149,6 +150,7 @@ def _check_cooperation(trace) -> int:
     return checked
 
 
+@pytest.mark.slow
 def test_procedural_teams_do_not_collide_but_with_moving_obstacles():
     """50 procedural worlds with 4 UAVs and 4 moving obstacles (1 m/s): no UAV ever hits a fixed
     obstacle, the ground, the workspace's faces or another UAV. The one exception allowed is a

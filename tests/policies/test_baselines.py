@@ -109,6 +109,7 @@ def test_the_wall_is_flown_round_to_the_hidden_target() -> None:
 N, BATCH_SEED = 3, 9
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "kind, single, batched",
     [

@@ -50,6 +50,7 @@ def bare_raises(path: Path) -> list[tuple[str, str, int]]:
     return found
 
 
+@pytest.mark.slow
 def test_the_package_raises_only_its_own_exceptions():
     offenders = []
     for path in sorted(PACKAGE.rglob("*.py")):

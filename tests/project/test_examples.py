@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -30,6 +32,7 @@ def numbers_after(label: str, out: str) -> list[float]:
     return [float(x) for x in re.findall(r"(?<![\d.])-?\d+(?:\.\d+)?", line[len(label) + line.index(label) :])]
 
 
+@pytest.mark.slow
 def test_information_values_example(tmp_path):
     out = run_example("information_values.py", tmp_path)
     assert "3.6681" in out and "0.3603" in out and "0.7696" in out
@@ -50,6 +53,7 @@ def test_information_values_example(tmp_path):
         assert (tmp_path / "out" / png).stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_apf_examples_print_the_papers_behaviour(tmp_path):
     out = run_example("paper_cooperation.py", tmp_path)
     assert numbers_after("collisions", out) == [0.0]
@@ -104,11 +108,13 @@ def run_training_example(name: str, *args: str, env: dict[str, str] | None = Non
     return result.stdout
 
 
+@pytest.mark.slow
 def test_torchrl_example_collects_and_updates():
     out = run_training_example("train_torchrl.py", "--frames", "200", "--frames-per-batch", "100", "--max-steps", "50")
     assert "frames 200: loss" in out and "400 agent-steps" in out
 
 
+@pytest.mark.slow
 def test_supersuit_sb3_example_trains_and_leaves_the_temp_folder_empty(tmp_path):
     # 100-step episodes (the example's default): deaths and step limits, no black_death_v3.
     # Its own temp folder, without the tests' SB3_LOGDIR: SB3's default logger would leave an
@@ -121,6 +127,7 @@ def test_supersuit_sb3_example_trains_and_leaves_the_temp_folder_empty(tmp_path)
     assert [p.name for p in tmp_path.iterdir() if not p.name.startswith("torchinductor_")] == []
 
 
+@pytest.mark.slow
 def test_rllib_example_trains_one_iteration():
     out = run_training_example("train_rllib.py", "--iterations", "1", "--env-runners", "0")
     assert "iteration 1: episode return" in out

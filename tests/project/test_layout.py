@@ -48,13 +48,26 @@ def _imported_subpackages(path: Path) -> set[str]:
 
 # What each subpackage may import of the others (its __init__.py says so too).
 ALLOWED = {
-    "policies": {"policies", "_core", "agents"},
-    "render": {"render", "_core", "agents", "layout", "optional"},
-    "envs": {"envs", "_core", "agents", "layout", "scenario", "render", "policies", "optional"},
-    "train": {"train", "_core", "agents", "layout", "scenario", "suite", "envs", "render", "policies", "optional"},
+    "policies": {"policies", "_core", "errors", "agents"},
+    "render": {"render", "_core", "errors", "agents", "layout", "optional"},
+    "envs": {"envs", "_core", "errors", "agents", "layout", "scenario", "render", "policies", "optional"},
+    "train": {
+        "train",
+        "_core",
+        "errors",
+        "agents",
+        "layout",
+        "scenario",
+        "suite",
+        "envs",
+        "render",
+        "policies",
+        "optional",
+    },
     "benchmark": {
         "benchmark",
         "_core",
+        "errors",
         "agents",
         "layout",
         "scenario",

@@ -58,6 +58,7 @@ def test_the_versions_agree() -> None:
     assert cargo == citation == changelog == card == VERSION
 
 
+@pytest.mark.slow
 def test_wheel_is_abi3_and_manylinux_2_17(wheel: Path, wheel_names: list[str]) -> None:
     # maturin writes the PEP 600 tag and its legacy alias (manylinux2014 = manylinux_2_17).
     name = re.escape(f"uav_info_env-{VERSION}-cp310-abi3-")
@@ -70,6 +71,7 @@ def test_wheel_is_abi3_and_manylinux_2_17(wheel: Path, wheel_names: list[str]) -
     assert "uav_info_env/_core.abi3.so" in wheel_names
 
 
+@pytest.mark.slow
 def test_wheel_contains_only_the_package_and_metadata(wheel_names):
     tops = {name.split("/")[0] for name in wheel_names}
     # hydra_plugins: the Hydra search-path plugin of BenchMARL's command line (a namespace
@@ -99,6 +101,7 @@ def readme_quickstart() -> str:
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
+@pytest.mark.slow
 def test_the_wheel_installs_and_runs_the_quickstart_without_rust(wheel: Path, tmp_path: Path) -> None:
     env = {**os.environ, "PATH": no_rust_path()}
     env.pop("VIRTUAL_ENV", None)
@@ -152,6 +155,7 @@ class Policy:
 '''
 
 
+@pytest.mark.slow
 def test_the_installed_benchmark_ranks_a_policy_from_outside_the_checkout(wheel: Path, tmp_path: Path) -> None:
     """The wheel with its stats extra, a policy module on PYTHONPATH in a folder of its own: the
     benchmark's command line writes the board with its row, and --help lists its options."""

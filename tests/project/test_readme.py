@@ -24,6 +24,7 @@ def test_readme_has_python_examples():
     assert any(name == "README.md" for name, _, _ in BLOCKS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "index", "block"), BLOCKS, ids=[f"{n}[{i}]" for n, i, _ in BLOCKS])
 def test_block_runs(name, index, block, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)

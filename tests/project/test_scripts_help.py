@@ -29,6 +29,7 @@ COMMANDS.update(
 COMMANDS["-m uav_info_env.benchmark"] = ["-m", "uav_info_env.benchmark"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", list(COMMANDS.values()), ids=list(COMMANDS))
 def test_help_shows_every_default(command, tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -72,6 +73,7 @@ def without_extras(tmp_path_factory) -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": os.pathsep.join([str(folder), str(ROOT)])}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", list(COMMANDS.values()), ids=list(COMMANDS))
 def test_help_works_without_the_optional_packages(command, without_extras, tmp_path):
     result = subprocess.run(

@@ -65,6 +65,7 @@ def wait_for(session, script: str, timeout: float = 180.0):
     return WebDriverWait(session, timeout, poll_frequency=0.2).until(lambda s: s.execute_script(script))
 
 
+@pytest.mark.slow
 def test_replay_renders_in_headless_chromium(tmp_path):
     env = uie.parallel_env("paper_wall", dynamics="kinematic")
     npz = uie.record_episode(env, uie.APFPolicy(env), tmp_path / "episode.npz", max_steps=STEPS, seed=2)
@@ -140,6 +141,7 @@ def uavs_at(session, positions: np.ndarray, step: int) -> None:
     wait_until(session, lambda: session.execute_script(IDLE))
 
 
+@pytest.mark.slow
 def test_replay_controls_work_when_clicked(tmp_path):
     env = uie.parallel_env("paper_wall", dynamics="kinematic")
     npz = uie.record_episode(env, uie.APFPolicy(env), tmp_path / "episode.npz", max_steps=STEPS, seed=2)
@@ -218,6 +220,7 @@ def docs_site(tmp_path_factory):
     server.shutdown()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page", ["", "visualisation/", "api/"])
 def test_docs_pages_render_in_headless_chromium(docs_site, page):
     with chromium() as session:

@@ -70,6 +70,7 @@ def test_every_video_format_is_written_and_decodes_to_steps_plus_one_frames(tmp_
     assert text.count("Plotly.newPlot") == 1 and "addFrames" in text
 
 
+@pytest.mark.slow
 def test_a_video_of_an_episode_that_ends_early_has_one_frame_per_step(tmp_path):
     env = kinematic_env("paper_single")
     # Full speed up: the UAV leaves the workspace or hits something long before 500 steps.

@@ -101,6 +101,7 @@ def played_alone(checkpoint: Path, entry_name: str, seed: int, scenario, max_ste
     return run_episode(env, PPOPolicy(env, checkpoint), seed, entry.get("distance_budget", 100.0))
 
 
+@pytest.mark.slow
 def test_a_tracked_velocity_dagger_checkpoint_plays_every_suite_entry_with_its_head(tmp_path: Path) -> None:
     imitate = load_baseline("imitate")
     out = tmp_path / "run"
@@ -153,6 +154,7 @@ def test_a_checkpoint_is_refused_in_an_env_of_another_head(tmp_path: Path, capsy
     assert not (tmp_path / "ft").exists()
 
 
+@pytest.mark.slow
 def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: Path) -> None:
     ppo = load_baseline("ppo")
     out = tmp_path / "ppo"
@@ -174,6 +176,7 @@ def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: P
     assert episodes[0]["env_options"] == RECORD
 
 
+@pytest.mark.slow
 def test_an_old_checkpoint_plays_its_committed_leaderboard_episode(tmp_path: Path) -> None:
     """A checkpoint without the record: every entry's env as the entry defines it, so the
     committed suite-v2 figures are reproduced (paper_single, seed 0, full step limit)."""

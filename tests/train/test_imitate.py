@@ -57,6 +57,7 @@ def tiny_config(tmp_path: Path) -> Path:
     return config
 
 
+@pytest.mark.slow
 def test_a_tiny_dagger_run_writes_a_checkpoint_the_leaderboard_plays_everywhere(tmp_path: Path) -> None:
     imitate = load_baseline("imitate")
     out = tmp_path / "run"
@@ -78,6 +79,7 @@ def test_a_tiny_dagger_run_writes_a_checkpoint_the_leaderboard_plays_everywhere(
     assert played == [e["name"] for e in load_suite()["entries"]]
 
 
+@pytest.mark.slow
 def test_a_run_resumes_after_its_last_round(tmp_path: Path) -> None:
     imitate = load_baseline("imitate")
     common = ["--config", str(tiny_config(tmp_path)), "--out", str(tmp_path / "run"), *TINY]
@@ -99,6 +101,7 @@ def test_a_bad_option_is_refused() -> None:
         imitate.parse_args(["--beta", "1.5"])
 
 
+@pytest.mark.slow
 def test_ppo_starts_from_the_imitation_policy(tmp_path: Path) -> None:
     """ppo.py --init-from loads the imitation network's weights: with a vanishing learning rate
     the trained model still acts as the imitation model."""
@@ -121,6 +124,7 @@ def test_ppo_starts_from_the_imitation_policy(tmp_path: Path) -> None:
     assert float(student.policy.log_std.mean()) == pytest.approx(-1.0)
 
 
+@pytest.mark.slow
 def test_a_run_that_fails_in_its_first_round_leaves_nothing(tmp_path: Path, monkeypatch) -> None:
     """A round is written only once it has finished: a failure inside round 0 leaves no
     imitate.csv, no round and no data set for a later --resume."""
@@ -136,6 +140,7 @@ def test_a_run_that_fails_in_its_first_round_leaves_nothing(tmp_path: Path, monk
     assert not out.exists() or sorted(p.name for p in out.rglob("*")) == []
 
 
+@pytest.mark.slow
 def test_a_resume_after_a_round_cut_short_redoes_that_round(tmp_path: Path, monkeypatch) -> None:
     """A session stopped while writing round 1 (its network saved, its data set not): the next
     --resume continues after round 0, the last finished round, and the outputs list each round
@@ -163,6 +168,7 @@ def test_a_resume_after_a_round_cut_short_redoes_that_round(tmp_path: Path, monk
     assert [r["round"] for r in run["rounds"]] == [0, 1]
 
 
+@pytest.mark.slow
 def test_a_run_whose_data_set_does_not_name_its_round_resumes_after_its_newest_round(tmp_path: Path) -> None:
     """Data sets written before they named their round: the newest round's network is theirs."""
     imitate = load_baseline("imitate")

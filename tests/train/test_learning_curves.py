@@ -28,6 +28,7 @@ def write_eval(path, rows):
             writer.writerow([steps, 1.0, bits, 0.0, 24.0, 0.0])
 
 
+@pytest.mark.slow
 def test_mean_and_t_interval_over_seeds_at_shared_points(tmp_path):
     paths = []
     # Three seeds; the third stopped before 200: only the shared points are curves.
@@ -77,6 +78,7 @@ def test_imitation_runs_are_curves_over_rounds_against_the_expert(tmp_path):
     assert float(rows[0]["expert"]) == 24.0
 
 
+@pytest.mark.slow
 def test_every_counts_evaluations_a_few_steps_apart_at_one_point(tmp_path):
     """Runs that exclude dead UAVs' samples evaluate a few agent-steps past each multiple of
     --eval-every, a different few per seed: without --every they share only step 0."""

@@ -196,6 +196,7 @@ class ReferencePolicy:
         return dict(zip(agents, np.clip(actions, -1.0, 1.0).astype(np.float32)))
 
 
+@pytest.mark.slow
 def test_the_leaderboard_plays_a_normalised_checkpoint_with_its_saved_statistics(tmp_path: Path) -> None:
     env = UavSb3VecEnv("paper_heterogeneous", 2, seed=0, max_steps=100)
     model = entity_model(env, normalize=True)
@@ -232,6 +233,7 @@ def test_checkpoints_without_the_option_have_no_normaliser() -> None:
         assert not normalizers(model.policy), path.name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("policy", ["mlp", "ctde"])
 def test_ppo_script_trains_and_saves_the_statistics(tmp_path: Path, policy: str, capsys) -> None:
     """``--normalize-observations``: the MLP's flatten extractor and both of the centralised

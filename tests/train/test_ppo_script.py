@@ -61,6 +61,7 @@ def test_tiny_training_run_writes_what_the_leaderboard_needs(tmp_path: Path) -> 
         assert set(PPOPolicy(env, tmp_path / "model.zip")(observations)) == set(env.agents)
 
 
+@pytest.mark.slow
 def test_a_config_run_resumes_from_its_checkpoint_and_plays_every_layout(tmp_path: Path) -> None:
     """A ctde run over two scenarios from a config file, stopped at 512 agent-steps and resumed to
     1024: the evaluations continue the same eval.csv, run.json counts both sessions, and the

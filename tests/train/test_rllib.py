@@ -91,6 +91,7 @@ def test_single_env_passes_rllibs_checker_and_groups_sensors() -> None:
     assert sensor_groups({"scenario": "paper_single"}) == {"sensor_0": ["uav_0"]}
 
 
+@pytest.mark.slow
 def test_rllib_ppo_script_one_iteration_with_two_env_runners(tmp_path: Path) -> None:
     script = load_baseline("rllib_ppo")
     rows = script.main(

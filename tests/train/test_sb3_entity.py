@@ -182,6 +182,7 @@ def generalist_checkpoint(tmp_path_factory) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_one_checkpoint_plays_every_suite_layout_with_its_trained_weights(generalist_checkpoint: Path) -> None:
     model = PPO.load(generalist_checkpoint, device="cpu")
     trained_obs = observations_after("paper_heterogeneous", 5)
@@ -206,6 +207,7 @@ def test_one_checkpoint_plays_every_suite_layout_with_its_trained_weights(genera
     np.testing.assert_allclose(np.stack(list(ours.values())), model.predict(widened, deterministic=True)[0], atol=1e-5)
 
 
+@pytest.mark.slow
 def test_the_leaderboard_plays_the_generalist_on_every_entry_natively(generalist_checkpoint: Path) -> None:
     from uav_info_env import benchmark
 

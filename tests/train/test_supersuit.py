@@ -37,6 +37,7 @@ def actions_at(step: int, agents: int) -> np.ndarray:
     return actions
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("num_cpus", [0, 2])
 def test_concat_vec_env_steps_copies_of_the_parallel_env_through_deaths(num_cpus: int) -> None:
     vec = supersuit_vec_env(num_cpus, "gymnasium")
@@ -108,6 +109,7 @@ def seeded_model(num_cpus: int) -> tuple[PPO, DiveFirst]:
     return model, env
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("num_cpus", [0, 2])
 def test_sb3_ppo_trains_across_deaths_and_step_limits(num_cpus: int) -> None:
     model, env = seeded_model(num_cpus)

@@ -197,6 +197,7 @@ def test_bad_warmup_learning_rates_are_refused_naming_the_field(rate) -> None:
         CriticWarmup(10, learning_rate=rate)
 
 
+@pytest.mark.slow
 def test_ppo_script_warms_the_critic_of_an_initialised_policy_up(tmp_path) -> None:
     """ppo.py --init-from with a warm-up of the whole first run: the evaluation at step 0 and the
     one after the warm-up updates are the same episodes (the actor did not move), updates.csv

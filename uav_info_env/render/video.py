@@ -66,7 +66,9 @@ class VideoWriter:
         if self._size is None:
             self._size = size
         elif size != self._size:
-            raise ParameterError(f"frame {self.frames_written}: size {size} differs from the first frame's {self._size}")
+            raise ParameterError(
+                f"frame {self.frames_written}: size {size} differs from the first frame's {self._size}"
+            )
         if self.path.suffix.lower() == ".gif":
             image = image or Image.fromarray(frame)
             if self._palette is None:
