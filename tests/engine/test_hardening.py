@@ -429,17 +429,8 @@ def _split_trailing_varints(payload: bytes, count: int) -> tuple[bytes, list[int
     return payload[:at], values
 
 
-def _varint(n: int) -> bytes:
-    out = bytearray()
-    while True:
-        byte, n = n & 0x7F, n >> 7
-        out.append(byte | (0x80 if n else 0))
-        if not n:
-            return bytes(out)
-
-
 def test_forged_radio_counters_are_refused_and_never_wrap():
-    from snapshot_forgery import payload_of, reseal
+    from snapshot_forgery import payload_of, reseal, varint
 
     spec = u.generate_scenario(num_uavs=3, num_targets=4, seed=2).to_dict()
     spec["communication"] = {"mode": "range", "radius": 1e6}
@@ -453,7 +444,7 @@ def test_forged_radio_counters_are_refused_and_never_wrap():
     head, counters = _split_trailing_varints(payload_of(genuine), 5)
     stats = world.communication_stats()
     assert counters == [stats[k] for k in ("messages", "records_sent", "records_lost", "syncs", "links_dropped")]
-    assert reseal(genuine, head + b"".join(map(_varint, counters))) == genuine
+    assert reseal(genuine, head + b"".join(map(varint, counters))) == genuine
     before = world.snapshot()
     for field, value in [
         (0, 2**64 - 1),
@@ -468,5 +459,5 @@ def test_forged_radio_counters_are_refused_and_never_wrap():
         forged[field] = value
         name = ("messages", "records_sent", "records_lost", "syncs", "links_dropped")[field]
         with pytest.raises(u.SnapshotError, match=f"radio counter {name}"):
-            world.restore(reseal(genuine, head + b"".join(map(_varint, forged))))
+            world.restore(reseal(genuine, head + b"".join(map(varint, forged))))
         assert world.snapshot() == before

@@ -25,7 +25,8 @@ def reseal(genuine: bytes, payload: bytes) -> bytes:
     return header + struct.pack("<I", zlib.crc32(header + payload)) + payload
 
 
-def _varint(n: int) -> bytes:
+def varint(n: int) -> bytes:
+    """``n`` as postcard writes an unsigned integer (LEB128)."""
     out = bytearray()
     while True:
         byte, n = n & 0x7F, n >> 7
@@ -35,11 +36,11 @@ def _varint(n: int) -> bytes:
 
 
 def _floats(array: np.ndarray, fmt: str) -> bytes:
-    return _varint(array.size) + b"".join(struct.pack(fmt, v) for v in array.ravel())
+    return varint(array.size) + b"".join(struct.pack(fmt, v) for v in array.ravel())
 
 
 def _bools(array: np.ndarray) -> bytes:
-    return _varint(array.size) + bytes(int(v) for v in array.ravel())
+    return varint(array.size) + bytes(int(v) for v in array.ravel())
 
 
 def batch_buffers(batch, **replace: np.ndarray) -> bytes:
