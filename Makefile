@@ -35,11 +35,17 @@ $(DEPS_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet --upgrade pip "maturin>=1.9,<2"
 	touch $@
 
-# The extension, built in release and installed (editable) into the virtualenv together with
+# The cargo profile of the extension and the wheel: release (fat LTO) for users, benches and
+# published wheels. `make test` exports test-release (release code generation without the fat-LTO
+# link, the profile `rust-test` has just built the engine in; float results are the same), so its
+# extension and its wheel reuse that build instead of two more fat-LTO links.
+BUILD_PROFILE ?= release
+
+# The extension, built in $(BUILD_PROFILE) and installed (editable) into the virtualenv together with
 # the package's runtime dependencies and $(EXTRAS) from pyproject.toml; cargo keeps it incremental.
 build: $(DEPS_STAMP)
 	rm -f uav_info_env/_core.cpython-*.so  # a pre-abi3 build, which Python would load first
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras $(EXTRAS)
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --profile $(BUILD_PROFILE) --quiet --extras $(EXTRAS)
 
 # The demo installs only what it imports (the plot extra: matplotlib, plotly), not the test
 # extra's torch.
@@ -61,7 +67,7 @@ $(WHEEL_STAMP): $(DEPS_STAMP)
 
 wheel: $(WHEEL_STAMP)
 	rm -f dist/uav_info_env-*.whl
-	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/maturin build --release --quiet --zig \
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/maturin build --profile $(BUILD_PROFILE) --quiet --zig \
 		--compatibility $(WHEEL_POLICY) --out dist
 	$(VENV)/bin/auditwheel show dist/uav_info_env-*.whl
 
@@ -85,10 +91,14 @@ rust-test:
 	cargo test --workspace --profile test-release
 
 # BenchMARL's tests run in their own virtualenv (benchmarl-test), not here. Skipped browser tests
-# (no Chromium) leave a note that `test` prints last.
+# (no Chromium) leave a note that `test` prints last. pytest-xdist runs the tests on every core
+# (PYTEST_WORKERS=0 runs them in this process); tests that share a resource (the wheel's dist/)
+# carry one xdist_group and run on one worker.
 BROWSER_NOTE := $(abspath $(VENV))/browser-tests-skipped.txt
+PYTEST_WORKERS ?= auto
 py-test: build
-	UAV_INFO_ENV_BROWSER_NOTE=$(BROWSER_NOTE) $(PY) -m pytest --ignore=tests/benchmarl_venv
+	UAV_INFO_ENV_BROWSER_NOTE=$(BROWSER_NOTE) $(PY) -m pytest -n $(PYTEST_WORKERS) --dist loadgroup \
+		--ignore=tests/benchmarl_venv
 
 # The site, with the example episode's video, frame and embedded 3-D replay generated into
 # docs/generated/ first.
@@ -103,6 +113,7 @@ lint: build
 	$(VENV)/bin/ruff format --check .
 	$(PY) -m mypy.stubtest uav_info_env._core
 
+test: export BUILD_PROFILE = test-release
 test: rust-test lint py-test docs benchmarl-test
 	@if [ -f $(BROWSER_NOTE) ]; then echo; cat $(BROWSER_NOTE); fi
 

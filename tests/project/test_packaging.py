@@ -23,6 +23,9 @@ else:
     tomllib = pytest.importorskip("tomli")
 
 ROOT = Path(__file__).resolve().parents[2]
+# make wheel rewrites dist/: under pytest-xdist these tests run on one worker (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("wheel")
+
 VERSION = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
 
 

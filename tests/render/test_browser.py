@@ -52,6 +52,7 @@ const t = gd._transitionData, slider = document.querySelector('g.slider-group').
 return {active: gd._fullLayout.sliders[0].active, dragging: slider._dragging, animating: !!t._animationRaf,
         queued: t._frameQueue ? t._frameQueue.length : null, frame: t._currentFrame ? t._currentFrame.name : null};
 """
+SLIDER_DRAGGING = "return document.querySelector('g.slider-group').__data__._dragging"
 SLIDER_ACTIVE = "return document.querySelector('.plotly-graph-div')._fullLayout.sliders[0].active"
 VISIBLE = """
 const gd = document.querySelector('.plotly-graph-div');
@@ -122,6 +123,22 @@ def click(session, element, x_fraction: float = 0.5) -> None:
     chain.click_and_hold().pause(0.1).release().perform()
 
 
+def click_slider(session, rail, x_fraction: float) -> None:
+    """`click` on the slider's rail, then the slider let go. On a heavily loaded machine
+    (load average above 20 on 2 cores) plotly's slider can still miss the release and stay in
+    its dragging state; a user then clicks again, and so does this, at the same place."""
+    from selenium.common.exceptions import TimeoutException
+
+    for _ in range(3):
+        click(session, rail, x_fraction)
+        try:
+            wait_until(session, lambda: not session.execute_script(SLIDER_DRAGGING), timeout=10)
+            return
+        except TimeoutException:
+            continue
+    wait_until(session, lambda: not session.execute_script(SLIDER_DRAGGING))
+
+
 def wait_until(session, predicate, timeout: float = 60.0):
     """``predicate()`` once truthy; a timeout's message says where the replay stands then."""
     from selenium.common.exceptions import TimeoutException
@@ -154,7 +171,7 @@ def test_replay_controls_work_when_clicked(tmp_path):
         assert console_errors(session) == []
 
         # The slider: a click a third of the way along its rail goes to the step there.
-        click(session, wait_for(session, "return document.querySelector('.slider-rail-touch-rect')"), 1 / 3)
+        click_slider(session, wait_for(session, "return document.querySelector('.slider-rail-touch-rect')"), 1 / 3)
         step = wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) or None)
         assert abs(step - STEPS / 3) <= 1.5, step
         uavs_at(session, positions, step)
