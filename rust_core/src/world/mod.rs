@@ -33,6 +33,11 @@ mod records;
 mod reward;
 mod sensing;
 mod snapshot;
+mod snapshot_checks;
+#[cfg(test)]
+mod snapshot_forgery;
+mod snapshot_install;
+mod snapshot_state;
 mod state;
 mod status;
 mod stepping;
@@ -51,7 +56,8 @@ pub use motion::ObstacleMotion;
 pub use planning_view::PlanningView;
 pub use reward::step_rewards;
 pub use sensing::measurable;
-pub(crate) use snapshot::{snapshot_scenario, WorldState, WorldStateRef};
+pub(crate) use snapshot::snapshot_scenario;
+pub(crate) use snapshot_state::{WorldState, WorldStateRef};
 pub use state::World;
 
 #[cfg(test)]
