@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::field_error::at;
-use super::schema::Scenario;
+use crate::geometry::Workspace;
 use crate::Result;
 
 /// Most decision steps a message may take to arrive (`communication.latency_steps`).
@@ -132,107 +132,109 @@ impl CommunicationSpec {
             1
         }
     }
-}
 
-/// Validates `scenario.communication` (errors name `communication.<field>`).
-pub(crate) fn check_communication(scenario: &Scenario) -> Result<()> {
-    let spec = &scenario.communication;
-    let path = |field: &str| format!("communication.{field}");
-    if spec.radius.is_nan() || spec.radius <= 0.0 {
-        return Err(at(
-            path("radius"),
-            format!("must be > 0 (inf allowed), got {}", spec.radius),
-        ));
-    }
-    if !(0.0..=1.0).contains(&spec.drop_probability) {
-        return Err(at(
-            path("drop_probability"),
-            format!("must be in [0, 1], got {}", spec.drop_probability),
-        ));
-    }
-    if spec.latency_steps > MAX_LATENCY_STEPS {
-        return Err(at(
-            path("latency_steps"),
-            format!(
-                "must be at most {MAX_LATENCY_STEPS}, got {}",
-                spec.latency_steps
-            ),
-        ));
-    }
-    if !(spec.resolved_entropy.is_finite() && spec.resolved_entropy >= 0.0) {
-        return Err(at(
-            path("resolved_entropy"),
-            format!("must be finite and >= 0, got {}", spec.resolved_entropy),
-        ));
-    }
-    if let Some(station) = &spec.ground_station {
-        if let Some(k) = station.position.iter().position(|v| !v.is_finite()) {
+    /// Checks the section (errors name `communication.<field>`): a ground station inside
+    /// `workspace` (the scenario's, validated), the clock entries in flight among `num_uavs`
+    /// UAVs within their limit.
+    pub(crate) fn validate(&self, workspace: &Workspace, num_uavs: usize) -> Result<()> {
+        let spec = self;
+        let path = |field: &str| format!("communication.{field}");
+        if spec.radius.is_nan() || spec.radius <= 0.0 {
             return Err(at(
-                format!("communication.ground_station.position[{k}]"),
-                "must be finite",
+                path("radius"),
+                format!("must be > 0 (inf allowed), got {}", spec.radius),
             ));
         }
-        let ws = &scenario.workspace;
-        let inside = (0..3).all(|k| (ws.min[k]..=ws.max[k]).contains(&station.position[k]));
-        if !inside {
+        if !(0.0..=1.0).contains(&spec.drop_probability) {
             return Err(at(
-                "communication.ground_station.position",
-                format!("must lie inside the workspace, got {:?}", station.position),
+                path("drop_probability"),
+                format!("must be in [0, 1], got {}", spec.drop_probability),
             ));
         }
-        if station.radius.is_nan() || station.radius <= 0.0 {
+        if spec.latency_steps > MAX_LATENCY_STEPS {
             return Err(at(
-                "communication.ground_station.radius",
-                format!("must be > 0 (inf allowed), got {}", station.radius),
-            ));
-        }
-    }
-    if spec.mode != CommunicationMode::Range {
-        // The radio's settings mean nothing without a radio: a set one is a mistake to report.
-        let defaults = CommunicationSpec::default();
-        let radio_fields = [
-            ("radius", spec.radius != defaults.radius),
-            (
-                "line_of_sight",
-                spec.line_of_sight != defaults.line_of_sight,
-            ),
-            (
-                "drop_probability",
-                spec.drop_probability != defaults.drop_probability,
-            ),
-            (
-                "latency_steps",
-                spec.latency_steps != defaults.latency_steps,
-            ),
-            ("relay", spec.relay != defaults.relay),
-            ("ground_station", spec.ground_station.is_some()),
-        ];
-        if let Some((field, _)) = radio_fields.iter().find(|(_, set)| *set) {
-            return Err(at(
-                path(field),
+                path("latency_steps"),
                 format!(
-                    "applies to mode = \"range\" only (mode is \"{}\")",
-                    mode_name(spec.mode)
+                    "must be at most {MAX_LATENCY_STEPS}, got {}",
+                    spec.latency_steps
                 ),
             ));
         }
+        if !(spec.resolved_entropy.is_finite() && spec.resolved_entropy >= 0.0) {
+            return Err(at(
+                path("resolved_entropy"),
+                format!("must be finite and >= 0, got {}", spec.resolved_entropy),
+            ));
+        }
+        if let Some(station) = &spec.ground_station {
+            if let Some(k) = station.position.iter().position(|v| !v.is_finite()) {
+                return Err(at(
+                    format!("communication.ground_station.position[{k}]"),
+                    "must be finite",
+                ));
+            }
+            let inside = (0..3)
+                .all(|k| (workspace.min[k]..=workspace.max[k]).contains(&station.position[k]));
+            if !inside {
+                return Err(at(
+                    "communication.ground_station.position",
+                    format!("must lie inside the workspace, got {:?}", station.position),
+                ));
+            }
+            if station.radius.is_nan() || station.radius <= 0.0 {
+                return Err(at(
+                    "communication.ground_station.radius",
+                    format!("must be > 0 (inf allowed), got {}", station.radius),
+                ));
+            }
+        }
+        if spec.mode != CommunicationMode::Range {
+            // The radio's settings mean nothing without a radio: a set one is a mistake to report.
+            let defaults = CommunicationSpec::default();
+            let radio_fields = [
+                ("radius", spec.radius != defaults.radius),
+                (
+                    "line_of_sight",
+                    spec.line_of_sight != defaults.line_of_sight,
+                ),
+                (
+                    "drop_probability",
+                    spec.drop_probability != defaults.drop_probability,
+                ),
+                (
+                    "latency_steps",
+                    spec.latency_steps != defaults.latency_steps,
+                ),
+                ("relay", spec.relay != defaults.relay),
+                ("ground_station", spec.ground_station.is_some()),
+            ];
+            if let Some((field, _)) = radio_fields.iter().find(|(_, set)| *set) {
+                return Err(at(
+                    path(field),
+                    format!(
+                        "applies to mode = \"range\" only (mode is \"{}\")",
+                        mode_name(spec.mode)
+                    ),
+                ));
+            }
+        }
+        let r = num_uavs;
+        let nodes = r + usize::from(spec.ground_station.is_some());
+        let in_flight = nodes
+            .saturating_mul(spec.latency_steps as usize)
+            .saturating_mul(r);
+        if in_flight > MAX_IN_FLIGHT_CLOCK_ENTRIES {
+            return Err(at(
+                path("latency_steps"),
+                format!(
+                    "{} steps of latency among {nodes} nodes keep {in_flight} clock entries in \
+                     flight, at most {MAX_IN_FLIGHT_CLOCK_ENTRIES}",
+                    spec.latency_steps
+                ),
+            ));
+        }
+        Ok(())
     }
-    let r = scenario.uavs.len();
-    let nodes = r + usize::from(spec.ground_station.is_some());
-    let in_flight = nodes
-        .saturating_mul(spec.latency_steps as usize)
-        .saturating_mul(r);
-    if in_flight > MAX_IN_FLIGHT_CLOCK_ENTRIES {
-        return Err(at(
-            path("latency_steps"),
-            format!(
-                "{} steps of latency among {nodes} nodes keep {in_flight} clock entries in \
-                 flight, at most {MAX_IN_FLIGHT_CLOCK_ENTRIES}",
-                spec.latency_steps
-            ),
-        ));
-    }
-    Ok(())
 }
 
 fn mode_name(mode: CommunicationMode) -> &'static str {

@@ -4,9 +4,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::schema::{
-    MotionSpec, ObstacleSpec, Scenario, SensorSpec, ShapeSpec, StartRegionSpec, TargetSpec,
-    UavSpec, WorkspaceSpec,
+    MotionSpec, ObstacleSpec, Scenario, SensorSpec, ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,
 };
+use super::start_region::StartRegionSpec;
 use crate::{Error, Result};
 
 /// What to generate. All lengths in m, speeds in m/s.

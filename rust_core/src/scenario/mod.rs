@@ -45,9 +45,9 @@ pub use observation_layout::{
 };
 pub use schema::{
     FovSpec, MotionSpec, ObstacleSpec, OutsideRangeSpec, RewardSpec, Scenario, SensorSpec,
-    ShapeSpec, StartRegionSpec, TargetSpec, UavSpec, WorkspaceSpec,
+    ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,
 };
-pub use start_region::{START_ATTEMPTS, START_CLEARANCE};
+pub use start_region::{StartRegionSpec, START_ATTEMPTS, START_CLEARANCE};
 pub use strict::{from_value, MAX_NESTING};
 pub(crate) use validate::{compile, Compiled};
 

@@ -6,9 +6,9 @@ use crate::flight::{
 };
 use crate::planner::PlannerParams;
 
-pub use super::budget::BudgetSpec;
-pub use super::communication::CommunicationSpec;
-pub use super::start_region::StartRegionSpec;
+use super::budget::BudgetSpec;
+use super::communication::CommunicationSpec;
+use super::start_region::StartRegionSpec;
 
 /// A complete world description. Every field has a default except `uavs` (at least one UAV is
 /// required); units are SI, angles in radians.

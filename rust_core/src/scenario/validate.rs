@@ -47,7 +47,9 @@ pub(crate) fn compile(scenario: &Scenario) -> Result<Compiled> {
         .validate()
         .map_err(|e| under("observation", e))?;
     scenario.planner.validate("planner")?;
-    super::communication::check_communication(scenario)?;
+    scenario
+        .communication
+        .validate(&workspace, scenario.uavs.len())?;
 
     if scenario.uavs.is_empty() {
         return Err(at("uavs", "at least one UAV is required"));
