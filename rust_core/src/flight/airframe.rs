@@ -2,6 +2,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::dynamics_mode::DynamicsMode;
 use crate::{Error, Result};
 
 /// Standard gravity (m/s²), the default of [`AirframeParams::gravity`].
@@ -234,16 +235,16 @@ impl AirframeParams {
     /// of √position_gain, velocity_gain, √attitude_gain, rate_gain and the smoother bandwidths;
     /// in `Kinematic` mode the largest smoother bandwidth (the waypoint laws). `physics_dt` times
     /// it is bounded by [`MAX_RATE_TIMES_DT`](crate::flight::MAX_RATE_TIMES_DT).
-    pub fn fastest_rate(&self, mode: crate::flight::DynamicsMode) -> f64 {
+    pub fn fastest_rate(&self, mode: DynamicsMode) -> f64 {
         let c = &self.controller;
         let smoothers = c.smoother_bandwidth.max(c.yaw_smoother_bandwidth);
         match mode {
-            crate::flight::DynamicsMode::Full => smoothers
+            DynamicsMode::Full => smoothers
                 .max(c.position_gain.sqrt())
                 .max(c.velocity_gain)
                 .max(c.attitude_gain.sqrt())
                 .max(c.rate_gain),
-            crate::flight::DynamicsMode::Kinematic => smoothers,
+            DynamicsMode::Kinematic => smoothers,
         }
     }
 

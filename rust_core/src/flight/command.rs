@@ -60,30 +60,6 @@ impl FromStr for CommandKind {
     }
 }
 
-/// Which model advances a vehicle (docs/environments.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DynamicsMode {
-    /// Reference smoother + geometric controller + the rigid body of eq. (1).
-    Full,
-    /// The planning model of eq. (2), a double integrator on q = [x, y, z, θ].
-    Kinematic,
-}
-
-impl FromStr for DynamicsMode {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "full" => Ok(DynamicsMode::Full),
-            "kinematic" => Ok(DynamicsMode::Kinematic),
-            _ => Err(Error::param(
-                "dynamics_mode",
-                format!("unknown dynamics mode {s:?}; expected \"full\" or \"kinematic\""),
-            )),
-        }
-    }
-}
-
 /// A command in physical units; held by the vehicle until the next one is set.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Command {
@@ -395,6 +371,7 @@ mod tests {
         assert_eq!(limits.normalized_from_command(&too_fast)[0], 1.0);
     }
     use super::*;
+    use crate::flight::DynamicsMode;
     use proptest::prelude::*;
 
     #[test]

@@ -84,6 +84,9 @@ struct Discretised<const N: usize> {
 /// For a position step Δ the smoothed reference peaks at |v| ≈ 0.224 ω Δ and |a| ≈ 0.13 ω² Δ,
 /// and settles to 2 % of Δ after ≈ 8.4/ω. Ramps are followed with a lag of 4/ω (position),
 /// 3/ω (velocity) and 2/ω (acceleration) seconds.
+///
+/// This type holds the discretised filters only; the chains they advance are a
+/// [`SmootherState`] its owner keeps (a vehicle, in its [`VehicleMotion`](super::VehicleMotion)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReferenceSmoother {
     position_mode: Discretised<4>,
@@ -92,6 +95,12 @@ pub struct ReferenceSmoother {
     yaw_angle_mode: Discretised<2>,
     yaw_rate_mode: Discretised<2>,
     yaw_accel_mode: Discretised<2>,
+}
+
+/// The evolving part of a [`ReferenceSmoother`]: its filter chains and last outputs (the filters
+/// themselves follow from the airframe, so a vehicle's snapshot keeps this part only).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SmootherState {
     /// Per axis `[p, v, a, j]`.
     chains: [Vector4<f64>; 3],
     /// `[θ, θ']`.
@@ -101,16 +110,37 @@ pub struct ReferenceSmoother {
     yaw_accel: f64,
 }
 
-/// The evolving part of a [`ReferenceSmoother`]: its filter chains and last outputs.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SmootherState {
-    chains: [Vector4<f64>; 3],
-    yaw_chain: Vector2<f64>,
-    snap: Vector3<f64>,
-    yaw_accel: f64,
-}
-
 impl SmootherState {
+    /// The filters at `position`, `velocity`, heading `yaw` (unwrapped) and yaw rate, with zero
+    /// acceleration and jerk.
+    pub fn new(position: Vector3<f64>, velocity: Vector3<f64>, yaw: f64, yaw_rate: f64) -> Self {
+        SmootherState {
+            chains: std::array::from_fn(|axis| {
+                Vector4::new(position[axis], velocity[axis], 0.0, 0.0)
+            }),
+            yaw_chain: Vector2::new(yaw, yaw_rate),
+            snap: Vector3::zeros(),
+            yaw_accel: 0.0,
+        }
+    }
+
+    /// The current smoothed reference (snap and yaw acceleration are those of the last
+    /// target given to [`ReferenceSmoother::advance`] or [`aim`](ReferenceSmoother::aim)).
+    pub fn reference(&self) -> Reference {
+        let component =
+            |k: usize| Vector3::new(self.chains[0][k], self.chains[1][k], self.chains[2][k]);
+        Reference {
+            position: component(0),
+            velocity: component(1),
+            acceleration: component(2),
+            jerk: component(3),
+            snap: self.snap,
+            yaw: self.yaw_chain[0],
+            yaw_rate: self.yaw_chain[1],
+            yaw_accel: self.yaw_accel,
+        }
+    }
+
     /// Every number of the state (for finiteness checks).
     pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
         self.chains
@@ -187,87 +217,31 @@ impl ReferenceSmoother {
             yaw_angle_mode,
             yaw_rate_mode,
             yaw_accel_mode,
-            chains: [Vector4::zeros(); 3],
-            yaw_chain: Vector2::zeros(),
-            snap: Vector3::zeros(),
-            yaw_accel: 0.0,
         }
     }
 
-    /// Restarts the filters at `position`, `velocity`, heading `yaw` (unwrapped) and yaw rate,
-    /// with zero acceleration and jerk.
-    pub fn reset(
-        &mut self,
-        position: Vector3<f64>,
-        velocity: Vector3<f64>,
-        yaw: f64,
-        yaw_rate: f64,
-    ) {
-        for axis in 0..3 {
-            self.chains[axis] = Vector4::new(position[axis], velocity[axis], 0.0, 0.0);
-        }
-        self.yaw_chain = Vector2::new(yaw, yaw_rate);
-        self.snap = Vector3::zeros();
-        self.yaw_accel = 0.0;
-    }
-
-    /// The filters' state (what a snapshot keeps; the discretisations follow from the airframe).
-    pub fn chain_state(&self) -> SmootherState {
-        SmootherState {
-            chains: self.chains,
-            yaw_chain: self.yaw_chain,
-            snap: self.snap,
-            yaw_accel: self.yaw_accel,
-        }
-    }
-
-    /// Puts the filters in `state` (from [`chain_state`](Self::chain_state)).
-    pub fn set_chain_state(&mut self, state: &SmootherState) {
-        self.chains = state.chains;
-        self.yaw_chain = state.yaw_chain;
-        self.snap = state.snap;
-        self.yaw_accel = state.yaw_accel;
-    }
-
-    /// The current smoothed reference (snap and yaw acceleration are those of the last
-    /// target given to [`advance`](Self::advance)).
-    pub fn reference(&self) -> Reference {
-        let component =
-            |k: usize| Vector3::new(self.chains[0][k], self.chains[1][k], self.chains[2][k]);
-        Reference {
-            position: component(0),
-            velocity: component(1),
-            acceleration: component(2),
-            jerk: component(3),
-            snap: self.snap,
-            yaw: self.yaw_chain[0],
-            yaw_rate: self.yaw_chain[1],
-            yaw_accel: self.yaw_accel,
-        }
-    }
-
-    /// Sets the highest derivatives for `target` at the current state (so that
-    /// [`reference`](Self::reference) reports the snap the filter is about to apply).
-    pub fn aim(&mut self, target: &SmootherTarget) {
+    /// Sets `state`'s highest derivatives for `target` at its current chains (so that
+    /// [`SmootherState::reference`] reports the snap the filter is about to apply).
+    pub fn aim(&self, state: &mut SmootherState, target: &SmootherTarget) {
         let (mode, yaw_mode, r, r_yaw) = self.modes(target);
         let snap = Vector3::from_fn(|axis, _| {
-            mode.last_row.dot(&self.chains[axis]) + mode.last_input * r[axis]
+            mode.last_row.dot(&state.chains[axis]) + mode.last_input * r[axis]
         });
-        let yaw_accel = yaw_mode.last_row.dot(&self.yaw_chain) + yaw_mode.last_input * r_yaw;
-        self.snap = snap;
-        self.yaw_accel = yaw_accel;
+        let yaw_accel = yaw_mode.last_row.dot(&state.yaw_chain) + yaw_mode.last_input * r_yaw;
+        state.snap = snap;
+        state.yaw_accel = yaw_accel;
     }
 
-    /// Advances the filters by one `dt` towards `target` (held over the step, exact solution).
-    pub fn advance(&mut self, target: &SmootherTarget) {
+    /// Advances `state` by one `dt` towards `target` (held over the step, exact solution).
+    pub fn advance(&self, state: &mut SmootherState, target: &SmootherTarget) {
         let (mode, yaw_mode, r, r_yaw) = self.modes(target);
         let (transition, input) = (mode.transition, mode.input);
         let (yaw_transition, yaw_input) = (yaw_mode.transition, yaw_mode.input);
         for axis in 0..3 {
-            self.chains[axis] = transition * self.chains[axis] + input * r[axis];
+            state.chains[axis] = transition * state.chains[axis] + input * r[axis];
         }
-        self.yaw_chain = yaw_transition * self.yaw_chain + yaw_input * r_yaw;
-        self.aim(target);
+        state.yaw_chain = yaw_transition * state.yaw_chain + yaw_input * r_yaw;
+        self.aim(state, target);
     }
 
     fn modes(
@@ -308,16 +282,16 @@ mod tests {
     #[test]
     fn position_step_follows_the_closed_form_and_never_overshoots() {
         let (w, dt) = (4.0, 0.002);
-        let mut smoother = ReferenceSmoother::new(w, 4.0, dt);
-        smoother.reset(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0);
+        let smoother = ReferenceSmoother::new(w, 4.0, dt);
+        let mut state = SmootherState::new(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0);
         let target = SmootherTarget::Position {
             position: Vector3::new(1.0, -2.0, 0.5),
             yaw: 0.0,
         };
         for k in 1..=2000 {
-            smoother.advance(&target);
+            smoother.advance(&mut state, &target);
             let t = k as f64 * dt;
-            let p = smoother.reference().position;
+            let p = state.reference().position;
             assert!((p.x - step_response(w, t)).abs() < 1e-10, "t = {t}");
             assert!((p.y + 2.0 * step_response(w, t)).abs() < 1e-10);
             assert!(p.x <= 1.0 + 1e-12);
@@ -326,16 +300,16 @@ mod tests {
 
     #[test]
     fn velocity_mode_converges_to_the_commanded_rate() {
-        let mut smoother = ReferenceSmoother::new(4.0, 4.0, 0.002);
-        smoother.reset(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0);
+        let smoother = ReferenceSmoother::new(4.0, 4.0, 0.002);
+        let mut state = SmootherState::new(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0);
         let target = SmootherTarget::Velocity {
             velocity: Vector3::new(1.0, 0.0, -0.5),
             yaw_rate: 0.3,
         };
         for _ in 0..5000 {
-            smoother.advance(&target);
+            smoother.advance(&mut state, &target);
         }
-        let r = smoother.reference();
+        let r = state.reference();
         assert!((r.velocity - Vector3::new(1.0, 0.0, -0.5)).norm() < 1e-9);
         assert!((r.yaw_rate - 0.3).abs() < 1e-9);
         assert!(r.acceleration.norm() < 1e-9 && r.snap.norm() < 1e-8);
@@ -343,16 +317,16 @@ mod tests {
 
     #[test]
     fn acceleration_mode_settles_on_the_commanded_acceleration() {
-        let mut smoother = ReferenceSmoother::new(4.0, 4.0, 0.002);
-        smoother.reset(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0);
+        let smoother = ReferenceSmoother::new(4.0, 4.0, 0.002);
+        let mut state = SmootherState::new(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0);
         let target = SmootherTarget::Acceleration {
             acceleration: Vector3::new(0.5, 0.0, 0.0),
             yaw_accel: 0.2,
         };
         for _ in 0..5000 {
-            smoother.advance(&target);
+            smoother.advance(&mut state, &target);
         }
-        let r = smoother.reference();
+        let r = state.reference();
         assert!((r.acceleration.x - 0.5).abs() < 1e-12);
         // θ'' applied directly: θ' = 0.2 t and θ = 0.1 t² after t = 10 s.
         assert!((r.yaw_rate - 2.0).abs() < 1e-11);

@@ -1,20 +1,19 @@
 //! One UAV: the command it holds and what it reports (docs/task.md, docs/environments.md); its
-//! integration is in `vehicle/substep.rs`, its evolving state in `vehicle/motion.rs`.
+//! integration is in `vehicle/substep.rs`, its evolving state a [`VehicleMotion`] it owns.
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::airframe::AirframeParams;
-use super::command::{Command, CommandKind, CommandLimits, DynamicsMode};
+use super::command::{Command, CommandKind, CommandLimits};
+use super::dynamics_mode::DynamicsMode;
 use super::geometric_controller::{GeometricController, ThrustTorque};
-use super::reference_smoother::{Reference, ReferenceSmoother, SmootherTarget};
+use super::reference_smoother::{Reference, ReferenceSmoother, SmootherState, SmootherTarget};
 use super::rigid_body::{wrap_angle, RigidBody, VehicleState};
 use super::vehicle_limits::{check_actuator_limits, check_physics_dt};
+use super::vehicle_motion::VehicleMotion;
 use crate::{Error, Result};
 
-// The motion snapshot and the sub-step integration read the vehicle's private fields.
-mod motion;
+// The sub-step integration reads the vehicle's private fields.
 mod substep;
-
-pub use motion::VehicleMotion;
 
 /// Default physics sub-step (s): 200 Hz, the scenarios' default too (PyFlyt runs 240 Hz, gym-pybullet-drones
 /// 240 Hz); every flight test bound holds at it. The Crazyflie's own attitude loop runs at 500 Hz:
@@ -50,20 +49,7 @@ pub struct Vehicle {
     body: RigidBody,
     controller: GeometricController,
     smoother: ReferenceSmoother,
-    /// Full mode: the rigid body's state.
-    state: VehicleState,
-    /// Kinematic mode: q and q' (θ unwrapped).
-    configuration: [f64; 4],
-    configuration_rate: [f64; 4],
-    /// The command in force, clamped to the limits.
-    command: Command,
-    /// Full mode: the smoother's target for the command in force; `None` for thrust_torque.
-    target: Option<SmootherTarget>,
-    /// Kinematic mode, waypoint commands: the goal configuration (θ unwrapped).
-    goal: [f64; 4],
-    last_applied: ThrustTorque,
-    /// Set when a sub-step diverged (see [`diverged`](Self::diverged)); cleared by a reset.
-    diverged: bool,
+    motion: VehicleMotion,
 }
 
 impl Vehicle {
@@ -89,21 +75,24 @@ impl Vehicle {
                 c.yaw_smoother_bandwidth,
                 physics_dt,
             ),
-            state: VehicleState::at_rest(Vector3::zeros(), 0.0),
-            configuration: [0.0; 4],
-            configuration_rate: [0.0; 4],
-            command: Command::zero(CommandKind::Waypoint),
-            target: None,
-            goal: [0.0; 4],
-            last_applied: ThrustTorque {
-                thrust: 0.0,
-                torque: Vector3::zeros(),
+            motion: VehicleMotion {
+                state: VehicleState::at_rest(Vector3::zeros(), 0.0),
+                configuration: [0.0; 4],
+                configuration_rate: [0.0; 4],
+                command: Command::zero(CommandKind::Waypoint),
+                target: None,
+                goal: [0.0; 4],
+                last_applied: ThrustTorque {
+                    thrust: 0.0,
+                    torque: Vector3::zeros(),
+                },
+                smoother: SmootherState::new(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0),
+                diverged: false,
             },
             params,
             limits,
             mode,
             physics_dt,
-            diverged: false,
         };
         vehicle.reset(Vector3::zeros(), 0.0);
         Ok(vehicle)
@@ -113,13 +102,13 @@ impl Vehicle {
     /// Kinematic mode), holding that pose.
     pub fn reset(&mut self, position: Vector3<f64>, yaw: f64) {
         let yaw = wrap_angle(yaw);
-        self.diverged = false;
-        self.state = VehicleState::at_rest(position, yaw);
-        self.configuration = [position.x, position.y, position.z, yaw];
-        self.configuration_rate = [0.0; 4];
-        self.smoother.reset(position, Vector3::zeros(), yaw, 0.0);
-        self.target = None;
-        self.last_applied = ThrustTorque {
+        self.motion.diverged = false;
+        self.motion.state = VehicleState::at_rest(position, yaw);
+        self.motion.configuration = [position.x, position.y, position.z, yaw];
+        self.motion.configuration_rate = [0.0; 4];
+        self.motion.smoother = SmootherState::new(position, Vector3::zeros(), yaw, 0.0);
+        self.motion.target = None;
+        self.motion.last_applied = ThrustTorque {
             thrust: self.params.hover_thrust(),
             torque: Vector3::zeros(),
         };
@@ -147,12 +136,12 @@ impl Vehicle {
         if !q.w.is_finite() {
             return Err(Error::param("state.attitude", "must be finite"));
         }
-        self.diverged = false;
-        self.state = state;
+        self.motion.diverged = false;
+        self.motion.state = state;
         let (p, v) = (state.position, state.velocity);
-        self.configuration = [p.x, p.y, p.z, state.yaw()];
-        self.configuration_rate = [v.x, v.y, v.z, state.body_rate.z];
-        self.target = None;
+        self.motion.configuration = [p.x, p.y, p.z, state.yaw()];
+        self.motion.configuration_rate = [v.x, v.y, v.z, state.body_rate.z];
+        self.motion.target = None;
         self.set_command(Command::zero(CommandKind::Waypoint))
     }
 
@@ -170,13 +159,13 @@ impl Vehicle {
             ));
         }
         let command = self.limits.clamp(command);
-        self.command = command;
+        self.motion.command = command;
         match self.mode {
             DynamicsMode::Full => self.set_full_target(&command),
             DynamicsMode::Kinematic => {
                 if let Command::Waypoint { offset, yaw_offset } = command {
-                    let q = &self.configuration;
-                    self.goal = [
+                    let q = &self.motion.configuration;
+                    self.motion.goal = [
                         q[0] + offset.x,
                         q[1] + offset.y,
                         q[2] + offset.z,
@@ -190,25 +179,22 @@ impl Vehicle {
 
     fn set_full_target(&mut self, command: &Command) {
         if command.kind() == CommandKind::ThrustTorque {
-            self.target = None;
+            self.motion.target = None;
             return;
         }
-        if self.target.is_none() {
+        if self.motion.target.is_none() {
             // Engaging the controller (after reset or raw thrust/torque): start the reference
             // where the vehicle is, so that nothing jumps.
-            self.smoother.reset(
-                self.state.position,
-                self.state.velocity,
-                self.state.yaw(),
-                self.state.yaw_rate(),
-            );
+            let s = &self.motion.state;
+            self.motion.smoother =
+                SmootherState::new(s.position, s.velocity, s.yaw(), s.yaw_rate());
         }
         let target = match *command {
             Command::Waypoint { offset, yaw_offset } => {
-                let reference_yaw = self.smoother.reference().yaw;
-                let goal_yaw = wrap_angle(self.state.yaw() + yaw_offset);
+                let reference_yaw = self.motion.smoother.reference().yaw;
+                let goal_yaw = wrap_angle(self.motion.state.yaw() + yaw_offset);
                 SmootherTarget::Position {
-                    position: self.state.position + offset,
+                    position: self.motion.state.position + offset,
                     yaw: reference_yaw + wrap_angle(goal_yaw - reference_yaw),
                 }
             }
@@ -222,15 +208,15 @@ impl Vehicle {
             },
             Command::ThrustTorque { .. } => unreachable!("handled above"),
         };
-        self.target = Some(target);
-        self.smoother.aim(&target);
+        self.motion.target = Some(target);
+        self.smoother.aim(&mut self.motion.smoother, &target);
     }
 
     /// The accel command's smoother target: the commanded acceleration, reduced near the speed
     /// limits so that the reference's speed settles at `max_speed` (`max_yaw_rate`):
     /// `clamp(u, −ω (v_max + v_r), ω (v_max − v_r))` per component.
     fn governed_acceleration(&self, accel: &Vector3<f64>, yaw_accel: f64) -> SmootherTarget {
-        let reference = self.smoother.reference();
+        let reference = self.motion.smoother.reference();
         let c = &self.params.controller;
         let (w, v_max) = (c.smoother_bandwidth, self.limits.max_speed);
         let acceleration = Vector3::from_fn(|i, _| {
@@ -253,9 +239,9 @@ impl Vehicle {
     /// level with heading θ and the body rate is `[0, 0, θ']`.
     pub fn state(&self) -> VehicleState {
         match self.mode {
-            DynamicsMode::Full => self.state,
+            DynamicsMode::Full => self.motion.state,
             DynamicsMode::Kinematic => {
-                let (q, r) = (&self.configuration, &self.configuration_rate);
+                let (q, r) = (&self.motion.configuration, &self.motion.configuration_rate);
                 VehicleState {
                     position: Vector3::new(q[0], q[1], q[2]),
                     velocity: Vector3::new(r[0], r[1], r[2]),
@@ -269,9 +255,9 @@ impl Vehicle {
     /// World-frame velocity, m/s (the same as `state().velocity`, without building the state).
     pub fn velocity(&self) -> Vector3<f64> {
         match self.mode {
-            DynamicsMode::Full => self.state.velocity,
+            DynamicsMode::Full => self.motion.state.velocity,
             DynamicsMode::Kinematic => {
-                let r = &self.configuration_rate;
+                let r = &self.motion.configuration_rate;
                 Vector3::new(r[0], r[1], r[2])
             }
         }
@@ -281,11 +267,11 @@ impl Vehicle {
     pub fn configuration(&self) -> [f64; 4] {
         match self.mode {
             DynamicsMode::Full => {
-                let p = &self.state.position;
-                [p.x, p.y, p.z, self.state.yaw()]
+                let p = &self.motion.state.position;
+                [p.x, p.y, p.z, self.motion.state.yaw()]
             }
             DynamicsMode::Kinematic => {
-                let q = &self.configuration;
+                let q = &self.motion.configuration;
                 [q[0], q[1], q[2], wrap_angle(q[3])]
             }
         }
@@ -295,31 +281,34 @@ impl Vehicle {
     pub fn configuration_rate(&self) -> [f64; 4] {
         match self.mode {
             DynamicsMode::Full => {
-                let v = &self.state.velocity;
-                [v.x, v.y, v.z, self.state.yaw_rate()]
+                let v = &self.motion.state.velocity;
+                [v.x, v.y, v.z, self.motion.state.yaw_rate()]
             }
-            DynamicsMode::Kinematic => self.configuration_rate,
+            DynamicsMode::Kinematic => self.motion.configuration_rate,
         }
     }
 
     /// The smoothed reference the controller is tracking (Full mode, tracked commands only).
     pub fn reference(&self) -> Option<Reference> {
-        match (self.mode, self.target) {
-            (DynamicsMode::Full, Some(_)) => Some(self.smoother.reference()),
+        match (self.mode, self.motion.target) {
+            (DynamicsMode::Full, Some(_)) => Some(self.motion.smoother.reference()),
             _ => None,
         }
     }
 
     /// The command in force (after clamping to the limits).
     pub fn command(&self) -> Command {
-        self.command
+        self.motion.command
     }
 
     /// The thrust (N) and torque (N·m) applied during the last sub-step, without noise. Full
     /// mode: the controller's saturated output (or the raw command). Kinematic mode: what a
     /// quadrotor would need for eq. (2)'s u, `M ‖u_xyz + g e3‖` and `[0, 0, Jzz u_θ]`.
     pub fn last_thrust_torque(&self) -> (f64, Vector3<f64>) {
-        (self.last_applied.thrust, self.last_applied.torque)
+        (
+            self.motion.last_applied.thrust,
+            self.motion.last_applied.torque,
+        )
     }
 
     /// The physics sub-step (s).
@@ -340,5 +329,19 @@ impl Vehicle {
     /// The dynamics mode.
     pub fn mode(&self) -> DynamicsMode {
         self.mode
+    }
+
+    /// The vehicle's evolving state (see [`VehicleMotion`]).
+    pub fn motion(&self) -> VehicleMotion {
+        self.motion.clone()
+    }
+
+    /// Continues from `motion` (from [`motion`](Self::motion) of a vehicle of the same build):
+    /// bit-identically the vehicle it was taken from. Errors, with nothing changed:
+    /// [`Error::Snapshot`] for a non-finite number or a command this vehicle's mode cannot hold.
+    pub fn set_motion(&mut self, motion: &VehicleMotion) -> Result<()> {
+        motion.check_restorable(self.mode)?;
+        self.motion = motion.clone();
+        Ok(())
     }
 }

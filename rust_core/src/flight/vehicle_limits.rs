@@ -1,7 +1,8 @@
 //! The bounds a vehicle's settings and state must keep: the physics step for the airframe, the
 //! actuator limits, and the divergence bounds.
 use super::airframe::AirframeParams;
-use super::command::{CommandLimits, DynamicsMode};
+use super::command::CommandLimits;
+use super::dynamics_mode::DynamicsMode;
 use crate::{Error, Result};
 
 /// Largest physics sub-step accepted, s.

@@ -24,27 +24,27 @@ impl Vehicle {
     /// [`diverged`](Self::diverged) is set (the world then disables the UAV with its own
     /// collision kind). A diverged vehicle no longer moves until it is reset.
     pub fn substep<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        if self.diverged {
+        if self.motion.diverged {
             return;
         }
-        let (state, configuration) = (self.state, self.configuration);
+        let (state, configuration) = (self.motion.state, self.motion.configuration);
         match self.mode {
             DynamicsMode::Full => self.substep_full(rng),
             DynamicsMode::Kinematic => self.substep_kinematic(rng),
         }
         if !self.is_sound() {
-            self.state = VehicleState {
+            self.motion.state = VehicleState {
                 velocity: Vector3::zeros(),
                 body_rate: Vector3::zeros(),
                 ..state
             };
-            self.configuration = configuration;
-            self.configuration_rate = [0.0; 4];
-            self.last_applied = ThrustTorque {
+            self.motion.configuration = configuration;
+            self.motion.configuration_rate = [0.0; 4];
+            self.motion.last_applied = ThrustTorque {
                 thrust: 0.0,
                 torque: Vector3::zeros(),
             };
-            self.diverged = true;
+            self.motion.diverged = true;
         }
     }
 
@@ -52,7 +52,7 @@ impl Vehicle {
     fn is_sound(&self) -> bool {
         let (position, velocity) = match self.mode {
             DynamicsMode::Full => {
-                let s = &self.state;
+                let s = &self.motion.state;
                 let q = s.attitude.quaternion();
                 if !(s.body_rate.iter().all(|x| x.is_finite())
                     && q.coords.iter().all(|x| x.is_finite()))
@@ -62,7 +62,7 @@ impl Vehicle {
                 (s.position, s.velocity)
             }
             DynamicsMode::Kinematic => {
-                let (q, r) = (&self.configuration, &self.configuration_rate);
+                let (q, r) = (&self.motion.configuration, &self.motion.configuration_rate);
                 if !(q[3].is_finite() && r[3].is_finite()) {
                     return false;
                 }
@@ -72,7 +72,10 @@ impl Vehicle {
                 )
             }
         };
-        let (thrust, torque) = (self.last_applied.thrust, self.last_applied.torque);
+        let (thrust, torque) = (
+            self.motion.last_applied.thrust,
+            self.motion.last_applied.torque,
+        );
         position
             .iter()
             .chain(velocity.iter())
@@ -85,24 +88,24 @@ impl Vehicle {
 
     /// Whether a sub-step diverged since the last reset (see [`substep`](Self::substep)).
     pub fn diverged(&self) -> bool {
-        self.diverged
+        self.motion.diverged
     }
 
     fn substep_full<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        let applied = match (self.target, self.command) {
+        let applied = match (self.motion.target, self.motion.command) {
             (Some(target), command) => {
                 let target = match command {
                     Command::Accel { accel, yaw_accel } => {
                         let governed = self.governed_acceleration(&accel, yaw_accel);
-                        self.smoother.aim(&governed);
+                        self.smoother.aim(&mut self.motion.smoother, &governed);
                         governed
                     }
                     _ => target,
                 };
                 let out = self
                     .controller
-                    .control(&self.state, &self.smoother.reference());
-                self.smoother.advance(&target);
+                    .control(&self.motion.state, &self.motion.smoother.reference());
+                self.smoother.advance(&mut self.motion.smoother, &target);
                 out
             }
             (None, Command::ThrustTorque { thrust, torque }) => ThrustTorque { thrust, torque },
@@ -117,25 +120,25 @@ impl Vehicle {
         if noise.torque_std > 0.0 {
             torque += Vector3::from_fn(|_, _| standard_normal(rng)) * noise.torque_std;
         }
-        self.state = self.body.step(
-            &self.state,
+        self.motion.state = self.body.step(
+            &self.motion.state,
             applied.thrust,
             &torque,
             &force_noise,
             self.physics_dt,
         );
-        let rate = self.state.body_rate.norm();
+        let rate = self.motion.state.body_rate.norm();
         if rate > self.params.max_body_rate {
-            self.state.body_rate *= self.params.max_body_rate / rate;
+            self.motion.state.body_rate *= self.params.max_body_rate / rate;
         }
-        self.last_applied = applied;
+        self.motion.last_applied = applied;
     }
 
     fn substep_kinematic<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         let dt = self.physics_dt;
-        let (q, rate) = (self.configuration, self.configuration_rate);
+        let (q, rate) = (self.motion.configuration, self.motion.configuration_rate);
         let c = &self.params.controller;
-        let mut u = match self.command {
+        let mut u = match self.motion.command {
             Command::Accel { accel, yaw_accel } => [accel.x, accel.y, accel.z, yaw_accel],
             Command::Velocity { velocity, yaw_rate } => {
                 let wanted = [velocity.x, velocity.y, velocity.z, yaw_rate];
@@ -147,7 +150,7 @@ impl Vehicle {
                 } else {
                     c.yaw_smoother_bandwidth
                 };
-                w * w * (self.goal[i] - q[i]) - 2.0 * w * rate[i]
+                w * w * (self.motion.goal[i] - q[i]) - 2.0 * w * rate[i]
             }),
             Command::ThrustTorque { .. } => unreachable!("rejected by set_command"),
         };
@@ -182,14 +185,14 @@ impl Vehicle {
         // goal moves by the same whole turns so that the waypoint law is unchanged.
         let wrapped = wrap_angle(next_q[3]);
         if wrapped.is_finite() {
-            self.goal[3] += wrapped - next_q[3];
+            self.motion.goal[3] += wrapped - next_q[3];
             next_q[3] = wrapped;
         }
-        self.configuration = next_q;
-        self.configuration_rate = next_rate;
+        self.motion.configuration = next_q;
+        self.motion.configuration_rate = next_rate;
         let p = &self.params;
         let thrust_vector = Vector3::new(u[0], u[1], u[2] + p.gravity) * p.mass;
-        self.last_applied = ThrustTorque {
+        self.motion.last_applied = ThrustTorque {
             thrust: thrust_vector.norm(),
             torque: Vector3::new(0.0, 0.0, p.inertia[2] * u[3]),
         };
