@@ -89,7 +89,8 @@ from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, I
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.envs.env_args import ACTION_KINDS, resolve_env_args
 from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, read_env_options, record_env_options
-from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
+from uav_info_env.train.entity_layout import EntityLayout
+from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor
 from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
 from uav_info_env.train.sb3 import LivePPO, PPOPolicy, UavSb3VecEnv, UpdateThreads
 from uav_info_env.train.sb3_mixture import MixtureVecEnv

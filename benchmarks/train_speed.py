@@ -56,7 +56,8 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.logger import Logger
 
 from uav_info_env.cli import HelpFormatter
-from uav_info_env.train.nets import EntityExtractor, EntityLayout
+from uav_info_env.train.entity_layout import EntityLayout
+from uav_info_env.train.nets import EntityExtractor
 from uav_info_env.train.sb3 import UavSb3VecEnv, UpdateThreads
 
 SCENARIO = "paper_heterogeneous"

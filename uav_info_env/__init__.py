@@ -19,17 +19,11 @@ from ._core import (
     DEFAULT_PHYSICS_DT,
     MAX_CLASSES,
     OUT_OF_RANGE_READING,
-    ActionError,
     BatchWorld,
     Belief,
-    ParameterError,
     Quadrotor,
     Scenario,
-    ScenarioError,
     SensorModel,
-    SnapshotError,
-    StateError,
-    UavInfoError,
     World,
     __version__,
     episode_seed,
@@ -39,7 +33,15 @@ from .envs.aec import env
 from .envs.gym_env import ENV_ID, InfoSearchEnv
 from .envs.gym_env import register as _register_gymnasium
 from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, parallel_env, raw_env
-from .errors import ParameterTypeError
+from .errors import (
+    ActionError,
+    ParameterError,
+    ParameterTypeError,
+    ScenarioError,
+    SnapshotError,
+    StateError,
+    UavInfoError,
+)
 from .factory import make_env
 from .policies import (
     APFPolicy,

@@ -16,10 +16,11 @@ pytest.importorskip("benchmarl")
 
 import torch  # noqa: E402
 from benchmarl.algorithms import MappoConfig  # noqa: E402
-from benchmarl.experiment import Experiment, ExperimentConfig  # noqa: E402
+from benchmarl.experiment import Experiment  # noqa: E402
 from benchmarl.hydra_config import reload_experiment_from_file  # noqa: E402
 from benchmarl.models import MlpConfig  # noqa: E402
 from tensordict import TensorDict  # noqa: E402
+from tiny_experiment import tiny_experiment_config  # noqa: E402
 from torchrl.envs.utils import ExplorationType, set_exploration_type  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
@@ -28,7 +29,6 @@ from uav_info_env.benchmark.play import play_entry  # noqa: E402
 from uav_info_env.suite import load_suite  # noqa: E402
 from uav_info_env.train.benchmarl import UavTask  # noqa: E402
 
-FRAMES = 120
 ENTRY = "paper_heterogeneous"
 SEEDS = [0, 1, 2]
 
@@ -36,16 +36,7 @@ SEEDS = [0, 1, 2]
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory) -> Path:
     """The checkpoint at the end of one MAPPO iteration (120 frames) on paper_heterogeneous."""
-    config = ExperimentConfig.get_from_yaml()
-    config.sampling_device = config.train_device = config.buffer_device = "cpu"
-    config.max_n_iters, config.max_n_frames = 1, None
-    config.on_policy_collected_frames_per_batch = FRAMES
-    config.on_policy_n_envs_per_worker = 1
-    config.on_policy_n_minibatch_iters = 1
-    config.on_policy_minibatch_size = FRAMES // 2
-    config.evaluation, config.render, config.loggers = False, False, []
-    config.checkpoint_interval, config.checkpoint_at_end = 0, True
-    config.save_folder = str(tmp_path_factory.mktemp("benchmarl"))
+    config = tiny_experiment_config(tmp_path_factory.mktemp("benchmarl"), checkpoint_at_end=True)
     experiment = Experiment(
         task=UavTask.PAPER_HETEROGENEOUS.get_task({"max_steps": 40}),
         algorithm_config=MappoConfig.get_from_yaml(),

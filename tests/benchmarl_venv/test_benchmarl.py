@@ -16,28 +16,13 @@ import pytest
 pytest.importorskip("benchmarl")
 
 from benchmarl.algorithms import MappoConfig  # noqa: E402
-from benchmarl.experiment import Experiment, ExperimentConfig  # noqa: E402
+from benchmarl.experiment import Experiment  # noqa: E402
 from benchmarl.models import MlpConfig  # noqa: E402
+from tiny_experiment import FRAMES, tiny_experiment_config  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.suite import load_suite  # noqa: E402
 from uav_info_env.train.benchmarl import UavTask, UavTaskClass, suite_task, task_names  # noqa: E402
-
-FRAMES = 120
-
-
-def small_config(tmp_path) -> ExperimentConfig:
-    config = ExperimentConfig.get_from_yaml()
-    config.sampling_device = config.train_device = config.buffer_device = "cpu"
-    config.max_n_iters, config.max_n_frames = 1, None
-    config.on_policy_collected_frames_per_batch = FRAMES
-    config.on_policy_n_envs_per_worker = 1
-    config.on_policy_n_minibatch_iters = 1
-    config.on_policy_minibatch_size = FRAMES // 2
-    config.evaluation, config.render, config.loggers = False, False, []
-    config.checkpoint_interval, config.checkpoint_at_end = 0, False
-    config.save_folder = str(tmp_path)
-    return config
 
 
 def test_task_specs_are_the_envs_spaces() -> None:
@@ -60,7 +45,7 @@ def test_one_mappo_iteration_on_a_suite_entry(tmp_path) -> None:
         algorithm_config=MappoConfig.get_from_yaml(),
         model_config=MlpConfig.get_from_yaml(),
         seed=0,
-        config=small_config(tmp_path),
+        config=tiny_experiment_config(tmp_path),
     )
     experiment.run()
     assert experiment.n_iters_performed == 1 and experiment.total_frames == FRAMES

@@ -23,7 +23,8 @@ from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
 import uav_info_env as uie  # noqa: E402
 from uav_info_env._core import observation_layout  # noqa: E402
 from uav_info_env.envs.vector import BatchEnv  # noqa: E402
-from uav_info_env.train.nets import EntityExtractor, EntityLayout, policy_for_layout  # noqa: E402
+from uav_info_env.train.entity_layout import EntityLayout  # noqa: E402
+from uav_info_env.train.nets import EntityExtractor, policy_for_layout  # noqa: E402
 from uav_info_env.train.normalize import NormalizerUpdate, ObservationNormalizer, normalizers  # noqa: E402
 from uav_info_env.train.sb3 import UavSb3VecEnv  # noqa: E402
 

@@ -16,7 +16,8 @@ from stable_baselines3 import PPO  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env._core import state_layout  # noqa: E402
-from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout  # noqa: E402
+from uav_info_env.train.entity_layout import EntityLayout  # noqa: E402
+from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor  # noqa: E402
 from uav_info_env.train.sb3 import PPOPolicy, UavSb3VecEnv  # noqa: E402
 from uav_info_env.train.sb3_mixture import MixtureVecEnv  # noqa: E402
 

@@ -18,7 +18,8 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
-from uav_info_env.train.nets import EntityExtractor, EntityLayout  # noqa: E402
+from uav_info_env.train.entity_layout import EntityLayout  # noqa: E402
+from uav_info_env.train.nets import EntityExtractor  # noqa: E402
 from uav_info_env.train.normalize import NormalizerUpdate, normalizers  # noqa: E402
 from uav_info_env.train.sb3 import LivePPO, UavSb3VecEnv  # noqa: E402
 from uav_info_env.train.warmup import CriticWarmup, actor_parameters  # noqa: E402

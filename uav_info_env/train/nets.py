@@ -12,7 +12,7 @@ layout and loading the same weights ([`policy_for_layout`][uav_info_env.train.ne
 [`CentralisedCriticPolicy`][uav_info_env.train.nets.CentralisedCriticPolicy] is the MAPPO-style variant (centralised training,
 decentralised execution): observations are ``Dict(obs=..., state=...)``; the actor encodes
 ``obs`` only, the critic encodes ``obs`` and the world's global ``state()`` (as entity sets
-too, [`state_entity_layout`][uav_info_env.train.nets.state_entity_layout]), so acting needs no global information.
+too, [`state_entity_layout`][uav_info_env.train.entity_layout.state_entity_layout]), so acting needs no global information.
 
 Pooling is deep sets by default (``pooling="deepset"``: the pooled sums are the simplest
 invariant encoder, one small MLP per slot). ``pooling="attention"`` lets the agent's own state
@@ -22,7 +22,6 @@ express poorly; it runs the slot network on the unmasked slots only.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -32,73 +31,15 @@ from stable_baselines3.common.policies import MultiInputActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from .._core import STATE_ENTITY_WIDTHS, Scenario, observation_entities
 from ..errors import ParameterError
+
+# The layouts live in their own module (the normaliser takes them too). Checkpoints saved before
+# name `EntityLayout` and `EntityKind` under this module, so both stay importable from here.
+from .entity_layout import EntityKind as EntityKind
+from .entity_layout import EntityLayout
 from .normalize import ObservationNormalizer
 
-__all__ = [
-    "CentralisedCriticPolicy",
-    "EntityExtractor",
-    "EntityKind",
-    "EntityLayout",
-    "policy_for_layout",
-    "state_entity_layout",
-]
-
-
-@dataclass(frozen=True)
-class EntityKind:
-    """``slots`` consecutive slots of ``width`` values each, from ``offset``; a slot's last value
-    is its mask (1: the slot holds an entity)."""
-
-    name: str
-    offset: int
-    slots: int
-    width: int
-
-    @property
-    def stop(self) -> int:
-        return self.offset + self.slots * self.width
-
-
-@dataclass(frozen=True)
-class EntityLayout:
-    """A flat vector as ``own`` leading values followed by entity kinds (``kinds``)."""
-
-    own: int
-    kinds: tuple[EntityKind, ...]
-
-    @property
-    def size(self) -> int:
-        return self.kinds[-1].stop if self.kinds else self.own
-
-    @classmethod
-    def of_observation(cls, scenario: Scenario) -> EntityLayout:
-        """The layout of an agent's observation in ``scenario`` (the engine's entity slots)."""
-        own, kinds = observation_entities(scenario)
-        return cls(own, tuple(EntityKind(*kind) for kind in kinds))
-
-    def split(self, values: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
-        """``values`` (B, size) as the own part (B, own) and per kind (B, slots, width)."""
-        own = values[:, : self.own]
-        entities = [values[:, k.offset : k.stop].reshape(values.shape[0], k.slots, k.width) for k in self.kinds]
-        return own, entities
-
-
-# Values per entity of the engine's state_layout, in its order; the critic's state slots append
-# a mask value to each.
-STATE_WIDTHS = dict(STATE_ENTITY_WIDTHS)
-
-
-def state_entity_layout(counts: dict[str, int]) -> EntityLayout:
-    """The critic's state layout: ``counts[kind]`` slots per kind (the largest count among the
-    training scenarios), each an entity's ``state()`` block plus a mask value (1: present,
-    0: padding), in `STATE_WIDTHS` order."""
-    kinds, offset = [], 0
-    for kind, width in STATE_WIDTHS.items():
-        kinds.append(EntityKind(kind, offset, counts[kind], width + 1))
-        offset += counts[kind] * (width + 1)
-    return EntityLayout(0, tuple(kinds))
+__all__ = ["CentralisedCriticPolicy", "EntityExtractor", "policy_for_layout"]
 
 
 class _DeepSet(nn.Module):

@@ -44,7 +44,7 @@ from torch import nn
 from ..errors import ParameterError
 
 if TYPE_CHECKING:
-    from .nets import EntityLayout
+    from .entity_layout import EntityLayout
 
 __all__ = ["Moments", "NormalizedFlattenExtractor", "NormalizerUpdate", "ObservationNormalizer"]
 

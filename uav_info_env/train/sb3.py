@@ -19,7 +19,7 @@ the dead ones.
 
 With ``critic_state=True`` (centralised critics, ``uav_info_env.train.nets.CentralisedCriticPolicy``)
 every observation is ``Dict(obs=<the agent's observation>, state=<its world's global state>)``,
-the state as entity slots with masks (``nets.state_entity_layout``; ``state_counts`` pads them to
+the state as entity slots with masks (``entity_layout.state_entity_layout``; ``state_counts`` pads them to
 a common size across scenarios). A terminal observation's state is the world's state before its
 last step when the world auto-reset in that step (the engine keeps no final state): one decision
 period stale, used only to bootstrap the value of time-limit truncations.
@@ -53,7 +53,8 @@ from stable_baselines3.common.vec_env.base_vec_env import tile_images
 from .._core import ParameterError, Scenario, as_actions
 from ..envs.vector import BatchEnv
 from .checkpoint_env import IncompatibleCheckpointError, model_env_options, target_slots_fitting
-from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
+from .entity_layout import EntityLayout, state_entity_layout
+from .nets import CentralisedCriticPolicy, EntityExtractor, policy_for_layout
 
 __all__ = [
     "IncompatibleCheckpointError", "LivePPO", "PPOPolicy", "UpdateThreads", "UavSb3VecEnv", "live_rows",

@@ -20,7 +20,7 @@ import numpy.typing as npt
 from .._core import Scenario
 from ..errors import ParameterError
 from ..scenario import load_scenario
-from .nets import EntityLayout
+from .entity_layout import EntityLayout
 from .sb3 import OneObjectVecEnv, UavSb3VecEnv
 
 __all__ = ["MixtureVecEnv"]
