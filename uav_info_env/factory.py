@@ -2,8 +2,8 @@
 
 ``make_env(scenario, num_envs=1, *, wrapper="pettingzoo", seed=None, **env_options)`` builds the
 env that ``wrapper`` names from one set of arguments; each form is one of the package's own
-classes, documented there, and the same arguments give the same worlds in every form
-(`resolve_env_args`). The training stacks are imported only when their wrapper is asked for: a
+classes, documented there, and the same arguments give the same worlds in every form (the
+options every form takes are declared once, `EnvOptions`). The training stacks are imported only when their wrapper is asked for: a
 missing one raises an ``ImportError`` that names the extra to install.
 """
 
@@ -16,7 +16,7 @@ from typing import Any
 from gymnasium.utils import seeding
 
 from ._core import ParameterError, Scenario
-from .envs.env_args import check_seed
+from .envs.env_args import EnvOptions, check_seed, form_options, with_env_options
 
 __all__ = ["WRAPPERS", "make_env"]
 
@@ -57,6 +57,7 @@ def _seeded(env: Any, seed: int | None) -> Any:
     return env
 
 
+@with_env_options
 def make_env(
     scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
     num_envs: int = 1,
@@ -79,11 +80,13 @@ def make_env(
             (world ``i`` on stream ``i``); TorchRL's wrapper and ``SerialEnv`` seed through
             ``set_seed``. ``None``: fresh entropy. BenchMARL sets its seeds in its experiment, so
             ``wrapper="benchmarl"`` takes none.
-        **env_options: the env's arguments, the same in every form: ``max_steps``
-            (``max_cycles``), ``action_kind``, ``dynamics``, ``observation``, ``render_mode``
-            and scenario overrides (``reward__team_share=0.5``), plus what a form adds
-            (``dead_uavs`` for the PettingZoo envs, ``other_policy`` for ``gymnasium``,
-            ``other_actions`` and ``threads`` for the vector envs, ``critic_state`` for ``sb3``).
+        **env_options: the env's arguments, the same in every form: the `EnvOptions`
+            (``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``,
+            ``render_mode``) and scenario overrides (``reward__team_share=0.5``), plus what a
+            form adds (``dead_uavs`` for the PettingZoo envs, ``other_policy`` for
+            ``gymnasium``, ``other_actions`` and ``threads`` for the vector envs,
+            ``critic_state`` for ``sb3``). A keyword that is none of these raises
+            `ParameterError` naming it.
 
     Raises:
         ParameterError: an unknown ``wrapper`` (the message lists the valid ones), or
@@ -106,6 +109,11 @@ def make_env(
     if wrapper == "benchmarl":
         if seed is not None:
             raise ParameterError("seed: BenchMARL seeds its envs from the Experiment's seed; pass seed=None")
+        # The task builds its envs later, in BenchMARL's experiment: its options are checked now.
+        from .envs.parallel import InfoSearchParallelEnv
+
+        own = {*form_options(InfoSearchParallelEnv), "generate", "entry", "suite"}
+        EnvOptions.from_kwargs({k: v for k, v in env_options.items() if k not in own}, InfoSearchParallelEnv)
         benchmarl = _import(wrapper, ".train.benchmarl")
         return benchmarl.UavTaskClass(name=str(scenario).upper(), config={"scenario": scenario, **env_options})
     if wrapper in ("pettingzoo", "pettingzoo_aec"):

@@ -11,31 +11,15 @@ from pettingzoo.utils import wrappers
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .._core import ActionError, StateError
-from .env_args import ScenarioLike
+from .env_args import ScenarioLike, signature_of
 from .parallel import InfoSearchParallelEnv, parallel_env
 
 
-def env(
-    scenario: ScenarioLike = "paper_heterogeneous",
-    render_mode: str | None = None,
-    max_steps: int | None = None,
-    action_kind: str | None = None,
-    dynamics: str | None = None,
-    observation: str = "flat",
-    **kwargs: Any,
-) -> AECEnv:
-    """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced."""
-    return aec_from_parallel(
-        parallel_env(
-            scenario,
-            render_mode=render_mode,
-            max_steps=max_steps,
-            action_kind=action_kind,
-            dynamics=dynamics,
-            observation=observation,
-            **kwargs,
-        )
-    )
+@signature_of(InfoSearchParallelEnv, returns="AECEnv")
+def env(scenario: ScenarioLike = "paper_heterogeneous", render_mode: str | None = None, **kwargs: Any) -> AECEnv:
+    """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced (the
+    arguments are ``parallel_env``'s)."""
+    return aec_from_parallel(parallel_env(scenario, render_mode, **kwargs))
 
 
 def aec_from_parallel(parallel: InfoSearchParallelEnv) -> AECEnv:

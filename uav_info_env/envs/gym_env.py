@@ -25,7 +25,7 @@ import numpy as np
 
 from .._core import ParameterError, StateError
 from ..agents import agent_index, agent_name
-from .env_args import check_seed
+from .env_args import EnvOptions, check_seed, with_env_options
 from .parallel import InfoSearchParallelEnv, ScenarioLike
 
 ENV_ID = "uav_info_env/InfoSearch-v0"
@@ -38,8 +38,7 @@ class InfoSearchEnv(gym.Env):
     """One learning UAV (``agent``) among the scenario's UAVs.
 
     Args:
-        scenario: as for `uav_info_env.parallel_env`, and so are ``render_mode``,
-            ``max_steps``, ``action_kind``, ``dynamics``, ``observation`` and ``**overrides``.
+        scenario: as for `uav_info_env.parallel_env`.
         agent: the learning agent, ``"uav_0"`` by default.
         other_policy: drives the other UAVs. ``None`` or ``"apf"`` (the APF planner,
             `uav_info_env.APFPolicy`), ``"greedy"``, ``"random"``, or a callable mapping the
@@ -47,32 +46,24 @@ class InfoSearchEnv(gym.Env):
             ``reset(seed=...)`` is called at every reset if it has one; it may read the world
             through ``env.unwrapped.parallel.world``). Actions it returns for the learner are
             ignored.
+        **env_options: the `EnvOptions` (``render_mode``, ``max_steps``/``max_cycles``,
+            ``action_kind``, ``dynamics``, ``observation``) and scenario overrides, as for
+            `uav_info_env.parallel_env`.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
+    @with_env_options
     def __init__(
         self,
         scenario: ScenarioLike = "paper_heterogeneous",
         agent: str = "uav_0",
         other_policy: OtherPolicy = None,
-        render_mode: str | None = None,
-        max_steps: int | None = None,
-        action_kind: str | None = None,
-        dynamics: str | None = None,
-        observation: str = "flat",
-        **overrides: Any,
+        **env_options: Any,
     ) -> None:
-        self.parallel = InfoSearchParallelEnv(
-            scenario,
-            render_mode=render_mode,
-            max_steps=max_steps,
-            action_kind=action_kind,
-            dynamics=dynamics,
-            observation=observation,
-            dead_uavs="remove",  # the learner's collision ends its episode
-            **overrides,
-        )
+        EnvOptions.from_kwargs(env_options, type(self))  # a stray keyword is named as this env's
+        # The learner's collision ends its episode.
+        self.parallel = InfoSearchParallelEnv(scenario, dead_uavs="remove", **env_options)
         if agent not in self.parallel.possible_agents:
             raise ParameterError(
                 f"agent: {agent!r} is not an agent of the scenario; agents are {self.parallel.possible_agents}"
@@ -87,7 +78,7 @@ class InfoSearchEnv(gym.Env):
                     f"other_policy: {other_policy or 'apf'!r} cannot fly thrust_torque teammates "
                     "(action_kind='thrust_torque'); pass other_policy='random' or a callable"
                 )
-        self.render_mode = render_mode
+        self.render_mode = self.parallel.render_mode
         self.metadata = {
             "render_modes": list(self.parallel.metadata["render_modes"]),
             "render_fps": self.parallel.metadata["render_fps"],
@@ -181,12 +172,12 @@ class InfoSearchEnv(gym.Env):
         self.parallel.close()
 
 
+@with_env_options
 def make_vector_env(
     num_envs: int = 8,
     scenario: ScenarioLike = "paper_heterogeneous",
     agent: str = "uav_0",
     other_policy: str | Callable[..., Any] | None = None,
-    render_mode: str | None = None,
     **kwargs: Any,
 ):
     """``InfoSearch-v0``'s ``vector_entry_point``: a [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv] of
@@ -194,23 +185,15 @@ def make_vector_env(
     ``"rgb_array"``). ``other_policy``: ``None``/``"apf"``
     (the batched APF planner), ``"hold_still"``, or a batched callable (flat observations
     ``(N, r-1, size)`` to actions ``(N, r-1, 4)``); ``"greedy"`` and ``"random"`` have no batched
-    form. Further keyword arguments (``seed``, ``threads``, ``autoreset_mode``, ``max_steps``/
-    ``max_cycles``, ``action_kind``, ``dynamics``, ``observation``, overrides) go to
-    ``UavVectorEnv``."""
+    form. Further keyword arguments (``seed``, ``threads``, ``autoreset_mode``, the `EnvOptions`
+    and scenario overrides) go to ``UavVectorEnv``."""
     from .vector import UavVectorEnv
 
     if isinstance(other_policy, str) and other_policy not in ("apf", "hold_still"):
         raise ParameterError(
             f"other_policy: the vector env has 'apf', 'hold_still' or a batched callable, got {other_policy!r}"
         )
-    return UavVectorEnv(
-        scenario,
-        num_envs,
-        learner=agent_index(agent),
-        other_actions=other_policy or "apf",
-        render_mode=render_mode,
-        **kwargs,
-    )
+    return UavVectorEnv(scenario, num_envs, learner=agent_index(agent), other_actions=other_policy or "apf", **kwargs)
 
 
 def register() -> None:

@@ -46,7 +46,7 @@ from ..layout import Layout, LayoutField  # noqa: F401 (re-exported)
 from ..render.scene import Scene, SceneStatics, fov_footprint_radius, scene_from_world  # noqa: F401 (re-exported)
 from ..render.top_down import render_top_down
 from ..render.window import HumanWindow
-from .env_args import ScenarioLike, check_seed, resolve_env_args
+from .env_args import EnvOptions, ScenarioLike, check_seed, signature_of, with_env_options
 
 ENV_NAME = "info_search_v0"
 
@@ -59,15 +59,6 @@ class InfoSearchParallelEnv(ParallelEnv):
             path, or a `Scenario`.
         render_mode: ``None``, ``"rgb_array"`` (``render()`` returns an H×W×3 uint8 frame) or
             ``"human"`` (a matplotlib window updated at every step).
-        max_steps: step limit (truncation); default the scenario's ``max_steps``.
-        action_kind: every UAV's action type (``accel``, ``velocity``, ``waypoint``,
-            ``thrust_torque``, or ``tracked_velocity``: a desired velocity the engine tracks into
-            the UAV's command kind); default the scenario's (``accel`` unless it says otherwise).
-        dynamics: ``full`` (eq. (1) + controller) or ``kinematic`` (eq. (2)); default the
-            scenario's (``full`` unless it says otherwise). ``thrust_torque`` needs ``full``.
-        max_cycles: PettingZoo's name for ``max_steps`` (an alias; give one, or both equal).
-        observation: ``"flat"`` (a float32 Box per agent, named by `layout`) or ``"dict"``
-            (a ``spaces.Dict`` of the same fields).
         info_events: also put the step's event list (``infos[agent]["events"]``: dicts of
             measurements and collisions) into the infos. Off by default so that every info is a
             fixed set of numbers, as tensor libraries (TorchRL) need; the events are always
@@ -85,7 +76,12 @@ class InfoSearchParallelEnv(ParallelEnv):
             ``"ignore"`` (for libraries that send an action for every possible agent and mask
             the dead ones themselves, such as TorchRL's ``PettingZooWrapper(use_mask=True,
             done_on_any=False)``).
-        **overrides: scenario overrides (``reward__collision_penalty=5.0``; see ``load_scenario``).
+        **env_options: the options every env takes, `EnvOptions`: ``max_steps`` (step limit;
+            default the scenario's) or its PettingZoo alias ``max_cycles``, ``action_kind``
+            (``accel``, ``velocity``, ``waypoint``, ``thrust_torque`` or ``tracked_velocity``),
+            ``dynamics`` (``full``, eq. (1), or ``kinematic``, eq. (2)), ``observation``
+            (``"flat"`` or ``"dict"``), and scenario overrides (``reward__collision_penalty=5.0``;
+            see ``load_scenario``). Kept in `options`.
 
     Infos: ``infos[agent]`` holds numbers only, the same keys at every step: this step's
     ``information_gain`` (bits), ``measurements`` and ``collided`` (0/1), and the episode totals
@@ -100,33 +96,25 @@ class InfoSearchParallelEnv(ParallelEnv):
         "name": ENV_NAME,
     }
 
+    @with_env_options
     def __init__(
         self,
         scenario: ScenarioLike = "paper_heterogeneous",
         render_mode: str | None = None,
-        max_steps: int | None = None,
-        action_kind: str | None = None,
-        dynamics: str | None = None,
-        observation: str = "flat",
-        max_cycles: int | None = None,
+        *,
         info_events: bool = False,
         done_agent_actions: str = "raise",
         dead_uavs: str = "stay",
-        **overrides: Any,
+        **env_options: Any,
     ) -> None:
+        #: The env's `EnvOptions` (what it was made with, beside the scenario).
+        self.options = EnvOptions.from_kwargs({"render_mode": render_mode, **env_options}, type(self))
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(
                 f"render_mode: expected None or one of {self.metadata['render_modes']}, got {render_mode!r}"
             )
-        self.scenario, self.observation_mode = resolve_env_args(
-            scenario,
-            max_steps=max_steps,
-            max_cycles=max_cycles,
-            action_kind=action_kind,
-            dynamics=dynamics,
-            observation=observation,
-            **overrides,
-        )
+        self.scenario = self.options.resolve(scenario)
+        self.observation_mode = self.options.observation
         self.world = World(self.scenario)
         self.render_mode = render_mode
         if done_agent_actions not in ("raise", "ignore"):
@@ -447,23 +435,10 @@ class InfoSearchParallelEnv(ParallelEnv):
 raw_env = InfoSearchParallelEnv
 
 
+@signature_of(InfoSearchParallelEnv)
 def parallel_env(
-    scenario: ScenarioLike = "paper_heterogeneous",
-    render_mode: str | None = None,
-    max_steps: int | None = None,
-    action_kind: str | None = None,
-    dynamics: str | None = None,
-    observation: str = "flat",
-    **kwargs: Any,
+    scenario: ScenarioLike = "paper_heterogeneous", render_mode: str | None = None, **kwargs: Any
 ) -> InfoSearchParallelEnv:
-    """The ParallelEnv (see [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] for the arguments: ``max_cycles``,
-    ``info_events`` and scenario overrides go through ``kwargs``)."""
-    return InfoSearchParallelEnv(
-        scenario,
-        render_mode=render_mode,
-        max_steps=max_steps,
-        action_kind=action_kind,
-        dynamics=dynamics,
-        observation=observation,
-        **kwargs,
-    )
+    """The ParallelEnv (see [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] for the arguments: its own,
+    the `EnvOptions` and scenario overrides go through ``kwargs``)."""
+    return InfoSearchParallelEnv(scenario, render_mode, **kwargs)

@@ -14,9 +14,10 @@ therefore do not depend on N or on the thread count.
 Rewards are ``step_rewards`` (the single env's). An agent that does not act in a step (it has
 collided, or its world is being reset) gets reward 0 and ``active = False``.
 
-Every vector env takes the arguments of ``parallel_env`` (``max_steps`` or its alias
-``max_cycles``, ``action_kind``, ``dynamics``, ``observation``, scenario overrides), resolved by
-[`uav_info_env.envs.env_args.resolve_env_args`][uav_info_env.envs.env_args.resolve_env_args] as for the single env. ``observation="dict"``
+Every vector env takes the options of ``parallel_env``
+([`EnvOptions`][uav_info_env.envs.env_args.EnvOptions]: ``max_steps`` or its alias ``max_cycles``,
+``action_kind``, ``dynamics``, ``observation``, ``render_mode``; scenario overrides), resolved as
+for the single env. ``observation="dict"``
 returns a dict of named views of the flat arrays (``(N, agents, k)`` per field).
 
 The number of worlds is ``num_envs`` everywhere. With
@@ -39,7 +40,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from .._core import BatchWorld, ParameterError, Scenario, as_actions, episode_seed, observation_layout
 from ..agents import agent_name
 from ..layout import Layout
-from .env_args import resolve_env_args
+from .env_args import EnvOptions, with_env_options
 
 if TYPE_CHECKING:
     from .._core import _Numbers as Numbers  # the stubs' numeric array-like
@@ -66,6 +67,7 @@ def _action_space() -> gym.spaces.Box:
 
 
 def check_render_mode(render_mode: str | None) -> str | None:
+    """``render_mode`` if a vector env can draw it (``None`` or ``"rgb_array"``), else `ParameterError`."""
     if render_mode not in (None, "rgb_array"):
         raise ParameterError(f"render_mode: the vector envs render None or 'rgb_array', got {render_mode!r}")
     return render_mode
@@ -78,13 +80,14 @@ class BatchEnv:
     end resets that world, ignoring its actions, and returns reward 0 with ``info["reset"]``
     set) or ``"same_step"`` (the ending step resets the world at once; its last observation is
     in ``info["final_observation"]`` for the worlds with ``info["reset"]``). ``threads=0`` uses
-    every core. ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation`` and
-    scenario overrides are as for ``parallel_env``. ``render_mode="rgb_array"``: ``render()``
-    returns every world's top-down frame.
+    every core. The `EnvOptions` (``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``,
+    ``observation``, ``render_mode``) and scenario overrides are as for ``parallel_env``;
+    ``render_mode="rgb_array"``: ``render()`` returns every world's top-down frame.
 
     The returned arrays are buffers that the next call overwrites: copy what you keep.
     """
 
+    @with_env_options
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
@@ -94,24 +97,13 @@ class BatchEnv:
         autoreset_mode: Literal["next_step", "same_step"] = "next_step",
         threads: int = 0,
         episode_ends_with: int | None = None,
-        render_mode: str | None = None,
-        max_steps: int | None = None,
-        max_cycles: int | None = None,
-        action_kind: str | None = None,
-        dynamics: str | None = None,
-        observation: str = "flat",
-        **overrides: Any,
+        **env_options: Any,
     ) -> None:
-        self.scenario, self.observation_mode = resolve_env_args(
-            scenario,
-            max_steps=max_steps,
-            max_cycles=max_cycles,
-            action_kind=action_kind,
-            dynamics=dynamics,
-            observation=observation,
-            **overrides,
-        )
-        self.render_mode = check_render_mode(render_mode)
+        #: The env's `EnvOptions` (what it was made with, beside the scenario).
+        self.options = EnvOptions.from_kwargs(env_options, type(self))
+        self.render_mode = check_render_mode(self.options.render_mode)
+        self.scenario = self.options.resolve(scenario)
+        self.observation_mode = self.options.observation
         self._frames: Any = None
         self.batch = BatchWorld(
             self.scenario,
@@ -214,13 +206,14 @@ class UavVectorEnv(VectorEnv):
     zeros), or a callable mapping their observations (N, r-1, size) to actions (N, r-1, 4) in
     one call (flat observations, whatever ``observation``). The learner's episode is its life:
     its collision ends the world's episode (auto-reset per ``autoreset_mode``, ``"next_step"``
-    by default or ``"same_step"``). Further keyword arguments (``max_steps``/``max_cycles``,
-    ``action_kind``, ``dynamics``, ``observation``, scenario overrides) are ``BatchEnv``'s.
+    by default or ``"same_step"``). Further keyword arguments (the `EnvOptions`, scenario
+    overrides) are ``BatchEnv``'s.
     ``render_mode="rgb_array"``: ``render()`` returns a tuple of every world's frame.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": ["rgb_array"]}
 
+    @with_env_options
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_single",
@@ -231,9 +224,9 @@ class UavVectorEnv(VectorEnv):
         other_actions: str | Callable[[npt.NDArray[np.float32]], npt.ArrayLike] = "apf",
         autoreset_mode: Literal["next_step", "same_step"] = "next_step",
         threads: int = 0,
-        render_mode: str | None = None,
-        **overrides: Any,
+        **env_options: Any,
     ) -> None:
+        EnvOptions.from_kwargs(env_options, type(self))  # a stray keyword is named as this env's
         self.env = BatchEnv(
             scenario,
             num_envs,
@@ -241,10 +234,9 @@ class UavVectorEnv(VectorEnv):
             autoreset_mode=autoreset_mode,
             threads=threads,
             episode_ends_with=learner,
-            render_mode=render_mode,
-            **overrides,
+            **env_options,
         )
-        self.render_mode = render_mode
+        self.render_mode = self.env.render_mode
         self.learner = learner
         r = self.env.num_agents
         self._others = np.array([j for j in range(r) if j != learner], dtype=np.intp)

@@ -12,9 +12,9 @@ env objects and the copy of every world through a generic wrapper.
 
 [`UavMultiAgentEnv`][uav_info_env.train.rllib.UavMultiAgentEnv] is one world as a plain ``MultiAgentEnv`` (``config.environment(
 UavMultiAgentEnv, env_config=...)``): RLlib reads the spaces from it, and it also runs under
-RLlib's default runner. Both read the same ``env_config``: the arguments of ``parallel_env``
-(``scenario``, ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``,
-scenario overrides), plus ``seed`` (base seed, default 0: runner ``w`` uses ``seed + w`` when
+RLlib's default runner. Both read the same ``env_config``: ``scenario``, the options of
+``parallel_env`` (``EnvOptions``: ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``,
+``observation``; scenario overrides), plus ``seed`` (base seed, default 0: runner ``w`` uses ``seed + w`` when
 RLlib's ``config.seed`` is unset) and ``threads`` (Rust threads per runner, default 1, as each
 runner already has its own CPU).
 
@@ -50,7 +50,8 @@ _RUNNER_KEYS = ("seed", "threads")
 
 
 def _env_kwargs(env_config: dict[str, Any] | None) -> dict[str, Any]:
-    """``env_config`` without the runner's own keys: the arguments of ``resolve_env_args``."""
+    """``env_config`` without the runner's own keys: ``scenario``, the `EnvOptions` and
+    scenario overrides."""
     kwargs = {k: v for k, v in dict(env_config or {}).items() if k not in _RUNNER_KEYS}
     kwargs.setdefault("scenario", "paper_heterogeneous")
     return kwargs
@@ -198,7 +199,11 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         return self.batch.in_observation_mode(flat)
 
     def close_extras(self, **kwargs: Any) -> None:
-        self.batch.close()
+        # Also called (by VectorMultiAgentEnv.__del__) on an object whose constructor raised
+        # before the batch existed: nothing to close then.
+        batch = self.__dict__.get("batch")
+        if batch is not None:
+            batch.close()
 
 
 class UavMultiAgentEnvRunner(MultiAgentEnvRunner):

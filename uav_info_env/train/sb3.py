@@ -2,9 +2,9 @@
 sub-environment, so one policy drives every UAV (parameter sharing). Needs the ``train`` extra
 (``pip install uav_info_env[train]``).
 
-Sub-env ``i * r + j`` is UAV ``uav_j`` of world ``i``. Keyword arguments past ``threads``
-(``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``, scenario overrides)
-are those of ``parallel_env``; ``observation="dict"`` gives dict observations (SB3's
+Sub-env ``i * r + j`` is UAV ``uav_j`` of world ``i``. Keyword arguments past ``state_counts``
+(the ``EnvOptions``: ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``,
+``render_mode``; scenario overrides) are those of ``parallel_env``; ``observation="dict"`` gives dict observations (SB3's
 ``MultiInputPolicy``). The worlds auto-reset in ``same_step``
 mode, as SB3 expects (the ending observation is ``infos[k]["terminal_observation"]``).
 
@@ -51,6 +51,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
 from .._core import ParameterError, Scenario, as_actions
+from ..envs.env_args import EnvOptions, with_env_options
 from ..envs.vector import BatchEnv
 from .checkpoint_env import IncompatibleCheckpointError, model_env_options, target_slots_fitting
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
@@ -93,6 +94,7 @@ class UavSb3VecEnv(OneObjectVecEnv):
 
     render_mode: str | None = None
 
+    @with_env_options
     def __init__(
         self,
         scenario: str | os.PathLike[str] | Scenario = "paper_heterogeneous",
@@ -102,20 +104,12 @@ class UavSb3VecEnv(OneObjectVecEnv):
         threads: int = 0,
         critic_state: bool = False,
         state_counts: dict[str, int] | None = None,
-        render_mode: str | None = None,
-        **overrides: Any,
+        **env_options: Any,
     ) -> None:
+        EnvOptions.from_kwargs(env_options, type(self))  # a stray keyword is named as this env's
         num_worlds = num_envs
-        self.env = BatchEnv(
-            scenario,
-            num_worlds,
-            seed=seed,
-            autoreset_mode="same_step",
-            threads=threads,
-            render_mode=render_mode,
-            **overrides,
-        )
-        self.render_mode = render_mode
+        self.env = BatchEnv(scenario, num_worlds, seed=seed, autoreset_mode="same_step", threads=threads, **env_options)
+        self.render_mode = self.env.render_mode
         self.num_worlds = num_worlds
         self.num_agents = self.env.num_agents
         n = num_worlds * self.num_agents
