@@ -4,7 +4,7 @@
 
 The reference generated scenario of ``benchmarks/speed.py`` (full dynamics at 200 Hz physics, and
 kinematic dynamics at one sub-step per decision, where the radio's share is largest) with
-``--uavs`` UAVs, in the batch engine (``BatchEnv``, every core, 64 worlds) under fixed small random
+``--uavs`` UAVs, in the batch engine (``UavBatchEnv``, every core, 64 worlds) under fixed small random
 accelerations with auto-resets, in each communication mode: ``central`` (the paper's station),
 ``range`` 30 m (component relay), ``range`` 30 m with 30 % drops and 5-step latency, and ``local``.
 The modes are timed in interleaved rounds in one process, and each is reported as its best
@@ -46,9 +46,9 @@ def scenario_with(uavs: int, communication: dict, dynamics: str):
 def agent_steps_per_s(uavs: int, communication: dict, dynamics: str, num_envs: int, seconds: float) -> float:
     import time
 
-    from uav_info_env.envs.vector import BatchEnv
+    from uav_info_env.envs.vector import UavBatchEnv
 
-    env = BatchEnv(scenario_with(uavs, communication, dynamics), num_envs, seed=0)
+    env = UavBatchEnv(scenario_with(uavs, communication, dynamics), num_envs, seed=0)
     env.reset(0)
     actions = np.random.default_rng(0).uniform(-0.05, 0.05, (num_envs, uavs, 4))
     for _ in range(3):

@@ -35,7 +35,7 @@ import numpy as np
 import uav_info_env as u
 from uav_info_env._core import BatchTeams, observation_layout
 from uav_info_env.cli import HelpFormatter
-from uav_info_env.envs.vector import BatchEnv
+from uav_info_env.envs.vector import UavBatchEnv
 
 # (dynamics, action kind): the four command kinds, and tracked_velocity (the velocity-tracking
 # action head over accel commands).
@@ -91,7 +91,7 @@ def check_world_beliefs(world: u.World) -> None:
 
 
 def soak(dynamics: str, command: str, policy: str, worlds: int, steps: int, seed: int) -> int:
-    env = BatchEnv(scenario(dynamics, command, seed), worlds, seed=seed)
+    env = UavBatchEnv(scenario(dynamics, command, seed), worlds, seed=seed)
     layout = observation_layout(env.scenario)
     low = np.array([f[3] for f in layout for _ in range(f[2] - f[1])], dtype=np.float32)
     high = np.array([f[4] for f in layout for _ in range(f[2] - f[1])], dtype=np.float32)

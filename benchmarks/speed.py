@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/speed.py [--seconds 5] [--peers-venv PATH] [--skip-peers]
 
-Ours: the batch API (``BatchEnv``, every core) with N = 1, 64, 1024 worlds of the reference
+Ours: the batch API (``UavBatchEnv``, every core) with N = 1, 64, 1024 worlds of the reference
 generated scenario (4 UAVs, 10 targets, 20 fixed + 4 moving obstacles; sensing, dwell, shared
 beliefs, collisions and discovery on), in kinematic dynamics (eq. (2), one sub-step per 0.1 s
 decision) and full dynamics (eq. (1) + controller, 200 Hz physics); plus the PettingZoo
@@ -56,10 +56,10 @@ def reference_scenario(dynamics: str):
 
 
 def ours_batch(dynamics: str, num_envs: int, seconds: float) -> dict:
-    from uav_info_env.envs.vector import BatchEnv
+    from uav_info_env.envs.vector import UavBatchEnv
 
     scenario = reference_scenario(dynamics)
-    env = BatchEnv(scenario, num_envs, seed=0)
+    env = UavBatchEnv(scenario, num_envs, seed=0)
     env.reset(0)
     r = env.num_agents
     actions = np.random.default_rng(0).uniform(-0.05, 0.05, (num_envs, r, 4))

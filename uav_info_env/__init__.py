@@ -34,11 +34,12 @@ from ._core import (
     __version__,
     episode_seed,
 )
+from .deprecation import renamed
 from .envs import info_search_v0
 from .envs.aec import env
-from .envs.gym_env import ENV_ID, InfoSearchEnv
+from .envs.gym_env import ENV_ID, UavEnv
 from .envs.gym_env import register as _register_gymnasium
-from .envs.parallel import InfoSearchParallelEnv, Layout, LayoutField, parallel_env, raw_env
+from .envs.parallel import Layout, LayoutField, UavParallelEnv, parallel_env, raw_env
 from .errors import ParameterTypeError
 from .factory import make_env
 from .policies import (
@@ -55,6 +56,8 @@ from .scenario import builtin_names, generate_scenario, load_scenario
 
 _register_gymnasium()
 
+__getattr__ = renamed(__name__, globals(), {"InfoSearchEnv": "UavEnv", "InfoSearchParallelEnv": "UavParallelEnv"})
+
 __all__ = [
     "APFPolicy",
     "ActionError",
@@ -63,8 +66,8 @@ __all__ = [
     "ENV_ID",
     "EpisodeRecording",
     "GreedyPolicy",
-    "InfoSearchEnv",
-    "InfoSearchParallelEnv",
+    "UavEnv",
+    "UavParallelEnv",
     "InformativeGreedyPolicy",
     "Layout",
     "LayoutField",

@@ -21,11 +21,11 @@ from .envs.env_args import EnvOptions, check_seed, form_options, with_env_option
 __all__ = ["WRAPPERS", "make_env"]
 
 WRAPPERS: dict[str, str] = {
-    "pettingzoo": "PettingZoo ParallelEnv: InfoSearchParallelEnv (parallel_env)",
+    "pettingzoo": "PettingZoo ParallelEnv: UavParallelEnv (parallel_env)",
     "pettingzoo_aec": "PettingZoo AECEnv (env)",
-    "gymnasium": "Gymnasium Env with one learning UAV: InfoSearchEnv (InfoSearch-v0)",
+    "gymnasium": "Gymnasium Env with one learning UAV: UavEnv (InfoSearch-v0)",
     "gymnasium_vector": "Gymnasium VectorEnv of num_envs worlds, one learning UAV each: UavVectorEnv",
-    "batch": "the native vector env, every UAV of num_envs worlds in (N, agents, ...) arrays: BatchEnv",
+    "batch": "the native vector env, every UAV of num_envs worlds in (N, agents, ...) arrays: UavBatchEnv",
     "sb3": "stable-baselines3 VecEnv of num_envs worlds x agents sub-envs: UavSb3VecEnv",
     "rllib": "RLlib MultiAgentEnv (UavMultiAgentEnv), or UavVectorMultiAgentEnv for num_envs > 1",
     "torchrl": "TorchRL PettingZooWrapper of the ParallelEnv, or a SerialEnv of num_envs of them",
@@ -110,10 +110,10 @@ def make_env(
         if seed is not None:
             raise ParameterError("seed: BenchMARL seeds its envs from the Experiment's seed; pass seed=None")
         # The task builds its envs later, in BenchMARL's experiment: its options are checked now.
-        from .envs.parallel import InfoSearchParallelEnv
+        from .envs.parallel import UavParallelEnv
 
-        own = {*form_options(InfoSearchParallelEnv), "generate", "entry", "suite"}
-        EnvOptions.from_kwargs({k: v for k, v in env_options.items() if k not in own}, InfoSearchParallelEnv)
+        own = {*form_options(UavParallelEnv), "generate", "entry", "suite"}
+        EnvOptions.from_kwargs({k: v for k, v in env_options.items() if k not in own}, UavParallelEnv)
         benchmarl = _import(wrapper, ".train.benchmarl")
         return benchmarl.UavTaskClass(name=str(scenario).upper(), config={"scenario": scenario, **env_options})
     if wrapper in ("pettingzoo", "pettingzoo_aec"):
@@ -123,9 +123,9 @@ def make_env(
         parallel = _seeded(parallel_env(scenario, **env_options), seed)
         return parallel if wrapper == "pettingzoo" else aec_from_parallel(parallel)
     if wrapper == "gymnasium":
-        from .envs.gym_env import InfoSearchEnv
+        from .envs.gym_env import UavEnv
 
-        return _seeded(InfoSearchEnv(scenario, **env_options), seed)
+        return _seeded(UavEnv(scenario, **env_options), seed)
     if wrapper == "torchrl":
         return _torchrl(scenario, num_envs, seed, env_options)
 
@@ -136,9 +136,9 @@ def make_env(
 
         return UavVectorEnv(scenario, num_envs, seed=base_seed, **env_options)
     if wrapper == "batch":
-        from .envs.vector import BatchEnv
+        from .envs.vector import UavBatchEnv
 
-        return BatchEnv(scenario, num_envs, seed=base_seed, **env_options)
+        return UavBatchEnv(scenario, num_envs, seed=base_seed, **env_options)
     if wrapper == "sb3":
         sb3 = _import(wrapper, ".train.sb3")
         return sb3.UavSb3VecEnv(scenario, num_envs, seed=base_seed, **env_options)

@@ -13,7 +13,7 @@ import pytest
 
 import uav_info_env as u
 from uav_info_env import ParameterError, ScenarioError, _core
-from uav_info_env.envs.vector import BatchEnv
+from uav_info_env.envs.vector import UavBatchEnv
 
 _SINGLE = u.Scenario.builtin("paper_single").to_dict()
 
@@ -96,7 +96,7 @@ def test_batch_worlds_values_and_threads():
         u.BatchWorld(scenario, 1, threads=1025)
     # The vector env names its own argument.
     with pytest.raises(ParameterError, match=r"^num_envs: must be at most 65536, got 65537"):
-        BatchEnv(scenario, 65_537)
+        UavBatchEnv(scenario, 65_537)
 
 
 def test_grid_baseline_restarts():

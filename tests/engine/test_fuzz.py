@@ -273,7 +273,7 @@ def test_world_actions(worker, kind, delta, fill, layout):
 @FUZZ
 @given(ACTION_KINDS, SHAPE_DELTA, ACTION_FILLS, LAYOUTS)
 def test_batch_actions(worker, kind, delta, fill, layout):
-    check(worker, "actions BatchEnv.step", "batch_action", kind, delta, fill, layout)
+    check(worker, "actions UavBatchEnv.step", "batch_action", kind, delta, fill, layout)
 
 
 @pytest.mark.slow

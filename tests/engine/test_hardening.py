@@ -14,7 +14,7 @@ import pytest
 
 import uav_info_env as u
 from uav_info_env import ActionError, ParameterError, ScenarioError
-from uav_info_env.envs.vector import BatchEnv
+from uav_info_env.envs.vector import UavBatchEnv
 
 
 def run_isolated(code: str, timeout: float = 120) -> subprocess.CompletedProcess:
@@ -64,7 +64,7 @@ def test_batch_of_2_62_worlds_is_a_parameter_error():
 
 
 def test_read_only_batch_buffers_are_a_parameter_error():
-    env = BatchEnv("paper_single", 2, seed=0, threads=1)
+    env = UavBatchEnv("paper_single", 2, seed=0, threads=1)
     env.reset(0)
     env.batch.rewards.setflags(write=False)
     with pytest.raises(ParameterError, match="rewards"):
@@ -317,7 +317,7 @@ def _step_in_child(env, queue):
 
 
 def test_batch_env_works_in_a_child_forked_after_its_pool_started():
-    env = BatchEnv("paper_single", 4, seed=0, threads=2)
+    env = UavBatchEnv("paper_single", 4, seed=0, threads=2)
     env.reset(0)
     env.step(np.zeros((4, env.num_agents, 4)))  # the pool's threads now exist in this process
     context = multiprocessing.get_context("fork")

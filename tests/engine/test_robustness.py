@@ -20,7 +20,7 @@ from snapshot_forgery import batch_buffers
 
 import uav_info_env as u
 from uav_info_env import ActionError, ParameterError, ScenarioError, SnapshotError, StateError, _core
-from uav_info_env.envs.gym_env import InfoSearchEnv
+from uav_info_env.envs.gym_env import UavEnv
 from uav_info_env.envs.vector import UavVectorEnv
 from uav_info_env.render.replay3d import replay
 
@@ -359,7 +359,7 @@ def test_keyboard_interrupt_during_action_conversion_stays_a_keyboard_interrupt(
 
 
 def test_refused_learner_action_leaves_apf_teammates_untouched():
-    env = InfoSearchEnv("paper_heterogeneous")
+    env = UavEnv("paper_heterogeneous")
     env.reset(seed=2)
     for _ in range(3):
         env.step(np.full(4, 0.2, np.float32))
@@ -399,7 +399,7 @@ def test_refused_reset_seed_is_a_parameter_error_and_keeps_the_generator(seed):
         env.reset(seed=seed)
     assert env.np_random.bit_generator.state == state
     with pytest.raises(ParameterError, match="seed"):
-        InfoSearchEnv("paper_single").reset(seed=seed)
+        UavEnv("paper_single").reset(seed=seed)
 
 
 def test_batch_reset_into_read_only_observations_changes_nothing():
@@ -430,8 +430,8 @@ def test_env_pickles_and_copies_after_a_human_render():
 def test_thrust_torque_teammates_for_planners_are_refused_at_construction():
     for other in (None, "apf", "greedy"):
         with pytest.raises(ParameterError, match="other_policy"):
-            InfoSearchEnv("paper_heterogeneous", action_kind="thrust_torque", other_policy=other)
-    env = InfoSearchEnv("paper_heterogeneous", action_kind="thrust_torque", other_policy="random")
+            UavEnv("paper_heterogeneous", action_kind="thrust_torque", other_policy=other)
+    env = UavEnv("paper_heterogeneous", action_kind="thrust_torque", other_policy="random")
     env.reset(seed=0)
     env.step(np.zeros(4, np.float32))
 

@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 import uav_info_env as uie
 from uav_info_env import SnapshotError, World
 from uav_info_env._core import ApfTeam
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv
 from uav_info_env.train.sb3 import UavSb3VecEnv
 
 FORMAT_VERSION_BYTES = slice(8, 12)
@@ -336,12 +336,12 @@ def without_wall_clock(trace: list) -> list:
 
 def make_vector_envs():
     """(name, env after reset + 15 steps, action shape) for every vector API."""
-    batch = BatchEnv("paper_single", 3, seed=4, autoreset_mode="same_step", threads=2, max_steps=40)
+    batch = UavBatchEnv("paper_single", 3, seed=4, autoreset_mode="same_step", threads=2, max_steps=40)
     vector = UavVectorEnv("paper_heterogeneous", 3, seed=2, threads=1, max_steps=40)
     sb3 = UavSb3VecEnv("paper_heterogeneous", 2, seed=6, threads=1, max_steps=40)
     envs = []
     for name, env, shape in [
-        ("BatchEnv", batch, (3, batch.num_agents, 4)),
+        ("UavBatchEnv", batch, (3, batch.num_agents, 4)),
         ("UavVectorEnv", vector, (3, 4)),
         ("UavSb3VecEnv", sb3, (sb3.num_envs, 4)),
     ]:

@@ -62,8 +62,8 @@ def test_both_vector_envs_step_to_one_named_type(cache: Path, tmp_path: Path) ->
     user = tmp_path / "vector_user.py"
     user.write_text(
         "import numpy as np\n"
-        "from uav_info_env.envs.vector import BatchEnv, UavVectorEnv, VectorStepResult\n"
-        "def play(batch: BatchEnv, single: UavVectorEnv, a: np.ndarray) -> None:\n"
+        "from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv, VectorStepResult\n"
+        "def play(batch: UavBatchEnv, single: UavVectorEnv, a: np.ndarray) -> None:\n"
         "    both: list[VectorStepResult] = [batch.step(a), single.step(a)]\n"
         "    _, rewards, terminated, _, info = both[1]\n"
         "    reveal_type(rewards)\n"  # line 6

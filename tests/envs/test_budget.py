@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import uav_info_env as uie
-from uav_info_env.envs.vector import BatchEnv
+from uav_info_env.envs.vector import UavBatchEnv
 
 BUDGET, SEED = 3.0, 4
 ARGS = dict(action_kind="velocity", dynamics="kinematic", max_steps=200)
@@ -64,7 +64,7 @@ def test_a_uav_leaves_play_when_its_distance_reaches_the_budget(dead_uavs: str) 
 
 def test_the_batch_terminates_each_agent_in_its_spending_step() -> None:
     expected = reference_spending_steps()
-    batch = BatchEnv("paper_heterogeneous", 1, seed=SEED, budget__distance=BUDGET, **ARGS)
+    batch = UavBatchEnv("paper_heterogeneous", 1, seed=SEED, budget__distance=BUDGET, **ARGS)
     batch.reset(SEED)
     possible = [f"uav_{j}" for j in range(batch.num_agents)]
     stacked = np.stack([actions([a], possible)[a] for a in possible])[None]

@@ -11,7 +11,7 @@ import pytest
 
 import uav_info_env as uie
 from uav_info_env import ParameterError
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv
 from uav_info_env.train.sb3 import UavSb3VecEnv
 
 SEED, WORLDS = 5, 2
@@ -33,7 +33,7 @@ def constant_actions(observations: np.ndarray) -> np.ndarray:
 
 class BatchAdapter:
     def __init__(self) -> None:
-        self.env = BatchEnv("paper_heterogeneous", WORLDS, seed=SEED, **ARGS)
+        self.env = UavBatchEnv("paper_heterogeneous", WORLDS, seed=SEED, **ARGS)
         self.scenario = self.env.scenario
 
     def reset(self) -> dict:
@@ -106,7 +106,7 @@ class RllibAdapter:
 
 
 ADAPTERS = {
-    "BatchEnv": BatchAdapter,
+    "UavBatchEnv": BatchAdapter,
     "UavVectorEnv": lambda: GymVectorAdapter(make_vec=False),
     "gym.make_vec": lambda: GymVectorAdapter(make_vec=True),
     "UavSb3VecEnv": Sb3Adapter,
@@ -147,7 +147,7 @@ def test_make_vec_defaults_to_the_rust_vector_env_and_checks_its_arguments() -> 
     with pytest.raises(ParameterError, match="agent"):
         gym.make_vec(uie.ENV_ID, num_envs=2, agent="drone_1")
     with pytest.raises(ParameterError, match="max_cycles: is an alias"):
-        BatchEnv("paper_single", 2, max_steps=3, max_cycles=4)
+        UavBatchEnv("paper_single", 2, max_steps=3, max_cycles=4)
     with pytest.raises(ParameterError, match="observation"):
         UavSb3VecEnv("paper_single", 2, observation="image")
 
@@ -161,7 +161,7 @@ def test_tracked_velocity_follows_the_first_order_loop_in_every_front_end() -> N
     env = uie.parallel_env("paper_single", action_kind="tracked_velocity", dynamics="kinematic")
     env.reset(seed=0)
     assert env.scenario.to_dict()["uavs"][0]["command"] == "accel"
-    batch = BatchEnv("paper_single", 1, seed=0, action_kind="tracked_velocity", dynamics="kinematic")
+    batch = UavBatchEnv("paper_single", 1, seed=0, action_kind="tracked_velocity", dynamics="kinematic")
     batch.reset(0)
     np.testing.assert_array_equal(batch.batch.configurations()[0], env.world.configurations())
     for k in range(1, 11):

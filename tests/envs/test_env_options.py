@@ -5,8 +5,10 @@ name in every form."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import inspect
+import pickle
 from collections.abc import Callable
 from typing import Any
 
@@ -15,9 +17,9 @@ import pytest
 import uav_info_env as uie
 from uav_info_env.envs.aec import env as aec_env
 from uav_info_env.envs.env_args import EnvOptions, form_options
-from uav_info_env.envs.gym_env import InfoSearchEnv, make_vector_env
-from uav_info_env.envs.parallel import InfoSearchParallelEnv, parallel_env
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.envs.gym_env import UavEnv, make_vector_env
+from uav_info_env.envs.parallel import UavParallelEnv, parallel_env
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv
 from uav_info_env.train.sb3 import UavSb3VecEnv
 
 # One value per option, none its default (every form can take them all).
@@ -34,12 +36,12 @@ EXPECTED = EnvOptions(**SAMPLE, overrides=OVERRIDE)
 
 # Each form, and how to reach the options of what it built.
 FORMS: dict[str, tuple[Callable[..., Any], Callable[[Any], EnvOptions]]] = {
-    "InfoSearchParallelEnv": (InfoSearchParallelEnv, lambda e: e.options),
+    "UavParallelEnv": (UavParallelEnv, lambda e: e.options),
     "parallel_env": (parallel_env, lambda e: e.options),
     "env": (aec_env, lambda e: e.unwrapped.options),
-    "InfoSearchEnv": (InfoSearchEnv, lambda e: e.parallel.options),
+    "UavEnv": (UavEnv, lambda e: e.parallel.options),
     "make_vector_env": (lambda s, **k: make_vector_env(2, s, **k), lambda e: e.env.options),
-    "BatchEnv": (lambda s, **k: BatchEnv(s, 2, **k), lambda e: e.options),
+    "UavBatchEnv": (lambda s, **k: UavBatchEnv(s, 2, **k), lambda e: e.options),
     "UavVectorEnv": (lambda s, **k: UavVectorEnv(s, 2, **k), lambda e: e.env.options),
     "UavSb3VecEnv": (lambda s, **k: UavSb3VecEnv(s, 2, **k), lambda e: e.env.options),
     "make_env(batch)": (lambda s, **k: uie.make_env(s, 2, wrapper="batch", **k), lambda e: e.options),
@@ -47,11 +49,11 @@ FORMS: dict[str, tuple[Callable[..., Any], Callable[[Any], EnvOptions]]] = {
 }
 # The callables whose signatures are checked against the declaration.
 SIGNATURES: list[Callable[..., Any]] = [
-    InfoSearchParallelEnv, parallel_env, aec_env, InfoSearchEnv, make_vector_env, BatchEnv,
+    UavParallelEnv, parallel_env, aec_env, UavEnv, make_vector_env, UavBatchEnv,
     UavVectorEnv, UavSb3VecEnv, uie.make_env,
 ]  # fmt: skip
 # PettingZoo's envs keep ``render_mode`` as their second positional parameter.
-POSITIONAL_RENDER_MODE = {InfoSearchParallelEnv, parallel_env, aec_env}
+POSITIONAL_RENDER_MODE = {UavParallelEnv, parallel_env, aec_env}
 
 
 def test_the_sample_sets_every_declared_option() -> None:
@@ -111,6 +113,7 @@ def test_the_rllib_envs_take_the_options_from_env_config() -> None:
 def test_options_round_trip_through_keywords_and_check_their_values() -> None:
     assert EnvOptions.from_kwargs(EXPECTED.as_kwargs()) == EXPECTED
     assert EnvOptions().as_kwargs() == {}
+    assert pickle.loads(pickle.dumps(EXPECTED)) == EXPECTED == copy.deepcopy(EXPECTED)
     with pytest.raises(dataclasses.FrozenInstanceError):
         EXPECTED.dynamics = "full"  # type: ignore[misc]
     with pytest.raises(TypeError):

@@ -62,14 +62,14 @@ def test_a_bad_env_option_names_itself_in_every_form() -> None:
 
 def test_pettingzoo_forms_pass_the_pettingzoo_api_tests() -> None:
     env = uie.make_env("paper_heterogeneous", wrapper="pettingzoo", seed=0, **OPTIONS)
-    assert isinstance(env, uie.InfoSearchParallelEnv)
+    assert isinstance(env, uie.UavParallelEnv)
     parallel_api_test(env, num_cycles=3 * LIMIT)
     api_test(uie.make_env("paper_heterogeneous", wrapper="pettingzoo_aec", seed=0, **OPTIONS), num_cycles=3 * LIMIT)
 
 
 def test_gymnasium_form_passes_check_env_with_warnings_as_errors() -> None:
     env = uie.make_env("paper_heterogeneous", wrapper="gymnasium", seed=0, other_policy="random", **OPTIONS)
-    assert isinstance(env, uie.InfoSearchEnv)
+    assert isinstance(env, uie.UavEnv)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env, skip_render_check=True)  # headless: the human window warns by design

@@ -9,7 +9,7 @@ import pytest
 
 import uav_info_env as u
 from uav_info_env import StateError
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv
 
 _SENSOR = 'sensor = { kind = "table", matrix = [[0.2, 0.3, 0.5], [0.2, 0.3, 0.5], [0.2, 0.3, 0.5]] }'
 
@@ -55,7 +55,7 @@ def test_aec_env_starts_with_no_agents():
 
 
 def test_gymnasium_env_ends_at_its_first_step_with_reward_0():
-    env = u.InfoSearchEnv(uninformative())
+    env = u.UavEnv(uninformative())
     observation, _ = env.reset(seed=0)
     assert env.observation_space.contains(observation)
     stepped, reward, terminated, truncated, _ = env.step(env.action_space.sample())
@@ -67,7 +67,7 @@ def test_gymnasium_env_ends_at_its_first_step_with_reward_0():
 
 @pytest.mark.parametrize("mode", ["next_step", "same_step"])
 def test_vector_envs_end_at_the_first_step_and_reset(mode):
-    batch = BatchEnv(uninformative(), 3, autoreset_mode=mode)
+    batch = UavBatchEnv(uninformative(), 3, autoreset_mode=mode)
     batch.reset(seed=0)
     _, rewards, terminated, truncated, info = batch.step(np.zeros((3, 2, 4)))
     assert not rewards.any() and terminated.all() and not truncated.any()

@@ -62,7 +62,7 @@ def test_aec_api(scenario, dead_uavs):
 def test_versioned_module_and_metadata():
     assert uie.info_search_v0.parallel_env is uie.parallel_env
     assert uie.info_search_v0.env is uie.env
-    assert uie.info_search_v0.raw_env is uie.InfoSearchParallelEnv
+    assert uie.info_search_v0.raw_env is uie.UavParallelEnv
     env = uie.info_search_v0.parallel_env("paper_heterogeneous")
     assert env.metadata["name"] == "info_search_v0"
     assert env.metadata["is_parallelizable"] is True

@@ -9,7 +9,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from uav_info_env import ActionError, Scenario, World, generate_scenario
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv, episode_seed
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv, episode_seed
 
 N, SEED = 4, 11
 
@@ -75,7 +75,7 @@ class SingleWorld:
 @pytest.mark.parametrize("dynamics", ["kinematic", "full"])
 def test_batch_equals_single_worlds_with_the_same_seeds(dynamics: str) -> None:
     scenario = crash_scenario(dynamics)
-    env = BatchEnv(scenario, N, seed=0, threads=2)
+    env = UavBatchEnv(scenario, N, seed=0, threads=2)
     observations, _ = env.reset(SEED)
     singles = [SingleWorld(scenario, SEED, i) for i in range(N)]
     for i, single in enumerate(singles):
@@ -97,7 +97,7 @@ def test_batch_equals_single_worlds_with_the_same_seeds(dynamics: str) -> None:
 
 
 def run_batch(threads: int) -> list[np.ndarray]:
-    env = BatchEnv(crash_scenario("full"), 5, seed=SEED, autoreset_mode="same_step", threads=threads)
+    env = UavBatchEnv(crash_scenario("full"), 5, seed=SEED, autoreset_mode="same_step", threads=threads)
     record = [env.reset(SEED)[0].copy()]
     for step in range(15):
         obs, rewards, terminated, truncated, info = env.step(scripted_actions(step, 5, env.num_agents))
@@ -112,7 +112,7 @@ def test_one_and_two_threads_are_identical() -> None:
 
 def test_same_step_returns_the_final_observation_separately() -> None:
     scenario = crash_scenario()
-    env = BatchEnv(scenario, N, seed=SEED, autoreset_mode="same_step")
+    env = UavBatchEnv(scenario, N, seed=SEED, autoreset_mode="same_step")
     singles = [SingleWorld(scenario, SEED, i) for i in range(N)]
     for step in range(9):
         actions = scripted_actions(step, N, env.num_agents)
@@ -127,7 +127,7 @@ def test_same_step_returns_the_final_observation_separately() -> None:
 
 
 def test_nan_action_names_world_and_agent() -> None:
-    env = BatchEnv(crash_scenario(), N, seed=SEED)
+    env = UavBatchEnv(crash_scenario(), N, seed=SEED)
     actions = np.zeros((N, env.num_agents, 4), dtype=np.float32)
     actions[3, 1, 2] = np.nan
     with pytest.raises(ActionError, match=r"world 3, uav_1: action\[2\] is nan"):

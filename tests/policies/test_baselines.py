@@ -10,7 +10,7 @@ import tomllib
 
 import uav_info_env as uie
 from uav_info_env import World, generate_scenario, load_scenario
-from uav_info_env.envs.vector import BatchEnv, episode_seed
+from uav_info_env.envs.vector import UavBatchEnv, episode_seed
 from uav_info_env.policies import BatchInformativeGreedyPolicy, BatchPrivilegedRoutingPolicy
 from uav_info_env.policies.apf import apf_seed
 
@@ -119,7 +119,7 @@ N, BATCH_SEED = 3, 9
 )
 def test_batched_baseline_equals_one_team_per_single_world(kind, single, batched) -> None:
     scenario = load_scenario(obstacle_world(), max_steps=25)
-    env = BatchEnv(scenario, N, seed=BATCH_SEED, autoreset_mode="same_step", threads=2)
+    env = UavBatchEnv(scenario, N, seed=BATCH_SEED, autoreset_mode="same_step", threads=2)
     policy = batched(env)
     env.reset(seed=BATCH_SEED)
     worlds = [World(env.scenario) for _ in range(N)]

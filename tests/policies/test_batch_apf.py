@@ -10,7 +10,7 @@ import pytest
 
 from uav_info_env import World, generate_scenario, load_scenario
 from uav_info_env._core import ApfTeam, ParameterError
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv, episode_seed
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv, episode_seed
 from uav_info_env.policies.apf import BatchAPFPolicy, apf_seed
 
 N, SEED = 3, 7
@@ -58,7 +58,7 @@ def test_world_zero_plans_like_a_single_env_reset_with_the_seed() -> None:
 
 
 def test_batched_apf_equals_one_team_per_single_world() -> None:
-    env = BatchEnv(scenario(), N, seed=SEED, autoreset_mode="same_step", threads=2)
+    env = UavBatchEnv(scenario(), N, seed=SEED, autoreset_mode="same_step", threads=2)
     policy = BatchAPFPolicy(env)
     env.reset(seed=SEED)
     singles = [SingleWorldApf(env.scenario, i) for i in range(N)]
@@ -100,9 +100,9 @@ def test_vector_env_drives_the_other_uavs_with_the_batched_apf_by_default() -> N
 
 
 def test_the_planners_refuse_another_batch() -> None:
-    env = BatchEnv(scenario(), N, seed=SEED)
+    env = UavBatchEnv(scenario(), N, seed=SEED)
     policy = BatchAPFPolicy(env)
-    other = BatchEnv(scenario(), N + 1, seed=SEED)
+    other = UavBatchEnv(scenario(), N + 1, seed=SEED)
     with pytest.raises(ParameterError, match="worlds"):
         policy._teams.act(other.batch)
 
@@ -117,7 +117,7 @@ def test_escape_roadmaps_are_sampled_with_each_worlds_own_seed() -> None:
     the sampler's seed shows in the actions: the batch matches singles seeded ``apf_seed(s, i)``,
     and a team seeded otherwise departs from it."""
     steps = 260
-    env = BatchEnv("paper_wall", 2, seed=SEED, autoreset_mode="same_step")
+    env = UavBatchEnv("paper_wall", 2, seed=SEED, autoreset_mode="same_step")
     policy = BatchAPFPolicy(env)
     env.reset(seed=SEED)
     singles = [SingleWorldApf(env.scenario, i) for i in range(2)]

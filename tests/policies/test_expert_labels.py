@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import uav_info_env as uie
-from uav_info_env.envs.vector import BatchEnv
+from uav_info_env.envs.vector import UavBatchEnv
 from uav_info_env.policies import BatchAPFPolicy, BatchInformativeGreedyPolicy, BatchPrivilegedRoutingPolicy
 
 STEPS = 300  # 30 s of paper_heterogeneous: every UAV accelerates, turns and reads targets
@@ -19,7 +19,7 @@ SEED = 3
 def fly(action_kind: str | None, expert=None, labels: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Two worlds of paper_heterogeneous flown for STEPS steps, by ``expert`` or by replaying
     ``labels``: the UAVs' configurations after each step and the actions played."""
-    env = BatchEnv("paper_heterogeneous", 2, seed=SEED, max_steps=STEPS + 10, action_kind=action_kind)
+    env = UavBatchEnv("paper_heterogeneous", 2, seed=SEED, max_steps=STEPS + 10, action_kind=action_kind)
     env.reset(seed=SEED)
     policy = None if expert is None else expert(env)
     configurations, played = [], []

@@ -48,13 +48,25 @@ def _imported_subpackages(path: Path) -> set[str]:
 
 # What each subpackage may import of the others (its __init__.py says so too).
 ALLOWED = {
-    "policies": {"policies", "_core", "errors", "agents"},
-    "render": {"render", "_core", "errors", "agents", "layout", "optional"},
-    "envs": {"envs", "_core", "errors", "agents", "layout", "scenario", "render", "policies", "optional"},
+    "policies": {"policies", "_core", "errors", "deprecation", "agents"},
+    "render": {"render", "_core", "errors", "deprecation", "agents", "layout", "optional"},
+    "envs": {
+        "envs",
+        "_core",
+        "errors",
+        "deprecation",
+        "agents",
+        "layout",
+        "scenario",
+        "render",
+        "policies",
+        "optional",
+    },
     "train": {
         "train",
         "_core",
         "errors",
+        "deprecation",
         "agents",
         "layout",
         "scenario",
@@ -68,6 +80,7 @@ ALLOWED = {
         "benchmark",
         "_core",
         "errors",
+        "deprecation",
         "agents",
         "layout",
         "scenario",

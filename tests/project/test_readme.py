@@ -74,11 +74,11 @@ def test_task_page_information_numbers_are_what_the_models_compute():
 
 
 def test_vector_and_training_pages_shapes_are_what_the_envs_give():
-    from uav_info_env.envs.vector import BatchEnv
+    from uav_info_env.envs.vector import UavBatchEnv
     from uav_info_env.train.sb3 import UavSb3VecEnv
 
     num_envs, agents = claimed("docs/vector.md", r"# \((\d+), (\d+), size\) float32")
-    env = BatchEnv("paper_heterogeneous", num_envs=int(num_envs), seed=0)
+    env = UavBatchEnv("paper_heterogeneous", num_envs=int(num_envs), seed=0)
     obs, _ = env.reset(seed=0)
     assert obs.shape[:2] == (int(num_envs), int(agents)) and obs.dtype == np.float32
     (sub_envs,) = claimed("docs/training.md", r"# (\d+) sub-envs")

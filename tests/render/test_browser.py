@@ -233,7 +233,7 @@ def test_docs_pages_render_in_headless_chromium(docs_site, page):
             assert wait_for(session, FRAME_COUNT) == 21
             session.switch_to.default_content()
         if page == "api/":
-            assert session.find_elements("css selector", "[id='uav_info_env.envs.parallel.InfoSearchParallelEnv']")
+            assert session.find_elements("css selector", "[id='uav_info_env.envs.parallel.UavParallelEnv']")
         image = screenshot(session)
         errors = console_errors(session)
     assert "uav_info_env" in title

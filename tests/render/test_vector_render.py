@@ -18,7 +18,7 @@ from stable_baselines3.common.vec_env.base_vec_env import tile_images  # noqa: E
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env import ParameterError  # noqa: E402
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv  # noqa: E402
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv  # noqa: E402
 from uav_info_env.render.vector_frames import BatchFrames  # noqa: E402
 from uav_info_env.train.sb3 import UavSb3VecEnv  # noqa: E402
 
@@ -56,7 +56,7 @@ def test_without_rgb_array_the_recorder_refuses_and_render_warns() -> None:
     with pytest.raises(AssertionError, match="rgb_array"):
         VecVideoRecorder(env, "unused", record_video_trigger=lambda step: False)
     with pytest.warns(UserWarning, match="render_mode"):
-        assert BatchEnv("paper_single", 1).render() is None
+        assert UavBatchEnv("paper_single", 1).render() is None
     with pytest.raises(ParameterError, match="render_mode"):
         UavVectorEnv("paper_single", 1, render_mode="human")
 
@@ -75,16 +75,16 @@ def test_gymnasium_vector_record_video(tmp_path) -> None:
 
 
 def test_num_envs_is_the_one_name_of_the_world_count() -> None:
-    for env in (BatchEnv("paper_single", num_envs=3), UavVectorEnv("paper_single", num_envs=3)):
+    for env in (UavBatchEnv("paper_single", num_envs=3), UavVectorEnv("paper_single", num_envs=3)):
         assert env.num_envs == 3
     assert UavSb3VecEnv("paper_single", num_envs=3).num_worlds == 3
     batch = uie.BatchWorld(uie.load_scenario("paper_single"), 3)
     assert batch.num_envs == 3 and not hasattr(batch, "num_worlds")
-    for make in (BatchEnv, UavVectorEnv, UavSb3VecEnv):
+    for make in (UavBatchEnv, UavVectorEnv, UavSb3VecEnv):
         with pytest.raises(uie.ScenarioError, match="num_worlds"):
             make("paper_single", num_worlds=2)
     # The engine names the argument as the envs do, with nothing rewritten on the way.
     with pytest.raises(ParameterError, match="^num_envs: must be at least 1"):
         uie.BatchWorld(uie.load_scenario("paper_single"), 0)
     with pytest.raises(ParameterError, match="^num_envs: must be at least 1"):
-        BatchEnv("paper_single", num_envs=0)
+        UavBatchEnv("paper_single", num_envs=0)

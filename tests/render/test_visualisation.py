@@ -13,7 +13,7 @@ from PIL import Image
 
 import uav_info_env as uie
 from uav_info_env.envs.env_args import resolve_env_args
-from uav_info_env.envs.vector import BatchEnv, UavVectorEnv
+from uav_info_env.envs.vector import UavBatchEnv, UavVectorEnv
 from uav_info_env.layout import Layout
 from uav_info_env.render.episode_recording import EpisodeRecorder
 from uav_info_env.render.replay3d import replay_figure
@@ -217,7 +217,7 @@ def test_parallel_record_video_wrapper_writes_the_triggered_episodes(tmp_path):
 def test_state_scene_matches_the_world_scene():
     """A batch world's scene, read from its global state, against the single World with the
     same seed (world 0's first episode is World.reset(seed, env_index=0))."""
-    batch = BatchEnv(kinematic("paper_single"), num_envs=2, seed=5)
+    batch = UavBatchEnv(kinematic("paper_single"), num_envs=2, seed=5)
     batch.reset(seed=5)
     world = uie.World(batch.scenario)
     world.reset(5, env_index=0)
@@ -243,7 +243,7 @@ def test_state_scene_matches_the_world_scene():
 @pytest.mark.parametrize(
     ("make", "worlds", "size"),
     [
-        (lambda: BatchEnv(kinematic("paper_heterogeneous"), num_envs=4, seed=0), "grid", (640, 640)),
+        (lambda: UavBatchEnv(kinematic("paper_heterogeneous"), num_envs=4, seed=0), "grid", (640, 640)),
         (lambda: UavVectorEnv(kinematic("paper_heterogeneous"), num_envs=3, seed=0), 0, (640, 640)),
     ],
 )
@@ -251,7 +251,7 @@ def test_vector_record_video_writes_world_0_or_a_grid(tmp_path, make, worlds, si
     env = RecordVectorVideo(make(), tmp_path, worlds=worlds, video_length=7, video_format="mp4")
     env.reset(seed=0)
     for _ in range(10):
-        if isinstance(env.env, BatchEnv):
+        if isinstance(env.env, UavBatchEnv):
             env.step(np.zeros((env.num_envs, env.num_agents, 4)))
         else:
             env.step(env.action_space.sample())
@@ -263,7 +263,7 @@ def test_vector_record_video_writes_world_0_or_a_grid(tmp_path, make, worlds, si
 
 def test_vector_record_video_refuses_a_world_that_does_not_exist(tmp_path):
     with pytest.raises(ValueError, match="world 4"):
-        RecordVectorVideo(BatchEnv("paper_single", num_envs=4, seed=0), tmp_path, worlds=[0, 4])
+        RecordVectorVideo(UavBatchEnv("paper_single", num_envs=4, seed=0), tmp_path, worlds=[0, 4])
 
 
 def frame_of(env, uav_altitude: float) -> np.ndarray:

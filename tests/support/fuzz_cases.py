@@ -195,9 +195,9 @@ def world_action(kind: str, shape_delta: int, fill: float, layout: str) -> str:
 
 
 def batch_action(kind: str, shape_delta: int, fill: float, layout: str) -> str:
-    from uav_info_env.envs.vector import BatchEnv
+    from uav_info_env.envs.vector import UavBatchEnv
 
-    env = BatchEnv(u.Scenario.builtin("paper_single"), 3, seed=1, threads=2)
+    env = UavBatchEnv(u.Scenario.builtin("paper_single"), 3, seed=1, threads=2)
     env.reset(1)
     shape = (3, env.num_agents, 4 + shape_delta) if shape_delta >= 0 else (3, 4)
     before = (env.batch.observations.tobytes(), env.batch.steps().tobytes(), env.batch.configurations().tobytes())
@@ -206,7 +206,7 @@ def batch_action(kind: str, shape_delta: int, fill: float, layout: str) -> str:
     except BaseException:
         after = (env.batch.observations.tobytes(), env.batch.steps().tobytes(), env.batch.configurations().tobytes())
         if after != before:
-            raise Violation("BatchEnv.step raised but changed the batch") from None
+            raise Violation("UavBatchEnv.step raised but changed the batch") from None
         raise
     _in_layout(observations, _core.observation_layout(u.Scenario.builtin("paper_single")))
     _finite("rewards", rewards)
@@ -517,11 +517,11 @@ def planner_values(field: str, value, steps: int) -> str:
 def refused_learner_step(front_end: str, fill: float, index: int) -> str:
     """A learner action with ``fill`` at ``index``: refused with every teammate untouched (the
     env then steps exactly as an untouched copy), or stepped."""
-    from uav_info_env.envs.gym_env import InfoSearchEnv
+    from uav_info_env.envs.gym_env import UavEnv
     from uav_info_env.envs.vector import UavVectorEnv
 
     if front_end == "gym":
-        env = InfoSearchEnv("paper_heterogeneous")
+        env = UavEnv("paper_heterogeneous")
         action, good = np.zeros(4), np.full(4, 0.1, np.float32)
     else:
         env = UavVectorEnv("paper_heterogeneous", num_envs=2)
@@ -546,9 +546,9 @@ def refused_learner_step(front_end: str, fill: float, index: int) -> str:
 
 
 def reset_seed(front_end: str, seed) -> str:
-    from uav_info_env.envs.gym_env import InfoSearchEnv
+    from uav_info_env.envs.gym_env import UavEnv
 
-    env = u.parallel_env("paper_single") if front_end == "parallel" else InfoSearchEnv("paper_single")
+    env = u.parallel_env("paper_single") if front_end == "parallel" else UavEnv("paper_single")
     env.reset(seed=3)
     state = env.np_random.bit_generator.state
     try:

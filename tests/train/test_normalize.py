@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env._core import observation_layout  # noqa: E402
-from uav_info_env.envs.vector import BatchEnv  # noqa: E402
+from uav_info_env.envs.vector import UavBatchEnv  # noqa: E402
 from uav_info_env.train.nets import EntityExtractor, EntityLayout, policy_for_layout  # noqa: E402
 from uav_info_env.train.normalize import NormalizerUpdate, ObservationNormalizer, normalizers  # noqa: E402
 from uav_info_env.train.sb3 import UavSb3VecEnv  # noqa: E402
@@ -62,7 +62,7 @@ def reference_samples(observations: np.ndarray, scenario) -> dict[str, np.ndarra
 def observations_of(scenario: str, steps: int, seed: int = 0) -> np.ndarray:
     """Flat observations of a few random-action steps of 3 worlds, with one UAV's rows zeroed
     (a dead UAV, as UavSb3VecEnv delivers it)."""
-    env = BatchEnv(scenario, 3, seed=seed, max_steps=500)
+    env = UavBatchEnv(scenario, 3, seed=seed, max_steps=500)
     rng = np.random.default_rng(seed)
     env.reset(seed)
     batches = []
@@ -122,7 +122,7 @@ def test_normalised_values_keep_masks_padding_and_dead_rows() -> None:
     scenario = uie.load_scenario("paper_heterogeneous", observation__target_slots=40)  # padded slots
     normalizer = ObservationNormalizer(EntityLayout.of_observation(scenario))
     set_statistics(normalizer, 3)
-    env = BatchEnv(scenario, 2, seed=0)
+    env = UavBatchEnv(scenario, 2, seed=0)
     env.reset(0)
     env.step(np.zeros((2, env.num_agents, 4)))
     observations = env.batch.observations.reshape(-1, env.layout.size).astype(np.float32)

@@ -12,17 +12,17 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .._core import ActionError, StateError
 from .env_args import ScenarioLike, signature_of
-from .parallel import InfoSearchParallelEnv, parallel_env
+from .parallel import UavParallelEnv, parallel_env
 
 
-@signature_of(InfoSearchParallelEnv, returns="AECEnv")
+@signature_of(UavParallelEnv, returns="AECEnv")
 def env(scenario: ScenarioLike = "paper_heterogeneous", render_mode: str | None = None, **kwargs: Any) -> AECEnv:
     """The AEC form: PettingZoo's ``parallel_to_aec`` of the ParallelEnv, order-enforced (the
     arguments are ``parallel_env``'s)."""
     return aec_from_parallel(parallel_env(scenario, render_mode, **kwargs))
 
 
-def aec_from_parallel(parallel: InfoSearchParallelEnv) -> AECEnv:
+def aec_from_parallel(parallel: UavParallelEnv) -> AECEnv:
     """The AEC form of an existing ParallelEnv (``env()`` builds one and converts it)."""
     return _AecEnv(_ParallelToAec(parallel))
 

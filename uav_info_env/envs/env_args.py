@@ -1,6 +1,6 @@
 """The options every env takes, declared once: [`EnvOptions`][uav_info_env.envs.env_args.EnvOptions].
 
-``parallel_env``/``env``, ``InfoSearchEnv``, [`BatchEnv`][uav_info_env.envs.vector.BatchEnv],
+``parallel_env``/``env``, ``UavEnv``, [`UavBatchEnv`][uav_info_env.envs.vector.UavBatchEnv],
 [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv], [`UavSb3VecEnv`][uav_info_env.train.sb3.UavSb3VecEnv],
 the RLlib envs (``uav_info_env.train.rllib``) and ``make_env`` take the `EnvOptions` fields
 (``max_steps`` or its alias ``max_cycles``, PettingZoo's name, ``action_kind``, ``dynamics``,
@@ -150,6 +150,10 @@ class EnvOptions:
                 f"overrides: expected a mapping of scenario fields, got {type(self.overrides).__name__}"
             )
         object.__setattr__(self, "overrides", MappingProxyType(dict(self.overrides)))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The overrides' read-only view does not pickle: an env's options travel as keywords.
+        return (EnvOptions.from_kwargs, (self.as_kwargs(),))
 
     @classmethod
     def from_kwargs(cls, kwargs: Mapping[str, Any], form: Callable[..., Any] | None = None) -> EnvOptions:

@@ -5,7 +5,7 @@ the scenario's other UAVs are flown by ``other_policy`` (default: the APF planne
                          agent="uav_0", other_policy="apf")
 
 Observation, action, reward and per-step info are the learning agent's entries of the
-underlying [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] (``env.unwrapped.parallel``).
+underlying [`UavParallelEnv`][uav_info_env.envs.parallel.UavParallelEnv] (``env.unwrapped.parallel``).
 
 ``gymnasium.make_vec(ENV_ID, num_envs=N)`` (``vectorization_mode`` ``None`` or
 ``"vector_entry_point"``) returns the Rust-backed [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv]
@@ -25,8 +25,9 @@ import numpy as np
 
 from .._core import ParameterError, StateError
 from ..agents import agent_index, agent_name
+from ..deprecation import renamed
 from .env_args import EnvOptions, check_seed, with_env_options
-from .parallel import InfoSearchParallelEnv, ScenarioLike
+from .parallel import ScenarioLike, UavParallelEnv
 
 ENV_ID = "uav_info_env/InfoSearch-v0"
 POLICY_NAMES = ("apf", "greedy", "random")
@@ -34,7 +35,7 @@ POLICY_NAMES = ("apf", "greedy", "random")
 OtherPolicy = str | Callable[[dict[str, Any]], dict[str, Any]] | None
 
 
-class InfoSearchEnv(gym.Env):
+class UavEnv(gym.Env):
     """One learning UAV (``agent``) among the scenario's UAVs.
 
     Args:
@@ -63,7 +64,7 @@ class InfoSearchEnv(gym.Env):
     ) -> None:
         EnvOptions.from_kwargs(env_options, type(self))  # a stray keyword is named as this env's
         # The learner's collision ends its episode.
-        self.parallel = InfoSearchParallelEnv(scenario, dead_uavs="remove", **env_options)
+        self.parallel = UavParallelEnv(scenario, dead_uavs="remove", **env_options)
         if agent not in self.parallel.possible_agents:
             raise ParameterError(
                 f"agent: {agent!r} is not an agent of the scenario; agents are {self.parallel.possible_agents}"
@@ -196,11 +197,14 @@ def make_vector_env(
     return UavVectorEnv(scenario, num_envs, learner=agent_index(agent), other_actions=other_policy or "apf", **kwargs)
 
 
+__getattr__ = renamed(__name__, globals(), {"InfoSearchEnv": "UavEnv"})
+
+
 def register() -> None:
     """Registers ``uav_info_env/InfoSearch-v0`` with Gymnasium (done on ``import uav_info_env``)."""
     if ENV_ID not in gym.registry:
         gym.register(
             id=ENV_ID,
-            entry_point="uav_info_env.envs.gym_env:InfoSearchEnv",
+            entry_point="uav_info_env.envs.gym_env:UavEnv",
             vector_entry_point="uav_info_env.envs.gym_env:make_vector_env",
         )

@@ -1,4 +1,4 @@
-"""The PettingZoo front ends: [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] (``parallel_env``) and its AEC form
+"""The PettingZoo front ends: [`UavParallelEnv`][uav_info_env.envs.parallel.UavParallelEnv] (``parallel_env``) and its AEC form
 (``env``), versioned as ``info_search_v0``.
 
 The env is a thin shell around `uav_info_env.World`: per step it stacks the agents' actions
@@ -25,7 +25,7 @@ Semantics (the environments page of the docs, docs/environments.md, has them in 
   before ``reset()`` or after the episode ended raises `StateError`. Finite values outside
   ``[-1, 1]`` are clipped to the Box (by the engine).
 * Infos are fixed sets of numbers (tensor-friendly); the step's event dicts are in
-  `InfoSearchParallelEnv.last_events`, and in the infos with ``info_events=True``.
+  `UavParallelEnv.last_events`, and in the infos with ``info_events=True``.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from .._core import ActionError, ParameterError, StateError, World, as_actions
 from .._core import observation_layout as _observation_layout
 from .._core import state_layout as _state_layout
 from ..agents import agent_name
+from ..deprecation import renamed
 from ..layout import Layout, LayoutField  # noqa: F401 (re-exported)
 from ..render.scene import Scene, SceneStatics, fov_footprint_radius, scene_from_world  # noqa: F401 (re-exported)
 from ..render.top_down import render_top_down
@@ -51,7 +52,7 @@ from .env_args import EnvOptions, ScenarioLike, check_seed, signature_of, with_e
 ENV_NAME = "info_search_v0"
 
 
-class InfoSearchParallelEnv(ParallelEnv):
+class UavParallelEnv(ParallelEnv):
     """Multi-UAV information-driven search and classification (PettingZoo ``ParallelEnv``).
 
     Args:
@@ -432,13 +433,15 @@ class InfoSearchParallelEnv(ParallelEnv):
         return info
 
 
-raw_env = InfoSearchParallelEnv
+raw_env = UavParallelEnv
+
+__getattr__ = renamed(__name__, globals(), {"InfoSearchParallelEnv": "UavParallelEnv"})
 
 
-@signature_of(InfoSearchParallelEnv)
+@signature_of(UavParallelEnv)
 def parallel_env(
     scenario: ScenarioLike = "paper_heterogeneous", render_mode: str | None = None, **kwargs: Any
-) -> InfoSearchParallelEnv:
-    """The ParallelEnv (see [`InfoSearchParallelEnv`][uav_info_env.envs.parallel.InfoSearchParallelEnv] for the arguments: its own,
+) -> UavParallelEnv:
+    """The ParallelEnv (see [`UavParallelEnv`][uav_info_env.envs.parallel.UavParallelEnv] for the arguments: its own,
     the `EnvOptions` and scenario overrides go through ``kwargs``)."""
-    return InfoSearchParallelEnv(scenario, render_mode, **kwargs)
+    return UavParallelEnv(scenario, render_mode, **kwargs)

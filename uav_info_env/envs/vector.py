@@ -1,7 +1,7 @@
 """Vector APIs over the Rust batch engine (``_core.BatchWorld``): N worlds of one scenario per
 call, stepped in parallel with the GIL released, no Python loop over worlds or agents.
 
-- [`BatchEnv`][uav_info_env.envs.vector.BatchEnv] — multi-agent: arrays shaped ``(N, agents, ...)``.
+- [`UavBatchEnv`][uav_info_env.envs.vector.UavBatchEnv] — multi-agent: arrays shaped ``(N, agents, ...)``.
 - [`UavVectorEnv`][uav_info_env.envs.vector.UavVectorEnv] — a Gymnasium ``VectorEnv`` with one learning UAV per world.
 - ``uav_info_env.train.sb3.UavSb3VecEnv`` — stable-baselines3, one sub-env per (world, UAV).
 - ``uav_info_env.policies.apf.BatchAPFPolicy`` — the APF planner for all worlds in one call (the
@@ -39,17 +39,18 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from .._core import BatchWorld, ParameterError, Scenario, as_actions, episode_seed, observation_layout
 from ..agents import agent_name
+from ..deprecation import renamed
 from ..layout import Layout
 from .env_args import EnvOptions, with_env_options
 
 if TYPE_CHECKING:
     from .._core import _Numbers as Numbers  # the stubs' numeric array-like
 
-__all__ = ["BatchEnv", "UavVectorEnv", "VectorStepResult", "episode_seed", "hold_still"]
+__all__ = ["UavBatchEnv", "UavVectorEnv", "VectorStepResult", "episode_seed", "hold_still"]
 
-#: What ``BatchEnv.step`` and ``UavVectorEnv.step`` return: observations (one float32 array, or
+#: What ``UavBatchEnv.step`` and ``UavVectorEnv.step`` return: observations (one float32 array, or
 #: with ``observation="dict"`` a dict of named views of it), rewards (float64), terminated and
-#: truncated (bool), and the info dict. The shapes are ``(N, agents, ...)`` for ``BatchEnv`` and
+#: truncated (bool), and the info dict. The shapes are ``(N, agents, ...)`` for ``UavBatchEnv`` and
 #: ``(N, ...)`` for ``UavVectorEnv`` (the learner's row of each world).
 VectorStepResult: TypeAlias = tuple[
     npt.NDArray[np.float32] | dict[str, npt.NDArray[np.float32]],
@@ -73,7 +74,7 @@ def check_render_mode(render_mode: str | None) -> str | None:
     return render_mode
 
 
-class BatchEnv:
+class UavBatchEnv:
     """N worlds of one scenario stepped together; every array is ``(N, agents, ...)``.
 
     ``autoreset_mode``: ``"next_step"`` (Gymnasium 1.x's default: the step after an episode's
@@ -207,7 +208,7 @@ class UavVectorEnv(VectorEnv):
     one call (flat observations, whatever ``observation``). The learner's episode is its life:
     its collision ends the world's episode (auto-reset per ``autoreset_mode``, ``"next_step"``
     by default or ``"same_step"``). Further keyword arguments (the `EnvOptions`, scenario
-    overrides) are ``BatchEnv``'s.
+    overrides) are ``UavBatchEnv``'s.
     ``render_mode="rgb_array"``: ``render()`` returns a tuple of every world's frame.
     """
 
@@ -227,7 +228,7 @@ class UavVectorEnv(VectorEnv):
         **env_options: Any,
     ) -> None:
         EnvOptions.from_kwargs(env_options, type(self))  # a stray keyword is named as this env's
-        self.env = BatchEnv(
+        self.env = UavBatchEnv(
             scenario,
             num_envs,
             seed=seed,
@@ -316,3 +317,6 @@ class UavVectorEnv(VectorEnv):
         env = self.__dict__.get("env")
         if env is not None:
             env.close()
+
+
+__getattr__ = renamed(__name__, globals(), {"BatchEnv": "UavBatchEnv"})

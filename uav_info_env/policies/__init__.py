@@ -1,7 +1,7 @@
 """Every reference policy, single-world and batched, mirroring ``rust_core::policies``.
 
 Layering: these modules import only ``uav_info_env._core`` (and each other); they take an env
-by duck typing (a ParallelEnv, a bare ``World``, a ``BatchEnv`` or a ``BatchWorld``), so the envs
+by duck typing (a ParallelEnv, a bare ``World``, a ``UavBatchEnv`` or a ``BatchWorld``), so the envs
 may import them, never the reverse.
 
 Each single-world policy takes the env (a ParallelEnv from `uav_info_env.parallel_env`, or

@@ -3,7 +3,7 @@
 - [`APFPolicy`][uav_info_env.policies.apf.APFPolicy] — every UAV of one world plans alone from the team's shared knowledge
   (decentralised), switching between gradient navigation, measuring and minimum escaping (PRM
   roadmap); gains in the scenario's ``[planner]`` table. All UAVs are planned in one Rust call.
-- [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy] — every UAV of every world of a [`BatchEnv`][uav_info_env.envs.vector.BatchEnv]
+- [`BatchAPFPolicy`][uav_info_env.policies.apf.BatchAPFPolicy] — every UAV of every world of a [`UavBatchEnv`][uav_info_env.envs.vector.UavBatchEnv]
   in one Rust call (``_core.BatchTeams("apf", ...)``, the batching of the grid baselines: the
   worlds planned in parallel on the batch's threads, GIL released, Ctrl-C leaving every team as
   it was).
@@ -73,7 +73,7 @@ class APFPolicy(_WorldPolicy):
 
 
 class BatchAPFPolicy(_BatchTeamPolicy):
-    """APF actions for all (world, UAV) pairs of ``env`` (a ``BatchEnv`` or a ``_core.BatchWorld``)."""
+    """APF actions for all (world, UAV) pairs of ``env`` (a ``UavBatchEnv`` or a ``_core.BatchWorld``)."""
 
     kind = "apf"
 

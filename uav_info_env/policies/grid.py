@@ -3,7 +3,7 @@
 [`APFPolicy`][uav_info_env.policies.apf.APFPolicy], and every batched team policy's one object per
 batch (``_core.BatchTeams`` of the given ``kind``, the APF's included).
 
-The batched forms act for every world of a [`BatchEnv`][uav_info_env.envs.vector.BatchEnv] in one
+The batched forms act for every world of a [`UavBatchEnv`][uav_info_env.envs.vector.UavBatchEnv] in one
 call (the worlds in parallel, world ``i``'s team seeded ``apf_seed(episode_seed(seed, k), i)`` in
 its episode ``k``, so world ``i`` acts as the single-world policy after ``reset(seed)`` with its
 seed).

@@ -97,7 +97,7 @@ class RecordVideo(BaseParallelWrapper):
 
 
 def find_batch(env: Any) -> Any:
-    """The ``_core.BatchWorld`` inside a vector env (``BatchEnv``, ``UavVectorEnv``,
+    """The ``_core.BatchWorld`` inside a vector env (``UavBatchEnv``, ``UavVectorEnv``,
     ``UavSb3VecEnv``, or a wrapper of one)."""
     seen = env
     for _ in range(8):
@@ -108,7 +108,7 @@ def find_batch(env: Any) -> Any:
         if seen is None:
             break
     raise ParameterTypeError(
-        f"env: expected a uav_info_env vector env (BatchEnv, UavVectorEnv, UavSb3VecEnv), got {type(env).__name__}"
+        f"env: expected a uav_info_env vector env (UavBatchEnv, UavVectorEnv, UavSb3VecEnv), got {type(env).__name__}"
     )
 
 

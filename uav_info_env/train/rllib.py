@@ -18,7 +18,7 @@ RLlib's default runner. Both read the same ``env_config``: ``scenario``, the opt
 RLlib's ``config.seed`` is unset) and ``threads`` (Rust threads per runner, default 1, as each
 runner already has its own CPU).
 
-Semantics per world are ``BatchEnv``'s (``next_step`` auto-reset): agents ``uav_0…``, a UAV
+Semantics per world are ``UavBatchEnv``'s (``next_step`` auto-reset): agents ``uav_0…``, a UAV
 that collides is terminated and drops out of the dicts, ``__all__`` ends the episode when the
 world terminates or is truncated at its step limit. Needs the ``rllib`` extra.
 """
@@ -36,7 +36,7 @@ from ray.rllib.env.vector.vector_multi_agent_env import VectorMultiAgentEnv
 from .._core import ParameterError, observation_layout
 from ..agents import agent_name
 from ..envs.env_args import resolve_env_args
-from ..envs.vector import BatchEnv
+from ..envs.vector import UavBatchEnv
 from ..layout import Layout
 
 __all__ = [
@@ -121,7 +121,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         base_seed = config.get("seed", 0) if seed is None else seed
         if isinstance(base_seed, bool) or not isinstance(base_seed, (int, np.integer)):
             raise ParameterError(f"seed: expected an integer, got {base_seed!r}")
-        self.batch = BatchEnv(
+        self.batch = UavBatchEnv(
             num_envs=num_envs,
             seed=int(base_seed),
             autoreset_mode="next_step",

@@ -52,7 +52,7 @@ from stable_baselines3.common.vec_env.base_vec_env import tile_images
 
 from .._core import ParameterError, Scenario, as_actions
 from ..envs.env_args import EnvOptions, with_env_options
-from ..envs.vector import BatchEnv
+from ..envs.vector import UavBatchEnv
 from .checkpoint_env import IncompatibleCheckpointError, model_env_options, target_slots_fitting
 from .nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout, policy_for_layout, state_entity_layout
 
@@ -108,7 +108,9 @@ class UavSb3VecEnv(OneObjectVecEnv):
     ) -> None:
         EnvOptions.from_kwargs(env_options, type(self))  # a stray keyword is named as this env's
         num_worlds = num_envs
-        self.env = BatchEnv(scenario, num_worlds, seed=seed, autoreset_mode="same_step", threads=threads, **env_options)
+        self.env = UavBatchEnv(
+            scenario, num_worlds, seed=seed, autoreset_mode="same_step", threads=threads, **env_options
+        )
         self.render_mode = self.env.render_mode
         self.num_worlds = num_worlds
         self.num_agents = self.env.num_agents
@@ -253,7 +255,7 @@ class _CriticState:
     """Every world's ``state()`` as the critic's entity slots (entity blocks + mask), repeated per
     agent; ``previous`` keeps the worlds' states before the last step."""
 
-    def __init__(self, env: BatchEnv, counts: dict[str, int] | None) -> None:
+    def __init__(self, env: UavBatchEnv, counts: dict[str, int] | None) -> None:
         scenario = env.scenario.to_dict()
         own = {"uavs": len(scenario["uavs"]), "targets": len(scenario["targets"]),
                "obstacles": len(scenario.get("obstacles", []))}  # fmt: skip

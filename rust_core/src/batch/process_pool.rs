@@ -2,7 +2,7 @@
 //!
 //! A forked child inherits the pool's memory but none of its worker threads, so work sent to the
 //! inherited pool would wait forever (Python's `multiprocessing` with the `fork` start method
-//! does exactly this to a `BatchEnv` built before the fork). The pool is therefore owned per
+//! does exactly this to a `UavBatchEnv` built before the fork). The pool is therefore owned per
 //! process: it remembers the pid that built it, and the first call from another pid builds a new
 //! pool of the same size there (the inherited one is leaked, not dropped: dropping it would signal
 //! threads that do not exist in the child).
