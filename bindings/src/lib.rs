@@ -3,6 +3,7 @@
 use pyo3::prelude::*;
 
 mod actions;
+mod agent_step;
 mod baselines;
 mod belief;
 mod errors;

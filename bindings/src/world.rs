@@ -4,7 +4,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rust_core::flight::CommandKind;
-use rust_core::world::{step_rewards, StepOutcome, World};
+use rust_core::world::{StepOutcome, World};
 
 use rust_core::observation::{agent_layout, state_layout, ObservationScratch};
 
@@ -23,6 +23,9 @@ pub struct PyWorld {
     /// Sizes of the agent observation and of the global state (fixed by the scenario).
     observation_size: usize,
     state_size: usize,
+    /// The ParallelEnv's stacked actions and its step's outcome (`agent_step.rs`), reused.
+    pub(crate) action_rows: Vec<[f64; 4]>,
+    pub(crate) outcome: StepOutcome,
 }
 
 fn rows<'py>(py: Python<'py>, data: Vec<f64>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -55,6 +58,8 @@ impl PyWorld {
             observation_scratch: ObservationScratch::default(),
             observation_size: agent_layout(inner.scenario()).size(),
             state_size: state_layout(inner.scenario()).size(),
+            action_rows: Vec::new(),
+            outcome: StepOutcome::default(),
             inner,
         }
     }
@@ -92,6 +97,8 @@ impl PyWorld {
             observation_scratch: ObservationScratch::default(),
             observation_size: agent_layout(&scenario.inner).size(),
             state_size: state_layout(&scenario.inner).size(),
+            action_rows: Vec::new(),
+            outcome: StepOutcome::default(),
         })
     }
 
@@ -125,10 +132,11 @@ impl PyWorld {
             world.step_into_interruptible(&rows, &mut outcome, &mut || signals.interrupted())
         });
         signals.result(result)?;
-        let mut rewards = vec![0.0; r];
-        step_rewards(&self.inner.scenario().reward, &outcome, &mut rewards);
         let d = PyDict::new(py);
-        d.set_item("rewards", rewards.into_pyarray(py))?;
+        d.set_item(
+            "rewards",
+            self.inner.last_rewards().to_vec().into_pyarray(py),
+        )?;
         d.set_item(
             "information_gain",
             outcome.information_gain.into_pyarray(py),

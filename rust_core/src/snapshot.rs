@@ -178,12 +178,72 @@ pub fn encode_with_tail<T: Serialize, U: Serialize>(
     encode(kind, &(state, tail))
 }
 
+/// [`encode_with_tail`] with a second tail after the first (state that older snapshots with
+/// one tail do not carry).
+pub fn encode_with_tails<T: Serialize, U: Serialize, V: Serialize>(
+    kind: Kind,
+    state: &T,
+    tail: &U,
+    second: &V,
+) -> Result<Vec<u8>> {
+    encode(kind, &(state, tail, second))
+}
+
+/// [`decode_with_tail`], then the second tail [`encode_with_tails`] wrote, if the payload has
+/// one (`None` for a snapshot written without it).
+pub fn decode_with_tails<'a, T: Deserialize<'a>, U: Deserialize<'a>, V: Deserialize<'a>>(
+    kind: Kind,
+    bytes: &'a [u8],
+) -> Result<(T, Option<U>, Option<V>)> {
+    let malformed =
+        |e: postcard::Error| corrupt(format!("malformed {} snapshot: {e}", kind.name()));
+    let payload = checked_payload(kind, bytes)?;
+    let (state, rest) = postcard::take_from_bytes(payload).map_err(malformed)?;
+    if rest.is_empty() {
+        return Ok((state, None, None));
+    }
+    let (tail, rest) = postcard::take_from_bytes(rest).map_err(malformed)?;
+    if rest.is_empty() {
+        return Ok((state, Some(tail), None));
+    }
+    let (second, rest) = postcard::take_from_bytes(rest).map_err(malformed)?;
+    if !rest.is_empty() {
+        return Err(corrupt(format!(
+            "malformed {} snapshot: {} bytes left after the state",
+            kind.name(),
+            rest.len()
+        )));
+    }
+    Ok((state, Some(tail), Some(second)))
+}
+
 /// [`decode`], then the tail [`encode_with_tail`] wrote, if the payload has one (`None` for a
 /// snapshot written without it).
 pub fn decode_with_tail<'a, T: Deserialize<'a>, U: Deserialize<'a>>(
     kind: Kind,
     bytes: &'a [u8],
 ) -> Result<(T, Option<U>)> {
+    let payload = checked_payload(kind, bytes)?;
+    let malformed =
+        |e: postcard::Error| corrupt(format!("malformed {} snapshot: {e}", kind.name()));
+    let (state, rest) = postcard::take_from_bytes(payload).map_err(malformed)?;
+    if rest.is_empty() {
+        return Ok((state, None));
+    }
+    let (tail, rest) = postcard::take_from_bytes(rest).map_err(malformed)?;
+    if !rest.is_empty() {
+        return Err(corrupt(format!(
+            "malformed {} snapshot: {} bytes left after the state",
+            kind.name(),
+            rest.len()
+        )));
+    }
+    Ok((state, Some(tail)))
+}
+
+/// The payload of `bytes` once its header is checked (magic, format version, kind, length,
+/// checksum).
+fn checked_payload(kind: Kind, bytes: &[u8]) -> Result<&[u8]> {
     let mut at = 0;
     if take(bytes, &mut at, MAGIC.len(), "the magic")? != MAGIC {
         return Err(corrupt(
@@ -226,21 +286,7 @@ pub fn decode_with_tail<'a, T: Deserialize<'a>, U: Deserialize<'a>>(
     if checksum(header, payload) != expected {
         return Err(corrupt("corrupted snapshot: the checksum does not match"));
     }
-    let malformed =
-        |e: postcard::Error| corrupt(format!("malformed {} snapshot: {e}", kind.name()));
-    let (state, rest) = postcard::take_from_bytes(payload).map_err(malformed)?;
-    if rest.is_empty() {
-        return Ok((state, None));
-    }
-    let (tail, rest) = postcard::take_from_bytes(rest).map_err(malformed)?;
-    if !rest.is_empty() {
-        return Err(corrupt(format!(
-            "malformed {} snapshot: {} bytes left after the state",
-            kind.name(),
-            rest.len()
-        )));
-    }
-    Ok((state, Some(tail)))
+    Ok(payload)
 }
 
 /// Fails with [`Error::Snapshot`] unless `actual == expected` (a length of the snapshot's state

@@ -366,8 +366,18 @@ def test_out_of_range_actions_are_clipped_to_the_box():
         ({"uav_0": np.zeros((4, 1)), "uav_1": np.zeros(4)}, ActionError, "uav_0.*shape"),
         ({"uav_0": np.array(["a"] * 4), "uav_1": np.zeros(4)}, ActionError, "uav_0.*dtype"),
         ({"uav_0": [None] * 4, "uav_1": np.zeros(4)}, ActionError, "uav_0.*dtype"),
-        ({"uav_0": np.zeros(4), "uav_1": np.array([0, np.nan, 0, 0])}, ActionError, "uav_1"),
-        ({"uav_0": np.array([np.inf, 0, 0, 0]), "uav_1": np.zeros(4)}, ActionError, "uav_0"),
+        # The engine's finiteness check names the agent and the entry.
+        (
+            {"uav_0": np.zeros(4), "uav_1": np.array([0, np.nan, 0, 0])},
+            ActionError,
+            r"^uav_1: action\[1\] is not finite",
+        ),
+        (
+            {"uav_0": np.array([np.inf, 0, 0, 0]), "uav_1": np.zeros(4)},
+            ActionError,
+            r"^uav_0: action\[0\] is not finite",
+        ),
+        ({"uav_0": np.zeros(4, np.float32), "uav_1": [0.0, 0.0, -np.inf, 0.0]}, ActionError, r"^uav_1: action\[2\]"),
         ([np.zeros(4), np.zeros(4)], ActionError, "dict"),
     ],
 )
@@ -380,6 +390,39 @@ def test_bad_actions_raise_naming_the_agent(actions, exception, pattern):
     # Nothing moved: the step was refused as a whole.
     assert np.array_equal(env.world.configurations(), before)
     assert env.world.steps == 0
+
+
+def test_check_action_is_the_steps_check_and_every_action_form_flies_alike():
+    env = uie.parallel_env("paper_heterogeneous", dynamics="kinematic")
+    env.reset(seed=0)
+    with pytest.raises(ActionError, match=r"^uav_1: action\[3\] is not finite \(NaN\)"):
+        env.check_action("uav_1", np.array([0.0, 0.0, 0.0, np.nan], np.float32))
+    with pytest.raises(ActionError, match="uav_7.*unknown agent"):
+        env.check_action("uav_7", np.zeros(4))
+    action = np.array([0.5, -0.25, 0.125, 0.75])
+    assert env.check_action("uav_0", action.astype(np.float32)).dtype == np.float64
+    # float64, float32, strided, Fortran-ordered rows, int lists: the same flight.
+    wide = np.zeros((4, 8))
+    wide[:, 0] = action
+    forms = [action, action.astype(np.float32), wide[:, 0], list(action), np.asfortranarray(action[None])[0]]
+    runs = []
+    for form in forms:
+        env.reset(seed=0)
+        out = [env.step({"uav_0": form, "uav_1": np.zeros(4, np.int64)}) for _ in range(3)]
+        runs.append((env.world.snapshot(), out[-1][1]))
+    assert all(r == runs[0] for r in runs[1:])
+
+
+def test_a_dead_agents_action_is_not_checked_while_it_stays():
+    env = uie.parallel_env("paper_heterogeneous", dynamics="kinematic")
+    env.reset(seed=0)
+    dead = env.world.num_uavs - 1
+    while env.agents and len(env._flying) == len(env.agents):
+        env.step({a: (np.array([0, 0, -1.0, 0]) if a == f"uav_{dead}" else np.zeros(4)) for a in env.agents})
+    assert env.agents and env._flying == ["uav_0"], "uav_1 descended into the ground, the episode goes on"
+    steps = env.world.steps
+    env.step({"uav_0": np.zeros(4), "uav_1": np.full(4, np.nan)})  # a dead agent's NaN is ignored
+    assert env.world.steps == steps + 1
 
 
 def test_state_errors_and_bad_arguments():

@@ -1,12 +1,13 @@
 """The PettingZoo front ends: [`UavParallelEnv`][uav_info_env.envs.parallel.UavParallelEnv] (``parallel_env``) and its AEC form
 (``env``), versioned as ``info_search_v0``.
 
-The env is a thin shell around `uav_info_env.World`: per step it stacks the agents' actions
-into one ``(num_uavs, 4)`` array, makes one Rust call (``World.step``, GIL released), lets Rust
-write every observation into a buffer allocated once (``World.observe(out=...)``) and turns the
-returned arrays into PettingZoo's per-agent dicts. Rewards, terminations and observation values
-are all defined in Rust (``world::step_rewards``, ``observation::agent_layout``); this module
-only routes them.
+The env is a thin shell around `uav_info_env.World`: per step it hands the action dict to one
+Rust call (``World.step_agents``, GIL released while the world steps), which checks and stacks
+the actions, steps the world and returns per UAV its reward, info numbers and events as Python
+objects; a second call (``World.observe``) writes every observation. Rewards, episode totals,
+terminations and observation values are all defined in Rust (``world::step_rewards``,
+``world::EpisodeTotals``, ``observation::agent_layout``); this module only routes them into
+PettingZoo's per-agent dicts.
 
 Semantics (the environments page of the docs, docs/environments.md, has them in full):
 
@@ -25,7 +26,10 @@ Semantics (the environments page of the docs, docs/environments.md, has them in 
   before ``reset()`` or after the episode ended raises `StateError`. Finite values outside
   ``[-1, 1]`` are clipped to the Box (by the engine).
 * Infos are fixed sets of numbers (tensor-friendly); the step's event dicts are in
-  `UavParallelEnv.last_events`, and in the infos with ``info_events=True``.
+  `UavParallelEnv.last_events`, and in the infos with ``info_events=True``. Treat infos as
+  read-only: an agent whose numbers did not change since the last step (a dead UAV's, say) gets
+  the same dict object again; a changed info is a new dict, so infos kept from earlier steps
+  never change under you.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from .._core import ActionError, ParameterError, StateError, World, as_actions
+from .._core import ActionError, ParameterError, StateError, World
 from .._core import observation_layout as _observation_layout
 from .._core import state_layout as _state_layout
 from ..agents import agent_name
@@ -50,6 +54,19 @@ from ..render.window import HumanWindow
 from .env_args import EnvOptions, ScenarioLike, check_seed, signature_of, with_env_options
 
 ENV_NAME = "info_search_v0"
+INFO_KEYS = (
+    "information_gain",
+    "measurements",
+    "collided",
+    "total_information_gain",
+    "total_distance",
+    "total_thrust_impulse",
+    "total_measurements",
+    "episode_return",
+)
+"""The numbers of every agent's info, in order: this step's information gain (bits),
+measurements and collision (0/1), then the episode's totals so far (the engine's
+``EpisodeTotals``) and return."""
 
 
 class UavParallelEnv(ParallelEnv):
@@ -124,6 +141,8 @@ class UavParallelEnv(ParallelEnv):
         if dead_uavs not in ("stay", "remove"):
             raise ParameterError(f"dead_uavs: expected 'stay' or 'remove', got {dead_uavs!r}")
         self.dead_uavs = dead_uavs
+        # An action for a done agent is refused only when done agents leave `agents`.
+        self._refuse_done = dead_uavs == "remove" and done_agent_actions == "raise"
         self.info_events = bool(info_events)
         #: The last step's events per agent (``reset()`` clears them), whatever ``info_events``.
         self.last_events: dict[str, list[dict]] = {}
@@ -146,15 +165,15 @@ class UavParallelEnv(ParallelEnv):
         self.action_spaces = {a: self._action_space for a in self.possible_agents}
         self.state_space = self.state_layout.box()
 
-        # Written in place by Rust every step; allocated once.
-        self._observation_buffer = np.zeros((num_uavs, self.layout.size), dtype=np.float32)
+        # Written in place by Rust at every state(); allocated once.
         self._state_buffer = np.zeros(self.state_layout.size, dtype=np.float32)
-        self._action_buffer = np.zeros((num_uavs, 4), dtype=np.float64)
+        # Each agent's last info numbers and the dict made of them (reused while they hold).
+        self._info_cache: list[tuple[tuple, dict[str, Any]] | None] = [None] * num_uavs
 
         self._np_random: np.random.Generator | None = None
         self._np_random_seed: int | None = None
         self._started = False
-        self._reset_totals()
+        self._initial_entropy = 0.0
 
         self._statics = SceneStatics.from_scenario(self.scenario)
         self._track_paths = render_mode is not None
@@ -191,68 +210,45 @@ class UavParallelEnv(ParallelEnv):
         over = self.world.terminated or self.world.truncated
         self.agents = [] if over else list(self.possible_agents)
         self._flying = list(self.agents)
-        self._reset_totals()
         self._initial_entropy = self.world.total_entropy
         if self._track_paths:
             self._paths = [[p] for p in self.world.configurations()[:, :3]]
         observations = self._observations(self.possible_agents)
         self.last_events = {agent: [] for agent in self.possible_agents}
-        no_step = np.zeros(self.world.num_uavs)
-        infos = {agent: self._info(i, [], no_step, no_step) for i, agent in enumerate(self.possible_agents)}
+        rows = self.world.agent_info_rows()
+        infos = {agent: self._info(i, rows[i], []) for i, agent in enumerate(self.possible_agents)}
         if self.render_mode == "human":
             self.render()
         return observations, infos
 
     def step(self, actions: dict[str, Any]):
         self._check_running()
-        self._stack_actions(actions)
-        out = self.world.step(self._action_buffer)
-
-        live, flying = self.agents, set(self._flying)
-        collided = out["collided"]
-        left_play = collided | out["budget_spent"]  # a UAV out of budget ends as if it landed
-        self._distance += out["distance_flown"]
-        self._thrust += out["thrust_impulse"]
-        self._bits += out["information_gain"]
-        self._collisions += collided
-        reward_values = out["rewards"]
-        self._returns += reward_values
-
-        events_of: dict[int, list[dict]] = {self._index[a]: [] for a in live}
-        no_step = np.zeros(self.world.num_uavs)
-        step_measurements = np.zeros(self.world.num_uavs, dtype=np.int64)
-        for event in out["events"]:
-            uav = event["uav"]
-            if event["type"] == "measurement":
-                step_measurements[uav] += 1
-            if uav in events_of:
-                events_of[uav].append(event)
-            # A UAV-UAV collision also concerns the UAV that was hit.
-            if event["type"] == "collision" and event["with"] == "uav" and event["index"] in events_of:
-                if event["index"] != uav:
-                    events_of[event["index"]].append(event)
-
-        self._measurements += step_measurements
-        self.last_events = {agent: events_of[self._index[agent]] for agent in live}
-        episode_terminated, episode_truncated = out["terminated"], out["truncated"]
+        reward_values, rows, left_play, events_of, episode_terminated, episode_truncated = self.world.step_agents(
+            actions, self._refuse_done
+        )
+        index, live, flying = self._index, self.agents, set(self._flying)
+        self.last_events = {agent: events_of[index[agent]] for agent in live}
         episode_over = episode_terminated or episode_truncated
-        self._flying = [a for a in self._flying if not left_play[self._index[a]]]
+        # A UAV out of budget ends as if it landed.
+        self._flying = [a for a in self._flying if not left_play[index[a]]]
         observations = self._observations()
         rewards, terminations, truncations, infos = {}, {}, {}, {}
+        stay = self.dead_uavs == "stay"
         for agent in live:
-            i = self._index[agent]
+            i = index[agent]
             if agent not in flying:  # dead before this step (dead_uavs="stay")
                 rewards[agent] = 0.0
                 terminations[agent], truncations[agent] = episode_over, False
-                infos[agent] = self._info(i, [], no_step, no_step)
+                infos[agent] = self._info(i, rows[i], [])
                 continue
-            rewards[agent] = float(reward_values[i])
-            if self.dead_uavs == "stay":
-                terminations[agent] = episode_over and (bool(left_play[i]) or episode_terminated)
+            rewards[agent] = reward_values[i]
+            if stay:
+                terminated = episode_over and (left_play[i] or episode_terminated)
             else:
-                terminations[agent] = bool(left_play[i]) or episode_terminated
-            truncations[agent] = episode_truncated and not terminations[agent]
-            infos[agent] = self._info(i, events_of[i], out["information_gain"], step_measurements, collided)
+                terminated = left_play[i] or episode_terminated
+            terminations[agent] = terminated
+            truncations[agent] = episode_truncated and not terminated
+            infos[agent] = self._info(i, rows[i], events_of[i])
         if episode_over:
             self.agents, self._flying = [], []
         elif self.dead_uavs == "remove":
@@ -310,14 +306,10 @@ class UavParallelEnv(ParallelEnv):
 
     def check_action(self, agent: str, action: Any) -> np.ndarray:
         """``action`` as the (4,) float64 array ``agent`` would fly, or the `ActionError`
-        the step would raise for it (malformed, or an entry not finite), before anything moves."""
-        # The package's one action policy (the engine's, shared with World.step).
-        values = as_actions(action, [4], agent)
-        bad = np.flatnonzero(~np.isfinite(values))
-        if bad.size:
-            k = int(bad[0])
-            raise ActionError(f"{agent}: action[{k}] is not finite ({values[k]})")
-        return values
+        the step would raise for it (an unknown agent, a malformed action, an entry not
+        finite), before anything moves."""
+        # The engine's action policy and finiteness check, as its step applies them.
+        return self.world.read_action(agent, action)
 
     def observation_slice(self, name: str) -> slice:
         """Where field ``name`` (e.g. ``"targets[3].entropy"``) sits in a flat observation."""
@@ -328,6 +320,7 @@ class UavParallelEnv(ParallelEnv):
         what every UAV learned); ``mean_own_entropy``, ``disagreement`` (bits),
         ``redundant_measurements`` and ``communication`` (the radio's counters) describe how far
         the UAVs' own knowledge is from it (see the communication docs)."""
+        totals = self.world.episode_totals()
         return {
             "initial_global_entropy": float(self._initial_entropy),
             "global_entropy": float(self.world.total_entropy),
@@ -337,8 +330,8 @@ class UavParallelEnv(ParallelEnv):
             "communication": self.world.communication_stats(),
             "accuracy": float(self.world.accuracy),
             "measurements": int(self.world.measurements),
-            "distance_per_uav": self._distance.copy(),
-            "collisions": int(self._collisions.sum()),
+            "distance_per_uav": totals["distance_flown"],
+            "collisions": int(totals["collisions"].sum()),
             "steps": int(self.world.steps),
             "time": float(self.world.time),
         }
@@ -358,78 +351,38 @@ class UavParallelEnv(ParallelEnv):
         return scene_from_world(self._statics, self.world, paths, caption)
 
     # ----------------------------------------------------------------- internals
-    def _reset_totals(self) -> None:
-        r = self.world.num_uavs
-        self._distance = np.zeros(r)
-        self._thrust = np.zeros(r)
-        self._bits = np.zeros(r)
-        self._returns = np.zeros(r)
-        self._collisions = np.zeros(r, dtype=np.int64)
-        self._measurements = np.zeros(r, dtype=np.int64)
-        self._initial_entropy = self.world.total_entropy if self._started else 0.0
-
     def _check_running(self) -> None:
         if not self._started:
             raise StateError("step(): call reset() before the first step")
         if not self.agents:
             raise StateError("step(): the episode has ended (every agent is done); call reset()")
 
-    def _stack_actions(self, actions: dict[str, Any]) -> None:
-        if not isinstance(actions, dict):
-            raise ActionError(f"actions: expected a dict {{agent: action}}, got {type(actions).__name__}")
-        buffer = self._action_buffer
-        buffer.fill(0.0)
-        for agent, action in actions.items():
-            index = self._index.get(agent) if isinstance(agent, str) else None
-            if index is None:
-                raise ActionError(f"{agent!r}: unknown agent; possible agents are {self.possible_agents}")
-            if agent not in self._flying:
-                if self.done_agent_actions == "ignore" or agent in self.agents:
-                    continue  # a dead UAV kept by dead_uavs="stay": its action is ignored
-                raise ActionError(
-                    f"{agent}: this agent is done (terminated or truncated) and takes no action; "
-                    "make the env with dead_uavs='stay' (collided UAVs stay in agents, their "
-                    "actions ignored) or done_agent_actions='ignore' for libraries that send an "
-                    "action for every possible agent"
-                )
-            buffer[index] = self.check_action(agent, action)
-        missing = [a for a in self._flying if a not in actions]
-        if missing:
-            raise ActionError(f"{', '.join(missing)}: missing action (every live agent must act each step)")
-
     def _observations(self, agents: list[str] | None = None) -> dict[str, Any]:
-        # Rust writes into the persistent buffer; the agents get rows of one copy, so an
-        # observation a user keeps never changes under them at the next step.
+        # One fresh array from Rust per step: the agents get rows of it, so an observation a
+        # user keeps never changes under them at the next step.
         agents = self.agents if agents is None else agents
-        values = self.world.observe(out=self._observation_buffer).copy()
-        if self.dead_uavs == "stay":
+        values = self.world.observe()
+        if self.dead_uavs == "stay" and len(self._flying) < len(self.agents):
+            flying = set(self._flying)
             for agent in self.agents:
-                if agent not in self._flying:  # a dead UAV observes zeros
+                if agent not in flying:  # a dead UAV observes zeros
                     values[self._index[agent]] = 0.0
+        index = self._index
         if self.observation_mode == "flat":
-            return {agent: values[self._index[agent]] for agent in agents}
-        return {agent: self.layout.split(values[self._index[agent]]) for agent in agents}
+            return {agent: values[index[agent]] for agent in agents}
+        return {agent: self.layout.split(values[index[agent]]) for agent in agents}
 
-    def _info(
-        self,
-        i: int,
-        events: list[dict],
-        gain: np.ndarray,
-        measurements: np.ndarray,
-        collided: np.ndarray | None = None,
-    ) -> dict[str, Any]:
-        info: dict[str, Any] = {
-            "information_gain": float(gain[i]),
-            "measurements": int(measurements[i]),
-            "collided": int(collided is not None and collided[i]),
-            "total_information_gain": float(self._bits[i]),
-            "total_distance": float(self._distance[i]),
-            "total_thrust_impulse": float(self._thrust[i]),
-            "total_measurements": int(self._measurements[i]),
-            "episode_return": float(self._returns[i]),
-        }
+    def _info(self, i: int, row: tuple, events: list[dict]) -> dict[str, Any]:
+        """Agent ``i``'s info from its numbers ``row`` (``World.step_agents``' order, that of
+        `INFO_KEYS`) and its events; the last dict again when the numbers have not changed."""
+        if not self.info_events:
+            cached = self._info_cache[i]
+            if cached is not None and cached[0] == row:
+                return cached[1]
+        info: dict[str, Any] = dict(zip(INFO_KEYS, row))
         if self.info_events:
             info["events"] = events
+        self._info_cache[i] = (row, info)
         return info
 
 

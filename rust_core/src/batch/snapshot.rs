@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use super::BatchWorld;
 use crate::batch::AutoresetMode;
-use crate::snapshot::{check_len, decode_with_tail, encode_with_tail, Kind};
-use crate::world::{snapshot_scenario, WorldExtras, WorldState, WorldStateRef};
+use crate::snapshot::{check_len, decode_with_tails, encode_with_tails, Kind};
+use crate::world::{snapshot_scenario, EpisodeTotals, WorldExtras, WorldState, WorldStateRef};
 use crate::{Error, Result};
 
 /// One world of the batch.
@@ -29,6 +29,14 @@ struct BatchSnapshot<S = String, W = SlotState> {
     ends_episode: Option<usize>,
     slots: Vec<W>,
 }
+
+/// A batch's snapshot as read: the state, then its two tails (each world's extras and episode
+/// totals).
+type BatchSnapshotRead = (
+    BatchSnapshot,
+    Option<Vec<WorldExtras>>,
+    Option<Vec<EpisodeTotals>>,
+);
 
 /// [`SlotState`] borrowed for writing (the same bytes, no copy of the beliefs).
 #[derive(Serialize)]
@@ -67,14 +75,19 @@ impl BatchWorld {
             .iter()
             .map(|slot| slot.world.episode_extras_ref())
             .collect();
-        encode_with_tail(Kind::BatchWorld, &snapshot, &extras)
+        let totals: Vec<&EpisodeTotals> = self
+            .slots
+            .iter()
+            .map(|slot| slot.world.episode_totals())
+            .collect();
+        encode_with_tails(Kind::BatchWorld, &snapshot, &extras, &totals)
     }
 
     /// A batch in the state of `bytes` (from [`snapshot`](Self::snapshot)), stepped by
     /// `threads` threads (0: one per core). Errors: [`Error::Snapshot`].
     pub fn from_snapshot(bytes: &[u8], threads: usize) -> Result<BatchWorld> {
-        let (snapshot, extras) = decode_with_tail(Kind::BatchWorld, bytes)?;
-        let snapshot: BatchSnapshot = snapshot;
+        let (snapshot, extras, totals): BatchSnapshotRead =
+            decode_with_tails(Kind::BatchWorld, bytes)?;
         if snapshot.slots.is_empty() {
             return Err(Error::Snapshot("a batch snapshot without worlds".into()));
         }
@@ -86,7 +99,7 @@ impl BatchWorld {
             snapshot.mode,
             threads,
         )?;
-        batch.set_state(snapshot, extras)?;
+        batch.set_state(snapshot, extras, totals)?;
         Ok(batch)
     }
 
@@ -94,11 +107,11 @@ impl BatchWorld {
     /// the episode states are replaced; otherwise the batch is rebuilt (same thread count).
     /// Errors as [`from_snapshot`](Self::from_snapshot), and then the batch is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let (snapshot, extras): (BatchSnapshot, Option<Vec<WorldExtras>>) =
-            decode_with_tail(Kind::BatchWorld, bytes)?;
+        let (snapshot, extras, totals): BatchSnapshotRead =
+            decode_with_tails(Kind::BatchWorld, bytes)?;
         let same_scenario = snapshot.scenario_toml == self.slots[0].world.scenario_toml();
         if same_scenario && snapshot.slots.len() == self.slots.len() {
-            self.set_state(snapshot, extras)
+            self.set_state(snapshot, extras, totals)
         } else {
             *self = BatchWorld::from_snapshot(bytes, self.threads())?;
             Ok(())
@@ -111,8 +124,17 @@ impl BatchWorld {
         &mut self,
         snapshot: BatchSnapshot,
         extras: Option<Vec<WorldExtras>>,
+        totals: Option<Vec<EpisodeTotals>>,
     ) -> Result<()> {
         check_len("worlds", snapshot.slots.len(), self.slots.len())?;
+        let mut totals = match totals {
+            Some(totals) => {
+                check_len("worlds' episode totals", totals.len(), self.slots.len())?;
+                totals.into_iter().map(Some).collect()
+            }
+            None => vec![None; self.slots.len()],
+        }
+        .into_iter();
         let mut extras = match extras {
             Some(extras) => {
                 check_len("worlds' extra state", extras.len(), self.slots.len())?;
@@ -137,7 +159,11 @@ impl BatchWorld {
             )?;
             let mut world = slot.world.clone();
             world
-                .set_episode_state(saved.world, extras.next().flatten())
+                .set_episode_state_and_totals(
+                    saved.world,
+                    extras.next().flatten(),
+                    totals.next().flatten(),
+                )
                 .map_err(|e| Error::Snapshot(format!("world {i}: {e}")))?;
             // The batch's masks follow from the world: its live agents are the world's, and a
             // world waits for its reset exactly when its episode is over (next_step mode; a
@@ -246,10 +272,16 @@ mod tests {
     }
 
     fn forged(batch: &BatchWorld, tamper: impl FnOnce(&mut BatchSnapshot)) -> Vec<u8> {
-        let (mut snapshot, extras): (BatchSnapshot, Option<Vec<WorldExtras>>) =
-            decode_with_tail(Kind::BatchWorld, &batch.snapshot().unwrap()).unwrap();
+        let (mut snapshot, extras, totals): BatchSnapshotRead =
+            decode_with_tails(Kind::BatchWorld, &batch.snapshot().unwrap()).unwrap();
         tamper(&mut snapshot);
-        encode_with_tail(Kind::BatchWorld, &snapshot, &extras.unwrap()).unwrap()
+        encode_with_tails(
+            Kind::BatchWorld,
+            &snapshot,
+            &extras.unwrap(),
+            &totals.unwrap(),
+        )
+        .unwrap()
     }
 
     #[test]

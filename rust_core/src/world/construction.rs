@@ -6,6 +6,7 @@ use parry3d_f64::na::{Isometry3, Vector3};
 use super::beliefs::SharedBeliefs;
 use super::contact::PairScratch;
 use super::dwell::DwellTimer;
+use super::episode_totals::EpisodeTotals;
 use super::knowledge::Knowledge;
 use super::motion::ObstacleMotion;
 use super::state::{rebuild_moving_phase, Fixed, UavState, World};
@@ -142,6 +143,8 @@ impl World {
             measured_by: Vec::new(),
             measurements: 0,
             redundant_measurements: 0,
+            totals: EpisodeTotals::default(),
+            last_rewards: Vec::new(),
             knowledge: scenario.communication.per_uav().then(|| {
                 let r = scenario.uavs.len();
                 let nodes = r + usize::from(scenario.communication.ground_station.is_some());
@@ -235,6 +238,7 @@ impl World {
             .resize(scenario.uavs.len() * scenario.targets.len(), false);
         self.measurements = 0;
         self.redundant_measurements = 0;
+        self.reset_step_totals();
         if let Some(knowledge) = self.knowledge.as_deref_mut() {
             let nodes = knowledge.num_nodes();
             knowledge.reset(nodes, scenario.targets.len());

@@ -20,6 +20,7 @@ mod contact;
 mod current_pose;
 mod discovery;
 mod dwell;
+mod episode_totals;
 mod events;
 mod knowledge;
 mod knowledge_snapshot;
@@ -44,6 +45,7 @@ pub use crate::seeding::episode_rng;
 pub use beliefs::SharedBeliefs;
 pub use contact::CollisionWith;
 pub use dwell::DwellTimer;
+pub use episode_totals::EpisodeTotals;
 pub use events::{Event, ObjectRef, StepOutcome};
 pub use knowledge::{CommunicationStats, Record};
 pub(crate) use knowledge_snapshot::WorldExtras;
@@ -53,6 +55,7 @@ pub use reward::step_rewards;
 pub use sensing::measurable;
 pub(crate) use snapshot::{snapshot_scenario, WorldState, WorldStateRef};
 pub use state::World;
+pub use stepping::check_action_finite;
 
 #[cfg(test)]
 mod tests;

@@ -16,9 +16,11 @@ use super::World;
 use crate::flight::{CommandKind, DynamicsMode, Vehicle, VehicleMotion};
 use crate::scenario::Scenario;
 use crate::snapshot::{
-    check_finite, check_len, check_unit, decode_with_tail, encode_with_tail, Kind,
+    check_finite, check_len, check_unit, decode_with_tails, encode_with_tails, Kind,
 };
-use crate::world::{CollisionWith, DwellTimer, ObstacleMotion, SharedBeliefs, WorldExtras};
+use crate::world::{
+    CollisionWith, DwellTimer, EpisodeTotals, ObstacleMotion, SharedBeliefs, WorldExtras,
+};
 use crate::{Error, Result};
 
 /// The per-episode state of one UAV.
@@ -79,6 +81,13 @@ struct WorldSnapshot<S = String, W = WorldState> {
     state: W,
 }
 
+/// A world's snapshot as read: the state, then its two tails (extras, episode totals).
+type WorldSnapshotRead<'a> = (
+    WorldSnapshot<&'a str>,
+    Option<WorldExtras>,
+    Option<EpisodeTotals>,
+);
+
 /// The scenario of a snapshot (its TOML re-validated); a bad one is a corrupt snapshot.
 pub(crate) fn snapshot_scenario(toml: &str) -> Result<Scenario> {
     Scenario::from_toml(toml).map_err(|e| Error::Snapshot(format!("its scenario: {e}")))
@@ -98,18 +107,23 @@ impl World {
             scenario_toml: self.fixed.scenario_toml.as_str(),
             state: self.episode_state_ref(),
         };
-        encode_with_tail(Kind::World, &snapshot, &self.episode_extras_ref())
+        encode_with_tails(
+            Kind::World,
+            &snapshot,
+            &self.episode_extras_ref(),
+            self.episode_totals(),
+        )
     }
 
     /// A new world in the state of `bytes` (from [`snapshot`](Self::snapshot)).
     /// Errors: [`Error::Snapshot`] (another format version, truncated or corrupted bytes, a state
     /// that does not fit its scenario).
     pub fn from_snapshot(bytes: &[u8]) -> Result<World> {
-        let (snapshot, extras): (WorldSnapshot<&str>, Option<WorldExtras>) =
-            decode_with_tail(Kind::World, bytes)?;
+        let (snapshot, extras, totals): WorldSnapshotRead<'_> =
+            decode_with_tails(Kind::World, bytes)?;
         let scenario = snapshot_scenario(snapshot.scenario_toml)?;
         let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
-        world.set_episode_state(snapshot.state, extras)?;
+        world.set_episode_state_and_totals(snapshot.state, extras, totals)?;
         Ok(world)
     }
 
@@ -119,14 +133,14 @@ impl World {
     /// and then the world is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         // The scenario text is read in place from `bytes` (no copy to compare it).
-        let (snapshot, extras): (WorldSnapshot<&str>, Option<WorldExtras>) =
-            decode_with_tail(Kind::World, bytes)?;
+        let (snapshot, extras, totals): WorldSnapshotRead<'_> =
+            decode_with_tails(Kind::World, bytes)?;
         if snapshot.scenario_toml == self.fixed.scenario_toml {
-            return self.set_episode_state(snapshot.state, extras);
+            return self.set_episode_state_and_totals(snapshot.state, extras, totals);
         }
         let scenario = snapshot_scenario(snapshot.scenario_toml)?;
         let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
-        world.set_episode_state(snapshot.state, extras)?;
+        world.set_episode_state_and_totals(snapshot.state, extras, totals)?;
         *self = world;
         Ok(())
     }
@@ -446,11 +460,11 @@ mod tests {
 
     use super::*;
     use crate::policies::{ApfTeam, TeamPolicy};
-    use crate::snapshot::{decode_with_tail, encode, encode_with_tail};
+    use crate::snapshot::{encode, encode_with_tail};
 
-    /// A central world's snapshot state (its tail, the extras, left aside).
+    /// A central world's snapshot state (its tails, the extras and totals, left aside).
     fn decode_state(bytes: &[u8]) -> WorldSnapshot {
-        decode_with_tail::<WorldSnapshot, WorldExtras>(Kind::World, bytes)
+        decode_with_tails::<WorldSnapshot, WorldExtras, EpisodeTotals>(Kind::World, bytes)
             .unwrap()
             .0
     }
@@ -545,7 +559,13 @@ mod tests {
                 scenario_toml: world.scenario_toml().to_owned(),
                 state: world.episode_state(),
             };
-            let bytes = encode_with_tail(Kind::World, &owned, &world.episode_extras()).unwrap();
+            let bytes = encode_with_tails(
+                Kind::World,
+                &owned,
+                &world.episode_extras(),
+                world.episode_totals(),
+            )
+            .unwrap();
             assert_eq!(world.snapshot().unwrap(), bytes, "{name}");
         }
     }

@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use super::beliefs::SharedBeliefs;
 use super::contact::{CollisionWith, PairScratch};
 use super::dwell::DwellTimer;
+use super::episode_totals::EpisodeTotals;
 use super::knowledge::Knowledge;
 use super::motion::ObstacleMotion;
 use crate::flight::{CommandKind, Vehicle};
@@ -87,6 +88,9 @@ pub struct World {
     /// Each UAV's own knowledge (`communication.mode` `range` or `local`); `None` in `central`.
     pub(super) knowledge: Option<Box<Knowledge>>,
     pub(super) rng: ChaCha8Rng,
+    /// Each UAV's totals over the episode so far, and the last step's rewards.
+    pub(super) totals: EpisodeTotals,
+    pub(super) last_rewards: Vec<f64>,
     pub(super) steps: u64,
     pub(super) terminated: bool,
     pub(super) truncated: bool,

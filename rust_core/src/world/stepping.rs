@@ -5,6 +5,18 @@ use super::events::StepOutcome;
 use super::state::{rebuild_moving_phase, World};
 use crate::{interrupt, Error, Result};
 
+/// The engine's one finiteness check of an action: UAV `uav`'s `action` has no NaN or infinite
+/// entry, else [`Error::InvalidAction`] naming the agent (`uav_3`) and the index.
+pub fn check_action_finite(uav: usize, action: &[f64; 4]) -> Result<()> {
+    match action.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(Error::InvalidAction {
+            agent: format!("uav_{uav}"),
+            message: format!("action[{k}] is not finite ({})", action[k]),
+        }),
+        None => Ok(()),
+    }
+}
+
 impl World {
     /// One decision step: `actions[j]` is UAV j's normalised action in [-1, 1]^4 (values outside
     /// are clipped; the flight module's action head of the UAV turns it into a physical command
@@ -67,14 +79,8 @@ impl World {
             });
         }
         for (j, (uav, action)) in self.uavs.iter().zip(actions).enumerate() {
-            if !uav.alive {
-                continue;
-            }
-            if let Some(k) = action.iter().position(|v| !v.is_finite()) {
-                return Err(Error::InvalidAction {
-                    agent: format!("uav_{j}"),
-                    message: format!("action[{k}] is not finite ({})", action[k]),
-                });
+            if uav.alive {
+                check_action_finite(j, action)?;
             }
         }
         let substeps = self.fixed.compiled.substeps as usize;
@@ -125,6 +131,7 @@ impl World {
         self.update_episode_end();
         outcome.terminated = self.terminated;
         outcome.truncated = self.truncated;
+        self.add_step_totals(outcome);
         Ok(())
     }
 

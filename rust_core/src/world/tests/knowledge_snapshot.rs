@@ -104,16 +104,17 @@ fn forgeable_knowledge() -> (World, ApfTeam, Vec<u8>) {
 type Parts = (
     (String, crate::world::WorldState),
     Option<crate::world::WorldExtras>,
+    Option<crate::world::EpisodeTotals>,
 );
 
 /// `bytes` (a world snapshot) with its knowledge edited by `edit`, re-encoded with a correct
 /// checksum.
 fn forge_knowledge(bytes: &[u8], edit: &dyn Fn(&mut super::knowledge::Knowledge)) -> Vec<u8> {
-    use crate::snapshot::{decode_with_tail, encode_with_tail, Kind};
-    let ((toml, state), extras): Parts = decode_with_tail(Kind::World, bytes).unwrap();
+    use crate::snapshot::{decode_with_tails, encode_with_tails, Kind};
+    let ((toml, state), extras, totals): Parts = decode_with_tails(Kind::World, bytes).unwrap();
     let mut extras = extras.unwrap();
     edit(extras.knowledge_mut().unwrap());
-    encode_with_tail(Kind::World, &(toml, state), &extras).unwrap()
+    encode_with_tails(Kind::World, &(toml, state), &extras, &totals.unwrap()).unwrap()
 }
 
 #[test]
