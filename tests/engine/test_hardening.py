@@ -430,7 +430,7 @@ def _split_trailing_varints(payload: bytes, count: int) -> tuple[bytes, list[int
 
 
 def test_forged_radio_counters_are_refused_and_never_wrap():
-    from snapshot_forgery import payload_of, reseal, varint
+    from snapshot_forgery import payload_of, reseal, split_totals, varint
 
     spec = u.generate_scenario(num_uavs=3, num_targets=4, seed=2).to_dict()
     spec["communication"] = {"mode": "range", "radius": 1e6}
@@ -439,12 +439,13 @@ def test_forged_radio_counters_are_refused_and_never_wrap():
     for _ in range(4):
         world.step(np.zeros((3, 4)))
     genuine = world.snapshot()
-    # The payload ends with the radio's counters: messages, records_sent, records_lost, syncs,
-    # links_dropped.
-    head, counters = _split_trailing_varints(payload_of(genuine), 5)
+    # Before the episode totals, the payload ends with the radio's counters: messages,
+    # records_sent, records_lost, syncs, links_dropped.
+    knowledge, totals = split_totals(world, payload_of(genuine))
+    head, counters = _split_trailing_varints(knowledge, 5)
     stats = world.communication_stats()
     assert counters == [stats[k] for k in ("messages", "records_sent", "records_lost", "syncs", "links_dropped")]
-    assert reseal(genuine, head + b"".join(map(varint, counters))) == genuine
+    assert reseal(genuine, head + b"".join(map(varint, counters)) + totals) == genuine
     before = world.snapshot()
     for field, value in [
         (0, 2**64 - 1),
@@ -459,5 +460,5 @@ def test_forged_radio_counters_are_refused_and_never_wrap():
         forged[field] = value
         name = ("messages", "records_sent", "records_lost", "syncs", "links_dropped")[field]
         with pytest.raises(u.SnapshotError, match=f"radio counter {name}"):
-            world.restore(reseal(genuine, head + b"".join(map(varint, forged))))
+            world.restore(reseal(genuine, head + b"".join(map(varint, forged)) + totals))
         assert world.snapshot() == before

@@ -1000,18 +1000,20 @@ def forged_knowledge_tail(mode: str, steps: int, edits: list, window: int) -> st
     ``window`` bytes; a negative value inserts ``-value - 1`` instead of overwriting) and resealed
     with a correct CRC: refused with the victim unchanged, or accepted as a sound state that
     steps on."""
-    from snapshot_forgery import payload_of, reseal
+    from snapshot_forgery import payload_of, reseal, split_totals
 
     world = _knowledge_world(mode, steps)
     genuine = world.snapshot()
-    payload = bytearray(payload_of(genuine))
+    # The edits aim at the knowledge, which comes just before the episode totals.
+    knowledge, totals = split_totals(world, payload_of(genuine))
+    payload = bytearray(knowledge)
     for position, value in edits:
         at = len(payload) - 1 - position % min(window, len(payload))
         if value < 0:
             payload.insert(at, (-value - 1) % 256)
         else:
             payload[at] = value % 256
-    forged = reseal(genuine, bytes(payload))
+    forged = reseal(genuine, bytes(payload) + totals)
     victim = u.World(world.scenario)
     victim.reset(5)
     before = (_world_snapshot(victim), victim.snapshot())

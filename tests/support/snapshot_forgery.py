@@ -35,6 +35,25 @@ def varint(n: int) -> bytes:
             return bytes(out)
 
 
+def episode_totals_tail(world) -> bytes:
+    """The last part of ``world``'s snapshot payload: its episode totals, as postcard writes the
+    engine's ``EpisodeTotals`` (four float64 vectors, then two unsigned-integer vectors)."""
+    totals = world.episode_totals()
+    floats = ("information_gain", "distance_flown", "thrust_impulse", "episode_return")
+    out = b"".join(_floats(totals[name], "<d") for name in floats)
+    for name in ("collisions", "measurements"):
+        out += varint(totals[name].size) + b"".join(varint(int(v)) for v in totals[name])
+    return out
+
+
+def split_totals(world, payload: bytes) -> tuple[bytes, bytes]:
+    """``payload`` (``world``'s snapshot payload) as what comes before its episode totals, and
+    the totals' bytes."""
+    tail = episode_totals_tail(world)
+    assert payload.endswith(tail), "the payload ends with the episode totals"
+    return payload[: len(payload) - len(tail)], tail
+
+
 def _floats(array: np.ndarray, fmt: str) -> bytes:
     return varint(array.size) + b"".join(struct.pack(fmt, v) for v in array.ravel())
 
