@@ -12,13 +12,13 @@ env objects and the copy of every world through a generic wrapper.
 
 [`UavMultiAgentEnv`][uav_info_env.train.rllib.UavMultiAgentEnv] is one world as a plain ``MultiAgentEnv`` (``config.environment(
 UavMultiAgentEnv, env_config=...)``): RLlib reads the spaces from it, and it also runs under
-RLlib's default runner. Both read the same ``env_config``: the arguments of ``parallel_env``
-(``scenario``, ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``, ``observation``,
-scenario overrides), plus ``seed`` (base seed, default 0: runner ``w`` uses ``seed + w`` when
+RLlib's default runner. Both read the same ``env_config``: ``scenario``, the options of
+``parallel_env`` (``EnvOptions``: ``max_steps``/``max_cycles``, ``action_kind``, ``dynamics``,
+``observation``; scenario overrides), plus ``seed`` (base seed, default 0: runner ``w`` uses ``seed + w`` when
 RLlib's ``config.seed`` is unset) and ``threads`` (Rust threads per runner, default 1, as each
 runner already has its own CPU).
 
-Semantics per world are ``BatchEnv``'s (``next_step`` auto-reset): agents ``uav_0…``, a UAV
+Semantics per world are ``UavBatchEnv``'s (``next_step`` auto-reset): agents ``uav_0…``, a UAV
 that collides is terminated and drops out of the dicts, ``__all__`` ends the episode when the
 world terminates or is truncated at its step limit. Needs the ``rllib`` extra.
 """
@@ -36,7 +36,7 @@ from ray.rllib.env.vector.vector_multi_agent_env import VectorMultiAgentEnv
 from .._core import ParameterError, observation_layout
 from ..agents import agent_name
 from ..envs.env_args import resolve_env_args
-from ..envs.vector import BatchEnv
+from ..envs.vector import UavBatchEnv
 from ..layout import Layout
 
 __all__ = [
@@ -50,7 +50,8 @@ _RUNNER_KEYS = ("seed", "threads")
 
 
 def _env_kwargs(env_config: dict[str, Any] | None) -> dict[str, Any]:
-    """``env_config`` without the runner's own keys: the arguments of ``resolve_env_args``."""
+    """``env_config`` without the runner's own keys: ``scenario``, the `EnvOptions` and
+    scenario overrides."""
     kwargs = {k: v for k, v in dict(env_config or {}).items() if k not in _RUNNER_KEYS}
     kwargs.setdefault("scenario", "paper_heterogeneous")
     return kwargs
@@ -120,7 +121,7 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         base_seed = config.get("seed", 0) if seed is None else seed
         if isinstance(base_seed, bool) or not isinstance(base_seed, (int, np.integer)):
             raise ParameterError(f"seed: expected an integer, got {base_seed!r}")
-        self.batch = BatchEnv(
+        self.batch = UavBatchEnv(
             num_envs=num_envs,
             seed=int(base_seed),
             autoreset_mode="next_step",
@@ -198,7 +199,11 @@ class UavVectorMultiAgentEnv(VectorMultiAgentEnv):
         return self.batch.in_observation_mode(flat)
 
     def close_extras(self, **kwargs: Any) -> None:
-        self.batch.close()
+        # Also called (by VectorMultiAgentEnv.__del__) on an object whose constructor raised
+        # before the batch existed: nothing to close then.
+        batch = self.__dict__.get("batch")
+        if batch is not None:
+            batch.close()
 
 
 class UavMultiAgentEnvRunner(MultiAgentEnvRunner):

@@ -14,7 +14,8 @@ use super::knowledge_snapshot::WorldExtras;
 use super::snapshot_state::WorldState;
 use super::state::World;
 use crate::scenario::Scenario;
-use crate::snapshot::{decode_with_tail, encode_with_tail, Kind};
+use crate::snapshot::{decode_with_tails, encode_with_tails, Kind};
+use crate::world::EpisodeTotals;
 use crate::{Error, Result};
 
 /// What [`World::snapshot`] writes (`S`: `&str`, borrowed from the bytes when reading; `String`
@@ -24,6 +25,13 @@ pub(super) struct WorldSnapshot<S = String, W = WorldState> {
     pub(super) scenario_toml: S,
     pub(super) state: W,
 }
+
+/// A world's snapshot as read: the state, then its two tails (extras, episode totals).
+type WorldSnapshotRead<'a> = (
+    WorldSnapshot<&'a str>,
+    Option<WorldExtras>,
+    Option<EpisodeTotals>,
+);
 
 /// The scenario of a snapshot (its TOML re-validated); a bad one is a corrupt snapshot.
 pub(crate) fn snapshot_scenario(toml: &str) -> Result<Scenario> {
@@ -44,18 +52,23 @@ impl World {
             scenario_toml: self.fixed.scenario_toml.as_str(),
             state: self.episode_state_ref(),
         };
-        encode_with_tail(Kind::World, &snapshot, &self.episode_extras_ref())
+        encode_with_tails(
+            Kind::World,
+            &snapshot,
+            &self.episode_extras_ref(),
+            self.episode_totals(),
+        )
     }
 
     /// A new world in the state of `bytes` (from [`snapshot`](Self::snapshot)).
     /// Errors: [`Error::Snapshot`] (another format version, truncated or corrupted bytes, a state
     /// that does not fit its scenario).
     pub fn from_snapshot(bytes: &[u8]) -> Result<World> {
-        let (snapshot, extras): (WorldSnapshot<&str>, Option<WorldExtras>) =
-            decode_with_tail(Kind::World, bytes)?;
+        let (snapshot, extras, totals): WorldSnapshotRead<'_> =
+            decode_with_tails(Kind::World, bytes)?;
         let scenario = snapshot_scenario(snapshot.scenario_toml)?;
         let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
-        world.set_episode_state(snapshot.state, extras)?;
+        world.set_episode_state_and_totals(snapshot.state, extras, totals)?;
         Ok(world)
     }
 
@@ -65,14 +78,14 @@ impl World {
     /// and then the world is left as it was.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         // The scenario text is read in place from `bytes` (no copy to compare it).
-        let (snapshot, extras): (WorldSnapshot<&str>, Option<WorldExtras>) =
-            decode_with_tail(Kind::World, bytes)?;
+        let (snapshot, extras, totals): WorldSnapshotRead<'_> =
+            decode_with_tails(Kind::World, bytes)?;
         if snapshot.scenario_toml == self.fixed.scenario_toml {
-            return self.set_episode_state(snapshot.state, extras);
+            return self.set_episode_state_and_totals(snapshot.state, extras, totals);
         }
         let scenario = snapshot_scenario(snapshot.scenario_toml)?;
         let mut world = World::new(scenario).map_err(|e| Error::Snapshot(e.to_string()))?;
-        world.set_episode_state(snapshot.state, extras)?;
+        world.set_episode_state_and_totals(snapshot.state, extras, totals)?;
         *self = world;
         Ok(())
     }

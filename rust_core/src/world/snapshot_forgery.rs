@@ -8,7 +8,8 @@ use super::snapshot_state::WorldState;
 use super::state::World;
 use crate::policies::{ApfTeam, TeamPolicy};
 use crate::scenario::Scenario;
-use crate::snapshot::{decode_with_tail, encode_with_tail, Kind};
+use crate::snapshot::{decode_with_tails, encode_with_tail, Kind};
+use crate::world::EpisodeTotals;
 
 /// A world of the built-in `name` after 25 steps of the APF planners' actions plus noise (the
 /// episode under way, with measurements).
@@ -32,9 +33,9 @@ pub(super) fn mid_episode(name: &str) -> World {
     world
 }
 
-/// A central world's snapshot state (its tail, the extras, left aside).
+/// A central world's snapshot state (its tails, the extras and totals, left aside).
 pub(super) fn decode_state(bytes: &[u8]) -> WorldSnapshot {
-    decode_with_tail::<WorldSnapshot, WorldExtras>(Kind::World, bytes)
+    decode_with_tails::<WorldSnapshot, WorldExtras, EpisodeTotals>(Kind::World, bytes)
         .unwrap()
         .0
 }

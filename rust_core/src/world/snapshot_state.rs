@@ -119,7 +119,7 @@ impl World {
 
 #[cfg(test)]
 mod tests {
-    use crate::snapshot::{encode_with_tail, Kind};
+    use crate::snapshot::{encode_with_tails, Kind};
     use crate::world::snapshot::WorldSnapshot;
     use crate::world::snapshot_forgery::mid_episode;
 
@@ -131,7 +131,13 @@ mod tests {
                 scenario_toml: world.scenario_toml().to_owned(),
                 state: world.episode_state(),
             };
-            let bytes = encode_with_tail(Kind::World, &owned, &world.episode_extras()).unwrap();
+            let bytes = encode_with_tails(
+                Kind::World,
+                &owned,
+                &world.episode_extras(),
+                world.episode_totals(),
+            )
+            .unwrap();
             assert_eq!(world.snapshot().unwrap(), bytes, "{name}");
         }
     }
