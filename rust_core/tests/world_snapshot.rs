@@ -12,9 +12,19 @@ use rust_core::Error;
 /// target's belief and every obstacle's pose.
 fn observed(world: &World, outcome: StepOutcome) -> (StepOutcome, Vec<String>) {
     let mut seen: Vec<String> = (0..world.num_uavs())
-        .map(|j| format!("{:?}", world.uav_state(j).unwrap()))
+        .map(|j| {
+            format!(
+                "{:?}",
+                world.uav_state(j).expect("the test's inputs are valid")
+            )
+        })
         .collect();
-    seen.extend((0..world.num_targets()).map(|t| format!("{:?}", world.belief(t).unwrap())));
+    seen.extend((0..world.num_targets()).map(|t| {
+        format!(
+            "{:?}",
+            world.belief(t).expect("the test's inputs are valid")
+        )
+    }));
     seen.extend((0..world.num_obstacles()).map(|o| format!("{:?}", world.obstacle_pose(o))));
     (outcome, seen)
 }
@@ -31,18 +41,20 @@ fn run(
     let mut actions = vec![[0.0; 4]; world.num_uavs()];
     let mut trace = Vec::new();
     while trace.len() < steps && !world.is_done() {
-        team.act(world, &mut actions).unwrap();
+        team.act(world, &mut actions)
+            .expect("the test's inputs are valid");
         for a in actions.iter_mut().flatten() {
             *a += rng.random_range(-0.2..0.2);
         }
-        let outcome = world.step(&actions).unwrap();
+        let outcome = world.step(&actions).expect("the test's inputs are valid");
         trace.push(observed(world, outcome));
     }
     trace
 }
 
 fn mid_episode(name: &str) -> World {
-    let mut world = World::new(Scenario::builtin(name).unwrap()).unwrap();
+    let mut world = World::new(Scenario::builtin(name).expect("the test's inputs are valid"))
+        .expect("the test's inputs are valid");
     world.reset(11);
     let team = ApfTeam::new(world.num_uavs(), 11);
     run(&mut world, team, 5, 25);

@@ -21,10 +21,3 @@ pub use buffers::BatchBuffers;
 pub use episode_seed::episode_seed;
 pub use process_pool::{MAX_THREADS, POLL_INTERVAL};
 pub use vector_world::{BatchWorld, MAX_BATCH_VALUES, MAX_BATCH_WORLDS};
-
-#[cfg(test)]
-mod apf_teams_tests;
-#[cfg(test)]
-mod over_at_reset_tests;
-#[cfg(test)]
-mod tests;

@@ -20,6 +20,3 @@ pub use crate::scenario::{
 pub use observe::{
     write_agent_observation, write_agent_observations, write_state, ObservationScratch,
 };
-
-#[cfg(test)]
-mod tests;

@@ -11,16 +11,10 @@
 //! world and the planner never depend on policies (only [`batch`](crate::batch) runs them).
 
 mod apf_team;
-#[cfg(test)]
-mod apf_variant_tests;
 pub mod commands;
 mod greedy;
 pub mod grid;
-#[cfg(test)]
-mod head_tests;
 mod informative_greedy;
-#[cfg(test)]
-mod interrupt_tests;
 mod privileged_routing;
 mod team_policy;
 
@@ -33,6 +27,3 @@ pub use grid::BaselineParams;
 pub use informative_greedy::{GreedyProgress, InformativeGreedyTeam};
 pub use privileged_routing::{PrivilegedRoutingProgress, PrivilegedRoutingTeam};
 pub use team_policy::TeamPolicy;
-
-#[cfg(test)]
-mod tests;

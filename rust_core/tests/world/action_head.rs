@@ -1,6 +1,6 @@
 //! The `tracked_velocity` action head against the closed form of its first-order loop.
 use super::*;
-use crate::flight::VELOCITY_TIME_CONSTANT;
+use rust_core::flight::VELOCITY_TIME_CONSTANT;
 
 fn tracked_world(dynamics: &str, command: &str) -> World {
     let uav = format!(
@@ -69,7 +69,7 @@ fn tracked_velocity_with_thrust_torque_is_refused() {
     assert!(err.contains("uavs[0].action"), "{err}");
     let mut world = tracked_world("full", "accel");
     let err = world
-        .set_command_kind(0, crate::flight::CommandKind::ThrustTorque)
+        .set_command_kind(0, rust_core::flight::CommandKind::ThrustTorque)
         .unwrap_err()
         .to_string();
     assert!(err.contains("tracked_velocity"), "{err}");

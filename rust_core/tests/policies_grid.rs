@@ -4,11 +4,11 @@ use parry3d_f64::na::Point3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::grid::*;
-use super::*;
-use crate::interrupt::Poll;
-use crate::scenario::Scenario;
-use crate::world::World;
+use rust_core::interrupt::Poll;
+use rust_core::policies::grid::*;
+use rust_core::policies::*;
+use rust_core::scenario::Scenario;
+use rust_core::world::World;
 
 /// A 40 × 40 × 20 m world with one wall (x in [19.5, 20.5], y in [0, 30], full height).
 fn walled_world() -> World {

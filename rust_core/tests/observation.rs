@@ -1,7 +1,7 @@
 //! Observations against hand-computed values of small worlds.
-use super::*;
-use crate::scenario::Scenario;
-use crate::world::World;
+use rust_core::observation::*;
+use rust_core::scenario::Scenario;
+use rust_core::world::World;
 
 const SCENARIO: &str = r#"
 [workspace]
@@ -33,7 +33,8 @@ shape = { kind = "cuboid", half_extents = [2.0, 1.0, 5.0] }
 fn observe(world: &World, uav: usize) -> (ObservationLayout, Vec<f32>) {
     let layout = agent_layout(world.scenario());
     let mut out = vec![f32::NAN; layout.size()];
-    write_agent_observation(world, uav, &mut ObservationScratch::default(), &mut out).unwrap();
+    write_agent_observation(world, uav, &mut ObservationScratch::default(), &mut out)
+        .expect("the test's inputs are valid");
     (layout, out)
 }
 

@@ -1,7 +1,7 @@
 //! Interrupted steps: the hook is polled during a long step, and an interrupted step leaves the
 //! world exactly as it was (compared through its snapshot bytes).
 use super::*;
-use crate::Error;
+use rust_core::Error;
 
 /// 20,000 sub-steps per decision (physics 0.002 s, decision 40 s): polled every 16,384 UAV
 /// sub-steps with one UAV.
@@ -12,8 +12,8 @@ fn long_step_world() -> World {
     // Velocity commands: a small action moves the UAV (a hover would be a fixed point) without
     // taking it out of the workspace in 40 s.
     world
-        .set_command_kind(0, crate::flight::CommandKind::Velocity)
-        .unwrap();
+        .set_command_kind(0, rust_core::flight::CommandKind::Velocity)
+        .expect("the test's inputs are valid");
     world
 }
 

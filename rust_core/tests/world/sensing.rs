@@ -1,6 +1,6 @@
 //! Dwell, measurement, shared beliefs and discovery.
 use super::*;
-use crate::info::Belief;
+use rust_core::info::Belief;
 
 #[test]
 fn dwell_completes_on_the_expected_substep() {
@@ -97,16 +97,16 @@ fn shared_beliefs_keep_cached_values_equal_to_fresh_ones() {
     let mut world = world_from(&text);
     world.step(&hold(&world)).unwrap();
     assert!(world.measured_by(0, 0).unwrap());
-    let wide = crate::info::SensorModel::gaussian(5.0, 256).unwrap();
-    let precise = crate::info::SensorModel::range_limited(
+    let wide = rust_core::info::SensorModel::gaussian(5.0, 256).unwrap();
+    let precise = rust_core::info::SensorModel::range_limited(
         5,
         25,
         0.1,
         256,
-        crate::info::OutsideRange::Confined,
+        rust_core::info::OutsideRange::Confined,
     )
     .unwrap();
-    let fresh = |t: usize, s: &crate::info::SensorModel| {
+    let fresh = |t: usize, s: &rust_core::info::SensorModel| {
         world.belief(t).unwrap().information_value(s).unwrap()
     };
     // UAV 0 measured target 0: its own value is 0; UAV 1 sees the updated belief's value.

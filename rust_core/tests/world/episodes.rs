@@ -23,13 +23,13 @@ fn bad_actions_name_the_agent_and_index() {
         .unwrap_err();
     assert_eq!(
         err,
-        crate::Error::InvalidAction {
+        rust_core::Error::InvalidAction {
             agent: "uav_1".into(),
             message: "action[2] is not finite (NaN)".into()
         }
     );
     let err = world.step(&[[0.0; 4]]).unwrap_err();
-    assert!(matches!(err, crate::Error::InvalidAction { ref agent, .. } if agent == "actions"));
+    assert!(matches!(err, rust_core::Error::InvalidAction { ref agent, .. } if agent == "actions"));
     // Nothing moved.
     assert_eq!(world.steps(), 0);
 }
@@ -44,7 +44,7 @@ fn the_step_limit_truncates_and_further_steps_are_refused() {
     assert!(world.step(&hold(&world)).unwrap().truncated);
     assert!(matches!(
         world.step(&hold(&world)),
-        Err(crate::Error::InvalidState(_))
+        Err(rust_core::Error::InvalidState(_))
     ));
     world.reset(1);
     assert!(world.step(&hold(&world)).is_ok());
@@ -58,7 +58,7 @@ fn episode(
 ) -> (Vec<i64>, Vec<StepOutcome>, Vec<[f64; 4]>) {
     world.reset(seed);
     let classes = (0..world.num_targets())
-        .map(|t| world.true_class(t).unwrap())
+        .map(|t| world.true_class(t).expect("the test's inputs are valid"))
         .collect();
     let mut actions_rng = ChaCha8Rng::seed_from_u64(1234);
     let mut outcomes = Vec::new();
@@ -70,8 +70,11 @@ fn episode(
         let actions: Vec<[f64; 4]> = (0..world.num_uavs())
             .map(|_| [(); 4].map(|_| actions_rng.random_range(-0.3..0.3)))
             .collect();
-        outcomes.push(world.step(&actions).unwrap());
-        configurations.extend((0..world.num_uavs()).map(|j| world.configuration(j).unwrap()));
+        outcomes.push(world.step(&actions).expect("the test's inputs are valid"));
+        configurations.extend(
+            (0..world.num_uavs())
+                .map(|j| world.configuration(j).expect("the test's inputs are valid")),
+        );
     }
     (classes, outcomes, configurations)
 }
@@ -122,7 +125,7 @@ fn moving_obstacles_move_and_block_like_fixed_ones() {
 
 #[test]
 fn step_into_a_reused_outcome_equals_a_fresh_step() {
-    let mut scenario = crate::scenario::generate(&crate::scenario::GeneratorSpec {
+    let mut scenario = rust_core::scenario::generate(&rust_core::scenario::GeneratorSpec {
         num_uavs: 3,
         workspace_size: [40.0, 40.0, 20.0],
         num_static_obstacles: 4,

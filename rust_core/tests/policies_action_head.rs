@@ -1,9 +1,9 @@
 //! The policies act in each UAV's action head: under `tracked_velocity` their action is the
 //! desired velocity, and the head's tracking loop flies it as the policy's own command would.
-use super::*;
-use crate::flight::ActionHead;
-use crate::scenario::Scenario;
-use crate::world::World;
+use rust_core::flight::ActionHead;
+use rust_core::policies::*;
+use rust_core::scenario::Scenario;
+use rust_core::world::World;
 
 /// `paper_heterogeneous` with every UAV's head set to `head`, reset with seed 3.
 fn world(head: ActionHead) -> World {
@@ -26,7 +26,9 @@ fn flight(
     for _ in 0..steps {
         act(&world, &mut actions);
         world.step(&actions).expect("step");
-        configurations.extend((0..world.num_uavs()).map(|u| world.configuration(u).unwrap()));
+        configurations.extend(
+            (0..world.num_uavs()).map(|u| world.configuration(u).expect("a UAV of the world")),
+        );
     }
     configurations
 }

@@ -4,7 +4,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
-use crate::flight::Vehicle;
+use rust_core::flight::Vehicle;
 
 /// The sub-step (0-based, over the whole episode) at which a vehicle flown with a constant
 /// normalised action from `start` first satisfies `hit`, integrating the flight module's own
@@ -23,11 +23,11 @@ fn first_substep_where(
         spec.dynamics,
         world.scenario().physics_dt,
     )
-    .unwrap();
+    .expect("the test's inputs are valid");
     vehicle.reset(Vector3::from(spec.position), spec.yaw);
     vehicle
         .set_command(spec.limits.command_from_normalized(spec.command, &action))
-        .unwrap();
+        .expect("the test's inputs are valid");
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     (0..max_substeps).find(|&n| {
         vehicle.substep(&mut rng);
@@ -73,7 +73,7 @@ fn a_uav_flown_into_a_wall_collides_on_the_right_substep() {
         assert!(world.terminated());
         assert!(matches!(
             world.step(&[action]),
-            Err(crate::Error::InvalidState(_))
+            Err(rust_core::Error::InvalidState(_))
         ));
     }
 }

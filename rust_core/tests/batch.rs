@@ -3,11 +3,11 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::*;
-use crate::flight::DynamicsMode;
-use crate::observation::{agent_layout, write_agent_observation, ObservationScratch};
-use crate::scenario::{generate, GeneratorSpec, Scenario};
-use crate::world::{step_rewards, World};
+use rust_core::batch::*;
+use rust_core::flight::DynamicsMode;
+use rust_core::observation::{agent_layout, write_agent_observation, ObservationScratch};
+use rust_core::scenario::{generate, GeneratorSpec, Scenario};
+use rust_core::world::{step_rewards, World};
 
 /// Three UAVs, short episodes (truncation at 8 steps), uav_0 starting 0.4 m above the ground so
 /// that a downward push crashes it: episodes end both ways and dead agents occur.

@@ -1,8 +1,8 @@
 //! A world over from its reset (every sensor uninformative: nothing can be learned) in a batch:
 //! its next step ends the episode (reward 0, the world's own flags, the world not moved), the
 //! auto-reset follows the mode, and snapshots of every such state restore.
-use super::*;
-use crate::scenario::Scenario;
+use rust_core::batch::*;
+use rust_core::scenario::Scenario;
 
 /// One UAV whose sensor reads every class alike: the world terminates at its reset.
 fn uninformative() -> Scenario {
@@ -23,21 +23,28 @@ type Flags = (Vec<f64>, Vec<bool>, Vec<bool>, Vec<bool>);
 /// between snapshots and restores.
 fn play(mode: AutoresetMode) -> Vec<Flags> {
     let scenario = uninformative();
-    let mut batch = BatchWorld::new(scenario, 2, 7, mode, 1).unwrap();
+    let mut batch = BatchWorld::new(scenario, 2, 7, mode, 1).expect("the test's inputs are valid");
     assert!(
-        batch.world(0).unwrap().is_done(),
+        batch
+            .world(0)
+            .expect("the test's inputs are valid")
+            .is_done(),
         "the world is over at its reset"
     );
     let size = batch.observation_size();
     let (mut obs, mut fin) = (vec![0.0; 2 * size], vec![0.0; 2 * size]);
     let (mut rewards, mut term, mut active) = (vec![1.0; 2], vec![false; 2], vec![false; 2]);
     let (mut trunc, mut over, mut reset) = (vec![true; 2], vec![false; 2], vec![false; 2]);
-    let start = batch.world(0).unwrap().configuration(0).unwrap();
+    let start = batch
+        .world(0)
+        .expect("the test's inputs are valid")
+        .configuration(0)
+        .expect("the test's inputs are valid");
     // An action that is not finite is ignored: no agent of an ended world acts.
     let actions = vec![[f64::NAN, 0.0, 1.0, 0.0]; 2];
     let mut steps = Vec::new();
     for _ in 0..4 {
-        let snapshot = batch.snapshot().unwrap();
+        let snapshot = batch.snapshot().expect("the test's inputs are valid");
         BatchWorld::from_snapshot(&snapshot, 1).expect("the state before the step restores");
         let out = BatchBuffers {
             observations: &mut obs,
@@ -49,10 +56,15 @@ fn play(mode: AutoresetMode) -> Vec<Flags> {
             episode_over: &mut over,
             reset: &mut reset,
         };
-        batch.step(&actions, out).unwrap();
-        let world = batch.world(0).unwrap();
+        batch
+            .step(&actions, out)
+            .expect("the test's inputs are valid");
+        let world = batch.world(0).expect("the test's inputs are valid");
         assert_eq!(world.steps(), 0, "the world never moves");
-        assert_eq!(world.configuration(0).unwrap(), start);
+        assert_eq!(
+            world.configuration(0).expect("the test's inputs are valid"),
+            start
+        );
         assert_eq!(trunc, [false, false]);
         steps.push((rewards.clone(), term.clone(), over.clone(), reset.clone()));
     }

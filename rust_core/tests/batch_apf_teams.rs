@@ -1,11 +1,11 @@
 //! The APF batched as a `TeamPolicy` against its independent reference: one `ApfTeam` per single world, each
 //! world reset `(episode_seed(seed, k), i)` and its team seeded `apf_seed(world seed, i)`,
 //! stepped with its own planned actions across auto-resets and a reset with the same seed.
-use super::*;
-use crate::policies::{ApfTeam, TeamPolicy};
-use crate::scenario::{generate, GeneratorSpec, Scenario};
-use crate::world::World;
-use crate::Error;
+use rust_core::batch::*;
+use rust_core::policies::{ApfTeam, TeamPolicy};
+use rust_core::scenario::{generate, GeneratorSpec, Scenario};
+use rust_core::world::World;
+use rust_core::Error;
 
 /// Three UAVs among obstacles, episodes of 15 steps so that the batch auto-resets twice.
 fn scenario() -> Scenario {

@@ -1,10 +1,10 @@
 //! Interrupted decisions of the grid baselines: stopped at various polls, a team decides
 //! afterwards exactly as an untouched copy (same actions, step by step).
-use super::grid::BaselineParams;
-use super::{InformativeGreedyTeam, PrivilegedRoutingTeam, TeamPolicy};
-use crate::scenario::{generate, GeneratorSpec, Scenario};
-use crate::world::World;
-use crate::Error;
+use rust_core::policies::grid::BaselineParams;
+use rust_core::policies::{InformativeGreedyTeam, PrivilegedRoutingTeam, TeamPolicy};
+use rust_core::scenario::{generate, GeneratorSpec, Scenario};
+use rust_core::world::World;
+use rust_core::Error;
 use std::fmt::Debug;
 
 /// Steps a reference team and a team whose hook interrupts it at the triangular poll counts
@@ -34,8 +34,8 @@ fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
         name => Scenario::builtin(name).expect("builtin"),
     };
     let r = scenario.uavs.len();
-    let mut world = World::new(scenario.clone()).unwrap();
-    let mut reference_world = World::new(scenario).unwrap();
+    let mut world = World::new(scenario.clone()).expect("the test's inputs are valid");
+    let mut reference_world = World::new(scenario).expect("the test's inputs are valid");
     let (mut team, mut reference) = (make(r), make(r));
     let (mut polls, mut next_stop, mut gap) = (0, 1, 1);
     let mut hook = || {
@@ -53,20 +53,24 @@ fn interrupted_team_acts_as_the_untouched_one<P: TeamPolicy>(
             break;
         }
         let mut expected = vec![[0.0; 4]; r];
-        reference.act(&reference_world, &mut expected).unwrap();
+        reference
+            .act(&reference_world, &mut expected)
+            .expect("the test's inputs are valid");
         let mut actions = vec![[0.0; 4]; r];
         loop {
             match team.act_interruptible(&world, &mut actions, &mut hook) {
                 Err(Error::Interrupted) => interrupted += 1,
-                other => break other.unwrap(),
+                other => break other.expect("the test's inputs are valid"),
             }
         }
         assert_eq!(actions, expected, "step {step}");
         if interrupted >= ENOUGH_INTERRUPTS && step + 1 >= ENOUGH_STEPS {
             break;
         }
-        world.step(&actions).unwrap();
-        reference_world.step(&expected).unwrap();
+        world.step(&actions).expect("the test's inputs are valid");
+        reference_world
+            .step(&expected)
+            .expect("the test's inputs are valid");
     }
     interrupted
 }
@@ -94,7 +98,7 @@ where
         ..GeneratorSpec::default()
     })
     .expect("generated");
-    let mut world = World::new(scenario).unwrap();
+    let mut world = World::new(scenario).expect("the test's inputs are valid");
     let r = world.num_uavs();
     let (mut team, mut reference) = (make(r), make(r));
     let (mut expected, mut actions) = (vec![[0.0; 4]; r], vec![[0.0; 4]; r]);
@@ -107,7 +111,7 @@ where
         };
         reference
             .act_interruptible(&world, &mut expected, &mut count)
-            .unwrap();
+            .expect("the test's inputs are valid");
         if step > 0 && polls > 0 {
             let before = team.progress();
             let mut seen = 0;
@@ -123,9 +127,10 @@ where
             assert_eq!(team.progress(), before, "step {step}");
             interrupted += 1;
         }
-        team.act(&world, &mut actions).unwrap();
+        team.act(&world, &mut actions)
+            .expect("the test's inputs are valid");
         assert_eq!(actions, expected, "step {step}");
-        world.step(&actions).unwrap();
+        world.step(&actions).expect("the test's inputs are valid");
     }
     interrupted
 }
