@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 from ..envs.parallel import parallel_env
 from ..suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
 from . import stats
-from .bound import episode_bound
+from .bound import BOUND_VERSION, episode_bound
 from .errors import BoardError
 from .metrics import COLLISION_KINDS, CURVE_DISTANCES, HEADLINE, METRICS
 from .policy import BUILTIN_POLICIES
@@ -281,6 +281,7 @@ class BoardData:
             "paired": pairs,
             "pair_digests": {f"{a} - {b}": c["digests"] for (a, b), c in self._pairs.items() if f"{a} - {b}" in pairs},
             "upper_bound": {
+                "version": BOUND_VERSION,
                 "mean": stats.mean_ci([b[HEADLINE] for b in bounds]),
                 "iqm": self.bound_iqm(),
                 "pairs_above_the_bound": self.above_the_bound(),
@@ -353,7 +354,9 @@ class BoardData:
             if sep and a in self.rows and b in self.rows and isinstance(d, list) and isinstance(pair, dict):
                 self._pairs[(a, b)] = {"digests": d, "pair": _nan_tree(pair)}
         upper = report.get("upper_bound", {})
-        for b in upper.get("episodes", []) if isinstance(upper, dict) else ():
+        # Bounds of another version of the argument are recomputed.
+        current = isinstance(upper, dict) and upper.get("version") == BOUND_VERSION
+        for b in upper.get("episodes", []) if current else ():
             if isinstance(b, dict) and isinstance(b.get("entry"), str) and isinstance(b.get("seed"), int):
                 self._bounds[(b["entry"], b["seed"])] = _nan_tree(b)
 

@@ -1,191 +1,167 @@
 """An upper bound, by proof, on the benchmark's headline: the entropy removed within an entry's
-distance budget as % of the episode's initial entropy (docs/baselines.md gives the argument).
+distance budget as % of the episode's initial entropy (docs/baselines.md, "The upper bound", gives
+the argument step by step).
 
 Given full knowledge of an episode (the UAVs' start positions, every target's position, shape,
-prior and true class, the sensors and their fields of view), for each target ``t``:
+prior and true class, the sensors, their fields of view and the flight ceiling):
 
-1. **Reach.** A reading counts toward the headline only if it is taken at a step at which the team
-   has flown at most ``B = distance_budget × N`` metres in total. A UAV's displacement from its start
-   is at most its own path length, which is at most the team's. A UAV can read ``t`` only when its
-   field of view, placed at its (gimbal-stabilised: level, turned by yaw) body, intersects ``t``'s
-   shape, which lies within ``ρ_t`` of ``t``'s centre (`shape_radius`). The sensor origin is then in
-   a region around the centre (`reading_region`): for a downward cone of half-angle α and depth L
-   (a frustum: its far corners), every FOV point lies at most L below the origin, not above it,
-   and within ``L·tan α`` of it horizontally, so the origin lies in the vertical cylinder of radius
-   ``L·tan α + ρ_t`` from ``ρ_t`` below to ``L + ρ_t`` above the centre; for a ball or box FOV, in the
-   ball of radius (farthest FOV point from the origin) + ``ρ_t``. UAV ``j`` can therefore read ``t``
-   within the budget only if its start is within ``B`` of that region: ``U_t`` is the set of such
-   UAVs.
-2. **One reading per UAV.** Without ``allow_remeasurement`` a UAV reads a target at most once, so
-   ``t``'s belief at the end is ``prior_t × Π_{j ∈ S} L_j(z_j | ·)`` normalised, for some subset
-   ``S ⊆ U_t`` and readings ``z_j`` each possible under ``t``'s true class (``L_j(z_j | x_true) > 0``).
-3. **Per target.** ``t`` then loses at most ``H(prior_t) − min_{S, z} H(posterior)``. This is
-   computed exactly when ``|U_t| ≤ 2`` (every subset and every reading combination, eq. (4)'s
-   update); with three or more UAVs in reach (or re-measurement allowed) it is bounded by
-   ``H(prior_t)`` (entropy is never negative).
-4. **Sum.** Global entropy is the sum of the targets' entropies, and each target's bound holds
-   whatever the others' readings are, so the sum of the per-target bounds bounds the removal.
+1. **Regions** (`bound_geometry`). A UAV reads a target only from its reading region, and only
+   readings taken by the step at which the team has flown ``B = distance_budget × N`` metres count.
+2. **Information** (`bound_information`). Without ``allow_remeasurement`` a UAV reads a target at
+   most once, and a target read by a set of UAVs loses at most ``H(prior) − min H(posterior)`` over
+   the readings possible under its true class: exact for one or two readers, the prior's entropy
+   for three or more.
+3. **Travel** (`bound_tour`). Each UAV's path passes through the regions of the targets it reads,
+   in some order: for one or two UAVs and at most ten targets, every pair of subsets whose shortest
+   tours fit in ``B`` together is tried (exact); otherwise each reading is charged the least leg
+   that can lead into its region and a knapsack's linear relaxation bounds what fits in ``B``.
 
-The bound ignores obstacles, occlusion, dwell time, the step limit and the dynamics, so it is
-loose where many UAVs reach every target (then it is the initial entropy: 100 %).
+The bound ignores obstacles, occlusion, dwell time, the step limit and the dynamics, and takes the
+most favourable reading that has any probability, so that it holds on every episode.
 """
 
 from __future__ import annotations
 
+import json
 import math
+from collections import defaultdict
 
 import numpy as np
 
 from .. import _core as uie
 from ..envs.parallel import parallel_env
-from ..errors import ParameterError
+from .bound_geometry import ReadingRegion, distance_to_reading_region, reading_region, shape_radius
+from .bound_information import (
+    MAX_PAIR_READINGS,
+    entropy_bits,
+    min_entropy_one,
+    min_entropy_two,
+    sensor_likelihood,
+    target_bound,
+)
+from .bound_tour import MAX_EXACT_TARGETS, MAX_EXACT_UAVS, exact_team_bound, knapsack_bound, shortest_tours
 
-# Above this many readings per sensor pair the exact two-UAV enumeration is skipped (bounded
-# by the prior's entropy instead): 4096 x 4096 combinations is the largest K the engine allows.
-MAX_PAIR_READINGS = 4096
+__all__ = [
+    "BOUND_VERSION",
+    "MAX_PAIR_READINGS",
+    "distance_to_reading_region",
+    "entropy_bits",
+    "episode_bound",
+    "min_entropy_one",
+    "min_entropy_two",
+    "sensor_likelihood",
+    "shape_radius",
+    "target_bound",
+]
 
+# Stored with the board's bounds: a board whose bounds were computed by another version of this
+# argument has them recomputed when it is loaded.
+BOUND_VERSION = 2
+# The most readers of one target whose entropy bound is computed (three or more: the prior's).
+MAX_COUNTED_READERS = 3
 
-def shape_radius(shape: dict) -> float:
-    """The largest distance (m) from a target or obstacle shape's centre to any of its points."""
-    kind = shape["kind"]
-    if kind == "ball":
-        return float(shape["radius"])
-    if kind == "cuboid":
-        return float(np.linalg.norm(shape["half_extents"]))
-    if kind == "cylinder":
-        return math.hypot(shape["radius"], shape["half_height"])
-    if kind == "capsule":
-        return float(shape["radius"] + shape["half_height"])
-    if kind == "wall":
-        return 0.5 * math.sqrt(shape["length"] ** 2 + shape["thickness"] ** 2 + shape["height"] ** 2)
-    raise ParameterError(f"shape.kind: unknown kind {kind!r}")
-
-
-def distance_to_reading_region(start: np.ndarray, centre: np.ndarray, fov: dict, radius: float) -> float:
-    """A lower bound (m) on how far a UAV starting at ``start`` must move before its field of view
-    ``fov`` (a scenario's FOV spec) can intersect a shape within ``radius`` of ``centre``: the
-    distance from ``start`` to the region its sensor origin must be in (see the module's step 1)."""
-    offset = np.asarray(start, dtype=float) - np.asarray(centre, dtype=float)
-    shape = fov["shape"]
-    if shape in ("cone", "frustum"):
-        depth = float(fov["range"])
-        if shape == "cone":
-            across = depth * math.tan(fov["half_angle"])
-        else:
-            across = depth * math.hypot(math.tan(fov["half_angle_x"]), math.tan(fov["half_angle_y"]))
-        horizontal = max(0.0, math.hypot(offset[0], offset[1]) - (across + radius))
-        vertical = max(0.0, -radius - offset[2], offset[2] - (depth + radius))
-        return math.hypot(horizontal, vertical)
-    if shape == "ball":
-        reach = float(np.linalg.norm(fov.get("center", [0.0, 0.0, 0.0])) + fov["radius"])
-    elif shape == "box":
-        reach = float(np.linalg.norm(fov.get("center", [0.0, 0.0, 0.0])) + np.linalg.norm(fov["half_extents"]))
-    else:
-        raise ParameterError(f"fov.shape: unknown shape {shape!r}")
-    return max(0.0, float(np.linalg.norm(offset)) - reach - radius)
+_TARGET_VALUES: dict[tuple, float] = {}
 
 
-def sensor_likelihood(spec: dict, num_classes: int) -> np.ndarray:
-    """The ``num_classes × readings`` likelihood matrix ``p(z | x)`` of a scenario's sensor spec,
-    as the engine builds it (eq. (3))."""
-    kind = spec["kind"]
-    if kind == "gaussian":
-        model = uie.SensorModel.gaussian(spec["sigma"], num_classes)
-    elif kind == "range_limited":
-        model = uie.SensorModel.range_limited(
-            spec["lo"], spec["hi"], spec["sigma"], num_classes, spec.get("outside", "confined")
-        )
-    elif kind == "table":
-        model = uie.SensorModel.table(np.asarray(spec["matrix"], dtype=float))
-    else:
-        raise ParameterError(f"sensor.kind: unknown kind {kind!r}")
-    return np.asarray(model.likelihood())
-
-
-def entropy_bits(p: np.ndarray, axis: int = -1) -> np.ndarray:
-    """Shannon entropy (bits) of PMFs along ``axis`` (``p`` normalised along it)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        terms = np.where(p > 0, -p * np.log2(np.where(p > 0, p, 1.0)), 0.0)
-    return terms.sum(axis=axis)
-
-
-def min_entropy_one(prior: np.ndarray, likelihood: np.ndarray, true_class: int) -> float:
-    """The smallest posterior entropy (bits) after one reading of a sensor with ``likelihood``
-    (K × R) on a target with ``prior``: over the readings possible under ``true_class`` (1-based)."""
-    possible = likelihood[true_class - 1] > 0
-    joint = prior[:, None] * likelihood[:, possible]
-    return float(entropy_bits(joint / joint.sum(axis=0), axis=0).min())
-
-
-def min_entropy_two(prior: np.ndarray, first: np.ndarray, second: np.ndarray, true_class: int) -> float:
-    """The smallest posterior entropy (bits) after one reading of each of two sensors, over
-    every pair of readings possible under ``true_class``."""
-    a = first[:, first[true_class - 1] > 0]
-    b = second[:, second[true_class - 1] > 0]
-    best = math.inf
-    for z in range(a.shape[1]):
-        joint = (prior * a[:, z])[:, None] * b
-        mass = joint.sum(axis=0)
-        keep = mass > 0
-        if keep.any():
-            best = min(best, float(entropy_bits(joint[:, keep] / mass[keep], axis=0).min()))
-    return best
-
-
-def target_bound(prior: np.ndarray, true_class: int, sensors: list[np.ndarray], remeasure: bool) -> float:
-    """The most entropy (bits) a target can lose to readings by the UAVs whose likelihoods are
-    ``sensors`` (those in reach, at most one reading each unless ``remeasure``)."""
-    h0 = float(entropy_bits(prior))
-    if not sensors:
-        return 0.0
-    if remeasure or len(sensors) > 2:
-        return h0
-    lowest = min(min_entropy_one(prior, s, true_class) for s in sensors)
-    if len(sensors) == 2 and max(s.shape[1] for s in sensors) <= MAX_PAIR_READINGS:
-        lowest = min(lowest, min_entropy_two(prior, sensors[0], sensors[1], true_class))
-    elif len(sensors) == 2:
-        return h0
-    return max(0.0, h0 - lowest)
+def _cached_target_bound(prior: np.ndarray, true_class: int, keys: tuple[str, ...],
+                         sensors: list[np.ndarray], remeasure: bool) -> float:  # fmt: skip
+    """`target_bound`, remembered per (prior, true class, sensor kinds): the suites reuse them."""
+    key = (prior.tobytes(), true_class, tuple(sorted(keys)), remeasure)
+    if key not in _TARGET_VALUES:
+        order = sorted(range(len(keys)), key=lambda i: keys[i])
+        _TARGET_VALUES[key] = target_bound(prior, true_class, [sensors[i] for i in order], remeasure)
+    return _TARGET_VALUES[key]
 
 
 def episode_bound(env, seed: int, distance_budget: float) -> dict:
     """The upper bound on the headline of the episode ``env.reset(seed=seed)`` starts, with
     ``distance_budget`` m per UAV: ``budget_removed_pct`` (% of the initial entropy), the bound in
-    bits, the initial entropy and per target the UAVs in reach. Resets ``env``."""
+    bits, the initial entropy, ``method`` (``"exact tours"`` or ``"knapsack"``: module doc, step 3)
+    and per target the UAVs whose start is within the team budget of its region. Resets ``env``."""
     env.reset(seed=seed)
     world = env.world
     spec = world.scenario.to_dict()
     uavs = spec["uavs"]
-    team_budget = distance_budget * len(uavs)
+    n = len(uavs)
+    team_budget = distance_budget * n
     starts = np.asarray(world.configurations())[:, :3]
     centres = np.asarray(world.target_positions())[:, :3]
     classes = np.asarray(world.true_classes())
-    k = spec["num_classes"]
-    cache: dict[str, np.ndarray] = {}
+    remeasure = bool(spec["allow_remeasurement"])
+    ceiling = float(spec["workspace"]["max"][2]) if "workspace" in spec else math.inf
+    keys = [json.dumps(u["sensor"], sort_keys=True) for u in uavs]
+    likelihoods: dict[str, np.ndarray] = {}
+    for j, key in enumerate(keys):
+        if key not in likelihoods:
+            likelihoods[key] = sensor_likelihood(uavs[j]["sensor"], spec["num_classes"])
+    priors = [np.asarray(world.belief(t), dtype=float) for t in range(len(centres))]
+    num_targets = len(priors)
+    radii = [shape_radius(t["shape"]) for t in spec["targets"]]
+    regions: list[list[ReadingRegion]] = [
+        [reading_region(u["fov"], centres[t], radii[t], ceiling) for t in range(num_targets)] for u in uavs
+    ]
+    start_leg = np.array([[regions[j][t].distance_from(starts[j]) for t in range(num_targets)] for j in range(n)])
+    legs = np.array(
+        [[[regions[j][a].distance_to(regions[j][b]) if a != b else math.inf for b in range(num_targets)]
+          for a in range(num_targets)] for j in range(n)]
+    ).reshape(n, num_targets, num_targets)  # fmt: skip
 
-    def likelihood(j: int) -> np.ndarray:
-        key = repr(sorted(uavs[j]["sensor"].items()))
-        if key not in cache:
-            cache[key] = sensor_likelihood(uavs[j]["sensor"], k)
-        return cache[key]
+    def value(t: int, readers: tuple[int, ...]) -> float:
+        """The most bits target ``t`` can lose when read by the UAVs ``readers`` (at most three counted)."""
+        if not readers:
+            return 0.0
+        if len(readers) >= MAX_COUNTED_READERS:
+            return float(entropy_bits(priors[t]))
+        chosen = [keys[j] for j in readers]
+        return _cached_target_bound(priors[t], int(classes[t]), tuple(chosen),
+                                    [likelihoods[k] for k in chosen], remeasure)  # fmt: skip
 
+    if n <= MAX_EXACT_UAVS and num_targets <= MAX_EXACT_TARGETS:
+        tours = [shortest_tours(start_leg[j], legs[j]) for j in range(n)]
+        bits = exact_team_bound(
+            tours, lambda readers: np.array([value(t, readers) for t in range(num_targets)]), team_budget, num_targets
+        )
+        method = "exact tours"
+    else:
+        # Each reading's incoming leg: from the UAV's start or from another target's region.
+        charge = np.minimum(start_leg, legs.min(axis=1)) if num_targets > 1 else start_leg
+        bits = knapsack_bound([_reader_options(t, charge[:, t], keys, team_budget, value) for t in range(num_targets)],
+                              team_budget)  # fmt: skip
+        method = "knapsack"
     h0 = float(world.total_entropy)
-    bits, reach = 0.0, []
-    for t, target in enumerate(spec["targets"]):
-        radius = shape_radius(target["shape"])
-        near = [
-            j for j in range(len(uavs))
-            if distance_to_reading_region(starts[j], centres[t], uavs[j]["fov"], radius) <= team_budget
-        ]  # fmt: skip
-        reach.append(near)
-        prior = np.asarray(world.belief(t), dtype=float)
-        bits += target_bound(prior, int(classes[t]), [likelihood(j) for j in near], spec["allow_remeasurement"])
+    bits = min(bits, h0)
     return {
         "budget_removed_pct": 100.0 * bits / h0 if h0 > 0 else math.nan,
         "bound_bits": bits,
         "initial_entropy_bits": h0,
-        "uavs_in_reach": reach,
+        "method": method,
+        "uavs_in_reach": [[j for j in range(n) if start_leg[j, t] <= team_budget] for t in range(num_targets)],
     }
+
+
+def _reader_options(t: int, charge: np.ndarray, keys: list[str], budget: float, value) -> list[tuple[float, float]]:
+    """Target ``t``'s options for the knapsack: for each kind of reader set (its sensors, one or
+    two readers; or any three or more), the least sum of its readers' charges and the most bits it
+    can remove. Readers charged more than ``budget`` are left out."""
+    by_sensor: dict[str, list[tuple[float, int]]] = defaultdict(list)
+    for j, c in enumerate(charge):
+        if c <= budget:
+            by_sensor[keys[j]].append((float(c), j))
+    for cheapest in by_sensor.values():
+        cheapest.sort()
+    kinds = sorted(by_sensor)
+    options = []
+    for i, a in enumerate(kinds):
+        first = by_sensor[a][0]
+        options.append((first[0], value(t, (first[1],))))
+        for b in kinds[i:]:
+            pool = by_sensor[a][1:] if b == a else by_sensor[b]
+            if pool:
+                options.append((first[0] + pool[0][0], value(t, (first[1], pool[0][1]))))
+    everyone = sorted(reader for group in by_sensor.values() for reader in group)[:MAX_COUNTED_READERS]
+    if len(everyone) == MAX_COUNTED_READERS:
+        options.append((sum(c for c, _ in everyone), value(t, tuple(j for _, j in everyone))))
+    return options
 
 
 def main(argv: list[str] | None = None) -> None:
