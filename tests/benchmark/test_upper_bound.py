@@ -4,7 +4,9 @@ board."""
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -305,3 +307,51 @@ def test_random_worlds_never_exceed_their_bound(uavs, targets, sensors, budget, 
         episode = run_episode(env, policy(env), seed, distance_budget=budget)
         env.close()
         assert episode["budget_removed_pct"] <= low + 1e-9
+
+
+BOARD = Path(__file__).resolve().parents[2] / "results" / "leaderboard" / "leaderboard.json"
+
+
+def episodes_above(episodes: dict[str, list[dict]], bounds: dict[tuple[str, int], float]) -> list[tuple]:
+    """Every (row, entry, seed) whose headline exceeds its pair's bound (1e-9 points of rounding)."""
+    return [
+        (name, e["entry"], e["seed"])
+        for name, row in episodes.items()
+        for e in row
+        if e["budget_removed_pct"] > bounds[(e["entry"], e["seed"])] + 1e-9
+    ]
+
+
+def test_the_committed_board_is_never_above_its_bound() -> None:
+    report = json.loads(BOARD.read_text())
+    upper = report["upper_bound"]
+    assert upper["version"] == bound.BOUND_VERSION
+    bounds = {(b["entry"], b["seed"]): b["budget_removed_pct"] for b in upper["episodes"]}
+    played = {(e["entry"], e["seed"]) for row in report["episodes"].values() for e in row}
+    assert played <= set(bounds) and len(bounds) == 320
+    assert episodes_above(report["episodes"], bounds) == []
+    # Not vacuous: one episode inflated past its bound, or one bound shrunk below an episode, is caught.
+    name, episodes = next(iter(report["episodes"].items()))
+    first = episodes[0]
+    pair = (first["entry"], first["seed"])
+    inflated = dict(report["episodes"], **{name: [dict(first, budget_removed_pct=bounds[pair] + 0.01), *episodes[1:]]})
+    assert episodes_above(inflated, bounds) == [(name, *pair)]
+    best = max(
+        e["budget_removed_pct"] for row in report["episodes"].values() for e in row if (e["entry"], e["seed"]) == pair
+    )
+    assert episodes_above(report["episodes"], {**bounds, pair: best - 0.01})
+
+
+@pytest.mark.slow
+def test_the_committed_bounds_are_this_argument() -> None:
+    # The board's bound section is what episode_bound computes now (the first two seeds of every entry).
+    from uav_info_env.suite import entry_budgets, layout_seed, load_suite, scenario_of
+
+    stored = {(b["entry"], b["seed"]): b for b in json.loads(BOARD.read_text())["upper_bound"]["episodes"]}
+    for entry in load_suite("v2")["entries"]:
+        for seed in entry["seeds"][:2]:
+            env = uie.parallel_env(scenario=scenario_of(entry, layout_seed(entry, seed)), max_steps=entry["max_steps"])
+            fresh = bound.episode_bound(env, seed, entry_budgets(entry)[0])
+            env.close()
+            assert fresh["bound_bits"] == pytest.approx(stored[(entry["name"], seed)]["bound_bits"], abs=1e-9)
+            assert fresh["method"] == stored[(entry["name"], seed)]["method"]

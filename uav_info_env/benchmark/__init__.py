@@ -12,8 +12,10 @@ Modules (the suites are loaded and validated by ``uav_info_env.suite``, beside s
 ``policy`` (the policy protocol), ``specs`` (what a ``--policy`` names) and
 ``adapters`` (SB3, torch, TorchRL, BenchMARL, RLlib), ``play`` (lockstep play, local processes,
 Ray), ``metrics`` (one episode's scores), ``stats`` (intervals, IQM, probability of improvement),
-``bound`` (the upper bound by proof), ``board`` (rows, cached statistics, merging, the JSON),
-``report`` (Markdown, CSV, LaTeX, marl-eval), ``plots``, ``output`` (atomic writes), ``cli``.
+``bound`` (the upper bound by proof, with ``bound_geometry``, ``bound_information`` and
+``bound_tour``), ``headroom`` (the share of the gap to a ceiling row each row closes),
+``board`` (rows, cached statistics, merging, the JSON), ``report`` (Markdown, CSV, LaTeX,
+marl-eval), ``plots``, ``output`` (atomic writes), ``cli``.
 The statistics need the ``stats`` extra; ``--help`` does not.
 """
 

@@ -25,6 +25,7 @@ from ..suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, 
 from . import stats
 from .bound import BOUND_VERSION, episode_bound
 from .errors import BoardError
+from .headroom import CEILING_ROW, gap_closed
 from .metrics import COLLISION_KINDS, CURVE_DISTANCES, HEADLINE, METRICS
 from .policy import BUILTIN_POLICIES
 
@@ -156,6 +157,8 @@ class BoardData:
         self.rows: dict[str, Row] = {}
         self._pairs: dict[tuple[str, str], dict[str, Any]] = {}
         self._bounds: dict[tuple[str, int], dict[str, Any]] = {}
+        # The empirical ceiling row of `gap_closed` (reported only when it is on the board).
+        self.ceiling_row = CEILING_ROW
 
     # ------------------------------------------------------------------ rows
     def add(self, row: Row, replace: bool = False) -> None:
@@ -259,6 +262,11 @@ class BoardData:
             for name, row in self.rows.items()
         }
 
+    def gap_closed(self) -> dict[str, Any] | None:
+        """Per row, the share of the gap from the informative greedy to the ceiling row
+        (``ceiling_row``) it closes (`uav_info_env.benchmark.headroom`); None without both rows."""
+        return gap_closed(self.results, [e["name"] for e in self.suite["entries"]], ceiling=self.ceiling_row)
+
     # ------------------------------------------------------------------ JSON
     def to_json(self) -> dict[str, Any]:
         """The board as a JSON object (NaN as null), statistics included."""
@@ -289,6 +297,9 @@ class BoardData:
             },
             "episodes": self.results,
         }
+        closed = self.gap_closed()
+        if closed is not None:
+            report["gap_closed"] = closed
         return json_safe(report)
 
     @classmethod

@@ -129,7 +129,9 @@ def episode_bound(env, seed: int, distance_budget: float) -> dict:
                               team_budget)  # fmt: skip
         method = "knapsack"
     h0 = float(world.total_entropy)
-    bits = min(bits, h0)
+    # Entropy is never negative; a sum within rounding of the whole is the whole (a larger number,
+    # so still a bound).
+    bits = h0 if bits >= h0 - 1e-9 else bits
     return {
         "budget_removed_pct": 100.0 * bits / h0 if h0 > 0 else math.nan,
         "bound_bits": bits,

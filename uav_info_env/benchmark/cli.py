@@ -120,6 +120,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--ray", action="store_true", help="play the jobs on a Ray cluster (RAY_ADDRESS, or a local instance)"
     )
+    p.add_argument(
+        "--ceiling",
+        default="lookahead_privileged",
+        metavar="NAME",
+        help="the row taken as the empirical ceiling of the gap-closed table (left out when not on the board)",
+    )
     p.add_argument("--no-plots", action="store_true", help="write no PNG figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--list", action="store_true", help="list the built-in policies and shipped suites, then exit")
@@ -190,6 +196,7 @@ def _run(args: argparse.Namespace) -> int:
         for policy in policies:
             row = Row(policy.name, policy.source, played[policy.name].episodes, played[policy.name].incompatible)
             board.add(row, replace=args.replace)
+    board.ceiling_row = args.ceiling
     written = write_board(board, args.out, plots=not args.no_plots)
     print((args.out / "LEADERBOARD.md").read_text())
     print(f"wrote {', '.join(str(p) for p in written)}")

@@ -131,6 +131,7 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
                 f"| {interval_cell(p['probability_of_improvement'])} |"
             )
     lines += _bound_lines(board, bounds)
+    lines += _gap_closed_lines(board)
     if episodes:
         lines += _collision_lines(board, statistics)
     lines += _ablation_lines(board)
@@ -188,6 +189,32 @@ def _bound_lines(board: BoardData, bounds: list[dict[str, Any]]) -> list[str]:
         gaps = [by_pair[(e["entry"], e["seed"])] - e[HEADLINE] for e in row.episodes]
         lines.append(f"| {label(name)} | {cell(stats.mean_ci(gaps))} | {len(above[name])} |")
     return lines
+
+
+def _gap_closed_lines(board: BoardData) -> list[str]:
+    closed = board.gap_closed()
+    if closed is None:
+        return []
+    entries = [e for e in board.played_entries() if any(e in r["entries"] for r in closed["rows"].values())]
+    lines = [
+        "",
+        f"Share of the gap from {closed['base']} (0) to {label(closed['ceiling'])} (1, given the hidden classes: "
+        "an empirical ceiling, not a fair competitor and not a bound) that each policy closes on the headline, "
+        "over the (entry, seed) pairs all three played, overall and per entry:",
+        "",
+        "| policy | pairs | overall | " + " | ".join(entries) + " |",
+        "|---" * (len(entries) + 3) + "|",
+    ]
+    for name, share in closed["rows"].items():
+        cells = [_share_cell(share["entries"].get(e, math.nan)) for e in entries]
+        lines.append(
+            f"| {label(name)} | {share['pairs']} | {_share_cell(share['overall'])} | " + " | ".join(cells) + " |"
+        )
+    return lines
+
+
+def _share_cell(value: float) -> str:
+    return "–" if math.isnan(value) else f"{value:.2f}"
 
 
 def _collision_lines(board: BoardData, statistics: dict[str, dict[str, Any]]) -> list[str]:
