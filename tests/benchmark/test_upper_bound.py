@@ -355,3 +355,4 @@ def test_the_committed_bounds_are_this_argument() -> None:
             env.close()
             assert fresh["bound_bits"] == pytest.approx(stored[(entry["name"], seed)]["bound_bits"], abs=1e-9)
             assert fresh["method"] == stored[(entry["name"], seed)]["method"]
+            assert fresh["mean_bound_bits"] == pytest.approx(stored[(entry["name"], seed)]["mean_bound_bits"], abs=1e-9)

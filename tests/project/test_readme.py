@@ -140,6 +140,22 @@ def test_baselines_page_leaderboard_numbers_are_the_committed_run():
             m.group(5),
             sum(headline[(e["entry"], e["seed"])] - e["budget_removed_pct"] for e in episodes) / len(episodes),
         )
+    on_mean = {(e["entry"], e["seed"]): e["mean_bound_pct"] for e in bound["episodes"]}
+    rows = baselines_page_rows("bound on the mean:")
+    assert rows
+    for row in rows:
+        # bound on the mean: <pct> % within budget over <n> pairs; gap to <policy> <x> points
+        m = re.fullmatch(
+            r"bound on the mean: ([\d.]+) % within budget over (\d+) pairs; gap to (\S+) ([\d.]+) points", row
+        )
+        assert m, row
+        assert_printed(m.group(1), bound["mean_bound"]["mean"][0])
+        assert int(m.group(2)) == len(bound["episodes"])
+        episodes = report["episodes"][m.group(3)]
+        assert_printed(
+            m.group(4),
+            sum(on_mean[(e["entry"], e["seed"])] - e["budget_removed_pct"] for e in episodes) / len(episodes),
+        )
 
 
 def test_baselines_page_suite_v1_numbers_are_the_committed_v1_run():

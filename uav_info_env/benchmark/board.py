@@ -262,6 +262,22 @@ class BoardData:
             for name, row in self.rows.items()
         }
 
+    def mean_bound(self) -> dict[str, Any]:
+        """The bound on the expected headline (`uav_info_env.benchmark.bound_mean`) over the pairs
+        played: ``mean`` (with its interval over the pairs) and per entry, and the most bits of any
+        pair's bound that are a Monte Carlo estimate rather than proved."""
+        bounds = self.bounds()
+        entries = [e["name"] for e in self.suite["entries"]]
+        return {
+            "mean": stats.mean_ci([b["mean_bound_pct"] for b in bounds]),
+            "entries": {
+                entry: stats.mean_ci([b["mean_bound_pct"] for b in bounds if b["entry"] == entry])
+                for entry in entries
+                if any(b["entry"] == entry for b in bounds)
+            },
+            "estimated_bits_max": max((b["mean_bound_estimated_bits"] for b in bounds), default=0.0),
+        }
+
     def gap_closed(self) -> dict[str, Any] | None:
         """Per row, the share of the gap from the informative greedy to the ceiling row
         (``ceiling_row``) it closes (`uav_info_env.benchmark.headroom`); None without both rows."""
@@ -293,6 +309,7 @@ class BoardData:
                 "mean": stats.mean_ci([b[HEADLINE] for b in bounds]),
                 "iqm": self.bound_iqm(),
                 "pairs_above_the_bound": self.above_the_bound(),
+                "mean_bound": self.mean_bound(),
                 "episodes": bounds,
             },
             "episodes": self.results,

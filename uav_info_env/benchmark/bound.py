@@ -18,6 +18,9 @@ prior and true class, the sensors, their fields of view and the flight ceiling):
 
 The bound ignores obstacles, occlusion, dwell time, the step limit and the dynamics, and takes the
 most favourable reading that has any probability, so that it holds on every episode.
+
+Beside it, `episode_bound` gives a bound on the *expected* headline over the hidden classes and the
+readings (`bound_mean`; ``mean_bound_pct``), which a single episode can exceed.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from .bound_information import (
     sensor_likelihood,
     target_bound,
 )
+from .bound_mean import target_mean_bound
 from .bound_tour import MAX_EXACT_TARGETS, MAX_EXACT_UAVS, exact_team_bound, knapsack_bound, shortest_tours
 
 __all__ = [
@@ -52,11 +56,12 @@ __all__ = [
     "sensor_likelihood",
     "shape_radius",
     "target_bound",
+    "target_mean_bound",
 ]
 
 # Stored with the board's bounds: a board whose bounds were computed by another version of this
 # argument has them recomputed when it is loaded.
-BOUND_VERSION = 2
+BOUND_VERSION = 3
 # The most readers of one target whose entropy bound is computed (three or more: the prior's).
 MAX_COUNTED_READERS = 3
 
@@ -129,6 +134,31 @@ def episode_bound(env, seed: int, distance_budget: float) -> dict:
                               team_budget)  # fmt: skip
         method = "knapsack"
     h0 = float(world.total_entropy)
+    reach = [[j for j in range(n) if start_leg[j, t] <= team_budget] for t in range(num_targets)]
+    if remeasure:  # the coupling of bound_mean needs one reading per (UAV, target): the sure values
+        mean_parts = [{"bits": value(t, tuple(reach[t])), "estimated_bits": 0.0} for t in range(num_targets)]
+    else:
+        mean_parts = [
+            target_mean_bound(
+                priors[t],
+                [(uavs[j]["sensor"], likelihoods[keys[j]]) for j in reach[t]],
+                spec["targets"][t].get("true_class"),
+                value(t, tuple(reach[t])),
+            )
+            for t in range(num_targets)
+        ]
+    # Whether a target is read at all is decided before anything about its class is known, so
+    # E[G_t] times the chance it is read bounds its share: the travel constrains those chances
+    # as it constrains the readings (the same tours or knapsack, one value per target read).
+    worth = np.array([p["bits"] for p in mean_parts])
+    if method == "exact tours":
+        mean_bits = exact_team_bound(tours, lambda readers: worth if readers else np.zeros(num_targets),
+                                     team_budget, num_targets)  # fmt: skip
+    else:
+        cheapest = charge.min(axis=0)
+        mean_bits = knapsack_bound([[(float(cheapest[t]), float(worth[t]))] if cheapest[t] <= team_budget else []
+                                    for t in range(num_targets)], team_budget)  # fmt: skip
+    mean_bits = min(mean_bits, float(worth.sum()))
     # Entropy is never negative; a sum within rounding of the whole is the whole (a larger number,
     # so still a bound).
     bits = h0 if bits >= h0 - 1e-9 else bits
@@ -137,7 +167,10 @@ def episode_bound(env, seed: int, distance_budget: float) -> dict:
         "bound_bits": bits,
         "initial_entropy_bits": h0,
         "method": method,
-        "uavs_in_reach": [[j for j in range(n) if start_leg[j, t] <= team_budget] for t in range(num_targets)],
+        "mean_bound_pct": 100.0 * mean_bits / h0 if h0 > 0 else math.nan,
+        "mean_bound_bits": mean_bits,
+        "mean_bound_estimated_bits": sum(p["estimated_bits"] for p in mean_parts),
+        "uavs_in_reach": reach,
     }
 
 
@@ -193,6 +226,10 @@ def main(argv: list[str] | None = None) -> None:
     print(
         f"{args.entry} seed {args.seed}: at most {bound['budget_removed_pct']:.2f} % of the initial entropy "
         f"({bound['bound_bits']:.3f} of {bound['initial_entropy_bits']:.3f} bits) within the budget"
+    )
+    print(
+        f"  expected over the hidden classes and readings: at most {bound['mean_bound_pct']:.2f} % "
+        f"({bound['mean_bound_bits']:.3f} bits, of which {bound['mean_bound_estimated_bits']:.3f} estimated)"
     )
     for t, near in enumerate(bound["uavs_in_reach"]):
         print(f"  target {t}: UAVs in reach {near}")

@@ -20,6 +20,8 @@ from .policy import NOT_FAIR, apf_planner
 __all__ = ["csv_episodes", "csv_summary", "latex_table", "markdown", "marl_eval"]
 
 # The episode metrics in the CSV and in marl-eval's JSON (besides entry, seed and the row).
+# The leaderboard row of the bound on the expected headline (`uav_info_env.benchmark.bound_mean`).
+MEAN_BOUND_LABEL = "bound on the mean"
 EXPORTED = [k for k, _ in METRICS] + ["local_minima_per_uav"]
 
 
@@ -110,6 +112,13 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
             + " | ".join(cell(stats.mean_ci(headline)) if k == HEADLINE else "–" for k, _ in METRICS)
             + " |"
         )
+        mean_bound = [b["mean_bound_pct"] for b in bounds]
+        lines.append(
+            f"| **{MEAN_BOUND_LABEL}** (by proof, not a policy; for 3+ readers in reach, a Monte Carlo rise term) "
+            f"| {len(bounds)} | – | "
+            + " | ".join(cell(stats.mean_ci(mean_bound)) if k == HEADLINE else "–" for k, _ in METRICS)
+            + " |"
+        )
     if played:
         lines += _entry_lines(board, played, held_out, bounds)
     pairs = board.pairs()
@@ -148,11 +157,11 @@ def _entry_lines(
         "",
         "Per entry ("
         + ", ".join(text for _, text in ENTRY_METRICS)
-        + ("; last column: the upper bound on the first" if bounds else "")
+        + ("; last columns: the upper bound and the bound on the mean, on the first" if bounds else "")
         + "):",
         "",
-        "| entry | " + " | ".join(names) + (" | upper bound |" if bounds else " |"),
-        "|---" * (len(names) + 1 + bool(bounds)) + "|",
+        "| entry | " + " | ".join(names) + (" | upper bound | bound on the mean |" if bounds else " |"),
+        "|---" * (len(names) + 1 + 2 * bool(bounds)) + "|",
     ]
     for entry in played:
         cells = []
@@ -165,6 +174,7 @@ def _entry_lines(
                 cells.append("incompatible" if entry in row.incompatible else "not played")
         if bounds:
             cells.append(cell(stats.mean_ci([b[HEADLINE] for b in bounds if b["entry"] == entry])))
+            cells.append(cell(stats.mean_ci([b["mean_bound_pct"] for b in bounds if b["entry"] == entry])))
         shown = f"{entry} (held-out)" if held_out.get(entry) else entry
         lines.append(f"| {shown} | " + " | ".join(cells) + " |")
     return lines
@@ -188,6 +198,23 @@ def _bound_lines(board: BoardData, bounds: list[dict[str, Any]]) -> list[str]:
     for name, row in board.rows.items():
         gaps = [by_pair[(e["entry"], e["seed"])] - e[HEADLINE] for e in row.episodes]
         lines.append(f"| {label(name)} | {cell(stats.mean_ci(gaps))} | {len(above[name])} |")
+    on_mean = {(b["entry"], b["seed"]): b["mean_bound_pct"] for b in bounds}
+    estimated = board.mean_bound()["estimated_bits_max"]
+    lines += [
+        "",
+        "Bound on the mean: per (entry, seed), a number no policy's *expected* headline can exceed when the hidden "
+        "classes are drawn from their priors and the readings from the sensor models (an episode can lie above it; "
+        "the mean over many cannot). It is proved for targets with one or two UAVs in reach; for three or more, its "
+        "part for the rise of a target's entropy after its lowest point is a Monte Carlo estimate (at most "
+        f"{estimated:.2f} bits of a pair's bound). Per policy, the mean gap (bound on the mean minus headline, "
+        "percentage points, over the pairs it played):",
+        "",
+        "| policy | gap to the bound on the mean (points) |",
+        "|---|---|",
+    ]
+    for name, row in board.rows.items():
+        gaps = [on_mean[(e["entry"], e["seed"])] - e[HEADLINE] for e in row.episodes]
+        lines.append(f"| {label(name)} | {cell(stats.mean_ci(gaps))} |")
     return lines
 
 
