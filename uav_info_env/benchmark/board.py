@@ -264,8 +264,8 @@ class BoardData:
 
     def mean_bound(self) -> dict[str, Any]:
         """The bound on the expected headline (`uav_info_env.benchmark.bound_mean`) over the pairs
-        played: ``mean`` (with its interval over the pairs) and per entry, and the most bits of any
-        pair's bound that are a Monte Carlo estimate rather than proved."""
+        played: ``mean`` (with its interval over the pairs) and per entry, and the most percentage
+        points of any pair's bound that are a Monte Carlo estimate rather than proved."""
         bounds = self.bounds()
         entries = [e["name"] for e in self.suite["entries"]]
         return {
@@ -275,7 +275,9 @@ class BoardData:
                 for entry in entries
                 if any(b["entry"] == entry for b in bounds)
             },
-            "estimated_bits_max": max((b["mean_bound_estimated_bits"] for b in bounds), default=0.0),
+            "estimated_points_max": max(
+                (100.0 * b["mean_bound_estimated_bits"] / b["initial_entropy_bits"] for b in bounds), default=0.0
+            ),
         }
 
     def gap_closed(self) -> dict[str, Any] | None:

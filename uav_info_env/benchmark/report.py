@@ -199,14 +199,14 @@ def _bound_lines(board: BoardData, bounds: list[dict[str, Any]]) -> list[str]:
         gaps = [by_pair[(e["entry"], e["seed"])] - e[HEADLINE] for e in row.episodes]
         lines.append(f"| {label(name)} | {cell(stats.mean_ci(gaps))} | {len(above[name])} |")
     on_mean = {(b["entry"], b["seed"]): b["mean_bound_pct"] for b in bounds}
-    estimated = board.mean_bound()["estimated_bits_max"]
+    estimated = board.mean_bound()["estimated_points_max"]
     lines += [
         "",
         "Bound on the mean: per (entry, seed), a number no policy's *expected* headline can exceed when the hidden "
         "classes are drawn from their priors and the readings from the sensor models (an episode can lie above it; "
         "the mean over many cannot). It is proved for targets with one or two UAVs in reach; for three or more, its "
         "part for the rise of a target's entropy after its lowest point is a Monte Carlo estimate (at most "
-        f"{estimated:.2f} bits of a pair's bound). Per policy, the mean gap (bound on the mean minus headline, "
+        f"{estimated:.2f} percentage points of a pair's bound). Per policy, the mean gap (bound on the mean minus headline, "
         "percentage points, over the pairs it played):",
         "",
         "| policy | gap to the bound on the mean (points) |",
