@@ -149,7 +149,8 @@ def episode_bound(env, seed: int, distance_budget: float) -> dict:
         ]
     # Whether a target is read at all is decided before anything about its class is known, so
     # E[G_t] times the chance it is read bounds its share: the travel constrains those chances
-    # as it constrains the readings (the same tours or knapsack, one value per target read).
+    # as it constrains the readings (the same tours or knapsack, one value per target read). A
+    # policy told the hidden classes is bounded by the plain sum of the values instead.
     worth = np.array([p["bits"] for p in mean_parts])
     if method == "exact tours":
         mean_bits = exact_team_bound(tours, lambda readers: worth if readers else np.zeros(num_targets),
