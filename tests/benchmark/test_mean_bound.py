@@ -59,7 +59,7 @@ def test_the_gaussian_information_bound_is_above_the_exhaustive_sum_and_close(re
         exact = exact_information(prior, likelihood, readers)
         bound = bound_mean.gaussian_information_bound(prior, likelihood, 2.0, readers)
         assert exact <= bound + 1e-12
-        assert bound - exact < 0.02  # the surrogate law is close to the readings' law
+        assert bound - exact < 1e-7  # the surrogate law is that close to the readings' law (6e-9)
     # Breaking the bound's law (another sigma for the surrogate) still bounds: it is any Q.
     uniform = np.full(24, 1 / 24)
     assert exact_information(uniform, likelihood, readers) <= bound_mean.gaussian_information_bound(
