@@ -214,3 +214,58 @@ def test_the_committed_board_row_means_are_below_the_bound_on_the_mean() -> None
     ]
     caught = means_above(dict(report, episodes={name: raised}))
     assert [(r, e) for r, e, _ in caught] == [(name, "procedural_4uav")]
+
+
+# Two UAVs over one binary target whose class the engine draws from the prior [0.7, 0.3]; both
+# start inside its reading region (their cones reach 0.5 + tan(0.5)·9.5 = 5.7 m across at 10 m up).
+SKEWED = np.array([[0.9, 0.1], [0.3, 0.7]])
+DRAWN = f"""
+name = "mean_bound_by_hand"
+num_classes = 2
+max_steps = 40
+dwell_time = 0.2
+[[uavs]]
+position = [10.0, 10.0, 10.0]
+sensor = {{ kind = "table", matrix = {SKEWED.tolist()} }}
+fov = {{ shape = "cone", half_angle = 0.5, range = 20.0 }}
+[[uavs]]
+position = [12.0, 10.0, 10.0]
+sensor = {{ kind = "table", matrix = {SKEWED.tolist()} }}
+fov = {{ shape = "cone", half_angle = 0.5, range = 20.0 }}
+[[targets]]
+position = [11.0, 10.0, 0.5]
+prior = [0.7, 0.3]
+"""
+
+
+@pytest.mark.slow
+def test_engine_episodes_average_to_the_pair_of_readings() -> None:
+    # Both UAVs complete their readings in the same step, so the headline, read at step ends from 0
+    # at the reset, is max(0, H(prior) − H(posterior of both)): never the belief after one of them.
+    # Its expectation (summed here over the four reading pairs) is at or below the bound on the
+    # mean, which also grants the best single reading. The engine's mean meeting it (4 standard
+    # errors, 2.2 points, over 3000 seeds) checks that classes and readings are drawn as the bound
+    # assumes: with the classes drawn uniformly instead it would be 48.8 %, not 52.2 %.
+    import uav_info_env as uie
+    from uav_info_env.benchmark import bound
+    from uav_info_env.benchmark.play import run_episode
+
+    prior = np.array([0.7, 0.3])
+    joint = prior[:, None, None] * SKEWED[:, :, None] * SKEWED[:, None, :]
+    mass = joint.sum(axis=0)
+    pair = float((mass * np.maximum(0.0, entropy_bits(prior) - entropy_bits(joint / mass, axis=0))).sum())
+    env = uie.parallel_env(scenario=uie.Scenario.from_toml(DRAWN), max_steps=40)
+    b = bound.episode_bound(env, 0, 50.0)
+    assert b["uavs_in_reach"] == [[0, 1]]
+    assert b["mean_bound_bits"] == pytest.approx(bound_mean.expected_gain_exact(prior, [SKEWED, SKEWED]), abs=1e-12)
+    assert pair <= b["mean_bound_bits"]
+    headlines = np.array(
+        [
+            run_episode(env, uie.GreedyPolicy(env), seed, distance_budget=50.0)["budget_removed_pct"]
+            for seed in range(3000)
+        ]
+    )
+    env.close()
+    se = headlines.std(ddof=1) / math.sqrt(len(headlines))
+    assert headlines.mean() <= b["mean_bound_pct"] + 4 * se
+    assert headlines.mean() == pytest.approx(100.0 * pair / float(entropy_bits(prior)), abs=4 * se)
