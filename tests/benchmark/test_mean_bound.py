@@ -269,3 +269,16 @@ def test_engine_episodes_average_to_the_pair_of_readings() -> None:
     se = headlines.std(ddof=1) / math.sqrt(len(headlines))
     assert headlines.mean() <= b["mean_bound_pct"] + 4 * se
     assert headlines.mean() == pytest.approx(100.0 * pair / float(entropy_bits(prior)), abs=4 * se)
+
+
+def test_three_readers_of_a_fixed_class_fall_back_to_the_sure_value() -> None:
+    # With the class fixed by the scenario the information argument does not apply: the sure
+    # bound's value for the target is used (capped at the prior's entropy), nothing estimated.
+    spec = {"kind": "table", "matrix": BSC.tolist()}
+    parts = bound_mean.target_mean_bound(UNIFORM2, [(spec, BSC)] * 3, 1, 0.75)
+    assert parts == {"bits": 0.75, "estimated_bits": 0.0}
+    assert bound_mean.target_mean_bound(UNIFORM2, [(spec, BSC)] * 3, 2, 3.0)["bits"] == 1.0
+    # Drawn from the prior, three table readers: the information bound (their sum, subadditivity)
+    # plus the estimated rise.
+    drawn = bound_mean.target_mean_bound(UNIFORM2, [(spec, BSC)] * 3, None, 1.0)
+    assert drawn["bits"] == pytest.approx(min(1.0, 3 * (1.0 - h2(0.8)) + drawn["estimated_bits"]), abs=1e-12)
