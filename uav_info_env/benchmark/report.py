@@ -202,9 +202,9 @@ def _bound_lines(board: BoardData, bounds: list[dict[str, Any]]) -> list[str]:
     estimated = board.mean_bound()["estimated_points_max"]
     lines += [
         "",
-        "Bound on the mean: per (entry, seed), a number no policy's *expected* headline can exceed when the hidden "
-        "classes are drawn from their priors and the readings from the sensor models (an episode can lie above it; "
-        "the mean over many cannot). It is proved for targets with one or two UAVs in reach; for three or more, its "
+        "Bound on the mean: per (entry, seed), a number no expected headline of a policy not told the hidden classes "
+        "can exceed when they are drawn from their priors and the readings from the sensor models (an episode can lie "
+        "above it; the mean over many cannot). It is proved for targets with one or two UAVs in reach; for three or more, its "
         "part for the rise of a target's entropy after its lowest point is a Monte Carlo estimate (at most "
         f"{estimated:.2f} percentage points of a pair's bound). Per policy, the mean gap (bound on the mean minus headline, "
         "percentage points, over the pairs it played):",
