@@ -205,7 +205,9 @@ def target_mean_bound(prior: np.ndarray, sensors: list[tuple[dict, np.ndarray]],
     Returns ``bits`` (the bound, at most the prior's entropy) and ``estimated_bits`` (the part of
     it that is a Monte Carlo estimate, not proved)."""
     keys = sorted(json.dumps(spec, sort_keys=True) for spec, _ in sensors)
-    key = (prior.tobytes(), fixed_class, tuple(keys), round(sure_value, 12))
+    # The sure value is used only for a fixed class read by three or more: only then part of the key.
+    used = fixed_class is not None and len(sensors) > 2 or len(sensors) > MAX_RISE_READERS
+    key = (prior.tobytes(), fixed_class, tuple(keys), sure_value if used else None)
     if key not in _CACHE:
         _CACHE[key] = _target_mean_bound(prior, sensors, fixed_class, sure_value)
     return _CACHE[key]
