@@ -23,8 +23,9 @@ from typing import Any, TypeVar
 from ..envs.parallel import parallel_env
 from ..suite import DEFAULT_DISTANCE_BUDGET, Suite, entry_budgets, layout_seed, scenario_of
 from . import stats
-from .bound import episode_bound
+from .bound import BOUND_VERSION, episode_bound
 from .errors import BoardError
+from .headroom import CEILING_ROW, gap_closed
 from .metrics import COLLISION_KINDS, CURVE_DISTANCES, HEADLINE, METRICS
 from .policy import BUILTIN_POLICIES
 
@@ -156,6 +157,8 @@ class BoardData:
         self.rows: dict[str, Row] = {}
         self._pairs: dict[tuple[str, str], dict[str, Any]] = {}
         self._bounds: dict[tuple[str, int], dict[str, Any]] = {}
+        # The empirical ceiling row of `gap_closed` (reported only when it is on the board).
+        self.ceiling_row = CEILING_ROW
 
     # ------------------------------------------------------------------ rows
     def add(self, row: Row, replace: bool = False) -> None:
@@ -259,6 +262,29 @@ class BoardData:
             for name, row in self.rows.items()
         }
 
+    def mean_bound(self) -> dict[str, Any]:
+        """The bound on the expected headline (`uav_info_env.benchmark.bound_mean`) over the pairs
+        played: ``mean`` (with its interval over the pairs) and per entry, and the most percentage
+        points of any pair's bound that are a Monte Carlo estimate rather than proved."""
+        bounds = self.bounds()
+        entries = [e["name"] for e in self.suite["entries"]]
+        return {
+            "mean": stats.mean_ci([b["mean_bound_pct"] for b in bounds]),
+            "entries": {
+                entry: stats.mean_ci([b["mean_bound_pct"] for b in bounds if b["entry"] == entry])
+                for entry in entries
+                if any(b["entry"] == entry for b in bounds)
+            },
+            "estimated_points_max": max(
+                (100.0 * b["mean_bound_estimated_bits"] / b["initial_entropy_bits"] for b in bounds), default=0.0
+            ),
+        }
+
+    def gap_closed(self) -> dict[str, Any] | None:
+        """Per row, the share of the gap from the informative greedy to the ceiling row
+        (``ceiling_row``) it closes (`uav_info_env.benchmark.headroom`); None without both rows."""
+        return gap_closed(self.results, [e["name"] for e in self.suite["entries"]], ceiling=self.ceiling_row)
+
     # ------------------------------------------------------------------ JSON
     def to_json(self) -> dict[str, Any]:
         """The board as a JSON object (NaN as null), statistics included."""
@@ -281,13 +307,18 @@ class BoardData:
             "paired": pairs,
             "pair_digests": {f"{a} - {b}": c["digests"] for (a, b), c in self._pairs.items() if f"{a} - {b}" in pairs},
             "upper_bound": {
+                "version": BOUND_VERSION,
                 "mean": stats.mean_ci([b[HEADLINE] for b in bounds]),
                 "iqm": self.bound_iqm(),
                 "pairs_above_the_bound": self.above_the_bound(),
+                "mean_bound": self.mean_bound(),
                 "episodes": bounds,
             },
             "episodes": self.results,
         }
+        closed = self.gap_closed()
+        if closed is not None:
+            report["gap_closed"] = closed
         return json_safe(report)
 
     @classmethod
@@ -353,7 +384,9 @@ class BoardData:
             if sep and a in self.rows and b in self.rows and isinstance(d, list) and isinstance(pair, dict):
                 self._pairs[(a, b)] = {"digests": d, "pair": _nan_tree(pair)}
         upper = report.get("upper_bound", {})
-        for b in upper.get("episodes", []) if isinstance(upper, dict) else ():
+        # Bounds of another version of the argument are recomputed.
+        current = isinstance(upper, dict) and upper.get("version") == BOUND_VERSION
+        for b in upper.get("episodes", []) if current else ():
             if isinstance(b, dict) and isinstance(b.get("entry"), str) and isinstance(b.get("seed"), int):
                 self._bounds[(b["entry"], b["seed"])] = _nan_tree(b)
 
