@@ -158,6 +158,7 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::policies::{ApfTeam, TeamPolicy};
     use crate::scenario::Scenario;
     use crate::snapshot::{decode_with_tails, encode_with_tail, Kind};
     use crate::world::{step_rewards, WorldExtras};
@@ -170,15 +171,19 @@ mod tests {
         let mut world = World::new(scenario).unwrap();
         world.reset(3);
         let r = world.num_uavs();
+        let mut team = ApfTeam::new(r, 1);
         let mut expected = EpisodeTotals::default();
         expected.reset(r);
         for k in 0..steps {
             if world.is_done() {
                 break;
             }
-            let actions: Vec<[f64; 4]> = (0..r)
-                .map(|j| [0.1 * (k % 7) as f64 - 0.3, 0.2 - 0.05 * j as f64, 0.1, -0.2])
-                .collect();
+            // The APF planner measures; every few steps a varied action instead.
+            let mut actions = vec![[0.0; 4]; r];
+            team.act(&world, &mut actions).unwrap();
+            if k % 5 == 4 {
+                actions[0] = [0.1 * (k % 7) as f64 - 0.3, 0.2, 0.1, -0.2];
+            }
             let outcome = world.step(&actions).unwrap();
             let mut rewards = vec![0.0; r];
             step_rewards(&world.scenario().reward, &outcome, &mut rewards);
@@ -201,7 +206,7 @@ mod tests {
 
     #[test]
     fn the_totals_are_the_step_by_step_sums_and_a_reset_zeroes_them() {
-        let (mut world, expected) = stepped(60);
+        let (mut world, expected) = stepped(150);
         assert_eq!(world.episode_totals(), &expected);
         assert!(
             expected.measurements.iter().sum::<u64>() > 0,

@@ -782,7 +782,9 @@ mod tests {
         entropies.iter_mut().for_each(|h| *h = 1.7e308);
         let restored = World::from_snapshot(&encode_state(&snapshot)).unwrap();
         assert_eq!(restored.total_entropy(), world.total_entropy());
-        assert_eq!(restored.snapshot().unwrap(), world.snapshot().unwrap());
+        // The episode states agree (the forged bytes carry no totals: those restore as zeros).
+        let state_bytes = |w: &World| encode_state(&decode_state(&w.snapshot().unwrap()));
+        assert_eq!(state_bytes(&restored), state_bytes(&world));
         for forged in [-1e300, 1e300, -1e-6, f64::NAN] {
             let mut snapshot: WorldSnapshot = decode_state(&world.snapshot().unwrap());
             snapshot.state.beliefs.caches_mut().1[1] = forged;
