@@ -188,11 +188,11 @@ mod tests {
             let mut rewards = vec![0.0; r];
             step_rewards(&world.scenario().reward, &outcome, &mut rewards);
             assert_eq!(world.last_rewards(), rewards.as_slice());
-            for j in 0..r {
+            for (j, reward) in rewards.iter().enumerate() {
                 expected.distance_flown[j] += outcome.distance_flown[j];
                 expected.thrust_impulse[j] += outcome.thrust_impulse[j];
                 expected.information_gain[j] += outcome.information_gain[j];
-                expected.episode_return[j] += rewards[j];
+                expected.episode_return[j] += reward;
                 expected.collisions[j] += u64::from(outcome.collided[j]);
             }
             for event in &outcome.events {
@@ -267,7 +267,8 @@ mod tests {
             )
             .unwrap()
         };
-        let forgeries: [(&str, &dyn Fn(&mut EpisodeTotals)); 3] = [
+        type Forgery<'a> = (&'a str, &'a dyn Fn(&mut EpisodeTotals));
+        let forgeries: [Forgery<'_>; 3] = [
             ("distance_flown", &|t| t.distance_flown.push(1.0)),
             ("episode_return", &|t| t.episode_return[0] = f64::NAN),
             ("collided 2 times", &|t| t.collisions[0] = 2),
