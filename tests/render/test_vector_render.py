@@ -81,7 +81,7 @@ def test_num_envs_is_the_one_name_of_the_world_count() -> None:
     batch = uie.BatchWorld(uie.load_scenario("paper_single"), 3)
     assert batch.num_envs == 3 and not hasattr(batch, "num_worlds")
     for make in (UavBatchEnv, UavVectorEnv, UavSb3VecEnv):
-        with pytest.raises(uie.ScenarioError, match="num_worlds"):
+        with pytest.raises(uie.ParameterError, match="num_worlds"):
             make("paper_single", num_worlds=2)
     # The engine names the argument as the envs do, with nothing rewritten on the way.
     with pytest.raises(ParameterError, match="^num_envs: must be at least 1"):
