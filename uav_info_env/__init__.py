@@ -45,6 +45,7 @@ from .policies import (
     APFPolicy,
     GreedyPolicy,
     InformativeGreedyPolicy,
+    LookaheadPolicy,
     PrivilegedRoutingPolicy,
     RandomPolicy,
 )
@@ -66,6 +67,7 @@ __all__ = [
     "InfoSearchEnv",
     "InfoSearchParallelEnv",
     "InformativeGreedyPolicy",
+    "LookaheadPolicy",
     "Layout",
     "LayoutField",
     "MAX_CLASSES",

@@ -7,8 +7,8 @@ use pyo3::prelude::*;
 use rust_core::batch::{apf_seed, BatchTeams};
 use rust_core::interrupt::Poll;
 use rust_core::policies::{
-    ApfTeam, BaselineParams, GreedyProgress, InformativeGreedyTeam, PrivilegedRoutingProgress,
-    PrivilegedRoutingTeam, TeamPolicy,
+    ApfTeam, BaselineParams, GreedyProgress, InformativeGreedyTeam, LookaheadParams,
+    LookaheadProgress, LookaheadTeam, PrivilegedRoutingProgress, PrivilegedRoutingTeam, TeamPolicy,
 };
 use rust_core::world::World;
 
@@ -20,7 +20,39 @@ use crate::vector::PyBatchWorld;
 use crate::world::PyWorld;
 
 /// The grid baselines' kinds ([`GridBaselineTeam`](PyGridBaselineTeam)).
-const GRID_KINDS: [&str; 2] = ["informative_greedy", "privileged_routing"];
+const GRID_KINDS: [&str; 3] = ["informative_greedy", "privileged_routing", "lookahead"];
+
+/// The parameters of a grid baseline: the look-ahead's own, or the others' `BaselineParams`.
+enum TeamParams {
+    Grid(BaselineParams),
+    Lookahead(LookaheadParams),
+}
+
+/// `kind` checked against [`GRID_KINDS`] and its parameters from the dict `params` (None: the
+/// defaults), validated (`ParameterError` naming the field).
+fn team_params(kind: &str, params: Option<&Bound<'_, PyAny>>) -> PyResult<TeamParams> {
+    if !GRID_KINDS.contains(&kind) {
+        return Err(parameter_error(
+            "kind",
+            format!("must be one of {GRID_KINDS:?}, got {kind:?}"),
+        ));
+    }
+    let given = params.filter(|p| !p.is_none());
+    if kind == "lookahead" {
+        let params: LookaheadParams = match given {
+            Some(p) => from_py_dict(p, "params")?,
+            None => LookaheadParams::default(),
+        };
+        params.validate().py_err()?;
+        return Ok(TeamParams::Lookahead(params));
+    }
+    let params: BaselineParams = match given {
+        Some(p) => from_py_dict(p, "params")?,
+        None => BaselineParams::default(),
+    };
+    params.validate().py_err()?;
+    Ok(TeamParams::Grid(params))
+}
 
 /// One of the grid baselines, chosen by name.
 /// (Boxed: the teams differ much in size.)
@@ -28,32 +60,24 @@ const GRID_KINDS: [&str; 2] = ["informative_greedy", "privileged_routing"];
 pub(crate) enum Team {
     InformativeGreedy(Box<InformativeGreedyTeam>),
     PrivilegedRouting(Box<PrivilegedRoutingTeam>),
+    Lookahead(Box<LookaheadTeam>),
 }
 
 impl Team {
-    /// The grid baseline of `kind`.
-    fn new(
-        kind: &str,
-        num_uavs: usize,
-        seed: u64,
-        params: &BaselineParams,
-    ) -> rust_core::Result<Self> {
-        if !GRID_KINDS.contains(&kind) {
-            return Err(rust_core::Error::param(
-                "kind",
-                format!("must be one of {GRID_KINDS:?}, got {kind:?}"),
-            ));
-        }
-        Ok(match kind {
-            "informative_greedy" => Team::InformativeGreedy(Box::new(InformativeGreedyTeam::new(
-                num_uavs,
-                params.clone(),
-            )?)),
-            _ => Team::PrivilegedRouting(Box::new(PrivilegedRoutingTeam::new(
+    /// The grid baseline of `kind` (checked by [`team_params`], which made `params`).
+    fn new(kind: &str, num_uavs: usize, seed: u64, params: &TeamParams) -> rust_core::Result<Self> {
+        Ok(match (kind, params) {
+            (_, TeamParams::Lookahead(params)) => Team::Lookahead(Box::new(LookaheadTeam::new(
                 num_uavs,
                 seed,
                 params.clone(),
             )?)),
+            ("informative_greedy", TeamParams::Grid(params)) => Team::InformativeGreedy(Box::new(
+                InformativeGreedyTeam::new(num_uavs, params.clone())?,
+            )),
+            (_, TeamParams::Grid(params)) => Team::PrivilegedRouting(Box::new(
+                PrivilegedRoutingTeam::new(num_uavs, seed, params.clone())?,
+            )),
         })
     }
 
@@ -63,6 +87,7 @@ impl Team {
             Team::PrivilegedRouting(team) => {
                 team.routes().iter().map(|r| r.first().copied()).collect()
             }
+            Team::Lookahead(team) => team.goals().to_vec(),
         }
     }
 }
@@ -71,6 +96,7 @@ impl Team {
 pub(crate) enum TeamProgress {
     InformativeGreedy(Box<GreedyProgress>),
     PrivilegedRouting(Box<PrivilegedRoutingProgress>),
+    Lookahead(Box<LookaheadProgress>),
 }
 
 impl TeamPolicy for Team {
@@ -80,6 +106,7 @@ impl TeamPolicy for Team {
         match self {
             Team::InformativeGreedy(team) => team.reset(seed),
             Team::PrivilegedRouting(team) => team.reset(seed),
+            Team::Lookahead(team) => team.reset(seed),
         }
     }
 
@@ -92,6 +119,7 @@ impl TeamPolicy for Team {
         match self {
             Team::InformativeGreedy(team) => team.decide(world, actions, poll),
             Team::PrivilegedRouting(team) => team.decide(world, actions, poll),
+            Team::Lookahead(team) => team.decide(world, actions, poll),
         }
     }
 
@@ -103,6 +131,7 @@ impl TeamPolicy for Team {
             Team::PrivilegedRouting(team) => {
                 TeamProgress::PrivilegedRouting(Box::new(team.progress()))
             }
+            Team::Lookahead(team) => TeamProgress::Lookahead(Box::new(team.progress())),
         }
     }
 
@@ -114,23 +143,31 @@ impl TeamPolicy for Team {
             (Team::PrivilegedRouting(team), TeamProgress::PrivilegedRouting(p)) => {
                 team.set_progress(*p)
             }
+            (Team::Lookahead(team), TeamProgress::Lookahead(p)) => team.set_progress(*p),
             _ => unreachable!("a team's progress is of its own kind"),
         }
     }
 }
 
-fn params_from(params: Option<&Bound<'_, PyAny>>) -> PyResult<BaselineParams> {
-    let params: BaselineParams = match params {
-        Some(p) if !p.is_none() => from_py_dict(p, "params")?,
-        _ => BaselineParams::default(),
-    };
-    params.validate().py_err()?;
-    Ok(params)
+/// The planner counts of a look-ahead team as a dict.
+fn stats_dict(
+    stats: rust_core::policies::LookaheadStats,
+) -> std::collections::BTreeMap<&'static str, u64> {
+    [
+        ("decisions", stats.decisions),
+        ("choices", stats.choices),
+        ("switches", stats.switches),
+        ("rollouts", stats.rollouts),
+    ]
+    .into_iter()
+    .collect()
 }
 
-/// A grid baseline for every UAV of one world: `kind` "informative_greedy" or
+/// A grid baseline for every UAV of one world: `kind` "informative_greedy",
 /// "privileged_routing" (privileged joint routing knows every target and obstacle from the
-/// start: not a fair competitor); `params` a dict of `BaselineParams` fields to change.
+/// start: not a fair competitor) or "lookahead" (the look-ahead search planner over the
+/// informative greedy); `params` a dict of the fields to change (`LookaheadParams` for the
+/// look-ahead, `BaselineParams` for the others).
 #[pyclass(name = "GridBaselineTeam", module = "uav_info_env._core")]
 pub struct PyGridBaselineTeam {
     inner: Team,
@@ -147,7 +184,7 @@ impl PyGridBaselineTeam {
         seed: u64,
         params: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let params = params_from(params)?;
+        let params = team_params(kind, params)?;
         Ok(PyGridBaselineTeam {
             inner: Team::new(kind, num_uavs, seed, &params).py_err()?,
             num_uavs,
@@ -181,18 +218,30 @@ impl PyGridBaselineTeam {
     fn goals(&self) -> Vec<Option<usize>> {
         self.inner.goals()
     }
+
+    /// The look-ahead's counts this episode (re-plan events planned with rollouts, UAV choices
+    /// among two or more candidates, switches away from the greedy's goal, rollouts); None for
+    /// the other kinds.
+    fn stats(&self) -> Option<std::collections::BTreeMap<&'static str, u64>> {
+        match &self.inner {
+            Team::Lookahead(team) => Some(stats_dict(team.stats())),
+            _ => None,
+        }
+    }
 }
 
-/// The teams of a [`PyBatchTeams`]: the APF's (snapshotted as bytes) or a grid baseline's.
+/// The teams of a [`PyBatchTeams`]: the APF's or the look-ahead's (both snapshotted as bytes)
+/// or another grid baseline's.
 #[derive(Clone)]
 pub(crate) enum Teams {
     Apf(BatchTeams<ApfTeam>),
     Grid(BatchTeams<Team>),
+    Lookahead(BatchTeams<LookaheadTeam>),
 }
 
-/// A team policy for every UAV of every world of `batch`: `kind` "apf", "informative_greedy" or
-/// "privileged_routing", `params` the grid baselines' (None for the APF, whose gains are the
-/// scenario's). Each world's team is reset whenever the world starts an episode, seeded
+/// A team policy for every UAV of every world of `batch`: `kind` "apf", "informative_greedy",
+/// "privileged_routing" or "lookahead", `params` the grid baselines' or the look-ahead's (None
+/// for the APF, whose gains are the scenario's). Each world's team is reset whenever the world starts an episode, seeded
 /// `apf_seed(episode_seed(seed, k), i)`.
 #[pyclass(name = "BatchTeams", module = "uav_info_env._core")]
 pub struct PyBatchTeams {
@@ -212,6 +261,7 @@ impl PyBatchTeams {
         match &self.inner {
             Teams::Apf(teams) => teams.num_envs(),
             Teams::Grid(teams) => teams.num_envs(),
+            Teams::Lookahead(teams) => teams.num_envs(),
         }
     }
 
@@ -242,9 +292,16 @@ impl PyBatchTeams {
             }
             Teams::Apf(BatchTeams::new(&batch.inner, || Ok(ApfTeam::new(r, 0))).py_err()?)
         } else {
-            let params = params_from(params)?;
-            let make = || Team::new(kind, r, 0, &params);
-            Teams::Grid(BatchTeams::new(&batch.inner, make).py_err()?)
+            match team_params(kind, params)? {
+                TeamParams::Lookahead(params) => {
+                    let make = || LookaheadTeam::new(r, 0, params.clone());
+                    Teams::Lookahead(BatchTeams::new(&batch.inner, make).py_err()?)
+                }
+                params => {
+                    let make = || Team::new(kind, r, 0, &params);
+                    Teams::Grid(BatchTeams::new(&batch.inner, make).py_err()?)
+                }
+            }
         };
         Ok(PyBatchTeams::from_teams(inner))
     }
@@ -267,6 +324,9 @@ impl PyBatchTeams {
             match teams {
                 Teams::Apf(teams) => teams.act_interruptible(world, actions, &mut interrupted),
                 Teams::Grid(teams) => teams.act_interruptible(world, actions, &mut interrupted),
+                Teams::Lookahead(teams) => {
+                    teams.act_interruptible(world, actions, &mut interrupted)
+                }
             }
         });
         signals.result(result)?;
@@ -282,7 +342,9 @@ impl PyBatchTeams {
                 let team = teams.team(index).ok_or_else(|| self.outside(index))?;
                 Ok(team.modes().into_iter().map(|m| m.as_str()).collect())
             }
-            Teams::Grid(_) => Err(parameter_error("kind", "only the APF has planner modes")),
+            Teams::Grid(_) | Teams::Lookahead(_) => {
+                Err(parameter_error("kind", "only the APF has planner modes"))
+            }
         }
     }
 
@@ -293,7 +355,30 @@ impl PyBatchTeams {
                 .team(index)
                 .ok_or_else(|| self.outside(index))?
                 .goals()),
+            Teams::Lookahead(teams) => Ok(teams
+                .team(index)
+                .ok_or_else(|| self.outside(index))?
+                .goals()
+                .to_vec()),
             Teams::Apf(_) => Err(parameter_error("kind", "the APF has no goal targets")),
+        }
+    }
+
+    /// The look-ahead's counts this episode in world `index` (see `GridBaselineTeam.stats`);
+    /// None for the other kinds.
+    fn stats(
+        &self,
+        index: usize,
+    ) -> PyResult<Option<std::collections::BTreeMap<&'static str, u64>>> {
+        match &self.inner {
+            Teams::Lookahead(teams) => Ok(Some(stats_dict(
+                teams
+                    .team(index)
+                    .ok_or_else(|| self.outside(index))?
+                    .stats(),
+            ))),
+            _ if index >= self.num_teams() => Err(self.outside(index)),
+            _ => Ok(None),
         }
     }
 

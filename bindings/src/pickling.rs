@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rust_core::batch::{BatchTeams, BatchWorld};
 use rust_core::flight::{AirframeParams, CommandLimits, DynamicsMode, Vehicle, VehicleMotion};
 use rust_core::info::{Belief, SensorModel};
-use rust_core::policies::ApfTeam;
+use rust_core::policies::{ApfTeam, LookaheadTeam};
 use rust_core::snapshot::{decode, encode, Kind};
 use rust_core::world::World;
 
@@ -115,24 +115,29 @@ impl PyApfTeam {
 
 #[pymethods]
 impl PyBatchTeams {
-    /// The APF teams' state as versioned bytes (the grid baselines' teams are not snapshotted:
-    /// `SnapshotError`).
+    /// The APF's or the look-ahead's teams' state as versioned bytes (the other grid
+    /// baselines' teams are not snapshotted: `SnapshotError`).
     fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         match &self.inner {
             Teams::Apf(teams) => Ok(PyBytes::new(py, &teams.snapshot().py_err()?)),
+            Teams::Lookahead(teams) => Ok(PyBytes::new(py, &teams.snapshot().py_err()?)),
             Teams::Grid(_) => Err(rust_core::Error::Snapshot(
-                "only the APF's batched teams have snapshots".into(),
+                "only the APF's and the look-ahead's batched teams have snapshots".into(),
             ))
             .py_err(),
         }
     }
 
-    /// The APF teams of `data` (from `snapshot()`).
+    /// The APF or look-ahead teams of `data` (from `snapshot()`).
     #[staticmethod]
     fn from_snapshot(data: &[u8]) -> PyResult<PyBatchTeams> {
-        Ok(PyBatchTeams::from_teams(Teams::Apf(
-            BatchTeams::from_snapshot(data).py_err()?,
-        )))
+        let teams = match rust_core::snapshot::peek_kind(data) {
+            Some(Kind::BatchLookahead) => {
+                Teams::Lookahead(BatchTeams::<LookaheadTeam>::from_snapshot(data).py_err()?)
+            }
+            _ => Teams::Apf(BatchTeams::<ApfTeam>::from_snapshot(data).py_err()?),
+        };
+        Ok(PyBatchTeams::from_teams(teams))
     }
 }
 

@@ -53,6 +53,8 @@ pub enum Kind {
     Belief = 7,
     /// A pickled `BatchWorld`'s output buffers (the bindings' part of its pickle).
     BatchOutputs = 8,
+    /// The look-ahead teams of a batch (`BatchTeams<LookaheadTeam>`).
+    BatchLookahead = 9,
 }
 
 impl Kind {
@@ -66,6 +68,7 @@ impl Kind {
             Kind::SensorModel => "SensorModel",
             Kind::Belief => "Belief",
             Kind::BatchOutputs => "BatchWorld's buffers",
+            Kind::BatchLookahead => "BatchLookahead",
         }
     }
 
@@ -79,6 +82,7 @@ impl Kind {
             Kind::SensorModel,
             Kind::Belief,
             Kind::BatchOutputs,
+            Kind::BatchLookahead,
         ]
         .into_iter()
         .find(|k| *k as u8 == byte)
@@ -166,6 +170,18 @@ pub fn decode<T: DeserializeOwned>(kind: Kind, bytes: &[u8]) -> Result<T> {
             kind.name()
         )))
     })
+}
+
+/// The kind of object `bytes` claims to be a snapshot of, read from its header alone (`None`
+/// when the header is cut short or not a snapshot's, or the kind byte unknown): to choose the
+/// type to [`decode`] it as, which checks everything.
+pub fn peek_kind(bytes: &[u8]) -> Option<Kind> {
+    let at = MAGIC.len() + 4;
+    if bytes.get(..MAGIC.len())? != MAGIC {
+        return None;
+    }
+    let writer_len = *bytes.get(at)? as usize;
+    Kind::from_byte(*bytes.get(at + 1 + writer_len)?)
 }
 
 /// Encodes `state` followed by the optional `tail` (state that older snapshots of this format

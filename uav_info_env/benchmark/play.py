@@ -59,7 +59,7 @@ def play_entry(
     kwargs = policy.env_kwargs(scenarios[0])
     envs = [parallel_env(scenario=sc, max_steps=limit, **kwargs) for sc in scenarios]
     try:
-        actor = policy.make_actor(envs)
+        actor = policy.actor(envs, budget)
         observations = [env.reset(seed=seed)[0] for env, seed in zip(envs, seeds)]
         actor.reset(list(seeds))
         trackers = [EpisodeTracker(env, budget, time_budget) for env in envs]

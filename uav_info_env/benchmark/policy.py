@@ -40,9 +40,11 @@ __all__ = [
     "Actor",
     "BoardPolicy",
     "Incompatible",
+    "LOOKAHEAD",
     "NOT_FAIR",
     "PolicyError",
     "apf_planner",
+    "lookahead_policy",
     "python_policy",
     "reference_policy",
     "row_policy",
@@ -64,8 +66,12 @@ DEFAULT_POLICIES = ("random", "greedy", "informative_greedy", "apf_paper", "apf_
 # The extensions the APF ablation drops from apf_plus (``apf_plus-<ext>``) or adds to apf_paper
 # (``apf_paper+<ext>``): each one `[planner]` field.
 APF_EXTENSIONS = {"attraction": "attraction_min_value", "escape": "escape_min_value", "zeroing": "value_zeroing"}
-BUILTIN_POLICIES = DEFAULT_POLICIES + tuple(
-    f"{base}{sign}{ext}" for base, sign in (("apf_plus", "-"), ("apf_paper", "+")) for ext in APF_EXTENSIONS
+# The look-ahead search planner (not played by default: it costs many times the others' CPU).
+LOOKAHEAD = "lookahead"
+BUILTIN_POLICIES = (
+    DEFAULT_POLICIES
+    + tuple(f"{base}{sign}{ext}" for base, sign in (("apf_plus", "-"), ("apf_paper", "+")) for ext in APF_EXTENSIONS)
+    + (LOOKAHEAD,)
 )
 
 
@@ -216,6 +222,15 @@ class BoardPolicy:
     fit: Callable[[Any], dict[str, Any]] | None = None
     # Picklable description to open it again in another process (None: pickle the object).
     spec: Any = None
+    # For a policy that plans against the entry's distance budget (m per UAV): builds the
+    # entry's actor given it, in place of ``make_actor``.
+    make_budgeted_actor: Callable[[list[Any], float], Actor] | None = None
+
+    def actor(self, envs: list[Any], distance_budget: float) -> Actor:
+        """The entry's `Actor` for ``envs``, whose entry has ``distance_budget`` m per UAV."""
+        if self.make_budgeted_actor is not None:
+            return self.make_budgeted_actor(envs, distance_budget)
+        return self.make_actor(envs)
 
     def scenario(self, scenario: Any) -> Any:
         """``scenario`` with the checkpoint's recorded env options set (as it was trained)."""
@@ -254,6 +269,34 @@ def reference_policy(text: str, name: str | None = None) -> BoardPolicy:
         kind="builtin",
         make_actor=lambda envs: _PerWorld(factory, envs),
         planner=apf_planner(text) or {},
+        spec=text,
+    )
+
+
+def lookahead_policy(text: str = LOOKAHEAD, name: str | None = None) -> BoardPolicy:
+    """The look-ahead planner: ``lookahead`` with its default parameters, or
+    ``lookahead[rollouts=8,candidates=4]`` with some `LookaheadParams` integer fields changed;
+    it plans against each entry's distance budget. Raises `PolicyError` on a malformed text."""
+    params: dict[str, Any] = {}
+    if text != LOOKAHEAD:
+        if not (text.startswith(LOOKAHEAD + "[") and text.endswith("]")):
+            raise PolicyError(f"policy: {text!r}: expected lookahead or lookahead[field=value,...]")
+        for part in filter(None, text[len(LOOKAHEAD) + 1 : -1].split(",")):
+            key, eq, value = part.partition("=")
+            if not eq or not key.strip() or not value.strip().isdigit():
+                raise PolicyError(f"policy: {text!r}: {part!r} is not field=integer")
+            params[key.strip()] = int(value)
+
+    def make_budgeted_actor(envs: list[Any], distance_budget: float) -> Actor:
+        chosen = dict(params, distance_budget=distance_budget)
+        return _PerWorld(lambda env: reference.LookaheadPolicy(env, params=chosen), envs)
+
+    return BoardPolicy(
+        name=name or text,
+        source=f"built-in {text}",
+        kind="builtin",
+        make_actor=lambda envs: _PerWorld(lambda env: reference.LookaheadPolicy(env, params=params), envs),
+        make_budgeted_actor=make_budgeted_actor,
         spec=text,
     )
 

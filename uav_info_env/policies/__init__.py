@@ -23,6 +23,9 @@ Rust call.
 - `InformativeGreedyPolicy` / `BatchInformativeGreedyPolicy`
   (``informative_greedy``) — shortest paths on an occupancy grid of the known obstacles to the
   best value per metre; a fair competitor.
+- `LookaheadPolicy` / `BatchLookaheadPolicy` (``lookahead``) — look-ahead search over the
+  informative greedy: each UAV's goal chosen among the greedy's best by simulating the team on
+  copies of the world that hold only what the team knows; a fair competitor.
 - `PrivilegedRoutingPolicy` / `BatchPrivilegedRoutingPolicy` (``privileged_routing``)
   — joint routing with full knowledge from the start: **not** a fair competitor, and not an upper
   bound (its routes are heuristic).
@@ -31,6 +34,7 @@ Rust call.
 from .apf import APF_SETTINGS, APFPolicy, BatchAPFPolicy, apf_seed
 from .greedy import GreedyPolicy
 from .informative_greedy import BatchInformativeGreedyPolicy, InformativeGreedyPolicy
+from .lookahead import BatchLookaheadPolicy, LookaheadPolicy
 from .privileged_routing import BatchPrivilegedRoutingPolicy, PrivilegedRoutingPolicy
 from .random import RandomPolicy
 from .world_policy import _WorldPolicy  # noqa: F401 (the base a user's own policy may extend)
@@ -40,9 +44,11 @@ __all__ = [
     "APFPolicy",
     "BatchAPFPolicy",
     "BatchInformativeGreedyPolicy",
+    "BatchLookaheadPolicy",
     "BatchPrivilegedRoutingPolicy",
     "GreedyPolicy",
     "InformativeGreedyPolicy",
+    "LookaheadPolicy",
     "PrivilegedRoutingPolicy",
     "RandomPolicy",
     "apf_seed",

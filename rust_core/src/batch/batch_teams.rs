@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use super::episode_seed::episode_seed;
 use super::vector_world::BatchWorld;
-use crate::policies::{ApfTeam, TeamPolicy};
+use crate::policies::{ApfTeam, LookaheadTeam, TeamPolicy};
 use crate::{Error, Result};
 
 /// The seed of the team of world `index` in an episode whose world seed is `world_seed`
@@ -179,6 +179,32 @@ impl BatchTeams<ApfTeam> {
         let teams: Self = crate::snapshot::decode(crate::snapshot::Kind::BatchApf, bytes)?;
         for member in &teams.members {
             member.team.check_restorable(Some(teams.num_agents))?;
+        }
+        Ok(teams)
+    }
+}
+
+impl BatchTeams<LookaheadTeam> {
+    /// Every world's look-ahead planner (its parameters, seed, goals, holds and counts; not the
+    /// caches of the fixed geometry, rebuilt the same) and the episode it was reset for, as
+    /// versioned bytes ([`crate::snapshot`]); restore it next to the batch's own snapshot.
+    pub fn snapshot(&self) -> Result<Vec<u8>> {
+        crate::snapshot::encode(crate::snapshot::Kind::BatchLookahead, self)
+    }
+
+    /// The planners of `bytes` (from [`snapshot`](Self::snapshot)); `act` checks them against
+    /// the batch they are used with (and each team its goals against the world at its next
+    /// decision). Errors: [`Error::Snapshot`].
+    pub fn from_snapshot(bytes: &[u8]) -> Result<Self> {
+        let teams: Self = crate::snapshot::decode(crate::snapshot::Kind::BatchLookahead, bytes)?;
+        for member in &teams.members {
+            if member.team.goals().len() != teams.num_agents {
+                return Err(Error::Snapshot(format!(
+                    "a look-ahead team plans for {} UAVs, the teams for {}",
+                    member.team.goals().len(),
+                    teams.num_agents
+                )));
+            }
         }
         Ok(teams)
     }

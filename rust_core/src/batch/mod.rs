@@ -25,6 +25,8 @@ pub use vector_world::{BatchWorld, MAX_BATCH_VALUES, MAX_BATCH_WORLDS};
 #[cfg(test)]
 mod apf_teams_tests;
 #[cfg(test)]
+mod lookahead_teams_tests;
+#[cfg(test)]
 mod over_at_reset_tests;
 #[cfg(test)]
 mod tests;

@@ -1,7 +1,9 @@
 //! Interrupted decisions of the grid baselines: stopped at various polls, a team decides
 //! afterwards exactly as an untouched copy (same actions, step by step).
 use super::grid::BaselineParams;
-use super::{InformativeGreedyTeam, PrivilegedRoutingTeam, TeamPolicy};
+use super::{
+    InformativeGreedyTeam, LookaheadParams, LookaheadTeam, PrivilegedRoutingTeam, TeamPolicy,
+};
 use crate::scenario::{generate, GeneratorSpec, Scenario};
 use crate::world::World;
 use crate::Error;
@@ -186,4 +188,37 @@ fn an_interrupted_privileged_routing_decision_changes_nothing() {
             "{scenario}: only {interrupted} calls interrupted"
         );
     }
+}
+
+#[test]
+fn an_interrupted_lookahead_decision_changes_nothing() {
+    // Rollouts poll every UAV's sub-steps: decisions with rollouts are interrupted inside them,
+    // at many depths (the triangular poll counts), and put back.
+    for scenario in ["paper_heterogeneous", "generated"] {
+        let interrupted = interrupted_team_acts_as_the_untouched_one(scenario, |r| {
+            let params = LookaheadParams {
+                rollouts: 2,
+                distance_budget: 60.0,
+                ..LookaheadParams::default()
+            };
+            LookaheadTeam::new(r, 5, params).unwrap()
+        });
+        assert!(
+            interrupted >= ENOUGH_INTERRUPTS,
+            "{scenario}: only {interrupted} calls interrupted"
+        );
+    }
+}
+
+#[test]
+fn a_lookahead_decision_interrupted_late_changes_no_progress() {
+    let interrupted = interrupted_at_the_last_poll_changes_no_progress(|r| {
+        let params = LookaheadParams {
+            rollouts: 2,
+            distance_budget: 60.0,
+            ..LookaheadParams::default()
+        };
+        LookaheadTeam::new(r, 5, params).unwrap()
+    });
+    assert!(interrupted >= 1, "no decision interrupted");
 }

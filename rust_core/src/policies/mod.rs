@@ -1,7 +1,8 @@
 //! Every reference policy, acting through the env's own action interface: the paper's APF
 //! planner (every UAV plans alone from the team's shared knowledge, decentralised as in the
 //! paper), the naive greedy, and the grid-planning baselines: the obstacle-aware informative
-//! greedy (known obstacles only, a fair competitor) and privileged joint routing ([`PrivilegedRoutingTeam`]:
+//! greedy (known obstacles only, a fair competitor), the look-ahead search planner over it
+//! ([`LookaheadTeam`], a fair competitor) and privileged joint routing ([`PrivilegedRoutingTeam`]:
 //! knows everything from the start, **not** a fair competitor, and not an upper bound — its
 //! routes are heuristic and other policies beat it on some seeds).
 //!
@@ -21,6 +22,7 @@ mod head_tests;
 mod informative_greedy;
 #[cfg(test)]
 mod interrupt_tests;
+pub mod lookahead;
 mod privileged_routing;
 mod team_policy;
 
@@ -31,6 +33,7 @@ pub use commands::{
 pub use greedy::greedy_actions;
 pub use grid::BaselineParams;
 pub use informative_greedy::{GreedyProgress, InformativeGreedyTeam};
+pub use lookahead::{LookaheadParams, LookaheadProgress, LookaheadStats, LookaheadTeam};
 pub use privileged_routing::{PrivilegedRoutingProgress, PrivilegedRoutingTeam};
 pub use team_policy::TeamPolicy;
 

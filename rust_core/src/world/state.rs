@@ -15,7 +15,9 @@ use crate::geometry::{planar_pose, BroadPhase, Geometry, ObstacleSet, Workspace}
 use crate::scenario::{Compiled, Scenario};
 use crate::{Error, Result};
 
-/// Everything about a world that no episode changes (shared between clones).
+/// Everything about a world that no episode changes (shared between clones; cloned whole only
+/// for an imagined copy's geometry).
+#[derive(Clone)]
 pub(super) struct Fixed {
     pub(super) compiled: Compiled,
     pub(super) workspace: Workspace,

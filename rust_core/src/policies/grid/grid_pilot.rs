@@ -30,11 +30,29 @@ pub struct GridPilot {
 }
 
 /// What a [`GridPilot`] has learnt during an episode (its holds and the targets given up),
-/// kept by a team to put back when a decision is interrupted.
-#[derive(Debug, Clone, PartialEq)]
+/// kept by a team to put back when a decision is interrupted (and in a look-ahead's snapshot).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PilotProgress {
     holding: Vec<Option<(usize, f64, f64)>>,
     given_up: Vec<bool>,
+}
+
+impl PilotProgress {
+    /// Whether this progress fits a world of `num_uavs` UAVs and `num_targets` targets (a
+    /// restored snapshot's check): [`Error::Snapshot`](crate::Error::Snapshot) otherwise.
+    pub(crate) fn check_fits(&self, num_uavs: usize, num_targets: usize) -> crate::Result<()> {
+        let fits = self.holding.len() == num_uavs
+            && self.given_up.len() == num_uavs * num_targets
+            && self.holding.iter().flatten().all(|&(t, since, value)| {
+                t < num_targets && since.is_finite() && value.is_finite()
+            });
+        if !fits {
+            return Err(crate::Error::Snapshot(
+                "the grid pilot's holds do not fit the world".into(),
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl GridPilot {

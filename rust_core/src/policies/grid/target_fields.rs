@@ -1,3 +1,5 @@
+use std::sync::Arc;
+
 use parry3d_f64::na::Point3;
 
 use super::distance_field::DistanceField;
@@ -32,8 +34,9 @@ pub struct TargetFields {
     /// Per UAV, its group; per group, the first UAV in it.
     group_of_uav: Vec<usize>,
     group_uav: Vec<usize>,
-    /// `[group * num_targets + target]`.
-    goals: Vec<Option<TargetGoal>>,
+    /// `[group * num_targets + target]`; shared between clones (a look-ahead's rollouts clone
+    /// the fields and read the goals, each several hundred kB).
+    goals: Vec<Option<Arc<TargetGoal>>>,
     num_targets: usize,
 }
 
@@ -110,14 +113,14 @@ impl TargetFields {
         let slot = g * self.num_targets + target;
         if self.goals[slot].is_none() {
             let goal = self.compute_goal(world, self.group_uav[g], target, poll)?;
-            self.goals[slot] = Some(goal);
+            self.goals[slot] = Some(Arc::new(goal));
         }
-        Ok(self.goals[slot].as_ref().expect("just computed"))
+        Ok(self.goals[slot].as_deref().expect("just computed"))
     }
 
     /// The goal of group `group` and `target` if already computed.
     pub fn cached_goal(&self, group: usize, target: usize) -> Option<&TargetGoal> {
-        self.goals[group * self.num_targets + target].as_ref()
+        self.goals[group * self.num_targets + target].as_deref()
     }
 
     /// Path length (m) from `position` to UAV `uav`'s measuring cells of `target` (`INFINITY`
@@ -142,7 +145,7 @@ impl TargetFields {
         let mut moves = Vec::new();
         self.grid.free_moves(cell, &mut moves);
         let goal = self.goals[self.group_of_uav[uav] * self.num_targets + target]
-            .as_ref()
+            .as_deref()
             .expect("computed above");
         Ok(moves
             .iter()

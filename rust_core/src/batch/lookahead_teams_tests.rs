@@ -1,0 +1,142 @@
+//! The look-ahead batched as a `TeamPolicy` against its reference, one `LookaheadTeam` per single
+//! world seeded by the documented rules, and its snapshots.
+use super::*;
+use crate::policies::{ApfTeam, LookaheadParams, LookaheadTeam, TeamPolicy};
+use crate::scenario::{generate, GeneratorSpec, Scenario};
+use crate::world::World;
+
+/// Three UAVs among obstacles, episodes of 40 steps.
+fn scenario() -> Scenario {
+    let mut s = generate(&GeneratorSpec {
+        num_uavs: 3,
+        num_targets: 6,
+        num_static_obstacles: 6,
+        num_moving_obstacles: 1,
+        workspace_size: [40.0, 40.0, 20.0],
+        seed: 11,
+        ..GeneratorSpec::default()
+    })
+    .expect("generated");
+    s.max_steps = 40;
+    s
+}
+
+fn make(r: usize) -> impl Fn() -> crate::Result<LookaheadTeam> {
+    move || {
+        let params = LookaheadParams {
+            rollouts: 2,
+            distance_budget: 40.0,
+            ..LookaheadParams::default()
+        };
+        LookaheadTeam::new(r, 0, params)
+    }
+}
+
+fn step_batch(batch: &mut BatchWorld, actions: &[[f64; 4]]) {
+    let (n, r, size) = (
+        batch.num_envs(),
+        batch.num_agents(),
+        batch.observation_size(),
+    );
+    let (mut obs, mut fin) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
+    let (mut rewards, mut terminated, mut active) =
+        (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
+    let (mut truncated, mut over, mut reset) = (vec![false; n], vec![false; n], vec![false; n]);
+    let buffers = BatchBuffers {
+        observations: &mut obs,
+        final_observations: &mut fin,
+        rewards: &mut rewards,
+        terminated: &mut terminated,
+        active: &mut active,
+        truncated: &mut truncated,
+        episode_over: &mut over,
+        reset: &mut reset,
+    };
+    batch.step(actions, buffers).expect("batch steps");
+}
+
+#[test]
+fn batched_lookahead_plans_as_one_team_per_single_world() {
+    let (n, seed, steps) = (3, 21, 50);
+    let scenario = scenario();
+    let mut batch =
+        BatchWorld::new(scenario.clone(), n, seed, AutoresetMode::SameStep, 2).expect("batch");
+    let r = batch.num_agents();
+    let mut teams = BatchTeams::new(&batch, make(r)).expect("teams");
+    // World i replayed alone: reset (episode_seed(seed, k), i), its team apf_seed(world seed, i).
+    let mut singles: Vec<(World, LookaheadTeam, u64)> = (0..n)
+        .map(|i| {
+            let mut world = World::new(scenario.clone()).unwrap();
+            world.reset_indexed(seed, i as u64);
+            let mut team = make(r)().unwrap();
+            team.reset(apf_seed(seed, i));
+            (world, team, 0)
+        })
+        .collect();
+    let mut actions = vec![[0.0; 4]; n * r];
+    let mut rollouts = 0;
+    for step in 0..steps {
+        teams.act(&batch, &mut actions).expect("batch plans");
+        for (i, (world, team, episode)) in singles.iter_mut().enumerate() {
+            let mut plan = vec![[0.0; 4]; r];
+            team.act(world, &mut plan).unwrap();
+            assert_eq!(
+                &actions[i * r..(i + 1) * r],
+                &plan[..],
+                "world {i}, step {step}"
+            );
+            rollouts += team.stats().rollouts;
+            let outcome = world.step(&plan).unwrap();
+            if outcome.terminated || outcome.truncated {
+                *episode += 1;
+                let world_seed = episode_seed(seed, *episode);
+                world.reset_indexed(world_seed, i as u64);
+                team.reset(apf_seed(world_seed, i));
+            }
+        }
+        step_batch(&mut batch, &actions);
+    }
+    assert!(rollouts > 0, "the planners simulated");
+    assert!(
+        batch.episode(0).expect("world 0") >= 1,
+        "auto-resets were exercised"
+    );
+}
+
+#[test]
+fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
+    let (n, seed) = (2, 8);
+    let mut batch =
+        BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
+    let r = batch.num_agents();
+    let mut teams = BatchTeams::new(&batch, make(r)).expect("teams");
+    let mut actions = vec![[0.0; 4]; n * r];
+    for _ in 0..12 {
+        teams.act(&batch, &mut actions).expect("plans");
+        step_batch(&mut batch, &actions);
+    }
+    let bytes = teams.snapshot().expect("snapshot");
+    let mut restored = BatchTeams::<LookaheadTeam>::from_snapshot(&bytes).expect("restores");
+    assert_eq!(
+        restored.snapshot().expect("snapshot"),
+        bytes,
+        "the same state"
+    );
+    assert!(
+        restored.team(0).unwrap().stats().rollouts > 0,
+        "mid-episode, after rollouts"
+    );
+    let mut again = vec![[0.0; 4]; n * r];
+    for step in 0..20 {
+        teams.act(&batch, &mut actions).expect("plans");
+        restored.act(&batch, &mut again).expect("plans");
+        assert_eq!(again, actions, "step {step} after the restore");
+        step_batch(&mut batch, &actions);
+    }
+    // Another kind's bytes, a cut or a flipped byte are refused.
+    assert!(BatchTeams::<ApfTeam>::from_snapshot(&bytes).is_err());
+    assert!(BatchTeams::<LookaheadTeam>::from_snapshot(&bytes[..bytes.len() - 1]).is_err());
+    let mut flipped = bytes.clone();
+    *flipped.last_mut().unwrap() ^= 1;
+    assert!(BatchTeams::<LookaheadTeam>::from_snapshot(&flipped).is_err());
+}

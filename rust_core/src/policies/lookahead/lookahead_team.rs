@@ -1,0 +1,308 @@
+use super::params::LookaheadParams;
+use super::rollout::{rollout, RolloutLimits};
+use super::switch_rule::PairedDifference;
+use crate::interrupt::Poll;
+use crate::policies::team_policy::TeamPolicy;
+use crate::policies::{GreedyProgress, InformativeGreedyTeam};
+use crate::world::{KnownGeometry, World};
+use crate::Result;
+
+/// SplitMix64's output function (Steele, Lea & Flood 2014): a bijective 64-bit mixer, for the
+/// rollout seeds.
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// What the planner did in an episode (for the compute axis and the docs).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct LookaheadStats {
+    /// Re-plan events planned with rollouts.
+    pub decisions: u64,
+    /// UAV choices among two or more candidates.
+    pub choices: u64,
+    /// Choices that switched away from the informative greedy's goal.
+    pub switches: u64,
+    /// Rollouts simulated.
+    pub rollouts: u64,
+}
+
+/// The look-ahead search planner over the informative greedy (`lookahead` on the leaderboard;
+/// a fair competitor: it knows what the team knows).
+///
+/// At every re-plan event of the [`InformativeGreedyTeam`] (a reading, a discovery, a loss, a
+/// give-up) the live UAVs choose their goals in turn, in index order, the earlier choices fixed:
+/// each among the greedy's `candidates` best goals for it ([`InformativeGreedyTeam`]'s ranking
+/// given the earlier goals; the greedy's own goal first), the later UAVs taking the greedy's
+/// goals given those. Each candidate is scored by `rollouts` simulations of the whole team on
+/// imagined copies of the world (`World::imagined`: undiscovered objects parked out of reach,
+/// hidden classes redrawn from the team's beliefs, never read from the world), flying the chosen
+/// goals and then the greedy to the end of the distance budget or the `horizon`, scored by the
+/// entropy removed within the budget. Every candidate of a decision is simulated with the same
+/// rollout seeds (common random numbers), and a UAV leaves the greedy's goal only for a
+/// candidate whose paired mean gain exceeds its standard error ([`PairedDifference`]), the best
+/// such: the multi-agent rollout of Bertsekas (2019), never worse than its base policy up to the
+/// noise of its estimates. Seeded (the episode seed, `seed` and the decision's index seed the
+/// rollouts) and deterministic; `rollouts = 0` is exactly the informative greedy.
+///
+/// It plans centrally over the team's pooled knowledge (the union of what the UAVs learned),
+/// which every UAV shares in the `central` communication mode.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(into = "LookaheadState", try_from = "LookaheadState")]
+pub struct LookaheadTeam {
+    params: LookaheadParams,
+    base: InformativeGreedyTeam,
+    seed: u64,
+    stats: LookaheadStats,
+    /// The imagined copies' fixed part for the last knowledge planned with (a cache).
+    geometry: Option<KnownGeometry>,
+}
+
+/// What a [`LookaheadTeam`]'s snapshot holds: everything but the caches of the fixed geometry
+/// (the grid, the distance fields and the imagined copies' geometry are rebuilt, the same).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct LookaheadState {
+    params: LookaheadParams,
+    num_uavs: usize,
+    seed: u64,
+    progress: LookaheadProgress,
+}
+
+impl From<LookaheadTeam> for LookaheadState {
+    fn from(team: LookaheadTeam) -> Self {
+        LookaheadState {
+            num_uavs: team.base.num_uavs(),
+            seed: team.seed,
+            progress: team.progress(),
+            params: team.params,
+        }
+    }
+}
+
+impl TryFrom<LookaheadState> for LookaheadTeam {
+    type Error = crate::Error;
+
+    fn try_from(state: LookaheadState) -> Result<Self> {
+        let mut team = LookaheadTeam::new(state.num_uavs, state.seed, state.params)
+            .map_err(|e| crate::Error::Snapshot(format!("a look-ahead team: {e}")))?;
+        team.set_progress(state.progress);
+        Ok(team)
+    }
+}
+
+/// A [`LookaheadTeam`]'s [`TeamPolicy::Progress`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LookaheadProgress {
+    base: GreedyProgress,
+    stats: LookaheadStats,
+}
+
+impl LookaheadTeam {
+    /// The planner for `num_uavs` UAVs, rollouts seeded from `seed` (and `params.seed`); refuses
+    /// `params` out of their documented ranges.
+    pub fn new(num_uavs: usize, seed: u64, params: LookaheadParams) -> Result<Self> {
+        params.validate()?;
+        let base = InformativeGreedyTeam::new(num_uavs, params.base.clone())?;
+        Ok(LookaheadTeam {
+            params,
+            base,
+            seed,
+            stats: LookaheadStats::default(),
+            geometry: None,
+        })
+    }
+
+    /// Each UAV's goal target.
+    pub fn goals(&self) -> &[Option<usize>] {
+        self.base.goals()
+    }
+
+    /// What the planner did in this episode so far.
+    pub fn stats(&self) -> LookaheadStats {
+        self.stats
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &LookaheadParams {
+        &self.params
+    }
+
+    /// The episode's team seed (from [`TeamPolicy::reset`]).
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+}
+
+/// The planner's parts a choice reads and updates, apart from the base team it chooses for.
+struct Planner<'a> {
+    params: &'a LookaheadParams,
+    seed: u64,
+    stats: &'a mut LookaheadStats,
+    geometry: &'a mut Option<KnownGeometry>,
+}
+
+impl Planner<'_> {
+    /// The rollouts' limits in `world` now; `None` when no rollout could score anything (the
+    /// budget is spent, or no rollout is asked for).
+    fn limits(&self, world: &World) -> Option<RolloutLimits> {
+        let budget = match self.params.distance_budget {
+            b if b > 0.0 => b,
+            _ => world.scenario().budget.distance,
+        };
+        let team_distance = if budget > 0.0 {
+            budget * world.num_uavs() as f64
+        } else {
+            f64::INFINITY
+        };
+        let horizon = match self.params.horizon {
+            0 => u64::MAX,
+            h => h,
+        };
+        let worth = self.params.rollouts > 0
+            && self.params.candidates > 1
+            && world.team_distance_flown() < team_distance;
+        worth.then_some(RolloutLimits {
+            horizon,
+            team_distance,
+        })
+    }
+
+    /// `goals` with every live UAV after `last` given the greedy's goal given the goals before
+    /// it (the base policy's completion of a partial choice).
+    fn completed(
+        base: &mut InformativeGreedyTeam,
+        world: &World,
+        goals: &[Option<usize>],
+        last: usize,
+        poll: &mut Poll,
+    ) -> Result<Vec<Option<usize>>> {
+        let alive = world.alive();
+        let mut goals = goals.to_vec();
+        for uav in (last + 1..goals.len()).filter(|&u| alive[u]) {
+            goals[uav] = base
+                .ranked_goals(world, uav, &goals, 1, poll)?
+                .first()
+                .copied();
+        }
+        Ok(goals)
+    }
+
+    /// The scores of `goals` over the decision's common rollouts `seeds`.
+    #[allow(clippy::too_many_arguments)]
+    fn scores(
+        &mut self,
+        base: &InformativeGreedyTeam,
+        world: &World,
+        geometry: &KnownGeometry,
+        goals: &[Option<usize>],
+        seeds: &[u64],
+        limits: RolloutLimits,
+        poll: &mut Poll,
+    ) -> Result<Vec<f64>> {
+        self.stats.rollouts += seeds.len() as u64;
+        seeds
+            .iter()
+            .map(|&seed| rollout(world, geometry, base, goals, seed, limits, poll))
+            .collect()
+    }
+
+    /// Chooses every UAV's goal (see [`LookaheadTeam`]) and sets them in `base`.
+    fn choose(
+        &mut self,
+        base: &mut InformativeGreedyTeam,
+        world: &World,
+        poll: &mut Poll,
+    ) -> Result<()> {
+        let Some(limits) = self.limits(world) else {
+            return base.choose_goals(world, poll);
+        };
+        let geometry = world.known_geometry(self.geometry.as_ref());
+        *self.geometry = Some(geometry.clone());
+        let decision = self.stats.decisions;
+        let key = splitmix64(splitmix64(self.seed) ^ self.params.seed);
+        let seeds: Vec<u64> = (0..self.params.rollouts as u64)
+            .map(|m| splitmix64(splitmix64(key ^ decision) ^ m))
+            .collect();
+        let alive = world.alive();
+        let mut goals: Vec<Option<usize>> = vec![None; base.num_uavs()];
+        // The assignment the last choice settled on and its scores: the next UAV's base goal
+        // completes it exactly, so its rollouts are not simulated again.
+        let mut settled: Option<(Vec<Option<usize>>, Vec<f64>)> = None;
+        for uav in (0..goals.len()).filter(|&u| alive[u]) {
+            let candidates = base.ranked_goals(world, uav, &goals, self.params.candidates, poll)?;
+            goals[uav] = candidates.first().copied();
+            if candidates.len() < 2 {
+                continue;
+            }
+            self.stats.choices += 1;
+            let base_goals = Self::completed(base, world, &goals, uav, poll)?;
+            let base_scores = match settled.take() {
+                Some((assigned, scores)) if assigned == base_goals => scores,
+                _ => self.scores(base, world, &geometry, &base_goals, &seeds, limits, poll)?,
+            };
+            let mut best: Option<(f64, Vec<Option<usize>>, Vec<f64>)> = None;
+            for &candidate in &candidates[1..] {
+                goals[uav] = Some(candidate);
+                let assigned = Self::completed(base, world, &goals, uav, poll)?;
+                let scores =
+                    self.scores(base, world, &geometry, &assigned, &seeds, limits, poll)?;
+                let difference = PairedDifference::new(&scores, &base_scores);
+                if difference.switches() && best.as_ref().is_none_or(|b| difference.mean > b.0) {
+                    best = Some((difference.mean, assigned, scores));
+                }
+            }
+            match best {
+                Some((_, assigned, scores)) => {
+                    goals[uav] = assigned[uav];
+                    self.stats.switches += 1;
+                    settled = Some((assigned, scores));
+                }
+                None => {
+                    goals[uav] = candidates.first().copied();
+                    settled = Some((base_goals, base_scores));
+                }
+            }
+        }
+        self.stats.decisions += 1;
+        base.set_goals(goals);
+        Ok(())
+    }
+}
+
+impl TeamPolicy for LookaheadTeam {
+    type Progress = LookaheadProgress;
+
+    fn reset(&mut self, seed: u64) {
+        self.seed = seed;
+        self.base.reset(seed);
+        self.stats = LookaheadStats::default();
+    }
+
+    fn decide(&mut self, world: &World, actions: &mut [[f64; 4]], poll: &mut Poll) -> Result<()> {
+        let mut planner = Planner {
+            params: &self.params,
+            seed: self.seed,
+            stats: &mut self.stats,
+            geometry: &mut self.geometry,
+        };
+        self.base
+            .decide_choosing(world, actions, poll, &mut |base, world, poll| {
+                planner.choose(base, world, poll)
+            })
+    }
+
+    fn progress(&self) -> LookaheadProgress {
+        LookaheadProgress {
+            base: self.base.progress(),
+            stats: self.stats,
+        }
+    }
+
+    fn set_progress(&mut self, progress: LookaheadProgress) {
+        // The known geometry stays (a cache of the fixed obstacles and the knowledge it fits).
+        self.base.set_progress(progress.base);
+        self.stats = progress.stats;
+    }
+}

@@ -1,0 +1,262 @@
+//! The look-ahead planner against its references: the informative greedy (rollouts = 0), its
+//! own runs (seeds), and pairs of worlds that differ only in what the team cannot know.
+use super::*;
+use crate::policies::{InformativeGreedyTeam, TeamPolicy};
+use crate::scenario::{generate, GeneratorSpec, Scenario, TargetSpec};
+use crate::world::{Event, ObjectRef, World};
+
+/// Four UAVs, ten targets (every class fixed, so that resets draw nothing for them) and twelve
+/// fixed obstacles on a 60 m square.
+fn scenario() -> Scenario {
+    let mut s = generate(&GeneratorSpec {
+        num_uavs: 4,
+        num_targets: 10,
+        num_static_obstacles: 12,
+        num_moving_obstacles: 0,
+        workspace_size: [60.0, 60.0, 20.0],
+        seed: 5,
+        ..GeneratorSpec::default()
+    })
+    .expect("generated");
+    for (i, t) in s.targets.iter_mut().enumerate() {
+        t.true_class = Some(1 + (i as i64) % s.num_classes as i64);
+    }
+    s.max_steps = 400;
+    s
+}
+
+fn params() -> LookaheadParams {
+    LookaheadParams {
+        rollouts: 2,
+        distance_budget: 60.0,
+        ..LookaheadParams::default()
+    }
+}
+
+/// Plays `team` on `world` from its reset until `stop(outcome events)` or the episode's end;
+/// the actions of every step, and whether `stop` ended it.
+fn play<P: TeamPolicy>(
+    world: &mut World,
+    team: &mut P,
+    steps: usize,
+    mut stop: impl FnMut(&[Event]) -> bool,
+) -> Vec<Vec<[f64; 4]>> {
+    let mut played = Vec::new();
+    for _ in 0..steps {
+        if world.is_done() {
+            break;
+        }
+        let mut actions = vec![[0.0; 4]; world.num_uavs()];
+        team.act(world, &mut actions).expect("decides");
+        let outcome = world.step(&actions).expect("steps");
+        played.push(actions);
+        if stop(&outcome.events) {
+            break;
+        }
+    }
+    played
+}
+
+#[test]
+fn no_rollouts_is_the_informative_greedy_action_for_action() {
+    for (rollouts, candidates) in [(0, 3), (4, 1)] {
+        let params = LookaheadParams {
+            rollouts,
+            candidates,
+            ..params()
+        };
+        let (mut a, mut b) = (
+            World::new(scenario()).unwrap(),
+            World::new(scenario()).unwrap(),
+        );
+        a.reset(3);
+        b.reset(3);
+        let mut lookahead = LookaheadTeam::new(4, 3, params).unwrap();
+        let mut greedy = InformativeGreedyTeam::new(4, Default::default()).unwrap();
+        let ours = play(&mut a, &mut lookahead, 400, |_| false);
+        let theirs = play(&mut b, &mut greedy, 400, |_| false);
+        assert!(ours.len() > 100, "a long episode");
+        assert_eq!(ours, theirs, "rollouts {rollouts}, candidates {candidates}");
+        assert_eq!(lookahead.stats().rollouts, 0);
+    }
+}
+
+/// The episode of a fresh world of `scenario` reset with `seed`, played by the planner seeded 9.
+fn planned(
+    scenario: Scenario,
+    seed: u64,
+    params: LookaheadParams,
+) -> (Vec<Vec<[f64; 4]>>, LookaheadStats) {
+    let mut world = World::new(scenario).unwrap();
+    world.reset(seed);
+    let mut team = LookaheadTeam::new(world.num_uavs(), 9, params).unwrap();
+    team.reset(9);
+    let actions = play(&mut world, &mut team, 250, |_| false);
+    (actions, team.stats())
+}
+
+#[test]
+fn the_planner_is_deterministic_per_seed_and_switches_away_from_the_greedy() {
+    let (first, stats) = planned(scenario(), 1, params());
+    let (again, stats_again) = planned(scenario(), 1, params());
+    assert_eq!(first, again);
+    assert_eq!(stats, stats_again);
+    // Not vacuous: it simulated, chose and sometimes left the greedy's goal.
+    assert!(
+        stats.rollouts > 0 && stats.choices > 0 && stats.switches > 0,
+        "{stats:?}"
+    );
+    // Its seed matters: other rollout seeds make other choices somewhere.
+    let reseeded = LookaheadParams {
+        seed: 1,
+        ..params()
+    };
+    let (other, other_stats) = planned(scenario(), 1, reseeded);
+    assert!(
+        other != first || other_stats != stats,
+        "the rollout seed changed nothing"
+    );
+}
+
+#[test]
+fn worlds_differing_only_in_hidden_classes_get_the_same_decisions_until_a_reading() {
+    let other_classes = {
+        let mut s = scenario();
+        for t in s.targets.iter_mut() {
+            t.true_class = t.true_class.map(|c| 1 + c % s.num_classes as i64);
+        }
+        s
+    };
+    assert_ne!(
+        other_classes.targets[0].true_class,
+        scenario().targets[0].true_class
+    );
+    let until_reading = |events: &[Event]| {
+        events
+            .iter()
+            .any(|e| matches!(e, Event::Measurement { .. }))
+    };
+    let run = |s: Scenario| {
+        let mut world = World::new(s).unwrap();
+        world.reset(2);
+        let mut team = LookaheadTeam::new(4, 2, params()).unwrap();
+        let actions = play(&mut world, &mut team, 400, until_reading);
+        (actions, team.stats())
+    };
+    let (ours, stats) = run(scenario());
+    let (theirs, their_stats) = run(other_classes);
+    assert_eq!(ours, theirs);
+    assert_eq!(stats, their_stats);
+    // Not vacuous: decisions with rollouts came before the first reading.
+    assert!(
+        stats.rollouts > 0 && ours.len() > 5,
+        "{stats:?}, {} steps",
+        ours.len()
+    );
+}
+
+#[test]
+fn undiscovered_objects_change_no_decision_before_their_discovery() {
+    let plain = scenario();
+    // An unknown target 6 m beside target 0 and an unknown fixed wall across the line from the
+    // UAVs' start to it: rollouts that knew of them would fly and score differently.
+    let mut hidden = plain.clone();
+    let near = plain.targets[0].position;
+    hidden.targets.push(TargetSpec {
+        position: [near[0] + 6.0, near[1], near[2]],
+        known: false,
+        true_class: Some(1),
+        ..plain.targets[0].clone()
+    });
+    let mut wall = plain.obstacles[0].clone();
+    let start = plain.uavs[0].position;
+    wall.position = [
+        0.5 * (start[0] + near[0]),
+        0.5 * (start[1] + near[1]),
+        wall.position[2],
+    ];
+    wall.known = false;
+    hidden.obstacles.push(wall);
+    let (extra_target, extra_obstacle) = (plain.targets.len(), plain.obstacles.len());
+    let until_found = |events: &[Event]| {
+        events.iter().any(|e| {
+            matches!(e, Event::Discovery { object: ObjectRef::Target(t), .. } if *t == extra_target)
+                || matches!(e, Event::Discovery { object: ObjectRef::Obstacle(o), .. } if *o == extra_obstacle)
+        })
+    };
+    let run = |s: Scenario, steps: usize, stop: &dyn Fn(&[Event]) -> bool| {
+        let mut world = World::new(s).unwrap();
+        world.reset(4);
+        let mut team = LookaheadTeam::new(4, 4, params()).unwrap();
+        let actions = play(&mut world, &mut team, steps, stop);
+        (actions, team.stats())
+    };
+    let (theirs, their_stats) = run(hidden, 400, &until_found);
+    // Up to the step in which the hidden world's UAVs found one of them, the same actions.
+    let (ours, stats) = run(plain, theirs.len(), &|_| false);
+    assert_eq!(ours, theirs);
+    assert_eq!(stats, their_stats);
+    // Not vacuous: decisions with rollouts came before the discovery.
+    assert!(
+        stats.rollouts > 0 && theirs.len() > 5,
+        "{stats:?}, {} steps",
+        theirs.len()
+    );
+}
+
+#[test]
+fn bad_parameters_name_the_field() {
+    let cases = [
+        (
+            LookaheadParams {
+                candidates: 0,
+                ..params()
+            },
+            "candidates",
+        ),
+        (
+            LookaheadParams {
+                rollouts: 1001,
+                ..params()
+            },
+            "rollouts",
+        ),
+        (
+            LookaheadParams {
+                distance_budget: f64::NAN,
+                ..params()
+            },
+            "distance_budget",
+        ),
+        (
+            LookaheadParams {
+                distance_budget: -1.0,
+                ..params()
+            },
+            "distance_budget",
+        ),
+        (
+            LookaheadParams {
+                horizon: 2_000_000,
+                ..params()
+            },
+            "horizon",
+        ),
+        (
+            LookaheadParams {
+                base: crate::policies::BaselineParams {
+                    cell_size: 0.0,
+                    ..Default::default()
+                },
+                ..params()
+            },
+            "base.cell_size",
+        ),
+    ];
+    for (bad, field) in cases {
+        match LookaheadTeam::new(4, 0, bad) {
+            Err(crate::Error::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{field}: {other:?}"),
+        }
+    }
+}

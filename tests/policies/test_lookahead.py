@@ -1,0 +1,143 @@
+"""The look-ahead search planner from Python: with no rollouts it is the informative greedy
+action for action; batched it acts as one team per single world; it repeats itself per seed;
+its snapshots restore; bad parameters raise a ParameterError naming the field; and the
+benchmark plays it by name against each entry's budget."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import uav_info_env as uie
+from uav_info_env import World, generate_scenario, load_scenario
+from uav_info_env.benchmark.specs import open_policy
+from uav_info_env.envs.vector import BatchEnv, episode_seed
+from uav_info_env.policies import BatchLookaheadPolicy
+from uav_info_env.policies.apf import apf_seed
+
+FAST = {"rollouts": 1, "distance_budget": 40.0}
+
+
+def small_world(max_steps: int = 200):
+    """Three UAVs, six targets among six fixed obstacles and a moving one on a 40 m square."""
+    generated = generate_scenario(
+        num_uavs=3,
+        num_targets=6,
+        num_static_obstacles=6,
+        num_moving_obstacles=1,
+        workspace_size=(40.0, 40.0, 20.0),
+        seed=11,
+    )
+    return load_scenario(generated, max_steps=max_steps)
+
+
+def actions_of(make_policy, seed: int, steps: int = 200) -> np.ndarray:
+    world = World(small_world())
+    world.reset(seed)
+    policy = make_policy(world)
+    policy.reset(seed)
+    played = []
+    for _ in range(steps):
+        if world.terminated or world.truncated:
+            break
+        a = policy.actions()
+        played.append(np.array(a))
+        world.step(a)
+    return np.array(played)
+
+
+def test_no_rollouts_is_the_informative_greedy_action_for_action() -> None:
+    ours = actions_of(lambda w: uie.LookaheadPolicy(w, params={"rollouts": 0}), seed=2)
+    theirs = actions_of(uie.InformativeGreedyPolicy, seed=2)
+    assert len(ours) > 50
+    np.testing.assert_array_equal(ours, theirs)
+
+
+def test_the_planner_repeats_itself_per_seed_and_simulates() -> None:
+    made = []
+
+    def make(world):
+        made.append(uie.LookaheadPolicy(world, params=FAST))
+        return made[-1]
+
+    first, again = actions_of(make, seed=3, steps=60), actions_of(make, seed=3, steps=60)
+    np.testing.assert_array_equal(first, again)
+    assert made[0].stats == made[1].stats and made[0].stats["rollouts"] > 0
+
+
+def test_batched_lookahead_equals_one_team_per_single_world() -> None:
+    n, batch_seed = 2, 7
+    env = BatchEnv(small_world(max_steps=20), n, seed=batch_seed, autoreset_mode="same_step", threads=2)
+    policy = BatchLookaheadPolicy(env, params=FAST)
+    env.reset(seed=batch_seed)
+    worlds = [World(env.scenario) for _ in range(n)]
+    teams = [uie.LookaheadPolicy(w, params=FAST) for w in worlds]
+    episode = [0] * n
+
+    def start(i: int) -> None:
+        world_seed = episode_seed(batch_seed, episode[i])
+        worlds[i].reset(world_seed, env_index=i)
+        teams[i].reset(apf_seed(world_seed, i))
+
+    for i in range(n):
+        start(i)
+    for step in range(30):
+        actions = policy.actions()
+        for i in range(n):
+            plan = teams[i].actions().astype(np.float64)
+            np.testing.assert_allclose(actions[i], plan, rtol=0, atol=1e-6, err_msg=f"world {i} step {step}")
+            worlds[i].step(plan)
+            if worlds[i].terminated or worlds[i].truncated:
+                episode[i] += 1
+                start(i)
+        env.step(actions.astype(np.float32))
+    assert min(episode) >= 1 and policy.stats(0)["rollouts"] >= 0
+
+
+def test_snapshots_and_pickles_of_the_batched_teams_plan_on_alike() -> None:
+    env = BatchEnv(small_world(), 2, seed=1, autoreset_mode="next_step", threads=1)
+    policy = BatchLookaheadPolicy(env, params=FAST)
+    env.reset(seed=1)
+    for _ in range(8):
+        env.step(policy.actions().astype(np.float32))
+    teams = policy._teams
+    restored = uie._core.BatchTeams.from_snapshot(teams.snapshot())
+    pickled = pickle.loads(pickle.dumps(teams))
+    for _ in range(8):
+        expected = teams.act(env.batch)
+        np.testing.assert_array_equal(restored.act(env.batch), expected)
+        np.testing.assert_array_equal(pickled.act(env.batch), expected)
+        env.step(expected.astype(np.float32))
+    with pytest.raises(uie.SnapshotError):
+        uie._core.BatchTeams.from_snapshot(teams.snapshot()[:-3])
+
+
+def test_bad_parameters_raise_a_parameter_error_naming_the_field() -> None:
+    world = World(small_world())
+    for params, field in [
+        ({"candidates": 0}, "candidates"),
+        ({"rollouts": 5000}, "rollouts"),
+        ({"distance_budget": -1.0}, "distance_budget"),
+        ({"horizon": 10**7}, "horizon"),
+        ({"base": {"cell_size": 0.0}}, "base.cell_size"),
+        ({"speed": 3.0}, "unknown field"),
+    ]:
+        with pytest.raises(uie.ParameterError, match=field):
+            uie.LookaheadPolicy(world, params=params)
+    with pytest.raises(uie.ParameterError, match="rollouts"):
+        uie.LookaheadPolicy(world, params={"rollouts": -1})
+
+
+def test_the_benchmark_opens_it_by_name_with_parameters() -> None:
+    assert open_policy("lookahead").name == "lookahead"
+    policy = open_policy("lookahead[rollouts=3,candidates=2]")
+    assert policy.name == "lookahead[rollouts=3,candidates=2]"
+    env = uie.parallel_env(scenario=small_world())
+    actor = policy.actor([env], 50.0)
+    team = actor.instances[0]._team
+    assert team is not None
+    for bad in ["lookahead[rollouts]", "lookahead[rollouts=x]", "lookahead(rollouts=1)"]:
+        with pytest.raises(uie.UavInfoError):
+            open_policy(bad)
