@@ -10,11 +10,11 @@ use crate::{Error, Result};
 #[serde(default, deny_unknown_fields)]
 pub struct LookaheadParams {
     /// Rollouts per candidate goal at every choice: the anytime budget (the planner's CPU grows
-    /// about linearly with it). 0 makes the planner exactly the informative greedy. Default 2;
-    /// valid 0..=1000.
+    /// about linearly with it). 0 makes the planner exactly the informative greedy. Default 1
+    /// (the full suite v2 in about an hour of the 2-core machine's CPU); valid 0..=1000.
     pub rollouts: usize,
     /// Candidate goals per UAV and choice, k: the informative greedy's k best goals for it (its
-    /// own goal first). 1 leaves no choice (the informative greedy). Default 3; valid 1..=32.
+    /// own goal first). 1 leaves no choice (the informative greedy). Default 2; valid 1..=32.
     pub candidates: usize,
     /// Decision steps a rollout simulates at most; 0: until the distance budget is spent or the
     /// episode ends. Default 0; valid 0..=1_000_000.
@@ -36,8 +36,8 @@ pub struct LookaheadParams {
 impl Default for LookaheadParams {
     fn default() -> Self {
         LookaheadParams {
-            rollouts: 2,
-            candidates: 3,
+            rollouts: 1,
+            candidates: 2,
             horizon: 0,
             distance_budget: 0.0,
             seed: 0,
