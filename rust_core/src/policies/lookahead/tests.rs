@@ -158,23 +158,28 @@ fn worlds_differing_only_in_hidden_classes_get_the_same_decisions_until_a_readin
 #[test]
 fn undiscovered_objects_change_no_decision_before_their_discovery() {
     let plain = scenario();
-    // An unknown target 6 m beside target 0 and an unknown fixed wall across the line from the
-    // UAVs' start to it: rollouts that knew of them would fly and score differently.
+    // An unknown target 6 m beside the target farthest from the UAVs' starts and an unknown
+    // fixed obstacle 6 m on its other side: rollouts that knew of them would fly and score
+    // differently, and the real UAVs find them only late.
     let mut hidden = plain.clone();
-    let near = plain.targets[0].position;
+    let distance_to_starts = |p: [f64; 3]| {
+        (plain.uavs.iter())
+            .map(|u| ((u.position[0] - p[0]).powi(2) + (u.position[1] - p[1]).powi(2)).sqrt())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let far = (plain.targets.iter())
+        .max_by(|a, b| distance_to_starts(a.position).total_cmp(&distance_to_starts(b.position)))
+        .expect("targets")
+        .clone();
+    let near = far.position;
     hidden.targets.push(TargetSpec {
         position: [near[0] + 6.0, near[1], near[2]],
         known: false,
         true_class: Some(1),
-        ..plain.targets[0].clone()
+        ..far
     });
     let mut wall = plain.obstacles[0].clone();
-    let start = plain.uavs[0].position;
-    wall.position = [
-        0.5 * (start[0] + near[0]),
-        0.5 * (start[1] + near[1]),
-        wall.position[2],
-    ];
+    wall.position = [near[0] - 6.0, near[1], wall.position[2]];
     wall.known = false;
     hidden.obstacles.push(wall);
     let (extra_target, extra_obstacle) = (plain.targets.len(), plain.obstacles.len());
