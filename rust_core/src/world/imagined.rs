@@ -115,7 +115,8 @@ impl World {
     /// part (which must [fit](KnownGeometry::fits) it, else [`Error::InvalidState`]), every
     /// moving obstacle the team does not know parked and still, every hidden class redrawn from
     /// the team's belief of its target (the union of what the UAVs learned), and a generator of
-    /// its own seeded by `seed`, which draws the classes (in target order) and then runs the
+    /// its own seeded by `seed`, which draws the known targets' classes (in target order; the
+    /// unknown ones get class 1, never read) and then runs the
     /// copy's physics and readings. Nothing of it depends on the true classes, on where the
     /// undiscovered objects are or on this world's generator.
     pub(crate) fn imagined(&self, geometry: &KnownGeometry, seed: u64) -> Result<World> {
@@ -134,9 +135,15 @@ impl World {
         }
         rebuild_moving_phase(&copy.fixed, &copy.moving_poses, &mut copy.moving_phase);
         copy.rng = episode_rng(seed, IMAGINED_STREAM);
+        // Only the known targets draw: a draw per unknown target would shift the copy's stream
+        // by their count. An unknown target's class is never read (it is parked out of reach).
         for t in 0..copy.true_classes.len() {
-            let belief = copy.beliefs.belief(t).probabilities();
-            copy.true_classes[t] = sample_pmf_index(belief, &mut copy.rng) as i64 + 1;
+            copy.true_classes[t] = if self.target_known[t] {
+                let belief = copy.beliefs.belief(t).probabilities();
+                sample_pmf_index(belief, &mut copy.rng) as i64 + 1
+            } else {
+                1
+            };
         }
         Ok(copy)
     }

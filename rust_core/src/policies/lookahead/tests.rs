@@ -158,10 +158,9 @@ fn worlds_differing_only_in_hidden_classes_get_the_same_decisions_until_a_readin
 #[test]
 fn undiscovered_objects_change_no_decision_before_their_discovery() {
     let plain = scenario();
-    // An unknown target 6 m beside the target farthest from the UAVs' starts and an unknown
-    // fixed obstacle 6 m on its other side: rollouts that knew of them would fly and score
-    // differently, and the real UAVs find them only late.
-    let mut hidden = plain.clone();
+    // An unknown target and an unknown fixed obstacle 6 m from the target farthest from the
+    // UAVs' starts: rollouts that knew of them would fly and score differently, and the real
+    // UAVs find them only late.
     let distance_to_starts = |p: [f64; 3]| {
         (plain.uavs.iter())
             .map(|u| ((u.position[0] - p[0]).powi(2) + (u.position[1] - p[1]).powi(2)).sqrt())
@@ -172,16 +171,37 @@ fn undiscovered_objects_change_no_decision_before_their_discovery() {
         .expect("targets")
         .clone();
     let near = far.position;
-    hidden.targets.push(TargetSpec {
-        position: [near[0] + 6.0, near[1], near[2]],
-        known: false,
-        true_class: Some(1),
-        ..far
-    });
-    let mut wall = plain.obstacles[0].clone();
-    wall.position = [near[0] - 6.0, near[1], wall.position[2]];
-    wall.known = false;
-    hidden.obstacles.push(wall);
+    // Placed 6 m from it in two of eight directions, the first pair the engine accepts (both
+    // inside the workspace, clear of the other objects), the target's tried toward the
+    // workspace's centre first.
+    let centre = [
+        0.5 * (plain.workspace.min[0] + plain.workspace.max[0]),
+        0.5 * (plain.workspace.min[1] + plain.workspace.max[1]),
+    ];
+    let inwards = (centre[1] - near[1]).atan2(centre[0] - near[0]);
+    let offset = |k: usize| {
+        let angle = inwards + k as f64 * std::f64::consts::FRAC_PI_4;
+        [6.0 * angle.cos(), 6.0 * angle.sin()]
+    };
+    let with_hidden = |t: usize, o: usize| {
+        let mut s = plain.clone();
+        let (dt, dw) = (offset(t), offset(o));
+        s.targets.push(TargetSpec {
+            position: [near[0] + dt[0], near[1] + dt[1], near[2]],
+            known: false,
+            true_class: Some(1),
+            ..far.clone()
+        });
+        let mut wall = plain.obstacles[0].clone();
+        wall.position = [near[0] + dw[0], near[1] + dw[1], wall.position[2]];
+        wall.known = false;
+        s.obstacles.push(wall);
+        World::new(s.clone()).ok().map(|_| s)
+    };
+    let hidden = (0..8)
+        .flat_map(|t| (1..8).map(move |o| (t, (t + o) % 8)))
+        .find_map(|(t, o)| with_hidden(t, o))
+        .expect("a placement inside the workspace");
     let (extra_target, extra_obstacle) = (plain.targets.len(), plain.obstacles.len());
     let until_found = |events: &[Event]| {
         events.iter().any(|e| {
