@@ -155,25 +155,11 @@ fn worlds_differing_only_in_hidden_classes_get_the_same_decisions_until_a_readin
     );
 }
 
-#[test]
-fn undiscovered_objects_change_no_decision_before_their_discovery() {
-    let plain = scenario();
-    // An unknown target and an unknown fixed obstacle 6 m from the target farthest from the
-    // UAVs' starts: rollouts that knew of them would fly and score differently, and the real
-    // UAVs find them only late.
-    let distance_to_starts = |p: [f64; 3]| {
-        (plain.uavs.iter())
-            .map(|u| ((u.position[0] - p[0]).powi(2) + (u.position[1] - p[1]).powi(2)).sqrt())
-            .fold(f64::INFINITY, f64::min)
-    };
-    let far = (plain.targets.iter())
-        .max_by(|a, b| distance_to_starts(a.position).total_cmp(&distance_to_starts(b.position)))
-        .expect("targets")
-        .clone();
-    let near = far.position;
-    // Placed 6 m from it in two of eight directions, the first pair the engine accepts (both
-    // inside the workspace, clear of the other objects), the target's tried toward the
-    // workspace's centre first.
+/// `plain` with an unknown target and an unknown fixed obstacle 6 m from target `by`, in two of
+/// eight directions, the first pair the engine accepts (inside the workspace, clear of the other
+/// objects), the target's tried toward the workspace's centre first.
+fn with_hidden_objects(plain: &Scenario, by: usize) -> Option<Scenario> {
+    let near = plain.targets[by].position;
     let centre = [
         0.5 * (plain.workspace.min[0] + plain.workspace.max[0]),
         0.5 * (plain.workspace.min[1] + plain.workspace.max[1]),
@@ -183,14 +169,14 @@ fn undiscovered_objects_change_no_decision_before_their_discovery() {
         let angle = inwards + k as f64 * std::f64::consts::FRAC_PI_4;
         [6.0 * angle.cos(), 6.0 * angle.sin()]
     };
-    let with_hidden = |t: usize, o: usize| {
+    let placed = |t: usize, o: usize| {
         let mut s = plain.clone();
         let (dt, dw) = (offset(t), offset(o));
         s.targets.push(TargetSpec {
             position: [near[0] + dt[0], near[1] + dt[1], near[2]],
             known: false,
             true_class: Some(1),
-            ..far.clone()
+            ..plain.targets[by].clone()
         });
         let mut wall = plain.obstacles[0].clone();
         wall.position = [near[0] + dw[0], near[1] + dw[1], wall.position[2]];
@@ -198,10 +184,17 @@ fn undiscovered_objects_change_no_decision_before_their_discovery() {
         s.obstacles.push(wall);
         World::new(s.clone()).ok().map(|_| s)
     };
-    let hidden = (0..8)
+    (0..8)
         .flat_map(|t| (1..8).map(move |o| (t, (t + o) % 8)))
-        .find_map(|(t, o)| with_hidden(t, o))
-        .expect("a placement inside the workspace");
+        .find_map(|(t, o)| placed(t, o))
+}
+
+#[test]
+fn undiscovered_objects_change_no_decision_before_their_discovery() {
+    // An unknown target and an unknown fixed obstacle beside one known target, for each known
+    // target in turn: rollouts that knew of them would fly and score differently, while the
+    // real UAVs find them only after some decisions.
+    let plain = scenario();
     let (extra_target, extra_obstacle) = (plain.targets.len(), plain.obstacles.len());
     let until_found = |events: &[Event]| {
         events.iter().any(|e| {
@@ -216,17 +209,22 @@ fn undiscovered_objects_change_no_decision_before_their_discovery() {
         let actions = play(&mut world, &mut team, steps, stop);
         (actions, team.stats())
     };
-    let (theirs, their_stats) = run(hidden, 400, &until_found);
-    // Up to the step in which the hidden world's UAVs found one of them, the same actions.
-    let (ours, stats) = run(plain, theirs.len(), &|_| false);
-    assert_eq!(ours, theirs);
-    assert_eq!(stats, their_stats);
-    // Not vacuous: decisions with rollouts came before the discovery.
-    assert!(
-        stats.rollouts > 0 && theirs.len() > 5,
-        "{stats:?}, {} steps",
-        theirs.len()
-    );
+    let mut compared = 0;
+    for by in 0..plain.targets.len() {
+        let Some(hidden) = with_hidden_objects(&plain, by) else {
+            continue;
+        };
+        let (theirs, their_stats) = run(hidden, 400, &until_found);
+        // Up to the step in which the hidden world's UAVs found one of them, the same actions.
+        let (ours, stats) = run(plain.clone(), theirs.len(), &|_| false);
+        assert_eq!(ours, theirs, "hidden objects by target {by}");
+        assert_eq!(stats, their_stats, "hidden objects by target {by}");
+        // Counted when not vacuous: decisions with rollouts came before the discovery.
+        if stats.rollouts > 0 && theirs.len() > 5 {
+            compared += 1;
+        }
+    }
+    assert!(compared >= 3, "only {compared} placements found late");
 }
 
 #[test]
