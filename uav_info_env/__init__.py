@@ -48,6 +48,7 @@ from .policies import (
     APFPolicy,
     GreedyPolicy,
     InformativeGreedyPolicy,
+    LookaheadPolicy,
     PrivilegedRoutingPolicy,
     RandomPolicy,
 )
@@ -71,6 +72,7 @@ __all__ = [
     "UavEnv",
     "UavParallelEnv",
     "InformativeGreedyPolicy",
+    "LookaheadPolicy",
     "Layout",
     "LayoutField",
     "MAX_CLASSES",
