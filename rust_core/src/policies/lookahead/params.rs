@@ -17,7 +17,9 @@ pub struct LookaheadParams {
     /// own goal first). 1 leaves no choice (the informative greedy). Default 2; valid 1..=32.
     pub candidates: usize,
     /// Decision steps a rollout simulates at most; 0: until the distance budget is spent or the
-    /// episode ends. Default 0; valid 0..=1_000_000.
+    /// episode ends. Bounds a decision's work (without it a rollout of the 16-UAV suite v2
+    /// entry runs to the end of the budget, and an episode takes many minutes). Default 40;
+    /// valid 0..=1_000_000.
     pub horizon: u64,
     /// Distance budget per UAV the rollouts score against, m: a rollout scores the entropy the
     /// team removes until the whole team has flown `num_uavs ×` this (the leaderboard's
@@ -38,7 +40,7 @@ impl Default for LookaheadParams {
         LookaheadParams {
             rollouts: 1,
             candidates: 2,
-            horizon: 0,
+            horizon: 40,
             distance_budget: 0.0,
             seed: 0,
             base: BaselineParams::default(),
