@@ -38,6 +38,12 @@ by ``--init-from`` flies unchanged while its untrained critic fits its returns;
 logs every update's value loss, explained variance, KL and noise, and whether the actor was
 frozen.
 
+``--anchor-kl W`` (with ``--init-from``) adds ``W`` times the KL of the starting policy (frozen)
+to the current one to PPO's loss (``uav_info_env.train.anchor.AnchoredPPO``), so a fine-tune
+leaves its start only where the advantages pay for it; ``updates.csv`` logs its mean KL.
+``--init-log-std`` sets the log-std after ``--init-from``'s weights are loaded (the anchor's
+reference gets it too).
+
 Training runs on ``UavSb3VecEnv`` (every (world, UAV) pair is one SB3 sub-env; collided UAVs are
 masked), so ``--total-timesteps`` counts agent-steps; with ``--dead-uav-samples exclude`` (the
 default, ``uav_info_env.train.sb3.LivePPO``) only flying UAVs' steps count, and dead UAVs' zero
@@ -88,6 +94,7 @@ from baselines import script_options
 from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 from uav_info_env.cli import HelpFormatter
 from uav_info_env.envs.env_args import ACTION_KINDS, resolve_env_args
+from uav_info_env.train.anchor import AnchoredPPO
 from uav_info_env.train.checkpoint_env import EnvOptions, model_env_options, read_env_options, record_env_options
 from uav_info_env.train.nets import CentralisedCriticPolicy, EntityExtractor, EntityLayout
 from uav_info_env.train.normalize import NormalizedFlattenExtractor, NormalizerUpdate, normalizers
@@ -184,7 +191,7 @@ class EvalAgainstApf(BaseCallback):
 
 
 UPDATE_FIELDS = ["agent_steps", "actor_frozen", "learning_rate", "value_loss", "explained_variance",
-                 "approx_kl", "clip_fraction", "policy_gradient_loss", "std"]  # fmt: skip
+                 "approx_kl", "clip_fraction", "policy_gradient_loss", "std", "anchor_kl"]  # fmt: skip
 
 
 class UpdateLog(BaseCallback):
@@ -377,6 +384,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="Adam's step size during the critic warm-up (None: --learning-rate)",
     )  # fmt: skip
     parser.add_argument(
+        "--anchor-kl", type=Float(0.0), default=0.0,
+        help="weight of the KL of the --init-from policy (frozen) to the current one in PPO's loss "
+        "(uav_info_env.train.anchor.AnchoredPPO; needs --init-from and --dead-uav-samples exclude); 0: none",
+    )  # fmt: skip
+    parser.add_argument(
+        "--init-log-std", type=Float(-LOG_STD_BOUND, LOG_STD_BOUND), default=None,
+        help="log of the Gaussian policy's sd set after loading --init-from's weights (None: the checkpoint's)",
+    )  # fmt: skip
+    parser.add_argument(
         "--gamma", type=Float(0.0, 1.0, open_low=True), default=0.99, help="discount per decision step, in (0, 1]"
     )
     parser.add_argument("--gae-lambda", type=Float(0.0, 1.0), default=0.95, help="GAE lambda, in [0, 1]")
@@ -466,6 +482,14 @@ def check_training(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
                 parser.error(f"{flag}: {error}")
     if getattr(args, "init_from", None) is not None:
         check_init_from(parser, args, options)
+    given = {
+        "--anchor-kl": bool(getattr(args, "anchor_kl", 0.0)),
+        "--init-log-std": getattr(args, "init_log_std", None) is not None,
+    }
+    for flag in (flag for flag, on in given.items() if on and getattr(args, "init_from", None) is None):
+        parser.error(f"{flag}: needs --init-from (the policy it applies to)")
+    if given["--anchor-kl"] and getattr(args, "dead_uav_samples", "exclude") != "exclude":
+        parser.error("--anchor-kl: needs --dead-uav-samples exclude (AnchoredPPO is a LivePPO)")
     if args.out.exists() and not args.out.is_dir():
         parser.error(f"--out: {args.out} is not a folder")
 
@@ -540,6 +564,13 @@ def training_env(args: argparse.Namespace) -> UavSb3VecEnv | MixtureVecEnv:
     )
 
 
+def training_algorithm(args: argparse.Namespace) -> type[PPO]:
+    """SB3's PPO (``--dead-uav-samples include``), LivePPO, or AnchoredPPO (``--anchor-kl`` > 0)."""
+    if args.dead_uav_samples == "include":
+        return PPO
+    return AnchoredPPO if args.anchor_kl else LivePPO
+
+
 def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -> PPO:
     policy: Any = "MlpPolicy"
     # Adam's multi-tensor implementation: the same update, fewer per-parameter kernel calls.
@@ -563,7 +594,7 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
         else:
             policy_kwargs["features_extractor_class"] = EntityExtractor
         policy_kwargs["features_extractor_kwargs"] = extractor_kwargs
-    algorithm = LivePPO if args.dead_uav_samples == "exclude" else PPO
+    algorithm = training_algorithm(args)
     model = algorithm(
         policy,
         env,
@@ -581,6 +612,15 @@ def new_model(args: argparse.Namespace, env: Any, tensorboard_log: str | None) -
     )
     record_env_options(model, env_options(args))  # saved with the model: played in the same env
     return model
+
+
+def start_from_init(model: PPO, source: PPO, args: argparse.Namespace) -> None:
+    """``model``'s policy takes ``source``'s weights (``--init-from``), then ``--init-log-std``'s
+    log-std if given."""
+    model.policy.load_state_dict(source.policy.state_dict())
+    if args.init_log_std is not None:
+        with torch.no_grad():
+            model.policy.log_std.fill_(args.init_log_std)
 
 
 def check_same_env(source: Path, model: Any, args: argparse.Namespace) -> None:
@@ -706,8 +746,7 @@ def main(argv: list[str] | None = None) -> None:
     sessions: list[dict[str, Any]] = []
     checkpoint = newest_checkpoint(args.out) if args.resume else None
     if checkpoint is not None:
-        algorithm = LivePPO if args.dead_uav_samples == "exclude" else PPO
-        model = algorithm.load(checkpoint, env=env, device="cpu", tensorboard_log=tensorboard_log)
+        model = training_algorithm(args).load(checkpoint, env=env, device="cpu", tensorboard_log=tensorboard_log)
         check_same_env(checkpoint, model, args)
         sessions = previous_sessions(args.out, int(model.num_timesteps))
         for log in ("eval.csv", "updates.csv"):
@@ -727,8 +766,17 @@ def main(argv: list[str] | None = None) -> None:
                     f"{'with' if normalized else 'without'} the normaliser, the flags give "
                     f"{args.normalize_observations}"
                 )
-            model.policy.load_state_dict(source.policy.state_dict())
+            start_from_init(model, source, args)
             print(f"policy weights from {args.init_from}", flush=True)
+            if args.init_log_std is not None:
+                print(f"log-std set to {args.init_log_std} (sd {math.exp(args.init_log_std):.3g})", flush=True)
+    if isinstance(model, AnchoredPPO):
+        # The anchor is the run's starting policy (--init-from's weights in this env's layout,
+        # --init-log-std applied), rebuilt so that a resumed run anchors to it too.
+        reference = new_model(args, env, None)
+        start_from_init(reference, PPO.load(args.init_from, device="cpu"), args)
+        model.set_anchor(reference.policy, args.anchor_kl)
+        print(f"KL anchor to {args.init_from}, weight {args.anchor_kl}", flush=True)
     if tensorboard_log is None:
         # SB3's default logger makes an empty SB3-<time> folder in the system temp folder per run.
         model.set_logger(Logger(folder=None, output_formats=[]))
