@@ -1,0 +1,73 @@
+"""The ablation table of the PPO fine-tune (docs/training_results.md): each ranked checkpoint's
+suite-v2 headline paired by (entry, seed) with the imitation policy's and the informative
+greedy's episodes on the committed board (mean ± 95 % Student-t CI over the pairs, pairs ahead
+and behind), its collisions per episode beside the imitation's on the same pairs, and per entry
+the paired difference to the imitation.
+
+    .venv/bin/python results/training_runs/ablation_finetune_table.py results/training_runs/ablation_finetune/rank_k4_*.json
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+from pathlib import Path
+
+from scipy import stats
+
+ROOT = Path(__file__).resolve().parents[2]
+BOARD = ROOT / "results" / "leaderboard" / "leaderboard.json"
+IMITATION = "ppo:dagger_velocity_entity_r4_s2"
+GREEDY = "informative_greedy"
+
+
+def by_pair(episodes: list[dict]) -> dict[tuple[str, int], dict]:
+    return {(e["entry"], int(e["seed"])): e for e in episodes}
+
+
+def paired(ours: dict, theirs: dict, field: str = "budget_removed_pct") -> tuple[float, float, int, int, int]:
+    """Mean difference, 95 % CI half-width, pairs ahead, behind, count over the shared pairs."""
+    keys = sorted(set(ours) & set(theirs))
+    diffs = [ours[k][field] - theirs[k][field] for k in keys]
+    n = len(diffs)
+    mean = statistics.fmean(diffs)
+    half = stats.t.ppf(0.975, n - 1) * statistics.stdev(diffs) / n**0.5 if n > 1 else float("nan")
+    return mean, half, sum(d > 0 for d in diffs), sum(d < 0 for d in diffs), n
+
+
+def main(paths: list[str]) -> None:
+    board = json.loads(BOARD.read_text())["episodes"]
+    imitation, greedy = by_pair(board[IMITATION]), by_pair(board[GREEDY])
+    print("| checkpoint | pairs | headline (%) | − imitation (pairs ahead/behind) | − informative greedy | "
+          "collisions / episode (imitation) |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    per_entry: dict[str, dict[str, tuple[float, float]]] = {}
+    for path in paths:
+        data = json.loads(Path(path).read_text())["episodes"]
+        (name,) = [k for k in data if k.startswith("ppo:")]
+        ours = by_pair(data[name])
+        d, h, ahead, behind, n = paired(ours, imitation)
+        g, gh, _, _, _ = paired(ours, greedy)
+        keys = sorted(set(ours) & set(imitation))
+        headline = statistics.fmean(ours[k]["budget_removed_pct"] for k in keys)
+        crash = statistics.fmean(ours[k]["collisions"] for k in keys)
+        crash_ref = statistics.fmean(imitation[k]["collisions"] for k in keys)
+        print(f"| {name} | {n} | {headline:.1f} | {d:+.2f} ± {h:.2f} ({ahead}/{behind}) | {g:+.2f} ± {gh:.2f} | "
+              f"{crash:.2f} ({crash_ref:.2f}) |")  # fmt: skip
+        for entry in sorted({k[0] for k in keys}):
+            sub = {k: v for k, v in ours.items() if k[0] == entry}
+            e, eh, _, _, _ = paired(sub, imitation)
+            per_entry.setdefault(entry, {})[name] = (e, eh)
+    names = [json.loads(Path(p).read_text())["episodes"] for p in paths]
+    columns = [next(k for k in n if k.startswith("ppo:")) for n in names]
+    print()
+    print("| entry | " + " | ".join(columns) + " |")
+    print("|---|" + "---|" * len(columns))
+    for entry, row in per_entry.items():
+        cells = [f"{row[c][0]:+.1f} ± {row[c][1]:.1f}" if c in row else "" for c in columns]
+        print(f"| {entry} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
