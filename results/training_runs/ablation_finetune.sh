@@ -26,7 +26,8 @@ keep() {  # run: its logs into the results folder, its final model into ckpt/
 
 train() {  # ARM_sSEED
     local run=$1 arm=${1%_s*} seed=${1##*_s}
-    nice -n 10 "$python" -m baselines.ppo --config "baselines/configs/ablation/finetune/$arm.toml" --seed "$seed" \
+    /usr/bin/time -f "cpu_s %U user %S system, wall_s %e" -o "$logs/$run.time" \
+        nice -n 10 "$python" -m baselines.ppo --config "baselines/configs/ablation/finetune/$arm.toml" --seed "$seed" \
         --init-from "$out/warmup_s$seed/model.zip" --out "$out/$run" --no-progress > "$logs/$run.log" 2>&1
     keep "$run"
 }
@@ -52,7 +53,8 @@ rank)  # each checkpoint on suite v2, the first K seeds of every entry
     k=$2
     shift 2
     for name in "$@"; do
-        nice -n 10 "$python" -m uav_info_env.benchmark --policy "$out/ckpt/$name.zip" --seeds-per-entry "$k" \
+        /usr/bin/time -f "cpu_s %U user %S system, wall_s %e" -o "$logs/rank_k${k}_$name.time" \
+            nice -n 10 "$python" -m uav_info_env.benchmark --policy "$out/ckpt/$name.zip" --seeds-per-entry "$k" \
             --no-plots --no-progress --out "$out/rank_k$k/$name" > "$out/rank_k${k}_$name.log" 2>&1
         cp "$out/rank_k$k/$name/leaderboard.json" "$logs/rank_k${k}_$name.json"
     done
