@@ -59,6 +59,25 @@ def main(paths: list[str]) -> None:
             sub = {k: v for k, v in ours.items() if k[0] == entry}
             e, eh, _, _, _ = paired(sub, imitation)
             per_entry.setdefault(entry, {})[name] = (e, eh)
+    # An arm's runs pooled: per (entry, seed), the mean over its runs of the run's difference
+    # to the reference (one reference episode per pair, so the pairs stay independent).
+    arms: dict[str, dict[tuple[str, int], list[dict]]] = {}
+    for path in paths:
+        data = json.loads(Path(path).read_text())["episodes"]
+        (name,) = [k for k in data if k.startswith("ppo:")]
+        arm = name.removeprefix("ppo:").rsplit("_s", 1)[0]
+        for key, episode in by_pair(data[name]).items():
+            arms.setdefault(arm, {}).setdefault(key, []).append(episode)
+    print()
+    print("| arm (runs averaged per pair) | runs | pairs | − imitation (pairs ahead/behind) | − informative greedy |")
+    print("|---|---|---|---|---|")
+    for arm, runs in arms.items():
+        field = "budget_removed_pct"
+        mean_of = {k: {field: statistics.fmean(e[field] for e in v)} for k, v in runs.items() if k in imitation}
+        d, h, ahead, behind, n = paired(mean_of, imitation)
+        g, gh, _, _, _ = paired(mean_of, greedy)
+        count = max(len(v) for v in runs.values())
+        print(f"| {arm} | {count} | {n} | {d:+.2f} ± {h:.2f} ({ahead}/{behind}) | {g:+.2f} ± {gh:.2f} |")
     names = [json.loads(Path(p).read_text())["episodes"] for p in paths]
     columns = [next(k for k in n if k.startswith("ppo:")) for n in names]
     print()
