@@ -7,6 +7,7 @@
 #   bash results/training_runs/ablation_finetune.sh warmup
 #   bash results/training_runs/ablation_finetune.sh train control_s0 anchor_s0 ...   # ARM_sSEED, in order
 #   bash results/training_runs/ablation_finetune.sh rank K NAME...   # out/ablation_finetune/ckpt/NAME.zip, K seeds per entry
+#                                                     # (WORKERS=N: N processes play the entries)
 #   bash results/training_runs/ablation_finetune.sh combine K NAME...  # their boards with the committed one
 # Logs, eval.csv, updates.csv and run.json land in results/training_runs/ablation_finetune/,
 # checkpoints in out/ablation_finetune/.
@@ -55,7 +56,7 @@ rank)  # each checkpoint on suite v2, the first K seeds of every entry
     for name in "$@"; do
         /usr/bin/time -f "cpu_s %U user %S system, wall_s %e" -o "$logs/rank_k${k}_$name.time" \
             nice -n 10 "$python" -m uav_info_env.benchmark --policy "$out/ckpt/$name.zip" --seeds-per-entry "$k" \
-            --no-plots --no-progress --out "$out/rank_k$k/$name" > "$out/rank_k${k}_$name.log" 2>&1
+            --workers "${WORKERS:-1}" --no-plots --no-progress --out "$out/rank_k$k/$name" > "$out/rank_k${k}_$name.log" 2>&1
         cp "$out/rank_k$k/$name/leaderboard.json" "$logs/rank_k${k}_$name.json"
     done
     ;;
