@@ -59,8 +59,9 @@ def main(paths: list[str]) -> None:
             sub = {k: v for k, v in ours.items() if k[0] == entry}
             e, eh, _, _, _ = paired(sub, imitation)
             per_entry.setdefault(entry, {})[name] = (e, eh)
-    # An arm's runs pooled: per (entry, seed), the mean over its runs of the run's difference
-    # to the reference (one reference episode per pair, so the pairs stay independent).
+    # An arm's runs pooled: per (entry, seed) that all its runs played, the mean over its runs of
+    # the run's difference to the reference (one reference episode per pair, so the pairs stay
+    # independent).
     arms: dict[str, dict[tuple[str, int], list[dict]]] = {}
     for path in paths:
         data = json.loads(Path(path).read_text())["episodes"]
@@ -73,11 +74,30 @@ def main(paths: list[str]) -> None:
     print("|---|---|---|---|---|")
     for arm, runs in arms.items():
         field = "budget_removed_pct"
-        mean_of = {k: {field: statistics.fmean(e[field] for e in v)} for k, v in runs.items() if k in imitation}
+        count = max(len(v) for v in runs.values())  # the pairs every run of the arm played
+        mean_of = {
+            k: {field: statistics.fmean(e[field] for e in v)}
+            for k, v in runs.items()
+            if k in imitation and len(v) == count
+        }
         d, h, ahead, behind, n = paired(mean_of, imitation)
         g, gh, _, _, _ = paired(mean_of, greedy)
-        count = max(len(v) for v in runs.values())
         print(f"| {arm} | {count} | {n} | {d:+.2f} ± {h:.2f} ({ahead}/{behind}) | {g:+.2f} ± {gh:.2f} |")
+    # Each arm against the control arm, both averaged over their runs per pair.
+    field = "budget_removed_pct"
+    averaged = {
+        arm: {k: {field: statistics.fmean(e[field] for e in v)} for k, v in runs.items()
+              if len(v) == max(len(w) for w in runs.values())}
+        for arm, runs in arms.items()
+    }  # fmt: skip
+    if "control" in averaged:
+        print()
+        print("| arm − control (runs averaged per pair) | pairs | difference (pairs ahead/behind) |")
+        print("|---|---|---|")
+        for arm, ours in averaged.items():
+            if arm != "control":
+                d, h, ahead, behind, n = paired(ours, averaged["control"])
+                print(f"| {arm} − control | {n} | {d:+.2f} ± {h:.2f} ({ahead}/{behind}) |")
     names = [json.loads(Path(p).read_text())["episodes"] for p in paths]
     columns = [next(k for k in n if k.startswith("ppo:")) for n in names]
     print()
