@@ -8,7 +8,7 @@
 #   bash results/training_runs/ablation_finetune.sh train control_s0 anchor_s0 ...   # ARM_sSEED, in order
 #   bash results/training_runs/ablation_finetune.sh rank K NAME...   # out/ablation_finetune/ckpt/NAME.zip, K seeds per entry
 #                                                     # (WORKERS=N: N processes play the entries)
-#   bash results/training_runs/ablation_finetune.sh combine K NAME...  # their boards with the committed one
+#   bash results/training_runs/ablation_finetune.sh table      # table.md: the runs ranked on all 20 seeds, paired
 # Logs, eval.csv, updates.csv and run.json land in results/training_runs/ablation_finetune/,
 # checkpoints in out/ablation_finetune/.
 set -euo pipefail
@@ -57,20 +57,15 @@ rank)  # each checkpoint on suite v2, the first K seeds of every entry
         /usr/bin/time -f "cpu_s %U user %S system, wall_s %e" -o "$logs/rank_k${k}_$name.time" \
             nice -n 10 "$python" -m uav_info_env.benchmark --policy "$out/ckpt/$name.zip" --seeds-per-entry "$k" \
             --workers "${WORKERS:-1}" --no-plots --no-progress --out "$out/rank_k$k/$name" > "$out/rank_k${k}_$name.log" 2>&1
-        cp "$out/rank_k$k/$name/leaderboard.json" "$logs/rank_k${k}_$name.json"
+        gzip -9c "$out/rank_k$k/$name/leaderboard.json" > "$logs/rank_k${k}_$name.json.gz"
     done
     ;;
-combine)  # the ranked checkpoints' rows with the committed board's, paired (K seeds per entry)
-    k=$2
-    shift 2
-    boards=()
-    for name in "$@"; do boards+=("$out/rank_k$k/$name/leaderboard.json"); done
-    "$python" -m uav_info_env.benchmark --seeds-per-entry "$k" --no-plots \
-        --combine results/leaderboard/leaderboard.json "${boards[@]}" --out "$out/combined_k$k"
-    cp "$out/combined_k$k/LEADERBOARD.md" "$logs/combined_k$k.md"
+table)  # the ablation table: every ranked run paired with the committed board (table.md)
+    shift
+    "$python" results/training_runs/ablation_finetune_table.py "$logs"/rank_k20_*.json.gz > "$logs/table.md"
     ;;
 *)
-    echo "usage: $0 warmup | train ARM_sSEED... | rank K NAME... | combine K NAME..." >&2
+    echo "usage: $0 warmup | train ARM_sSEED... | rank K NAME... | table" >&2
     exit 2
     ;;
 esac

@@ -4,11 +4,12 @@ greedy's episodes on the committed board (mean ± 95 % Student-t CI over the pai
 and behind), its collisions per episode beside the imitation's on the same pairs, and per entry
 the paired difference to the imitation.
 
-    .venv/bin/python results/training_runs/ablation_finetune_table.py results/training_runs/ablation_finetune/rank_k4_*.json
+    .venv/bin/python results/training_runs/ablation_finetune_table.py results/training_runs/ablation_finetune/rank_k20_*.json.gz
 """
 
 from __future__ import annotations
 
+import gzip
 import json
 import statistics
 import sys
@@ -20,6 +21,13 @@ ROOT = Path(__file__).resolve().parents[2]
 BOARD = ROOT / "results" / "leaderboard" / "leaderboard.json"
 IMITATION = "ppo:dagger_velocity_entity_r4_s2"
 GREEDY = "informative_greedy"
+
+
+def read(path: str | Path) -> dict:
+    """A board's JSON, gzip-compressed (``.json.gz``, as committed) or not."""
+    path = Path(path)
+    raw = gzip.decompress(path.read_bytes()) if path.suffix == ".gz" else path.read_bytes()
+    return json.loads(raw)
 
 
 def by_pair(episodes: list[dict]) -> dict[tuple[str, int], dict]:
@@ -37,14 +45,14 @@ def paired(ours: dict, theirs: dict, field: str = "budget_removed_pct") -> tuple
 
 
 def main(paths: list[str]) -> None:
-    board = json.loads(BOARD.read_text())["episodes"]
+    board = read(BOARD)["episodes"]
     imitation, greedy = by_pair(board[IMITATION]), by_pair(board[GREEDY])
     print("| checkpoint | pairs | headline (%) | − imitation (pairs ahead/behind) | − informative greedy | "
           "collisions / episode (imitation) |")  # fmt: skip
     print("|---|---|---|---|---|---|")
     per_entry: dict[str, dict[str, tuple[float, float]]] = {}
     for path in paths:
-        data = json.loads(Path(path).read_text())["episodes"]
+        data = read(path)["episodes"]
         (name,) = [k for k in data if k.startswith("ppo:")]
         ours = by_pair(data[name])
         d, h, ahead, behind, n = paired(ours, imitation)
@@ -64,7 +72,7 @@ def main(paths: list[str]) -> None:
     # independent).
     arms: dict[str, dict[tuple[str, int], list[dict]]] = {}
     for path in paths:
-        data = json.loads(Path(path).read_text())["episodes"]
+        data = read(path)["episodes"]
         (name,) = [k for k in data if k.startswith("ppo:")]
         arm = name.removeprefix("ppo:").rsplit("_s", 1)[0]
         for key, episode in by_pair(data[name]).items():
@@ -98,7 +106,7 @@ def main(paths: list[str]) -> None:
             if arm != "control":
                 d, h, ahead, behind, n = paired(ours, averaged["control"])
                 print(f"| {arm} − control | {n} | {d:+.2f} ± {h:.2f} ({ahead}/{behind}) |")
-    names = [json.loads(Path(p).read_text())["episodes"] for p in paths]
+    names = [read(p)["episodes"] for p in paths]
     columns = [next(k for k in n if k.startswith("ppo:")) for n in names]
     print()
     print("| entry | " + " | ".join(columns) + " |")
