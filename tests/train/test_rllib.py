@@ -15,7 +15,7 @@ pytest.importorskip("ray.rllib")
 
 from baseline_scripts import load_baseline  # noqa: E402
 from ray.rllib.utils.pre_checks.env import check_multiagent_environments  # noqa: E402
-from test_vector import crash_scenario, scripted_actions  # noqa: E402
+from vector_cases import crash_scenario, scripted_actions  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 from uav_info_env.train.rllib import UavMultiAgentEnv, UavVectorMultiAgentEnv, sensor_groups  # noqa: E402

@@ -9,7 +9,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO  # noqa: E402
-from test_vector import crash_scenario, scripted_actions  # noqa: E402
+from vector_cases import crash_scenario, scripted_actions  # noqa: E402
 
 from uav_info_env.train.sb3 import UavSb3VecEnv  # noqa: E402
 

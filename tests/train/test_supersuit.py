@@ -16,7 +16,7 @@ pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
-from test_vector import crash_scenario  # noqa: E402
+from vector_cases import crash_scenario  # noqa: E402
 
 import uav_info_env as uie  # noqa: E402
 
