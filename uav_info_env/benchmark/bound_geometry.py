@@ -106,7 +106,7 @@ def reading_region(fov: dict, centre: np.ndarray, radius: float, ceiling: float 
     """The reading region (module doc) of a target of shape radius ``radius`` (m) at ``centre`` for
     a UAV with the scenario FOV spec ``fov``, whose body never rises above ``ceiling`` (m, the
     workspace top)."""
-    c = tuple(float(v) for v in centre)
+    c = (float(centre[0]), float(centre[1]), float(centre[2]))
     top_allowed = ceiling - c[2] + MARGIN
     shape = fov["shape"]
     rho = radius + MARGIN

@@ -18,7 +18,7 @@ import inspect
 import os
 from collections.abc import Callable, Mapping
 from types import MappingProxyType
-from typing import Any, ClassVar, NamedTuple, TypeVar
+from typing import Any, ClassVar, NamedTuple, TypeVar, cast
 
 import numpy as np
 
@@ -87,7 +87,8 @@ def scenario_fields() -> tuple[str, ...]:
 def form_options(form: Callable[..., Any]) -> tuple[str, ...]:
     """The keyword arguments ``form`` (an env class or factory) declares itself, beside the
     `EnvOptions` fields and scenario overrides it takes through ``**env_options``."""
-    target = form.__init__ if isinstance(form, type) else form
+    # The class's own __init__ (mypy flags instance-level __init__ access; a class is meant here).
+    target = cast(Any, form).__init__ if isinstance(form, type) else form
     signature = inspect.signature(inspect.unwrap(target))
     return tuple(
         name

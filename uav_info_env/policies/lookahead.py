@@ -11,8 +11,6 @@ the greedy's own); ``rollouts=0`` is exactly the informative greedy."""
 
 from __future__ import annotations
 
-from typing import Any
-
 from .grid import _BatchTeamPolicy, _GridBaselinePolicy
 
 __all__ = ["BatchLookaheadPolicy", "LookaheadPolicy"]
@@ -28,7 +26,8 @@ class LookaheadPolicy(_GridBaselinePolicy):
         """This episode's counts: ``decisions`` (re-plan events planned with rollouts),
         ``choices`` (UAV choices among two or more candidates), ``switches`` (choices that left
         the greedy's goal) and ``rollouts`` simulated."""
-        stats: dict[str, Any] = self._team.stats()
+        stats = self._team.stats()
+        assert stats is not None  # a look-ahead team always has its counts
         return stats
 
 
@@ -39,5 +38,6 @@ class BatchLookaheadPolicy(_BatchTeamPolicy):
 
     def stats(self, index: int) -> dict[str, int]:
         """World ``index``'s counts this episode (see `LookaheadPolicy.stats`)."""
-        stats: dict[str, Any] = self._teams.stats(index)
+        stats = self._teams.stats(index)
+        assert stats is not None  # a look-ahead team always has its counts
         return stats

@@ -111,7 +111,7 @@ class AnchoredPPO(LivePPO):
 
         policy.evaluate_actions = observed_evaluate_actions  # type: ignore[method-assign]
         policy._get_action_dist_from_latent = observed_distribution  # type: ignore[method-assign]
-        optimizer.zero_grad = zero_grad_then_anchor  # type: ignore[method-assign]
+        optimizer.zero_grad = zero_grad_then_anchor
         try:
             super().train()
         finally:
