@@ -191,7 +191,9 @@ impl World {
 mod tests {
     use super::*;
     use crate::world::snapshot::WorldSnapshot;
-    use crate::world::snapshot_forgery::{decode_state, encode_state, forged, mid_episode};
+    use crate::world::snapshot_forgery::{
+        decode_state, encode_state, forged, mid_episode, refused_unchanged,
+    };
     use crate::world::DwellTimer;
 
     #[test]
@@ -256,16 +258,10 @@ mod tests {
         let before = victim.snapshot().unwrap();
         for (what, message, tamper) in forgeries {
             let bytes = forged(&world, tamper);
-            match victim.restore(&bytes) {
-                Err(Error::Snapshot(m)) => assert!(m.contains(message), "{what}: {m}"),
+            match refused_unchanged(&mut victim, &bytes, &before, what) {
+                Error::Snapshot(m) => assert!(m.contains(message), "{what}: {m}"),
                 other => panic!("{what}: {other:?}"),
             }
-            assert!(World::from_snapshot(&bytes).is_err(), "{what}");
-            assert_eq!(
-                victim.snapshot().unwrap(),
-                before,
-                "{what}: the world changed"
-            );
         }
     }
 

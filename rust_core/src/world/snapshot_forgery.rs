@@ -10,6 +10,7 @@ use crate::policies::{ApfTeam, TeamPolicy};
 use crate::scenario::Scenario;
 use crate::snapshot::{decode_with_tails, encode_with_tail, Kind};
 use crate::world::EpisodeTotals;
+use crate::Error;
 
 /// A world of the built-in `name` after 25 steps of the APF planners' actions plus noise (the
 /// episode under way, with measurements).
@@ -50,4 +51,23 @@ pub(super) fn forged(world: &World, tamper: impl FnOnce(&mut WorldState)) -> Vec
     let mut snapshot: WorldSnapshot = decode_state(&world.snapshot().unwrap());
     tamper(&mut snapshot.state);
     encode_state(&snapshot)
+}
+
+/// The error of restoring the refused `bytes` into `victim`, after checking that a new world is
+/// refused them too and that `victim` still snapshots to `before` (a refused restore changes
+/// nothing).
+pub(super) fn refused_unchanged(
+    victim: &mut World,
+    bytes: &[u8],
+    before: &[u8],
+    what: &str,
+) -> Error {
+    let err = victim.restore(bytes).expect_err(what);
+    assert!(World::from_snapshot(bytes).is_err(), "{what}");
+    assert_eq!(
+        victim.snapshot().unwrap(),
+        before,
+        "{what}: the world changed"
+    );
+    err
 }

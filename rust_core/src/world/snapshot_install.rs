@@ -87,7 +87,7 @@ mod tests {
     use super::*;
     use crate::snapshot::{encode, Kind};
     use crate::world::snapshot::WorldSnapshot;
-    use crate::world::snapshot_forgery::{decode_state, forged, mid_episode};
+    use crate::world::snapshot_forgery::{decode_state, forged, mid_episode, refused_unchanged};
     use crate::world::{CollisionWith, SharedBeliefs};
 
     #[test]
@@ -130,14 +130,8 @@ mod tests {
                 },
             )
             .unwrap();
-            let err = victim.restore(&bytes).expect_err(what);
+            let err = refused_unchanged(&mut victim, &bytes, &before, what);
             assert!(matches!(err, Error::Snapshot(_)), "{what}: {err}");
-            assert!(World::from_snapshot(&bytes).is_err(), "{what}");
-            assert_eq!(
-                victim.snapshot().unwrap(),
-                before,
-                "{what}: the world changed"
-            );
         }
     }
 
@@ -179,14 +173,8 @@ mod tests {
         let before = victim.snapshot().unwrap();
         for (what, tamper) in forgeries {
             let bytes = forged(&world, tamper);
-            let err = victim.restore(&bytes).expect_err(what);
+            let err = refused_unchanged(&mut victim, &bytes, &before, what);
             assert!(matches!(err, Error::Snapshot(_)), "{what}: {err}");
-            assert!(World::from_snapshot(&bytes).is_err(), "{what}");
-            assert_eq!(
-                victim.snapshot().unwrap(),
-                before,
-                "{what}: the world changed"
-            );
         }
         // Derived state (poses, the moving obstacles' broad phase) too: the next steps are an
         // untouched copy's.
