@@ -7,6 +7,10 @@ use rust_core::scenario::{generate, GeneratorSpec, Scenario};
 use rust_core::world::World;
 use rust_core::Error;
 
+#[path = "support/batch_step.rs"]
+mod batch_step;
+use batch_step::step_batch;
+
 /// Three UAVs among obstacles, episodes of 15 steps so that the batch auto-resets twice.
 fn scenario() -> Scenario {
     let mut s = generate(&GeneratorSpec {
@@ -62,29 +66,6 @@ impl SingleFollower {
         }
         plan
     }
-}
-
-fn step_batch(batch: &mut BatchWorld, actions: &[[f64; 4]]) {
-    let (n, r, size) = (
-        batch.num_envs(),
-        batch.num_agents(),
-        batch.observation_size(),
-    );
-    let (mut obs, mut fin) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
-    let (mut rewards, mut terminated, mut active) =
-        (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
-    let (mut truncated, mut over, mut reset) = (vec![false; n], vec![false; n], vec![false; n]);
-    let buffers = BatchBuffers {
-        observations: &mut obs,
-        final_observations: &mut fin,
-        rewards: &mut rewards,
-        terminated: &mut terminated,
-        active: &mut active,
-        truncated: &mut truncated,
-        episode_over: &mut over,
-        reset: &mut reset,
-    };
-    batch.step(actions, buffers).expect("batch steps");
 }
 
 #[test]

@@ -21,6 +21,3 @@ pub use buffers::BatchBuffers;
 pub use episode_seed::episode_seed;
 pub use process_pool::{MAX_THREADS, POLL_INTERVAL};
 pub use vector_world::{BatchWorld, MAX_BATCH_VALUES, MAX_BATCH_WORLDS};
-
-#[cfg(test)]
-mod lookahead_teams_tests;

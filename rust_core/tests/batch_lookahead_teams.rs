@@ -1,9 +1,13 @@
 //! The look-ahead batched as a `TeamPolicy` against its reference, one `LookaheadTeam` per single
 //! world seeded by the documented rules, and its snapshots.
-use super::*;
-use crate::policies::{ApfTeam, LookaheadParams, LookaheadTeam, TeamPolicy};
-use crate::scenario::{generate, GeneratorSpec, Scenario};
-use crate::world::World;
+use rust_core::batch::*;
+use rust_core::policies::{ApfTeam, LookaheadParams, LookaheadTeam, TeamPolicy};
+use rust_core::scenario::{generate, GeneratorSpec, Scenario};
+use rust_core::world::World;
+
+#[path = "support/batch_step.rs"]
+mod batch_step;
+use batch_step::step_batch;
 
 /// Three UAVs among obstacles, episodes of 40 steps.
 fn scenario() -> Scenario {
@@ -21,7 +25,7 @@ fn scenario() -> Scenario {
     s
 }
 
-fn make(r: usize) -> impl Fn() -> crate::Result<LookaheadTeam> {
+fn make(r: usize) -> impl Fn() -> rust_core::Result<LookaheadTeam> {
     move || {
         let params = LookaheadParams {
             rollouts: 2,
@@ -30,29 +34,6 @@ fn make(r: usize) -> impl Fn() -> crate::Result<LookaheadTeam> {
         };
         LookaheadTeam::new(r, 0, params)
     }
-}
-
-fn step_batch(batch: &mut BatchWorld, actions: &[[f64; 4]]) {
-    let (n, r, size) = (
-        batch.num_envs(),
-        batch.num_agents(),
-        batch.observation_size(),
-    );
-    let (mut obs, mut fin) = (vec![0.0; n * r * size], vec![0.0; n * r * size]);
-    let (mut rewards, mut terminated, mut active) =
-        (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
-    let (mut truncated, mut over, mut reset) = (vec![false; n], vec![false; n], vec![false; n]);
-    let buffers = BatchBuffers {
-        observations: &mut obs,
-        final_observations: &mut fin,
-        rewards: &mut rewards,
-        terminated: &mut terminated,
-        active: &mut active,
-        truncated: &mut truncated,
-        episode_over: &mut over,
-        reset: &mut reset,
-    };
-    batch.step(actions, buffers).expect("batch steps");
 }
 
 #[test]
