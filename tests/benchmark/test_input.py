@@ -164,6 +164,9 @@ ARGUMENTS = [
     (["--workers", "0"], "--workers"),
     (["--suite", "v9"], "neither a shipped suite (v0, v1, v2) nor a file"),
     (["--merge", "missing.json"], "missing.json: cannot be read"),
+    (["--policy", "lookahead[rollouts=x]"], "'rollouts=x' is not field=integer"),
+    (["--policy", "lookahead[foo=1]"], "params.foo: unknown field `foo`"),
+    (["--policy", "lookahead[candidates=0]"], "candidates: must be in 1..=32, got 0"),
 ]
 
 

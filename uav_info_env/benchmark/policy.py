@@ -30,6 +30,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from .. import _core
 from .. import policies as reference
 from .errors import PolicyError
 
@@ -286,6 +287,10 @@ def lookahead_policy(text: str = LOOKAHEAD, name: str | None = None) -> BoardPol
             if not eq or not key.strip() or not value.strip().isdigit():
                 raise PolicyError(f"policy: {text!r}: {part!r} is not field=integer")
             params[key.strip()] = int(value)
+        try:  # the engine's own checks (field names, ranges), before any episode is played
+            _core.GridBaselineTeam(LOOKAHEAD, 1, 0, params)
+        except _core.ParameterError as error:
+            raise PolicyError(f"policy: {text!r}: {error}") from None
 
     def make_budgeted_actor(envs: list[Any], distance_budget: float) -> Actor:
         chosen = dict(params, distance_budget=distance_budget)
