@@ -395,3 +395,40 @@ fn the_focus_agent_crashing_ends_its_world_episode() {
     }
     assert!(crashes > 0, "the script must crash uav_0 somewhere");
 }
+
+/// A batch of `n` worlds of [`scenario`] at `substeps` physics sub-steps per decision step, reset.
+fn batch_with_substeps(dynamics: DynamicsMode, n: usize, substeps: usize) -> (BatchWorld, Outputs) {
+    let mut s = scenario(dynamics);
+    s.physics_dt = s.decision_period / substeps as f64;
+    let mut batch = BatchWorld::new(s, n, 11, AutoresetMode::NextStep, 2).expect("batch");
+    let (r, size) = (batch.num_agents(), batch.observation_size());
+    let mut out = Outputs::new(n, r, size);
+    batch.reset(11, &mut out.observations).expect("reset");
+    (batch, out)
+}
+
+#[test]
+fn an_interrupted_long_step_puts_every_world_back() {
+    // 3 UAVs × 40 worlds × 5,000 sub-steps: above the polling threshold.
+    let (n, substeps) = (40, 5_000);
+    assert!(3 * n * substeps > STEP_WORK_BEFORE_POLLING);
+    let (mut batch, mut out) = batch_with_substeps(DynamicsMode::Full, n, substeps);
+    let (mut reference, mut reference_out) = batch_with_substeps(DynamicsMode::Full, n, substeps);
+    let before = batch.snapshot().expect("snapshot");
+    let moves = actions(n, 3, 0);
+    let mut asked = 0;
+    let result = batch.step_interruptible(&moves, out.buffers(), &mut || {
+        asked += 1;
+        true
+    });
+    assert_eq!(result, Err(rust_core::Error::Interrupted));
+    assert!(asked >= 1);
+    assert_eq!(batch.snapshot().expect("snapshot"), before, "a world moved");
+    // Stepped again, the batch is the one that was never interrupted.
+    batch.step(&moves, out.buffers()).expect("steps");
+    reference
+        .step(&moves, reference_out.buffers())
+        .expect("steps");
+    assert_eq!(out.observations, reference_out.observations);
+    assert_eq!(out.rewards, reference_out.rewards);
+}

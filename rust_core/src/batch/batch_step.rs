@@ -11,6 +11,14 @@ use super::BatchWorld;
 use crate::world::step_rewards;
 use crate::{interrupt, Error, Result};
 
+/// UAV sub-steps in a batch step above which the step is interruptible. An interruptible step
+/// first copies every world (to put them back when stopped), which cost about a sixth of a
+/// 1,024-world full-dynamics step when every step over a few milliseconds of work paid it; this
+/// many sub-steps are a few tenths of a second of work on two cores, so a Ctrl-C still lands
+/// promptly, and the batches the speed tables measure (up to 4,096 four-UAV worlds at 200 Hz)
+/// never pay the copy.
+pub const STEP_WORK_BEFORE_POLLING: usize = 1 << 19;
+
 /// One world's share of a step, as the parallel iterator hands it out: the slot, its actions,
 /// and its rows of observations, final observations, rewards, terminated, active, truncated,
 /// episode_over and reset.
@@ -90,10 +98,10 @@ impl BatchWorld {
     }
 
     /// [`step`](Self::step), for a step long enough to take a noticeable time (more than
-    /// [`WORK_PER_POLL`](interrupt::WORK_PER_POLL) UAV sub-steps in all) run on the pool while
-    /// the calling thread asks `interrupted` every [`POLL_INTERVAL`](crate::batch::POLL_INTERVAL)
-    /// whether to stop. Stopped, it returns [`Error::Interrupted`] with every world and its
-    /// bookkeeping as before the call (the output buffers may hold part of the step).
+    /// [`STEP_WORK_BEFORE_POLLING`] UAV sub-steps in all) run on the pool while the calling
+    /// thread asks `interrupted` every [`POLL_INTERVAL`](crate::batch::POLL_INTERVAL) whether to
+    /// stop. Stopped, it returns [`Error::Interrupted`] with every world and its bookkeeping as
+    /// before the call (the output buffers may hold part of the step).
     pub fn step_interruptible(
         &mut self,
         actions: &[[f64; 4]],
@@ -104,10 +112,13 @@ impl BatchWorld {
         out.check(n, r, size)?;
         self.check_actions(actions)?;
         let substeps = self.slots[0].world.substeps_per_step() as usize;
-        if substeps.saturating_mul(n * r) <= interrupt::WORK_PER_POLL {
+        if substeps.saturating_mul(n * r) <= STEP_WORK_BEFORE_POLLING {
             return self.step_worlds(actions, out, None);
         }
-        let before: Vec<SlotBackup> = self.slots.iter().map(SlotBackup::of).collect();
+        let slots = &self.slots;
+        let before: Vec<SlotBackup> = self
+            .pool
+            .install(|| slots.par_iter().map(SlotBackup::of).collect())?;
         let result = self.step_worlds(actions, out, Some(interrupted));
         if result == Err(Error::Interrupted) {
             for (slot, saved) in self.slots.iter_mut().zip(before) {

@@ -21,6 +21,7 @@ mod slot;
 #[path = "snapshot.rs"]
 mod snapshot;
 
+pub use batch_step::STEP_WORK_BEFORE_POLLING;
 use slot::Slot;
 
 /// Most worlds in one batch.
