@@ -5,8 +5,11 @@
 Builds the criterion benchmark ``rust_core/benches/batch.rs`` in the bench profile (release, fat
 LTO) with line tables (debug info changes no generated code), runs each ``--case`` under
 ``perf record`` for ``--seconds`` (criterion's ``--profile-time``: the step in a loop, no
-analysis), and attributes every sample to the source file of the innermost inlined function it
-falls in. Files are grouped by concern:
+analysis), and attributes every sample to a stage of the step by the inline chain of its instruction
+(``addr2line -i``): the outermost function of the engine around it other than the step's own
+loops, so that a geometry query inlined into the observation counts as observation building.
+Calls that are not inlined count where they are defined (a parry query under sensing, libm's
+trigonometry under flight). The stages:
 
 - flight: ``flight/`` (the full model's controller, smoother and rigid body, eq. (1); the
   kinematic model, eq. (2)), the world's motion of UAVs and moving obstacles, and libm's
@@ -66,24 +69,38 @@ CONCERNS = [
 ]
 
 
-def project_files() -> dict[str, str]:
-    """Source file name -> path under rust_core/src, for the names only one file has (perf names
-    a sample's source file by its name alone)."""
-    paths: dict[str, list[str]] = collections.defaultdict(list)
-    src = ROOT / "rust_core" / "src"
-    for path in src.rglob("*.rs"):
-        paths[path.name].append(path.relative_to(src).as_posix())
-    return {name: found[0] for name, found in paths.items() if len(found) == 1 and name != "mod.rs"}
+# The loops that run the stages (their own instructions are step bookkeeping).
+CONTAINERS = r"^batch/|^world/stepping\.rs$|^world/state\.rs$"
 
 
-def concern_of(source: str, symbol: str, files: dict[str, str]) -> str:
-    """A sample's concern: by the project file its instruction came from (inlined code
-    included), else (std, nalgebra or a shared file name) by the function it was inlined into."""
-    for key in ([files[source]] if source in files else []) + [symbol]:
-        for concern, pattern in CONCERNS[:-1]:
-            if re.search(pattern, key):
-                return concern
+def concern_of(key: str) -> str:
+    """The concern of a source path under rust_core/src, or of a symbol."""
+    for concern, pattern in CONCERNS[:-1]:
+        if re.search(pattern, key):
+            return concern
     return "other"
+
+
+def inline_chains(binary: Path, addresses: list[int]) -> dict[int, list[tuple[str, str]]]:
+    """Address -> its inline chain as (function, source file), innermost first (addr2line -i)."""
+    out = subprocess.run(
+        ["addr2line", "-a", "-i", "-f", "-C", "-e", str(binary)],
+        input="\n".join(f"{a:#x}" for a in addresses),
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.splitlines()
+    chains: dict[int, list[tuple[str, str]]] = {}
+    current: list[tuple[str, str]] = []
+    function = ""
+    for line in out:
+        if re.fullmatch(r"0x[0-9a-f]+", line):
+            current = chains.setdefault(int(line, 16), [])
+        elif re.search(r":(\d+|\?)( \(discriminator \d+\))?$", line):
+            current.append((function, line.rsplit(":", 1)[0]))
+        else:
+            function = line
+    return chains
 
 
 def bench_binary(env: dict[str, str]) -> Path:
@@ -130,34 +147,52 @@ def profile(binary: Path, case: str, seconds: float) -> collections.Counter[str]
             check=True,
             capture_output=True,
         )
-        report = subprocess.run(
-            [
-                "perf",
-                "report",
-                "-i",
-                str(data),
-                "--no-children",
-                "--sort",
-                "srcfile,sym",
-                "--stdio",
-                "-q",
-                "--percent-limit",
-                "0",
-            ],
+        script = subprocess.run(
+            ["perf", "script", "-i", str(data), "-F", "ip,sym,dso", "--show-mmap-events"],
             check=True,
             capture_output=True,
             text=True,
         ).stdout
-    shares: collections.Counter[str] = collections.Counter()
-    files = project_files()
-    for line in report.splitlines():
-        match = re.match(r"\s*([\d.]+)%\s+(\S*)\s+\[(.)\]\s+(.*?)\s*$", line)
-        if not match:
+    # Where the benchmark's code was mapped: a sample's address in the executable is
+    # ip - start + file offset + (the segment's address - its file offset).
+    segment = subprocess.run(["readelf", "-lW", str(binary)], capture_output=True, text=True, check=True).stdout
+    shift = next(
+        int(f[2], 16) - int(f[1], 16)
+        for f in (line.split() for line in segment.splitlines())
+        if f[:1] == ["LOAD"] and "E" in f[-2:-1]
+    )
+    mapped = re.search(r"\[(0x[0-9a-f]+)\((0x[0-9a-f]+)\) @ (0x[0-9a-f]+|0) .*r-xp " + re.escape(str(binary)), script)
+    if not mapped:
+        raise SystemExit("perf recorded no mapping of the benchmark")
+    start, pgoff = int(mapped.group(1), 16), int(mapped.group(3), 16)
+    ours: collections.Counter[int] = collections.Counter()
+    elsewhere: collections.Counter[str] = collections.Counter()
+    for line in script.splitlines():
+        fields = line.split()
+        if len(fields) < 2 or "PERF_RECORD" in line:
             continue
-        share, source, space, symbol = float(match.group(1)), match.group(2), match.group(3), match.group(4)
-        if space == "k":
-            symbol = "[k] " + symbol
-        shares[concern_of(source, symbol, files)] += share
+        ip, dso = fields[0], fields[-1]
+        if dso.strip("()") == str(binary):
+            ours[int(ip, 16) - start + pgoff + shift] += 1
+        else:
+            elsewhere[(" ".join(fields[1:-1]) or "?") + " " + dso] += 1
+    chains = inline_chains(binary, sorted(ours))
+    src = str(ROOT / "rust_core" / "src") + "/"
+    shares: collections.Counter[str] = collections.Counter()
+    for address, count in ours.items():
+        chain = chains.get(address, [])
+        project = [file[len(src) :] for _, file in chain if file.startswith(src)]
+        # The stage an instruction serves is the outermost project function around it that is
+        # not the step's own loop; code of no project file (the libm crate, a parry query not
+        # inlined, criterion) goes by its function's name.
+        stages = [file for file in reversed(project) if not re.search(CONTAINERS, file)]
+        key = stages[0] if stages else (project[0] if project else (chain[-1][0] if chain else ""))
+        shares[concern_of(key)] += count
+    for symbol, count in elsewhere.items():
+        shares[concern_of(("[k] " if "kernel" in symbol else "") + symbol.split()[0])] += count
+    total = sum(shares.values()) or 1
+    for concern in shares:
+        shares[concern] *= 100.0 / total
     return shares
 
 
