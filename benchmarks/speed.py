@@ -188,9 +188,12 @@ def main() -> None:
     by_key = {r["key"]: r for r in rows}
     kin = by_key["kinematic1024"]["agent_steps_per_s"]
     full = max(by_key[f"full{n}"]["uav_seconds_per_s"] for n in (1, 64, 1024))
-    print(f"\naim: kinematic batch >= 1,000,000 agent-steps/s: {fmt(kin)}")
+    print(f"\nkinematic batch, 1,024 worlds: {fmt(kin)} agent-steps/s")
     if "vmas1024" in peers and "error" not in peers["vmas1024"]:
-        print(f"aim: >= 5x VMAS navigation 1024 envs: {kin / peers['vmas1024']['agent_steps_per_s']:.1f}x")
+        print(f"aim: >= 10x VMAS navigation 1024 envs: {kin / peers['vmas1024']['agent_steps_per_s']:.1f}x")
+    for model in ("kinematic", "full"):
+        small, large = by_key[f"{model}64"]["agent_steps_per_s"], by_key[f"{model}1024"]["agent_steps_per_s"]
+        print(f"aim: {model}, 1,024 worlds >= 64 worlds: {fmt(large)} vs {fmt(small)} ({large / small:.2f}x)")
     if "pyflyt" in peers and "error" not in peers["pyflyt"]:
         print(f"aim: full dynamics >= 100x PyFlyt UAV-s per wall-s: {full / peers['pyflyt']['uav_seconds_per_s']:.0f}x")
 
