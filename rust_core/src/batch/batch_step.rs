@@ -12,11 +12,10 @@ use crate::world::step_rewards;
 use crate::{interrupt, Error, Result};
 
 /// UAV sub-steps in a batch step above which the step is interruptible. An interruptible step
-/// first copies every world (to put them back when stopped), which cost about a sixth of a
-/// 1,024-world full-dynamics step when every step over a few milliseconds of work paid it; this
-/// many sub-steps are a few tenths of a second of work on two cores, so a Ctrl-C still lands
-/// promptly, and the batches the speed tables measure (up to 4,096 four-UAV worlds at 200 Hz)
-/// never pay the copy.
+/// first copies every world (to put them back when stopped), about a sixth of a 1,024-world
+/// full-dynamics step; this many sub-steps are a few tenths of a second of work on two cores, so
+/// a Ctrl-C still lands promptly while the batches of the speed tables (up to 4,096 four-UAV
+/// worlds at 200 Hz) never pay the copy.
 pub const STEP_WORK_BEFORE_POLLING: usize = 1 << 19;
 
 /// One world's share of a step, as the parallel iterator hands it out: the slot, its actions,
