@@ -123,6 +123,7 @@ def test_bad_parameters_raise_a_parameter_error_naming_the_field() -> None:
         ({"horizon": 10**7}, "horizon"),
         ({"base": {"cell_size": 0.0}}, "base.cell_size"),
         ({"speed": 3.0}, "unknown field"),
+        ({"privileged": "yes"}, "privileged"),
     ]:
         with pytest.raises(uie.ParameterError, match=field):
             uie.LookaheadPolicy(world, params=params)
@@ -138,6 +139,28 @@ def test_the_benchmark_opens_it_by_name_with_parameters() -> None:
     actor = policy.actor([env], 50.0)
     team = actor.instances[0]._team
     assert team is not None
-    for bad in ["lookahead[rollouts]", "lookahead[rollouts=x]", "lookahead(rollouts=1)"]:
+    for bad in ["lookahead[rollouts]", "lookahead[rollouts=x]", "lookahead(rollouts=1)", "lookahead[privileged=yes]"]:
         with pytest.raises(uie.UavInfoError):
             open_policy(bad)
+
+
+def test_the_privileged_setting_reaches_the_engine_and_is_labelled_on_the_board() -> None:
+    # Its rollouts run on the real world: other branches, other choices somewhere in the episode
+    # (rollouts 0 is the informative greedy with or without it).
+    deep = {"rollouts": 2, "candidates": 3, "horizon": 0, "distance_budget": 40.0}
+    fair = actions_of(lambda w: uie.LookaheadPolicy(w, params=deep), seed=1, steps=60)
+    privileged = actions_of(lambda w: uie.LookaheadPolicy(w, params=dict(deep, privileged=True)), seed=1, steps=60)
+    assert not np.array_equal(fair, privileged)
+    greedy = actions_of(uie.InformativeGreedyPolicy, seed=2)
+    np.testing.assert_array_equal(
+        actions_of(lambda w: uie.LookaheadPolicy(w, params={"rollouts": 0, "privileged": True}), seed=2), greedy
+    )
+    from uav_info_env.benchmark.policy import NOT_FAIR
+    from uav_info_env.benchmark.report import label
+
+    for text in ["lookahead_privileged", "lookahead[privileged=true,rollouts=2]"]:
+        env = uie.parallel_env(scenario=small_world())
+        board = open_policy(text)
+        assert board.actor([env], 50.0).instances[0]._team is not None
+    assert open_policy("lookahead_privileged").name == "lookahead_privileged"
+    assert "not a fair competitor" in label("lookahead_privileged") == NOT_FAIR["lookahead_privileged"]

@@ -42,6 +42,7 @@ __all__ = [
     "BoardPolicy",
     "Incompatible",
     "LOOKAHEAD",
+    "LOOKAHEAD_SETTINGS",
     "NOT_FAIR",
     "PolicyError",
     "apf_planner",
@@ -52,7 +53,10 @@ __all__ = [
 ]
 
 # Labels of policies that are not fair competitors (they know more than the env shows).
-NOT_FAIR = {"privileged_routing": "privileged_routing (knows all from the start; not a fair competitor)"}
+NOT_FAIR = {
+    "privileged_routing": "privileged_routing (knows all from the start; not a fair competitor)",
+    "lookahead_privileged": "lookahead_privileged (given the hidden classes; an upper reference, not a fair competitor)",
+}
 
 _REFERENCE: dict[str, Callable[[Any], Any]] = {
     "random": reference.RandomPolicy,
@@ -69,11 +73,21 @@ DEFAULT_POLICIES = ("random", "greedy", "informative_greedy", "apf_paper", "apf_
 APF_EXTENSIONS = {"attraction": "attraction_min_value", "escape": "escape_min_value", "zeroing": "value_zeroing"}
 # The look-ahead search planner (not played by default: it costs many times the others' CPU).
 LOOKAHEAD = "lookahead"
+# Named look-ahead settings: their `LookaheadParams` fields. ``lookahead_privileged``'s rollouts
+# run on copies of the real world (the true hidden classes): an upper reference, not a fair policy.
+LOOKAHEAD_SETTINGS: dict[str, dict[str, Any]] = {"lookahead_privileged": {"privileged": True}}
 BUILTIN_POLICIES = (
     DEFAULT_POLICIES
     + tuple(f"{base}{sign}{ext}" for base, sign in (("apf_plus", "-"), ("apf_paper", "+")) for ext in APF_EXTENSIONS)
-    + (LOOKAHEAD,)
+    + (LOOKAHEAD, *LOOKAHEAD_SETTINGS)
 )
+
+
+def _lookahead_value(value: str) -> int | bool | None:
+    """A ``lookahead[...]`` field's value: an integer, ``true`` or ``false`` (None: neither)."""
+    if value.isdigit():
+        return int(value)
+    return {"true": True, "false": False}.get(value)
 
 
 def apf_planner(name: str) -> dict[str, Any] | None:
@@ -275,18 +289,20 @@ def reference_policy(text: str, name: str | None = None) -> BoardPolicy:
 
 
 def lookahead_policy(text: str = LOOKAHEAD, name: str | None = None) -> BoardPolicy:
-    """The look-ahead planner: ``lookahead`` with its default parameters, or
-    ``lookahead[rollouts=8,candidates=4]`` with some `LookaheadParams` integer fields changed;
-    it plans against each entry's distance budget. Raises `PolicyError` on a malformed text."""
-    params: dict[str, Any] = {}
-    if text != LOOKAHEAD:
+    """The look-ahead planner: ``lookahead`` with its default parameters, a named setting of
+    `LOOKAHEAD_SETTINGS` (``lookahead_privileged``), or ``lookahead[rollouts=8,candidates=4]``
+    with some `LookaheadParams` integer or boolean (``privileged=true``) fields changed; it plans
+    against each entry's distance budget. Raises `PolicyError` on a malformed text."""
+    params: dict[str, Any] = dict(LOOKAHEAD_SETTINGS.get(text, {}))
+    if text != LOOKAHEAD and text not in LOOKAHEAD_SETTINGS:
         if not (text.startswith(LOOKAHEAD + "[") and text.endswith("]")):
             raise PolicyError(f"policy: {text!r}: expected lookahead or lookahead[field=value,...]")
         for part in filter(None, text[len(LOOKAHEAD) + 1 : -1].split(",")):
             key, eq, value = part.partition("=")
-            if not eq or not key.strip() or not value.strip().isdigit():
-                raise PolicyError(f"policy: {text!r}: {part!r} is not field=integer")
-            params[key.strip()] = int(value)
+            parsed = _lookahead_value(value.strip())
+            if not eq or not key.strip() or parsed is None:
+                raise PolicyError(f"policy: {text!r}: {part!r} is not field=integer (or field=true/false)")
+            params[key.strip()] = parsed
         try:  # the engine's own checks (field names, ranges), before any episode is played
             _core.GridBaselineTeam(LOOKAHEAD, 1, 0, params)
         except _core.ParameterError as error:

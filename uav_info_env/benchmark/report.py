@@ -77,7 +77,8 @@ def markdown(board: BoardData, written_by: str = "`python -m uav_info_env.benchm
         "removed so far (so hovering costs); time and distance to 50 % of the initial entropy are over the "
         "episodes that reach it. Log-loss: mean over targets of −log2 of the belief's probability of the true "
         'class. CIs are "n/a" over a single episode. privileged_routing knows every target and obstacle from '
-        "the start: not a fair competitor and not an upper bound. Entries marked held-out lie outside the "
+        "the start: not a fair competitor and not an upper bound. lookahead_privileged's rollouts run on copies of "
+        "the real world (the true hidden classes): an upper reference, not a fair competitor. Entries marked held-out lie outside the "
         "training distribution (team size, target count or obstacle density).",
     ]
     plots = [

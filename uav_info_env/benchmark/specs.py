@@ -10,7 +10,15 @@ from typing import Any
 
 from . import adapters
 from .errors import PolicyError
-from .policy import BUILTIN_POLICIES, LOOKAHEAD, BoardPolicy, lookahead_policy, python_policy, reference_policy
+from .policy import (
+    BUILTIN_POLICIES,
+    LOOKAHEAD,
+    LOOKAHEAD_SETTINGS,
+    BoardPolicy,
+    lookahead_policy,
+    python_policy,
+    reference_policy,
+)
 
 __all__ = ["CHECKPOINT_SUFFIXES", "open_policy"]
 
@@ -28,7 +36,7 @@ def open_policy(spec: Any, name: str | None = None) -> BoardPolicy:
     it: open only checkpoints you trust. Raises `PolicyError` naming the spec."""
     if isinstance(spec, (str, os.PathLike)):
         text = os.fspath(spec)
-        if text == LOOKAHEAD or text.startswith(LOOKAHEAD + "["):
+        if text == LOOKAHEAD or text in LOOKAHEAD_SETTINGS or text.startswith(LOOKAHEAD + "["):
             return lookahead_policy(text, name)
         if text in BUILTIN_POLICIES:
             return reference_policy(text, name)

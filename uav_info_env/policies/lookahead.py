@@ -6,8 +6,11 @@ of the world that hold only what the team knows — undiscovered objects left ou
 redrawn from the team's beliefs — with the same rollout seeds for every candidate; a UAV leaves
 the greedy's goal only for a candidate better by more than its standard error. A fair competitor:
 it knows what the informative greedy knows. ``params`` is a dict of ``LookaheadParams`` fields
-(``rollouts``, ``candidates``, ``horizon``, ``distance_budget``, ``seed``, ``base``: a dict of
-the greedy's own); ``rollouts=0`` is exactly the informative greedy."""
+(``rollouts``, ``candidates``, ``horizon``, ``distance_budget``, ``seed``, ``privileged``,
+``base``: a dict of the greedy's own); ``rollouts=0`` is exactly the informative greedy.
+``privileged=True`` runs the rollouts on copies of the real world instead (the true hidden
+classes, every object where it is): ``lookahead_privileged`` on the board, an upper reference,
+not a fair policy."""
 
 from __future__ import annotations
 

@@ -148,6 +148,17 @@ impl World {
         Ok(copy)
     }
 
+    /// A privileged copy of this world, for planners given what the team cannot know (the
+    /// look-ahead's ceiling, `LookaheadParams::privileged`): this world's state as it is (the
+    /// true hidden classes, every object where it is), with a generator of its own seeded by
+    /// `seed` (from the same stream as the imagined copies') that runs the copy's physics and
+    /// readings, so that copies of other seeds differ where the world is random.
+    pub(crate) fn reseeded(&self, seed: u64) -> World {
+        let mut copy = self.clone();
+        copy.rng = episode_rng(seed, IMAGINED_STREAM);
+        copy
+    }
+
     /// Distance flown by the whole team in this episode, m (the sum over its UAVs).
     pub(crate) fn team_distance_flown(&self) -> f64 {
         self.uavs.iter().map(|u| u.distance_flown).sum()

@@ -1,5 +1,5 @@
 use super::params::LookaheadParams;
-use super::rollout::{rollout, RolloutLimits};
+use super::rollout::{rollout, Branch, RolloutLimits};
 use super::switch_rule::PairedDifference;
 use crate::interrupt::Poll;
 use crate::policies::team_policy::TeamPolicy;
@@ -48,7 +48,9 @@ pub struct LookaheadStats {
 /// rollouts) and deterministic; `rollouts = 0` is exactly the informative greedy.
 ///
 /// It plans centrally over the team's pooled knowledge (the union of what the UAVs learned),
-/// which every UAV shares in the `central` communication mode.
+/// which every UAV shares in the `central` communication mode. With
+/// [`LookaheadParams::privileged`] its rollouts run on copies of the real world instead
+/// (`lookahead_privileged`: an upper reference, not a fair policy).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 #[serde(into = "LookaheadState", try_from = "LookaheadState")]
 pub struct LookaheadTeam {
@@ -195,7 +197,7 @@ impl Planner<'_> {
         &mut self,
         base: &InformativeGreedyTeam,
         world: &World,
-        geometry: &KnownGeometry,
+        branch: Branch<'_>,
         goals: &[Option<usize>],
         seeds: &[u64],
         limits: RolloutLimits,
@@ -204,7 +206,7 @@ impl Planner<'_> {
         self.stats.rollouts += seeds.len() as u64;
         seeds
             .iter()
-            .map(|&seed| rollout(world, geometry, base, goals, seed, limits, poll))
+            .map(|&seed| rollout(world, branch, base, goals, seed, limits, poll))
             .collect()
     }
 
@@ -218,8 +220,16 @@ impl Planner<'_> {
         let Some(limits) = self.limits(world) else {
             return base.choose_goals(world, poll);
         };
-        let geometry = world.known_geometry(self.geometry.as_ref());
-        *self.geometry = Some(geometry.clone());
+        let geometry = if self.params.privileged {
+            None
+        } else {
+            let geometry = world.known_geometry(self.geometry.as_ref());
+            *self.geometry = Some(geometry.clone());
+            Some(geometry)
+        };
+        let branch = geometry
+            .as_ref()
+            .map_or(Branch::Privileged, Branch::Imagined);
         let decision = self.stats.decisions;
         let key = splitmix64(splitmix64(self.seed) ^ self.params.seed);
         let seeds: Vec<u64> = (0..self.params.rollouts as u64)
@@ -240,14 +250,13 @@ impl Planner<'_> {
             let base_goals = Self::completed(base, world, &goals, uav, poll)?;
             let base_scores = match settled.take() {
                 Some((assigned, scores)) if assigned == base_goals => scores,
-                _ => self.scores(base, world, &geometry, &base_goals, &seeds, limits, poll)?,
+                _ => self.scores(base, world, branch, &base_goals, &seeds, limits, poll)?,
             };
             let mut best: Option<(f64, Vec<Option<usize>>, Vec<f64>)> = None;
             for &candidate in &candidates[1..] {
                 goals[uav] = Some(candidate);
                 let assigned = Self::completed(base, world, &goals, uav, poll)?;
-                let scores =
-                    self.scores(base, world, &geometry, &assigned, &seeds, limits, poll)?;
+                let scores = self.scores(base, world, branch, &assigned, &seeds, limits, poll)?;
                 let difference = PairedDifference::new(&scores, &base_scores);
                 if difference.switches() && best.as_ref().is_none_or(|b| difference.mean > b.0) {
                     best = Some((difference.mean, assigned, scores));

@@ -30,6 +30,13 @@ pub struct LookaheadParams {
     /// Mixed into every rollout seed with the episode's seed and the decision's index: another
     /// value gives independent rollouts. Default 0; any value.
     pub seed: u64,
+    /// Whether the rollouts run on plain copies of the real world instead of imagined ones: the
+    /// true hidden classes, every object where it is (the undiscovered ones met and found in a
+    /// rollout as they would be), the world's generator reseeded per rollout (so that rollouts
+    /// still differ where the world is random). An upper reference (`lookahead_privileged` on
+    /// the leaderboard: an empirical ceiling), not a fair policy: it reads what the team cannot
+    /// know. Default false (the fair planner); true or false.
+    pub privileged: bool,
     /// The informative greedy's parameters (the base policy, in the real world and in every
     /// rollout). Default `BaselineParams::default()`.
     pub base: BaselineParams,
@@ -43,6 +50,7 @@ impl Default for LookaheadParams {
             horizon: 40,
             distance_budget: 0.0,
             seed: 0,
+            privileged: false,
             base: BaselineParams::default(),
         }
     }

@@ -13,22 +13,36 @@ pub(super) struct RolloutLimits {
     pub(super) team_distance: f64,
 }
 
-/// One simulated branch: an imagined copy of `world` ([`World::imagined`] with `geometry` and
-/// `seed`: only what the team knows, hidden classes redrawn from its beliefs) in which the
+/// What a rollout's copy of the world holds.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Branch<'a> {
+    /// Only what the team knows ([`World::imagined`] over this geometry: undiscovered objects
+    /// parked, hidden classes redrawn from the team's beliefs): the fair planner.
+    Imagined(&'a KnownGeometry),
+    /// The world as it is ([`World::reseeded`]: true hidden classes, every object where it is):
+    /// the privileged ceiling.
+    Privileged,
+}
+
+/// One simulated branch: a copy of `world` (`branch`'s, its generator seeded by `seed`; the
+/// fair planner's holds only what the team knows, hidden classes redrawn from its beliefs) in which the
 /// team flies `goals` until the informative greedy (a copy of `base`, its caches shared) would
 /// choose again, and the greedy from then on. The score: the entropy removed (bits) from now to
 /// the last step within `limits` (the headline metric's "removed within the budget"), or to the
 /// moment nothing is left to fly to. `poll` counts every UAV's physics sub-steps.
 pub(super) fn rollout(
     world: &World,
-    geometry: &KnownGeometry,
+    branch: Branch<'_>,
     base: &InformativeGreedyTeam,
     goals: &[Option<usize>],
     seed: u64,
     limits: RolloutLimits,
     poll: &mut Poll,
 ) -> Result<f64> {
-    let mut copy = world.imagined(geometry, seed)?;
+    let mut copy = match branch {
+        Branch::Imagined(geometry) => world.imagined(geometry, seed)?,
+        Branch::Privileged => world.reseeded(seed),
+    };
     let mut team = base.clone();
     team.commit_goals(&copy, goals.to_vec())?;
     let start = copy.total_entropy();

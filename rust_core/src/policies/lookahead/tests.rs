@@ -59,10 +59,12 @@ fn play<P: TeamPolicy>(
 
 #[test]
 fn no_rollouts_is_the_informative_greedy_action_for_action() {
-    for (rollouts, candidates) in [(0, 3), (4, 1)] {
+    let settings = [(0, 3, false), (4, 1, false), (0, 3, true), (4, 1, true)];
+    for (rollouts, candidates, privileged) in settings {
         let params = LookaheadParams {
             rollouts,
             candidates,
+            privileged,
             ..params()
         };
         let (mut a, mut b) = (
@@ -76,7 +78,10 @@ fn no_rollouts_is_the_informative_greedy_action_for_action() {
         let ours = play(&mut a, &mut lookahead, 400, |_| false);
         let theirs = play(&mut b, &mut greedy, 400, |_| false);
         assert!(ours.len() > 100, "a long episode");
-        assert_eq!(ours, theirs, "rollouts {rollouts}, candidates {candidates}");
+        assert_eq!(
+            ours, theirs,
+            "rollouts {rollouts}, candidates {candidates}, privileged {privileged}"
+        );
         assert_eq!(lookahead.stats().rollouts, 0);
     }
 }
@@ -118,33 +123,42 @@ fn the_planner_is_deterministic_per_seed_and_switches_away_from_the_greedy() {
     );
 }
 
-#[test]
-fn worlds_differing_only_in_hidden_classes_get_the_same_decisions_until_a_reading() {
-    let other_classes = {
-        let mut s = scenario();
-        for t in s.targets.iter_mut() {
-            t.true_class = t.true_class.map(|c| 1 + c % s.num_classes as i64);
-        }
-        s
-    };
-    assert_ne!(
-        other_classes.targets[0].true_class,
-        scenario().targets[0].true_class
-    );
+/// `scenario()` with every hidden class moved to the next class.
+fn other_classes() -> Scenario {
+    let mut s = scenario();
+    for t in s.targets.iter_mut() {
+        t.true_class = t.true_class.map(|c| 1 + c % s.num_classes as i64);
+    }
+    s
+}
+
+/// The actions from the reset with `seed` of a fresh world of `scenario`, played by the planner
+/// seeded `seed`, up to the step of the first reading; and the planner's counts.
+fn until_first_reading(
+    scenario: Scenario,
+    seed: u64,
+    params: LookaheadParams,
+) -> (Vec<Vec<[f64; 4]>>, LookaheadStats) {
     let until_reading = |events: &[Event]| {
         events
             .iter()
             .any(|e| matches!(e, Event::Measurement { .. }))
     };
-    let run = |s: Scenario| {
-        let mut world = World::new(s).unwrap();
-        world.reset(2);
-        let mut team = LookaheadTeam::new(4, 2, params()).unwrap();
-        let actions = play(&mut world, &mut team, 400, until_reading);
-        (actions, team.stats())
-    };
-    let (ours, stats) = run(scenario());
-    let (theirs, their_stats) = run(other_classes);
+    let mut world = World::new(scenario).unwrap();
+    world.reset(seed);
+    let mut team = LookaheadTeam::new(4, seed, params).unwrap();
+    let actions = play(&mut world, &mut team, 400, until_reading);
+    (actions, team.stats())
+}
+
+#[test]
+fn worlds_differing_only_in_hidden_classes_get_the_same_decisions_until_a_reading() {
+    assert_ne!(
+        other_classes().targets[0].true_class,
+        scenario().targets[0].true_class
+    );
+    let (ours, stats) = until_first_reading(scenario(), 2, params());
+    let (theirs, their_stats) = until_first_reading(other_classes(), 2, params());
     assert_eq!(ours, theirs);
     assert_eq!(stats, their_stats);
     // Not vacuous: decisions with rollouts came before the first reading.
@@ -153,6 +167,54 @@ fn worlds_differing_only_in_hidden_classes_get_the_same_decisions_until_a_readin
         "{stats:?}, {} steps",
         ours.len()
     );
+}
+
+/// `scenario()` with range-limited sensors (precise for classes 1 and 2 only) and target `t`'s
+/// class in that range when `t % 2 == parity`, the last class otherwise.
+fn ranged(parity: usize) -> Scenario {
+    let mut s = scenario();
+    for u in s.uavs.iter_mut() {
+        u.sensor = crate::scenario::SensorSpec::RangeLimited {
+            lo: 1,
+            hi: 2,
+            sigma: 0.3,
+            outside: Default::default(),
+        };
+    }
+    let last = s.num_classes as i64;
+    for (t, target) in s.targets.iter_mut().enumerate() {
+        target.true_class = Some(if t % 2 == parity { 1 } else { last });
+    }
+    s
+}
+
+#[test]
+fn the_privileged_planner_reads_the_hidden_classes_before_any_reading() {
+    // Two worlds that differ only in which targets a reading can classify (hidden classes in
+    // the sensors' precise range or not): the fair planner cannot tell them apart before its
+    // first reading, the privileged planner's rollouts read the true classes and choose
+    // otherwise from the first step (seed 3: found by trying seeds 0..6).
+    let privileged = LookaheadParams {
+        privileged: true,
+        rollouts: 4,
+        candidates: 3,
+        horizon: 150,
+        ..params()
+    };
+    let fair = LookaheadParams {
+        privileged: false,
+        ..privileged.clone()
+    };
+    let (ours, _) = until_first_reading(ranged(0), 3, fair.clone());
+    let (theirs, _) = until_first_reading(ranged(1), 3, fair);
+    assert_eq!(
+        ours, theirs,
+        "the fair planner is told nothing of the classes"
+    );
+    let (ours, stats) = until_first_reading(ranged(0), 3, privileged.clone());
+    let (theirs, their_stats) = until_first_reading(ranged(1), 3, privileged);
+    assert!(stats.rollouts > 0 && ours.len() > 5, "{stats:?}");
+    assert_ne!(ours[0], theirs[0], "{stats:?} against {their_stats:?}");
 }
 
 /// `plain` with an unknown target and an unknown fixed obstacle 6 m from target `by`, in two of
