@@ -16,7 +16,9 @@ decision and per episode and their ratios to the greedy's, the mean headline, th
 difference to the greedy with its 95 % CI, and the pairs ahead, tied and behind), and the
 summary printed as a Markdown table.
 
-    python baselines/lookahead_compute.py --out results/lookahead_compute
+    python -m baselines.lookahead_compute --out results/lookahead_compute/main
+    python -m baselines.lookahead_compute --config baselines/configs/lookahead_compute_extra.toml \
+        --workers 2 --out results/lookahead_compute/extra
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from typing import Any
 
 import tomllib
 
+from baselines.script_options import Int
 from uav_info_env.benchmark import stats
 from uav_info_env.benchmark.metrics import HEADLINE
 from uav_info_env.benchmark.play import play_entry
@@ -165,11 +168,15 @@ def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
     parser.add_argument("--config", type=Path, default=CONFIG, help="the settings, entries and seeds (TOML)")
     parser.add_argument("--out", type=Path, required=True, help="folder for episodes.csv and summary.csv")
-    parser.add_argument("--workers", type=int, default=1, help="processes, one (setting, entry) job each at a time")
-    parser.add_argument("--seeds-per-entry", type=int, default=None, help="override the config's first K seeds")
+    parser.add_argument(
+        "--workers", type=Int(1, 64), default=1, help="processes, one (setting, entry) job each at a time"
+    )
+    parser.add_argument("--seeds-per-entry", type=Int(1, 20), default=None, help="override the config's first K seeds")
     args = parser.parse_args(argv)
     config = tomllib.loads(args.config.read_text())
     k = args.seeds_per_entry or int(config["seeds_per_entry"])
