@@ -26,10 +26,16 @@ fn scenario() -> Scenario {
 }
 
 fn make(r: usize) -> impl Fn() -> rust_core::Result<LookaheadTeam> {
+    make_as(r, false)
+}
+
+/// [`make`], the privileged ceiling when `privileged`.
+fn make_as(r: usize, privileged: bool) -> impl Fn() -> rust_core::Result<LookaheadTeam> {
     move || {
         let params = LookaheadParams {
             rollouts: 2,
             distance_budget: 40.0,
+            privileged,
             ..LookaheadParams::default()
         };
         LookaheadTeam::new(r, 0, params)
@@ -120,4 +126,34 @@ fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
     let mut flipped = bytes.clone();
     *flipped.last_mut().unwrap() ^= 1;
     assert!(BatchTeams::<LookaheadTeam>::from_snapshot(&flipped).is_err());
+}
+
+#[test]
+fn a_snapshot_of_privileged_teams_restores_them_privileged() {
+    let (n, seed) = (2, 8);
+    let mut batch =
+        BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
+    let r = batch.num_agents();
+    let mut teams = BatchTeams::new(&batch, make_as(r, true)).expect("teams");
+    let mut actions = vec![[0.0; 4]; n * r];
+    for _ in 0..12 {
+        teams.act(&batch, &mut actions).expect("plans");
+        step_batch(&mut batch, &actions);
+    }
+    let bytes = teams.snapshot().expect("snapshot");
+    let mut restored = BatchTeams::<LookaheadTeam>::from_snapshot(&bytes).expect("restores");
+    for i in 0..n {
+        assert!(restored.team(i).unwrap().params().privileged, "team {i}");
+    }
+    assert_eq!(restored.snapshot().expect("snapshot"), bytes);
+    let mut again = vec![[0.0; 4]; n * r];
+    for step in 0..20 {
+        teams.act(&batch, &mut actions).expect("plans");
+        restored.act(&batch, &mut again).expect("plans");
+        assert_eq!(again, actions, "step {step} after the restore");
+        step_batch(&mut batch, &actions);
+    }
+    // The flags are the snapshot's tail: cut off, the teams would come back fair, and a cut
+    // of one byte is refused.
+    assert!(BatchTeams::<LookaheadTeam>::from_snapshot(&bytes[..bytes.len() - 1]).is_err());
 }

@@ -96,9 +96,10 @@ def test_batched_lookahead_equals_one_team_per_single_world() -> None:
     assert min(episode) >= 1 and policy.stats(0)["rollouts"] >= 0
 
 
-def test_snapshots_and_pickles_of_the_batched_teams_plan_on_alike() -> None:
+@pytest.mark.parametrize("privileged", [False, True])
+def test_snapshots_and_pickles_of_the_batched_teams_plan_on_alike(privileged: bool) -> None:
     env = BatchEnv(small_world(), 2, seed=1, autoreset_mode="next_step", threads=1)
-    policy = BatchLookaheadPolicy(env, params=FAST)
+    policy = BatchLookaheadPolicy(env, params=dict(FAST, privileged=privileged))
     env.reset(seed=1)
     for _ in range(8):
         env.step(policy.actions().astype(np.float32))

@@ -187,16 +187,41 @@ impl BatchTeams<ApfTeam> {
 impl BatchTeams<LookaheadTeam> {
     /// Every world's look-ahead planner (its parameters, seed, goals, holds and counts; not the
     /// caches of the fixed geometry, rebuilt the same) and the episode it was reset for, as
-    /// versioned bytes ([`crate::snapshot`]); restore it next to the batch's own snapshot.
+    /// versioned bytes ([`crate::snapshot`]); restore it next to the batch's own snapshot. When
+    /// a team is privileged the flags of every team follow as the snapshot's tail (the fair
+    /// teams' snapshots have none, as before the flag existed).
     pub fn snapshot(&self) -> Result<Vec<u8>> {
-        crate::snapshot::encode(crate::snapshot::Kind::BatchLookahead, self)
+        let kind = crate::snapshot::Kind::BatchLookahead;
+        let privileged: Vec<bool> = self
+            .members
+            .iter()
+            .map(|m| m.team.params().privileged)
+            .collect();
+        if privileged.iter().any(|&p| p) {
+            crate::snapshot::encode_with_tail(kind, self, &privileged)
+        } else {
+            crate::snapshot::encode(kind, self)
+        }
     }
 
     /// The planners of `bytes` (from [`snapshot`](Self::snapshot)); `act` checks them against
     /// the batch they are used with (and each team its goals against the world at its next
     /// decision). Errors: [`Error::Snapshot`].
     pub fn from_snapshot(bytes: &[u8]) -> Result<Self> {
-        let teams: Self = crate::snapshot::decode(crate::snapshot::Kind::BatchLookahead, bytes)?;
+        let (mut teams, privileged): (Self, Option<Vec<bool>>) =
+            crate::snapshot::decode_with_tail(crate::snapshot::Kind::BatchLookahead, bytes)?;
+        if let Some(flags) = privileged {
+            if flags.len() != teams.members.len() {
+                return Err(Error::Snapshot(format!(
+                    "privileged flags for {} look-ahead teams, {} teams",
+                    flags.len(),
+                    teams.members.len()
+                )));
+            }
+            for (member, flag) in teams.members.iter_mut().zip(flags) {
+                member.team.set_privileged(flag);
+            }
+        }
         for member in &teams.members {
             if member.team.goals().len() != teams.num_agents {
                 return Err(Error::Snapshot(format!(

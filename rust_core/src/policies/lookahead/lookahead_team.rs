@@ -63,13 +63,54 @@ pub struct LookaheadTeam {
 }
 
 /// What a [`LookaheadTeam`]'s snapshot holds: everything but the caches of the fixed geometry
-/// (the grid, the distance fields and the imagined copies' geometry are rebuilt, the same).
+/// (the grid, the distance fields and the imagined copies' geometry are rebuilt, the same) and
+/// [`LookaheadParams::privileged`], which the batch snapshot carries in its tail (so that the
+/// fair planner's snapshots keep the layout they had before the flag existed).
 #[derive(serde::Serialize, serde::Deserialize)]
 struct LookaheadState {
-    params: LookaheadParams,
+    params: StoredParams,
     num_uavs: usize,
     seed: u64,
     progress: LookaheadProgress,
+}
+
+/// [`LookaheadParams`] as a snapshot stores them: every field but `privileged`, in their order.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StoredParams {
+    rollouts: usize,
+    candidates: usize,
+    horizon: u64,
+    distance_budget: f64,
+    seed: u64,
+    base: crate::policies::BaselineParams,
+}
+
+impl From<LookaheadParams> for StoredParams {
+    fn from(p: LookaheadParams) -> Self {
+        StoredParams {
+            rollouts: p.rollouts,
+            candidates: p.candidates,
+            horizon: p.horizon,
+            distance_budget: p.distance_budget,
+            seed: p.seed,
+            base: p.base,
+        }
+    }
+}
+
+impl From<StoredParams> for LookaheadParams {
+    /// The fair planner's parameters (`privileged` false; the batch snapshot's tail sets it).
+    fn from(p: StoredParams) -> Self {
+        LookaheadParams {
+            rollouts: p.rollouts,
+            candidates: p.candidates,
+            horizon: p.horizon,
+            distance_budget: p.distance_budget,
+            seed: p.seed,
+            privileged: false,
+            base: p.base,
+        }
+    }
 }
 
 impl From<LookaheadTeam> for LookaheadState {
@@ -78,7 +119,7 @@ impl From<LookaheadTeam> for LookaheadState {
             num_uavs: team.base.num_uavs(),
             seed: team.seed,
             progress: team.progress(),
-            params: team.params,
+            params: team.params.into(),
         }
     }
 }
@@ -87,7 +128,7 @@ impl TryFrom<LookaheadState> for LookaheadTeam {
     type Error = crate::Error;
 
     fn try_from(state: LookaheadState) -> Result<Self> {
-        let mut team = LookaheadTeam::new(state.num_uavs, state.seed, state.params)
+        let mut team = LookaheadTeam::new(state.num_uavs, state.seed, state.params.into())
             .map_err(|e| crate::Error::Snapshot(format!("a look-ahead team: {e}")))?;
         team.set_progress(state.progress);
         Ok(team)
@@ -129,6 +170,12 @@ impl LookaheadTeam {
     /// The parameters.
     pub fn params(&self) -> &LookaheadParams {
         &self.params
+    }
+
+    /// Makes the planner the privileged ceiling or the fair one ([`LookaheadParams::privileged`];
+    /// for a snapshot's restore, which stores the flag apart).
+    pub(crate) fn set_privileged(&mut self, privileged: bool) {
+        self.params.privileged = privileged;
     }
 
     /// The episode's team seed (from [`TeamPolicy::reset`]).
