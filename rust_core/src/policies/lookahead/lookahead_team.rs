@@ -1,5 +1,5 @@
 use super::params::LookaheadParams;
-use super::rollout::{rollout, RolloutLimits};
+use super::rollout::{rollout, Branch, RolloutLimits};
 use super::switch_rule::PairedDifference;
 use crate::interrupt::Poll;
 use crate::policies::team_policy::TeamPolicy;
@@ -48,7 +48,9 @@ pub struct LookaheadStats {
 /// rollouts) and deterministic; `rollouts = 0` is exactly the informative greedy.
 ///
 /// It plans centrally over the team's pooled knowledge (the union of what the UAVs learned),
-/// which every UAV shares in the `central` communication mode.
+/// which every UAV shares in the `central` communication mode. With
+/// [`LookaheadParams::privileged`] its rollouts run on copies of the real world instead
+/// (`lookahead_privileged`: an upper reference, not a fair policy).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 #[serde(into = "LookaheadState", try_from = "LookaheadState")]
 pub struct LookaheadTeam {
@@ -61,13 +63,54 @@ pub struct LookaheadTeam {
 }
 
 /// What a [`LookaheadTeam`]'s snapshot holds: everything but the caches of the fixed geometry
-/// (the grid, the distance fields and the imagined copies' geometry are rebuilt, the same).
+/// (the grid, the distance fields and the imagined copies' geometry are rebuilt, the same) and
+/// [`LookaheadParams::privileged`], which the batch snapshot carries in its tail (so that the
+/// fair planner's snapshots keep the layout they had before the flag existed).
 #[derive(serde::Serialize, serde::Deserialize)]
 struct LookaheadState {
-    params: LookaheadParams,
+    params: StoredParams,
     num_uavs: usize,
     seed: u64,
     progress: LookaheadProgress,
+}
+
+/// [`LookaheadParams`] as a snapshot stores them: every field but `privileged`, in their order.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StoredParams {
+    rollouts: usize,
+    candidates: usize,
+    horizon: u64,
+    distance_budget: f64,
+    seed: u64,
+    base: crate::policies::BaselineParams,
+}
+
+impl From<LookaheadParams> for StoredParams {
+    fn from(p: LookaheadParams) -> Self {
+        StoredParams {
+            rollouts: p.rollouts,
+            candidates: p.candidates,
+            horizon: p.horizon,
+            distance_budget: p.distance_budget,
+            seed: p.seed,
+            base: p.base,
+        }
+    }
+}
+
+impl From<StoredParams> for LookaheadParams {
+    /// The fair planner's parameters (`privileged` false; the batch snapshot's tail sets it).
+    fn from(p: StoredParams) -> Self {
+        LookaheadParams {
+            rollouts: p.rollouts,
+            candidates: p.candidates,
+            horizon: p.horizon,
+            distance_budget: p.distance_budget,
+            seed: p.seed,
+            privileged: false,
+            base: p.base,
+        }
+    }
 }
 
 impl From<LookaheadTeam> for LookaheadState {
@@ -76,7 +119,7 @@ impl From<LookaheadTeam> for LookaheadState {
             num_uavs: team.base.num_uavs(),
             seed: team.seed,
             progress: team.progress(),
-            params: team.params,
+            params: team.params.into(),
         }
     }
 }
@@ -85,7 +128,7 @@ impl TryFrom<LookaheadState> for LookaheadTeam {
     type Error = crate::Error;
 
     fn try_from(state: LookaheadState) -> Result<Self> {
-        let mut team = LookaheadTeam::new(state.num_uavs, state.seed, state.params)
+        let mut team = LookaheadTeam::new(state.num_uavs, state.seed, state.params.into())
             .map_err(|e| crate::Error::Snapshot(format!("a look-ahead team: {e}")))?;
         team.set_progress(state.progress);
         Ok(team)
@@ -127,6 +170,12 @@ impl LookaheadTeam {
     /// The parameters.
     pub fn params(&self) -> &LookaheadParams {
         &self.params
+    }
+
+    /// Makes the planner the privileged ceiling or the fair one ([`LookaheadParams::privileged`];
+    /// for a snapshot's restore, which stores the flag apart).
+    pub(crate) fn set_privileged(&mut self, privileged: bool) {
+        self.params.privileged = privileged;
     }
 
     /// The episode's team seed (from [`TeamPolicy::reset`]).
@@ -195,7 +244,7 @@ impl Planner<'_> {
         &mut self,
         base: &InformativeGreedyTeam,
         world: &World,
-        geometry: &KnownGeometry,
+        branch: Branch<'_>,
         goals: &[Option<usize>],
         seeds: &[u64],
         limits: RolloutLimits,
@@ -204,7 +253,7 @@ impl Planner<'_> {
         self.stats.rollouts += seeds.len() as u64;
         seeds
             .iter()
-            .map(|&seed| rollout(world, geometry, base, goals, seed, limits, poll))
+            .map(|&seed| rollout(world, branch, base, goals, seed, limits, poll))
             .collect()
     }
 
@@ -218,8 +267,16 @@ impl Planner<'_> {
         let Some(limits) = self.limits(world) else {
             return base.choose_goals(world, poll);
         };
-        let geometry = world.known_geometry(self.geometry.as_ref());
-        *self.geometry = Some(geometry.clone());
+        let geometry = if self.params.privileged {
+            None
+        } else {
+            let geometry = world.known_geometry(self.geometry.as_ref());
+            *self.geometry = Some(geometry.clone());
+            Some(geometry)
+        };
+        let branch = geometry
+            .as_ref()
+            .map_or(Branch::Privileged, Branch::Imagined);
         let decision = self.stats.decisions;
         let key = splitmix64(splitmix64(self.seed) ^ self.params.seed);
         let seeds: Vec<u64> = (0..self.params.rollouts as u64)
@@ -240,14 +297,13 @@ impl Planner<'_> {
             let base_goals = Self::completed(base, world, &goals, uav, poll)?;
             let base_scores = match settled.take() {
                 Some((assigned, scores)) if assigned == base_goals => scores,
-                _ => self.scores(base, world, &geometry, &base_goals, &seeds, limits, poll)?,
+                _ => self.scores(base, world, branch, &base_goals, &seeds, limits, poll)?,
             };
             let mut best: Option<(f64, Vec<Option<usize>>, Vec<f64>)> = None;
             for &candidate in &candidates[1..] {
                 goals[uav] = Some(candidate);
                 let assigned = Self::completed(base, world, &goals, uav, poll)?;
-                let scores =
-                    self.scores(base, world, &geometry, &assigned, &seeds, limits, poll)?;
+                let scores = self.scores(base, world, branch, &assigned, &seeds, limits, poll)?;
                 let difference = PairedDifference::new(&scores, &base_scores);
                 if difference.switches() && best.as_ref().is_none_or(|b| difference.mean > b.0) {
                     best = Some((difference.mean, assigned, scores));
