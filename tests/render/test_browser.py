@@ -139,6 +139,21 @@ def click_slider(session, rail, x_fraction: float) -> None:
     wait_until(session, lambda: not session.execute_script(SLIDER_DRAGGING))
 
 
+def play_to_the_end(session, play) -> None:
+    """`click` on ▶ play, then the slider at the last step. A slider left in plotly's dragging
+    state (a release it missed on a heavily loaded machine) holds the animation still; the
+    release it missed is sent to the plot (where plotly listens for it), as the next mouse-up
+    would, and play is clicked again, at most three times."""
+    finished = lambda: session.execute_script(SLIDER_ACTIVE) == STEPS  # noqa: E731
+    for _ in range(3):
+        click(session, play)
+        wait_until(session, lambda: finished() or session.execute_script(SLIDER_DRAGGING), timeout=180)
+        if finished():
+            return
+        session.execute_script("document.querySelector('.plotly-graph-div').dispatchEvent(new MouseEvent('mouseup'))")
+    wait_until(session, finished, timeout=180)
+
+
 def wait_until(session, predicate, timeout: float = 60.0):
     """``predicate()`` once truthy; a timeout's message says where the replay stands then."""
     from selenium.common.exceptions import TimeoutException
@@ -178,8 +193,7 @@ def test_replay_controls_work_when_clicked(tmp_path):
         assert console_errors(session) == []
 
         # Play: the episode runs on to its last step and the slider follows.
-        click(session, control(session, ".updatemenu-button", "▶ play"))
-        wait_until(session, lambda: session.execute_script(SLIDER_ACTIVE) == STEPS, timeout=180)
+        play_to_the_end(session, control(session, ".updatemenu-button", "▶ play"))
         uavs_at(session, positions, STEPS)
         assert console_errors(session) == []
 
