@@ -9,8 +9,10 @@ underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``
 given on the command line override the file, both checked by ``ppo.py``'s schema before any work.
 
 Round 0 is behaviour cloning: the expert (``--expert``: ``informative_greedy`` by default,
-``apf``, or ``privileged_routing``, which knows the whole world: an upper bound, not a fair teacher) flies
-every world of the training distribution for ``--steps-per-round`` batch steps and its actions
+``lookahead``, the look-ahead planner over the informative greedy with its default parameters,
+whose distance budget is each training world's ``budget.distance`` (``--budget-distance`` when
+given), ``apf``, or ``privileged_routing``, which knows the whole world: an upper bound, not a fair
+teacher) flies every world of the training distribution for ``--steps-per-round`` batch steps and its actions
 are recorded beside the observations. Each later round is a DAgger round: every UAV follows the
 current network, except that at each step it takes the expert's action with probability
 ``--beta ** round``, and the expert labels every state visited. The expert is the batched
@@ -87,6 +89,7 @@ EXPERTS = {
     "informative_greedy": (policies.BatchInformativeGreedyPolicy, policies.InformativeGreedyPolicy),
     "apf": (policies.BatchAPFPolicy, policies.APFPolicy),
     "privileged_routing": (policies.BatchPrivilegedRoutingPolicy, policies.PrivilegedRoutingPolicy),
+    "lookahead": (policies.BatchLookaheadPolicy, policies.LookaheadPolicy),
 }
 CSV_FIELDS = [
     "round", "samples", "round_samples", "train_loss", "validation_loss", "wall_s",

@@ -47,6 +47,49 @@ def test_behaviour_cloning_records_the_single_world_experts_actions(tmp_path: Pa
         observations, *_ = env.step(actions)
 
 
+# A cluttered map on which the look-ahead leaves the informative greedy's goal at its first
+# decision (seed 0), so its labels cannot pass for the greedy's.
+CLUTTER = dict(
+    num_uavs=4, num_targets=10, num_static_obstacles=0, target_clutter=2, clutter_distance=[4.0, 12.0],
+    obstacle_half_width=[1.0, 2.5], workspace_size=[80.0, 80.0, 25.0], obstacle_height=[25.0, 25.0],
+    start_spread=10.0, seed=1,
+)  # fmt: skip
+
+
+def test_the_lookahead_expert_labels_with_the_single_world_lookahead(tmp_path: Path) -> None:
+    """``--expert lookahead``: world 0 of the batch, seeded s, flown by its labels, is the single
+    env reset with s flown by the single-world look-ahead reset with s (default parameters, the
+    distance budget the scenario's, here the training budget), and those labels are not the
+    informative greedy's."""
+    from uav_info_env.train.checkpoint_env import EnvOptions
+
+    imitate = load_baseline("imitate")
+    scenario = EnvOptions(budget_distance=100.0).apply(uie.generate_scenario(**CLUTTER))
+    path = tmp_path / "clutter.toml"
+    path.write_text(scenario.to_toml())
+    out = tmp_path / "bc"
+    imitate.main(["--scenario", str(path), "--expert", "lookahead", "--budget-distance", "100", "--num-worlds", "2",
+                  "--rounds", "1", "--seed", "0", "--out", str(out), *TINY])  # fmt: skip
+    y = np.load(out / "dataset.npz")["train_y"]
+    labels = {}
+    for name, expert_class in (("lookahead", uie.LookaheadPolicy), ("greedy", uie.InformativeGreedyPolicy)):
+        env = uie.parallel_env(scenario, max_steps=60)
+        observations, _ = env.reset(seed=0)
+        expert = expert_class(env)
+        expert.reset(seed=0)
+        steps = []
+        for _ in range(12):
+            actions = expert(observations)
+            steps.append(np.stack([actions[a] for a in env.possible_agents]))
+            observations, *_ = env.step(actions)
+        labels[name] = np.stack(steps)
+    r = labels["lookahead"].shape[1]
+    assert y.shape[0] == 12 * 2 * r  # nobody crashes in 12 steps: every row is live
+    world_0 = np.stack([y[step * 2 * r : step * 2 * r + r] for step in range(12)])
+    np.testing.assert_allclose(world_0, labels["lookahead"], rtol=0, atol=1e-6)
+    assert not np.allclose(labels["lookahead"][0], labels["greedy"][0], atol=1e-3)
+
+
 def tiny_config(tmp_path: Path) -> Path:
     config = tmp_path / "tiny.toml"
     config.write_text(
