@@ -90,18 +90,24 @@ fn batched_lookahead_plans_as_one_team_per_single_world() {
     );
 }
 
-#[test]
-fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
-    let (n, seed) = (2, 8);
-    let mut batch =
-        BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
+/// Two worlds and their look-ahead teams (privileged when `privileged`) after 12 planned steps,
+/// with the last actions.
+fn played_teams(privileged: bool) -> (BatchWorld, BatchTeams<LookaheadTeam>, Vec<[f64; 4]>) {
+    let mut batch = BatchWorld::new(scenario(), 2, 8, AutoresetMode::NextStep, 1).expect("batch");
     let r = batch.num_agents();
-    let mut teams = BatchTeams::new(&batch, make(r)).expect("teams");
-    let mut actions = vec![[0.0; 4]; n * r];
+    let mut teams = BatchTeams::new(&batch, make_as(r, privileged)).expect("teams");
+    let mut actions = vec![[0.0; 4]; batch.num_envs() * r];
     for _ in 0..12 {
         teams.act(&batch, &mut actions).expect("plans");
         step_batch(&mut batch, &actions);
     }
+    (batch, teams, actions)
+}
+
+#[test]
+fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
+    let (mut batch, mut teams, mut actions) = played_teams(false);
+    let (n, r) = (batch.num_envs(), batch.num_agents());
     let bytes = teams.snapshot().expect("snapshot");
     let mut restored = BatchTeams::<LookaheadTeam>::from_snapshot(&bytes).expect("restores");
     assert_eq!(
@@ -130,16 +136,8 @@ fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
 
 #[test]
 fn a_snapshot_of_privileged_teams_restores_them_privileged() {
-    let (n, seed) = (2, 8);
-    let mut batch =
-        BatchWorld::new(scenario(), n, seed, AutoresetMode::NextStep, 1).expect("batch");
-    let r = batch.num_agents();
-    let mut teams = BatchTeams::new(&batch, make_as(r, true)).expect("teams");
-    let mut actions = vec![[0.0; 4]; n * r];
-    for _ in 0..12 {
-        teams.act(&batch, &mut actions).expect("plans");
-        step_batch(&mut batch, &actions);
-    }
+    let (mut batch, mut teams, mut actions) = played_teams(true);
+    let (n, r) = (batch.num_envs(), batch.num_agents());
     let bytes = teams.snapshot().expect("snapshot");
     let mut restored = BatchTeams::<LookaheadTeam>::from_snapshot(&bytes).expect("restores");
     for i in 0..n {
