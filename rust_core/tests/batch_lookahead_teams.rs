@@ -104,10 +104,25 @@ fn played_teams(privileged: bool) -> (BatchWorld, BatchTeams<LookaheadTeam>, Vec
     (batch, teams, actions)
 }
 
+/// `teams` and `restored` plan the same actions for 20 more steps of `batch`.
+fn plans_alike(
+    batch: &mut BatchWorld,
+    teams: &mut BatchTeams<LookaheadTeam>,
+    restored: &mut BatchTeams<LookaheadTeam>,
+    actions: &mut Vec<[f64; 4]>,
+) {
+    let mut again = vec![[0.0; 4]; actions.len()];
+    for step in 0..20 {
+        teams.act(batch, actions).expect("plans");
+        restored.act(batch, &mut again).expect("plans");
+        assert_eq!(again, *actions, "step {step} after the restore");
+        step_batch(batch, actions);
+    }
+}
+
 #[test]
 fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
     let (mut batch, mut teams, mut actions) = played_teams(false);
-    let (n, r) = (batch.num_envs(), batch.num_agents());
     let bytes = teams.snapshot().expect("snapshot");
     let mut restored = BatchTeams::<LookaheadTeam>::from_snapshot(&bytes).expect("restores");
     assert_eq!(
@@ -119,13 +134,7 @@ fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
         restored.team(0).unwrap().stats().rollouts > 0,
         "mid-episode, after rollouts"
     );
-    let mut again = vec![[0.0; 4]; n * r];
-    for step in 0..20 {
-        teams.act(&batch, &mut actions).expect("plans");
-        restored.act(&batch, &mut again).expect("plans");
-        assert_eq!(again, actions, "step {step} after the restore");
-        step_batch(&mut batch, &actions);
-    }
+    plans_alike(&mut batch, &mut teams, &mut restored, &mut actions);
     // Another kind's bytes, a cut or a flipped byte are refused.
     assert!(BatchTeams::<ApfTeam>::from_snapshot(&bytes).is_err());
     assert!(BatchTeams::<LookaheadTeam>::from_snapshot(&bytes[..bytes.len() - 1]).is_err());
@@ -137,20 +146,14 @@ fn a_snapshot_of_the_teams_plans_on_as_the_teams() {
 #[test]
 fn a_snapshot_of_privileged_teams_restores_them_privileged() {
     let (mut batch, mut teams, mut actions) = played_teams(true);
-    let (n, r) = (batch.num_envs(), batch.num_agents());
+    let n = batch.num_envs();
     let bytes = teams.snapshot().expect("snapshot");
     let mut restored = BatchTeams::<LookaheadTeam>::from_snapshot(&bytes).expect("restores");
     for i in 0..n {
         assert!(restored.team(i).unwrap().params().privileged, "team {i}");
     }
     assert_eq!(restored.snapshot().expect("snapshot"), bytes);
-    let mut again = vec![[0.0; 4]; n * r];
-    for step in 0..20 {
-        teams.act(&batch, &mut actions).expect("plans");
-        restored.act(&batch, &mut again).expect("plans");
-        assert_eq!(again, actions, "step {step} after the restore");
-        step_batch(&mut batch, &actions);
-    }
+    plans_alike(&mut batch, &mut teams, &mut restored, &mut actions);
     // The flags are the snapshot's tail: cut off, the teams would come back fair, and a cut
     // of one byte is refused.
     assert!(BatchTeams::<LookaheadTeam>::from_snapshot(&bytes[..bytes.len() - 1]).is_err());
