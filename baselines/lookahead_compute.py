@@ -34,9 +34,8 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-import tomllib
-
-from baselines.script_options import Int
+from baselines.script_options import Int, read_config
+from uav_info_env import UavInfoError
 from uav_info_env.benchmark import stats
 from uav_info_env.benchmark.metrics import HEADLINE
 from uav_info_env.benchmark.play import play_entry
@@ -167,6 +166,39 @@ def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
         writer.writerows(rows)
 
 
+CONFIG_KEYS = {"suite", "entries", "seeds_per_entry", "settings"}
+
+
+def read_settings(
+    parser: argparse.ArgumentParser, path: Path, seeds_per_entry: int | None
+) -> tuple[list[dict[str, Any]], dict[str, str]]:
+    """The config's entries (with their first seeds) and settings (name -> benchmark spec), every
+    field checked before any work: a bad file, key or value is ``parser.error`` naming it."""
+    config = read_config(parser, path)
+    if set(config) != CONFIG_KEYS:
+        parser.error(f"{path}: expected the keys {sorted(CONFIG_KEYS)}, got {sorted(config)}")
+    try:
+        k = seeds_per_entry or Int(1, 20).check(config["seeds_per_entry"])
+    except argparse.ArgumentTypeError as error:
+        parser.error(f"{path}: seeds_per_entry: {error}")
+    if not isinstance(config["suite"], str) or not isinstance(config["entries"], list):
+        parser.error(f"{path}: suite must be a name or path and entries a list of entry names")
+    try:
+        suite = select(load_suite(config["suite"]), config["entries"])
+    except UavInfoError as error:
+        parser.error(f"{path}: {error}")
+    table = config["settings"]
+    if not isinstance(table, dict) or not all(isinstance(p, dict) for p in table.values()):
+        parser.error(f"{path}: settings must be a table of LookaheadParams tables")
+    settings = {BASE: BASE} | {name: spec_of(name, dict(p)) for name, p in table.items()}
+    for name, spec in settings.items():
+        try:
+            open_policy(spec, name)  # the engine checks the parameters when the spec is read
+        except UavInfoError as error:
+            parser.error(f"{path}: settings.{name}: {error}")
+    return [dict(e, seeds=list(e["seeds"])[:k]) for e in suite["entries"]], settings
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter
@@ -178,11 +210,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--seeds-per-entry", type=Int(1, 20), default=None, help="override the config's first K seeds")
     args = parser.parse_args(argv)
-    config = tomllib.loads(args.config.read_text())
-    k = args.seeds_per_entry or int(config["seeds_per_entry"])
-    suite = select(load_suite(config["suite"]), config["entries"])
-    entries = [dict(e, seeds=list(e["seeds"])[:k]) for e in suite["entries"]]
-    settings = {BASE: BASE} | {name: spec_of(name, dict(p)) for name, p in config["settings"].items()}
+    entries, settings = read_settings(parser, args.config, args.seeds_per_entry)
     jobs = [(name, spec, entry) for name, spec in settings.items() for entry in entries]
     args.out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []

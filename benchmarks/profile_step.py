@@ -38,7 +38,11 @@ import sys
 import tempfile
 from pathlib import Path
 
+from baselines.script_options import Float
+
 ROOT = Path(__file__).resolve().parent.parent
+# The batch benchmark's ids (rust_core/benches/batch.rs).
+CASES = [f"batch {model}/{n}" for model in ("kinematic", "full") for n in (1, 64, 1024)]
 
 # (concern, regex over a source path under rust_core/src or a symbol), first match wins.
 CONCERNS = [
@@ -200,14 +204,17 @@ def main() -> None:
     from uav_info_env.cli import HelpFormatter
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--seconds", type=float, default=10.0, help="profiled time per case")
+    parser.add_argument(
+        "--seconds", type=Float(0.0, 3600.0, open_low=True), default=10.0, help="profiled time per case"
+    )
     parser.add_argument(
         "--case",
         action="append",
+        choices=CASES,
         help="criterion benchmark id (default: kinematic and full at 64 and 1024 worlds)",
     )
     args = parser.parse_args()
-    cases = args.case or ["batch kinematic/64", "batch kinematic/1024", "batch full/64", "batch full/1024"]
+    cases = args.case or [case for case in CASES if not case.endswith("/1")]
     env = {**os.environ, "CARGO_PROFILE_BENCH_DEBUG": "line-tables-only"}
     binary = bench_binary(env)
     results = {case: profile(binary, case, args.seconds) for case in cases}

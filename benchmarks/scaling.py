@@ -32,6 +32,24 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from speed import fmt, reference_scenario, timed  # noqa: E402
 
+from baselines.script_options import MAX_WORLDS, Float, Int  # noqa: E402
+
+MAX_UAVS = 64  # the team-size table's top; the generator places more, slowly
+
+
+class Counts:
+    """A comma-separated list of integers, each in ``[low, high]`` (argparse's type)."""
+
+    def __init__(self, low: int, high: int) -> None:
+        self.item = Int(low, high)
+        self.__name__ = "comma-separated integers"
+
+    def __call__(self, text: str) -> list[int]:
+        values = [self.item(part.strip()) for part in text.split(",") if part.strip()]
+        if not values:
+            raise argparse.ArgumentTypeError(f"expected at least one integer, got {text!r}")
+        return values
+
 
 def team_scenario(dynamics: str, num_uavs: int):
     from uav_info_env import Scenario, generate_scenario
@@ -91,13 +109,20 @@ def main() -> None:
     from uav_info_env.cli import HelpFormatter
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
-    parser.add_argument("--seconds", type=float, default=2.0, help="timed wall time per row")
-    parser.add_argument("--envs", default="1,4,16,64,256,1024,4096", help="batch sizes (comma-separated)")
-    parser.add_argument("--uavs", default="1,2,4,8,16,32,64", help="UAVs per world (comma-separated)")
-    parser.add_argument("--uav-envs", type=int, default=64, help="worlds per batch in the team-size table")
+    parser.add_argument(
+        "--seconds", type=Float(0.0, 3600.0, open_low=True), default=2.0, help="timed wall time per row"
+    )
+    parser.add_argument(
+        "--envs", type=Counts(1, MAX_WORLDS), default="1,4,16,64,256,1024,4096", help="batch sizes (comma-separated)"
+    )
+    parser.add_argument(
+        "--uavs", type=Counts(1, MAX_UAVS), default="1,2,4,8,16,32,64", help="UAVs per world (comma-separated)"
+    )
+    parser.add_argument(
+        "--uav-envs", type=Int(1, MAX_WORLDS), default=64, help="worlds per batch in the team-size table"
+    )
     args = parser.parse_args()
-    envs = [int(x) for x in args.envs.split(",") if x]
-    uavs = [int(x) for x in args.uavs.split(",") if x]
+    envs, uavs = args.envs, args.uavs
 
     load = os.getloadavg()[0]
     print(
