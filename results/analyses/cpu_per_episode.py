@@ -19,10 +19,11 @@ import json
 import time
 from pathlib import Path
 
+from uav_info_env import UavInfoError
 from uav_info_env.benchmark.play import play_entry
 from uav_info_env.benchmark.specs import open_policy
 from uav_info_env.cli import HelpFormatter
-from uav_info_env.suite import load_suite
+from uav_info_env.suite import load_suite, select
 
 
 def main() -> None:
@@ -36,11 +37,12 @@ def main() -> None:
     import torch  # only to run: --help works without the training extra
 
     torch.set_num_threads(1)
-    seeds = [int(s) for s in args.seeds.split(",")]
-    entries = load_suite()["entries"]
-    if args.entries:
-        entries = [e for e in entries if e["name"] in args.entries.split(",")]
-    policies = [open_policy(spec, spec) for spec in args.policy]
+    try:  # a bad seed, entry or policy is one line and exit 2, before any play
+        entries = select(load_suite(), args.entries, args.seeds)["entries"]
+        policies = [open_policy(spec, spec) for spec in args.policy]
+    except UavInfoError as error:
+        parser.error(str(error))
+    seeds = list(entries[0]["seeds"])
     groups = [seeds] if args.side_by_side else [[s] for s in seeds]
     cpu = dict.fromkeys(args.policy, 0.0)
     wall = dict.fromkeys(args.policy, 0.0)
