@@ -756,3 +756,48 @@ def test_training_config_values(worker, case):
 )
 def test_forged_knowledge_tails(worker, mode, steps, edits, window):
     check(worker, "forged knowledge tails", "forged_knowledge_tail", mode, steps, edits, window, timeout=60)
+
+
+# --- the look-ahead planner ------------------------------------------------------------------
+
+LOOKAHEAD_FIELDS = [
+    "rollouts",
+    "candidates",
+    "horizon",
+    "distance_budget",
+    "seed",
+    "privileged",
+    "base.cell_size",
+    "base.clearance",
+    "base.restarts",
+    "base.horizon",
+    "speed",
+    "base.speed",
+]
+
+
+@FUZZ
+@example("rollouts", 1000, 2)  # the largest budget: bounded by the episode's 25 steps
+@example("privileged", 1, 2)  # not a boolean
+@given(
+    st.sampled_from(LOOKAHEAD_FIELDS),
+    SCALARS | st.integers(0, 1100) | st.dictionaries(st.sampled_from(["cell_size", "x"]), SCALARS, max_size=2),
+    st.integers(1, 4),
+)
+def test_lookahead_parameters(worker, field, value, steps):
+    check(worker, "look-ahead parameters", "lookahead_params", field, value, steps, timeout=120)
+
+
+@pytest.mark.slow
+@FUZZ
+@example(True, 3, [(0, 0)], 4)  # a flag turned off: mixed flags, accepted
+@example(True, 3, [(2, 1), (0, 256)], 4)  # one flag for two teams: refused
+@example(False, 3, [(0, -2)], 4)  # a tail appended to a fair snapshot
+@given(
+    st.booleans(),
+    st.integers(0, 12),
+    st.lists(st.tuples(st.integers(0, 2**16), st.integers(-256, 256)), min_size=1, max_size=4),
+    st.sampled_from([4, 16, 256]),
+)
+def test_forged_lookahead_tails(worker, privileged, steps, edits, window):
+    check(worker, "forged look-ahead tails", "forged_lookahead_tail", privileged, steps, edits, window, timeout=60)

@@ -125,6 +125,8 @@ def test_bad_parameters_raise_a_parameter_error_naming_the_field() -> None:
         ({"base": {"cell_size": 0.0}}, "base.cell_size"),
         ({"speed": 3.0}, "unknown field"),
         ({"privileged": "yes"}, "privileged"),
+        ({"horizon": 2**63}, "horizon: must be at most"),  # beyond TOML's integers, in u64
+        ({"base": {"restarts": 2**64 - 1}}, "base.restarts: must be at most"),
     ]:
         with pytest.raises(uie.ParameterError, match=field):
             uie.LookaheadPolicy(world, params=params)
@@ -143,6 +145,13 @@ def test_the_benchmark_opens_it_by_name_with_parameters() -> None:
     for bad in ["lookahead[rollouts]", "lookahead[rollouts=x]", "lookahead(rollouts=1)", "lookahead[privileged=yes]"]:
         with pytest.raises(uie.UavInfoError):
             open_policy(bad)
+
+
+def test_any_u64_seed_is_taken() -> None:
+    # Seeds take the whole u64 range, beyond what TOML's integers (i64) hold.
+    for seed in [2**63, 2**64 - 1]:
+        played = actions_of(lambda w: uie.LookaheadPolicy(w, params={"seed": seed, **FAST}), seed=3, steps=30)  # noqa: B023
+        assert played.shape == (30, 3, 4) and np.isfinite(played).all()
 
 
 def test_the_privileged_setting_reaches_the_engine_and_is_labelled_on_the_board() -> None:

@@ -1031,3 +1031,99 @@ def forged_knowledge_tail(mode: str, steps: int, edits: list, window: int) -> st
         _step_checked(victim, team.act(victim))
         _check_knowledge_sound(victim)
     return "accepted"
+
+
+# --- the look-ahead planner: hostile parameters and forged privileged tails -------------------
+
+
+def _lookahead_batch(num_worlds: int = 2):
+    """Two worlds of a small generated scenario (2 UAVs, 4 targets, 2 obstacles) whose episodes
+    end after 25 steps, so that any rollout count or horizon the parameters allow ends soon."""
+    generated = u.generate_scenario(
+        num_uavs=2, num_targets=4, num_static_obstacles=2, workspace_size=(30.0, 30.0, 15.0), seed=3
+    )
+    batch = u.BatchWorld(u.load_scenario(generated, max_steps=25), num_worlds, seed=2, threads=1)
+    batch.reset()
+    return batch
+
+
+def _act_checked(teams, batch, steps: int) -> None:
+    """``steps`` batched decisions of ``teams``: finite actions in [-1, 1], stepped into ``batch``."""
+    for _ in range(steps):
+        actions = teams.act(batch)
+        _finite("look-ahead actions", actions)
+        if actions.shape != (batch.num_envs, batch.num_agents, 4) or np.abs(actions).max(initial=0) > 1:
+            raise Violation(f"look-ahead actions of shape {actions.shape} outside [-1, 1]")
+        batch.step(actions)
+
+
+def lookahead_params(field: str, value, steps: int) -> str:
+    """The batched look-ahead with one hostile parameter (``field``: a ``LookaheadParams`` field,
+    ``base.X`` one of the greedy's ``BaselineParams``, or an unknown one): refused with a
+    ``ParameterError`` naming the field, or finite actions in [-1, 1] for ``steps`` decisions."""
+    params: dict = {}
+    if field.startswith("base."):
+        params["base"] = {field[len("base.") :]: value}
+    else:
+        params[field] = value
+    batch = _lookahead_batch()
+    try:
+        teams = _core.BatchTeams("lookahead", batch, params)
+    except u.ParameterError as err:
+        if field.rsplit(".", 1)[-1] not in str(err):
+            raise Violation(f"the error for {field} = {value!r} does not name it: {err}") from None
+        raise
+    _act_checked(teams, batch, steps)
+    return "planned"
+
+
+def _flag_count(tail: bytes) -> int | None:
+    """The number of flags in ``tail`` if it is a list of booleans as postcard writes one (a
+    LEB128 count, canonical or not, then that many 0/1 bytes); ``None`` otherwise."""
+    count, shift = 0, 0
+    for at, byte in enumerate(tail[:10]):
+        count |= (byte & 0x7F) << shift
+        shift += 7
+        if byte < 0x80:
+            flags = tail[at + 1 :]
+            return count if len(flags) == count and set(flags) <= {0, 1} else None
+    return None
+
+
+def forged_lookahead_tail(privileged: bool, steps: int, edits: list, window: int) -> str:
+    """A snapshot of batched look-ahead teams (privileged ones carry every team's flag as the
+    snapshot's tail) after ``steps`` decisions, its payload's last ``window`` bytes edited
+    (``(position, value)``; a negative value inserts ``-value - 1``, 256 removes the byte) and
+    resealed with a correct CRC: refused with a documented error, or teams that plan on the batch
+    with finite actions in [-1, 1] (a forged goal may still be refused at a decision, against
+    the world)."""
+    from snapshot_forgery import payload_of, reseal
+
+    batch = _lookahead_batch()
+    teams = _core.BatchTeams("lookahead", batch, {"rollouts": 1, "privileged": privileged})
+    _act_checked(teams, batch, steps)
+    genuine = teams.snapshot()
+    payload = bytearray(payload_of(genuine))
+    for position, value in edits:
+        at = len(payload) - 1 - position % min(window, len(payload))
+        if value == 256:
+            del payload[at]
+        elif value < 0:
+            payload.insert(at, (-value - 1) % 256)
+        else:
+            payload[at] = value % 256
+    # Where the state before the tail is untouched, the tail alone decides: accepted exactly
+    # when it is nothing or one flag per team (`_flag_count`).
+    state = payload_of(genuine)[: -(batch.num_envs + 1)] if privileged else payload_of(genuine)
+    tail = bytes(payload[len(state) :]) if payload.startswith(state) else None
+    sound = tail is not None and (not tail or _flag_count(tail) == batch.num_envs)
+    try:
+        restored = _core.BatchTeams.from_snapshot(reseal(genuine, bytes(payload)))
+    except u.SnapshotError:
+        if sound:
+            raise Violation(f"a sound tail {tail.hex()} was refused") from None
+        raise
+    if tail is not None and not sound:
+        raise Violation(f"the tail {tail.hex()} for {batch.num_envs} teams was accepted")
+    _act_checked(restored, batch, 3)
+    return "accepted"

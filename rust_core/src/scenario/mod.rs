@@ -48,6 +48,7 @@ pub use schema::{
     ShapeSpec, TargetSpec, UavSpec, WorkspaceSpec,
 };
 pub use start_region::{StartRegionSpec, START_ATTEMPTS, START_CLEARANCE};
+pub(crate) use strict::serialize_u64;
 pub use strict::{from_value, MAX_NESTING};
 pub(crate) use validate::{compile, Compiled};
 

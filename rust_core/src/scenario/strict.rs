@@ -39,12 +39,40 @@ pub fn from_value<T: DeserializeOwned + Serialize>(value: Value) -> Result<T> {
             message: err.into_inner().to_string(),
         }
     })?;
-    let written = Value::try_from(&parsed).map_err(|err| Error::Scenario {
-        path: "(top level)".into(),
-        message: format!("cannot be written back as TOML: {err}"),
+    let written = Value::try_from(&parsed).map_err(|err| match above_i64(&value, "") {
+        // A u64 beyond TOML's integers came in as its decimal string and fits its field, but
+        // the field cannot hold more than `i64::MAX` (only seeds and step counts, written by
+        // `serialize_u64`, can): every such field's valid range ends far below.
+        Some((path, text)) => Error::Scenario {
+            path,
+            message: format!("must be at most {}, got {text}", i64::MAX),
+        },
+        None => Error::Scenario {
+            path: "(top level)".into(),
+            message: format!("cannot be written back as TOML: {err}"),
+        },
     })?;
     check_keys_kept(&value, &written, "")?;
     Ok(parsed)
+}
+
+/// The path and text of the first decimal string in `value` that reads as a `u64` above
+/// `i64::MAX` (how the bindings pass such an integer).
+fn above_i64(value: &Value, path: &str) -> Option<(String, String)> {
+    match value {
+        Value::String(text) => text
+            .parse::<u64>()
+            .is_ok_and(|v| v > i64::MAX as u64)
+            .then(|| (path.to_string(), text.clone())),
+        Value::Table(table) => table
+            .iter()
+            .find_map(|(key, child)| above_i64(child, &join(path, key))),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, child)| above_i64(child, &format!("{path}[{i}]"))),
+        _ => None,
+    }
 }
 
 /// Every key of `input` must be in `written` (the deserialised value serialised again).
@@ -75,11 +103,16 @@ fn check_keys_kept(input: &Value, written: &Value, path: &str) -> Result<()> {
 }
 
 /// Serialises a `u64` as a TOML integer when it fits in `i64`, else as its decimal string (which
-/// [`from_value`] reads back): for `serialize_with` on seeds and step counts.
+/// [`from_value`] reads back), and as itself in a binary format: for `serialize_with` on seeds
+/// and step counts.
 pub fn serialize_u64<S: Serializer>(
     value: &u64,
     serializer: S,
 ) -> std::result::Result<S::Ok, S::Error> {
+    if !serializer.is_human_readable() {
+        // A binary format (a snapshot's postcard) holds every u64 as it is.
+        return serializer.serialize_u64(*value);
+    }
     match i64::try_from(*value) {
         Ok(v) => serializer.serialize_i64(v),
         Err(_) => serializer.serialize_str(&value.to_string()),

@@ -29,6 +29,7 @@ pub struct LookaheadParams {
     pub distance_budget: f64,
     /// Mixed into every rollout seed with the episode's seed and the decision's index: another
     /// value gives independent rollouts. Default 0; any value.
+    #[serde(serialize_with = "crate::scenario::serialize_u64")]
     pub seed: u64,
     /// Whether the rollouts run on plain copies of the real world instead of imagined ones: the
     /// true hidden classes, every object where it is (the undiscovered ones met and found in a
