@@ -14,6 +14,18 @@ pub struct BroadPhase {
     boxes: Vec<Aabb>,
 }
 
+/// `a.intersects(b)` (the closed boxes overlap on every axis; false when a coordinate is NaN),
+/// as six comparisons without early exits, so that a linear scan runs without branching per
+/// axis.
+fn boxes_overlap(a: &Aabb, b: &Aabb) -> bool {
+    (a.mins.x <= b.maxs.x)
+        & (a.mins.y <= b.maxs.y)
+        & (a.mins.z <= b.maxs.z)
+        & (a.maxs.x >= b.mins.x)
+        & (a.maxs.y >= b.mins.y)
+        & (a.maxs.z >= b.mins.z)
+}
+
 impl std::fmt::Debug for BroadPhase {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("BroadPhase")
@@ -23,8 +35,10 @@ impl std::fmt::Debug for BroadPhase {
 }
 
 impl BroadPhase {
-    /// Sets up to this size are scanned linearly instead of through a tree.
-    pub const LINEAR_LIMIT: usize = 16;
+    /// Sets up to this size are scanned linearly instead of through a tree. A scan of the
+    /// reference world's 20 fixed obstacles costs about half of a walk through their tree
+    /// (`cargo bench -p rust_core --bench hot_paths`, "broad phase").
+    pub const LINEAR_LIMIT: usize = 32;
 
     fn tree_for(boxes: &[Aabb]) -> Bvh {
         if boxes.len() <= Self::LINEAR_LIMIT {
@@ -71,7 +85,7 @@ impl BroadPhase {
     pub fn for_each_overlap(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
         if self.is_linear() {
             for (index, aabb) in self.boxes.iter().enumerate() {
-                if aabb.intersects(query) {
+                if boxes_overlap(aabb, query) {
                     visit(index);
                 }
             }
@@ -149,6 +163,45 @@ mod tests {
                 .aabb(i)
                 .cast_local_ray(&ray, max, true)));
         }
+    }
+
+    proptest::proptest! {
+        /// Scanned (up to `LINEAR_LIMIT` boxes) or walked through the tree (more), the overlaps
+        /// are exactly the boxes parry's `Aabb::intersects` says meet the query, in order.
+        #[test]
+        fn overlaps_are_parrys_intersections(
+            corners in proptest::collection::vec(
+                (proptest::array::uniform3(-10.0..10.0f64), proptest::array::uniform3(0.0..4.0f64)),
+                1..60,
+            ),
+            low in proptest::array::uniform3(-12.0..12.0f64),
+            size in proptest::array::uniform3(0.0..6.0f64),
+        ) {
+            let boxes: Vec<Aabb> = corners
+                .iter()
+                .map(|(c, s)| Aabb::new(Point3::from(*c), Point3::new(c[0] + s[0], c[1] + s[1], c[2] + s[2])))
+                .collect();
+            let query = Aabb::new(
+                Point3::from(low),
+                Point3::new(low[0] + size[0], low[1] + size[1], low[2] + size[2]),
+            );
+            let expected: Vec<usize> = (0..boxes.len()).filter(|&i| boxes[i].intersects(&query)).collect();
+            let mut hits = Vec::new();
+            BroadPhase::new(boxes.clone()).overlaps_sorted(&query, &mut hits);
+            proptest::prop_assert_eq!(&hits, &expected);
+            for b in &boxes {
+                proptest::prop_assert_eq!(boxes_overlap(b, &query), b.intersects(&query));
+            }
+        }
+    }
+
+    #[test]
+    fn a_nan_box_overlaps_nothing_as_in_parry() {
+        let query = unit_box_at(0.0);
+        let mut nan = unit_box_at(0.0);
+        nan.mins.y = f64::NAN;
+        assert_eq!(boxes_overlap(&nan, &query), nan.intersects(&query));
+        assert!(!boxes_overlap(&nan, &query));
     }
 
     #[test]
