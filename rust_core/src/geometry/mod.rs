@@ -25,6 +25,7 @@ pub use distance_gradient::{carried_distance, CarriedDistance};
 pub use line_of_sight::{segment_blocked, ObstacleSet};
 pub use pose::planar_pose;
 pub(crate) use pose::pose_at;
+pub(crate) use separation::DistancesFrom;
 pub use separation::{separation, separation_distance, Separation};
 pub use shape::Geometry;
 pub use workspace::Workspace;

@@ -1,6 +1,7 @@
 use parry3d_f64::na::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::{closest_points, ClosestPoints};
 
+use super::cone_distance::DownwardCone;
 use super::pose::is_yaw_only;
 use super::shape::Geometry;
 
@@ -149,24 +150,54 @@ pub fn separation_distance(
     other_body: &Isometry3<f64>,
     max_distance: f64,
 ) -> Option<f64> {
-    if let (Some(radius), Some(cone), true) = (
-        other.ball_radius(),
-        shape.downward_cone_dimensions(),
-        is_yaw_only(body),
-    ) {
-        let apex = Point3::from(body.translation.vector);
-        let gap = cone.distance(&apex, &other.center_at(other_body));
-        // As `ball_separation`: touching when inside or within the radius, far beyond the limit.
-        let distance = gap - radius;
-        return Some(if gap == 0.0 || distance <= 0.0 {
-            0.0
-        } else if distance > max_distance {
-            f64::INFINITY
-        } else {
-            distance
-        });
+    DistancesFrom::new(shape, body).to(other, other_body, max_distance)
+}
+
+/// [`separation_distance`] from one shape at one pose to many others (an observation's ρ to
+/// every target): what depends on the first shape alone (whether it is a downward cone on a
+/// body that only yaws, and the cone's apex) is found once. The same operations per pair, so
+/// the same values.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DistancesFrom<'a> {
+    shape: &'a Geometry,
+    body: &'a Isometry3<f64>,
+    /// The cone and its apex when the closed form applies to a ball.
+    cone: Option<(&'a DownwardCone, Point3<f64>)>,
+}
+
+impl<'a> DistancesFrom<'a> {
+    /// Distances from `shape` carried by a body at `body`.
+    pub(crate) fn new(shape: &'a Geometry, body: &'a Isometry3<f64>) -> Self {
+        let cone = shape
+            .downward_cone_dimensions()
+            .filter(|_| is_yaw_only(body))
+            .map(|cone| (cone, Point3::from(body.translation.vector)));
+        DistancesFrom { shape, body, cone }
     }
-    separation(shape, body, other, other_body, max_distance).map(|s| s.distance)
+
+    /// [`separation_distance`] to `other` at `other_body`.
+    #[inline]
+    pub(crate) fn to(
+        &self,
+        other: &Geometry,
+        other_body: &Isometry3<f64>,
+        max_distance: f64,
+    ) -> Option<f64> {
+        if let (Some(radius), Some((cone, apex))) = (other.ball_radius(), &self.cone) {
+            let gap = cone.distance(apex, &other.center_at(other_body));
+            // As `ball_separation`: touching when inside or within the radius, far beyond the
+            // limit.
+            let distance = gap - radius;
+            return Some(if gap == 0.0 || distance <= 0.0 {
+                0.0
+            } else if distance > max_distance {
+                f64::INFINITY
+            } else {
+                distance
+            });
+        }
+        separation(self.shape, self.body, other, other_body, max_distance).map(|s| s.distance)
+    }
 }
 
 #[cfg(test)]

@@ -178,6 +178,7 @@ fn write_one(
     } else {
         ranked.extend((0..scratch.targets.len()).map(|k| (0.0, k)));
     }
+    let target_distance = world.current_target_distances(uav)?;
     for (rank, &(_, k)) in ranked.iter().enumerate() {
         let target = &scratch.targets[k];
         let t = target.index;
@@ -187,11 +188,7 @@ fn write_one(
         for k in 0..3 {
             o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
         }
-        o[3] = clip(
-            world.current_target_distance(uav, t)? * norm.per_diagonal,
-            0.0,
-            1.0,
-        );
+        o[3] = clip(target_distance(t)? * norm.per_diagonal, 0.0, 1.0);
         o[4] = target.entropy;
         o[5] = clip(
             world.information_value(uav, t)? * norm.per_max_entropy,

@@ -3,7 +3,7 @@ use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::na::{Isometry3, Vector3};
 
 use super::state::{obstacle_groups, World};
-use crate::geometry::{separation, separation_distance, Geometry, Separation};
+use crate::geometry::{separation, separation_distance, DistancesFrom, Geometry, Separation};
 use crate::{Error, Result};
 
 fn no_distance_query() -> Error {
@@ -43,6 +43,27 @@ impl World {
     /// m (the same value, cheaper: see [`separation_distance`]).
     pub fn current_target_distance(&self, uav: usize, target: usize) -> Result<f64> {
         self.fov_target_query(uav, target, separation_distance)
+    }
+
+    /// [`current_target_distance`](Self::current_target_distance) of UAV `uav` as a function
+    /// of the target, with what depends on the UAV alone (its FOV placed where it is) found
+    /// once: an observation asks it for every target. The same values.
+    pub(crate) fn current_target_distances(
+        &self,
+        uav: usize,
+    ) -> Result<impl Fn(usize) -> Result<f64> + '_> {
+        self.check_uav(uav)?;
+        let fixed = &*self.fixed;
+        let from = DistancesFrom::new(&fixed.compiled.uav_fovs[uav], &self.uavs[uav].pose);
+        Ok(move |target| {
+            self.check_target(target)?;
+            from.to(
+                &fixed.compiled.target_shapes[target],
+                &fixed.target_poses[target],
+                f64::MAX,
+            )
+            .ok_or_else(no_distance_query)
+        })
     }
 
     /// `query(fov, pose, target shape, target pose, f64::MAX)` for UAV `uav`'s FOV where it is
