@@ -10,6 +10,8 @@ use crate::Result;
 pub struct ObservationScratch {
     hits: Vec<usize>,
     ranked: Vec<(f64, usize)>,
+    /// ρ of each ranked target, in rank order.
+    rho: Vec<f64>,
     obstacles: Vec<(usize, Separation)>,
     targets: Vec<KnownTarget>,
 }
@@ -178,8 +180,15 @@ fn write_one(
     } else {
         ranked.extend((0..scratch.targets.len()).map(|k| (0.0, k)));
     }
+    // The ρ first, in a loop of their own: each is a chain of square roots and a division, and
+    // independent chains overlap in the processor when nothing else sits between them.
     let target_distance = world.current_target_distances(uav)?;
-    for (rank, &(_, k)) in ranked.iter().enumerate() {
+    let rho = &mut scratch.rho;
+    rho.clear();
+    for &(_, k) in ranked.iter() {
+        rho.push(target_distance(scratch.targets[k].index)?);
+    }
+    for (rank, (&(_, k), &rho)) in ranked.iter().zip(rho.iter()).enumerate() {
         let target = &scratch.targets[k];
         let t = target.index;
         let slot = if slots < n { rank } else { t };
@@ -188,7 +197,7 @@ fn write_one(
         for k in 0..3 {
             o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
         }
-        o[3] = clip(target_distance(t)? * norm.per_diagonal, 0.0, 1.0);
+        o[3] = clip(rho * norm.per_diagonal, 0.0, 1.0);
         o[4] = target.entropy;
         o[5] = clip(
             world.information_value(uav, t)? * norm.per_max_entropy,
