@@ -188,6 +188,7 @@ fn write_one(
     for &(_, k) in ranked.iter() {
         rho.push(target_distance(scratch.targets[k].index)?);
     }
+    let own_view = world.own_target_view(uav)?;
     for (rank, (&(_, k), &rho)) in ranked.iter().zip(rho.iter()).enumerate() {
         let target = &scratch.targets[k];
         let t = target.index;
@@ -199,12 +200,9 @@ fn write_one(
         }
         o[3] = clip(rho * norm.per_diagonal, 0.0, 1.0);
         o[4] = target.entropy;
-        o[5] = clip(
-            world.information_value(uav, t)? * norm.per_max_entropy,
-            0.0,
-            1.0,
-        );
-        o[6] = f32::from(u8::from(world.measured_by(uav, t)?));
+        let (value, measured) = own_view(t);
+        o[5] = clip(value * norm.per_max_entropy, 0.0, 1.0);
+        o[6] = f32::from(u8::from(measured));
         o[7] = 1.0;
     }
     cursor += 8 * slots;

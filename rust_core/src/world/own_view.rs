@@ -60,6 +60,32 @@ impl World {
             .value(self.fixed.compiled.uav_sensor[uav], target)
     }
 
+    /// UAV `uav`'s [`information_value`](Self::information_value) and
+    /// [`measured_by`](Self::measured_by) as a function of the target (an index below
+    /// `num_targets`), with what depends on the UAV alone (whose knowledge it reads, its sensor,
+    /// its row of readings) looked up once: an observation asks for every target. The same
+    /// values as those two.
+    pub(crate) fn own_target_view(&self, uav: usize) -> Result<impl Fn(usize) -> (f64, bool) + '_> {
+        self.check_uav(uav)?;
+        let n = self.num_targets();
+        let (known, beliefs) = match self.knowledge.as_ref().and_then(|k| k.own[uav].as_deref()) {
+            Some(own) => (own.target_known.as_slice(), &own.beliefs),
+            None => (self.target_known.as_slice(), &self.beliefs),
+        };
+        // A UAV always knows of its own readings (`knows_measured` with viewer = uav).
+        let measured = &self.measured_by[uav * n..(uav + 1) * n];
+        let sensor = self.fixed.compiled.uav_sensor[uav];
+        let allow_again = self.scenario.allow_remeasurement;
+        Ok(move |target: usize| {
+            let value = if !known[target] || (!allow_again && measured[target]) {
+                0.0
+            } else {
+                beliefs.value(sensor, target)
+            };
+            (value, measured[target])
+        })
+    }
+
     /// UAV `uav`'s V for `target` on the team's knowledge (what a central station would say).
     pub(super) fn union_value(&self, uav: usize, target: usize) -> f64 {
         if !self.target_known[target] {
