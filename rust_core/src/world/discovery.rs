@@ -33,12 +33,6 @@ pub(crate) fn discover(
     }
 }
 
-/// Whether every flag is set. Asked per UAV and sub-step of a world whose every object is
-/// known, so written without an early exit (the compiler folds it over many flags at once).
-fn all_set(flags: &[bool]) -> bool {
-    flags.iter().fold(true, |all, &known| all & known)
-}
-
 impl World {
     /// Sub-step phase (4): discovery. Each live UAV discovers the objects within its detection
     /// range that it does not know of yet (in `central` mode: that the team does not know of).
@@ -70,7 +64,7 @@ impl World {
             Some(own) => (&own.target_known, &own.obstacle_known),
             None => (&self.target_known, &self.obstacle_known),
         };
-        !(all_set(targets) && all_set(obstacles))
+        targets.iter().chain(obstacles).any(|k| !k)
     }
 
     /// The objects UAV `uav` discovers where it is now: targets first, then the fixed and the
