@@ -142,3 +142,46 @@ impl World {
         Ok(self.beliefs_of(uav).total_entropy())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::policies::{ApfTeam, TeamPolicy};
+    use crate::scenario::{CommunicationMode, Scenario};
+    use crate::world::World;
+
+    /// `own_target_view` gives what `information_value` and `measured_by` give, for every UAV
+    /// and target, along APF episodes with one team belief and with each UAV's own knowledge
+    /// (where a teammate's measurement is not yet known and V differs between UAVs).
+    #[test]
+    fn the_view_is_information_value_and_measured_by() {
+        for mode in [CommunicationMode::Central, CommunicationMode::Local] {
+            let mut scenario = Scenario::builtin("paper_heterogeneous").unwrap();
+            scenario.communication.mode = mode;
+            let mut world = World::new(scenario).unwrap();
+            world.reset(5);
+            let r = world.num_uavs();
+            let mut team = ApfTeam::new(r, 1);
+            let mut actions = vec![[0.0; 4]; r];
+            let mut measured_seen = false;
+            for _ in 0..200 {
+                if world.is_done() {
+                    break;
+                }
+                team.act(&world, &mut actions).unwrap();
+                world.step(&actions).unwrap();
+                for uav in 0..r {
+                    let view = world.own_target_view(uav).unwrap();
+                    for t in 0..world.num_targets() {
+                        let expected = (
+                            world.information_value(uav, t).unwrap(),
+                            world.measured_by(uav, t).unwrap(),
+                        );
+                        assert_eq!(view(t), expected, "{mode:?}, uav {uav}, target {t}");
+                        measured_seen |= expected.1;
+                    }
+                }
+            }
+            assert!(measured_seen, "{mode:?}: the episodes measured something");
+        }
+    }
+}
