@@ -35,10 +35,12 @@ impl std::fmt::Debug for BroadPhase {
 }
 
 impl BroadPhase {
-    /// Sets up to this size are scanned linearly instead of through a tree. A scan of the
-    /// reference world's 20 fixed obstacles costs about half of a walk through their tree
-    /// (`cargo bench -p rust_core --bench hot_paths`, "broad phase").
-    pub const LINEAR_LIMIT: usize = 32;
+    /// Sets up to this size are scanned linearly instead of through a tree.
+    pub const LINEAR_LIMIT: usize = 16;
+
+    /// Sets up to this size are scanned by [`wide_overlaps_sorted`](Self::wide_overlaps_sorted)
+    /// even when they have a tree.
+    const WIDE_SCAN_LIMIT: usize = 32;
 
     fn tree_for(boxes: &[Aabb]) -> Bvh {
         if boxes.len() <= Self::LINEAR_LIMIT {
@@ -107,6 +109,24 @@ impl BroadPhase {
         out.sort_unstable();
     }
 
+    /// [`overlaps_sorted`](Self::overlaps_sorted) (the same indices in the same order) for a
+    /// query box that is large against the objects, such as a detection range: up to 32
+    /// objects are scanned, since such a box meets most of a small tree and a walk through it
+    /// costs about twice a scan (the reference world's 20 fixed obstacles, `cargo bench -p
+    /// rust_core --bench hot_paths`, "broad phase"). A small box, such as a UAV body's, is
+    /// cheaper through the tree.
+    pub(crate) fn wide_overlaps_sorted(&self, query: &Aabb, out: &mut Vec<usize>) {
+        if self.boxes.len() > Self::WIDE_SCAN_LIMIT || self.is_linear() {
+            return self.overlaps_sorted(query, out);
+        }
+        out.clear();
+        for (index, aabb) in self.boxes.iter().enumerate() {
+            if boxes_overlap(aabb, query) {
+                out.push(index);
+            }
+        }
+    }
+
     /// Whether any object's exact ray test `hit(index, max_toi)` (returning the time of impact)
     /// reports a hit before `max_toi` along `ray`: boxes the ray misses are skipped.
     pub fn any_ray_hit(
@@ -166,8 +186,9 @@ mod tests {
     }
 
     proptest::proptest! {
-        /// Scanned (up to `LINEAR_LIMIT` boxes) or walked through the tree (more), the overlaps
-        /// are exactly the boxes parry's `Aabb::intersects` says meet the query, in order.
+        /// Scanned (up to `LINEAR_LIMIT` boxes, or `WIDE_SCAN_LIMIT` for a wide query) or walked
+        /// through the tree (more), the overlaps are exactly the boxes parry's
+        /// `Aabb::intersects` says meet the query, in order.
         #[test]
         fn overlaps_are_parrys_intersections(
             corners in proptest::collection::vec(
@@ -187,7 +208,10 @@ mod tests {
             );
             let expected: Vec<usize> = (0..boxes.len()).filter(|&i| boxes[i].intersects(&query)).collect();
             let mut hits = Vec::new();
-            BroadPhase::new(boxes.clone()).overlaps_sorted(&query, &mut hits);
+            let phase = BroadPhase::new(boxes.clone());
+            phase.overlaps_sorted(&query, &mut hits);
+            proptest::prop_assert_eq!(&hits, &expected);
+            phase.wide_overlaps_sorted(&query, &mut hits);
             proptest::prop_assert_eq!(&hits, &expected);
             for b in &boxes {
                 proptest::prop_assert_eq!(boxes_overlap(b, &query), b.intersects(&query));

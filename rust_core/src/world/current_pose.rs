@@ -140,7 +140,7 @@ impl World {
         out.clear();
         let groups = obstacle_groups(&self.fixed, &self.moving_poses, &self.moving_phase);
         for (set, ids) in &groups {
-            set.broad_phase.overlaps_sorted(&aabb, hits);
+            set.broad_phase.wide_overlaps_sorted(&aabb, hits);
             for &local in hits.iter() {
                 let index = ids[local];
                 if !self.knows_obstacle(uav, index) {

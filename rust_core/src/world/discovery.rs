@@ -17,7 +17,7 @@ pub(crate) fn discover(
     mut found: impl FnMut(usize),
 ) {
     let reach = Aabb::new(at - Vector3::repeat(range), at + Vector3::repeat(range));
-    set.broad_phase.overlaps_sorted(&reach, scratch);
+    set.broad_phase.wide_overlaps_sorted(&reach, scratch);
     for &local in scratch.iter() {
         if known(local) {
             continue;
