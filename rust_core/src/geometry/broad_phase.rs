@@ -111,10 +111,9 @@ impl BroadPhase {
 
     /// [`overlaps_sorted`](Self::overlaps_sorted) (the same indices in the same order) for a
     /// query box that is large against the objects, such as a detection range: up to 32
-    /// objects are scanned, since such a box meets most of a small tree and a walk through it
-    /// costs about twice a scan (the reference world's 20 fixed obstacles, `cargo bench -p
-    /// rust_core --bench hot_paths`, "broad phase"). A small box, such as a UAV body's, is
-    /// cheaper through the tree.
+    /// objects are scanned, since such a box meets most of a small tree (the `hot_paths`
+    /// benchmark's "broad phase", 15 m queries over 20 boxes, takes 0.46× the walk's time with
+    /// the boxes scanned). A small box, such as a UAV body's, is cheaper through the tree.
     pub(crate) fn wide_overlaps_sorted(&self, query: &Aabb, out: &mut Vec<usize>) {
         if self.boxes.len() > Self::WIDE_SCAN_LIMIT || self.is_linear() {
             return self.overlaps_sorted(query, out);

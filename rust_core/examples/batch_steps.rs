@@ -1,0 +1,89 @@
+//! A fixed number of batch steps of the reference world (`benches/batch.rs`'s set-up: 4 UAVs,
+//! 10 targets, 20 fixed and 4 moving obstacles, auto-reset `same_step`, small seeded
+//! accelerations), for measures that do not depend on the machine's load: run it under
+//! `valgrind --tool=cachegrind` at two step counts and divide the difference of the counts by
+//! the difference of the world steps. It prints the sum of the last observations, which two
+//! engines with the same results print alike.
+//!
+//!     cargo build --release -p rust_core --example batch_steps
+//!     valgrind --tool=cachegrind --cache-sim=yes --branch-sim=yes \
+//!         target/release/examples/batch_steps kinematic 1 1 1000
+//!
+//! Arguments: `kinematic` or `full`, worlds, threads (0: every core), steps. The steps are run
+//! after a warm-up of a tenth of them.
+use std::process::ExitCode;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rust_core::batch::{AutoresetMode, BatchBuffers, BatchWorld};
+use rust_core::flight::DynamicsMode;
+use rust_core::scenario::{generate, GeneratorSpec};
+
+const USAGE: &str = "usage: batch_steps kinematic|full WORLDS THREADS STEPS";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let dynamics = match args.first().map(String::as_str) {
+        Some("kinematic") => DynamicsMode::Kinematic,
+        Some("full") => DynamicsMode::Full,
+        _ => return usage(),
+    };
+    let numbers: Option<Vec<usize>> = args[1..].iter().map(|a| a.parse().ok()).collect();
+    let Some(&[worlds, threads, steps]) = numbers.as_deref() else {
+        return usage();
+    };
+    match run(dynamics, worlds, threads, steps) {
+        Ok(sum) => {
+            println!(
+                "steps {steps} (+ {} warm-up), observation sum {sum}",
+                steps / 10
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("batch_steps: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn usage() -> ExitCode {
+    eprintln!("{USAGE}");
+    ExitCode::from(2)
+}
+
+fn run(dynamics: DynamicsMode, n: usize, threads: usize, steps: usize) -> rust_core::Result<f64> {
+    let mut scenario = generate(&GeneratorSpec::default())?;
+    for uav in &mut scenario.uavs {
+        uav.dynamics = dynamics;
+    }
+    if dynamics == DynamicsMode::Kinematic {
+        scenario.physics_dt = scenario.decision_period;
+    }
+    let mut batch = BatchWorld::new(scenario, n, 1, AutoresetMode::SameStep, threads)?;
+    let (r, size) = (batch.num_agents(), batch.observation_size());
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let actions: Vec<[f64; 4]> = (0..n * r)
+        .map(|_| [(); 4].map(|_| rng.random_range(-0.05..0.05)))
+        .collect();
+    let mut observations = vec![0.0; n * r * size];
+    let mut final_observations = vec![0.0; n * r * size];
+    let (mut rewards, mut terminated, mut active) =
+        (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
+    let (mut truncated, mut episode_over, mut reset) =
+        (vec![false; n], vec![false; n], vec![false; n]);
+    for _ in 0..steps / 10 + steps {
+        let out = BatchBuffers {
+            observations: &mut observations,
+            final_observations: &mut final_observations,
+            rewards: &mut rewards,
+            terminated: &mut terminated,
+            active: &mut active,
+            truncated: &mut truncated,
+            episode_over: &mut episode_over,
+            reset: &mut reset,
+        };
+        batch.step(&actions, out)?;
+    }
+    Ok(observations.iter().map(|&x| f64::from(x)).sum())
+}
