@@ -60,6 +60,32 @@ impl World {
             .value(self.fixed.compiled.uav_sensor[uav], target)
     }
 
+    /// UAV `uav`'s [`information_value`](Self::information_value) and
+    /// [`measured_by`](Self::measured_by) as a function of the target (an index below
+    /// `num_targets`), with what depends on the UAV alone (whose knowledge it reads, its sensor,
+    /// its row of readings) looked up once: an observation asks for every target. The same
+    /// values as those two.
+    pub(crate) fn own_target_view(&self, uav: usize) -> Result<impl Fn(usize) -> (f64, bool) + '_> {
+        self.check_uav(uav)?;
+        let n = self.num_targets();
+        let (known, beliefs) = match self.knowledge.as_ref().and_then(|k| k.own[uav].as_deref()) {
+            Some(own) => (own.target_known.as_slice(), &own.beliefs),
+            None => (self.target_known.as_slice(), &self.beliefs),
+        };
+        // A UAV always knows of its own readings (`knows_measured` with viewer = uav).
+        let measured = &self.measured_by[uav * n..(uav + 1) * n];
+        let sensor = self.fixed.compiled.uav_sensor[uav];
+        let allow_again = self.scenario.allow_remeasurement;
+        Ok(move |target: usize| {
+            let value = if !known[target] || (!allow_again && measured[target]) {
+                0.0
+            } else {
+                beliefs.value(sensor, target)
+            };
+            (value, measured[target])
+        })
+    }
+
     /// UAV `uav`'s V for `target` on the team's knowledge (what a central station would say).
     pub(super) fn union_value(&self, uav: usize, target: usize) -> f64 {
         if !self.target_known[target] {
@@ -114,5 +140,48 @@ impl World {
     pub fn uav_total_entropy(&self, uav: usize) -> Result<f64> {
         self.check_uav(uav)?;
         Ok(self.beliefs_of(uav).total_entropy())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::policies::{ApfTeam, TeamPolicy};
+    use crate::scenario::{CommunicationMode, Scenario};
+    use crate::world::World;
+
+    /// `own_target_view` gives what `information_value` and `measured_by` give, for every UAV
+    /// and target, along APF episodes with one team belief and with each UAV's own knowledge
+    /// (where a teammate's measurement is not yet known and V differs between UAVs).
+    #[test]
+    fn the_view_is_information_value_and_measured_by() {
+        for mode in [CommunicationMode::Central, CommunicationMode::Local] {
+            let mut scenario = Scenario::builtin("paper_heterogeneous").unwrap();
+            scenario.communication.mode = mode;
+            let mut world = World::new(scenario).unwrap();
+            world.reset(5);
+            let r = world.num_uavs();
+            let mut team = ApfTeam::new(r, 1);
+            let mut actions = vec![[0.0; 4]; r];
+            let mut measured_seen = false;
+            for _ in 0..200 {
+                if world.is_done() {
+                    break;
+                }
+                team.act(&world, &mut actions).unwrap();
+                world.step(&actions).unwrap();
+                for uav in 0..r {
+                    let view = world.own_target_view(uav).unwrap();
+                    for t in 0..world.num_targets() {
+                        let expected = (
+                            world.information_value(uav, t).unwrap(),
+                            world.measured_by(uav, t).unwrap(),
+                        );
+                        assert_eq!(view(t), expected, "{mode:?}, uav {uav}, target {t}");
+                        measured_seen |= expected.1;
+                    }
+                }
+            }
+            assert!(measured_seen, "{mode:?}: the episodes measured something");
+        }
     }
 }
