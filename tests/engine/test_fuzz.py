@@ -792,7 +792,7 @@ def test_lookahead_parameters(worker, field, value, steps):
 @FUZZ
 @example(True, 3, [(0, 0)], 4)  # a flag turned off: mixed flags, accepted
 @example(True, 3, [(2, 1), (0, 256)], 4)  # one flag for two teams: refused
-@example(False, 3, [(0, -2)], 4)  # a tail appended to a fair snapshot
+@example(False, 3, [(0, -2)], 4)  # a byte inserted before a fair snapshot's last one
 @given(
     st.booleans(),
     st.integers(0, 12),
