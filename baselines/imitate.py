@@ -9,10 +9,11 @@ underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``
 given on the command line override the file, both checked by ``ppo.py``'s schema before any work.
 
 Round 0 is behaviour cloning: the expert (``--expert``: ``informative_greedy`` by default,
-``lookahead``, the look-ahead planner over the informative greedy with its default parameters,
-whose distance budget is each training world's ``budget.distance`` (``--budget-distance`` when
-given), ``apf``, or ``privileged_routing``, which knows the whole world: an upper bound, not a fair
-teacher) flies every world of the training distribution for ``--steps-per-round`` batch steps and its actions
+``lookahead``, the look-ahead planner over the informative greedy with its default parameters, or
+``lookahead[field=value,...]`` with some of them changed as the leaderboard names them
+(``lookahead[horizon=0]``: rollouts to the end of the budget), the look-ahead's distance budget
+being each training world's ``budget.distance`` (``--budget-distance`` when given); ``apf``; or
+``privileged_routing``, which knows the whole world: an upper bound, not a fair teacher) flies every world of the training distribution for ``--steps-per-round`` batch steps and its actions
 are recorded beside the observations. Each later round is a DAgger round: every UAV follows the
 current network, except that at each step it takes the expert's action with probability
 ``--beta ** round``, and the expert labels every state visited. The expert is the batched
@@ -80,6 +81,8 @@ from stable_baselines3 import PPO
 from baselines import ppo
 from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 from uav_info_env import policies
+from uav_info_env.benchmark.errors import PolicyError
+from uav_info_env.benchmark.policy import LOOKAHEAD, lookahead_params
 from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
@@ -91,6 +94,43 @@ EXPERTS = {
     "privileged_routing": (policies.BatchPrivilegedRoutingPolicy, policies.PrivilegedRoutingPolicy),
     "lookahead": (policies.BatchLookaheadPolicy, policies.LookaheadPolicy),
 }
+
+
+class Expert:
+    """An expert's name (`EXPERTS`), or ``lookahead[field=value,...]``: the look-ahead with some
+    `LookaheadParams` fields changed, as the leaderboard names it (``lookahead[horizon=0]``)."""
+
+    __name__ = "expert"
+
+    def __call__(self, text: str) -> str:
+        return self.check(text)
+
+    def check(self, value: Any) -> str:
+        if not isinstance(value, str):
+            raise argparse.ArgumentTypeError(f"expected an expert's name, got {value!r}")
+        if value in EXPERTS:
+            return value
+        if value.startswith(LOOKAHEAD + "["):
+            try:
+                lookahead_params(value)
+            except PolicyError as error:
+                raise argparse.ArgumentTypeError(str(error).removeprefix("policy: ")) from None
+            return value
+        raise argparse.ArgumentTypeError(
+            f"expected one of {sorted(EXPERTS)} or lookahead[field=value,...], got {value!r}"
+        )
+
+
+def expert_factory(expert: str, batched: bool) -> Any:
+    """The checked ``expert``'s policy class (``batched``: its batched form), its parameters bound."""
+    base = LOOKAHEAD if expert.startswith(LOOKAHEAD + "[") else expert
+    factory = EXPERTS[base][0 if batched else 1]
+    if base != expert:
+        params = lookahead_params(expert)
+        return lambda env: factory(env, params=params)
+    return factory
+
+
 CSV_FIELDS = [
     "round", "samples", "round_samples", "train_loss", "validation_loss", "wall_s",
     "entropy_removed_bits", "expert_entropy_removed_bits",
@@ -106,7 +146,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--seed", type=Int(0, MAX_SEED), default=0, help="run seed (worlds, mixing, minibatch order, initial weights)"
     )
-    parser.add_argument("--expert", choices=sorted(EXPERTS), default="informative_greedy", help="the planner imitated")
+    parser.add_argument(
+        "--expert",
+        type=Expert(),
+        default="informative_greedy",
+        help=f"the planner imitated: one of {sorted(EXPERTS)}, or lookahead[field=value,...] (e.g. lookahead[horizon=0])",
+    )
     parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
     parser.add_argument(
         "--entity-hidden", type=Int(1, ppo.MAX_HIDDEN), default=64, help="entity encoder width per part"
@@ -341,7 +386,7 @@ def evaluate(args: argparse.Namespace, model: PPO) -> tuple[float, float]:
     # In the env it trains in (the expert acts in any action head).
     scenario = ppo.env_options(args).apply(args.scenario)
     learned = ppo.evaluate(scenario, lambda env: PPOPolicy(env, model), seeds, limit)
-    expert = ppo.evaluate(scenario, EXPERTS[args.expert][1], seeds, limit)
+    expert = ppo.evaluate(scenario, expert_factory(args.expert, batched=False), seeds, limit)
     return statistics.fmean(learned), statistics.fmean(expert)
 
 
@@ -350,7 +395,7 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(args.torch_threads)
     built = ppo_args(args)
     env = ppo.training_env(built)
-    experts = [EXPERTS[args.expert][0](part.env) for part in sub_env_parts(env)]
+    experts = [expert_factory(args.expert, batched=True)(part.env) for part in sub_env_parts(env)]
     dataset = args.out / "dataset.npz"
     csv_path = args.out / "imitate.csv"
 

@@ -56,11 +56,15 @@ CLUTTER = dict(
 )  # fmt: skip
 
 
-def test_the_lookahead_expert_labels_with_the_single_world_lookahead(tmp_path: Path) -> None:
-    """``--expert lookahead``: world 0 of the batch, seeded s, flown by its labels, is the single
-    env reset with s flown by the single-world look-ahead reset with s (default parameters, the
-    distance budget the scenario's, here the training budget), and those labels are not the
-    informative greedy's."""
+@pytest.mark.parametrize(
+    "expert, params", [("lookahead", {}), ("lookahead[horizon=0,candidates=3]", {"horizon": 0, "candidates": 3})]
+)
+def test_the_lookahead_expert_labels_with_the_single_world_lookahead(tmp_path: Path, expert: str, params: dict) -> None:
+    """``--expert lookahead`` (or ``lookahead[...]``): world 0 of the batch, seeded s, flown by its
+    labels, is the single env reset with s flown by the single-world look-ahead of the same
+    parameters reset with s (the distance budget the scenario's, here the training budget), and
+    those labels are neither the informative greedy's nor, with parameters, the default
+    look-ahead's."""
     from uav_info_env.train.checkpoint_env import EnvOptions
 
     imitate = load_baseline("imitate")
@@ -68,26 +72,32 @@ def test_the_lookahead_expert_labels_with_the_single_world_lookahead(tmp_path: P
     path = tmp_path / "clutter.toml"
     path.write_text(scenario.to_toml())
     out = tmp_path / "bc"
-    imitate.main(["--scenario", str(path), "--expert", "lookahead", "--budget-distance", "100", "--num-worlds", "2",
+    imitate.main(["--scenario", str(path), "--expert", expert, "--budget-distance", "100", "--num-worlds", "2",
                   "--rounds", "1", "--seed", "0", "--out", str(out), *TINY])  # fmt: skip
     y = np.load(out / "dataset.npz")["train_y"]
     labels = {}
-    for name, expert_class in (("lookahead", uie.LookaheadPolicy), ("greedy", uie.InformativeGreedyPolicy)):
+    for name, make_expert in (
+        ("chosen", lambda env: uie.LookaheadPolicy(env, params=params)),
+        ("default", uie.LookaheadPolicy),
+        ("greedy", uie.InformativeGreedyPolicy),
+    ):
         env = uie.parallel_env(scenario, max_steps=60)
         observations, _ = env.reset(seed=0)
-        expert = expert_class(env)
-        expert.reset(seed=0)
+        policy = make_expert(env)
+        policy.reset(seed=0)
         steps = []
         for _ in range(12):
-            actions = expert(observations)
+            actions = policy(observations)
             steps.append(np.stack([actions[a] for a in env.possible_agents]))
             observations, *_ = env.step(actions)
         labels[name] = np.stack(steps)
-    r = labels["lookahead"].shape[1]
+    r = labels["chosen"].shape[1]
     assert y.shape[0] == 12 * 2 * r  # nobody crashes in 12 steps: every row is live
     world_0 = np.stack([y[step * 2 * r : step * 2 * r + r] for step in range(12)])
-    np.testing.assert_allclose(world_0, labels["lookahead"], rtol=0, atol=1e-6)
-    assert not np.allclose(labels["lookahead"][0], labels["greedy"][0], atol=1e-3)
+    np.testing.assert_allclose(world_0, labels["chosen"], rtol=0, atol=1e-6)
+    assert not np.allclose(labels["chosen"], labels["greedy"], atol=1e-3)
+    if params:
+        assert not np.allclose(labels["chosen"], labels["default"], atol=1e-3)
 
 
 def tiny_config(tmp_path: Path) -> Path:

@@ -90,6 +90,10 @@ def test_ppo_refuses_a_bad_command_line_value(tmp_path: Path, capsys, argv: list
         (["--beta", "1.5"], ["--beta"]),
         (["--validation-fraction", "nan"], ["--validation-fraction"]),
         (["--scenario", "missing.toml"], ["--scenario"]),
+        (["--expert", "human"], ["--expert", "human"]),
+        (["--expert", "lookahead[horizon=-1]"], ["--expert", "horizon=-1"]),
+        (["--expert", "lookahead[depth=3]"], ["--expert", "depth"]),
+        (["--expert", "lookahead[rollouts=100000000]"], ["--expert", "rollouts"]),
     ],
 )
 def test_imitate_refuses_a_bad_command_line_value(tmp_path: Path, capsys, argv: list[str], names: list[str]) -> None:
@@ -102,6 +106,8 @@ def test_imitate_refuses_a_bad_command_line_value(tmp_path: Path, capsys, argv: 
     [
         ("log_std = nan", ["log_std"]),
         ('expert = "human"', ["expert"]),
+        ('expert = "lookahead[candidates=true]"', ["expert", "candidates"]),
+        ("expert = 3", ["expert"]),
         ("rounds = 0", ["rounds"]),
         ("beta = true", ["beta"]),
     ],

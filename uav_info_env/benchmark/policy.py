@@ -46,6 +46,7 @@ __all__ = [
     "NOT_FAIR",
     "PolicyError",
     "apf_planner",
+    "lookahead_params",
     "lookahead_policy",
     "python_policy",
     "reference_policy",
@@ -288,11 +289,11 @@ def reference_policy(text: str, name: str | None = None) -> BoardPolicy:
     )
 
 
-def lookahead_policy(text: str = LOOKAHEAD, name: str | None = None) -> BoardPolicy:
-    """The look-ahead planner: ``lookahead`` with its default parameters, a named setting of
+def lookahead_params(text: str = LOOKAHEAD) -> dict[str, Any]:
+    """The `LookaheadParams` fields ``text`` changes: none for ``lookahead``, a named setting of
     `LOOKAHEAD_SETTINGS` (``lookahead_privileged``), or ``lookahead[rollouts=8,candidates=4]``
-    with some `LookaheadParams` integer or boolean (``privileged=true``) fields changed; it plans
-    against each entry's distance budget. Raises `PolicyError` on a malformed text."""
+    with some integer or boolean (``privileged=true``) fields changed, checked by the engine.
+    Raises `PolicyError` naming the text and the field at fault."""
     params: dict[str, Any] = dict(LOOKAHEAD_SETTINGS.get(text, {}))
     if text != LOOKAHEAD and text not in LOOKAHEAD_SETTINGS:
         if not (text.startswith(LOOKAHEAD + "[") and text.endswith("]")):
@@ -307,6 +308,13 @@ def lookahead_policy(text: str = LOOKAHEAD, name: str | None = None) -> BoardPol
             _core.GridBaselineTeam(LOOKAHEAD, 1, 0, params)
         except _core.ParameterError as error:
             raise PolicyError(f"policy: {text!r}: {error}") from None
+    return params
+
+
+def lookahead_policy(text: str = LOOKAHEAD, name: str | None = None) -> BoardPolicy:
+    """The look-ahead planner of `lookahead_params` ``text``; it plans against each entry's
+    distance budget. Raises `PolicyError` on a malformed text."""
+    params = lookahead_params(text)
 
     def make_budgeted_actor(envs: list[Any], distance_budget: float) -> Actor:
         chosen = dict(params, distance_budget=distance_budget)
