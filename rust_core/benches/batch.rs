@@ -9,7 +9,7 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rust_core::batch::{AutoresetMode, BatchBuffers, BatchWorld};
+use rust_core::batch::{AutoresetMode, BatchOutputs, BatchWorld};
 use rust_core::flight::DynamicsMode;
 use rust_core::scenario::{generate, GeneratorSpec, Scenario};
 
@@ -35,32 +35,18 @@ fn bench_batch(c: &mut Criterion) {
         for n in sizes {
             let mut batch = BatchWorld::new(scenario(dynamics), n, 1, AutoresetMode::SameStep, 0)
                 .expect("batch");
-            let (r, size) = (batch.num_agents(), batch.observation_size());
+            let r = batch.num_agents();
             let mut rng = ChaCha8Rng::seed_from_u64(2);
             let actions: Vec<[f64; 4]> = (0..n * r)
                 .map(|_| [(); 4].map(|_| rng.random_range(-0.05..0.05)))
                 .collect();
-            let mut observations = vec![0.0; n * r * size];
-            let mut final_observations = vec![0.0; n * r * size];
-            let mut rewards = vec![0.0; n * r];
-            let mut terminated = vec![false; n * r];
-            let mut active = vec![false; n * r];
-            let (mut truncated, mut episode_over, mut reset) =
-                (vec![false; n], vec![false; n], vec![false; n]);
+            let mut outputs = BatchOutputs::for_batch(&batch);
             group.throughput(Throughput::Elements((n * r) as u64));
             group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
                 b.iter(|| {
-                    let out = BatchBuffers {
-                        observations: &mut observations,
-                        final_observations: &mut final_observations,
-                        rewards: &mut rewards,
-                        terminated: &mut terminated,
-                        active: &mut active,
-                        truncated: &mut truncated,
-                        episode_over: &mut episode_over,
-                        reset: &mut reset,
-                    };
-                    batch.step(black_box(&actions), out).expect("valid actions");
+                    batch
+                        .step(black_box(&actions), outputs.buffers())
+                        .expect("valid actions");
                 })
             });
         }

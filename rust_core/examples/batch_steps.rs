@@ -15,7 +15,7 @@ use std::process::ExitCode;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rust_core::batch::{AutoresetMode, BatchBuffers, BatchWorld};
+use rust_core::batch::{AutoresetMode, BatchOutputs, BatchWorld};
 use rust_core::flight::DynamicsMode;
 use rust_core::scenario::{generate, GeneratorSpec};
 
@@ -61,29 +61,14 @@ fn run(dynamics: DynamicsMode, n: usize, threads: usize, steps: usize) -> rust_c
         scenario.physics_dt = scenario.decision_period;
     }
     let mut batch = BatchWorld::new(scenario, n, 1, AutoresetMode::SameStep, threads)?;
-    let (r, size) = (batch.num_agents(), batch.observation_size());
+    let r = batch.num_agents();
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let actions: Vec<[f64; 4]> = (0..n * r)
         .map(|_| [(); 4].map(|_| rng.random_range(-0.05..0.05)))
         .collect();
-    let mut observations = vec![0.0; n * r * size];
-    let mut final_observations = vec![0.0; n * r * size];
-    let (mut rewards, mut terminated, mut active) =
-        (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
-    let (mut truncated, mut episode_over, mut reset) =
-        (vec![false; n], vec![false; n], vec![false; n]);
+    let mut outputs = BatchOutputs::for_batch(&batch);
     for _ in 0..steps / 10 + steps {
-        let out = BatchBuffers {
-            observations: &mut observations,
-            final_observations: &mut final_observations,
-            rewards: &mut rewards,
-            terminated: &mut terminated,
-            active: &mut active,
-            truncated: &mut truncated,
-            episode_over: &mut episode_over,
-            reset: &mut reset,
-        };
-        batch.step(&actions, out)?;
+        batch.step(&actions, outputs.buffers())?;
     }
-    Ok(observations.iter().map(|&x| f64::from(x)).sum())
+    Ok(outputs.observations.iter().map(|&x| f64::from(x)).sum())
 }

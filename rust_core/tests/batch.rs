@@ -44,46 +44,6 @@ fn actions(n: usize, r: usize, step: u64) -> Vec<[f64; 4]> {
         .collect()
 }
 
-/// Owned outputs of a batch of `n` worlds.
-struct Outputs {
-    observations: Vec<f32>,
-    final_observations: Vec<f32>,
-    rewards: Vec<f64>,
-    terminated: Vec<bool>,
-    active: Vec<bool>,
-    truncated: Vec<bool>,
-    episode_over: Vec<bool>,
-    reset: Vec<bool>,
-}
-
-impl Outputs {
-    fn new(n: usize, r: usize, size: usize) -> Self {
-        Outputs {
-            observations: vec![0.0; n * r * size],
-            final_observations: vec![0.0; n * r * size],
-            rewards: vec![0.0; n * r],
-            terminated: vec![false; n * r],
-            active: vec![false; n * r],
-            truncated: vec![false; n],
-            episode_over: vec![false; n],
-            reset: vec![false; n],
-        }
-    }
-
-    fn buffers(&mut self) -> BatchBuffers<'_> {
-        BatchBuffers {
-            observations: &mut self.observations,
-            final_observations: &mut self.final_observations,
-            rewards: &mut self.rewards,
-            terminated: &mut self.terminated,
-            active: &mut self.active,
-            truncated: &mut self.truncated,
-            episode_over: &mut self.episode_over,
-            reset: &mut self.reset,
-        }
-    }
-}
-
 /// What one single world reports for one agent-step, by the same rules the batch documents,
 /// recomputed from the World API alone.
 struct Reference {
@@ -195,7 +155,13 @@ impl Reference {
     }
 }
 
-fn batch_report(out: &Outputs, i: usize, r: usize, size: usize, mode: AutoresetMode) -> Report {
+fn batch_report(
+    out: &BatchOutputs,
+    i: usize,
+    r: usize,
+    size: usize,
+    mode: AutoresetMode,
+) -> Report {
     let rows = i * r * size..(i + 1) * r * size;
     let agents = i * r..(i + 1) * r;
     let has_final = mode == AutoresetMode::SameStep && out.reset[i];
@@ -216,7 +182,7 @@ fn assert_batch_matches_single_worlds(dynamics: DynamicsMode, mode: AutoresetMod
     let (seed, steps) = (77, 20);
     let mut batch = BatchWorld::new(scenario.clone(), n, 0, mode, 2).expect("batch");
     let (r, size) = (batch.num_agents(), batch.observation_size());
-    let mut out = Outputs::new(n, r, size);
+    let mut out = BatchOutputs::for_batch(&batch);
     batch.reset(seed, &mut out.observations).expect("reset");
     let mut references: Vec<Reference> = (0..n)
         .map(|i| Reference::new(&scenario, seed, i as u64))
@@ -283,8 +249,8 @@ fn run(n: usize, threads: usize, steps: u64) -> (Vec<f32>, Vec<f64>, Vec<bool>) 
     let mut batch =
         BatchWorld::new(scenario, n, 5, AutoresetMode::SameStep, threads).expect("batch");
     assert_eq!(batch.threads(), threads);
-    let (r, size) = (batch.num_agents(), batch.observation_size());
-    let mut out = Outputs::new(n, r, size);
+    let r = batch.num_agents();
+    let mut out = BatchOutputs::for_batch(&batch);
     let (mut observations, mut rewards, mut flags) = (Vec::new(), Vec::new(), Vec::new());
     for step in 0..steps {
         batch
@@ -311,8 +277,8 @@ fn a_world_does_not_depend_on_the_batch_size() {
     let mut small = BatchWorld::new(scenario.clone(), 2, 9, mode, 1).expect("batch");
     let mut large = BatchWorld::new(scenario, 7, 9, mode, 2).expect("batch");
     let (r, size) = (small.num_agents(), small.observation_size());
-    let mut small_out = Outputs::new(2, r, size);
-    let mut large_out = Outputs::new(7, r, size);
+    let mut small_out = BatchOutputs::for_batch(&small);
+    let mut large_out = BatchOutputs::for_batch(&large);
     for step in 0..12 {
         // World 1 gets the same actions in both batches; the others differ.
         let large_actions = actions(7, r, step);
@@ -342,8 +308,8 @@ fn a_nan_action_is_rejected_naming_world_and_agent_and_nothing_moves() {
         1,
     )
     .expect("batch");
-    let (r, size) = (batch.num_agents(), batch.observation_size());
-    let mut out = Outputs::new(4, r, size);
+    let r = batch.num_agents();
+    let mut out = BatchOutputs::for_batch(&batch);
     let mut bad = actions(4, r, 0);
     bad[3 * r + 1][2] = f64::NAN;
     let err = batch.step(&bad, out.buffers()).expect_err("nan rejected");
@@ -378,8 +344,8 @@ fn the_focus_agent_crashing_ends_its_world_episode() {
     batch
         .set_episode_ends_with(Some(0))
         .expect("agent 0 exists");
-    let (r, size) = (batch.num_agents(), batch.observation_size());
-    let mut out = Outputs::new(4, r, size);
+    let r = batch.num_agents();
+    let mut out = BatchOutputs::for_batch(&batch);
     let mut crashes = 0;
     for step in 0..16 {
         batch
@@ -397,12 +363,15 @@ fn the_focus_agent_crashing_ends_its_world_episode() {
 }
 
 /// A batch of `n` worlds of [`scenario`] at `substeps` physics sub-steps per decision step, reset.
-fn batch_with_substeps(dynamics: DynamicsMode, n: usize, substeps: usize) -> (BatchWorld, Outputs) {
+fn batch_with_substeps(
+    dynamics: DynamicsMode,
+    n: usize,
+    substeps: usize,
+) -> (BatchWorld, BatchOutputs) {
     let mut s = scenario(dynamics);
     s.physics_dt = s.decision_period / substeps as f64;
     let mut batch = BatchWorld::new(s, n, 11, AutoresetMode::NextStep, 2).expect("batch");
-    let (r, size) = (batch.num_agents(), batch.observation_size());
-    let mut out = Outputs::new(n, r, size);
+    let mut out = BatchOutputs::for_batch(&batch);
     batch.reset(11, &mut out.observations).expect("reset");
     (batch, out)
 }

@@ -31,10 +31,10 @@ fn play(mode: AutoresetMode) -> Vec<Flags> {
             .is_done(),
         "the world is over at its reset"
     );
-    let size = batch.observation_size();
-    let (mut obs, mut fin) = (vec![0.0; 2 * size], vec![0.0; 2 * size]);
-    let (mut rewards, mut term, mut active) = (vec![1.0; 2], vec![false; 2], vec![false; 2]);
-    let (mut trunc, mut over, mut reset) = (vec![true; 2], vec![false; 2], vec![false; 2]);
+    let mut out = BatchOutputs::for_batch(&batch);
+    // Stale values a step must overwrite.
+    out.rewards.fill(1.0);
+    out.truncated.fill(true);
     let start = batch
         .world(0)
         .expect("the test's inputs are valid")
@@ -46,18 +46,8 @@ fn play(mode: AutoresetMode) -> Vec<Flags> {
     for _ in 0..4 {
         let snapshot = batch.snapshot().expect("the test's inputs are valid");
         BatchWorld::from_snapshot(&snapshot, 1).expect("the state before the step restores");
-        let out = BatchBuffers {
-            observations: &mut obs,
-            final_observations: &mut fin,
-            rewards: &mut rewards,
-            terminated: &mut term,
-            active: &mut active,
-            truncated: &mut trunc,
-            episode_over: &mut over,
-            reset: &mut reset,
-        };
         batch
-            .step(&actions, out)
+            .step(&actions, out.buffers())
             .expect("the test's inputs are valid");
         let world = batch.world(0).expect("the test's inputs are valid");
         assert_eq!(world.steps(), 0, "the world never moves");
@@ -65,8 +55,13 @@ fn play(mode: AutoresetMode) -> Vec<Flags> {
             world.configuration(0).expect("the test's inputs are valid"),
             start
         );
-        assert_eq!(trunc, [false, false]);
-        steps.push((rewards.clone(), term.clone(), over.clone(), reset.clone()));
+        assert_eq!(out.truncated, [false, false]);
+        steps.push((
+            out.rewards.clone(),
+            out.terminated.clone(),
+            out.episode_over.clone(),
+            out.reset.clone(),
+        ));
     }
     steps
 }

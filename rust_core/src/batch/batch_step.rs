@@ -55,40 +55,27 @@ impl BatchWorld {
     /// that step:
     ///
     /// ```
-    /// use rust_core::batch::{AutoresetMode, BatchBuffers, BatchWorld};
+    /// use rust_core::batch::{AutoresetMode, BatchOutputs, BatchWorld};
     /// use rust_core::scenario::Scenario;
     /// use rust_core::world::step_rewards;
     ///
     /// let scenario = Scenario::builtin("paper_heterogeneous")?;
     /// let mut batch = BatchWorld::new(scenario, 2, 7, AutoresetMode::NextStep, 1)?;
-    /// let (n, r, size) = (batch.num_envs(), batch.num_agents(), batch.observation_size());
-    /// let mut observations = vec![0.0; n * r * size];
-    /// batch.reset(7, &mut observations)?;
+    /// let mut out = BatchOutputs::for_batch(&batch);
+    /// batch.reset(7, &mut out.observations)?;
     /// let mut alone = batch.world(1)?.clone();
-    /// let mut final_observations = vec![0.0; n * r * size];
-    /// let (mut rewards, mut terminated, mut active) = (vec![0.0; n * r], vec![false; n * r], vec![false; n * r]);
-    /// let (mut truncated, mut episode_over, mut reset) = (vec![false; n], vec![false; n], vec![false; n]);
+    /// let r = batch.num_agents();
     /// // World-major: world 0's two UAVs, then world 1's.
     /// let actions = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.5, 0.5, 0.0, 0.2]];
-    /// let out = BatchBuffers {
-    ///     observations: &mut observations,
-    ///     final_observations: &mut final_observations,
-    ///     rewards: &mut rewards,
-    ///     terminated: &mut terminated,
-    ///     active: &mut active,
-    ///     truncated: &mut truncated,
-    ///     episode_over: &mut episode_over,
-    ///     reset: &mut reset,
-    /// };
-    /// batch.step(&actions, out)?;
+    /// batch.step(&actions, out.buffers())?;
     /// let outcome = alone.step(&actions[r..])?;
     /// for uav in 0..r {
     ///     assert_eq!(batch.world(1)?.uav_state(uav)?, alone.uav_state(uav)?);
     /// }
     /// let mut expected = vec![0.0; r];
     /// step_rewards(&alone.scenario().reward, &outcome, &mut expected);
-    /// assert_eq!(&rewards[r..], &expected[..]);
-    /// assert!(active.iter().all(|&a| a) && !episode_over.contains(&true));
+    /// assert_eq!(&out.rewards[r..], &expected[..]);
+    /// assert!(out.active.iter().all(|&a| a) && !out.episode_over.contains(&true));
     /// assert_eq!((batch.world(0)?.steps(), batch.world(1)?.steps()), (1, 1));
     /// # Ok::<(), rust_core::Error>(())
     /// ```

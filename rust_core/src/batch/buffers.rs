@@ -1,3 +1,4 @@
+use super::BatchWorld;
 use crate::{Error, Result};
 
 /// The caller-owned outputs of one batched step, flat and C-ordered (world-major, then agent).
@@ -55,5 +56,60 @@ impl BatchBuffers<'_> {
         check_len("truncated", self.truncated.len(), n)?;
         check_len("episode_over", self.episode_over.len(), n)?;
         check_len("reset", self.reset.len(), n)
+    }
+}
+
+/// Owned outputs of one batched step, sized for a batch: what a Rust caller (a test, a bench)
+/// allocates once and lends to every [`BatchWorld::step`] through [`buffers`](Self::buffers).
+/// The fields are those of [`BatchBuffers`], zeroed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchOutputs {
+    /// See [`BatchBuffers::observations`].
+    pub observations: Vec<f32>,
+    /// See [`BatchBuffers::final_observations`].
+    pub final_observations: Vec<f32>,
+    /// See [`BatchBuffers::rewards`].
+    pub rewards: Vec<f64>,
+    /// See [`BatchBuffers::terminated`].
+    pub terminated: Vec<bool>,
+    /// See [`BatchBuffers::active`].
+    pub active: Vec<bool>,
+    /// See [`BatchBuffers::truncated`].
+    pub truncated: Vec<bool>,
+    /// See [`BatchBuffers::episode_over`].
+    pub episode_over: Vec<bool>,
+    /// See [`BatchBuffers::reset`].
+    pub reset: Vec<bool>,
+}
+
+impl BatchOutputs {
+    /// Outputs for `batch`'s worlds, agents and observation size.
+    pub fn for_batch(batch: &BatchWorld) -> Self {
+        let (n, r) = (batch.num_envs(), batch.num_agents());
+        let size = n * r * batch.observation_size();
+        BatchOutputs {
+            observations: vec![0.0; size],
+            final_observations: vec![0.0; size],
+            rewards: vec![0.0; n * r],
+            terminated: vec![false; n * r],
+            active: vec![false; n * r],
+            truncated: vec![false; n],
+            episode_over: vec![false; n],
+            reset: vec![false; n],
+        }
+    }
+
+    /// The outputs lent to one step.
+    pub fn buffers(&mut self) -> BatchBuffers<'_> {
+        BatchBuffers {
+            observations: &mut self.observations,
+            final_observations: &mut self.final_observations,
+            rewards: &mut self.rewards,
+            terminated: &mut self.terminated,
+            active: &mut self.active,
+            truncated: &mut self.truncated,
+            episode_over: &mut self.episode_over,
+            reset: &mut self.reset,
+        }
     }
 }

@@ -17,7 +17,7 @@ mod vector_world;
 
 pub use autoreset::AutoresetMode;
 pub use batch_teams::{apf_seed, BatchTeams};
-pub use buffers::BatchBuffers;
+pub use buffers::{BatchBuffers, BatchOutputs};
 pub use episode_seed::episode_seed;
 pub use process_pool::{MAX_THREADS, POLL_INTERVAL};
 pub use vector_world::{BatchWorld, MAX_BATCH_VALUES, MAX_BATCH_WORLDS, STEP_WORK_BEFORE_POLLING};

@@ -218,7 +218,7 @@ impl BatchWorld {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::batch::BatchBuffers;
+    use crate::batch::BatchOutputs;
     use crate::scenario::Scenario;
 
     /// A batch of 3 `paper_single` worlds stepped `steps` times (episodes of 2 steps).
@@ -226,49 +226,12 @@ mod tests {
         let mut scenario = Scenario::builtin("paper_single").unwrap();
         scenario.max_steps = 2;
         let mut batch = BatchWorld::new(scenario, 3, 1, AutoresetMode::NextStep, 1).unwrap();
-        let mut buffers = Buffers::of(&batch);
+        let mut buffers = BatchOutputs::for_batch(&batch);
         for _ in 0..steps {
             let actions = vec![[0.1; 4]; 3 * batch.num_agents()];
-            batch.step(&actions, buffers.out()).unwrap();
+            batch.step(&actions, buffers.buffers()).unwrap();
         }
         batch
-    }
-
-    /// Owned output buffers for one of `batch`'s steps.
-    struct Buffers {
-        floats: [Vec<f32>; 2],
-        rewards: Vec<f64>,
-        per_agent: [Vec<bool>; 2],
-        per_world: [Vec<bool>; 3],
-    }
-
-    impl Buffers {
-        fn of(batch: &BatchWorld) -> Buffers {
-            let (n, r) = (batch.num_envs(), batch.num_agents());
-            let size = n * r * batch.observation_size();
-            Buffers {
-                floats: [vec![0.0; size], vec![0.0; size]],
-                rewards: vec![0.0; n * r],
-                per_agent: [vec![false; n * r], vec![false; n * r]],
-                per_world: [vec![false; n], vec![false; n], vec![false; n]],
-            }
-        }
-
-        fn out(&mut self) -> BatchBuffers<'_> {
-            let [o, f] = &mut self.floats;
-            let [t, a] = &mut self.per_agent;
-            let [tr, e, rs] = &mut self.per_world;
-            BatchBuffers {
-                observations: o,
-                final_observations: f,
-                rewards: &mut self.rewards,
-                terminated: t,
-                active: a,
-                truncated: tr,
-                episode_over: e,
-                reset: rs,
-            }
-        }
     }
 
     fn forged(batch: &BatchWorld, tamper: impl FnOnce(&mut BatchSnapshot)) -> Vec<u8> {
@@ -334,10 +297,10 @@ mod tests {
         }
         let mut batch = BatchWorld::new(scenario, worlds, 1, AutoresetMode::NextStep, 1).unwrap();
         let before = batch.snapshot().unwrap();
-        let mut buffers = Buffers::of(&batch);
+        let mut buffers = BatchOutputs::for_batch(&batch);
         let actions = vec![[0.01, 0.01, 0.0, 0.0]; worlds * batch.num_agents()];
         let mut polls = 0;
-        let result = batch.step_interruptible(&actions, buffers.out(), &mut || {
+        let result = batch.step_interruptible(&actions, buffers.buffers(), &mut || {
             polls += 1;
             true
         });
