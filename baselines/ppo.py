@@ -14,7 +14,10 @@ observation, tied to its slot counts), ``entity`` (the permutation-invariant ent
 centralised critic that also sees ``state()``).
 ``parts = [{scenario = "...", num_worlds = 8}, {generate = {...}, num_worlds = 8}]`` trains on
 several scenarios at once (``uav_info_env.train.sb3_mixture.MixtureVecEnv``); without it, on
-``--scenario`` with ``--num-envs`` worlds.
+``--scenario`` with ``--num-envs`` worlds. A generated part with ``layout = "per_world"`` gives
+each of its worlds its own map: world j's generator seed is ``episode_seed(generate.seed, j)``
+(world 0 keeps ``generate.seed``), as a suite entry's ``layout = "per_seed"`` draws a map per
+seed (default ``"fixed"``: one map for the part's worlds).
 
 The env options ``--action-kind`` (a command kind, or ``tracked_velocity``: the action is a
 desired velocity tracked by the planners' loop), ``--budget-distance`` (m per UAV, 0: none),
@@ -456,7 +459,7 @@ def check_training(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
     for i, part in enumerate(args.parts or []):
         if "generate" in part:
             try:
-                scenarios.append((f"parts[{i}].generate", uie.generate_scenario(**part["generate"])))
+                scenarios += [(f"parts[{i}].generate", scenario) for scenario, _ in part_scenarios(part)]
             except (uie.UavInfoError, ValueError, TypeError, OverflowError) as error:
                 parser.error(f"{args.config}: parts[{i}].generate: {error}")
         else:
@@ -545,6 +548,18 @@ def reward_overrides(args: argparse.Namespace) -> dict[str, Any]:
     return overrides
 
 
+def part_scenarios(part: dict[str, Any]) -> list[tuple[Any, int]]:
+    """A checked part's (scenario, worlds) sub-parts: itself, or with ``layout = "per_world"``
+    one world per map, world j's map generated at ``episode_seed(generate.seed, j)``."""
+    if "scenario" in part:
+        return [(part["scenario"], int(part["num_worlds"]))]
+    spec = part["generate"]
+    if part.get("layout", "fixed") == "fixed":
+        return [(uie.generate_scenario(**spec), int(part["num_worlds"]))]
+    seed = spec.get("seed", 0)
+    return [(uie.generate_scenario(**dict(spec, seed=uie.episode_seed(seed, j))), 1) for j in range(part["num_worlds"])]
+
+
 def training_env(args: argparse.Namespace) -> UavSb3VecEnv | MixtureVecEnv:
     """The training env: ``--scenario``, or the parts, each scenario with the env options set."""
     critic_state = args.policy == "ctde"
@@ -558,8 +573,7 @@ def training_env(args: argparse.Namespace) -> UavSb3VecEnv | MixtureVecEnv:
     for i, part in enumerate(args.parts):
         if ("scenario" in part) == ("generate" in part) or "num_worlds" not in part:
             raise uie.ScenarioError(f"parts[{i}]: give num_worlds and exactly one of 'scenario' or 'generate'")
-        scenario = uie.generate_scenario(**part["generate"]) if "generate" in part else part["scenario"]
-        parts.append((options.apply(scenario), int(part["num_worlds"])))
+        parts += [(options.apply(scenario), worlds) for scenario, worlds in part_scenarios(part)]
     return MixtureVecEnv(
         parts, seed=args.seed, threads=args.threads, critic_state=critic_state, **reward_overrides(args)
     )

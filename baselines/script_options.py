@@ -166,7 +166,8 @@ def parse_with_config(
     return args
 
 
-PART_KEYS = ("scenario", "generate", "num_worlds")
+PART_KEYS = ("scenario", "generate", "num_worlds", "layout")
+PART_LAYOUTS = ("fixed", "per_world")
 PART_WORLDS = Int(1, MAX_WORLDS)
 
 
@@ -195,6 +196,10 @@ def check_parts(parts: Any) -> list[dict[str, Any]] | None:
             )
         if ("scenario" in part) == ("generate" in part):
             raise ValueError(f"parts[{i}]: give exactly one of 'scenario' or 'generate'")
+        if part.get("layout", "fixed") not in PART_LAYOUTS:
+            raise ValueError(f"parts[{i}].layout: expected one of {list(PART_LAYOUTS)}, got {part['layout']!r:.80}")
+        if part.get("layout") == "per_world" and "generate" not in part:
+            raise ValueError(f"parts[{i}].layout: \"per_world\" needs a 'generate' table (a map per world)")
         if "num_worlds" not in part:
             raise ValueError(f"parts[{i}].num_worlds: missing (the part's worlds per batch step)")
         try:

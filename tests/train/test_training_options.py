@@ -7,10 +7,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import tomllib
 
 pytest.importorskip("stable_baselines3")
 
 from baseline_scripts import load_baseline  # noqa: E402
+
+import uav_info_env as uie  # noqa: E402
 
 SUITE_V2 = Path(__file__).resolve().parents[2] / "uav_info_env" / "benchmark" / "suites" / "v2.toml"
 
@@ -41,6 +44,11 @@ def refused(capsys, run, *names: str) -> str:
         ('parts = [{scenario = "paper_single", num_worlds = 0}]', ["parts[0].num_worlds"]),
         ('parts = [{scenario = "missing.toml", num_worlds = 2}]', ["parts[0].scenario", "missing.toml"]),
         ("parts = [{generate = {num_uavs = 0}, num_worlds = 2}]", ["parts[0].generate", "num_uavs"]),
+        ('parts = [{generate = {num_uavs = 2}, num_worlds = 2, layout = "random"}]', ["parts[0].layout", "random"]),
+        (
+            'parts = [{scenario = "paper_single", num_worlds = 2, layout = "per_world"}]',
+            ["parts[0].layout", "generate"],
+        ),
         ("seed = 1.5", ["seed"]),
         ('total_timesteps = "100"', ["total_timesteps"]),
         ("gamma = 0.0", ["gamma"]),
@@ -178,3 +186,29 @@ def test_comm_sweep_refuses_a_bad_command_line_value(tmp_path: Path, capsys, arg
         lambda: sweep.main([*argv, "--max-steps", "2", "--seeds-per-entry", "1", "--out", str(tmp_path / "o")]),
         *names,
     )
+
+
+def test_a_per_world_part_gives_each_world_its_own_map() -> None:
+    """``layout = "per_world"``: one one-world sub-env per world, world j on the map generated at
+    ``episode_seed(seed, j)`` (world 0 on the part's own map), no two alike; a fixed part keeps
+    the one map for its worlds."""
+    ppo = load_baseline("ppo")
+    args = ppo.parse_args(["--scenario", "paper_single"])
+    spec = {"num_uavs": 2, "num_targets": 6, "num_static_obstacles": 8, "seed": 9101}
+    args.parts = [
+        {"generate": spec, "num_worlds": 3, "layout": "per_world"},
+        {"generate": spec, "num_worlds": 2},
+    ]
+    env = ppo.training_env(args)
+    assert env.num_envs == 5 * 2
+    assert [part.num_worlds for part in env.parts] == [1, 1, 1, 2]
+
+    def layout(scenario) -> tuple:
+        table = tomllib.loads(scenario.to_toml())
+        return repr((table["uavs"], table["targets"], table["obstacles"]))
+
+    maps = [layout(part.env.scenario) for part in env.parts]
+    assert len(set(maps[:3])) == 3
+    for j in range(3):
+        assert maps[j] == layout(uie.generate_scenario(**dict(spec, seed=uie.episode_seed(9101, j))))
+    assert maps[3] == maps[0] == layout(uie.generate_scenario(**spec))
