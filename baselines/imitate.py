@@ -8,12 +8,14 @@ A run is its config file (``baselines/configs/imitate_*.toml``: any option below
 underscores, plus ``parts``, the training distribution as for ``ppo.py``) and ``--seed``; flags
 given on the command line override the file, both checked by ``ppo.py``'s schema before any work.
 
-Round 0 is behaviour cloning: the expert (``--expert``: ``informative_greedy`` by default,
-``lookahead``, the look-ahead planner over the informative greedy with its default parameters, or
+Round 0 is behaviour cloning: the expert (``--expert``: ``informative_greedy`` by default;
+``lookahead``, the look-ahead planner over the informative greedy with its default parameters,
 ``lookahead[field=value,...]`` with some of them changed as the leaderboard names them
-(``lookahead[horizon=0]``: rollouts to the end of the budget), the look-ahead's distance budget
-being each training world's ``budget.distance`` (``--budget-distance`` when given); ``apf``; or
-``privileged_routing``, which knows the whole world: an upper bound, not a fair teacher) flies every world of the training distribution for ``--steps-per-round`` batch steps and its actions
+(``lookahead[horizon=0]``: rollouts to the end of the budget) or ``lookahead_privileged``, the
+look-ahead's distance budget being each training world's ``budget.distance``
+(``--budget-distance`` when given); ``apf``; or ``privileged_routing``; the two privileged ones
+know the hidden classes or the whole world: upper references, not fair teachers) flies every
+world of the training distribution for ``--steps-per-round`` batch steps and its actions
 are recorded beside the observations. Each later round is a DAgger round: every UAV follows the
 current network, except that at each step it takes the expert's action with probability
 ``--beta ** round``, and the expert labels every state visited. The expert is the batched
@@ -82,7 +84,7 @@ from baselines import ppo
 from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 from uav_info_env import policies
 from uav_info_env.benchmark.errors import PolicyError
-from uav_info_env.benchmark.policy import LOOKAHEAD, lookahead_params
+from uav_info_env.benchmark.policy import LOOKAHEAD, LOOKAHEAD_SETTINGS, lookahead_params
 from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
@@ -97,8 +99,10 @@ EXPERTS = {
 
 
 class Expert:
-    """An expert's name (`EXPERTS`), or ``lookahead[field=value,...]``: the look-ahead with some
-    `LookaheadParams` fields changed, as the leaderboard names it (``lookahead[horizon=0]``)."""
+    """An expert's name (`EXPERTS`), or the look-ahead as the leaderboard names it:
+    ``lookahead[field=value,...]`` with some `LookaheadParams` fields changed
+    (``lookahead[horizon=0]``) or a named setting (``lookahead_privileged``, given the hidden
+    classes: an upper reference, not a fair teacher)."""
 
     __name__ = "expert"
 
@@ -110,7 +114,7 @@ class Expert:
             raise argparse.ArgumentTypeError(f"expected an expert's name, got {value!r}")
         if value in EXPERTS:
             return value
-        if value.startswith(LOOKAHEAD + "["):
+        if value in LOOKAHEAD_SETTINGS or value.startswith(LOOKAHEAD + "["):
             try:
                 lookahead_params(value)
             except PolicyError as error:
@@ -123,7 +127,7 @@ class Expert:
 
 def expert_factory(expert: str, batched: bool) -> Any:
     """The checked ``expert``'s policy class (``batched``: its batched form), its parameters bound."""
-    base = LOOKAHEAD if expert.startswith(LOOKAHEAD + "[") else expert
+    base = LOOKAHEAD if expert in LOOKAHEAD_SETTINGS or expert.startswith(LOOKAHEAD + "[") else expert
     factory = EXPERTS[base][0 if batched else 1]
     if base != expert:
         params = lookahead_params(expert)

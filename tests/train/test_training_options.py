@@ -99,6 +99,7 @@ def test_ppo_refuses_a_bad_command_line_value(tmp_path: Path, capsys, argv: list
         (["--validation-fraction", "nan"], ["--validation-fraction"]),
         (["--scenario", "missing.toml"], ["--scenario"]),
         (["--expert", "human"], ["--expert", "human"]),
+        (["--expert", "lookahead_oracle"], ["--expert", "lookahead_oracle"]),
         (["--expert", "lookahead[horizon=-1]"], ["--expert", "horizon=-1"]),
         (["--expert", "lookahead[depth=3]"], ["--expert", "depth"]),
         (["--expert", "lookahead[rollouts=100000000]"], ["--expert", "rollouts"]),
