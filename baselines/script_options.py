@@ -168,6 +168,8 @@ def parse_with_config(
 
 PART_KEYS = ("scenario", "generate", "num_worlds", "layout")
 PART_LAYOUTS = ("fixed", "per_world")
+# A per-world part is a batch per world, each with its own map and fixed costs (about 1 MiB).
+MAX_PER_WORLD_MAPS = 256
 PART_WORLDS = Int(1, MAX_WORLDS)
 
 
@@ -203,9 +205,10 @@ def check_parts(parts: Any) -> list[dict[str, Any]] | None:
         if "num_worlds" not in part:
             raise ValueError(f"parts[{i}].num_worlds: missing (the part's worlds per batch step)")
         try:
-            PART_WORLDS.check(part["num_worlds"])
+            (Int(1, MAX_PER_WORLD_MAPS) if part.get("layout") == "per_world" else PART_WORLDS).check(part["num_worlds"])
         except argparse.ArgumentTypeError as error:
-            raise ValueError(f"parts[{i}].num_worlds: {error}") from None
+            per_world = " (a map per world)" if part.get("layout") == "per_world" else ""
+            raise ValueError(f"parts[{i}].num_worlds{per_world}: {error}") from None
     return parts
 
 

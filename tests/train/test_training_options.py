@@ -46,6 +46,10 @@ def refused(capsys, run, *names: str) -> str:
         ("parts = [{generate = {num_uavs = 0}, num_worlds = 2}]", ["parts[0].generate", "num_uavs"]),
         ('parts = [{generate = {num_uavs = 2}, num_worlds = 2, layout = "random"}]', ["parts[0].layout", "random"]),
         (
+            'parts = [{generate = {num_uavs = 2}, num_worlds = 257, layout = "per_world"}]',
+            ["parts[0].num_worlds", "map per world", "256"],
+        ),
+        (
             'parts = [{scenario = "paper_single", num_worlds = 2, layout = "per_world"}]',
             ["parts[0].layout", "generate"],
         ),
