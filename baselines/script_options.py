@@ -168,9 +168,9 @@ def parse_with_config(
 
 PART_KEYS = ("scenario", "generate", "num_worlds", "layout")
 PART_LAYOUTS = ("fixed", "per_world")
-# A per-world part is a batch per world, each with its own map and fixed costs (about 1 MiB).
-MAX_PER_WORLD_MAPS = 256
 PART_WORLDS = Int(1, MAX_WORLDS)
+# A per-world part is a batch per world, each with its own map and fixed costs (about 1 MiB).
+PER_WORLD_MAPS = Int(1, 256)
 
 
 def check_parts(parts: Any) -> list[dict[str, Any]] | None:
@@ -200,15 +200,15 @@ def check_parts(parts: Any) -> list[dict[str, Any]] | None:
             raise ValueError(f"parts[{i}]: give exactly one of 'scenario' or 'generate'")
         if part.get("layout", "fixed") not in PART_LAYOUTS:
             raise ValueError(f"parts[{i}].layout: expected one of {list(PART_LAYOUTS)}, got {part['layout']!r:.80}")
-        if part.get("layout") == "per_world" and "generate" not in part:
+        per_world = part.get("layout") == "per_world"
+        if per_world and "generate" not in part:
             raise ValueError(f"parts[{i}].layout: \"per_world\" needs a 'generate' table (a map per world)")
         if "num_worlds" not in part:
             raise ValueError(f"parts[{i}].num_worlds: missing (the part's worlds per batch step)")
         try:
-            (Int(1, MAX_PER_WORLD_MAPS) if part.get("layout") == "per_world" else PART_WORLDS).check(part["num_worlds"])
+            (PER_WORLD_MAPS if per_world else PART_WORLDS).check(part["num_worlds"])
         except argparse.ArgumentTypeError as error:
-            per_world = " (a map per world)" if part.get("layout") == "per_world" else ""
-            raise ValueError(f"parts[{i}].num_worlds{per_world}: {error}") from None
+            raise ValueError(f"parts[{i}].num_worlds{' (a map per world)' if per_world else ''}: {error}") from None
     return parts
 
 
