@@ -84,7 +84,7 @@ from baselines import ppo
 from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 from uav_info_env import policies
 from uav_info_env.benchmark.errors import PolicyError
-from uav_info_env.benchmark.policy import LOOKAHEAD, LOOKAHEAD_SETTINGS, lookahead_params
+from uav_info_env.benchmark.policy import LOOKAHEAD, lookahead_params, names_lookahead
 from uav_info_env.cli import HelpFormatter, progress, say
 from uav_info_env.train.sb3 import PPOPolicy, live_rows
 
@@ -114,7 +114,7 @@ class Expert:
             raise argparse.ArgumentTypeError(f"expected an expert's name, got {value!r}")
         if value in EXPERTS:
             return value
-        if value in LOOKAHEAD_SETTINGS or value.startswith(LOOKAHEAD + "["):
+        if names_lookahead(value):
             try:
                 lookahead_params(value)
             except PolicyError as error:
@@ -127,7 +127,7 @@ class Expert:
 
 def expert_factory(expert: str, batched: bool) -> Any:
     """The checked ``expert``'s policy class (``batched``: its batched form), its parameters bound."""
-    base = LOOKAHEAD if expert in LOOKAHEAD_SETTINGS or expert.startswith(LOOKAHEAD + "[") else expert
+    base = LOOKAHEAD if names_lookahead(expert) else expert
     factory = EXPERTS[base][0 if batched else 1]
     if base != expert:
         params = lookahead_params(expert)

@@ -47,6 +47,7 @@ __all__ = [
     "PolicyError",
     "apf_planner",
     "lookahead_params",
+    "names_lookahead",
     "lookahead_policy",
     "python_policy",
     "reference_policy",
@@ -287,6 +288,11 @@ def reference_policy(text: str, name: str | None = None) -> BoardPolicy:
         planner=apf_planner(text) or {},
         spec=text,
     )
+
+
+def names_lookahead(text: str) -> bool:
+    """Whether ``text`` names the look-ahead planner (`lookahead_params` reads it)."""
+    return text == LOOKAHEAD or text in LOOKAHEAD_SETTINGS or text.startswith(LOOKAHEAD + "[")
 
 
 def lookahead_params(text: str = LOOKAHEAD) -> dict[str, Any]:

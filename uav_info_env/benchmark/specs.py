@@ -12,10 +12,9 @@ from . import adapters
 from .errors import PolicyError
 from .policy import (
     BUILTIN_POLICIES,
-    LOOKAHEAD,
-    LOOKAHEAD_SETTINGS,
     BoardPolicy,
     lookahead_policy,
+    names_lookahead,
     python_policy,
     reference_policy,
 )
@@ -36,7 +35,7 @@ def open_policy(spec: Any, name: str | None = None) -> BoardPolicy:
     it: open only checkpoints you trust. Raises `PolicyError` naming the spec."""
     if isinstance(spec, (str, os.PathLike)):
         text = os.fspath(spec)
-        if text == LOOKAHEAD or text in LOOKAHEAD_SETTINGS or text.startswith(LOOKAHEAD + "["):
+        if names_lookahead(text):
             return lookahead_policy(text, name)
         if text in BUILTIN_POLICIES:
             return reference_policy(text, name)
