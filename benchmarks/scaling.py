@@ -2,14 +2,21 @@
 
     .venv/bin/python benchmarks/scaling.py [--seconds 2] [--envs 1,4,16,64,256,1024,4096]
                                            [--uavs 1,2,4,8,16,32,64] [--uav-envs 64]
+                                           [--pair 64,1024] [--rounds 12] [--pair-steps 100]
 
-Two tables, both models (kinematic: eq. (2), one sub-step per 0.1 s decision; full: eq. (1) +
+Three tables, both models (kinematic: eq. (2), one sub-step per 0.1 s decision; full: eq. (1) +
 controller at 200 Hz, 20 sub-steps):
 
 - **batch size**: the reference generated world (4 UAVs, 10 targets, 20 fixed + 4 moving
   obstacles, as in ``speed.py``) in batches of 1 to 4,096 worlds on every core;
 - **team size**: ``--uav-envs`` worlds of ``generate_scenario(num_uavs=k)`` (the same 10 targets
-  and obstacles in the same 100 m workspace) for k = 1 to 64 UAVs.
+  and obstacles in the same 100 m workspace) for k = 1 to 64 UAVs;
+- **small against large batch, interleaved**: the two ``--pair`` batches of the reference world
+  are built side by side and stepped in alternate blocks of equal agent-steps (``--pair-steps``
+  steps of the large batch, as many agent-steps of the small one), ``--rounds`` times. Each round
+  gives one ratio large / small, measured seconds apart, so a change of the machine's load
+  between the rows of the first table does not pass for an effect of the batch size; the table
+  gives each batch's median and the median ratio with its range.
 
 Each row: agent-steps/s (UAV decision steps per wall-second, auto-resets included) and the
 memory a world takes: the growth of a fresh process's resident memory when the batch is built and
@@ -25,6 +32,7 @@ import os
 import platform
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -94,15 +102,39 @@ def memory_per_world(scenario, num_envs: int) -> float:
     return int(out.stdout.strip().splitlines()[-1]) / num_envs
 
 
-def throughput(scenario, num_envs: int, seconds: float) -> float:
-    """Agent-steps per wall-second of a batch of `num_envs` worlds of `scenario`."""
+def reset_batch(scenario, num_envs: int):
+    """A reset batch of `num_envs` worlds of `scenario` and its actions: small seeded
+    accelerations, fixed for the run."""
     from uav_info_env import _core
 
     batch = _core.BatchWorld(scenario, num_envs, seed=0)
     batch.reset(0)
-    actions = np.random.default_rng(0).uniform(-0.05, 0.05, (num_envs, batch.num_agents, 4))
+    return batch, np.random.default_rng(0).uniform(-0.05, 0.05, (num_envs, batch.num_agents, 4))
+
+
+def throughput(scenario, num_envs: int, seconds: float) -> float:
+    """Agent-steps per wall-second of a batch of `num_envs` worlds of `scenario`."""
+    batch, actions = reset_batch(scenario, num_envs)
     steps, elapsed = timed(lambda: batch.step(actions), seconds)
     return num_envs * batch.num_agents * steps / elapsed
+
+
+def interleaved(scenario, sizes: tuple[int, int], rounds: int, large_steps: int) -> tuple[float, float, list[float]]:
+    """Median agent-steps/s of a small and a large batch of `scenario` stepped in alternate
+    blocks of equal agent-steps, and the ratio large / small of each round."""
+    small, large = sizes
+    batches = [reset_batch(scenario, n) for n in sizes]
+    steps = (large_steps * large // small, large_steps)
+    agents = batches[0][0].num_agents
+    rates: tuple[list[float], list[float]] = ([], [])
+    for _ in range(rounds):
+        for (batch, actions), n, count, out in zip(batches, sizes, steps, rates):
+            start = time.perf_counter()
+            for _ in range(count):
+                batch.step(actions)
+            out.append(n * agents * count / (time.perf_counter() - start))
+    ratios = [b / a for a, b in zip(*rates)]
+    return float(np.median(rates[0])), float(np.median(rates[1])), ratios
 
 
 def main() -> None:
@@ -121,8 +153,21 @@ def main() -> None:
     parser.add_argument(
         "--uav-envs", type=Int(1, MAX_WORLDS), default=64, help="worlds per batch in the team-size table"
     )
+    parser.add_argument(
+        "--pair", type=Counts(1, MAX_WORLDS), default="64,1024",
+        help="the small and the large batch of the interleaved table (two comma-separated sizes, small first)",
+    )  # fmt: skip
+    parser.add_argument("--rounds", type=Int(1, 1000), default=12, help="rounds of the interleaved table")
+    parser.add_argument(
+        "--pair-steps",
+        type=Int(1, 100_000),
+        default=100,
+        help="steps of the large batch per round of the interleaved table",
+    )
     args = parser.parse_args()
     envs, uavs = args.envs, args.uavs
+    if len(args.pair) != 2 or args.pair[0] >= args.pair[1]:
+        parser.error(f"--pair: expected two sizes, the smaller first, got {args.pair}")
 
     load = os.getloadavg()[0]
     print(
@@ -146,6 +191,14 @@ def main() -> None:
         full = throughput(team_scenario("full", k), args.uav_envs, args.seconds)
         memory = memory_per_world(team_scenario("full", k), args.uav_envs)
         print(f"| {k} | {fmt(kinematic)} | {fmt(full)} | {memory / 1024:,.0f} KiB |", flush=True)
+    small, large = args.pair
+    print(f"\n{small:,} against {large:,} worlds, interleaved ({args.rounds} rounds, reference world):\n")
+    print(f"| model | {small:,} worlds | {large:,} worlds | {large:,} / {small:,} per round: median (range) |")
+    print("| --- | ---: | ---: | ---: |")
+    for dynamics in ("kinematic", "full"):
+        low, high, ratios = interleaved(reference_scenario(dynamics), args.pair, args.rounds, args.pair_steps)
+        spread = f"{np.median(ratios):.2f} ({min(ratios):.2f}–{max(ratios):.2f})"
+        print(f"| {dynamics} | {fmt(low)} | {fmt(high)} | {spread} |", flush=True)
     print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
 
 

@@ -17,6 +17,9 @@ CASES = [
     ("scaling.py", ["--uavs", "65"], "--uavs: must be <= 64"),
     ("scaling.py", ["--seconds", "nan"], "--seconds: must be finite"),
     ("scaling.py", ["--uav-envs", "-1"], "--uav-envs: must be >= 1"),
+    ("scaling.py", ["--pair", "64"], "--pair: expected two sizes, the smaller first"),
+    ("scaling.py", ["--pair", "1024,64"], "--pair: expected two sizes, the smaller first"),
+    ("scaling.py", ["--rounds", "0"], "--rounds: must be >= 1"),
     ("profile_step.py", ["--seconds", "-1"], "--seconds: must be > 0"),
     ("profile_step.py", ["--case", "batch kinematic/3"], "--case: invalid choice"),
 ]
