@@ -1,0 +1,47 @@
+"""Every committed training config parses and passes its script's checks: a config that names an
+option the script no longer has, or a value out of range, fails here instead of an hour into a
+reproduction."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+import tomllib
+
+from baselines import imitate, ppo
+
+CONFIGS = Path(__file__).resolve().parents[2] / "baselines" / "configs"
+SCRIPTS = {"baselines.imitate": imitate, "baselines.ppo": ppo}
+
+
+def script_of(config: Path) -> str | None:
+    """The script a config's header runs (``python -m baselines.X``), or None."""
+    found = re.search(r"python -m (baselines\.\w+)", config.read_text())
+    return found.group(1) if found else None
+
+
+TRAINING = sorted(c for c in CONFIGS.glob("*.toml") if script_of(c) in SCRIPTS)
+
+
+def test_the_training_configs_are_found():
+    assert len(TRAINING) >= 10, [c.name for c in TRAINING]
+
+
+@pytest.mark.parametrize("config", TRAINING, ids=[c.stem for c in TRAINING])
+def test_a_committed_config_parses_and_is_applied(config, tmp_path):
+    args = SCRIPTS[script_of(config)].parse_args(["--config", str(config), "--out", str(tmp_path / "out")])
+    options = {k: v for k, v in tomllib.loads(config.read_text()).items() if k not in ("parts", "out")}
+    assert options
+    for name, value in options.items():
+        read = getattr(args, name)
+        assert read == (pytest.approx(value) if isinstance(value, float) else value) or str(read) == str(value), name
+
+
+def test_a_config_with_an_unknown_option_is_refused(tmp_path, capsys):
+    config = tmp_path / "bad.toml"
+    config.write_text((CONFIGS / "imitate_entity.toml").read_text().replace("policy =", "polcy =", 1))
+    with pytest.raises(SystemExit) as exit_:
+        imitate.parse_args(["--config", str(config), "--out", str(tmp_path / "out")])
+    assert exit_.value.code == 2 and "polcy" in capsys.readouterr().err
