@@ -7,22 +7,14 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rust_core::batch::{AutoresetMode, BatchOutputs, BatchWorld};
 use rust_core::flight::DynamicsMode;
-use rust_core::scenario::{generate, GeneratorSpec, Scenario};
 
-fn scenario(dynamics: DynamicsMode) -> Scenario {
-    let mut scenario = generate(&GeneratorSpec::default()).expect("the generator places all");
-    for uav in &mut scenario.uavs {
-        uav.dynamics = dynamics;
-    }
-    if dynamics == DynamicsMode::Kinematic {
-        scenario.physics_dt = scenario.decision_period;
-    }
-    scenario
-}
+#[path = "support/reference.rs"]
+mod reference;
+use reference::{reference_scenario, small_accelerations};
 
 fn bench_batch(c: &mut Criterion) {
     for (label, dynamics, sizes) in [
@@ -33,13 +25,11 @@ fn bench_batch(c: &mut Criterion) {
         group.measurement_time(Duration::from_secs(4));
         group.sample_size(10);
         for n in sizes {
-            let mut batch = BatchWorld::new(scenario(dynamics), n, 1, AutoresetMode::SameStep, 0)
-                .expect("batch");
+            let scenario = reference_scenario(dynamics).expect("the generator places all");
+            let mut batch =
+                BatchWorld::new(scenario, n, 1, AutoresetMode::SameStep, 0).expect("batch");
             let r = batch.num_agents();
-            let mut rng = ChaCha8Rng::seed_from_u64(2);
-            let actions: Vec<[f64; 4]> = (0..n * r)
-                .map(|_| [(); 4].map(|_| rng.random_range(-0.05..0.05)))
-                .collect();
+            let actions = small_accelerations(&mut ChaCha8Rng::seed_from_u64(2), n * r);
             let mut outputs = BatchOutputs::for_batch(&batch);
             group.throughput(Throughput::Elements((n * r) as u64));
             group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {

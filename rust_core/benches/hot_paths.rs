@@ -21,18 +21,15 @@ use rust_core::geometry::{
     separation, Aabb, BroadPhase, DownwardCone, Geometry, Isometry3, Point3, Vector3,
 };
 use rust_core::observation::{agent_layout, write_agent_observations, ObservationScratch};
-use rust_core::scenario::{generate, GeneratorSpec};
 use rust_core::world::World;
 
+#[path = "support/reference.rs"]
+mod reference;
+use reference::{reference_scenario, small_accelerations};
+
 fn reference_world(dynamics: DynamicsMode) -> World {
-    let mut scenario = generate(&GeneratorSpec::default()).expect("the generator places all");
+    let mut scenario = reference_scenario(dynamics).expect("the generator places all");
     scenario.max_steps = 0;
-    for uav in &mut scenario.uavs {
-        uav.dynamics = dynamics;
-    }
-    if dynamics == DynamicsMode::Kinematic {
-        scenario.physics_dt = scenario.decision_period;
-    }
     let mut world = World::new(scenario).expect("generated scenarios validate");
     world.reset(1);
     world
@@ -146,9 +143,7 @@ fn bench_kinematic_step(c: &mut Criterion) {
             if world.is_done() || world.alive().contains(&false) {
                 world.reset(rng.random());
             }
-            let actions: Vec<[f64; 4]> = (0..world.num_uavs())
-                .map(|_| [(); 4].map(|_| rng.random_range(-0.05..0.05)))
-                .collect();
+            let actions = small_accelerations(&mut rng, world.num_uavs());
             black_box(world.step(&actions).expect("valid actions"))
         })
     });

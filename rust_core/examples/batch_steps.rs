@@ -13,11 +13,14 @@
 //! after a warm-up of a tenth of them.
 use std::process::ExitCode;
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rust_core::batch::{AutoresetMode, BatchOutputs, BatchWorld};
 use rust_core::flight::DynamicsMode;
-use rust_core::scenario::{generate, GeneratorSpec};
+
+#[path = "../benches/support/reference.rs"]
+mod reference;
+use reference::{reference_scenario, small_accelerations};
 
 const USAGE: &str = "usage: batch_steps kinematic|full WORLDS THREADS STEPS";
 
@@ -53,19 +56,10 @@ fn usage() -> ExitCode {
 }
 
 fn run(dynamics: DynamicsMode, n: usize, threads: usize, steps: usize) -> rust_core::Result<f64> {
-    let mut scenario = generate(&GeneratorSpec::default())?;
-    for uav in &mut scenario.uavs {
-        uav.dynamics = dynamics;
-    }
-    if dynamics == DynamicsMode::Kinematic {
-        scenario.physics_dt = scenario.decision_period;
-    }
+    let scenario = reference_scenario(dynamics)?;
     let mut batch = BatchWorld::new(scenario, n, 1, AutoresetMode::SameStep, threads)?;
     let r = batch.num_agents();
-    let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let actions: Vec<[f64; 4]> = (0..n * r)
-        .map(|_| [(); 4].map(|_| rng.random_range(-0.05..0.05)))
-        .collect();
+    let actions = small_accelerations(&mut ChaCha8Rng::seed_from_u64(2), n * r);
     let mut outputs = BatchOutputs::for_batch(&batch);
     for _ in 0..steps / 10 + steps {
         batch.step(&actions, outputs.buffers())?;
