@@ -12,7 +12,11 @@ import tomllib
 
 from baselines import imitate, ppo
 
-CONFIGS = Path(__file__).resolve().parents[2] / "baselines" / "configs"
+ROOT = Path(__file__).resolve().parents[2]
+CONFIGS = ROOT / "baselines" / "configs"
+# The fine-tune ablation's arms start from a warm-up of this committed checkpoint, given on the
+# command line (``--init-from``) as their headers show; it has the same env options.
+ARMS_START = ROOT / "results" / "checkpoints" / "dagger_velocity_entity_r4_s2.zip"
 SCRIPTS = {"baselines.imitate": imitate, "baselines.ppo": ppo}
 
 
@@ -22,21 +26,27 @@ def script_of(config: Path) -> str | None:
     return found.group(1) if found else None
 
 
-TRAINING = sorted(c for c in CONFIGS.glob("*.toml") if script_of(c) in SCRIPTS)
+TRAINING = sorted(c for c in CONFIGS.rglob("*.toml") if script_of(c) in SCRIPTS)
 
 
 def test_the_training_configs_are_found():
     assert len(TRAINING) >= 10, [c.name for c in TRAINING]
 
 
-@pytest.mark.parametrize("config", TRAINING, ids=[c.stem for c in TRAINING])
+@pytest.mark.parametrize("config", TRAINING, ids=[str(c.relative_to(CONFIGS).with_suffix("")) for c in TRAINING])
 def test_a_committed_config_parses_and_is_applied(config, tmp_path):
-    args = SCRIPTS[script_of(config)].parse_args(["--config", str(config), "--out", str(tmp_path / "out")])
+    argv = ["--config", str(config), "--out", str(tmp_path / "out")]
+    if "--init-from" in config.read_text().split("\nscenario", 1)[0]:
+        argv += ["--init-from", str(ARMS_START)]
+    args = SCRIPTS[script_of(config)].parse_args(argv)
     options = {k: v for k, v in tomllib.loads(config.read_text()).items() if k not in ("parts", "out")}
     assert options
     for name, value in options.items():
         read = getattr(args, name)
-        assert read == (pytest.approx(value) if isinstance(value, float) else value) or str(read) == str(value), name
+        if isinstance(read, Path):  # resolved: the config's path is its tail
+            assert read.parts[-len(Path(value).parts) :] == Path(value).parts, name
+        else:
+            assert read == (pytest.approx(value) if isinstance(value, float) else value), name
 
 
 def test_a_config_with_an_unknown_option_is_refused(tmp_path, capsys):
