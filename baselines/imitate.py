@@ -80,7 +80,7 @@ needs_extra("train", "torch", "stable_baselines3")
 import torch
 from stable_baselines3 import PPO
 
-from baselines import ppo
+from baselines import checkpoints, ppo, ppo_callbacks, ppo_options, script_options
 from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
 from uav_info_env import policies
 from uav_info_env.benchmark.errors import PolicyError
@@ -158,7 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--policy", choices=("entity", "mlp"), default="entity", help="network (as ppo.py's)")
     parser.add_argument(
-        "--entity-hidden", type=Int(1, ppo.MAX_HIDDEN), default=64, help="entity encoder width per part"
+        "--entity-hidden", type=Int(1, ppo_options.MAX_HIDDEN), default=64, help="entity encoder width per part"
     )
     parser.add_argument(
         "--entity-pooling",
@@ -166,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="deepset",
         help="how the entity encoder pools a kind's slots (as ppo.py's)",
     )
-    ppo.add_env_option_flags(parser)
+    ppo_options.add_env_option_flags(parser)
     parser.add_argument(
         "--num-envs",
         "--num-worlds",
@@ -176,7 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="worlds (without parts); --num-worlds is the old name",
     )
     parser.add_argument(
-        "--max-steps", type=Int(1, ppo.MAX_STEPS), default=1500, help="episode limit of the training worlds"
+        "--max-steps", type=Int(1, ppo_options.MAX_STEPS), default=1500, help="episode limit of the training worlds"
     )
     parser.add_argument(
         "--rounds", type=Int(1), default=3, help="rounds: behaviour cloning, then rounds-1 DAgger rounds"
@@ -199,7 +199,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--log-std",
-        type=Float(-ppo.LOG_STD_BOUND, ppo.LOG_STD_BOUND),
+        type=Float(-ppo_options.LOG_STD_BOUND, ppo_options.LOG_STD_BOUND),
         default=-1.0,
         help="the saved policy's log-std (PPO fine-tuning's initial noise)",
     )
@@ -208,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--eval-max-steps",
-        type=Int(1, ppo.MAX_STEPS),
+        type=Int(1, ppo_options.MAX_STEPS),
         default=None,
         help="evaluation episode limit (None: --max-steps)",
     )
@@ -223,8 +223,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     """The command line over the config file over the defaults, every value checked before any
     work (``parser.error``: one line, exit status 2)."""
     parser = build_parser()
-    args = ppo.parse_with_config(parser, argv)
-    ppo.check_training(parser, args)
+    args = script_options.parse_with_config(parser, argv)
+    ppo_options.check_training(parser, args)
     return args
 
 
@@ -238,7 +238,7 @@ def ppo_args(args: argparse.Namespace) -> argparse.Namespace:
          "--max-steps", str(args.max_steps), "--threads", str(args.threads)]
     )  # fmt: skip
     built.parts = args.parts
-    for name in ppo.ENV_OPTION_FLAGS:
+    for name in ppo_options.ENV_OPTION_FLAGS:
         setattr(built, name, getattr(args, name))
     return built
 
@@ -341,7 +341,7 @@ def finished_round(out: Path) -> tuple[int, Path, dict[str, np.ndarray]] | None:
             return None
         finished = newest[0]
     network = out / "rounds" / f"round_{finished}.zip"
-    damage = ppo.checkpoint_damage(network) if network.exists() else "missing"
+    damage = checkpoints.checkpoint_damage(network) if network.exists() else "missing"
     if damage is not None:
         warnings.warn(
             f"--resume: {dataset} is of round {finished}, whose {network} is {damage}; starting afresh", stacklevel=2
@@ -388,9 +388,9 @@ def evaluate(args: argparse.Namespace, model: PPO) -> tuple[float, float]:
     seeds = list(range(1000, 1000 + args.eval_seeds))
     limit = args.eval_max_steps or args.max_steps
     # In the env it trains in (the expert acts in any action head).
-    scenario = ppo.env_options(args).apply(args.scenario)
-    learned = ppo.evaluate(scenario, lambda env: PPOPolicy(env, model), seeds, limit)
-    expert = ppo.evaluate(scenario, expert_factory(args.expert, batched=False), seeds, limit)
+    scenario = ppo_options.env_options(args).apply(args.scenario)
+    learned = ppo_callbacks.evaluate(scenario, lambda env: PPOPolicy(env, model), seeds, limit)
+    expert = ppo_callbacks.evaluate(scenario, expert_factory(args.expert, batched=False), seeds, limit)
     return statistics.fmean(learned), statistics.fmean(expert)
 
 
@@ -413,7 +413,7 @@ def main(argv: list[str] | None = None) -> None:
         finished, network, saved = resumed
         first = finished + 1
         model = PPO.load(network, env=env, device="cpu")
-        ppo.check_same_env(network, model, built)
+        ppo_options.check_same_env(network, model, built)
         train_x, train_y, val_x, val_y = (saved[k] for k in DATASET_KEYS)
         rows = previous_rows(csv_path, finished)
         sessions = previous_sessions(args.out / "run.json", finished)
@@ -450,7 +450,7 @@ def main(argv: list[str] | None = None) -> None:
         if k == first and resumed is None:
             dataset.unlink(missing_ok=True)  # an older run's last round is no longer this folder's
         (args.out / "rounds").mkdir(parents=True, exist_ok=True)
-        ppo.save_atomically(model, args.out / "rounds" / f"round_{k}.zip")
+        checkpoints.save_atomically(model, args.out / "rounds" / f"round_{k}.zip")
         write_atomically(csv_path, lambda f: csv.writer(f).writerows([CSV_FIELDS, *rows]))
         write_run(args, sessions, train_x, val_x)
         # Last: the round is finished once its data set, which names it, is in place.
@@ -465,7 +465,7 @@ def main(argv: list[str] | None = None) -> None:
             flush=True,
         )
         started = time.perf_counter()
-    ppo.save_atomically(model, args.out / "model.zip")
+    checkpoints.save_atomically(model, args.out / "model.zip")
     print(f"saved {args.out / 'model.zip'}")
 
 
