@@ -36,9 +36,9 @@ from uav_info_env.cli import HelpFormatter  # noqa: E402
 Pairs = dict[tuple[str, int], float]
 
 
-def read_run(parser: argparse.ArgumentParser, text: str, key: str) -> Pairs:
-    """``(entry, seed) -> value`` of run ``text`` (``LEADERBOARD_JSON:ROW``); ``parser.error`` on
-    anything malformed."""
+def read_row(parser: argparse.ArgumentParser, text: str) -> list[dict]:
+    """The episodes of run ``text`` (``LEADERBOARD_JSON:ROW``); ``parser.error`` when the file
+    cannot be read, is not a leaderboard, or has no such row or no episodes in it."""
     path, colon, row = text.partition(":")
     if not colon or not path or not row:
         parser.error(f"{text!r}: expected LEADERBOARD_JSON:ROW")
@@ -52,17 +52,32 @@ def read_run(parser: argparse.ArgumentParser, text: str, key: str) -> Pairs:
         parser.error(f"{text!r}: {path} is not a leaderboard.json ({error})")
     if row not in episodes:
         parser.error(f"{text!r}: no row {row!r} in {path}; it holds {sorted(episodes)}")
+    if not isinstance(episodes[row], list) or not episodes[row]:
+        parser.error(f"{text!r}: the row has no episodes")
+    return episodes[row]
+
+
+def pair_of(parser: argparse.ArgumentParser, text: str, i: int, episode: object) -> tuple[str, int]:
+    """Episode ``i``'s ``(entry, seed)``; ``parser.error`` if it has none."""
+    try:
+        return str(episode["entry"]), int(episode["seed"])  # type: ignore[index]
+    except (KeyError, TypeError, ValueError):
+        parser.error(f"{text!r}: episode {i} has no entry and seed")
+
+
+def read_run(parser: argparse.ArgumentParser, text: str, key: str) -> Pairs:
+    """``(entry, seed) -> value`` of run ``text`` (``LEADERBOARD_JSON:ROW``); ``parser.error`` on
+    anything malformed."""
     pairs: Pairs = {}
-    for i, episode in enumerate(episodes[row]):
+    for i, episode in enumerate(read_row(parser, text)):
+        pair = pair_of(parser, text, i, episode)
         try:
             value = float(episode[key])
-            pairs[(str(episode["entry"]), int(episode["seed"]))] = value
         except (KeyError, TypeError, ValueError):
-            parser.error(f"{text!r}: episode {i} has no entry, seed and numeric {key!r}")
+            parser.error(f"{text!r}: episode {i} has no numeric {key!r}")
         if not math.isfinite(value):
             parser.error(f"{text!r}: episode {i}'s {key!r} is {value}")
-    if not pairs:
-        parser.error(f"{text!r}: the row has no episodes")
+        pairs[pair] = value
     return pairs
 
 
