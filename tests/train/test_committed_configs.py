@@ -1,9 +1,10 @@
-"""Every committed training config parses and passes its script's checks: a config that names an
+"""Every committed training and compute-axis config parses and passes its script's checks: a config that names an
 option the script no longer has, or a value out of range, fails here instead of an hour into a
 reproduction."""
 
 from __future__ import annotations
 
+import argparse
 import re
 from pathlib import Path
 
@@ -55,3 +56,17 @@ def test_a_config_with_an_unknown_option_is_refused(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:
         imitate.parse_args(["--config", str(config), "--out", str(tmp_path / "out")])
     assert exit_.value.code == 2 and "polcy" in capsys.readouterr().err
+
+
+COMPUTE_AXIS = sorted(CONFIGS.glob("lookahead_compute*.toml"))
+
+
+@pytest.mark.parametrize("config", COMPUTE_AXIS, ids=[c.stem for c in COMPUTE_AXIS])
+def test_a_compute_axis_config_reads(config):
+    from baselines import lookahead_compute
+
+    entries, settings = lookahead_compute.read_settings(argparse.ArgumentParser(), config, None)
+    table = tomllib.loads(config.read_text())
+    assert [e["name"] for e in entries] == table["entries"]
+    assert all(len(e["seeds"]) == table["seeds_per_entry"] for e in entries)
+    assert set(settings) == {lookahead_compute.BASE, *table["settings"]}
