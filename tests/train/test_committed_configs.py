@@ -1,6 +1,6 @@
-"""Every committed training and compute-axis config parses and passes its script's checks: a config that names an
-option the script no longer has, or a value out of range, fails here instead of an hour into a
-reproduction."""
+"""Every committed training and compute-axis config parses and passes its script's checks: a
+config that names an option the script no longer has, or a value out of range, fails here
+instead of an hour into a reproduction."""
 
 from __future__ import annotations
 
