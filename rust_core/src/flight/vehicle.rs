@@ -1,5 +1,7 @@
 //! One UAV: the command it holds and what it reports (docs/task.md, docs/environments.md); its
 //! integration is in `vehicle/substep.rs`, its evolving state a [`VehicleMotion`] it owns.
+use std::sync::Arc;
+
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::airframe::AirframeParams;
@@ -42,8 +44,10 @@ pub const DEFAULT_PHYSICS_DT: f64 = 0.005;
 /// [`set_command`](Self::set_command).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vehicle {
-    params: AirframeParams,
-    limits: CommandLimits,
+    // The airframe and its limits never change after construction: shared by every clone (every
+    // world of a batch flies the same copy), so the cache holds one copy, not one per world.
+    params: Arc<AirframeParams>,
+    limits: Arc<CommandLimits>,
     mode: DynamicsMode,
     physics_dt: f64,
     body: RigidBody,
@@ -89,8 +93,8 @@ impl Vehicle {
                 smoother: SmootherState::new(Vector3::zeros(), Vector3::zeros(), 0.0, 0.0),
                 diverged: false,
             },
-            params,
-            limits,
+            params: Arc::new(params),
+            limits: Arc::new(limits),
             mode,
             physics_dt,
         };
