@@ -13,7 +13,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 # Scripts run by path (examples, benchmarks, the analyses in results/) and modules run with -m (the
-# training scripts of the package `baselines`, the benchmark's command line).
+# training scripts of the package `baselines`, those with a main guard, not the modules they
+# share; the benchmark's command line).
 COMMANDS = {
     p.relative_to(ROOT).as_posix(): [str(p)]
     for folder in ("examples", "benchmarks", "results/analyses")
@@ -23,7 +24,7 @@ COMMANDS.update(
     {
         f"-m baselines.{p.stem}": ["-m", f"baselines.{p.stem}"]
         for p in sorted((ROOT / "baselines").glob("*.py"))
-        if p.stem != "__init__"
+        if 'if __name__ == "__main__":' in p.read_text()
     }
 )
 COMMANDS["-m uav_info_env.benchmark"] = ["-m", "uav_info_env.benchmark"]
