@@ -49,15 +49,24 @@ def checkpoint_damage(path: Path) -> str | None:
     return f"no {missing} member" if missing else None
 
 
-def save_atomically(model: Any, path: Path) -> None:
-    """``model.save(path)`` through a temporary file renamed over ``path``: a run killed while
-    saving leaves the previous file, never part of one."""
+def write_atomically(path: Path, write: Any, mode: str = "w") -> None:
+    """``write(file)`` into a temporary file, synced and renamed over ``path``: a run killed while
+    writing leaves the previous file, never part of one. ``mode`` is ``"w"`` (text, CSV-safe
+    newlines) or ``"wb"``."""
     partial = path.with_name(path.name + ".partial")
-    with open(partial, "wb") as f:
-        model.save(f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(partial, path)
+    try:
+        with open(partial, mode, **({"newline": ""} if mode == "w" else {})) as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(partial, path)
+    finally:
+        partial.unlink(missing_ok=True)
+
+
+def save_atomically(model: Any, path: Path) -> None:
+    """``model.save(path)`` through `write_atomically`."""
+    write_atomically(path, model.save, "wb")
 
 
 def keep_rows_up_to(path: Path, done: int, column: str = "agent_steps") -> None:
@@ -72,10 +81,7 @@ def keep_rows_up_to(path: Path, done: int, column: str = "agent_steps") -> None:
     index = rows[0].index(column)
     kept = [rows[0]] + [r for r in rows[1:] if len(r) > index and r[index].isdigit() and int(r[index]) <= done]
     if len(kept) != len(rows):
-        partial = path.with_name(path.name + ".partial")
-        with open(partial, "w", newline="") as f:
-            csv.writer(f).writerows(kept)
-        os.replace(partial, path)
+        write_atomically(path, lambda f: csv.writer(f).writerows(kept))
 
 
 def previous_sessions(out: Path, done: int) -> list[dict[str, Any]]:

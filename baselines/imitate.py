@@ -63,7 +63,6 @@ import argparse
 import csv
 import json
 import math
-import os
 import re
 import statistics
 import time
@@ -81,7 +80,7 @@ import torch
 from stable_baselines3 import PPO
 
 from baselines import checkpoints, ppo, ppo_callbacks, ppo_options, script_options
-from baselines.script_options import MAX_SEED, MAX_THREADS, MAX_WORLDS, Float, Int, PathValue
+from baselines.script_options import MAX_SEED, MAX_THREADS, Float, Int, PathValue
 from uav_info_env import policies
 from uav_info_env.benchmark.errors import PolicyError
 from uav_info_env.benchmark.policy import LOOKAHEAD, lookahead_params, names_lookahead
@@ -167,14 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="how the entity encoder pools a kind's slots (as ppo.py's)",
     )
     ppo_options.add_env_option_flags(parser)
-    parser.add_argument(
-        "--num-envs",
-        "--num-worlds",
-        dest="num_worlds",
-        type=Int(1, MAX_WORLDS),
-        default=64,
-        help="worlds (without parts); --num-worlds is the old name",
-    )
+    ppo_options.add_num_worlds(parser, default=64)
     parser.add_argument(
         "--max-steps", type=Int(1, ppo_options.MAX_STEPS), default=1500, help="episode limit of the training worlds"
     )
@@ -350,15 +342,6 @@ def finished_round(out: Path) -> tuple[int, Path, dict[str, np.ndarray]] | None:
     return finished, network, arrays
 
 
-def write_atomically(path: Path, write: Any, mode: str = "w") -> None:
-    """``write(file)`` into a temporary file renamed over ``path``: a run stopped while writing
-    leaves the previous file, never part of one."""
-    partial = path.with_name(path.name + ".partial")
-    with open(partial, mode, **({"newline": ""} if mode == "w" else {})) as f:
-        write(f)
-    os.replace(partial, path)
-
-
 def previous_rows(path: Path, finished: int) -> list[list[str]]:
     """``imitate.csv``'s rows of the rounds up to ``finished`` (a later round's row belongs to
     a round that did not finish)."""
@@ -451,10 +434,10 @@ def main(argv: list[str] | None = None) -> None:
             dataset.unlink(missing_ok=True)  # an older run's last round is no longer this folder's
         (args.out / "rounds").mkdir(parents=True, exist_ok=True)
         checkpoints.save_atomically(model, args.out / "rounds" / f"round_{k}.zip")
-        write_atomically(csv_path, lambda f: csv.writer(f).writerows([CSV_FIELDS, *rows]))
+        checkpoints.write_atomically(csv_path, lambda f: csv.writer(f).writerows([CSV_FIELDS, *rows]))
         write_run(args, sessions, train_x, val_x)
         # Last: the round is finished once its data set, which names it, is in place.
-        write_atomically(
+        checkpoints.write_atomically(
             dataset,
             lambda f: np.savez(f, train_x=train_x, train_y=train_y, val_x=val_x, val_y=val_y, round=np.int64(k)),  # noqa: B023 (called at once)
             mode="wb",
@@ -480,7 +463,7 @@ def write_run(args: argparse.Namespace, sessions: list[dict[str, Any]], train_x:
         "rounds": sessions,
         "options": options,
     }
-    write_atomically(args.out / "run.json", lambda f: f.write(json.dumps(run, indent=1)))
+    checkpoints.write_atomically(args.out / "run.json", lambda f: f.write(json.dumps(run, indent=1)))
 
 
 if __name__ == "__main__":

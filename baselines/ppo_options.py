@@ -65,6 +65,19 @@ def add_env_option_flags(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
+def add_num_worlds(parser: argparse.ArgumentParser, default: int) -> None:
+    """``--num-envs`` (``--num-worlds``, its old name): the training worlds of one batch step
+    when the config has no parts."""
+    parser.add_argument(
+        "--num-envs",
+        "--num-worlds",
+        dest="num_worlds",
+        type=Int(1, MAX_WORLDS),
+        default=default,
+        help="worlds per batch step (without parts); --num-worlds is the old name",
+    )
+
+
 def env_options(args: argparse.Namespace) -> EnvOptions:
     """The env options the flags give, validated (a bad one raises ParameterError naming its flag)."""
     options = EnvOptions(**{name: getattr(args, name) for name in ENV_OPTION_FLAGS})
@@ -107,14 +120,7 @@ def build_parser(description: str | None = None) -> argparse.ArgumentParser:
         "saved with the checkpoint (uav_info_env.train.normalize)",
     )
     parser.add_argument("--total-timesteps", type=Int(1), default=1_000_000, help="agent-steps")
-    parser.add_argument(
-        "--num-envs",
-        "--num-worlds",
-        dest="num_worlds",
-        type=Int(1, MAX_WORLDS),
-        default=256,
-        help="worlds per batch step (without parts); --num-worlds is the old name",
-    )
+    add_num_worlds(parser, default=256)
     add_env_option_flags(parser)
     parser.add_argument("--team-share", type=Float(), default=None, help="reward.team_share (default: the scenario's)")
     parser.add_argument(
