@@ -302,6 +302,22 @@ impl PyWorld {
         data.into_pyarray(py).reshape([r, m])
     }
 
+    /// What UAV `uav` sees of each target from where it is now: `(in_fov, line_of_sight)`, two
+    /// (num_targets,) bool arrays. `in_fov`: its FOV intersects the target; `line_of_sight`:
+    /// the segment from its sensor to the target's centre crosses no obstacle. It could measure
+    /// the targets where both hold (dwell, knowledge and earlier readings aside). A diagnostic:
+    /// policies are not given it.
+    fn target_views<'py>(
+        &self,
+        py: Python<'py>,
+        uav: usize,
+    ) -> PyResult<(Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>)> {
+        let views = self.inner.target_views(uav).py_err()?;
+        let in_fov: Vec<bool> = views.iter().map(|v| v.in_fov).collect();
+        let line_of_sight: Vec<bool> = views.iter().map(|v| v.line_of_sight).collect();
+        Ok((in_fov.into_pyarray(py), line_of_sight.into_pyarray(py)))
+    }
+
     /// (num_targets,) bool: known (a priori or discovered).
     fn target_known<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
         Ok(self

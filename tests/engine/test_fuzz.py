@@ -423,6 +423,7 @@ OPERATIONS = st.one_of(
         | st.tuples(st.integers(0, 3), st.integers(0, 3), st.lists(FLOATS, min_size=4, max_size=4)),
     ),
     st.tuples(st.just("belief"), st.tuples(INTS)),
+    st.tuples(st.just("target_views"), st.tuples(INTS)),
     st.tuples(st.just("accessors"), st.just(())),
     st.tuples(st.just("copy"), st.just(())),
 )

@@ -336,6 +336,9 @@ def world_sequence(operations: list) -> str:
             elif name in ("target_distance", "obstacle_distance"):
                 distance, gradient = getattr(world, name)(*args)
                 _finite(name, [distance, *gradient])
+            elif name == "target_views":
+                in_fov, line_of_sight = world.target_views(*args)
+                assert in_fov.shape == line_of_sight.shape == (world.num_targets,), name
             elif name in ("belief",):
                 _finite(name, world.belief(*args))
             elif name == "copy":

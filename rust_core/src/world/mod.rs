@@ -60,6 +60,7 @@ pub use motion::ObstacleMotion;
 pub use planning_view::PlanningView;
 pub use reward::step_rewards;
 pub use sensing::measurable;
+pub use sensing::TargetView;
 pub(crate) use snapshot::snapshot_scenario;
 pub(crate) use snapshot_state::{WorldState, WorldStateRef};
 pub use state::World;

@@ -19,21 +19,70 @@ pub fn measurable(
     target_pose: &Isometry3<f64>,
     obstacles: &[ObstacleSet<'_>],
 ) -> bool {
-    let overlaps = intersection_test(
+    fov_overlaps(fov, body, target, target_pose)
+        && line_of_sight(body, target, target_pose, obstacles)
+}
+
+/// Whether the FOV `fov` of a body at `body` intersects `target` at `target_pose`.
+fn fov_overlaps(
+    fov: &Geometry,
+    body: &Isometry3<f64>,
+    target: &Geometry,
+    target_pose: &Isometry3<f64>,
+) -> bool {
+    intersection_test(
         &fov.placed(body),
         fov.shape(),
         &target.placed(target_pose),
         target.shape(),
     )
-    .unwrap_or(false);
-    if !overlaps {
-        return false;
-    }
+    .unwrap_or(false)
+}
+
+/// Whether the segment from the sensor origin (the body origin) to the target's centre crosses no
+/// obstacle of `obstacles`.
+fn line_of_sight(
+    body: &Isometry3<f64>,
+    target: &Geometry,
+    target_pose: &Isometry3<f64>,
+    obstacles: &[ObstacleSet<'_>],
+) -> bool {
     let origin = Point3::from(body.translation.vector);
     !segment_blocked(&origin, &target.center(target_pose), obstacles)
 }
 
+/// What UAV `uav` sees of one target from where it is: the two conditions of [`measurable`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TargetView {
+    /// Its placed FOV intersects the target's shape.
+    pub in_fov: bool,
+    /// The line of sight from its sensor origin to the target's centre crosses no obstacle (the
+    /// moving ones where they are now), whether or not the target is in its FOV.
+    pub line_of_sight: bool,
+}
+
 impl World {
+    /// Per target, what UAV `uav` sees of it from its current pose (a disabled UAV: from where
+    /// it stopped). A target it could measure now is `in_fov && line_of_sight`; dwell, knowledge
+    /// and whether it measured the target already are not considered. A diagnostic for
+    /// analyses (which targets obstacles hide, and from where), never read by the step.
+    pub fn target_views(&self, uav: usize) -> Result<Vec<TargetView>> {
+        let body = *self.uav_pose(uav)?;
+        let fixed = &*self.fixed;
+        let [(static_set, _), (moving_set, _)] =
+            obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
+        let sets = [static_set, moving_set];
+        let fov = &fixed.compiled.uav_fovs[uav];
+        let views = (fixed.compiled.target_shapes.iter())
+            .zip(&fixed.target_poses)
+            .map(|(target, pose)| TargetView {
+                in_fov: fov_overlaps(fov, &body, target, pose),
+                line_of_sight: line_of_sight(&body, target, pose, &sets),
+            })
+            .collect();
+        Ok(views)
+    }
+
     /// Sub-step phase (5): sensing: dwell timers and measurements. A UAV dwells only on targets
     /// it knows of and (unless re-measurement is allowed) has not measured yet.
     pub(super) fn sense(&mut self, substep: u32, outcome: &mut StepOutcome) -> Result<()> {
@@ -196,5 +245,48 @@ mod tests {
             broad_phase: &phase_aside,
         }];
         assert!(measurable(&fov, &body, &target, &target_pose, &set_aside));
+    }
+
+    /// One hovering UAV: target 0 right below it, target 1 below it behind a slab, target 2 far
+    /// away in the open. The views say so, and the step measures exactly the target they call
+    /// visible.
+    #[test]
+    fn target_views_say_what_the_step_can_measure() {
+        let text = r#"
+[workspace]
+min = [0.0, 0.0, 0.0]
+max = [40.0, 40.0, 20.0]
+[[uavs]]
+position = [10.0, 20.0, 8.0]
+dynamics = "kinematic"
+[[targets]]
+position = [10.0, 20.0, 0.5]
+known = true
+[[targets]]
+position = [12.0, 20.0, 0.5]
+known = true
+[[targets]]
+position = [35.0, 35.0, 0.5]
+known = true
+[[obstacles]]
+position = [11.5, 20.0, 3.0]
+shape = { kind = "cuboid", half_extents = [1.0, 1.0, 0.5] }
+"#;
+        let mut world = World::new(crate::scenario::Scenario::from_toml(text).unwrap()).unwrap();
+        world.reset(0);
+        let view = |in_fov, line_of_sight| TargetView {
+            in_fov,
+            line_of_sight,
+        };
+        assert_eq!(
+            world.target_views(0).unwrap(),
+            vec![view(true, true), view(true, false), view(false, true)]
+        );
+        assert!(world.target_views(1).is_err(), "UAV 1 does not exist");
+        for _ in 0..20 {
+            world.step(&[[0.0; 4]]).unwrap();
+        }
+        let measured: Vec<bool> = (0..3).map(|t| world.measured_by(0, t).unwrap()).collect();
+        assert_eq!(measured, vec![true, false, false]);
     }
 }
