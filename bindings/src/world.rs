@@ -15,6 +15,9 @@ use crate::observation::{observation_buffer, observe_into, state_into};
 use crate::scenario::PyScenario;
 use crate::signals::Signals;
 
+/// Two (num_targets,) bool arrays.
+type BoolPair<'py> = (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>);
+
 /// The world of a scenario: reset(seed), step(actions), and array accessors.
 #[pyclass(name = "World", module = "uav_info_env._core")]
 pub struct PyWorld {
@@ -307,11 +310,7 @@ impl PyWorld {
     /// the segment from its sensor to the target's centre crosses no obstacle. It could measure
     /// the targets where both hold (dwell, knowledge and earlier readings aside). A diagnostic:
     /// policies are not given it.
-    fn target_views<'py>(
-        &self,
-        py: Python<'py>,
-        uav: usize,
-    ) -> PyResult<(Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>)> {
+    fn target_views<'py>(&self, py: Python<'py>, uav: usize) -> PyResult<BoolPair<'py>> {
         let views = self.inner.target_views(uav).py_err()?;
         let in_fov: Vec<bool> = views.iter().map(|v| v.in_fov).collect();
         let line_of_sight: Vec<bool> = views.iter().map(|v| v.line_of_sight).collect();
