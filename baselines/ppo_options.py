@@ -32,6 +32,7 @@ LOG_STD_BOUND = 20.0  # a Gaussian sd between e^-20 and e^20
 ENV_OPTION_FLAGS = {
     "action_kind": "--action-kind", "budget_distance": "--budget-distance",
     "relative_scale": "--relative-scale", "uav_slots": "--uav-slots", "target_slots": "--target-slots",
+    "target_line_of_sight": "--target-line-of-sight",
 }  # fmt: skip
 
 
@@ -63,6 +64,13 @@ def add_env_option_flags(parser: argparse.ArgumentParser) -> None:
         help="observation.target_slots (None: the scenario's; K slots let an mlp checkpoint play any scenario; "
         "not with parts, which observe their largest target count)",
     )  # fmt: skip
+    parser.add_argument(
+        "--target-line-of-sight",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="observation.target_line_of_sight: each target slot says whether an obstacle hides the target "
+        "(None: the scenarios')",
+    )
 
 
 def add_num_worlds(parser: argparse.ArgumentParser, default: int) -> None:

@@ -3,9 +3,9 @@ use numpy::{PyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethod
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use rust_core::observation::{
-    agent_layout, observation_entity_slots, state_layout, write_agent_observations, write_state,
-    ObservationLayout, ObservationScratch, OBSERVATION_ENTITIES, OWN_OBSERVATION_WIDTH,
-    STATE_ENTITIES,
+    agent_layout, observation_entity_kinds, observation_entity_slots, state_layout,
+    write_agent_observations, write_state, ObservationLayout, ObservationScratch,
+    OBSERVATION_ENTITIES, OWN_OBSERVATION_WIDTH, STATE_ENTITIES,
 };
 use rust_core::world::World;
 
@@ -48,13 +48,15 @@ pub fn observation_entities(
 ) -> (usize, Vec<(&'static str, usize, usize, usize)>) {
     let mut offset = OWN_OBSERVATION_WIDTH;
     let slots = observation_entity_slots(&scenario.inner);
-    let kinds = (OBSERVATION_ENTITIES.iter().zip(slots))
-        .map(|(kind, slots)| {
-            let span = (kind.name, offset, slots, kind.width);
-            offset += slots * kind.width;
-            span
-        })
-        .collect();
+    let kinds = (observation_entity_kinds(&scenario.inner)
+        .into_iter()
+        .zip(slots))
+    .map(|(kind, slots)| {
+        let span = (kind.name, offset, slots, kind.width);
+        offset += slots * kind.width;
+        span
+    })
+    .collect();
     (OWN_OBSERVATION_WIDTH, kinds)
 }
 

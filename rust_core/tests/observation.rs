@@ -178,3 +178,46 @@ fn relative_scale_divides_relative_positions_by_a_fixed_length() {
         );
     }
 }
+
+/// `observation.target_line_of_sight` inserts one value per target slot before its mask, 1 where
+/// no obstacle stands between the UAV and the target, and leaves every other value as it was.
+#[test]
+fn line_of_sight_slots_say_which_targets_the_box_hides() {
+    // A third known target behind the box (x 8–12, y 15–17, z 0–10) as UAV 0 at (10, 10, 8) sees
+    // it; UAV 1 at (13, 14, 8) passes the box's corner at x > 12.
+    let text = format!("{SCENARIO}\n[[targets]]\nposition = [10.0, 25.0, 0.5]\n");
+    let plain = Scenario::from_toml(&text).unwrap();
+    let mut with_sight = plain.clone();
+    with_sight.observation.target_line_of_sight = true;
+    let kinds = observation_entity_kinds(&with_sight);
+    assert_eq!(kinds[0].width, OBSERVATION_ENTITIES[0].width + 1);
+    for (uav, expected) in [(0, [1.0, 0.0, 0.0]), (1, [1.0, 0.0, 1.0])] {
+        let mut a = World::new(plain.clone()).unwrap();
+        let mut b = World::new(with_sight.clone()).unwrap();
+        a.reset(0);
+        b.reset(0);
+        let (layout_a, obs_a) = observe(&a, uav);
+        let (layout_b, obs_b) = observe(&b, uav);
+        assert_eq!(layout_b.size(), layout_a.size() + 3);
+        let sight: Vec<f32> = (0..3)
+            .map(|k| get(&layout_b, &obs_b, &format!("targets[{k}].line_of_sight"))[0])
+            .collect();
+        assert_eq!(sight, expected, "UAV {uav}");
+        for f in layout_a.fields() {
+            assert_eq!(
+                get(&layout_a, &obs_a, &f.name),
+                get(&layout_b, &obs_b, &f.name),
+                "UAV {uav}: {}",
+                f.name
+            );
+        }
+        // Each slot still ends in its mask (the unknown target 1's slot is empty).
+        let slot = kinds[0].width;
+        let first = layout_b
+            .field("targets[0].relative_position")
+            .unwrap()
+            .offset;
+        let masks: Vec<f32> = (0..3).map(|k| obs_b[first + slot * (k + 1) - 1]).collect();
+        assert_eq!(masks, [1.0, 0.0, 1.0]);
+    }
+}

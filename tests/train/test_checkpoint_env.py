@@ -28,9 +28,9 @@ from uav_info_env.train.checkpoint_env import (  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 OPTIONS = ["--action-kind", "tracked_velocity", "--budget-distance", "40", "--relative-scale", "150",
-           "--uav-slots", "4"]  # fmt: skip
+           "--uav-slots", "4", "--target-line-of-sight"]  # fmt: skip
 RECORD = {"version": 1, "action_kind": "tracked_velocity", "budget_distance": 40.0, "relative_scale": 150.0,
-          "uav_slots": 4}  # fmt: skip
+          "uav_slots": 4, "target_line_of_sight": True}  # fmt: skip
 TINY_IMITATION = [
     "--steps-per-round", "12", "--epochs", "1", "--batch-size", "64", "--eval-seeds", "0",
     "--validation-fraction", "0", "--entity-hidden", "8", "--max-steps", "60",
@@ -47,6 +47,7 @@ def test_options_set_every_field_and_keep_the_rest() -> None:
     spec = applied.to_dict()
     assert spec["budget"]["distance"] == 40.0
     assert spec["observation"]["relative_scale"] == 150.0 and spec["observation"]["uav_slots"] == 4
+    assert spec["observation"]["target_line_of_sight"] is True
     assert [a for a, _ in uav_fields(applied)] == ["tracked_velocity"] * len(spec["uavs"])
     assert [c for _, c in uav_fields(applied)] == [c for _, c in uav_fields(base)]  # own command kinds kept
     # A command kind given sets that kind on every UAV; no option changes nothing.
@@ -69,7 +70,8 @@ def test_a_bad_env_option_is_refused_naming_its_flag(script: str, flag: str, val
 
 def test_a_malformed_record_is_refused() -> None:
     for record in ({"version": 2}, {"version": 1, "typo": 1}, {"version": 1, "uav_slots": 2.5}, [1], None,
-                   {"version": 1, "budget_distance": -3.0}, {"version": 1, "action_kind": "teleport"}):  # fmt: skip
+                   {"version": 1, "budget_distance": -3.0}, {"version": 1, "action_kind": "teleport"},
+                   {"version": 1, "target_line_of_sight": 1}):  # fmt: skip
         with pytest.raises(uie.ParameterError, match="uav_info_env_env"):
             EnvOptions.from_record(record)
 
@@ -88,6 +90,7 @@ def test_the_options_reach_every_part_of_the_training_distribution(tmp_path: Pat
         assert {u["action"] for u in spec["uavs"]} == {"tracked_velocity"}
         assert spec["budget"]["distance"] == 40.0
         assert (spec["observation"]["relative_scale"], spec["observation"]["uav_slots"]) == (150.0, 4)
+        assert spec["observation"]["target_line_of_sight"] is True
     env.close()
 
 
@@ -126,7 +129,7 @@ def test_a_tracked_velocity_dagger_checkpoint_plays_every_suite_entry_with_its_h
         suite_entry = next(x for x in load_suite()["entries"] if x["name"] == e["entry"])
         scenario = scenario_of(suite_entry, layout_seed(suite_entry, e["seed"]))
         by_hand = uie.load_scenario(scenario, budget__distance=40.0, observation__relative_scale=150.0,
-                                    observation__uav_slots=4)  # fmt: skip
+                                    observation__uav_slots=4, observation__target_line_of_sight=True)  # fmt: skip
         alone = played_alone(out / "model.zip", e["entry"], e["seed"],
                              uie.parallel_env(by_hand, action_kind="tracked_velocity").scenario, 20)  # fmt: skip
         for key in ("distance_m", "entropy_removed_bits", "budget_removed_pct"):
@@ -144,6 +147,9 @@ def test_a_checkpoint_is_refused_in_an_env_of_another_head(tmp_path: Path, capsy
         PPOPolicy(uie.parallel_env("paper_single", observation__relative_scale=150.0), out / "model.zip")
     with pytest.raises(IncompatibleCheckpointError, match="relative_scale"):
         PPOPolicy(uie.parallel_env("paper_single", action_kind="tracked_velocity"), out / "model.zip")
+    with pytest.raises(IncompatibleCheckpointError, match="target_line_of_sight"):
+        PPOPolicy(uie.parallel_env("paper_single", action_kind="tracked_velocity", observation__relative_scale=150.0),
+                  out / "model.zip")  # fmt: skip
     # Fine-tuning with other env options is refused before any work, naming the flag.
     with pytest.raises(SystemExit) as exit_info:
         load_baseline("ppo").main(["--scenario", "paper_single", "--policy", "entity", "--entity-hidden", "8",
@@ -169,7 +175,8 @@ def test_a_tiny_ppo_run_records_its_env_and_the_leaderboard_plays_it(tmp_path: P
     episodes = json.loads((board / "leaderboard.json").read_text())["episodes"]["ppo:model"]
     assert [e["entry"] for e in episodes] == ["paper_heterogeneous", "procedural_8uav"]
     heterogeneous = uie.load_scenario("paper_heterogeneous", budget__distance=40.0,
-                                      observation__relative_scale=150.0, observation__uav_slots=4)  # fmt: skip
+                                      observation__relative_scale=150.0, observation__uav_slots=4,
+                                      observation__target_line_of_sight=True)  # fmt: skip
     alone = played_alone(out / "model.zip", "paper_heterogeneous", 0,
                          uie.parallel_env(heterogeneous, action_kind="tracked_velocity").scenario, 20)  # fmt: skip
     assert episodes[0]["distance_m"] == pytest.approx(alone["distance_m"], rel=1e-9)

@@ -3,10 +3,10 @@ the same env.
 
 The training scripts (``baselines/ppo.py``, ``baselines/imitate.py``) set a few env options on
 every scenario of their training distribution (`EnvOptions`: the action head, a per-UAV distance
-budget, the length relative positions are divided by, the UAV and target slot counts) and save
-them with the model as its attribute ``uav_info_env_env`` (SB3 saves a model's plain attributes in
-the ``data`` entry of its ``.zip``, and ``PPO.load`` restores them). The record, version 1, is a
-JSON object::
+budget, the length relative positions are divided by, the UAV and target slot counts, whether
+targets carry their line of sight) and save them with the model as its attribute
+``uav_info_env_env`` (SB3 saves a model's plain attributes in the ``data`` entry of its ``.zip``,
+and ``PPO.load`` restores them). The record, version 1, is a JSON object::
 
     {"version": 1, "action_kind": "tracked_velocity", "budget_distance": 100.0,
      "relative_scale": 150.0, "uav_slots": 7}
@@ -54,6 +54,7 @@ _OVERRIDES = {
     "relative_scale": "observation__relative_scale",
     "uav_slots": "observation__uav_slots",
     "target_slots": "observation__target_slots",
+    "target_line_of_sight": "observation__target_line_of_sight",
 }
 
 
@@ -84,6 +85,10 @@ class EnvOptions:
     target_slots: int | None = None
     """Target slots of an observation (``observation.target_slots``); [1, the engine's slot limit].
     Default ``None`` (the scenario's)."""
+    target_line_of_sight: bool | None = None
+    """Whether each target slot of an observation carries ``line_of_sight`` (1 when no obstacle
+    stands between the UAV and the target; ``observation.target_line_of_sight``). Default
+    ``None`` (the scenario's)."""
 
     def record(self) -> dict[str, Any]:
         """The versioned record saved with a model: the version and the options set."""
@@ -120,6 +125,10 @@ class EnvOptions:
                 if value not in ACTION_KINDS:
                     raise ParameterError(f"{label(name)}: expected one of {ACTION_KINDS}, got {value!r}")
                 continue
+            if name == "target_line_of_sight":
+                if not isinstance(value, bool):
+                    raise ParameterError(f"{label(name)}: expected true or false, got {value!r}")
+                continue
             integral = name.endswith("slots")
             if isinstance(value, bool) or not isinstance(value, int if integral else (int, float)):
                 raise ParameterError(
@@ -152,9 +161,13 @@ class EnvOptions:
                         f"uavs[{i}]: trained with action_kind {self.action_kind!r}, this UAV has the "
                         f"{head!r} head with {uav['command']!r} commands"
                     )
-        scale = spec.get("observation", {}).get("relative_scale", 0.0)
+        observation = spec.get("observation", {})
+        scale = observation.get("relative_scale", 0.0)
         if self.relative_scale is not None and scale != self.relative_scale:
             return f"observation.relative_scale: trained with {self.relative_scale}, this env has {scale}"
+        sight = observation.get("target_line_of_sight", False)
+        if self.target_line_of_sight is not None and sight != self.target_line_of_sight:
+            return f"observation.target_line_of_sight: trained with {self.target_line_of_sight}, this env has {sight}"
         return None
 
     def apply(self, scenario: str | os.PathLike[str] | Scenario) -> Scenario:

@@ -16,8 +16,9 @@ pub struct EntityKind {
 /// Values of an agent's own block, before its entity slots (`own.*` in `agent_layout`).
 pub const OWN_OBSERVATION_WIDTH: usize = 10;
 
-/// The slot kinds of an agent's observation (`agent_layout`), in layout order; each slot ends in
-/// its mask.
+/// The slot kinds of an agent's observation (`agent_layout`) with the default
+/// `[observation]` table, in layout order; each slot ends in its mask. A scenario's own widths:
+/// [`observation_entity_kinds`].
 pub const OBSERVATION_ENTITIES: [EntityKind; 3] = [
     EntityKind {
         name: "targets",
@@ -50,7 +51,15 @@ pub const STATE_ENTITIES: [EntityKind; 3] = [
     },
 ];
 
-/// Slots per kind of [`OBSERVATION_ENTITIES`] in `scenario`'s agent observation.
+/// The slot kinds of `scenario`'s agent observation: [`OBSERVATION_ENTITIES`], a target slot one
+/// value wider with `observation.target_line_of_sight`.
+pub fn observation_entity_kinds(scenario: &Scenario) -> [EntityKind; 3] {
+    let mut kinds = OBSERVATION_ENTITIES;
+    kinds[0].width += usize::from(scenario.observation.target_line_of_sight);
+    kinds
+}
+
+/// Slots per kind of [`observation_entity_kinds`] in `scenario`'s agent observation.
 pub fn observation_entity_slots(scenario: &Scenario) -> [usize; 3] {
     let config = &scenario.observation;
     [
@@ -104,7 +113,10 @@ mod tests {
         })
         .expect("generated");
         let builtin = BUILTIN_SCENARIOS.map(|(name, _)| Scenario::builtin(name).expect("builtin"));
-        for (name, scenario) in builtin.iter().chain([&generated]).enumerate() {
+        let mut sighted = generated.clone();
+        sighted.observation.target_line_of_sight = true;
+        let all = builtin.iter().chain([&generated, &sighted]);
+        for (name, scenario) in all.enumerate() {
             let layout = agent_layout(scenario);
             let own = layout
                 .fields()
@@ -113,7 +125,7 @@ mod tests {
             assert_eq!(own.map(|f| f.len).sum::<usize>(), OWN_OBSERVATION_WIDTH);
             let mut offset = OWN_OBSERVATION_WIDTH;
             let slots = observation_entity_slots(scenario);
-            for (kind, slots) in OBSERVATION_ENTITIES.iter().zip(slots) {
+            for (kind, slots) in observation_entity_kinds(scenario).iter().zip(slots) {
                 let end = check_kind(&layout, offset, &format!("{}[", kind.name), slots);
                 assert_eq!(
                     end - offset,

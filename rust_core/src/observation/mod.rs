@@ -9,8 +9,8 @@ mod entities;
 mod observe;
 
 pub use entities::{
-    observation_entity_slots, state_entity_counts, EntityKind, OBSERVATION_ENTITIES,
-    OWN_OBSERVATION_WIDTH, STATE_ENTITIES,
+    observation_entity_kinds, observation_entity_slots, state_entity_counts, EntityKind,
+    OBSERVATION_ENTITIES, OWN_OBSERVATION_WIDTH, STATE_ENTITIES,
 };
 // The schema, under `scenario` (its size limits bound the layout), re-exported where users look.
 pub use crate::scenario::{

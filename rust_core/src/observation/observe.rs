@@ -189,11 +189,14 @@ fn write_one(
         rho.push(target_distance(scratch.targets[k].index)?);
     }
     let own_view = world.own_target_view(uav)?;
+    let with_sight = scenario.observation.target_line_of_sight;
+    let sight = world.target_lines_of_sight(uav)?;
+    let width = 8 + usize::from(with_sight);
     for (rank, (&(_, k), &rho)) in ranked.iter().zip(rho.iter()).enumerate() {
         let target = &scratch.targets[k];
         let t = target.index;
         let slot = if slots < n { rank } else { t };
-        let o = &mut out[cursor + 8 * slot..cursor + 8 * (slot + 1)];
+        let o = &mut out[cursor + width * slot..cursor + width * (slot + 1)];
         let rel = target.position - here;
         for k in 0..3 {
             o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
@@ -203,9 +206,12 @@ fn write_one(
         let (value, measured) = own_view(t);
         o[5] = clip(value * norm.per_max_entropy, 0.0, 1.0);
         o[6] = f32::from(u8::from(measured));
-        o[7] = 1.0;
+        if with_sight {
+            o[7] = f32::from(u8::from(sight(t)?));
+        }
+        o[width - 1] = 1.0;
     }
-    cursor += 8 * slots;
+    cursor += width * slots;
 
     // Obstacles: nearest known within the detection range (broad phase, then exact distance),
     // nearest first, ties by scenario index.

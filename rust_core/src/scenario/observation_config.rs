@@ -18,6 +18,11 @@ pub struct ObservationConfig {
     /// diagonal of every suite workspace) gives every scenario the same metre. Values beyond ±1
     /// are clipped. 0 or in [1e-3, 1e7].
     pub relative_scale: f64,
+    /// Adds `targets[k].line_of_sight` to every target slot, before its mask: 1 when the segment
+    /// from the UAV to the target's centre crosses no obstacle (the moving ones where they are),
+    /// the sensing condition besides the FOV (a target in the FOV is measurable exactly when it
+    /// is 1). One segment query per filled target slot and agent-step. Default `false`.
+    pub target_line_of_sight: bool,
 }
 
 /// Largest accepted `observation.relative_scale`, m.
@@ -54,6 +59,7 @@ impl Default for ObservationConfig {
             obstacle_slots: 4,
             uav_slots: 3,
             relative_scale: 0.0,
+            target_line_of_sight: false,
         }
     }
 }

@@ -102,6 +102,9 @@ pub fn agent_layout(scenario: &Scenario) -> ObservationLayout {
         layout.push(format!("targets[{k}].entropy"), 1, 0.0, 1.0);
         layout.push(format!("targets[{k}].value"), 1, 0.0, 1.0);
         layout.push(format!("targets[{k}].measured_by_me"), 1, 0.0, 1.0);
+        if scenario.observation.target_line_of_sight {
+            layout.push(format!("targets[{k}].line_of_sight"), 1, 0.0, 1.0);
+        }
         layout.push(format!("targets[{k}].mask"), 1, 0.0, 1.0);
     }
     for k in 0..scenario.observation.obstacle_slots {

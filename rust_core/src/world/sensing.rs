@@ -83,6 +83,29 @@ impl World {
         Ok(views)
     }
 
+    /// [`TargetView::line_of_sight`] of UAV `uav` as a function of the target, with the obstacle
+    /// sets gathered once: an observation with `observation.target_line_of_sight` asks it for
+    /// every target slot.
+    pub(crate) fn target_lines_of_sight(
+        &self,
+        uav: usize,
+    ) -> Result<impl Fn(usize) -> Result<bool> + '_> {
+        let body = *self.uav_pose(uav)?;
+        let fixed = &*self.fixed;
+        let [(static_set, _), (moving_set, _)] =
+            obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
+        let sets = [static_set, moving_set];
+        Ok(move |target| {
+            self.check_target(target)?;
+            Ok(line_of_sight(
+                &body,
+                &fixed.compiled.target_shapes[target],
+                &fixed.target_poses[target],
+                &sets,
+            ))
+        })
+    }
+
     /// Sub-step phase (5): sensing: dwell timers and measurements. A UAV dwells only on targets
     /// it knows of and (unless re-measurement is allowed) has not measured yet.
     pub(super) fn sense(&mut self, substep: u32, outcome: &mut StepOutcome) -> Result<()> {
