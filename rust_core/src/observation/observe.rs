@@ -188,29 +188,29 @@ fn write_one(
     for &(_, k) in ranked.iter() {
         rho.push(target_distance(scratch.targets[k].index)?);
     }
-    let own_view = world.own_target_view(uav)?;
-    let with_sight = scenario.observation.target_line_of_sight;
-    let sight = world.target_lines_of_sight(uav)?;
-    let width = 8 + usize::from(with_sight);
-    for (rank, (&(_, k), &rho)) in ranked.iter().zip(rho.iter()).enumerate() {
-        let target = &scratch.targets[k];
-        let t = target.index;
-        let slot = if slots < n { rank } else { t };
-        let o = &mut out[cursor + width * slot..cursor + width * (slot + 1)];
-        let rel = target.position - here;
-        for k in 0..3 {
-            o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
-        }
-        o[3] = clip(rho * norm.per_diagonal, 0.0, 1.0);
-        o[4] = target.entropy;
-        let (value, measured) = own_view(t);
-        o[5] = clip(value * norm.per_max_entropy, 0.0, 1.0);
-        o[6] = f32::from(u8::from(measured));
-        if with_sight {
-            o[7] = f32::from(u8::from(sight(t)?));
-        }
-        o[width - 1] = 1.0;
-    }
+    let slots_out = &mut out[cursor..];
+    let by_rank = slots < n;
+    let width = if scenario.observation.target_line_of_sight {
+        write_target_slots::<true>(
+            world,
+            uav,
+            norm,
+            &here,
+            (ranked, rho, &scratch.targets),
+            by_rank,
+            slots_out,
+        )?
+    } else {
+        write_target_slots::<false>(
+            world,
+            uav,
+            norm,
+            &here,
+            (ranked, rho, &scratch.targets),
+            by_rank,
+            slots_out,
+        )?
+    };
     cursor += width * slots;
 
     // Obstacles: nearest known within the detection range (broad phase, then exact distance),
@@ -250,6 +250,49 @@ fn write_one(
         o[6] = 1.0;
     }
     Ok(())
+}
+
+/// The target slots of UAV `uav`'s row (`out` from its first target slot): `ranked` holds the
+/// indices into `targets` (the targets it knows of) in slot order, `rho` their ρ; slot = rank when
+/// `by_rank`, else the target's index. `SIGHT` adds each slot's line of sight before its mask: a constant, so that
+/// the default slots are written at fixed offsets, as fast as before the option existed. Returns
+/// the slot width.
+fn write_target_slots<const SIGHT: bool>(
+    world: &World,
+    uav: usize,
+    norm: &Normaliser,
+    here: &Vector3<f64>,
+    (ranked, rho, targets): (&[(f64, usize)], &[f64], &[KnownTarget]),
+    by_rank: bool,
+    out: &mut [f32],
+) -> Result<usize> {
+    let width = 8 + usize::from(SIGHT);
+    let own_view = world.own_target_view(uav)?;
+    let sight = if SIGHT {
+        Some(world.target_lines_of_sight(uav)?)
+    } else {
+        None
+    };
+    for (rank, (&(_, k), &rho)) in ranked.iter().zip(rho.iter()).enumerate() {
+        let target = &targets[k];
+        let t = target.index;
+        let slot = if by_rank { rank } else { t };
+        let o = &mut out[width * slot..width * (slot + 1)];
+        let rel = target.position - here;
+        for k in 0..3 {
+            o[k] = clip(rel[k] * norm.per_diagonal, -1.0, 1.0);
+        }
+        o[3] = clip(rho * norm.per_diagonal, 0.0, 1.0);
+        o[4] = target.entropy;
+        let (value, measured) = own_view(t);
+        o[5] = clip(value * norm.per_max_entropy, 0.0, 1.0);
+        o[6] = f32::from(u8::from(measured));
+        if let Some(sight) = &sight {
+            o[7] = f32::from(u8::from(sight(t)?));
+        }
+        o[width - 1] = 1.0;
+    }
+    Ok(width)
 }
 
 /// Writes the global state (layout [`state_layout`](super::state_layout)) into `out`.
