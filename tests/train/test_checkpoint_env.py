@@ -281,3 +281,22 @@ def test_reading_the_record_runs_no_code_from_the_checkpoint(tmp_path: Path) -> 
     path = _zip_with_data(tmp_path / "evil.zip", json.dumps(data).encode())
     assert read_env_options(path) == EnvOptions(uav_slots=3)
     assert not marker.exists()
+
+
+@pytest.mark.slow
+def test_the_line_of_sight_checkpoint_replays_its_committed_leaderboard_entry(tmp_path: Path) -> None:
+    """The board's row trained with `target_line_of_sight`: its record sets the option on every
+    entry, and an entry among obstacles replays the committed episodes. The whole entry, as the
+    board played it: the network's batched forward pass rounds differently for another batch."""
+    checkpoint = ROOT / "results" / "checkpoints" / "dagger_lookahead_sight_velocity_s2.zip"
+    assert read_env_options(checkpoint).target_line_of_sight is True
+    committed = json.loads((ROOT / "results" / "leaderboard" / "leaderboard.json").read_text())
+    name = "dagger_lookahead_sight_velocity_s2"
+    old = [e for e in committed["episodes"][name] if e["entry"] == "clutter_3"]
+    assert benchmark_main(["--policy", str(checkpoint), "--name", name, "--entries", "clutter_3",
+                           "--out", str(tmp_path), "--no-plots", "--no-progress"]) == 0  # fmt: skip
+    new = json.loads((tmp_path / "leaderboard.json").read_text())["episodes"][name]
+    assert [e["seed"] for e in new] == [e["seed"] for e in old] and len(new) == 20
+    assert all(e["env_options"]["target_line_of_sight"] is True for e in new)
+    for key in ("budget_removed_pct", "distance_m", "entropy_removed_bits", "collisions"):
+        assert [e[key] for e in new] == [e[key] for e in old], key
