@@ -253,10 +253,10 @@ fn write_one(
 }
 
 /// The target slots of UAV `uav`'s row (`out` from its first target slot): `ranked` holds the
-/// indices into `targets` (the targets it knows of) in slot order, `rho` their ρ; slot = rank when
-/// `by_rank`, else the target's index. `SIGHT` adds each slot's line of sight before its mask: a constant, so that
-/// the default slots are written at fixed offsets, as fast as before the option existed. Returns
-/// the slot width.
+/// indices into `targets` (the targets it knows of) in slot order, `rho` their ρ; slot = rank
+/// when `by_rank`, else the target's index. `SIGHT` adds each slot's line of sight before its
+/// mask. It is a constant so that the default slots are written at fixed offsets, as fast as
+/// before the option existed. Returns the slot width.
 fn write_target_slots<const SIGHT: bool>(
     world: &World,
     uav: usize,

@@ -67,20 +67,23 @@ impl World {
     /// and whether it measured the target already are not considered. A diagnostic for
     /// analyses (which targets obstacles hide, and from where), never read by the step.
     pub fn target_views(&self, uav: usize) -> Result<Vec<TargetView>> {
-        let body = *self.uav_pose(uav)?;
+        let line_of_sight = self.target_lines_of_sight(uav)?;
+        let body = self.uavs[uav].pose;
         let fixed = &*self.fixed;
-        let [(static_set, _), (moving_set, _)] =
-            obstacle_groups(fixed, &self.moving_poses, &self.moving_phase);
-        let sets = [static_set, moving_set];
         let fov = &fixed.compiled.uav_fovs[uav];
-        let views = (fixed.compiled.target_shapes.iter())
-            .zip(&fixed.target_poses)
-            .map(|(target, pose)| TargetView {
-                in_fov: fov_overlaps(fov, &body, target, pose),
-                line_of_sight: line_of_sight(&body, target, pose, &sets),
+        (0..self.num_targets())
+            .map(|t| {
+                Ok(TargetView {
+                    in_fov: fov_overlaps(
+                        fov,
+                        &body,
+                        &fixed.compiled.target_shapes[t],
+                        &fixed.target_poses[t],
+                    ),
+                    line_of_sight: line_of_sight(t)?,
+                })
             })
-            .collect();
-        Ok(views)
+            .collect()
     }
 
     /// [`TargetView::line_of_sight`] of UAV `uav` as a function of the target, with the obstacle
