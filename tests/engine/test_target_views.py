@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from hidden_target_world import HIDDEN_TARGET_WORLD
 
 import uav_info_env as u
 from uav_info_env._core import World, generate_scenario
@@ -151,26 +152,7 @@ def test_views_match_numpy_references_along_random_flights() -> None:
 
 
 def test_a_target_in_view_is_measured_only_with_a_clear_line_of_sight() -> None:
-    text = """
-dwell_time = 0.0
-[workspace]
-min = [0.0, 0.0, 0.0]
-max = [40.0, 40.0, 20.0]
-[[uavs]]
-position = [20.0, 20.0, 10.0]
-dynamics = "kinematic"
-fov = { shape = "cone", half_angle = 0.5, range = 20.0 }
-[[targets]]
-position = [20.0, 20.0, 0.5]
-known = true
-[[targets]]
-position = [22.0, 20.0, 0.5]
-known = true
-[[obstacles]]
-position = [21.0, 20.0, 5.0]
-shape = { kind = "cuboid", half_extents = [0.5, 0.5, 0.5] }
-"""
-    world = World(u.Scenario.from_toml(text))
+    world = World(u.Scenario.from_toml(HIDDEN_TARGET_WORLD))
     world.reset(0)
     views, sight = world.target_views(0)
     assert views.tolist() == [True, True] and sight.tolist() == [True, False]

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hidden_target_world import HIDDEN_TARGET_WORLD
 
 import uav_info_env as u
 from uav_info_env._core import World
@@ -38,30 +39,8 @@ def test_classify(needed, in_fov, line_of_sight, kind) -> None:
     assert hidden_views.classify(B(needed), B(in_fov), B(line_of_sight)) == kind
 
 
-# One hovering UAV above two known targets; a block hides the second.
-WORLD = """
-dwell_time = 0.0
-[workspace]
-min = [0.0, 0.0, 0.0]
-max = [40.0, 40.0, 20.0]
-[[uavs]]
-position = [20.0, 20.0, 10.0]
-dynamics = "kinematic"
-fov = { shape = "cone", half_angle = 0.5, range = 20.0 }
-[[targets]]
-position = [20.0, 20.0, 0.5]
-known = true
-[[targets]]
-position = [22.0, 20.0, 0.5]
-known = true
-[[obstacles]]
-position = [21.0, 20.0, 5.0]
-shape = { kind = "cuboid", half_extents = [0.5, 0.5, 0.5] }
-"""
-
-
 def test_count_views_follows_the_geometry_and_the_readings() -> None:
-    world = World(u.Scenario.from_toml(WORLD))
+    world = World(u.Scenario.from_toml(HIDDEN_TARGET_WORLD))
     world.reset(0)
     counts: Counter = Counter()
     hidden_views.count_views(world, counts)

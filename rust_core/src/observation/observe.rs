@@ -190,27 +190,14 @@ fn write_one(
     }
     let slots_out = &mut out[cursor..];
     let by_rank = slots < n;
-    let width = if scenario.observation.target_line_of_sight {
-        write_target_slots::<true>(
-            world,
-            uav,
-            norm,
-            &here,
-            (ranked, rho, &scratch.targets),
-            by_rank,
-            slots_out,
-        )?
+    // One monomorphised writer per layout, chosen once per row.
+    let write_targets = if scenario.observation.target_line_of_sight {
+        write_target_slots::<true>
     } else {
-        write_target_slots::<false>(
-            world,
-            uav,
-            norm,
-            &here,
-            (ranked, rho, &scratch.targets),
-            by_rank,
-            slots_out,
-        )?
+        write_target_slots::<false>
     };
+    let targets = (&ranked[..], &rho[..], &scratch.targets[..]);
+    let width = write_targets(world, uav, norm, &here, targets, by_rank, slots_out)?;
     cursor += width * slots;
 
     // Obstacles: nearest known within the detection range (broad phase, then exact distance),
