@@ -4,11 +4,14 @@
 //! released).
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use rust_core::batch::{apf_seed, BatchTeams};
 use rust_core::interrupt::Poll;
+use rust_core::policies::goal_features::GOAL_FEATURES;
 use rust_core::policies::{
-    ApfTeam, BaselineParams, GreedyProgress, InformativeGreedyTeam, LookaheadParams,
-    LookaheadProgress, LookaheadTeam, PrivilegedRoutingProgress, PrivilegedRoutingTeam, TeamPolicy,
+    ApfTeam, BaselineParams, GreedyProgress, InformativeGreedyTeam, LearnedSwitchParams,
+    LearnedSwitchProgress, LearnedSwitchTeam, LookaheadParams, LookaheadProgress, LookaheadTeam,
+    PrivilegedRoutingProgress, PrivilegedRoutingTeam, ScoredChoice, TeamPolicy,
 };
 use rust_core::world::World;
 
@@ -20,12 +23,19 @@ use crate::vector::PyBatchWorld;
 use crate::world::PyWorld;
 
 /// The grid baselines' kinds ([`GridBaselineTeam`](PyGridBaselineTeam)).
-const GRID_KINDS: [&str; 3] = ["informative_greedy", "privileged_routing", "lookahead"];
+const GRID_KINDS: [&str; 4] = [
+    "informative_greedy",
+    "privileged_routing",
+    "lookahead",
+    "learned_switch",
+];
 
-/// The parameters of a grid baseline: the look-ahead's own, or the others' `BaselineParams`.
+/// The parameters of a grid baseline: the look-ahead's or the learned switch rule's own, or the
+/// others' `BaselineParams`.
 enum TeamParams {
     Grid(BaselineParams),
     Lookahead(LookaheadParams),
+    LearnedSwitch(Box<LearnedSwitchParams>),
 }
 
 /// `kind` checked against [`GRID_KINDS`] and its parameters from the dict `params` (None: the
@@ -46,6 +56,14 @@ fn team_params(kind: &str, params: Option<&Bound<'_, PyAny>>) -> PyResult<TeamPa
         params.validate().py_err()?;
         return Ok(TeamParams::Lookahead(params));
     }
+    if kind == "learned_switch" {
+        let params: LearnedSwitchParams = match given {
+            Some(p) => from_py_dict(p, "params")?,
+            None => LearnedSwitchParams::default(),
+        };
+        params.validate().py_err()?;
+        return Ok(TeamParams::LearnedSwitch(Box::new(params)));
+    }
     let params: BaselineParams = match given {
         Some(p) => from_py_dict(p, "params")?,
         None => BaselineParams::default(),
@@ -61,6 +79,7 @@ pub(crate) enum Team {
     InformativeGreedy(Box<InformativeGreedyTeam>),
     PrivilegedRouting(Box<PrivilegedRoutingTeam>),
     Lookahead(Box<LookaheadTeam>),
+    LearnedSwitch(Box<LearnedSwitchTeam>),
 }
 
 impl Team {
@@ -72,6 +91,9 @@ impl Team {
                 seed,
                 params.clone(),
             )?)),
+            (_, TeamParams::LearnedSwitch(params)) => Team::LearnedSwitch(Box::new(
+                LearnedSwitchTeam::new(num_uavs, (**params).clone())?,
+            )),
             ("informative_greedy", TeamParams::Grid(params)) => Team::InformativeGreedy(Box::new(
                 InformativeGreedyTeam::new(num_uavs, params.clone())?,
             )),
@@ -88,6 +110,7 @@ impl Team {
                 team.routes().iter().map(|r| r.first().copied()).collect()
             }
             Team::Lookahead(team) => team.goals().to_vec(),
+            Team::LearnedSwitch(team) => team.goals().to_vec(),
         }
     }
 }
@@ -97,6 +120,7 @@ pub(crate) enum TeamProgress {
     InformativeGreedy(Box<GreedyProgress>),
     PrivilegedRouting(Box<PrivilegedRoutingProgress>),
     Lookahead(Box<LookaheadProgress>),
+    LearnedSwitch(Box<LearnedSwitchProgress>),
 }
 
 impl TeamPolicy for Team {
@@ -107,6 +131,7 @@ impl TeamPolicy for Team {
             Team::InformativeGreedy(team) => team.reset(seed),
             Team::PrivilegedRouting(team) => team.reset(seed),
             Team::Lookahead(team) => team.reset(seed),
+            Team::LearnedSwitch(team) => team.reset(seed),
         }
     }
 
@@ -120,6 +145,7 @@ impl TeamPolicy for Team {
             Team::InformativeGreedy(team) => team.decide(world, actions, poll),
             Team::PrivilegedRouting(team) => team.decide(world, actions, poll),
             Team::Lookahead(team) => team.decide(world, actions, poll),
+            Team::LearnedSwitch(team) => team.decide(world, actions, poll),
         }
     }
 
@@ -132,6 +158,7 @@ impl TeamPolicy for Team {
                 TeamProgress::PrivilegedRouting(Box::new(team.progress()))
             }
             Team::Lookahead(team) => TeamProgress::Lookahead(Box::new(team.progress())),
+            Team::LearnedSwitch(team) => TeamProgress::LearnedSwitch(Box::new(team.progress())),
         }
     }
 
@@ -144,6 +171,7 @@ impl TeamPolicy for Team {
                 team.set_progress(*p)
             }
             (Team::Lookahead(team), TeamProgress::Lookahead(p)) => team.set_progress(*p),
+            (Team::LearnedSwitch(team), TeamProgress::LearnedSwitch(p)) => team.set_progress(*p),
             _ => unreachable!("a team's progress is of its own kind"),
         }
     }
@@ -165,9 +193,11 @@ fn stats_dict(
 
 /// A grid baseline for every UAV of one world: `kind` "informative_greedy",
 /// "privileged_routing" (privileged joint routing knows every target and obstacle from the
-/// start: not a fair competitor) or "lookahead" (the look-ahead search planner over the
-/// informative greedy); `params` a dict of the fields to change (`LookaheadParams` for the
-/// look-ahead, `BaselineParams` for the others).
+/// start: not a fair competitor), "lookahead" (the look-ahead search planner over the
+/// informative greedy) or "learned_switch" (the look-ahead's choice with each candidate's gain
+/// predicted by a network); `params` a dict of the fields to change (`LookaheadParams` for the
+/// look-ahead, `LearnedSwitchParams` for the learned switch rule, `BaselineParams` for the
+/// others).
 #[pyclass(name = "GridBaselineTeam", module = "uav_info_env._core")]
 pub struct PyGridBaselineTeam {
     inner: Team,
@@ -220,14 +250,73 @@ impl PyGridBaselineTeam {
     }
 
     /// The look-ahead's counts this episode (re-plan events planned with rollouts, UAV choices
-    /// among two or more candidates, switches away from the greedy's goal, rollouts); None for
-    /// the other kinds.
+    /// among two or more candidates, switches away from the greedy's goal, rollouts), the
+    /// learned switch rule's (the same but rollouts); None for the other kinds.
     fn stats(&self) -> Option<std::collections::BTreeMap<&'static str, u64>> {
         match &self.inner {
             Team::Lookahead(team) => Some(stats_dict(team.stats())),
+            Team::LearnedSwitch(team) => Some(switch_stats_dict(team.stats())),
             _ => None,
         }
     }
+
+    /// Starts (`True`, nothing recorded yet) or stops recording the look-ahead's scored choices
+    /// (`take_choices`). `ParameterError` for the other kinds.
+    fn record_choices(&mut self, on: bool) -> PyResult<()> {
+        match &mut self.inner {
+            Team::Lookahead(team) => {
+                team.record_choices(on);
+                Ok(())
+            }
+            _ => Err(not_lookahead()),
+        }
+    }
+
+    /// The look-ahead's choices scored by rollouts since the last call, as a dict of numpy
+    /// arrays over the n choices: `uav`, `greedy_goal`, `candidate` (n,) int64; `features`
+    /// (n, 2 × GOAL_FEATURES) float64 (the greedy's goal's features, then the candidate's);
+    /// `gain` and `standard_error` (n,) float64, bits. Empty when not recording.
+    fn take_choices<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let Team::Lookahead(team) = &mut self.inner else {
+            return Err(not_lookahead());
+        };
+        let choices = team.take_choices();
+        let n = choices.len();
+        let index = |f: fn(&ScoredChoice) -> usize| -> Vec<i64> {
+            choices.iter().map(|c| f(c) as i64).collect()
+        };
+        let d = PyDict::new(py);
+        d.set_item("uav", index(|c| c.uav).into_pyarray(py))?;
+        d.set_item("greedy_goal", index(|c| c.greedy_goal).into_pyarray(py))?;
+        d.set_item("candidate", index(|c| c.candidate).into_pyarray(py))?;
+        let features: Vec<f64> = choices.iter().flat_map(|c| c.features).collect();
+        d.set_item(
+            "features",
+            features.into_pyarray(py).reshape([n, 2 * GOAL_FEATURES])?,
+        )?;
+        let gain: Vec<f64> = choices.iter().map(|c| c.gain).collect();
+        d.set_item("gain", gain.into_pyarray(py))?;
+        let se: Vec<f64> = choices.iter().map(|c| c.standard_error).collect();
+        d.set_item("standard_error", se.into_pyarray(py))?;
+        Ok(d)
+    }
+}
+
+fn not_lookahead() -> PyErr {
+    parameter_error("kind", "only the look-ahead records scored choices")
+}
+
+/// The learned switch rule's counts as a dict.
+fn switch_stats_dict(
+    stats: rust_core::policies::LearnedSwitchStats,
+) -> std::collections::BTreeMap<&'static str, u64> {
+    [
+        ("decisions", stats.decisions),
+        ("choices", stats.choices),
+        ("switches", stats.switches),
+    ]
+    .into_iter()
+    .collect()
 }
 
 /// The teams of a [`PyBatchTeams`]: the APF's or the look-ahead's (both snapshotted as bytes)
@@ -240,7 +329,8 @@ pub(crate) enum Teams {
 }
 
 /// A team policy for every UAV of every world of `batch`: `kind` "apf", "informative_greedy",
-/// "privileged_routing" or "lookahead", `params` the grid baselines' or the look-ahead's (None
+/// "privileged_routing", "lookahead" or "learned_switch", `params` the grid baselines', the
+/// look-ahead's or the learned switch rule's (None
 /// for the APF, whose gains are the scenario's). Each world's team is reset whenever the world starts an episode, seeded
 /// `apf_seed(episode_seed(seed, k), i)`.
 #[pyclass(name = "BatchTeams", module = "uav_info_env._core")]
@@ -377,6 +467,10 @@ impl PyBatchTeams {
                     .ok_or_else(|| self.outside(index))?
                     .stats(),
             ))),
+            Teams::Grid(teams) => match teams.team(index).ok_or_else(|| self.outside(index))? {
+                Team::LearnedSwitch(team) => Ok(Some(switch_stats_dict(team.stats()))),
+                _ => Ok(None),
+            },
             _ if index >= self.num_teams() => Err(self.outside(index)),
             _ => Ok(None),
         }

@@ -234,6 +234,24 @@ impl InformativeGreedyTeam {
     pub(crate) fn num_uavs(&self) -> usize {
         self.num_uavs
     }
+
+    /// The parameters.
+    pub(crate) fn params(&self) -> &BaselineParams {
+        &self.params
+    }
+
+    /// The path length (m) from UAV `uav` to its measuring cells of `target` (`INFINITY` where
+    /// none is reachable). Needs the pilot.
+    pub(crate) fn path_length(
+        &mut self,
+        world: &World,
+        uav: usize,
+        target: usize,
+        poll: &mut Poll,
+    ) -> Result<f64> {
+        let pilot = self.pilot.as_mut().expect("built before choosing");
+        pilot.length_to(world, uav, target, poll)
+    }
 }
 
 /// An [`InformativeGreedyTeam`]'s [`TeamPolicy::Progress`].

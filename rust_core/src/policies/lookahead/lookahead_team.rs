@@ -2,6 +2,7 @@ use super::params::LookaheadParams;
 use super::rollout::{rollout, Branch, RolloutLimits};
 use super::switch_rule::PairedDifference;
 use crate::interrupt::Poll;
+use crate::policies::goal_features::{goal_features, team_budget, GOAL_FEATURES};
 use crate::policies::team_policy::TeamPolicy;
 use crate::policies::{GreedyProgress, InformativeGreedyTeam};
 use crate::world::{KnownGeometry, World};
@@ -27,6 +28,26 @@ pub struct LookaheadStats {
     pub switches: u64,
     /// Rollouts simulated.
     pub rollouts: u64,
+}
+
+/// One choice the planner scored by its rollouts: a candidate goal against the informative
+/// greedy's own (the training data of a learned switch rule).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScoredChoice {
+    /// The UAV choosing.
+    pub uav: usize,
+    /// The informative greedy's own goal for it (target index).
+    pub greedy_goal: usize,
+    /// The candidate goal (target index).
+    pub candidate: usize,
+    /// The greedy's own goal's [`goal_features`](crate::policies::goal_features), then the
+    /// candidate's.
+    pub features: [f64; 2 * GOAL_FEATURES],
+    /// The candidate's mean gain over the greedy's goal across the decision's common rollouts,
+    /// bits (entropy removed within the budget).
+    pub gain: f64,
+    /// The standard error of that mean, bits (0 for a single rollout).
+    pub standard_error: f64,
 }
 
 /// The look-ahead search planner over the informative greedy (`lookahead` on the leaderboard;
@@ -60,6 +81,9 @@ pub struct LookaheadTeam {
     stats: LookaheadStats,
     /// The imagined copies' fixed part for the last knowledge planned with (a cache).
     geometry: Option<KnownGeometry>,
+    /// The choices scored since recording was turned on ([`record_choices`](Self::record_choices));
+    /// `None`: not recording. Not part of a snapshot.
+    recorded: Option<Vec<ScoredChoice>>,
 }
 
 /// What a [`LookaheadTeam`]'s snapshot holds: everything but the caches of the fixed geometry
@@ -154,7 +178,22 @@ impl LookaheadTeam {
             seed,
             stats: LookaheadStats::default(),
             geometry: None,
+            recorded: None,
         })
+    }
+
+    /// Starts (`true`, with nothing recorded) or stops recording every choice the planner scores
+    /// by rollouts ([`ScoredChoice`]).
+    pub fn record_choices(&mut self, on: bool) {
+        self.recorded = on.then(Vec::new);
+    }
+
+    /// The choices recorded since the last call (empty when not recording).
+    pub fn take_choices(&mut self) -> Vec<ScoredChoice> {
+        self.recorded
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
     }
 
     /// Each UAV's goal target.
@@ -190,21 +229,14 @@ struct Planner<'a> {
     seed: u64,
     stats: &'a mut LookaheadStats,
     geometry: &'a mut Option<KnownGeometry>,
+    recorded: &'a mut Option<Vec<ScoredChoice>>,
 }
 
 impl Planner<'_> {
     /// The rollouts' limits in `world` now; `None` when no rollout could score anything (the
     /// budget is spent, or no rollout is asked for).
     fn limits(&self, world: &World) -> Option<RolloutLimits> {
-        let budget = match self.params.distance_budget {
-            b if b > 0.0 => b,
-            _ => world.scenario().budget.distance,
-        };
-        let team_distance = if budget > 0.0 {
-            budget * world.num_uavs() as f64
-        } else {
-            f64::INFINITY
-        };
+        let team_distance = team_budget(world, self.params.distance_budget);
         let horizon = match self.params.horizon {
             0 => u64::MAX,
             h => h,
@@ -299,12 +331,39 @@ impl Planner<'_> {
                 Some((assigned, scores)) if assigned == base_goals => scores,
                 _ => self.scores(base, world, branch, &base_goals, &seeds, limits, poll)?,
             };
+            let budget = limits.team_distance;
+            let greedy_features = match self.recorded {
+                Some(_) => Some(goal_features(
+                    base,
+                    world,
+                    uav,
+                    &goals,
+                    candidates[0],
+                    budget,
+                    poll,
+                )?),
+                None => None,
+            };
             let mut best: Option<(f64, Vec<Option<usize>>, Vec<f64>)> = None;
             for &candidate in &candidates[1..] {
                 goals[uav] = Some(candidate);
                 let assigned = Self::completed(base, world, &goals, uav, poll)?;
                 let scores = self.scores(base, world, branch, &assigned, &seeds, limits, poll)?;
                 let difference = PairedDifference::new(&scores, &base_scores);
+                if let (Some(recorded), Some(own)) = (self.recorded.as_mut(), &greedy_features) {
+                    let theirs = goal_features(base, world, uav, &goals, candidate, budget, poll)?;
+                    let mut features = [0.0; 2 * GOAL_FEATURES];
+                    features[..GOAL_FEATURES].copy_from_slice(own);
+                    features[GOAL_FEATURES..].copy_from_slice(&theirs);
+                    recorded.push(ScoredChoice {
+                        uav,
+                        greedy_goal: candidates[0],
+                        candidate,
+                        features,
+                        gain: difference.mean,
+                        standard_error: difference.standard_error,
+                    });
+                }
                 if difference.switches() && best.as_ref().is_none_or(|b| difference.mean > b.0) {
                     best = Some((difference.mean, assigned, scores));
                 }
@@ -342,6 +401,7 @@ impl TeamPolicy for LookaheadTeam {
             seed: self.seed,
             stats: &mut self.stats,
             geometry: &mut self.geometry,
+            recorded: &mut self.recorded,
         };
         self.base
             .decide_choosing(world, actions, poll, &mut |base, world, poll| {

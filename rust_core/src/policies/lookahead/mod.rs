@@ -12,8 +12,8 @@ mod params;
 mod rollout;
 mod switch_rule;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
-pub use lookahead_team::{LookaheadProgress, LookaheadStats, LookaheadTeam};
+pub use lookahead_team::{LookaheadProgress, LookaheadStats, LookaheadTeam, ScoredChoice};
 pub use params::LookaheadParams;
 pub use switch_rule::PairedDifference;

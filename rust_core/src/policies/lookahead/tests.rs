@@ -1,13 +1,14 @@
 //! The look-ahead planner against its references: the informative greedy (rollouts = 0), its
 //! own runs (seeds), and pairs of worlds that differ only in what the team cannot know.
 use super::*;
+use crate::policies::goal_features::GOAL_FEATURES;
 use crate::policies::{InformativeGreedyTeam, TeamPolicy};
 use crate::scenario::{generate, GeneratorSpec, Scenario, TargetSpec};
 use crate::world::{Event, ObjectRef, World};
 
 /// Four UAVs, ten targets (every class fixed, so that resets draw nothing for them) and twelve
 /// fixed obstacles on a 60 m square.
-fn scenario() -> Scenario {
+pub(crate) fn scenario() -> Scenario {
     let mut s = generate(&GeneratorSpec {
         num_uavs: 4,
         num_targets: 10,
@@ -35,7 +36,7 @@ fn params() -> LookaheadParams {
 
 /// Plays `team` on `world` from its reset until `stop(outcome events)` or the episode's end;
 /// the actions of every step, and whether `stop` ended it.
-fn play<P: TeamPolicy>(
+pub(crate) fn play<P: TeamPolicy>(
     world: &mut World,
     team: &mut P,
     steps: usize,
@@ -343,5 +344,44 @@ fn bad_parameters_name_the_field() {
             Err(crate::Error::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
             other => panic!("{field}: {other:?}"),
         }
+    }
+}
+
+#[test]
+fn recording_changes_no_decision_and_holds_every_scored_choice() {
+    for candidates in [2, 3] {
+        let params = LookaheadParams {
+            candidates,
+            ..params()
+        };
+        let (plain, plain_stats) = planned(scenario(), 1, params.clone());
+        let mut world = World::new(scenario()).unwrap();
+        world.reset(1);
+        let mut team = LookaheadTeam::new(world.num_uavs(), 9, params).unwrap();
+        team.reset(9);
+        team.record_choices(true);
+        let recorded_actions = play(&mut world, &mut team, 250, |_| false);
+        assert_eq!(recorded_actions, plain, "recording changed a decision");
+        let choices = team.take_choices();
+        let stats = team.stats();
+        assert_eq!(stats, plain_stats);
+        // One record per candidate beyond the greedy's own at every choice.
+        assert!(choices.len() as u64 >= stats.choices, "{stats:?}");
+        assert!(choices.len() as u64 <= stats.choices * (candidates as u64 - 1));
+        if candidates == 2 {
+            // One candidate per choice: its recorded gain is what the switch rule read.
+            let switched = choices
+                .iter()
+                .filter(|c| c.gain > c.standard_error.max(1e-9))
+                .count();
+            assert_eq!(switched as u64, stats.switches);
+        }
+        for c in &choices {
+            assert_ne!(c.greedy_goal, c.candidate);
+            // Feature 0 is each goal's information value, positive for every candidate.
+            assert!(c.features[0] > 0.0 && c.features[GOAL_FEATURES] > 0.0);
+            assert!(c.features.iter().all(|v| v.is_finite()), "{c:?}");
+        }
+        assert!(team.take_choices().is_empty(), "taken once");
     }
 }
