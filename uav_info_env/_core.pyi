@@ -463,23 +463,35 @@ class ApfTeam:
     def __deepcopy__(self, memo: object) -> ApfTeam: ...
     def __reduce__(self) -> tuple[object, ...]: ...
 
+class _ScoredChoices(TypedDict):
+    uav: npt.NDArray[np.int64]
+    greedy_goal: npt.NDArray[np.int64]
+    candidate: npt.NDArray[np.int64]
+    features: npt.NDArray[np.float64]  # (n, 16): the greedy's goal's 8 features, then the candidate's
+    gain: npt.NDArray[np.float64]
+    standard_error: npt.NDArray[np.float64]
+
 @final
 class GridBaselineTeam:
     """A grid-planning baseline for every UAV of one world: kind "informative_greedy",
     "privileged_routing" (privileged joint routing: knows every target and obstacle from the start; not a fair
-    competitor, not an upper bound) or "lookahead" (look-ahead search over the informative greedy);
-    params: a dict of the fields to change (LookaheadParams for "lookahead", else BaselineParams)."""
+    competitor, not an upper bound), "lookahead" (look-ahead search over the informative greedy) or
+    "learned_switch" (the look-ahead's choice, each candidate's gain predicted by a network);
+    params: a dict of the fields to change (LookaheadParams for "lookahead", LearnedSwitchParams for
+    "learned_switch", else BaselineParams)."""
     def __new__(cls, kind: str, num_uavs: int, seed: int = 0, params: dict[str, Any] | None = None) -> Self: ...
     def reset(self, seed: int = 0) -> None: ...
     def act(self, world: World) -> npt.NDArray[np.float32]: ...
     def goals(self) -> list[int | None]: ...
-    def stats(self) -> dict[str, int] | None: ...  # the look-ahead's counts; None for the others
+    def stats(self) -> dict[str, int] | None: ...  # the look-ahead's and the learned switch rule's counts
+    def record_choices(self, on: bool) -> None: ...  # the look-ahead only
+    def take_choices(self) -> _ScoredChoices: ...  # the look-ahead only
 
 @final
 class BatchTeams:
     """A team policy for every UAV of every world of a BatchWorld, in one call: kind "apf",
-    "informative_greedy", "privileged_routing" or "lookahead"; params the grid baselines' or the
-    look-ahead's (None for "apf")."""
+    "informative_greedy", "privileged_routing", "lookahead" or "learned_switch"; params the grid
+    baselines', the look-ahead's or the learned switch rule's (None for "apf")."""
     def __new__(cls, kind: str, batch: BatchWorld, params: dict[str, Any] | None = None) -> Self: ...
     def act(self, batch: BatchWorld) -> npt.NDArray[np.float64]: ...
     def modes(self, index: int) -> list[str]: ...

@@ -789,6 +789,32 @@ def test_lookahead_parameters(worker, field, value, steps):
     check(worker, "look-ahead parameters", "lookahead_params", field, value, steps, timeout=120)
 
 
+LEARNED_SWITCH_FIELDS = [
+    "candidates",
+    "margin",
+    "distance_budget",
+    "network.input_mean",
+    "network.input_scale",
+    "network.hidden_weights",
+    "network.hidden_bias",
+    "network.output_weights",
+    "network.output_bias",
+    "network.depth",
+    "base.cell_size",
+    "rollouts",
+]
+VECTORS = st.lists(SCALARS, max_size=20) | st.lists(st.lists(SCALARS, max_size=17), max_size=3)
+
+
+@FUZZ
+@example("network.input_mean", [0.0] * 16, 2)  # the right size: accepted
+@example("network.hidden_weights", [[0.0] * 16], 2)  # a hidden unit without its bias: refused
+@example("margin", -100.0, 2)  # the lowest margin: every predicted gain of 0 switches
+@given(st.sampled_from(LEARNED_SWITCH_FIELDS), SCALARS | VECTORS | st.integers(0, 40), st.integers(1, 4))
+def test_learned_switch_parameters(worker, field, value, steps):
+    check(worker, "learned switch parameters", "learned_switch_params", field, value, steps, timeout=120)
+
+
 @pytest.mark.slow
 @FUZZ
 @example(True, 3, [(0, 0)], 4)  # a flag turned off: mixed flags, accepted

@@ -9,43 +9,16 @@ import pickle
 
 import numpy as np
 import pytest
+from small_grid_world import actions_of, small_world
 
 import uav_info_env as uie
-from uav_info_env import World, generate_scenario, load_scenario
+from uav_info_env import World
 from uav_info_env.benchmark.specs import open_policy
 from uav_info_env.envs.vector import BatchEnv, episode_seed
 from uav_info_env.policies import BatchLookaheadPolicy
 from uav_info_env.policies.apf import apf_seed
 
 FAST = {"rollouts": 1, "distance_budget": 40.0}
-
-
-def small_world(max_steps: int = 200):
-    """Three UAVs, six targets among six fixed obstacles and a moving one on a 40 m square."""
-    generated = generate_scenario(
-        num_uavs=3,
-        num_targets=6,
-        num_static_obstacles=6,
-        num_moving_obstacles=1,
-        workspace_size=(40.0, 40.0, 20.0),
-        seed=11,
-    )
-    return load_scenario(generated, max_steps=max_steps)
-
-
-def actions_of(make_policy, seed: int, steps: int = 200) -> np.ndarray:
-    world = World(small_world())
-    world.reset(seed)
-    policy = make_policy(world)
-    policy.reset(seed)
-    played = []
-    for _ in range(steps):
-        if world.terminated or world.truncated:
-            break
-        a = policy.actions()
-        played.append(np.array(a))
-        world.step(a)
-    return np.array(played)
 
 
 def test_no_rollouts_is_the_informative_greedy_action_for_action() -> None:

@@ -1060,24 +1060,33 @@ def _act_checked(teams, batch, steps: int) -> None:
         batch.step(actions)
 
 
-def lookahead_params(field: str, value, steps: int) -> str:
-    """The batched look-ahead with one hostile parameter (``field``: a ``LookaheadParams`` field,
-    ``base.X`` one of the greedy's ``BaselineParams``, or an unknown one): refused with a
-    ``ParameterError`` naming the field, or finite actions in [-1, 1] for ``steps`` decisions."""
-    params: dict = {}
-    if field.startswith("base."):
-        params["base"] = {field[len("base.") :]: value}
-    else:
-        params[field] = value
+def grid_team_params(kind: str, field: str, value, steps: int) -> str:
+    """Batched teams of ``kind`` (``lookahead`` or ``learned_switch``) with one hostile parameter
+    (``field``: one of its params' fields, ``base.X`` one of the greedy's ``BaselineParams``,
+    ``network.X`` one of the learned switch rule's ``SwitchNetwork`` fields, or an unknown one):
+    refused with a ``ParameterError`` naming the field, or finite actions in [-1, 1] for ``steps``
+    decisions."""
+    head, dot, rest = field.partition(".")
+    params: dict = {head: {rest: value}} if dot else {field: value}
     batch = _lookahead_batch()
     try:
-        teams = _core.BatchTeams("lookahead", batch, params)
+        teams = _core.BatchTeams(kind, batch, params)
     except u.ParameterError as err:
         if field.rsplit(".", 1)[-1] not in str(err):
             raise Violation(f"the error for {field} = {value!r} does not name it: {err}") from None
         raise
     _act_checked(teams, batch, steps)
     return "planned"
+
+
+def lookahead_params(field: str, value, steps: int) -> str:
+    """The batched look-ahead with one hostile parameter (see `grid_team_params`)."""
+    return grid_team_params("lookahead", field, value, steps)
+
+
+def learned_switch_params(field: str, value, steps: int) -> str:
+    """The batched learned switch rule with one hostile parameter (see `grid_team_params`)."""
+    return grid_team_params("learned_switch", field, value, steps)
 
 
 def _flag_count(tail: bytes) -> int | None:

@@ -46,7 +46,10 @@ __all__ = [
     "NOT_FAIR",
     "PolicyError",
     "apf_planner",
+    "LEARNED_SWITCH",
+    "learned_switch_policy",
     "lookahead_params",
+    "names_learned_switch",
     "names_lookahead",
     "lookahead_policy",
     "python_policy",
@@ -78,6 +81,8 @@ LOOKAHEAD = "lookahead"
 # Named look-ahead settings: their `LookaheadParams` fields. ``lookahead_privileged``'s rollouts
 # run on copies of the real world (the true hidden classes): an upper reference, not a fair policy.
 LOOKAHEAD_SETTINGS: dict[str, dict[str, Any]] = {"lookahead_privileged": {"privileged": True}}
+# The learned switch rule, played from its parameter file: ``learned_switch[params=PATH]``.
+LEARNED_SWITCH = "learned_switch"
 BUILTIN_POLICIES = (
     DEFAULT_POLICIES
     + tuple(f"{base}{sign}{ext}" for base, sign in (("apf_plus", "-"), ("apf_paper", "+")) for ext in APF_EXTENSIONS)
@@ -331,6 +336,39 @@ def lookahead_policy(text: str = LOOKAHEAD, name: str | None = None) -> BoardPol
         source=f"built-in {text}",
         kind="builtin",
         make_actor=lambda envs: _PerWorld(lambda env: reference.LookaheadPolicy(env, params=params), envs),
+        make_budgeted_actor=make_budgeted_actor,
+        spec=text,
+    )
+
+
+def names_learned_switch(text: str) -> bool:
+    """Whether ``text`` names the learned switch rule (`learned_switch_policy` reads it)."""
+    return text == LEARNED_SWITCH or text.startswith(LEARNED_SWITCH + "[")
+
+
+def learned_switch_policy(text: str, name: str | None = None) -> BoardPolicy:
+    """The learned switch rule of ``learned_switch[params=PATH]``, ``PATH`` a JSON file of its
+    ``LearnedSwitchParams`` fields (``baselines/learned_switch.py fit`` writes one); it counts its
+    budget feature against each entry's distance budget. The row's source names the file and its
+    digest. Raises `PolicyError` naming the text and what is at fault."""
+    prefix = LEARNED_SWITCH + "[params="
+    if not (text.startswith(prefix) and text.endswith("]") and len(text) > len(prefix) + 1):
+        raise PolicyError(f"policy: {text!r}: expected learned_switch[params=PATH.json]")
+    path = text[len(prefix) : -1]
+    try:
+        params = reference.read_switch_params(path)
+    except _core.ParameterError as error:
+        raise PolicyError(f"policy: {text!r}: {error}") from None
+
+    def make_budgeted_actor(envs: list[Any], distance_budget: float) -> Actor:
+        chosen = dict(params, distance_budget=distance_budget)
+        return _PerWorld(lambda env: reference.LearnedSwitchPolicy(env, params=chosen), envs)
+
+    return BoardPolicy(
+        name=name or LEARNED_SWITCH,
+        source=f"learned switch rule {path} (sha256 {file_digest(Path(path))})",
+        kind="builtin",
+        make_actor=lambda envs: _PerWorld(lambda env: reference.LearnedSwitchPolicy(env, params=params), envs),
         make_budgeted_actor=make_budgeted_actor,
         spec=text,
     )

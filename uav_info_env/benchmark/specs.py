@@ -13,7 +13,9 @@ from .errors import PolicyError
 from .policy import (
     BUILTIN_POLICIES,
     BoardPolicy,
+    learned_switch_policy,
     lookahead_policy,
+    names_learned_switch,
     names_lookahead,
     python_policy,
     reference_policy,
@@ -25,7 +27,8 @@ CHECKPOINT_SUFFIXES = (".zip", ".pt", ".pth", ".pt2")
 
 
 def open_policy(spec: Any, name: str | None = None) -> BoardPolicy:
-    """The `BoardPolicy` of ``spec``: a built-in name (`BUILTIN_POLICIES`), ``"module:attr"``
+    """The `BoardPolicy` of ``spec``: a built-in name (`BUILTIN_POLICIES`), the learned switch
+    rule's ``learned_switch[params=PATH.json]``, ``"module:attr"``
     (imported from the usual import path: a class or factory of the convention in the module
     doc), a checkpoint file (``.zip``: stable-baselines3; ``.pt``/``.pth``: a TorchScript or
     pickled torch module, a TorchRL policy module or a BenchMARL experiment checkpoint; a
@@ -37,6 +40,8 @@ def open_policy(spec: Any, name: str | None = None) -> BoardPolicy:
         text = os.fspath(spec)
         if names_lookahead(text):
             return lookahead_policy(text, name)
+        if names_learned_switch(text):
+            return learned_switch_policy(text, name)
         if text in BUILTIN_POLICIES:
             return reference_policy(text, name)
         path = Path(text)

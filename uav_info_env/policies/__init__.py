@@ -26,6 +26,9 @@ Rust call.
 - `LookaheadPolicy` / `BatchLookaheadPolicy` (``lookahead``) — look-ahead search over the
   informative greedy: each UAV's goal chosen among the greedy's best by simulating the team on
   copies of the world that hold only what the team knows; a fair competitor.
+- `LearnedSwitchPolicy` / `BatchLearnedSwitchPolicy` (``learned_switch``) — the look-ahead's
+  choice with each candidate's gain predicted by a small network trained on its rollouts; the
+  informative greedy's pilot flies the goals; a fair competitor.
 - `PrivilegedRoutingPolicy` / `BatchPrivilegedRoutingPolicy` (``privileged_routing``)
   — joint routing with full knowledge from the start: **not** a fair competitor, and not an upper
   bound (its routes are heuristic).
@@ -34,6 +37,7 @@ Rust call.
 from .apf import APF_SETTINGS, APFPolicy, BatchAPFPolicy, apf_seed
 from .greedy import GreedyPolicy
 from .informative_greedy import BatchInformativeGreedyPolicy, InformativeGreedyPolicy
+from .learned_switch import BatchLearnedSwitchPolicy, LearnedSwitchPolicy, read_switch_params
 from .lookahead import BatchLookaheadPolicy, LookaheadPolicy
 from .privileged_routing import BatchPrivilegedRoutingPolicy, PrivilegedRoutingPolicy
 from .random import RandomPolicy
@@ -44,12 +48,15 @@ __all__ = [
     "APFPolicy",
     "BatchAPFPolicy",
     "BatchInformativeGreedyPolicy",
+    "BatchLearnedSwitchPolicy",
     "BatchLookaheadPolicy",
     "BatchPrivilegedRoutingPolicy",
     "GreedyPolicy",
     "InformativeGreedyPolicy",
+    "LearnedSwitchPolicy",
     "LookaheadPolicy",
     "PrivilegedRoutingPolicy",
     "RandomPolicy",
     "apf_seed",
+    "read_switch_params",
 ]

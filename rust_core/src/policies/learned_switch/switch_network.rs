@@ -57,11 +57,12 @@ impl SwitchNetwork {
                 format!("at most {MAX_HIDDEN} hidden units, got {hidden}"),
             ));
         }
-        let sized = |name: &str, values: &[f64], len: usize| -> Result<()> {
+        // `why` says where a size comes from when it is another field's.
+        let sized = |name: &str, values: &[f64], len: usize, why: &str| -> Result<()> {
             if values.len() != len {
                 return Err(Error::param(
                     format!("network.{name}"),
-                    format!("must have {len} values, got {}", values.len()),
+                    format!("must have {len} values{why}, got {}", values.len()),
                 ));
             }
             match values.iter().position(|v| !v.is_finite()) {
@@ -72,14 +73,15 @@ impl SwitchNetwork {
                 None => Ok(()),
             }
         };
-        sized("input_mean", &self.input_mean, SWITCH_INPUTS)?;
-        sized("input_scale", &self.input_scale, SWITCH_INPUTS)?;
+        let per_unit = " (one per row of network.hidden_weights)";
+        sized("input_mean", &self.input_mean, SWITCH_INPUTS, "")?;
+        sized("input_scale", &self.input_scale, SWITCH_INPUTS, "")?;
         for (j, row) in self.hidden_weights.iter().enumerate() {
-            sized(&format!("hidden_weights[{j}]"), row, SWITCH_INPUTS)?;
+            sized(&format!("hidden_weights[{j}]"), row, SWITCH_INPUTS, "")?;
         }
-        sized("hidden_bias", &self.hidden_bias, hidden)?;
-        sized("output_weights", &self.output_weights, hidden)?;
-        sized("output_bias", &[self.output_bias], 1)
+        sized("hidden_bias", &self.hidden_bias, hidden, per_unit)?;
+        sized("output_weights", &self.output_weights, hidden, per_unit)?;
+        sized("output_bias", &[self.output_bias], 1, "")
     }
 
     /// The predicted gain (bits) of the candidate whose features follow the greedy goal's in
