@@ -36,13 +36,15 @@ from typing import Any
 import numpy as np
 
 from baselines.checkpoints import write_atomically
-from baselines.script_options import read_config
-from uav_info_env import _core
+from baselines.script_options import Float, Int, read_config
+from uav_info_env import UavInfoError, _core
 from uav_info_env.suite import entry_budgets, layout_seed, load_suite, parse_seeds, scenario_of
 
 FEATURES = 16
 # Candidate margins (bits) the validation chooses among.
 MARGINS = (0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0)
+# The validation choices of the highest predicted gains whose true gains the report sums.
+TOP = (10, 30, 100, 300)
 
 
 def _episode(entry: dict[str, Any], seed: int, params: dict[str, Any], out: Path) -> tuple[str, int, int, float]:
@@ -69,29 +71,47 @@ def _episode(entry: dict[str, Any], seed: int, params: dict[str, Any], out: Path
     return entry["name"], seed, len(data.get("gain", ())), time.process_time() - started
 
 
-def collect(args: argparse.Namespace) -> int:
-    config = read_config(args.parser, Path(args.config)) if args.config else {}
-    suite = load_suite(config.get("suite", "v2"))
-    names = config.get("entries") or [e["name"] for e in suite["entries"] if not e.get("held_out")]
-    by_name = {e["name"]: e for e in suite["entries"]}
-    unknown = [n for n in names if n not in by_name]
+CONFIG_KEYS = {"suite", "entries", "seeds", "lookahead"}
+
+
+def _jobs(config: dict[str, Any]) -> tuple[list[dict[str, Any]], list[int], dict[str, Any]]:
+    """The config's entries, seeds and look-ahead fields, checked; raises ValueError (or the
+    package's errors) with a one-line reason naming the key at fault."""
+    unknown = sorted(set(config) - CONFIG_KEYS)
     if unknown:
-        print(f"error: entries: no such entry {unknown} in the suite", file=sys.stderr)
-        return 2
+        raise ValueError(f"config: unknown keys {unknown} (known: {sorted(CONFIG_KEYS)})")
+    suite = load_suite(config.get("suite", "v2"))
+    by_name = {e["name"]: e for e in suite["entries"]}
+    names = config.get("entries", [n for n, e in by_name.items() if not e.get("held_out")])
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names) or not names:
+        raise ValueError("entries: expected a non-empty list of entry names")
+    missing = [n for n in names if n not in by_name]
+    if missing:
+        raise ValueError(f"entries: no such entry {missing} in the suite")
     held = [n for n in names if by_name[n].get("held_out")]
     if held:
-        print(f"error: entries: {held} are held out; they are never trained on", file=sys.stderr)
-        return 2
+        raise ValueError(f"entries: {held} are held out; they are never trained on")
     seeds = sorted(parse_seeds(str(config.get("seeds", "100-107"))))
     if min(seeds) < 20:
-        print("error: seeds: the board plays seeds 0-19; collect at 20 and above", file=sys.stderr)
-        return 2
-    params = dict(config.get("lookahead", {}))
+        raise ValueError("seeds: the board plays seeds 0-19; collect at 20 and above")
+    params = config.get("lookahead", {})
+    if not isinstance(params, dict):
+        raise ValueError("lookahead: expected a table of LookaheadParams fields")
     _core.GridBaselineTeam("lookahead", 1, 0, params)  # the engine's own checks, before any work
+    return [by_name[n] for n in names], seeds, dict(params)
+
+
+def collect(args: argparse.Namespace) -> int:
+    config = read_config(args.parser, Path(args.config)) if args.config else {}
+    try:
+        entries, seeds, params = _jobs(config)
+    except (ValueError, UavInfoError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [(by_name[n], s) for s in seeds for n in names if not (out / f"{n}__{s}.npz").exists()]
-    print(f"{len(jobs)} episodes to play ({len(names)} entries x {len(seeds)} seeds, done ones skipped)", flush=True)
+    jobs = [(e, s) for s in seeds for e in entries if not (out / f"{e['name']}__{s}.npz").exists()]
+    print(f"{len(jobs)} episodes to play ({len(entries)} entries x {len(seeds)} seeds, done ones skipped)", flush=True)
     with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
         futures = [pool.submit(_episode, entry, seed, params, out) for entry, seed in jobs]
         for future in futures:
@@ -100,8 +120,9 @@ def collect(args: argparse.Namespace) -> int:
     return 0
 
 
-def load(folder: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every recorded choice in ``folder``: features (n, 16), gains (n,), episode ids (n,)."""
+def load(folder: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Every recorded choice in ``folder``: features (n, 16), gains (n,), episode ids (n,); None
+    when there is none."""
     features, gains, episodes = [], [], []
     for k, path in enumerate(sorted(folder.glob("*.npz"))):
         with np.load(path) as data:
@@ -111,7 +132,7 @@ def load(folder: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             gains.append(data["gain"])
             episodes.append(np.full(len(data["gain"]), k))
     if not features:
-        raise SystemExit(f"error: data: no recorded choices in {folder}")
+        return None
     return np.concatenate(features), np.concatenate(gains), np.concatenate(episodes)
 
 
@@ -119,8 +140,15 @@ def fit(args: argparse.Namespace) -> int:
     import torch
 
     torch.manual_seed(args.seed)
-    x, y, episode = load(Path(args.data))
+    loaded = load(Path(args.data))
+    if loaded is None:
+        print(f"error: data: no recorded choices in {args.data}", file=sys.stderr)
+        return 2
+    x, y, episode = loaded
     validation = episode % 5 == 4
+    if validation.all() or not validation.any():
+        print("error: data: fit needs choices from at least five episodes (every fifth validates)", file=sys.stderr)
+        return 2
     mean = x[~validation].mean(axis=0)
     scale = 1.0 / np.maximum(x[~validation].std(axis=0), 1e-6)
     xs = torch.tensor((x - mean) * scale, dtype=torch.float64)
@@ -150,14 +178,23 @@ def fit(args: argparse.Namespace) -> int:
     # The margin whose switches gain most on the validation episodes (summed true gain).
     gains = {m: float(y[validation & (predicted > m)].sum()) for m in MARGINS}
     margin = max(MARGINS, key=lambda m: gains[m])
-    switched = validation & (predicted > margin)
-    print(
-        f"{len(y)} choices ({int(validation.sum())} validation), gains mean {y.mean():+.3f} bits, "
-        f"positive {np.mean(y > 0):.2f}; validation Huber {best[0]:.4f} (predicting 0: "
-        f"{float(loss_of(torch.zeros(int(val.sum()), dtype=torch.float64), ys[val])):.4f}); "
-        f"margin {margin}: switches {int(switched.sum())} of {int(validation.sum())}, their true gain "
-        f"{gains[margin]:+.2f} bits (the rollouts' own switches: {float(y[validation & (y > 0)].sum()):+.2f})"
-    )
+    ranked = np.argsort(-predicted[validation])
+    top = {q: float(y[validation][ranked[:q]].sum()) for q in TOP if q <= int(validation.sum())}
+    report = {
+        "choices": len(y),
+        "episodes": int(episode.max()) + 1,
+        "validation_choices": int(validation.sum()),
+        "mean_gain_bits": float(y.mean()),
+        "share_positive": float(np.mean(y > 0)),
+        "validation_huber": best[0],
+        "validation_huber_predicting_zero": float(loss_of(torch.zeros(int(val.sum()), dtype=torch.float64), ys[val])),
+        "margin": margin,
+        "validation_switches": int((validation & (predicted > margin)).sum()),
+        "validation_gain_of_switches_bits": {str(m): g for m, g in gains.items()},
+        "validation_gain_of_top_predictions_bits": {str(q): g for q, g in top.items()},
+        "validation_gain_of_the_rollouts_own_switches_bits": float(y[validation & (y > 0)].sum()),
+    }
+    print(json.dumps(report, indent=1))
     weights = model.state_dict()
     params = {
         "candidates": args.candidates,
@@ -173,6 +210,8 @@ def fit(args: argparse.Namespace) -> int:
     }
     _core.GridBaselineTeam("learned_switch", 1, 0, params)  # the engine accepts what is written
     write_atomically(Path(args.out), lambda f: json.dump(params, f, indent=1), "w")
+    if args.report:
+        write_atomically(Path(args.report), lambda f: json.dump(report, f, indent=1), "w")
     print(f"wrote {args.out}")
     return 0
 
@@ -183,16 +222,17 @@ def main(argv: list[str] | None = None) -> int:
     c = commands.add_parser("collect", help="record the look-ahead's scored choices")
     c.add_argument("--config", help="TOML: suite, entries, seeds, [lookahead] fields")
     c.add_argument("--out", required=True, help="folder of the per-episode .npz files")
-    c.add_argument("--workers", type=int, default=2)
+    c.add_argument("--workers", type=Int(1, 64), default=2)
     f = commands.add_parser("fit", help="fit the gain network and write the rule's parameters")
     f.add_argument("--data", required=True, help="the folder collect wrote")
     f.add_argument("--out", required=True, help="the JSON file of LearnedSwitchParams fields")
-    f.add_argument("--candidates", type=int, default=3, help="as the data was collected with")
-    f.add_argument("--hidden", type=int, default=32)
-    f.add_argument("--epochs", type=int, default=300)
-    f.add_argument("--batch-size", type=int, default=512)
-    f.add_argument("--learning-rate", type=float, default=3e-3)
-    f.add_argument("--seed", type=int, default=0)
+    f.add_argument("--report", help="a JSON file for the fit's validation figures")
+    f.add_argument("--candidates", type=Int(1, 32), default=3, help="as the data was collected with")
+    f.add_argument("--hidden", type=Int(1, 1024), default=32)
+    f.add_argument("--epochs", type=Int(1, 100_000), default=300)
+    f.add_argument("--batch-size", type=Int(1, 1 << 20), default=512)
+    f.add_argument("--learning-rate", type=Float(0.0, 1.0, open_low=True), default=3e-3)
+    f.add_argument("--seed", type=Int(0, 2**63 - 1), default=0)
     args = parser.parse_args(argv)
     args.parser = parser
     return collect(args) if args.command == "collect" else fit(args)

@@ -8,7 +8,9 @@ CSV, LaTeX and marl-eval files, plots).
     python -m uav_info_env.benchmark --combine a/leaderboard.json b/leaderboard.json --out board
     python -m uav_info_env.benchmark --list
 
-``--policy`` (repeatable) takes a built-in name (``--list`` shows them), ``module:attr`` (a
+``--policy`` (repeatable) takes a built-in name (``--list`` shows them; ``lookahead[field=value,...]``
+sets the look-ahead's parameters, ``learned_switch[params=PATH.json]`` plays the learned switch
+rule of a parameter file), ``module:attr`` (a
 policy class or factory found on the import path: called with the env, its instances called
 with ``{agent: obs}`` and returning ``{agent: action}``; with an ``act_batch`` method, called once
 per step for all worlds) or a checkpoint: ``.zip`` (stable-baselines3), ``.pt``/``.pth`` (a torch
