@@ -67,7 +67,7 @@ def _episode(entry: dict[str, Any], seed: int, params: dict[str, Any], out: Path
         done = result["terminated"] or result["truncated"]
     data = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]} if parts else {}
     path = out / f"{entry['name']}__{seed}.npz"
-    write_atomically(path, lambda f: np.savez(f, **data), "wb")
+    write_atomically(path, lambda f: np.savez_compressed(f, **data), "wb")
     return entry["name"], seed, len(data.get("gain", ())), time.process_time() - started
 
 

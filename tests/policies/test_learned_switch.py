@@ -148,9 +148,56 @@ def test_the_benchmark_plays_it_from_its_file(tmp_path) -> None:
     path.write_text(json.dumps(constant_gain(1.0)))
     policy = open_policy(f"learned_switch[params={path}]")
     assert policy.name == "learned_switch" and "sha256" in policy.source
-    env = uie.parallel_env(scenario=small_world())
-    actor = policy.actor([env], 50.0)
-    assert actor.instances[0]._team.stats()["switches"] == 0
-    for bad in ["learned_switch", "learned_switch[params=]", f"learned_switch[file={path}]"]:
+    changed = open_policy(f"learned_switch[params={path},margin=2]", name="held")
+    assert changed.name == "held" and changed.source.endswith("with margin=2.0")
+
+    def switches(board) -> int:
+        env = uie.parallel_env(scenario=small_world())
+        observations, _ = env.reset(seed=2)
+        instance = board.actor([env], 50.0).instances[0]
+        instance.reset(seed=2)
+        for _ in range(60):
+            if not env.agents:
+                break
+            observations, *_ = env.step(instance(observations))
+        return instance.stats["switches"]
+
+    # The constant gain of 1 bit switches; under a margin of 2 bits, never.
+    assert switches(policy) > 0 and switches(changed) == 0
+    for bad in [
+        "learned_switch",
+        "learned_switch[params=]",
+        f"learned_switch[file={path}]",
+        "learned_switch[margin=1]",
+        f"learned_switch[params={path},margin=x]",
+        f"learned_switch[params={path},margin=nan]",
+        f"learned_switch[params={path},candidates=0]",
+        f"learned_switch[params={path},candidates=1.5]",
+    ]:
         with pytest.raises(uie.UavInfoError, match="learned_switch"):
             open_policy(bad)
+
+
+def test_the_committed_rule_replays_its_committed_episodes() -> None:
+    from pathlib import Path
+
+    from uav_info_env.benchmark.play import play_entry
+    from uav_info_env.suite import load_suite
+
+    root = Path(__file__).resolve().parents[2]
+    board = json.loads((root / "results/training_runs/learned_switch/board/leaderboard.json").read_text())
+    entry = next(e for e in load_suite("v2")["entries"] if e["name"] == "procedural_8uav")
+    params = root / "results/checkpoints/learned_switch.json"
+    for row, spec in [
+        ("learned_switch", f"learned_switch[params={params}]"),
+        ("learned_switch_margin0", f"learned_switch[params={params},margin=0]"),
+    ]:
+        committed = {e["seed"]: e for e in board["episodes"][row] if e["entry"] == "procedural_8uav"}
+        played = play_entry(open_policy(spec, name=row), entry, [0, 1, 2])
+        for episode in played:
+            expected = committed[episode["seed"]]
+            assert episode["budget_removed_pct"] == pytest.approx(expected["budget_removed_pct"], abs=1e-9), (
+                row,
+                episode["seed"],
+            )
+            assert episode["distance_m"] == pytest.approx(expected["distance_m"], abs=1e-9)

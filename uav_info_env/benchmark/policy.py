@@ -348,17 +348,33 @@ def names_learned_switch(text: str) -> bool:
 
 def learned_switch_policy(text: str, name: str | None = None) -> BoardPolicy:
     """The learned switch rule of ``learned_switch[params=PATH]``, ``PATH`` a JSON file of its
-    ``LearnedSwitchParams`` fields (``baselines/learned_switch.py fit`` writes one); it counts its
-    budget feature against each entry's distance budget. The row's source names the file and its
-    digest. Raises `PolicyError` naming the text and what is at fault."""
-    prefix = LEARNED_SWITCH + "[params="
-    if not (text.startswith(prefix) and text.endswith("]") and len(text) > len(prefix) + 1):
-        raise PolicyError(f"policy: {text!r}: expected learned_switch[params=PATH.json]")
-    path = text[len(prefix) : -1]
+    ``LearnedSwitchParams`` fields (``baselines/learned_switch.py fit`` writes one), optionally
+    with its ``margin`` (a number) or ``candidates`` (an integer) changed:
+    ``learned_switch[params=PATH,margin=0]``. It counts its budget feature against each entry's
+    distance budget. The row's source names the file, its digest and the changes. Raises
+    `PolicyError` naming the text and what is at fault."""
+    usage = f"policy: {text!r}: expected learned_switch[params=PATH.json] (and ,margin=X or ,candidates=K)"
+    if not (text.startswith(LEARNED_SWITCH + "[") and text.endswith("]")):
+        raise PolicyError(usage)
+    fields: dict[str, str] = {}
+    for part in text[len(LEARNED_SWITCH) + 1 : -1].split(","):
+        key, eq, value = part.partition("=")
+        if not eq or key.strip() not in ("params", "margin", "candidates") or not value.strip():
+            raise PolicyError(f"{usage}; got {part!r}")
+        fields[key.strip()] = value.strip()
+    if "params" not in fields:
+        raise PolicyError(usage)
+    path = fields.pop("params")
     try:
         params = reference.read_switch_params(path)
-    except _core.ParameterError as error:
+        changes = {k: (int(v) if k == "candidates" else float(v)) for k, v in fields.items()}
+        params.update(changes)
+        _core.GridBaselineTeam(LEARNED_SWITCH, 1, 0, params)  # the engine's checks of the changes
+    except ValueError as error:  # ParameterError is a ValueError, as is a number that is not one
         raise PolicyError(f"policy: {text!r}: {error}") from None
+    source = f"learned switch rule {path} (sha256 {file_digest(Path(path))})"
+    if changes:
+        source += " with " + ", ".join(f"{k}={v}" for k, v in changes.items())
 
     def make_budgeted_actor(envs: list[Any], distance_budget: float) -> Actor:
         chosen = dict(params, distance_budget=distance_budget)
@@ -366,7 +382,7 @@ def learned_switch_policy(text: str, name: str | None = None) -> BoardPolicy:
 
     return BoardPolicy(
         name=name or LEARNED_SWITCH,
-        source=f"learned switch rule {path} (sha256 {file_digest(Path(path))})",
+        source=source,
         kind="builtin",
         make_actor=lambda envs: _PerWorld(lambda env: reference.LearnedSwitchPolicy(env, params=params), envs),
         make_budgeted_actor=make_budgeted_actor,

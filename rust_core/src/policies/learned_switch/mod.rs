@@ -14,4 +14,4 @@ mod tests;
 
 pub use learned_switch_team::{LearnedSwitchProgress, LearnedSwitchStats, LearnedSwitchTeam};
 pub use params::LearnedSwitchParams;
-pub use switch_network::SwitchNetwork;
+pub use switch_network::{SwitchNetwork, MAX_HIDDEN, SWITCH_INPUTS};
