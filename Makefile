@@ -84,10 +84,12 @@ benchmarl-test: wheel
 	$(BENCHMARL_VENV)/bin/pytest -q -p no:cacheprovider -o pythonpath= tests/benchmarl_venv
 
 # Tests and clippy in the test-release profile (release without fat LTO, see Cargo.toml): the
-# release code paths, built in minutes; the wheel and `make build` keep fat LTO.
+# release code paths, built in minutes; the wheel and `make build` keep fat LTO. rustdoc's broken
+# and private links are errors too.
 rust-test:
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets --profile test-release -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --profile test-release
 	cargo test --workspace --profile test-release
 
 # BenchMARL's tests run in their own virtualenv (benchmarl-test), not here. Skipped browser tests

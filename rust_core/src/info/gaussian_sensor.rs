@@ -85,7 +85,7 @@ impl SensorModel {
     ///
     /// Discretisation convention: `p(z | x) ∝ Φ((z + ½ − x)/σ) − Φ((z − ½ − x)/σ)`, the normal's
     /// mass on the unit bin around `z`, renormalised per row over the domain `1..=K`, with bins
-    /// below [`NEGLIGIBLE_BIN_FRACTION`] of the row's peak set to zero. With a
+    /// below `NEGLIGIBLE_BIN_FRACTION` of the row's peak set to zero. With a
     /// uniform prior on K = 256 and σ = 5 this gives V = 3.6681 bits (the paper reports 3.6741).
     pub fn gaussian(sigma: f64, num_classes: usize) -> Result<Self> {
         check_sigma(sigma)?;

@@ -12,7 +12,7 @@ use crate::{Error, Result};
 ///
 /// Like rapier's `IntegrationParameters`: a plain struct with documented defaults; scenario files
 /// may set any subset of the fields, and unknown fields are rejected. Every float field is at
-/// most [`MAX_PLANNER_VALUE`] (1e6) and `escape_milestones` at most [`MAX_ESCAPE_MILESTONES`].
+/// most `MAX_PLANNER_VALUE` (1e6) and `escape_milestones` at most `MAX_ESCAPE_MILESTONES`.
 ///
 /// Two named settings: the defaults are `apf_plus`, the planner with the project's extensions
 /// ([`PlannerParams::plus`]); [`PlannerParams::paper`] is `apf_paper`, eqs. (8)–(12) and Sec. IV
@@ -164,8 +164,8 @@ impl PlannerParams {
     }
 
     /// Checks every field; errors name it under `path` (e.g. `planner.d0: must be > 0`).
-    /// Every float field is at most [`MAX_PLANNER_VALUE`], `escape_milestones` at most
-    /// [`MAX_ESCAPE_MILESTONES`].
+    /// Every float field is at most `MAX_PLANNER_VALUE`, `escape_milestones` at most
+    /// `MAX_ESCAPE_MILESTONES`.
     pub fn validate(&self, path: &str) -> Result<()> {
         let positive = [
             ("d0", self.d0),

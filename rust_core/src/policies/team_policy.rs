@@ -28,7 +28,7 @@ pub trait TeamPolicy: Send {
     }
 
     /// [`act`](Self::act), asking `interrupted` every
-    /// [`WORK_PER_POLL`](interrupt::WORK_PER_POLL) units of planning work whether to stop.
+    /// [`WORK_PER_POLL`](crate::interrupt::WORK_PER_POLL) units of planning work whether to stop.
     /// Stopped, it returns [`Error::Interrupted`] and the policy decides afterwards exactly as if
     /// the call had not been made (what it keeps are caches of the world's fixed geometry).
     fn act_interruptible(

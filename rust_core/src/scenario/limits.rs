@@ -51,7 +51,7 @@ fn distinct_sensors(scenario: &Scenario) -> usize {
     seen.len()
 }
 
-/// Bytes of beliefs one world of `scenario` holds at most: every copy (see [`belief_copies`]) of
+/// Bytes of beliefs one world of `scenario` holds at most: every copy (see `belief_copies`) of
 /// every target's belief with its caches.
 pub fn belief_bytes(scenario: &Scenario) -> usize {
     scenario

@@ -26,7 +26,7 @@ pub enum ObstacleMotion {
 
 impl ObstacleMotion {
     /// The motion at the start of an episode for an obstacle starting at `start`; a waypoint loop
-    /// runs start → points[0] → … → start.
+    /// runs start → `points[0]` → … → start.
     pub fn new(spec: &MotionSpec, start: Vector3<f64>) -> Self {
         match spec {
             MotionSpec::Static => ObstacleMotion::Static,

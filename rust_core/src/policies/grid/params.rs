@@ -6,8 +6,8 @@ use crate::{Error, Result};
 /// [`PrivilegedRoutingTeam`]). A plain struct with documented defaults, like rapier's
 /// `IntegrationParameters`; from Python a dict of the fields to change, unknown fields refused.
 ///
-/// [`InformativeGreedyTeam`]: super::InformativeGreedyTeam
-/// [`PrivilegedRoutingTeam`]: super::PrivilegedRoutingTeam
+/// [`InformativeGreedyTeam`]: crate::policies::InformativeGreedyTeam
+/// [`PrivilegedRoutingTeam`]: crate::policies::PrivilegedRoutingTeam
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BaselineParams {

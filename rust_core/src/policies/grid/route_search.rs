@@ -134,7 +134,7 @@ impl RouteProblem {
 
     /// Near-optimal routes: `restarts` constructions by cheapest insertion (the first in
     /// decreasing order of the best value a UAV gets from the target, the others in random
-    /// orders from `rng`), each improved by [`improve`](Self::improve); the cheapest is kept.
+    /// orders from `rng`), each improved by `improve`; the cheapest is kept.
     /// `poll` counts the work ([`Error::Interrupted`](crate::Error::Interrupted) when it stops,
     /// `rng` then advanced part-way).
     pub fn solve<R: Rng>(

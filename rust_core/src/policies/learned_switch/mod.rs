@@ -3,7 +3,8 @@
 //! does, but each candidate's gain over the greedy's goal is predicted by a small network
 //! trained on the look-ahead's rollout gains instead of simulated.
 //!
-//! Layering: [`switch_network`] (the predictor), [`params`] and the team
+//! Layering: `switch_network` (the predictor, [`SwitchNetwork`]), `params`
+//! ([`LearnedSwitchParams`]) and the team
 //! ([`LearnedSwitchTeam`]) that puts them over the greedy.
 
 mod learned_switch_team;

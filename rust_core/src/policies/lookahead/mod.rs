@@ -4,8 +4,9 @@
 //! team knows, hidden classes redrawn from its beliefs), the base policy's goal kept unless a
 //! candidate beats it by more than the noise of the estimate.
 //!
-//! Layering: [`params`] (the budget), [`switch_rule`] (paired comparison over common rollouts),
-//! [`rollout`] (one simulated branch) and the team ([`LookaheadTeam`]) that puts them together.
+//! Layering: `params` (the budget, [`LookaheadParams`]), `switch_rule` (paired comparison over
+//! common rollouts, [`PairedDifference`]), `rollout` (one simulated branch) and the team
+//! ([`LookaheadTeam`]) that puts them together.
 
 mod lookahead_team;
 mod params;
