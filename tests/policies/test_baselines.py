@@ -7,12 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import tomllib
+from batched_reference import play_against_singles
 
 import uav_info_env as uie
 from uav_info_env import World, generate_scenario, load_scenario
-from uav_info_env.envs.vector import UavBatchEnv, episode_seed
+from uav_info_env.envs.vector import UavBatchEnv
 from uav_info_env.policies import BatchInformativeGreedyPolicy, BatchPrivilegedRoutingPolicy
-from uav_info_env.policies.apf import apf_seed
 
 SEEDS = range(4)
 BASELINES = {"informative_greedy": uie.InformativeGreedyPolicy, "privileged_routing": uie.PrivilegedRoutingPolicy}
@@ -120,31 +120,7 @@ N, BATCH_SEED = 3, 9
 def test_batched_baseline_equals_one_team_per_single_world(kind, single, batched) -> None:
     scenario = load_scenario(obstacle_world(), max_steps=25)
     env = UavBatchEnv(scenario, N, seed=BATCH_SEED, autoreset_mode="same_step", threads=2)
-    policy = batched(env)
-    env.reset(seed=BATCH_SEED)
-    worlds = [World(env.scenario) for _ in range(N)]
-    teams = [single(w) for w in worlds]
-    episode = [0] * N
-
-    def start(i: int) -> None:
-        world_seed = episode_seed(BATCH_SEED, episode[i])
-        worlds[i].reset(world_seed, env_index=i)
-        teams[i].reset(apf_seed(world_seed, i))
-
-    for i in range(N):
-        start(i)
-    moved = False
-    for step in range(60):
-        actions = policy.actions()
-        for i in range(N):
-            plan = teams[i].actions().astype(np.float64)
-            np.testing.assert_allclose(actions[i], plan, rtol=0, atol=1e-6, err_msg=f"{kind} world {i} step {step}")
-            worlds[i].step(plan)
-            if worlds[i].terminated or worlds[i].truncated:
-                episode[i] += 1
-                start(i)
-        moved |= bool(np.any(actions != 0))
-        env.step(actions.astype(np.float32))
+    episode, moved = play_against_singles(env, batched(env), single, BATCH_SEED, 60, label=f"{kind} ")
     assert moved and min(episode) >= 2
 
 

@@ -12,14 +12,14 @@ import math
 
 import numpy as np
 import pytest
+from batched_reference import play_against_singles
 from small_grid_world import actions_of, small_world
 
 import uav_info_env as uie
 from uav_info_env import World
 from uav_info_env.benchmark.specs import open_policy
-from uav_info_env.envs.vector import UavBatchEnv, episode_seed
+from uav_info_env.envs.vector import UavBatchEnv
 from uav_info_env.policies import BatchLearnedSwitchPolicy, read_switch_params
-from uav_info_env.policies.apf import apf_seed
 
 RADIUS = 20.0  # rust_core::policies::goal_features::NEIGHBOURHOOD_RADIUS
 
@@ -50,31 +50,10 @@ def test_a_gain_above_the_margin_switches_every_choice() -> None:
 
 
 def test_batched_rule_equals_one_team_per_single_world() -> None:
-    n, batch_seed, params = 2, 7, constant_gain(1.0)
-    env = UavBatchEnv(small_world(max_steps=20), n, seed=batch_seed, autoreset_mode="same_step", threads=2)
+    params = constant_gain(1.0)
+    env = UavBatchEnv(small_world(max_steps=20), 2, seed=7, autoreset_mode="same_step", threads=2)
     policy = BatchLearnedSwitchPolicy(env, params=params)
-    env.reset(seed=batch_seed)
-    worlds = [World(env.scenario) for _ in range(n)]
-    teams = [uie.LearnedSwitchPolicy(w, params=params) for w in worlds]
-    episode = [0] * n
-
-    def start(i: int) -> None:
-        world_seed = episode_seed(batch_seed, episode[i])
-        worlds[i].reset(world_seed, env_index=i)
-        teams[i].reset(apf_seed(world_seed, i))
-
-    for i in range(n):
-        start(i)
-    for step in range(30):
-        actions = policy.actions()
-        for i in range(n):
-            plan = teams[i].actions().astype(np.float64)
-            np.testing.assert_allclose(actions[i], plan, rtol=0, atol=1e-6, err_msg=f"world {i} step {step}")
-            worlds[i].step(plan)
-            if worlds[i].terminated or worlds[i].truncated:
-                episode[i] += 1
-                start(i)
-        env.step(actions.astype(np.float32))
+    episode, _ = play_against_singles(env, policy, lambda w: uie.LearnedSwitchPolicy(w, params=params), 7, 30)
     assert min(episode) >= 1 and policy.stats(0)["switches"] > 0
 
 

@@ -9,14 +9,14 @@ import pickle
 
 import numpy as np
 import pytest
+from batched_reference import play_against_singles
 from small_grid_world import actions_of, small_world
 
 import uav_info_env as uie
 from uav_info_env import World
 from uav_info_env.benchmark.specs import open_policy
-from uav_info_env.envs.vector import BatchEnv, episode_seed
+from uav_info_env.envs.vector import BatchEnv
 from uav_info_env.policies import BatchLookaheadPolicy
-from uav_info_env.policies.apf import apf_seed
 
 FAST = {"rollouts": 1, "distance_budget": 40.0}
 
@@ -41,31 +41,9 @@ def test_the_planner_repeats_itself_per_seed_and_simulates() -> None:
 
 
 def test_batched_lookahead_equals_one_team_per_single_world() -> None:
-    n, batch_seed = 2, 7
-    env = BatchEnv(small_world(max_steps=20), n, seed=batch_seed, autoreset_mode="same_step", threads=2)
+    env = BatchEnv(small_world(max_steps=20), 2, seed=7, autoreset_mode="same_step", threads=2)
     policy = BatchLookaheadPolicy(env, params=FAST)
-    env.reset(seed=batch_seed)
-    worlds = [World(env.scenario) for _ in range(n)]
-    teams = [uie.LookaheadPolicy(w, params=FAST) for w in worlds]
-    episode = [0] * n
-
-    def start(i: int) -> None:
-        world_seed = episode_seed(batch_seed, episode[i])
-        worlds[i].reset(world_seed, env_index=i)
-        teams[i].reset(apf_seed(world_seed, i))
-
-    for i in range(n):
-        start(i)
-    for step in range(30):
-        actions = policy.actions()
-        for i in range(n):
-            plan = teams[i].actions().astype(np.float64)
-            np.testing.assert_allclose(actions[i], plan, rtol=0, atol=1e-6, err_msg=f"world {i} step {step}")
-            worlds[i].step(plan)
-            if worlds[i].terminated or worlds[i].truncated:
-                episode[i] += 1
-                start(i)
-        env.step(actions.astype(np.float32))
+    episode, _ = play_against_singles(env, policy, lambda w: uie.LookaheadPolicy(w, params=FAST), 7, 30)
     assert min(episode) >= 1 and policy.stats(0)["rollouts"] >= 0
 
 
