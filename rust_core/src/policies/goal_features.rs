@@ -80,6 +80,19 @@ pub fn goal_features(
     ])
 }
 
+/// The inputs of a choice between the greedy's own goal and a candidate: the greedy goal's
+/// features, then the candidate's (what [`ScoredChoice`](crate::policies::ScoredChoice) records
+/// and a [`SwitchNetwork`](crate::policies::SwitchNetwork) reads).
+pub fn choice_features(
+    own: &[f64; GOAL_FEATURES],
+    theirs: &[f64; GOAL_FEATURES],
+) -> [f64; 2 * GOAL_FEATURES] {
+    let mut features = [0.0; 2 * GOAL_FEATURES];
+    features[..GOAL_FEATURES].copy_from_slice(own);
+    features[GOAL_FEATURES..].copy_from_slice(theirs);
+    features
+}
+
 /// The team's distance budget the choice plans against: `num_uavs ×` `distance_budget` (m per
 /// UAV), or the scenario's `budget.distance` when that is 0; `INFINITY` when both are 0.
 pub fn team_budget(world: &World, distance_budget: f64) -> f64 {

@@ -1,7 +1,6 @@
 use super::params::LearnedSwitchParams;
-use super::switch_network::SWITCH_INPUTS;
 use crate::interrupt::Poll;
-use crate::policies::goal_features::{goal_features, team_budget, GOAL_FEATURES};
+use crate::policies::goal_features::{choice_features, goal_features, team_budget};
 use crate::policies::team_policy::TeamPolicy;
 use crate::policies::{GreedyProgress, InformativeGreedyTeam};
 use crate::world::World;
@@ -83,7 +82,6 @@ fn choose(
     let alive = world.alive();
     let budget = team_budget(world, params.distance_budget);
     let mut goals: Vec<Option<usize>> = vec![None; base.num_uavs()];
-    let mut inputs = [0.0; SWITCH_INPUTS];
     for uav in (0..goals.len()).filter(|&u| alive[u]) {
         let candidates = base.ranked_goals(world, uav, &goals, params.candidates, poll)?;
         goals[uav] = candidates.first().copied();
@@ -92,12 +90,10 @@ fn choose(
         }
         stats.choices += 1;
         let own = goal_features(base, world, uav, &goals, candidates[0], budget, poll)?;
-        inputs[..GOAL_FEATURES].copy_from_slice(&own);
         let mut best: Option<(f64, usize)> = None;
         for &candidate in &candidates[1..] {
             let theirs = goal_features(base, world, uav, &goals, candidate, budget, poll)?;
-            inputs[GOAL_FEATURES..].copy_from_slice(&theirs);
-            let gain = params.network.predict(&inputs);
+            let gain = params.network.predict(&choice_features(&own, &theirs));
             if gain > params.margin && best.is_none_or(|(g, _)| gain > g) {
                 best = Some((gain, candidate));
             }

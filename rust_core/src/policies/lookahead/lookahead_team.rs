@@ -2,7 +2,7 @@ use super::params::LookaheadParams;
 use super::rollout::{rollout, Branch, RolloutLimits};
 use super::switch_rule::PairedDifference;
 use crate::interrupt::Poll;
-use crate::policies::goal_features::{goal_features, team_budget, GOAL_FEATURES};
+use crate::policies::goal_features::{choice_features, goal_features, team_budget, GOAL_FEATURES};
 use crate::policies::team_policy::TeamPolicy;
 use crate::policies::{GreedyProgress, InformativeGreedyTeam};
 use crate::world::{KnownGeometry, World};
@@ -352,14 +352,11 @@ impl Planner<'_> {
                 let difference = PairedDifference::new(&scores, &base_scores);
                 if let (Some(recorded), Some(own)) = (self.recorded.as_mut(), &greedy_features) {
                     let theirs = goal_features(base, world, uav, &goals, candidate, budget, poll)?;
-                    let mut features = [0.0; 2 * GOAL_FEATURES];
-                    features[..GOAL_FEATURES].copy_from_slice(own);
-                    features[GOAL_FEATURES..].copy_from_slice(&theirs);
                     recorded.push(ScoredChoice {
                         uav,
                         greedy_goal: candidates[0],
                         candidate,
-                        features,
+                        features: choice_features(own, &theirs),
                         gain: difference.mean,
                         standard_error: difference.standard_error,
                     });
